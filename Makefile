@@ -1,0 +1,46 @@
+# DSAC: `make paper` regenerates every figure into results/; `make test` runs the tests.
+# Both create .venv and install the package with its test extras on first use.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.dsac-installed
+CORES ?= 2
+export PATH := $(abspath $(VENV))/bin:$(PATH)
+
+.PHONY: all test test-fast test-nojit paper lint bench clean
+
+all: test
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check --upgrade pip
+	$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
+	@touch $@
+
+## test: the whole suite, then the pure-Python (NUMBA_DISABLE_JIT=1) subset
+test: $(STAMP)
+	$(PY) -m pytest
+	$(MAKE) --no-print-directory test-nojit
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -m "not slow"
+
+test-nojit: $(STAMP)
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -m nojit -p no:cacheprovider
+
+## paper: run the workflow on all cores and build the report
+paper: $(STAMP)
+	@if [ ! -f Snakefile ]; then echo "make paper: the workflow (Snakefile) is not there yet"; exit 1; fi
+	snakemake --profile profiles/default --cores $(CORES)
+	snakemake --profile profiles/default --report results/report.html
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check dsac tests workflow benchmarks
+
+bench: $(STAMP)
+	$(PY) benchmarks/leap.py
+
+clean:
+	rm -rf results/* .snakemake .pytest_cache .hypothesis
+	@touch results/.gitkeep

@@ -1,0 +1,778 @@
+"""Numba kernels of the DSAC hybrid model (MODEL.md §2-§7).
+
+One leap, read top to bottom:
+
+    release (tip at rest on the right wall, x = +D/2)
+      -> flight: closed form (COM parabola, conserved angular momentum), wall guard P_x = -D/2
+      -> impact: angular momentum about the new contact point conserved
+      -> flip:   x -> -x, theta -> -theta, theta' -> -theta', tau -> tau + pi
+      -> stance: theta'' from the Lagrangian, DOP853 adaptive Runge-Kutta
+      -> release guard: tau = 0 (mod 2 pi) ("paper") or lambda_n = 0 upward ("contact")
+
+Every kernel takes the parameter vector ``q`` built by :func:`dsac.params.pack` (indices
+``Q_*``); nothing is read from module globals except constants (codes, RK coefficients).
+A leap never raises: it returns a status code and a flag bit set (``dsac.params.STATUS`` /
+``FLAG``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import _dop853 as _rk
+from .params import (
+    Q_A,
+    Q_A0,
+    Q_ATOL,
+    Q_B0,
+    Q_BDEPTH,
+    Q_D,
+    Q_DTG,
+    Q_FLIM,
+    Q_G,
+    Q_HMAX,
+    Q_J,
+    Q_KA,
+    Q_KB,
+    Q_L,
+    Q_LB,
+    Q_MB,
+    Q_MJ,
+    Q_MU,
+    Q_REL,
+    Q_RTOL,
+    Q_S,
+    Q_SLIM,
+    Q_STRICT,
+)
+
+TWO_PI = 2.0 * math.pi
+
+# status codes and flag bits (mirrors dsac.params.STATUSES / FLAGS)
+OK, NO_WALL, BLOCKED, FALL, NONFINITE, FLAGGED, NOT_RUN = 0, 1, 2, 3, 4, 5, 6
+F_TENSION_LANDING, F_TENSION_STANCE, F_BODY_CROSSES, F_JOINT_CROSSES, F_TIP_INTO_WALL = 1, 2, 4, 8, 16
+
+_C = _rk.C
+_A = _rk.A
+_B = _rk.B
+_E3 = _rk.E3
+_E5 = _rk.E5
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+_ERR_EXP = -1.0 / 8.0  # DOP853: error estimator of order 7
+_MAX_STEPS = 100000
+_WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
+
+# columns of the per-leap float output of iterate_kernel
+LEAP_FIELDS = ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time",
+               "max_lambda_n", "friction_demand", "t_release", "phase_release")
+NLF = len(LEAP_FIELDS)
+# columns of a trajectory sample row
+TRAJ_FIELDS = ("t", "theta", "theta_dot", "phi", "tip_x", "tip_y", "joint_x", "joint_y",
+               "body_x", "body_y", "lambda_n", "leap", "stance", "theta_frame")
+NTF = len(TRAJ_FIELDS)
+
+
+# ----------------------------------------------------------------------------- geometry, stance
+@njit(cache=True)
+def _stance_terms(tau, theta, theta_dot, q):
+    """Trigonometry shared by the stance equation and the wall force (6 transcendental calls).
+
+    Returns (theta'', sin aL, cos aL, sin aB, cos aB, phi', phi'').
+    """
+    A = q[Q_A]
+    s = q[Q_S]
+    ka = q[Q_KA]  # cos(a0) = +-1: alpha_L = theta + a0
+    kb = q[Q_KB]  # cos(b0) = +-1: alpha_B - alpha_L = b0 + s phi
+    mj = q[Q_MJ]
+    mb = q[Q_MB]
+    L = q[Q_L]
+    l = q[Q_LB]
+    st = math.sin(tau)
+    phi = A * st
+    phid = A * math.cos(tau)
+    phidd = -phi
+    sp = math.sin(phi)
+    cp = math.cos(phi)
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    c = kb * cp  # cos(alpha_B - alpha_L)
+    c_phi = -kb * sp  # dc/dphi
+    sL = ka * sth
+    cL = ka * cth
+    sB = ka * kb * (sth * cp + s * cth * sp)
+    cB = ka * kb * (cth * cp - s * sth * sp)
+    mLl = mb * L * l
+    ip = (mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    rhs = (-2.0 * mLl * c_phi * phid * theta_dot
+           - mLl * s * c_phi * phid * phid
+           - mb * (l * l + L * l * c) * s * phidd
+           + q[Q_G] * ((mj + mb) * L * sL + mb * l * sB))
+    return rhs / ip, sL, cL, sB, cB, phid, phidd
+
+
+@njit(cache=True)
+def stance_accel(tau, theta, theta_dot, q):
+    """theta'' in stance (MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
+    return _stance_terms(tau, theta, theta_dot, q)[0]
+
+
+@njit(cache=True)
+def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    mb = q[Q_MB]
+    mt = q[Q_MJ] + mb
+    bd = theta_dot + s * phid
+    bdd = thdd + s * phidd
+    # J'' = L (n(aL) th'' - e(aL) th'^2), n = (-cos, -sin), e = (-sin, cos)
+    jx = L * (-cL * thdd + sL * theta_dot * theta_dot)
+    jy = L * (-sL * thdd - cL * theta_dot * theta_dot)
+    bx = l * (-cB * bdd + sB * bd * bd)
+    by = l * (-sB * bdd - cB * bd * bd)
+    return mt * jx + mb * bx, mt * jy + mb * by + mt * q[Q_G]
+
+
+@njit(cache=True)
+def wall_force(tau, theta, theta_dot, theta_ddot, q):
+    """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (MODEL.md §3).
+
+    Returns (lambda_n, lambda_t) = (F_x, F_y); lambda_n <= 0 is compression.
+    """
+    _a, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    return _force_from_terms(theta_dot, theta_ddot, sL, cL, sB, cB, phid, phidd, q)
+
+
+@njit(cache=True)
+def _stance_observe(tau, theta, theta_dot, q):
+    """theta'', lambda_n, lambda_t and crossing flags at one stance point, one trig set."""
+    thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    lam, lt = _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q)
+    half = 0.5 * q[Q_D]
+    xj = half - q[Q_L] * sL
+    xb = xj - q[Q_LB] * sB
+    return thdd, lam, lt, _crossing_flags(xj, xb, half)
+
+
+@njit(cache=True)
+def stance_points(tau, theta, q):
+    """Joint and body positions relative to the pinned tip: (Jx, Jy, Bx, By)."""
+    aL = theta + q[Q_A0]
+    aB = aL + q[Q_B0] + q[Q_S] * q[Q_A] * math.sin(tau)
+    jx = -q[Q_L] * math.sin(aL)
+    jy = q[Q_L] * math.cos(aL)
+    return jx, jy, jx - q[Q_LB] * math.sin(aB), jy + q[Q_LB] * math.cos(aB)
+
+
+@njit(cache=True)
+def _crossing_flags(x_joint, x_body, half):
+    f = 0
+    if x_body > half + _WALL_EPS or x_body < -half - _WALL_EPS:
+        f |= F_BODY_CROSSES
+    if x_joint > half + _WALL_EPS or x_joint < -half - _WALL_EPS:
+        f |= F_JOINT_CROSSES
+    return f
+
+
+# ----------------------------------------------------------------------------- flight
+@njit(cache=True)
+def flight_state(tau0, theta0, theta_dot0, q):
+    """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
+
+    Returns (H_c, Cx0, Cy0, Vx0, Vy0): angular momentum about the COM and the COM's position
+    and velocity at release.
+    """
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    phi = A * math.sin(tau0)
+    phid = A * math.cos(tau0)
+    aL = theta0 + q[Q_A0]
+    beta = aL + q[Q_B0] + s * phi
+    bd = theta_dot0 + s * phid
+    # J = P + L e(aL), C = J + ms l e(beta); velocities with the tip at rest
+    cx = 0.5 * q[Q_D] - L * math.sin(aL) - ms * l * math.sin(beta)
+    cy = L * math.cos(aL) + ms * l * math.cos(beta)
+    vx = -L * math.cos(aL) * theta_dot0 - ms * l * math.cos(beta) * bd
+    vy = -L * math.sin(aL) * theta_dot0 - ms * l * math.sin(beta) * bd
+    hc = q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
+    return hc, cx, cy, vx, vy
+
+
+@njit(cache=True)
+def flight_theta(tau, tau0, theta0, hc, q):
+    """theta(tau), theta'(tau) in flight (closed form, MODEL.md §4)."""
+    A = q[Q_A]
+    s = q[Q_S]
+    ml2 = q[Q_MU] * q[Q_LB] ** 2
+    den = q[Q_J] + ml2
+    th = theta0 + (hc * (tau - tau0) - ml2 * s * A * (math.sin(tau) - math.sin(tau0))) / den
+    thd = (hc - ml2 * s * A * math.cos(tau)) / den
+    return th, thd
+
+
+@njit(cache=True)
+def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
+    """Positions in flight: (theta, theta', Cx, Cy, Px, Py, Jx, Jy, Bx, By, Px', beta')."""
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    dt = tau - tau0
+    th, thd = flight_theta(tau, tau0, theta0, hc, q)
+    aL = th + q[Q_A0]
+    beta = aL + q[Q_B0] + s * A * math.sin(tau)
+    bd = thd + s * A * math.cos(tau)
+    cx = cx0 + vx0 * dt
+    cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
+    sb, cb = math.sin(beta), math.cos(beta)
+    sl, cl = math.sin(aL), math.cos(aL)
+    jx = cx + ms * l * sb
+    jy = cy - ms * l * cb
+    px = jx + L * sl
+    py = jy - L * cl
+    bx = jx - l * sb
+    by = jy + l * cb
+    pxd = vx0 + ms * l * cb * bd + L * cl * thd
+    return th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd
+
+
+@njit(cache=True)
+def _flight_grid_point(tau, tau0, theta0, hc, cx0, vx0, q):
+    """Tip, joint and body x in flight (3 transcendental calls): the wall-guard grid."""
+    th, _thd = flight_theta(tau, tau0, theta0, hc, q)
+    aL = th + q[Q_A0]
+    sb = math.sin(aL + q[Q_B0] + q[Q_S] * q[Q_A] * math.sin(tau))
+    jx = cx0 + vx0 * (tau - tau0) + q[Q_MB] * q[Q_LB] * sb
+    return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
+
+
+@njit(cache=True)
+def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
+    """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    ml2 = q[Q_MU] * l * l
+    phi = A * math.sin(tau0)
+    phid = A * math.cos(tau0)
+    phidd = -phi
+    thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
+    aL = theta0 + q[Q_A0]
+    beta = aL + q[Q_B0] + s * phi
+    bd = theta_dot0 + s * phid
+    bdd = thdd + s * phidd
+    # P_x = C_x + ms l sin(beta) + L sin(aL), C_x'' = 0
+    return (ms * l * (math.cos(beta) * bdd - math.sin(beta) * bd * bd)
+            + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
+
+
+@njit(cache=True)
+def flight(tau0, theta0, theta_dot0, q):
+    """Flight from release to the far wall, then the impact (MODEL.md §4-§5).
+
+    Returns (status, t_hit, theta_hit, theta_dot_plus, climb, flags): the impact time, the
+    angle and the post-impact angular velocity, both *before* the flip.
+    """
+    half = 0.5 * q[Q_D]
+    depth_max = q[Q_BDEPTH]
+    if depth_max == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
+        return BLOCKED, tau0, theta0, theta_dot0, 0.0, F_TIP_INTO_WALL
+    hc, cx0, cy0, vx0, vy0 = flight_state(tau0, theta0, theta_dot0, q)
+    dtg = q[Q_DTG]
+    t_end = tau0 + q[Q_FLIM]
+    flags = 0
+    # bracket the first crossing of P_x = -D/2 on a grid
+    ta = tau0
+    ga = q[Q_D]
+    tb = tau0
+    gb = ga
+    found = False
+    k = 0
+    while True:
+        k += 1
+        tb = tau0 + k * dtg
+        if tb > t_end:
+            tb = t_end
+        px, xj, xb = _flight_grid_point(tb, tau0, theta0, hc, cx0, vx0, q)
+        gb = px + half
+        flags |= _crossing_flags(xj, xb, half)
+        if not math.isfinite(gb):
+            return NONFINITE, tb, theta0, theta_dot0, 0.0, flags
+        depth = px - half  # > 0: the tip is inside the wall it leaves
+        if depth > _WALL_EPS:
+            flags |= F_TIP_INTO_WALL
+            if depth > depth_max:
+                return BLOCKED, tb, theta0, theta_dot0, 0.0, flags
+        if gb <= 0.0:
+            found = True
+            break
+        if tb >= t_end:
+            break
+        ta = tb
+        ga = gb
+    if not found:
+        return NO_WALL, t_end, theta0, theta_dot0, 0.0, flags
+    # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
+    t = tb - gb * (tb - ta) / (gb - ga)
+    for _ in range(60):
+        r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
+        g = r[4] + half
+        if g > 0.0:
+            ta = t
+        else:
+            tb = t
+        dg = r[10]
+        tn = t - g / dg if dg != 0.0 else 0.5 * (ta + tb)
+        if not (ta < tn < tb):
+            tn = 0.5 * (ta + tb)
+        if abs(tn - t) < 1e-15 * max(1.0, abs(t)) or tb - ta < 1e-15 * max(1.0, abs(t)):
+            t = tn
+            break
+        t = tn
+    r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
+    th, thd, cx, cy, px, py = r[0], r[1], r[2], r[3], r[4], r[5]
+    flags |= _crossing_flags(r[6], r[8], half)
+    # impact: H_P = H_c + (C - P) x V_C (total mass 1), conserved
+    vx = vx0
+    vy = vy0 - q[Q_G] * (t - tau0)
+    hp = hc + (cx - px) * vy - (cy - py) * vx
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    mb = q[Q_MB]
+    phi = A * math.sin(t)
+    phid = A * math.cos(t)
+    c = math.cos(q[Q_B0] + s * phi)
+    ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mb * L * l * c
+    thd_plus = (hp - mb * (l * l + L * l * c) * s * phid) / ip
+    return OK, t, th, thd_plus, py, flags
+
+
+# ----------------------------------------------------------------------------- DOP853 stance
+@njit(cache=True)
+def _rk_step(t, y0, y1, f1, h, q, K):
+    """One DOP853 step of (theta, theta') from t with derivative (y1, f1). Fills K (13 x 2).
+
+    Returns (theta, theta', theta'', lambda_n, lambda_t, crossing flags) at t + h.
+    """
+    K[0, 0] = y1
+    K[0, 1] = f1
+    for s in range(1, 12):
+        d0 = 0.0
+        d1 = 0.0
+        for j in range(s):
+            a = _A[s, j]
+            if a != 0.0:
+                d0 += a * K[j, 0]
+                d1 += a * K[j, 1]
+        ya = y0 + h * d0
+        yb = y1 + h * d1
+        K[s, 0] = yb
+        K[s, 1] = stance_accel(t + _C[s] * h, ya, yb, q)
+    d0 = 0.0
+    d1 = 0.0
+    for j in range(12):
+        d0 += _B[j] * K[j, 0]
+        d1 += _B[j] * K[j, 1]
+    yn0 = y0 + h * d0
+    yn1 = y1 + h * d1
+    fn, lam, lt, fl = _stance_observe(t + h, yn0, yn1, q)
+    K[12, 0] = yn1
+    K[12, 1] = fn
+    return yn0, yn1, fn, lam, lt, fl
+
+
+@njit(cache=True)
+def _err_norm(y0, y1, yn0, yn1, h, q, K):
+    rtol = q[Q_RTOL]
+    atol = q[Q_ATOL]
+    sc0 = atol + max(abs(y0), abs(yn0)) * rtol
+    sc1 = atol + max(abs(y1), abs(yn1)) * rtol
+    e50 = 0.0
+    e51 = 0.0
+    e30 = 0.0
+    e31 = 0.0
+    for j in range(13):
+        e50 += _E5[j] * K[j, 0]
+        e51 += _E5[j] * K[j, 1]
+        e30 += _E3[j] * K[j, 0]
+        e31 += _E3[j] * K[j, 1]
+    e5 = (e50 / sc0) ** 2 + (e51 / sc1) ** 2
+    e3 = (e30 / sc0) ** 2 + (e31 / sc1) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)
+
+
+@njit(cache=True)
+def _initial_step(t, y0, y1, f1, q):
+    """Hairer's starting step (as scipy.integrate's select_initial_step)."""
+    rtol = q[Q_RTOL]
+    atol = q[Q_ATOL]
+    sc0 = atol + abs(y0) * rtol
+    sc1 = atol + abs(y1) * rtol
+    d0 = math.sqrt(((y0 / sc0) ** 2 + (y1 / sc1) ** 2) / 2.0)
+    d1 = math.sqrt(((y1 / sc0) ** 2 + (f1 / sc1) ** 2) / 2.0)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    z0 = y0 + h0 * y1
+    z1 = y1 + h0 * f1
+    g1 = stance_accel(t + h0, z0, z1, q)
+    d2 = math.sqrt((((z1 - y1) / sc0) ** 2 + ((g1 - f1) / sc1) ** 2) / 2.0) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1)
+
+
+@njit(cache=True)
+def stance(t0, theta, theta_dot, q, rec):
+    """Integrate stance from landing at frame phase t0 to the release (MODEL.md §3, §6).
+
+    ``rec`` (m x 4) receives accepted points (tau, theta, theta', theta'') when m > 1.
+    Returns (status, t_release, theta, theta_dot, max_lambda_n, friction_demand, flags, n_rec).
+    """
+    contact = q[Q_REL] == 1.0
+    K = np.empty((13, 2))
+    nrec_max = rec.shape[0]
+    y0 = theta
+    y1 = theta_dot
+    t = t0
+    f1, lam, lt, flags = _stance_observe(t, y0, y1, q)
+    max_lam = lam
+    fric = abs(lt) / abs(lam) if lam != 0.0 else math.inf
+    if lam > 0.0:
+        flags |= F_TENSION_LANDING
+    nrec = 0
+    if nrec_max > 1:
+        rec[0, 0] = t
+        rec[0, 1] = y0
+        rec[0, 2] = y1
+        rec[0, 3] = f1
+        nrec = 1
+    if contact:
+        if lam >= 0.0:  # the wall pulls at once: zero-length stance
+            return OK, t, y0, y1, max_lam, fric, flags, nrec
+        t_end = t0 + q[Q_SLIM]
+    else:
+        t_end = TWO_PI  # t0 is reduced into [0, 2 pi)
+        if t_end - t0 > q[Q_SLIM]:
+            return FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec
+    hmax = q[Q_HMAX]
+    h = min(_initial_step(t, y0, y1, f1, q), hmax)
+    rejected = False
+    for _ in range(_MAX_STEPS):
+        last = False
+        if t + h >= t_end - 1e-14 * max(1.0, abs(t_end)):
+            h = t_end - t
+            last = True
+        if h <= 1e-14:
+            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+        yn0, yn1, fn, lam_n, lt_n, fl_n = _rk_step(t, y0, y1, f1, h, q, K)
+        err = _err_norm(y0, y1, yn0, yn1, h, q, K)
+        if not math.isfinite(err):
+            if h < 1e-12:
+                return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+            h *= _MIN_FACTOR
+            rejected = True
+            continue
+        if err >= 1.0:
+            h *= max(_MIN_FACTOR, _SAFETY * err**_ERR_EXP)
+            rejected = True
+            continue
+        # accepted
+        tn = t_end if last else t + h
+        if contact and lam_n >= 0.0:
+            # locate lambda_n = 0 inside the step by re-stepping from t with a shorter step
+            a = 0.0
+            ga = lam
+            b = h
+            gb = lam_n
+            side = 0
+            d = h
+            z0 = yn0
+            z1 = yn1
+            zf = fn
+            for _it in range(100):
+                d = (a * gb - b * ga) / (gb - ga)
+                if not (a < d < b):
+                    d = 0.5 * (a + b)
+                z0, z1, zf, gd, _lt, zfl = _rk_step(t, y0, y1, f1, d, q, K)
+                if gd < 0.0:
+                    a = d
+                    ga = gd
+                    if side == -1:
+                        gb *= 0.5
+                    side = -1
+                else:
+                    b = d
+                    gb = gd
+                    if side == 1:
+                        ga *= 0.5
+                    side = 1
+                if b - a < 2e-15 * max(1.0, abs(t)) or gd == 0.0:
+                    break
+            if nrec_max > 1 and nrec < nrec_max:
+                rec[nrec, 0] = t + d
+                rec[nrec, 1] = z0
+                rec[nrec, 2] = z1
+                rec[nrec, 3] = zf
+                nrec += 1
+            flags |= zfl
+            return OK, t + d, z0, z1, max_lam, fric, flags, nrec
+        t = tn
+        y0 = yn0
+        y1 = yn1
+        f1 = fn
+        if not (math.isfinite(y0) and math.isfinite(y1)):
+            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+        if lam_n > max_lam:
+            max_lam = lam_n
+        if lam_n > 0.0:
+            flags |= F_TENSION_STANCE
+        if not (last and lam_n == 0.0):
+            fd = abs(lt_n) / abs(lam_n) if lam_n != 0.0 else math.inf
+            if fd > fric:
+                fric = fd
+        lam = lam_n
+        flags |= fl_n
+        if nrec_max > 1 and nrec < nrec_max:
+            rec[nrec, 0] = t
+            rec[nrec, 1] = y0
+            rec[nrec, 2] = y1
+            rec[nrec, 3] = f1
+            nrec += 1
+        if last:
+            if contact:
+                return FALL, t, y0, y1, max_lam, fric, flags, nrec
+            return OK, t, y0, y1, max_lam, fric, flags, nrec
+        if err == 0.0:
+            factor = _MAX_FACTOR
+        else:
+            factor = min(_MAX_FACTOR, _SAFETY * err**_ERR_EXP)
+        if rejected:
+            factor = min(1.0, factor)
+        rejected = False
+        h = min(h * factor, hmax)
+    return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+
+
+# ----------------------------------------------------------------------------- one leap, N leaps
+@njit(cache=True)
+def _leap(theta, theta_dot, tau, q, rec):
+    """One Poincaré map. Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n,
+    friction_demand, status, flags, t_land, theta_land, theta_dot_land, n_rec)."""
+    nan = math.nan
+    if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
+        return nan, nan, nan, nan, nan, nan, nan, nan, NONFINITE, 0, nan, nan, nan, 0
+    tau0 = tau % TWO_PI
+    st, t_hit, th_hit, thd_plus, climb, flags = flight(tau0, theta, theta_dot, q)
+    tf = t_hit - tau0
+    if st != OK:
+        return nan, nan, nan, nan, tf, nan, nan, nan, st, flags, nan, nan, nan, 0
+    # flip: the robot again stands on the right wall
+    t_land = (t_hit + math.pi) % TWO_PI
+    th_l = -th_hit
+    thd_l = -thd_plus
+    st, t_rel, th1, thd1, max_lam, fric, sflags, nrec = stance(t_land, th_l, thd_l, q, rec)
+    flags |= sflags
+    ts = t_rel - t_land
+    if st == OK and not (math.isfinite(th1) and math.isfinite(thd1)):
+        st = NONFINITE
+    if st == OK and (flags & int(q[Q_STRICT])) != 0:
+        st = FLAGGED
+    return (th1, thd1, t_rel % TWO_PI, climb, tf, ts, max_lam, fric, st, flags,
+            t_land, th_l, thd_l, nrec)
+
+
+_NOREC = np.empty((1, 4))
+
+
+@njit(cache=True)
+def leap_kernel(theta, theta_dot, tau, q):
+    """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
+    friction_demand, status, flags)."""
+    r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
+
+
+@njit(cache=True)
+def map_kernel(theta, theta_dot, tau, q):
+    """The Poincaré map alone: (theta, theta', tau, climb, status)."""
+    r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
+    return r[0], r[1], r[2], r[3], r[8]
+
+
+@njit(cache=True)
+def iterate_kernel(theta, theta_dot, tau, q, n):
+    """N leaps without Python in the loop.
+
+    Returns (vals (n x NLF float, columns LEAP_FIELDS), status (n int8), flags (n int8),
+    n_ok). Entries after a leap that is not ``ok`` are NaN with status ``not_run``.
+    ``t_release`` is the real time (in tau units) of the release ending each leap, counted from
+    the first release; ``phase_release`` the real-frame phase omega t mod 2 pi at that release
+    (the frame phase minus pi per flip).
+    """
+    vals = np.full((n, NLF), np.nan)
+    status = np.full(n, NOT_RUN, dtype=np.int8)
+    flags = np.zeros(n, dtype=np.int8)
+    rec = np.empty((1, 4))
+    th = theta
+    thd = theta_dot
+    tau0 = tau % TWO_PI
+    ta = tau0
+    t_real = 0.0
+    n_ok = 0
+    for i in range(n):
+        r = _leap(th, thd, ta, q, rec)
+        status[i] = r[8]
+        flags[i] = r[9]
+        vals[i, 4] = r[4]
+        if r[8] != OK:
+            break
+        t_real += r[4] + r[5]
+        vals[i, 0] = r[0]
+        vals[i, 1] = r[1]
+        vals[i, 2] = r[2]
+        vals[i, 3] = r[3]
+        vals[i, 5] = r[5]
+        vals[i, 6] = r[6]
+        vals[i, 7] = r[7]
+        vals[i, 8] = t_real
+        vals[i, 9] = (tau0 + t_real) % TWO_PI
+        th = r[0]
+        thd = r[1]
+        ta = r[2]
+        n_ok += 1
+    return vals, status, flags, n_ok
+
+
+@njit(cache=True)
+def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
+    """Quintic Hermite interpolation of y with y, y', y'' at both ends; returns (y, y')."""
+    h = t1 - t0
+    if h <= 0.0:
+        return y0, d0
+    s = (t - t0) / h
+    s2 = s * s
+    s3 = s2 * s
+    s4 = s3 * s
+    s5 = s4 * s
+    h00 = 1 - 10 * s3 + 15 * s4 - 6 * s5
+    h10 = s - 6 * s3 + 8 * s4 - 3 * s5
+    h20 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5
+    h01 = 10 * s3 - 15 * s4 + 6 * s5
+    h11 = -4 * s3 + 7 * s4 - 3 * s5
+    h21 = 0.5 * s3 - s4 + 0.5 * s5
+    y = (h00 * y0 + h * h10 * d0 + h * h * h20 * dd0
+         + h01 * y1 + h * h11 * d1 + h * h * h21 * dd1)
+    # derivative
+    g00 = -30 * s2 + 60 * s3 - 30 * s4
+    g10 = 1 - 18 * s2 + 32 * s3 - 15 * s4
+    g20 = s - 4.5 * s2 + 6 * s3 - 2.5 * s4
+    g01 = 30 * s2 - 60 * s3 + 30 * s4
+    g11 = -12 * s2 + 28 * s3 - 15 * s4
+    g21 = 1.5 * s2 - 4 * s3 + 2.5 * s4
+    yd = (g00 * y0 / h + g10 * d0 + h * g20 * dd0
+          + g01 * y1 / h + g11 * d1 + h * g21 * dd1)
+    return y, yd
+
+
+@njit(cache=True)
+def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
+    """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
+
+    Columns TRAJ_FIELDS; positions and angles in the real (unflipped) frame, ``theta_frame`` in
+    the flipped one. Returns the number of rows filled (stops at a non-ok leap or when full).
+    """
+    m = out.shape[0]
+    rec = np.empty((4096, 4))
+    half = 0.5 * q[Q_D]
+    A = q[Q_A]
+    s = q[Q_S]
+    th = theta
+    thd = theta_dot
+    ta = tau % TWO_PI
+    t_real = 0.0  # real time at the current release
+    y_base = 0.0  # tip height at the current release
+    sign = 1.0
+    k = 0  # next sample index
+    for i in range(n_leaps):
+        r = _leap(th, thd, ta, q, rec)
+        st = r[8]
+        tf = r[4]
+        if st != OK:
+            break
+        # flight samples: t in [t_real, t_real + tf)
+        hc, cx0, cy0, vx0, vy0 = flight_state(ta, th, thd, q)
+        while k < m and k * dt < t_real + tf:
+            tt = ta + (k * dt - t_real)
+            p = flight_points(tt, ta, th, hc, cx0, cy0, vx0, vy0, q)
+            phi = A * math.sin(tt)
+            out[k, 0] = k * dt
+            out[k, 1] = sign * p[0]
+            out[k, 2] = sign * p[1]
+            out[k, 3] = sign * phi
+            out[k, 4] = sign * p[4]
+            out[k, 5] = y_base + p[5]
+            out[k, 6] = sign * p[6]
+            out[k, 7] = y_base + p[7]
+            out[k, 8] = sign * p[8]
+            out[k, 9] = y_base + p[9]
+            out[k, 10] = math.nan
+            out[k, 11] = i
+            out[k, 12] = 0.0
+            out[k, 13] = p[0]
+            k += 1
+        y_base += r[3]
+        sign = -sign
+        t_land_real = t_real + tf
+        t_land = r[10]
+        nrec = r[13]
+        ts = r[5]
+        j = 0
+        while k < m and k * dt < t_land_real + ts:
+            tt = t_land + (k * dt - t_land_real)
+            while j < nrec - 2 and rec[j + 1, 0] < tt:
+                j += 1
+            if nrec >= 2:
+                y, yd = _hermite5(tt, rec[j, 0], rec[j + 1, 0], rec[j, 1], rec[j, 2], rec[j, 3],
+                                  rec[j + 1, 1], rec[j + 1, 2], rec[j + 1, 3])
+            else:
+                y, yd = rec[0, 1], rec[0, 2]
+            ydd = stance_accel(tt, y, yd, q)
+            lam, _lt = wall_force(tt, y, yd, ydd, q)
+            jx, jy, bx, by = stance_points(tt, y, q)
+            phi = A * math.sin(tt)
+            out[k, 0] = k * dt
+            out[k, 1] = sign * y
+            out[k, 2] = sign * yd
+            out[k, 3] = sign * phi
+            out[k, 4] = sign * half
+            out[k, 5] = y_base
+            out[k, 6] = sign * (half + jx)
+            out[k, 7] = y_base + jy
+            out[k, 8] = sign * (half + bx)
+            out[k, 9] = y_base + by
+            out[k, 10] = lam
+            out[k, 11] = i
+            out[k, 12] = 1.0
+            out[k, 13] = y
+            k += 1
+        t_real = t_land_real + ts
+        th = r[0]
+        thd = r[1]
+        ta = r[2]
+        if k >= m:
+            break
+    return k

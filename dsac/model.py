@@ -1,0 +1,196 @@
+"""Public, documented API over the numba kernels: one leap, N leaps, trajectories.
+
+>>> from dsac import Model
+>>> m = Model()                       # Table I, MODEL.md's default reading, release "paper"
+>>> r = m.leap(-0.3874, 0.3713)
+>>> round(r.climb, 7), r.status
+(0.7731509, 'ok')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import kernels as K
+from .params import (
+    FLAGS,
+    STATUSES,
+    Options,
+    Params,
+    Physical,
+    Reading,
+    flag_names,
+    pack,
+)
+
+
+@dataclass(frozen=True)
+class LeapResult:
+    """Outputs of one Poincaré map (MODEL.md §6-§7)."""
+
+    theta: float
+    theta_dot: float
+    tau: float
+    climb: float
+    flight_time: float
+    stance_time: float
+    max_lambda_n: float
+    friction_demand: float
+    status: str
+    flags: list[str]
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "theta": self.theta,
+            "theta_dot": self.theta_dot,
+            "tau": self.tau,
+            "climb": self.climb,
+            "flight_time": self.flight_time,
+            "stance_time": self.stance_time,
+            "max_lambda_n": self.max_lambda_n,
+            "friction_demand": self.friction_demand,
+            "status": self.status,
+            "flags": list(self.flags),
+        }
+
+
+@dataclass(frozen=True)
+class Model:
+    """One DSAC: nondimensional parameters, a model reading and solver options.
+
+    ``Model.from_physical(Physical(...), A=...)`` builds one from footnote 1's SI set.
+    """
+
+    params: Params = field(default_factory=Params)
+    reading: Reading = field(default_factory=Reading)
+    options: Options = field(default_factory=Options)
+    physical: Physical | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_q", pack(self.params, self.reading, self.options))
+
+    # -- construction ---------------------------------------------------------------------
+    @classmethod
+    def from_physical(cls, physical: Physical, A: float = 0.8, reading: Reading | None = None,
+                      options: Options | None = None) -> Model:
+        return cls(physical.to_params(A), reading or Reading(), options or Options(), physical)
+
+    def replace(self, **kw: Any) -> Model:
+        """A copy with some parameters, reading fields or options changed (by name).
+
+        ``omega`` (rad/s) is accepted and converted to ``gamma`` with the physical set's g and
+        d_wall (footnote 1's if none is attached).
+        """
+        pk, rk, ok = {}, {}, {}
+        phys = self.physical
+        for k, v in kw.items():
+            if k == "omega":
+                phys = (phys or Physical()).replace(omega=v)
+                pk["gamma"] = phys.g / (phys.d_wall * phys.omega**2)
+            elif k in Params.__dataclass_fields__:
+                pk[k] = v
+            elif k in Reading.__dataclass_fields__:
+                rk[k] = v
+            elif k in Options.__dataclass_fields__:
+                ok[k] = v
+            else:
+                raise KeyError(f"unknown model field {k!r}")
+        return Model(self.params.replace(**pk), self.reading.replace(**rk),
+                     self.options.replace(**ok), phys)
+
+    @property
+    def q(self) -> np.ndarray:
+        """The kernel parameter vector (read-only copy)."""
+        return self._q.copy()  # type: ignore[attr-defined]
+
+    @property
+    def state_dim(self) -> int:
+        """2 for release "paper" (theta, theta'), 3 for "contact" (theta, theta', tau)."""
+        return 2 if self.reading.release == "paper" else 3
+
+    @property
+    def omega(self) -> float:
+        """Drive frequency in rad/s implied by gamma and the physical set's g and d_wall."""
+        phys = self.physical or Physical()
+        return math.sqrt(phys.g / (phys.d_wall * self.params.gamma))
+
+    def describe(self) -> dict[str, Any]:
+        """Everything that defines the numbers: for NetCDF attributes and JSON output."""
+        d: dict[str, Any] = {}
+        d.update(self.params.as_dict())
+        d.update(self.reading.as_dict())
+        d.update(self.options.as_dict())
+        return d
+
+    # -- one leap ------------------------------------------------------------------------
+    def leap(self, theta: float, theta_dot: float, tau: float = 0.0) -> LeapResult:
+        """One Poincaré map from a release at frame phase ``tau`` (MODEL.md §6)."""
+        r = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
+        return LeapResult(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
+                          STATUSES[r[8]], flag_names(r[9]))
+
+    def map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
+        """P(z) as an array of the map's dimension; returns (P(z), climb, status code).
+
+        For release "paper" z = (theta, theta'), tau = 0; for "contact" z = (theta, theta', tau).
+        A failed leap gives NaNs with its status code; it never raises.
+        """
+        tau = float(z[2]) if len(z) > 2 else 0.0
+        th, thd, ta, climb, st = K.map_kernel(float(z[0]), float(z[1]), tau, self._q)  # type: ignore
+        if self.state_dim == 2:
+            return np.array([th, thd]), climb, st
+        return np.array([th, thd, ta]), climb, st
+
+    # -- N leaps ---------------------------------------------------------------------------
+    def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100) -> dict[str, np.ndarray]:
+        """N leaps without Python in the loop: arrays of every leap output.
+
+        Keys: ``K.LEAP_FIELDS`` plus ``status`` (int codes, ``STATUSES``), ``flags`` (bits,
+        ``FLAGS``) and ``n_ok``. The state arrays hold the state *after* each leap.
+        """
+        if n < 1:
+            raise ValueError(f"n = {n} must be >= 1")
+        vals, status, flags, n_ok = K.iterate_kernel(float(theta), float(theta_dot), float(tau),
+                                                     self._q, int(n))  # type: ignore
+        out = {name: vals[:, i] for i, name in enumerate(K.LEAP_FIELDS)}
+        out["status"] = status
+        out["flags"] = flags
+        out["n_ok"] = np.int64(n_ok)
+        return out
+
+    def trajectory(self, theta: float, theta_dot: float, tau: float = 0.0, n_leaps: int = 1,
+                   dt: float = 0.01) -> dict[str, np.ndarray]:
+        """The motion sampled on a uniform real-time grid ``t = k dt`` across ``n_leaps`` leaps.
+
+        Keys ``K.TRAJ_FIELDS``: real-frame angles and positions (x of tip, joint, body; y with
+        the climb accumulated), ``lambda_n`` (NaN in flight), ``leap`` index, ``stance`` (1 in
+        stance), ``theta_frame`` (the flipped frame's theta). ``release_t``, ``release_theta``,
+        ``release_theta_dot`` give the Poincaré points (real frame) at each release.
+        """
+        if not (dt > 0 and math.isfinite(dt)):
+            raise ValueError(f"dt = {dt} must be a positive finite number")
+        it = self.iterate(theta, theta_dot, tau, n_leaps)
+        n_ok = int(it["n_ok"])
+        total = float(it["t_release"][n_ok - 1]) if n_ok else 0.0
+        m = int(math.floor(total / dt)) + 1 if n_ok else 0
+        out = np.full((max(m, 1), K.NTF), np.nan)
+        rows = K.sample_kernel(float(theta), float(theta_dot), float(tau), self._q, n_ok, dt, out)  # type: ignore
+        out = out[:rows]
+        res = {name: out[:, i] for i, name in enumerate(K.TRAJ_FIELDS)}
+        sign = (-1.0) ** np.arange(1, n_ok + 1)
+        res["release_t"] = np.concatenate([[0.0], it["t_release"][:n_ok]])
+        res["release_theta"] = np.concatenate([[theta], sign * it["theta"][:n_ok]])
+        res["release_theta_dot"] = np.concatenate([[theta_dot], sign * it["theta_dot"][:n_ok]])
+        res["climb"] = it["climb"][:n_ok]
+        return res
+
+
+__all__ = ["Model", "LeapResult", "Params", "Reading", "Options", "Physical", "STATUSES", "FLAGS"]

@@ -1,0 +1,318 @@
+"""The one declaration of every DSAC parameter, model reading and solver option.
+
+Everything else (CLI flags, the workflow's config schema, NetCDF attributes) is generated from
+the tables below, so a parameter's name, unit, meaning, default and valid range live in exactly
+one place.
+
+Nondimensional units (MODEL.md §1): length ``d_wall``, mass ``m + M``, time ``1/omega``
+(``tau = omega t``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+
+
+class ParameterError(ValueError):
+    """A user-supplied value is outside its declared range (one-line message)."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    """Declaration of one scalar parameter."""
+
+    name: str
+    meaning: str
+    unit: str
+    default: float | None
+    lo: float
+    hi: float
+    lo_open: bool = True
+    hi_open: bool = False
+
+    def range_text(self) -> str:
+        lb = "(" if self.lo_open else "["
+        rb = ")" if self.hi_open else "]"
+        hi = "inf" if math.isinf(self.hi) else f"{self.hi:g}"
+        return f"{lb}{self.lo:g}, {hi}{rb}"
+
+    def check(self, value: Any, where: str = "") -> float:
+        label = f"{where}{self.name}"
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(
+                f"{label} = {value!r} is not a number; allowed range {self.range_text()}"
+            ) from None
+        if not math.isfinite(v):
+            raise ParameterError(f"{label} = {value!r} is not finite; allowed range {self.range_text()}")
+        ok_lo = v > self.lo if self.lo_open else v >= self.lo
+        ok_hi = v < self.hi if self.hi_open else v <= self.hi
+        if not (ok_lo and ok_hi):
+            raise ParameterError(f"{label} = {v:g} is out of range; allowed {self.range_text()}")
+        return v
+
+
+INF = math.inf
+
+#: Nondimensional model parameters (Table I of the paper). ``gamma`` is g/(d_wall omega^2).
+MODEL_PARAMS: dict[str, Spec] = {
+    s.name: s
+    for s in [
+        Spec("A", "amplitude of the joint angle phi(tau) = A sin(tau)", "rad", 0.8, 0.0, math.pi),
+        Spec("gamma", "nondimensional gravity g/(d_wall omega^2)", "1", 0.03486, 0.0, 100.0),
+        Spec("l_s", "link length ratio l/L (body over leg)", "1", 0.8, 0.0, 20.0),
+        Spec("m_s", "mass ratio m/(m+M) (body point mass share)", "1", 0.7, 0.0, 1.0, hi_open=True),
+        Spec("L_s", "leg length over wall gap unit L/d_wall", "1", 5.0 / 3.0, 0.0, 100.0),
+        Spec("J_Ls", "leg inertia about the joint J_L/(L^2 (m+M))", "1", 0.00355, 0.0, 10.0,
+             lo_open=False),
+    ]
+}
+
+#: Footnote 1's physical parameter set (SI units).
+PHYSICAL_PARAMS: dict[str, Spec] = {
+    s.name: s
+    for s in [
+        Spec("M", "leg mass (at the joint)", "kg", 0.3, 0.0, INF),
+        Spec("m", "body point mass", "kg", 0.7, 0.0, INF),
+        Spec("L", "leg length", "m", 0.075, 0.0, INF),
+        Spec("l", "body length", "m", 0.06, 0.0, INF),
+        Spec("J_L", "leg moment of inertia about the joint", "kg m2", 2e-5, 0.0, INF, lo_open=False),
+        Spec("omega", "angular frequency of the joint oscillation", "rad s-1", 25.0, 0.0, 10000.0),
+        Spec("g", "(effective) gravitational acceleration", "m s-2", 0.98, 0.0, INF),
+        Spec("d_wall", "length unit: half the distance of the paper's walls from the centre line",
+             "m", 0.045, 0.0, INF),
+    ]
+}
+
+#: Solver options and limits (MODEL.md §4, §6, §7).
+OPTION_PARAMS: dict[str, Spec] = {
+    s.name: s
+    for s in [
+        Spec("rtol", "relative tolerance of the stance integrator", "1", 1e-10, 1e-15, 1e-2),
+        Spec("atol", "absolute tolerance of the stance integrator", "1", 1e-12, 1e-18, 1e-2),
+        Spec("flight_limit", "longest flight before status no_wall", "1 (tau)", 4 * math.pi, 0.0, 1000.0),
+        Spec("stance_limit", "longest stance before status fall", "1 (tau)", 4 * math.pi, 0.0, 1000.0),
+        Spec("flight_grid", "step of the grid that brackets the wall hit", "1 (tau)", 0.05, 1e-5, 1.0),
+        Spec("max_step", "largest stance step", "1 (tau)", 0.5, 1e-6, 10.0),
+        Spec("blocked_depth", "how far the tip may move into the wall it leaves before the leap is "
+             "blocked (0: any motion into it, MODEL.md's literal wording)", "d_wall", 0.1, 0.0,
+             INF, lo_open=False),
+    ]
+}
+
+#: Discrete model readings (MODEL.md §2) and release rules (§6); first entry is the default.
+READINGS: dict[str, tuple[Any, ...]] = {
+    "leg": ("below", "above"),
+    "body": ("folded", "straight"),
+    "phase_sign": (1, -1),
+    "wall_gap": (1.0, 2.0),
+}
+RELEASES: tuple[str, ...] = ("paper", "contact")
+READING_MEANING = {
+    "leg": "leg hangs below its tip (alpha_L = theta + pi) or stands above it (alpha_L = theta)",
+    "body": "body folded back toward the tip (alpha_B = alpha_L + pi + s phi) or straight (alpha_L + s phi)",
+    "phase_sign": "sign s of phi in the body angle",
+    "wall_gap": "distance between the walls in d_wall",
+    "release": "paper: release at tau = 0 mod 2 pi (eq. 3); contact: when lambda_n crosses zero (eq. 2)",
+}
+
+#: Status codes of a leap (MODEL.md §7); ``flagged`` ends a leap only in strict mode,
+#: ``not_run`` marks the unused tail of an orbit that ended early.
+STATUSES: tuple[str, ...] = ("ok", "no_wall", "blocked", "fall", "nonfinite", "flagged", "not_run")
+STATUS = {name: i for i, name in enumerate(STATUSES)}
+#: Flag bits of a leap (MODEL.md §7).
+FLAGS: tuple[str, ...] = ("tension_landing", "tension_stance", "body_crosses_wall", "joint_crosses_wall",
+                          "tip_into_wall")
+FLAG = {name: 1 << i for i, name in enumerate(FLAGS)}
+
+
+def flag_names(bits: int) -> list[str]:
+    """Names of the flags set in ``bits``."""
+    return [name for name, b in FLAG.items() if int(bits) & b]
+
+
+@dataclass(frozen=True)
+class Params:
+    """Nondimensional parameters of one DSAC (Table I defaults)."""
+
+    A: float = 0.8
+    gamma: float = 0.03486
+    l_s: float = 0.8
+    m_s: float = 0.7
+    L_s: float = 5.0 / 3.0
+    J_Ls: float = 0.00355
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            object.__setattr__(self, f.name, MODEL_PARAMS[f.name].check(getattr(self, f.name)))
+
+    def replace(self, **kw: float) -> Params:
+        return replace(self, **kw)
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Reading:
+    """A model reading (MODEL.md §2) and release rule (§6); defaults are MODEL.md's."""
+
+    leg: str = "below"
+    body: str = "folded"
+    phase_sign: int = 1
+    wall_gap: float = 1.0
+    release: str = "paper"
+
+    def __post_init__(self) -> None:
+        for key in ("leg", "body"):
+            v = getattr(self, key)
+            if v not in READINGS[key]:
+                raise ParameterError(f"{key} = {v!r} is not allowed; choose one of {list(READINGS[key])}")
+        try:
+            s = int(self.phase_sign)
+        except (TypeError, ValueError):
+            s = 0
+        if s not in (1, -1) or float(self.phase_sign) != s:
+            raise ParameterError(f"phase_sign = {self.phase_sign!r} is not allowed; choose 1 or -1")
+        object.__setattr__(self, "phase_sign", s)
+        gap = Spec("wall_gap", "", "d_wall", 1.0, 0.0, 100.0).check(self.wall_gap)
+        object.__setattr__(self, "wall_gap", gap)
+        if self.release not in RELEASES:
+            raise ParameterError(f"release = {self.release!r} is not allowed; choose one of {list(RELEASES)}")
+
+    def replace(self, **kw: Any) -> Reading:
+        return replace(self, **kw)
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def label(self) -> str:
+        return f"{self.leg}/{self.body}/s={self.phase_sign:+d}/D={self.wall_gap:g}/{self.release}"
+
+
+@dataclass(frozen=True)
+class Options:
+    """Solver tolerances and limits. ``strict`` lists flags that end a leap (status flagged)."""
+
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    flight_limit: float = 4 * math.pi
+    stance_limit: float = 4 * math.pi
+    flight_grid: float = 0.05
+    max_step: float = 0.5
+    blocked_depth: float = 0.1
+    strict: tuple[str, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name == "strict":
+                continue
+            object.__setattr__(self, f.name, OPTION_PARAMS[f.name].check(getattr(self, f.name)))
+        strict = tuple(self.strict)
+        for name in strict:
+            if name not in FLAG:
+                raise ParameterError(f"strict = {name!r} is not a flag; choose from {list(FLAGS)}")
+        object.__setattr__(self, "strict", strict)
+
+    def replace(self, **kw: Any) -> Options:
+        return replace(self, **kw)
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["strict"] = list(self.strict)
+        return d
+
+
+# --- the kernel parameter vector ------------------------------------------------------------
+# Kernels take one float64 array ``q`` (never module globals: numba freezes globals).
+Q_A, Q_S, Q_A0, Q_B0, Q_MJ, Q_MB, Q_L, Q_LB, Q_J, Q_G, Q_MU, Q_D = range(12)
+Q_REL, Q_RTOL, Q_ATOL, Q_FLIM, Q_SLIM, Q_DTG, Q_STRICT, Q_HMAX, Q_BDEPTH = range(12, 21)
+Q_KA, Q_KB = 21, 22  # cos(a0), cos(b0): +-1
+NQ = 23
+
+
+def pack(params: Params | None = None, reading: Reading | None = None,
+         options: Options | None = None) -> np.ndarray:
+    """Kernel parameter vector ``q`` from validated parameters, reading and options."""
+    p = params or Params()
+    r = reading or Reading()
+    o = options or Options()
+    q = np.zeros(NQ)
+    q[Q_A] = p.A
+    q[Q_S] = r.phase_sign
+    q[Q_A0] = math.pi if r.leg == "below" else 0.0
+    q[Q_B0] = math.pi if r.body == "folded" else 0.0
+    q[Q_MJ] = 1.0 - p.m_s
+    q[Q_MB] = p.m_s
+    q[Q_L] = p.L_s
+    q[Q_LB] = p.l_s * p.L_s
+    q[Q_J] = p.J_Ls * p.L_s**2
+    q[Q_G] = p.gamma
+    q[Q_MU] = p.m_s * (1.0 - p.m_s)
+    q[Q_D] = r.wall_gap
+    q[Q_REL] = RELEASES.index(r.release)
+    q[Q_RTOL] = o.rtol
+    q[Q_ATOL] = o.atol
+    q[Q_FLIM] = o.flight_limit
+    q[Q_SLIM] = o.stance_limit
+    q[Q_DTG] = o.flight_grid
+    q[Q_STRICT] = sum(FLAG[n] for n in o.strict)
+    q[Q_HMAX] = o.max_step
+    q[Q_BDEPTH] = o.blocked_depth
+    q[Q_KA] = -1.0 if r.leg == "below" else 1.0
+    q[Q_KB] = -1.0 if r.body == "folded" else 1.0
+    return q
+
+
+# --- physical <-> nondimensional ---------------------------------------------------------------
+@dataclass(frozen=True)
+class Physical:
+    """Footnote 1's physical set (SI)."""
+
+    M: float = 0.3
+    m: float = 0.7
+    L: float = 0.075
+    l: float = 0.06
+    J_L: float = 2e-5
+    omega: float = 25.0
+    g: float = 0.98
+    d_wall: float = 0.045
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            object.__setattr__(self, f.name, PHYSICAL_PARAMS[f.name].check(getattr(self, f.name)))
+
+    def to_params(self, A: float = 0.8) -> Params:
+        """Nondimensional parameters (MODEL.md §1); reproduces Table I for the defaults."""
+        mass = self.m + self.M
+        return Params(
+            A=A,
+            gamma=self.g / (self.d_wall * self.omega**2),
+            l_s=self.l / self.L,
+            m_s=self.m / mass,
+            L_s=self.L / self.d_wall,
+            J_Ls=self.J_L / (self.L**2 * mass),
+        )
+
+    def replace(self, **kw: float) -> Physical:
+        return replace(self, **kw)
+
+    @property
+    def time_unit(self) -> float:
+        """Seconds per unit of tau (1/omega)."""
+        return 1.0 / self.omega
+
+
+def gamma_from_omega(omega: float | np.ndarray, g: float = 0.98, d_wall: float = 0.045):
+    """gamma = g/(d_wall omega^2): footnote 1's g and d_wall unless given."""
+    return g / (d_wall * np.asarray(omega, dtype=float) ** 2)
+
+
+def omega_from_gamma(gamma: float | np.ndarray, g: float = 0.98, d_wall: float = 0.045):
+    """Inverse of :func:`gamma_from_omega`."""
+    return np.sqrt(g / (d_wall * np.asarray(gamma, dtype=float)))

@@ -1,0 +1,221 @@
+"""The SciPy reference map (dsac.reference) against independent numbers.
+
+* ``shared/reference/leaps.csv``: 60 one-leap vectors made by two other implementations of
+  MODEL.md (6-D Lagrangian and closed forms), to 1e-9.
+* MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
+* A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
+  of MODEL.md §4, against the reference's own ODE right-hand sides.
+
+The CSV and §10 were produced without the "blocked" release test (see test_blocked_conflict),
+so those comparisons pass ``blocked_check="none"``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+try:
+    import dsac.reference as ref
+except ImportError:  # not installed: use the checkout this file lives in
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    import dsac.reference as ref
+
+from dsac.reference import reference_fixed_point, reference_leap, reference_map
+
+TOL = 1e-9
+PARAM_COLUMNS = ("A", "gamma", "l_s", "m_s", "L_s", "J_Ls")
+READINGS = [
+    (leg, body, s) for leg in ("below", "above") for body in ("folded", "straight") for s in (1, -1)
+]
+
+
+def _leaps_csv() -> Path | None:
+    candidates = [Path(__file__).resolve().parents[2] / "shared" / "reference" / "leaps.csv"]
+    if os.environ.get("DSAC_SHARED"):
+        candidates.append(Path(os.environ["DSAC_SHARED"]) / "reference" / "leaps.csv")
+    for path in candidates:
+        if path.is_file():
+            return path
+    return None
+
+
+def _csv_rows():
+    path = _leaps_csv()
+    if path is None:
+        reason = (
+            "reference/leaps.csv not found (looked in ../../shared/reference next to this file "
+            "and in $DSAC_SHARED/reference)"
+        )
+        return [pytest.param(None, marks=pytest.mark.skip(reason=reason), id="no-csv")]
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [pytest.param(row, id=f"{i:02d}-{row['case']}") for i, row in enumerate(rows)]
+
+
+def _row_kwargs(row) -> dict:
+    kw = {k: float(row[k]) for k in PARAM_COLUMNS}
+    kw.update(
+        leg=row["leg"],
+        body=row["body"],
+        phase_sign=int(row["phase_sign"]),
+        wall_gap=float(row["wall_gap"]),
+    )
+    return kw
+
+
+# --------------------------------------------------------------------------------------------
+# independent vectors
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("row", _csv_rows())
+def test_leaps_csv(row):
+    r = reference_leap(
+        float(row["theta0"]),
+        float(row["theta_dot0"]),
+        0.0,
+        blocked_check="none",
+        **_row_kwargs(row),
+    )
+    assert r["status"] == row["status"]
+    for mine, theirs in (
+        ("theta", "theta1"),
+        ("theta_dot", "theta_dot1"),
+        ("climb", "climb"),
+        ("flight_time", "flight_time"),
+    ):
+        assert abs(r[mine] - float(row[theirs])) <= TOL, (mine, r[mine], float(row[theirs]))
+    assert r["tau"] == 0.0
+
+
+def test_model_check_leap():
+    """MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
+    r = reference_leap(-0.3874, 0.3713, 0.0, blocked_check="none")
+    assert r["status"] == "ok"
+    assert round(r["flight_time"], 7) == 1.5500999
+    assert round(r["climb"], 7) == 0.7731509
+    assert round(r["theta"], 7) == -0.3873330
+    assert round(r["theta_dot"], 7) == 0.3714271
+    # flight, then stance to the next tau = 2 pi: landing at pi + flight_time after the flip
+    assert r["stance_time"] == pytest.approx(math.pi - r["flight_time"], abs=1e-12)
+
+
+def test_model_fixed_point():
+    """MODEL.md §10: the period-1 fixed point and its multipliers."""
+    z, jac, eig = reference_fixed_point([-0.3874, 0.3713], blocked_check="none")
+    assert np.abs(z - reference_map(z, blocked_check="none")).max() < 1e-12
+    assert round(z[0], 6) == -0.387448
+    assert round(z[1], 6) == 0.371349
+    eig = sorted(eig, key=lambda v: v.imag)
+    assert round(eig[0].real, 5) == -0.83504 and round(eig[1].real, 5) == -0.83504
+    assert round(eig[0].imag, 5) == -0.40925 and round(eig[1].imag, 5) == 0.40925
+    assert round(abs(eig[0]), 5) == 0.92993
+    assert jac.shape == (2, 2)
+    climb = reference_leap(*z, blocked_check="none")["climb"]
+    assert abs(climb - 0.7731) < 1e-4  # MODEL.md prints 0.7731 for 0.773175 (truncated)
+
+
+# --------------------------------------------------------------------------------------------
+# the reference's equations against independent derivations
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize(("leg", "body", "s"), READINGS)
+def test_stance_equation_symbolic(leg, body, s):
+    """MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
+    sp = pytest.importorskip("sympy")
+    A, gamma, l_s, m_s, L_s, J_Ls = 0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355
+    p = ref._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
+
+    t = sp.symbols("t")
+    th = sp.Function("theta")(t)
+    phi = A * sp.sin(t)
+    aL = th + (sp.pi if leg == "below" else 0)
+    aB = aL + (sp.pi if body == "folded" else 0) + s * phi
+    Jp = sp.Matrix([-p.L * sp.sin(aL), p.L * sp.cos(aL)])
+    Bp = Jp + sp.Matrix([-p.l * sp.sin(aB), p.l * sp.cos(aB)])
+    Jd, Bd = Jp.diff(t), Bp.diff(t)
+    T = (p.M * Jd.dot(Jd) + p.J * th.diff(t) ** 2 + p.m * Bd.dot(Bd)) / 2
+    V = p.g * (p.M * Jp[1] + p.m * Bp[1])
+    Lag = T - V
+    el = sp.diff(Lag.diff(th.diff(t)), t) - Lag.diff(th)
+    q, qd, qdd = sp.symbols("q qd qdd")
+    el = el.subs(th.diff(t, 2), qdd).subs(th.diff(t), qd).subs(th, q)
+    # the equation is linear in theta'': el = a qdd + b
+    a, b = el.diff(qdd), el.subs(qdd, 0)
+    fa, fb = (sp.lambdify((t, q, qd), e, "math") for e in (a, b))
+
+    def f(*x):
+        return -fb(*x) / fa(*x)
+
+    rng = np.random.default_rng(7)
+    for tau, theta, theta_dot in rng.uniform([0, -1.5, -2], [2 * math.pi, 1.5, 2], (5, 3)):
+        assert ref._stance_theta_ddot(p, tau, theta, theta_dot) == pytest.approx(
+            f(tau, theta, theta_dot), rel=1e-11, abs=1e-13
+        )
+
+
+def test_flight_against_closed_form():
+    """The ODE flight (and its wall event) agrees with MODEL.md §4's closed form."""
+    p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
+    theta0, theta_dot0, tau0 = -0.3874, 0.3713, 0.0
+    y0 = ref._release_state(p, theta0, theta_dot0, tau0)
+    assert np.abs(ref._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
+    tau1, y1 = ref._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+
+    dt = tau1 - tau0
+    k = p.J + p.mu * p.l**2
+    H_c = p.J * theta_dot0 + p.mu * p.l**2 * (theta_dot0 + p.s * p.A * math.cos(tau0))
+    theta1 = theta0 + (H_c * dt - p.mu * p.l**2 * p.s * p.A * (math.sin(tau1) - math.sin(tau0))) / k
+    C1 = y0[0:2] + y0[2:4] * dt - np.array([0.0, 0.5 * p.g * dt**2])
+    assert y1[4] == pytest.approx(theta1, abs=1e-11)
+    assert np.abs(y1[0:2] - C1).max() < 1e-11
+    H_c1 = p.J * y1[5] + p.mu * p.l**2 * (y1[5] + p.s * p.A * math.cos(tau1))
+    assert H_c1 == pytest.approx(H_c, abs=1e-11)
+    assert ref._flight_tip(p, tau1, y1)[0] == pytest.approx(-0.5, abs=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# behaviour of the reference
+# --------------------------------------------------------------------------------------------
+def test_blocked_conflict():
+    """Documents a conflict in the spec: at the §10 gait the paper-release tip accelerates
+    into the wall it leaves (the wall still pushes, lambda_n < 0), so the literal MODEL.md §7
+    "blocked" test ends the very leaps that §10 and leaps.csv report as ok."""
+    theta, theta_dot = -0.387448, 0.371349
+    p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
+    y0 = ref._release_state(p, theta, theta_dot, 0.0)
+    assert ref._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
+    assert ref._lambda_n(p, 0.0, theta, theta_dot) == pytest.approx(-0.390, abs=1e-3)
+    assert reference_leap(theta, theta_dot)["status"] == "blocked"
+    assert reference_leap(theta, theta_dot, blocked_check="none")["status"] == "ok"
+
+
+def test_contact_release():
+    """release="contact" at the gait: lambda_n crosses zero ~0.35 rad after tau = 2 pi (§6)."""
+    r = reference_leap(-0.387448, 0.371349, release="contact", blocked_check="none")
+    assert r["status"] == "ok"
+    assert 0.3 < r["tau"] < 0.4
+    assert abs(r["max_lambda_n"]) < 1e-9  # the stance ends at lambda_n = 0, its largest value
+    # lambda_n = 0 at release leaves only the tangential force: this release is not blocked
+    r2 = reference_leap(r["theta"], r["theta_dot"], r["tau"], release="contact")
+    assert r2["status"] == "ok"
+
+
+def test_statuses_and_bad_input():
+    z = (-0.387448, 0.371349)
+    assert reference_leap(*z, blocked_check="none", flight_limit=1.0)["status"] == "no_wall"
+    assert reference_leap(*z, blocked_check="none", stance_limit=1.0)["status"] == "fall"
+    fall = reference_leap(*z, blocked_check="none", release="contact", stance_limit=0.1)
+    assert fall["status"] == "fall"
+    assert reference_leap(math.nan, 0.3)["status"] == "nonfinite"
+    assert np.isnan(reference_map([math.nan, 0.0])).all()
+    with pytest.raises(ValueError):
+        reference_leap(*z, leg="sideways")
+    with pytest.raises(ValueError):
+        reference_leap(*z, release="sometimes")
+    with pytest.raises(ValueError):
+        reference_map(z, release="contact")
