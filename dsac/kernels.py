@@ -41,7 +41,9 @@ from .params import (
     Q_LB,
     Q_MB,
     Q_MJ,
+    NQ,
     Q_MU,
+    Q_NTAB,
     Q_REL,
     Q_RTOL,
     Q_S,
@@ -60,7 +62,7 @@ _A = _rk.A
 _B = _rk.B
 _E3 = _rk.E3
 _E5 = _rk.E5
-_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 6.0  # step growth capped at 6 as in Hairer's DOP853
 _ERR_EXP = -1.0 / 8.0  # DOP853: error estimator of order 7
 _MAX_STEPS = 100000
 _WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
@@ -117,6 +119,112 @@ def _stance_terms(tau, theta, theta_dot, q):
 def stance_accel(tau, theta, theta_dot, q):
     """theta'' in stance (MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
     return _stance_terms(tau, theta, theta_dot, q)[0]
+
+
+# ----------------------------------------------------------------------------- coefficient table
+# theta'' = a(tau) theta' + b(tau) + G1(tau) sin(theta) + G2(tau) cos(theta): the four
+# coefficients depend on time only (phi is imposed). A table of local polynomials of them
+# (256 intervals of [0, 2 pi), degree 7, fitted at Chebyshev nodes), built once per parameter
+# vector and appended to q, replaces 4 of the 6 transcendental calls of each RK stage and the
+# division by I_P. Accuracy ~1e-15 (tests/test_kernels.py); q without a table (Q_NTAB = 0)
+# evaluates the coefficients directly.
+NTAB_INTERVALS = 256
+NCHEB = 8  # _table_coefficients is written out for degree 7
+_CHEB_X = np.cos(np.pi * (np.arange(NCHEB) + 0.5) / NCHEB)
+_CHEB_T = np.cos(np.pi * np.outer(np.arange(NCHEB), np.arange(NCHEB) + 0.5) / NCHEB) * (2.0 / NCHEB)
+_CHEB_T[0, :] *= 0.5
+# Chebyshev -> monomial coefficients on [-1, 1]: column j holds T_j's monomial coefficients
+_C2M = np.zeros((NCHEB, NCHEB))
+for _j in range(NCHEB):
+    _m = np.polynomial.chebyshev.cheb2poly(np.eye(NCHEB)[_j])
+    _C2M[: len(_m), _j] = _m
+_FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
+
+
+@njit(cache=True)
+def time_coefficients(tau, q):
+    """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
+    A = q[Q_A]
+    s = q[Q_S]
+    ka = q[Q_KA]
+    kb = q[Q_KB]
+    mj = q[Q_MJ]
+    mb = q[Q_MB]
+    L = q[Q_L]
+    l = q[Q_LB]
+    phi = A * math.sin(tau)
+    phid = A * math.cos(tau)
+    phidd = -phi
+    sp = math.sin(phi)
+    cp = math.cos(phi)
+    c = kb * cp
+    c_phi = -kb * sp
+    mLl = mb * L * l
+    inv = 1.0 / ((mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c)
+    a = -2.0 * mLl * c_phi * phid * inv
+    b = (-mLl * s * c_phi * phid * phid - mb * (l * l + L * l * c) * s * phidd) * inv
+    g1 = q[Q_G] * ka * ((mj + mb) * L + mb * l * kb * cp) * inv
+    g2 = q[Q_G] * ka * mb * l * kb * s * sp * inv
+    return a, b, g1, g2
+
+
+@njit(cache=True)
+def build_table(q):
+    """q with the polynomial table of :func:`time_coefficients` appended (Q_NTAB set)."""
+    n = NTAB_INTERVALS
+    out = np.empty(NQ + n * 4 * NCHEB)
+    out[:NQ] = q[:NQ]
+    out[Q_NTAB] = n
+    w = TWO_PI / n
+    vals = np.empty((4, NCHEB))
+    for i in range(n):
+        for k in range(NCHEB):
+            tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
+            a, b, g1, g2 = time_coefficients(tau, q)
+            vals[0, k] = a
+            vals[1, k] = b
+            vals[2, k] = g1
+            vals[3, k] = g2
+        for f in range(4):
+            for j in range(NCHEB):
+                acc = 0.0
+                for k in range(NCHEB):
+                    acc += _FIT[j, k] * vals[f, k]
+                out[NQ + (i * NCHEB + j) * 4 + f] = acc
+    return out
+
+
+@njit(cache=True)
+def _table_coefficients(tau, q):
+    n = q[Q_NTAB]
+    x = (tau - TWO_PI * math.floor(tau / TWO_PI)) * (n / TWO_PI)  # (float % is slow in numba)
+    fi = math.floor(x)
+    if fi >= n:
+        fi = n - 1.0
+    u = 2.0 * (x - fi) - 1.0
+    u2 = u * u
+    u4 = u2 * u2
+    o = NQ + int(fi) * 4 * NCHEB
+    # Estrin's scheme (degree 7 = NCHEB - 1, four polynomials interleaved, coefficient j of
+    # polynomial f at o + 4 j + f): half the latency of Horner
+    ra = ((q[o + 0] + q[o + 4] * u) + u2 * (q[o + 8] + q[o + 12] * u)
+          + u4 * ((q[o + 16] + q[o + 20] * u) + u2 * (q[o + 24] + q[o + 28] * u)))
+    rb = ((q[o + 1] + q[o + 5] * u) + u2 * (q[o + 9] + q[o + 13] * u)
+          + u4 * ((q[o + 17] + q[o + 21] * u) + u2 * (q[o + 25] + q[o + 29] * u)))
+    rc = ((q[o + 2] + q[o + 6] * u) + u2 * (q[o + 10] + q[o + 14] * u)
+          + u4 * ((q[o + 18] + q[o + 22] * u) + u2 * (q[o + 26] + q[o + 30] * u)))
+    rd = ((q[o + 3] + q[o + 7] * u) + u2 * (q[o + 11] + q[o + 15] * u)
+          + u4 * ((q[o + 19] + q[o + 23] * u) + u2 * (q[o + 27] + q[o + 31] * u)))
+    return ra, rb, rc, rd
+
+
+@njit(cache=True)
+def _stage_accel(tau, theta, theta_dot, q):
+    """theta'' for an RK stage: from the coefficient table when q carries one."""
+    if q[Q_NTAB] == 0.0:
+        return stance_accel(tau, theta, theta_dot, q)
+    a, b, g1, g2 = _table_coefficients(tau, q)
+    return a * theta_dot + b + g1 * math.sin(theta) + g2 * math.cos(theta)
 
 
 @njit(cache=True)
@@ -359,37 +467,79 @@ def flight(tau0, theta0, theta_dot0, q):
 
 
 # ----------------------------------------------------------------------------- DOP853 stance
+# <rk-step> (generated by tools/gen_rk_step.py; do not edit by hand)
 @njit(cache=True)
 def _rk_step(t, y0, y1, f1, h, q, K):
-    """One DOP853 step of (theta, theta') from t with derivative (y1, f1). Fills K (13 x 2).
+    """One DOP853 step of (theta, theta') from t with derivative (y1, f1); fills K (13 x 2).
 
-    Returns (theta, theta', theta'', lambda_n, lambda_t, crossing flags) at t + h.
-    """
-    K[0, 0] = y1
-    K[0, 1] = f1
-    for s in range(1, 12):
-        d0 = 0.0
-        d1 = 0.0
-        for j in range(s):
-            a = _A[s, j]
-            if a != 0.0:
-                d0 += a * K[j, 0]
-                d1 += a * K[j, 1]
-        ya = y0 + h * d0
-        yb = y1 + h * d1
-        K[s, 0] = yb
-        K[s, 1] = stance_accel(t + _C[s] * h, ya, yb, q)
-    d0 = 0.0
-    d1 = 0.0
-    for j in range(12):
-        d0 += _B[j] * K[j, 0]
-        d1 += _B[j] * K[j, 1]
-    yn0 = y0 + h * d0
-    yn1 = y1 + h * d1
+    Stages unrolled, coefficients inline (generated by tools/gen_rk_step.py). Returns
+    (theta, theta', theta'', lambda_n, lambda_t, crossing flags) at t + h."""
+    v0 = y1
+    k0 = f1
+    v1 = y1 + h * (0.05260015195876773 * k0)
+    p1 = y0 + h * (0.05260015195876773 * v0)
+    k1 = _stage_accel(t + 0.05260015195876773 * h, p1, v1, q)
+    v2 = y1 + h * (0.0197250569845379 * k0 + 0.0591751709536137 * k1)
+    p2 = y0 + h * (0.0197250569845379 * v0 + 0.0591751709536137 * v1)
+    k2 = _stage_accel(t + 0.0789002279381516 * h, p2, v2, q)
+    v3 = y1 + h * (0.02958758547680685 * k0 + 0.08876275643042054 * k2)
+    p3 = y0 + h * (0.02958758547680685 * v0 + 0.08876275643042054 * v2)
+    k3 = _stage_accel(t + 0.1183503419072274 * h, p3, v3, q)
+    v4 = y1 + h * (0.2413651341592667 * k0 + -0.8845494793282861 * k2 + 0.924834003261792 * k3)
+    p4 = y0 + h * (0.2413651341592667 * v0 + -0.8845494793282861 * v2 + 0.924834003261792 * v3)
+    k4 = _stage_accel(t + 0.2816496580927726 * h, p4, v4, q)
+    v5 = y1 + h * (0.037037037037037035 * k0 + 0.17082860872947386 * k3 + 0.12546768756682242 * k4)
+    p5 = y0 + h * (0.037037037037037035 * v0 + 0.17082860872947386 * v3 + 0.12546768756682242 * v4)
+    k5 = _stage_accel(t + 0.3333333333333333 * h, p5, v5, q)
+    v6 = y1 + h * (0.037109375 * k0 + 0.17025221101954405 * k3 + 0.06021653898045596 * k4 + -0.017578125 * k5)
+    p6 = y0 + h * (0.037109375 * v0 + 0.17025221101954405 * v3 + 0.06021653898045596 * v4 + -0.017578125 * v5)
+    k6 = _stage_accel(t + 0.25 * h, p6, v6, q)
+    v7 = y1 + h * (0.03709200011850479 * k0 + 0.17038392571223998 * k3 + 0.10726203044637328 * k4 + -0.015319437748624402 * k5 + 0.008273789163814023 * k6)
+    p7 = y0 + h * (0.03709200011850479 * v0 + 0.17038392571223998 * v3 + 0.10726203044637328 * v4 + -0.015319437748624402 * v5 + 0.008273789163814023 * v6)
+    k7 = _stage_accel(t + 0.3076923076923077 * h, p7, v7, q)
+    v8 = y1 + h * (0.6241109587160757 * k0 + -3.3608926294469414 * k3 + -0.868219346841726 * k4 + 27.59209969944671 * k5 + 20.154067550477894 * k6 + -43.48988418106996 * k7)
+    p8 = y0 + h * (0.6241109587160757 * v0 + -3.3608926294469414 * v3 + -0.868219346841726 * v4 + 27.59209969944671 * v5 + 20.154067550477894 * v6 + -43.48988418106996 * v7)
+    k8 = _stage_accel(t + 0.6512820512820513 * h, p8, v8, q)
+    v9 = y1 + h * (0.47766253643826434 * k0 + -2.4881146199716677 * k3 + -0.590290826836843 * k4 + 21.230051448181193 * k5 + 15.279233632882423 * k6 + -33.28821096898486 * k7 + -0.020331201708508627 * k8)
+    p9 = y0 + h * (0.47766253643826434 * v0 + -2.4881146199716677 * v3 + -0.590290826836843 * v4 + 21.230051448181193 * v5 + 15.279233632882423 * v6 + -33.28821096898486 * v7 + -0.020331201708508627 * v8)
+    k9 = _stage_accel(t + 0.6 * h, p9, v9, q)
+    v10 = y1 + h * (-0.9371424300859873 * k0 + 5.186372428844064 * k3 + 1.0914373489967295 * k4 + -8.149787010746927 * k5 + -18.52006565999696 * k6 + 22.739487099350505 * k7 + 2.4936055526796523 * k8 + -3.0467644718982196 * k9)
+    p10 = y0 + h * (-0.9371424300859873 * v0 + 5.186372428844064 * v3 + 1.0914373489967295 * v4 + -8.149787010746927 * v5 + -18.52006565999696 * v6 + 22.739487099350505 * v7 + 2.4936055526796523 * v8 + -3.0467644718982196 * v9)
+    k10 = _stage_accel(t + 0.8571428571428571 * h, p10, v10, q)
+    v11 = y1 + h * (2.273310147516538 * k0 + -10.53449546673725 * k3 + -2.0008720582248625 * k4 + -17.9589318631188 * k5 + 27.94888452941996 * k6 + -2.8589982771350235 * k7 + -8.87285693353063 * k8 + 12.360567175794303 * k9 + 0.6433927460157636 * k10)
+    p11 = y0 + h * (2.273310147516538 * v0 + -10.53449546673725 * v3 + -2.0008720582248625 * v4 + -17.9589318631188 * v5 + 27.94888452941996 * v6 + -2.8589982771350235 * v7 + -8.87285693353063 * v8 + 12.360567175794303 * v9 + 0.6433927460157636 * v10)
+    k11 = _stage_accel(t + 1.0 * h, p11, v11, q)
+    yn0 = y0 + h * (0.054293734116568765 * v0 + 4.450312892752409 * v5 + 1.8915178993145003 * v6 + -5.801203960010585 * v7 + 0.3111643669578199 * v8 + -0.1521609496625161 * v9 + 0.20136540080403034 * v10 + 0.04471061572777259 * v11)
+    yn1 = y1 + h * (0.054293734116568765 * k0 + 4.450312892752409 * k5 + 1.8915178993145003 * k6 + -5.801203960010585 * k7 + 0.3111643669578199 * k8 + -0.1521609496625161 * k9 + 0.20136540080403034 * k10 + 0.04471061572777259 * k11)
     fn, lam, lt, fl = _stance_observe(t + h, yn0, yn1, q)
+    K[0, 0] = v0
+    K[0, 1] = k0
+    K[1, 0] = v1
+    K[1, 1] = k1
+    K[2, 0] = v2
+    K[2, 1] = k2
+    K[3, 0] = v3
+    K[3, 1] = k3
+    K[4, 0] = v4
+    K[4, 1] = k4
+    K[5, 0] = v5
+    K[5, 1] = k5
+    K[6, 0] = v6
+    K[6, 1] = k6
+    K[7, 0] = v7
+    K[7, 1] = k7
+    K[8, 0] = v8
+    K[8, 1] = k8
+    K[9, 0] = v9
+    K[9, 1] = k9
+    K[10, 0] = v10
+    K[10, 1] = k10
+    K[11, 0] = v11
+    K[11, 1] = k11
     K[12, 0] = yn1
     K[12, 1] = fn
     return yn0, yn1, fn, lam, lt, fl
+# </rk-step>
 
 
 @njit(cache=True)
@@ -432,7 +582,9 @@ def _initial_step(t, y0, y1, f1, q):
         h1 = max(1e-6, h0 * 1e-3)
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1)
+    # Hairer's estimate is conservative for this smooth forced pendulum: x3 saves the usual
+    # rejected second step (benchmarks/README.md: 20 -> 18.5 RK steps per leap at rtol 1e-10)
+    return 3.0 * min(100.0 * h0, h1)
 
 
 @njit(cache=True)

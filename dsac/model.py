@@ -75,7 +75,8 @@ class Model:
     physical: Physical | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_q", pack(self.params, self.reading, self.options))
+        q = K.build_table(pack(self.params, self.reading, self.options))
+        object.__setattr__(self, "_q", q)
 
     # -- construction ---------------------------------------------------------------------
     @classmethod

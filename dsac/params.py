@@ -33,6 +33,7 @@ class Spec:
     hi: float
     lo_open: bool = True
     hi_open: bool = False
+    allow_inf: bool = False  # +inf is a meaningful value ("never")
 
     def range_text(self) -> str:
         lb = "(" if self.lo_open else "["
@@ -48,7 +49,7 @@ class Spec:
             raise ParameterError(
                 f"{label} = {value!r} is not a number; allowed range {self.range_text()}"
             ) from None
-        if not math.isfinite(v):
+        if not math.isfinite(v) and not (self.allow_inf and v == math.inf):
             raise ParameterError(f"{label} = {value!r} is not finite; allowed range {self.range_text()}")
         ok_lo = v > self.lo if self.lo_open else v >= self.lo
         ok_hi = v < self.hi if self.hi_open else v <= self.hi
@@ -100,8 +101,8 @@ OPTION_PARAMS: dict[str, Spec] = {
         Spec("flight_grid", "step of the grid that brackets the wall hit", "1 (tau)", 0.05, 1e-5, 1.0),
         Spec("max_step", "largest stance step", "1 (tau)", 0.5, 1e-6, 10.0),
         Spec("blocked_depth", "how far the tip may move into the wall it leaves before the leap is "
-             "blocked (0: any motion into it, MODEL.md's literal wording)", "d_wall", 0.1, 0.0,
-             INF, lo_open=False),
+             "blocked (0: any motion into it, MODEL.md's literal wording; inf: never)", "d_wall",
+             0.1, 0.0, INF, lo_open=False, allow_inf=True),
     ]
 }
 
@@ -233,7 +234,8 @@ class Options:
 Q_A, Q_S, Q_A0, Q_B0, Q_MJ, Q_MB, Q_L, Q_LB, Q_J, Q_G, Q_MU, Q_D = range(12)
 Q_REL, Q_RTOL, Q_ATOL, Q_FLIM, Q_SLIM, Q_DTG, Q_STRICT, Q_HMAX, Q_BDEPTH = range(12, 21)
 Q_KA, Q_KB = 21, 22  # cos(a0), cos(b0): +-1
-NQ = 23
+Q_NTAB = 23  # intervals of the stance coefficient table appended after NQ (0: none)
+NQ = 24
 
 
 def pack(params: Params | None = None, reading: Reading | None = None,

@@ -1,0 +1,140 @@
+"""One leap and one fixed-point solve: numba kernels vs the plain SciPy reference, side by side.
+
+Run: ``.venv/bin/python benchmarks/leap.py [--states 1000] [--scipy-states 1000]``.
+Prints µs/leap for both on the same states (after warm-up), their ratio, the largest state
+difference, the Newton solve at Table I for both, the JIT/warm-cache start-up and peak memory.
+Numbers, not assertions: nothing here is a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import math
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from dsac import Model, Options
+from dsac.reference import reference_fixed_point, reference_leap
+
+TABLE_I = dict(A=0.8, gamma=0.03486, l_s=0.8, m_s=0.7, L_s=5 / 3, J_Ls=0.00355)
+Z_STAR = (-0.387448, 0.371349)
+
+
+def _ref_kw(rtol: float, atol: float) -> dict:
+    kw = dict(TABLE_I, rtol=rtol, atol=atol)
+    params = inspect.signature(reference_leap).parameters
+    if "blocked_depth" in params:
+        kw["blocked_depth"] = 1e6  # never blocked, as the numba side
+    elif "blocked_check" in params:
+        kw["blocked_check"] = "none"
+    return kw
+
+
+def states(n: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.array(Z_STAR) + rng.normal(scale=[0.03, 0.03], size=(n, 2))
+
+
+def time_numba(model: Model, z: np.ndarray, repeat: int = 3) -> tuple[float, np.ndarray]:
+    from dsac.kernels import leap_kernel
+
+    q = model.q
+    out = np.empty((len(z), 2))
+    best = math.inf
+    leap_kernel(z[0, 0], z[0, 1], 0.0, q)  # warm-up
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for i in range(len(z)):
+            r = leap_kernel(z[i, 0], z[i, 1], 0.0, q)
+            out[i, 0] = r[0]
+            out[i, 1] = r[1]
+        best = min(best, time.perf_counter() - t0)
+    return best / len(z), out
+
+
+def time_iterate(model: Model, n: int = 20000) -> float:
+    model.iterate(*Z_STAR, n=10)
+    t0 = time.perf_counter()
+    model.iterate(*Z_STAR, n=n)
+    return (time.perf_counter() - t0) / n
+
+
+def time_scipy(z: np.ndarray, rtol: float, atol: float) -> tuple[float, np.ndarray]:
+    kw = _ref_kw(rtol, atol)
+    reference_leap(z[0, 0], z[0, 1], **kw)
+    out = np.empty((len(z), 2))
+    t0 = time.perf_counter()
+    for i in range(len(z)):
+        r = reference_leap(z[i, 0], z[i, 1], **kw)
+        out[i] = r["theta"], r["theta_dot"]
+    return (time.perf_counter() - t0) / len(z), out
+
+
+def startup() -> float:
+    """Wall time of `dsac leap` in a fresh process (warm numba cache)."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "dsac.cli", "leap", "--theta", "-0.3874",
+                    "--theta-dot", "0.3713", "--json"], check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--states", type=int, default=1000)
+    ap.add_argument("--scipy-states", type=int, default=1000)
+    ap.add_argument("--rtol", type=float, default=1e-10)
+    ap.add_argument("--atol", type=float, default=1e-12)
+    a = ap.parse_args()
+
+    model = Model(options=Options(rtol=a.rtol, atol=a.atol, blocked_depth=math.inf))
+    z = states(a.states)
+    t_nb, out_nb = time_numba(model, z)
+    t_it = time_iterate(model)
+    zs = z[: a.scipy_states]
+    t_sp, out_sp = time_scipy(zs, a.rtol, a.atol)
+    ok = np.isfinite(out_sp).all(axis=1) & np.isfinite(out_nb[: len(zs)]).all(axis=1)
+    diff = np.abs(out_sp[ok] - out_nb[: len(zs)][ok]).max()
+    # a tighter SciPy run shows the numba map's own error
+    t_sp_tight, out_sp_tight = time_scipy(zs[:100], 1e-13, 1e-15)
+    err_nb = np.abs(out_sp_tight - out_nb[:100]).max()
+
+    print(f"# one leap, rtol={a.rtol:g} atol={a.atol:g}, Table I, {len(z)} states near the gait")
+    print(f"{'implementation':34s} {'us/leap':>10s} {'leaps/s':>10s}")
+    print(f"{'numba leap_kernel (Python loop)':34s} {t_nb * 1e6:10.2f} {1 / t_nb:10.0f}")
+    print(f"{'numba iterate_kernel (no Python)':34s} {t_it * 1e6:10.2f} {1 / t_it:10.0f}")
+    print(f"{'scipy solve_ivp DOP853 + events':34s} {t_sp * 1e6:10.1f} {1 / t_sp:10.1f}")
+    print(f"ratio scipy/numba (iterate): {t_sp / t_it:.0f}x   (leap_kernel: {t_sp / t_nb:.0f}x)")
+    print(f"max |state difference| numba vs scipy at equal tolerances: {diff:.2e}")
+    print(f"max |state error| numba vs scipy at rtol 1e-13: {err_nb:.2e}")
+
+    try:
+        from dsac.poincare import fixed_point
+    except ImportError:
+        fixed_point = None
+    if fixed_point is not None:
+        fixed_point(model, Z_STAR)
+        t0 = time.perf_counter()
+        fp = fixed_point(model, Z_STAR)
+        t_fp = time.perf_counter() - t0
+        kw = _ref_kw(a.rtol, a.atol)
+        kw.pop("rtol")
+        kw.pop("atol")
+        t0 = time.perf_counter()
+        zr, _jac, _eig = reference_fixed_point(Z_STAR, rtol=a.rtol, atol=a.atol, **kw)
+        t_fr = time.perf_counter() - t0
+        print("# fixed point at Table I")
+        print(f"numba Newton: {t_fp * 1e3:.2f} ms, {fp.iterations} iterations, z*={fp.z}")
+        print(f"scipy root(hybr): {t_fr * 1e3:.0f} ms, z*={zr}; ratio {t_fr / t_fp:.0f}x; "
+              f"|dz*|={np.abs(np.asarray(zr) - fp.z[:2]).max():.2e}")
+    print(f"# start-up: `dsac leap` in a fresh process, warm cache: {startup():.2f} s")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"# peak memory (RSS): {peak:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()
