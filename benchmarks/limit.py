@@ -1,0 +1,139 @@
+"""The arithmetic limit of one leap, and the measured fraction of it.
+
+Counts, for leaps near the Table I gait at the default tolerance, how often each kernel piece
+runs (by running the pure-Python versions of the kernels with counters), multiplies by the
+transcendental calls and floating-point operations each piece needs, and prices them with
+this machine's measured throughput of ``sin`` and of multiply-adds in a numba loop. The ratio of
+that price to the measured time per leap is how close the kernels are to the arithmetic limit.
+
+Run: ``.venv/bin/python benchmarks/limit.py``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+# cost model of each piece: (transcendental calls, other flops), read off dsac/kernels.py
+PIECES = {
+    "_stage_accel": (2, 45),  # table lookup (4 degree-7 polynomials, Estrin) + sin/cos theta
+    "_stance_observe": (6, 70),  # full trig set, theta'', wall force, crossing x
+    "_err_norm": (0, 62),  # 2 x 13 weighted sums x 2 estimators
+    "_rk_combine": (0, 2 * 2 * 78),  # 78 nonzero stage coefficients, 2 components, mul+add
+    "_flight_grid_point": (3, 20),
+    "flight_points": (8, 45),
+}
+
+COUNT_SCRIPT = r"""
+import json, numpy as np
+import dsac.kernels as K
+from dsac import Model
+counts = {k: 0 for k in %r}
+def wrap(name):
+    f = getattr(K, name)
+    def g(*a):
+        counts[name] += 1
+        return f(*a)
+    setattr(K, name, g)
+for name in ("_stage_accel", "_stance_observe", "_err_norm", "_flight_grid_point", "flight_points", "_rk_step"):
+    wrap(name)
+counts["_rk_step"] = 0
+m = Model()
+q = m.q
+rng = np.random.default_rng(1)
+n = 20
+for i in range(n):
+    th, thd = -0.387448 + 0.02 * rng.standard_normal(), 0.371349 + 0.02 * rng.standard_normal()
+    K._leap(th, thd, 0.0, q, np.empty((1, 4)))
+counts["_rk_combine"] = counts.pop("_rk_step")
+print(json.dumps({k: v / n for k, v in counts.items()}))
+"""
+
+
+def count_calls() -> dict[str, float]:
+    """Per-leap call counts, from the kernels run as plain Python (NUMBA_DISABLE_JIT=1)."""
+    import json
+
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    out = subprocess.run([sys.executable, "-c", COUNT_SCRIPT % (list(PIECES),)], env=env,
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def machine_throughput() -> tuple[float, float]:
+    """(ns per sin call, ns per multiply-add) in numba loops on this machine."""
+    from numba import njit
+
+    @njit
+    def sins(n):
+        s = 0.0
+        x = 0.1
+        for _ in range(n):
+            s += math.sin(x)
+            x += 1e-7
+        return s
+
+    @njit
+    def fmas(n):
+        a = b = c = d = 1.0
+        for _ in range(n):  # four independent chains, as the kernels interleave
+            a = a * 0.999999 + 1e-9
+            b = b * 0.999998 + 1e-9
+            c = c * 0.999997 + 1e-9
+            d = d * 0.999996 + 1e-9
+        return a + b + c + d
+
+    sins(10)
+    fmas(10)
+    n = 20_000_000
+    t0 = time.process_time()
+    sins(n)
+    t_sin = (time.process_time() - t0) / n * 1e9
+    t0 = time.process_time()
+    fmas(n)
+    t_fma = (time.process_time() - t0) / (4 * n) * 1e9
+    return t_sin, t_fma
+
+
+def measured_leap() -> float:
+    from dsac import Model
+
+    m = Model()
+    m.iterate(-0.387448, 0.371349, n=10)
+    best = math.inf
+    for _ in range(5):
+        t0 = time.process_time()
+        m.iterate(-0.387448, 0.371349, n=5000)
+        best = min(best, (time.process_time() - t0) / 5000)
+    return best * 1e9
+
+
+def main() -> None:
+    counts = count_calls()
+    t_sin, t_fma = machine_throughput()
+    print(f"# machine: {t_sin:.1f} ns per sin, {t_fma:.2f} ns per multiply-add (numba loops)")
+    print(f"{'piece':20s} {'calls/leap':>10s} {'trig':>6s} {'flops':>6s} {'ns/leap':>9s}")
+    total_trig = total_flops = total_ns = 0.0
+    for name, (trig, flops) in PIECES.items():
+        c = counts.get(name, 0.0)
+        ns = c * (trig * t_sin + flops * t_fma / 2)  # a multiply-add is two flops
+        total_trig += c * trig
+        total_flops += c * flops
+        total_ns += ns
+        print(f"{name:20s} {c:10.1f} {trig:6d} {flops:6d} {ns:9.0f}")
+    meas = measured_leap()
+    print(f"per leap: {total_trig:.0f} transcendental calls, {total_flops:.0f} flops")
+    print(f"arithmetic limit {total_ns / 1e3:.2f} us/leap; measured {meas / 1e3:.2f} us/leap "
+          f"(process time): {100 * total_ns / meas:.0f}% of the limit")
+    print(f"  -> limit {1e9 / total_ns:,.0f} leaps/s/core, measured {1e9 / meas:,.0f} leaps/s/core")
+    print(f"peak memory {__import__('resource').getrusage(0).ru_maxrss / 1024:.0f} MiB; "
+          f"numpy {np.__version__}")
+
+
+if __name__ == "__main__":
+    main()
