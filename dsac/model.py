@@ -168,16 +168,21 @@ class Model:
         return out
 
     def trajectory(self, theta: float, theta_dot: float, tau: float = 0.0, n_leaps: int = 1,
-                   dt: float = 0.01) -> dict[str, np.ndarray]:
+                   dt: float = 0.01, frame: str = "real") -> dict[str, np.ndarray]:
         """The motion sampled on a uniform real-time grid ``t = k dt`` across ``n_leaps`` leaps.
 
         Keys ``K.TRAJ_FIELDS``: real-frame angles and positions (x of tip, joint, body; y with
         the climb accumulated), ``lambda_n`` (NaN in flight), ``leap`` index, ``stance`` (1 in
         stance), ``theta_frame`` (the flipped frame's theta). ``release_t``, ``release_theta``,
         ``release_theta_dot`` give the Poincaré points (real frame) at each release.
+
+        ``frame="flipped"`` returns angles and x positions in the flipped frame of MODEL.md §5
+        instead (the robot always leaps from the right wall to the left; y is unchanged).
         """
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt = {dt} must be a positive finite number")
+        if frame not in ("real", "flipped"):
+            raise ValueError(f"frame = {frame!r}: choose 'real' or 'flipped'")
         it = self.iterate(theta, theta_dot, tau, n_leaps)
         n_ok = int(it["n_ok"])
         total = float(it["t_release"][n_ok - 1]) if n_ok else 0.0
@@ -191,6 +196,13 @@ class Model:
         res["release_theta"] = np.concatenate([[theta], sign * it["theta"][:n_ok]])
         res["release_theta_dot"] = np.concatenate([[theta_dot], sign * it["theta_dot"][:n_ok]])
         res["climb"] = it["climb"][:n_ok]
+        # flips so far: leap index during its flight, one more during its stance
+        res["sign"] = (-1.0) ** (res["leap"] + res["stance"])
+        if frame == "flipped":
+            for key in ("theta", "theta_dot", "phi", "tip_x", "joint_x", "body_x"):
+                res[key] = res["sign"] * res[key]
+            res["release_theta"] = np.concatenate([[theta], it["theta"][:n_ok]])
+            res["release_theta_dot"] = np.concatenate([[theta_dot], it["theta_dot"][:n_ok]])
         return res
 
 
