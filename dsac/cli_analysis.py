@@ -1,0 +1,376 @@
+"""The analysis commands of ``dsac``: fixed-point, orbit, classify, continue, climb, spectrum.
+
+Registered into :data:`dsac.cli.PARSERS` on import (``dsac.cli`` imports this module). Every
+command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes: 0 on
+success, 1 when the analysis ran but found nothing (e.g. Newton did not converge: the output
+says why), 2 on a usage error (one line on stderr).
+
+Negative numbers in a list value need the ``=`` form: ``--guess=-0.70,0.43``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+import numpy as np
+
+from . import cli
+from .params import MODEL_PARAMS
+
+
+# --------------------------------------------------------------------------------------------
+# argument types
+# --------------------------------------------------------------------------------------------
+def _guess(text: str) -> tuple[float, ...]:
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) not in (2, 3) or any(not p for p in parts):
+        raise argparse.ArgumentTypeError(
+            f"--guess = {text!r}: give THETA,THETA_DOT (or THETA,THETA_DOT,TAU for --release "
+            "contact), e.g. --guess=-0.39,0.37")
+    out = []
+    for p in parts:
+        try:
+            v = float(p)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--guess = {text!r}: {p!r} is not a number") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"--guess = {text!r}: {p!r} is not finite")
+        out.append(v)
+    return tuple(out)
+
+
+def _int_at_least(name: str, lo: int):
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"--{name} = {v} must be >= {lo}")
+        return v
+
+    parse.__name__ = name
+    return parse
+
+
+def _positive(name: str):
+    base = cli._finite(name)
+
+    def parse(text: str) -> float:
+        v = base(text)
+        if not v > 0:
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} must be > 0")
+        return v
+
+    parse.__name__ = name
+    return parse
+
+
+#: parameters ``dsac continue --param`` may follow
+CONTINUE_PARAMS = tuple(MODEL_PARAMS) + ("omega",)
+
+
+def _guess_for(model, g: tuple[float, ...] | None, flag: str = "--guess"):
+    if g is None:
+        return None
+    if model.state_dim == 2 and len(g) == 3:
+        raise cli.UsageError(f"dsac: error: {flag} has 3 components (tau) but --release paper's "
+                             "map is 2-D (theta, theta_dot)")
+    return np.asarray(g, dtype=float)
+
+
+def _progress(a: argparse.Namespace, total: int, desc: str):
+    """A tqdm bar on stderr, or None (not a tty, --json, or --no-progress)."""
+    if getattr(a, "json", False) or getattr(a, "no_progress", False) or not sys.stderr.isatty():
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return None
+    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    cli.add_model_args(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+# --------------------------------------------------------------------------------------------
+# fixed-point
+# --------------------------------------------------------------------------------------------
+def cmd_fixed_point(a: argparse.Namespace) -> int:
+    from .poincare import find_fixed_points, fixed_point
+
+    model = cli.model_from_args(a)
+    guess = _guess_for(model, a.guess)
+    kw = dict(jacobian=a.jacobian, step=a.step, tol=a.tol, max_iter=a.max_iter)
+    if guess is not None:
+        fps = [fixed_point(model, guess, a.period, **kw)]
+    else:
+        fps = find_fixed_points(model, a.period, None, **kw)
+        if a.period > 1 and not a.all:  # the orbit of the asked period first
+            fps.sort(key=lambda f: (f.period != a.period, not f.stable, f.max_modulus))
+    if a.all:
+        out = {"count": len(fps), "fixed_points": [f.as_dict() for f in fps]}
+        if a.json:
+            cli.emit(out, True)
+        else:
+            for i, f in enumerate(fps):
+                print(f"# fixed point {i}")
+                cli.emit(_text(f.as_dict()), False)
+        return 0 if fps else 1
+    if not fps:
+        from .poincare import _failed
+
+        g = model.state_dim
+        fps = [_failed(np.zeros(g), a.period, "no_convergence")]
+    d = fps[0].as_dict()
+    cli.emit(d if a.json else _text(d), a.json)
+    return 0 if fps[0].ok else 1
+
+
+def _text(d: dict[str, Any]) -> dict[str, Any]:
+    """Readable text rows: multipliers as complex numbers, orbit shortened."""
+    t = dict(d)
+    t["multipliers"] = ", ".join(f"{re:.9g}{im:+.9g}j" for re, im in d["multipliers"]) or "-"
+    t["moduli"] = ", ".join(f"{m:.9g}" for m in d["moduli"]) or "-"
+    orbit = d.get("orbit") or []
+    t["orbit"] = "; ".join(",".join(f"{x:.9g}" for x in p) for p in orbit[:8]) + (
+        " ..." if len(orbit) > 8 else "")
+    return t
+
+
+def _fixed_point_parser(sub) -> None:
+    p = sub.add_parser("fixed-point", help="fixed point of P^k (Newton), multipliers, stability")
+    p.add_argument("--period", type=_int_at_least("period", 1), default=1,
+                   help="k of P^k (default 1); the minimal period is reported")
+    p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
+                   help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
+                   "default: many starts, the best (stable first) is printed")
+    p.add_argument("--jacobian", choices=("central", "forward"), default="central",
+                   help="finite differences of the Jacobian (the paper: forward)")
+    p.add_argument("--step", type=_positive("step"), default=1e-6, help="difference step (1e-6)")
+    p.add_argument("--tol", type=_positive("tol"), default=1e-11,
+                   help="Newton tolerance on |z - P^k(z)| (1e-11)")
+    p.add_argument("--max-iter", dest="max_iter", type=_int_at_least("max-iter", 1), default=40,
+                   help="Newton iterations at most (40)")
+    p.add_argument("--all", action="store_true", help="print every distinct orbit found")
+    _common(p)
+    p.set_defaults(func=cmd_fixed_point)
+
+
+# --------------------------------------------------------------------------------------------
+# orbit
+# --------------------------------------------------------------------------------------------
+def cmd_orbit(a: argparse.Namespace) -> int:
+    from .orbits import detect_period, orbit
+
+    model = cli.model_from_args(a)
+    z0 = _guess_for(model, a.start, "--start")
+    r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient)
+    cols = [r["theta"], r["theta_dot"]] + ([r["tau"]] if model.state_dim == 3 else [])
+    pts = np.column_stack(cols) if len(r["theta"]) else np.empty((0, len(cols)))
+    period = detect_period(pts) if len(pts) else 0
+    out: dict[str, Any] = {
+        "status": r["status"],
+        "n_ok": int(r["n_ok"]),
+        "n_kept": len(r["theta"]),
+        "period": int(period),
+        "climb_mean": float(np.mean(r["climb"])) if len(r["climb"]) else math.nan,
+        "z0": [float(x) for x in r["z0"]],
+    }
+    if a.json:
+        out.update(theta=r["theta"].tolist(), theta_dot=r["theta_dot"].tolist(),
+                   tau=r["tau"].tolist(), climb=r["climb"].tolist())
+        cli.emit(out, True)
+    else:
+        cli.emit(out, False)
+        if a.points:
+            print("# theta\ttheta_dot\ttau\tclimb")
+            for row in zip(r["theta"], r["theta_dot"], r["tau"], r["climb"], strict=True):
+                print("\t".join(f"{x:.12g}" for x in row))
+    return 0
+
+
+def _orbit_parser(sub) -> None:
+    p = sub.add_parser("orbit", help="forward iteration of the map (bifurcation-diagram data)")
+    p.add_argument("--maps", type=_int_at_least("maps", 1), default=2000,
+                   help="maps kept after the transient (2000)")
+    p.add_argument("--transient", type=_int_at_least("transient", 0), default=500,
+                   help="maps dropped first (500)")
+    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
+                   help="start state (default: the period-1 point, nudged if unstable)")
+    p.add_argument("--points", action="store_true", help="text mode: print every kept point")
+    _common(p)
+    p.set_defaults(func=cmd_orbit)
+
+
+# --------------------------------------------------------------------------------------------
+# classify
+# --------------------------------------------------------------------------------------------
+def cmd_classify(a: argparse.Namespace) -> int:
+    from .orbits import classify
+
+    model = cli.model_from_args(a)
+    c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period)
+    d = c.as_dict()
+    if a.json:
+        cli.emit(d, True)
+    else:
+        rows = {k: v for k, v in d.items() if k not in ("p1", "p2", "attractor")}
+        rows["flags"] = ",".join(c.flags) or "-"
+        for name in ("p1", "attractor"):
+            f = getattr(c, name)
+            if f is not None:
+                rows[f"{name}"] = (",".join(f"{x:.9g}" for x in f.z) +
+                                   f"  period {f.period}  max|lambda| {f.max_modulus:.6g}"
+                                   f"  {'stable' if f.stable else 'unstable'}")
+        cli.emit(rows, False)
+    return 1 if c.regime == "failed" else 0
+
+
+def _classify_parser(sub) -> None:
+    p = sub.add_parser("classify", help="regime of a parameter point (stable_p1, p2, chaos, ...)")
+    p.add_argument("--transient", type=_int_at_least("transient", 0), default=300,
+                   help="forward-iteration transient at most (300)")
+    p.add_argument("--keep", type=_int_at_least("keep", 2), default=200,
+                   help="attractor points for period and Lyapunov (200)")
+    p.add_argument("--max-period", dest="max_period", type=_int_at_least("max-period", 1),
+                   default=64, help="longest period detected (64)")
+    _common(p)
+    p.set_defaults(func=cmd_classify)
+
+
+# --------------------------------------------------------------------------------------------
+# continue
+# --------------------------------------------------------------------------------------------
+def cmd_continue(a: argparse.Namespace) -> int:
+    from .poincare import continuation
+
+    model = cli.model_from_args(a)
+    guess = _guess_for(model, a.guess)
+    bar = _progress(a, a.steps, f"continue {a.param}")
+    last = [0]
+
+    def progress(i: int, n: int) -> None:
+        if bar is not None:
+            bar.update(i - last[0])
+            last[0] = i
+
+    try:
+        c = continuation(model, a.param, a.start, a.stop, n_steps=a.steps, guess=guess,
+                         tol=a.tol, period=a.period, jacobian=a.jacobian, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    pts = [{"value": float(v), "theta": float(p.z[0]), "theta_dot": float(p.z[1]),
+            "period": int(p.period), "max_modulus": float(p.max_modulus),
+            "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
+            "status": p.status} for v, p in zip(c.values, c.points, strict=True)]
+    out = {"param": a.param, "from": a.start, "to": a.stop, "steps": a.steps,
+           "period": a.period, "boundaries": c.boundaries}
+    if a.json:
+        out["points"] = pts
+        cli.emit(out, True)
+        return 0
+    print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
+          f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
+    for b in c.boundaries:
+        mult = ", ".join(f"{re:.6g}{im:+.6g}j" for re, im in b["multipliers"])
+        print(f"{b['param']} = {b['value']:.8g}\t{b['kind']}\t{b['direction']}\t[{mult}]")
+    if a.points:
+        print("# value\ttheta\ttheta_dot\tmax_modulus\tstable\tstatus")
+        for p in pts:
+            print(f"{p['value']:.10g}\t{p['theta']:.10g}\t{p['theta_dot']:.10g}\t"
+                  f"{p['max_modulus']:.6g}\t{int(p['stable'])}\t{p['status']}")
+    return 0
+
+
+def _continue_parser(sub) -> None:
+    p = sub.add_parser("continue", help="follow a fixed point along a parameter; print where it "
+                       "loses stability (period doubling, fold, Neimark-Sacker)")
+    p.add_argument("--param", required=True, choices=CONTINUE_PARAMS,
+                   help="parameter to vary (omega in rad/s sets gamma)")
+    p.add_argument("--from", dest="start", type=cli._finite("from"), required=True,
+                   help="first value")
+    p.add_argument("--to", dest="stop", type=cli._finite("to"), required=True, help="last value")
+    p.add_argument("--steps", type=_int_at_least("steps", 1), default=50, help="steps (50)")
+    p.add_argument("--tol", type=_positive("tol"), default=1e-4,
+                   help="bisection tolerance of a boundary in the parameter (1e-4)")
+    p.add_argument("--period", type=_int_at_least("period", 1), default=1,
+                   help="follow a fixed point of P^k (default 1)")
+    p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
+                   help="starting guess at --from (default: many starts)")
+    p.add_argument("--jacobian", choices=("central", "forward"), default="central")
+    p.add_argument("--points", action="store_true", help="text mode: print every step")
+    p.add_argument("--no-progress", dest="no_progress", action="store_true",
+                   help="no progress bar")
+    _common(p)
+    p.set_defaults(func=cmd_continue)
+
+
+# --------------------------------------------------------------------------------------------
+# climb, spectrum
+# --------------------------------------------------------------------------------------------
+def cmd_climb(a: argparse.Namespace) -> int:
+    from .orbits import climb_rate
+
+    model = cli.model_from_args(a)
+    r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient)
+    cli.emit(r, a.json)
+    return 0 if r.get("status") == "ok" else 1
+
+
+def _climb_parser(sub) -> None:
+    p = sub.add_parser("climb", help="mean climb per leap and speed on the attractor")
+    p.add_argument("--n", type=_int_at_least("n", 1), default=50, help="leaps averaged (50)")
+    p.add_argument("--transient", type=_int_at_least("transient", 0), default=200,
+                   help="leaps dropped first (200)")
+    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
+    _common(p)
+    p.set_defaults(func=cmd_climb)
+
+
+def cmd_spectrum(a: argparse.Namespace) -> int:
+    from .spectra import power_spectrum
+
+    model = cli.model_from_args(a)
+    r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
+                       n_transient=a.transient, samples_per_drive_period=a.samples,
+                       n_peaks=a.peaks, frame=a.frame)
+    out = {"status": r["status"], "frame": a.frame, "n_leaps": r["n_leaps"],
+           "peaks": [float(f) for f in r["peaks"]]}
+    if a.json:
+        out.update(freq=np.asarray(r["freq"]).tolist(), psd=np.asarray(r["psd"]).tolist())
+        cli.emit(out, True)
+    else:
+        out["peaks"] = ", ".join(f"{f:.6g}" for f in r["peaks"]) or "-"
+        cli.emit(out, False)
+    return 0 if r["status"] == "ok" else 1
+
+
+def _spectrum_parser(sub) -> None:
+    p = sub.add_parser("spectrum", help="Welch power spectrum of theta(t) on the attractor")
+    p.add_argument("--leaps", type=_int_at_least("leaps", 2), default=200, help="leaps (200)")
+    p.add_argument("--transient", type=_int_at_least("transient", 0), default=200)
+    p.add_argument("--samples", type=_int_at_least("samples", 4), default=64,
+                   help="samples per drive period (64)")
+    p.add_argument("--peaks", type=_int_at_least("peaks", 1), default=5)
+    p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
+                   help="theta in the flipped frame (the paper's) or the real one")
+    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
+    _common(p)
+    p.set_defaults(func=cmd_spectrum)
+
+
+_BUILDERS = (_fixed_point_parser, _orbit_parser, _classify_parser, _continue_parser,
+             _climb_parser, _spectrum_parser)
+for _b in _BUILDERS:
+    if _b not in cli.PARSERS:
+        cli.PARSERS.append(_b)
+
+__all__ = ["CONTINUE_PARAMS", "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue",
+           "cmd_climb", "cmd_spectrum"]
