@@ -78,7 +78,7 @@ def time_scipy(z: np.ndarray, rtol: float, atol: float) -> tuple[float, np.ndarr
 def startup() -> float:
     """Wall time of `dsac leap` in a fresh process (warm numba cache)."""
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "dsac.cli", "leap", "--theta", "-0.3874",
+    subprocess.run([sys.executable, "-m", "dsac", "leap", "--theta", "-0.3874",
                     "--theta-dot", "0.3713", "--json"], check=True, capture_output=True)
     return time.perf_counter() - t0
 

@@ -23,8 +23,9 @@ import numpy as np
 PIECES = {
     "_stage_accel": (2, 45),  # table lookup (4 degree-7 polynomials, Estrin) + sin/cos theta
     "_stance_observe": (6, 70),  # full trig set, theta'', wall force, crossing x
-    "_err_norm": (0, 62),  # 2 x 13 weighted sums x 2 estimators
-    "_rk_combine": (0, 2 * 2 * 78),  # 78 nonzero stage coefficients, 2 components, mul+add
+    # 78 nonzero stage and 12 weight coefficients x 2 components (mul+add), 2 error
+    # estimators of ~10 terms x 2 components, scaling, a sqrt
+    "_rk_step": (0, 2 * 2 * 90 + 2 * 2 * 2 * 10 + 20),
     "_flight_grid_point": (3, 20),
     "flight_points": (8, 45),
 }
@@ -40,9 +41,8 @@ def wrap(name):
         counts[name] += 1
         return f(*a)
     setattr(K, name, g)
-for name in ("_stage_accel", "_stance_observe", "_err_norm", "_flight_grid_point", "flight_points", "_rk_step"):
+for name in %r:
     wrap(name)
-counts["_rk_step"] = 0
 m = Model()
 q = m.q
 rng = np.random.default_rng(1)
@@ -50,7 +50,6 @@ n = 20
 for i in range(n):
     th, thd = -0.387448 + 0.02 * rng.standard_normal(), 0.371349 + 0.02 * rng.standard_normal()
     K._leap(th, thd, 0.0, q, np.empty((1, 4)))
-counts["_rk_combine"] = counts.pop("_rk_step")
 print(json.dumps({k: v / n for k, v in counts.items()}))
 """
 
@@ -60,7 +59,7 @@ def count_calls() -> dict[str, float]:
     import json
 
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    out = subprocess.run([sys.executable, "-c", COUNT_SCRIPT % (list(PIECES),)], env=env,
+    out = subprocess.run([sys.executable, "-c", COUNT_SCRIPT % (list(PIECES), list(PIECES))], env=env,
                          check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -81,12 +80,17 @@ def machine_throughput() -> tuple[float, float]:
     @njit
     def fmas(n):
         a = b = c = d = 1.0
-        for _ in range(n):  # four independent chains, as the kernels interleave
+        e = f = g = h = 1.0
+        for _ in range(n):  # eight independent chains: throughput, not latency
             a = a * 0.999999 + 1e-9
             b = b * 0.999998 + 1e-9
             c = c * 0.999997 + 1e-9
             d = d * 0.999996 + 1e-9
-        return a + b + c + d
+            e = e * 0.999995 + 1e-9
+            f = f * 0.999994 + 1e-9
+            g = g * 0.999993 + 1e-9
+            h = h * 0.999992 + 1e-9
+        return a + b + c + d + e + f + g + h
 
     sins(10)
     fmas(10)
@@ -96,7 +100,7 @@ def machine_throughput() -> tuple[float, float]:
     t_sin = (time.process_time() - t0) / n * 1e9
     t0 = time.process_time()
     fmas(n)
-    t_fma = (time.process_time() - t0) / (4 * n) * 1e9
+    t_fma = (time.process_time() - t0) / (8 * n) * 1e9
     return t_sin, t_fma
 
 

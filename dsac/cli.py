@@ -232,4 +232,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # `python -m dsac.cli`: run the imported module's main, whose PARSERS the sub-command
+    # modules register into (this file's own copy runs as __main__)
+    from dsac.cli import main as _main
+
+    sys.exit(_main())
