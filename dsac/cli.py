@@ -116,7 +116,15 @@ def model_from_args(a: argparse.Namespace):
         physical = base.replace(omega=a.omega,
                                 g=a.g if a.g is not None else base.g,
                                 d_wall=a.d_wall if a.d_wall is not None else base.d_wall)
-        pkw["gamma"] = physical.g / (physical.d_wall * physical.omega**2)
+        denom = physical.d_wall * physical.omega**2
+        gamma = physical.g / denom if denom > 0.0 else math.inf
+        spec = MODEL_PARAMS["gamma"]
+        try:
+            pkw["gamma"] = spec.check(gamma)
+        except ParameterError:
+            raise ParameterError(
+                f"--omega = {a.omega:g} gives gamma = g/(d_wall omega^2) = {gamma:g}, outside "
+                f"{spec.range_text()}") from None
     elif a.g is not None or a.d_wall is not None:
         raise ParameterError("--g and --d-wall only apply together with --omega")
     okw = {k: getattr(a, k) for k in OPTION_PARAMS if getattr(a, k, None) is not None}

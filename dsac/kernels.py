@@ -9,7 +9,8 @@ One leap, read top to bottom:
       -> stance: theta'' from the Lagrangian, DOP853 adaptive Runge-Kutta
       -> release guard: tau = 0 (mod 2 pi) ("paper") or lambda_n = 0 upward ("contact")
 
-Every kernel takes the parameter vector ``q`` built by :func:`dsac.params.pack` (indices
+Kernels use numba's "numpy" error model: a division by zero gives inf/nan (then status
+``nonfinite``), never an exception inside a sweep. Every kernel takes the parameter vector ``q`` built by :func:`dsac.params.pack` (indices
 ``Q_*``); nothing is read from module globals except constants (codes, RK coefficients).
 A leap never raises: it returns a status code and a flag bit set (``dsac.params.STATUS`` /
 ``FLAG``).
@@ -72,7 +73,7 @@ NTF = len(TRAJ_FIELDS)
 
 
 # ----------------------------------------------------------------------------- geometry, stance
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stance_terms(tau, theta, theta_dot, q):
     """Trigonometry shared by the stance equation and the wall force (6 transcendental calls).
 
@@ -109,7 +110,7 @@ def _stance_terms(tau, theta, theta_dot, q):
     return rhs / ip, sL, cL, sB, cB, phid, phidd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def stance_accel(tau, theta, theta_dot, q):
     """theta'' in stance (MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
     return _stance_terms(tau, theta, theta_dot, q)[0]
@@ -135,7 +136,7 @@ for _j in range(NCHEB):
 _FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):
     """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
     A = q[Q_A]
@@ -162,7 +163,7 @@ def time_coefficients(tau, q):
     return a, b, g1, g2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_table(q):
     """q with the polynomial table of :func:`time_coefficients` appended (Q_NTAB set)."""
     n = NTAB_INTERVALS
@@ -188,7 +189,7 @@ def build_table(q):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _table_coefficients(tau, q):
     n = int(q[Q_NTAB])  # a power of two
     x = tau * (n / TWO_PI)
@@ -211,7 +212,7 @@ def _table_coefficients(tau, q):
     return ra, rb, rc, rd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stage_accel(tau, theta, theta_dot, q):
     """theta'' for an RK stage: from the coefficient table when q carries one."""
     if q[Q_NTAB] == 0.0:
@@ -220,7 +221,7 @@ def _stage_accel(tau, theta, theta_dot, q):
     return a * theta_dot + b + g1 * math.sin(theta) + g2 * math.cos(theta)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     s = q[Q_S]
     L = q[Q_L]
@@ -237,7 +238,7 @@ def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     return mt * jx + mb * bx, mt * jy + mb * by + mt * q[Q_G]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wall_force(tau, theta, theta_dot, theta_ddot, q):
     """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (MODEL.md §3).
 
@@ -247,7 +248,7 @@ def wall_force(tau, theta, theta_dot, theta_ddot, q):
     return _force_from_terms(theta_dot, theta_ddot, sL, cL, sB, cB, phid, phidd, q)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stance_observe(tau, theta, theta_dot, q):
     """theta'', lambda_n, lambda_t and crossing flags at one stance point, one trig set."""
     thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
@@ -258,7 +259,7 @@ def _stance_observe(tau, theta, theta_dot, q):
     return thdd, lam, lt, _crossing_flags(xj, xb, half)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def stance_points(tau, theta, q):
     """Joint and body positions relative to the pinned tip: (Jx, Jy, Bx, By)."""
     aL = theta + q[Q_A0]
@@ -268,7 +269,7 @@ def stance_points(tau, theta, q):
     return jx, jy, jx - q[Q_LB] * math.sin(aB), jy + q[Q_LB] * math.cos(aB)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _crossing_flags(x_joint, x_body, half):
     f = 0
     if x_body > half + _WALL_EPS or x_body < -half - _WALL_EPS:
@@ -279,7 +280,7 @@ def _crossing_flags(x_joint, x_body, half):
 
 
 # ----------------------------------------------------------------------------- flight
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flight_state(tau0, theta0, theta_dot0, q):
     """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
 
@@ -305,7 +306,7 @@ def flight_state(tau0, theta0, theta_dot0, q):
     return hc, cx, cy, vx, vy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flight_theta(tau, tau0, theta0, hc, q):
     """theta(tau), theta'(tau) in flight (closed form, MODEL.md §4)."""
     A = q[Q_A]
@@ -317,7 +318,7 @@ def flight_theta(tau, tau0, theta0, hc, q):
     return th, thd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     """Positions in flight: (theta, theta', Cx, Cy, Px, Py, Jx, Jy, Bx, By, Px', beta')."""
     A = q[Q_A]
@@ -344,7 +345,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     return th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _flight_grid_point(tau, tau0, theta0, hc, cx0, vx0, q):
     """Tip, joint and body x in flight (3 transcendental calls): the wall-guard grid."""
     th, _thd = flight_theta(tau, tau0, theta0, hc, q)
@@ -354,7 +355,7 @@ def _flight_grid_point(tau, tau0, theta0, hc, cx0, vx0, q):
     return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
     A = q[Q_A]
@@ -376,7 +377,7 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
             + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def flight(tau0, theta0, theta_dot0, q):
     """Flight from release to the far wall, then the impact (MODEL.md §4-§5).
 
@@ -461,7 +462,7 @@ def flight(tau0, theta0, theta_dot0, q):
 
 # ----------------------------------------------------------------------------- DOP853 stance
 # <rk-step> (generated by tools/gen_rk_step.py; do not edit by hand)
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rk_step(t, y0, y1, f1, h, q):
     """One DOP853 step of (theta, theta') from t with derivative (y1, f1).
 
@@ -524,7 +525,7 @@ def _rk_step(t, y0, y1, f1, h, q):
 # </rk-step>
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _initial_step(t, y0, y1, f1, q):
     """Hairer's starting step (as scipy.integrate's select_initial_step)."""
     rtol = q[Q_RTOL]
@@ -547,12 +548,61 @@ def _initial_step(t, y0, y1, f1, q):
     return 3.0 * min(100.0 * h0, h1)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _locate_release(t, y0, y1, f1, a, ga, b, gb, q):
+    """lambda_n = 0 inside the step from t: lambda_n(t + a) = ga < 0 <= gb = lambda_n(t + b).
+
+    Illinois regula falsi on the step length; each trial re-steps from t (one DOP853 step from
+    t is as accurate as the full step). Returns (d, theta, theta', theta'', flags) at t + d.
+    """
+    side = 0
+    d = b
+    z0, z1, zf, gd, _lt, zfl, _err = _rk_step(t, y0, y1, f1, b, q)
+    for _it in range(100):
+        d = (a * gb - b * ga) / (gb - ga)
+        if not (a < d < b):
+            d = 0.5 * (a + b)
+        z0, z1, zf, gd, _lt, zfl, _err = _rk_step(t, y0, y1, f1, d, q)
+        if gd < 0.0:
+            a = d
+            ga = gd
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            b = d
+            gb = gd
+            if side == 1:
+                ga *= 0.5
+            side = 1
+        if b - a < 2e-15 * max(1.0, abs(t)) or gd == 0.0:
+            break
+    return d, z0, z1, zf, zfl
+
+
+@njit(cache=True, error_model="numpy")
+def _parabola_peak(t0, g0, t1, g1, t2, g2):
+    """Vertex (t, g) of the parabola through three samples; (nan, nan) unless a maximum."""
+    d1 = (g1 - g0) / (t1 - t0)
+    d2 = (g2 - g1) / (t2 - t1)
+    c = (d2 - d1) / (t2 - t0)
+    if not (c < 0.0):
+        return math.nan, math.nan
+    ts = 0.5 * (t0 + t1) - d1 / (2.0 * c)
+    return ts, g0 + d1 * (ts - t0) + c * (ts - t0) * (ts - t1)
+
+
+@njit(cache=True, error_model="numpy")
 def stance(t0, theta, theta_dot, q, rec):
     """Integrate stance from landing at frame phase t0 to the release (MODEL.md §3, §6).
 
     ``rec`` (m x 4) receives accepted points (tau, theta, theta', theta'') when m > 1.
     Returns (status, t_release, theta, theta_dot, max_lambda_n, friction_demand, flags, n_rec).
+
+    lambda_n is sampled at every accepted step (at most ``max_step`` apart); where a parabola
+    through three samples peaks between them, the peak is estimated, and if it reaches
+    lambda_n >= 0 it is checked by re-stepping to it: a brief tension between two samples is
+    caught (flag tension_stance, or the release under "contact").
     """
     contact = q[Q_REL] == 1.0
     nrec_max = rec.shape[0]
@@ -581,7 +631,15 @@ def stance(t0, theta, theta_dot, q, rec):
             return FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec
     hmax = q[Q_HMAX]
     h = min(_initial_step(t, y0, y1, f1, q), hmax)
+    if not (h > 0.0):
+        return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
     rejected = False
+    # the previous sample and the start of the previous step (for the peak check)
+    tp = math.nan
+    lamp = math.nan
+    ps0 = y0
+    ps1 = y1
+    psf = f1
     for _ in range(_MAX_STEPS):
         last = False
         if t + h >= t_end - 1e-14 * max(1.0, abs(t_end)):
@@ -603,43 +661,50 @@ def stance(t0, theta, theta_dot, q, rec):
         # accepted
         tn = t_end if last else t + h
         if contact and lam_n >= 0.0:
-            # locate lambda_n = 0 inside the step by re-stepping from t with a shorter step
-            a = 0.0
-            ga = lam
-            b = h
-            gb = lam_n
-            side = 0
-            d = h
-            z0 = yn0
-            z1 = yn1
-            zf = fn
-            for _it in range(100):
-                d = (a * gb - b * ga) / (gb - ga)
-                if not (a < d < b):
-                    d = 0.5 * (a + b)
-                z0, z1, zf, gd, _lt, zfl, _err = _rk_step(t, y0, y1, f1, d, q)
-                if gd < 0.0:
-                    a = d
-                    ga = gd
-                    if side == -1:
-                        gb *= 0.5
-                    side = -1
-                else:
-                    b = d
-                    gb = gd
-                    if side == 1:
-                        ga *= 0.5
-                    side = 1
-                if b - a < 2e-15 * max(1.0, abs(t)) or gd == 0.0:
-                    break
+            d, z0, z1, zf, zfl = _locate_release(t, y0, y1, f1, 0.0, lam, tn - t, lam_n, q)
             if nrec_max > 1 and nrec < nrec_max:
                 rec[nrec, 0] = t + d
                 rec[nrec, 1] = z0
                 rec[nrec, 2] = z1
                 rec[nrec, 3] = zf
                 nrec += 1
-            flags |= zfl
-            return OK, t + d, z0, z1, max_lam, fric, flags, nrec
+            if max_lam < 0.0:
+                max_lam = 0.0  # the release point itself
+            return OK, t + d, z0, z1, max_lam, fric, flags | zfl, nrec
+        # a peak of lambda_n between samples?
+        if math.isfinite(tp):
+            tv, gv = _parabola_peak(tp, lamp, t, lam, tn, lam_n)
+            if tp < tv < tn and gv > max(max_lam, lam_n):
+                # check it: re-step from the start of the step that holds the peak
+                if tv > t:
+                    s_t, s0, s1, sf, s_lam = t, y0, y1, f1, lam
+                else:
+                    s_t, s0, s1, sf, s_lam = tp, ps0, ps1, psf, lamp
+                v0, v1, vf, gvv, _lt, vfl, _e = _rk_step(s_t, s0, s1, sf, tv - s_t, q)
+                # one more parabola through the checked point and the step's two ends
+                e_t = tn if tv > t else t
+                e_lam = lam_n if tv > t else lam
+                tv2, gv2 = _parabola_peak(s_t, s_lam, tv, gvv, e_t, e_lam)
+                if s_t < tv2 < e_t:
+                    w0, w1, wf, gw, _lt, wfl, _e = _rk_step(s_t, s0, s1, sf, tv2 - s_t, q)
+                    if gw > gvv:
+                        tv = tv2
+                        gvv = gw
+                if gvv >= 0.0 and lam_n < 0.0:
+                    if contact:
+                        d, z0, z1, zf, zfl = _locate_release(s_t, s0, s1, sf, 0.0, s_lam,
+                                                             tv - s_t, gvv, q)
+                        if max_lam < 0.0:
+                            max_lam = 0.0
+                        return OK, s_t + d, z0, z1, max_lam, fric, flags | zfl, nrec
+                    flags |= F_TENSION_STANCE
+                if gvv > max_lam:
+                    max_lam = gvv
+        tp = t
+        lamp = lam
+        ps0 = y0
+        ps1 = y1
+        psf = f1
         t = tn
         y0 = yn0
         y1 = yn1
@@ -678,7 +743,7 @@ def stance(t0, theta, theta_dot, q, rec):
 
 
 # ----------------------------------------------------------------------------- one leap, N leaps
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _leap(theta, theta_dot, tau, q, rec):
     """One Poincaré map. Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n,
     friction_demand, status, flags, t_land, theta_land, theta_dot_land, n_rec)."""
@@ -701,6 +766,8 @@ def _leap(theta, theta_dot, tau, q, rec):
         st = NONFINITE
     if st == OK and (flags & int(q[Q_STRICT])) != 0:
         st = FLAGGED
+    if st != OK and st != FLAGGED:  # the state after a failed stance means nothing
+        return nan, nan, nan, climb, tf, ts, max_lam, fric, st, flags, t_land, th_l, thd_l, nrec
     return (th1, thd1, t_rel % TWO_PI, climb, tf, ts, max_lam, fric, st, flags,
             t_land, th_l, thd_l, nrec)
 
@@ -708,7 +775,7 @@ def _leap(theta, theta_dot, tau, q, rec):
 _NOREC = np.empty((1, 4))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def leap_kernel(theta, theta_dot, tau, q):
     """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
     friction_demand, status, flags)."""
@@ -716,14 +783,14 @@ def leap_kernel(theta, theta_dot, tau, q):
     return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def map_kernel(theta, theta_dot, tau, q):
     """The Poincaré map alone: (theta, theta', tau, climb, status)."""
     r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
     return r[0], r[1], r[2], r[3], r[8]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def iterate_kernel(theta, theta_dot, tau, q, n):
     """N leaps without Python in the loop.
 
@@ -767,7 +834,7 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
     return vals, status, flags, n_ok
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
     """Quintic Hermite interpolation of y with y, y', y'' at both ends; returns (y, y')."""
     h = t1 - t0
@@ -798,7 +865,7 @@ def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
     return y, yd
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
 

@@ -95,7 +95,8 @@ class Model:
         for k, v in kw.items():
             if k == "omega":
                 phys = (phys or Physical()).replace(omega=v)
-                pk["gamma"] = phys.g / (phys.d_wall * phys.omega**2)
+                denom = phys.d_wall * phys.omega**2
+                pk["gamma"] = phys.g / denom if denom > 0.0 else math.inf
             elif k in Params.__dataclass_fields__:
                 pk[k] = v
             elif k in Reading.__dataclass_fields__:

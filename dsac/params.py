@@ -99,7 +99,8 @@ OPTION_PARAMS: dict[str, Spec] = {
         Spec("flight_limit", "longest flight before status no_wall", "1 (tau)", 4 * math.pi, 0.0, 1000.0),
         Spec("stance_limit", "longest stance before status fall", "1 (tau)", 4 * math.pi, 0.0, 1000.0),
         Spec("flight_grid", "step of the grid that brackets the wall hit", "1 (tau)", 0.05, 1e-5, 1.0),
-        Spec("max_step", "largest stance step", "1 (tau)", 0.5, 1e-6, 10.0),
+        Spec("max_step", "largest stance step (also the spacing of the lambda_n samples)",
+             "1 (tau)", 0.1, 1e-6, 10.0),
         Spec("blocked_depth", "how far the tip may move into the wall it leaves before the leap is "
              "blocked (0: any motion into it, MODEL.md's literal wording; inf: never)", "d_wall",
              0.1, 0.0, INF, lo_open=False, allow_inf=True),
@@ -205,7 +206,7 @@ class Options:
     flight_limit: float = 4 * math.pi
     stance_limit: float = 4 * math.pi
     flight_grid: float = 0.05
-    max_step: float = 0.5
+    max_step: float = 0.1
     blocked_depth: float = 0.1
     strict: tuple[str, ...] = field(default_factory=tuple)
 

@@ -8,12 +8,18 @@ milliseconds).
 One leap, as composed in :func:`reference_leap`:
 
 1. **release** -- the tip is at rest on the right wall ``x = +D/2``; the centre of mass ``C``
-   and its velocity follow from ``(theta, theta_dot, tau)`` (MODEL.md §2). If the tip's free
-   flight acceleration points into that wall the leap is ``blocked``.
+   and its velocity follow from ``(theta, theta_dot, tau)`` (MODEL.md §2).
 2. **flight** -- unlike the closed form of MODEL.md §4, the flight is integrated as an ODE with
    ``solve_ivp(DOP853)``: ``C'' = -g' y``, and ``theta'' = -mu l'^2 s phi'' / (J' + mu l'^2)``,
    which is ``dH_c/dtau = 0`` written out. The wall guard is the terminal event
    ``P_x + D/2 = 0`` (direction -1). No event within ``flight_limit`` -> ``no_wall``.
+   The leap is ``blocked`` when the tip moves into the wall it leaves, ``P_x > D/2``, deeper than
+   ``blocked_depth`` at any time of the flight (the largest depth is measured on the dense
+   output, sampled every 0.01 tau and refined); ``blocked_depth = 0`` is MODEL.md §7 read
+   literally: blocked as soon as the tip's acceleration at release points into that wall (or it
+   enters the wall later). The default, 0.1 d_wall, is the package's: at the Table I gait the tip
+   dips ~0.006 d_wall into the wall it leaves during the first ~0.45 tau, which the literal rule
+   would call blocked although MODEL.md §10 reports that leap as ``ok``.
 3. **impact** -- angular momentum about the new contact point is conserved (MODEL.md §5).
 4. **flip** -- ``x -> -x``, ``theta -> -theta``, ``theta' -> -theta'``, ``tau -> tau + pi``.
 5. **stance** -- the Euler-Lagrange equation of MODEL.md §3, integrated with DOP853 until the
@@ -51,6 +57,11 @@ __all__ = ["reference_leap", "reference_map", "reference_fixed_point"]
 
 TWO_PI = 2.0 * math.pi
 STATUSES = ("ok", "no_wall", "blocked", "fall", "nonfinite")
+_WALL_EPS = 1e-12  # the tip is "inside" the wall it leaves when deeper than this
+#: Largest step of an integration that looks for an event (the wall hit, lambda_n = 0).
+#: solve_ivp only sees a sign change between two steps, and the flight ODE is so smooth that
+#: DOP853 would otherwise take steps of order 1 and step over a shallow wall hit.
+EVENT_STEP = 0.02
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,7 +200,11 @@ def _flight_tip_acceleration(p: _Model, tau: float, y: np.ndarray) -> np.ndarray
 
 
 def _fly(p: _Model, y0: np.ndarray, tau0: float, limit: float, rtol: float, atol: float):
-    """Integrate the flight to the wall guard P_x = -D/2. Returns (tau_hit, y_hit) or None."""
+    """Integrate the flight to the wall guard P_x = -D/2.
+
+    Returns ``(hit, sol, tau_end)``: ``hit`` is ``(tau_hit, y_hit)`` or None when the tip does
+    not reach the wall within ``limit``; ``sol`` is the dense output on ``[tau0, tau_end]``.
+    """
 
     def wall(tau, y, p):
         return _flight_tip(p, tau, y)[0] + 0.5 * p.D
@@ -203,12 +218,43 @@ def _fly(p: _Model, y0: np.ndarray, tau0: float, limit: float, rtol: float, atol
         method="DOP853",
         rtol=rtol,
         atol=atol,
+        max_step=EVENT_STEP,
         events=wall,
+        dense_output=True,
         args=(p,),
     )
-    if sol.status != 1 or len(sol.t_events[0]) == 0:
-        return None
-    return float(sol.t_events[0][0]), np.asarray(sol.y_events[0][0], dtype=float)
+    if sol.status == 1 and len(sol.t_events[0]) > 0:
+        tau_hit = float(sol.t_events[0][0])
+        return (tau_hit, np.asarray(sol.y_events[0][0], dtype=float)), sol.sol, tau_hit
+    if sol.status != 0:
+        return None, None, tau0
+    return None, sol.sol, float(sol.t[-1])
+
+
+def _tip_depth(p: _Model, sol, tau0: float, tau1: float, step: float = 0.01) -> float:
+    """Largest depth ``P_x - D/2`` of the tip inside the wall it leaves, over [tau0, tau1].
+
+    The flight's dense output is sampled every ``step`` and the largest sample refined by a
+    bounded scalar search between its neighbours. About 0 (the release point, up to rounding)
+    or less when the tip never enters that wall.
+    """
+    if sol is None or tau1 <= tau0:
+        return -math.inf
+
+    def depth(t):
+        return float(_flight_tip(p, t, sol(t))[0]) - 0.5 * p.D
+
+    n = max(2, int(math.ceil((tau1 - tau0) / step)) + 1)
+    ts = np.linspace(tau0, tau1, n)
+    vals = np.array([depth(t) for t in ts])
+    k = int(np.argmax(vals))
+    best = float(vals[k])
+    lo, hi = ts[max(k - 1, 0)], ts[min(k + 1, n - 1)]
+    if hi > lo:
+        res = minimize_scalar(lambda t: -depth(t), bounds=(lo, hi), method="bounded",
+                              options={"xatol": 1e-12})
+        best = max(best, -float(res.fun))
+    return best
 
 
 # --------------------------------------------------------------------------------------------
@@ -331,6 +377,7 @@ def _stance(p, theta, theta_dot, tau, release, limit, rtol, atol):
         rtol=rtol,
         atol=atol,
         dense_output=True,
+        max_step=EVENT_STEP,
         events=contact,
         args=(p,),
     )
@@ -356,6 +403,7 @@ def _result(
     stance_time=math.nan,
     max_lambda_n=math.nan,
     lambda_n_landing=math.nan,
+    tip_depth=math.nan,
 ) -> dict:
     return {
         "theta": theta,
@@ -366,6 +414,7 @@ def _result(
         "stance_time": stance_time,
         "max_lambda_n": max_lambda_n,
         "lambda_n_landing": lambda_n_landing,
+        "tip_depth": tip_depth,
         "status": status,
     }
 
@@ -386,7 +435,7 @@ def reference_leap(
     phase_sign: int = 1,
     wall_gap: float = 1.0,
     release: str = "paper",
-    blocked_check: str = "acceleration",
+    blocked_depth: float = 0.1,
     rtol: float = 1e-12,
     atol: float = 1e-12,
     flight_limit: float = 4.0 * math.pi,
@@ -407,13 +456,14 @@ def reference_leap(
     release
         ``"paper"``: stance ends at the first ``tau = 0 (mod 2 pi)`` after landing;
         ``"contact"``: when the normal force crosses zero from - to +.
-    blocked_check
-        ``"acceleration"``: the leap is ``blocked`` when, at release, the tip's free-flight
-        acceleration in x is > 0 (it would move into the wall it leaves; MODEL.md §7 read
-        literally). ``"none"``: no such test. Note: with ``release="paper"`` the Table I gait
+    blocked_depth
+        The leap is ``blocked`` when the tip moves deeper than this (in d_wall) into the wall it
+        leaves at any time of the flight. ``0``: MODEL.md §7 read literally -- blocked when the
+        tip's free-flight acceleration in x at release is > 0 (it would move into that wall), or
+        when it enters that wall later in the flight. With ``release="paper"`` the Table I gait
         releases while the wall still pushes (lambda_n ~ -0.39 at tau = 2 pi), so its tip
-        accelerates into the wall (P_x'' ~ +0.40) and ``"acceleration"`` flags it ``blocked``;
-        MODEL.md §10 and ``reference/leaps.csv`` were made without the test (``"none"``).
+        accelerates into the wall (P_x'' ~ +0.40) and dips ~0.006 d_wall into it: ``0`` calls
+        that gait blocked, the default 0.1 does not (as MODEL.md §10 and ``leaps.csv``).
     rtol, atol
         ``solve_ivp`` tolerances (DOP853) for flight and stance.
     flight_limit, stance_limit
@@ -425,28 +475,35 @@ def reference_leap(
         ``theta, theta_dot, tau`` at the next release (after impact and flip, ``tau`` reduced
         into ``[0, 2 pi)``), ``climb`` (tip height at impact minus at release), ``flight_time``,
         ``stance_time``, ``max_lambda_n`` (largest normal force over the stance),
-        ``lambda_n_landing`` (normal force just after impact, the ``tension_landing`` test) and
-        ``status`` (``ok``, ``no_wall``, ``blocked``, ``fall``, ``nonfinite``). Quantities a
+        ``lambda_n_landing`` (normal force just after impact, the ``tension_landing`` test),
+        ``tip_depth`` (largest depth of the tip inside the wall it leaves during the flight,
+        negative if it never enters it; the ``tip_into_wall`` test) and ``status`` (``ok``, ``no_wall``, ``blocked``, ``fall``, ``nonfinite``). Quantities a
         leap did not reach are NaN.
     """
     if release not in ("paper", "contact"):
         raise ValueError(f"release must be 'paper' or 'contact', not {release!r}")
-    if blocked_check not in ("acceleration", "none"):
-        raise ValueError(f"blocked_check must be 'acceleration' or 'none', not {blocked_check!r}")
+    blocked_depth = float(blocked_depth)
+    if not (blocked_depth >= 0.0 and math.isfinite(blocked_depth)):
+        raise ValueError(f"blocked_depth must be a finite number >= 0, not {blocked_depth!r}")
     p = _make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, phase_sign, wall_gap)
     if not all(math.isfinite(v) for v in (theta, theta_dot, tau)):
         return _result("nonfinite")
     theta, theta_dot, tau = float(theta), float(theta_dot), float(tau)
 
-    # release: tip at rest on the right wall; would it press into that wall?
+    # release: tip at rest on the right wall; literal test: would it press into that wall?
     y0 = _release_state(p, theta, theta_dot, tau)
-    if blocked_check == "acceleration" and _flight_tip_acceleration(p, tau, y0)[0] > 0.0:
+    if blocked_depth == 0.0 and _flight_tip_acceleration(p, tau, y0)[0] > 0.0:
         return _result("blocked")
 
-    # flight to the left wall
-    hit = _fly(p, y0, tau, flight_limit, rtol, atol)
+    # flight to the left wall; how deep does the tip go into the wall it leaves on the way?
+    hit, sol, tau_end = _fly(p, y0, tau, flight_limit, rtol, atol)
+    if sol is None:
+        return _result("nonfinite")
+    depth = _tip_depth(p, sol, tau, tau_end)
+    if depth > max(blocked_depth, _WALL_EPS):
+        return _result("blocked", tip_depth=depth)
     if hit is None:
-        return _result("no_wall")
+        return _result("no_wall", flight_time=tau_end - tau, tip_depth=depth)
     tau_hit, y_hit = hit
     climb = float(_flight_tip(p, tau_hit, y_hit)[1])
 
@@ -466,6 +523,7 @@ def reference_leap(
         stance_time=tau_end - tau_land,
         max_lambda_n=max_ln,
         lambda_n_landing=lam_land,
+        tip_depth=depth,
     )
     if status != "ok":
         return out

@@ -6,8 +6,9 @@
 * A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
   of MODEL.md §4, against the reference's own ODE right-hand sides.
 
-The CSV and §10 were produced without the "blocked" release test (see test_blocked_conflict),
-so those comparisons pass ``blocked_check="none"``.
+The CSV and §10 report the Table I gait as ``ok`` although its tip dips ~0.006 d_wall into
+the wall it leaves; the reference's default ``blocked_depth=0.1`` allows that, ``blocked_depth=0``
+is MODEL.md §7's literal rule (see test_blocked_depth).
 """
 
 from __future__ import annotations
@@ -79,7 +80,6 @@ def test_leaps_csv(row):
         float(row["theta0"]),
         float(row["theta_dot0"]),
         0.0,
-        blocked_check="none",
         **_row_kwargs(row),
     )
     assert r["status"] == row["status"]
@@ -95,7 +95,7 @@ def test_leaps_csv(row):
 
 def test_model_check_leap():
     """MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
-    r = reference_leap(-0.3874, 0.3713, 0.0, blocked_check="none")
+    r = reference_leap(-0.3874, 0.3713, 0.0)
     assert r["status"] == "ok"
     assert round(r["flight_time"], 7) == 1.5500999
     assert round(r["climb"], 7) == 0.7731509
@@ -107,8 +107,8 @@ def test_model_check_leap():
 
 def test_model_fixed_point():
     """MODEL.md §10: the period-1 fixed point and its multipliers."""
-    z, jac, eig = reference_fixed_point([-0.3874, 0.3713], blocked_check="none")
-    assert np.abs(z - reference_map(z, blocked_check="none")).max() < 1e-12
+    z, jac, eig = reference_fixed_point([-0.3874, 0.3713])
+    assert np.abs(z - reference_map(z)).max() < 1e-12
     assert round(z[0], 6) == -0.387448
     assert round(z[1], 6) == 0.371349
     eig = sorted(eig, key=lambda v: v.imag)
@@ -116,7 +116,7 @@ def test_model_fixed_point():
     assert round(eig[0].imag, 5) == -0.40925 and round(eig[1].imag, 5) == 0.40925
     assert round(abs(eig[0]), 5) == 0.92993
     assert jac.shape == (2, 2)
-    climb = reference_leap(*z, blocked_check="none")["climb"]
+    climb = reference_leap(*z)["climb"]
     assert abs(climb - 0.7731) < 1e-4  # MODEL.md prints 0.7731 for 0.773175 (truncated)
 
 
@@ -164,7 +164,9 @@ def test_flight_against_closed_form():
     theta0, theta_dot0, tau0 = -0.3874, 0.3713, 0.0
     y0 = ref._release_state(p, theta0, theta_dot0, tau0)
     assert np.abs(ref._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
-    tau1, y1 = ref._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+    (tau1, y1), sol, tau_end = ref._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+    assert tau_end == tau1
+    assert np.abs(sol(tau1) - y1).max() < 1e-12  # the dense output ends at the event
 
     dt = tau1 - tau0
     k = p.J + p.mu * p.l**2
@@ -181,35 +183,43 @@ def test_flight_against_closed_form():
 # --------------------------------------------------------------------------------------------
 # behaviour of the reference
 # --------------------------------------------------------------------------------------------
-def test_blocked_conflict():
-    """Documents a conflict in the spec: at the §10 gait the paper-release tip accelerates
-    into the wall it leaves (the wall still pushes, lambda_n < 0), so the literal MODEL.md §7
-    "blocked" test ends the very leaps that §10 and leaps.csv report as ok."""
+def test_blocked_depth():
+    """Documents a conflict in the spec and its resolution: at the §10 gait the paper-release tip
+    accelerates into the wall it leaves (the wall still pushes, lambda_n < 0) and dips ~0.006
+    d_wall into it, so the literal MODEL.md §7 "blocked" test (``blocked_depth=0``) ends the
+    very leaps that §10 and leaps.csv report as ok; the default depth 0.1 lets them through,
+    and a depth below the dip blocks them again."""
     theta, theta_dot = -0.387448, 0.371349
     p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
     y0 = ref._release_state(p, theta, theta_dot, 0.0)
     assert ref._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
     assert ref._lambda_n(p, 0.0, theta, theta_dot) == pytest.approx(-0.390, abs=1e-3)
-    assert reference_leap(theta, theta_dot)["status"] == "blocked"
-    assert reference_leap(theta, theta_dot, blocked_check="none")["status"] == "ok"
+    assert reference_leap(theta, theta_dot, blocked_depth=0.0)["status"] == "blocked"
+    ok = reference_leap(theta, theta_dot)
+    assert ok["status"] == "ok"
+    assert 0.004 < ok["tip_depth"] < 0.008
+    assert reference_leap(theta, theta_dot, blocked_depth=0.5 * ok["tip_depth"])["status"] == "blocked"
+    assert reference_leap(theta, theta_dot, blocked_depth=1.01 * ok["tip_depth"])["status"] == "ok"
+    with pytest.raises(ValueError):
+        reference_leap(theta, theta_dot, blocked_depth=-1.0)
 
 
 def test_contact_release():
     """release="contact" at the gait: lambda_n crosses zero ~0.35 rad after tau = 2 pi (§6)."""
-    r = reference_leap(-0.387448, 0.371349, release="contact", blocked_check="none")
+    r = reference_leap(-0.387448, 0.371349, release="contact")
     assert r["status"] == "ok"
     assert 0.3 < r["tau"] < 0.4
     assert abs(r["max_lambda_n"]) < 1e-9  # the stance ends at lambda_n = 0, its largest value
-    # lambda_n = 0 at release leaves only the tangential force: this release is not blocked
-    r2 = reference_leap(r["theta"], r["theta_dot"], r["tau"], release="contact")
+    # lambda_n = 0 at release leaves only the tangential force: even the literal test passes it
+    r2 = reference_leap(r["theta"], r["theta_dot"], r["tau"], release="contact", blocked_depth=0.0)
     assert r2["status"] == "ok"
 
 
 def test_statuses_and_bad_input():
     z = (-0.387448, 0.371349)
-    assert reference_leap(*z, blocked_check="none", flight_limit=1.0)["status"] == "no_wall"
-    assert reference_leap(*z, blocked_check="none", stance_limit=1.0)["status"] == "fall"
-    fall = reference_leap(*z, blocked_check="none", release="contact", stance_limit=0.1)
+    assert reference_leap(*z, flight_limit=1.0)["status"] == "no_wall"
+    assert reference_leap(*z, stance_limit=1.0)["status"] == "fall"
+    fall = reference_leap(*z, release="contact", stance_limit=0.1)
     assert fall["status"] == "fall"
     assert reference_leap(math.nan, 0.3)["status"] == "nonfinite"
     assert np.isnan(reference_map([math.nan, 0.0])).all()

@@ -1,0 +1,392 @@
+"""MODEL.md §9: the conservation laws and symmetries any implementation must obey.
+
+* Flight: the angular momentum about the COM, computed from the point masses with velocities
+  taken by finite differences of the kernel's positions, is constant and equals
+  ``flight_state``'s H_c; the COM (from the kernel's J and B) is on the parabola set by the
+  release geometry; the tip leaves at rest; the closed-form motion equals an integration of
+  the 6-D Euler-Lagrange equations of the free robot (derived here with sympy).
+* Impact: the angular momentum about the contact point, from the point masses before and from
+  the pinned robot after, is equal (and equals MODEL.md §5's two formulas).
+* Mirror: the equations are equivariant under (tau, theta, theta') -> (tau + pi, -theta,
+  -theta'); the robot with phase sign -s is the robot with +s shifted by pi; integrating the
+  stance in the real (unflipped) frame on the left wall and mirroring afterwards gives the
+  kernel's flipped map.
+* Stance integrator: halving rtol changes a leap's state by less than rtol; the fixed point
+  converges as the tolerance shrinks.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from dsac import Model, Options, Params, Reading
+from dsac import kernels as K
+from dsac.params import Q_A, Q_A0, Q_B0, Q_D, Q_G, Q_J, Q_L, Q_LB, Q_MB, Q_MJ, Q_S
+
+TWO_PI = 2.0 * math.pi
+GEOMETRIES = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1)))
+GAIT = (-0.387448, 0.371349)
+
+
+def _gid(g) -> str:
+    return f"{g[0]}-{g[1]}-s{g[2]:+d}"
+
+
+def _e(a):
+    return np.array([-math.sin(a), math.cos(a)])
+
+
+def _n(a):
+    return np.array([-math.cos(a), -math.sin(a)])
+
+
+def _cross(u, v) -> float:
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def _fd5(f, t, h=1e-3):
+    """Derivative of the vector function f at t by the 5-point central stencil (error ~h^4)."""
+    return (-f(t + 2 * h) + 8 * f(t + h) - 8 * f(t - h) + f(t - 2 * h)) / (12 * h)
+
+
+# states whose flights reach the far wall, one per geometry (found by a search at Table I)
+@pytest.fixture(scope="module")
+def flights():
+    """Per geometry: (model, tau0, theta0, theta_dot0) of a few releases whose leap is ok."""
+    rng = np.random.default_rng(9)
+    out = {}
+    for g in GEOMETRIES:
+        m = Model(Params(A=1.0), Reading(leg=g[0], body=g[1], phase_sign=g[2]))
+        found = []
+        while len(found) < 3:
+            th, thd, tau = rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5), rng.uniform(0, TWO_PI)
+            if m.leap(th, thd, tau).status == "ok":
+                found.append((tau, th, thd))
+        out[g] = (m, found)
+    return out
+
+
+def _points(q, tau0, th0, thd0):
+    """tau -> flight_points(...) of the flight released at (tau0, th0, thd0)."""
+    hc, cx0, cy0, vx0, vy0 = K.flight_state(tau0, th0, thd0, q)
+
+    def at(t):
+        return np.array(K.flight_points(t, tau0, th0, hc, cx0, cy0, vx0, vy0, q))
+
+    return hc, at
+
+
+# --------------------------------------------------------------------------------------------
+# flight
+# --------------------------------------------------------------------------------------------
+@pytest.mark.nojit
+@pytest.mark.parametrize("g", GEOMETRIES, ids=_gid)
+def test_flight_momentum_and_parabola(g, flights):
+    """Along the flight, H_c = M'(J-C) x J' + m'(B-C) x B' + J' theta' with every velocity a
+    finite difference of the kernel's positions is constant and equal to flight_state's H_c
+    (to 5e-12, the 5-point stencil's error); the COM M'J + m'B is on the parabola fixed by the release
+    geometry (computed here, tip at rest at (D/2, 0)) to 1e-12; the tip leaves at rest."""
+    m, found = flights[g]
+    q = m.q
+    Mj, mb, Jl = q[Q_MJ], q[Q_MB], q[Q_J]
+    for tau0, th0, thd0 in found:
+        hc, at = _points(q, tau0, th0, thd0)
+        r = K.flight(tau0, th0, thd0, q)
+        t_hit = r[1]
+        # release geometry, independently of flight_state
+        phi, phid = q[Q_A] * math.sin(tau0), q[Q_A] * math.cos(tau0)
+        aL = th0 + q[Q_A0]
+        aB = aL + q[Q_B0] + q[Q_S] * phi
+        P0 = np.array([0.5 * q[Q_D], 0.0])
+        J0 = P0 + q[Q_L] * _e(aL)
+        B0 = J0 + q[Q_LB] * _e(aB)
+        vJ0 = q[Q_L] * _n(aL) * thd0
+        vB0 = vJ0 + q[Q_LB] * _n(aB) * (thd0 + q[Q_S] * phid)
+        C0, V0 = Mj * J0 + mb * B0, Mj * vJ0 + mb * vB0
+        p0 = at(tau0)
+        assert np.abs(p0[4:6] - P0).max() < 1e-14  # tip on the right wall
+        assert np.abs(_fd5(at, tau0)[4:6]).max() < 1e-11  # and at rest
+        hcs = []
+        for t in np.linspace(tau0, t_hit, 25):
+            p = at(t)
+            J, B = p[6:8], p[8:10]
+            C = Mj * J + mb * B
+            dt = t - tau0
+            parabola = C0 + V0 * dt - np.array([0.0, 0.5 * q[Q_G] * dt * dt])
+            assert np.abs(C - parabola).max() < 1e-12
+            d = _fd5(at, t)  # time derivatives of all the kernel's flight outputs
+            vJ, vB, thd = d[6:8], d[8:10], d[0]
+            hcs.append(Mj * _cross(J - C, vJ) + mb * _cross(B - C, vB) + Jl * thd)
+            assert thd == pytest.approx(p[1], abs=1e-11)  # theta' is the derivative of theta
+        assert np.abs(np.array(hcs) - hc).max() < 5e-12
+
+
+@pytest.fixture(scope="module")
+def free_robot_equations():
+    """The 6-D Euler-Lagrange equations of the free robot (joint (x, y), leg angle theta),
+    derived with sympy from T = 1/2 M'|J'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2, V = g'(M' J_y +
+    m' B_y), phi = A sin t imposed; returns (mass matrix, rest) as numeric functions."""
+    sp = pytest.importorskip("sympy")
+    t = sp.symbols("t")
+    A, Mj, mb, L, l, Jl, g, a0, b0, s = sp.symbols("A M m L l J g a0 b0 s")
+    x, y, th = (sp.Function(n)(t) for n in ("x", "y", "theta"))
+    aB = th + a0 + b0 + s * A * sp.sin(t)
+    J = sp.Matrix([x, y])
+    B = J + l * sp.Matrix([-sp.sin(aB), sp.cos(aB)])
+    Jd, Bd = J.diff(t), B.diff(t)
+    T = (Mj * Jd.dot(Jd) + Jl * th.diff(t) ** 2 + mb * Bd.dot(Bd)) / 2
+    V = g * (Mj * J[1] + mb * B[1])
+    Lag = T - V
+    coords = [x, y, th]
+    qs = sp.symbols("qx qy qth")
+    vs = sp.symbols("vx vy vth")
+    acc = sp.symbols("ax ay ath")
+    rep = {c.diff(t, 2): a_ for c, a_ in zip(coords, acc, strict=True)}
+    rep2 = {c.diff(t): v_ for c, v_ in zip(coords, vs, strict=True)}
+    rep3 = dict(zip(coords, qs, strict=True))
+    el = [sp.diff(Lag.diff(c.diff(t)), t) - Lag.diff(c) for c in coords]
+    el = [e.subs(rep).subs(rep2).subs(rep3) for e in el]
+    mass = sp.Matrix([[e.diff(a_) for a_ in acc] for e in el])
+    rest = sp.Matrix([e.subs(dict.fromkeys(acc, 0)) for e in el])
+    args = (t, *qs, *vs, A, Mj, mb, L, l, Jl, g, a0, b0, s)
+    return sp.lambdify(args, mass, "numpy"), sp.lambdify(args, rest, "numpy")
+
+
+@pytest.mark.parametrize("g", GEOMETRIES, ids=_gid)
+def test_flight_equals_6d_lagrangian(g, flights, free_robot_equations):
+    """The closed-form flight (theta, joint, body and tip) equals an integration of the free
+    robot's 6-D Euler-Lagrange equations (solve_ivp, rtol 1e-12) to 1e-10, and the 6-D tip
+    meets the far wall at the kernel's impact time to 1e-10."""
+    mass_f, rest_f = free_robot_equations
+    m, found = flights[g]
+    q = m.q
+    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S])
+    tau0, th0, thd0 = found[0]
+    hc, at = _points(q, tau0, th0, thd0)
+    t_hit = K.flight(tau0, th0, thd0, q)[1]
+
+    def rhs(t, z):
+        M = np.asarray(mass_f(t, *z, *consts), dtype=float)
+        r = np.asarray(rest_f(t, *z, *consts), dtype=float).ravel()
+        return np.concatenate([z[3:], np.linalg.solve(M, -r)])
+
+    aL = th0 + q[Q_A0]
+    J0 = np.array([0.5 * q[Q_D], 0.0]) + q[Q_L] * _e(aL)
+    vJ0 = q[Q_L] * _n(aL) * thd0
+    z0 = [J0[0], J0[1], th0, vJ0[0], vJ0[1], thd0]
+    ts = np.linspace(tau0, t_hit, 9)
+    sol = solve_ivp(rhs, (tau0, t_hit), z0, method="DOP853", rtol=1e-12, atol=1e-12, t_eval=ts,
+                    dense_output=True)
+    assert sol.success
+    for k, t in enumerate(ts):
+        p = at(t)
+        x, y, th = sol.y[0:3, k]
+        assert abs(th - p[0]) < 1e-10
+        assert abs(x - p[6]) < 1e-10 and abs(y - p[7]) < 1e-10
+    # the tip of the 6-D solution at the kernel's impact time is on the far wall
+    x, y, th = sol.sol(t_hit)[0:3]
+    tip_x = x + q[Q_L] * math.sin(th + q[Q_A0])
+    v = rhs(t_hit, sol.sol(t_hit))
+    tip_vx = v[0] + q[Q_L] * math.cos(th + q[Q_A0]) * v[2]
+    assert abs(tip_x + 0.5 * q[Q_D]) / abs(tip_vx) < 1e-10  # time offset of the crossing
+
+
+@given(th=st.floats(-math.pi, math.pi), thd=st.floats(-1.5, 1.5), tau=st.floats(0, TWO_PI),
+       gi=st.integers(0, len(GEOMETRIES) - 1))
+@settings(max_examples=60, deadline=None)
+def test_flight_wall_hit_is_first_crossing(th, thd, tau, gi):
+    """For any release (hypothesis): when the kernel reports a wall hit, the tip is on the far
+    wall then (1e-12) and strictly inside the channel on a grid 1e-3 fine before it."""
+    g = GEOMETRIES[gi]
+    m = Model(Params(A=1.0), Reading(leg=g[0], body=g[1], phase_sign=g[2]))
+    q = m.q
+    r = K.flight(tau, th, thd, q)
+    if r[0] != K.OK:
+        return
+    _hc, at = _points(q, tau, th, thd)
+    t_hit = r[1]
+    assert at(t_hit)[4] == pytest.approx(-0.5 * q[Q_D], abs=1e-12)
+    grid = np.arange(tau + 1e-3, t_hit - 1e-6, 1e-3)
+    xs = np.array([at(t)[4] for t in grid])
+    assert np.all(xs > -0.5 * q[Q_D])
+
+
+# --------------------------------------------------------------------------------------------
+# impact
+# --------------------------------------------------------------------------------------------
+@pytest.mark.nojit
+@pytest.mark.parametrize("g", GEOMETRIES, ids=_gid)
+def test_impact_conserves_momentum_about_contact(g, flights):
+    """H_P before the impact, M'(J-P) x J' + m'(B-P) x B' + J' theta'- (flight velocities),
+    equals H_c + (C-P) x V_C, and equals H_P after the impact both from the pinned robot's
+    point-mass velocities and as I_P theta'+ + m'(l'^2 + L'l'c) s phi' (MODEL.md §5), to 1e-12."""
+    m, found = flights[g]
+    q = m.q
+    Mj, mb, L, l, Jl, s = q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_S]
+    for tau0, th0, thd0 in found:
+        hc, at = _points(q, tau0, th0, thd0)
+        _hc, cx0, cy0, vx0, vy0 = K.flight_state(tau0, th0, thd0, q)
+        status, t, th_hit, thd_plus, _climb, _flags = K.flight(tau0, th0, thd0, q)
+        assert status == K.OK
+        p = at(t)
+        assert p[0] == pytest.approx(th_hit, abs=1e-14)
+        P, J, B, C = p[4:6], p[6:8], p[8:10], p[2:4]
+        phid = q[Q_A] * math.cos(t)
+        aL, aB = th_hit + q[Q_A0], th_hit + q[Q_A0] + q[Q_B0] + s * q[Q_A] * math.sin(t)
+        # before: velocities of the free flight
+        VC = np.array([vx0, vy0 - q[Q_G] * (t - tau0)])
+        thd_minus, bd = p[1], p[11]
+        vJ = VC - mb * l * _n(aB) * bd
+        vB = vJ + l * _n(aB) * bd
+        hp_before = Mj * _cross(J - P, vJ) + mb * _cross(B - P, vB) + Jl * thd_minus
+        assert hp_before == pytest.approx(hc + _cross(C - P, VC), abs=1e-12)
+        # after: the tip is pinned at P
+        vJp = L * _n(aL) * thd_plus
+        vBp = vJp + l * _n(aB) * (thd_plus + s * phid)
+        hp_after = Mj * _cross(J - P, vJp) + mb * _cross(B - P, vBp) + Jl * thd_plus
+        c = math.cos(aB - aL)
+        ip = (Mj + mb) * L**2 + Jl + mb * l**2 + 2 * mb * L * l * c
+        hp_formula = ip * thd_plus + mb * (l**2 + L * l * c) * s * phid
+        assert hp_after == pytest.approx(hp_before, abs=1e-12)
+        assert hp_formula == pytest.approx(hp_before, abs=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# mirror
+# --------------------------------------------------------------------------------------------
+@pytest.mark.nojit
+@pytest.mark.parametrize("g", GEOMETRIES, ids=_gid)
+def test_equations_mirror_equivariant(g):
+    """The mirror x -> -x maps every angle a -> -a, i.e. theta -> -theta and phi -> -phi, and
+    phi(tau + pi) = -phi(tau): so theta''(tau + pi, -theta, -theta') = -theta''(tau, theta,
+    theta') and the wall force mirrors, (lambda_n, lambda_t) -> (-lambda_n, lambda_t); and the
+    robot of phase sign -s at tau is the robot of +s at tau + pi (1e-13)."""
+    q = Model(Params(A=1.1, l_s=0.9, J_Ls=0.004), Reading(leg=g[0], body=g[1], phase_sign=g[2])).q
+    qm = Model(Params(A=1.1, l_s=0.9, J_Ls=0.004), Reading(leg=g[0], body=g[1], phase_sign=-g[2])).q
+    rng = np.random.default_rng(5)
+    for tau, th, thd, thdd in rng.uniform([0, -3, -2, -2], [TWO_PI, 3, 2, 2], (50, 4)):
+        a = K.stance_accel(tau, th, thd, q)
+        assert K.stance_accel(tau + math.pi, -th, -thd, q) == pytest.approx(-a, abs=1e-13)
+        assert K.stance_accel(tau + math.pi, th, thd, qm) == pytest.approx(a, abs=1e-13)
+        ln, lt = K.wall_force(tau, th, thd, thdd, q)
+        ln_m, lt_m = K.wall_force(tau + math.pi, -th, -thd, -thdd, q)
+        assert ln_m == pytest.approx(-ln, abs=1e-13) and lt_m == pytest.approx(lt, abs=1e-13)
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize("g", GEOMETRIES, ids=_gid)
+@pytest.mark.parametrize("gap", (1.0, 2.0))
+def test_mirrored_robot_commutes_with_map(g, gap, flights):
+    """The phase-sign mirror: P_{-s}(theta, theta', tau) = P_s(theta, theta', tau + pi) - (0, 0,
+    pi) for the contact release (1e-9, same status and flags), and the flight (time, climb) is
+    the same for the paper release (whose stances end at different phases)."""
+    _m, found = flights[g]
+    for rel in ("contact", "paper"):
+        mk = {s: Model(Params(A=1.0), Reading(leg=g[0], body=g[1], phase_sign=s, wall_gap=gap,
+                                              release=rel)) for s in (1, -1)}
+        s = g[2]
+        for tau0, th0, thd0 in found:
+            a = mk[-s].leap(th0, thd0, tau0)
+            b = mk[s].leap(th0, thd0, tau0 + math.pi)
+            assert a.status == b.status
+            if a.status != "ok":
+                continue
+            assert a.flight_time == pytest.approx(b.flight_time, abs=1e-9)
+            assert a.climb == pytest.approx(b.climb, abs=1e-9)
+            if rel == "contact":
+                assert set(a.flags) == set(b.flags)
+                assert a.theta == pytest.approx(b.theta, abs=1e-9)
+                assert a.theta_dot == pytest.approx(b.theta_dot, abs=1e-9)
+                d = (a.tau - (b.tau - math.pi) + math.pi) % TWO_PI - math.pi
+                assert abs(d) < 1e-9
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize("z0", [GAIT, (-0.35, 0.33)], ids=["gait", "near-gait"])
+def test_flip_equals_real_frame_stance(z0):
+    """The flip is the mirror: integrate the stance in the real frame on the left wall (same
+    theta equation, solve_ivp) from the kernel's unflipped impact state (tau_hit, theta_hit,
+    theta'+) to the real-frame release tau = pi (mod 2 pi), mirror it, and get the kernel's
+    map (1e-9). There the left wall pushes toward +x (F_x > 0), the mirror of the flipped
+    frame's lambda_n < 0."""
+    th0, thd0 = z0
+    m = Model()
+    q = m.q
+    status, t_hit, th_hit, thd_plus, _climb, _flags = K.flight(0.0, th0, thd0, q)
+    assert status == K.OK
+    t_rel = math.pi + TWO_PI * math.ceil((t_hit - math.pi) / TWO_PI)  # first pi + 2k pi after
+    assert t_hit < t_rel <= t_hit + TWO_PI
+    sol = solve_ivp(lambda t, y: [y[1], K.stance_accel(t, y[0], y[1], q)], (t_hit, t_rel),
+                    [th_hit, thd_plus], method="DOP853", rtol=1e-12, atol=1e-13)
+    th_real, thd_real = sol.y[:, -1]
+    r = m.leap(th0, thd0, 0.0)
+    assert r.theta == pytest.approx(-th_real, abs=1e-9)
+    assert r.theta_dot == pytest.approx(-thd_real, abs=1e-9)
+    assert r.stance_time == pytest.approx(t_rel - t_hit, abs=1e-12)
+    a = K.stance_accel(t_rel, th_real, thd_real, q)
+    fx_real = K.wall_force(t_rel, th_real, thd_real, a, q)[0]
+    fx_flip = K.wall_force(t_rel + math.pi, -th_real, -thd_real, -a, q)[0]
+    assert fx_flip == pytest.approx(-fx_real, abs=1e-12)
+    assert fx_real > 0.0 > fx_flip
+
+
+# --------------------------------------------------------------------------------------------
+# stance integrator convergence
+# --------------------------------------------------------------------------------------------
+CONVERGENCE_STATES = [
+    ("paper", (*GAIT, 0.0)),
+    ("paper", (-0.5, 0.2, 0.0)),
+    ("contact", (*GAIT, 0.0)),
+    ("contact", (-0.2673241663000548, 0.2743356177227444, 0.35647361365040453)),
+]
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize(("release", "z"), CONVERGENCE_STATES)
+def test_stance_tolerance_convergence(release, z):
+    """Halving rtol (atol = rtol/100) changes the leap's state (theta, theta', tau, stance time)
+    by less than rtol, and the state is within rtol of the rtol = 1e-13 answer, for rtol from
+    1e-6 to 1e-12."""
+    def state(rtol):
+        m = Model(reading=Reading(release=release), options=Options(rtol=rtol, atol=rtol * 1e-2))
+        r = m.leap(*z)
+        assert r.status == "ok"
+        return np.array([r.theta, r.theta_dot, r.tau, r.stance_time])
+
+    best = state(1e-13)
+    for rtol in 10.0 ** -np.arange(6, 13):
+        a, b = state(rtol), state(rtol / 2)
+        assert np.abs(a - b).max() < rtol, rtol
+        assert np.abs(a - best).max() < rtol, rtol
+
+
+def test_fixed_point_converges_with_tolerance():
+    """The period-1 fixed point at rtol 1e-8, 1e-10, 1e-12 approaches the rtol 1e-13 one: the
+    default rtol 1e-10 gives it to 1e-9 (Newton on the map, central-difference Jacobian)."""
+    def fixed_point(rtol):
+        m = Model(options=Options(rtol=rtol, atol=rtol * 1e-2))
+        z = np.array(GAIT)
+        for _ in range(20):
+            jac = np.empty((2, 2))
+            for j in range(2):
+                dz = np.zeros(2)
+                dz[j] = 1e-6
+                jac[:, j] = (m.map(z + dz)[0] - m.map(z - dz)[0]) / 2e-6
+            step = np.linalg.solve(np.eye(2) - jac, z - m.map(z)[0])
+            z = z - step
+            if np.abs(step).max() < 1e-15:
+                break
+        return z
+
+    best = fixed_point(1e-13)
+    errs = {rtol: np.abs(fixed_point(rtol) - best).max() for rtol in (1e-8, 1e-10, 1e-12)}
+    assert errs[1e-8] < 1e-7
+    assert errs[1e-10] < 1e-9
+    assert errs[1e-12] < 1e-11

@@ -1,0 +1,333 @@
+"""The numba map (``Model.leap`` / ``Model.map``) against numbers it did not make.
+
+* ``shared/reference/leaps.csv``: 60 one-leap vectors of two other implementations of MODEL.md
+  (6-D Lagrangian and closed forms), matched to 1e-9.
+* MODEL.md §10: the Table I leap, the period-1 fixed point (by a Newton iteration written here),
+  its multipliers and the period-doubling amplitude.
+* The plain SciPy reference (``dsac.reference``, solve_ivp with events, no shared code): a
+  property test over random admissible states and parameters for each of the 16 readings and
+  both release rules; the state after one leap agrees to 1e-9.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import brentq
+
+from dsac import Model, Options, Params, Reading
+from dsac import kernels as K
+from dsac.params import pack
+from dsac.reference import reference_fixed_point, reference_leap
+
+TOL = 1e-9
+TWO_PI = 2.0 * math.pi
+
+
+def _wrap(d: float) -> float:
+    """An angle difference reduced into [-pi, pi)."""
+    return (d + math.pi) % TWO_PI - math.pi
+
+
+# --------------------------------------------------------------------------------------------
+# leaps.csv and MODEL.md §10
+# --------------------------------------------------------------------------------------------
+def test_leaps_csv(leap_row, model_of_row):
+    """Each of the 60 independent vectors: Model.leap reproduces theta1, theta_dot1, climb and
+    flight_time to 1e-9, with status ok and the next release at tau = 0 (paper rule)."""
+    r = model_of_row(leap_row).leap(leap_row["theta0"], leap_row["theta_dot0"], 0.0)
+    assert r.status == leap_row["status"] == "ok"
+    dev = {
+        "theta": abs(r.theta - leap_row["theta1"]),
+        "theta_dot": abs(r.theta_dot - leap_row["theta_dot1"]),
+        "climb": abs(r.climb - leap_row["climb"]),
+        "flight_time": abs(r.flight_time - leap_row["flight_time"]),
+    }
+    assert max(dev.values()) <= TOL, dev
+    assert r.tau == 0.0
+    # landing at flight_time + pi after the flip, release at the next multiple of 2 pi
+    landing = (r.flight_time + math.pi) % TWO_PI
+    assert r.stance_time == pytest.approx(TWO_PI - landing, abs=1e-12)
+
+
+@pytest.mark.nojit
+def test_leaps_csv_all_rows_summary(leap_rows, model_of_row):
+    """All rows at once (one assertion on the largest deviation over the file, 1e-9)."""
+    worst = 0.0
+    for row in leap_rows:
+        r = model_of_row(row).leap(row["theta0"], row["theta_dot0"])
+        worst = max(worst, abs(r.theta - row["theta1"]), abs(r.theta_dot - row["theta_dot1"]),
+                    abs(r.climb - row["climb"]), abs(r.flight_time - row["flight_time"]))
+    assert len(leap_rows) == 60
+    assert worst <= TOL
+
+
+@pytest.mark.nojit
+def test_model_check_leap():
+    """MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0, to the printed digits."""
+    r = Model().leap(-0.3874, 0.3713, 0.0)
+    assert r.status == "ok"
+    assert round(r.flight_time, 7) == 1.5500999
+    assert round(r.climb, 7) == 0.7731509
+    assert round(r.theta, 7) == -0.3873330
+    assert round(r.theta_dot, 7) == 0.3714271
+    assert r.tau == 0.0
+    # §7: the body swings out past the far wall at this gait, and the tip dips into the wall
+    # it leaves (by less than blocked_depth)
+    assert "body_crosses_wall" in r.flags
+    assert "tip_into_wall" in r.flags
+    assert r.max_lambda_n < 0.0  # the wall pushes throughout the stance
+
+
+def _newton_fixed_point(model: Model, z0, h: float = 1e-6, tol: float = 1e-14):
+    """Newton-Raphson on F(z) = z - P(z) with a central-difference Jacobian of P."""
+    z = np.asarray(z0, dtype=float)
+    jac = np.empty((2, 2))
+    for _ in range(30):
+        pz, _climb, status = model.map(z)
+        assert status == 0
+        for j in range(2):
+            dz = np.zeros(2)
+            dz[j] = h
+            jac[:, j] = (model.map(z + dz)[0] - model.map(z - dz)[0]) / (2 * h)
+        step = np.linalg.solve(np.eye(2) - jac, z - pz)
+        z = z - step
+        if np.abs(step).max() < tol:
+            break
+    return z, jac
+
+
+@pytest.fixture(scope="module")
+def fixed_point():
+    return _newton_fixed_point(Model(), [-0.3874, 0.3713])
+
+
+@pytest.mark.nojit
+def test_model_fixed_point(fixed_point):
+    """MODEL.md §10: the period-1 fixed point (-0.387448, 0.371349), multipliers
+    -0.83504 +- 0.40925i (|lambda| = 0.92993, stable), climbing 0.7731 per leap."""
+    z, jac = fixed_point
+    m = Model()
+    assert np.abs(z - m.map(z)[0]).max() < 1e-12
+    assert round(z[0], 6) == -0.387448
+    assert round(z[1], 6) == 0.371349
+    eig = sorted(np.linalg.eigvals(jac), key=lambda v: v.imag)
+    assert round(eig[0].real, 5) == round(eig[1].real, 5) == -0.83504
+    assert round(eig[0].imag, 5) == -0.40925
+    assert round(eig[1].imag, 5) == 0.40925
+    assert round(abs(eig[0]), 5) == 0.92993
+    assert max(abs(v) for v in eig) < 1.0
+    assert math.floor(m.leap(*z).climb * 1e4) / 1e4 == 0.7731  # MODEL.md truncates 0.773175
+
+
+def test_fixed_point_matches_reference(fixed_point):
+    """The numba fixed point and Jacobian equal those of the SciPy reference map (1e-9, 1e-6)."""
+    z, jac = fixed_point
+    z_ref, jac_ref, _eig = reference_fixed_point([-0.3874, 0.3713])
+    assert np.abs(z - z_ref).max() < TOL
+    assert np.abs(jac - jac_ref).max() < 1e-6
+
+
+def test_period_doubling_amplitude(fixed_point):
+    """MODEL.md §10: the gait loses stability when a real multiplier crosses -1, at A ~ 1.0053.
+
+    det(I + DP) = 1 + tr DP + det DP is the characteristic polynomial at -1; it changes sign
+    there. The fixed point is continued in A from Table I."""
+    state = {"z": fixed_point[0]}
+
+    def char_at_minus_one(A):
+        m = Model().replace(A=A)
+        z, jac = _newton_fixed_point(m, state["z"])
+        state["z"] = z
+        return 1.0 + np.trace(jac) + np.linalg.det(jac)
+
+    for A in np.arange(0.85, 1.0, 0.05):  # continue the branch to the bracket
+        char_at_minus_one(A)
+    assert char_at_minus_one(1.0) > 0 > char_at_minus_one(1.01)
+    A_pd = brentq(char_at_minus_one, 1.0, 1.01, xtol=1e-7)
+    assert round(A_pd, 4) == 1.0053
+    _z, jac = _newton_fixed_point(Model().replace(A=A_pd), state["z"])
+    eig = np.linalg.eigvals(jac)
+    assert np.abs(eig.imag).max() < 1e-6  # real multipliers at the crossing
+    assert np.min(np.abs(eig + 1.0)) < 1e-4
+
+
+# --------------------------------------------------------------------------------------------
+# the optional coefficient table of the stance right-hand side
+# --------------------------------------------------------------------------------------------
+GEOMETRIES = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1)))
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize(("leg", "body", "s"), GEOMETRIES)
+def test_stance_table_matches_direct(leg, body, s):
+    """If the kernels tabulate the time-only coefficients of theta'' (Chebyshev pieces), the
+    tabulated right-hand side equals the direct one, stance_accel, to ~1e-14."""
+    if not (hasattr(K, "build_table") and hasattr(K, "_stage_accel")):
+        pytest.skip("kernels have no coefficient table")
+    q = pack(Params(A=1.1, l_s=0.9), Reading(leg=leg, body=body, phase_sign=s))  # no table
+    qt = K.build_table(q)
+    assert np.array_equal(Model(Params(A=1.1, l_s=0.9), Reading(leg=leg, body=body,
+                                                                 phase_sign=s)).q, qt)
+    rng = np.random.default_rng(3)
+    for tau, theta, theta_dot in rng.uniform([-7, -3.5, -3], [20, 3.5, 3], (200, 3)):
+        direct = K.stance_accel(tau, theta, theta_dot, q)
+        assert K._stage_accel(tau, theta, theta_dot, q) == direct
+        tab = K._stage_accel(tau, theta, theta_dot, qt)
+        assert abs(tab - direct) <= 1e-14 * (1.0 + abs(direct) + abs(theta_dot))
+
+
+# --------------------------------------------------------------------------------------------
+# numba vs the SciPy reference, property-based, every reading and release rule
+# --------------------------------------------------------------------------------------------
+KEYS = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1), (1.0, 2.0),
+                              ("paper", "contact")))
+#: Admissible parameter box of the random draws (inside the declared ranges of dsac.params).
+BOX = {"A": (0.3, 1.4), "gamma": (0.01, 0.12), "l_s": (0.4, 1.2), "m_s": (0.3, 0.9),
+       "L_s": (1.0, 2.5), "J_Ls": (0.0, 0.02)}
+#: Fine stance tolerances for the comparison (the reference runs at rtol = atol = 1e-12).
+FINE = Options(rtol=1e-12, atol=1e-14)
+
+
+def _key_id(key) -> str:
+    leg, body, s, gap, rel = key
+    return f"{leg}-{body}-s{s:+d}-D{gap:g}-{rel}"
+
+
+def _model(key, pk, options=None) -> Model:
+    leg, body, s, gap, rel = key
+    return Model(Params(**pk), Reading(leg=leg, body=body, phase_sign=s, wall_gap=gap, release=rel),
+                 options or Options())
+
+
+def _robust_ok(model: Model, th: float, thd: float, tau: float, delta: float = 0.02) -> bool:
+    """The state and its 6 neighbours at +-delta in each coordinate all leap ok."""
+    for d in ((0, 0, 0), (delta, 0, 0), (-delta, 0, 0), (0, delta, 0), (0, -delta, 0),
+              (0, 0, delta), (0, 0, -delta)):
+        if model.leap(th + d[0], thd + d[1], tau + d[2]).status != "ok":
+            return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def ok_seeds(request):
+    """Per reading and release rule, 12 release states (with parameters) whose neighbourhood
+    leaps ok: the CSV states for the readings it covers, the rest by a random search (numba)."""
+    try:
+        rows = request.getfixturevalue("leap_rows")
+    except pytest.skip.Exception:
+        rows = []
+    rng = np.random.default_rng(20100503)
+    seeds = {}
+    for key in KEYS:
+        leg, body, s, gap, rel = key
+        found = []
+        for row in rows:
+            if (row["leg"], row["body"], row["phase_sign"], row["wall_gap"]) != key[:4]:
+                continue
+            pk = {k: row[k] for k in BOX}
+            if _robust_ok(_model(key, pk), row["theta0"], row["theta_dot0"], 0.0):
+                found.append((pk, row["theta0"], row["theta_dot0"], 0.0))
+            if len(found) >= 4:
+                break
+        for _ in range(2000):
+            if len(found) >= 12:
+                break
+            pk = {k: float(rng.uniform(*v)) for k, v in BOX.items()}
+            th, thd = rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5)
+            tau = float(rng.uniform(0, TWO_PI)) if rel == "contact" else 0.0
+            if _robust_ok(_model(key, pk), th, thd, tau):
+                found.append((pk, float(th), float(thd), tau))
+        assert len(found) >= 6, key
+        seeds[key] = found
+    return seeds
+
+
+def _draw(seed, dparams, dstate, scale):
+    pk, th, thd, tau = seed
+    pk = {k: float(np.clip(v * (1.0 + 0.05 * d), *BOX[k]))
+          for (k, v), d in zip(pk.items(), dparams, strict=True)}
+    pk["J_Ls"] = max(pk["J_Ls"], 0.0)
+    return pk, th + scale * dstate[0], thd + scale * dstate[1], tau + scale * dstate[2]
+
+
+def _deviation(r, ref) -> dict:
+    return {
+        "theta": abs(r.theta - ref["theta"]),
+        "theta_dot": abs(r.theta_dot - ref["theta_dot"]),
+        "tau": abs(_wrap(r.tau - ref["tau"])),
+        "climb": abs(r.climb - ref["climb"]),
+        "flight_time": abs(r.flight_time - ref["flight_time"]),
+        "stance_time": abs(r.stance_time - ref["stance_time"]),
+    }
+
+
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@pytest.mark.parametrize("key", KEYS, ids=_key_id)
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pick=st.integers(0, 1 << 30), dparams=st.tuples(*[unit] * 6), dstate=st.tuples(unit, unit, unit),
+       scale=st.sampled_from([0.02, 0.02, 0.02, 0.02, 0.3]))
+def test_numba_matches_reference(key, ok_seeds, leap_tally, pick, dparams, dstate, scale):
+    """Random admissible states and parameters near known ok leaps (and 1 in 5 farther away):
+    numba and SciPy give the same status; for an ok leap the same state after it (theta,
+    theta', tau) and climb, flight and stance time to 1e-9 (numba at stance rtol 1e-12; at the
+    default rtol 1e-10, to 1e-8); consistent tension_landing / tip_into_wall flags; and
+    numba's max lambda_n (taken at its steps) never above the reference's (dense).
+
+    A contact stance whose first lambda_n > 0 window lies inside one numba step is a known
+    kernel bug (see test_statuses.py); such a draw is counted and must agree at max_step 0.02."""
+    seeds = ok_seeds[key]
+    pk, th, thd, tau = _draw(seeds[pick % len(seeds)], dparams, dstate, scale)
+    rel = key[4]
+    if rel == "paper":
+        tau = 0.0
+    ref = reference_leap(th, thd, tau, release=rel, **pk, leg=key[0], body=key[1],
+                         phase_sign=key[2], wall_gap=key[3])
+    fine = _model(key, pk, FINE).leap(th, thd, tau)
+    dflt = _model(key, pk).leap(th, thd, tau)
+    leap_tally["numba vs reference"][ref["status"]] += 1
+    event(f"status {ref['status']}")
+    statuses = {fine.status, dflt.status, ref["status"]}
+    if len(statuses) > 1:
+        # the only tolerated disagreement: a tip depth within the numba grid's resolution of
+        # blocked_depth (numba samples the flight every 0.05 tau, the reference refines)
+        assert statuses <= {"ok", "blocked"}, statuses
+        assert abs(ref["tip_depth"] - Options().blocked_depth) < 5e-3, ref["tip_depth"]
+        event("borderline blocked")
+        return
+    if ref["status"] != "ok":
+        return
+    checked = []
+    for r, tol, options in ((fine, TOL, FINE), (dflt, 10 * TOL, Options())):
+        dev = _deviation(r, ref)
+        if max(dev.values()) > tol and rel == "contact" and r.stance_time > ref["stance_time"]:
+            # known kernel bug (test_statuses.py::test_brief_tension_ends_contact_stance): a
+            # window of lambda_n > 0 inside one accepted step is not seen; the same leap with
+            # short steps must then agree
+            event("known bug: lambda_n > 0 window inside one step")
+            leap_tally["numba vs reference"]["(known bug: missed contact crossing)"] += 1
+            r = _model(key, pk, options.replace(max_step=0.02)).leap(th, thd, tau)
+            dev = _deviation(r, ref)
+        assert max(dev.values()) <= tol, (options, dev)
+        checked.append(r)
+    fine = checked[0]
+    lam_land = ref["lambda_n_landing"]
+    if abs(lam_land) > 1e-9:
+        assert ("tension_landing" in fine.flags) == (lam_land > 0.0)
+    if ref["tip_depth"] > 1e-3:
+        assert "tip_into_wall" in fine.flags
+    elif ref["tip_depth"] <= 1e-12:
+        assert "tip_into_wall" not in fine.flags
+    # both sides estimate a continuous maximum (numba: samples <= max_step apart plus parabola
+    # refinement; reference: 401-point scan plus a bounded search, which can miss a peak at the
+    # landing instant by ~1e-7)
+    assert fine.max_lambda_n == pytest.approx(ref["max_lambda_n"], rel=1e-6, abs=1e-6)
+    if "tension_stance" in fine.flags:
+        assert ref["max_lambda_n"] > 0.0
