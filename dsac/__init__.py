@@ -25,6 +25,7 @@ from .params import (  # noqa: E402
     Physical,
     Reading,
 )
+from .results import open_results  # noqa: E402
 
 __all__ = ["Model", "LeapResult", "Params", "Reading", "Options", "Physical", "ParameterError",
-           "STATUSES", "FLAGS", "__version__"]
+           "STATUSES", "FLAGS", "open_results", "__version__"]

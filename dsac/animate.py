@@ -1,0 +1,151 @@
+"""A GIF of DSAC climbing between the walls (``dsac animate``, the workflow's ``animate_climb``).
+
+The motion is :meth:`dsac.Model.trajectory` on the attractor (``n_transient`` leaps from the
+default start dropped), sampled at ``frames_per_leap`` frames per leap, drawn in the real
+(unflipped) frame: the two walls, the leg (tip -> joint) and the body (joint -> body mass), with
+the camera following the climb. Frames are rendered with matplotlib's Agg canvas and assembled
+with Pillow, so no external encoder is needed.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def attractor_start(model, n_transient: int = 300) -> tuple[float, float, float]:
+    """A release state on the attractor: ``n_transient`` leaps from the default start."""
+    from .orbits import orbit
+
+    r = orbit(model, n_maps=1, n_transient=int(n_transient))
+    if len(r["theta"]) < 1:
+        raise RuntimeError(f"no gait to animate: the orbit ends after {r['n_ok']} leaps "
+                           f"(status {r['status']})")
+    tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
+    return float(r["theta"][-1]), float(r["theta_dot"][-1]), tau
+
+
+def frames(model, n_leaps: int = 6, n_transient: int = 300, frames_per_leap: int = 24) -> dict:
+    """The sampled motion for an animation (``Model.trajectory`` keys) and its time step."""
+    th, thd, tau = attractor_start(model, n_transient)
+    probe = model.iterate(th, thd, tau, n=int(n_leaps))
+    n_ok = int(probe["n_ok"])
+    if n_ok < 1:
+        raise RuntimeError("no gait to animate: the first leap fails")
+    leap = float(probe["t_release"][n_ok - 1]) / n_ok
+    dt = leap / int(frames_per_leap)
+    tr = model.trajectory(th, thd, tau, n_leaps=n_ok, dt=dt)
+    tr["dt"] = dt
+    return tr
+
+
+def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: int = 20,
+               dpi: int = 80, omega: float | None = None, title: str = "") -> dict[str, Any]:
+    """Render a sampled motion to a GIF (written to a temporary name, then ``os.replace``)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    n = len(tr["t"])
+    half = 0.5 * wall_gap
+    fig = Figure(figsize=(3.4, 4.2), dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    ax = fig.add_axes((0.02, 0.02, 0.96, 0.86))
+    ax.set_aspect("equal")
+    ax.axis("off")
+    span = 3.2 * wall_gap
+    xs = np.concatenate([tr["tip_x"], tr["joint_x"], tr["body_x"]])
+    xmax = max(float(np.nanmax(np.abs(xs))), half) + 0.15 * wall_gap
+    ax.set_xlim(-xmax, xmax)
+    wall_l = ax.fill_betweenx([-1e3, 1e3], -xmax, -half, color="0.8", lw=0)
+    wall_r = ax.fill_betweenx([-1e3, 1e3], half, xmax, color="0.8", lw=0)
+    del wall_l, wall_r
+    ax.axvline(-half, color="0.3", lw=1.0)
+    ax.axvline(half, color="0.3", lw=1.0)
+    (leg,) = ax.plot([], [], "-", color="k", lw=2.5, solid_capstyle="round")
+    (body,) = ax.plot([], [], "-", color="tab:blue", lw=1.5)
+    (bmass,) = ax.plot([], [], "o", color="tab:blue", ms=7)
+    (joint,) = ax.plot([], [], "o", color="k", ms=3)
+    (trail,) = ax.plot([], [], "-", color="tab:red", lw=0.6, alpha=0.6)
+    label = ax.text(0.5, 1.01, "", transform=ax.transAxes, fontsize=6, va="bottom", ha="center")
+    fig.suptitle(title, fontsize=6, y=0.995)
+    images = []
+    for k in range(n):
+        tx, ty = tr["tip_x"][k], tr["tip_y"][k]
+        jx, jy = tr["joint_x"][k], tr["joint_y"][k]
+        bx, by = tr["body_x"][k], tr["body_y"][k]
+        leg.set_data([tx, jx], [ty, jy])
+        body.set_data([jx, bx], [jy, by])
+        bmass.set_data([bx], [by])
+        joint.set_data([jx], [jy])
+        lo = max(0, k - 60)
+        trail.set_data(tr["body_x"][lo:k + 1], tr["body_y"][lo:k + 1])
+        yc = float(jy)
+        ax.set_ylim(yc - 0.5 * span, yc + 0.5 * span)
+        t = tr["t"][k]
+        secs = f", t = {t / omega:.3f} s" if omega else ""
+        label.set_text(f"tau = {t:6.2f}{secs}\nclimbed {ty:5.2f} d_wall, "
+                       f"{'stance' if tr['stance'][k] > 0.5 else 'flight'}")
+        canvas.draw()
+        buf = np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        images.append(Image.fromarray(buf).quantize(colors=64, method=Image.Quantize.MEDIANCUT,
+                                                    dither=Image.Dither.NONE))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.gif")
+    try:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                       duration=int(round(1000 / fps)), loop=0, optimize=False, disposal=1)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return {"frames": n, "fps": fps, "climb": float(tr["tip_y"][-1] - tr["tip_y"][0]),
+            "path": str(path)}
+
+
+def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient: int = 300,
+                  fps: int = 20, frames_per_leap: int = 24, dpi: int = 80) -> dict[str, Any]:
+    """Sample ``model`` on its attractor and write the GIF; returns a short summary."""
+    tr = frames(model, n_leaps, n_transient, frames_per_leap)
+    p = model.params
+    title = (f"DSAC: A = {p.A:g} rad, omega = {model.omega:.3g} rad/s, l_s = {p.l_s:g}\n"
+             f"{model.reading.release} release, walls {model.reading.wall_gap:g} d_wall apart")
+    info = render_gif(tr, path, wall_gap=model.reading.wall_gap, fps=fps, dpi=dpi,
+                      omega=model.omega, title=title)
+    info["leaps"] = int(n_leaps)
+    return info
+
+
+def animate_config(model_cfg: dict, anim_cfg: dict, path: str | os.PathLike) -> dict[str, Any]:
+    """The workflow's animation: config ``model`` section plus ``animation.fixed`` overrides."""
+    from .sweep import base_model
+
+    params = {k: v for k, v in (model_cfg.get("params") or {}).items() if v is not None}
+    if params.get("omega") is not None:
+        params.pop("gamma", None)
+    over = {k: v for k, v in (anim_cfg.get("fixed") or {}).items() if v is not None}
+    if {"omega", "gamma"} & set(over):
+        params.pop("omega", None)
+        params.pop("gamma", None)
+    params.update(over)
+    sweep = {"fixed": params, "reading": {k: v for k, v in (model_cfg.get("reading") or {}).items()
+                                          if v is not None},
+             "release": model_cfg.get("release") or "paper",
+             "options": {k: v for k, v in (model_cfg.get("options") or {}).items() if v is not None},
+             "physical": {k: v for k, v in (model_cfg.get("physical") or {}).items() if v is not None}}
+    model = base_model(sweep)
+    return animate_model(model, path, n_leaps=int(anim_cfg.get("n_leaps", 6)),
+                         n_transient=int(anim_cfg.get("n_transient", 300)),
+                         fps=int(anim_cfg.get("fps", 20)),
+                         frames_per_leap=int(anim_cfg.get("frames_per_leap", 24)),
+                         dpi=int(anim_cfg.get("dpi", 80)))
+
+
+__all__ = ["animate_model", "animate_config", "render_gif", "frames", "attractor_start"]

@@ -1,0 +1,77 @@
+# Helpers and config validation, shared by every rule file.
+import re
+import sys
+from pathlib import Path
+
+import dsac
+from dsac import sweep as dsac_sweep
+from dsac.figures import FIGURES
+
+# Validate on load, before any job: the schema fills the defaults, dsac.sweep.check_config adds
+# the range checks of dsac/params.py. (snakemake.utils.validate would do the schema part, but
+# its message is many lines with the schema dumped; ours is one line: key, value, allowed.)
+try:
+    dsac_sweep.check_config(
+        config,
+        Path(workflow.current_basedir) / ".." / "schemas" / "config.schema.yaml",
+        FIGURES,
+    )
+except dsac_sweep.ConfigError as err:
+    print(err, file=sys.stderr)
+    sys.exit(1)
+
+#: every sweep resolved (model defaults merged in): what a shard job receives as params
+SWEEPS = {name: dsac_sweep.resolve_sweep(config, name) for name in config["sweeps"]}
+#: a params entry of the computing rules, so a new package version recomputes the sweeps
+DSAC_VERSION = dsac.__version__
+REPORT_DIR = Path(workflow.current_basedir) / ".." / "report"
+#: the software of every rule: the dsac package and its pinned-below dependencies
+#: (workflow/envs/dsac.yaml; used with --software-deployment-method conda)
+CONDA_ENV = (
+    "../envs/dsac.yaml"
+    if (Path(workflow.current_basedir) / ".." / "envs" / "dsac.yaml").is_file()
+    else None
+)
+
+
+def _one_of(names):
+    """A wildcard pattern matching exactly the given names (never anything when empty)."""
+    return "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True)) or "(?!)"
+
+
+# Only the configured sweeps and figures: other rules may write results/figures/*.png too.
+wildcard_constraints:
+    sweep=_one_of(config["sweeps"]),
+    i=r"\d+",
+    figure=_one_of(config["figures"]),
+
+
+def shard_files(wildcards):
+    """The shard files of one sweep (the grid is known in advance: no checkpoint)."""
+    n = SWEEPS[wildcards.sweep]["shards"]
+    return [f"results/sweeps/{wildcards.sweep}/shard~{i}.nc" for i in range(n)]
+
+
+def figure_inputs(wildcards):
+    """role -> merged sweep file, for one figure."""
+    fig = config["figures"][wildcards.figure]
+    return {role: f"results/sweeps/{name}.nc" for role, name in fig["sweeps"].items()}
+
+
+def figure_caption(wildcards):
+    """The caption text of a figure (workflow/report/<figure>.rst), for the report."""
+    path = REPORT_DIR / f"{wildcards.figure}.rst"
+    return path.read_text() if path.exists() else f"Figure {wildcards.figure}."
+
+
+def animation_file():
+    return f"results/figures/{config['animation']['filename']}"
+
+
+def all_targets():
+    out = [f"results/sweeps/{name}.nc" for name in config["sweeps"]]
+    for fig in config["figures"]:
+        out += [f"results/figures/{fig}.png", f"results/figures/{fig}.pdf"]
+    if config["animation"]["enabled"]:
+        out.append(animation_file())
+    return out

@@ -1,0 +1,21 @@
+# Merge the shards of a sweep; refuses when a cell is missing or duplicated, or when the shards
+# disagree on the reading, release rule, tolerances, package version or sweep config.
+
+
+rule merge_sweep:
+    input:
+        shard_files,
+    output:
+        "results/sweeps/{sweep}.nc",
+    params:
+        sweep=lambda wildcards: SWEEPS[wildcards.sweep],
+        version=DSAC_VERSION,
+    log:
+        "results/logs/merge_sweep/{sweep}.log",
+    benchmark:
+        "results/benchmarks/merge_sweep/{sweep}.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/merge_sweep.py"

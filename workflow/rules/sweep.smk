@@ -1,0 +1,19 @@
+# One shard of a sweep: a contiguous block of the outer grid dimension, every cell computed
+# independently (no warm start across cells), so the numbers do not depend on the shard count.
+
+
+rule sweep_shard:
+    output:
+        "results/sweeps/{sweep}/shard~{i}.nc",
+    params:
+        sweep=lambda wildcards: SWEEPS[wildcards.sweep],
+        version=DSAC_VERSION,
+    log:
+        "results/logs/sweep_shard/{sweep}/shard~{i}.log",
+    benchmark:
+        "results/benchmarks/sweep_shard/{sweep}/shard~{i}.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/sweep_shard.py"

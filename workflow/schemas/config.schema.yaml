@@ -1,0 +1,310 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: DSAC workflow configuration
+description: >-
+  The science of the workflow: the model defaults, the parameter sweeps, the figures and the
+  animation. Cores, memory and executors live in profiles/<name>/config.yaml, never here.
+  Every key has a description and a default; in a sweep, a null override means "inherit from
+  the model section". dsac.sweep.check_config validates a config against this schema, fills the
+  defaults and checks parameter ranges against the one table in dsac/params.py.
+type: object
+additionalProperties: false
+default: {}
+
+$defs:
+  number_or_inf:
+    description: A number; .inf where the option allows it.
+    type: number
+
+  # -- model parameters -------------------------------------------------------------------
+  params_override:
+    description: >-
+      Model parameters (nondimensional, Table I), each null to inherit. omega (rad/s) sets
+      gamma = g/(d_wall omega^2) with the physical set's g and d_wall; give omega or gamma.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      A: {description: "amplitude of phi(tau) = A sin(tau) [rad]", type: ["number", "null"], default: null}
+      omega: {description: "drive frequency [rad/s]; sets gamma", type: ["number", "null"], default: null}
+      gamma: {description: "nondimensional gravity g/(d_wall omega^2)", type: ["number", "null"], default: null}
+      l_s: {description: "link length ratio l/L", type: ["number", "null"], default: null}
+      m_s: {description: "mass ratio m/(m+M)", type: ["number", "null"], default: null}
+      L_s: {description: "leg length over the wall unit L/d_wall", type: ["number", "null"], default: null}
+      J_Ls: {description: "leg inertia J_L/(L^2 (m+M))", type: ["number", "null"], default: null}
+
+  reading_override:
+    description: Model reading (MODEL.md section 2), each key null to inherit.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      leg: {description: "leg hangs below its tip or stands above it", enum: ["below", "above", null], default: null}
+      body: {description: "body folded back toward the tip or straight", enum: ["folded", "straight", null], default: null}
+      phase_sign: {description: "sign s of phi in the body angle", enum: [1, -1, null], default: null}
+      wall_gap: {description: "distance between the walls in d_wall (MODEL.md 1, paper text 2)", type: ["number", "null"], default: null}
+
+  options_override:
+    description: Solver tolerances and limits (dsac.params.OPTION_PARAMS), each null to inherit.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      rtol: {description: "relative tolerance of the stance integrator", type: ["number", "null"], default: null}
+      atol: {description: "absolute tolerance of the stance integrator", type: ["number", "null"], default: null}
+      flight_limit: {description: "longest flight before status no_wall [tau]", type: ["number", "null"], default: null}
+      stance_limit: {description: "longest stance before status fall [tau]", type: ["number", "null"], default: null}
+      flight_grid: {description: "step of the grid that brackets the wall hit [tau]", type: ["number", "null"], default: null}
+      max_step: {description: "largest stance step [tau]", type: ["number", "null"], default: null}
+      blocked_depth: {description: "how far the tip may move into the wall it leaves before the leap is blocked [d_wall]; .inf: never", type: ["number", "null"], default: null}
+      strict:
+        description: flags that end a leap (status flagged)
+        type: ["array", "null"]
+        items: {enum: ["tension_landing", "tension_stance", "body_crosses_wall", "joint_crosses_wall", "tip_into_wall"]}
+        default: null
+
+  axis:
+    description: >-
+      One grid axis: either an explicit strictly monotonic list (values) or start, stop and num
+      points (numpy.linspace, both ends included).
+    type: ["object", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      values: {description: "explicit coordinate values (strictly monotonic)", type: ["array", "null"], items: {type: number}, minItems: 1, default: null}
+      start: {description: "first value", type: ["number", "null"], default: null}
+      stop: {description: "last value (included)", type: ["number", "null"], default: null}
+      num: {description: "number of values", type: ["integer", "null"], minimum: 1, default: null}
+    anyOf:
+      - {type: "null"}
+      - {type: object, required: ["values"], properties: {values: {type: array}}}
+      - {type: object, required: ["start", "stop", "num"], properties: {start: {type: number}, stop: {type: number}, num: {type: integer}}}
+
+  # -- analyses per cell ------------------------------------------------------------------
+  classify:
+    description: >-
+      dsac.orbits.classify per cell: period-1 fixed point (Newton), its multipliers, the
+      period-2 orbit, forward iteration, period and Lyapunov exponent -> regime. true: defaults.
+    type: ["object", "boolean", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      n_transient: {description: "leaps dropped before the attractor is examined", type: integer, minimum: 0, default: 300}
+      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 1, default: 200}
+      max_period: {description: "longest period looked for", type: integer, minimum: 1, default: 64}
+  orbit:
+    description: "dsac.orbits.orbit per cell: forward iteration, n_maps Poincare points kept. true: defaults."
+    type: ["object", "boolean", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      n_maps: {description: "maps (leaps) kept", type: integer, minimum: 1, default: 2000}
+      n_transient: {description: "maps dropped first", type: integer, minimum: 0, default: 500}
+  climb:
+    description: "dsac.orbits.climb_rate per cell: mean climb over n leaps (the paper's N ~ 50). true: defaults."
+    type: ["object", "boolean", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      n: {description: "leaps averaged", type: integer, minimum: 1, default: 50}
+      n_transient: {description: "leaps dropped first", type: integer, minimum: 0, default: 200}
+  spectrum:
+    description: "dsac.spectra.power_spectrum per cell: Welch (Hamming) PSD of theta(tau) on the attractor. true: defaults."
+    type: ["object", "boolean", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      n_leaps: {description: "leaps of the sampled attractor", type: integer, minimum: 2, default: 200}
+      n_transient: {description: "leaps dropped first", type: integer, minimum: 0, default: 200}
+      samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega", type: integer, minimum: 4, default: 64}
+      n_freq: {description: "points of the stored frequency axis 0..f_max (257 with f_max 8 keeps Welch's native 1/32 bins)", type: integer, minimum: 2, default: 257}
+      f_max: {description: "largest stored frequency, in units of the drive frequency (the leap frequency is 2)", type: number, exclusiveMinimum: 0, default: 8.0}
+      n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, default: 8}
+  trajectory:
+    description: "Model.trajectory per cell: the motion on the attractor sampled uniformly in time. true: defaults."
+    type: ["object", "boolean", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      n_leaps: {description: "leaps sampled", type: integer, minimum: 1, default: 4}
+      n_transient: {description: "leaps dropped first (from the default start) to reach the attractor", type: integer, minimum: 0, default: 300}
+      dt: {description: "sampling step in tau = omega t", type: number, exclusiveMinimum: 0, default: 0.02}
+  continuation:
+    description: >-
+      dsac.poincare.continuation per cell: follow the period-k orbit along one parameter (not on
+      the grid) and record where it changes stability (bisection to tol). true: defaults.
+    type: ["object", "boolean", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      param: {description: "parameter followed", enum: ["A", "omega", "gamma", "l_s", "m_s", "L_s", "J_Ls"], default: "omega"}
+      start: {description: "first value of the parameter", type: number, default: 5.0}
+      stop: {description: "last value of the parameter", type: number, default: 60.0}
+      n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, default: 40}
+      tol: {description: "bisection tolerance on the parameter", type: number, exclusiveMinimum: 0, default: 0.0001}
+      period: {description: "period k of the followed orbit", type: integer, minimum: 1, default: 1}
+      max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, default: 4}
+
+properties:
+  model:
+    description: >-
+      Defaults for every sweep: Table I parameters, MODEL.md's default reading, the release rule,
+      the solver options and the physical g, d_wall that convert omega to gamma.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      params:
+        description: Model parameters (nondimensional, Table I).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          A: {description: "amplitude of phi(tau) = A sin(tau) [rad]", type: number, default: 0.8}
+          gamma: {description: "nondimensional gravity g/(d_wall omega^2) (Table I: omega = 25 rad/s)", type: number, default: 0.03486}
+          omega: {description: "drive frequency [rad/s]; when given it sets gamma and overrides it", type: ["number", "null"], default: null}
+          l_s: {description: "link length ratio l/L", type: number, default: 0.8}
+          m_s: {description: "mass ratio m/(m+M)", type: number, default: 0.7}
+          L_s: {description: "leg length over the wall unit L/d_wall", type: number, default: 1.6666666666666667}
+          J_Ls: {description: "leg inertia J_L/(L^2 (m+M))", type: number, default: 0.00355}
+      physical:
+        description: The physical g and d_wall (footnote 1) that convert omega [rad/s] to gamma and climbs to m/s.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          g: {description: "effective gravitational acceleration [m/s2] (a tenth of g on the inclined air table)", type: number, default: 0.98}
+          d_wall: {description: "length unit d_wall [m]", type: number, default: 0.045}
+      reading:
+        description: Model reading (MODEL.md section 2).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          leg: {description: "leg hangs below its tip or stands above it", enum: ["below", "above"], default: "below"}
+          body: {description: "body folded back toward the tip or straight", enum: ["folded", "straight"], default: "folded"}
+          phase_sign: {description: "sign s of phi in the body angle", enum: [1, -1], default: 1}
+          wall_gap: {description: "distance between the walls in d_wall (MODEL.md 1, paper text 2)", type: number, default: 1.0}
+      release:
+        description: "release rule: paper (tau = 0 mod 2 pi, eq. 3, a 2-D map) or contact (lambda_n = 0, eq. 2, a 3-D map)"
+        enum: ["paper", "contact"]
+        default: "paper"
+      options:
+        description: Solver tolerances and limits (dsac.params.OPTION_PARAMS).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          rtol: {description: "relative tolerance of the stance integrator", type: number, default: 1.0e-10}
+          atol: {description: "absolute tolerance of the stance integrator", type: number, default: 1.0e-12}
+          flight_limit: {description: "longest flight before status no_wall [tau]", type: number, default: 12.566370614359172}
+          stance_limit: {description: "longest stance before status fall [tau]", type: number, default: 12.566370614359172}
+          flight_grid: {description: "step of the grid that brackets the wall hit [tau]", type: number, default: 0.05}
+          max_step: {description: "largest stance step [tau] (also the spacing of the lambda_n samples)", type: number, default: 0.1}
+          blocked_depth: {description: "how far the tip may move into the wall it leaves before the leap is blocked [d_wall]; .inf: never", type: number, default: 0.1}
+          strict:
+            description: flags that end a leap (status flagged)
+            type: array
+            items: {enum: ["tension_landing", "tension_stance", "body_crosses_wall", "joint_crosses_wall", "tip_into_wall"]}
+            default: []
+
+  sweeps:
+    description: >-
+      Named parameter sweeps; each becomes results/sweeps/<name>.nc, computed in shards
+      results/sweeps/<name>/shard~<i>.nc. Names are lower-case identifiers.
+    type: object
+    default: {}
+    additionalProperties: false
+    patternProperties:
+      "^[a-z][a-z0-9_]*$":
+        description: One sweep.
+        type: object
+        additionalProperties: false
+        required: ["grid", "analysis"]
+        properties:
+          description: {description: "what the sweep is for (goes into the NetCDF summary)", type: string, default: ""}
+          grid:
+            description: >-
+              The swept parameters in order; the first is the outer dimension that shards split.
+              Any of A, omega or gamma, l_s, m_s, L_s, J_Ls.
+            type: object
+            minProperties: 1
+            additionalProperties: false
+            default: {}
+            properties:
+              A: {$ref: "#/$defs/axis", description: "grid over A [rad]", default: null}
+              omega: {$ref: "#/$defs/axis", description: "grid over omega [rad/s] (gamma follows)", default: null}
+              gamma: {$ref: "#/$defs/axis", description: "grid over gamma", default: null}
+              l_s: {$ref: "#/$defs/axis", description: "grid over l_s", default: null}
+              m_s: {$ref: "#/$defs/axis", description: "grid over m_s", default: null}
+              L_s: {$ref: "#/$defs/axis", description: "grid over L_s", default: null}
+              J_Ls: {$ref: "#/$defs/axis", description: "grid over J_Ls", default: null}
+          fixed: {$ref: "#/$defs/params_override", description: "parameters held fixed (override model.params)", default: {}}
+          reading: {$ref: "#/$defs/reading_override", description: "model reading overrides", default: {}}
+          release: {description: "release rule override (null: model.release)", enum: ["paper", "contact", null], default: null}
+          options: {$ref: "#/$defs/options_override", description: "solver option overrides", default: {}}
+          analysis:
+            description: The analyses run in every cell (at least one).
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              classify: {$ref: "#/$defs/classify", description: "classification with fixed points P1/P2", default: null}
+              orbit: {$ref: "#/$defs/orbit", description: "forward orbit of n_maps maps", default: null}
+              climb: {$ref: "#/$defs/climb", description: "average climb rate", default: null}
+              spectrum: {$ref: "#/$defs/spectrum", description: "Welch power spectrum", default: null}
+              trajectory: {$ref: "#/$defs/trajectory", description: "sampled motion on the attractor", default: null}
+              continuation: {$ref: "#/$defs/continuation", description: "stability boundaries along one parameter", default: null}
+          shards:
+            description: >-
+              Number of shards (jobs) the outer dimension is split into; at most its number of
+              values. Does not change any number in the merged dataset.
+            type: integer
+            minimum: 1
+            default: 1
+
+  figures:
+    description: >-
+      Figures to draw into results/figures/<id>.png and .pdf; each names a registered function
+      of dsac.figures.FIGURES and the sweeps it reads. The caption is workflow/report/<id>.rst.
+    type: object
+    default: {}
+    additionalProperties: false
+    patternProperties:
+      "^[a-z][a-z0-9_]*$":
+        description: One figure.
+        type: object
+        additionalProperties: false
+        properties:
+          plot: {description: "name of the figure function in dsac.figures.FIGURES (null: the figure id)", type: ["string", "null"], default: null}
+          sweeps:
+            description: "role -> sweep name: the datasets the figure function receives"
+            type: object
+            additionalProperties: {type: string}
+            default: {}
+          options:
+            description: "keyword arguments of the figure function (values shown, close-up boxes, ...)"
+            type: object
+            default: {}
+
+  reproduction:
+    description: >-
+      Settings of the reproduction study (workflow/rules/readings.smk, target `readings`); its
+      keys and defaults are dsac.reproduction.WORKFLOW_DEFAULTS, checked by
+      dsac.reproduction.workflow_config.
+    type: object
+    default: {}
+
+  animation:
+    description: The GIF of the robot climbing between the walls (results/figures/<filename>).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled: {description: "make the animation", type: boolean, default: true}
+      filename: {description: "file name under results/figures/", type: string, pattern: "^[A-Za-z0-9_.-]+\\.gif$", default: "climb.gif"}
+      fixed: {$ref: "#/$defs/params_override", description: "parameters (default: model.params, i.e. Table I)", default: {}}
+      n_leaps: {description: "leaps shown", type: integer, minimum: 1, default: 6}
+      n_transient: {description: "leaps dropped first to reach the gait", type: integer, minimum: 0, default: 300}
+      fps: {description: "frames per second of the GIF", type: integer, minimum: 1, maximum: 60, default: 20}
+      frames_per_leap: {description: "frames per leap (the time step follows)", type: integer, minimum: 2, default: 24}
+      dpi: {description: "resolution of the frames", type: integer, minimum: 20, default: 80}
