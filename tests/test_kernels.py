@@ -327,7 +327,7 @@ def test_numba_matches_reference(key, ok_seeds, leap_tally, pick, dparams, dstat
         assert "tip_into_wall" not in fine.flags
     # both sides estimate a continuous maximum (numba: samples <= max_step apart plus parabola
     # refinement; reference: 401-point scan plus a bounded search, which can miss a peak at the
-    # landing instant by ~1e-7)
-    assert fine.max_lambda_n == pytest.approx(ref["max_lambda_n"], rel=1e-6, abs=1e-6)
+    # landing instant by ~1e-7 to 3e-6; checked against dense trajectory sampling)
+    assert fine.max_lambda_n == pytest.approx(ref["max_lambda_n"], rel=2e-5, abs=1e-6)
     if "tension_stance" in fine.flags:
         assert ref["max_lambda_n"] > 0.0

@@ -1,0 +1,154 @@
+"""Sweep speed and memory: cells/s on 1 and 2 cores, cost growth, and `make paper` per rule.
+
+Run: ``.venv/bin/python benchmarks/sweep.py [--cells 10000] [--paper]``.
+
+* classification sweep of an A-omega grid (the Fig. 3 analysis: P1/P2 Newton + forward
+  iteration per cell): cells/s with 1 worker process and with 2 (two shards side by side), the
+  speed-up, and each worker's peak memory;
+* cost growth: time against grid size (1k, 4k, 16k cells, 1 worker) and against orbit length
+  (maps per cell), with the time per unit, which stays flat when the cost is linear;
+* with ``--paper``: the per-rule wall and CPU time and peak memory of the last `make paper`
+  (Snakemake's ``benchmark:`` files under results/benchmarks/) and their totals.
+
+Every worker is a fresh process (as a Snakemake job is) that computes its shard with
+``dsac.sweep.run_shard``; numba's on-disk cache is warm after the first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+WORKER = r"""
+import json, resource, sys, time
+from dsac.sweep import check_config, resolve_sweep, run_shard
+cfg, shard, n_shards = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+check_config(cfg, sys.argv[4])
+sweep = resolve_sweep(cfg, "bench")
+t0 = time.perf_counter()
+ds = run_shard(sweep, shard, n_shards)
+dt = time.perf_counter() - t0
+cells = 1
+for d in sweep["grid"]:
+    cells *= ds.sizes[d]
+print(json.dumps({"seconds": dt, "cells": cells,
+                  "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def config(n_a: int, n_w: int, analysis: dict) -> dict:
+    return {
+        "model": {"params": {"A": 0.8, "gamma": 0.03486, "l_s": 0.8}},
+        "sweeps": {"bench": {
+            "grid": {"A": {"start": 0.1, "stop": 1.25, "num": n_a},
+                     "omega": {"start": 5.0, "stop": 80.0, "num": n_w}},
+            "analysis": analysis,
+            "shards": 1,
+        }},
+    }
+
+
+def run_workers(cfg: dict, n_workers: int) -> tuple[float, list[dict]]:
+    """Wall time of n_workers shards computed side by side, and each worker's report."""
+    schema = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, "-c", WORKER, json.dumps(cfg), str(i),
+                               str(n_workers), schema], stdout=subprocess.PIPE, text=True)
+             for i in range(n_workers)]
+    reports = []
+    for p in procs:
+        out, _ = p.communicate()
+        if p.returncode != 0:
+            raise SystemExit(f"worker failed ({p.returncode})")
+        reports.append(json.loads(out.strip().splitlines()[-1]))
+    return time.perf_counter() - t0, reports
+
+
+CLASSIFY = {"classify": {"n_transient": 200, "n_keep": 100}}
+
+
+def bench_cores(n_cells: int) -> None:
+    side = int(round(math.sqrt(n_cells)))
+    cfg = config(side, side, CLASSIFY)
+    run_workers(config(4, 4, CLASSIFY), 1)  # warm the numba cache
+    print(f"# classification sweep, {side} x {side} = {side * side} cells (A 0.1-1.25, "
+          f"omega 5-80 rad/s)")
+    print("# wall: from starting the worker processes to the last one's exit (imports included)")
+    print(f"{'workers':>7s} {'wall s':>8s} {'cells/s':>9s} {'speed-up':>9s} {'ms/cell/worker':>15s} "
+          f"{'peak MiB/worker':>16s}")
+    base = None
+    for n in (1, 2):
+        wall, reps = run_workers(cfg, n)
+        rate = side * side / wall
+        base = base or wall
+        peak = max(r["peak_mib"] for r in reps)
+        per = 1e3 * sum(r["seconds"] for r in reps) / (side * side)
+        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {base / wall:9.2f} {per:15.2f} {peak:16.0f}")
+
+
+def bench_growth() -> None:
+    print("# cost growth with grid size (1 worker, classification)")
+    print(f"{'cells':>7s} {'compute s':>10s} {'ms/cell':>8s} {'peak MiB':>9s}")
+    for side in (32, 64, 128):
+        _wall, (r,) = run_workers(config(side, side, CLASSIFY), 1)
+        print(f"{r['cells']:7d} {r['seconds']:10.2f} {1e3 * r['seconds'] / r['cells']:8.3f} "
+              f"{r['peak_mib']:9.0f}")
+    print("# cost growth with orbit length (1 worker, 16 x 16 cells, orbit analysis)")
+    print(f"{'maps':>7s} {'compute s':>10s} {'us/map':>8s} {'peak MiB':>9s}")
+    for n_maps in (500, 2000, 8000):
+        cfg = config(16, 16, {"orbit": {"n_maps": n_maps, "n_transient": 0}})
+        _wall, (r,) = run_workers(cfg, 1)
+        print(f"{n_maps:7d} {r['seconds']:10.2f} {1e6 * r['seconds'] / (r['cells'] * n_maps):8.2f} "
+              f"{r['peak_mib']:9.0f}")
+
+
+def paper_table() -> None:
+    bdir = ROOT / "results" / "benchmarks"
+    files = sorted(bdir.rglob("*.tsv"))
+    if not files:
+        print("# no results/benchmarks/*.tsv: run `make paper` first")
+        return
+    by_rule: dict[str, list[dict]] = {}
+    for f in files:
+        rel = f.relative_to(bdir)
+        rule = rel.parts[0] if len(rel.parts) > 1 else rel.stem
+        with f.open() as fh:
+            row = next(csv.DictReader(fh, delimiter="\t"))
+        by_rule.setdefault(rule, []).append(row)
+    print("# make paper: Snakemake benchmark files (per rule: jobs, summed wall s, summed CPU s, "
+          "largest peak RSS)")
+    print(f"{'rule':16s} {'jobs':>5s} {'wall s':>8s} {'cpu s':>8s} {'peak MiB':>9s}")
+    tw = tc = 0.0
+    for rule, rows in sorted(by_rule.items()):
+        w = sum(float(r["s"]) for r in rows)
+        c = sum(float(r["cpu_time"]) for r in rows)
+        m = max(float(r["max_rss"]) for r in rows)
+        tw += w
+        tc += c
+        print(f"{rule:16s} {len(rows):5d} {w:8.1f} {c:8.1f} {m:9.0f}")
+    print(f"{'all jobs':16s} {sum(len(v) for v in by_rule.values()):5d} {tw:8.1f} {tc:8.1f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cells", type=int, default=10000)
+    ap.add_argument("--no-growth", action="store_true")
+    ap.add_argument("--paper", action="store_true", help="also summarise results/benchmarks")
+    a = ap.parse_args()
+    bench_cores(a.cells)
+    if not a.no_growth:
+        bench_growth()
+    if a.paper:
+        paper_table()
+
+
+if __name__ == "__main__":
+    main()
