@@ -20,9 +20,11 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/sweep.smk"
 include: "workflow/rules/merge.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/readings.smk"
 
 
 rule all:
     default_target: True
     input:
         all_targets(),
+        rules.readings.input,

@@ -112,3 +112,17 @@ animation:
   fps: 20
   frames_per_leap: 16
   dpi: 90
+
+# The reproduction study (docs/REPRODUCTION.md; target `readings`): every claim of the paper
+# checked under every model reading, the basin of attraction of the Table I gait, the friction
+# the stable gaits need, and where release "contact" changes Fig. 3's verdict.
+reproduction:
+  shards: 2
+  readings: all          # all | default
+  scales: true           # also the gamma / A rescalings tried as reconciliations
+  lifted: false          # also blocked_depth = inf setups
+  blocked_depth: 0.1
+  basin: {theta: [-1.0, 0.2], theta_dot: [-0.2, 1.1], n_theta: 120, n_theta_dot: 120, n_max: 200, chunk: 10, radius: 0.05, blocked_depths: [0.1, .inf]}
+  maps:
+    A: {start: 0.05, stop: 1.25, num: 25}
+    omega: {start: 5.0, stop: 80.0, num: 25}

@@ -61,3 +61,5 @@ animation:
   n_transient: 50
   frames_per_leap: 8
   dpi: 40
+
+reproduction: {readings: default, scales: false, basin: {n_theta: 12, n_theta_dot: 12, blocked_depths: [0.1]}, maps: {A: {num: 3}, omega: {num: 3}}}

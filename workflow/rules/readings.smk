@@ -1,0 +1,117 @@
+# Reproduction study (issue #7, docs/REPRODUCTION.md): every claim of the paper checked per model
+# reading and scale, then three analyses past the paper. Target: `snakemake readings`.
+#
+#   reproduction_claims   shard~{i} of the setups (readings x scales)  -> claims/shard~{i}.json
+#   reproduction_table    the shards -> readings.csv, readings.md, reproduction_readings.png/pdf
+#   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
+#   reproduction_maps     friction demand, release rule over Fig. 3   -> maps.nc + two figures
+#
+# Every knob is in config["reproduction"] (defaults: dsac.reproduction.WORKFLOW_DEFAULTS, read
+# via config.get, so this file runs before the config has the section). The jobs are
+# independent, one core each: with 2 cores the two claim shards, then basin and maps, run side
+# by side.
+from dsac import __version__ as _DSAC_VERSION_REPRO
+from dsac import reproduction as _dsac_repro
+
+#: config["reproduction"] over the defaults of dsac.reproduction.WORKFLOW_DEFAULTS
+REPRODUCTION = _dsac_repro.workflow_config(config.get("reproduction"))
+_REPRO_CONDA = globals().get("CONDA_ENV")
+
+
+rule readings:
+    input:
+        _dsac_repro.workflow_targets(),
+
+
+rule reproduction_claims:
+    output:
+        "results/reproduction/claims/shard~{i}.json",
+    params:
+        cfg=REPRODUCTION,
+        version=_DSAC_VERSION_REPRO,
+    log:
+        "results/logs/reproduction/claims~{i}.log",
+    benchmark:
+        "results/benchmarks/reproduction/claims~{i}.tsv"
+    threads: 1
+    conda:
+        _REPRO_CONDA
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_table:
+    input:
+        expand("results/reproduction/claims/shard~{i}.json", i=range(int(REPRODUCTION["shards"]))),
+    output:
+        csv="results/reproduction/readings.csv",
+        md="results/reproduction/readings.md",
+        png=report(
+            "results/figures/reproduction_readings.png",
+            caption="../report/reproduction_readings.rst",
+            category="Reproduction",
+        ),
+        pdf="results/figures/reproduction_readings.pdf",
+    params:
+        cfg=REPRODUCTION,
+    log:
+        "results/logs/reproduction/table.log",
+    benchmark:
+        "results/benchmarks/reproduction/table.tsv"
+    threads: 1
+    conda:
+        _REPRO_CONDA
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_basin:
+    output:
+        nc="results/reproduction/basin.nc",
+        png=report(
+            "results/figures/reproduction_basin.png",
+            caption="../report/reproduction_basin.rst",
+            category="Reproduction",
+        ),
+        pdf="results/figures/reproduction_basin.pdf",
+    params:
+        cfg=REPRODUCTION,
+        version=_DSAC_VERSION_REPRO,
+    log:
+        "results/logs/reproduction/basin.log",
+    benchmark:
+        "results/benchmarks/reproduction/basin.tsv"
+    threads: 1
+    conda:
+        _REPRO_CONDA
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_maps:
+    output:
+        nc="results/reproduction/maps.nc",
+        friction_png=report(
+            "results/figures/reproduction_friction_map.png",
+            caption="../report/reproduction_friction_map.rst",
+            category="Reproduction",
+        ),
+        friction_pdf="results/figures/reproduction_friction_map.pdf",
+        contact_png=report(
+            "results/figures/reproduction_contact_map.png",
+            caption="../report/reproduction_contact_map.rst",
+            category="Reproduction",
+        ),
+        contact_pdf="results/figures/reproduction_contact_map.pdf",
+    params:
+        cfg=REPRODUCTION,
+        version=_DSAC_VERSION_REPRO,
+    log:
+        "results/logs/reproduction/maps.log",
+    benchmark:
+        "results/benchmarks/reproduction/maps.tsv"
+    threads: 1
+    conda:
+        _REPRO_CONDA
+    script:
+        "../scripts/reproduction.py"
