@@ -410,27 +410,17 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
         k = detect_period(pts, tol=1e-4, max_period=max_period)
         if k and k not in tried:
             tried.add(k)
-            fk = PC.fixed_point(model, pts[-1], k, max_iter=20)
-            if fk.ok and fk.stable:
-                if fk.period == 1:
-                    return _make("stable_p1", p1=fk, period=1,
-                                 lyapunov=math.log(max(fk.max_modulus, 1e-300)),
-                                 climb_rate=fk.climb_per_leap, attractor=fk,
-                                 flags=_orbit_flags(model, fk.orbit), n_leaps=leaps)
-                return _periodic(model, p1, fk, leaps)
+            res = _stable_attractor(model, p1, pts[-1], k, leaps)
+            if res is not None:
+                return res
     # slow convergence (a multiplier near the unit circle, e.g. just past a period doubling):
     # let Newton try the loosely detected period and the low periods from the last point
     cands = [detect_period(pts, tol=1e-2, max_period=max_period), 2, 1, 4]
     for k in dict.fromkeys(c for c in cands if c and c not in tried):
         tried.add(k)
-        fk = PC.fixed_point(model, pts[-1], k, max_iter=20)
-        if fk.ok and fk.stable:
-            if fk.period == 1:
-                return _make("stable_p1", p1=fk, period=1,
-                             lyapunov=math.log(max(fk.max_modulus, 1e-300)),
-                             climb_rate=fk.climb_per_leap, attractor=fk,
-                             flags=_orbit_flags(model, fk.orbit), n_leaps=leaps)
-            return _periodic(model, p1, fk, leaps)
+        res = _stable_attractor(model, p1, pts[-1], k, leaps)
+        if res is not None:
+            return res
     k = detect_period(pts[-n_keep:], tol=PERIOD_TOL, max_period=max_period)
     kept = pts[-n_keep:]
     climb = math.nan
@@ -450,6 +440,19 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
     regime = "chaotic" if lyap > LYAP_ZERO else "quasi_periodic"
     return _make(regime, p1=p1, period=0, lyapunov=lyap, climb_rate=climb, n_leaps=leaps,
                  flags=_orbit_flags(model, kept[-20:]))
+
+
+def _stable_attractor(model, p1, z, k: int, leaps: int) -> Classification | None:
+    """Newton for a period-k point from z on the attractor; the classification if it is stable."""
+    fk = PC.fixed_point(model, z, k, max_iter=20)
+    if not (fk.ok and fk.stable):
+        return None
+    if fk.period == 1:
+        return _make("stable_p1", p1=fk, period=1,
+                     lyapunov=math.log(max(fk.max_modulus, 1e-300)),
+                     climb_rate=fk.climb_per_leap, attractor=fk,
+                     flags=_orbit_flags(model, fk.orbit), n_leaps=leaps)
+    return _periodic(model, p1, fk, leaps)
 
 
 def _periodic(model, p1, fk: PC.FixedPoint, leaps: int = 0) -> Classification:
