@@ -100,8 +100,9 @@ def main() -> None:
     ok = np.isfinite(out_sp).all(axis=1) & np.isfinite(out_nb[: len(zs)]).all(axis=1)
     diff = np.abs(out_sp[ok] - out_nb[: len(zs)][ok]).max()
     # a tighter SciPy run shows the numba map's own error
-    t_sp_tight, out_sp_tight = time_scipy(zs[:100], 1e-13, 1e-15)
-    err_nb = np.abs(out_sp_tight - out_nb[:100]).max()
+    n_tight = min(100, len(zs))
+    t_sp_tight, out_sp_tight = time_scipy(zs[:n_tight], 1e-13, 1e-15)
+    err_nb = np.abs(out_sp_tight - out_nb[:n_tight]).max()
 
     print(f"# one leap, rtol={a.rtol:g} atol={a.atol:g}, Table I, {len(z)} states near the gait")
     print(f"{'implementation':34s} {'us/leap':>10s} {'leaps/s':>10s}")
@@ -116,18 +117,19 @@ def main() -> None:
         from dsac.poincare import fixed_point
     except ImportError:
         fixed_point = None
+    guess = (-0.33, 0.42)  # ~0.05 from z*: a few Newton iterations
     if fixed_point is not None:
-        fixed_point(model, Z_STAR)
+        fixed_point(model, guess)
         t0 = time.perf_counter()
-        fp = fixed_point(model, Z_STAR)
+        fp = fixed_point(model, guess)
         t_fp = time.perf_counter() - t0
         kw = _ref_kw(a.rtol, a.atol)
         kw.pop("rtol")
         kw.pop("atol")
         t0 = time.perf_counter()
-        zr, _jac, _eig = reference_fixed_point(Z_STAR, rtol=a.rtol, atol=a.atol, **kw)
+        zr, _jac, _eig = reference_fixed_point(guess, rtol=a.rtol, atol=a.atol, **kw)
         t_fr = time.perf_counter() - t0
-        print("# fixed point at Table I")
+        print(f"# fixed point at Table I from {guess}")
         print(f"numba Newton: {t_fp * 1e3:.2f} ms, {fp.iterations} iterations, z*={fp.z}")
         print(f"scipy root(hybr): {t_fr * 1e3:.0f} ms, z*={zr}; ratio {t_fr / t_fp:.0f}x; "
               f"|dz*|={np.abs(np.asarray(zr) - fp.z[:2]).max():.2e}")
