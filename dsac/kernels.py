@@ -346,11 +346,15 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
 
 
 @njit(cache=True, error_model="numpy")
-def _flight_grid_point(tau, tau0, theta0, hc, cx0, vx0, q):
-    """Tip, joint and body x in flight (3 transcendental calls): the wall-guard grid."""
-    th, _thd = flight_theta(tau, tau0, theta0, hc, q)
-    aL = th + q[Q_A0]
-    sb = math.sin(aL + q[Q_B0] + q[Q_S] * q[Q_A] * math.sin(tau))
+def _flight_grid_point(tau, tau0, th0, c1, c2, st0, cx0, vx0, q):
+    """Tip, joint and body x in flight (3 transcendental calls, no division): the wall guard.
+
+    theta(tau) = th0 + c1 (tau - tau0) - c2 (sin tau - sin tau0) with c1 = H_c/(J' + mu l'^2),
+    c2 = mu l'^2 s A/(J' + mu l'^2), st0 = sin(tau0) (flight_theta, factored).
+    """
+    st = math.sin(tau)
+    aL = th0 + c1 * (tau - tau0) - c2 * (st - st0) + q[Q_A0]
+    sb = math.sin(aL + q[Q_B0] + q[Q_S] * q[Q_A] * st)
     jx = cx0 + vx0 * (tau - tau0) + q[Q_MB] * q[Q_LB] * sb
     return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
 
@@ -389,6 +393,10 @@ def flight(tau0, theta0, theta_dot0, q):
     if depth_max == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
         return BLOCKED, tau0, theta0, theta_dot0, 0.0, F_TIP_INTO_WALL
     hc, cx0, cy0, vx0, vy0 = flight_state(tau0, theta0, theta_dot0, q)
+    ml2 = q[Q_MU] * q[Q_LB] ** 2
+    c1 = hc / (q[Q_J] + ml2)
+    c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
+    st0 = math.sin(tau0)
     dtg = q[Q_DTG]
     t_end = tau0 + q[Q_FLIM]
     flags = 0
@@ -404,7 +412,7 @@ def flight(tau0, theta0, theta_dot0, q):
         tb = tau0 + k * dtg
         if tb > t_end:
             tb = t_end
-        px, xj, xb = _flight_grid_point(tb, tau0, theta0, hc, cx0, vx0, q)
+        px, xj, xb = _flight_grid_point(tb, tau0, theta0, c1, c2, st0, cx0, vx0, q)
         gb = px + half
         flags |= _crossing_flags(xj, xb, half)
         if not math.isfinite(gb):
@@ -433,10 +441,14 @@ def flight(tau0, theta0, theta_dot0, q):
         else:
             tb = t
         dg = r[10]
+        if g == 0.0:
+            break
         tn = t - g / dg if dg != 0.0 else 0.5 * (ta + tb)
+        if abs(tn - t) < 1e-15 * max(1.0, abs(t)):  # converged (test before the bracket:
+            break  # a last Newton step of one ulp may land on the bracket's end)
         if not (ta < tn < tb):
             tn = 0.5 * (ta + tb)
-        if abs(tn - t) < 1e-15 * max(1.0, abs(t)) or tb - ta < 1e-15 * max(1.0, abs(t)):
+        if tb - ta < 1e-15 * max(1.0, abs(t)):
             t = tn
             break
         t = tn
