@@ -42,14 +42,22 @@ def _guess(text: str) -> tuple[float, ...]:
     return tuple(out)
 
 
-def _int_at_least(name: str, lo: int):
+#: upper bounds of the count flags: far above any use, low enough that a typo (an extra zero or
+#: three) is a usage error instead of a MemoryError traceback or a run of days
+MAX_LEAPS = 1_000_000
+MAX_PERIOD = 1000
+#: spectrum: leaps x samples per drive period at most (the sampled trajectory stays < ~1 GB)
+MAX_SPECTRUM_SAMPLES = 2**21
+
+
+def _int_at_least(name: str, lo: int, hi: int = MAX_LEAPS):
     def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
-        if v < lo:
-            raise argparse.ArgumentTypeError(f"--{name} = {v} must be >= {lo}")
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
         return v
 
     parse.__name__ = name
@@ -145,7 +153,7 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
 
 def _fixed_point_parser(sub) -> None:
     p = sub.add_parser("fixed-point", help="fixed point of P^k (Newton), multipliers, stability")
-    p.add_argument("--period", type=_int_at_least("period", 1), default=1,
+    p.add_argument("--period", type=_int_at_least("period", 1, MAX_PERIOD), default=1,
                    help="k of P^k (default 1); the minimal period is reported")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
@@ -155,7 +163,8 @@ def _fixed_point_parser(sub) -> None:
     p.add_argument("--step", type=_positive("step"), default=1e-6, help="difference step (1e-6)")
     p.add_argument("--tol", type=_positive("tol"), default=1e-11,
                    help="Newton tolerance on |z - P^k(z)| (1e-11)")
-    p.add_argument("--max-iter", dest="max_iter", type=_int_at_least("max-iter", 1), default=40,
+    p.add_argument("--max-iter", dest="max_iter", type=_int_at_least("max-iter", 1, 10000),
+                   default=40,
                    help="Newton iterations at most (40)")
     p.add_argument("--all", action="store_true", help="print every distinct orbit found")
     _common(p)
@@ -236,9 +245,10 @@ def _classify_parser(sub) -> None:
     p = sub.add_parser("classify", help="regime of a parameter point (stable_p1, p2, chaos, ...)")
     p.add_argument("--transient", type=_int_at_least("transient", 0), default=300,
                    help="forward-iteration transient at most (300)")
-    p.add_argument("--keep", type=_int_at_least("keep", 2), default=200,
+    p.add_argument("--keep", type=_int_at_least("keep", 2, 100_000), default=200,
                    help="attractor points for period and Lyapunov (200)")
-    p.add_argument("--max-period", dest="max_period", type=_int_at_least("max-period", 1),
+    p.add_argument("--max-period", dest="max_period",
+                   type=_int_at_least("max-period", 1, MAX_PERIOD),
                    default=64, help="longest period detected (64)")
     _common(p)
     p.set_defaults(func=cmd_classify)
@@ -252,6 +262,12 @@ def cmd_continue(a: argparse.Namespace) -> int:
 
     model = cli.model_from_args(a)
     guess = _guess_for(model, a.guess)
+    for flag, value in (("--from", a.start), ("--to", a.stop)):
+        try:
+            model.replace(**{a.param: value})
+        except cli.ParameterError as e:
+            raise cli.UsageError(f"dsac continue: {flag} = {value:g} for --param {a.param}: "
+                                 f"{e}") from None
     bar = _progress(a, a.steps, f"continue {a.param}")
     last = [0]
 
@@ -297,10 +313,11 @@ def _continue_parser(sub) -> None:
     p.add_argument("--from", dest="start", type=cli._finite("from"), required=True,
                    help="first value")
     p.add_argument("--to", dest="stop", type=cli._finite("to"), required=True, help="last value")
-    p.add_argument("--steps", type=_int_at_least("steps", 1), default=50, help="steps (50)")
+    p.add_argument("--steps", type=_int_at_least("steps", 1, 100_000), default=50,
+                   help="steps (50)")
     p.add_argument("--tol", type=_positive("tol"), default=1e-4,
                    help="bisection tolerance of a boundary in the parameter (1e-4)")
-    p.add_argument("--period", type=_int_at_least("period", 1), default=1,
+    p.add_argument("--period", type=_int_at_least("period", 1, MAX_PERIOD), default=1,
                    help="follow a fixed point of P^k (default 1)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess at --from (default: many starts)")
@@ -338,6 +355,10 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
     from .spectra import power_spectrum
 
     model = cli.model_from_args(a)
+    if a.leaps * a.samples > MAX_SPECTRUM_SAMPLES:
+        raise cli.UsageError(f"dsac spectrum: --leaps {a.leaps} x --samples {a.samples} = "
+                             f"{a.leaps * a.samples} samples; allowed: at most "
+                             f"{MAX_SPECTRUM_SAMPLES} (fewer leaps or samples per period)")
     r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
                        n_transient=a.transient, samples_per_drive_period=a.samples,
                        n_peaks=a.peaks, frame=a.frame)
@@ -354,11 +375,12 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
 
 def _spectrum_parser(sub) -> None:
     p = sub.add_parser("spectrum", help="Welch power spectrum of theta(t) on the attractor")
-    p.add_argument("--leaps", type=_int_at_least("leaps", 2), default=200, help="leaps (200)")
+    p.add_argument("--leaps", type=_int_at_least("leaps", 2, 100_000), default=200,
+                   help="leaps (200)")
     p.add_argument("--transient", type=_int_at_least("transient", 0), default=200)
-    p.add_argument("--samples", type=_int_at_least("samples", 4), default=64,
+    p.add_argument("--samples", type=_int_at_least("samples", 4, 4096), default=64,
                    help="samples per drive period (64)")
-    p.add_argument("--peaks", type=_int_at_least("peaks", 1), default=5)
+    p.add_argument("--peaks", type=_int_at_least("peaks", 1, 1000), default=5)
     p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
                    help="theta in the flipped frame (the paper's) or the real one")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")

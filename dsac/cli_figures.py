@@ -6,24 +6,50 @@ Registered into :data:`dsac.cli.PARSERS` on import (``dsac.cli`` imports this mo
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from . import cli
 
+#: frames of one GIF at most (each is held in memory until the GIF is written)
+MAX_FRAMES = 5000
+
+
+def _int_in(name: str, lo: int, hi: int):
+    """An integer flag in [lo, hi] (the ranges of the workflow schema's ``animation``)."""
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
+        return v
+
+    parse.__name__ = name
+    return parse
+
 
 def cmd_animate(a: argparse.Namespace) -> int:
-    from .animate import animate_model
-
     model = cli.model_from_args(a)
-    if a.leaps < 1 or a.fps < 1 or a.frames_per_leap < 2 or a.dpi < 20 or a.transient < 0:
-        raise cli.UsageError("dsac animate: --leaps >= 1, --fps >= 1, --frames-per-leap >= 2, "
-                             "--dpi >= 20 and --transient >= 0 are required")
+    if a.leaps * a.frames_per_leap > MAX_FRAMES:
+        raise cli.UsageError(f"dsac animate: --leaps {a.leaps} x --frames-per-leap "
+                             f"{a.frames_per_leap} = {a.leaps * a.frames_per_leap} frames; "
+                             f"allowed: at most {MAX_FRAMES}")
     if not str(a.out).endswith(".gif"):
         raise cli.UsageError(f"dsac animate: --out = {a.out!r} must end in .gif")
+    folder = Path(a.out).parent
+    if not folder.is_dir():
+        raise cli.UsageError(f"dsac animate: --out = {a.out!r}: no directory {str(folder)!r}")
+    from .animate import animate_model
+
     try:
         info = animate_model(model, a.out, n_leaps=a.leaps, n_transient=a.transient, fps=a.fps,
                              frames_per_leap=a.frames_per_leap, dpi=a.dpi)
     except RuntimeError as e:  # no gait at these parameters: a user-level outcome
         raise cli.UsageError(f"dsac animate: {e}") from None
+    except OSError as e:  # e.g. the folder is not writable
+        raise cli.UsageError(f"dsac animate: --out = {a.out!r}: "
+                             f"{e.strerror or type(e).__name__}") from None
     cli.emit(info, a.json)
     return 0
 
@@ -31,13 +57,16 @@ def cmd_animate(a: argparse.Namespace) -> int:
 def _animate_parser(sub) -> None:
     p = sub.add_parser("animate", help="GIF of the robot climbing between the walls")
     p.add_argument("--out", default="climb.gif", help="output GIF file (default climb.gif)")
-    p.add_argument("--leaps", type=int, default=6, help="leaps shown (default 6)")
-    p.add_argument("--transient", type=int, default=300,
+    p.add_argument("--leaps", type=_int_in("leaps", 1, 1000), default=6,
+                   help="leaps shown (default 6, at most 1000)")
+    p.add_argument("--transient", type=_int_in("transient", 0, 1_000_000), default=300,
                    help="leaps dropped first to reach the gait (default 300)")
-    p.add_argument("--fps", type=int, default=20, help="frames per second (default 20)")
-    p.add_argument("--frames-per-leap", dest="frames_per_leap", type=int, default=24,
-                   help="frames per leap (default 24)")
-    p.add_argument("--dpi", type=int, default=80, help="frame resolution (default 80)")
+    p.add_argument("--fps", type=_int_in("fps", 1, 60), default=20,
+                   help="frames per second (default 20, 1 to 60)")
+    p.add_argument("--frames-per-leap", dest="frames_per_leap", type=_int_in("frames-per-leap", 2, 1000),
+                   default=24, help="frames per leap (default 24, 2 to 1000)")
+    p.add_argument("--dpi", type=_int_in("dpi", 20, 1000), default=80,
+                   help="frame resolution (default 80, 20 to 1000)")
     cli.add_model_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_animate)

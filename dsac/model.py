@@ -122,7 +122,7 @@ class Model:
     def omega(self) -> float:
         """Drive frequency in rad/s implied by gamma and the physical set's g and d_wall."""
         phys = self.physical or Physical()
-        return math.sqrt(phys.g / (phys.d_wall * self.params.gamma))
+        return math.sqrt(phys.g / phys.d_wall / self.params.gamma)  # no underflow to 0
 
     def describe(self) -> dict[str, Any]:
         """Everything that defines the numbers: for NetCDF attributes and JSON output."""

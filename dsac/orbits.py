@@ -215,7 +215,7 @@ def _per_second(model, climb: float, leap_tau: float) -> tuple[float, str]:
     source = "physical" if phys is not None else "footnote_1"
     d_wall = (phys or Physical()).d_wall
     omega = model.omega  # rad/s: the physical set's, or footnote 1's g and d_wall with gamma
-    return climb * d_wall / (leap_tau / omega), source
+    return climb * d_wall * omega / leap_tau, source
 
 
 def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200) -> dict[str, Any]:

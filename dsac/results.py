@@ -64,21 +64,22 @@ def open_results(path: str | os.PathLike, decorate: bool = True):
     the workflow's ``merge_sweep``) as an ``xarray.Dataset`` loaded into memory.
 
     ``decorate`` adds the complex ``multipliers`` and the ``*_name`` string variables.
+
+    A truncated or corrupted file raises :class:`dsac.sweep.UnreadableFileError` (an
+    ``OSError``) with one line naming it; a bad directory of shards a ``MergeError``.
     """
-    import xarray as xr
+    from .sweep import merge_shards, read_dataset
 
     p = Path(path)
     if p.is_dir():
-        from .sweep import merge_shards
-
-        shards = sorted(p.glob("shard~*.nc"), key=lambda q: int(q.stem.split("~")[1]))
+        shards = sorted((q for q in p.glob("shard~*.nc") if q.stem.split("~")[1].isdigit()),
+                        key=lambda q: int(q.stem.split("~")[1]))
         ds = merge_shards(shards)
     else:
         if not p.exists():
             raise FileNotFoundError(f"{p}: no such results file (run `make paper` first?)")
         # mask_and_scale=False keeps the integer codes integers (fill -1; floats use NaN)
-        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
-            ds = f.load()
+        ds = read_dataset(p)
     return _decorate(ds) if decorate else ds
 
 

@@ -13,14 +13,18 @@ the analyses to run in every grid cell, and a shard count.
   parameters and the analysis settings: no warm start crosses cells, so the numbers do not
   depend on the shard count, the order of the jobs or the number of cores (the workflow tests
   1 shard against 4, byte for byte).
-* :func:`write_dataset` writes NetCDF4 (zlib) to a temporary name and ``os.replace``-s it, so a
-  file under its final name is always complete.
-* :func:`merge_shards` refuses to merge when a cell is missing or duplicated, or when shards
-  disagree on the reading, release, tolerances, package version or sweep config.
+* :func:`write_dataset` writes NetCDF4 (zlib, Fletcher-32 checksums on every variable) to a
+  temporary name and ``os.replace``-s it, so a file under its final name is always complete;
+  temporaries left by a killed writer on this host are removed when the file is written again.
+* :func:`read_dataset` opens one file; a truncated or corrupted one is an
+  :class:`UnreadableFileError` naming it (one line), never a NetCDF/HDF5 traceback.
+* :func:`merge_shards` refuses to merge when a cell is missing or duplicated, when a shard
+  cannot be read, or when shards disagree on the reading, release, tolerances, package version,
+  sweep config or variables.
 * :func:`check_config` validates a whole workflow config against the JSON schema, fills the
-  defaults and checks what a schema cannot (ranges from :mod:`dsac.params`, references between
-  sections); every failure is a :class:`ConfigError` with one line naming key, value and what
-  is allowed.
+  defaults and checks what a schema cannot (ranges from :mod:`dsac.params`, finite numbers,
+  omega -> gamma in range, references between sections, the memory of a shard); every failure
+  is a :class:`ConfigError` with one line naming key, value and what is allowed.
 
 Variables (all with ``units`` and ``long_name``; codes with ``flag_values``/``flag_meanings``)
 are declared once in :func:`variables`, so every shard of a sweep has the same variables and a
@@ -30,10 +34,12 @@ cell whose analysis failed holds fill values (``status`` tells).
 from __future__ import annotations
 
 import copy
+import glob
 import hashlib
 import json
 import math
 import os
+import socket
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -90,6 +96,16 @@ class ConfigError(ValueError):
 
 class MergeError(RuntimeError):
     """Shards that cannot be merged: a missing or duplicated cell, or disagreeing metadata."""
+
+
+class UnreadableFileError(OSError):
+    """A results file that cannot be read (truncated, corrupted, not NetCDF): one line naming it."""
+
+
+#: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
+MAX_SHARD_BYTES = 512 * 2**20
+#: the most result data a merged sweep may hold (the merge job loads every shard)
+MAX_SWEEP_BYTES = 4 * 2**30
 
 
 # ============================================================================================
@@ -167,9 +183,9 @@ def _schema_message(err) -> str:
     if v == "pattern":
         return f"config error: {key} = {_short(inst)}; allowed: text matching {val}"
     if v in ("oneOf", "anyOf"):
-        descr = err.schema.get("description", "")
-        return (f"config error: {key} = {_short(inst)}; allowed: "
-                f"{descr.split('.')[0] if descr else 'see the schema'}")
+        descr = " ".join(str(err.schema.get("description", "")).split())
+        first = descr.split(". ")[0].rstrip(".") if descr else "see the schema"
+        return f"config error: {key} = {_short(inst)}; allowed: {first}"
     msg = err.message.splitlines()[0]
     return f"config error: {key} = {_short(inst)}; {msg}"
 
@@ -192,7 +208,10 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     err = best_match(validator.iter_errors(config))
     if err is not None:
         raise ConfigError(_schema_message(err))
-    # what a schema cannot say: parameter ranges (dsac.params), exclusive choices, references
+    # what a schema cannot say: finite numbers (a JSON schema's bounds let NaN through),
+    # parameter ranges (dsac.params), exclusive choices, references, the size of a shard
+    for section in ("model", "sweeps", "figures", "animation"):
+        _check_finite(config.get(section), (section,))
     _check_model_section(config.get("model", {}), "model")
     for name, sw in config.get("sweeps", {}).items():
         _check_sweep(config, name, sw)
@@ -206,10 +225,81 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             if sname not in config.get("sweeps", {}):
                 raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
                                   f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+    _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
         _check_params(anim.get("fixed", {}), "animation.fixed")
+        omega = _given(anim.get("fixed", {})).get("omega")
+        if omega is not None:
+            _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
+                               config.get("model", {}).get("physical", {}))
     return config
+
+
+def _check_reproduction(section: dict | None) -> None:
+    """The ``reproduction`` section, with dsac.reproduction's own check (workflow_config, which
+    readings.smk calls when it is included): here it is one line, before any rule file runs."""
+    if not section:
+        return
+    _check_finite(section, ("reproduction",))
+    try:
+        from .reproduction import workflow_config
+    except ImportError:  # the reproduction study is not installed: nothing reads the section
+        return
+    try:
+        workflow_config(copy.deepcopy(section))
+    except (ValueError, TypeError, KeyError) as e:
+        msg = " ".join(str(e).split()) or type(e).__name__
+        msg = msg[len("config "):] if msg.startswith("config ") else f"reproduction: {msg}"
+        raise ConfigError(f"config error: {msg}") from None
+
+
+#: option names whose value may be +inf (dsac.params: ``allow_inf``), e.g. blocked_depth
+_INF_OK = frozenset(name for name, spec in OPTION_PARAMS.items() if spec.allow_inf)
+
+
+def _check_finite(node: Any, path: tuple) -> None:
+    """Every number is finite; +inf only for the options that allow it (``.inf`` in YAML)."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            _check_finite(v, (*path, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            _check_finite(v, (*path, i))
+    elif isinstance(node, float) and not math.isfinite(node):
+        if node == math.inf and any(str(k).startswith(tuple(_INF_OK)) for k in path) and (
+                "options" in path or path[0] == "reproduction"):
+            return  # e.g. options.blocked_depth, reproduction.basin.blocked_depths[1]
+        raise ConfigError(f"config error: {_key_path(path)} = {_short(node)}; allowed: a finite "
+                          "number")
+
+
+def _check_omega_gamma(label: str, omega: float, physical: dict | None) -> None:
+    """omega [rad/s] must give gamma = g/(d_wall omega^2) inside gamma's range."""
+    phys = Physical(**_given(physical))
+    spec = MODEL_PARAMS["gamma"]
+    gamma = phys.g / (phys.d_wall * float(omega) ** 2)
+    try:
+        spec.check(gamma)
+    except ParameterError:
+        w_min = math.sqrt(phys.g / (phys.d_wall * spec.hi))
+        raise ConfigError(f"config error: {label} gives gamma = g/(d_wall omega^2) = {gamma:.4g}; "
+                          f"allowed: gamma in {spec.range_text()}, i.e. omega >= {w_min:.4g} rad/s "
+                          f"(g = {phys.g:g}, d_wall = {phys.d_wall:g})") from None
+
+
+def shard_nbytes(sweep: dict) -> tuple[int, int]:
+    """(bytes of the largest shard, bytes of the merged sweep) of a resolved sweep's data."""
+    coords = grid_coords(sweep)
+    dims = list(coords)
+    n_outer = len(coords[dims[0]])
+    inner = int(np.prod([len(coords[d]) for d in dims[1:]] or [1]))
+    block = max(b - a for a, b in shard_bounds(n_outer, max(1, min(sweep["shards"], n_outer))))
+    dim = 2 if sweep.get("release", "paper") == "paper" else 3
+    sizes = _dims_sizes(sweep, dim)
+    per_cell = sum(np.dtype(v.dtype).itemsize * int(np.prod([sizes[e] for e in v.extra] or [1]))
+                   for v in variables(sweep, dim))
+    return block * inner * per_cell, n_outer * inner * per_cell
 
 
 def table_defaults(schema: dict) -> dict:
@@ -258,6 +348,26 @@ def _check_model_section(model: dict, where: str) -> None:
         except ParameterError:
             raise ConfigError(f"config error: {where}.options.{k} = {_short(v)}; allowed: "
                               f"{spec.range_text()}") from None
+    for k, v in _given(model.get("physical", {})).items():
+        spec = PHYSICAL_PARAMS.get(k)
+        if spec is None:
+            continue
+        try:
+            spec.check(v)
+        except ParameterError:
+            raise ConfigError(f"config error: {where}.physical.{k} = {_short(v)}; allowed: "
+                              f"{spec.range_text()}") from None
+    if "omega" in params:
+        _check_omega_gamma(f"{where}.params.omega = {params['omega']:g}", params["omega"],
+                           model.get("physical", {}))
+    gap = _given(model.get("reading", {})).get("wall_gap")
+    if gap is not None:
+        try:
+            Reading(wall_gap=gap)
+        except ParameterError as e:
+            allowed = str(e).rsplit("allowed", 1)[-1].strip(" :") or "a positive number"
+            raise ConfigError(f"config error: {where}.reading.wall_gap = {_short(gap)}; allowed: "
+                              f"{allowed.replace('range ', '')}") from None
     try:
         opts = _given(model.get("options", {}))
         if "strict" in opts:
@@ -279,6 +389,10 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
         raise ConfigError(f"config error: {where}.grid.gamma: allowed: a grid over omega or gamma, "
                           "not both")
     for dim, ax in grid.items():
+        both = [k for k in ("start", "stop", "num") if ax.get(k) is not None]
+        if ax.get("values") is not None and both:
+            raise ConfigError(f"config error: {where}.grid.{dim} = {_short(_given(ax))}; allowed: "
+                              "either values or start, stop and num, not both")
         try:
             vals = _axis_values(ax)
         except ConfigError as e:
@@ -290,8 +404,15 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             except ParameterError:
                 raise ConfigError(f"config error: {where}.grid.{dim} ({label}) = {v:g}; allowed: "
                                   f"{spec.range_text()}") from None
+    physical = config.get("model", {}).get("physical", {})
+    if "omega" in grid:
+        vals = _axis_values(grid["omega"])
+        _check_omega_gamma(f"{where}.grid.omega (min) = {float(np.min(vals)):g}", np.min(vals),
+                           physical)
     fixed = _given(sw.get("fixed", {}))
     _check_params(fixed, f"{where}.fixed")
+    if "omega" in fixed:
+        _check_omega_gamma(f"{where}.fixed.omega = {fixed['omega']:g}", fixed["omega"], physical)
     clash = [k for k in fixed if k in grid or (k in ("omega", "gamma") and
                                                ({"omega", "gamma"} & set(grid)))]
     if clash:
@@ -308,6 +429,14 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     if not any(an.get(a) for a in ANALYSES):
         raise ConfigError(f"config error: {where}.analysis = {_short(sw.get('analysis'))}; "
                           f"allowed: at least one of {', '.join(ANALYSES)}")
+    shard, total = shard_nbytes(merged)
+    if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
+        raise ConfigError(
+            f"config error: {where}.shards = {merged['shards']}: one shard would hold "
+            f"{shard / 2**20:.4g} MiB and the merged sweep {total / 2**20:.4g} MiB of results; "
+            f"allowed: at most {MAX_SHARD_BYTES / 2**20:g} MiB per shard and "
+            f"{MAX_SWEEP_BYTES / 2**20:g} MiB per sweep (more shards, a smaller grid, or fewer "
+            "maps, frequencies or trajectory samples)")
     cont = an.get("continuation")
     if cont:
         p = cont["param"]
@@ -321,6 +450,9 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             except ParameterError:
                 raise ConfigError(f"config error: {where}.analysis.continuation.{k} = "
                                   f"{cont[k]!r}; allowed: {spec.range_text()}") from None
+            if p == "omega":
+                _check_omega_gamma(f"{where}.analysis.continuation.{k} = {cont[k]:g}", cont[k],
+                                   physical)
 
 
 def _given(d: dict | None) -> dict:
@@ -889,9 +1021,11 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
         cell = {d: float(local[d][i]) for d, i in zip(dims, idx, strict=True)}
         try:
             model = cell_model(base, cell)
+        except Exception as e:  # noqa: BLE001 - e.g. an out-of-range cell (check_config
+            # prevents those); a shard never raises for one cell: its status tells
+            res = {"status": 1, "_errors": [f"parameters: {type(e).__name__}: {e}"]}
+        else:
             res = analyse_cell(model, sweep["analysis"], dim, sizes)
-        except ParameterError as e:  # an out-of-range cell: config checks should prevent it
-            res = {"status": 1, "_errors": [f"parameters: {e}"]}
         if res["_errors"]:
             n_err += 1
             if log is not None and n_err <= 20:
@@ -959,30 +1093,161 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
 # NetCDF I/O
 # ============================================================================================
 def encoding_for(ds) -> dict[str, dict[str, Any]]:
-    """zlib-compressed encoding; fill values declared (NaN for floats, -1 for codes)."""
+    """zlib-compressed encoding; fill values declared (NaN for floats, -1 for codes); a
+    Fletcher-32 checksum on every variable, coordinates included, so that a flipped bit is a
+    read error (:class:`UnreadableFileError`), never a silently wrong number."""
     enc: dict[str, dict[str, Any]] = {}
     for name, v in ds.data_vars.items():
-        e: dict[str, Any] = {"zlib": True, "complevel": 4, "shuffle": True}
+        e: dict[str, Any] = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
         v.attrs.pop("_FillValue", None)  # a file opened with mask_and_scale=False carries it
         e["_FillValue"] = np.nan if v.dtype.kind == "f" else np.array(-1, dtype=v.dtype)
         enc[name] = e
     for name in ds.coords:
-        enc[name] = {"_FillValue": None}
+        enc[name] = {"_FillValue": None, "fletcher32": True}
     return enc
 
 
+def _temporary_name(path: Path) -> Path:
+    """``.<name>.<host>.<pid>.tmp`` beside ``path``: unique per writer, never a final name."""
+    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
+
+
+def _fsync(path: Path) -> None:
+    """Flush a file's (or a directory's entries') data to disk, where the filesystem can."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # e.g. a directory on a filesystem that does not sync directories
+        pass
+    finally:
+        os.close(fd)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # e.g. PermissionError: it exists, under another user
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Delete the temporaries of ``path`` left by writers on this host that no longer run
+    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
+    path = Path(path)
+    prefix = f".{path.name}.{socket.gethostname()}."
+    gone = []
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        pid = tmp.name[len(prefix):-len(".tmp")] if tmp.name.startswith(prefix) else ""
+        if not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
+            continue
+        try:
+            tmp.unlink()
+            gone.append(tmp)
+        except FileNotFoundError:  # removed meanwhile by another cleaner
+            pass
+    return gone
+
+
+#: global attribute holding :func:`content_checksum` of a file written by :func:`write_dataset`
+CHECKSUM_ATTR = "dsac_checksum"
+
+
+def _plain(v: Any) -> Any:
+    """An attribute value as plain JSON-able Python (numpy scalars and arrays unwrapped)."""
+    if isinstance(v, np.ndarray):
+        return [_plain(x) for x in v.tolist()]
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, list | tuple):
+        return [_plain(x) for x in v]
+    if isinstance(v, bytes):
+        return v.decode("utf-8", "replace")
+    return v
+
+
+def content_checksum(ds) -> str:
+    """SHA-256 of a Dataset's contents: every variable's name, dims, shape, dtype, attributes
+    and values, and the global attributes (but this checksum's own).
+
+    Fletcher-32 guards each chunk, but not HDF5's chunk index: one flipped bit there can change
+    a number silently (found by the reliability tests), so :func:`write_dataset` stores this
+    and :func:`read_dataset` compares it.
+    """
+    h = hashlib.sha256()
+
+    def put(obj: Any) -> None:
+        h.update(json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str).encode())
+        h.update(b"\0")
+
+    put({str(k): _plain(v) for k, v in ds.attrs.items() if k != CHECKSUM_ATTR})
+    for name in sorted(map(str, ds.variables)):
+        var = ds.variables[name]
+        a = np.asarray(var.values)
+        text = a.dtype.kind in "OUS"
+        put([name, list(map(str, var.dims)), list(a.shape), "text" if text else a.dtype.str,
+             {str(k): _plain(v) for k, v in var.attrs.items() if k != "_FillValue"}])
+        if text:
+            h.update("\0".join(map(str, a.ravel().tolist())).encode())
+        else:
+            h.update(np.ascontiguousarray(a).tobytes())
+    return "sha256:" + h.hexdigest()
+
+
 def write_dataset(ds, path: str | os.PathLike) -> Path:
-    """Write ``ds`` as NetCDF4 (zlib) to a temporary name beside ``path``, then ``os.replace``."""
+    """Write ``ds`` as NetCDF4 (zlib, checksums) to a temporary name beside ``path``, then
+    ``os.replace``: a file under its final name is always complete. Temporaries of ``path``
+    left by a killed writer on this host are removed first. The global attribute
+    ``dsac_checksum`` (:func:`content_checksum`) lets :func:`read_dataset` verify the file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    remove_stale_temporaries(path)
+    tmp = _temporary_name(path)
+    ds = ds.copy(deep=False)
+    encoding = encoding_for(ds)
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}
+    ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding_for(ds))
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        _fsync(tmp)  # the bytes reach the disk before the name does (a crash, not only a kill)
         os.replace(tmp, path)
+        _fsync(path.parent)
     finally:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def read_dataset(path: str | os.PathLike):
+    """Open one NetCDF file written by :func:`write_dataset`, loaded into memory, codes kept as
+    integers (``mask_and_scale=False``). A missing, truncated, corrupted (Fletcher-32 or the
+    ``dsac_checksum`` attribute disagree) or non-NetCDF file raises
+    :class:`UnreadableFileError` with one line naming it. The checksum attribute is verified
+    and dropped (the returned Dataset may be changed; :func:`write_dataset` writes a new one).
+    """
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        raise UnreadableFileError(f"{p}: no such file" if not p.exists() else f"{p}: not a file")
+    try:
+        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
+            ds = f.load()
+    except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
+        why = getattr(e, "strerror", None) or str(e) or type(e).__name__
+        why = " ".join(str(why).split())[:200]
+        raise UnreadableFileError(f"{p}: not a readable NetCDF file, truncated or corrupted "
+                                  f"({why}); delete it and rerun to recompute it") from None
+    stored = ds.attrs.pop(CHECKSUM_ATTR, None)
+    if stored is not None and str(stored) != content_checksum(ds):
+        raise UnreadableFileError(f"{p}: contents differ from the checksum written with them, "
+                                  "truncated or corrupted; delete it and rerun to recompute it")
+    return ds
 
 
 # ============================================================================================
@@ -1014,9 +1279,12 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     parts = []
     ref_attrs: dict[str, Any] | None = None
     ref_path = None
+    ref_vars: dict[str, tuple[str, ...]] | None = None
     for p in paths:
-        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
-            ds = f.load()
+        try:
+            ds = read_dataset(p)
+        except UnreadableFileError as e:
+            raise MergeError(str(e)) from None
         attrs = ds.attrs
         for k in MERGE_KEYS:
             if k not in attrs:
@@ -1033,6 +1301,25 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
                 if attrs[k] != ref_attrs[k]:
                     raise MergeError(f"{p}: {k} = {_short(attrs[k])} disagrees with "
                                      f"{ref_path} ({_short(ref_attrs[k])})")
+        shape = {name: tuple(v.dims) for name, v in ds.data_vars.items()}
+        if ref_vars is None:
+            ref_vars = shape
+            if sweep is not None:
+                dim = 2 if sweep.get("release", "paper") == "paper" else 3
+                want = {v.name for v in variables(sweep, dim)}
+                if set(shape) != want:
+                    odd = sorted(set(shape) ^ want)
+                    raise MergeError(f"{p}: variables {', '.join(odd[:5])} differ from what the "
+                                     "sweep config makes; recompute this shard")
+        elif shape != ref_vars:
+            odd = sorted(k for k in set(shape) | set(ref_vars) if shape.get(k) != ref_vars.get(k))
+            raise MergeError(f"{p}: variables {', '.join(odd[:5])} differ from {ref_path}")
+        if "status" in ds:
+            st = ds["status"].values
+            bad = int(np.sum((st < 0) | (st >= len(CELL_STATUSES))))
+            if bad:
+                raise MergeError(f"{p}: {bad} cells hold no status (never computed); recompute "
+                                 "this shard")
         parts.append((p, ds))
     dims = ref_attrs["grid_dims"].split()
     outer = dims[0]
@@ -1047,14 +1334,14 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
             if v in owner:
                 raise MergeError(f"{p}: duplicated cells {outer} = {v:g} (also in {owner[v]})")
             owner[v] = str(p)
+    extra = [v for v in owner if v not in set(full[outer].tolist())]
+    if extra:
+        raise MergeError(f"{owner[extra[0]]}: cells {outer} = {extra[0]:g} are not on the grid")
     missing = [v for v in full[outer].tolist() if v not in owner]
     if missing:
         raise MergeError(f"missing cells {outer} = {', '.join(f'{v:g}' for v in missing[:5])}"
                          f"{' ...' if len(missing) > 5 else ''}: no shard holds them "
                          f"(shards: {', '.join(str(p) for p, _ in parts)})")
-    extra = [v for v in owner if v not in set(full[outer].tolist())]
-    if extra:
-        raise MergeError(f"{owner[extra[0]]}: cells {outer} = {extra[0]:g} are not on the grid")
     parts.sort(key=lambda t: float(np.where(full[outer] == t[1][outer].values[0])[0][0]))
     merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
                        coords="minimal", compat="override", join="override",
@@ -1092,5 +1379,7 @@ class Tee:
 
 __all__ = ["ConfigError", "MergeError", "check_config", "resolve_sweep", "grid_coords",
            "shard_bounds", "base_model", "cell_model", "variables", "analyse_cell", "run_shard",
-           "write_dataset", "merge_shards", "sweep_fingerprint", "encoding_for", "ANALYSES",
+           "write_dataset", "read_dataset", "remove_stale_temporaries", "merge_shards",
+           "sweep_fingerprint", "encoding_for", "shard_nbytes", "content_checksum",
+           "UnreadableFileError", "ANALYSES",
            "ANALYSIS_DEFAULTS", "GRID_PARAMS", "CELL_STATUSES"]

@@ -146,6 +146,9 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         frac = draws.get("ok", 0) / n if n else math.nan
         rest = ", ".join(f"{k} {v}" for k, v in sorted(draws.items()) if k != "ok")
         note = ", ".join(f"{k} {v}" for k, v in sorted(notes.items()))
+        if n == 0:  # a tally of notes only (e.g. faults injected)
+            terminalreporter.write_line(f"{name}: {note}")
+            continue
         terminalreporter.write_line(f"{name}: {n} draws, ok fraction {frac:.3f}"
                                     + (f" (others: {rest})" if rest else "")
                                     + (f"; {note}" if note else ""))

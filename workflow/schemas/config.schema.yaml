@@ -80,6 +80,9 @@ $defs:
       - {type: object, required: ["start", "stop", "num"], properties: {start: {type: number}, stop: {type: number}, num: {type: integer}}}
 
   # -- analyses per cell ------------------------------------------------------------------
+  # Counts have generous maxima (far above any use): an extra zero or three is a config error,
+  # not a MemoryError in every cell or a job that runs for days. dsac.sweep.check_config also
+  # bounds the result data of one shard (512 MiB) and of one merged sweep (4 GiB).
   classify:
     description: >-
       dsac.orbits.classify per cell: period-1 fixed point (Newton), its multipliers, the
@@ -88,46 +91,46 @@ $defs:
     additionalProperties: false
     default: null
     properties:
-      n_transient: {description: "leaps dropped before the attractor is examined", type: integer, minimum: 0, default: 300}
-      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 1, default: 200}
-      max_period: {description: "longest period looked for", type: integer, minimum: 1, default: 64}
+      n_transient: {description: "leaps dropped before the attractor is examined", type: integer, minimum: 0, maximum: 1000000, default: 300}
+      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 1, maximum: 100000, default: 200}
+      max_period: {description: "longest period looked for", type: integer, minimum: 1, maximum: 10000, default: 64}
   orbit:
     description: "dsac.orbits.orbit per cell: forward iteration, n_maps Poincare points kept. true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
     properties:
-      n_maps: {description: "maps (leaps) kept", type: integer, minimum: 1, default: 2000}
-      n_transient: {description: "maps dropped first", type: integer, minimum: 0, default: 500}
+      n_maps: {description: "maps (leaps) kept", type: integer, minimum: 1, maximum: 1000000, default: 2000}
+      n_transient: {description: "maps dropped first", type: integer, minimum: 0, maximum: 1000000, default: 500}
   climb:
     description: "dsac.orbits.climb_rate per cell: mean climb over n leaps (the paper's N ~ 50). true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
     properties:
-      n: {description: "leaps averaged", type: integer, minimum: 1, default: 50}
-      n_transient: {description: "leaps dropped first", type: integer, minimum: 0, default: 200}
+      n: {description: "leaps averaged", type: integer, minimum: 1, maximum: 1000000, default: 50}
+      n_transient: {description: "leaps dropped first", type: integer, minimum: 0, maximum: 1000000, default: 200}
   spectrum:
     description: "dsac.spectra.power_spectrum per cell: Welch (Hamming) PSD of theta(tau) on the attractor. true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
     properties:
-      n_leaps: {description: "leaps of the sampled attractor", type: integer, minimum: 2, default: 200}
-      n_transient: {description: "leaps dropped first", type: integer, minimum: 0, default: 200}
-      samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega", type: integer, minimum: 4, default: 64}
-      n_freq: {description: "points of the stored frequency axis 0..f_max (257 with f_max 8 keeps Welch's native 1/32 bins)", type: integer, minimum: 2, default: 257}
+      n_leaps: {description: "leaps of the sampled attractor", type: integer, minimum: 2, maximum: 100000, default: 200}
+      n_transient: {description: "leaps dropped first", type: integer, minimum: 0, maximum: 1000000, default: 200}
+      samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega", type: integer, minimum: 4, maximum: 4096, default: 64}
+      n_freq: {description: "points of the stored frequency axis 0..f_max (257 with f_max 8 keeps Welch's native 1/32 bins)", type: integer, minimum: 2, maximum: 1000000, default: 257}
       f_max: {description: "largest stored frequency, in units of the drive frequency (the leap frequency is 2)", type: number, exclusiveMinimum: 0, default: 8.0}
-      n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, default: 8}
+      n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, maximum: 1000, default: 8}
   trajectory:
     description: "Model.trajectory per cell: the motion on the attractor sampled uniformly in time. true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
     properties:
-      n_leaps: {description: "leaps sampled", type: integer, minimum: 1, default: 4}
-      n_transient: {description: "leaps dropped first (from the default start) to reach the attractor", type: integer, minimum: 0, default: 300}
-      dt: {description: "sampling step in tau = omega t", type: number, exclusiveMinimum: 0, default: 0.02}
+      n_leaps: {description: "leaps sampled", type: integer, minimum: 1, maximum: 10000, default: 4}
+      n_transient: {description: "leaps dropped first (from the default start) to reach the attractor", type: integer, minimum: 0, maximum: 1000000, default: 300}
+      dt: {description: "sampling step in tau = omega t (at least 1e-4)", type: number, minimum: 1.0e-4, default: 0.02}
   continuation:
     description: >-
       dsac.poincare.continuation per cell: follow the period-k orbit along one parameter (not on
@@ -139,10 +142,10 @@ $defs:
       param: {description: "parameter followed", enum: ["A", "omega", "gamma", "l_s", "m_s", "L_s", "J_Ls"], default: "omega"}
       start: {description: "first value of the parameter", type: number, default: 5.0}
       stop: {description: "last value of the parameter", type: number, default: 60.0}
-      n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, default: 40}
+      n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, maximum: 100000, default: 40}
       tol: {description: "bisection tolerance on the parameter", type: number, exclusiveMinimum: 0, default: 0.0001}
-      period: {description: "period k of the followed orbit", type: integer, minimum: 1, default: 1}
-      max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, default: 4}
+      period: {description: "period k of the followed orbit", type: integer, minimum: 1, maximum: 1000, default: 1}
+      max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, maximum: 1000, default: 4}
 
 properties:
   model:
@@ -303,8 +306,8 @@ properties:
       enabled: {description: "make the animation", type: boolean, default: true}
       filename: {description: "file name under results/figures/", type: string, pattern: "^[A-Za-z0-9_.-]+\\.gif$", default: "climb.gif"}
       fixed: {$ref: "#/$defs/params_override", description: "parameters (default: model.params, i.e. Table I)", default: {}}
-      n_leaps: {description: "leaps shown", type: integer, minimum: 1, default: 6}
-      n_transient: {description: "leaps dropped first to reach the gait", type: integer, minimum: 0, default: 300}
+      n_leaps: {description: "leaps shown", type: integer, minimum: 1, maximum: 1000, default: 6}
+      n_transient: {description: "leaps dropped first to reach the gait", type: integer, minimum: 0, maximum: 1000000, default: 300}
       fps: {description: "frames per second of the GIF", type: integer, minimum: 1, maximum: 60, default: 20}
-      frames_per_leap: {description: "frames per leap (the time step follows)", type: integer, minimum: 2, default: 24}
-      dpi: {description: "resolution of the frames", type: integer, minimum: 20, default: 80}
+      frames_per_leap: {description: "frames per leap (the time step follows)", type: integer, minimum: 2, maximum: 1000, default: 24}
+      dpi: {description: "resolution of the frames", type: integer, minimum: 20, maximum: 1000, default: 80}

@@ -1,14 +1,19 @@
 """rule merge_sweep: the shards of a sweep -> results/sweeps/<sweep>.nc (refuses on a gap,
-a duplicate or disagreeing shards)."""
+a duplicate, an unreadable shard or disagreeing shards: one line naming the shard, exit 1)."""
 
 import sys
 
-from dsac.sweep import Tee, merge_shards, write_dataset
+from dsac.sweep import MergeError, Tee, merge_shards, write_dataset
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-log = Tee(snakemake.log[0], echo=True)
+log = Tee(snakemake.log[0])  # sys.stderr is the log too: no echo (it would write twice)
 sys.stderr = log.f
-ds = merge_shards(list(snakemake.input), snakemake.params.sweep)
+try:
+    ds = merge_shards(list(snakemake.input), snakemake.params.sweep)
+except MergeError as e:
+    log(f"merge_sweep: {e}")
+    log.close()
+    sys.exit(1)
 write_dataset(ds, snakemake.output[0])
 log(f"merged {len(snakemake.input)} shards into {snakemake.output[0]}: "
     f"{dict(ds.sizes)}, {ds.attrs['cells_failed']} cells with an analysis error")
