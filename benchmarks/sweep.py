@@ -56,42 +56,49 @@ def config(n_a: int, n_w: int, analysis: dict) -> dict:
     }
 
 
-def run_workers(cfg: dict, n_workers: int) -> tuple[float, list[dict]]:
-    """Wall time of n_workers shards computed side by side, and each worker's report."""
+def run_workers(cfg: dict, n_workers: int, n_shards: int | None = None) -> tuple[float, list[dict]]:
+    """Wall time of computing n_shards shards (default n_workers) with n_workers processes at a
+    time, each shard a fresh process taking the next shard when one finishes (as Snakemake's
+    scheduler does with --cores n_workers), and each shard's report."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    n_shards = n_shards or n_workers
     schema = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
-    t0 = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-c", WORKER, json.dumps(cfg), str(i),
-                               str(n_workers), schema], stdout=subprocess.PIPE, text=True)
-             for i in range(n_workers)]
-    reports = []
-    for p in procs:
-        out, _ = p.communicate()
+
+    def one(i: int) -> dict:
+        p = subprocess.run([sys.executable, "-c", WORKER, json.dumps(cfg), str(i), str(n_shards),
+                            schema], capture_output=True, text=True)
         if p.returncode != 0:
-            raise SystemExit(f"worker failed ({p.returncode})")
-        reports.append(json.loads(out.strip().splitlines()[-1]))
+            raise SystemExit(f"worker failed ({p.returncode}): {p.stderr[-500:]}")
+        return json.loads(p.stdout.strip().splitlines()[-1])
+
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=n_workers) as pool:
+        reports = list(pool.map(one, range(n_shards)))
     return time.perf_counter() - t0, reports
 
 
 CLASSIFY = {"classify": {"n_transient": 200, "n_keep": 100}}
 
 
-def bench_cores(n_cells: int) -> None:
+def bench_cores(n_cells: int, n_shards: int = 8) -> None:
     side = int(round(math.sqrt(n_cells)))
     cfg = config(side, side, CLASSIFY)
     run_workers(config(4, 4, CLASSIFY), 1)  # warm the numba cache
     print(f"# classification sweep, {side} x {side} = {side * side} cells (A 0.1-1.25, "
-          f"omega 5-80 rad/s)")
-    print("# wall: from starting the worker processes to the last one's exit (imports included)")
-    print(f"{'workers':>7s} {'wall s':>8s} {'cells/s':>9s} {'speed-up':>9s} {'ms/cell/worker':>15s} "
+          f"omega 5-80 rad/s), {n_shards} shards (contiguous blocks of A: the cost per cell")
+    print("# varies ~10x along A, so shards are balanced by scheduling, as in Snakemake)")
+    print("# wall: from the first worker's start to the last one's exit (imports included)")
+    print(f"{'workers':>7s} {'wall s':>8s} {'cells/s':>9s} {'speed-up':>9s} {'ms/cell':>8s} "
           f"{'peak MiB/worker':>16s}")
     base = None
     for n in (1, 2):
-        wall, reps = run_workers(cfg, n)
+        wall, reps = run_workers(cfg, n, n_shards)
         rate = side * side / wall
         base = base or wall
         peak = max(r["peak_mib"] for r in reps)
         per = 1e3 * sum(r["seconds"] for r in reps) / (side * side)
-        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {base / wall:9.2f} {per:15.2f} {peak:16.0f}")
+        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {base / wall:9.2f} {per:8.2f} {peak:16.0f}")
 
 
 def bench_growth() -> None:
@@ -140,10 +147,11 @@ def paper_table() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, default=10000)
+    ap.add_argument("--shards", type=int, default=8)
     ap.add_argument("--no-growth", action="store_true")
     ap.add_argument("--paper", action="store_true", help="also summarise results/benchmarks")
     a = ap.parse_args()
-    bench_cores(a.cells)
+    bench_cores(a.cells, a.shards)
     if not a.no_growth:
         bench_growth()
     if a.paper:
