@@ -61,6 +61,22 @@ def _finite(name: str) -> Callable[[str], float]:
     return parse
 
 
+def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
+    """An integer flag in [lo, hi]; a bad value is a one-line argparse error."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
+        return v
+
+    parse.__name__ = name
+    return parse
+
+
 def _flag(name: str) -> str:
     return "--" + name.replace("_", "-")
 

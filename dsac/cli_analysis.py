@@ -51,17 +51,7 @@ MAX_SPECTRUM_SAMPLES = 2**21
 
 
 def _int_at_least(name: str, lo: int, hi: int = MAX_LEAPS):
-    def parse(text: str) -> int:
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
-        if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
-        return v
-
-    parse.__name__ = name
-    return parse
+    return cli.integer(name, lo, hi)
 
 
 def _positive(name: str):

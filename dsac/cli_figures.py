@@ -16,17 +16,9 @@ MAX_FRAMES = 5000
 
 def _int_in(name: str, lo: int, hi: int):
     """An integer flag in [lo, hi] (the ranges of the workflow schema's ``animation``)."""
-    def parse(text: str) -> int:
-        try:
-            v = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
-        if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
-        return v
+    from .cli import integer
 
-    parse.__name__ = name
-    return parse
+    return integer(name, lo, hi)
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
