@@ -339,8 +339,27 @@ def workflow_config(section: dict | None = None) -> dict[str, Any]:
                     raise ValueError(f"config {where}{k} = {v!r}: expected a mapping")
                 merge(base[k], v, f"{where}{k}.")
             else:
+                check_leaf(f"{where}{k}", base[k], v)
                 base[k] = copy.deepcopy(v)
         return base
+
+    def number(v) -> bool:
+        return isinstance(v, int | float) and not isinstance(v, bool) and not math.isnan(v)
+
+    def check_leaf(key: str, default, v) -> None:
+        """A value of the default's kind: bool, integer >= 1 (counts), number, list of numbers."""
+        if isinstance(default, bool):
+            if not isinstance(v, bool):
+                raise ValueError(f"config {key} = {v!r}: allowed: true or false")
+        elif isinstance(default, int):
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"config {key} = {v!r}: allowed: an integer >= 1")
+        elif isinstance(default, float):
+            if not number(v):
+                raise ValueError(f"config {key} = {v!r}: allowed: a number")
+        elif isinstance(default, list | tuple):
+            if not isinstance(v, list | tuple) or not all(number(x) for x in v):
+                raise ValueError(f"config {key} = {v!r}: allowed: a list of numbers")
 
     cfg = merge(copy.deepcopy(WORKFLOW_DEFAULTS), section or {}, "reproduction.")
     if cfg["readings"] not in ("all", "default"):

@@ -229,11 +229,9 @@ def test_non_dict_config_and_inf_where_allowed(figure_names):
     {"maps": {"A": {"start": 0.05, "stop": 1.25, "num": 0}}},  # an empty map, silently
     {"scales": "yes"},                                   # a string where a bool is meant
 ], ids=["basin-n_theta-negative", "maps-num-zero", "scales-string"])
-@pytest.mark.xfail(strict=True, reason="dsac.reproduction.workflow_config checks unknown keys, "
-                   "readings and shards only, not the values of basin/maps/scales (report #6)")
 def test_reproduction_values_are_checked_on_load(figure_names, section):
-    """Bad values of the reproduction section (dsac/reproduction.py's WORKFLOW_DEFAULTS) should
-    stop the workflow on load like every other section; today they reach the jobs."""
+    """Bad values of the reproduction section (dsac/reproduction.py's WORKFLOW_DEFAULTS) stop
+    the workflow on load with one line, like every other section (they once reached the jobs)."""
     cfg = _base_config()
     cfg["reproduction"] = section
     with pytest.raises(S.ConfigError):
