@@ -81,7 +81,7 @@ def run_workers(cfg: dict, n_workers: int, n_shards: int | None = None) -> tuple
 CLASSIFY = {"classify": {"n_transient": 200, "n_keep": 100}}
 
 
-def bench_cores(n_cells: int, n_shards: int = 8) -> None:
+def bench_cores(n_cells: int, n_shards: int = 16) -> None:
     side = int(round(math.sqrt(n_cells)))
     cfg = config(side, side, CLASSIFY)
     run_workers(config(4, 4, CLASSIFY), 1)  # warm the numba cache
@@ -147,7 +147,7 @@ def paper_table() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, default=10000)
-    ap.add_argument("--shards", type=int, default=8)
+    ap.add_argument("--shards", type=int, default=16)
     ap.add_argument("--no-growth", action="store_true")
     ap.add_argument("--paper", action="store_true", help="also summarise results/benchmarks")
     a = ap.parse_args()
