@@ -9,16 +9,10 @@ import argparse
 from pathlib import Path
 
 from . import cli
+from .cli import integer  # bounded integer flags (the workflow schema's animation ranges)
 
 #: frames of one GIF at most (each is held in memory until the GIF is written)
 MAX_FRAMES = 5000
-
-
-def _int_in(name: str, lo: int, hi: int):
-    """An integer flag in [lo, hi] (the ranges of the workflow schema's ``animation``)."""
-    from .cli import integer
-
-    return integer(name, lo, hi)
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
@@ -49,15 +43,15 @@ def cmd_animate(a: argparse.Namespace) -> int:
 def _animate_parser(sub) -> None:
     p = sub.add_parser("animate", help="GIF of the robot climbing between the walls")
     p.add_argument("--out", default="climb.gif", help="output GIF file (default climb.gif)")
-    p.add_argument("--leaps", type=_int_in("leaps", 1, 1000), default=6,
+    p.add_argument("--leaps", type=integer("leaps", 1, 1000), default=6,
                    help="leaps shown (default 6, at most 1000)")
-    p.add_argument("--transient", type=_int_in("transient", 0, 1_000_000), default=300,
+    p.add_argument("--transient", type=integer("transient", 0, 1_000_000), default=300,
                    help="leaps dropped first to reach the gait (default 300)")
-    p.add_argument("--fps", type=_int_in("fps", 1, 60), default=20,
+    p.add_argument("--fps", type=integer("fps", 1, 60), default=20,
                    help="frames per second (default 20, 1 to 60)")
-    p.add_argument("--frames-per-leap", dest="frames_per_leap", type=_int_in("frames-per-leap", 2, 1000),
+    p.add_argument("--frames-per-leap", dest="frames_per_leap", type=integer("frames-per-leap", 2, 1000),
                    default=24, help="frames per leap (default 24, 2 to 1000)")
-    p.add_argument("--dpi", type=_int_in("dpi", 20, 1000), default=80,
+    p.add_argument("--dpi", type=integer("dpi", 20, 1000), default=80,
                    help="frame resolution (default 80, 20 to 1000)")
     cli.add_model_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -784,9 +784,6 @@ def _leap(theta, theta_dot, tau, q, rec):
             t_land, th_l, thd_l, nrec)
 
 
-_NOREC = np.empty((1, 4))
-
-
 @njit(cache=True, error_model="numpy")
 def leap_kernel(theta, theta_dot, tau, q):
     """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
