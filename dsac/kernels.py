@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import config as _numba_config
 from numba import njit
 
 from .params import (
@@ -58,7 +59,6 @@ OK, NO_WALL, BLOCKED, FALL, NONFINITE, FLAGGED, NOT_RUN = 0, 1, 2, 3, 4, 5, 6
 F_TENSION_LANDING, F_TENSION_STANCE, F_BODY_CROSSES, F_JOINT_CROSSES, F_TIP_INTO_WALL = 1, 2, 4, 8, 16
 
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 6.0  # step growth capped at 6 as in Hairer's DOP853
-_ERR_EXP = -1.0 / 8.0  # DOP853: error estimator of order 7
 _MAX_STEPS = 100000
 _WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
 
@@ -73,7 +73,7 @@ NTF = len(TRAJ_FIELDS)
 
 
 # ----------------------------------------------------------------------------- geometry, stance
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _stance_terms(tau, theta, theta_dot, q):
     """Trigonometry shared by the stance equation and the wall force (6 transcendental calls).
 
@@ -110,7 +110,7 @@ def _stance_terms(tau, theta, theta_dot, q):
     return rhs / ip, sL, cL, sB, cB, phid, phidd
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def stance_accel(tau, theta, theta_dot, q):
     """theta'' in stance (MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
     return _stance_terms(tau, theta, theta_dot, q)[0]
@@ -136,7 +136,7 @@ for _j in range(NCHEB):
 _FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def time_coefficients(tau, q):
     """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
     A = q[Q_A]
@@ -163,7 +163,7 @@ def time_coefficients(tau, q):
     return a, b, g1, g2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def build_table(q):
     """q with the polynomial table of :func:`time_coefficients` appended (Q_NTAB set)."""
     n = NTAB_INTERVALS
@@ -189,39 +189,78 @@ def build_table(q):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+def _horner4_py(q, o, u):
+    """Four interleaved polynomials of degree NCHEB - 1 at u: coefficient j of polynomial f at
+    q[o + 4 j + f]. Returns their four values (Horner)."""
+    r = [q[o + 4 * (NCHEB - 1) + f] for f in range(4)]
+    for j in range(NCHEB - 2, -1, -1):
+        for f in range(4):
+            r[f] = r[f] * u + q[o + 4 * j + f]
+    return r[0], r[1], r[2], r[3]
+
+
+if _numba_config.DISABLE_JIT:
+    _horner4 = _horner4_py
+else:
+    from llvmlite import ir as _ir
+    from numba.core import cgutils as _cgutils
+    from numba.core import types as _types
+    from numba.core.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def _horner4(typingctx, q, o, u):
+        """:func:`_horner4_py` on 4-wide vectors: the four polynomials share one vector load
+        and one fused multiply-add per degree (numba does not vectorise the scalar form; a
+        stage's table lookup drops from ~22 to ~6 ns)."""
+        sig = _types.UniTuple(_types.float64, 4)(q, o, u)
+
+        def codegen(context, builder, signature, args):
+            qv, ov, uv = args
+            base = context.make_array(signature.args[0])(context, builder, qv).data
+            v4 = _ir.VectorType(_ir.DoubleType(), 4)
+            fma = _cgutils.get_or_insert_function(builder.module, _ir.FunctionType(v4, [v4, v4, v4]),
+                                                  "llvm.fma.v4f64")
+            i32 = _ir.IntType(32)
+            uvec = _cgutils.get_null_value(v4)
+            for k in range(4):
+                uvec = builder.insert_element(uvec, uv, _ir.Constant(i32, k))
+
+            def load(j):
+                ptr = builder.gep(base, [builder.add(ov, _ir.Constant(ov.type, 4 * j))])
+                return builder.load(builder.bitcast(ptr, v4.as_pointer()), align=8)
+
+            acc = load(NCHEB - 1)
+            for j in range(NCHEB - 2, -1, -1):
+                acc = builder.call(fma, [acc, uvec, load(j)])
+            vals = [builder.extract_element(acc, _ir.Constant(i32, k)) for k in range(4)]
+            return context.make_tuple(builder, signature.return_type, vals)
+
+        return sig, codegen
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _table_coefficients(tau, q):
+    """(a, b, G1, G2) at tau from the table of :func:`build_table`."""
     n = int(q[Q_NTAB])  # a power of two
     x = tau * (n / TWO_PI)
     fi = np.floor(x)
     u = 2.0 * (x - fi) - 1.0
     i = int(fi) & (n - 1)  # interval index, periodic in tau
-    u2 = u * u
-    u4 = u2 * u2
-    o = NQ + i * 4 * NCHEB
-    # Estrin's scheme (degree 7 = NCHEB - 1, four polynomials interleaved, coefficient j of
-    # polynomial f at o + 4 j + f): half the latency of Horner
-    ra = ((q[o + 0] + q[o + 4] * u) + u2 * (q[o + 8] + q[o + 12] * u)
-          + u4 * ((q[o + 16] + q[o + 20] * u) + u2 * (q[o + 24] + q[o + 28] * u)))
-    rb = ((q[o + 1] + q[o + 5] * u) + u2 * (q[o + 9] + q[o + 13] * u)
-          + u4 * ((q[o + 17] + q[o + 21] * u) + u2 * (q[o + 25] + q[o + 29] * u)))
-    rc = ((q[o + 2] + q[o + 6] * u) + u2 * (q[o + 10] + q[o + 14] * u)
-          + u4 * ((q[o + 18] + q[o + 22] * u) + u2 * (q[o + 26] + q[o + 30] * u)))
-    rd = ((q[o + 3] + q[o + 7] * u) + u2 * (q[o + 11] + q[o + 15] * u)
-          + u4 * ((q[o + 19] + q[o + 23] * u) + u2 * (q[o + 27] + q[o + 31] * u)))
-    return ra, rb, rc, rd
+    return _horner4(q, NQ + i * 4 * NCHEB, u)
 
 
-@njit(cache=True, error_model="numpy")
-def _stage_accel(tau, theta, theta_dot, q):
-    """theta'' for an RK stage: from the coefficient table when q carries one."""
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _stage_rhs(tau, s, c, theta_dot, q):
+    """theta'' for an RK stage from sin theta = s, cos theta = c (no transcendental call with a
+    table: q from :func:`build_table`)."""
     if q[Q_NTAB] == 0.0:
-        return stance_accel(tau, theta, theta_dot, q)
-    a, b, g1, g2 = _table_coefficients(tau, q)
-    return a * theta_dot + b + g1 * math.sin(theta) + g2 * math.cos(theta)
+        a, b, g1, g2 = time_coefficients(tau, q)
+    else:
+        a, b, g1, g2 = _table_coefficients(tau, q)
+    return a * theta_dot + b + g1 * s + g2 * c
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     s = q[Q_S]
     L = q[Q_L]
@@ -238,7 +277,7 @@ def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     return mt * jx + mb * bx, mt * jy + mb * by + mt * q[Q_G]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def wall_force(tau, theta, theta_dot, theta_ddot, q):
     """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (MODEL.md §3).
 
@@ -248,18 +287,20 @@ def wall_force(tau, theta, theta_dot, theta_ddot, q):
     return _force_from_terms(theta_dot, theta_ddot, sL, cL, sB, cB, phid, phidd, q)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _stance_observe(tau, theta, theta_dot, q):
-    """theta'', lambda_n, lambda_t and crossing flags at one stance point, one trig set."""
+    """theta'', lambda_n, lambda_t, crossing flags, sin theta and cos theta at one stance point,
+    one trig set."""
     thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
     lam, lt = _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q)
     half = 0.5 * q[Q_D]
     xj = half - q[Q_L] * sL
     xb = xj - q[Q_LB] * sB
-    return thdd, lam, lt, _crossing_flags(xj, xb, half)
+    ka = q[Q_KA]  # sin(alpha_L) = ka sin(theta), ka = +-1: exact
+    return thdd, lam, lt, _crossing_flags(xj, xb, half), ka * sL, ka * cL
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def stance_points(tau, theta, q):
     """Joint and body positions relative to the pinned tip: (Jx, Jy, Bx, By)."""
     aL = theta + q[Q_A0]
@@ -269,7 +310,7 @@ def stance_points(tau, theta, q):
     return jx, jy, jx - q[Q_LB] * math.sin(aB), jy + q[Q_LB] * math.cos(aB)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _crossing_flags(x_joint, x_body, half):
     f = 0
     if x_body > half + _WALL_EPS or x_body < -half - _WALL_EPS:
@@ -280,7 +321,7 @@ def _crossing_flags(x_joint, x_body, half):
 
 
 # ----------------------------------------------------------------------------- flight
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def flight_state(tau0, theta0, theta_dot0, q):
     """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
 
@@ -306,7 +347,7 @@ def flight_state(tau0, theta0, theta_dot0, q):
     return hc, cx, cy, vx, vy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def flight_theta(tau, tau0, theta0, hc, q):
     """theta(tau), theta'(tau) in flight (closed form, MODEL.md §4)."""
     A = q[Q_A]
@@ -318,7 +359,7 @@ def flight_theta(tau, tau0, theta0, hc, q):
     return th, thd
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     """Positions in flight: (theta, theta', Cx, Cy, Px, Py, Jx, Jy, Bx, By, Px', beta')."""
     A = q[Q_A]
@@ -345,7 +386,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     return th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _flight_grid_point(tau, tau0, th0, c1, c2, st0, cx0, vx0, q):
     """Tip, joint and body x in flight (3 transcendental calls, no division): the wall guard.
 
@@ -359,7 +400,7 @@ def _flight_grid_point(tau, tau0, th0, c1, c2, st0, cx0, vx0, q):
     return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
     A = q[Q_A]
@@ -381,7 +422,7 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
             + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def flight(tau0, theta0, theta_dot0, q):
     """Flight from release to the far wall, then the impact (MODEL.md §4-§5).
 
@@ -474,51 +515,89 @@ def flight(tau0, theta0, theta_dot0, q):
 
 # ----------------------------------------------------------------------------- DOP853 stance
 # <rk-step> (generated by tools/gen_rk_step.py; do not edit by hand)
-@njit(cache=True, error_model="numpy")
-def _rk_step(t, y0, y1, f1, h, q):
-    """One DOP853 step of (theta, theta') from t with derivative (y1, f1).
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _rk_step(t, y0, y1, f1, s0, c0, h, q):
+    """One DOP853 step of (theta, theta') from t with derivative (y1, f1), sin/cos theta = (s0, c0).
 
-    Stages and error estimate unrolled, coefficients inline (generated by
+    The stages integrate (theta', sin theta, cos theta) as one system, (sin theta)' = cos theta
+    theta', (cos theta)' = -sin theta theta': a stage costs a table lookup and a few
+    multiply-adds, no transcendental call. theta itself is the quadrature of theta'; sin and
+    cos are taken afresh from theta at the end of the step (_stance_observe), so they never
+    drift. Stages and error estimate unrolled, coefficients inline (generated by
     tools/gen_rk_step.py). Returns (theta, theta', theta'', lambda_n, lambda_t, crossing
-    flags) at t + h and the scaled error norm of DOP853 (accept when < 1)."""
+    flags, sin theta, cos theta) at t + h and the scaled error norm of DOP853 on (theta,
+    theta') (accept when < 1)."""
     v0 = y1
     k0 = f1
+    a0 = c0 * y1
+    b0 = -s0 * y1
     v1 = y1 + h * (0.05260015195876773 * k0)
-    p1 = y0 + h * (0.05260015195876773 * v0)
-    k1 = _stage_accel(t + 0.05260015195876773 * h, p1, v1, q)
+    u1 = s0 + h * (0.05260015195876773 * a0)
+    w1 = c0 + h * (0.05260015195876773 * b0)
+    k1 = _stage_rhs(t + 0.05260015195876773 * h, u1, w1, v1, q)
+    a1 = w1 * v1
+    b1 = -u1 * v1
     v2 = y1 + h * (0.0197250569845379 * k0 + 0.0591751709536137 * k1)
-    p2 = y0 + h * (0.0197250569845379 * v0 + 0.0591751709536137 * v1)
-    k2 = _stage_accel(t + 0.0789002279381516 * h, p2, v2, q)
+    u2 = s0 + h * (0.0197250569845379 * a0 + 0.0591751709536137 * a1)
+    w2 = c0 + h * (0.0197250569845379 * b0 + 0.0591751709536137 * b1)
+    k2 = _stage_rhs(t + 0.0789002279381516 * h, u2, w2, v2, q)
+    a2 = w2 * v2
+    b2 = -u2 * v2
     v3 = y1 + h * (0.02958758547680685 * k0 + 0.08876275643042054 * k2)
-    p3 = y0 + h * (0.02958758547680685 * v0 + 0.08876275643042054 * v2)
-    k3 = _stage_accel(t + 0.1183503419072274 * h, p3, v3, q)
+    u3 = s0 + h * (0.02958758547680685 * a0 + 0.08876275643042054 * a2)
+    w3 = c0 + h * (0.02958758547680685 * b0 + 0.08876275643042054 * b2)
+    k3 = _stage_rhs(t + 0.1183503419072274 * h, u3, w3, v3, q)
+    a3 = w3 * v3
+    b3 = -u3 * v3
     v4 = y1 + h * (0.2413651341592667 * k0 + -0.8845494793282861 * k2 + 0.924834003261792 * k3)
-    p4 = y0 + h * (0.2413651341592667 * v0 + -0.8845494793282861 * v2 + 0.924834003261792 * v3)
-    k4 = _stage_accel(t + 0.2816496580927726 * h, p4, v4, q)
+    u4 = s0 + h * (0.2413651341592667 * a0 + -0.8845494793282861 * a2 + 0.924834003261792 * a3)
+    w4 = c0 + h * (0.2413651341592667 * b0 + -0.8845494793282861 * b2 + 0.924834003261792 * b3)
+    k4 = _stage_rhs(t + 0.2816496580927726 * h, u4, w4, v4, q)
+    a4 = w4 * v4
+    b4 = -u4 * v4
     v5 = y1 + h * (0.037037037037037035 * k0 + 0.17082860872947386 * k3 + 0.12546768756682242 * k4)
-    p5 = y0 + h * (0.037037037037037035 * v0 + 0.17082860872947386 * v3 + 0.12546768756682242 * v4)
-    k5 = _stage_accel(t + 0.3333333333333333 * h, p5, v5, q)
+    u5 = s0 + h * (0.037037037037037035 * a0 + 0.17082860872947386 * a3 + 0.12546768756682242 * a4)
+    w5 = c0 + h * (0.037037037037037035 * b0 + 0.17082860872947386 * b3 + 0.12546768756682242 * b4)
+    k5 = _stage_rhs(t + 0.3333333333333333 * h, u5, w5, v5, q)
+    a5 = w5 * v5
+    b5 = -u5 * v5
     v6 = y1 + h * (0.037109375 * k0 + 0.17025221101954405 * k3 + 0.06021653898045596 * k4 + -0.017578125 * k5)
-    p6 = y0 + h * (0.037109375 * v0 + 0.17025221101954405 * v3 + 0.06021653898045596 * v4 + -0.017578125 * v5)
-    k6 = _stage_accel(t + 0.25 * h, p6, v6, q)
+    u6 = s0 + h * (0.037109375 * a0 + 0.17025221101954405 * a3 + 0.06021653898045596 * a4 + -0.017578125 * a5)
+    w6 = c0 + h * (0.037109375 * b0 + 0.17025221101954405 * b3 + 0.06021653898045596 * b4 + -0.017578125 * b5)
+    k6 = _stage_rhs(t + 0.25 * h, u6, w6, v6, q)
+    a6 = w6 * v6
+    b6 = -u6 * v6
     v7 = y1 + h * (0.03709200011850479 * k0 + 0.17038392571223998 * k3 + 0.10726203044637328 * k4 + -0.015319437748624402 * k5 + 0.008273789163814023 * k6)
-    p7 = y0 + h * (0.03709200011850479 * v0 + 0.17038392571223998 * v3 + 0.10726203044637328 * v4 + -0.015319437748624402 * v5 + 0.008273789163814023 * v6)
-    k7 = _stage_accel(t + 0.3076923076923077 * h, p7, v7, q)
+    u7 = s0 + h * (0.03709200011850479 * a0 + 0.17038392571223998 * a3 + 0.10726203044637328 * a4 + -0.015319437748624402 * a5 + 0.008273789163814023 * a6)
+    w7 = c0 + h * (0.03709200011850479 * b0 + 0.17038392571223998 * b3 + 0.10726203044637328 * b4 + -0.015319437748624402 * b5 + 0.008273789163814023 * b6)
+    k7 = _stage_rhs(t + 0.3076923076923077 * h, u7, w7, v7, q)
+    a7 = w7 * v7
+    b7 = -u7 * v7
     v8 = y1 + h * (0.6241109587160757 * k0 + -3.3608926294469414 * k3 + -0.868219346841726 * k4 + 27.59209969944671 * k5 + 20.154067550477894 * k6 + -43.48988418106996 * k7)
-    p8 = y0 + h * (0.6241109587160757 * v0 + -3.3608926294469414 * v3 + -0.868219346841726 * v4 + 27.59209969944671 * v5 + 20.154067550477894 * v6 + -43.48988418106996 * v7)
-    k8 = _stage_accel(t + 0.6512820512820513 * h, p8, v8, q)
+    u8 = s0 + h * (0.6241109587160757 * a0 + -3.3608926294469414 * a3 + -0.868219346841726 * a4 + 27.59209969944671 * a5 + 20.154067550477894 * a6 + -43.48988418106996 * a7)
+    w8 = c0 + h * (0.6241109587160757 * b0 + -3.3608926294469414 * b3 + -0.868219346841726 * b4 + 27.59209969944671 * b5 + 20.154067550477894 * b6 + -43.48988418106996 * b7)
+    k8 = _stage_rhs(t + 0.6512820512820513 * h, u8, w8, v8, q)
+    a8 = w8 * v8
+    b8 = -u8 * v8
     v9 = y1 + h * (0.47766253643826434 * k0 + -2.4881146199716677 * k3 + -0.590290826836843 * k4 + 21.230051448181193 * k5 + 15.279233632882423 * k6 + -33.28821096898486 * k7 + -0.020331201708508627 * k8)
-    p9 = y0 + h * (0.47766253643826434 * v0 + -2.4881146199716677 * v3 + -0.590290826836843 * v4 + 21.230051448181193 * v5 + 15.279233632882423 * v6 + -33.28821096898486 * v7 + -0.020331201708508627 * v8)
-    k9 = _stage_accel(t + 0.6 * h, p9, v9, q)
+    u9 = s0 + h * (0.47766253643826434 * a0 + -2.4881146199716677 * a3 + -0.590290826836843 * a4 + 21.230051448181193 * a5 + 15.279233632882423 * a6 + -33.28821096898486 * a7 + -0.020331201708508627 * a8)
+    w9 = c0 + h * (0.47766253643826434 * b0 + -2.4881146199716677 * b3 + -0.590290826836843 * b4 + 21.230051448181193 * b5 + 15.279233632882423 * b6 + -33.28821096898486 * b7 + -0.020331201708508627 * b8)
+    k9 = _stage_rhs(t + 0.6 * h, u9, w9, v9, q)
+    a9 = w9 * v9
+    b9 = -u9 * v9
     v10 = y1 + h * (-0.9371424300859873 * k0 + 5.186372428844064 * k3 + 1.0914373489967295 * k4 + -8.149787010746927 * k5 + -18.52006565999696 * k6 + 22.739487099350505 * k7 + 2.4936055526796523 * k8 + -3.0467644718982196 * k9)
-    p10 = y0 + h * (-0.9371424300859873 * v0 + 5.186372428844064 * v3 + 1.0914373489967295 * v4 + -8.149787010746927 * v5 + -18.52006565999696 * v6 + 22.739487099350505 * v7 + 2.4936055526796523 * v8 + -3.0467644718982196 * v9)
-    k10 = _stage_accel(t + 0.8571428571428571 * h, p10, v10, q)
+    u10 = s0 + h * (-0.9371424300859873 * a0 + 5.186372428844064 * a3 + 1.0914373489967295 * a4 + -8.149787010746927 * a5 + -18.52006565999696 * a6 + 22.739487099350505 * a7 + 2.4936055526796523 * a8 + -3.0467644718982196 * a9)
+    w10 = c0 + h * (-0.9371424300859873 * b0 + 5.186372428844064 * b3 + 1.0914373489967295 * b4 + -8.149787010746927 * b5 + -18.52006565999696 * b6 + 22.739487099350505 * b7 + 2.4936055526796523 * b8 + -3.0467644718982196 * b9)
+    k10 = _stage_rhs(t + 0.8571428571428571 * h, u10, w10, v10, q)
+    a10 = w10 * v10
+    b10 = -u10 * v10
     v11 = y1 + h * (2.273310147516538 * k0 + -10.53449546673725 * k3 + -2.0008720582248625 * k4 + -17.9589318631188 * k5 + 27.94888452941996 * k6 + -2.8589982771350235 * k7 + -8.87285693353063 * k8 + 12.360567175794303 * k9 + 0.6433927460157636 * k10)
-    p11 = y0 + h * (2.273310147516538 * v0 + -10.53449546673725 * v3 + -2.0008720582248625 * v4 + -17.9589318631188 * v5 + 27.94888452941996 * v6 + -2.8589982771350235 * v7 + -8.87285693353063 * v8 + 12.360567175794303 * v9 + 0.6433927460157636 * v10)
-    k11 = _stage_accel(t + 1.0 * h, p11, v11, q)
+    u11 = s0 + h * (2.273310147516538 * a0 + -10.53449546673725 * a3 + -2.0008720582248625 * a4 + -17.9589318631188 * a5 + 27.94888452941996 * a6 + -2.8589982771350235 * a7 + -8.87285693353063 * a8 + 12.360567175794303 * a9 + 0.6433927460157636 * a10)
+    w11 = c0 + h * (2.273310147516538 * b0 + -10.53449546673725 * b3 + -2.0008720582248625 * b4 + -17.9589318631188 * b5 + 27.94888452941996 * b6 + -2.8589982771350235 * b7 + -8.87285693353063 * b8 + 12.360567175794303 * b9 + 0.6433927460157636 * b10)
+    k11 = _stage_rhs(t + 1.0 * h, u11, w11, v11, q)
     yn0 = y0 + h * (0.054293734116568765 * v0 + 4.450312892752409 * v5 + 1.8915178993145003 * v6 + -5.801203960010585 * v7 + 0.3111643669578199 * v8 + -0.1521609496625161 * v9 + 0.20136540080403034 * v10 + 0.04471061572777259 * v11)
     yn1 = y1 + h * (0.054293734116568765 * k0 + 4.450312892752409 * k5 + 1.8915178993145003 * k6 + -5.801203960010585 * k7 + 0.3111643669578199 * k8 + -0.1521609496625161 * k9 + 0.20136540080403034 * k10 + 0.04471061572777259 * k11)
-    fn, lam, lt, fl = _stance_observe(t + h, yn0, yn1, q)
+    fn, lam, lt, fl, sn, cn = _stance_observe(t + h, yn0, yn1, q)
     rtol = q[Q_RTOL]
     atol = q[Q_ATOL]
     sc0 = atol + max(abs(y0), abs(yn0)) * rtol
@@ -533,11 +612,18 @@ def _rk_step(t, y0, y1, f1, h, q):
         err = 0.0
     else:
         err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)
-    return yn0, yn1, fn, lam, lt, fl, err
+    return yn0, yn1, fn, lam, lt, fl, sn, cn, err
 # </rk-step>
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _err_factor(err):
+    """err ** (-1/8), the step factor of DOP853's 7th-order error estimator, as three square
+    roots (a pow call costs as much as a quarter of an RK step)."""
+    return 1.0 / math.sqrt(math.sqrt(math.sqrt(err)))
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _initial_step(t, y0, y1, f1, q):
     """Hairer's starting step (as scipy.integrate's select_initial_step)."""
     rtol = q[Q_RTOL]
@@ -560,8 +646,8 @@ def _initial_step(t, y0, y1, f1, q):
     return 3.0 * min(100.0 * h0, h1)
 
 
-@njit(cache=True, error_model="numpy")
-def _locate_release(t, y0, y1, f1, a, ga, b, gb, q):
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _locate_release(t, y0, y1, f1, s0, c0, a, ga, b, gb, q):
     """lambda_n = 0 inside the step from t: lambda_n(t + a) = ga < 0 <= gb = lambda_n(t + b).
 
     Illinois regula falsi on the step length; each trial re-steps from t (one DOP853 step from
@@ -569,12 +655,12 @@ def _locate_release(t, y0, y1, f1, a, ga, b, gb, q):
     """
     side = 0
     d = b
-    z0, z1, zf, gd, _lt, zfl, _err = _rk_step(t, y0, y1, f1, b, q)
+    z0, z1, zf, gd, _lt, zfl, _s, _c, _err = _rk_step(t, y0, y1, f1, s0, c0, b, q)
     for _it in range(100):
         d = (a * gb - b * ga) / (gb - ga)
         if not (a < d < b):
             d = 0.5 * (a + b)
-        z0, z1, zf, gd, _lt, zfl, _err = _rk_step(t, y0, y1, f1, d, q)
+        z0, z1, zf, gd, _lt, zfl, _s, _c, _err = _rk_step(t, y0, y1, f1, s0, c0, d, q)
         if gd < 0.0:
             a = d
             ga = gd
@@ -592,7 +678,7 @@ def _locate_release(t, y0, y1, f1, a, ga, b, gb, q):
     return d, z0, z1, zf, zfl
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _parabola_peak(t0, g0, t1, g1, t2, g2):
     """Vertex (t, g) of the parabola through three samples; (nan, nan) unless a maximum."""
     d1 = (g1 - g0) / (t1 - t0)
@@ -604,7 +690,7 @@ def _parabola_peak(t0, g0, t1, g1, t2, g2):
     return ts, g0 + d1 * (ts - t0) + c * (ts - t0) * (ts - t1)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def stance(t0, theta, theta_dot, q, rec):
     """Integrate stance from landing at frame phase t0 to the release (MODEL.md §3, §6).
 
@@ -621,7 +707,7 @@ def stance(t0, theta, theta_dot, q, rec):
     y0 = theta
     y1 = theta_dot
     t = t0
-    f1, lam, lt, flags = _stance_observe(t, y0, y1, q)
+    f1, lam, lt, flags, sn0, cn0 = _stance_observe(t, y0, y1, q)
     max_lam = lam
     fric = abs(lt) / abs(lam) if lam != 0.0 else math.inf
     if lam > 0.0:
@@ -652,6 +738,8 @@ def stance(t0, theta, theta_dot, q, rec):
     ps0 = y0
     ps1 = y1
     psf = f1
+    pss = sn0
+    psc = cn0
     for _ in range(_MAX_STEPS):
         last = False
         if t + h >= t_end - 1e-14 * max(1.0, abs(t_end)):
@@ -659,7 +747,7 @@ def stance(t0, theta, theta_dot, q, rec):
             last = True
         if h <= 1e-14:
             return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
-        yn0, yn1, fn, lam_n, lt_n, fl_n, err = _rk_step(t, y0, y1, f1, h, q)
+        yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, err = _rk_step(t, y0, y1, f1, sn0, cn0, h, q)
         if not math.isfinite(err):
             if h < 1e-12:
                 return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
@@ -667,13 +755,14 @@ def stance(t0, theta, theta_dot, q, rec):
             rejected = True
             continue
         if err >= 1.0:
-            h *= max(_MIN_FACTOR, _SAFETY * err**_ERR_EXP)
+            h *= max(_MIN_FACTOR, _SAFETY * _err_factor(err))
             rejected = True
             continue
         # accepted
         tn = t_end if last else t + h
         if contact and lam_n >= 0.0:
-            d, z0, z1, zf, zfl = _locate_release(t, y0, y1, f1, 0.0, lam, tn - t, lam_n, q)
+            d, z0, z1, zf, zfl = _locate_release(t, y0, y1, f1, sn0, cn0, 0.0, lam, tn - t,
+                                                 lam_n, q)
             if nrec_max > 1 and nrec < nrec_max:
                 rec[nrec, 0] = t + d
                 rec[nrec, 1] = z0
@@ -689,23 +778,25 @@ def stance(t0, theta, theta_dot, q, rec):
             if tp < tv < tn and gv > max(max_lam, lam_n):
                 # check it: re-step from the start of the step that holds the peak
                 if tv > t:
-                    s_t, s0, s1, sf, s_lam = t, y0, y1, f1, lam
+                    s_t, s0, s1, sf, ss, sc, s_lam = t, y0, y1, f1, sn0, cn0, lam
                 else:
-                    s_t, s0, s1, sf, s_lam = tp, ps0, ps1, psf, lamp
-                v0, v1, vf, gvv, _lt, vfl, _e = _rk_step(s_t, s0, s1, sf, tv - s_t, q)
+                    s_t, s0, s1, sf, ss, sc, s_lam = tp, ps0, ps1, psf, pss, psc, lamp
+                v0, v1, vf, gvv, _lt, vfl, _s, _c, _e = _rk_step(s_t, s0, s1, sf, ss, sc,
+                                                                 tv - s_t, q)
                 # one more parabola through the checked point and the step's two ends
                 e_t = tn if tv > t else t
                 e_lam = lam_n if tv > t else lam
                 tv2, gv2 = _parabola_peak(s_t, s_lam, tv, gvv, e_t, e_lam)
                 if s_t < tv2 < e_t:
-                    w0, w1, wf, gw, _lt, wfl, _e = _rk_step(s_t, s0, s1, sf, tv2 - s_t, q)
+                    w0, w1, wf, gw, _lt, wfl, _s, _c, _e = _rk_step(s_t, s0, s1, sf, ss, sc,
+                                                                    tv2 - s_t, q)
                     if gw > gvv:
                         tv = tv2
                         gvv = gw
                 if gvv >= 0.0 and lam_n < 0.0:
                     if contact:
-                        d, z0, z1, zf, zfl = _locate_release(s_t, s0, s1, sf, 0.0, s_lam,
-                                                             tv - s_t, gvv, q)
+                        d, z0, z1, zf, zfl = _locate_release(s_t, s0, s1, sf, ss, sc, 0.0,
+                                                             s_lam, tv - s_t, gvv, q)
                         if max_lam < 0.0:
                             max_lam = 0.0
                         return OK, s_t + d, z0, z1, max_lam, fric, flags | zfl, nrec
@@ -717,10 +808,14 @@ def stance(t0, theta, theta_dot, q, rec):
         ps0 = y0
         ps1 = y1
         psf = f1
+        pss = sn0
+        psc = cn0
         t = tn
         y0 = yn0
         y1 = yn1
         f1 = fn
+        sn0 = snn
+        cn0 = cnn
         if not (math.isfinite(y0) and math.isfinite(y1)):
             return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
         if lam_n > max_lam:
@@ -746,7 +841,7 @@ def stance(t0, theta, theta_dot, q, rec):
         if err == 0.0:
             factor = _MAX_FACTOR
         else:
-            factor = min(_MAX_FACTOR, _SAFETY * err**_ERR_EXP)
+            factor = min(_MAX_FACTOR, _SAFETY * _err_factor(err))
         if rejected:
             factor = min(1.0, factor)
         rejected = False
@@ -755,7 +850,7 @@ def stance(t0, theta, theta_dot, q, rec):
 
 
 # ----------------------------------------------------------------------------- one leap, N leaps
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _leap(theta, theta_dot, tau, q, rec):
     """One Poincaré map. Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n,
     friction_demand, status, flags, t_land, theta_land, theta_dot_land, n_rec)."""
@@ -784,7 +879,7 @@ def _leap(theta, theta_dot, tau, q, rec):
             t_land, th_l, thd_l, nrec)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def leap_kernel(theta, theta_dot, tau, q):
     """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
     friction_demand, status, flags)."""
@@ -792,14 +887,14 @@ def leap_kernel(theta, theta_dot, tau, q):
     return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def map_kernel(theta, theta_dot, tau, q):
     """The Poincaré map alone: (theta, theta', tau, climb, status)."""
     r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
     return r[0], r[1], r[2], r[3], r[8]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def iterate_kernel(theta, theta_dot, tau, q, n):
     """N leaps without Python in the loop.
 
@@ -843,7 +938,7 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
     return vals, status, flags, n_ok
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
     """Quintic Hermite interpolation of y with y, y', y'' at both ends; returns (y, y')."""
     h = t1 - t0
@@ -874,7 +969,7 @@ def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
     return y, yd
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
 

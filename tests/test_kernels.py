@@ -166,10 +166,9 @@ GEOMETRIES = list(itertools.product(("below", "above"), ("folded", "straight"), 
 @pytest.mark.nojit
 @pytest.mark.parametrize(("leg", "body", "s"), GEOMETRIES)
 def test_stance_table_matches_direct(leg, body, s):
-    """If the kernels tabulate the time-only coefficients of theta'' (Chebyshev pieces), the
-    tabulated right-hand side equals the direct one, stance_accel, to ~1e-14."""
-    if not (hasattr(K, "build_table") and hasattr(K, "_stage_accel")):
-        pytest.skip("kernels have no coefficient table")
+    """The RK stages' right-hand side from the coefficient table (Chebyshev pieces, evaluated
+    4-wide by the _horner4 vector intrinsic when jitted, in plain Python otherwise) equals the
+    direct stance equation, stance_accel, to ~1e-14; without a table it is the direct one."""
     q = pack(Params(A=1.1, l_s=0.9), Reading(leg=leg, body=body, phase_sign=s))  # no table
     qt = K.build_table(q)
     assert np.array_equal(Model(Params(A=1.1, l_s=0.9), Reading(leg=leg, body=body,
@@ -177,9 +176,12 @@ def test_stance_table_matches_direct(leg, body, s):
     rng = np.random.default_rng(3)
     for tau, theta, theta_dot in rng.uniform([-7, -3.5, -3], [20, 3.5, 3], (200, 3)):
         direct = K.stance_accel(tau, theta, theta_dot, q)
-        assert K._stage_accel(tau, theta, theta_dot, q) == direct
-        tab = K._stage_accel(tau, theta, theta_dot, qt)
+        sth, cth = math.sin(theta), math.cos(theta)
+        assert K._stage_rhs(tau, sth, cth, theta_dot, q) == pytest.approx(direct, rel=1e-14, abs=1e-15)
+        tab = K._stage_rhs(tau, sth, cth, theta_dot, qt)
         assert abs(tab - direct) <= 1e-14 * (1.0 + abs(direct) + abs(theta_dot))
+        a, b, g1, g2 = K._table_coefficients(tau, qt)
+        assert np.allclose((a, b, g1, g2), K.time_coefficients(tau, q), rtol=0.0, atol=1e-13)
 
 
 # --------------------------------------------------------------------------------------------
