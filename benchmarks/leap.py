@@ -1,7 +1,8 @@
 """One leap and one fixed-point solve: numba kernels vs the plain SciPy reference, side by side.
 
 Run: ``.venv/bin/python benchmarks/leap.py [--states 1000] [--scipy-states 1000]``.
-Prints µs/leap for both on the same states (after warm-up), their ratio, the largest state
+Prints µs/leap for both on the same states (after warm-up; numba: one ``Model.leap_many`` call
+for all states, and a Python loop over single leaps), their ratio, the largest state
 difference, the Newton solve at Table I for both, the JIT/warm-cache start-up and peak memory.
 Numbers, not assertions: nothing here is a test.
 """
@@ -40,39 +41,49 @@ def states(n: int, seed: int = 1) -> np.ndarray:
     return np.array(Z_STAR) + rng.normal(scale=[0.03, 0.03], size=(n, 2))
 
 
-def time_numba(model: Model, z: np.ndarray, repeat: int = 3) -> tuple[float, np.ndarray]:
+def time_numba(model: Model, z: np.ndarray, repeat: int = 9) -> tuple[float, float, np.ndarray, float]:
+    """(s/leap with one numba call for all states (median of ``repeat``), s/leap with a Python
+    loop over leap_kernel (best of 3), the states after one leap, the best one-call s/leap).
+    Process time."""
     from dsac.kernels import leap_kernel
 
     q = model.q
-    out = np.empty((len(z), 2))
-    best = math.inf
-    leap_kernel(z[0, 0], z[0, 1], 0.0, q)  # warm-up
+    model.leap_many(z[:2, 0], z[:2, 1])  # warm-up
+    times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
+        r = model.leap_many(z[:, 0], z[:, 1])
+        times.append(time.process_time() - t0)
+    out = np.column_stack([r["theta"], r["theta_dot"]])
+    leap_kernel(z[0, 0], z[0, 1], 0.0, q)
+    best_loop = math.inf
+    for _ in range(3):
+        t0 = time.process_time()
         for i in range(len(z)):
-            r = leap_kernel(z[i, 0], z[i, 1], 0.0, q)
-            out[i, 0] = r[0]
-            out[i, 1] = r[1]
-        best = min(best, time.perf_counter() - t0)
-    return best / len(z), out
+            leap_kernel(z[i, 0], z[i, 1], 0.0, q)
+        best_loop = min(best_loop, time.process_time() - t0)
+    return float(np.median(times)) / len(z), best_loop / len(z), out, min(times) / len(z)
 
 
-def time_iterate(model: Model, n: int = 20000) -> float:
+def time_iterate(model: Model, n: int = 20000, repeat: int = 5) -> float:
     model.iterate(*Z_STAR, n=10)
-    t0 = time.perf_counter()
-    model.iterate(*Z_STAR, n=n)
-    return (time.perf_counter() - t0) / n
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.process_time()
+        model.iterate(*Z_STAR, n=n)
+        best = min(best, time.process_time() - t0)
+    return best / n
 
 
 def time_scipy(z: np.ndarray, rtol: float, atol: float) -> tuple[float, np.ndarray]:
     kw = _ref_kw(rtol, atol)
     reference_leap(z[0, 0], z[0, 1], **kw)
     out = np.empty((len(z), 2))
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for i in range(len(z)):
         r = reference_leap(z[i, 0], z[i, 1], **kw)
         out[i] = r["theta"], r["theta_dot"]
-    return (time.perf_counter() - t0) / len(z), out
+    return (time.process_time() - t0) / len(z), out
 
 
 def startup() -> float:
@@ -93,7 +104,7 @@ def main() -> None:
 
     model = Model(options=Options(rtol=a.rtol, atol=a.atol, blocked_depth=math.inf))
     z = states(a.states)
-    t_nb, out_nb = time_numba(model, z)
+    t_nb, t_loop, out_nb, t_best = time_numba(model, z)
     t_it = time_iterate(model)
     zs = z[: a.scipy_states]
     t_sp, out_sp = time_scipy(zs, a.rtol, a.atol)
@@ -106,10 +117,12 @@ def main() -> None:
 
     print(f"# one leap, rtol={a.rtol:g} atol={a.atol:g}, Table I, {len(z)} states near the gait")
     print(f"{'implementation':34s} {'us/leap':>10s} {'leaps/s':>10s}")
-    print(f"{'numba leap_kernel (Python loop)':34s} {t_nb * 1e6:10.2f} {1 / t_nb:10.0f}")
-    print(f"{'numba iterate_kernel (no Python)':34s} {t_it * 1e6:10.2f} {1 / t_it:10.0f}")
+    print(f"{'numba Model.leap_many (one call)':34s} {t_nb * 1e6:10.2f} {1 / t_nb:10.0f}"
+          f"   (median of 9; best {t_best * 1e6:.2f} us = {1 / t_best:.0f}/s)")
+    print(f"{'numba leap_kernel (Python loop)':34s} {t_loop * 1e6:10.2f} {1 / t_loop:10.0f}")
+    print(f"{'numba iterate_kernel (orbit)':34s} {t_it * 1e6:10.2f} {1 / t_it:10.0f}")
     print(f"{'scipy solve_ivp DOP853 + events':34s} {t_sp * 1e6:10.1f} {1 / t_sp:10.1f}")
-    print(f"ratio scipy/numba (iterate): {t_sp / t_it:.0f}x   (leap_kernel: {t_sp / t_nb:.0f}x)")
+    print(f"ratio scipy/numba on the same states: {t_sp / t_nb:.0f}x   (Python loop: {t_sp / t_loop:.0f}x)")
     print(f"max |state difference| numba vs scipy at equal tolerances: {diff:.2e}")
     print(f"max |state error| numba vs scipy at rtol 1e-13: {err_nb:.2e}")
 

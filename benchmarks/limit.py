@@ -45,7 +45,7 @@ PIECES = {
     "_stage_rhs": (0, 8 + 4),
     "_stance_observe": (6, 40),  # full trig set, theta'', wall force, crossing x
     "_rk_step": (0, _rk_step_ops()),
-    "_flight_grid_point": (3, 10),
+    "_flight_grid_point": (2, 14),  # sin(tau) by rotation on the grid
     "flight_points": (8, 30),
 }
 

@@ -165,13 +165,17 @@ def time_coefficients(tau, q):
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def build_table(q):
-    """q with the polynomial table of :func:`time_coefficients` appended (Q_NTAB set)."""
+    """q with the polynomial tables appended (Q_NTAB set): block 0 holds the coefficients of
+    :func:`time_coefficients` (a, b, G1, G2), block 1 (sin tau, cos tau, sin phi, cos phi) for
+    the wall force at the step ends (:func:`_stance_observe`)."""
     n = NTAB_INTERVALS
-    out = np.empty(NQ + n * 4 * NCHEB)
+    blk = n * 4 * NCHEB
+    out = np.empty(NQ + 2 * blk)
     out[:NQ] = q[:NQ]
     out[Q_NTAB] = n
     w = TWO_PI / n
-    vals = np.empty((4, NCHEB))
+    vals = np.empty((8, NCHEB))
+    A = q[Q_A]
     for i in range(n):
         for k in range(NCHEB):
             tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
@@ -180,12 +184,17 @@ def build_table(q):
             vals[1, k] = b
             vals[2, k] = g1
             vals[3, k] = g2
-        for f in range(4):
+            st = math.sin(tau)
+            vals[4, k] = st
+            vals[5, k] = math.cos(tau)
+            vals[6, k] = math.sin(A * st)
+            vals[7, k] = math.cos(A * st)
+        for f in range(8):
             for j in range(NCHEB):
                 acc = 0.0
                 for k in range(NCHEB):
                     acc += _FIT[j, k] * vals[f, k]
-                out[NQ + (i * NCHEB + j) * 4 + f] = acc
+                out[NQ + (f // 4) * blk + (i * NCHEB + j) * 4 + f % 4] = acc
     return out
 
 
@@ -250,6 +259,19 @@ def _table_coefficients(tau, q):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _table_all(tau, q):
+    """Both table blocks at tau: (a, b, G1, G2, sin tau, cos tau, sin phi, cos phi)."""
+    n = int(q[Q_NTAB])
+    x = tau * (n / TWO_PI)
+    fi = np.floor(x)
+    u = 2.0 * (x - fi) - 1.0
+    o = NQ + (int(fi) & (n - 1)) * 4 * NCHEB
+    a, b, g1, g2 = _horner4(q, o, u)
+    st, ct, sp, cp = _horner4(q, o + n * 4 * NCHEB, u)
+    return a, b, g1, g2, st, ct, sp, cp
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _stage_rhs(tau, s, c, theta_dot, q):
     """theta'' for an RK stage from sin theta = s, cos theta = c (no transcendental call with a
     table: q from :func:`build_table`)."""
@@ -289,9 +311,24 @@ def wall_force(tau, theta, theta_dot, theta_ddot, q):
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _stance_observe(tau, theta, theta_dot, q):
-    """theta'', lambda_n, lambda_t, crossing flags, sin theta and cos theta at one stance point,
-    one trig set."""
-    thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    """theta'', lambda_n, lambda_t, crossing flags, sin theta and cos theta at one stance point:
+    sin/cos theta and, from the tables (or directly without them), the time-only terms."""
+    if q[Q_NTAB] == 0.0:
+        thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    else:
+        a, b, g1, g2, st, ct, sp, cp = _table_all(tau, q)
+        sth = math.sin(theta)
+        cth = math.cos(theta)
+        thdd = a * theta_dot + b + g1 * sth + g2 * cth
+        ka = q[Q_KA]
+        kb = q[Q_KB]
+        s = q[Q_S]
+        sL = ka * sth
+        cL = ka * cth
+        sB = ka * kb * (sth * cp + s * cth * sp)
+        cB = ka * kb * (cth * cp - s * sth * sp)
+        phid = q[Q_A] * ct
+        phidd = -q[Q_A] * st
     lam, lt = _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q)
     half = 0.5 * q[Q_D]
     xj = half - q[Q_L] * sL
@@ -387,13 +424,13 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _flight_grid_point(tau, tau0, th0, c1, c2, st0, cx0, vx0, q):
-    """Tip, joint and body x in flight (3 transcendental calls, no division): the wall guard.
+def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
+    """Tip, joint and body x in flight at tau, st = sin(tau) (2 transcendental calls, no
+    division): the wall guard.
 
     theta(tau) = th0 + c1 (tau - tau0) - c2 (sin tau - sin tau0) with c1 = H_c/(J' + mu l'^2),
     c2 = mu l'^2 s A/(J' + mu l'^2), st0 = sin(tau0) (flight_theta, factored).
     """
-    st = math.sin(tau)
     aL = th0 + c1 * (tau - tau0) - c2 * (st - st0) + q[Q_A0]
     sb = math.sin(aL + q[Q_B0] + q[Q_S] * q[Q_A] * st)
     jx = cx0 + vx0 * (tau - tau0) + q[Q_MB] * q[Q_LB] * sb
@@ -440,6 +477,12 @@ def flight(tau0, theta0, theta_dot0, q):
     st0 = math.sin(tau0)
     dtg = q[Q_DTG]
     t_end = tau0 + q[Q_FLIM]
+    # sin(tau) on the grid by rotation (rounding grows ~1 ulp per point: <= 1e-13 at the
+    # flight limit; the bracket only needs its sign, Newton then uses exact values)
+    sd = math.sin(dtg)
+    cd = math.cos(dtg)
+    sk = st0
+    ck = math.cos(tau0)
     flags = 0
     # bracket the first crossing of P_x = -D/2 on a grid
     ta = tau0
@@ -451,9 +494,11 @@ def flight(tau0, theta0, theta_dot0, q):
     while True:
         k += 1
         tb = tau0 + k * dtg
+        sk, ck = sk * cd + ck * sd, ck * cd - sk * sd
         if tb > t_end:
             tb = t_end
-        px, xj, xb = _flight_grid_point(tb, tau0, theta0, c1, c2, st0, cx0, vx0, q)
+            sk = math.sin(tb)
+        px, xj, xb = _flight_grid_point(tb, sk, tau0, theta0, c1, c2, st0, cx0, vx0, q)
         gb = px + half
         flags |= _crossing_flags(xj, xb, half)
         if not math.isfinite(gb):
@@ -474,8 +519,8 @@ def flight(tau0, theta0, theta_dot0, q):
         return NO_WALL, t_end, theta0, theta_dot0, 0.0, flags
     # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
     t = tb - gb * (tb - ta) / (gb - ga)
+    r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)  # r always holds the points at t
     for _ in range(60):
-        r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
         g = r[4] + half
         if g > 0.0:
             ta = t
@@ -489,11 +534,10 @@ def flight(tau0, theta0, theta_dot0, q):
             break  # a last Newton step of one ulp may land on the bracket's end)
         if not (ta < tn < tb):
             tn = 0.5 * (ta + tb)
-        if tb - ta < 1e-15 * max(1.0, abs(t)):
-            t = tn
-            break
         t = tn
-    r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
+        r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
+        if tb - ta < 1e-15 * max(1.0, abs(t)):
+            break
     th, cx, cy, px, py = r[0], r[2], r[3], r[4], r[5]
     flags |= _crossing_flags(r[6], r[8], half)
     # impact: H_P = H_c + (C - P) x V_C (total mass 1), conserved
@@ -892,6 +936,31 @@ def map_kernel(theta, theta_dot, tau, q):
     """The Poincaré map alone: (theta, theta', tau, climb, status)."""
     r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
     return r[0], r[1], r[2], r[3], r[8]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def leap_many_kernel(theta, theta_dot, tau, q):
+    """One leap from each of N states (1-D arrays of one length) in one call, no Python per
+    leap. Returns (vals (N x 8 float: the first 8 of LEAP_FIELDS), status (N int8), flags
+    (N int8)); a failed leap's row is what :func:`leap_kernel` gives (NaN where undefined)."""
+    n = theta.shape[0]
+    vals = np.empty((n, 8))
+    status = np.empty(n, dtype=np.int8)
+    flags = np.empty(n, dtype=np.int8)
+    rec = np.empty((1, 4))
+    for i in range(n):
+        r = _leap(theta[i], theta_dot[i], tau[i], q, rec)
+        vals[i, 0] = r[0]
+        vals[i, 1] = r[1]
+        vals[i, 2] = r[2]
+        vals[i, 3] = r[3]
+        vals[i, 4] = r[4]
+        vals[i, 5] = r[5]
+        vals[i, 6] = r[6]
+        vals[i, 7] = r[7]
+        status[i] = r[8]
+        flags[i] = r[9]
+    return vals, status, flags
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

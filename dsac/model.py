@@ -151,6 +151,28 @@ class Model:
             return np.array([th, thd]), climb, st
         return np.array([th, thd, ta]), climb, st
 
+    def leap_many(self, theta: Any, theta_dot: Any, tau: Any = 0.0) -> dict[str, np.ndarray]:
+        """One leap from each of many states in one numba call (no Python per leap).
+
+        ``theta``, ``theta_dot`` and ``tau`` are broadcast against each other (any shapes
+        numpy can broadcast); the result has that shape. Keys: the first eight of
+        ``K.LEAP_FIELDS`` (theta ... friction_demand), ``status`` (int codes, ``STATUSES``)
+        and ``flags`` (bits, ``FLAGS``). Equal, bit for bit, to :meth:`leap` on each state.
+        """
+        try:
+            th, thd, ta = np.broadcast_arrays(*(np.asarray(x, dtype=float)
+                                                for x in (theta, theta_dot, tau)))
+        except ValueError as e:
+            raise ValueError(f"theta, theta_dot and tau cannot be broadcast together: {e}") from None
+        shape = th.shape
+        vals, status, flags = K.leap_many_kernel(np.ascontiguousarray(th).ravel(),  # type: ignore
+                                                 np.ascontiguousarray(thd).ravel(),
+                                                 np.ascontiguousarray(ta).ravel(), self._q)
+        out = {name: vals[:, i].reshape(shape) for i, name in enumerate(K.LEAP_FIELDS[:8])}
+        out["status"] = status.reshape(shape)
+        out["flags"] = flags.reshape(shape)
+        return out
+
     # -- N leaps ---------------------------------------------------------------------------
     def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100) -> dict[str, np.ndarray]:
         """N leaps without Python in the loop: arrays of every leap output.

@@ -22,7 +22,8 @@ from scipy.optimize import brentq
 
 from dsac import Model, Options, Params, Reading
 from dsac import kernels as K
-from dsac.params import pack
+from dsac.params import STATUSES as K_STATUS
+from dsac.params import flag_names, pack
 from dsac.reference import reference_fixed_point, reference_leap
 
 TOL = 1e-9
@@ -82,6 +83,32 @@ def test_model_check_leap():
     assert "body_crosses_wall" in r.flags
     assert "tip_into_wall" in r.flags
     assert r.max_lambda_n < 0.0  # the wall pushes throughout the stance
+
+
+def test_leap_many_equals_leap_bit_for_bit():
+    """Model.leap_many (one numba call for N states) gives what Model.leap gives on each state,
+    bit for bit, failed leaps included (status, flags, NaNs), and broadcasts its inputs."""
+    m = Model(Params(A=1.02))
+    rng = np.random.default_rng(7)
+    th = np.concatenate([-0.3874 + 0.05 * rng.standard_normal(12), [2.5, math.nan, 0.0]])
+    thd = np.concatenate([0.3713 + 0.05 * rng.standard_normal(12), [-4.0, 0.3, 60.0]])
+    tau = rng.uniform(0.0, 0.3, th.size)
+    many = m.leap_many(th, thd, tau)
+    statuses = set()
+    for i in range(th.size):
+        r = m.leap(th[i], thd[i], tau[i])
+        statuses.add(r.status)
+        assert r.status == K_STATUS[int(many["status"][i])]
+        assert r.flags == list(flag_names(int(many["flags"][i])))
+        for name in K.LEAP_FIELDS[:8]:
+            a, b = getattr(r, name), many[name][i]
+            assert (math.isnan(a) and math.isnan(b)) or a == b, (i, name, a, b)
+    assert "ok" in statuses and len(statuses) >= 2  # failing rows are covered too
+    grid = m.leap_many(np.linspace(-0.42, -0.36, 4)[:, None], np.linspace(0.34, 0.40, 3))
+    assert grid["theta"].shape == (4, 3) and grid["status"].shape == (4, 3)
+    assert grid["climb"][1, 2] == m.leap(np.linspace(-0.42, -0.36, 4)[1], 0.40).climb
+    with pytest.raises(ValueError, match="broadcast"):
+        m.leap_many(np.zeros(3), np.zeros(4))
 
 
 def _newton_fixed_point(model: Model, z0, h: float = 1e-6, tol: float = 1e-14):
@@ -182,6 +209,11 @@ def test_stance_table_matches_direct(leg, body, s):
         assert abs(tab - direct) <= 1e-14 * (1.0 + abs(direct) + abs(theta_dot))
         a, b, g1, g2 = K._table_coefficients(tau, qt)
         assert np.allclose((a, b, g1, g2), K.time_coefficients(tau, q), rtol=0.0, atol=1e-13)
+        # the step-end observation (theta'', wall force, crossing flags, sin/cos theta) from
+        # both table blocks equals the direct one
+        obs_t, obs_d = K._stance_observe(tau, theta, theta_dot, qt), K._stance_observe(tau, theta, theta_dot, q)
+        assert obs_t[3] == obs_d[3] and obs_t[4:] == obs_d[4:]
+        assert np.allclose(obs_t[:3], obs_d[:3], rtol=1e-13, atol=1e-13)
 
 
 # --------------------------------------------------------------------------------------------
