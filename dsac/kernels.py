@@ -59,6 +59,7 @@ OK, NO_WALL, BLOCKED, FALL, NONFINITE, FLAGGED, NOT_RUN = 0, 1, 2, 3, 4, 5, 6
 F_TENSION_LANDING, F_TENSION_STANCE, F_BODY_CROSSES, F_JOINT_CROSSES, F_TIP_INTO_WALL = 1, 2, 4, 8, 16
 
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 6.0  # step growth capped at 6 as in Hairer's DOP853
+_KEEP_HMAX = 0.43  # < _SAFETY ** 8 = 0.4305: below it the step factor exceeds 1
 _MAX_STEPS = 100000
 _WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
 
@@ -684,7 +685,7 @@ def _initial_step(t, y0, y1, f1, q):
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h1 = math.sqrt(math.sqrt(math.sqrt(0.01 / max(d1, d2))))  # ** (1/8), no pow call
     # Hairer's estimate is conservative for this smooth forced pendulum: x3 saves the usual
     # rejected second step (benchmarks/README.md: 20 -> 18.5 RK steps per leap at rtol 1e-10)
     return 3.0 * min(100.0 * h0, h1)
@@ -882,6 +883,11 @@ def stance(t0, theta, theta_dot, q, rec):
             if contact:
                 return FALL, t, y0, y1, max_lam, fric, flags, nrec
             return OK, t, y0, y1, max_lam, fric, flags, nrec
+        if h == hmax and err <= _KEEP_HMAX:
+            # the step factor would be >= 1: h stays at max_step. A compare the CPU predicts
+            # instead of a chain of square roots the next step waits for (same h as below)
+            rejected = False
+            continue
         if err == 0.0:
             factor = _MAX_FACTOR
         else:
