@@ -43,7 +43,8 @@ PIECES = {
     # table lookup: 8 vector multiply-adds (4 interleaved degree-7 polynomials, Horner),
     # then a theta' + b + G1 sin theta + G2 cos theta
     "_stage_rhs": (0, 8 + 4),
-    "_stance_observe": (6, 40),  # full trig set, theta'', wall force, crossing x
+    # sin/cos theta, both table blocks (2 x 8 vector multiply-adds), theta'', wall force, crossing x
+    "_stance_observe": (2, 16 + 40),
     "_rk_step": (0, _rk_step_ops()),
     "_flight_grid_point": (2, 14),  # sin(tau) by rotation on the grid
     "flight_points": (8, 30),

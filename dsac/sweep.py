@@ -6,9 +6,11 @@ or ``gamma``, ``l_s``, ...), the fixed rest, a model reading and release rule, s
 the analyses to run in every grid cell, and a shard count.
 
 * :func:`resolve_sweep` merges the config's ``model`` defaults into one sweep (plain dict).
-* :func:`grid_coords` / :func:`shard_bounds`: the grid is known in advance; shard ``i`` of ``k``
-  holds a contiguous block of the *first* (outer) dimension and every value of the others, so a
-  shard is a monotonic hyper-rectangle and shards concatenate along the outer dimension.
+* :func:`grid_coords` / :func:`shard_indices`: the grid is known in advance; shard ``i`` of ``k``
+  holds the outer-dimension rows ``i, i + k, i + 2k, ...`` (strided, not a block: the cost of a
+  cell varies ~10x along A, and strided shards all get the same mix, so they take about equal
+  time and a 2-core run is not left waiting on one expensive tail shard) and every value of the
+  others; the merge puts the rows back in grid order.
 * :func:`run_shard` computes one shard cell by cell. Every cell is a pure function of its
   parameters and the analysis settings: no warm start crosses cells, so the numbers do not
   depend on the shard count, the order of the jobs or the number of cores (the workflow tests
@@ -294,7 +296,7 @@ def shard_nbytes(sweep: dict) -> tuple[int, int]:
     dims = list(coords)
     n_outer = len(coords[dims[0]])
     inner = int(np.prod([len(coords[d]) for d in dims[1:]] or [1]))
-    block = max(b - a for a, b in shard_bounds(n_outer, max(1, min(sweep["shards"], n_outer))))
+    block = max(len(r) for r in shard_indices(n_outer, max(1, min(sweep["shards"], n_outer))))
     dim = 2 if sweep.get("release", "paper") == "paper" else 3
     sizes = _dims_sizes(sweep, dim)
     per_cell = sum(np.dtype(v.dtype).itemsize * int(np.prod([sizes[e] for e in v.extra] or [1]))
@@ -538,17 +540,12 @@ def grid_coords(sweep: dict) -> dict[str, np.ndarray]:
     return {dim: _axis_values(ax) for dim, ax in sweep["grid"].items()}
 
 
-def shard_bounds(n_outer: int, n_shards: int) -> list[tuple[int, int]]:
-    """Contiguous index blocks [start, stop) of the outer dimension, as equal as possible."""
+def shard_indices(n_outer: int, n_shards: int) -> list[np.ndarray]:
+    """Outer-dimension rows of each shard: shard i holds rows i, i + n_shards, ... (strided, so
+    every shard gets the same mix of cheap and expensive cells); sizes differ by at most one."""
     if not (1 <= n_shards <= n_outer):
         raise ValueError(f"n_shards = {n_shards} must be between 1 and {n_outer}")
-    base, extra = divmod(n_outer, n_shards)
-    out, a = [], 0
-    for i in range(n_shards):
-        b = a + base + (1 if i < extra else 0)
-        out.append((a, b))
-        a = b
-    return out
+    return [np.arange(i, n_outer, n_shards) for i in range(n_shards)]
 
 
 def base_model(sweep: dict):
@@ -1003,9 +1000,9 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     outer = dims[0]
     if not (0 <= shard < n_shards):
         raise ValueError(f"shard = {shard} must be in [0, {n_shards})")
-    a, b = shard_bounds(len(coords[outer]), n_shards)[shard]
+    rows = shard_indices(len(coords[outer]), n_shards)[shard]
     local = dict(coords)
-    local[outer] = coords[outer][a:b]
+    local[outer] = coords[outer][rows]
     base = base_model(sweep)
     dim = base.state_dim
     sizes = _dims_sizes(sweep, dim)
@@ -1084,7 +1081,7 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
                                              f"leaps after {c['n_transient']} transient leaps")
     ds.attrs.update(_global_attrs(sweep, base))
     ds.attrs.update({"shard_index": int(shard), "shard_count": int(n_shards),
-                     "shard_start": int(a), "shard_stop": int(b),
+                     "shard_rows": f"{outer}[{shard}::{n_shards}]",
                      "cells_failed": int(n_err)})
     return ds
 
@@ -1346,9 +1343,12 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
                        coords="minimal", compat="override", join="override",
                        combine_attrs="override")
+    pos = {v: i for i, v in enumerate(full[outer].tolist())}  # strided shards: back to grid order
+    merged = merged.isel({outer: np.argsort([pos[v] for v in merged[outer].values.tolist()],
+                                            kind="stable")})
     if not np.array_equal(merged[outer].values, full[outer]):
         raise MergeError(f"merged coordinate {outer!r} is not the sweep's grid")
-    for k in ("shard_index", "shard_start", "shard_stop"):
+    for k in ("shard_index", "shard_rows", "shard_start", "shard_stop"):
         merged.attrs.pop(k, None)
     merged.attrs["shard_count"] = len(parts)
     merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
@@ -1378,7 +1378,7 @@ class Tee:
 
 
 __all__ = ["ConfigError", "MergeError", "check_config", "resolve_sweep", "grid_coords",
-           "shard_bounds", "base_model", "cell_model", "variables", "analyse_cell", "run_shard",
+           "shard_indices", "base_model", "cell_model", "variables", "analyse_cell", "run_shard",
            "write_dataset", "read_dataset", "remove_stale_temporaries", "merge_shards",
            "sweep_fingerprint", "encoding_for", "shard_nbytes", "content_checksum",
            "UnreadableFileError", "ANALYSES",

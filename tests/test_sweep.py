@@ -58,16 +58,26 @@ def shards(tmp_path_factory):
 
 
 # -- grid and shards ------------------------------------------------------------------------
-def test_shard_bounds_cover_the_outer_dimension_once():
+def test_shard_indices_cover_the_outer_dimension_once():
     for n in (1, 2, 7, 60, 64):
         for k in range(1, min(n, 9) + 1):
-            b = S.shard_bounds(n, k)
-            assert b[0][0] == 0 and b[-1][1] == n
-            assert all(b[i][1] == b[i + 1][0] for i in range(k - 1))
-            sizes = [hi - lo for lo, hi in b]
+            rows = S.shard_indices(n, k)
+            assert len(rows) == k
+            assert sorted(np.concatenate(rows).tolist()) == list(range(n))  # each row once
+            sizes = [len(r) for r in rows]
             assert max(sizes) - min(sizes) <= 1 and min(sizes) >= 1
+            for i, r in enumerate(rows):  # strided: shard i holds rows i, i + k, ...
+                assert r.tolist() == list(range(i, n, k))
     with pytest.raises(ValueError):
-        S.shard_bounds(3, 4)
+        S.shard_indices(3, 4)
+
+
+def test_strided_shards_balance_the_cost_along_A():
+    """The cost of a cell grows along A; strided shards each get the same mix of A values, so
+    their mean A (a proxy of their cost) is nearly equal, unlike contiguous blocks."""
+    a = np.linspace(0.1, 1.25, 100)
+    means = [a[r].mean() for r in S.shard_indices(100, 16)]
+    assert max(means) - min(means) < 0.12 * (a[-1] - a[0])  # contiguous blocks: 0.94
 
 
 def test_grid_coords_linspace_and_values():
@@ -207,6 +217,10 @@ def test_shard_dataset_dims_attrs_and_cf(shards):
     assert json.loads(ds.attrs["tolerances"])["rtol"] == 1e-10
     assert ds.attrs["release_rule"] == "paper"
     assert ds.attrs["shard_index"] == 0 and ds.attrs["shard_count"] == 2
+    assert ds.attrs["shard_rows"] == "A[0::2]"  # strided rows of the outer dimension
+    np.testing.assert_array_equal(ds.A.values, whole.A.values[0::2])
+    if 0.8 not in ds.A.values:
+        ds = open_results(paths[1], decorate=False)
     # the gamma coordinate follows omega
     np.testing.assert_allclose(ds.gamma.values, 0.98 / (0.045 * ds.omega.values ** 2))
     # Table I neighbourhood: a stable period-1 gait
@@ -239,7 +253,7 @@ def test_merge_equals_one_shard_byte_for_byte(shards):
 
 def test_merge_refuses_a_missing_shard(shards):
     sw, paths, _whole, _d = shards
-    with pytest.raises(S.MergeError, match="missing cells A = 0.9, 1.1"):
+    with pytest.raises(S.MergeError, match="missing cells A = 0.8, 1.1"):  # shard 1: rows 1, 3
         S.merge_shards(paths[:1], sw)
 
 
@@ -247,7 +261,7 @@ def test_merge_refuses_a_duplicated_cell(shards, tmp_path):
     sw, paths, _whole, _d = shards
     dup = tmp_path / "shard~2.nc"
     dup.write_bytes(paths[1].read_bytes())
-    with pytest.raises(S.MergeError, match=r"shard~2\.nc: duplicated cells A = 0\.9"):
+    with pytest.raises(S.MergeError, match=r"shard~2\.nc: duplicated cells A = 0\.8"):
         S.merge_shards([*paths, dup], sw)
 
 
@@ -341,7 +355,7 @@ def test_peak_memory_of_the_default_shards_is_estimated_small():
         sw = S.resolve_sweep(cfg, name)
         coords = S.grid_coords(sw)
         n_outer = len(next(iter(coords.values())))
-        cells = max(b - a for a, b in S.shard_bounds(n_outer, sw["shards"]))
+        cells = max(len(r) for r in S.shard_indices(n_outer, sw["shards"]))
         for c in list(coords.values())[1:]:
             cells *= len(c)
         sizes = S._dims_sizes(sw, 2)

@@ -1,4 +1,5 @@
-# One shard of a sweep: a contiguous block of the outer grid dimension, every cell computed
+# One shard of a sweep: every n-th row of the outer grid dimension (strided, so shards cost
+# about the same), every cell computed
 # independently (no warm start across cells), so the numbers do not depend on the shard count.
 
 
