@@ -86,7 +86,8 @@ def count_calls() -> dict[str, float]:
 
 def machine_throughput() -> tuple[float, float]:
     """(ns per sin call, ns per multiply-add) in numba loops on this machine (multiply-adds
-    fused, as the kernels compile them: fastmath={"contract"})."""
+    fused, as the kernels' explicit ``_fma``: here by LLVM contraction, which is fine for a
+    throughput loop)."""
     from numba import njit
 
     @njit(fastmath={"contract"})

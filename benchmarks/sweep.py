@@ -80,6 +80,31 @@ def run_workers(cfg: dict, n_workers: int, n_shards: int | None = None) -> tuple
 
 CLASSIFY = {"classify": {"n_transient": 200, "n_keep": 100}}
 
+SPIN = r"""
+import sys, time
+from dsac import Model
+m = Model()
+m.iterate(-0.387448, 0.371349, n=10)
+t0 = time.perf_counter()
+m.iterate(-0.387448, 0.371349, n=int(sys.argv[1]))
+print(time.perf_counter() - t0)
+"""
+
+
+def machine_ceiling(n_leaps: int = 300_000) -> tuple[float, float]:
+    """What this machine gives two processes at once: the same numba work (an orbit of
+    ``n_leaps`` leaps, no I/O) timed alone and as two concurrent processes. Returns (slowdown of
+    each of the two, ceiling of the 2-core speed-up = 2 / slowdown)."""
+    def start() -> subprocess.Popen:
+        return subprocess.Popen([sys.executable, "-c", SPIN, str(n_leaps)], stdout=subprocess.PIPE,
+                                text=True)
+
+    p = start()
+    alone = float(p.communicate()[0])
+    ps = [start(), start()]
+    both = max(float(q.communicate()[0]) for q in ps)
+    return both / alone, 2.0 * alone / both
+
 
 def bench_cores(n_cells: int, n_shards: int = 16) -> None:
     side = int(round(math.sqrt(n_cells)))
@@ -92,13 +117,21 @@ def bench_cores(n_cells: int, n_shards: int = 16) -> None:
     print(f"{'workers':>7s} {'wall s':>8s} {'cells/s':>9s} {'speed-up':>9s} {'ms/cell':>8s} "
           f"{'peak MiB/worker':>16s}")
     base = None
+    speedup = 1.0
+    slow0, ceil0 = machine_ceiling()
     for n in (1, 2):
         wall, reps = run_workers(cfg, n, n_shards)
         rate = side * side / wall
         base = base or wall
+        speedup = base / wall
         peak = max(r["peak_mib"] for r in reps)
         per = 1e3 * sum(r["seconds"] for r in reps) / (side * side)
-        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {base / wall:9.2f} {per:8.2f} {peak:16.0f}")
+        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {speedup:9.2f} {per:8.2f} {peak:16.0f}")
+    slow1, ceil1 = machine_ceiling()
+    print(f"# the machine itself, same numba work alone vs two processes at once (before / after"
+          f" the sweep): each of two runs {slow0:.2f}x / {slow1:.2f}x slower, so a 2-core"
+          f" speed-up can reach {ceil0:.2f}x / {ceil1:.2f}x; the sweep got {speedup:.2f}x ="
+          f" {100 * speedup / (0.5 * (ceil0 + ceil1)):.0f}% of that")
 
 
 def bench_growth() -> None:

@@ -74,7 +74,7 @@ NTF = len(TRAJ_FIELDS)
 
 
 # ----------------------------------------------------------------------------- geometry, stance
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _stance_terms(tau, theta, theta_dot, q):
     """Trigonometry shared by the stance equation and the wall force (6 transcendental calls).
 
@@ -111,7 +111,7 @@ def _stance_terms(tau, theta, theta_dot, q):
     return rhs / ip, sL, cL, sB, cB, phid, phidd
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def stance_accel(tau, theta, theta_dot, q):
     """theta'' in stance (MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
     return _stance_terms(tau, theta, theta_dot, q)[0]
@@ -137,7 +137,7 @@ for _j in range(NCHEB):
 _FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):
     """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
     A = q[Q_A]
@@ -164,7 +164,7 @@ def time_coefficients(tau, q):
     return a, b, g1, g2
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def build_table(q):
     """q with the polynomial tables appended (Q_NTAB set): block 0 holds the coefficients of
     :func:`time_coefficients` (a, b, G1, G2), block 1 (sin tau, cos tau, sin phi, cos phi) for
@@ -209,8 +209,14 @@ def _horner4_py(q, o, u):
     return r[0], r[1], r[2], r[3]
 
 
+def _fma_py(a, b, c):
+    """a * b + c (rounded twice: the plain-Python stand-in of :func:`_fma`)."""
+    return a * b + c
+
+
 if _numba_config.DISABLE_JIT:
     _horner4 = _horner4_py
+    _fma = _fma_py
 else:
     from llvmlite import ir as _ir
     from numba.core import cgutils as _cgutils
@@ -247,8 +253,24 @@ else:
 
         return sig, codegen
 
+    @_intrinsic
+    def _fma(typingctx, a, b, c):
+        """a * b + c rounded once (llvm.fma.f64). Explicit, so the bits never depend on how
+        numba inlines or LLVM optimises a kernel: letting LLVM contract multiply-adds itself
+        (fastmath "contract") gave a process that loaded the numba cache other bits than the
+        process that compiled it (tests/test_reliability.py, compile-order test)."""
+        sig = _types.float64(_types.float64, _types.float64, _types.float64)
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+        def codegen(context, builder, signature, args):
+            f64 = _ir.DoubleType()
+            fma = _cgutils.get_or_insert_function(builder.module,
+                                                  _ir.FunctionType(f64, [f64, f64, f64]), "llvm.fma.f64")
+            return builder.call(fma, list(args))
+
+        return sig, codegen
+
+
+@njit(cache=True, error_model="numpy")
 def _table_coefficients(tau, q):
     """(a, b, G1, G2) at tau from the table of :func:`build_table`."""
     n = int(q[Q_NTAB])  # a power of two
@@ -259,7 +281,7 @@ def _table_coefficients(tau, q):
     return _horner4(q, NQ + i * 4 * NCHEB, u)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _table_all(tau, q):
     """Both table blocks at tau: (a, b, G1, G2, sin tau, cos tau, sin phi, cos phi)."""
     n = int(q[Q_NTAB])
@@ -272,7 +294,7 @@ def _table_all(tau, q):
     return a, b, g1, g2, st, ct, sp, cp
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _stage_rhs(tau, s, c, theta_dot, q):
     """theta'' for an RK stage from sin theta = s, cos theta = c (no transcendental call with a
     table: q from :func:`build_table`)."""
@@ -280,10 +302,11 @@ def _stage_rhs(tau, s, c, theta_dot, q):
         a, b, g1, g2 = time_coefficients(tau, q)
     else:
         a, b, g1, g2 = _table_coefficients(tau, q)
-    return a * theta_dot + b + g1 * s + g2 * c
+    # theta' last: it is the newest value of an RK stage, so one multiply-add follows it
+    return _fma(a, theta_dot, _fma(g2, c, _fma(g1, s, b)))
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     s = q[Q_S]
     L = q[Q_L]
@@ -300,7 +323,7 @@ def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     return mt * jx + mb * bx, mt * jy + mb * by + mt * q[Q_G]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def wall_force(tau, theta, theta_dot, theta_ddot, q):
     """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (MODEL.md §3).
 
@@ -310,7 +333,7 @@ def wall_force(tau, theta, theta_dot, theta_ddot, q):
     return _force_from_terms(theta_dot, theta_ddot, sL, cL, sB, cB, phid, phidd, q)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _stance_observe(tau, theta, theta_dot, q):
     """theta'', lambda_n, lambda_t, crossing flags, sin theta and cos theta at one stance point:
     sin/cos theta and, from the tables (or directly without them), the time-only terms."""
@@ -338,7 +361,7 @@ def _stance_observe(tau, theta, theta_dot, q):
     return thdd, lam, lt, _crossing_flags(xj, xb, half), ka * sL, ka * cL
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def stance_points(tau, theta, q):
     """Joint and body positions relative to the pinned tip: (Jx, Jy, Bx, By)."""
     aL = theta + q[Q_A0]
@@ -348,7 +371,7 @@ def stance_points(tau, theta, q):
     return jx, jy, jx - q[Q_LB] * math.sin(aB), jy + q[Q_LB] * math.cos(aB)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _crossing_flags(x_joint, x_body, half):
     f = 0
     if x_body > half + _WALL_EPS or x_body < -half - _WALL_EPS:
@@ -359,7 +382,7 @@ def _crossing_flags(x_joint, x_body, half):
 
 
 # ----------------------------------------------------------------------------- flight
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def flight_state(tau0, theta0, theta_dot0, q):
     """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
 
@@ -385,7 +408,7 @@ def flight_state(tau0, theta0, theta_dot0, q):
     return hc, cx, cy, vx, vy
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def flight_theta(tau, tau0, theta0, hc, q):
     """theta(tau), theta'(tau) in flight (closed form, MODEL.md §4)."""
     A = q[Q_A]
@@ -397,7 +420,7 @@ def flight_theta(tau, tau0, theta0, hc, q):
     return th, thd
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     """Positions in flight: (theta, theta', Cx, Cy, Px, Py, Jx, Jy, Bx, By, Px', beta')."""
     A = q[Q_A]
@@ -424,7 +447,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     return th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
     """Tip, joint and body x in flight at tau, st = sin(tau) (2 transcendental calls, no
     division): the wall guard.
@@ -438,7 +461,7 @@ def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
     return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
     A = q[Q_A]
@@ -460,7 +483,7 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
             + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def flight(tau0, theta0, theta_dot0, q):
     """Flight from release to the far wall, then the impact (MODEL.md §4-§5).
 
@@ -560,7 +583,7 @@ def flight(tau0, theta0, theta_dot0, q):
 
 # ----------------------------------------------------------------------------- DOP853 stance
 # <rk-step> (generated by tools/gen_rk_step.py; do not edit by hand)
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _rk_step(t, y0, y1, f1, s0, c0, h, q):
     """One DOP853 step of (theta, theta') from t with derivative (y1, f1), sin/cos theta = (s0, c0).
 
@@ -576,72 +599,72 @@ def _rk_step(t, y0, y1, f1, s0, c0, h, q):
     k0 = f1
     a0 = c0 * y1
     b0 = -s0 * y1
-    v1 = y1 + h * (0.05260015195876773 * k0)
-    u1 = s0 + h * (0.05260015195876773 * a0)
-    w1 = c0 + h * (0.05260015195876773 * b0)
+    v1 = _fma(h, 0.05260015195876773 * k0, y1)
+    u1 = _fma(h, 0.05260015195876773 * a0, s0)
+    w1 = _fma(h, 0.05260015195876773 * b0, c0)
     k1 = _stage_rhs(t + 0.05260015195876773 * h, u1, w1, v1, q)
     a1 = w1 * v1
     b1 = -u1 * v1
-    v2 = y1 + h * (0.0197250569845379 * k0 + 0.0591751709536137 * k1)
-    u2 = s0 + h * (0.0197250569845379 * a0 + 0.0591751709536137 * a1)
-    w2 = c0 + h * (0.0197250569845379 * b0 + 0.0591751709536137 * b1)
+    v2 = _fma(h, _fma(0.0591751709536137, k1, 0.0197250569845379 * k0), y1)
+    u2 = _fma(h, _fma(0.0591751709536137, a1, 0.0197250569845379 * a0), s0)
+    w2 = _fma(h, _fma(0.0591751709536137, b1, 0.0197250569845379 * b0), c0)
     k2 = _stage_rhs(t + 0.0789002279381516 * h, u2, w2, v2, q)
     a2 = w2 * v2
     b2 = -u2 * v2
-    v3 = y1 + h * (0.02958758547680685 * k0 + 0.08876275643042054 * k2)
-    u3 = s0 + h * (0.02958758547680685 * a0 + 0.08876275643042054 * a2)
-    w3 = c0 + h * (0.02958758547680685 * b0 + 0.08876275643042054 * b2)
+    v3 = _fma(h, _fma(0.08876275643042054, k2, 0.02958758547680685 * k0), y1)
+    u3 = _fma(h, _fma(0.08876275643042054, a2, 0.02958758547680685 * a0), s0)
+    w3 = _fma(h, _fma(0.08876275643042054, b2, 0.02958758547680685 * b0), c0)
     k3 = _stage_rhs(t + 0.1183503419072274 * h, u3, w3, v3, q)
     a3 = w3 * v3
     b3 = -u3 * v3
-    v4 = y1 + h * (0.2413651341592667 * k0 + -0.8845494793282861 * k2 + 0.924834003261792 * k3)
-    u4 = s0 + h * (0.2413651341592667 * a0 + -0.8845494793282861 * a2 + 0.924834003261792 * a3)
-    w4 = c0 + h * (0.2413651341592667 * b0 + -0.8845494793282861 * b2 + 0.924834003261792 * b3)
+    v4 = _fma(h, _fma(0.924834003261792, k3, _fma(-0.8845494793282861, k2, 0.2413651341592667 * k0)), y1)
+    u4 = _fma(h, _fma(0.924834003261792, a3, _fma(-0.8845494793282861, a2, 0.2413651341592667 * a0)), s0)
+    w4 = _fma(h, _fma(0.924834003261792, b3, _fma(-0.8845494793282861, b2, 0.2413651341592667 * b0)), c0)
     k4 = _stage_rhs(t + 0.2816496580927726 * h, u4, w4, v4, q)
     a4 = w4 * v4
     b4 = -u4 * v4
-    v5 = y1 + h * (0.037037037037037035 * k0 + 0.17082860872947386 * k3 + 0.12546768756682242 * k4)
-    u5 = s0 + h * (0.037037037037037035 * a0 + 0.17082860872947386 * a3 + 0.12546768756682242 * a4)
-    w5 = c0 + h * (0.037037037037037035 * b0 + 0.17082860872947386 * b3 + 0.12546768756682242 * b4)
+    v5 = _fma(h, _fma(0.12546768756682242, k4, _fma(0.17082860872947386, k3, 0.037037037037037035 * k0)), y1)
+    u5 = _fma(h, _fma(0.12546768756682242, a4, _fma(0.17082860872947386, a3, 0.037037037037037035 * a0)), s0)
+    w5 = _fma(h, _fma(0.12546768756682242, b4, _fma(0.17082860872947386, b3, 0.037037037037037035 * b0)), c0)
     k5 = _stage_rhs(t + 0.3333333333333333 * h, u5, w5, v5, q)
     a5 = w5 * v5
     b5 = -u5 * v5
-    v6 = y1 + h * (0.037109375 * k0 + 0.17025221101954405 * k3 + 0.06021653898045596 * k4 + -0.017578125 * k5)
-    u6 = s0 + h * (0.037109375 * a0 + 0.17025221101954405 * a3 + 0.06021653898045596 * a4 + -0.017578125 * a5)
-    w6 = c0 + h * (0.037109375 * b0 + 0.17025221101954405 * b3 + 0.06021653898045596 * b4 + -0.017578125 * b5)
+    v6 = _fma(h, _fma(-0.017578125, k5, _fma(0.06021653898045596, k4, _fma(0.17025221101954405, k3, 0.037109375 * k0))), y1)
+    u6 = _fma(h, _fma(-0.017578125, a5, _fma(0.06021653898045596, a4, _fma(0.17025221101954405, a3, 0.037109375 * a0))), s0)
+    w6 = _fma(h, _fma(-0.017578125, b5, _fma(0.06021653898045596, b4, _fma(0.17025221101954405, b3, 0.037109375 * b0))), c0)
     k6 = _stage_rhs(t + 0.25 * h, u6, w6, v6, q)
     a6 = w6 * v6
     b6 = -u6 * v6
-    v7 = y1 + h * (0.03709200011850479 * k0 + 0.17038392571223998 * k3 + 0.10726203044637328 * k4 + -0.015319437748624402 * k5 + 0.008273789163814023 * k6)
-    u7 = s0 + h * (0.03709200011850479 * a0 + 0.17038392571223998 * a3 + 0.10726203044637328 * a4 + -0.015319437748624402 * a5 + 0.008273789163814023 * a6)
-    w7 = c0 + h * (0.03709200011850479 * b0 + 0.17038392571223998 * b3 + 0.10726203044637328 * b4 + -0.015319437748624402 * b5 + 0.008273789163814023 * b6)
+    v7 = _fma(h, _fma(0.008273789163814023, k6, _fma(-0.015319437748624402, k5, _fma(0.10726203044637328, k4, _fma(0.17038392571223998, k3, 0.03709200011850479 * k0)))), y1)
+    u7 = _fma(h, _fma(0.008273789163814023, a6, _fma(-0.015319437748624402, a5, _fma(0.10726203044637328, a4, _fma(0.17038392571223998, a3, 0.03709200011850479 * a0)))), s0)
+    w7 = _fma(h, _fma(0.008273789163814023, b6, _fma(-0.015319437748624402, b5, _fma(0.10726203044637328, b4, _fma(0.17038392571223998, b3, 0.03709200011850479 * b0)))), c0)
     k7 = _stage_rhs(t + 0.3076923076923077 * h, u7, w7, v7, q)
     a7 = w7 * v7
     b7 = -u7 * v7
-    v8 = y1 + h * (0.6241109587160757 * k0 + -3.3608926294469414 * k3 + -0.868219346841726 * k4 + 27.59209969944671 * k5 + 20.154067550477894 * k6 + -43.48988418106996 * k7)
-    u8 = s0 + h * (0.6241109587160757 * a0 + -3.3608926294469414 * a3 + -0.868219346841726 * a4 + 27.59209969944671 * a5 + 20.154067550477894 * a6 + -43.48988418106996 * a7)
-    w8 = c0 + h * (0.6241109587160757 * b0 + -3.3608926294469414 * b3 + -0.868219346841726 * b4 + 27.59209969944671 * b5 + 20.154067550477894 * b6 + -43.48988418106996 * b7)
+    v8 = _fma(h, _fma(-43.48988418106996, k7, _fma(20.154067550477894, k6, _fma(27.59209969944671, k5, _fma(-0.868219346841726, k4, _fma(-3.3608926294469414, k3, 0.6241109587160757 * k0))))), y1)
+    u8 = _fma(h, _fma(-43.48988418106996, a7, _fma(20.154067550477894, a6, _fma(27.59209969944671, a5, _fma(-0.868219346841726, a4, _fma(-3.3608926294469414, a3, 0.6241109587160757 * a0))))), s0)
+    w8 = _fma(h, _fma(-43.48988418106996, b7, _fma(20.154067550477894, b6, _fma(27.59209969944671, b5, _fma(-0.868219346841726, b4, _fma(-3.3608926294469414, b3, 0.6241109587160757 * b0))))), c0)
     k8 = _stage_rhs(t + 0.6512820512820513 * h, u8, w8, v8, q)
     a8 = w8 * v8
     b8 = -u8 * v8
-    v9 = y1 + h * (0.47766253643826434 * k0 + -2.4881146199716677 * k3 + -0.590290826836843 * k4 + 21.230051448181193 * k5 + 15.279233632882423 * k6 + -33.28821096898486 * k7 + -0.020331201708508627 * k8)
-    u9 = s0 + h * (0.47766253643826434 * a0 + -2.4881146199716677 * a3 + -0.590290826836843 * a4 + 21.230051448181193 * a5 + 15.279233632882423 * a6 + -33.28821096898486 * a7 + -0.020331201708508627 * a8)
-    w9 = c0 + h * (0.47766253643826434 * b0 + -2.4881146199716677 * b3 + -0.590290826836843 * b4 + 21.230051448181193 * b5 + 15.279233632882423 * b6 + -33.28821096898486 * b7 + -0.020331201708508627 * b8)
+    v9 = _fma(h, _fma(-0.020331201708508627, k8, _fma(-33.28821096898486, k7, _fma(15.279233632882423, k6, _fma(21.230051448181193, k5, _fma(-0.590290826836843, k4, _fma(-2.4881146199716677, k3, 0.47766253643826434 * k0)))))), y1)
+    u9 = _fma(h, _fma(-0.020331201708508627, a8, _fma(-33.28821096898486, a7, _fma(15.279233632882423, a6, _fma(21.230051448181193, a5, _fma(-0.590290826836843, a4, _fma(-2.4881146199716677, a3, 0.47766253643826434 * a0)))))), s0)
+    w9 = _fma(h, _fma(-0.020331201708508627, b8, _fma(-33.28821096898486, b7, _fma(15.279233632882423, b6, _fma(21.230051448181193, b5, _fma(-0.590290826836843, b4, _fma(-2.4881146199716677, b3, 0.47766253643826434 * b0)))))), c0)
     k9 = _stage_rhs(t + 0.6 * h, u9, w9, v9, q)
     a9 = w9 * v9
     b9 = -u9 * v9
-    v10 = y1 + h * (-0.9371424300859873 * k0 + 5.186372428844064 * k3 + 1.0914373489967295 * k4 + -8.149787010746927 * k5 + -18.52006565999696 * k6 + 22.739487099350505 * k7 + 2.4936055526796523 * k8 + -3.0467644718982196 * k9)
-    u10 = s0 + h * (-0.9371424300859873 * a0 + 5.186372428844064 * a3 + 1.0914373489967295 * a4 + -8.149787010746927 * a5 + -18.52006565999696 * a6 + 22.739487099350505 * a7 + 2.4936055526796523 * a8 + -3.0467644718982196 * a9)
-    w10 = c0 + h * (-0.9371424300859873 * b0 + 5.186372428844064 * b3 + 1.0914373489967295 * b4 + -8.149787010746927 * b5 + -18.52006565999696 * b6 + 22.739487099350505 * b7 + 2.4936055526796523 * b8 + -3.0467644718982196 * b9)
+    v10 = _fma(h, _fma(-3.0467644718982196, k9, _fma(2.4936055526796523, k8, _fma(22.739487099350505, k7, _fma(-18.52006565999696, k6, _fma(-8.149787010746927, k5, _fma(1.0914373489967295, k4, _fma(5.186372428844064, k3, -0.9371424300859873 * k0))))))), y1)
+    u10 = _fma(h, _fma(-3.0467644718982196, a9, _fma(2.4936055526796523, a8, _fma(22.739487099350505, a7, _fma(-18.52006565999696, a6, _fma(-8.149787010746927, a5, _fma(1.0914373489967295, a4, _fma(5.186372428844064, a3, -0.9371424300859873 * a0))))))), s0)
+    w10 = _fma(h, _fma(-3.0467644718982196, b9, _fma(2.4936055526796523, b8, _fma(22.739487099350505, b7, _fma(-18.52006565999696, b6, _fma(-8.149787010746927, b5, _fma(1.0914373489967295, b4, _fma(5.186372428844064, b3, -0.9371424300859873 * b0))))))), c0)
     k10 = _stage_rhs(t + 0.8571428571428571 * h, u10, w10, v10, q)
     a10 = w10 * v10
     b10 = -u10 * v10
-    v11 = y1 + h * (2.273310147516538 * k0 + -10.53449546673725 * k3 + -2.0008720582248625 * k4 + -17.9589318631188 * k5 + 27.94888452941996 * k6 + -2.8589982771350235 * k7 + -8.87285693353063 * k8 + 12.360567175794303 * k9 + 0.6433927460157636 * k10)
-    u11 = s0 + h * (2.273310147516538 * a0 + -10.53449546673725 * a3 + -2.0008720582248625 * a4 + -17.9589318631188 * a5 + 27.94888452941996 * a6 + -2.8589982771350235 * a7 + -8.87285693353063 * a8 + 12.360567175794303 * a9 + 0.6433927460157636 * a10)
-    w11 = c0 + h * (2.273310147516538 * b0 + -10.53449546673725 * b3 + -2.0008720582248625 * b4 + -17.9589318631188 * b5 + 27.94888452941996 * b6 + -2.8589982771350235 * b7 + -8.87285693353063 * b8 + 12.360567175794303 * b9 + 0.6433927460157636 * b10)
+    v11 = _fma(h, _fma(0.6433927460157636, k10, _fma(12.360567175794303, k9, _fma(-8.87285693353063, k8, _fma(-2.8589982771350235, k7, _fma(27.94888452941996, k6, _fma(-17.9589318631188, k5, _fma(-2.0008720582248625, k4, _fma(-10.53449546673725, k3, 2.273310147516538 * k0)))))))), y1)
+    u11 = _fma(h, _fma(0.6433927460157636, a10, _fma(12.360567175794303, a9, _fma(-8.87285693353063, a8, _fma(-2.8589982771350235, a7, _fma(27.94888452941996, a6, _fma(-17.9589318631188, a5, _fma(-2.0008720582248625, a4, _fma(-10.53449546673725, a3, 2.273310147516538 * a0)))))))), s0)
+    w11 = _fma(h, _fma(0.6433927460157636, b10, _fma(12.360567175794303, b9, _fma(-8.87285693353063, b8, _fma(-2.8589982771350235, b7, _fma(27.94888452941996, b6, _fma(-17.9589318631188, b5, _fma(-2.0008720582248625, b4, _fma(-10.53449546673725, b3, 2.273310147516538 * b0)))))))), c0)
     k11 = _stage_rhs(t + 1.0 * h, u11, w11, v11, q)
-    yn0 = y0 + h * (0.054293734116568765 * v0 + 4.450312892752409 * v5 + 1.8915178993145003 * v6 + -5.801203960010585 * v7 + 0.3111643669578199 * v8 + -0.1521609496625161 * v9 + 0.20136540080403034 * v10 + 0.04471061572777259 * v11)
-    yn1 = y1 + h * (0.054293734116568765 * k0 + 4.450312892752409 * k5 + 1.8915178993145003 * k6 + -5.801203960010585 * k7 + 0.3111643669578199 * k8 + -0.1521609496625161 * k9 + 0.20136540080403034 * k10 + 0.04471061572777259 * k11)
+    yn0 = _fma(h, _fma(0.04471061572777259, v11, _fma(0.20136540080403034, v10, _fma(-0.1521609496625161, v9, _fma(0.3111643669578199, v8, _fma(-5.801203960010585, v7, _fma(1.8915178993145003, v6, _fma(4.450312892752409, v5, 0.054293734116568765 * v0))))))), y0)
+    yn1 = _fma(h, _fma(0.04471061572777259, k11, _fma(0.20136540080403034, k10, _fma(-0.1521609496625161, k9, _fma(0.3111643669578199, k8, _fma(-5.801203960010585, k7, _fma(1.8915178993145003, k6, _fma(4.450312892752409, k5, 0.054293734116568765 * k0))))))), y1)
     fn, lam, lt, fl, sn, cn = _stance_observe(t + h, yn0, yn1, q)
     rtol = q[Q_RTOL]
     atol = q[Q_ATOL]
@@ -661,14 +684,14 @@ def _rk_step(t, y0, y1, f1, s0, c0, h, q):
 # </rk-step>
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _err_factor(err):
     """err ** (-1/8), the step factor of DOP853's 7th-order error estimator, as three square
     roots (a pow call costs as much as a quarter of an RK step)."""
     return 1.0 / math.sqrt(math.sqrt(math.sqrt(err)))
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _initial_step(t, y0, y1, f1, q):
     """Hairer's starting step (as scipy.integrate's select_initial_step)."""
     rtol = q[Q_RTOL]
@@ -691,7 +714,7 @@ def _initial_step(t, y0, y1, f1, q):
     return 3.0 * min(100.0 * h0, h1)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _locate_release(t, y0, y1, f1, s0, c0, a, ga, b, gb, q):
     """lambda_n = 0 inside the step from t: lambda_n(t + a) = ga < 0 <= gb = lambda_n(t + b).
 
@@ -723,7 +746,7 @@ def _locate_release(t, y0, y1, f1, s0, c0, a, ga, b, gb, q):
     return d, z0, z1, zf, zfl
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _parabola_peak(t0, g0, t1, g1, t2, g2):
     """Vertex (t, g) of the parabola through three samples; (nan, nan) unless a maximum."""
     d1 = (g1 - g0) / (t1 - t0)
@@ -735,7 +758,7 @@ def _parabola_peak(t0, g0, t1, g1, t2, g2):
     return ts, g0 + d1 * (ts - t0) + c * (ts - t0) * (ts - t1)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def stance(t0, theta, theta_dot, q, rec):
     """Integrate stance from landing at frame phase t0 to the release (MODEL.md §3, §6).
 
@@ -900,7 +923,7 @@ def stance(t0, theta, theta_dot, q, rec):
 
 
 # ----------------------------------------------------------------------------- one leap, N leaps
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _leap(theta, theta_dot, tau, q, rec):
     """One Poincaré map. Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n,
     friction_demand, status, flags, t_land, theta_land, theta_dot_land, n_rec)."""
@@ -929,7 +952,7 @@ def _leap(theta, theta_dot, tau, q, rec):
             t_land, th_l, thd_l, nrec)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def leap_kernel(theta, theta_dot, tau, q):
     """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
     friction_demand, status, flags)."""
@@ -937,14 +960,14 @@ def leap_kernel(theta, theta_dot, tau, q):
     return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def map_kernel(theta, theta_dot, tau, q):
     """The Poincaré map alone: (theta, theta', tau, climb, status)."""
     r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
     return r[0], r[1], r[2], r[3], r[8]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def leap_many_kernel(theta, theta_dot, tau, q):
     """One leap from each of N states (1-D arrays of one length) in one call, no Python per
     leap. Returns (vals (N x 8 float: the first 8 of LEAP_FIELDS), status (N int8), flags
@@ -969,7 +992,7 @@ def leap_many_kernel(theta, theta_dot, tau, q):
     return vals, status, flags
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def iterate_kernel(theta, theta_dot, tau, q, n):
     """N leaps without Python in the loop.
 
@@ -1013,7 +1036,7 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
     return vals, status, flags, n_ok
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
     """Quintic Hermite interpolation of y with y, y', y'' at both ends; returns (y, y')."""
     h = t1 - t0
@@ -1044,7 +1067,7 @@ def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
     return y, yd
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
 

@@ -128,11 +128,14 @@ def test_lyapunov_chaos_against_two_nearby_orbits():
     z = states[-1]
     lam = lyapunov(m, z, n=200, n_transient=0)
     assert lam > LYAP_ZERO
-    a, _c, _s, na = iterate_map(m, z, 60)
-    b, _c, _s, nb = iterate_map(m, z + np.array([1e-9, 0.0]), 60)
-    assert na == nb == 60
+    # nearby orbits separate: positive exponent. 120 leaps at lam ~ 0.16 is a growth of ~e^19
+    # on average; the local stretching varies along the attractor (from this point: 740x after
+    # 60 leaps, 2e7x after 120), so the bound asks for far less than the average
+    a, _c, _s, na = iterate_map(m, z, 120)
+    b, _c, _s, nb = iterate_map(m, z + np.array([1e-9, 0.0]), 120)
+    assert na == nb == 120
     sep = np.max(np.abs(a - b), axis=1)
-    assert sep[-1] > 1e3 * 1e-9  # nearby orbits separate: positive exponent
+    assert sep[-1] > 1e3 * 1e-9
     assert detect_period(a, tol=1e-6) == 0
 
 

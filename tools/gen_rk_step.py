@@ -42,23 +42,32 @@ def generate() -> str:
         "    a0 = c0 * y1",
         "    b0 = -s0 * y1",
     ]
+    def fused(terms: list[tuple[float, str]]) -> str:
+        """sum of coef * name, oldest first, as explicit fused multiply-adds (the newest term,
+        last in the list, is the last one added: one FMA after it is known)."""
+        c, n = terms[0]
+        expr = f"{c!r} * {n}"
+        for c, n in terms[1:]:
+            expr = f"_fma({c!r}, {n}, {expr})"
+        return expr
+
     for s in range(1, 12):
         js = [j for j in range(s) if A[s, j] != 0.0]
 
         def comb(name: str, js=js, s=s) -> str:
-            return " + ".join(f"{float(A[s, j])!r} * {name}{j}" for j in js)
+            return fused([(float(A[s, j]), f"{name}{j}") for j in js])
 
-        L.append(f"    v{s} = y1 + h * ({comb('k')})")
-        L.append(f"    u{s} = s0 + h * ({comb('a')})")
-        L.append(f"    w{s} = c0 + h * ({comb('b')})")
+        L.append(f"    v{s} = _fma(h, {comb('k')}, y1)")
+        L.append(f"    u{s} = _fma(h, {comb('a')}, s0)")
+        L.append(f"    w{s} = _fma(h, {comb('b')}, c0)")
         L.append(f"    k{s} = _stage_rhs(t + {float(C[s])!r} * h, u{s}, w{s}, v{s}, q)")
         if s < 11:
             L.append(f"    a{s} = w{s} * v{s}")
             L.append(f"    b{s} = -u{s} * v{s}")
-    tv = [f"{float(B[j])!r} * v{j}" for j in range(12) if B[j] != 0.0]
-    tk = [f"{float(B[j])!r} * k{j}" for j in range(12) if B[j] != 0.0]
-    L.append(f"    yn0 = y0 + h * ({' + '.join(tv)})")
-    L.append(f"    yn1 = y1 + h * ({' + '.join(tk)})")
+    tv = fused([(float(B[j]), f"v{j}") for j in range(12) if B[j] != 0.0])
+    tk = fused([(float(B[j]), f"k{j}") for j in range(12) if B[j] != 0.0])
+    L.append(f"    yn0 = _fma(h, {tv}, y0)")
+    L.append(f"    yn1 = _fma(h, {tk}, y1)")
     L.append("    fn, lam, lt, fl, sn, cn = _stance_observe(t + h, yn0, yn1, q)")
     # error estimators: K[12] = (yn1, fn) is the derivative at the new point
     def esum(E, comp):
