@@ -106,7 +106,7 @@ def machine_ceiling(n_leaps: int = 300_000) -> tuple[float, float]:
     return both / alone, 2.0 * alone / both
 
 
-def bench_cores(n_cells: int, n_shards: int = 16) -> None:
+def bench_cores(n_cells: int, n_shards: int = 16, abba: bool = True) -> None:
     side = int(round(math.sqrt(n_cells)))
     cfg = config(side, side, CLASSIFY)
     run_workers(config(4, 4, CLASSIFY), 1)  # warm the numba cache
@@ -116,17 +116,19 @@ def bench_cores(n_cells: int, n_shards: int = 16) -> None:
     print("# wall: from the first worker's start to the last one's exit (imports included)")
     print(f"{'workers':>7s} {'wall s':>8s} {'cells/s':>9s} {'speed-up':>9s} {'ms/cell':>8s} "
           f"{'peak MiB/worker':>16s}")
-    base = None
-    speedup = 1.0
     slow0, ceil0 = machine_ceiling()
-    for n in (1, 2):
+    walls: dict[int, list[float]] = {1: [], 2: []}
+    # 1, 2, 2, 1 workers (ABBA): a drift of the VM's speed during the runs cancels in the ratio
+    for n in (1, 2, 2, 1) if abba else (1, 2):
         wall, reps = run_workers(cfg, n, n_shards)
+        walls[n].append(wall)
         rate = side * side / wall
-        base = base or wall
-        speedup = base / wall
         peak = max(r["peak_mib"] for r in reps)
         per = 1e3 * sum(r["seconds"] for r in reps) / (side * side)
-        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {speedup:9.2f} {per:8.2f} {peak:16.0f}")
+        print(f"{n:7d} {wall:8.2f} {rate:9.0f} {walls[1][0] / wall:9.2f} {per:8.2f} {peak:16.0f}")
+    speedup = sum(walls[1]) / sum(walls[2])
+    if abba:
+        print(f"# speed-up from the ABBA runs: {speedup:.2f}x")
     slow1, ceil1 = machine_ceiling()
     print(f"# the machine itself, same numba work alone vs two processes at once (before / after"
           f" the sweep): each of two runs {slow0:.2f}x / {slow1:.2f}x slower, so a 2-core"
@@ -182,9 +184,10 @@ def main() -> None:
     ap.add_argument("--cells", type=int, default=10000)
     ap.add_argument("--shards", type=int, default=16)
     ap.add_argument("--no-growth", action="store_true")
+    ap.add_argument("--no-abba", action="store_true", help="1 then 2 workers only (half the time)")
     ap.add_argument("--paper", action="store_true", help="also summarise results/benchmarks")
     a = ap.parse_args()
-    bench_cores(a.cells, a.shards)
+    bench_cores(a.cells, a.shards, abba=not a.no_abba)
     if not a.no_growth:
         bench_growth()
     if a.paper:
