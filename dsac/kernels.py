@@ -271,26 +271,29 @@ else:
 
 
 @njit(cache=True, error_model="numpy")
-def _table_coefficients(tau, q):
-    """(a, b, G1, G2) at tau from the table of :func:`build_table`."""
+def _table_offset(tau, q):
+    """(offset in q of tau's interval in table block 0, local coordinate u in [-1, 1), length
+    of one block)."""
     n = int(q[Q_NTAB])  # a power of two
     x = tau * (n / TWO_PI)
     fi = np.floor(x)
-    u = 2.0 * (x - fi) - 1.0
     i = int(fi) & (n - 1)  # interval index, periodic in tau
-    return _horner4(q, NQ + i * 4 * NCHEB, u)
+    return NQ + i * 4 * NCHEB, 2.0 * (x - fi) - 1.0, n * 4 * NCHEB
+
+
+@njit(cache=True, error_model="numpy")
+def _table_coefficients(tau, q):
+    """(a, b, G1, G2) at tau from the table of :func:`build_table`."""
+    o, u, _blk = _table_offset(tau, q)
+    return _horner4(q, o, u)
 
 
 @njit(cache=True, error_model="numpy")
 def _table_all(tau, q):
     """Both table blocks at tau: (a, b, G1, G2, sin tau, cos tau, sin phi, cos phi)."""
-    n = int(q[Q_NTAB])
-    x = tau * (n / TWO_PI)
-    fi = np.floor(x)
-    u = 2.0 * (x - fi) - 1.0
-    o = NQ + (int(fi) & (n - 1)) * 4 * NCHEB
+    o, u, blk = _table_offset(tau, q)
     a, b, g1, g2 = _horner4(q, o, u)
-    st, ct, sp, cp = _horner4(q, o + n * 4 * NCHEB, u)
+    st, ct, sp, cp = _horner4(q, o + blk, u)
     return a, b, g1, g2, st, ct, sp, cp
 
 

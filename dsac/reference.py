@@ -325,12 +325,16 @@ def _max_lambda_n(p: _Model, sol, t0: float, t1: float) -> float:
 
     ts = np.linspace(t0, t1, 401)
     vals = np.array([lam(t) for t in ts])
-    k = int(np.argmax(vals))
-    best = float(vals[k])
-    if 0 < k < len(ts) - 1:
+    best = float(vals.max())
+    # refine every local maximum of the scan, the two ends included (a peak between the last
+    # two samples was missed by 6.6e-4 when only an interior largest sample was refined)
+    up = np.r_[True, vals[1:] >= vals[:-1]]  # no smaller than the left neighbour
+    down = np.r_[vals[:-1] >= vals[1:], True]  # no smaller than the right neighbour
+    n = len(ts)
+    for k in np.flatnonzero(up & down):
         res = minimize_scalar(
             lambda t: -lam(t),
-            bounds=(ts[k - 1], ts[k + 1]),
+            bounds=(ts[max(k - 1, 0)], ts[min(k + 1, n - 1)]),
             method="bounded",
             options={"xatol": 1e-12},
         )

@@ -229,3 +229,25 @@ def test_statuses_and_bad_input():
         reference_leap(*z, release="sometimes")
     with pytest.raises(ValueError):
         reference_map(z, release="contact")
+
+
+def test_max_lambda_n_peak_in_the_last_scan_interval():
+    """A hypothesis draw (reading above/folded/+1/D=2, paper release): the stance runs 6.24 into
+    the next period and lambda_n peaks 0.0062 before the release, between the reference's last
+    two scan samples. The reference refined only an interior largest sample and reported
+    1.8858343; it now refines every local maximum of its scan, the ends included. A dense scan
+    of its own solution (200,001 points) and the numba kernel (samples <= max_step apart plus
+    parabola checks; also at max_step 0.001) give 1.8864967."""
+    pk = {"A": 1.283739459183141, "gamma": 0.09025991862130735, "l_s": 1.046509368724996,
+          "m_s": 0.6713766114693187, "L_s": 1.5204825820023178, "J_Ls": 0.01566657720199914}
+    z = (1.8732866239731296, -0.9667726434362768)
+    reading = {"leg": "above", "body": "folded", "phase_sign": 1, "wall_gap": 2.0}
+    ref = reference_leap(*z, 0.0, release="paper", **pk, **reading)
+    assert ref["status"] == "ok"
+    assert ref["stance_time"] == pytest.approx(6.2403914339, abs=1e-8)
+    assert ref["max_lambda_n"] == pytest.approx(1.88649675, abs=2e-8)
+    from dsac import Model, Options, Params, Reading
+
+    m = Model(Params(**pk), Reading(**reading), Options(rtol=1e-12))
+    assert m.leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-8)  # parabola
+    assert m.replace(max_step=0.001).leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-9)
