@@ -1,8 +1,8 @@
 """Shared fixtures of the DSAC test suite.
 
-* ``leaps_csv`` / ``leap_rows``: the 60 independent one-leap vectors of
-  ``shared/reference/leaps.csv`` (found next to the checkout, ``<checkout>/../shared``, or under
-  ``$DSAC_SHARED``); tests that need them are skipped cleanly when the file is absent.
+* ``leaps_csv`` / ``leap_rows``: the 60 independent one-leap vectors of ``tests/data/leaps.csv``
+  (where they come from: ``tests/data/README.md``). The file is part of the repository: when it
+  is missing, collection fails; no test that needs it is ever skipped.
 * ``leap_row``: a test taking this argument is parametrized over every CSV row (the first row
   of each case is also in the ``nojit`` subset).
 * ``model_of_row`` / ``reference_kwargs_of_row``: a :class:`dsac.Model` / the keyword arguments
@@ -17,7 +17,6 @@ from __future__ import annotations
 import collections
 import csv
 import math
-import os
 from pathlib import Path
 
 import pytest
@@ -30,23 +29,12 @@ READING_COLUMNS = ("leg", "body", "phase_sign", "wall_gap")
 _TALLY_KEY = pytest.StashKey[dict]()
 
 
-def shared_dir() -> Path | None:
-    """The shared directory: ``$DSAC_SHARED`` if set, else ``<checkout>/../shared``."""
-    candidates = []
-    if os.environ.get("DSAC_SHARED"):
-        candidates.append(Path(os.environ["DSAC_SHARED"]))
-    candidates.append(Path(__file__).resolve().parents[2] / "shared")
-    for path in candidates:
-        if (path / "reference" / "leaps.csv").is_file():
-            return path
-    return None
+#: The independent one-leap vectors (tests/data/README.md), inside the repository.
+LEAPS_CSV = Path(__file__).resolve().parent / "data" / "leaps.csv"
 
 
 def _read_rows() -> list[dict]:
-    shared = shared_dir()
-    if shared is None:
-        return []
-    with (shared / "reference" / "leaps.csv").open(newline="") as f:
+    with LEAPS_CSV.open(newline="") as f:  # a missing file is an error, never a skip
         rows = list(csv.DictReader(f))
     out = []
     for i, row in enumerate(rows):
@@ -61,16 +49,10 @@ def _read_rows() -> list[dict]:
 
 
 _ROWS = _read_rows()
-_NO_CSV = ("shared/reference/leaps.csv not found (looked in $DSAC_SHARED/reference and "
-           "<checkout>/../shared/reference)")
 
 
 def pytest_generate_tests(metafunc):
     if "leap_row" not in metafunc.fixturenames:
-        return
-    if not _ROWS:
-        metafunc.parametrize("leap_row", [pytest.param(None, marks=pytest.mark.skip(reason=_NO_CSV),
-                                                       id="no-csv")])
         return
     params, seen = [], set()
     for r in _ROWS:
@@ -84,10 +66,8 @@ def pytest_generate_tests(metafunc):
 
 @pytest.fixture(scope="session")
 def leaps_csv() -> Path:
-    shared = shared_dir()
-    if shared is None:
-        pytest.skip(_NO_CSV)
-    return shared / "reference" / "leaps.csv"
+    """Path of ``tests/data/leaps.csv``."""
+    return LEAPS_CSV
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,7 @@
 """The numba map (``Model.leap`` / ``Model.map``) against numbers it did not make.
 
-* ``shared/reference/leaps.csv``: 60 one-leap vectors of two other implementations of MODEL.md
-  (6-D Lagrangian and closed forms), matched to 1e-9.
+* ``tests/data/leaps.csv``: 60 one-leap vectors of two other implementations of docs/MODEL.md
+  (6-D Lagrangian and closed forms), matched to 1e-9 (tests/data/README.md).
 * MODEL.md §10: the Table I leap, the period-1 fixed point (by a Newton iteration written here),
   its multipliers and the period-doubling amplitude.
 * The plain SciPy reference (``dsac.reference``, solve_ivp with events, no shared code): a
@@ -269,10 +269,7 @@ def _robust_ok(model: Model, th: float, thd: float, tau: float, delta: float = 0
 def ok_seeds(request):
     """Per reading and release rule, 12 release states (with parameters) whose neighbourhood
     leaps ok: the CSV states for the readings it covers, the rest by a random search (numba)."""
-    try:
-        rows = request.getfixturevalue("leap_rows")
-    except pytest.skip.Exception:
-        rows = []
+    rows = request.getfixturevalue("leap_rows")
     rng = np.random.default_rng(20100503)
     seeds = {}
     for key in KEYS:

@@ -1,7 +1,7 @@
 """The SciPy reference map (dsac.reference) against independent numbers.
 
-* ``shared/reference/leaps.csv``: 60 one-leap vectors made by two other implementations of
-  MODEL.md (6-D Lagrangian and closed forms), to 1e-9.
+* ``tests/data/leaps.csv``: 60 one-leap vectors made by two other implementations of
+  docs/MODEL.md (6-D Lagrangian and closed forms), to 1e-9 (tests/data/README.md).
 * MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
 * A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
   of MODEL.md §4, against the reference's own ODE right-hand sides.
@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -37,25 +36,11 @@ READINGS = [
 ]
 
 
-def _leaps_csv() -> Path | None:
-    candidates = [Path(__file__).resolve().parents[2] / "shared" / "reference" / "leaps.csv"]
-    if os.environ.get("DSAC_SHARED"):
-        candidates.append(Path(os.environ["DSAC_SHARED"]) / "reference" / "leaps.csv")
-    for path in candidates:
-        if path.is_file():
-            return path
-    return None
+LEAPS_CSV = Path(__file__).resolve().parent / "data" / "leaps.csv"
 
 
 def _csv_rows():
-    path = _leaps_csv()
-    if path is None:
-        reason = (
-            "reference/leaps.csv not found (looked in ../../shared/reference next to this file "
-            "and in $DSAC_SHARED/reference)"
-        )
-        return [pytest.param(None, marks=pytest.mark.skip(reason=reason), id="no-csv")]
-    with path.open(newline="") as f:
+    with LEAPS_CSV.open(newline="") as f:  # part of the repository: missing is an error
         rows = list(csv.DictReader(f))
     return [pytest.param(row, id=f"{i:02d}-{row['case']}") for i, row in enumerate(rows)]
 
