@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-#: The Table I gait of MODEL.md §10 (period-1 fixed point, default reading, release "paper").
+#: The Table I gait of docs/MODEL.md §10 (period-1 fixed point, default reading, release "paper").
 GAIT = (-0.387448, 0.371349)
 PARAM_COLUMNS = ("A", "gamma", "l_s", "m_s", "L_s", "J_Ls")
 READING_COLUMNS = ("leg", "body", "phase_sign", "wall_gap")
