@@ -1,0 +1,141 @@
+"""Forward orbits of the Poincaré map: bifurcation data, periods, Lyapunov exponents and climb
+rates (docs/MODEL.md §8, the paper's Section V).
+
+Every function here iterates with the numba loop behind :meth:`dsac.Model.iterate` (no Python
+per leap) except the Lyapunov estimate, which needs the one-leap Jacobian along the orbit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..params import Physical
+from .fixed_points import attractor_start
+from .jacobians import leap_jacobian
+from .maps import final_status, leaps, states
+
+#: a forward orbit is "periodic" when it repeats to this (max norm) on its last points
+PERIOD_TOL = 1e-6
+
+
+def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500) -> dict[str, Any]:
+    """Forward iteration for bifurcation diagrams (the paper's Figs. 4 and 8).
+
+    ``n_transient`` maps are dropped, the next ``n_maps`` kept. ``z0=None`` starts at the stable
+    period-1 point if one is found (nudged off it along the unstable direction if it is
+    unstable), else at the first default guess with a valid leap.
+    Returns ``theta, theta_dot, tau, climb`` (kept maps, the map's flipped frame; fewer when the
+    orbit ends), ``status`` (final leap status), ``n_ok`` (ok leaps in all) and ``z0``.
+    """
+    n_maps = int(n_maps)
+    n_transient = int(n_transient)
+    if n_maps < 1 or n_transient < 0:
+        raise ValueError(f"n_maps = {n_maps} must be >= 1 and n_transient = {n_transient} >= 0")
+    z, _p1 = attractor_start(model, z0)
+    it = leaps(model, z, n_transient + n_maps)
+    n_ok = int(it["n_ok"])
+    lo, hi = min(n_transient, n_ok), n_ok
+    return {
+        "theta": it["theta"][lo:hi].copy(),
+        "theta_dot": it["theta_dot"][lo:hi].copy(),
+        "tau": it["tau"][lo:hi].copy(),
+        "climb": it["climb"][lo:hi].copy(),
+        "status": final_status(it),
+        "n_ok": n_ok,
+        "z0": z,
+    }
+
+
+def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
+    """Smallest p <= max_period with ``points[i + p] == points[i]`` (to ``tol``, max norm) on the
+    last points of the sequence (at least two cycles and 32 points are compared when there are
+    enough); 0 when none. ``points``: (n,) or (n, dim); the phase of 3-D points wraps."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim == 1:
+        pts = pts[:, None]
+    n = len(pts)
+    if n < 2 or not np.all(np.isfinite(pts[-min(n, 2 * max_period + 32):])):
+        return 0
+    for p in range(1, max_period + 1):
+        q = min(n - p, max(2 * p, 32))
+        if q < p:
+            break
+        d = pts[n - q:] - pts[n - q - p: n - p]
+        if pts.shape[1] == 3:
+            d[:, 2] = (d[:, 2] + math.pi) % (2 * math.pi) - math.pi
+        if float(np.max(np.abs(d))) <= tol:
+            return p
+    return 0
+
+
+def lyapunov_along(model, pts: np.ndarray, step: float = 1e-7) -> float:
+    """Largest Lyapunov exponent from one-leap forward-difference Jacobians along ``pts``
+    (consecutive map points), with QR renormalisation of a single tangent vector."""
+    dim = pts.shape[1]
+    v = np.ones(dim) / math.sqrt(dim)
+    total = 0.0
+    n = 0
+    for i in range(len(pts) - 1):
+        jac = leap_jacobian(model, pts[i], pts[i + 1], step)
+        if jac is None:
+            return math.nan
+        v = jac @ v
+        g = float(np.linalg.norm(v))
+        if not (g > 0 and math.isfinite(g)):
+            return math.nan
+        total += math.log(g)
+        v /= g
+        n += 1
+    return total / n if n else math.nan
+
+
+def lyapunov(model, z0, n: int = 500, n_transient: int = 200) -> float:
+    """Largest Lyapunov exponent of the map (per leap) on the orbit from ``z0``.
+
+    ``n_transient`` leaps are dropped, then the tangent vector is pushed through ``n`` one-leap
+    Jacobians (forward differences), renormalised each leap. At a stable fixed point this tends
+    to log of the largest multiplier modulus; ~0 on a quasi-periodic orbit; > 0 on a chaotic one.
+    NaN when the orbit ends before ``n`` leaps.
+    """
+    it = leaps(model, z0, int(n_transient) + int(n) + 1)
+    n_ok = int(it["n_ok"])
+    if n_ok < int(n_transient) + int(n) + 1:
+        return math.nan
+    return lyapunov_along(model, states(model, it, int(n_transient), n_ok))
+
+
+def _per_second(model, climb: float, leap_tau: float) -> tuple[float, str]:
+    """Climb per leap (d_wall) and mean leap duration (tau) -> m/s, and the unit source."""
+    phys = model.physical
+    source = "physical" if phys is not None else "footnote_1"
+    d_wall = (phys or Physical()).d_wall
+    omega = model.omega  # rad/s: the physical set's, or footnote 1's g and d_wall with gamma
+    return climb * d_wall * omega / leap_tau, source
+
+
+def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200) -> dict[str, Any]:
+    """Mean climb over ``n`` leaps after ``n_transient`` (the paper's Fig. 7, N ~ 50).
+
+    ``per_leap`` in d_wall; ``per_second`` in m/s, converted with the model's physical set when
+    it has one, else with footnote 1's d_wall = 0.045 m and the omega implied by gamma with
+    footnote 1's g (``units`` says which); ``leap_time`` mean duration of a leap in tau units.
+    """
+    z, _p1 = attractor_start(model, z0)
+    it = leaps(model, z, int(n_transient) + int(n))
+    n_ok = int(it["n_ok"])
+    lo = int(n_transient)
+    if n_ok < lo + int(n):
+        return {"per_leap": math.nan, "per_second": math.nan, "n": max(0, n_ok - lo),
+                "leap_time": math.nan, "units": "physical" if model.physical else "footnote_1",
+                "status": final_status(it)}
+    climb = float(np.mean(it["climb"][lo:n_ok]))
+    leap_tau = float(np.mean(it["flight_time"][lo:n_ok] + it["stance_time"][lo:n_ok]))
+    ps, source = _per_second(model, climb, leap_tau)
+    return {"per_leap": climb, "per_second": ps, "n": n_ok - lo, "leap_time": leap_tau,
+            "units": source, "status": "ok"}
+
+
+__all__ = ["PERIOD_TOL", "orbit", "detect_period", "lyapunov", "lyapunov_along", "climb_rate"]

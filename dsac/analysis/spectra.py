@@ -1,0 +1,147 @@
+"""Power spectra of the leg angle on the attractor (the paper's Figs. 5, 6 and 9).
+
+theta(t) is sampled uniformly in time (not at the Poincaré section) by
+:meth:`dsac.Model.trajectory` after a transient, and its power spectral density estimated with
+``scipy.signal.welch`` and a Hamming window, as in the paper. Frequencies are in units of the
+drive frequency omega (one leap lasts half a drive period, so the leap frequency is 2).
+
+Which theta: the paper's phase plots include the flip (its Fig. 2), and its spectra gain "a
+frequency with half of the fundamental" at the first period doubling. That holds for theta in
+the flipped frame (default ``frame="flipped"``): period 1 -> lines 2, 4, ...; period 2 adds 1.
+In the real frame a period-1 gait already repeats only every two leaps (fundamental 1, odd
+harmonics, theta(t + pi) = -theta(t)) and a period-2 orbit adds even harmonics, no
+subharmonic (see :func:`power_spectrum`).
+
+>>> import numpy as np
+>>> t = np.arange(4096) * (2 * np.pi / 64)
+>>> s = signal_spectrum(np.sin(t) + 0.3 * np.sin(0.5 * t), 2 * np.pi / 64)
+>>> [round(f, 2) for f in s["peaks"][:2]]
+[1.0, 0.5]
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy import signal as _signal
+
+from ..params import STATUSES
+from .fixed_points import attractor_start
+from .maps import TWO_PI, iterate_map
+
+
+def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
+                           min_freq: float | None = None) -> list[float]:
+    """Frequencies of the ``n`` strongest local maxima of ``psd`` (strongest first).
+
+    Only maxima at least ``rel_height`` times the largest value count; each frequency is
+    refined by a parabola through the log-PSD at the peak bin and its neighbours. The DC bin
+    (and anything below ``min_freq``, default one frequency bin) is ignored.
+    """
+    f = np.asarray(freq, dtype=float)
+    p = np.asarray(psd, dtype=float)
+    if f.size < 3 or not np.any(p > 0):
+        return []
+    df = float(f[1] - f[0])
+    lo = df * 0.999 if min_freq is None else float(min_freq)
+    p_work = np.where(f >= lo, p, 0.0)
+    top = float(np.max(p_work))
+    if not top > 0:
+        return []
+    idx, _props = _signal.find_peaks(p_work, height=rel_height * top)
+    idx = sorted(idx, key=lambda i: -p_work[i])[: int(n)]
+    out = []
+    for i in idx:
+        fi = f[i]
+        if 0 < i < f.size - 1 and p[i - 1] > 0 and p[i + 1] > 0:
+            a, b, c = np.log(p[i - 1]), np.log(p[i]), np.log(p[i + 1])
+            den = a - 2 * b + c
+            if den < 0:
+                fi = f[i] + 0.5 * (a - c) / den * df
+        out.append(float(fi))
+    return out
+
+
+def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
+                    rel_height: float = 1e-3, drive_period: float = TWO_PI) -> dict[str, Any]:
+    """Welch PSD (Hamming window, 50 % overlap) of a uniformly sampled signal.
+
+    ``dt`` is the sample step and ``drive_period`` the drive period in the same time unit
+    (2 pi in tau); ``freq`` comes out in units of the drive frequency. Default ``nperseg``: 32
+    drive periods (resolution 1/32 of the drive frequency), or the whole signal if shorter.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < 8:
+        raise ValueError(f"signal has {x.size} samples; need at least 8")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("signal has non-finite samples")
+    if nperseg is None:
+        nperseg = int(round(32 * drive_period / dt))
+    nperseg = int(min(max(nperseg, 8), x.size))
+    fs = drive_period / dt  # samples per drive period: freq comes out in drive units
+    freq, psd = _signal.welch(x, fs=fs, window="hamming", nperseg=nperseg, detrend="constant",
+                              scaling="density")
+    return {"freq": freq, "psd": psd, "nperseg": nperseg,
+            "peaks": find_peaks_in_spectrum(freq, psd, n_peaks, rel_height)}
+
+
+def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
+                   samples_per_drive_period: int = 64, nperseg: int | None = None,
+                   n_peaks: int = 5, rel_height: float = 1e-3,
+                   frame: str = "flipped") -> dict[str, Any]:
+    """PSD of the leg angle theta(t) on the attractor (docs/MODEL.md §8).
+
+    ``frame="flipped"`` (default) analyses theta in the flipped frame of docs/MODEL.md §5, the
+    paper's: every leap is right-to-left, theta jumps sign at each impact, a period-1 gait
+    repeats every leap (line at the leap frequency, 2 in drive units) and a period-2 orbit of
+    the map adds the half-frequency line at 1, period 4 the line at 1/2 (the paper's Figs. 5,
+    9). ``frame="real"``: the unflipped angle; a period-1 gait then has its fundamental at 1
+    (two leaps per drive period, odd harmonics only) and a period-2 orbit adds even harmonics,
+    no subharmonic; the first subharmonic (1/2) appears only at period 4.
+
+    From ``z0`` (default: the period-1 point, nudged off it when unstable, see
+    :func:`dsac.analysis.fixed_points.attractor_start`), ``n_transient`` leaps are dropped, then
+    ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
+    Returns ``freq`` (drive-frequency units), ``psd``, ``peaks`` (strongest first), ``theta``
+    (the sampled signal), ``t`` (tau), ``dt``, ``n_leaps`` (sampled; fewer if the orbit ended),
+    ``status`` (final leap status), ``release_theta`` (real-frame Poincaré points).
+    """
+    spp = int(samples_per_drive_period)
+    if spp < 4:
+        raise ValueError(f"samples_per_drive_period = {spp} must be >= 4")
+    if frame not in ("flipped", "real"):
+        raise ValueError(f"frame = {frame!r}: choose 'flipped' or 'real'")
+    if int(n_leaps) < 2:
+        raise ValueError(f"n_leaps = {n_leaps} must be >= 2")
+    z, _p1 = attractor_start(model, z0)
+    status = "ok"
+    if int(n_transient) > 0:
+        states, _c, st, n_ok = iterate_map(model, z, int(n_transient))
+        if n_ok < int(n_transient):
+            return _empty(STATUSES[st], TWO_PI / spp)
+        z = states[-1]
+    dt = TWO_PI / spp
+    tau = float(z[2]) if z.size > 2 else 0.0
+    tr = model.trajectory(float(z[0]), float(z[1]), tau, int(n_leaps), dt=dt, frame=frame)
+    n_done = len(tr["climb"])
+    if n_done < int(n_leaps):
+        _s, _c, st, _n = iterate_map(model, z, int(n_leaps))
+        status = STATUSES[st]
+    theta = np.asarray(tr["theta"], dtype=float)
+    theta = theta[np.isfinite(theta)]
+    if theta.size < 8:
+        return _empty(status, dt)
+    out = signal_spectrum(theta, dt, nperseg, n_peaks, rel_height)
+    out.update(theta=theta, t=np.arange(theta.size) * dt, dt=dt, n_leaps=n_done,
+               status=status, release_theta=np.asarray(tr["release_theta"]), frame=frame)
+    return out
+
+
+def _empty(status: str, dt: float) -> dict[str, Any]:
+    e = np.array([])
+    return {"freq": e, "psd": e, "peaks": [], "theta": e, "t": e, "dt": dt, "n_leaps": 0,
+            "status": status, "release_theta": e, "nperseg": 0}
+
+
+__all__ = ["power_spectrum", "signal_spectrum", "find_peaks_in_spectrum"]
