@@ -13,8 +13,7 @@ import sys
 import time
 
 from dsac import Model
-from dsac.orbits import classify
-from dsac.poincare import find_fixed_points, fixed_point
+from dsac.analysis import classify, find_fixed_points, fixed_point
 
 Z_STAR = (-0.387448, 0.371349)
 

@@ -127,7 +127,7 @@ def main() -> None:
     print(f"max |state error| numba vs scipy at rtol 1e-13: {err_nb:.2e}")
 
     try:
-        from dsac.poincare import fixed_point
+        from dsac.analysis import fixed_point
     except ImportError:
         fixed_point = None
     guess = (-0.33, 0.42)  # ~0.05 from z*: a few Newton iterations

@@ -18,7 +18,7 @@ import numpy as np
 
 def attractor_start(model, n_transient: int = 300) -> tuple[float, float, float]:
     """A release state on the attractor: ``n_transient`` leaps from the default start."""
-    from .orbits import orbit
+    from .analysis.orbits import orbit
 
     r = orbit(model, n_maps=1, n_transient=int(n_transient))
     if len(r["theta"]) < 1:

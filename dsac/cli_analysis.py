@@ -100,7 +100,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 # fixed-point
 # --------------------------------------------------------------------------------------------
 def cmd_fixed_point(a: argparse.Namespace) -> int:
-    from .poincare import find_fixed_points, fixed_point
+    from .analysis.fixed_points import find_fixed_points, fixed_point
 
     model = cli.model_from_args(a)
     guess = _guess_for(model, a.guess)
@@ -121,7 +121,7 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
                 cli.emit(_text(f.as_dict()), False)
         return 0 if fps else 1
     if not fps:
-        from .poincare import _failed
+        from .analysis.fixed_points import failed_fixed_point as _failed
 
         g = model.state_dim
         fps = [_failed(np.zeros(g), a.period, "no_convergence")]
@@ -165,7 +165,7 @@ def _fixed_point_parser(sub) -> None:
 # orbit
 # --------------------------------------------------------------------------------------------
 def cmd_orbit(a: argparse.Namespace) -> int:
-    from .orbits import detect_period, orbit
+    from .analysis.orbits import detect_period, orbit
 
     model = cli.model_from_args(a)
     z0 = _guess_for(model, a.start, "--start")
@@ -211,7 +211,7 @@ def _orbit_parser(sub) -> None:
 # classify
 # --------------------------------------------------------------------------------------------
 def cmd_classify(a: argparse.Namespace) -> int:
-    from .orbits import classify
+    from .analysis.classify import classify
 
     model = cli.model_from_args(a)
     c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period)
@@ -248,7 +248,7 @@ def _classify_parser(sub) -> None:
 # continue
 # --------------------------------------------------------------------------------------------
 def cmd_continue(a: argparse.Namespace) -> int:
-    from .poincare import continuation
+    from .analysis.continuation import continuation
 
     model = cli.model_from_args(a)
     guess = _guess_for(model, a.guess)
@@ -323,7 +323,7 @@ def _continue_parser(sub) -> None:
 # climb, spectrum
 # --------------------------------------------------------------------------------------------
 def cmd_climb(a: argparse.Namespace) -> int:
-    from .orbits import climb_rate
+    from .analysis.orbits import climb_rate
 
     model = cli.model_from_args(a)
     r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient)
@@ -342,7 +342,7 @@ def _climb_parser(sub) -> None:
 
 
 def cmd_spectrum(a: argparse.Namespace) -> int:
-    from .spectra import power_spectrum
+    from .analysis.spectra import power_spectrum
 
     model = cli.model_from_args(a)
     if a.leaps * a.samples > MAX_SPECTRUM_SAMPLES:

@@ -44,9 +44,9 @@ from typing import Any
 
 import numpy as np
 
+from . import analysis as OR
+from . import analysis as PC
 from . import kernels as K
-from . import orbits as OR
-from . import poincare as PC
 from .model import Model
 from .params import STATUSES, Options, Params, Physical, Reading
 
@@ -410,7 +410,7 @@ def _scan_candidates(model: Model, n_best: int = 10) -> list[np.ndarray]:
         for b in _SCAN_THETA_DOT:
             pz, _c, st = model.map(np.array([a, b]))
             if st == 0:
-                d = PC._diff(pz, np.array([a, b, 0.0][: pz.size]))
+                d = PC.diff(pz, np.array([a, b, 0.0][: pz.size]))
                 cand.append((float(np.max(np.abs(d[:2]))), a, b))
     cand.sort(key=lambda c: c[0])
     return [np.array(c[1:]) for c in cand[:n_best]]
@@ -430,13 +430,13 @@ def find_p1(model: Model, warm: Iterable = (), wide: bool = False,
     def tryg(gs):
         for g in gs:
             g = np.asarray(g, dtype=float).ravel()
-            if any(np.max(np.abs(PC._diff(g[: f.z.size], f.z[: g.size])[:2])) < 1e-6
+            if any(np.max(np.abs(PC.diff(g[: f.z.size], f.z[: g.size])[:2])) < 1e-6
                    for f in found):
                 continue
             fp = PC.fixed_point(model, g[: model.state_dim] if g.size > model.state_dim else g,
                                 1, max_iter=max_iter)
             if fp.ok and fp.period == 1 and not any(
-                    np.max(np.abs(PC._diff(fp.z, f.z))) < 1e-6 for f in found):
+                    np.max(np.abs(PC.diff(fp.z, f.z))) < 1e-6 for f in found):
                 found.append(fp)
                 if fp.stable and fp.climb_per_leap > 0:
                     return True
@@ -960,7 +960,7 @@ def _check_eq3(s: Setup, ctx: dict) -> dict:
     if fc is None:
         txt += "; no period-1 point with release at lambda_n = 0"
         return _row(s, "eq3", txt, "differ", lam, data)
-    dz = PC._diff(fc.z[:2], p1.z[:2])
+    dz = PC.diff(fc.z[:2], p1.z[:2])
     data.update({"contact_z": [float(x) for x in fc.z], "contact_stable": bool(fc.stable),
                  "contact_moduli": [float(x) for x in fc.moduli],
                  "contact_climb": fc.climb_per_leap, "shift": [float(x) for x in dz]})

@@ -51,6 +51,8 @@ from typing import Any
 
 import numpy as np
 
+from .analysis.continuation import BOUNDARY_KINDS as _PC_KINDS
+from .analysis.fixed_points import FIXED_POINT_STATUSES as _PC_STATUSES
 from .params import (
     FLAGS,
     MODEL_PARAMS,
@@ -63,8 +65,6 @@ from .params import (
     Physical,
     Reading,
 )
-from .poincare import BOUNDARY_KINDS as _PC_KINDS
-from .poincare import FIXED_POINT_STATUSES as _PC_STATUSES
 
 #: parameters a grid (or ``fixed``) may set: the model table plus ``omega`` (rad/s -> gamma)
 GRID_PARAMS: tuple[str, ...] = tuple(MODEL_PARAMS) + ("omega",)
@@ -609,7 +609,7 @@ def _dims_sizes(sweep: dict, dim: int) -> dict[str, int]:
 
 def variables(sweep: dict, dim: int) -> list[Var]:
     """Every data variable a shard of ``sweep`` holds (``dim``: 2 or 3, the map's dimension)."""
-    from .orbits import REGIMES
+    from .analysis.regimes import REGIMES
 
     an = sweep["analysis"]
     V: list[Var] = [Var("status", (), "i1", "1", "outcome of the analyses of the cell", CELL_STATUSES)]
@@ -723,7 +723,8 @@ def _code(names: Sequence[str], name: str, other: str | None = None) -> int:
 
 
 def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .orbits import REGIMES, classify
+    from .analysis.classify import classify
+    from .analysis.regimes import REGIMES
 
     c = classify(model, n_transient=cfg["n_transient"], n_keep=cfg["n_keep"],
                  max_period=cfg["max_period"])
@@ -771,7 +772,7 @@ def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
 
 
 def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .orbits import detect_period, orbit
+    from .analysis.orbits import detect_period, orbit
 
     r = orbit(model, n_maps=cfg["n_maps"], n_transient=cfg["n_transient"])
     n = len(r["theta"])
@@ -790,7 +791,7 @@ def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
 
 
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .orbits import climb_rate
+    from .analysis.orbits import climb_rate
 
     r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"])
     out["climb_rate"] = float(r["per_leap"])
@@ -800,7 +801,7 @@ def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
 
 
 def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .spectra import power_spectrum
+    from .analysis.spectra import power_spectrum
 
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
                        samples_per_drive_period=cfg["samples_per_drive_period"])
@@ -861,7 +862,7 @@ def _peaks_of(r: dict, n_peaks: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any], n_samples: int) -> None:
-    from .orbits import orbit
+    from .analysis.orbits import orbit
 
     r = orbit(model, n_maps=1, n_transient=cfg["n_transient"])
     if len(r["theta"]) < 1:
@@ -901,7 +902,7 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any], n_samples:
 
 
 def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .poincare import continuation
+    from .analysis.continuation import continuation
 
     c = continuation(model, cfg["param"], cfg["start"], cfg["stop"], int(cfg["n_steps"]),
                      tol=float(cfg["tol"]), period=int(cfg["period"]))

@@ -12,9 +12,8 @@ import numpy as np
 import pytest
 
 from dsac import Model
+from dsac.analysis import classify, continuation, find_fixed_points, fixed_point, orbit
 from dsac.cli import main
-from dsac.orbits import classify, orbit
-from dsac.poincare import continuation, find_fixed_points, fixed_point
 
 
 def _run(capsys, *argv) -> tuple[int, dict | str, str]:

@@ -1,5 +1,5 @@
 """Forward orbits, period detection, Lyapunov exponents, climb rates and the classification
-(dsac.orbits), checked against Newton results and against plain forward iteration.
+(dsac.analysis.orbits, dsac.analysis.classify), checked against Newton results and against plain forward iteration.
 
 Hand-checked points (default reading, Table I unless stated):
 
@@ -17,17 +17,19 @@ import numpy as np
 import pytest
 
 from dsac import Model, Physical
-from dsac.orbits import (
+from dsac.analysis import (
     LYAP_ZERO,
     REGIMES,
     Classification,
+    attractor_start,
     classify,
     climb_rate,
     detect_period,
+    fixed_point,
+    iterate_map,
     lyapunov,
     orbit,
 )
-from dsac.poincare import attractor_start, fixed_point, iterate_map
 
 GAIT = (-0.3874482286639, 0.3713492566774)
 
@@ -149,7 +151,7 @@ def test_classify_table1(table1):
     assert np.max(np.abs(c.p1.z - np.array(GAIT))) < 1e-9
     assert c.lyapunov == pytest.approx(math.log(0.9299336), abs=1e-6)
     assert c.climb_rate == pytest.approx(0.7731746805, abs=1e-9)
-    assert "body_crosses_wall" in c.flags  # MODEL.md §7: the body swings past the wall
+    assert "body_crosses_wall" in c.flags  # docs/MODEL.md §7: the body swings past the wall
     # forward iteration agrees
     r = orbit(table1, GAIT + np.array([1e-3, 0.0]), n_maps=20, n_transient=400)
     assert np.max(np.abs(r["theta"] - c.p1.z[0])) < 1e-8

@@ -1,9 +1,9 @@
-"""Fixed points of P^k, multipliers and continuation (dsac.poincare), against the SciPy
-reference map, MODEL.md §10 and brute force.
+"""Fixed points of P^k, multipliers and continuation (dsac.analysis: fixed_points, jacobians, continuation), against the SciPy
+reference map, docs/MODEL.md §10 and brute force.
 
 Numbers used below (default reading, release "paper", Table I unless stated):
 
-* the period-1 gait (MODEL.md §10): (-0.387448, 0.371349), multipliers -0.83504 +- 0.40925i;
+* the period-1 gait (docs/MODEL.md §10): (-0.387448, 0.371349), multipliers -0.83504 +- 0.40925i;
 * it loses stability by period doubling at A ~ 1.0053;
 * at A = 1.03 the stable period-2 orbit passes through (-0.5937077, 0.4495963);
 * with ``blocked_depth`` lifted, the doubling cascade continues: period 4 at A = 1.25,
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from dsac import Model, Reading
-from dsac.poincare import (
+from dsac.analysis import (
     TABLE_I_GAIT,
     FixedPoint,
     attractor_start,
@@ -77,7 +77,7 @@ def test_table1_is_a_fixed_point(table1, fp1):
 
 
 def test_table1_model_md_values(fp1):
-    """MODEL.md §10 to its printed digits."""
+    """docs/MODEL.md §10 to its printed digits."""
     assert round(float(fp1.z[0]), 6) == -0.387448
     assert round(float(fp1.z[1]), 6) == 0.371349
     lam = sorted(fp1.multipliers, key=lambda v: v.imag)

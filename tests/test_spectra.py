@@ -1,4 +1,4 @@
-"""Welch spectra (dsac.spectra): synthetic signals with known lines, then the real gait.
+"""Welch spectra (dsac.analysis.spectra): synthetic signals with known lines, then the real gait.
 
 Frequencies are in units of the drive frequency; one leap is half a drive period, so the leap
 frequency is 2. In the flipped frame (the paper's) a period-1 gait has its line at 2 and a
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from dsac import Model
-from dsac.spectra import find_peaks_in_spectrum, power_spectrum, signal_spectrum
+from dsac.analysis.spectra import find_peaks_in_spectrum, power_spectrum, signal_spectrum
 
 SPP = 64
 DT = 2 * math.pi / SPP

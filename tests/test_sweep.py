@@ -329,7 +329,7 @@ def test_trajectory_and_omega_line(tmp_path):
 
 
 def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
-    import dsac.orbits as O
+    import dsac.analysis.orbits as O
 
     def broken(*a, **k):
         raise RuntimeError("synthetic failure")
@@ -379,10 +379,10 @@ def test_env_does_not_leak_into_results(monkeypatch):
 
 def test_code_tables_follow_the_analysis_layer():
     """The stored flag meanings are the analysis layer's own names (plus 'not_found')."""
-    from dsac import orbits, poincare
+    from dsac import analysis as AN
 
-    assert S.FIXED_POINT_CODES[:-1] == tuple(poincare.FIXED_POINT_STATUSES)
-    assert S.BOUNDARY_KINDS == tuple(poincare.BOUNDARY_KINDS)
+    assert S.FIXED_POINT_CODES[:-1] == tuple(AN.FIXED_POINT_STATUSES)
+    assert S.BOUNDARY_KINDS == tuple(AN.BOUNDARY_KINDS)
     sw = S.resolve_sweep(checked(tiny_config()), "m")
     regime = next(v for v in S.variables(sw, 2) if v.name == "regime")
-    assert regime.flags == tuple(orbits.REGIMES)
+    assert regime.flags == tuple(AN.REGIMES)

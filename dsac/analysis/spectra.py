@@ -24,7 +24,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy import signal as _signal
 
 from ..params import STATUSES
 from .fixed_points import attractor_start
@@ -39,6 +38,8 @@ def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
     refined by a parabola through the log-PSD at the peak bin and its neighbours. The DC bin
     (and anything below ``min_freq``, default one frequency bin) is ignored.
     """
+    from scipy.signal import find_peaks  # scipy.signal takes ~0.7 s to import: only when used
+
     f = np.asarray(freq, dtype=float)
     p = np.asarray(psd, dtype=float)
     if f.size < 3 or not np.any(p > 0):
@@ -49,7 +50,7 @@ def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
     top = float(np.max(p_work))
     if not top > 0:
         return []
-    idx, _props = _signal.find_peaks(p_work, height=rel_height * top)
+    idx, _props = find_peaks(p_work, height=rel_height * top)
     idx = sorted(idx, key=lambda i: -p_work[i])[: int(n)]
     out = []
     for i in idx:
@@ -71,6 +72,8 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     (2 pi in tau); ``freq`` comes out in units of the drive frequency. Default ``nperseg``: 32
     drive periods (resolution 1/32 of the drive frequency), or the whole signal if shorter.
     """
+    from scipy.signal import welch
+
     x = np.asarray(x, dtype=float)
     if x.size < 8:
         raise ValueError(f"signal has {x.size} samples; need at least 8")
@@ -80,7 +83,7 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
         nperseg = int(round(32 * drive_period / dt))
     nperseg = int(min(max(nperseg, 8), x.size))
     fs = drive_period / dt  # samples per drive period: freq comes out in drive units
-    freq, psd = _signal.welch(x, fs=fs, window="hamming", nperseg=nperseg, detrend="constant",
+    freq, psd = welch(x, fs=fs, window="hamming", nperseg=nperseg, detrend="constant",
                               scaling="density")
     return {"freq": freq, "psd": psd, "nperseg": nperseg,
             "peaks": find_peaks_in_spectrum(freq, psd, n_peaks, rel_height)}
