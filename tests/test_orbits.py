@@ -46,6 +46,39 @@ def test_regimes_contract():
     assert c.code == REGIMES.index(c.regime)
 
 
+def test_one_regime_table():
+    """Codes are the order (stored in data files); every regime has a label, colour, meaning."""
+    from dsac.analysis import regimes as RG
+
+    assert [r.code for r in RG.TABLE] == list(range(len(REGIMES)))
+    assert RG.REGIMES == tuple(r.name for r in RG.TABLE) == REGIMES
+    assert RG.REGIME_CODE == {name: i for i, name in enumerate(REGIMES)}
+    for table in (RG.REGIME_LABEL, RG.REGIME_COLOUR, RG.REGIME_MEANING):
+        assert tuple(table) == REGIMES and all(table.values())
+    assert all(c.startswith("#") and len(c) == 7 for c in RG.REGIME_COLOUR.values())
+    assert tuple(RG.CELL_REGIME_MEANING) == RG.CELL_REGIMES
+
+
+def test_analysis_reaches_the_kernels_only_through_the_model():
+    """No module of dsac.analysis imports dsac.kernels (or anything above the analysis)."""
+    import ast
+    import pathlib
+
+    import dsac.analysis
+
+    allowed = {"dsac.params"} | {f"dsac.analysis.{p.stem}" for p in
+                                 pathlib.Path(dsac.analysis.__file__).parent.glob("*.py")}
+    for path in pathlib.Path(dsac.analysis.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = "dsac" if node.level == 2 else "dsac.analysis"
+                name = f"{base}.{node.module}" if node.module else base
+                assert name in allowed, (path.name, name)
+            elif isinstance(node, ast.Import | ast.ImportFrom):
+                mods = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module]
+                assert not any(m.startswith("dsac") for m in mods), (path.name, mods)
+
+
 # --------------------------------------------------------------------------------------------
 # period detection
 # --------------------------------------------------------------------------------------------

@@ -19,16 +19,25 @@ import pytest
 
 from dsac import Model, Reading
 from dsac.analysis import (
+    CLASSIFY_P2_OFFSETS,
+    P2_OFFSETS,
     TABLE_I_GAIT,
     FixedPoint,
     attractor_start,
     continuation,
     default_guesses,
+    diff,
     find_fixed_points,
+    find_p1,
     fixed_point,
+    follow,
     iterate_map,
     jacobian,
+    least_stable_direction,
+    nudge,
     orbit_jacobians,
+    p2_near,
+    pad,
     power_map,
 )
 
@@ -287,3 +296,52 @@ def test_continuation_reports_a_lost_branch():
     assert len(ends) == 1 and ends[0]["kind"] == "lost"
     assert 1.10 < ends[0]["value"] < 1.12
     assert all(not p.ok for p in c.points[7:])  # from A = 1.12 on
+
+
+# --------------------------------------------------------------------------------------------
+# the shared helpers: pad, the least stable direction, the P1 and P2 searches, follow
+# --------------------------------------------------------------------------------------------
+def test_pad_and_diff():
+    paper, contact = Model(), Model(reading=Reading(release="contact"))
+    assert pad(contact, (0.1, 0.2)).tolist() == [0.1, 0.2, 0.0]
+    assert pad(contact, (0.1, 0.2, 0.3)).tolist() == [0.1, 0.2, 0.3]
+    assert pad(paper, (0.1, 0.2, 0.3)).tolist() == [0.1, 0.2]
+    d = diff(np.array([0.0, 0.0, 2 * math.pi - 1e-3]), np.array([0.0, 0.0, 1e-3]))
+    assert d[2] == pytest.approx(-2e-3, abs=1e-12)  # the phase wraps
+
+
+def test_least_stable_direction():
+    jac = np.array([[-1.2, 0.0], [0.0, 0.5]])
+    assert np.abs(least_stable_direction(jac)).tolist() == [1.0, 0.0]
+    assert np.abs(least_stable_direction(jac, 0.45)).tolist() == [0.0, 1.0]
+
+
+def test_nudge_and_p2_near(fp1, a103):
+    assert np.array_equal(nudge(fp1), fp1.z)  # stable: not moved
+    assert p2_near(a103, fp1) is None and p2_near(a103, None) is None
+    p1 = find_p1(a103)
+    assert p1 is not None and not p1.stable and p1.multipliers[0].real < -1.0
+    moved = nudge(p1, 1e-3)
+    assert np.linalg.norm(moved - p1.z) == pytest.approx(1e-3, rel=1e-9)
+    # the period-2 orbit lies 0.15 along the critical eigenvector: classify's wider offsets
+    # reach it, p2_near's default ones (the reproduction study's) do not
+    assert p2_near(a103, p1) is None
+    p2 = p2_near(a103, p1, CLASSIFY_P2_OFFSETS, max_iter=15)
+    assert p2 is not None and p2.period == 2 and p2.stable
+    assert min(np.max(np.abs(p - np.array(P2_POINT))) for p in p2.orbit) < 1e-6
+    assert P2_OFFSETS == CLASSIFY_P2_OFFSETS[:4]
+
+
+def test_find_p1_prefers_the_stable_climbing_gait(table1, fp1):
+    fp = find_p1(table1, [None, (-0.3874, 0.3713)])
+    assert fp.stable and np.max(np.abs(fp.z - fp1.z)) < 1e-9
+    # at A = 0.1 only the wide scan finds a period-1 point, and it descends
+    assert find_p1(table1.replace(A=0.1)) is None
+    low = find_p1(table1.replace(A=0.1), wide=True)
+    assert low.period == 1 and low.climb_per_leap < 0
+
+
+def test_follow_a_family(table1):
+    c = follow(lambda a: table1.replace(A=a), 0.95, 1.05, TABLE_I_GAIT, 4, 1e-3)
+    assert [b["kind"] for b in c.boundaries] == ["period_doubling"]
+    assert c.boundaries[0]["value"] == pytest.approx(1.0053, abs=2e-3)

@@ -25,9 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from ..params import STATUSES
 from .fixed_points import attractor_start
-from .maps import TWO_PI, iterate_map
+from .maps import TWO_PI, iterate_map, status_name
 
 
 def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
@@ -122,7 +121,7 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     if int(n_transient) > 0:
         states, _c, st, n_ok = iterate_map(model, z, int(n_transient))
         if n_ok < int(n_transient):
-            return _empty(STATUSES[st], TWO_PI / spp)
+            return _empty(status_name(st), TWO_PI / spp)
         z = states[-1]
     dt = TWO_PI / spp
     tau = float(z[2]) if z.size > 2 else 0.0
@@ -130,7 +129,7 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     n_done = len(tr["climb"])
     if n_done < int(n_leaps):
         _s, _c, st, _n = iterate_map(model, z, int(n_leaps))
-        status = STATUSES[st]
+        status = status_name(st)
     theta = np.asarray(tr["theta"], dtype=float)
     theta = theta[np.isfinite(theta)]
     if theta.size < 8:
