@@ -1,5 +1,5 @@
 """Forward orbits, period detection, Lyapunov exponents, climb rates and the classification
-(dsac.orbits), checked against Newton results and against plain forward iteration.
+(dsac.analysis.orbits, dsac.analysis.classify), checked against Newton results and against plain forward iteration.
 
 Hand-checked points (default reading, Table I unless stated):
 
@@ -17,17 +17,19 @@ import numpy as np
 import pytest
 
 from dsac import Model, Physical
-from dsac.orbits import (
+from dsac.analysis import (
     LYAP_ZERO,
     REGIMES,
     Classification,
+    attractor_start,
     classify,
     climb_rate,
     detect_period,
+    fixed_point,
+    iterate_map,
     lyapunov,
     orbit,
 )
-from dsac.poincare import attractor_start, fixed_point, iterate_map
 
 GAIT = (-0.3874482286639, 0.3713492566774)
 
@@ -42,6 +44,39 @@ def test_regimes_contract():
                            "quasi_periodic", "chaotic", "failed")
     c = classify(Model())
     assert c.code == REGIMES.index(c.regime)
+
+
+def test_one_regime_table():
+    """Codes are the order (stored in data files); every regime has a label, colour, meaning."""
+    from dsac.analysis import regimes as RG
+
+    assert [r.code for r in RG.TABLE] == list(range(len(REGIMES)))
+    assert RG.REGIMES == tuple(r.name for r in RG.TABLE) == REGIMES
+    assert RG.REGIME_CODE == {name: i for i, name in enumerate(REGIMES)}
+    for table in (RG.REGIME_LABEL, RG.REGIME_COLOUR, RG.REGIME_MEANING):
+        assert tuple(table) == REGIMES and all(table.values())
+    assert all(c.startswith("#") and len(c) == 7 for c in RG.REGIME_COLOUR.values())
+    assert tuple(RG.CELL_REGIME_MEANING) == RG.CELL_REGIMES
+
+
+def test_analysis_reaches_the_kernels_only_through_the_model():
+    """No module of dsac.analysis imports dsac.kernels (or anything above the analysis)."""
+    import ast
+    import pathlib
+
+    import dsac.analysis
+
+    allowed = {"dsac.params"} | {f"dsac.analysis.{p.stem}" for p in
+                                 pathlib.Path(dsac.analysis.__file__).parent.glob("*.py")}
+    for path in pathlib.Path(dsac.analysis.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = "dsac" if node.level == 2 else "dsac.analysis"
+                name = f"{base}.{node.module}" if node.module else base
+                assert name in allowed, (path.name, name)
+            elif isinstance(node, ast.Import | ast.ImportFrom):
+                mods = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module]
+                assert not any(m.startswith("dsac") for m in mods), (path.name, mods)
 
 
 # --------------------------------------------------------------------------------------------
@@ -149,7 +184,7 @@ def test_classify_table1(table1):
     assert np.max(np.abs(c.p1.z - np.array(GAIT))) < 1e-9
     assert c.lyapunov == pytest.approx(math.log(0.9299336), abs=1e-6)
     assert c.climb_rate == pytest.approx(0.7731746805, abs=1e-9)
-    assert "body_crosses_wall" in c.flags  # MODEL.md §7: the body swings past the wall
+    assert "body_crosses_wall" in c.flags  # docs/MODEL.md §7: the body swings past the wall
     # forward iteration agrees
     r = orbit(table1, GAIT + np.array([1e-3, 0.0]), n_maps=20, n_transient=400)
     assert np.max(np.abs(r["theta"] - c.p1.z[0])) < 1e-8

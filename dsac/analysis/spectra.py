@@ -21,15 +21,12 @@ subharmonic (see :func:`power_spectrum`).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
-from scipy import signal as _signal
 
-from . import poincare as PC
-
-TWO_PI = 2.0 * math.pi
+from .fixed_points import attractor_start
+from .maps import TWO_PI, iterate_map, status_name
 
 
 def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
@@ -40,6 +37,8 @@ def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
     refined by a parabola through the log-PSD at the peak bin and its neighbours. The DC bin
     (and anything below ``min_freq``, default one frequency bin) is ignored.
     """
+    from scipy.signal import find_peaks  # scipy.signal takes ~0.7 s to import: only when used
+
     f = np.asarray(freq, dtype=float)
     p = np.asarray(psd, dtype=float)
     if f.size < 3 or not np.any(p > 0):
@@ -50,7 +49,7 @@ def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
     top = float(np.max(p_work))
     if not top > 0:
         return []
-    idx, _props = _signal.find_peaks(p_work, height=rel_height * top)
+    idx, _props = find_peaks(p_work, height=rel_height * top)
     idx = sorted(idx, key=lambda i: -p_work[i])[: int(n)]
     out = []
     for i in idx:
@@ -72,6 +71,8 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     (2 pi in tau); ``freq`` comes out in units of the drive frequency. Default ``nperseg``: 32
     drive periods (resolution 1/32 of the drive frequency), or the whole signal if shorter.
     """
+    from scipy.signal import welch
+
     x = np.asarray(x, dtype=float)
     if x.size < 8:
         raise ValueError(f"signal has {x.size} samples; need at least 8")
@@ -81,7 +82,7 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
         nperseg = int(round(32 * drive_period / dt))
     nperseg = int(min(max(nperseg, 8), x.size))
     fs = drive_period / dt  # samples per drive period: freq comes out in drive units
-    freq, psd = _signal.welch(x, fs=fs, window="hamming", nperseg=nperseg, detrend="constant",
+    freq, psd = welch(x, fs=fs, window="hamming", nperseg=nperseg, detrend="constant",
                               scaling="density")
     return {"freq": freq, "psd": psd, "nperseg": nperseg,
             "peaks": find_peaks_in_spectrum(freq, psd, n_peaks, rel_height)}
@@ -91,9 +92,9 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
                    samples_per_drive_period: int = 64, nperseg: int | None = None,
                    n_peaks: int = 5, rel_height: float = 1e-3,
                    frame: str = "flipped") -> dict[str, Any]:
-    """PSD of the leg angle theta(t) on the attractor (MODEL.md §8).
+    """PSD of the leg angle theta(t) on the attractor (docs/MODEL.md §8).
 
-    ``frame="flipped"`` (default) analyses theta in the flipped frame of MODEL.md §5, the
+    ``frame="flipped"`` (default) analyses theta in the flipped frame of docs/MODEL.md §5, the
     paper's: every leap is right-to-left, theta jumps sign at each impact, a period-1 gait
     repeats every leap (line at the leap frequency, 2 in drive units) and a period-2 orbit of
     the map adds the half-frequency line at 1, period 4 the line at 1/2 (the paper's Figs. 5,
@@ -102,7 +103,7 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     no subharmonic; the first subharmonic (1/2) appears only at period 4.
 
     From ``z0`` (default: the period-1 point, nudged off it when unstable, see
-    :func:`dsac.poincare.attractor_start`), ``n_transient`` leaps are dropped, then
+    :func:`dsac.analysis.fixed_points.attractor_start`), ``n_transient`` leaps are dropped, then
     ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
     Returns ``freq`` (drive-frequency units), ``psd``, ``peaks`` (strongest first), ``theta``
     (the sampled signal), ``t`` (tau), ``dt``, ``n_leaps`` (sampled; fewer if the orbit ended),
@@ -115,22 +116,20 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
         raise ValueError(f"frame = {frame!r}: choose 'flipped' or 'real'")
     if int(n_leaps) < 2:
         raise ValueError(f"n_leaps = {n_leaps} must be >= 2")
-    from .params import STATUSES
-
-    z, _p1 = PC.attractor_start(model, z0)
+    z, _p1 = attractor_start(model, z0)
     status = "ok"
     if int(n_transient) > 0:
-        states, _c, st, n_ok = PC.iterate_map(model, z, int(n_transient))
+        states, _c, st, n_ok = iterate_map(model, z, int(n_transient))
         if n_ok < int(n_transient):
-            return _empty(STATUSES[st], TWO_PI / spp)
+            return _empty(status_name(st), TWO_PI / spp)
         z = states[-1]
     dt = TWO_PI / spp
     tau = float(z[2]) if z.size > 2 else 0.0
     tr = model.trajectory(float(z[0]), float(z[1]), tau, int(n_leaps), dt=dt, frame=frame)
     n_done = len(tr["climb"])
     if n_done < int(n_leaps):
-        _s, _c, st, _n = PC.iterate_map(model, z, int(n_leaps))
-        status = STATUSES[st]
+        _s, _c, st, _n = iterate_map(model, z, int(n_leaps))
+        status = status_name(st)
     theta = np.asarray(tr["theta"], dtype=float)
     theta = theta[np.isfinite(theta)]
     if theta.size < 8:
