@@ -211,7 +211,7 @@ def _orbit_parser(sub) -> None:
 # classify
 # --------------------------------------------------------------------------------------------
 def cmd_classify(a: argparse.Namespace) -> int:
-    from .analysis.classify import classify
+    from .analysis.classification import classify
 
     model = cli.model_from_args(a)
     c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period)
@@ -248,7 +248,7 @@ def _classify_parser(sub) -> None:
 # continue
 # --------------------------------------------------------------------------------------------
 def cmd_continue(a: argparse.Namespace) -> int:
-    from .analysis.continuation import continuation
+    from .analysis.bifurcations import continuation
 
     model = cli.model_from_args(a)
     guess = _guess_for(model, a.guess)

@@ -51,7 +51,7 @@ from typing import Any
 
 import numpy as np
 
-from .analysis.continuation import BOUNDARY_KINDS as _PC_KINDS
+from .analysis.bifurcations import BOUNDARY_KINDS as _PC_KINDS
 from .analysis.fixed_points import FIXED_POINT_STATUSES as _PC_STATUSES
 from .params import (
     FLAGS,
@@ -723,7 +723,7 @@ def _code(names: Sequence[str], name: str, other: str | None = None) -> int:
 
 
 def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .analysis.classify import classify
+    from .analysis.classification import classify
     from .analysis.regimes import REGIMES
 
     c = classify(model, n_transient=cfg["n_transient"], n_keep=cfg["n_keep"],
@@ -902,7 +902,7 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any], n_samples:
 
 
 def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    from .analysis.continuation import continuation
+    from .analysis.bifurcations import continuation
 
     c = continuation(model, cfg["param"], cfg["start"], cfg["stop"], int(cfg["n_steps"]),
                      tol=float(cfg["tol"]), period=int(cfg["period"]))

@@ -1,5 +1,5 @@
 """Forward orbits, period detection, Lyapunov exponents, climb rates and the classification
-(dsac.analysis.orbits, dsac.analysis.classify), checked against Newton results and against plain forward iteration.
+(dsac.analysis.orbits, dsac.analysis.classification), checked against Newton results and against plain forward iteration.
 
 Hand-checked points (default reading, Table I unless stated):
 

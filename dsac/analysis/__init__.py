@@ -6,19 +6,18 @@ Modules, each importing only those before it:
 * :mod:`.maps`         -- the map as arrays: pad, diff (phase wrapped), P^k, k leaps at once
 * :mod:`.jacobians`    -- finite-difference Jacobians, the least stable direction
 * :mod:`.fixed_points` -- Newton on z - P^k(z), starting guesses, the period-1 and period-2 searches
-* :mod:`.continuation` -- follow a fixed point along a parameter, locate stability boundaries
+* :mod:`.bifurcations` -- continuation: follow a fixed point along a parameter, locate where it
+  changes stability (period doubling, fold, Neimark-Sacker) or ends
 * :mod:`.orbits`       -- forward orbits, period detection, Lyapunov exponents, climb rates
 * :mod:`.regimes`      -- THE table of regimes (name, code, label, colour, meaning)
-* :mod:`.classify`     -- the regime of a parameter point
+* :mod:`.classification` -- the regime of a parameter point
 * :mod:`.spectra`      -- Welch spectra of the leg angle on the attractor
 
 The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, ``leap``).
-The package attributes ``classify`` and ``continuation`` are the functions; import from the
-modules by ``from dsac.analysis.classify import ...``.
 """
 
-from .classify import CLASSIFY_P2_OFFSETS, LYAP_ZERO, Classification, cell_regime, classify
-from .continuation import BOUNDARY_KINDS, NONSMOOTH_JUMP, Continuation, continuation, follow
+from .bifurcations import BOUNDARY_KINDS, NONSMOOTH_JUMP, Continuation, continuation, follow
+from .classification import CLASSIFY_P2_OFFSETS, LYAP_ZERO, Classification, cell_regime, classify
 from .fixed_points import (
     FIXED_POINT_STATUSES,
     P2_OFFSETS,

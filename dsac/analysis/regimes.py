@@ -66,7 +66,7 @@ REGIME_MEANING: dict[str, str] = {r.name: r.meaning for r in TABLE}
 REGIME_LABEL: dict[str, str] = {r.name: r.label for r in TABLE}
 REGIME_COLOUR: dict[str, str] = {r.name: r.colour for r in TABLE}
 
-#: the coarser verdicts of :func:`dsac.analysis.classify.cell_regime` (the reproduction
+#: the coarser verdicts of :func:`dsac.analysis.classification.cell_regime` (the reproduction
 #: study's (A, omega) maps store these codes)
 CELL_REGIMES: tuple[str, ...] = ("no_fp", "stable_p1", "p2", "unstable")
 CELL_REGIME_MEANING: dict[str, str] = {
