@@ -36,21 +36,27 @@ cell whose analysis failed holds fill values (``status`` tells).
 from __future__ import annotations
 
 import copy
-import glob
 import hashlib
 import json
 import math
 import os
-import socket
-import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .io import (  # noqa: F401 - re-exported until the package split
+    CHECKSUM_ATTR,
+    Tee,
+    UnreadableFileError,
+    content_checksum,
+    encoding_for,
+    read_dataset,
+    remove_stale_temporaries,
+    write_dataset,
+)
 from .params import (
     FLAGS,
     MODEL_PARAMS,
@@ -98,10 +104,6 @@ class ConfigError(ValueError):
 
 class MergeError(RuntimeError):
     """Shards that cannot be merged: a missing or duplicated cell, or disagreeing metadata."""
-
-
-class UnreadableFileError(OSError):
-    """A results file that cannot be read (truncated, corrupted, not NetCDF): one line naming it."""
 
 
 #: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
@@ -1087,167 +1089,6 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
 
 
 # ============================================================================================
-# NetCDF I/O
-# ============================================================================================
-def encoding_for(ds) -> dict[str, dict[str, Any]]:
-    """zlib-compressed encoding; fill values declared (NaN for floats, -1 for codes); a
-    Fletcher-32 checksum on every variable, coordinates included, so that a flipped bit is a
-    read error (:class:`UnreadableFileError`), never a silently wrong number."""
-    enc: dict[str, dict[str, Any]] = {}
-    for name, v in ds.data_vars.items():
-        e: dict[str, Any] = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
-        v.attrs.pop("_FillValue", None)  # a file opened with mask_and_scale=False carries it
-        e["_FillValue"] = np.nan if v.dtype.kind == "f" else np.array(-1, dtype=v.dtype)
-        enc[name] = e
-    for name in ds.coords:
-        enc[name] = {"_FillValue": None, "fletcher32": True}
-    return enc
-
-
-def _temporary_name(path: Path) -> Path:
-    """``.<name>.<host>.<pid>.tmp`` beside ``path``: unique per writer, never a final name."""
-    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
-
-
-def _fsync(path: Path) -> None:
-    """Flush a file's (or a directory's entries') data to disk, where the filesystem can."""
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:  # e.g. a directory on a filesystem that does not sync directories
-        pass
-    finally:
-        os.close(fd)
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except OSError:  # e.g. PermissionError: it exists, under another user
-        return True
-    return True
-
-
-def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
-    """Delete the temporaries of ``path`` left by writers on this host that no longer run
-    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
-    path = Path(path)
-    prefix = f".{path.name}.{socket.gethostname()}."
-    gone = []
-    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
-        pid = tmp.name[len(prefix):-len(".tmp")] if tmp.name.startswith(prefix) else ""
-        if not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
-            continue
-        try:
-            tmp.unlink()
-            gone.append(tmp)
-        except FileNotFoundError:  # removed meanwhile by another cleaner
-            pass
-    return gone
-
-
-#: global attribute holding :func:`content_checksum` of a file written by :func:`write_dataset`
-CHECKSUM_ATTR = "dsac_checksum"
-
-
-def _plain(v: Any) -> Any:
-    """An attribute value as plain JSON-able Python (numpy scalars and arrays unwrapped)."""
-    if isinstance(v, np.ndarray):
-        return [_plain(x) for x in v.tolist()]
-    if isinstance(v, np.generic):
-        return v.item()
-    if isinstance(v, list | tuple):
-        return [_plain(x) for x in v]
-    if isinstance(v, bytes):
-        return v.decode("utf-8", "replace")
-    return v
-
-
-def content_checksum(ds) -> str:
-    """SHA-256 of a Dataset's contents: every variable's name, dims, shape, dtype, attributes
-    and values, and the global attributes (but this checksum's own).
-
-    Fletcher-32 guards each chunk, but not HDF5's chunk index: one flipped bit there can change
-    a number silently (found by the reliability tests), so :func:`write_dataset` stores this
-    and :func:`read_dataset` compares it.
-    """
-    h = hashlib.sha256()
-
-    def put(obj: Any) -> None:
-        h.update(json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str).encode())
-        h.update(b"\0")
-
-    put({str(k): _plain(v) for k, v in ds.attrs.items() if k != CHECKSUM_ATTR})
-    for name in sorted(map(str, ds.variables)):
-        var = ds.variables[name]
-        a = np.asarray(var.values)
-        text = a.dtype.kind in "OUS"
-        put([name, list(map(str, var.dims)), list(a.shape), "text" if text else a.dtype.str,
-             {str(k): _plain(v) for k, v in var.attrs.items() if k != "_FillValue"}])
-        if text:
-            h.update("\0".join(map(str, a.ravel().tolist())).encode())
-        else:
-            h.update(np.ascontiguousarray(a).tobytes())
-    return "sha256:" + h.hexdigest()
-
-
-def write_dataset(ds, path: str | os.PathLike) -> Path:
-    """Write ``ds`` as NetCDF4 (zlib, checksums) to a temporary name beside ``path``, then
-    ``os.replace``: a file under its final name is always complete. Temporaries of ``path``
-    left by a killed writer on this host are removed first. The global attribute
-    ``dsac_checksum`` (:func:`content_checksum`) lets :func:`read_dataset` verify the file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale_temporaries(path)
-    tmp = _temporary_name(path)
-    ds = ds.copy(deep=False)
-    encoding = encoding_for(ds)
-    ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}
-    ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
-        _fsync(tmp)  # the bytes reach the disk before the name does (a crash, not only a kill)
-        os.replace(tmp, path)
-        _fsync(path.parent)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
-
-
-def read_dataset(path: str | os.PathLike):
-    """Open one NetCDF file written by :func:`write_dataset`, loaded into memory, codes kept as
-    integers (``mask_and_scale=False``). A missing, truncated, corrupted (Fletcher-32 or the
-    ``dsac_checksum`` attribute disagree) or non-NetCDF file raises
-    :class:`UnreadableFileError` with one line naming it. The checksum attribute is verified
-    and dropped (the returned Dataset may be changed; :func:`write_dataset` writes a new one).
-    """
-    import xarray as xr
-
-    p = Path(path)
-    if not p.is_file():
-        raise UnreadableFileError(f"{p}: no such file" if not p.exists() else f"{p}: not a file")
-    try:
-        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
-            ds = f.load()
-    except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
-        why = getattr(e, "strerror", None) or str(e) or type(e).__name__
-        why = " ".join(str(why).split())[:200]
-        raise UnreadableFileError(f"{p}: not a readable NetCDF file, truncated or corrupted "
-                                  f"({why}); delete it and rerun to recompute it") from None
-    stored = ds.attrs.pop(CHECKSUM_ATTR, None)
-    if stored is not None and str(stored) != content_checksum(ds):
-        raise UnreadableFileError(f"{p}: contents differ from the checksum written with them, "
-                                  "truncated or corrupted; delete it and rerun to recompute it")
-    return ds
-
-
-# ============================================================================================
 # merge
 # ============================================================================================
 #: global attributes every shard must agree on (with each other and with the expected sweep)
@@ -1353,28 +1194,6 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     merged.attrs["shard_count"] = len(parts)
     merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
     return merged
-
-
-# ============================================================================================
-# workflow glue helpers (used by workflow/scripts, kept here so scripts stay thin)
-# ============================================================================================
-class Tee:
-    """Write log lines to a file (and optionally stderr); a callable for :func:`run_shard`."""
-
-    def __init__(self, path: str | os.PathLike | None = None, echo: bool = False) -> None:
-        self.f = open(path, "w") if path else None  # noqa: SIM115 - closed in close()
-        self.echo = echo
-
-    def __call__(self, line: str) -> None:
-        if self.f:
-            self.f.write(line + "\n")
-            self.f.flush()
-        if self.echo or not self.f:
-            print(line, file=sys.stderr)
-
-    def close(self) -> None:
-        if self.f:
-            self.f.close()
 
 
 __all__ = ["ConfigError", "MergeError", "check_config", "resolve_sweep", "grid_coords",

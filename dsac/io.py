@@ -1,0 +1,312 @@
+"""Files: atomic writes, NetCDF write/read with checksums, opening results, the job-log tee.
+
+Every writer of the package goes through :func:`atomic_path`: it yields a temporary name beside
+the target, and only a complete file is renamed to the final name (a killed job leaves a
+temporary, never half a file under the final name). Temporaries are named
+``.<name>.<host>.<pid>.tmp``; those of writers on this host that no longer run are removed
+(:func:`remove_stale_temporaries`) when the file is written again.
+
+* :func:`write_dataset` writes NetCDF4 (zlib, Fletcher-32 checksums on every variable, and the
+  global attribute ``dsac_checksum``, a SHA-256 of the contents, :func:`content_checksum`).
+* :func:`read_dataset` opens one file; a truncated or corrupted one is an
+  :class:`UnreadableFileError` naming it (one line), never a NetCDF/HDF5 traceback.
+* :func:`open_results` opens a merged sweep file (``results/sweeps/<sweep>.nc``) for a user:
+
+  >>> ds = open_results("results/sweeps/stability_map.nc")        # doctest: +SKIP
+  >>> ds.A.where((ds.stable == 1) & (ds.A > 0.7), drop=True)        # doctest: +SKIP
+
+  It adds, for convenience, ``multipliers`` / ``multipliers_p2`` (complex,
+  from the stored ``*_re`` / ``*_im`` pairs) and ``regime_name`` (``status_name``, ...): the
+  flag meaning of each integer code, so ``ds.where(ds.regime_name == "stable_p1")`` reads as it
+  says. Codes stay small integers in the file (``flag_values`` / ``flag_meanings``);
+  :func:`code` turns a meaning into its value: ``ds.regime == code(ds.regime, "stable_p1")``.
+  A directory of shards is merged by :func:`dsac.study.open_shards` (the merge is the sweep's
+  business, not this module's).
+* :class:`Tee`: the log of a workflow job, to its log file and optionally stderr.
+
+This module knows nothing of sweeps or models (it imports only numpy, and xarray when used).
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import json
+import os
+import socket
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+class UnreadableFileError(OSError):
+    """A results file that cannot be read (truncated, corrupted, not NetCDF): one line naming it."""
+
+
+# ============================================================================================
+# atomic writes
+# ============================================================================================
+def _temporary_name(path: Path) -> Path:
+    """``.<name>.<host>.<pid>.tmp`` beside ``path``: unique per writer, never a final name."""
+    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
+
+
+def _fsync(path: Path) -> None:
+    """Flush a file's (or a directory's entries') data to disk, where the filesystem can."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:  # e.g. a directory on a filesystem that does not sync directories
+        pass
+    finally:
+        os.close(fd)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # e.g. PermissionError: it exists, under another user
+        return True
+    return True
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Delete the temporaries of ``path`` left by writers on this host that no longer run
+    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
+    path = Path(path)
+    prefix = f".{path.name}.{socket.gethostname()}."
+    gone = []
+    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        pid = tmp.name[len(prefix):-len(".tmp")] if tmp.name.startswith(prefix) else ""
+        if not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
+            continue
+        try:
+            tmp.unlink()
+            gone.append(tmp)
+        except FileNotFoundError:  # removed meanwhile by another cleaner
+            pass
+    return gone
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; write the file there. On success it is synced
+    and renamed over ``path`` (a file under its final name is always complete); on an error it
+    is removed. The parent directory is created; stale temporaries of ``path`` are removed.
+
+    The temporary name ends in ``.tmp``: writers that infer the format from the suffix must be
+    told it (``savefig(tmp, format="png")``, ``Image.save(tmp, format="GIF")``).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)
+    tmp = _temporary_name(path)
+    try:
+        yield tmp
+        _fsync(tmp)  # the bytes reach the disk before the name does (a crash, not only a kill)
+        os.replace(tmp, path)
+        _fsync(path.parent)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+# ============================================================================================
+# NetCDF
+# ============================================================================================
+def encoding_for(ds) -> dict[str, dict[str, Any]]:
+    """zlib-compressed encoding; fill values declared (NaN for floats, -1 for codes); a
+    Fletcher-32 checksum on every variable, coordinates included, so that a flipped bit is a
+    read error (:class:`UnreadableFileError`), never a silently wrong number."""
+    enc: dict[str, dict[str, Any]] = {}
+    for name, v in ds.data_vars.items():
+        e: dict[str, Any] = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
+        v.attrs.pop("_FillValue", None)  # a file opened with mask_and_scale=False carries it
+        e["_FillValue"] = np.nan if v.dtype.kind == "f" else np.array(-1, dtype=v.dtype)
+        enc[name] = e
+    for name in ds.coords:
+        enc[name] = {"_FillValue": None, "fletcher32": True}
+    return enc
+
+
+#: global attribute holding :func:`content_checksum` of a file written by :func:`write_dataset`
+CHECKSUM_ATTR = "dsac_checksum"
+
+
+def _plain(v: Any) -> Any:
+    """An attribute value as plain JSON-able Python (numpy scalars and arrays unwrapped)."""
+    if isinstance(v, np.ndarray):
+        return [_plain(x) for x in v.tolist()]
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, list | tuple):
+        return [_plain(x) for x in v]
+    if isinstance(v, bytes):
+        return v.decode("utf-8", "replace")
+    return v
+
+
+def content_checksum(ds) -> str:
+    """SHA-256 of a Dataset's contents: every variable's name, dims, shape, dtype, attributes
+    and values, and the global attributes (but this checksum's own).
+
+    Fletcher-32 guards each chunk, but not HDF5's chunk index: one flipped bit there can change
+    a number silently (found by the reliability tests), so :func:`write_dataset` stores this
+    and :func:`read_dataset` compares it.
+    """
+    h = hashlib.sha256()
+
+    def put(obj: Any) -> None:
+        h.update(json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str).encode())
+        h.update(b"\0")
+
+    put({str(k): _plain(v) for k, v in ds.attrs.items() if k != CHECKSUM_ATTR})
+    for name in sorted(map(str, ds.variables)):
+        var = ds.variables[name]
+        a = np.asarray(var.values)
+        text = a.dtype.kind in "OUS"
+        put([name, list(map(str, var.dims)), list(a.shape), "text" if text else a.dtype.str,
+             {str(k): _plain(v) for k, v in var.attrs.items() if k != "_FillValue"}])
+        if text:
+            h.update("\0".join(map(str, a.ravel().tolist())).encode())
+        else:
+            h.update(np.ascontiguousarray(a).tobytes())
+    return "sha256:" + h.hexdigest()
+
+
+def write_dataset(ds, path: str | os.PathLike) -> Path:
+    """Write ``ds`` as NetCDF4 (zlib, checksums) through :func:`atomic_path`: a file under its
+    final name is always complete. The global attribute ``dsac_checksum``
+    (:func:`content_checksum`) lets :func:`read_dataset` verify the file."""
+    path = Path(path)
+    ds = ds.copy(deep=False)
+    encoding = encoding_for(ds)
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}
+    ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    return path
+
+
+def read_dataset(path: str | os.PathLike):
+    """Open one NetCDF file written by :func:`write_dataset`, loaded into memory, codes kept as
+    integers (``mask_and_scale=False``). A missing, truncated, corrupted (Fletcher-32 or the
+    ``dsac_checksum`` attribute disagree) or non-NetCDF file raises
+    :class:`UnreadableFileError` with one line naming it. The checksum attribute is verified
+    and dropped (the returned Dataset may be changed; :func:`write_dataset` writes a new one).
+    """
+    import xarray as xr
+
+    p = Path(path)
+    if not p.is_file():
+        raise UnreadableFileError(f"{p}: no such file" if not p.exists() else f"{p}: not a file")
+    try:
+        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
+            ds = f.load()
+    except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
+        why = getattr(e, "strerror", None) or str(e) or type(e).__name__
+        why = " ".join(str(why).split())[:200]
+        raise UnreadableFileError(f"{p}: not a readable NetCDF file, truncated or corrupted "
+                                  f"({why}); delete it and rerun to recompute it") from None
+    stored = ds.attrs.pop(CHECKSUM_ATTR, None)
+    if stored is not None and str(stored) != content_checksum(ds):
+        raise UnreadableFileError(f"{p}: contents differ from the checksum written with them, "
+                                  "truncated or corrupted; delete it and rerun to recompute it")
+    return ds
+
+
+# ============================================================================================
+# opening results for a user: codes by meaning
+# ============================================================================================
+def code(da, meaning: str) -> int:
+    """The integer value of ``meaning`` in a flag variable's ``flag_meanings``."""
+    meanings = str(da.attrs.get("flag_meanings", "")).split()
+    if meaning not in meanings:
+        raise KeyError(f"{meaning!r} is not a flag of {da.name!r}; allowed: {', '.join(meanings)}")
+    values = da.attrs.get("flag_values", np.arange(len(meanings)))
+    return int(np.asarray(values).ravel()[meanings.index(meaning)])
+
+
+def meanings(da) -> np.ndarray:
+    """A string array of the flag meaning of each code in ``da`` ("" for fill values)."""
+    names = str(da.attrs.get("flag_meanings", "")).split()
+    values = np.asarray(da.attrs.get("flag_values", np.arange(len(names)))).ravel()
+    lut = {int(v): n for v, n in zip(values, names, strict=False)}
+    vals = np.asarray(da.values)
+    out = np.full(vals.shape, "", dtype=object)
+    for v, n in lut.items():
+        out[vals == v] = n
+    return out.astype(str)
+
+
+def _decorate(ds) -> Any:
+    """Add the complex ``multipliers`` / ``multipliers_p2`` and a ``<code>_name`` string
+    variable for every code variable (in place; returns ``ds``)."""
+    for base in ("multipliers", "multipliers_p2"):
+        re_, im_ = f"{base}_re", f"{base}_im"
+        if re_ in ds and im_ in ds:
+            ds[base] = ds[re_] + 1j * ds[im_]
+            ds[base].attrs = {"units": "1", "long_name": ds[re_].attrs.get("long_name", base)
+                              .replace("real part of the ", "")}
+    for name in list(ds.data_vars):
+        da = ds[name]
+        if "flag_values" in da.attrs and "flag_meanings" in da.attrs:
+            ds[f"{name}_name"] = (da.dims, meanings(da),
+                                  {"long_name": f"{da.attrs.get('long_name', name)} (meaning)"})
+    return ds
+
+
+def open_results(path: str | os.PathLike, decorate: bool = True):
+    """Open a results file (a merged sweep) as an ``xarray.Dataset`` loaded into memory, codes
+    as integers (fill -1; floats use NaN). ``decorate`` adds the complex ``multipliers`` and the
+    ``*_name`` string variables.
+
+    A truncated or corrupted file raises :class:`UnreadableFileError` (an ``OSError``) with one
+    line naming it; a directory (of shards) an ``IsADirectoryError`` naming
+    :func:`dsac.study.open_shards`, which merges it with the workflow's checks.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise IsADirectoryError(f"{p}: a directory; open a directory of shards with "
+                                "dsac.study.open_shards (it merges them with the workflow's checks)")
+    if not p.exists():
+        raise FileNotFoundError(f"{p}: no such results file (run `make paper` first?)")
+    ds = read_dataset(p)
+    return _decorate(ds) if decorate else ds
+
+
+# ============================================================================================
+# the job log
+# ============================================================================================
+class Tee:
+    """Write log lines to a file (and optionally stderr); a callable for
+    :func:`dsac.study.run_shard`'s ``log``."""
+
+    def __init__(self, path: str | os.PathLike | None = None, echo: bool = False) -> None:
+        self.f = open(path, "w") if path else None  # noqa: SIM115 - closed in close()
+        self.echo = echo
+
+    def __call__(self, line: str) -> None:
+        if self.f:
+            self.f.write(line + "\n")
+            self.f.flush()
+        if self.echo or not self.f:
+            print(line, file=sys.stderr)
+
+    def close(self) -> None:
+        if self.f:
+            self.f.close()
+
+
+__all__ = ["atomic_path", "remove_stale_temporaries", "write_dataset", "read_dataset",
+           "encoding_for", "content_checksum", "CHECKSUM_ATTR", "UnreadableFileError",
+           "open_results", "code", "meanings", "Tee"]
