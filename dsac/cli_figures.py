@@ -26,7 +26,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
     folder = Path(a.out).parent
     if not folder.is_dir():
         raise cli.UsageError(f"dsac animate: --out = {a.out!r}: no directory {str(folder)!r}")
-    from .animate import animate_model
+    from .plots.animate import animate_model
 
     try:
         info = animate_model(model, a.out, n_leaps=a.leaps, n_transient=a.transient, fps=a.fps,

@@ -1350,7 +1350,7 @@ def maps_from_config(cfg: dict | None = None, progress=None):
 # ============================================================================================
 def save_figure(fig, png=None, pdf=None) -> None:
     """:func:`dsac.figures.save` inside the paper style (so PNGs get its 200 dpi), then close."""
-    from .figures import paper_style, save
+    from .plots.style import paper_style, save
 
     with paper_style() as plt:
         save(fig, png, pdf)
@@ -1407,7 +1407,7 @@ def fig_readings(rows: list[dict]):
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from .figures import PAGE, paper_style
+    from .plots.style import PAGE, paper_style
 
     setups = list(dict.fromkeys(r["setup"] for r in rows))
     by = {(r["setup"], r["claim"]): r for r in rows}
@@ -1456,7 +1456,8 @@ def fig_basin(ds):
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
-    from .figures import PAGE, POINCARE, THETA, THETA_DOT, _edges, paper_style
+    from .plots.style import PAGE, POINCARE, THETA, THETA_DOT, paper_style
+    from .plots.style import edges as _edges
 
     names = list(BASIN_OUTCOMES)
     cmap = ListedColormap([BASIN_COLOURS[n] for n in names])
@@ -1499,7 +1500,8 @@ def fig_friction(ds, vmin: float = 0.5, vmax: float = 20.0):
     clipped to [vmin, vmax]); red crosses: stable gaits whose wall would have to pull."""
     from matplotlib.colors import LogNorm
 
-    from .figures import COL, OMEGA, _edges, paper_style
+    from .plots.style import COL, OMEGA, paper_style
+    from .plots.style import edges as _edges
 
     f = ds.friction_demand.transpose("A", "omega").values
     w, A = ds.omega.values, ds.A.values
@@ -1548,7 +1550,8 @@ def fig_contact(ds):
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
-    from .figures import COL, OMEGA, _edges, paper_style
+    from .plots.style import COL, OMEGA, paper_style
+    from .plots.style import edges as _edges
 
     names = list(CONTACT_VERDICTS)
     v = ds.contact_vs_paper.transpose("A", "omega").values

@@ -1,5 +1,5 @@
-"""dsac.figures, dsac.animate and `dsac animate`: every registered figure draws from small
-datasets computed in-process (the workflow test draws them through Snakemake)."""
+"""dsac.plots (paper figures, style, animation) and `dsac animate`: every registered figure
+draws from small datasets computed in-process (the workflow test draws them through Snakemake)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 import yaml
 
-from dsac import figures as F
 from dsac import sweep as S
+from dsac.plots import paper as F
+from dsac.plots import style
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -65,8 +66,8 @@ def test_each_figure_writes_png_and_pdf(fid, config, datasets, tmp_path):
 
 
 def test_axes_are_labelled_with_units(config, datasets):
-    plt = F._plt()
-    with F.paper_style():
+    plt = style.pyplot()
+    with style.paper_style():
         for fid in ("fig3_stability_map", "fig4_bifurcation_omega", "fig7_climb_rate",
                     "fig12_time_series"):
             fig = config["figures"][fid]
@@ -90,7 +91,7 @@ def test_stability_map_marks_the_regions(config, datasets):
 
 
 def test_save_never_leaves_a_half_written_file(tmp_path, monkeypatch):
-    plt = F._plt()
+    plt = style.pyplot()
     fig = plt.figure()
     target = tmp_path / "x.png"
 
@@ -100,7 +101,7 @@ def test_save_never_leaves_a_half_written_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr(type(fig), "savefig", broken)
     with pytest.raises(RuntimeError):
-        F.save(fig, png=target)
+        style.save(fig, png=target)
     assert list(tmp_path.iterdir()) == []
     plt.close(fig)
 
@@ -136,10 +137,64 @@ def test_dsac_animate_bad_arguments_are_one_line(argv, capsys):
     assert err and "\n" not in err and "Traceback" not in err
 
 
-def test_animate_config_uses_table_i(tmp_path):
-    from dsac.animate import animate_config
+def _animate_climb_script():
+    """The workflow script's functions (its Snakemake part runs only under Snakemake)."""
+    import runpy
 
+    return runpy.run_path(str(ROOT / "workflow" / "scripts" / "animate_climb.py"))
+
+
+def test_animate_config_uses_table_i(tmp_path):
+    animate_config = _animate_climb_script()["animate_config"]
     info = animate_config({"params": {"A": 0.8, "gamma": 0.03486}},
                           {"n_leaps": 1, "n_transient": 10, "frames_per_leap": 3, "dpi": 25},
                           tmp_path / "a.gif")
     assert info["frames"] >= 3 and info["climb"] > 0.5  # the Table I gait climbs ~0.77 d_wall/leap
+
+
+def test_animate_climb_script_under_snakemake(tmp_path, monkeypatch):
+    """The rule's script as Snakemake runs it: the GIF and a log line, nothing else."""
+    import runpy
+    import sys
+    from types import SimpleNamespace
+
+    monkeypatch.setattr(sys, "stderr", sys.stderr)  # the script points it at its log
+    gif, log = tmp_path / "climb.gif", tmp_path / "animate.log"
+    smk = SimpleNamespace(
+        params=SimpleNamespace(model={"params": {"A": 0.8}, "release": "paper"},
+                               animation={"n_leaps": 1, "n_transient": 5, "frames_per_leap": 2,
+                                          "dpi": 20}),
+        output=[str(gif)], log=[str(log)])
+    runpy.run_path(str(ROOT / "workflow" / "scripts" / "animate_climb.py"),
+                   init_globals={"snakemake": smk})
+    assert gif.read_bytes()[:3] == b"GIF"
+    assert f"wrote {gif}" in log.read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["animate.log", "climb.gif"]
+
+
+def test_gif_never_leaves_a_half_written_file(tmp_path, monkeypatch):
+    from PIL import Image
+
+    from dsac import Model, Params
+    from dsac.plots.animate import frames, render_gif
+
+    tr = frames(Model(Params(A=0.8)), n_leaps=1, n_transient=5, frames_per_leap=2)
+
+    def broken(self, fp, *args, **kw):
+        Path(fp).write_bytes(b"half")
+        raise RuntimeError("encoder died")
+
+    monkeypatch.setattr(Image.Image, "save", broken)
+    with pytest.raises(RuntimeError):
+        render_gif(tr, tmp_path / "x.gif", dpi=20)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_figures_use_the_one_regime_table():
+    """Colours and legend labels come from dsac.analysis.regimes, not a copy."""
+    from dsac.analysis import regimes
+    from dsac.plots import panels
+
+    assert F.REGIME_COLOUR is regimes.REGIME_COLOUR and F.REGIME_LABEL is regimes.REGIME_LABEL
+    assert panels.REGIME_LABEL is regimes.REGIME_LABEL
+    assert not hasattr(F, "REGIME_COLOURS") and not hasattr(F, "REGIME_LABELS")

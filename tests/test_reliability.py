@@ -187,7 +187,7 @@ BAD_CONFIGS = [
 
 @pytest.fixture(scope="module")
 def figure_names():
-    from dsac.figures import FIGURES
+    from dsac.plots.paper import FIGURES
 
     return FIGURES
 

@@ -135,7 +135,7 @@ def test_resolve_merges_model_defaults_and_overrides():
     ],
 )
 def test_bad_config_is_one_line_naming_key_value_allowed(patch, needle):
-    from dsac.figures import FIGURES
+    from dsac.plots.paper import FIGURES
 
     cfg = tiny_config()
     patch(cfg)
@@ -189,7 +189,7 @@ def test_schema_defaults_match_the_parameter_table():
 
 
 def test_the_shipped_configs_are_valid():
-    from dsac.figures import FIGURES
+    from dsac.plots.paper import FIGURES
 
     for path in (ROOT / "config" / "config.yaml", ROOT / ".test" / "config" / "config.yaml"):
         cfg = S.check_config(yaml.safe_load(path.read_text()), SCHEMA, FIGURES)
@@ -346,7 +346,7 @@ def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
 
 def test_peak_memory_of_the_default_shards_is_estimated_small():
     """The largest shard of the shipped config holds a few MB of data (job RSS << 1 GiB)."""
-    from dsac.figures import FIGURES
+    from dsac.plots.paper import FIGURES
 
     cfg = S.check_config(yaml.safe_load((ROOT / "config" / "config.yaml").read_text()), SCHEMA,
                          FIGURES)

@@ -64,7 +64,7 @@ def test_config():
 
 
 def test_merged_datasets_have_the_grid_dims_and_attributes(run, test_config):
-    from dsac.figures import FIGURES
+    from dsac.plots.paper import FIGURES
 
     cfg = S.check_config(copy.deepcopy(test_config), ROOT / "workflow/schemas/config.schema.yaml",
                          FIGURES)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import dsac
 from dsac import sweep as dsac_sweep
-from dsac.figures import FIGURES
+from dsac.plots.paper import FIGURES
 
 # Validate on load, before any job: the schema fills the defaults, dsac.sweep.check_config adds
 # the range checks of dsac/params.py. (snakemake.utils.validate would do the schema part, but

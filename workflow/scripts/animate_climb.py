@@ -1,13 +1,51 @@
-"""rule animate_climb: the robot climbing between the walls -> results/figures/<name>.gif."""
+"""rule animate_climb: the robot climbing between the walls -> results/figures/<name>.gif.
+
+The config's ``model`` section with the ``animation.fixed`` overrides gives the Model; the
+drawing is :func:`dsac.plots.animate.animate_model`.
+"""
 
 import sys
 
-from dsac.animate import animate_config
-from dsac.sweep import Tee
+from dsac.io import Tee
+from dsac.plots.animate import animate_model
+from dsac.sweep import base_model
 
-snakemake = globals()["snakemake"]  # injected by Snakemake
-log = Tee(snakemake.log[0])
-sys.stderr = log.f
-info = animate_config(snakemake.params.model, snakemake.params.animation, snakemake.output[0])
-log(f"wrote {snakemake.output[0]}: {info}")
-log.close()
+
+def _given(section: dict | None) -> dict:
+    return {k: v for k, v in (section or {}).items() if v is not None}
+
+
+def animation_model(model_cfg: dict, anim_cfg: dict):
+    """The Model of the config's ``model`` section with ``animation.fixed`` on top (an omega or
+    gamma there replaces both of the model section's)."""
+    params = _given(model_cfg.get("params"))
+    if params.get("omega") is not None:
+        params.pop("gamma", None)
+    over = _given(anim_cfg.get("fixed"))
+    if {"omega", "gamma"} & set(over):
+        params.pop("omega", None)
+        params.pop("gamma", None)
+    params.update(over)
+    return base_model({"fixed": params, "reading": _given(model_cfg.get("reading")),
+                       "release": model_cfg.get("release") or "paper",
+                       "options": _given(model_cfg.get("options")),
+                       "physical": _given(model_cfg.get("physical"))})
+
+
+def animate_config(model_cfg: dict, anim_cfg: dict, path) -> dict:
+    """The workflow's animation of ``config["model"]`` and ``config["animation"]``, to ``path``."""
+    return animate_model(animation_model(model_cfg, anim_cfg), path,
+                         n_leaps=int(anim_cfg.get("n_leaps", 6)),
+                         n_transient=int(anim_cfg.get("n_transient", 300)),
+                         fps=int(anim_cfg.get("fps", 20)),
+                         frames_per_leap=int(anim_cfg.get("frames_per_leap", 24)),
+                         dpi=int(anim_cfg.get("dpi", 80)))
+
+
+if "snakemake" in globals():  # run by Snakemake (a test imports the functions above)
+    snakemake = globals()["snakemake"]
+    log = Tee(snakemake.log[0])
+    sys.stderr = log.f
+    info = animate_config(snakemake.params.model, snakemake.params.animation, snakemake.output[0])
+    log(f"wrote {snakemake.output[0]}: {info}")
+    log.close()

@@ -1,11 +1,11 @@
 """The paper's figures from the workflow's datasets: one function per figure, in a registry.
 
 Each function takes ``data`` (role -> ``xarray.Dataset`` opened by
-:func:`dsac.results.open_results`; the roles are the figure's ``sweeps`` in
-``config/config.yaml``) and keyword options, and returns a ``matplotlib.figure.Figure`` styled
-like the paper (IEEE two-column sizes, serif type, Poincaré points as red crosses) with every
-axis labelled with its unit. :func:`draw` looks a figure up in :data:`FIGURES` and writes PNG and
-PDF atomically (temporary name, then ``os.replace``).
+:func:`dsac.io.open_results`; the roles are the figure's ``sweeps`` in ``config/config.yaml``)
+and keyword options, and returns a ``matplotlib.figure.Figure`` styled like the paper
+(:mod:`dsac.plots.style`: IEEE two-column sizes, serif type, Poincaré points as red crosses)
+with every axis labelled with its unit. :func:`draw` looks a figure up in :data:`FIGURES` and
+writes PNG and PDF atomically (:func:`dsac.plots.style.save`).
 
 Adding a figure: one function here (decorated with ``@figure``), one entry under ``figures:``
 in the config, one caption ``workflow/report/<id>.rst``.
@@ -17,122 +17,39 @@ Units: angles in rad; ``θ′ = dθ/dτ`` with ``τ = ωt`` the nondimensional t
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Callable
-from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
+from ..io import code
+from ..params import omega_from_gamma
+from .panels import cell, grid_dim, period_text, phase_spectra
+from .style import (
+    COL,
+    OMEGA,
+    POINCARE,
+    THETA,
+    THETA_DOT,
+    axis_label,
+    edges,
+    paper_style,
+    pyplot,
+    save,
+    value_label,
+)
+
 #: figure id -> function(data, **options) -> matplotlib Figure
 FIGURES: dict[str, Callable[..., Any]] = {}
-
-COL = 3.5  # IEEE single column, inches
-PAGE = 7.16  # IEEE two columns
-THETA = r"$\theta$ (rad)"
-THETA_DOT = r"$\theta' = d\theta/d\tau$ (rad, $\tau = \omega t$)"
-OMEGA = r"$\omega$ (rad/s)"
-POINCARE = {"marker": "x", "color": "red", "linestyle": "none"}
-
-REGIME_COLOURS = {
-    "no_fixed_point": "#d9d9d9",
-    "stable_p1": "#9ecae1",
-    "unstable_p1_stable_p2": "#fdae6b",
-    "stable_pk": "#e6550d",
-    "quasi_periodic": "#a1d99b",
-    "chaotic": "#31a354",
-    "failed": "#000000",
-    "unstable_no_attractor": "#fbe3d6",
-}
-REGIME_LABELS = {
-    "no_fixed_point": "no fixed point",
-    "stable_p1": "stable period-1",
-    "unstable_p1_stable_p2": "unstable P1 + stable period-2",
-    "stable_pk": "stable period-k (k > 2)",
-    "quasi_periodic": "quasi-periodic",
-    "chaotic": "chaotic",
-    "failed": "numerical failure",
-    "unstable_no_attractor": "unstable P1, orbit ends (no gait)",
-}
 
 
 def figure(fn: Callable[..., Any]) -> Callable[..., Any]:
     """Register a figure function under its name."""
     FIGURES[fn.__name__] = fn
     return fn
-
-
-# ============================================================================================
-# style and output
-# ============================================================================================
-STYLE = {
-    "font.family": "serif",
-    "font.serif": ["STIXGeneral", "Times New Roman", "Times", "DejaVu Serif"],
-    "mathtext.fontset": "stix",
-    "font.size": 8,
-    "axes.labelsize": 8,
-    "axes.titlesize": 8,
-    "legend.fontsize": 7,
-    "xtick.labelsize": 7,
-    "ytick.labelsize": 7,
-    "axes.linewidth": 0.6,
-    "lines.linewidth": 0.8,
-    "lines.markersize": 3,
-    "xtick.direction": "in",
-    "ytick.direction": "in",
-    "xtick.major.width": 0.5,
-    "ytick.major.width": 0.5,
-    "legend.frameon": False,
-    "savefig.dpi": 200,
-    "figure.dpi": 100,
-    "pdf.fonttype": 42,
-    "svg.hashsalt": "dsac",
-}
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-@contextmanager
-def paper_style():
-    """matplotlib rcParams of the paper's figures (serif, 8 pt, thin lines)."""
-    plt = _plt()
-    with plt.rc_context(STYLE):
-        yield plt
-
-
-def save(fig, png: str | os.PathLike | None = None, pdf: str | os.PathLike | None = None) -> None:
-    """Write PNG and/or PDF to temporary names, then ``os.replace`` (no half-written file).
-
-    The tight bounding box is computed once and shared by both formats (``bbox_inches="tight"``
-    would lay the figure out again for each file).
-    """
-    bbox = "tight"
-    try:
-        bbox = fig.get_tightbbox(fig.canvas.get_renderer()).padded(0.02)
-    except (AttributeError, TypeError, ValueError):  # a canvas without a renderer
-        pass
-    for path, fmt in ((png, "png"), (pdf, "pdf")):
-        if path is None:
-            continue
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.{fmt}")
-        meta = {"Software": None} if fmt == "png" else {"Creator": None, "Producer": None,
-                                                         "CreationDate": None}
-        try:
-            fig.savefig(tmp, format=fmt, metadata=meta, bbox_inches=bbox, pad_inches=0.02)
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
 
 
 def draw(figure_id: str, data: dict[str, Any], options: dict[str, Any] | None = None,
@@ -152,84 +69,11 @@ def draw(figure_id: str, data: dict[str, Any], options: dict[str, Any] | None = 
 # ============================================================================================
 # data helpers
 # ============================================================================================
-def _flag_value(da, meaning: str) -> int:
-    names = str(da.attrs.get("flag_meanings", "")).split()
-    vals = np.asarray(da.attrs.get("flag_values", np.arange(len(names)))).ravel()
-    return int(vals[names.index(meaning)]) if meaning in names else -999
-
-
-def _dim(ds) -> str:
-    return ds.attrs.get("grid_dims", list(ds.dims)[0]).split()[0]
-
-
-def _cell(ds, dim: str, value: float):
-    """The cell of a 1-D sweep nearest to ``value``."""
-    return ds.sel({dim: value}, method="nearest")
-
-
-def _fmt_value(dim: str, v: float) -> str:
-    if dim == "omega":
-        return rf"$\omega = {v:g}$ rad/s"
-    if dim == "l_s":
-        return rf"$l_s = {v:g}$"
-    if dim == "A":
-        return rf"$A = {v:g}$ rad"
-    return f"{dim} = {v:g}"
-
-
-def _label(dim: str) -> str:
-    return {"omega": OMEGA, "l_s": r"$l_s = l/L$", "A": r"$A$ (rad)", "gamma": r"$\gamma$"}.get(dim, dim)
-
-
-def _frame_segments(c) -> tuple[np.ndarray, np.ndarray]:
-    """The flipped-frame phase curve of a sampled trajectory, NaN-broken at each impact/flip."""
-    n = int(c.traj_n)
-    th = np.asarray(c.traj_theta_frame.values[:n], dtype=float)
-    td = np.asarray(c.traj_theta_dot_frame.values[:n], dtype=float)
-    st = np.asarray(c.traj_stance.values[:n])
-    brk = np.nonzero(np.diff(st) != 0)[0]
-    # break only where the flip happens (flight -> stance); stance -> flight is continuous
-    brk = [b for b in brk if st[b] == 0 and st[b + 1] == 1]
-    th = np.insert(th, [b + 1 for b in brk], np.nan)
-    td = np.insert(td, [b + 1 for b in brk], np.nan)
-    return th, td
-
-
-def _poincare(c, n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    th = np.asarray(c.orbit_theta.values, dtype=float)
-    td = np.asarray(c.orbit_theta_dot.values, dtype=float)
-    ok = np.isfinite(th) & np.isfinite(td)
-    th, td = th[ok], td[ok]
-    if n is not None:
-        th, td = th[-n:], td[-n:]
-    return th, td
-
-
-def _distinct(th: np.ndarray, td: np.ndarray, decimals: int = 9) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct points (to ``decimals``): a period-k orbit draws k markers, not 2000."""
-    if th.size == 0:
-        return th, td
-    pts = np.unique(np.round(np.column_stack([th, td]), decimals), axis=0)
-    return pts[:, 0], pts[:, 1]
-
-
-def _period_text(c) -> str:
-    if "regime_name" in c:
-        reg = str(c.regime_name.values)
-    elif "regime" in c:
-        names = str(c.regime.attrs.get("flag_meanings", "")).split()
-        r = int(c.regime)
-        reg = names[r] if 0 <= r < len(names) else "?"
-    else:
-        reg = ""
-    k = int(c.period) if "period" in c else int(c.orbit_period) if "orbit_period" in c else 0
-    if reg == "quasi_periodic":
-        return "quasi-periodic"
-    if reg == "chaotic":
-        return "chaotic"
-    if k > 0:
-        return f"period-{k}"
-    return REGIME_LABELS.get(reg, reg)
+def _json_attr(ds, key: str) -> dict:
+    try:
+        return json.loads(ds.attrs.get(key, "{}"))
+    except (ValueError, TypeError):
+        return {}
 
 
 def _first_change(ds, dim: str) -> float | None:
@@ -284,12 +128,12 @@ def _cartoon(ax, c, k: int, sign: float, half: float, label: str, reach: float) 
 @figure
 def fig2_cycle(data: dict[str, Any], value: float | None = None, cartoons: bool = True):
     """Fig. 2: phase plot (θ, θ′) of one climbing cycle in the map's frame, with the flip."""
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.patches import ConnectionPatch
 
     ds = data["cycle"]
-    dim = _dim(ds)
-    c = ds.isel({dim: 0}) if value is None else _cell(ds, dim, value)
+    dim = grid_dim(ds)
+    c = ds.isel({dim: 0}) if value is None else cell(ds, dim, value)
     n = int(c.traj_n)
     n = int(np.sum(np.asarray(c.traj_leap.values[:n]) == 0))  # the first leap: one cycle
     th = np.asarray(c.traj_theta_frame.values[:n])
@@ -336,56 +180,38 @@ def fig2_cycle(data: dict[str, Any], value: float | None = None, cartoons: bool 
     return fig
 
 
-def _json_attr(ds, key: str) -> dict:
-    import json
-
-    try:
-        return json.loads(ds.attrs.get(key, "{}"))
-    except (ValueError, TypeError):
-        return {}
-
-
-def _fixed(ds, name: str, default: float) -> float:
-    import json
-
-    try:
-        return float(json.loads(ds.attrs.get("fixed_params", "{}")).get(name, default))
-    except (ValueError, TypeError):
-        return default
-
-
 # ============================================================================================
 # Fig. 3: the A-omega stability map
 # ============================================================================================
 @figure
-def fig3_stability_map(data: dict[str, Any], show_all_pd: bool = False):
+def fig3_stability_map(data: dict[str, Any]):
     """Fig. 3: regimes over (ω, A) with the continuation-refined period-doubling boundary."""
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
     ds = data["map"]
     reg = ds.regime.transpose("A", "omega")
     names = str(reg.attrs["flag_meanings"]).split()
-    colours = [REGIME_COLOURS.get(n, "#ffffff") for n in names]
+    colours = [REGIME_COLOUR.get(n, "#ffffff") for n in names]
     cmap = ListedColormap(colours)
     norm = BoundaryNorm(np.arange(len(names) + 1) - 0.5, len(names))
     w = ds.omega.values
     A = ds.A.values
     fig, ax = plt.subplots(figsize=(COL, 2.9))
     vals = np.ma.masked_less(reg.values, 0)
-    ax.pcolormesh(_edges(w), _edges(A), vals, cmap=cmap, norm=norm, shading="flat",
+    ax.pcolormesh(edges(w), edges(A), vals, cmap=cmap, norm=norm, shading="flat",
                   rasterized=True)
     present = [n for i, n in enumerate(names) if np.any(reg.values == i)]
-    handles = [Patch(facecolor=REGIME_COLOURS[n], edgecolor="0.5", lw=0.3,
-                     label=REGIME_LABELS.get(n, n)) for n in present]
+    handles = [Patch(facecolor=REGIME_COLOUR[n], edgecolor="0.5", lw=0.3,
+                     label=REGIME_LABEL.get(n, n)) for n in present]
     b = data.get("boundary")
     if b is not None:
-        bdim = _dim(b)
+        bdim = grid_dim(b)
         kind = b.boundary_kind.values
         dirn = b.boundary_direction.values
-        pd = _flag_value(b.boundary_kind, "period_doubling")
-        loses = _flag_value(b.boundary_direction, "loses_stability")
+        pd = code(b.boundary_kind, "period_doubling")
+        loses = code(b.boundary_direction, "loses_stability")
         xs, ys = [], []
         for i, v in enumerate(b[bdim].values):
             hit = np.nonzero((kind[i] == pd) & (dirn[i] == loses))[0]
@@ -411,19 +237,11 @@ def fig3_stability_map(data: dict[str, Any], show_all_pd: bool = False):
     return fig
 
 
-def _edges(c: np.ndarray) -> np.ndarray:
-    c = np.asarray(c, dtype=float)
-    if c.size == 1:
-        return np.array([c[0] - 0.5, c[0] + 0.5])
-    mid = 0.5 * (c[1:] + c[:-1])
-    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
-
-
 # ============================================================================================
 # Figs. 4 and 8: bifurcation diagrams
 # ============================================================================================
-def _bifurcation(ds, dim: str, title: str | None = None, n_points: int | None = None):
-    plt = _plt()
+def _bifurcation(ds, dim: str, n_points: int | None = None):
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(COL, 2.4))
     vals = ds[dim].values
     th = ds.orbit_theta.transpose(dim, "map").values
@@ -445,11 +263,9 @@ def _bifurcation(ds, dim: str, title: str | None = None, n_points: int | None = 
     change = _first_change(ds, dim)
     if change is not None:
         ax.axvline(change, color="0.5", lw=0.5, ls=":")
-    ax.set_xlabel(_label(dim))
+    ax.set_xlabel(axis_label(dim))
     ax.set_ylabel(r"$\theta$ at release (rad)")
     ax.set_xlim(vals.min(), vals.max())
-    if title:
-        ax.set_title(title)
     fig.tight_layout()
     return fig
 
@@ -474,9 +290,9 @@ def fig8_bifurcation_ls(data: dict[str, Any], n_points: int | None = None):
 @figure
 def fig7_climb_rate(data: dict[str, Any]):
     """Fig. 7: average climb per leap (N maps after transients) against ω."""
-    plt = _plt()
+    plt = pyplot()
     ds = data["bif"]
-    dim = _dim(ds)
+    dim = grid_dim(ds)
     vals = ds[dim].values
     fig, ax = plt.subplots(figsize=(COL, 2.3))
     ax.plot(vals, ds.climb_rate.values, "-", color="k", marker=".", ms=2, label="forward orbit, mean of N leaps")
@@ -487,7 +303,7 @@ def fig7_climb_rate(data: dict[str, Any]):
     change = _first_change(ds, dim)
     if change is not None:
         ax.axvline(change, color="0.5", lw=0.5, ls=":", label="period doubling")
-    ax.set_xlabel(_label(dim))
+    ax.set_xlabel(axis_label(dim))
     ax.set_ylabel(r"average climb $\Delta y$ ($d_{wall}$ per leap)")
     ax.set_xlim(vals.min(), vals.max())
     ax.legend(loc="best", fontsize=6)
@@ -495,121 +311,36 @@ def fig7_climb_rate(data: dict[str, Any]):
     return fig
 
 
-# ============================================================================================
-# Figs. 5, 6, 9: phase plots, Poincaré points, spectra, close-ups
-# ============================================================================================
-def _closeup_box(th: np.ndarray, td: np.ndarray, extent: tuple[float, float]) -> tuple[float, float, float, float]:
-    """A box around the cluster of Poincaré points that holds the last point."""
-    if th.size == 0:
-        return (0, 0, 0, 0)
-    x0, y0 = th[-1], td[-1]
-    r = 0.08 * max(extent)
-    near = (np.abs(th - x0) < r) & (np.abs(td - y0) < r)
-    xs, ys = th[near], td[near]
-    hx = max(0.5 * (xs.max() - xs.min()), 2e-3 * extent[0])
-    hy = max(0.5 * (ys.max() - ys.min()), 2e-3 * extent[1])
-    cx, cy = 0.5 * (xs.max() + xs.min()), 0.5 * (ys.max() + ys.min())
-    return (cx - 1.25 * hx, cx + 1.25 * hx, cy - 1.25 * hy, cy + 1.25 * hy)
-
-
-def _phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None = None,
-                   n_poincare: int = 2000):
-    plt = _plt()
-    from matplotlib.patches import Rectangle
-
-    dim = _dim(ds)
-    values = list(values) if values is not None else list(ds[dim].values)
-    rows = len(values)
-    if isinstance(closeup, list | tuple):
-        close = [float(v) in [float(x) for x in closeup] for v in values]
-    else:
-        close = [bool(closeup)] * rows
-    ncol = 3 if any(close) else 2
-    fig, axes = plt.subplots(rows, ncol, figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
-                             squeeze=False,
-                             gridspec_kw={"width_ratios": [1.2, 1.0, 0.8][:ncol]})
-    for r, v in enumerate(values):
-        c = _cell(ds, dim, v)
-        ax = axes[r, 0]
-        th, td = _frame_segments(c)
-        ax.plot(th, td, "-", color="k", lw=0.5)
-        pth, ptd = _distinct(*_poincare(c, n_poincare))
-        ax.plot(pth, ptd, markersize=3.5, mew=0.7, rasterized=pth.size > 300, **POINCARE)
-        ax.set_ylabel(THETA_DOT if r == rows // 2 else r"$\theta'$")
-        ax.text(0.02, 0.95, f"{_fmt_value(dim, float(c[dim]))}\n{_period_text(c)}",
-                transform=ax.transAxes, va="top", fontsize=6.5)
-        # spectrum
-        axs = axes[r, 1]
-        f = ds.freq.values
-        p = np.asarray(c.psd.values, dtype=float)
-        ok = np.isfinite(p) & (p > 0)
-        axs.semilogy(f[ok], p[ok], "-", color="k", lw=0.6)
-        if f_max is not None:
-            axs.set_xlim(0, f_max)
-        else:
-            axs.set_xlim(0, f.max())
-        if ok.any():
-            top = float(np.max(p[ok]))
-            axs.set_ylim(top * 1e-9, top * 30)
-        axs.set_ylabel(r"PSD (rad$^2$ per $\omega/2\pi$)" if r == rows // 2 else "PSD")
-        if close[r] and ncol == 3:
-            axc = axes[r, 2]
-            xl, yl = ax.get_xlim(), ax.get_ylim()
-            box = _closeup_box(pth, ptd, (xl[1] - xl[0], yl[1] - yl[0]))
-            ax.add_patch(Rectangle((box[0], box[2]), box[1] - box[0], box[3] - box[2], fill=False,
-                                   ec="tab:blue", lw=0.7))
-            inside = (pth >= box[0]) & (pth <= box[1]) & (ptd >= box[2]) & (ptd <= box[3])
-            axc.plot(pth[inside], ptd[inside], markersize=2.5, mew=0.5,
-                     rasterized=int(inside.sum()) > 300, **POINCARE)
-            axc.set_xlim(box[0], box[1])
-            axc.set_ylim(box[2], box[3])
-            axc.ticklabel_format(useOffset=True, style="sci", scilimits=(-2, 3))
-            axc.tick_params(labelsize=5.5)
-            axc.set_title(f"close-up ({int(inside.sum())} distinct points)", fontsize=6.5)
-        elif ncol == 3:
-            axes[r, 2].axis("off")
-    axes[-1, 0].set_xlabel(THETA + " (map frame)")
-    axes[-1, 1].set_xlabel(r"frequency ($\omega/2\pi$)")
-    if ncol == 3:
-        axes[-1, 2].set_xlabel(THETA)
-    axes[0, 0].set_title("(a) phase plot, Poincaré points ×", fontsize=7)
-    axes[0, 1].set_title("(b) power spectrum (Welch, Hamming)", fontsize=7)
-    if ncol == 3 and close[0]:
-        axes[0, 2].set_title("(c) " + axes[0, 2].get_title(), fontsize=6.5)
-    fig.tight_layout(h_pad=0.3, w_pad=0.6)
-    return fig
-
-
 @figure
 def fig5_omega_15_30(data: dict[str, Any], values=(15.0, 30.0), closeup=False, f_max=None):
     """Fig. 5: phase plots with Poincaré points and Welch spectra at ω = 15 and 30 rad/s."""
-    return _phase_spectra(data["cases"], values, closeup, f_max)
+    return phase_spectra(data["cases"], values, closeup, f_max)
 
 
 @figure
 def fig5b_omega_doubling(data: dict[str, Any], values=(60.0, 70.0, 100.0), closeup=False,
                          f_max=None):
     """Fig. 5b (not in the paper): as Fig. 5 across this model's period doubling at A = 0.8."""
-    return _phase_spectra(data["cases"], values, closeup, f_max)
+    return phase_spectra(data["cases"], values, closeup, f_max)
 
 
 @figure
 def fig6_omega_55_60(data: dict[str, Any], values=(55.0, 60.0), closeup=True, f_max=None):
     """Fig. 6: phase plots, spectra and close-ups of the Poincaré points at ω = 55 and 60 rad/s."""
-    return _phase_spectra(data["cases"], values, closeup, f_max)
+    return phase_spectra(data["cases"], values, closeup, f_max)
 
 
 @figure
 def fig9_ls_cases(data: dict[str, Any], values=(0.9, 0.8, 0.73, 0.715, 0.69), closeup=True,
                   f_max=None):
     """Fig. 9: phase plots, spectra and close-ups at l_s = 0.9, 0.8, 0.73, 0.715, 0.69."""
-    return _phase_spectra(data["cases"], values, closeup, f_max)
+    return phase_spectra(data["cases"], values, closeup, f_max)
 
 
 @figure
 def fig9b_ls_doubling(data: dict[str, Any], values=(1.2, 1.0, 0.9), closeup=False, f_max=None):
     """Fig. 9b (not in the paper): as Fig. 9 across this model's period doubling in l_s."""
-    return _phase_spectra(data["cases"], values, closeup, f_max)
+    return phase_spectra(data["cases"], values, closeup, f_max)
 
 
 # ============================================================================================
@@ -618,14 +349,14 @@ def fig9b_ls_doubling(data: dict[str, Any], values=(1.2, 1.0, 0.9), closeup=Fals
 @figure
 def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | None = None):
     """Fig. 12 (simulated): θ and ϕ against time at ω = 15.3 and 19 rad/s, releases marked ×."""
-    plt = _plt()
+    plt = pyplot()
     ds = data["cases"]
-    dim = _dim(ds)
+    dim = grid_dim(ds)
     values = list(values) if values is not None else list(ds[dim].values)
     fig, axes = plt.subplots(len(values), 1, figsize=(COL, 1.5 * len(values) + 0.3), squeeze=False)
     for r, v in enumerate(values):
-        c = _cell(ds, dim, v)
-        w = float(c.omega) if "omega" in c.coords else float(np.sqrt(0.98 / (0.045 * float(c.gamma))))
+        c = cell(ds, dim, v)
+        w = float(c.omega) if "omega" in c.coords else float(omega_from_gamma(float(c.gamma)))
         n = int(c.traj_n)
         if n_leaps is not None:
             n = int(np.sum(np.asarray(c.traj_leap.values[:n]) < int(n_leaps)))
@@ -641,7 +372,7 @@ def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | 
                 label="Poincaré points (with flip)", **POINCARE)
         ax.set_ylabel("angle (rad)")
         tag = "abcdefgh"[r] if r < 8 else str(r)
-        ax.set_title(f"({tag}) {_fmt_value(dim, float(c[dim]))}: {_period_text(c)}", loc="left",
+        ax.set_title(f"({tag}) {value_label(dim, float(c[dim]))}: {period_text(c)}", loc="left",
                      fontsize=7, pad=2)
         ax.set_xlim(t.min(), t.max())
     handles, labels = axes[0, 0].get_legend_handles_labels()
@@ -651,4 +382,4 @@ def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | 
     return fig
 
 
-__all__ = ["FIGURES", "figure", "draw", "save", "paper_style"] + list(FIGURES)
+__all__ = ["FIGURES", "figure", "draw"] + list(FIGURES)

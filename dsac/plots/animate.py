@@ -1,6 +1,8 @@
 """A GIF of DSAC climbing between the walls (``dsac animate``, the workflow's ``animate_climb``).
 
-The motion is :meth:`dsac.Model.trajectory` on the attractor (``n_transient`` leaps from the
+:func:`animate_model` takes a :class:`dsac.Model`; building one from a config is the caller's
+business (the workflow script ``workflow/scripts/animate_climb.py``, the command line). The
+motion is :meth:`dsac.Model.trajectory` on the attractor (``n_transient`` leaps from the
 default start dropped), sampled at ``frames_per_leap`` frames per leap, drawn in the real
 (unflipped) frame: the two walls, the leg (tip -> joint) and the body (joint -> body mass), with
 the camera following the climb. Frames are rendered with matplotlib's Agg canvas and assembled
@@ -10,16 +12,17 @@ with Pillow, so no external encoder is needed.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..analysis.orbits import orbit
+from ..io import atomic_path
 
-def attractor_start(model, n_transient: int = 300) -> tuple[float, float, float]:
-    """A release state on the attractor: ``n_transient`` leaps from the default start."""
-    from .analysis.orbits import orbit
 
+def state_on_attractor(model, n_transient: int = 300) -> tuple[float, float, float]:
+    """A release state on the attractor: ``n_transient`` leaps from the default start
+    (:func:`dsac.analysis.attractor_start`, the point forward iteration starts from)."""
     r = orbit(model, n_maps=1, n_transient=int(n_transient))
     if len(r["theta"]) < 1:
         raise RuntimeError(f"no gait to animate: the orbit ends after {r['n_ok']} leaps "
@@ -30,7 +33,7 @@ def attractor_start(model, n_transient: int = 300) -> tuple[float, float, float]
 
 def frames(model, n_leaps: int = 6, n_transient: int = 300, frames_per_leap: int = 24) -> dict:
     """The sampled motion for an animation (``Model.trajectory`` keys) and its time step."""
-    th, thd, tau = attractor_start(model, n_transient)
+    th, thd, tau = state_on_attractor(model, n_transient)
     probe = model.iterate(th, thd, tau, n=int(n_leaps))
     n_ok = int(probe["n_ok"])
     if n_ok < 1:
@@ -44,7 +47,7 @@ def frames(model, n_leaps: int = 6, n_transient: int = 300, frames_per_leap: int
 
 def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: int = 20,
                dpi: int = 80, omega: float | None = None, title: str = "") -> dict[str, Any]:
-    """Render a sampled motion to a GIF (written to a temporary name, then ``os.replace``)."""
+    """Render a sampled motion to a GIF (written through :func:`dsac.io.atomic_path`)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -96,16 +99,9 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
         buf = np.asarray(canvas.buffer_rgba())[..., :3].copy()
         images.append(Image.fromarray(buf).quantize(colors=64, method=Image.Quantize.MEDIANCUT,
                                                     dither=Image.Dither.NONE))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.gif")
-    try:
+    with atomic_path(path) as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                        duration=int(round(1000 / fps)), loop=0, optimize=False, disposal=1)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return {"frames": n, "fps": fps, "climb": float(tr["tip_y"][-1] - tr["tip_y"][0]),
             "path": str(path)}
 
@@ -123,29 +119,4 @@ def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient:
     return info
 
 
-def animate_config(model_cfg: dict, anim_cfg: dict, path: str | os.PathLike) -> dict[str, Any]:
-    """The workflow's animation: config ``model`` section plus ``animation.fixed`` overrides."""
-    from .sweep import base_model
-
-    params = {k: v for k, v in (model_cfg.get("params") or {}).items() if v is not None}
-    if params.get("omega") is not None:
-        params.pop("gamma", None)
-    over = {k: v for k, v in (anim_cfg.get("fixed") or {}).items() if v is not None}
-    if {"omega", "gamma"} & set(over):
-        params.pop("omega", None)
-        params.pop("gamma", None)
-    params.update(over)
-    sweep = {"fixed": params, "reading": {k: v for k, v in (model_cfg.get("reading") or {}).items()
-                                          if v is not None},
-             "release": model_cfg.get("release") or "paper",
-             "options": {k: v for k, v in (model_cfg.get("options") or {}).items() if v is not None},
-             "physical": {k: v for k, v in (model_cfg.get("physical") or {}).items() if v is not None}}
-    model = base_model(sweep)
-    return animate_model(model, path, n_leaps=int(anim_cfg.get("n_leaps", 6)),
-                         n_transient=int(anim_cfg.get("n_transient", 300)),
-                         fps=int(anim_cfg.get("fps", 20)),
-                         frames_per_leap=int(anim_cfg.get("frames_per_leap", 24)),
-                         dpi=int(anim_cfg.get("dpi", 80)))
-
-
-__all__ = ["animate_model", "animate_config", "render_gif", "frames", "attractor_start"]
+__all__ = ["animate_model", "render_gif", "frames", "state_on_attractor"]

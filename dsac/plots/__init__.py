@@ -1,0 +1,14 @@
+"""Figures and the animation: the plotting layer (imports the analysis, io and params layers,
+never the study or the command line).
+
+* :mod:`.style`   -- the paper's look: :func:`~.style.paper_style`, :func:`~.style.save`
+  (atomic, through :func:`dsac.io.atomic_path`), column widths ``COL`` / ``PAGE``, axis labels
+  ``THETA`` / ``THETA_DOT`` / ``OMEGA``, the Poincaré marker ``POINCARE``, cell ``edges``
+* :mod:`.paper`   -- the paper's figures, one ``@figure`` function each, in the registry
+  ``FIGURES``; ``draw(figure_id, data, ...)`` draws and saves one
+* :mod:`.panels`  -- reading a sweep's cells; the phase-plot / spectrum panels of Figs. 5, 6, 9
+* :mod:`.animate` -- ``animate_model(model, path, ...)``: a GIF of the robot climbing
+
+matplotlib is imported on first use (inside the drawing functions), so importing these modules
+is cheap; the subpackage itself imports none of them.
+"""

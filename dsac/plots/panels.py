@@ -1,0 +1,172 @@
+"""Reading a sweep's cells for a figure, and the phase-plot / spectrum panels of Figs. 5, 6, 9.
+
+A "cell" is one grid point of a 1-D sweep (``ds.sel({dim: value})``) whose analysis stored a
+sampled trajectory (``traj_*``), the forward orbit's Poincaré points (``orbit_*``) and a Welch
+spectrum (``freq``, ``psd``); see the sweep's variables in ``config/config.yaml``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.regimes import REGIME_LABEL
+from .style import COL, PAGE, POINCARE, THETA, THETA_DOT, pyplot, value_label
+
+
+# ============================================================================================
+# cells of a sweep
+# ============================================================================================
+def grid_dim(ds) -> str:
+    """The (first) grid dimension of a sweep."""
+    return ds.attrs.get("grid_dims", list(ds.dims)[0]).split()[0]
+
+
+def cell(ds, dim: str, value: float):
+    """The cell of a 1-D sweep nearest to ``value``."""
+    return ds.sel({dim: value}, method="nearest")
+
+
+def period_text(c) -> str:
+    """What a cell's attractor is, in a few words ("period-2", "chaotic", a regime label)."""
+    if "regime_name" in c:
+        reg = str(c.regime_name.values)
+    elif "regime" in c:
+        names = str(c.regime.attrs.get("flag_meanings", "")).split()
+        r = int(c.regime)
+        reg = names[r] if 0 <= r < len(names) else "?"
+    else:
+        reg = ""
+    k = int(c.period) if "period" in c else int(c.orbit_period) if "orbit_period" in c else 0
+    if reg == "quasi_periodic":
+        return "quasi-periodic"
+    if reg == "chaotic":
+        return "chaotic"
+    if k > 0:
+        return f"period-{k}"
+    return REGIME_LABEL.get(reg, reg)
+
+
+def frame_segments(c) -> tuple[np.ndarray, np.ndarray]:
+    """The flipped-frame phase curve of a sampled trajectory, NaN-broken at each impact/flip."""
+    n = int(c.traj_n)
+    th = np.asarray(c.traj_theta_frame.values[:n], dtype=float)
+    td = np.asarray(c.traj_theta_dot_frame.values[:n], dtype=float)
+    st = np.asarray(c.traj_stance.values[:n])
+    brk = np.nonzero(np.diff(st) != 0)[0]
+    # break only where the flip happens (flight -> stance); stance -> flight is continuous
+    brk = [b for b in brk if st[b] == 0 and st[b + 1] == 1]
+    th = np.insert(th, [b + 1 for b in brk], np.nan)
+    td = np.insert(td, [b + 1 for b in brk], np.nan)
+    return th, td
+
+
+def poincare_points(c, n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The finite Poincaré points of a cell's forward orbit (the last ``n`` of them)."""
+    th = np.asarray(c.orbit_theta.values, dtype=float)
+    td = np.asarray(c.orbit_theta_dot.values, dtype=float)
+    ok = np.isfinite(th) & np.isfinite(td)
+    th, td = th[ok], td[ok]
+    if n is not None:
+        th, td = th[-n:], td[-n:]
+    return th, td
+
+
+def distinct(th: np.ndarray, td: np.ndarray, decimals: int = 9) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct points (to ``decimals``): a period-k orbit draws k markers, not 2000."""
+    if th.size == 0:
+        return th, td
+    pts = np.unique(np.round(np.column_stack([th, td]), decimals), axis=0)
+    return pts[:, 0], pts[:, 1]
+
+
+# ============================================================================================
+# Figs. 5, 6, 9: phase plots, Poincaré points, spectra, close-ups
+# ============================================================================================
+def closeup_box(th: np.ndarray, td: np.ndarray,
+                extent: tuple[float, float]) -> tuple[float, float, float, float]:
+    """A box around the cluster of Poincaré points that holds the last point."""
+    if th.size == 0:
+        return (0, 0, 0, 0)
+    x0, y0 = th[-1], td[-1]
+    r = 0.08 * max(extent)
+    near = (np.abs(th - x0) < r) & (np.abs(td - y0) < r)
+    xs, ys = th[near], td[near]
+    hx = max(0.5 * (xs.max() - xs.min()), 2e-3 * extent[0])
+    hy = max(0.5 * (ys.max() - ys.min()), 2e-3 * extent[1])
+    cx, cy = 0.5 * (xs.max() + xs.min()), 0.5 * (ys.max() + ys.min())
+    return (cx - 1.25 * hx, cx + 1.25 * hx, cy - 1.25 * hy, cy + 1.25 * hy)
+
+
+def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None = None,
+                  n_poincare: int = 2000):
+    """One row per value of the sweep's dimension: (a) the phase plot with its Poincaré points,
+    (b) the Welch spectrum, and (c) a close-up of the Poincaré points where ``closeup`` says
+    (True: every row; a list: the rows of those values)."""
+    plt = pyplot()
+    from matplotlib.patches import Rectangle
+
+    dim = grid_dim(ds)
+    values = list(values) if values is not None else list(ds[dim].values)
+    rows = len(values)
+    if isinstance(closeup, list | tuple):
+        close = [float(v) in [float(x) for x in closeup] for v in values]
+    else:
+        close = [bool(closeup)] * rows
+    ncol = 3 if any(close) else 2
+    fig, axes = plt.subplots(rows, ncol, figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
+                             squeeze=False,
+                             gridspec_kw={"width_ratios": [1.2, 1.0, 0.8][:ncol]})
+    for r, v in enumerate(values):
+        c = cell(ds, dim, v)
+        ax = axes[r, 0]
+        th, td = frame_segments(c)
+        ax.plot(th, td, "-", color="k", lw=0.5)
+        pth, ptd = distinct(*poincare_points(c, n_poincare))
+        ax.plot(pth, ptd, markersize=3.5, mew=0.7, rasterized=pth.size > 300, **POINCARE)
+        ax.set_ylabel(THETA_DOT if r == rows // 2 else r"$\theta'$")
+        ax.text(0.02, 0.95, f"{value_label(dim, float(c[dim]))}\n{period_text(c)}",
+                transform=ax.transAxes, va="top", fontsize=6.5)
+        # spectrum
+        axs = axes[r, 1]
+        f = ds.freq.values
+        p = np.asarray(c.psd.values, dtype=float)
+        ok = np.isfinite(p) & (p > 0)
+        axs.semilogy(f[ok], p[ok], "-", color="k", lw=0.6)
+        if f_max is not None:
+            axs.set_xlim(0, f_max)
+        else:
+            axs.set_xlim(0, f.max())
+        if ok.any():
+            top = float(np.max(p[ok]))
+            axs.set_ylim(top * 1e-9, top * 30)
+        axs.set_ylabel(r"PSD (rad$^2$ per $\omega/2\pi$)" if r == rows // 2 else "PSD")
+        if close[r] and ncol == 3:
+            axc = axes[r, 2]
+            xl, yl = ax.get_xlim(), ax.get_ylim()
+            box = closeup_box(pth, ptd, (xl[1] - xl[0], yl[1] - yl[0]))
+            ax.add_patch(Rectangle((box[0], box[2]), box[1] - box[0], box[3] - box[2], fill=False,
+                                   ec="tab:blue", lw=0.7))
+            inside = (pth >= box[0]) & (pth <= box[1]) & (ptd >= box[2]) & (ptd <= box[3])
+            axc.plot(pth[inside], ptd[inside], markersize=2.5, mew=0.5,
+                     rasterized=int(inside.sum()) > 300, **POINCARE)
+            axc.set_xlim(box[0], box[1])
+            axc.set_ylim(box[2], box[3])
+            axc.ticklabel_format(useOffset=True, style="sci", scilimits=(-2, 3))
+            axc.tick_params(labelsize=5.5)
+            axc.set_title(f"close-up ({int(inside.sum())} distinct points)", fontsize=6.5)
+        elif ncol == 3:
+            axes[r, 2].axis("off")
+    axes[-1, 0].set_xlabel(THETA + " (map frame)")
+    axes[-1, 1].set_xlabel(r"frequency ($\omega/2\pi$)")
+    if ncol == 3:
+        axes[-1, 2].set_xlabel(THETA)
+    axes[0, 0].set_title("(a) phase plot, Poincaré points ×", fontsize=7)
+    axes[0, 1].set_title("(b) power spectrum (Welch, Hamming)", fontsize=7)
+    if ncol == 3 and close[0]:
+        axes[0, 2].set_title("(c) " + axes[0, 2].get_title(), fontsize=6.5)
+    fig.tight_layout(h_pad=0.3, w_pad=0.6)
+    return fig
+
+
+__all__ = ["grid_dim", "cell", "period_text", "frame_segments", "poincare_points", "distinct",
+           "closeup_box", "phase_spectra"]
