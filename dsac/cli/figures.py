@@ -1,46 +1,43 @@
-"""``dsac animate``: the GIF of the climbing robot from the command line.
-
-Registered into :data:`dsac.cli.PARSERS` on import (``dsac.cli`` imports this module).
-"""
+"""``dsac animate``: the GIF of the climbing robot from the command line (listed in
+:data:`dsac.cli.COMMANDS`; matplotlib and Pillow are imported when it runs)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from . import cli
-from .cli import integer  # bounded integer flags (the workflow schema's animation ranges)
+from .args import UsageError, add_common_args, emit, integer, model_from_args
 
 #: frames of one GIF at most (each is held in memory until the GIF is written)
 MAX_FRAMES = 5000
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     if a.leaps * a.frames_per_leap > MAX_FRAMES:
-        raise cli.UsageError(f"dsac animate: --leaps {a.leaps} x --frames-per-leap "
-                             f"{a.frames_per_leap} = {a.leaps * a.frames_per_leap} frames; "
-                             f"allowed: at most {MAX_FRAMES}")
+        raise UsageError(f"dsac animate: --leaps {a.leaps} x --frames-per-leap "
+                         f"{a.frames_per_leap} = {a.leaps * a.frames_per_leap} frames; "
+                         f"allowed: at most {MAX_FRAMES}")
     if not str(a.out).endswith(".gif"):
-        raise cli.UsageError(f"dsac animate: --out = {a.out!r} must end in .gif")
+        raise UsageError(f"dsac animate: --out = {a.out!r} must end in .gif")
     folder = Path(a.out).parent
     if not folder.is_dir():
-        raise cli.UsageError(f"dsac animate: --out = {a.out!r}: no directory {str(folder)!r}")
-    from .plots.animate import animate_model
+        raise UsageError(f"dsac animate: --out = {a.out!r}: no directory {str(folder)!r}")
+    from ..plots.animate import animate_model
 
     try:
         info = animate_model(model, a.out, n_leaps=a.leaps, n_transient=a.transient, fps=a.fps,
                              frames_per_leap=a.frames_per_leap, dpi=a.dpi)
     except RuntimeError as e:  # no gait at these parameters: a user-level outcome
-        raise cli.UsageError(f"dsac animate: {e}") from None
+        raise UsageError(f"dsac animate: {e}") from None
     except OSError as e:  # e.g. the folder is not writable
-        raise cli.UsageError(f"dsac animate: --out = {a.out!r}: "
-                             f"{e.strerror or type(e).__name__}") from None
-    cli.emit(info, a.json)
+        raise UsageError(f"dsac animate: --out = {a.out!r}: "
+                         f"{e.strerror or type(e).__name__}") from None
+    emit(info, a.json)
     return 0
 
 
-def _animate_parser(sub) -> None:
+def add_animate(sub) -> None:
     p = sub.add_parser("animate", help="GIF of the robot climbing between the walls")
     p.add_argument("--out", default="climb.gif", help="output GIF file (default climb.gif)")
     p.add_argument("--leaps", type=integer("leaps", 1, 1000), default=6,
@@ -53,10 +50,8 @@ def _animate_parser(sub) -> None:
                    default=24, help="frames per leap (default 24, 2 to 1000)")
     p.add_argument("--dpi", type=integer("dpi", 20, 1000), default=80,
                    help="frame resolution (default 80, 20 to 1000)")
-    cli.add_model_args(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_common_args(p)
     p.set_defaults(func=cmd_animate)
 
 
-if _animate_parser not in cli.PARSERS:
-    cli.PARSERS.append(_animate_parser)
+__all__ = ["MAX_FRAMES", "add_animate", "cmd_animate"]

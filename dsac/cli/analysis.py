@@ -1,7 +1,7 @@
 """The analysis commands of ``dsac``: fixed-point, orbit, classify, continue, climb, spectrum.
 
-Registered into :data:`dsac.cli.PARSERS` on import (``dsac.cli`` imports this module). Every
-command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes: 0 on
+Listed in :data:`dsac.cli.COMMANDS`; each imports its :mod:`dsac.analysis` module when it runs.
+Every command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes: 0 on
 success, 1 when the analysis ran but found nothing (e.g. Newton did not converge: the output
 says why), 2 on a usage error (one line on stderr).
 
@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from . import cli
-from .params import MODEL_PARAMS
+from ..params import MODEL_PARAMS, ParameterError
+from .args import UsageError, add_common_args, emit, finite, integer, model_from_args, positive
 
 
 # --------------------------------------------------------------------------------------------
@@ -50,23 +50,6 @@ MAX_PERIOD = 1000
 MAX_SPECTRUM_SAMPLES = 2**21
 
 
-def _int_at_least(name: str, lo: int, hi: int = MAX_LEAPS):
-    return cli.integer(name, lo, hi)
-
-
-def _positive(name: str):
-    base = cli._finite(name)
-
-    def parse(text: str) -> float:
-        v = base(text)
-        if not v > 0:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} must be > 0")
-        return v
-
-    parse.__name__ = name
-    return parse
-
-
 #: parameters ``dsac continue --param`` may follow
 CONTINUE_PARAMS = tuple(MODEL_PARAMS) + ("omega",)
 
@@ -75,8 +58,8 @@ def _guess_for(model, g: tuple[float, ...] | None, flag: str = "--guess"):
     if g is None:
         return None
     if model.state_dim == 2 and len(g) == 3:
-        raise cli.UsageError(f"dsac: error: {flag} has 3 components (tau) but --release paper's "
-                             "map is 2-D (theta, theta_dot)")
+        raise UsageError(f"dsac: error: {flag} has 3 components (tau) but --release paper's "
+                         "map is 2-D (theta, theta_dot)")
     return np.asarray(g, dtype=float)
 
 
@@ -91,18 +74,13 @@ def _progress(a: argparse.Namespace, total: int, desc: str):
     return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
 
 
-def _common(p: argparse.ArgumentParser) -> None:
-    cli.add_model_args(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-
-
 # --------------------------------------------------------------------------------------------
 # fixed-point
 # --------------------------------------------------------------------------------------------
 def cmd_fixed_point(a: argparse.Namespace) -> int:
-    from .analysis.fixed_points import find_fixed_points, fixed_point
+    from ..analysis.fixed_points import find_fixed_points, fixed_point
 
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     kw = dict(jacobian=a.jacobian, step=a.step, tol=a.tol, max_iter=a.max_iter)
     if guess is not None:
@@ -114,19 +92,19 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
     if a.all:
         out = {"count": len(fps), "fixed_points": [f.as_dict() for f in fps]}
         if a.json:
-            cli.emit(out, True)
+            emit(out, True)
         else:
             for i, f in enumerate(fps):
                 print(f"# fixed point {i}")
-                cli.emit(_text(f.as_dict()), False)
+                emit(_text(f.as_dict()), False)
         return 0 if fps else 1
     if not fps:
-        from .analysis.fixed_points import failed_fixed_point as _failed
+        from ..analysis.fixed_points import failed_fixed_point as _failed
 
         g = model.state_dim
         fps = [_failed(np.zeros(g), a.period, "no_convergence")]
     d = fps[0].as_dict()
-    cli.emit(d if a.json else _text(d), a.json)
+    emit(d if a.json else _text(d), a.json)
     return 0 if fps[0].ok else 1
 
 
@@ -141,23 +119,23 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
     return t
 
 
-def _fixed_point_parser(sub) -> None:
+def add_fixed_point(sub) -> None:
     p = sub.add_parser("fixed-point", help="fixed point of P^k (Newton), multipliers, stability")
-    p.add_argument("--period", type=_int_at_least("period", 1, MAX_PERIOD), default=1,
+    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
                    help="k of P^k (default 1); the minimal period is reported")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
                    "default: many starts, the best (stable first) is printed")
     p.add_argument("--jacobian", choices=("central", "forward"), default="central",
                    help="finite differences of the Jacobian (the paper: forward)")
-    p.add_argument("--step", type=_positive("step"), default=1e-6, help="difference step (1e-6)")
-    p.add_argument("--tol", type=_positive("tol"), default=1e-11,
+    p.add_argument("--step", type=positive("step"), default=1e-6, help="difference step (1e-6)")
+    p.add_argument("--tol", type=positive("tol"), default=1e-11,
                    help="Newton tolerance on |z - P^k(z)| (1e-11)")
-    p.add_argument("--max-iter", dest="max_iter", type=_int_at_least("max-iter", 1, 10000),
+    p.add_argument("--max-iter", dest="max_iter", type=integer("max-iter", 1, 10000),
                    default=40,
                    help="Newton iterations at most (40)")
     p.add_argument("--all", action="store_true", help="print every distinct orbit found")
-    _common(p)
+    add_common_args(p)
     p.set_defaults(func=cmd_fixed_point)
 
 
@@ -165,9 +143,9 @@ def _fixed_point_parser(sub) -> None:
 # orbit
 # --------------------------------------------------------------------------------------------
 def cmd_orbit(a: argparse.Namespace) -> int:
-    from .analysis.orbits import detect_period, orbit
+    from ..analysis.orbits import detect_period, orbit
 
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     z0 = _guess_for(model, a.start, "--start")
     r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient)
     cols = [r["theta"], r["theta_dot"]] + ([r["tau"]] if model.state_dim == 3 else [])
@@ -184,9 +162,9 @@ def cmd_orbit(a: argparse.Namespace) -> int:
     if a.json:
         out.update(theta=r["theta"].tolist(), theta_dot=r["theta_dot"].tolist(),
                    tau=r["tau"].tolist(), climb=r["climb"].tolist())
-        cli.emit(out, True)
+        emit(out, True)
     else:
-        cli.emit(out, False)
+        emit(out, False)
         if a.points:
             print("# theta\ttheta_dot\ttau\tclimb")
             for row in zip(r["theta"], r["theta_dot"], r["tau"], r["climb"], strict=True):
@@ -194,16 +172,16 @@ def cmd_orbit(a: argparse.Namespace) -> int:
     return 0
 
 
-def _orbit_parser(sub) -> None:
+def add_orbit(sub) -> None:
     p = sub.add_parser("orbit", help="forward iteration of the map (bifurcation-diagram data)")
-    p.add_argument("--maps", type=_int_at_least("maps", 1), default=2000,
+    p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=2000,
                    help="maps kept after the transient (2000)")
-    p.add_argument("--transient", type=_int_at_least("transient", 0), default=500,
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=500,
                    help="maps dropped first (500)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="start state (default: the period-1 point, nudged if unstable)")
     p.add_argument("--points", action="store_true", help="text mode: print every kept point")
-    _common(p)
+    add_common_args(p)
     p.set_defaults(func=cmd_orbit)
 
 
@@ -211,13 +189,13 @@ def _orbit_parser(sub) -> None:
 # classify
 # --------------------------------------------------------------------------------------------
 def cmd_classify(a: argparse.Namespace) -> int:
-    from .analysis.classification import classify
+    from ..analysis.classification import classify
 
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period)
     d = c.as_dict()
     if a.json:
-        cli.emit(d, True)
+        emit(d, True)
     else:
         rows = {k: v for k, v in d.items() if k not in ("p1", "p2", "attractor")}
         rows["flags"] = ",".join(c.flags) or "-"
@@ -227,20 +205,20 @@ def cmd_classify(a: argparse.Namespace) -> int:
                 rows[f"{name}"] = (",".join(f"{x:.9g}" for x in f.z) +
                                    f"  period {f.period}  max|lambda| {f.max_modulus:.6g}"
                                    f"  {'stable' if f.stable else 'unstable'}")
-        cli.emit(rows, False)
+        emit(rows, False)
     return 1 if c.regime == "failed" else 0
 
 
-def _classify_parser(sub) -> None:
+def add_classify(sub) -> None:
     p = sub.add_parser("classify", help="regime of a parameter point (stable_p1, p2, chaos, ...)")
-    p.add_argument("--transient", type=_int_at_least("transient", 0), default=300,
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=300,
                    help="forward-iteration transient at most (300)")
-    p.add_argument("--keep", type=_int_at_least("keep", 2, 100_000), default=200,
+    p.add_argument("--keep", type=integer("keep", 2, 100_000), default=200,
                    help="attractor points for period and Lyapunov (200)")
     p.add_argument("--max-period", dest="max_period",
-                   type=_int_at_least("max-period", 1, MAX_PERIOD),
+                   type=integer("max-period", 1, MAX_PERIOD),
                    default=64, help="longest period detected (64)")
-    _common(p)
+    add_common_args(p)
     p.set_defaults(func=cmd_classify)
 
 
@@ -248,16 +226,16 @@ def _classify_parser(sub) -> None:
 # continue
 # --------------------------------------------------------------------------------------------
 def cmd_continue(a: argparse.Namespace) -> int:
-    from .analysis.bifurcations import continuation
+    from ..analysis.bifurcations import continuation
 
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     for flag, value in (("--from", a.start), ("--to", a.stop)):
         try:
             model.replace(**{a.param: value})
-        except cli.ParameterError as e:
-            raise cli.UsageError(f"dsac continue: {flag} = {value:g} for --param {a.param}: "
-                                 f"{e}") from None
+        except ParameterError as e:
+            raise UsageError(f"dsac continue: {flag} = {value:g} for --param {a.param}: "
+                             f"{e}") from None
     bar = _progress(a, a.steps, f"continue {a.param}")
     last = [0]
 
@@ -280,7 +258,7 @@ def cmd_continue(a: argparse.Namespace) -> int:
            "period": a.period, "boundaries": c.boundaries}
     if a.json:
         out["points"] = pts
-        cli.emit(out, True)
+        emit(out, True)
         return 0
     print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
           f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
@@ -295,19 +273,19 @@ def cmd_continue(a: argparse.Namespace) -> int:
     return 0
 
 
-def _continue_parser(sub) -> None:
+def add_continue(sub) -> None:
     p = sub.add_parser("continue", help="follow a fixed point along a parameter; print where it "
                        "loses stability (period doubling, fold, Neimark-Sacker)")
     p.add_argument("--param", required=True, choices=CONTINUE_PARAMS,
                    help="parameter to vary (omega in rad/s sets gamma)")
-    p.add_argument("--from", dest="start", type=cli._finite("from"), required=True,
+    p.add_argument("--from", dest="start", type=finite("from"), required=True,
                    help="first value")
-    p.add_argument("--to", dest="stop", type=cli._finite("to"), required=True, help="last value")
-    p.add_argument("--steps", type=_int_at_least("steps", 1, 100_000), default=50,
+    p.add_argument("--to", dest="stop", type=finite("to"), required=True, help="last value")
+    p.add_argument("--steps", type=integer("steps", 1, 100_000), default=50,
                    help="steps (50)")
-    p.add_argument("--tol", type=_positive("tol"), default=1e-4,
+    p.add_argument("--tol", type=positive("tol"), default=1e-4,
                    help="bisection tolerance of a boundary in the parameter (1e-4)")
-    p.add_argument("--period", type=_int_at_least("period", 1, MAX_PERIOD), default=1,
+    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
                    help="follow a fixed point of P^k (default 1)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess at --from (default: many starts)")
@@ -315,7 +293,7 @@ def _continue_parser(sub) -> None:
     p.add_argument("--points", action="store_true", help="text mode: print every step")
     p.add_argument("--no-progress", dest="no_progress", action="store_true",
                    help="no progress bar")
-    _common(p)
+    add_common_args(p)
     p.set_defaults(func=cmd_continue)
 
 
@@ -323,32 +301,32 @@ def _continue_parser(sub) -> None:
 # climb, spectrum
 # --------------------------------------------------------------------------------------------
 def cmd_climb(a: argparse.Namespace) -> int:
-    from .analysis.orbits import climb_rate
+    from ..analysis.orbits import climb_rate
 
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient)
-    cli.emit(r, a.json)
+    emit(r, a.json)
     return 0 if r.get("status") == "ok" else 1
 
 
-def _climb_parser(sub) -> None:
+def add_climb(sub) -> None:
     p = sub.add_parser("climb", help="mean climb per leap and speed on the attractor")
-    p.add_argument("--n", type=_int_at_least("n", 1), default=50, help="leaps averaged (50)")
-    p.add_argument("--transient", type=_int_at_least("transient", 0), default=200,
+    p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=50, help="leaps averaged (50)")
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200,
                    help="leaps dropped first (200)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
-    _common(p)
+    add_common_args(p)
     p.set_defaults(func=cmd_climb)
 
 
 def cmd_spectrum(a: argparse.Namespace) -> int:
-    from .analysis.spectra import power_spectrum
+    from ..analysis.spectra import power_spectrum
 
-    model = cli.model_from_args(a)
+    model = model_from_args(a)
     if a.leaps * a.samples > MAX_SPECTRUM_SAMPLES:
-        raise cli.UsageError(f"dsac spectrum: --leaps {a.leaps} x --samples {a.samples} = "
-                             f"{a.leaps * a.samples} samples; allowed: at most "
-                             f"{MAX_SPECTRUM_SAMPLES} (fewer leaps or samples per period)")
+        raise UsageError(f"dsac spectrum: --leaps {a.leaps} x --samples {a.samples} = "
+                         f"{a.leaps * a.samples} samples; allowed: at most "
+                         f"{MAX_SPECTRUM_SAMPLES} (fewer leaps or samples per period)")
     r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
                        n_transient=a.transient, samples_per_drive_period=a.samples,
                        n_peaks=a.peaks, frame=a.frame)
@@ -356,33 +334,28 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
            "peaks": [float(f) for f in r["peaks"]]}
     if a.json:
         out.update(freq=np.asarray(r["freq"]).tolist(), psd=np.asarray(r["psd"]).tolist())
-        cli.emit(out, True)
+        emit(out, True)
     else:
         out["peaks"] = ", ".join(f"{f:.6g}" for f in r["peaks"]) or "-"
-        cli.emit(out, False)
+        emit(out, False)
     return 0 if r["status"] == "ok" else 1
 
 
-def _spectrum_parser(sub) -> None:
+def add_spectrum(sub) -> None:
     p = sub.add_parser("spectrum", help="Welch power spectrum of theta(t) on the attractor")
-    p.add_argument("--leaps", type=_int_at_least("leaps", 2, 100_000), default=200,
+    p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=200,
                    help="leaps (200)")
-    p.add_argument("--transient", type=_int_at_least("transient", 0), default=200)
-    p.add_argument("--samples", type=_int_at_least("samples", 4, 4096), default=64,
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200)
+    p.add_argument("--samples", type=integer("samples", 4, 4096), default=64,
                    help="samples per drive period (64)")
-    p.add_argument("--peaks", type=_int_at_least("peaks", 1, 1000), default=5)
+    p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=5)
     p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
                    help="theta in the flipped frame (the paper's) or the real one")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
-    _common(p)
+    add_common_args(p)
     p.set_defaults(func=cmd_spectrum)
 
 
-_BUILDERS = (_fixed_point_parser, _orbit_parser, _classify_parser, _continue_parser,
-             _climb_parser, _spectrum_parser)
-for _b in _BUILDERS:
-    if _b not in cli.PARSERS:
-        cli.PARSERS.append(_b)
-
-__all__ = ["CONTINUE_PARAMS", "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue",
-           "cmd_climb", "cmd_spectrum"]
+__all__ = ["CONTINUE_PARAMS", "add_fixed_point", "add_orbit", "add_classify", "add_continue",
+           "add_climb", "add_spectrum", "cmd_fixed_point", "cmd_orbit", "cmd_classify",
+           "cmd_continue", "cmd_climb", "cmd_spectrum"]

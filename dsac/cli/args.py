@@ -1,4 +1,5 @@
-"""The ``dsac`` command line: parse, validate, call the library, print.
+"""What the ``dsac`` commands share: the error type, the parser, flag types, the model flags
+(generated from the parameter tables), the Model they give, and the output (text or JSON).
 
 User errors (bad numbers, out-of-range parameters, unknown options) end with exit code 2 and
 one line on stderr naming the field and what is allowed; never a traceback.
@@ -9,11 +10,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
-from .params import (
+import numpy as np
+
+from ..params import (
     MODEL_PARAMS,
     OPTION_PARAMS,
     PHYSICAL_PARAMS,
@@ -24,6 +26,7 @@ from .params import (
     Params,
     Physical,
     Reading,
+    gamma_from_omega,
 )
 
 
@@ -31,12 +34,16 @@ class UsageError(Exception):
     """A user error: printed as one line, exit code 2."""
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
+    """argparse with errors as :class:`UsageError` (one line, no usage dump)."""
+
     def error(self, message: str) -> None:  # one line, no usage dump
         raise UsageError(f"{self.prog}: {message}")
 
 
-def _number(name: str) -> Callable[[str], float]:
+def number(name: str) -> Callable[[str], float]:
+    """A float flag; a bad value is a one-line argparse error."""
+
     def parse(text: str) -> float:
         try:
             v = float(text)
@@ -48,13 +55,28 @@ def _number(name: str) -> Callable[[str], float]:
     return parse
 
 
-def _finite(name: str) -> Callable[[str], float]:
-    base = _number(name)
+def finite(name: str) -> Callable[[str], float]:
+    """A finite float flag."""
+    base = number(name)
 
     def parse(text: str) -> float:
         v = base(text)
         if not math.isfinite(v):
             raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not finite; give a finite number")
+        return v
+
+    parse.__name__ = name
+    return parse
+
+
+def positive(name: str) -> Callable[[str], float]:
+    """A finite float flag > 0."""
+    base = finite(name)
+
+    def parse(text: str) -> float:
+        v = base(text)
+        if not v > 0:
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} must be > 0")
         return v
 
     parse.__name__ = name
@@ -77,7 +99,8 @@ def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
     return parse
 
 
-def _flag(name: str) -> str:
+def flag(name: str) -> str:
+    """``--name-with-dashes`` of a parameter name."""
     return "--" + name.replace("_", "-")
 
 
@@ -90,32 +113,32 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     for spec in MODEL_PARAMS.values():
         if spec.name == "gamma":
             continue
-        g.add_argument(_flag(spec.name), dest=spec.name, type=_number(spec.name), default=None,
+        g.add_argument(flag(spec.name), dest=spec.name, type=number(spec.name), default=None,
                        metavar="X", help=f"{spec.meaning} [{spec.unit}], default {spec.default:g}, "
                        f"range {spec.range_text()}")
     grav = g.add_mutually_exclusive_group()
     gs = MODEL_PARAMS["gamma"]
-    grav.add_argument("--gamma", dest="gamma", type=_number("gamma"), default=None, metavar="X",
+    grav.add_argument("--gamma", dest="gamma", type=number("gamma"), default=None, metavar="X",
                       help=f"{gs.meaning}, default {gs.default:g}, range {gs.range_text()}")
     om = PHYSICAL_PARAMS["omega"]
-    grav.add_argument("--omega", dest="omega", type=_number("omega"), default=None, metavar="W",
+    grav.add_argument("--omega", dest="omega", type=number("omega"), default=None, metavar="W",
                       help=f"{om.meaning} [{om.unit}]; sets gamma = g/(d_wall omega^2) with --g and "
                       f"--d-wall (footnote 1: 0.98 m/s2, 0.045 m); range {om.range_text()}")
     for name in ("g", "d_wall"):
         s = PHYSICAL_PARAMS[name]
-        g.add_argument(_flag(name), dest=name, type=_number(name), default=None, metavar="X",
+        g.add_argument(flag(name), dest=name, type=number(name), default=None, metavar="X",
                        help=f"{s.meaning} [{s.unit}] for --omega, default {s.default:g}")
-    r = p.add_argument_group("model reading (MODEL.md §2, §6)")
+    r = p.add_argument_group("model reading (docs/MODEL.md §2, §6)")
     r.add_argument("--release", choices=RELEASES, default="paper",
                    help="release rule: paper (tau = 0 mod 2 pi, eq. 3) or contact (lambda_n = 0, eq. 2)")
     r.add_argument("--leg", choices=READINGS["leg"], default="below")
     r.add_argument("--body", choices=READINGS["body"], default="folded")
     r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=(1, -1), default=1)
-    r.add_argument("--wall-gap", dest="wall_gap", type=_number("wall_gap"), default=1.0,
-                   metavar="D", help="distance between the walls in d_wall (MODEL.md: 1; paper text: 2)")
+    r.add_argument("--wall-gap", dest="wall_gap", type=number("wall_gap"), default=1.0,
+                   metavar="D", help="distance between the walls in d_wall (docs/MODEL.md: 1; paper text: 2)")
     o = p.add_argument_group("solver options")
     for spec in OPTION_PARAMS.values():
-        o.add_argument(_flag(spec.name), dest=spec.name, type=_number(spec.name), default=None,
+        o.add_argument(flag(spec.name), dest=spec.name, type=number(spec.name), default=None,
                        metavar="X", help=f"{spec.meaning}, default {spec.default:g}, range {spec.range_text()}")
     o.add_argument("--strict", nargs="*", default=[], metavar="FLAG",
                    help="flags that end a leap (status flagged), e.g. body_crosses_wall")
@@ -123,7 +146,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
 
 def model_from_args(a: argparse.Namespace):
     """Validated :class:`dsac.Model` from parsed flags (raises ParameterError)."""
-    from .model import Model
+    from ..model import Model
 
     pkw = {k: getattr(a, k) for k in MODEL_PARAMS if getattr(a, k, None) is not None}
     physical = None
@@ -132,8 +155,9 @@ def model_from_args(a: argparse.Namespace):
         physical = base.replace(omega=a.omega,
                                 g=a.g if a.g is not None else base.g,
                                 d_wall=a.d_wall if a.d_wall is not None else base.d_wall)
-        denom = physical.d_wall * physical.omega**2
-        gamma = physical.g / denom if denom > 0.0 else math.inf
+        # +inf (out of gamma's range below) where d_wall omega^2 underflows to 0
+        with np.errstate(divide="ignore"):
+            gamma = float(gamma_from_omega(physical.omega, physical.g, physical.d_wall))
         spec = MODEL_PARAMS["gamma"]
         try:
             pkw["gamma"] = spec.check(gamma)
@@ -151,15 +175,10 @@ def model_from_args(a: argparse.Namespace):
 
 
 def _json_default(o: Any) -> Any:
-    try:
-        import numpy as np
-
-        if isinstance(o, np.generic):
-            return o.item()
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-    except ImportError:  # pragma: no cover
-        pass
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
     raise TypeError(f"not JSON serialisable: {type(o)}")
 
 
@@ -175,6 +194,7 @@ def _clean(v: Any) -> Any:
 
 
 def emit(result: dict[str, Any], as_json: bool) -> None:
+    """Print ``result``: one JSON object, or aligned ``key  value`` rows."""
     if as_json:
         print(json.dumps(_clean(result), default=_json_default))
         return
@@ -185,79 +205,11 @@ def emit(result: dict[str, Any], as_json: bool) -> None:
         print(f"{k:<{width}}  {v}")
 
 
-# --------------------------------------------------------------------------------------------
-# commands
-# --------------------------------------------------------------------------------------------
-def cmd_leap(a: argparse.Namespace) -> int:
-    m = model_from_args(a)
-    r = m.leap(a.theta, a.theta_dot, a.tau)
-    emit(r.as_dict(), a.json)
-    return 0
-
-
-def _leap_parser(sub) -> None:
-    p = sub.add_parser("leap", help="one Poincaré map (one leap) from a release state")
-    p.add_argument("--theta", type=_finite("theta"), required=True, help="leg angle at release [rad]")
-    p.add_argument("--theta-dot", dest="theta_dot", type=_finite("theta-dot"), required=True,
-                   help="d theta / d tau at release")
-    p.add_argument("--tau", type=_finite("tau"), default=0.0, help="frame phase at release [rad]")
+def add_common_args(p: argparse.ArgumentParser) -> None:
+    """The model flags and ``--json``: the last flags of every command."""
     add_model_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=cmd_leap)
 
 
-#: Sub-parser builders; other modules register theirs here (name -> builder(subparsers)).
-PARSERS: list[Callable[[Any], None]] = [_leap_parser]
-
-
-def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
-
-    p = _Parser(prog="dsac", description="Dynamics of DSAC, the Dynamic Single Actuated Climber.")
-    p.add_argument("--version", action="version", version=f"dsac {__version__}")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    sub.required = True
-    _load_commands()
-    for builder in PARSERS:
-        builder(sub)
-    return p
-
-
-def _load_commands() -> None:
-    """Import the modules that register more sub-commands (analysis, workflow helpers)."""
-    import importlib
-
-    for mod in ("dsac.cli_analysis", "dsac.cli_figures"):
-        try:
-            importlib.import_module(mod)
-        except ModuleNotFoundError as e:
-            if e.name != mod:
-                raise
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    try:
-        parser = build_parser()
-        a = parser.parse_args(argv)
-        return int(a.func(a) or 0)
-    except (UsageError, ParameterError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"dsac: error: {msg}" if not msg.startswith("dsac") else f"{msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("dsac: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # e.g. `dsac orbit --json | head`
-        import os
-
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 141
-
-
-if __name__ == "__main__":  # pragma: no cover
-    # `python -m dsac.cli`: run the imported module's main, whose PARSERS the sub-command
-    # modules register into (this file's own copy runs as __main__)
-    from dsac.cli import main as _main
-
-    sys.exit(_main())
+__all__ = ["UsageError", "Parser", "number", "finite", "positive", "integer", "flag",
+           "add_model_args", "add_common_args", "model_from_args", "emit"]
