@@ -192,3 +192,26 @@ def test_huge_state_is_a_status():
     """--theta -3 --theta-dot 1e250 should print a leap status (e.g. nonfinite), exit 0."""
     code, out, _err = _run(["leap", "--theta", "-3", "--theta-dot", "1e250", "--json"])
     assert code == 0 and json.loads(out)["status"] in ("nonfinite", "blocked", "no_wall", "fall")
+
+
+def test_commands_are_the_explicit_list():
+    """dsac.cli.COMMANDS is the command list, in help order (no registration on import)."""
+    import argparse
+
+    from dsac.cli import COMMANDS, build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert list(sub.choices) == ["leap", "fixed-point", "orbit", "classify", "continue", "climb",
+                                 "spectrum", "animate"]
+    assert len(COMMANDS) == len(sub.choices)
+
+
+def test_start_up_imports_no_analysis_or_plotting():
+    """Building the parser imports neither the analysis nor the plotting (start-up time)."""
+    code = ("import sys, dsac.cli; dsac.cli.build_parser(); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('matplotlib', 'PIL', 'xarray', 'tqdm') or m.startswith(('dsac.analysis', "
+            "'dsac.plots', 'dsac.sweep', 'dsac.study', 'dsac.reproduction'))))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
