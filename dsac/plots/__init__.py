@@ -7,6 +7,7 @@ never the study or the command line).
 * :mod:`.paper`   -- the paper's figures, one ``@figure`` function each, in the registry
   ``FIGURES``; ``draw(figure_id, data, ...)`` draws and saves one
 * :mod:`.panels`  -- reading a sweep's cells; the phase-plot / spectrum panels of Figs. 5, 6, 9
+* :mod:`.reproduction` -- the reproduction study's figures (readings, basin, friction, contact)
 * :mod:`.animate` -- ``animate_model(model, path, ...)``: a GIF of the robot climbing
 
 matplotlib is imported on first use (inside the drawing functions), so importing these modules
