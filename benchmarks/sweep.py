@@ -11,7 +11,7 @@ Run: ``.venv/bin/python benchmarks/sweep.py [--cells 10000] [--paper]``.
   (Snakemake's ``benchmark:`` files under results/benchmarks/) and their totals.
 
 Every worker is a fresh process (as a Snakemake job is) that computes its shard with
-``dsac.sweep.run_shard``; numba's on-disk cache is warm after the first.
+``dsac.study.run_shard``; numba's on-disk cache is warm after the first.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 WORKER = r"""
 import json, resource, sys, time
-from dsac.sweep import check_config, resolve_sweep, run_shard
+from dsac.study import check_config, resolve_sweep, run_shard
 cfg, shard, n_shards = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 check_config(cfg, sys.argv[4])
 sweep = resolve_sweep(cfg, "bench")

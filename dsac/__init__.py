@@ -15,6 +15,7 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+unknown"
 
+from .io import open_results  # noqa: E402
 from .model import LeapResult, Model  # noqa: E402
 from .params import (  # noqa: E402
     FLAGS,
@@ -25,7 +26,6 @@ from .params import (  # noqa: E402
     Physical,
     Reading,
 )
-from .results import open_results  # noqa: E402
 
 __all__ = ["Model", "LeapResult", "Params", "Reading", "Options", "Physical", "ParameterError",
            "STATUSES", "FLAGS", "open_results", "__version__"]

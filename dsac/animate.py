@@ -125,7 +125,7 @@ def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient:
 
 def animate_config(model_cfg: dict, anim_cfg: dict, path: str | os.PathLike) -> dict[str, Any]:
     """The workflow's animation: config ``model`` section plus ``animation.fixed`` overrides."""
-    from .sweep import base_model
+    from .study import base_model
 
     params = {k: v for k, v in (model_cfg.get("params") or {}).items() if v is not None}
     if params.get("omega") is not None:

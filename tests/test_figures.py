@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from dsac import figures as F
-from dsac import sweep as S
+from dsac import study as S
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -28,7 +28,7 @@ def config():
 @pytest.fixture(scope="module")
 def datasets(config):
     """Every sweep of the .test config, computed in one piece (no files)."""
-    from dsac.results import _decorate
+    from dsac.io import _decorate
 
     out = {}
     for name in config["sweeps"]:

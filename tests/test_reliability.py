@@ -1,7 +1,7 @@
 """Reliability (issue #6): bad input, faults and reproducibility.
 
 1. Bad configuration: 34 distinct bad configs, each one line naming key, value and what is
-   allowed, from the same function the workflow calls on load (dsac.sweep.check_config,
+   allowed, from the same function the workflow calls on load (dsac.study.check_config,
    in-process); six of them also through the real ``snakemake`` CLI, which stops before any
    job (no ``results/``).
 2. Bad CLI input: every ``dsac`` command (leap, fixed-point, orbit, classify, continue, climb,
@@ -19,7 +19,7 @@
    cells without status, are refused naming the shard (beyond tests/test_sweep.py's cases).
 6. Determinism: byte-identical data variables across repeated runs, 1, 3 and 7 shards
    (in-process) and --cores 1 against --cores 2 (Snakemake, in the interruption test).
-7. Invariants (hypothesis): a random admissible leap is ok with finite outputs and MODEL.md
+7. Invariants (hypothesis): a random admissible leap is ok with finite outputs and docs/MODEL.md
    §9's flight and impact momentum laws, or a non-ok status; never an exception or NaN with ok.
 
 Bugs in modules this file may not change are xfail(strict=True) tests (the reproduction
@@ -33,6 +33,7 @@ import base64
 import collections
 import contextlib
 import copy
+import dataclasses
 import io
 import json
 import math
@@ -51,9 +52,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dsac import Model, Params, Reading
+from dsac import io as dio
 from dsac import kernels as K
-from dsac import sweep as S
+from dsac import study as S
 from dsac.cli import main
+from dsac.io import open_results
 from dsac.params import (
     MODEL_PARAMS,
     OPTION_PARAMS,
@@ -70,7 +73,6 @@ from dsac.params import (
     Q_S,
     STATUSES,
 )
-from dsac.results import open_results
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -196,7 +198,7 @@ def figure_names():
                          ids=[b[0] for b in BAD_CONFIGS])
 def test_bad_config_is_one_line_naming_key_value_allowed(figure_names, patch, key, value,
                                                          allowed):
-    """The workflow's validation on load (dsac.sweep.check_config, called by common.smk)."""
+    """The workflow's validation on load (dsac.study.check_config, called by common.smk)."""
     cfg = _base_config()
     S.check_config(copy.deepcopy(cfg), SCHEMA, figure_names)  # the base is valid
     patch(cfg)
@@ -475,7 +477,7 @@ def test_grid_half_in_the_failing_region_completes_with_statuses(tmp_path):
     wall-crossing flags; no analysis raised (status ok everywhere, cells_failed 0); the two
     shards merge; a failed orbit holds fill values after its last ok leap."""
     sw = _resolved(HALF_FAILING)
-    paths = [S.write_dataset(S.run_shard(sw, i), tmp_path / f"shard~{i}.nc") for i in range(2)]
+    paths = [dio.write_dataset(S.run_shard(sw, i), tmp_path / f"shard~{i}.nc") for i in range(2)]
     ds = S.merge_shards(paths, sw)
     names = ds.orbit_status.attrs["flag_meanings"].split()
     counts = collections.Counter(names[v] for v in ds.orbit_status.values.ravel())
@@ -505,7 +507,9 @@ def test_a_cell_that_raises_is_a_status_not_an_exception(monkeypatch):
     the others ok."""
     sw = _resolved({"grid": {"A": {"values": [0.7, 0.8, 0.9]}, "omega": {"values": [20.0, 25.0]}},
                     "analysis": {"climb": {"n": 3, "n_transient": 3}}})
-    real_cell_model, real_climb = S.cell_model, S._cell_climb
+    from dsac.study import cells, shard
+
+    real_cell_model, real_climb = S.cell_model, cells.REGISTRY["climb"].compute
 
     def cell_model(base, cell):
         if cell == {"A": 0.7, "omega": 25.0}:
@@ -517,8 +521,9 @@ def test_a_cell_that_raises_is_a_status_not_an_exception(monkeypatch):
             raise MemoryError("synthetic failure inside the analysis")
         return real_climb(model, cfg, dim, out)
 
-    monkeypatch.setattr(S, "cell_model", cell_model)
-    monkeypatch.setattr(S, "_cell_climb", climb)
+    monkeypatch.setattr(shard, "cell_model", cell_model)
+    monkeypatch.setitem(cells.REGISTRY, "climb",
+                        dataclasses.replace(cells.REGISTRY["climb"], compute=climb))
     lines = []
     ds = S.run_shard(sw, 0, 1, log=lines.append)
     _count("exceptions injected into shard cells", 2)
@@ -606,7 +611,7 @@ SMALL = {
 def small_shards(tmp_path_factory):
     d = tmp_path_factory.mktemp("small")
     sw = _resolved(SMALL, "small")
-    paths = [S.write_dataset(S.run_shard(sw, i), d / f"shard~{i}.nc") for i in range(3)]
+    paths = [dio.write_dataset(S.run_shard(sw, i), d / f"shard~{i}.nc") for i in range(3)]
     return sw, paths
 
 
@@ -634,7 +639,7 @@ def _corruptions(good: bytes, coord: np.ndarray) -> dict[str, bytes]:
 def test_corrupted_shards_are_one_line_errors_naming_the_file(small_shards, tmp_path):
     """Truncated, empty, garbage, text, and one flipped bit in a coordinate (Fletcher-32):
     merge_shards raises MergeError, open_results on the file raises
-    UnreadableFileError and on the directory MergeError; one line naming the file."""
+    UnreadableFileError and open_shards on the directory MergeError; one line naming the file."""
     sw, paths = small_shards
     good = paths[1].read_bytes()
     with open_results(paths[1], decorate=False) as ds:
@@ -650,12 +655,12 @@ def test_corrupted_shards_are_one_line_errors_naming_the_file(small_shards, tmp_
             S.merge_shards([d / p.name for p in paths], sw)
         msg = _one_line(str(e.value))
         assert str(bad) in msg and "truncated or corrupted" in msg, (name, msg)
-        with pytest.raises(S.UnreadableFileError) as e:
+        with pytest.raises(dio.UnreadableFileError) as e:
             open_results(bad)
         assert str(bad) in _one_line(str(e.value)), name
         assert isinstance(e.value, OSError)
         with pytest.raises(S.MergeError) as e:
-            open_results(d)
+            S.open_shards(d)
         assert str(bad) in _one_line(str(e.value)), name
     # a directory under a shard's name, a missing shard file
     d = tmp_path / "dir"
@@ -674,7 +679,7 @@ def test_random_bit_flips_are_detected_or_harmless(small_shards, tmp_path):
     checksum attribute catches those.)"""
     _sw, paths = small_shards
     good = paths[0].read_bytes()
-    ref = S.read_dataset(paths[0])
+    ref = dio.read_dataset(paths[0])
     rng = random.Random(61)
     bad = tmp_path / "shard~0.nc"
     detected = 0
@@ -684,8 +689,8 @@ def test_random_bit_flips_are_detected_or_harmless(small_shards, tmp_path):
         bad.write_bytes(bytes(b))
         _count("bit flips injected")
         try:
-            got = S.read_dataset(bad)
-        except S.UnreadableFileError as e:
+            got = dio.read_dataset(bad)
+        except dio.UnreadableFileError as e:
             assert str(bad) in _one_line(str(e))
             detected += 1
             continue
@@ -706,19 +711,19 @@ def test_a_rewritten_value_fails_the_content_checksum(small_shards, tmp_path):
     bad.write_bytes(paths[0].read_bytes())
     with netCDF4.Dataset(bad, "a") as nc:
         nc["climb_rate"][0, 0] = nc["climb_rate"][0, 0] + 1e-9
-    with pytest.raises(S.UnreadableFileError, match=r"shard~0\.nc: contents differ from the "
+    with pytest.raises(dio.UnreadableFileError, match=r"shard~0\.nc: contents differ from the "
                                                      "checksum"):
-        S.read_dataset(bad)
+        dio.read_dataset(bad)
     with netCDF4.Dataset(bad, "a") as nc:
-        nc.delncattr(S.CHECKSUM_ATTR)
-    assert float(S.read_dataset(bad).climb_rate[0, 0]) == pytest.approx(
-        float(S.read_dataset(paths[0]).climb_rate[0, 0]) + 1e-9, abs=1e-15)
+        nc.delncattr(dio.CHECKSUM_ATTR)
+    assert float(dio.read_dataset(bad).climb_rate[0, 0]) == pytest.approx(
+        float(dio.read_dataset(paths[0]).climb_rate[0, 0]) + 1e-9, abs=1e-15)
 
 
 def _edited(path: Path, out: Path, edit) -> Path:
-    ds = S.read_dataset(path)
+    ds = dio.read_dataset(path)
     edit(ds)
-    return S.write_dataset(ds, out)
+    return dio.write_dataset(ds, out)
 
 
 @pytest.mark.parametrize(("edit", "needle"), [
@@ -762,7 +767,7 @@ def test_stale_temporaries_are_removed_live_ones_kept(small_shards, tmp_path):
     import socket
 
     sw, paths = small_shards
-    ds = S.read_dataset(paths[0])
+    ds = dio.read_dataset(paths[0])
     target = tmp_path / "shard~0.nc"
     host = socket.gethostname()
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
@@ -773,11 +778,11 @@ def test_stale_temporaries_are_removed_live_ones_kept(small_shards, tmp_path):
     other_file = tmp_path / f".shard~1.nc.{host}.{dead.pid}.tmp"
     for p in (stale, live, other_host, other_file):
         p.write_bytes(b"half a file")
-    S.write_dataset(ds, target)
+    dio.write_dataset(ds, target)
     _count("stale temporaries planted")
     assert not stale.exists()
     assert live.exists() and other_host.exists() and other_file.exists()
-    assert S.read_dataset(target).equals(ds)
+    assert dio.read_dataset(target).equals(ds)
 
 
 # ============================================================================================
@@ -808,7 +813,7 @@ def test_same_config_same_bytes_for_1_3_7_shards(tmp_path):
     merged = {}
     for n in (1, 3, 7):
         d = tmp_path / f"n{n}"
-        paths = [S.write_dataset(S.run_shard(sw, i, n), d / f"shard~{i}.nc") for i in range(n)]
+        paths = [dio.write_dataset(S.run_shard(sw, i, n), d / f"shard~{i}.nc") for i in range(n)]
         merged[n] = S.merge_shards(paths, sw)
         assert merged[n].attrs["shard_count"] == n
     again = S.run_shard(sw, 0, 1)
@@ -853,8 +858,8 @@ def _assert_complete(paths) -> None:
     """Each file under a final name opens (no partial file is ever visible)."""
     for p in paths:
         try:
-            S.read_dataset(p)
-        except S.UnreadableFileError as e:
+            dio.read_dataset(p)
+        except dio.UnreadableFileError as e:
             if p.exists():  # not merely replaced meanwhile
                 raise AssertionError(f"partial file under its final name: {e}") from None
 
@@ -985,7 +990,7 @@ def _cross(u, v) -> float:
 
 
 def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
-    """Relative errors of MODEL.md §9 along one flight that reaches the far wall (else None):
+    """Relative errors of docs/MODEL.md §9 along one flight that reaches the far wall (else None):
     H_c about the COM from the point masses with finite-difference velocities (constant, equal
     to flight_state's), the COM on the parabola of the release geometry, and H_P about the
     contact point before (free flight) and after (pinned robot) the impact.

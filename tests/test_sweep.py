@@ -1,4 +1,5 @@
-"""dsac.sweep: grids, shards, config validation, datasets, atomic writes, merge checks."""
+"""dsac.study and dsac.io: grids, shards, config validation, datasets, atomic writes, merge
+checks."""
 
 from __future__ import annotations
 
@@ -11,9 +12,10 @@ import numpy as np
 import pytest
 import yaml
 
-from dsac import sweep as S
+from dsac import io
+from dsac import study as S
+from dsac.io import code, open_results
 from dsac.params import MODEL_PARAMS, OPTION_PARAMS
-from dsac.results import code, open_results
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -51,7 +53,7 @@ def shards(tmp_path_factory):
     paths = []
     for i in range(2):
         p = d / f"shard~{i}.nc"
-        S.write_dataset(S.run_shard(sw, i), p)
+        io.write_dataset(S.run_shard(sw, i), p)
         paths.append(p)
     whole = S.run_shard(sw, 0, 1)
     return sw, paths, whole, d
@@ -188,6 +190,15 @@ def test_schema_defaults_match_the_parameter_table():
             assert props[k]["default"] == v, (a, k)
 
 
+def test_every_registered_cell_analysis_has_its_schema_entry():
+    """Adding a cell analysis is one registry entry (dsac.study.cells) plus its schema entry:
+    the sweep's analysis properties are the registry's names, in its order."""
+    schema = yaml.safe_load(SCHEMA.read_text())
+    sweep = next(iter(schema["properties"]["sweeps"]["patternProperties"].values()))
+    assert list(sweep["properties"]["analysis"]["properties"]) == list(S.REGISTRY)
+    assert S.ANALYSES == tuple(S.REGISTRY)
+
+
 def test_the_shipped_configs_are_valid():
     from dsac.figures import FIGURES
 
@@ -274,7 +285,7 @@ def test_merge_refuses_disagreeing_shards_and_names_the_shard(shards, tmp_path, 
         ds = f.load()
     ds.attrs[key] = "something else"
     bad = tmp_path / "shard~1.nc"
-    S.write_dataset(ds, bad)
+    io.write_dataset(ds, bad)
     with pytest.raises(S.MergeError) as e:
         S.merge_shards([paths[0], bad])  # against each other
     assert str(bad) in str(e.value) and key in str(e.value)
@@ -301,14 +312,14 @@ def test_write_is_atomic(tmp_path, monkeypatch, shards):
 
     monkeypatch.setattr(type(whole), "to_netcdf", boom)
     with pytest.raises(OSError):
-        S.write_dataset(whole, target)
+        io.write_dataset(whole, target)
     assert not target.exists()
     assert list(tmp_path.iterdir()) == []  # no temporary left behind
 
 
 def test_open_results_decorates_and_merges_a_directory(shards):
     _sw, _paths, whole, d = shards
-    ds = open_results(d)  # a directory of shards
+    ds = S.open_shards(d)  # a directory of shards
     assert ds.multipliers.dtype.kind == "c"
     np.testing.assert_array_equal(ds.multipliers.real.values, whole.multipliers_re.values)
     assert set(np.unique(ds.regime_name.values)) <= set(whole.regime.attrs["flag_meanings"].split()) | {""}
@@ -329,12 +340,12 @@ def test_trajectory_and_omega_line(tmp_path):
 
 
 def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
-    import dsac.orbits as O
+    from dsac.study import cells
 
     def broken(*a, **k):
         raise RuntimeError("synthetic failure")
 
-    monkeypatch.setattr(O, "climb_rate", broken)
+    monkeypatch.setattr(cells, "climb_rate", broken)
     cfg = checked(tiny_config())
     sw = S.resolve_sweep(cfg, "m")
     sw["analysis"] = {"climb": {"n": 5, "n_transient": 5}}
@@ -358,7 +369,7 @@ def test_peak_memory_of_the_default_shards_is_estimated_small():
         cells = max(len(r) for r in S.shard_indices(n_outer, sw["shards"]))
         for c in list(coords.values())[1:]:
             cells *= len(c)
-        sizes = S._dims_sizes(sw, 2)
+        sizes = {e: d.size for e, d in S.extra_dims(sw, 2).items()}
         per_cell = sum(np.dtype(v.dtype).itemsize * int(np.prod([sizes[e] for e in v.extra] or [1]))
                        for v in S.variables(sw, 2))
         worst = max(worst, cells * per_cell)

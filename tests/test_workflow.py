@@ -19,8 +19,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from dsac import sweep as S
-from dsac.results import open_results
+from dsac import study as S
+from dsac.io import open_results
 
 pytestmark = pytest.mark.slow
 

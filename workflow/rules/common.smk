@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 import dsac
-from dsac import sweep as dsac_sweep
+from dsac import study as dsac_sweep
 from dsac.figures import FIGURES
 
 # Validate on load, before any job: the schema fills the defaults, dsac.sweep.check_config adds

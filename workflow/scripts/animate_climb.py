@@ -3,7 +3,7 @@
 import sys
 
 from dsac.animate import animate_config
-from dsac.sweep import Tee
+from dsac.io import Tee
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 log = Tee(snakemake.log[0])

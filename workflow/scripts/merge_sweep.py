@@ -3,7 +3,8 @@ a duplicate, an unreadable shard or disagreeing shards: one line naming the shar
 
 import sys
 
-from dsac.sweep import MergeError, Tee, merge_shards, write_dataset
+from dsac.io import Tee, write_dataset
+from dsac.study import MergeError, merge_shards
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 log = Tee(snakemake.log[0])  # sys.stderr is the log too: no echo (it would write twice)

@@ -3,8 +3,7 @@
 import sys
 
 from dsac.figures import draw
-from dsac.results import open_results
-from dsac.sweep import Tee
+from dsac.io import Tee, open_results
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 log = Tee(snakemake.log[0])

@@ -6,7 +6,7 @@ import sys
 import time
 
 from dsac import reproduction as R
-from dsac.sweep import Tee, write_dataset
+from dsac.io import Tee, write_dataset
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 log = Tee(snakemake.log[0])

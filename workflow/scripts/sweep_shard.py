@@ -2,7 +2,8 @@
 
 import sys
 
-from dsac.sweep import Tee, run_shard, write_dataset
+from dsac.io import Tee, write_dataset
+from dsac.study import run_shard
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 log = Tee(snakemake.log[0])

@@ -1,0 +1,318 @@
+"""Validating a workflow config and resolving one sweep of it.
+
+:func:`check_config` validates a whole workflow config (``config/config.yaml``) against the JSON
+schema (:mod:`.schema`, defaults filled) and checks what a schema cannot: parameter ranges from
+:mod:`dsac.params`, finite numbers, omega -> gamma in range, exclusive choices, references
+between sections, the ``reproduction`` section (:func:`dsac.reproduction.workflow_config`) and
+the memory of a shard. Every failure is a :class:`ConfigError` with one line naming key, value
+and what is allowed.
+
+:func:`resolve_sweep` merges the config's ``model`` defaults into one sweep: the plain dict a
+shard job receives (and whose fingerprint its file carries).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from ..params import (
+    MODEL_PARAMS,
+    OPTION_PARAMS,
+    PHYSICAL_PARAMS,
+    Options,
+    ParameterError,
+    Physical,
+    Reading,
+)
+from ..reproduction import workflow_config
+from .cells import ANALYSES, ANALYSIS_DEFAULTS
+from .grid import GRID_PARAMS, axis_values, shard_nbytes
+from .schema import ConfigError, key_path, short, validate
+
+#: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
+MAX_SHARD_BYTES = 512 * 2**20
+#: the most result data a merged sweep may hold (the merge job loads every shard)
+MAX_SWEEP_BYTES = 4 * 2**30
+
+
+def check_config(config: dict, schema: str | os.PathLike | dict,
+                 figure_names: Iterable[str] | None = None) -> dict:
+    """Validate a workflow config in place (defaults filled) and return it.
+
+    ``schema``: the JSON schema (a path to YAML/JSON, or the loaded dict). ``figure_names``:
+    the names in the figure registry (``FIGURES`` of the plots) that ``figures.*.plot``
+    may name. Raises :class:`ConfigError` (one line) on the first problem.
+    """
+    validate(config, schema)
+    # what a schema cannot say: finite numbers (a JSON schema's bounds let NaN through),
+    # parameter ranges (dsac.params), exclusive choices, references, the size of a shard
+    for section in ("model", "sweeps", "figures", "animation"):
+        _check_finite(config.get(section), (section,))
+    _check_model_section(config.get("model", {}), "model")
+    for name, sw in config.get("sweeps", {}).items():
+        _check_sweep(config, name, sw)
+    known = set(figure_names) if figure_names is not None else None
+    for fid, fig in config.get("figures", {}).items():
+        plot = fig.get("plot") or fid
+        if known is not None and plot not in known:
+            raise ConfigError(f"config error: figures.{fid}.plot = {plot!r}; allowed: one of "
+                              f"{', '.join(sorted(known))}")
+        for role, sname in fig.get("sweeps", {}).items():
+            if sname not in config.get("sweeps", {}):
+                raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
+                                  f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+    _check_reproduction(config.get("reproduction"))
+    anim = config.get("animation", {})
+    if anim.get("enabled", False):
+        _check_params(anim.get("fixed", {}), "animation.fixed")
+        omega = _given(anim.get("fixed", {})).get("omega")
+        if omega is not None:
+            _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
+                               config.get("model", {}).get("physical", {}))
+    return config
+
+
+def _check_reproduction(section: dict | None) -> None:
+    """The ``reproduction`` section, with dsac.reproduction's own check (workflow_config, which
+    readings.smk calls when it is included): here it is one line, before any rule file runs."""
+    if not section:
+        return
+    _check_finite(section, ("reproduction",))
+    try:
+        workflow_config(copy.deepcopy(section))
+    except (ValueError, TypeError, KeyError) as e:
+        msg = " ".join(str(e).split()) or type(e).__name__
+        msg = msg[len("config "):] if msg.startswith("config ") else f"reproduction: {msg}"
+        raise ConfigError(f"config error: {msg}") from None
+
+
+#: option names whose value may be +inf (dsac.params: ``allow_inf``), e.g. blocked_depth
+_INF_OK = frozenset(name for name, spec in OPTION_PARAMS.items() if spec.allow_inf)
+
+
+def _check_finite(node: Any, path: tuple) -> None:
+    """Every number is finite; +inf only for the options that allow it (``.inf`` in YAML)."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            _check_finite(v, (*path, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            _check_finite(v, (*path, i))
+    elif isinstance(node, float) and not math.isfinite(node):
+        if node == math.inf and any(str(k).startswith(tuple(_INF_OK)) for k in path) and (
+                "options" in path or path[0] == "reproduction"):
+            return  # e.g. options.blocked_depth, reproduction.basin.blocked_depths[1]
+        raise ConfigError(f"config error: {key_path(path)} = {short(node)}; allowed: a finite "
+                          "number")
+
+
+def _check_omega_gamma(label: str, omega: float, physical: dict | None) -> None:
+    """omega [rad/s] must give gamma = g/(d_wall omega^2) inside gamma's range."""
+    phys = Physical(**_given(physical))
+    spec = MODEL_PARAMS["gamma"]
+    gamma = phys.g / (phys.d_wall * float(omega) ** 2)
+    try:
+        spec.check(gamma)
+    except ParameterError:
+        w_min = math.sqrt(phys.g / (phys.d_wall * spec.hi))
+        raise ConfigError(f"config error: {label} gives gamma = g/(d_wall omega^2) = {gamma:.4g}; "
+                          f"allowed: gamma in {spec.range_text()}, i.e. omega >= {w_min:.4g} rad/s "
+                          f"(g = {phys.g:g}, d_wall = {phys.d_wall:g})") from None
+
+
+def _check_params(values: dict, where: str) -> None:
+    values = _given(values)
+    if "omega" in values and "gamma" in values:
+        raise ConfigError(f"config error: {where}.gamma = {values['gamma']!r}; allowed: give omega "
+                          "or gamma, not both")
+    for k, v in values.items():
+        spec = PHYSICAL_PARAMS["omega"] if k == "omega" else MODEL_PARAMS.get(k)
+        if spec is None:
+            raise ConfigError(f"config error: {where}.{k}: unknown parameter; allowed: "
+                              f"{', '.join(GRID_PARAMS)}")
+        try:
+            spec.check(v)
+        except ParameterError as e:
+            raise ConfigError(f"config error: {where}.{k} = {short(v)}; allowed: "
+                              f"{spec.range_text()} ({str(e).split(';')[0]})") from None
+
+
+def _check_model_section(model: dict, where: str) -> None:
+    params = _given(model.get("params", {}))
+    if "omega" in params:
+        params.pop("gamma", None)
+    _check_params(params, f"{where}.params")
+    for k, v in _given(model.get("options", {})).items():
+        spec = OPTION_PARAMS.get(k)
+        if spec is None:
+            continue  # "strict" and the like: checked by Options below
+        try:
+            spec.check(v)
+        except ParameterError:
+            raise ConfigError(f"config error: {where}.options.{k} = {short(v)}; allowed: "
+                              f"{spec.range_text()}") from None
+    for k, v in _given(model.get("physical", {})).items():
+        spec = PHYSICAL_PARAMS.get(k)
+        if spec is None:
+            continue
+        try:
+            spec.check(v)
+        except ParameterError:
+            raise ConfigError(f"config error: {where}.physical.{k} = {short(v)}; allowed: "
+                              f"{spec.range_text()}") from None
+    if "omega" in params:
+        _check_omega_gamma(f"{where}.params.omega = {params['omega']:g}", params["omega"],
+                           model.get("physical", {}))
+    gap = _given(model.get("reading", {})).get("wall_gap")
+    if gap is not None:
+        try:
+            Reading(wall_gap=gap)
+        except ParameterError as e:
+            allowed = str(e).rsplit("allowed", 1)[-1].strip(" :") or "a positive number"
+            raise ConfigError(f"config error: {where}.reading.wall_gap = {short(gap)}; allowed: "
+                              f"{allowed.replace('range ', '')}") from None
+    try:
+        opts = _given(model.get("options", {}))
+        if "strict" in opts:
+            opts["strict"] = tuple(opts["strict"])
+        Options(**opts)
+        Reading(**_given(model.get("reading", {})), release=model.get("release") or "paper")
+        Physical(**_given(model.get("physical", {})))
+    except (ParameterError, TypeError) as e:
+        raise ConfigError(f"config error: {where}: {str(e).splitlines()[0]}") from None
+
+
+def _check_sweep(config: dict, name: str, sw: dict) -> None:
+    where = f"sweeps.{name}"
+    grid = _given(sw.get("grid", {}))
+    if not grid:
+        raise ConfigError(f"config error: {where}.grid = {short(sw.get('grid'))}; allowed: at least "
+                          f"one axis over {', '.join(GRID_PARAMS)}")
+    if "omega" in grid and "gamma" in grid:
+        raise ConfigError(f"config error: {where}.grid.gamma: allowed: a grid over omega or gamma, "
+                          "not both")
+    for dim, ax in grid.items():
+        both = [k for k in ("start", "stop", "num") if ax.get(k) is not None]
+        if ax.get("values") is not None and both:
+            raise ConfigError(f"config error: {where}.grid.{dim} = {short(_given(ax))}; allowed: "
+                              "either values or start, stop and num, not both")
+        try:
+            vals = axis_values(ax)
+        except ConfigError as e:
+            raise ConfigError(f"config error: {where}.grid.{dim} {e}") from None
+        spec = PHYSICAL_PARAMS["omega"] if dim == "omega" else MODEL_PARAMS[dim]
+        for label, v in (("min", float(np.min(vals))), ("max", float(np.max(vals)))):
+            try:
+                spec.check(v)
+            except ParameterError:
+                raise ConfigError(f"config error: {where}.grid.{dim} ({label}) = {v:g}; allowed: "
+                                  f"{spec.range_text()}") from None
+    physical = config.get("model", {}).get("physical", {})
+    if "omega" in grid:
+        vals = axis_values(grid["omega"])
+        _check_omega_gamma(f"{where}.grid.omega (min) = {float(np.min(vals)):g}", np.min(vals),
+                           physical)
+    fixed = _given(sw.get("fixed", {}))
+    _check_params(fixed, f"{where}.fixed")
+    if "omega" in fixed:
+        _check_omega_gamma(f"{where}.fixed.omega = {fixed['omega']:g}", fixed["omega"], physical)
+    clash = [k for k in fixed if k in grid or (k in ("omega", "gamma") and
+                                               ({"omega", "gamma"} & set(grid)))]
+    if clash:
+        raise ConfigError(f"config error: {where}.fixed.{clash[0]} = {short(fixed[clash[0]])}; "
+                          "allowed: a parameter that is not also on the grid")
+    merged = resolve_sweep(config, name)
+    _check_model_section(merged, where)
+    outer = next(iter(grid))
+    n_outer = len(axis_values(grid[outer]))
+    if sw.get("shards", 1) > n_outer:
+        raise ConfigError(f"config error: {where}.shards = {sw['shards']}; allowed: 1 to {n_outer} "
+                          f"(shards split the outer dimension {outer!r}, which has {n_outer} values)")
+    an = merged["analysis"]
+    if not any(an.get(a) for a in ANALYSES):
+        raise ConfigError(f"config error: {where}.analysis = {short(sw.get('analysis'))}; "
+                          f"allowed: at least one of {', '.join(ANALYSES)}")
+    shard, total = shard_nbytes(merged)
+    if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
+        raise ConfigError(
+            f"config error: {where}.shards = {merged['shards']}: one shard would hold "
+            f"{shard / 2**20:.4g} MiB and the merged sweep {total / 2**20:.4g} MiB of results; "
+            f"allowed: at most {MAX_SHARD_BYTES / 2**20:g} MiB per shard and "
+            f"{MAX_SWEEP_BYTES / 2**20:g} MiB per sweep (more shards, a smaller grid, or fewer "
+            "maps, frequencies or trajectory samples)")
+    cont = an.get("continuation")
+    if cont:
+        p = cont["param"]
+        if p in grid:
+            raise ConfigError(f"config error: {where}.analysis.continuation.param = {p!r}; allowed: "
+                              "a parameter that is not on the grid")
+        spec = PHYSICAL_PARAMS["omega"] if p == "omega" else MODEL_PARAMS[p]
+        for k in ("start", "stop"):
+            try:
+                spec.check(cont[k])
+            except ParameterError:
+                raise ConfigError(f"config error: {where}.analysis.continuation.{k} = "
+                                  f"{cont[k]!r}; allowed: {spec.range_text()}") from None
+            if p == "omega":
+                _check_omega_gamma(f"{where}.analysis.continuation.{k} = {cont[k]:g}", cont[k],
+                                   physical)
+
+
+def _given(d: dict | None) -> dict:
+    """The entries of ``d`` that are not None (null means "inherit" / "not given")."""
+    return {k: v for k, v in (d or {}).items() if v is not None}
+
+
+def resolve_sweep(config: dict, name: str) -> dict:
+    """One sweep with the config's ``model`` defaults merged in (a self-contained plain dict).
+
+    Keys: ``name``, ``description``, ``grid`` (ordered), ``fixed`` (model ``params`` overridden by
+    the sweep's ``fixed``), ``reading``, ``release``, ``options``, ``physical``, ``analysis``
+    (only the analyses asked for, defaults filled), ``shards``.
+    """
+    if name not in config.get("sweeps", {}):
+        raise ConfigError(f"config error: sweeps.{name}: no such sweep; allowed: "
+                          f"{', '.join(sorted(config.get('sweeps', {})))}")
+    model = config.get("model", {})
+    sw = config["sweeps"][name]
+    grid = _given(sw.get("grid", {}))
+    own = _given(sw.get("fixed", {}))
+    fixed = _given(model.get("params", {}))
+    if "omega" in fixed:  # model-level omega overrides model-level gamma
+        fixed.pop("gamma", None)
+    for k in list(fixed):
+        if k in grid or k in own or (k in ("omega", "gamma") and
+                                     ({"omega", "gamma"} & (set(grid) | set(own)))):
+            del fixed[k]
+    fixed.update(own)
+    reading = _given(model.get("reading", {}))
+    reading.update(_given(sw.get("reading", {})))
+    options = _given(model.get("options", {}))
+    options.update(_given(sw.get("options", {})))
+    physical = _given(model.get("physical", {}))
+    analysis = {}
+    for a in ANALYSES:
+        v = sw.get("analysis", {}).get(a)
+        if v:
+            d = dict(ANALYSIS_DEFAULTS[a])
+            if isinstance(v, dict):
+                d.update(v)
+            analysis[a] = d
+    return {
+        "name": name,
+        "description": sw.get("description", ""),
+        "grid": {k: _given(v) for k, v in grid.items()},
+        "fixed": fixed,
+        "reading": reading,
+        "release": sw.get("release") or model.get("release", "paper"),
+        "options": options,
+        "physical": physical,
+        "analysis": analysis,
+        "shards": int(sw.get("shards", 1)),
+    }

@@ -1,0 +1,145 @@
+"""Merging the shards of a sweep into one Dataset, refusing anything that does not fit.
+
+:func:`merge_shards` refuses to merge (a :class:`MergeError` naming the shard, one line) when a
+cell is missing or duplicated, when a shard cannot be read, holds cells without a status, or
+when shards disagree with each other or with the sweep config on the reading, release,
+tolerances, package version, sweep config or variables. :func:`open_shards` opens a directory of
+shard files the same way, for a look at a sweep before the workflow merged it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..io import UnreadableFileError, _decorate, read_dataset
+from .cells import CELL_STATUSES, variables
+from .grid import grid_coords, map_dim
+from .schema import short
+from .shard import sweep_fingerprint
+
+
+class MergeError(RuntimeError):
+    """Shards that cannot be merged: a missing or duplicated cell, or disagreeing metadata."""
+
+
+#: global attributes every shard must agree on (with each other and with the expected sweep)
+MERGE_KEYS = ("sweep_name", "dsac_version", "model_reading", "release_rule", "tolerances",
+              "physical_set", "sweep_fingerprint", "grid_dims")
+
+
+def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
+    """Combine shard files into one Dataset, or raise :class:`MergeError` naming the shard.
+
+    Checks: every shard agrees on :data:`MERGE_KEYS` (and with ``sweep`` when given: the
+    workflow passes the config that should have made them); the inner coordinates are the
+    grid's; every outer value of the grid is held by exactly one shard (a missing or
+    duplicated cell is an error). The result is concatenated along the outer dimension.
+    """
+    import xarray as xr
+
+    if not paths:
+        raise MergeError("no shard files to merge")
+    expected = None
+    if sweep is not None:
+        expected = {"sweep_fingerprint": sweep_fingerprint(sweep), "sweep_name": sweep["name"],
+                    "dsac_version": str(__version__), "grid_dims": " ".join(sweep["grid"])}
+    parts = []
+    ref_attrs: dict[str, Any] | None = None
+    ref_path = None
+    ref_vars: dict[str, tuple[str, ...]] | None = None
+    for p in paths:
+        try:
+            ds = read_dataset(p)
+        except UnreadableFileError as e:
+            raise MergeError(str(e)) from None
+        attrs = ds.attrs
+        for k in MERGE_KEYS:
+            if k not in attrs:
+                raise MergeError(f"{p}: not a dsac sweep shard (global attribute {k!r} missing)")
+        if expected is not None:
+            for k, v in expected.items():
+                if attrs[k] != v:
+                    raise MergeError(f"{p}: {k} = {short(attrs[k])} but the sweep config gives "
+                                     f"{short(v)}; recompute this shard")
+        if ref_attrs is None:
+            ref_attrs, ref_path = dict(attrs), p
+        else:
+            for k in MERGE_KEYS:
+                if attrs[k] != ref_attrs[k]:
+                    raise MergeError(f"{p}: {k} = {short(attrs[k])} disagrees with "
+                                     f"{ref_path} ({short(ref_attrs[k])})")
+        shape = {name: tuple(v.dims) for name, v in ds.data_vars.items()}
+        if ref_vars is None:
+            ref_vars = shape
+            if sweep is not None:
+                want = {v.name for v in variables(sweep, map_dim(sweep))}
+                if set(shape) != want:
+                    odd = sorted(set(shape) ^ want)
+                    raise MergeError(f"{p}: variables {', '.join(odd[:5])} differ from what the "
+                                     "sweep config makes; recompute this shard")
+        elif shape != ref_vars:
+            odd = sorted(k for k in set(shape) | set(ref_vars) if shape.get(k) != ref_vars.get(k))
+            raise MergeError(f"{p}: variables {', '.join(odd[:5])} differ from {ref_path}")
+        if "status" in ds:
+            st = ds["status"].values
+            bad = int(np.sum((st < 0) | (st >= len(CELL_STATUSES))))
+            if bad:
+                raise MergeError(f"{p}: {bad} cells hold no status (never computed); recompute "
+                                 "this shard")
+        parts.append((p, ds))
+    dims = ref_attrs["grid_dims"].split()
+    outer = dims[0]
+    full = grid_coords(json.loads(ref_attrs["sweep_config"])) if sweep is None else grid_coords(sweep)
+    for p, ds in parts:
+        for d in dims[1:]:
+            if not np.array_equal(ds[d].values, full[d]):
+                raise MergeError(f"{p}: coordinate {d!r} differs from the sweep's grid")
+    owner: dict[float, str] = {}
+    for p, ds in parts:
+        for v in ds[outer].values.tolist():
+            if v in owner:
+                raise MergeError(f"{p}: duplicated cells {outer} = {v:g} (also in {owner[v]})")
+            owner[v] = str(p)
+    extra = [v for v in owner if v not in set(full[outer].tolist())]
+    if extra:
+        raise MergeError(f"{owner[extra[0]]}: cells {outer} = {extra[0]:g} are not on the grid")
+    missing = [v for v in full[outer].tolist() if v not in owner]
+    if missing:
+        raise MergeError(f"missing cells {outer} = {', '.join(f'{v:g}' for v in missing[:5])}"
+                         f"{' ...' if len(missing) > 5 else ''}: no shard holds them "
+                         f"(shards: {', '.join(str(p) for p, _ in parts)})")
+    parts.sort(key=lambda t: float(np.where(full[outer] == t[1][outer].values[0])[0][0]))
+    merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
+                       coords="minimal", compat="override", join="override",
+                       combine_attrs="override")
+    pos = {v: i for i, v in enumerate(full[outer].tolist())}  # strided shards: back to grid order
+    merged = merged.isel({outer: np.argsort([pos[v] for v in merged[outer].values.tolist()],
+                                            kind="stable")})
+    if not np.array_equal(merged[outer].values, full[outer]):
+        raise MergeError(f"merged coordinate {outer!r} is not the sweep's grid")
+    for k in ("shard_index", "shard_rows"):
+        merged.attrs.pop(k, None)
+    merged.attrs["shard_count"] = len(parts)
+    merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
+    return merged
+
+
+def open_shards(path: str | os.PathLike, decorate: bool = True):
+    """The shard files ``shard~<i>.nc`` of a directory merged by :func:`merge_shards` (the
+    metadata checks of the workflow's merge, without a sweep config to compare with), as
+    :func:`dsac.io.open_results` opens a merged file (``decorate``: complex multipliers and
+    ``*_name`` variables). A bad set of shards is a :class:`MergeError`."""
+    p = Path(path)
+    if not p.is_dir():
+        raise NotADirectoryError(f"{p}: not a directory of shards")
+    shards = sorted((q for q in p.glob("shard~*.nc") if q.stem.split("~")[1].isdigit()),
+                    key=lambda q: int(q.stem.split("~")[1]))
+    ds = merge_shards(shards)
+    return _decorate(ds) if decorate else ds

@@ -1,0 +1,133 @@
+"""The workflow config's JSON schema: loading, filling defaults, one-line error messages.
+
+``workflow/schemas/config.schema.yaml`` declares every config section; :func:`validate`
+checks a config against it (filling ``default`` values as it goes) and turns the best-matching
+error into one line naming key, value and what is allowed, raised as a :class:`ConfigError`. The model parameter and option defaults come from :mod:`dsac.params`
+(:func:`table_defaults`): the schema file's copies are documentation, kept equal by a test.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+from collections.abc import Iterable
+from typing import Any
+
+from ..params import MODEL_PARAMS, OPTION_PARAMS
+
+
+class ConfigError(ValueError):
+    """A bad workflow/sweep config: one line naming the key, the value and what is allowed."""
+
+
+def _load_yaml(path: str | os.PathLike) -> Any:
+    import yaml
+
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def _fill_defaults_validator(schema: dict):
+    """A Draft 2020-12 validator that fills ``default`` values into objects as it validates."""
+    from jsonschema import Draft202012Validator, validators
+
+    base_props = Draft202012Validator.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for prop, sub in properties.items():
+                # a null default documents "absent: inherit / not run"; it is not filled in
+                if sub.get("default") is not None and prop not in instance:
+                    instance[prop] = copy.deepcopy(sub["default"])
+        yield from base_props(validator, properties, instance, schema)
+
+    cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    return cls(schema)
+
+
+def key_path(path: Iterable[Any]) -> str:
+    """A key as a config reader writes it: ``sweeps.m.grid.A``, ``...blocked_depths[1]``."""
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "(top level)"
+
+
+def short(v: Any) -> str:
+    """A value for a one-line message (JSON, at most 60 characters)."""
+    text = json.dumps(v, default=str) if not isinstance(v, str) else repr(v)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _schema_message(err) -> str:
+    """One line: key, value, what is allowed."""
+    key = key_path(err.absolute_path)
+    v = err.validator
+    val = err.validator_value
+    inst = err.instance
+    if v == "additionalProperties":
+        allowed = sorted(err.schema.get("properties", {}))
+        extra = sorted(set(inst) - set(allowed)) if isinstance(inst, dict) else []
+        pat = err.schema.get("patternProperties")
+        name = extra[0] if extra else "?"
+        where = f"{key}.{name}" if key != "(top level)" else name
+        if pat:
+            return f"config error: {where}: the name is not allowed; allowed: names matching {list(pat)[0]}"
+        return f"config error: {where}: unknown key; allowed: {', '.join(allowed)}"
+    if v == "required":
+        missing = [r for r in val if r not in inst]
+        return f"config error: {key}.{missing[0] if missing else '?'} is missing; it is required"
+    if v == "enum":
+        return f"config error: {key} = {short(inst)}; allowed: one of {', '.join(map(str, val))}"
+    if v == "type":
+        t = " or ".join(val) if isinstance(val, list) else val
+        return f"config error: {key} = {short(inst)}; allowed: a value of type {t}"
+    bounds = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">", "exclusiveMaximum": "<"}
+    if v in bounds:
+        return f"config error: {key} = {short(inst)}; allowed: {bounds[v]} {val}"
+    if v in ("minItems", "maxItems"):
+        word = "at least" if v == "minItems" else "at most"
+        return f"config error: {key} = {short(inst)}; allowed: a list of {word} {val} items"
+    if v in ("minProperties", "maxProperties"):
+        word = "at least" if v == "minProperties" else "at most"
+        return f"config error: {key} = {short(inst)}; allowed: {word} {val} entries"
+    if v == "pattern":
+        return f"config error: {key} = {short(inst)}; allowed: text matching {val}"
+    if v in ("oneOf", "anyOf"):
+        descr = " ".join(str(err.schema.get("description", "")).split())
+        first = descr.split(". ")[0].rstrip(".") if descr else "see the schema"
+        return f"config error: {key} = {short(inst)}; allowed: {first}"
+    msg = err.message.splitlines()[0]
+    return f"config error: {key} = {short(inst)}; {msg}"
+
+
+def table_defaults(schema: dict) -> dict:
+    """Set the schema's model parameter and option defaults from :mod:`dsac.params` (in place).
+
+    The parameter table is the one declaration; the defaults written in the schema file are
+    documentation, kept equal to the table by a test.
+    """
+    model = schema.get("properties", {}).get("model", {}).get("properties", {})
+    for section, table in (("params", MODEL_PARAMS), ("options", OPTION_PARAMS)):
+        props = model.get(section, {}).get("properties", {})
+        for name, spec in table.items():
+            if name in props and spec.default is not None:
+                props[name]["default"] = spec.default
+    return schema
+
+
+
+def validate(config: dict, schema: str | os.PathLike | dict) -> None:
+    """Validate ``config`` against ``schema`` (a path to YAML/JSON, or the loaded dict) in
+    place, defaults filled; the first problem is a one-line :class:`ConfigError`."""
+    from jsonschema.exceptions import best_match
+
+    sch = _load_yaml(schema) if not isinstance(schema, dict) else copy.deepcopy(schema)
+    table_defaults(sch)
+    if not isinstance(config, dict):
+        raise ConfigError(f"config error: the config is {type(config).__name__}; allowed: a mapping")
+    validator = _fill_defaults_validator(sch)
+    err = best_match(validator.iter_errors(config))
+    if err is not None:
+        raise ConfigError(_schema_message(err))

@@ -1,0 +1,144 @@
+"""One shard of a sweep: its cells computed one by one into an xarray Dataset with CF attributes.
+
+Every cell is a pure function of its parameters and the analysis settings (:mod:`.cells`): no
+warm start crosses cells, so the numbers do not depend on the shard count, the order of the
+jobs or the number of cores (the workflow tests 1 shard against 4, byte for byte). The global
+attributes record what made the numbers (model reading, release rule, tolerances, physical set,
+package version, the resolved sweep and its fingerprint); the merge checks them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..params import Physical
+from .cells import analyse_cell, extra_dims, variables
+from .grid import base_model, cell_model, grid_coords, param_attrs, shard_indices
+
+
+def _canonical(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def sweep_fingerprint(sweep: dict) -> str:
+    """SHA-256 of everything that defines the numbers of a sweep (not its shard count)."""
+    d = {k: v for k, v in sweep.items() if k not in ("shards", "description")}
+    return hashlib.sha256(_canonical(d).encode()).hexdigest()
+
+
+def global_attrs(sweep: dict, model) -> dict[str, Any]:
+    """The global attributes of every shard of ``sweep`` (``model``: its base model)."""
+    r = model.reading
+    return {
+        "Conventions": "CF-1.8",
+        "title": f"DSAC sweep {sweep['name']}",
+        "summary": sweep.get("description", "") or f"sweep {sweep['name']}",
+        # the module name as files before the package split wrote it: same bytes
+        "source": f"dsac {__version__} (dsac.sweep)",
+        "dsac_version": str(__version__),
+        "sweep_name": sweep["name"],
+        "grid_dims": " ".join(sweep["grid"]),
+        "model_reading": _canonical({"leg": r.leg, "body": r.body, "phase_sign": r.phase_sign,
+                                     "wall_gap": r.wall_gap}),
+        "release_rule": r.release,
+        "tolerances": _canonical(model.options.as_dict()),
+        "physical_set": _canonical({"g": (model.physical or Physical()).g,
+                                    "d_wall": (model.physical or Physical()).d_wall}),
+        "fixed_params": _canonical(sweep["fixed"]),
+        "analyses": " ".join(sweep["analysis"]),
+        "sweep_config": _canonical(sweep),
+        "sweep_fingerprint": sweep_fingerprint(sweep),
+    }
+
+
+def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
+              log: Callable[[str], None] | None = None) -> Any:
+    """Compute shard ``shard`` of ``n_shards`` (default ``sweep["shards"]``) of a resolved sweep.
+
+    Returns an ``xarray.Dataset`` with dims named after the swept parameters (the outer one
+    restricted to this shard's rows) plus the analyses' own dims (``map``, ``multiplier``, ...).
+    A cell whose model cannot be built or whose analysis raises holds fill values and status
+    ``analysis_error``; the shard never raises for one cell (``log`` gets the first 20 errors
+    and the progress).
+    """
+    import xarray as xr
+
+    n_shards = int(n_shards if n_shards is not None else sweep["shards"])
+    coords = grid_coords(sweep)
+    dims = list(coords)
+    outer = dims[0]
+    if not (0 <= shard < n_shards):
+        raise ValueError(f"shard = {shard} must be in [0, {n_shards})")
+    rows = shard_indices(len(coords[outer]), n_shards)[shard]
+    local = dict(coords)
+    local[outer] = coords[outer][rows]
+    base = base_model(sweep)
+    dim = base.state_dim
+    extra = extra_dims(sweep, dim)
+    specs = variables(sweep, dim)
+    shape = tuple(len(local[d]) for d in dims)
+    data = {v.name: np.full(shape + tuple(extra[e].size for e in v.extra), v.fill, dtype=v.dtype)
+            for v in specs}
+    n_cells = int(np.prod(shape))
+    t0 = time.perf_counter()
+    n_err = 0
+    for flat in range(n_cells):
+        idx = np.unravel_index(flat, shape)
+        cell = {d: float(local[d][i]) for d, i in zip(dims, idx, strict=True)}
+        try:
+            model = cell_model(base, cell)
+        except Exception as e:  # noqa: BLE001 - e.g. an out-of-range cell (check_config
+            # prevents those); a shard never raises for one cell: its status tells
+            res = {"status": 1, "_errors": [f"parameters: {type(e).__name__}: {e}"]}
+        else:
+            res = analyse_cell(model, sweep["analysis"], dim)
+        if res["_errors"]:
+            n_err += 1
+            if log is not None and n_err <= 20:
+                log(f"cell {cell}: " + "; ".join(res["_errors"]))
+        for name, val in res.items():
+            if name.startswith("_") or name not in data:
+                continue
+            data[name][idx] = val
+        if log is not None and (flat + 1) % max(1, n_cells // 10) == 0:
+            dt = time.perf_counter() - t0
+            log(f"{flat + 1}/{n_cells} cells, {dt:.1f} s, {dt / (flat + 1) * 1e3:.1f} ms/cell")
+    ds = xr.Dataset()
+    for d in dims:
+        ds.coords[d] = (d, local[d], param_attrs(d))
+    if "omega" in dims:
+        phys = base.physical or Physical()
+        g = phys.g / (phys.d_wall * local["omega"] ** 2)
+        ds.coords["gamma"] = ("omega", g, {**param_attrs("gamma"),
+                                           "comment": "gamma = g / (d_wall omega^2)"})
+    if "gamma" in dims:
+        phys = base.physical or Physical()
+        w = np.sqrt(phys.g / (phys.d_wall * local["gamma"]))
+        ds.coords["omega"] = ("gamma", w, {**param_attrs("omega"),
+                                           "comment": "omega = sqrt(g / (d_wall gamma))"})
+    for e, d in extra.items():
+        values = d.values if d.values is not None else np.arange(d.size, dtype=np.int32)
+        ds.coords[e] = (e, values, {"units": "1", "long_name": d.long_name})
+    for v in specs:
+        attrs = {"units": v.units, "long_name": v.long_name}
+        if v.flags is not None:
+            if v.name == "attractor_flags":  # a bit set: one mask per flag
+                attrs["flag_masks"] = np.array([1 << i for i in range(len(v.flags))], dtype=v.dtype)
+            else:
+                attrs["flag_values"] = np.arange(len(v.flags), dtype=v.dtype)
+            attrs["flag_meanings"] = " ".join(v.flags)
+        if v.comment:
+            attrs["comment"] = v.comment
+        ds[v.name] = (tuple(dims) + v.extra, data[v.name], attrs)
+    ds.attrs.update(global_attrs(sweep, base))
+    ds.attrs.update({"shard_index": int(shard), "shard_count": int(n_shards),
+                     "shard_rows": f"{outer}[{shard}::{n_shards}]",
+                     "cells_failed": int(n_err)})
+    return ds
