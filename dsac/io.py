@@ -15,7 +15,7 @@ temporary, never half a file under the final name). Temporaries are named
   >>> ds = open_results("results/sweeps/stability_map.nc")        # doctest: +SKIP
   >>> ds.A.where((ds.stable == 1) & (ds.A > 0.7), drop=True)        # doctest: +SKIP
 
-  It adds, for convenience, ``multipliers`` / ``multipliers_p2`` (complex,
+  It adds, for convenience (:func:`decorated`), ``multipliers`` / ``multipliers_p2`` (complex,
   from the stored ``*_re`` / ``*_im`` pairs) and ``regime_name`` (``status_name``, ...): the
   flag meaning of each integer code, so ``ds.where(ds.regime_name == "stable_p1")`` reads as it
   says. Codes stay small integers in the file (``flag_values`` / ``flag_meanings``);
@@ -248,7 +248,7 @@ def meanings(da) -> np.ndarray:
     return out.astype(str)
 
 
-def _decorate(ds) -> Any:
+def decorated(ds) -> Any:
     """Add the complex ``multipliers`` / ``multipliers_p2`` and a ``<code>_name`` string
     variable for every code variable (in place; returns ``ds``)."""
     for base in ("multipliers", "multipliers_p2"):
@@ -268,7 +268,7 @@ def _decorate(ds) -> Any:
 def open_results(path: str | os.PathLike, decorate: bool = True):
     """Open a results file (a merged sweep) as an ``xarray.Dataset`` loaded into memory, codes
     as integers (fill -1; floats use NaN). ``decorate`` adds the complex ``multipliers`` and the
-    ``*_name`` string variables.
+    ``*_name`` string variables (:func:`decorated`).
 
     A truncated or corrupted file raises :class:`UnreadableFileError` (an ``OSError``) with one
     line naming it; a directory (of shards) an ``IsADirectoryError`` naming
@@ -281,7 +281,7 @@ def open_results(path: str | os.PathLike, decorate: bool = True):
     if not p.exists():
         raise FileNotFoundError(f"{p}: no such results file (run `make paper` first?)")
     ds = read_dataset(p)
-    return _decorate(ds) if decorate else ds
+    return decorated(ds) if decorate else ds
 
 
 # ============================================================================================
@@ -309,4 +309,4 @@ class Tee:
 
 __all__ = ["atomic_path", "remove_stale_temporaries", "write_dataset", "read_dataset",
            "encoding_for", "content_checksum", "CHECKSUM_ATTR", "UnreadableFileError",
-           "open_results", "code", "meanings", "Tee"]
+           "open_results", "decorated", "code", "meanings", "Tee"]

@@ -28,7 +28,7 @@ def config():
 @pytest.fixture(scope="module")
 def datasets(config):
     """Every sweep of the .test config, computed in one piece (no files)."""
-    from dsac.io import _decorate
+    from dsac.io import decorated as _decorate
 
     out = {}
     for name in config["sweeps"]:

@@ -317,9 +317,26 @@ def test_write_is_atomic(tmp_path, monkeypatch, shards):
     assert list(tmp_path.iterdir()) == []  # no temporary left behind
 
 
-def test_open_results_decorates_and_merges_a_directory(shards):
+def test_atomic_path_renames_on_success_removes_on_error(tmp_path):
+    """The one atomic writer of the package (NetCDF, figures, animation, tables)."""
+    target = tmp_path / "sub" / "table.csv"
+    with io.atomic_path(target) as tmp:
+        assert tmp.parent == target.parent and tmp.name.endswith(".tmp")
+        tmp.write_text("a,b\n")
+        assert not target.exists()  # nothing under the final name before the rename
+    assert target.read_text() == "a,b\n"
+    with pytest.raises(RuntimeError), io.atomic_path(target) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("writer failed")
+    assert target.read_text() == "a,b\n"  # the old file stays, the temporary is gone
+    assert [p.name for p in target.parent.iterdir()] == ["table.csv"]
+
+
+def test_open_shards_decorates_and_merges_a_directory(shards):
     _sw, _paths, whole, d = shards
     ds = S.open_shards(d)  # a directory of shards
+    with pytest.raises(IsADirectoryError, match="open_shards"):  # io opens files, study merges
+        open_results(d)
     assert ds.multipliers.dtype.kind == "c"
     np.testing.assert_array_equal(ds.multipliers.real.values, whole.multipliers_re.values)
     assert set(np.unique(ds.regime_name.values)) <= set(whole.regime.attrs["flag_meanings"].split()) | {""}

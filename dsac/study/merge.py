@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..io import UnreadableFileError, _decorate, read_dataset
+from ..io import UnreadableFileError, decorated, read_dataset
 from .cells import CELL_STATUSES, variables
 from .grid import grid_coords, map_dim
 from .schema import short
@@ -142,4 +142,4 @@ def open_shards(path: str | os.PathLike, decorate: bool = True):
     shards = sorted((q for q in p.glob("shard~*.nc") if q.stem.split("~")[1].isdigit()),
                     key=lambda q: int(q.stem.split("~")[1]))
     ds = merge_shards(shards)
-    return _decorate(ds) if decorate else ds
+    return decorated(ds) if decorate else ds
