@@ -4,10 +4,10 @@ import sys
 from pathlib import Path
 
 import dsac
-from dsac import sweep as dsac_sweep
+from dsac import study as dsac_sweep
 from dsac.figures import FIGURES
 
-# Validate on load, before any job: the schema fills the defaults, dsac.sweep.check_config adds
+# Validate on load, before any job: the schema fills the defaults, dsac.study.check_config adds
 # the range checks of dsac/params.py. (snakemake.utils.validate would do the schema part, but
 # its message is many lines with the schema dumped; ours is one line: key, value, allowed.)
 try:
