@@ -29,11 +29,10 @@ test-fast: $(STAMP)
 test-nojit: $(STAMP)
 	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -m nojit -p no:cacheprovider
 
-## paper: run the workflow on all cores and build the report
+## paper: run the workflow (workflow/Snakefile) with the local profile, then build the report
 paper: $(STAMP)
-	@if [ ! -f Snakefile ]; then echo "make paper: the workflow (Snakefile) is not there yet"; exit 1; fi
-	snakemake --profile profiles/default --cores $(CORES)
-	snakemake --profile profiles/default --report results/report.html
+	snakemake --profile profiles/local --cores $(CORES)
+	snakemake --profile profiles/local --report results/report.html
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check dsac tests workflow benchmarks

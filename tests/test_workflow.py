@@ -26,13 +26,14 @@ pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
+SNAKEFILE = ROOT / "workflow" / "Snakefile"
 
 
-def snakemake(workdir: Path, *args: str, profile: str = "default", timeout: float = 600):
-    """Run Snakemake on the repository's Snakefile in ``workdir`` (its own config/ there)."""
+def snakemake(workdir: Path, *args: str, profile: str = "local", timeout: float = 600):
+    """Run Snakemake on the repository's workflow in ``workdir`` (its own config/ there)."""
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
+    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(SNAKEFILE),
            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / profile), *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env,
                           cwd=workdir)

@@ -3,6 +3,7 @@
 # batch scheduler: submit.sh (beside this file; Snakemake resolves the path against the profile
 # directory) runs the job script in the background and prints its process id as the job id.
 # For a real scheduler put e.g. "sbatch --parsable --mem={resources.mem_mb}" here instead.
+# Per-rule resources: workflow/profiles/default/config.yaml (added to this profile).
 executor: cluster-generic
 cluster-generic-submit-cmd: submit.sh
 jobs: 4

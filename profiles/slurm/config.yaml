@@ -3,11 +3,11 @@
 #
 #   snakemake --profile profiles/slurm
 #
-# Each shard of each sweep is one SLURM job (1 CPU). Resources per rule, measured with the
-# default shard sizes of config/config.yaml (results/benchmarks/*, max_rss): sweep_shard peaks
-# below ~350 MB and runs under a minute; merge_sweep and plot_figure below ~400 MB and a few
-# seconds; the requests below leave a wide margin. Set your account/partition here or with
-# --default-resources slurm_account=... slurm_partition=...
+# Each shard of each sweep is one SLURM job (1 CPU); the merges and plots take seconds and run
+# on the login node (localrules). The resources per rule are the workflow profile's,
+# workflow/profiles/default/config.yaml, which Snakemake adds to this one (and which would
+# replace a set-resources written here: keep them there). Set your account/partition here or
+# with --default-resources slurm_account=... slurm_partition=...
 executor: slurm
 jobs: 200
 latency-wait: 60
@@ -20,17 +20,3 @@ default-resources:
   cpus_per_task: 1
   # slurm_account: my_account
   # slurm_partition: short
-set-resources:
-  sweep_shard:
-    mem_mb: 1000
-    runtime: 60
-    cpus_per_task: 1
-  merge_sweep:
-    mem_mb: 2000
-    runtime: 15
-  plot_figure:
-    mem_mb: 1500
-    runtime: 15
-  animate_climb:
-    mem_mb: 1000
-    runtime: 15
