@@ -1,9 +1,11 @@
-# Helpers and config validation, shared by every rule file.
+# Helpers and config validation, shared by every rule file. Every import of the dsac package by
+# the rule files is here (the scripts under workflow/scripts/ import what they run themselves).
 import re
 import sys
 from pathlib import Path
 
 import dsac
+from dsac import reproduction as dsac_reproduction
 from dsac import sweep as dsac_sweep
 from dsac.figures import FIGURES
 
@@ -22,16 +24,17 @@ except dsac_sweep.ConfigError as err:
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_sweep.resolve_sweep(config, name) for name in config["sweeps"]}
+#: the reproduction section (defaults filled by the schema), checked once more by
+#: dsac.reproduction.workflow_config: what the rules of readings.smk receive as params
+REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])
+#: the outputs of the reproduction study (rule readings)
+REPRODUCTION_TARGETS = dsac_reproduction.workflow_targets()
 #: a params entry of the computing rules, so a new package version recomputes the sweeps
 DSAC_VERSION = dsac.__version__
 REPORT_DIR = Path(workflow.current_basedir) / ".." / "report"
 #: the software of every rule: the dsac package and its pinned-below dependencies
 #: (workflow/envs/dsac.yaml; used with --software-deployment-method conda)
-CONDA_ENV = (
-    "../envs/dsac.yaml"
-    if (Path(workflow.current_basedir) / ".." / "envs" / "dsac.yaml").is_file()
-    else None
-)
+CONDA_ENV = "../envs/dsac.yaml"
 
 
 def _one_of(names):
@@ -58,10 +61,11 @@ def figure_inputs(wildcards):
     return {role: f"results/sweeps/{name}.nc" for role, name in fig["sweeps"].items()}
 
 
-def figure_caption(wildcards):
-    """The caption text of a figure (workflow/report/<figure>.rst), for the report."""
-    path = REPORT_DIR / f"{wildcards.figure}.rst"
-    return path.read_text() if path.exists() else f"Figure {wildcards.figure}."
+def figure_caption_file(fid):
+    """The report caption of a figure, relative to rules/: report/<fid>.rst, or the generic
+    report/figure.rst when the figure has none (yet)."""
+    own = REPORT_DIR / f"{fid}.rst"
+    return f"../report/{fid}.rst" if own.is_file() else "../report/figure.rst"
 
 
 def animation_file():

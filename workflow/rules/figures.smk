@@ -1,32 +1,42 @@
-# The paper's figures (dsac.figures.FIGURES) and the animation, into results/figures/.
+# The paper's figures (dsac.figures.FIGURES) and the animation, into results/figures/. They take
+# seconds: local rules (on a cluster they run on the submit host, not as batch jobs).
+#
+# One plot rule per configured figure, plot_<figure>: report(caption=...) takes a fixed file, so
+# this is how each figure gets its own caption, workflow/report/<figure>.rst. The caption is no
+# params entry: editing it changes the report only and reruns no plot job.
+for _fid in config["figures"]:
 
-
-rule plot_figure:
-    input:
-        unpack(figure_inputs),
-    output:
-        png=report(
-            "results/figures/{figure}.png",
-            caption="../report/figure.rst",
-            category="Figures",
-            labels={"figure": "{figure}"},
-        ),
-        pdf="results/figures/{figure}.pdf",
-    params:
-        figure=lambda wildcards: config["figures"][wildcards.figure],
-        caption=figure_caption,
-    log:
-        "results/logs/plot_figure/{figure}.log",
-    benchmark:
-        "results/benchmarks/plot_figure/{figure}.tsv"
-    threads: 1
-    conda:
-        CONDA_ENV
-    script:
-        "../scripts/plot_figure.py"
+    rule:
+        name:
+            f"plot_{_fid}"
+        localrule: True
+        input:
+            unpack(figure_inputs),
+        output:
+            png=report(
+                "results/figures/{figure}.png",
+                caption=figure_caption_file(_fid),
+                category="Figures",
+                labels={"figure": "{figure}"},
+            ),
+            pdf="results/figures/{figure}.pdf",
+        params:
+            figure=config["figures"][_fid],
+        log:
+            "results/logs/plot_figure/{figure}.log",
+        benchmark:
+            "results/benchmarks/plot_figure/{figure}.tsv"
+        wildcard_constraints:
+            figure=re.escape(_fid),
+        threads: 1
+        conda:
+            CONDA_ENV
+        script:
+            "../scripts/plot_figure.py"
 
 
 rule animate_climb:
+    localrule: True
     output:
         report(
             animation_file(),

@@ -1,8 +1,10 @@
 # Merge the shards of a sweep; refuses when a cell is missing or duplicated, or when the shards
-# disagree on the reading, release rule, tolerances, package version or sweep config.
+# disagree on the reading, release rule, tolerances, package version or sweep config. Takes
+# seconds: a local rule (on a cluster it runs on the submit host, not as a batch job).
 
 
 rule merge_sweep:
+    localrule: True
     input:
         shard_files,
     output:

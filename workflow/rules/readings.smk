@@ -6,21 +6,14 @@
 #   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
 #   reproduction_maps     friction demand, release rule over Fig. 3   -> maps.nc + two figures
 #
-# Every knob is in config["reproduction"] (defaults: dsac.reproduction.WORKFLOW_DEFAULTS, read
-# via config.get, so this file runs before the config has the section). The jobs are
-# independent, one core each: with 2 cores the two claim shards, then basin and maps, run side
-# by side.
-from dsac import __version__ as _DSAC_VERSION_REPRO
-from dsac import reproduction as _dsac_repro
-
-#: config["reproduction"] over the defaults of dsac.reproduction.WORKFLOW_DEFAULTS
-REPRODUCTION = _dsac_repro.workflow_config(config.get("reproduction"))
-_REPRO_CONDA = globals().get("CONDA_ENV")
+# Every knob is in config["reproduction"] (config/README.md; the schema fills the defaults):
+# REPRODUCTION in common.smk. The jobs are independent, one core each: with 2 cores the two
+# claim shards, then basin and maps, run side by side.
 
 
 rule readings:
     input:
-        _dsac_repro.workflow_targets(),
+        REPRODUCTION_TARGETS,
 
 
 rule reproduction_claims:
@@ -28,19 +21,20 @@ rule reproduction_claims:
         "results/reproduction/claims/shard~{i}.json",
     params:
         cfg=REPRODUCTION,
-        version=_DSAC_VERSION_REPRO,
+        version=DSAC_VERSION,
     log:
         "results/logs/reproduction/claims~{i}.log",
     benchmark:
         "results/benchmarks/reproduction/claims~{i}.tsv"
     threads: 1
     conda:
-        _REPRO_CONDA
+        CONDA_ENV
     script:
         "../scripts/reproduction.py"
 
 
 rule reproduction_table:
+    localrule: True  # a CSV, a Markdown table and one figure from the claims: seconds
     input:
         expand("results/reproduction/claims/shard~{i}.json", i=range(int(REPRODUCTION["shards"]))),
     output:
@@ -60,7 +54,7 @@ rule reproduction_table:
         "results/benchmarks/reproduction/table.tsv"
     threads: 1
     conda:
-        _REPRO_CONDA
+        CONDA_ENV
     script:
         "../scripts/reproduction.py"
 
@@ -76,14 +70,14 @@ rule reproduction_basin:
         pdf="results/figures/reproduction_basin.pdf",
     params:
         cfg=REPRODUCTION,
-        version=_DSAC_VERSION_REPRO,
+        version=DSAC_VERSION,
     log:
         "results/logs/reproduction/basin.log",
     benchmark:
         "results/benchmarks/reproduction/basin.tsv"
     threads: 1
     conda:
-        _REPRO_CONDA
+        CONDA_ENV
     script:
         "../scripts/reproduction.py"
 
@@ -105,13 +99,13 @@ rule reproduction_maps:
         contact_pdf="results/figures/reproduction_contact_map.pdf",
     params:
         cfg=REPRODUCTION,
-        version=_DSAC_VERSION_REPRO,
+        version=DSAC_VERSION,
     log:
         "results/logs/reproduction/maps.log",
     benchmark:
         "results/benchmarks/reproduction/maps.tsv"
     threads: 1
     conda:
-        _REPRO_CONDA
+        CONDA_ENV
     script:
         "../scripts/reproduction.py"
