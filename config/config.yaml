@@ -1,6 +1,7 @@
 # The science of the DSAC workflow: model defaults, sweeps, figures, animation.
 # Schema (every key, its meaning and default): workflow/schemas/config.schema.yaml.
-# Cores, memory and executors are in profiles/<name>/config.yaml, never here.
+# Every section is described in config/README.md. Cores, memory and executors are in the
+# profiles (profiles/<name>/, workflow/profiles/default/), never here.
 #
 # Parameter values are the paper's (Table I, Figs. 2-12). Where the paper leaves a range
 # unstated, the range below is chosen to show the phenomenon in this model and the caption
@@ -9,7 +10,7 @@
 model:
   params: {A: 0.8, gamma: 0.03486, l_s: 0.8, m_s: 0.7, L_s: 1.6666666666666667, J_Ls: 0.00355}
   physical: {g: 0.98, d_wall: 0.045}          # footnote 1: omega [rad/s] -> gamma
-  reading: {leg: below, body: folded, phase_sign: 1, wall_gap: 1.0}   # MODEL.md's default
+  reading: {leg: below, body: folded, phase_sign: 1, wall_gap: 1.0}   # docs/MODEL.md's default
   release: paper                               # the paper's eq. (3)
   options: {rtol: 1.0e-10, atol: 1.0e-12}
 

@@ -1,5 +1,5 @@
 # Software of every rule (for `snakemake --sdm conda`): the dsac package of this repository and
-# its dependencies. The default profiles run in the project's .venv instead.
+# its dependencies. The profiles run in the project's .venv instead.
 channels: [conda-forge, nodefaults]
 dependencies:
   - python >=3.10

@@ -1,8 +1,10 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: DSAC workflow configuration
 description: >-
-  The science of the workflow: the model defaults, the parameter sweeps, the figures and the
-  animation. Cores, memory and executors live in profiles/<name>/config.yaml, never here.
+  The science of the workflow: the model defaults, the parameter sweeps, the figures, the
+  animation and the reproduction study (config/README.md describes every section). Cores,
+  memory and executors live in the profiles (profiles/<name>/, workflow/profiles/default/),
+  never here.
   Every key has a description and a default; in a sweep, a null override means "inherit from
   the model section". dsac.sweep.check_config validates a config against this schema, fills the
   defaults and checks parameter ranges against the one table in dsac/params.py.
@@ -11,10 +13,6 @@ additionalProperties: false
 default: {}
 
 $defs:
-  number_or_inf:
-    description: A number; .inf where the option allows it.
-    type: number
-
   # -- model parameters -------------------------------------------------------------------
   params_override:
     description: >-
@@ -33,7 +31,7 @@ $defs:
       J_Ls: {description: "leg inertia J_L/(L^2 (m+M))", type: ["number", "null"], default: null}
 
   reading_override:
-    description: Model reading (MODEL.md section 2), each key null to inherit.
+    description: Model reading (docs/MODEL.md §2), each key null to inherit.
     type: object
     additionalProperties: false
     default: {}
@@ -41,7 +39,7 @@ $defs:
       leg: {description: "leg hangs below its tip or stands above it", enum: ["below", "above", null], default: null}
       body: {description: "body folded back toward the tip or straight", enum: ["folded", "straight", null], default: null}
       phase_sign: {description: "sign s of phi in the body angle", enum: [1, -1, null], default: null}
-      wall_gap: {description: "distance between the walls in d_wall (MODEL.md 1, paper text 2)", type: ["number", "null"], default: null}
+      wall_gap: {description: "distance between the walls in d_wall (docs/MODEL.md: 1; the paper's text: 2)", type: ["number", "null"], default: null}
 
   options_override:
     description: Solver tolerances and limits (dsac.params.OPTION_PARAMS), each null to inherit.
@@ -150,8 +148,8 @@ $defs:
 properties:
   model:
     description: >-
-      Defaults for every sweep: Table I parameters, MODEL.md's default reading, the release rule,
-      the solver options and the physical g, d_wall that convert omega to gamma.
+      Defaults for every sweep: Table I parameters, docs/MODEL.md's default reading, the release
+      rule, the solver options and the physical g, d_wall that convert omega to gamma.
     type: object
     additionalProperties: false
     default: {}
@@ -178,7 +176,7 @@ properties:
           g: {description: "effective gravitational acceleration [m/s2] (a tenth of g on the inclined air table)", type: number, default: 0.98}
           d_wall: {description: "length unit d_wall [m]", type: number, default: 0.045}
       reading:
-        description: Model reading (MODEL.md section 2).
+        description: Model reading (docs/MODEL.md §2).
         type: object
         additionalProperties: false
         default: {}
@@ -186,7 +184,7 @@ properties:
           leg: {description: "leg hangs below its tip or stands above it", enum: ["below", "above"], default: "below"}
           body: {description: "body folded back toward the tip or straight", enum: ["folded", "straight"], default: "folded"}
           phase_sign: {description: "sign s of phi in the body angle", enum: [1, -1], default: 1}
-          wall_gap: {description: "distance between the walls in d_wall (MODEL.md 1, paper text 2)", type: number, default: 1.0}
+          wall_gap: {description: "distance between the walls in d_wall (docs/MODEL.md: 1; the paper's text: 2)", type: number, default: 1.0}
       release:
         description: "release rule: paper (tau = 0 mod 2 pi, eq. 3, a 2-D map) or contact (lambda_n = 0, eq. 2, a 3-D map)"
         enum: ["paper", "contact"]
@@ -291,11 +289,65 @@ properties:
 
   reproduction:
     description: >-
-      Settings of the reproduction study (workflow/rules/readings.smk, target `readings`); its
-      keys and defaults are dsac.reproduction.WORKFLOW_DEFAULTS, checked by
-      dsac.reproduction.workflow_config.
+      The reproduction study (docs/REPRODUCTION.md; workflow/rules/readings.smk, target
+      `readings`): every claim of the paper checked per model reading and scale, the basin of
+      attraction of the Table I gait, and the friction / contact maps over Fig. 3's plane. The
+      defaults are those of dsac.reproduction.WORKFLOW_DEFAULTS (a test checks they agree).
+      dsac.reproduction.workflow_config checks the section once more and refuses an unknown key
+      here and a readings value other than all or default, with messages that name the allowed
+      values.
     type: object
     default: {}
+    properties:
+      shards: {description: "jobs the setups (readings x scales) are split into", type: integer, minimum: 1, default: 2}
+      readings: {description: "all: the 16 readings of docs/MODEL.md §2 with release paper, then the default reading with release contact; default: the default reading only", type: string, default: "all"}
+      scales: {description: "also the rescalings of the paper's (A, omega) onto the model's tried as reconciliations (A x fit, gamma/2, gamma/4, ...)", type: boolean, default: true}
+      lifted: {description: "also the default reading and release contact with blocked_depth = .inf (the failure criterion of docs/MODEL.md §7 lifted)", type: boolean, default: false}
+      blocked_depth: {description: "blocked_depth of every setup but the lifted ones (docs/MODEL.md §7) [d_wall]", type: number, default: 0.1}
+      basin:
+        description: >-
+          Basin of attraction of the Table I gait (results/reproduction/basin.nc and
+          reproduction_basin.png): every initial state of a theta x theta_dot grid iterated until
+          it converges to the gait or n_max leaps pass; one panel per blocked_depth.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          theta: {description: "[first, last] theta of the grid of initial states [rad]", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [-1.0, 0.2]}
+          theta_dot: {description: "[first, last] theta_dot = d theta / d tau of the grid", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [-0.2, 1.1]}
+          n_theta: {description: "grid points along theta", type: integer, minimum: 1, default: 120}
+          n_theta_dot: {description: "grid points along theta_dot", type: integer, minimum: 1, default: 120}
+          n_max: {description: "leaps at most per initial state", type: integer, minimum: 1, default: 200}
+          chunk: {description: "leaps per Model.iterate call between two convergence checks", type: integer, minimum: 1, default: 10}
+          radius: {description: "converged: this close to the gait, measured in its eigenbasis", type: number, default: 0.05}
+          blocked_depths: {description: "one panel per value [d_wall]; .inf: never blocked", type: array, items: {type: number}, minItems: 1, default: [0.1, .inf]}
+      maps:
+        description: >-
+          The A-omega grid of the friction-demand and contact-release maps
+          (results/reproduction/maps.nc, reproduction_friction_map.png,
+          reproduction_contact_map.png): Fig. 3's ranges (sweeps.stability_map), coarser.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          A:
+            description: "axis over A [rad]: start, stop and num points (numpy.linspace, both ends included)"
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              start: {description: "first value [rad]", type: number, default: 0.05}
+              stop: {description: "last value (included) [rad]", type: number, default: 1.25}
+              num: {description: "number of values", type: integer, minimum: 1, default: 25}
+          omega:
+            description: "axis over omega [rad/s]: start, stop and num points (numpy.linspace, both ends included)"
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              start: {description: "first value [rad/s]", type: number, default: 5.0}
+              stop: {description: "last value (included) [rad/s]", type: number, default: 80.0}
+              num: {description: "number of values", type: integer, minimum: 1, default: 25}
 
   animation:
     description: The GIF of the robot climbing between the walls (results/figures/<filename>).
