@@ -1,6 +1,8 @@
 """The Snakemake workflow end to end on the tiny `.test` config (Snakemake in a subprocess, 2
 cores), its datasets and figures; 1 shard against 4, byte for byte; the cluster-generic
-executor with a local submit command; the config check and the linter.
+executor with a local submit command; the profiles (a cluster profile's values are the ones in
+force, the workflow profile adds only per-rule resources); captions that rerun nothing; the
+config check, the schema against the Python defaults and config/README.md; the linter.
 
 Marked slow (``make test-fast`` skips them) but part of ``make test``.
 """
@@ -31,8 +33,7 @@ SNAKEFILE = ROOT / "workflow" / "Snakefile"
 
 def snakemake(workdir: Path, *args: str, profile: str = "local", timeout: float = 600):
     """Run Snakemake on the repository's workflow in ``workdir`` (its own config/ there)."""
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env = _env()
     cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(SNAKEFILE),
            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / profile), *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env,
@@ -152,15 +153,277 @@ def test_cluster_generic_profile_submits_every_job(run, test_config, tmp_path):
     ok(proc)
     log = proc.stdout + proc.stderr
     submitted = re.findall(r"Submitted job (\d+) with external jobid '(\d+)'", log)
-    # each of the 4 shards and the merge is its own submitted job (its own process)
-    assert len(submitted) == 5, log[-3000:]
-    assert len({jid for _j, jid in submitted}) == 5
+    # each of the 4 shards is its own submitted job (its own process); the merge, a local rule,
+    # runs on the submit host
+    assert len(submitted) == 4, log[-3000:]
+    assert len({jid for _j, jid in submitted}) == 4
+    assert re.search(r"^localrule merge_sweep:", log, flags=re.M), log[-3000:]
     out = wd / "results" / "logs" / "cluster"
-    assert len(list(out.glob("*.out"))) == 5
+    assert len(list(out.glob("*.out"))) == 4
     a = open_results(run / "results" / "sweeps" / "stability_map.nc", decorate=False)
     b = open_results(wd / "results" / "sweeps" / "stability_map.nc", decorate=False)
     for v in a.data_vars:
         assert a[v].values.tobytes() == b[v].values.tobytes(), v
+
+
+# --------------------------------------------------------------------------------------------
+# profiles. Snakemake (9.27) loads a *workflow profile* on every run, on top of any --profile:
+# the first existing of ./default, ./profiles/default (both relative to the current directory)
+# and <directory of the Snakefile>/profiles/default; a key it sets replaces that key of the
+# --profile as a whole. The local settings once sat in ./profiles/default, so --profile
+# profiles/slurm ran with latency-wait 5 and runtime 10.
+# --------------------------------------------------------------------------------------------
+PROFILES = ROOT / "profiles"
+WORKFLOW_PROFILE = ROOT / "workflow" / "profiles" / "default" / "config.yaml"
+CLUSTER_PROFILES = ("cluster-generic", "slurm")
+
+#: Snakemake's own command-line parser on the arguments of a user's run, from the repository
+#: root; prints the settings in force (resources as plain {name: value}) as JSON
+_SETTINGS = r"""
+import json, sys
+from snakemake.cli import parse_args
+
+_, args = parse_args(sys.argv[1:])
+
+def plain(v):
+    if isinstance(v, dict) or type(v).__name__ == "Resources":  # a Mapping of Resource
+        return {k: plain(x) for k, x in v.items()
+                if not (hasattr(x, "is_evaluable") and x.is_evaluable())}
+    return getattr(v, "raw", v)
+
+print(json.dumps({k: plain(v) for k, v in vars(args).items()}, default=str))
+"""
+
+
+def settings_in_force(*args: str) -> tuple[dict, str]:
+    """(every setting Snakemake parsed, its note on the profiles in use) for `snakemake *args`
+    run from the repository root."""
+    proc = subprocess.run([sys.executable, "-c", _SETTINGS, *args], cwd=ROOT, env=_env(),
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    note = next((ln for ln in proc.stderr.splitlines() if ln.startswith("Using ")), "")
+    return json.loads(proc.stdout), note
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def _profile(name: str) -> dict:
+    return yaml.safe_load((PROFILES / name / "config.yaml").read_text())
+
+
+def _arg(key: str) -> str:
+    return key.replace("-", "_")
+
+
+def _no_executor(name: str) -> tuple[str, ...]:
+    """Parse a profile whose executor plugin may not be installed (slurm): the executor from
+    the command line (it wins over the profile's), everything else from the profile."""
+    return ("--executor", "dryrun") if _profile(name).get("executor") == "slurm" else ()
+
+
+@pytest.mark.parametrize("name", CLUSTER_PROFILES)
+def test_a_cluster_profiles_values_are_the_ones_in_force(name):
+    """Every value of profiles/<cluster> is in force as written, no value of profiles/local
+    leaks into it (a key the cluster profile leaves out keeps Snakemake's own default), and
+    the workflow profile adds its per-rule resources."""
+    got, note = settings_in_force("--profile", f"profiles/{name}", *_no_executor(name))
+    assert note.startswith(f"Using profiles profiles/{name} and workflow specific profile "
+                           "workflow/profiles/default"), note
+    mine = _profile(name)
+    for key, value in mine.items():
+        if key == "executor" and _no_executor(name):
+            continue
+        if key == "default-resources":
+            assert {k: got[_arg(key)][k] for k in value} == value, (name, key, got[_arg(key)])
+        elif key == "cluster-generic-submit-cmd":
+            assert got[_arg(key)].endswith(value), (name, key, got[_arg(key)])
+        else:
+            assert got[_arg(key)] == value, (name, key, got[_arg(key)])
+    bare, _ = settings_in_force("--workflow-profile", "none")  # Snakemake's own defaults
+    for key, value in _profile("local").items():
+        if key not in mine:
+            assert got[_arg(key)] == bare[_arg(key)], (name, key, got[_arg(key)], value)
+    wf = yaml.safe_load(WORKFLOW_PROFILE.read_text())
+    for rule, res in wf["set-resources"].items():
+        assert got["set_resources"][rule] == res, (name, rule)
+
+
+def test_the_local_profile_is_used_only_when_asked_for():
+    got, note = settings_in_force("--profile", "profiles/local")
+    assert note.startswith("Using profiles profiles/local and workflow specific profile "
+                           "workflow/profiles/default"), note
+    for key, value in _profile("local").items():
+        if key == "default-resources":
+            assert {k: got[_arg(key)][k] for k in value} == value
+        else:
+            assert got[_arg(key)] == value, key
+    # without --profile: the workflow profile alone, every local key at Snakemake's default
+    got, note = settings_in_force()
+    assert note.startswith("Using workflow specific profile workflow/profiles/default"), note
+    bare, _ = settings_in_force("--workflow-profile", "none")
+    for key in _profile("local"):
+        assert got[_arg(key)] == bare[_arg(key)], key
+    assert got["cores"] is None and got["rerun_incomplete"] is False
+
+
+def test_the_workflow_profile_holds_per_rule_resources_only():
+    """A key of the workflow profile replaces the --profile's key as a whole: it may hold only
+    what is true for every executor, and no --profile may set the same key (it would be lost
+    without a word). And nothing may shadow it: a root Snakefile makes Snakemake look for the
+    workflow profile in ./profiles/default only, and ./profiles/default would be taken first."""
+    wf = yaml.safe_load(WORKFLOW_PROFILE.read_text())
+    assert set(wf) <= {"set-resources", "set-threads"}, sorted(wf)
+    rules = set(re.findall(r"^rule (\w+):", "".join(
+        p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk")), flags=re.M))
+    assert set(wf["set-resources"]) <= rules, sorted(set(wf["set-resources"]) - rules)
+    for p in sorted(PROFILES.glob("*/config.yaml")):
+        assert not set(yaml.safe_load(p.read_text())) & set(wf), p
+    assert not (ROOT / "Snakefile").exists()
+    assert not (PROFILES / "default").exists()
+    assert not (ROOT / "default").exists()
+
+
+def test_a_cluster_run_gets_the_cluster_resources(tmp_path):
+    """The DAG of the real config, dry-run from the repository root as a user starts it, under
+    a cluster profile with values found nowhere else: every job gets its resources, except
+    those the workflow profile sets per rule; never the local profile's."""
+    prof = tmp_path / "mycluster"
+    prof.mkdir()
+    cfg = _profile("cluster-generic")
+    cfg.update({"cluster-generic-submit-cmd": "true", "latency-wait": 77,
+                "default-resources": {"mem_mb": 777, "runtime": 33}})
+    (prof / "config.yaml").write_text(yaml.safe_dump(cfg))
+    got, _ = settings_in_force("--profile", str(prof))
+    assert got["latency_wait"] == 77 and got["default_resources"]["runtime"] == 33
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--profile", str(prof), "-n"],
+                          cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
+    ok(proc)
+    assert f"Using profiles {prof} and workflow specific profile workflow/profiles/default" \
+        in proc.stderr
+    jobs = re.findall(r"^rule (\w+):\n(?:    .*\n)*?    resources: (.*)$", proc.stdout, flags=re.M)
+    assert jobs, proc.stdout[-3000:]
+    wf = yaml.safe_load(WORKFLOW_PROFILE.read_text())["set-resources"]
+    seen = set()
+    for rule, res in jobs:
+        r = dict(kv.split("=", 1) for kv in res.split(", "))
+        want = wf.get(rule, {"mem_mb": 777, "runtime": 33})
+        assert {k: int(r[k]) for k in want} == want, (rule, res)
+        seen.add(rule)
+    assert {"sweep_shard", "reproduction_claims", "reproduction_basin"} <= seen, seen
+
+
+def test_editing_a_caption_reruns_no_job(run, tmp_path):
+    """Captions are report(caption=...) only, no params entry: the finished .test run, under a
+    copy of the workflow whose captions all changed, has nothing to do. Control (the dry-run
+    does compare params): with the caption text as a params entry, as plot_figure had it,
+    every plot job is planned again."""
+
+    def dry_run(edit_rules=None) -> str:
+        copy_dir = tmp_path / f"wf{len(list(tmp_path.iterdir()))}" / "workflow"
+        shutil.copytree(ROOT / "workflow", copy_dir, ignore=shutil.ignore_patterns("__pycache__"))
+        for cap in (copy_dir / "report").glob("*.rst"):
+            cap.write_text(cap.read_text() + "\nEdited.\n")
+        if edit_rules:
+            smk = copy_dir / "rules" / "figures.smk"
+            smk.write_text(edit_rules(smk.read_text()))
+        # the code trigger is left out: the copy's script paths differ from the run's
+        proc = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile",
+                               str(copy_dir / "Snakefile"), "--directory", str(run), "-n",
+                               "--rerun-triggers", "mtime", "params", "input", "software-env"],
+                              cwd=run, env=_env(), capture_output=True, text=True, timeout=300)
+        ok(proc)
+        return proc.stdout + proc.stderr
+
+    out = dry_run()
+    assert "Nothing to be done" in out, out[-3000:]
+    caption_param = (
+        "            figure=config[\"figures\"][_fid],\n"
+        "            caption=lambda wc: (REPORT_DIR / f\"{wc.figure}.rst\").read_text(),\n")
+    out = dry_run(lambda t: t.replace("            figure=config[\"figures\"][_fid],\n",
+                                      caption_param))
+    assert re.search(r"^plot_fig2_cycle\s+1$", out, flags=re.M), out[-3000:]
+
+
+def test_merge_and_plot_rules_are_local_rules():
+    text = {p.name: p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk")}
+    for smk, rule in (("merge.smk", "rule merge_sweep:"), ("figures.smk", "rule:"),
+                      ("figures.smk", "rule animate_climb:"),
+                      ("readings.smk", "rule reproduction_table:")):
+        body = text[smk].split(rule, 1)[1].split("\nrule", 1)[0]
+        assert "localrule: True" in body, (smk, rule)
+    assert "caption" not in text["figures.smk"].split("params:", 1)[1].split("log:", 1)[0]
+
+
+# --------------------------------------------------------------------------------------------
+# config: the schema is the authority, config/README.md describes it
+# --------------------------------------------------------------------------------------------
+SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+
+
+def test_the_schema_fills_the_reproduction_defaults_of_python():
+    from dsac.figures import FIGURES
+    from dsac.reproduction import WORKFLOW_DEFAULTS, workflow_config
+
+    cfg = S.check_config({"sweeps": {}}, SCHEMA, FIGURES)
+    assert cfg["reproduction"] == WORKFLOW_DEFAULTS
+    for path in (ROOT / "config" / "config.yaml", TEST_CONFIG):
+        raw = yaml.safe_load(path.read_text())
+        filled = S.check_config(copy.deepcopy(raw), SCHEMA, FIGURES)["reproduction"]
+        assert filled == workflow_config(raw.get("reproduction")), path
+
+
+def test_config_readme_describes_every_section_and_key():
+    readme = (ROOT / "config" / "README.md").read_text()
+    schema = yaml.safe_load(SCHEMA.read_text())
+    named = {w for code in re.findall(r"`([^`]+)`", readme) for w in re.split(r"[.\s{}:,]+", code)}
+    missing = []
+
+    def walk(node, path):
+        for name, sub in node.get("properties", {}).items():
+            if name not in named:
+                missing.append(f"{path}{name}")
+            walk(sub, f"{path}{name}.")
+        for sub in node.get("patternProperties", {}).values():
+            walk(sub, f"{path}<name>.")
+        if "$ref" in node:
+            walk(schema["$defs"][node["$ref"].split("/")[-1]], path)
+
+    walk(schema, "")
+    for name, sub in schema["$defs"].items():
+        walk(sub, f"$defs.{name}.")
+    assert not missing, missing
+    for section in schema["properties"]:
+        assert re.search(rf"^## `{section}`", readme, flags=re.M), section
+    # every default in the tables is the schema's
+    rows = re.findall(r"^\| `([\w<>.]+)` \| ([^|]+?) \|", readme, flags=re.M)
+    assert len(rows) > 80, len(rows)
+    for path, cell in rows:
+        want = _schema_default(schema, path)
+        got = None if cell == "—" else yaml.safe_load(cell.strip("`"))
+        if isinstance(got, str) and re.fullmatch(r"[-+.\deE]+", got):
+            got = float(got)  # YAML 1.1 reads 1e-10 as text
+        assert got == want, (path, cell, want)
+
+
+def _schema_default(schema: dict, path: str):
+    """The default of a dotted key path (``<name>``: any entry of a named section or grid)."""
+
+    def deref(node):
+        return schema["$defs"][node["$ref"].split("/")[-1]] if "$ref" in node else node
+
+    node = schema
+    for part in path.split("."):
+        node = deref(node)
+        if part.startswith("<"):
+            named = node.get("patternProperties") or node["properties"]
+            node = next(iter(named.values()))
+        else:
+            node = node["properties"][part]
+    return node.get("default", deref(node).get("default"))
 
 
 def test_a_bad_config_stops_before_any_job_with_one_line(tmp_path, test_config):
@@ -182,21 +445,14 @@ def test_a_bad_config_stops_before_any_job_with_one_line(tmp_path, test_config):
 
 
 def test_lint_is_clean():
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, env=env,
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, env=_env(),
                           capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
-    if not (ROOT / "workflow" / "envs" / "dsac.yaml").is_file():
-        # the rules name their software environment only once that file exists
-        lints = set(re.findall(r"^    \* (.+?):$", out, flags=re.M))
-        assert lints <= {"Specify a conda environment or container for each rule."}, out
-        pytest.xfail("workflow/envs/dsac.yaml is not there yet: only the conda lint remains")
     assert proc.returncode == 0, out
     assert "Lints for" not in out
 
 
 def test_the_submit_script_is_executable():
-    script = ROOT / "profiles" / "cluster-generic" / "submit.sh"
+    script = PROFILES / "cluster-generic" / "submit.sh"
     assert os.access(script, os.X_OK)
     assert shutil.which("bash")
