@@ -247,8 +247,8 @@ def _smk_env() -> dict:
 
 
 def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "default"), *args]
+    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
+            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
 
 
 def _write_config(workdir: Path, cfg: dict) -> Path:
