@@ -1,5 +1,6 @@
 """THE table of dynamical regimes: one record per regime (name, code, legend label, colour,
-meaning), read by the classification, the sweep data, the figures and the command line.
+meaning, short text), read by the classification, the sweep data, the figures, the command line
+and the reproduction study's tables.
 
 The codes are stored in data files (a sweep's ``regime`` variable): never reorder, only append.
 
@@ -32,32 +33,39 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Regime:
-    """One regime: ``code`` is its index in :data:`REGIMES` (stored in data files)."""
+    """One regime: ``code`` is its index in :data:`REGIMES` (stored in data files); ``short``
+    the text of one classification in a table row, a ``str.format`` template over its
+    ``period`` and ``orbit_status`` (``"P{period}"``: P2; the reproduction study's readings.csv
+    stores these texts)."""
 
     name: str
     code: int
     label: str
     colour: str
     meaning: str
+    short: str
 
 
-#: (name, legend label, colour, meaning) of every regime, in code order
+#: (name, legend label, colour, meaning, short text) of every regime, in code order
 _ROWS = (
     ("no_fixed_point", "no fixed point", "#d9d9d9",
-     "no period-1 point found and no attractor reached by forward iteration"),
-    ("stable_p1", "stable period-1", "#9ecae1", "stable period-1 gait"),
+     "no period-1 point found and no attractor reached by forward iteration", "no fixed point"),
+    ("stable_p1", "stable period-1", "#9ecae1", "stable period-1 gait", "P{period}"),
     ("unstable_p1_stable_p2", "unstable P1 + stable period-2", "#fdae6b",
-     "period-1 point unstable, stable period-2 attractor"),
-    ("stable_pk", "stable period-k (k > 2)", "#e6550d", "stable period-k attractor (k in `period`)"),
+     "period-1 point unstable, stable period-2 attractor", "P{period}"),
+    ("stable_pk", "stable period-k (k > 2)", "#e6550d", "stable period-k attractor (k in `period`)",
+     "P{period}"),
     ("quasi_periodic", "quasi-periodic", "#a1d99b",
-     "aperiodic attractor with largest Lyapunov exponent ~ 0"),
-    ("chaotic", "chaotic", "#31a354", "aperiodic attractor with positive largest Lyapunov exponent"),
-    ("failed", "numerical failure", "#000000", "numerical failure (non-finite state or exception)"),
+     "aperiodic attractor with largest Lyapunov exponent ~ 0", "quasi-periodic"),
+    ("chaotic", "chaotic", "#31a354", "aperiodic attractor with positive largest Lyapunov exponent",
+     "chaos"),
+    ("failed", "numerical failure", "#000000", "numerical failure (non-finite state or exception)",
+     "failed"),
     ("unstable_no_attractor", "unstable P1, orbit ends (no gait)", "#fbe3d6",
-     "unstable period-1 point; forward orbit ends in a failed leap"),
+     "unstable period-1 point; forward orbit ends in a failed leap", "no gait ({orbit_status})"),
 )
-TABLE: tuple[Regime, ...] = tuple(Regime(n, i, lab, col, mean)
-                                  for i, (n, lab, col, mean) in enumerate(_ROWS))
+TABLE: tuple[Regime, ...] = tuple(Regime(n, i, lab, col, mean, short)
+                                  for i, (n, lab, col, mean, short) in enumerate(_ROWS))
 
 REGIME: dict[str, Regime] = {r.name: r for r in TABLE}
 REGIMES: tuple[str, ...] = tuple(r.name for r in TABLE)
