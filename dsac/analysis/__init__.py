@@ -1,5 +1,5 @@
 """The analysis of the Poincaré map (docs/MODEL.md §8): fixed points and their multipliers,
-continuation, forward orbits, the classification into regimes, spectra.
+continuation, forward orbits, the classification into regimes, spectra, wall forces, basins.
 
 Modules, each importing only those before it:
 
@@ -12,10 +12,14 @@ Modules, each importing only those before it:
 * :mod:`.regimes`      -- THE table of regimes (name, code, label, colour, meaning)
 * :mod:`.classification` -- the regime of a parameter point
 * :mod:`.spectra`      -- Welch spectra of the leg angle on the attractor
+* :mod:`.forces`       -- the friction a periodic orbit needs, the wall force at the release
+* :mod:`.basins`       -- the basin of attraction of a stable period-1 gait
 
-The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, ``leap``).
+The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, ``leap``,
+``stance_profile``, ``wall_force``).
 """
 
+from .basins import BASIN_MEANING, BASIN_OUTCOMES, basin
 from .bifurcations import BOUNDARY_KINDS, NONSMOOTH_JUMP, Continuation, continuation, follow
 from .classification import CLASSIFY_P2_OFFSETS, LYAP_ZERO, Classification, cell_regime, classify
 from .fixed_points import (
@@ -35,6 +39,7 @@ from .fixed_points import (
     nudge,
     p2_near,
 )
+from .forces import friction_demand, release_force
 from .jacobians import jacobian, leap_jacobian, least_stable_direction, orbit_jacobians
 from .maps import TWO_PI, canon, diff, iterate_map, leaps, norm, pad, power_map
 from .orbits import PERIOD_TOL, climb_rate, detect_period, lyapunov, lyapunov_along, orbit
@@ -71,4 +76,8 @@ __all__ = [
     "Classification", "classify", "cell_regime", "LYAP_ZERO", "CLASSIFY_P2_OFFSETS",
     # spectra
     "power_spectrum", "signal_spectrum", "find_peaks_in_spectrum",
+    # forces
+    "friction_demand", "release_force",
+    # basin
+    "BASIN_OUTCOMES", "BASIN_MEANING", "basin",
 ]
