@@ -1,6 +1,7 @@
 """The reproduction study's library (dsac.reproduction) on tiny grids: numbers of the default
-reading (MODEL.md §10 and the analysis engineer's measurements), the two ways to vary l_s, the
-scales, the basin, the friction and release maps, the table I/O and the figures."""
+reading (docs/MODEL.md §10 and the analysis engineer's measurements), the two ways to vary l_s,
+the scales, the basin and the wall forces it uses from dsac.analysis, the friction and release
+maps, the table I/O and the figures (dsac.plots.reproduction)."""
 
 from __future__ import annotations
 
@@ -9,9 +10,13 @@ import math
 import numpy as np
 import pytest
 
+from dsac import analysis as AN
 from dsac import reproduction as R
 from dsac.model import Model
 from dsac.params import Params, Reading
+from dsac.plots import reproduction as P
+from dsac.reproduction import checks as C
+from dsac.reproduction import claims
 
 GAIT = (-0.387448, 0.371349)
 
@@ -25,7 +30,7 @@ def default():
 def ctx(default):
     """The Table I check run once; later checks read its period-1 point from ``ctx``."""
     c: dict = {}
-    row = R._check_table1(default, c)
+    row = C.check_table1(default, c)
     return c, row
 
 
@@ -54,7 +59,7 @@ def test_ls_mode_sensitivity_to_the_leg_inertia():
     for ls in (1.0, 0.69):
         mods = []
         for mode in ("l_fixed", "l_fixed_JL"):
-            fp = R.find_p1(su.model(l_s=ls, ls_mode=mode), [GAIT])
+            fp = AN.find_p1(su.model(l_s=ls, ls_mode=mode), [GAIT])
             mods.append(fp.max_modulus)
         assert abs(mods[0] - mods[1]) < 1e-3
 
@@ -83,12 +88,12 @@ def test_setup_lists():
     assert len(R.default_setups()) == len(rs) + len(R.SCALES)
     one = R.setups_from_config({"readings": "default", "scales": False})
     assert [s.name for s in one] == [Reading().label()]
-    assert R.short_setup("below/folded/s=+1/D=1/paper") == "below folded +1 D1"
-    assert R.short_setup("below/folded/s=+1/D=1/contact bd=inf") == "below folded +1 D1 contact bd=inf"
+    assert P.short_setup("below/folded/s=+1/D=1/paper") == "below folded +1 D1"
+    assert P.short_setup("below/folded/s=+1/D=1/contact bd=inf") == "below folded +1 D1 contact bd=inf"
 
 
 # --------------------------------------------------------------------------------------------
-# claim checks of the default reading (MODEL.md §10 and the analysis engineer's numbers)
+# claim checks of the default reading (docs/MODEL.md §10 and the analysis engineer's numbers)
 # --------------------------------------------------------------------------------------------
 def test_table1_gait(ctx):
     c, row = ctx
@@ -101,20 +106,20 @@ def test_table1_gait(ctx):
 
 def test_pd_along_omega_and_A(default, ctx):
     c, _row = ctx
-    r = R._check_pd_omega(default, c)
+    r = C.check_pd_omega(default, c)
     assert r["verdict"] == "differ"
     assert r["value"] == pytest.approx(65.125, abs=0.05)     # paper: ~25
-    r = R._check_pd_A(default, c)
-    assert r["value"] == pytest.approx(1.00527, abs=2e-4)   # MODEL.md §10: 1.0053
+    r = C.check_pd_A(default, c)
+    assert r["value"] == pytest.approx(1.00527, abs=2e-4)   # docs/MODEL.md §10: 1.0053
     assert r["data"]["kind"] == "period_doubling"
 
 
 def test_eq3_release_check(default, ctx):
     c, _row = ctx
-    r = R._check_eq3(default, c)
+    r = C.check_eq3(default, c)
     d = r["data"]
     assert r["verdict"] == "differ"
-    assert d["lambda_n_2pi"] == pytest.approx(-0.390, abs=2e-3)     # MODEL.md §6: -0.40
+    assert d["lambda_n_2pi"] == pytest.approx(-0.390, abs=2e-3)     # docs/MODEL.md §6: -0.40
     assert d["release_delay"] == pytest.approx(0.356, abs=3e-3)     # "about 0.35 rad later"
     assert d["contact_stable"] is False
     assert d["contact_moduli"][0] == pytest.approx(1.467, abs=2e-3)
@@ -132,8 +137,8 @@ def test_no_gait_reading_is_not_reproducible():
     """Phase sign -1 with the hanging folded leg: no period-1 point at all."""
     su = R.Setup("s-1", Reading(phase_sign=-1))
     c: dict = {}
-    assert R._check_table1(su, c)["verdict"] == "not reproducible"
-    assert R._check_eq3(su, c)["verdict"] == "not reproducible"
+    assert C.check_table1(su, c)["verdict"] == "not reproducible"
+    assert C.check_eq3(su, c)["verdict"] == "not reproducible"
 
 
 def test_cascade_along_A_with_blocked_depth_lifted(default):
@@ -149,26 +154,26 @@ def test_cascade_along_A_with_blocked_depth_lifted(default):
 def test_friction_demand_and_stance_profile_at_the_gait():
     m = Model()
     lr = m.leap(*GAIT)
-    pr = R.stance_profile(m, GAIT, n=60)
+    pr = m.stance_profile(GAIT, n=60)
     assert pr["status"] == "ok"
-    # landing phase in the flipped frame: tau = flight time + pi (MODEL.md §5)
+    # landing phase in the flipped frame: tau = flight time + pi (docs/MODEL.md §5)
     assert pr["tau"][0] == pytest.approx((lr.flight_time + math.pi) % (2 * math.pi), abs=1e-9)
     assert pr["tau"][-1] == pytest.approx(2 * math.pi, abs=1e-12)
     assert np.max(pr["lambda_n"]) == pytest.approx(lr.max_lambda_n, abs=1e-9)  # at landing
-    need, top = R.friction_demand(m, np.array([GAIT]))
+    need, top = AN.friction_demand(m, np.array([GAIT]))
     assert need == pytest.approx(3.955, abs=2e-3)
     assert need >= lr.friction_demand - 1e-9          # dense >= the kernel's step points
-    lam, lt = R.release_force(m, GAIT)
+    lam, lt = AN.release_force(m, GAIT)
     assert lam == pytest.approx(pr["lambda_n"][-1], abs=1e-6)
     assert lt == pytest.approx(-0.941, abs=2e-3)
 
 
 def test_basin_tiny_grid():
     m = Model()
-    fp = R.find_p1(m, [GAIT])
-    ds = R.basin(m, fp, theta=[-0.45, -0.387448, -0.3, 0.2], theta_dot=[0.371349, 1.0],
+    fp = AN.find_p1(m, [GAIT])
+    ds = AN.basin(m, fp, theta=[-0.45, -0.387448, -0.3, 0.2], theta_dot=[0.371349, 1.0],
                  n_max=120)
-    names = list(R.BASIN_OUTCOMES)
+    names = list(AN.BASIN_OUTCOMES)
     out = ds.outcome.values
     assert out.shape == (2, 4)
     assert [names[v] for v in out[0, :3]] == ["gait"] * 3
@@ -179,7 +184,7 @@ def test_basin_tiny_grid():
 
 def test_stability_maps_two_cells():
     ds = R.stability_maps([0.8, 1.05], [25.0])
-    reg = [R.MAP_REGIMES[v] for v in ds.regime.values[:, 0]]
+    reg = [AN.CELL_REGIMES[v] for v in ds.regime.values[:, 0]]
     assert reg == ["stable_p1", "p2"]                  # doubling at A = 1.005
     assert ds.friction_demand.values[0, 0] == pytest.approx(3.95, abs=0.02)
     cv = [R.CONTACT_VERDICTS[v] for v in ds.contact_vs_paper.values[:, 0]]
@@ -192,7 +197,7 @@ def test_stability_maps_two_cells():
 # --------------------------------------------------------------------------------------------
 def _rows():
     su = R.Setup("s-1", Reading(phase_sign=-1))
-    rows = [R._row(su, rid, "x", "not reproducible") for rid in R.CLAIM_ROWS]
+    rows = [claims.row(su, rid, "x", "not reproducible") for rid in R.CLAIM_ROWS]
     rows[0]["verdict"], rows[0]["value"] = "agree", 0.93
     for r in rows:
         r["seconds"] = 0.1
@@ -231,8 +236,8 @@ def test_tables_roundtrip(tmp_path):
 def test_figures_draw(tmp_path):
     import xarray as xr
 
-    fig = R.fig_readings(_rows())
-    R.save_figure(fig, tmp_path / "r.png")
+    with P.paper_style():
+        P.save(P.fig_readings(_rows()), tmp_path / "r.png")
     assert (tmp_path / "r.png").stat().st_size > 1000
     th = np.linspace(-0.5, -0.3, 3)
     td = np.array([0.35, 0.4])
@@ -240,8 +245,9 @@ def test_figures_draw(tmp_path):
                                 np.zeros((1, 2, 3), dtype=np.int8))},
                    coords={"theta": th, "theta_dot": td, "blocked_depth": [0.1]},
                    attrs={"gait_theta": -0.387, "gait_theta_dot": 0.371})
-    R.save_figure(R.fig_basin(b), tmp_path / "b.png")
     maps = R.stability_maps([0.8, 0.9], [20.0, 25.0])
-    R.save_figure(R.fig_friction(maps), tmp_path / "f.png")
-    R.save_figure(R.fig_contact(maps), tmp_path / "c.png", tmp_path / "c.pdf")
+    with P.paper_style():
+        P.save(P.fig_basin(b), tmp_path / "b.png")
+        P.save(P.fig_friction(maps), tmp_path / "f.png")
+        P.save(P.fig_contact(maps), tmp_path / "c.png", tmp_path / "c.pdf")
     assert (tmp_path / "c.pdf").stat().st_size > 1000

@@ -1,11 +1,13 @@
 """Rules reproduction_{claims,table,basin,maps} (workflow/rules/readings.smk): thin glue over
-dsac.reproduction -- read snakemake.params/input, call the package, write snakemake.output."""
+dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
+snakemake.params/input, call the package, write snakemake.output."""
 
 import json
 import sys
 import time
 
 from dsac import reproduction as R
+from dsac.plots import reproduction as P
 from dsac.sweep import Tee, write_dataset
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
@@ -38,21 +40,24 @@ elif rule == "reproduction_table":
     timings = {r["setup"]: float(r["seconds"]) for r in rows}
     with open(snakemake.output.md, "w") as f:
         f.write(R.markdown(rows, timings))
-    R.save_figure(R.fig_readings(rows), snakemake.output.png, snakemake.output.pdf)
+    with P.paper_style():  # its dpi and PDF font type apply when saving
+        P.save(P.fig_readings(rows), snakemake.output.png, snakemake.output.pdf)
     for name, agree, differ in R.best_setups(rows)[:5]:
         log(f"  {name}: {agree} agree, {differ} differ")
 
 elif rule == "reproduction_basin":
     ds = R.basin_from_config(cfg["basin"])
     write_dataset(ds, snakemake.output.nc)
-    R.save_figure(R.fig_basin(ds), snakemake.output.png, snakemake.output.pdf)
+    with P.paper_style():
+        P.save(P.fig_basin(ds), snakemake.output.png, snakemake.output.pdf)
     log(f"basin: {ds.attrs['leaps']} leaps in {ds.attrs['seconds']:.1f} s")
 
 elif rule == "reproduction_maps":
     ds = R.maps_from_config(cfg["maps"], progress=log)
     write_dataset(ds, snakemake.output.nc)
-    R.save_figure(R.fig_friction(ds), snakemake.output.friction_png, snakemake.output.friction_pdf)
-    R.save_figure(R.fig_contact(ds), snakemake.output.contact_png, snakemake.output.contact_pdf)
+    with P.paper_style():
+        P.save(P.fig_friction(ds), snakemake.output.friction_png, snakemake.output.friction_pdf)
+        P.save(P.fig_contact(ds), snakemake.output.contact_png, snakemake.output.contact_pdf)
 
 else:
     raise ValueError(f"workflow/scripts/reproduction.py: unknown rule {rule!r}")

@@ -1,0 +1,66 @@
+"""The reproduction study (issue #7): the paper's claims checked per model reading and scale,
+and two analyses past the paper over Fig. 3's plane (friction demand, release rule); the basin
+of attraction of the Table I gait is :func:`dsac.analysis.basin`, the study only runs it.
+
+Modules, each importing only those before it (and the layers below: dsac.params, dsac.model,
+dsac.analysis; never the plots):
+
+* :mod:`.claims`   -- the paper's claims (:data:`CLAIMS`, :data:`CLAIM_ROWS`), the verdicts
+  (:data:`VERDICTS`), the row every check returns, how a classification reads in a row
+* :mod:`.setups`   -- :class:`Setup` (a model reading plus a scale of the paper's A, omega), the
+  two ways to vary l_s (:data:`LS_MODES`), the setups of the study, the ``"fit"`` scales
+* :mod:`.cascades` -- the l_s cascade and doubling checks, the cascade along A (Feigenbaum)
+* :mod:`.checks`   -- :func:`check_setup`: every claim of one setup, one row each
+* :mod:`.tables`   -- rows as JSON, CSV and the generated Markdown; scores per setup
+* :mod:`.maps`     -- :func:`stability_maps`: friction demand and contact vs paper release
+  across Fig. 3's (A, omega) plane
+* :mod:`.workflow` -- the ``reproduction`` config section (:data:`WORKFLOW_DEFAULTS`,
+  :func:`workflow_config`), the targets, the basin and maps of the config
+
+Tables are plain lists of dicts, maps ``xarray.Dataset``; the figures of the study are in
+:mod:`dsac.plots.reproduction`.
+"""
+
+from .cascades import cascade_along_A
+from .checks import check_setup
+from .claims import CLAIM_ROWS, CLAIMS, VERDICTS, claim_of
+from .maps import CONTACT_VERDICTS, stability_maps
+from .setups import (
+    LS_MODES,
+    OMEGA_TABLE_I,
+    SCALES,
+    TABLE_I,
+    Setup,
+    default_setups,
+    fit_scale,
+    ls_params,
+    reading_setups,
+    scale_setups,
+    setups_from_config,
+)
+from .tables import best_setups, dumps, markdown, read_csv, scores, write_csv
+from .workflow import (
+    WORKFLOW_DEFAULTS,
+    WORKFLOW_FIGURES,
+    basin_from_config,
+    maps_from_config,
+    workflow_config,
+    workflow_targets,
+)
+
+__all__ = [
+    # claims
+    "CLAIMS", "CLAIM_ROWS", "VERDICTS", "claim_of",
+    # setups
+    "Setup", "LS_MODES", "SCALES", "TABLE_I", "OMEGA_TABLE_I", "ls_params", "reading_setups",
+    "scale_setups", "default_setups", "setups_from_config", "fit_scale",
+    # checks
+    "check_setup", "cascade_along_A",
+    # tables
+    "dumps", "write_csv", "read_csv", "scores", "best_setups", "markdown",
+    # maps
+    "CONTACT_VERDICTS", "stability_maps",
+    # workflow
+    "WORKFLOW_DEFAULTS", "WORKFLOW_FIGURES", "workflow_config", "workflow_targets",
+    "basin_from_config", "maps_from_config",
+]
