@@ -1,4 +1,4 @@
-"""Numba kernels of the DSAC hybrid model (MODEL.md §2-§7).
+"""Numba kernels of the DSAC hybrid model (docs/MODEL.md §2-§7).
 
 One leap, read top to bottom:
 
@@ -113,7 +113,7 @@ def _stance_terms(tau, theta, theta_dot, q):
 
 @njit(cache=True, error_model="numpy")
 def stance_accel(tau, theta, theta_dot, q):
-    """theta'' in stance (MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
+    """theta'' in stance (docs/MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
     return _stance_terms(tau, theta, theta_dot, q)[0]
 
 
@@ -328,7 +328,7 @@ def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
 
 @njit(cache=True, error_model="numpy")
 def wall_force(tau, theta, theta_dot, theta_ddot, q):
-    """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (MODEL.md §3).
+    """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (docs/MODEL.md §3).
 
     Returns (lambda_n, lambda_t) = (F_x, F_y); lambda_n <= 0 is compression.
     """
@@ -413,7 +413,7 @@ def flight_state(tau0, theta0, theta_dot0, q):
 
 @njit(cache=True, error_model="numpy")
 def flight_theta(tau, tau0, theta0, hc, q):
-    """theta(tau), theta'(tau) in flight (closed form, MODEL.md §4)."""
+    """theta(tau), theta'(tau) in flight (closed form, docs/MODEL.md §4)."""
     A = q[Q_A]
     s = q[Q_S]
     ml2 = q[Q_MU] * q[Q_LB] ** 2
@@ -488,7 +488,7 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
 
 @njit(cache=True, error_model="numpy")
 def flight(tau0, theta0, theta_dot0, q):
-    """Flight from release to the far wall, then the impact (MODEL.md §4-§5).
+    """Flight from release to the far wall, then the impact (docs/MODEL.md §4-§5).
 
     Returns (status, t_hit, theta_hit, theta_dot_plus, climb, flags): the impact time, the
     angle and the post-impact angular velocity, both *before* the flip.
@@ -763,7 +763,7 @@ def _parabola_peak(t0, g0, t1, g1, t2, g2):
 
 @njit(cache=True, error_model="numpy")
 def stance(t0, theta, theta_dot, q, rec):
-    """Integrate stance from landing at frame phase t0 to the release (MODEL.md §3, §6).
+    """Integrate stance from landing at frame phase t0 to the release (docs/MODEL.md §3, §6).
 
     ``rec`` (m x 4) receives accepted points (tau, theta, theta', theta'') when m > 1.
     Returns (status, t_release, theta, theta_dot, max_lambda_n, friction_demand, flags, n_rec).

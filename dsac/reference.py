@@ -1,4 +1,4 @@
-"""Plain SciPy reference of the DSAC one-leap Poincaré map (MODEL.md).
+"""Plain SciPy reference of the DSAC one-leap Poincaré map (docs/MODEL.md).
 
 This module is the oracle the fast numba kernels are tested against, so it is written to be
 *independent* of them: it imports only ``math``, ``numpy`` and ``scipy`` and shares no code with
@@ -8,21 +8,21 @@ milliseconds).
 One leap, as composed in :func:`reference_leap`:
 
 1. **release** -- the tip is at rest on the right wall ``x = +D/2``; the centre of mass ``C``
-   and its velocity follow from ``(theta, theta_dot, tau)`` (MODEL.md §2).
-2. **flight** -- unlike the closed form of MODEL.md §4, the flight is integrated as an ODE with
+   and its velocity follow from ``(theta, theta_dot, tau)`` (docs/MODEL.md §2).
+2. **flight** -- unlike the closed form of docs/MODEL.md §4, the flight is integrated as an ODE with
    ``solve_ivp(DOP853)``: ``C'' = -g' y``, and ``theta'' = -mu l'^2 s phi'' / (J' + mu l'^2)``,
    which is ``dH_c/dtau = 0`` written out. The wall guard is the terminal event
    ``P_x + D/2 = 0`` (direction -1). No event within ``flight_limit`` -> ``no_wall``.
    The leap is ``blocked`` when the tip moves into the wall it leaves, ``P_x > D/2``, deeper than
    ``blocked_depth`` at any time of the flight (the largest depth is measured on the dense
-   output, sampled every 0.01 tau and refined); ``blocked_depth = 0`` is MODEL.md §7 read
+   output, sampled every 0.01 tau and refined); ``blocked_depth = 0`` is docs/MODEL.md §7 read
    literally: blocked as soon as the tip's acceleration at release points into that wall (or it
    enters the wall later). The default, 0.1 d_wall, is the package's: at the Table I gait the tip
    dips ~0.006 d_wall into the wall it leaves during the first ~0.45 tau, which the literal rule
-   would call blocked although MODEL.md §10 reports that leap as ``ok``.
-3. **impact** -- angular momentum about the new contact point is conserved (MODEL.md §5).
+   would call blocked although docs/MODEL.md §10 reports that leap as ``ok``.
+3. **impact** -- angular momentum about the new contact point is conserved (docs/MODEL.md §5).
 4. **flip** -- ``x -> -x``, ``theta -> -theta``, ``theta' -> -theta'``, ``tau -> tau + pi``.
-5. **stance** -- the Euler-Lagrange equation of MODEL.md §3, integrated with DOP853 until the
+5. **stance** -- the Euler-Lagrange equation of docs/MODEL.md §3, integrated with DOP853 until the
    release guard: ``tau = 0 (mod 2 pi)`` (``release="paper"``) or ``lambda_n`` crossing zero
    upwards (``release="contact"``). No release within ``stance_limit`` -> ``fall``.
 
@@ -41,7 +41,7 @@ with ``e(a) = (-sin a, cos a)``, ``n(a) = de/da = (-cos a, -sin a)``, ``e x n = 
     I_P theta'' = -2 m'L'l' c_phi phi' theta' - m'L'l' s c_phi phi'^2 - m'(l'^2 + L'l' c) s phi''
                   + g'[(M'+m') L' sin aL + m' l' sin aB]
 
-(``c_phi = dc/dphi``), which is MODEL.md §3's equation.
+(``c_phi = dc/dphi``), which is docs/MODEL.md §3's equation.
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ EVENT_STEP = 0.02
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class _Model:
-    """Nondimensional model constants of one reading (MODEL.md §1-2)."""
+    """Nondimensional model constants of one reading (docs/MODEL.md §1-2)."""
 
     A: float
     M: float  # M' = 1 - m_s, leg mass at the joint
@@ -445,7 +445,7 @@ def reference_leap(
     flight_limit: float = 4.0 * math.pi,
     stance_limit: float = 4.0 * math.pi,
 ) -> dict:
-    """One leap of the DSAC Poincaré map, by plain SciPy integration (MODEL.md).
+    """One leap of the DSAC Poincaré map, by plain SciPy integration (docs/MODEL.md).
 
     Parameters
     ----------
@@ -453,21 +453,21 @@ def reference_leap(
         State at release: the tip at rest on the right wall ``x = +wall_gap/2``; ``tau`` is the
         frame phase (``phi = A sin tau``).
     A, gamma, l_s, m_s, L_s, J_Ls
-        Nondimensional parameters (MODEL.md §1).
+        Nondimensional parameters (docs/MODEL.md §1).
     leg, body, phase_sign, wall_gap
-        The reading (MODEL.md §2): ``leg="below"`` (a0 = pi) or ``"above"`` (a0 = 0);
+        The reading (docs/MODEL.md §2): ``leg="below"`` (a0 = pi) or ``"above"`` (a0 = 0);
         ``body="folded"`` (aB = aL + pi + s phi) or ``"straight"`` (aB = aL + s phi).
     release
         ``"paper"``: stance ends at the first ``tau = 0 (mod 2 pi)`` after landing;
         ``"contact"``: when the normal force crosses zero from - to +.
     blocked_depth
         The leap is ``blocked`` when the tip moves deeper than this (in d_wall) into the wall it
-        leaves at any time of the flight. ``0``: MODEL.md §7 read literally -- blocked when the
+        leaves at any time of the flight. ``0``: docs/MODEL.md §7 read literally -- blocked when the
         tip's free-flight acceleration in x at release is > 0 (it would move into that wall), or
         when it enters that wall later in the flight. With ``release="paper"`` the Table I gait
         releases while the wall still pushes (lambda_n ~ -0.39 at tau = 2 pi), so its tip
         accelerates into the wall (P_x'' ~ +0.40) and dips ~0.006 d_wall into it: ``0`` calls
-        that gait blocked, the default 0.1 does not (as MODEL.md §10 and ``leaps.csv``).
+        that gait blocked, the default 0.1 does not (as docs/MODEL.md §10 and ``leaps.csv``).
     rtol, atol
         ``solve_ivp`` tolerances (DOP853) for flight and stance.
     flight_limit, stance_limit

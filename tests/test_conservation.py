@@ -1,4 +1,4 @@
-"""MODEL.md §9: the conservation laws and symmetries any implementation must obey.
+"""docs/MODEL.md §9: the conservation laws and symmetries any implementation must obey.
 
 * Flight: the angular momentum about the COM, computed from the point masses with velocities
   taken by finite differences of the kernel's positions, is constant and equals
@@ -6,7 +6,7 @@
   release geometry; the tip leaves at rest; the closed-form motion equals an integration of
   the 6-D Euler-Lagrange equations of the free robot (derived here with sympy).
 * Impact: the angular momentum about the contact point, from the point masses before and from
-  the pinned robot after, is equal (and equals MODEL.md §5's two formulas).
+  the pinned robot after, is equal (and equals docs/MODEL.md §5's two formulas).
 * Mirror: the equations are equivariant under (tau, theta, theta') -> (tau + pi, -theta,
   -theta'); the robot with phase sign -s is the robot with +s shifted by pi; integrating the
   stance in the real (unflipped) frame on the left wall and mirroring afterwards gives the
@@ -226,7 +226,7 @@ def test_flight_wall_hit_is_first_crossing(th, thd, tau, gi):
 def test_impact_conserves_momentum_about_contact(g, flights):
     """H_P before the impact, M'(J-P) x J' + m'(B-P) x B' + J' theta'- (flight velocities),
     equals H_c + (C-P) x V_C, and equals H_P after the impact both from the pinned robot's
-    point-mass velocities and as I_P theta'+ + m'(l'^2 + L'l'c) s phi' (MODEL.md §5), to 1e-12."""
+    point-mass velocities and as I_P theta'+ + m'(l'^2 + L'l'c) s phi' (docs/MODEL.md §5), to 1e-12."""
     m, found = flights[g]
     q = m.q
     Mj, mb, L, l, Jl, s = q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_S]

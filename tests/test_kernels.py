@@ -1,8 +1,8 @@
 """The numba map (``Model.leap`` / ``Model.map``) against numbers it did not make.
 
-* ``shared/reference/leaps.csv``: 60 one-leap vectors of two other implementations of MODEL.md
+* ``tests/data/leaps.csv``: 60 one-leap vectors of two other implementations of docs/MODEL.md
   (6-D Lagrangian and closed forms), matched to 1e-9.
-* MODEL.md §10: the Table I leap, the period-1 fixed point (by a Newton iteration written here),
+* docs/MODEL.md §10: the Table I leap, the period-1 fixed point (by a Newton iteration written here),
   its multipliers and the period-doubling amplitude.
 * The plain SciPy reference (``dsac.reference``, solve_ivp with events, no shared code): a
   property test over random admissible states and parameters for each of the 16 readings and
@@ -36,7 +36,7 @@ def _wrap(d: float) -> float:
 
 
 # --------------------------------------------------------------------------------------------
-# leaps.csv and MODEL.md §10
+# leaps.csv and docs/MODEL.md §10
 # --------------------------------------------------------------------------------------------
 def test_leaps_csv(leap_row, model_of_row):
     """Each of the 60 independent vectors: Model.leap reproduces theta1, theta_dot1, climb and
@@ -70,7 +70,7 @@ def test_leaps_csv_all_rows_summary(leap_rows, model_of_row):
 
 @pytest.mark.nojit
 def test_model_check_leap():
-    """MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0, to the printed digits."""
+    """docs/MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0, to the printed digits."""
     r = Model().leap(-0.3874, 0.3713, 0.0)
     assert r.status == "ok"
     assert round(r.flight_time, 7) == 1.5500999
@@ -136,7 +136,7 @@ def fixed_point():
 
 @pytest.mark.nojit
 def test_model_fixed_point(fixed_point):
-    """MODEL.md §10: the period-1 fixed point (-0.387448, 0.371349), multipliers
+    """docs/MODEL.md §10: the period-1 fixed point (-0.387448, 0.371349), multipliers
     -0.83504 +- 0.40925i (|lambda| = 0.92993, stable), climbing 0.7731 per leap."""
     z, jac = fixed_point
     m = Model()
@@ -149,7 +149,7 @@ def test_model_fixed_point(fixed_point):
     assert round(eig[1].imag, 5) == 0.40925
     assert round(abs(eig[0]), 5) == 0.92993
     assert max(abs(v) for v in eig) < 1.0
-    assert math.floor(m.leap(*z).climb * 1e4) / 1e4 == 0.7731  # MODEL.md truncates 0.773175
+    assert math.floor(m.leap(*z).climb * 1e4) / 1e4 == 0.7731  # docs/MODEL.md truncates 0.773175
 
 
 def test_fixed_point_matches_reference(fixed_point):
@@ -161,7 +161,7 @@ def test_fixed_point_matches_reference(fixed_point):
 
 
 def test_period_doubling_amplitude(fixed_point):
-    """MODEL.md §10: the gait loses stability when a real multiplier crosses -1, at A ~ 1.0053.
+    """docs/MODEL.md §10: the gait loses stability when a real multiplier crosses -1, at A ~ 1.0053.
 
     det(I + DP) = 1 + tr DP + det DP is the characteristic polynomial at -1; it changes sign
     there. The fixed point is continued in A from Table I."""

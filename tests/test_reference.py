@@ -1,14 +1,14 @@
 """The SciPy reference map (dsac.reference) against independent numbers.
 
-* ``shared/reference/leaps.csv``: 60 one-leap vectors made by two other implementations of
-  MODEL.md (6-D Lagrangian and closed forms), to 1e-9.
-* MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
+* ``tests/data/leaps.csv``: 60 one-leap vectors made by two other implementations of
+  docs/MODEL.md (6-D Lagrangian and closed forms), to 1e-9.
+* docs/MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
 * A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
-  of MODEL.md §4, against the reference's own ODE right-hand sides.
+  of docs/MODEL.md §4, against the reference's own ODE right-hand sides.
 
 The CSV and §10 report the Table I gait as ``ok`` although its tip dips ~0.006 d_wall into
 the wall it leaves; the reference's default ``blocked_depth=0.1`` allows that, ``blocked_depth=0``
-is MODEL.md §7's literal rule (see test_blocked_depth).
+is docs/MODEL.md §7's literal rule (see test_blocked_depth).
 """
 
 from __future__ import annotations
@@ -94,7 +94,7 @@ def test_leaps_csv(row):
 
 
 def test_model_check_leap():
-    """MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
+    """docs/MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
     r = reference_leap(-0.3874, 0.3713, 0.0)
     assert r["status"] == "ok"
     assert round(r["flight_time"], 7) == 1.5500999
@@ -106,7 +106,7 @@ def test_model_check_leap():
 
 
 def test_model_fixed_point():
-    """MODEL.md §10: the period-1 fixed point and its multipliers."""
+    """docs/MODEL.md §10: the period-1 fixed point and its multipliers."""
     z, jac, eig = reference_fixed_point([-0.3874, 0.3713])
     assert np.abs(z - reference_map(z)).max() < 1e-12
     assert round(z[0], 6) == -0.387448
@@ -117,7 +117,7 @@ def test_model_fixed_point():
     assert round(abs(eig[0]), 5) == 0.92993
     assert jac.shape == (2, 2)
     climb = reference_leap(*z)["climb"]
-    assert abs(climb - 0.7731) < 1e-4  # MODEL.md prints 0.7731 for 0.773175 (truncated)
+    assert abs(climb - 0.7731) < 1e-4  # docs/MODEL.md prints 0.7731 for 0.773175 (truncated)
 
 
 # --------------------------------------------------------------------------------------------
@@ -125,7 +125,7 @@ def test_model_fixed_point():
 # --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize(("leg", "body", "s"), READINGS)
 def test_stance_equation_symbolic(leg, body, s):
-    """MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
+    """docs/MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
     sp = pytest.importorskip("sympy")
     A, gamma, l_s, m_s, L_s, J_Ls = 0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355
     p = ref._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
@@ -159,7 +159,7 @@ def test_stance_equation_symbolic(leg, body, s):
 
 
 def test_flight_against_closed_form():
-    """The ODE flight (and its wall event) agrees with MODEL.md §4's closed form."""
+    """The ODE flight (and its wall event) agrees with docs/MODEL.md §4's closed form."""
     p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
     theta0, theta_dot0, tau0 = -0.3874, 0.3713, 0.0
     y0 = ref._release_state(p, theta0, theta_dot0, tau0)
@@ -186,7 +186,7 @@ def test_flight_against_closed_form():
 def test_blocked_depth():
     """Documents a conflict in the spec and its resolution: at the §10 gait the paper-release tip
     accelerates into the wall it leaves (the wall still pushes, lambda_n < 0) and dips ~0.006
-    d_wall into it, so the literal MODEL.md §7 "blocked" test (``blocked_depth=0``) ends the
+    d_wall into it, so the literal docs/MODEL.md §7 "blocked" test (``blocked_depth=0``) ends the
     very leaps that §10 and leaps.csv report as ok; the default depth 0.1 lets them through,
     and a depth below the dip blocks them again."""
     theta, theta_dot = -0.387448, 0.371349

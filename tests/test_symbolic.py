@@ -1,6 +1,6 @@
-"""The stance equation and wall force of the kernels against a symbolic derivation (MODEL.md §3).
+"""The stance equation and wall force of the kernels against a symbolic derivation (docs/MODEL.md §3).
 
-sympy derives, from the geometry of MODEL.md §2 with every parameter a symbol, the
+sympy derives, from the geometry of docs/MODEL.md §2 with every parameter a symbol, the
 Euler-Lagrange equation of the pinned robot,
 
     T = 1/2 M'|J'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2,   V = g'(M' J_y + m' B_y),
@@ -115,7 +115,7 @@ def test_wall_force_is_newton(derivation, leg, body, s):
 
 def test_gait_normal_force_sign(derivation):
     """At the Table I gait's paper release (tau = 2 pi) the symbolic normal force is -0.39:
-    the wall still pushes (MODEL.md §6); the kernels agree."""
+    the wall still pushes (docs/MODEL.md §6); the kernels agree."""
     f_thdd, f_force = derivation
     q = pack()
     consts = (0.8, 0.3, 0.7, 5 / 3, 0.8 * 5 / 3, 0.00355 * (5 / 3) ** 2, 0.03486, math.pi, math.pi, 1.0)
