@@ -1,7 +1,7 @@
 """Public, documented API over the numba kernels: one leap, N leaps, trajectories.
 
 >>> from dsac import Model
->>> m = Model()                       # Table I, MODEL.md's default reading, release "paper"
+>>> m = Model()                       # Table I, docs/MODEL.md's default reading, release "paper"
 >>> r = m.leap(-0.3874, 0.3713)
 >>> round(r.climb, 7), r.status
 (0.7731509, 'ok')
@@ -24,13 +24,15 @@ from .params import (
     Physical,
     Reading,
     flag_names,
+    gamma_from_omega,
+    omega_from_gamma,
     pack,
 )
 
 
 @dataclass(frozen=True)
 class LeapResult:
-    """Outputs of one Poincaré map (MODEL.md §6-§7)."""
+    """Outputs of one Poincaré map (docs/MODEL.md §6-§7)."""
 
     theta: float
     theta_dot: float
@@ -95,8 +97,7 @@ class Model:
         for k, v in kw.items():
             if k == "omega":
                 phys = (phys or Physical()).replace(omega=v)
-                denom = phys.d_wall * phys.omega**2
-                pk["gamma"] = phys.g / denom if denom > 0.0 else math.inf
+                pk["gamma"] = gamma_from_omega(phys.omega, phys.g, phys.d_wall)
             elif k in Params.__dataclass_fields__:
                 pk[k] = v
             elif k in Reading.__dataclass_fields__:
@@ -122,7 +123,7 @@ class Model:
     def omega(self) -> float:
         """Drive frequency in rad/s implied by gamma and the physical set's g and d_wall."""
         phys = self.physical or Physical()
-        return math.sqrt(phys.g / phys.d_wall / self.params.gamma)  # no underflow to 0
+        return omega_from_gamma(self.params.gamma, phys.g, phys.d_wall)
 
     def describe(self) -> dict[str, Any]:
         """Everything that defines the numbers: for NetCDF attributes and JSON output."""
@@ -134,7 +135,7 @@ class Model:
 
     # -- one leap ------------------------------------------------------------------------
     def leap(self, theta: float, theta_dot: float, tau: float = 0.0) -> LeapResult:
-        """One Poincaré map from a release at frame phase ``tau`` (MODEL.md §6)."""
+        """One Poincaré map from a release at frame phase ``tau`` (docs/MODEL.md §6)."""
         r = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
         return LeapResult(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
                           STATUSES[r[8]], flag_names(r[9]))
@@ -199,7 +200,7 @@ class Model:
         stance), ``theta_frame`` (the flipped frame's theta). ``release_t``, ``release_theta``,
         ``release_theta_dot`` give the Poincaré points (real frame) at each release.
 
-        ``frame="flipped"`` returns angles and x positions in the flipped frame of MODEL.md §5
+        ``frame="flipped"`` returns angles and x positions in the flipped frame of docs/MODEL.md §5
         instead (the robot always leaps from the right wall to the left; y is unchanged).
         """
         if not (dt > 0 and math.isfinite(dt)):

@@ -1,10 +1,11 @@
 """The one declaration of every DSAC parameter, model reading and solver option.
 
-Everything else (CLI flags, the workflow's config schema, NetCDF attributes) is generated from
-the tables below, so a parameter's name, unit, meaning, default and valid range live in exactly
-one place.
+Everything else (the dataclasses' defaults, CLI flags, the workflow's config schema, NetCDF
+attributes) is generated from the tables below, so a parameter's name, unit, meaning, default
+and valid range live in exactly one place. Also here: the statuses and flags of a leap, the
+kernel parameter vector ``q`` and physical -> nondimensional (:func:`gamma_from_omega`).
 
-Nondimensional units (MODEL.md §1): length ``d_wall``, mass ``m + M``, time ``1/omega``
+Nondimensional units (docs/MODEL.md §1): length ``d_wall``, mass ``m + M``, time ``1/omega``
 (``tau = omega t``).
 """
 
@@ -89,8 +90,11 @@ PHYSICAL_PARAMS: dict[str, Spec] = {
              "m", 0.045, 0.0, INF),
     ]
 }
+#: Footnote 1's g and d_wall: the defaults of every omega <-> gamma conversion.
+G: float = PHYSICAL_PARAMS["g"].default
+D_WALL: float = PHYSICAL_PARAMS["d_wall"].default
 
-#: Solver options and limits (MODEL.md §4, §6, §7).
+#: Solver options and limits (docs/MODEL.md §4, §6, §7).
 OPTION_PARAMS: dict[str, Spec] = {
     s.name: s
     for s in [
@@ -102,12 +106,12 @@ OPTION_PARAMS: dict[str, Spec] = {
         Spec("max_step", "largest stance step (also the spacing of the lambda_n samples)",
              "1 (tau)", 0.1, 1e-6, 10.0),
         Spec("blocked_depth", "how far the tip may move into the wall it leaves before the leap is "
-             "blocked (0: any motion into it, MODEL.md's literal wording; inf: never)", "d_wall",
+             "blocked (0: any motion into it, docs/MODEL.md's literal wording; inf: never)", "d_wall",
              0.1, 0.0, INF, lo_open=False, allow_inf=True),
     ]
 }
 
-#: Discrete model readings (MODEL.md §2) and release rules (§6); first entry is the default.
+#: Discrete model readings (docs/MODEL.md §2) and release rules (§6); first entry is the default.
 READINGS: dict[str, tuple[Any, ...]] = {
     "leg": ("below", "above"),
     "body": ("folded", "straight"),
@@ -122,12 +126,13 @@ READING_MEANING = {
     "wall_gap": "distance between the walls in d_wall",
     "release": "paper: release at tau = 0 mod 2 pi (eq. 3); contact: when lambda_n crosses zero (eq. 2)",
 }
+WALL_GAP = Spec("wall_gap", READING_MEANING["wall_gap"], "d_wall", READINGS["wall_gap"][0], 0.0, 100.0)
 
-#: Status codes of a leap (MODEL.md §7); ``flagged`` ends a leap only in strict mode,
+#: Status codes of a leap (docs/MODEL.md §7); ``flagged`` ends a leap only in strict mode,
 #: ``not_run`` marks the unused tail of an orbit that ended early.
 STATUSES: tuple[str, ...] = ("ok", "no_wall", "blocked", "fall", "nonfinite", "flagged", "not_run")
 STATUS = {name: i for i, name in enumerate(STATUSES)}
-#: Flag bits of a leap (MODEL.md §7).
+#: Flag bits of a leap (docs/MODEL.md §7).
 FLAGS: tuple[str, ...] = ("tension_landing", "tension_stance", "body_crosses_wall", "joint_crosses_wall",
                           "tip_into_wall")
 FLAG = {name: 1 << i for i, name in enumerate(FLAGS)}
@@ -140,14 +145,14 @@ def flag_names(bits: int) -> list[str]:
 
 @dataclass(frozen=True)
 class Params:
-    """Nondimensional parameters of one DSAC (Table I defaults)."""
+    """Nondimensional parameters of one DSAC (Table I defaults, from ``MODEL_PARAMS``)."""
 
-    A: float = 0.8
-    gamma: float = 0.03486
-    l_s: float = 0.8
-    m_s: float = 0.7
-    L_s: float = 5.0 / 3.0
-    J_Ls: float = 0.00355
+    A: float = MODEL_PARAMS["A"].default
+    gamma: float = MODEL_PARAMS["gamma"].default
+    l_s: float = MODEL_PARAMS["l_s"].default
+    m_s: float = MODEL_PARAMS["m_s"].default
+    L_s: float = MODEL_PARAMS["L_s"].default
+    J_Ls: float = MODEL_PARAMS["J_Ls"].default
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -162,13 +167,13 @@ class Params:
 
 @dataclass(frozen=True)
 class Reading:
-    """A model reading (MODEL.md §2) and release rule (§6); defaults are MODEL.md's."""
+    """A model reading (docs/MODEL.md §2) and release rule (§6); defaults are docs/MODEL.md's."""
 
-    leg: str = "below"
-    body: str = "folded"
-    phase_sign: int = 1
-    wall_gap: float = 1.0
-    release: str = "paper"
+    leg: str = READINGS["leg"][0]
+    body: str = READINGS["body"][0]
+    phase_sign: int = READINGS["phase_sign"][0]
+    wall_gap: float = READINGS["wall_gap"][0]
+    release: str = RELEASES[0]
 
     def __post_init__(self) -> None:
         for key in ("leg", "body"):
@@ -182,8 +187,7 @@ class Reading:
         if s not in (1, -1) or float(self.phase_sign) != s:
             raise ParameterError(f"phase_sign = {self.phase_sign!r} is not allowed; choose 1 or -1")
         object.__setattr__(self, "phase_sign", s)
-        gap = Spec("wall_gap", "", "d_wall", 1.0, 0.0, 100.0).check(self.wall_gap)
-        object.__setattr__(self, "wall_gap", gap)
+        object.__setattr__(self, "wall_gap", WALL_GAP.check(self.wall_gap))
         if self.release not in RELEASES:
             raise ParameterError(f"release = {self.release!r} is not allowed; choose one of {list(RELEASES)}")
 
@@ -199,15 +203,16 @@ class Reading:
 
 @dataclass(frozen=True)
 class Options:
-    """Solver tolerances and limits. ``strict`` lists flags that end a leap (status flagged)."""
+    """Solver tolerances and limits (defaults from ``OPTION_PARAMS``). ``strict`` lists flags
+    that end a leap (status flagged)."""
 
-    rtol: float = 1e-10
-    atol: float = 1e-12
-    flight_limit: float = 4 * math.pi
-    stance_limit: float = 4 * math.pi
-    flight_grid: float = 0.05
-    max_step: float = 0.1
-    blocked_depth: float = 0.1
+    rtol: float = OPTION_PARAMS["rtol"].default
+    atol: float = OPTION_PARAMS["atol"].default
+    flight_limit: float = OPTION_PARAMS["flight_limit"].default
+    stance_limit: float = OPTION_PARAMS["stance_limit"].default
+    flight_grid: float = OPTION_PARAMS["flight_grid"].default
+    max_step: float = OPTION_PARAMS["max_step"].default
+    blocked_depth: float = OPTION_PARAMS["blocked_depth"].default
     strict: tuple[str, ...] = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
@@ -275,27 +280,27 @@ def pack(params: Params | None = None, reading: Reading | None = None,
 # --- physical <-> nondimensional ---------------------------------------------------------------
 @dataclass(frozen=True)
 class Physical:
-    """Footnote 1's physical set (SI)."""
+    """Footnote 1's physical set (SI; defaults from ``PHYSICAL_PARAMS``)."""
 
-    M: float = 0.3
-    m: float = 0.7
-    L: float = 0.075
-    l: float = 0.06
-    J_L: float = 2e-5
-    omega: float = 25.0
-    g: float = 0.98
-    d_wall: float = 0.045
+    M: float = PHYSICAL_PARAMS["M"].default
+    m: float = PHYSICAL_PARAMS["m"].default
+    L: float = PHYSICAL_PARAMS["L"].default
+    l: float = PHYSICAL_PARAMS["l"].default
+    J_L: float = PHYSICAL_PARAMS["J_L"].default
+    omega: float = PHYSICAL_PARAMS["omega"].default
+    g: float = G
+    d_wall: float = D_WALL
 
     def __post_init__(self) -> None:
         for f in fields(self):
             object.__setattr__(self, f.name, PHYSICAL_PARAMS[f.name].check(getattr(self, f.name)))
 
     def to_params(self, A: float = 0.8) -> Params:
-        """Nondimensional parameters (MODEL.md §1); reproduces Table I for the defaults."""
+        """Nondimensional parameters (docs/MODEL.md §1); reproduces Table I for the defaults."""
         mass = self.m + self.M
         return Params(
             A=A,
-            gamma=self.g / (self.d_wall * self.omega**2),
+            gamma=gamma_from_omega(self.omega, self.g, self.d_wall),
             l_s=self.l / self.L,
             m_s=self.m / mass,
             L_s=self.L / self.d_wall,
@@ -311,11 +316,23 @@ class Physical:
         return 1.0 / self.omega
 
 
-def gamma_from_omega(omega: float | np.ndarray, g: float = 0.98, d_wall: float = 0.045):
-    """gamma = g/(d_wall omega^2): footnote 1's g and d_wall unless given."""
+def gamma_from_omega(omega: float | np.ndarray, g: float = G, d_wall: float = D_WALL):
+    """gamma = g/(d_wall omega^2) (docs/MODEL.md §1): footnote 1's g and d_wall unless given.
+
+    A scalar gives a float, +inf where d_wall omega^2 underflows to 0 (then out of gamma's
+    range, a ParameterError where it is checked, not a ZeroDivisionError); an array an array.
+    """
+    # a float is squared by pow() and an array by multiplication, as every caller did before
+    # this function was theirs: the two differ in the last bit for ~1 omega in 1000
+    if np.ndim(omega) == 0:
+        denom = d_wall * float(omega) ** 2
+        return g / denom if denom > 0.0 else math.inf
     return g / (d_wall * np.asarray(omega, dtype=float) ** 2)
 
 
-def omega_from_gamma(gamma: float | np.ndarray, g: float = 0.98, d_wall: float = 0.045):
-    """Inverse of :func:`gamma_from_omega`."""
-    return np.sqrt(g / (d_wall * np.asarray(gamma, dtype=float)))
+def omega_from_gamma(gamma: float | np.ndarray, g: float = G, d_wall: float = D_WALL):
+    """Inverse of :func:`gamma_from_omega`, as sqrt(g / d_wall / gamma) (d_wall gamma would
+    underflow to 0 for the tiniest admissible gamma). A scalar gives a float, an array an array."""
+    if np.ndim(gamma) == 0:
+        return math.sqrt(g / d_wall / float(gamma))
+    return np.sqrt(g / d_wall / np.asarray(gamma, dtype=float))

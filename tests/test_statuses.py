@@ -1,4 +1,4 @@
-"""Statuses and flags of a leap (MODEL.md §7), orbits that end, and parameter validation.
+"""Statuses and flags of a leap (docs/MODEL.md §7), orbits that end, and parameter validation.
 
 Every status and flag is produced by a constructed case and reported by ``Model.leap`` as such,
 never as an exception; where the SciPy reference can tell (status, normal force at landing,
@@ -17,13 +17,18 @@ import pytest
 
 from dsac import Model, Options, ParameterError, Params, Physical, Reading
 from dsac.params import (
+    D_WALL,
     FLAGS,
     MODEL_PARAMS,
     OPTION_PARAMS,
     PHYSICAL_PARAMS,
+    READINGS,
+    RELEASES,
     STATUS,
     STATUSES,
+    G,
     gamma_from_omega,
+    omega_from_gamma,
 )
 from dsac.reference import reference_leap
 
@@ -129,7 +134,7 @@ def test_nonfinite_input(bad, release):
 # --------------------------------------------------------------------------------------------
 @pytest.mark.nojit
 def test_gait_flags():
-    """At the Table I gait: body_crosses_wall (the body swings out to x ~ -0.85, MODEL.md §7)
+    """At the Table I gait: body_crosses_wall (the body swings out to x ~ -0.85, docs/MODEL.md §7)
     and tip_into_wall (~0.006 deep), neither tension flag, the joint stays between the walls;
     the real-frame trajectory shows the same."""
     m = Model()
@@ -244,7 +249,7 @@ def test_contact_release_max_lambda_n():
 @pytest.mark.nojit
 def test_physical_to_table_one():
     """Footnote 1's physical set converts to Table I: m_s 0.7, l_s 0.8, L_s 1.667, J_Ls
-    0.00356, gamma 0.0348 at omega = 25 rad/s (MODEL.md §1: 0.003556 and 0.03484)."""
+    0.00356, gamma 0.0348 at omega = 25 rad/s (docs/MODEL.md §1: 0.003556 and 0.03484)."""
     p = Physical().to_params()
     assert p.m_s == pytest.approx(0.7, abs=1e-15)
     assert p.l_s == pytest.approx(0.8, abs=1e-15)
@@ -258,6 +263,32 @@ def test_physical_to_table_one():
     assert Model.from_physical(Physical(omega=30.0)).params.gamma == pytest.approx(
         0.98 / (0.045 * 900.0), rel=1e-15)
 
+
+
+@pytest.mark.nojit
+def test_defaults_come_from_the_tables():
+    """Each dataclass has exactly the fields of its table, with the table's defaults; the
+    omega <-> gamma conversions default to footnote 1's g and d_wall (G, D_WALL)."""
+    from dataclasses import fields
+
+    for cls, table in ((Params, MODEL_PARAMS), (Physical, PHYSICAL_PARAMS),
+                       (Options, OPTION_PARAMS)):
+        own = {f.name: f.default for f in fields(cls) if f.name != "strict"}
+        assert own == {name: spec.default for name, spec in table.items()}, cls.__name__
+    r = Reading()
+    assert (r.leg, r.body, r.phase_sign, r.wall_gap) == tuple(v[0] for v in READINGS.values())
+    assert r.release == RELEASES[0]
+    assert (G, D_WALL) == (Physical().g, Physical().d_wall) == (0.98, 0.045)
+    for w in (7.77, 13.7, 19.3, 25.0, 31.1):  # the conversions every caller had, to the bit
+        assert gamma_from_omega(w) == 0.98 / (0.045 * w**2)
+        assert gamma_from_omega(w) == Physical(omega=w).to_params().gamma
+        assert gamma_from_omega(w) == Model().replace(omega=w).params.gamma
+        assert omega_from_gamma(gamma_from_omega(w)) == pytest.approx(w, rel=1e-15)
+    ws = np.array([7.77, 25.0])
+    assert np.array_equal(gamma_from_omega(ws), 0.98 / (0.045 * ws * ws))
+    assert np.allclose(omega_from_gamma(gamma_from_omega(ws)), ws, rtol=1e-15, atol=0.0)
+    assert gamma_from_omega(25.0, g=1.0, d_wall=1.0) == 1.0 / 625.0
+    assert gamma_from_omega(1e-3, d_wall=1e-320) == math.inf  # d_wall omega^2 underflows
 
 BAD_VALUES = [
     (Params, "A", -0.1), (Params, "A", 4.0), (Params, "A", math.nan), (Params, "m_s", 1.0),
@@ -306,7 +337,7 @@ def test_strict_must_name_flags():
 
 @pytest.mark.parametrize("z", [(-3.0, 1e250), (-1.6, 1e300)])
 def test_huge_finite_state_is_a_status(z):
-    """A leap never raises (MODEL.md §7): a finite state so large that the stance overflows
+    """A leap never raises (docs/MODEL.md §7): a finite state so large that the stance overflows
     should end with a status (nonfinite), not a ZeroDivisionError from the numba kernel."""
     r = Model().leap(*z)
     assert r.status in STATUSES
