@@ -1,0 +1,50 @@
+"""Numba kernels of the DSAC hybrid model (docs/MODEL.md §2-§7); :mod:`dsac.model` is their
+one reader.
+
+Modules, in the order one leap runs through them (:func:`dsac.kernels.leap._leap`):
+
+* :mod:`.intrinsics` -- explicit fused multiply-add and 4-wide Horner (LLVM), Python stand-ins
+* :mod:`.equations`  -- stance equation, wall force, the table of time-only coefficients
+* :mod:`.flight`     -- closed-form flight, wall guard, impact, flip
+* :mod:`.dop853`     -- the DOP853 tableau and the unrolled step generated from it
+* :mod:`.stance`     -- stance integration, step control, release guard
+* :mod:`.leap`       -- one leap, N leaps, the trajectory sampler and the stance record
+
+Kernels use numba's "numpy" error model: a division by zero gives inf/nan (then status
+``nonfinite``), never an exception inside a sweep. Every kernel takes the parameter vector
+``q`` of :func:`dsac.params.pack` (indices ``Q_*``); nothing is read from module globals but
+constants. A leap never raises: it returns a status code and a flag bit set
+(``dsac.params.STATUS`` / ``FLAG``).
+"""
+
+from .dop853 import _rk_step
+from .equations import (
+    OK,
+    _stage_rhs,
+    _stance_observe,
+    _table_coefficients,
+    build_table,
+    stance_accel,
+    time_coefficients,
+    wall_force,
+)
+from .flight import flight, flight_points, flight_state
+from .leap import (
+    LEAP_FIELDS,
+    NTF,
+    TRAJ_FIELDS,
+    _hermite5,
+    _leap,
+    iterate_kernel,
+    leap_kernel,
+    leap_many_kernel,
+    map_kernel,
+    sample_kernel,
+)
+from .stance import stance
+
+__all__ = ["LEAP_FIELDS", "NTF", "OK", "TRAJ_FIELDS", "_hermite5", "_leap", "_rk_step",
+           "_stage_rhs", "_stance_observe", "_table_coefficients", "build_table", "flight",
+           "flight_points", "flight_state", "iterate_kernel", "leap_kernel", "leap_many_kernel",
+           "map_kernel", "sample_kernel", "stance", "stance_accel", "time_coefficients",
+           "wall_force"]

@@ -1,0 +1,290 @@
+"""The stance equation and the wall force (docs/MODEL.md §3), and the table of their
+time-only coefficients that the RK stages read instead of calling sin/cos."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..params import (
+    FLAG,
+    NQ,
+    Q_A,
+    Q_A0,
+    Q_B0,
+    Q_D,
+    Q_G,
+    Q_J,
+    Q_KA,
+    Q_KB,
+    Q_L,
+    Q_LB,
+    Q_MB,
+    Q_MJ,
+    Q_NTAB,
+    Q_S,
+    STATUS,
+)
+from .intrinsics import NCHEB, _fma, _horner4
+
+TWO_PI = 2.0 * math.pi
+
+# status codes and flag bits of dsac.params as module constants (numba freezes globals)
+OK = STATUS["ok"]
+NO_WALL = STATUS["no_wall"]
+BLOCKED = STATUS["blocked"]
+FALL = STATUS["fall"]
+NONFINITE = STATUS["nonfinite"]
+FLAGGED = STATUS["flagged"]
+NOT_RUN = STATUS["not_run"]
+F_TENSION_LANDING = FLAG["tension_landing"]
+F_TENSION_STANCE = FLAG["tension_stance"]
+F_BODY_CROSSES = FLAG["body_crosses_wall"]
+F_JOINT_CROSSES = FLAG["joint_crosses_wall"]
+F_TIP_INTO_WALL = FLAG["tip_into_wall"]
+
+_WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
+
+
+# ----------------------------------------------------------------------------- geometry, stance
+@njit(cache=True, error_model="numpy")
+def _stance_terms(tau, theta, theta_dot, q):
+    """Trigonometry shared by the stance equation and the wall force (6 transcendental calls).
+
+    Returns (theta'', sin aL, cos aL, sin aB, cos aB, phi', phi'').
+    """
+    A = q[Q_A]
+    s = q[Q_S]
+    ka = q[Q_KA]  # cos(a0) = +-1: alpha_L = theta + a0
+    kb = q[Q_KB]  # cos(b0) = +-1: alpha_B - alpha_L = b0 + s phi
+    mj = q[Q_MJ]
+    mb = q[Q_MB]
+    L = q[Q_L]
+    l = q[Q_LB]
+    st = math.sin(tau)
+    phi = A * st
+    phid = A * math.cos(tau)
+    phidd = -phi
+    sp = math.sin(phi)
+    cp = math.cos(phi)
+    sth = math.sin(theta)
+    cth = math.cos(theta)
+    c = kb * cp  # cos(alpha_B - alpha_L)
+    c_phi = -kb * sp  # dc/dphi
+    sL = ka * sth
+    cL = ka * cth
+    sB = ka * kb * (sth * cp + s * cth * sp)
+    cB = ka * kb * (cth * cp - s * sth * sp)
+    mLl = mb * L * l
+    ip = (mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    rhs = (-2.0 * mLl * c_phi * phid * theta_dot
+           - mLl * s * c_phi * phid * phid
+           - mb * (l * l + L * l * c) * s * phidd
+           + q[Q_G] * ((mj + mb) * L * sL + mb * l * sB))
+    return rhs / ip, sL, cL, sB, cB, phid, phidd
+
+
+@njit(cache=True, error_model="numpy")
+def stance_accel(tau, theta, theta_dot, q):
+    """theta'' in stance (docs/MODEL.md §3), tip pinned; phi = A sin(tau) imposed."""
+    return _stance_terms(tau, theta, theta_dot, q)[0]
+
+
+# ----------------------------------------------------------------------------- coefficient table
+# theta'' = a(tau) theta' + b(tau) + G1(tau) sin(theta) + G2(tau) cos(theta): the four
+# coefficients depend on time only (phi is imposed). A table of local polynomials of them
+# (256 intervals of [0, 2 pi), degree 7, fitted at Chebyshev nodes), built once per parameter
+# vector and appended to q, replaces 4 of the 6 transcendental calls of each RK stage and the
+# division by I_P. Accuracy ~1e-15 (tests/test_kernels.py); q without a table (Q_NTAB = 0)
+# evaluates the coefficients directly.
+NTAB_INTERVALS = 256  # a power of two (periodic index by bit mask)
+_CHEB_X = np.cos(np.pi * (np.arange(NCHEB) + 0.5) / NCHEB)
+_CHEB_T = np.cos(np.pi * np.outer(np.arange(NCHEB), np.arange(NCHEB) + 0.5) / NCHEB) * (2.0 / NCHEB)
+_CHEB_T[0, :] *= 0.5
+# Chebyshev -> monomial coefficients on [-1, 1]: column j holds T_j's monomial coefficients
+_C2M = np.zeros((NCHEB, NCHEB))
+for _j in range(NCHEB):
+    _m = np.polynomial.chebyshev.cheb2poly(np.eye(NCHEB)[_j])
+    _C2M[: len(_m), _j] = _m
+_FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
+
+
+@njit(cache=True, error_model="numpy")
+def time_coefficients(tau, q):
+    """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
+    A = q[Q_A]
+    s = q[Q_S]
+    ka = q[Q_KA]
+    kb = q[Q_KB]
+    mj = q[Q_MJ]
+    mb = q[Q_MB]
+    L = q[Q_L]
+    l = q[Q_LB]
+    phi = A * math.sin(tau)
+    phid = A * math.cos(tau)
+    phidd = -phi
+    sp = math.sin(phi)
+    cp = math.cos(phi)
+    c = kb * cp
+    c_phi = -kb * sp
+    mLl = mb * L * l
+    inv = 1.0 / ((mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c)
+    a = -2.0 * mLl * c_phi * phid * inv
+    b = (-mLl * s * c_phi * phid * phid - mb * (l * l + L * l * c) * s * phidd) * inv
+    g1 = q[Q_G] * ka * ((mj + mb) * L + mb * l * kb * cp) * inv
+    g2 = q[Q_G] * ka * mb * l * kb * s * sp * inv
+    return a, b, g1, g2
+
+
+@njit(cache=True, error_model="numpy")
+def build_table(q):
+    """q with the polynomial tables appended (Q_NTAB set): block 0 holds the coefficients of
+    :func:`time_coefficients` (a, b, G1, G2), block 1 (sin tau, cos tau, sin phi, cos phi) for
+    the wall force at the step ends (:func:`_stance_observe`)."""
+    n = NTAB_INTERVALS
+    blk = n * 4 * NCHEB
+    out = np.empty(NQ + 2 * blk)
+    out[:NQ] = q[:NQ]
+    out[Q_NTAB] = n
+    w = TWO_PI / n
+    vals = np.empty((8, NCHEB))
+    A = q[Q_A]
+    for i in range(n):
+        for k in range(NCHEB):
+            tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
+            a, b, g1, g2 = time_coefficients(tau, q)
+            vals[0, k] = a
+            vals[1, k] = b
+            vals[2, k] = g1
+            vals[3, k] = g2
+            st = math.sin(tau)
+            vals[4, k] = st
+            vals[5, k] = math.cos(tau)
+            vals[6, k] = math.sin(A * st)
+            vals[7, k] = math.cos(A * st)
+        for f in range(8):
+            for j in range(NCHEB):
+                acc = 0.0
+                for k in range(NCHEB):
+                    acc += _FIT[j, k] * vals[f, k]
+                out[NQ + (f // 4) * blk + (i * NCHEB + j) * 4 + f % 4] = acc
+    return out
+
+
+
+@njit(cache=True, error_model="numpy")
+def _table_offset(tau, q):
+    """(offset in q of tau's interval in table block 0, local coordinate u in [-1, 1), length
+    of one block)."""
+    n = int(q[Q_NTAB])  # a power of two
+    x = tau * (n / TWO_PI)
+    fi = np.floor(x)
+    i = int(fi) & (n - 1)  # interval index, periodic in tau
+    return NQ + i * 4 * NCHEB, 2.0 * (x - fi) - 1.0, n * 4 * NCHEB
+
+
+@njit(cache=True, error_model="numpy")
+def _table_coefficients(tau, q):
+    """(a, b, G1, G2) at tau from the table of :func:`build_table`."""
+    o, u, _blk = _table_offset(tau, q)
+    return _horner4(q, o, u)
+
+
+@njit(cache=True, error_model="numpy")
+def _table_all(tau, q):
+    """Both table blocks at tau: (a, b, G1, G2, sin tau, cos tau, sin phi, cos phi)."""
+    o, u, blk = _table_offset(tau, q)
+    a, b, g1, g2 = _horner4(q, o, u)
+    st, ct, sp, cp = _horner4(q, o + blk, u)
+    return a, b, g1, g2, st, ct, sp, cp
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_rhs(tau, s, c, theta_dot, q):
+    """theta'' for an RK stage from sin theta = s, cos theta = c (no transcendental call with a
+    table: q from :func:`build_table`)."""
+    if q[Q_NTAB] == 0.0:
+        a, b, g1, g2 = time_coefficients(tau, q)
+    else:
+        a, b, g1, g2 = _table_coefficients(tau, q)
+    # theta' last: it is the newest value of an RK stage, so one multiply-add follows it
+    return _fma(a, theta_dot, _fma(g2, c, _fma(g1, s, b)))
+
+
+@njit(cache=True, error_model="numpy")
+def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    mb = q[Q_MB]
+    mt = q[Q_MJ] + mb
+    bd = theta_dot + s * phid
+    bdd = thdd + s * phidd
+    # J'' = L (n(aL) th'' - e(aL) th'^2), n = (-cos, -sin), e = (-sin, cos)
+    jx = L * (-cL * thdd + sL * theta_dot * theta_dot)
+    jy = L * (-sL * thdd - cL * theta_dot * theta_dot)
+    bx = l * (-cB * bdd + sB * bd * bd)
+    by = l * (-sB * bdd - cB * bd * bd)
+    return mt * jx + mb * bx, mt * jy + mb * by + mt * q[Q_G]
+
+
+@njit(cache=True, error_model="numpy")
+def wall_force(tau, theta, theta_dot, theta_ddot, q):
+    """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (docs/MODEL.md §3).
+
+    Returns (lambda_n, lambda_t) = (F_x, F_y); lambda_n <= 0 is compression.
+    """
+    _a, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    return _force_from_terms(theta_dot, theta_ddot, sL, cL, sB, cB, phid, phidd, q)
+
+
+@njit(cache=True, error_model="numpy")
+def _stance_observe(tau, theta, theta_dot, q):
+    """theta'', lambda_n, lambda_t, crossing flags, sin theta and cos theta at one stance point:
+    sin/cos theta and, from the tables (or directly without them), the time-only terms."""
+    if q[Q_NTAB] == 0.0:
+        thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    else:
+        a, b, g1, g2, st, ct, sp, cp = _table_all(tau, q)
+        sth = math.sin(theta)
+        cth = math.cos(theta)
+        thdd = a * theta_dot + b + g1 * sth + g2 * cth
+        ka = q[Q_KA]
+        kb = q[Q_KB]
+        s = q[Q_S]
+        sL = ka * sth
+        cL = ka * cth
+        sB = ka * kb * (sth * cp + s * cth * sp)
+        cB = ka * kb * (cth * cp - s * sth * sp)
+        phid = q[Q_A] * ct
+        phidd = -q[Q_A] * st
+    lam, lt = _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q)
+    half = 0.5 * q[Q_D]
+    xj = half - q[Q_L] * sL
+    xb = xj - q[Q_LB] * sB
+    ka = q[Q_KA]  # sin(alpha_L) = ka sin(theta), ka = +-1: exact
+    return thdd, lam, lt, _crossing_flags(xj, xb, half), ka * sL, ka * cL
+
+
+@njit(cache=True, error_model="numpy")
+def stance_points(tau, theta, q):
+    """Joint and body positions relative to the pinned tip: (Jx, Jy, Bx, By)."""
+    aL = theta + q[Q_A0]
+    aB = aL + q[Q_B0] + q[Q_S] * q[Q_A] * math.sin(tau)
+    jx = -q[Q_L] * math.sin(aL)
+    jy = q[Q_L] * math.cos(aL)
+    return jx, jy, jx - q[Q_LB] * math.sin(aB), jy + q[Q_LB] * math.cos(aB)
+
+
+@njit(cache=True, error_model="numpy")
+def _crossing_flags(x_joint, x_body, half):
+    f = 0
+    if x_body > half + _WALL_EPS or x_body < -half - _WALL_EPS:
+        f |= F_BODY_CROSSES
+    if x_joint > half + _WALL_EPS or x_joint < -half - _WALL_EPS:
+        f |= F_JOINT_CROSSES
+    return f
+
+

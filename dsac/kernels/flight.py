@@ -1,0 +1,236 @@
+"""Flight (docs/MODEL.md §4-§5): the closed-form flow from a release, the wall guard that
+finds where it ends, the impact on the far wall and the flip back onto the right wall."""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..params import (
+    Q_A,
+    Q_A0,
+    Q_B0,
+    Q_BDEPTH,
+    Q_D,
+    Q_DTG,
+    Q_FLIM,
+    Q_G,
+    Q_J,
+    Q_L,
+    Q_LB,
+    Q_MB,
+    Q_MJ,
+    Q_MU,
+    Q_S,
+)
+from .equations import (
+    _WALL_EPS,
+    BLOCKED,
+    F_TIP_INTO_WALL,
+    NO_WALL,
+    NONFINITE,
+    OK,
+    _crossing_flags,
+)
+
+
+@njit(cache=True, error_model="numpy")
+def flight_state(tau0, theta0, theta_dot0, q):
+    """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
+
+    Returns (H_c, Cx0, Cy0, Vx0, Vy0): angular momentum about the COM and the COM's position
+    and velocity at release.
+    """
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    phi = A * math.sin(tau0)
+    phid = A * math.cos(tau0)
+    aL = theta0 + q[Q_A0]
+    beta = aL + q[Q_B0] + s * phi
+    bd = theta_dot0 + s * phid
+    # J = P + L e(aL), C = J + ms l e(beta); velocities with the tip at rest
+    cx = 0.5 * q[Q_D] - L * math.sin(aL) - ms * l * math.sin(beta)
+    cy = L * math.cos(aL) + ms * l * math.cos(beta)
+    vx = -L * math.cos(aL) * theta_dot0 - ms * l * math.cos(beta) * bd
+    vy = -L * math.sin(aL) * theta_dot0 - ms * l * math.sin(beta) * bd
+    hc = q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
+    return hc, cx, cy, vx, vy
+
+
+@njit(cache=True, error_model="numpy")
+def flight_theta(tau, tau0, theta0, hc, q):
+    """theta(tau), theta'(tau) in flight (closed form, docs/MODEL.md §4)."""
+    A = q[Q_A]
+    s = q[Q_S]
+    ml2 = q[Q_MU] * q[Q_LB] ** 2
+    den = q[Q_J] + ml2
+    th = theta0 + (hc * (tau - tau0) - ml2 * s * A * (math.sin(tau) - math.sin(tau0))) / den
+    thd = (hc - ml2 * s * A * math.cos(tau)) / den
+    return th, thd
+
+
+@njit(cache=True, error_model="numpy")
+def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
+    """Positions in flight: (theta, theta', Cx, Cy, Px, Py, Jx, Jy, Bx, By, Px', beta')."""
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    dt = tau - tau0
+    th, thd = flight_theta(tau, tau0, theta0, hc, q)
+    aL = th + q[Q_A0]
+    beta = aL + q[Q_B0] + s * A * math.sin(tau)
+    bd = thd + s * A * math.cos(tau)
+    cx = cx0 + vx0 * dt
+    cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
+    sb, cb = math.sin(beta), math.cos(beta)
+    sl, cl = math.sin(aL), math.cos(aL)
+    jx = cx + ms * l * sb
+    jy = cy - ms * l * cb
+    px = jx + L * sl
+    py = jy - L * cl
+    bx = jx - l * sb
+    by = jy + l * cb
+    pxd = vx0 + ms * l * cb * bd + L * cl * thd
+    return th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd
+
+
+@njit(cache=True, error_model="numpy")
+def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
+    """Tip, joint and body x in flight at tau, st = sin(tau) (2 transcendental calls, no
+    division): the wall guard.
+
+    theta(tau) = th0 + c1 (tau - tau0) - c2 (sin tau - sin tau0) with c1 = H_c/(J' + mu l'^2),
+    c2 = mu l'^2 s A/(J' + mu l'^2), st0 = sin(tau0) (flight_theta, factored).
+    """
+    aL = th0 + c1 * (tau - tau0) - c2 * (st - st0) + q[Q_A0]
+    sb = math.sin(aL + q[Q_B0] + q[Q_S] * q[Q_A] * st)
+    jx = cx0 + vx0 * (tau - tau0) + q[Q_MB] * q[Q_LB] * sb
+    return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
+
+
+@njit(cache=True, error_model="numpy")
+def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
+    """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    ml2 = q[Q_MU] * l * l
+    phi = A * math.sin(tau0)
+    phid = A * math.cos(tau0)
+    phidd = -phi
+    thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
+    aL = theta0 + q[Q_A0]
+    beta = aL + q[Q_B0] + s * phi
+    bd = theta_dot0 + s * phid
+    bdd = thdd + s * phidd
+    # P_x = C_x + ms l sin(beta) + L sin(aL), C_x'' = 0
+    return (ms * l * (math.cos(beta) * bdd - math.sin(beta) * bd * bd)
+            + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
+
+
+@njit(cache=True, error_model="numpy")
+def flight(tau0, theta0, theta_dot0, q):
+    """Flight from release to the far wall, then the impact (docs/MODEL.md §4-§5).
+
+    Returns (status, t_hit, theta_hit, theta_dot_plus, climb, flags): the impact time, the
+    angle and the post-impact angular velocity, both *before* the flip.
+    """
+    half = 0.5 * q[Q_D]
+    depth_max = q[Q_BDEPTH]
+    if depth_max == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
+        return BLOCKED, tau0, theta0, theta_dot0, 0.0, F_TIP_INTO_WALL
+    hc, cx0, cy0, vx0, vy0 = flight_state(tau0, theta0, theta_dot0, q)
+    ml2 = q[Q_MU] * q[Q_LB] ** 2
+    c1 = hc / (q[Q_J] + ml2)
+    c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
+    st0 = math.sin(tau0)
+    dtg = q[Q_DTG]
+    t_end = tau0 + q[Q_FLIM]
+    # sin(tau) on the grid by rotation (rounding grows ~1 ulp per point: <= 1e-13 at the
+    # flight limit; the bracket only needs its sign, Newton then uses exact values)
+    sd = math.sin(dtg)
+    cd = math.cos(dtg)
+    sk = st0
+    ck = math.cos(tau0)
+    flags = 0
+    # bracket the first crossing of P_x = -D/2 on a grid
+    ta = tau0
+    ga = q[Q_D]
+    tb = tau0
+    gb = ga
+    found = False
+    k = 0
+    while True:
+        k += 1
+        tb = tau0 + k * dtg
+        sk, ck = sk * cd + ck * sd, ck * cd - sk * sd
+        if tb > t_end:
+            tb = t_end
+            sk = math.sin(tb)
+        px, xj, xb = _flight_grid_point(tb, sk, tau0, theta0, c1, c2, st0, cx0, vx0, q)
+        gb = px + half
+        flags |= _crossing_flags(xj, xb, half)
+        if not math.isfinite(gb):
+            return NONFINITE, tb, theta0, theta_dot0, 0.0, flags
+        depth = px - half  # > 0: the tip is inside the wall it leaves
+        if depth > _WALL_EPS:
+            flags |= F_TIP_INTO_WALL
+            if depth > depth_max:
+                return BLOCKED, tb, theta0, theta_dot0, 0.0, flags
+        if gb <= 0.0:
+            found = True
+            break
+        if tb >= t_end:
+            break
+        ta = tb
+        ga = gb
+    if not found:
+        return NO_WALL, t_end, theta0, theta_dot0, 0.0, flags
+    # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
+    t = tb - gb * (tb - ta) / (gb - ga)
+    r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)  # r always holds the points at t
+    for _ in range(60):
+        g = r[4] + half
+        if g > 0.0:
+            ta = t
+        else:
+            tb = t
+        dg = r[10]
+        if g == 0.0:
+            break
+        tn = t - g / dg if dg != 0.0 else 0.5 * (ta + tb)
+        if abs(tn - t) < 1e-15 * max(1.0, abs(t)):  # converged (test before the bracket:
+            break  # a last Newton step of one ulp may land on the bracket's end)
+        if not (ta < tn < tb):
+            tn = 0.5 * (ta + tb)
+        t = tn
+        r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
+        if tb - ta < 1e-15 * max(1.0, abs(t)):
+            break
+    th, cx, cy, px, py = r[0], r[2], r[3], r[4], r[5]
+    flags |= _crossing_flags(r[6], r[8], half)
+    # impact: H_P = H_c + (C - P) x V_C (total mass 1), conserved
+    vx = vx0
+    vy = vy0 - q[Q_G] * (t - tau0)
+    hp = hc + (cx - px) * vy - (cy - py) * vx
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    mb = q[Q_MB]
+    phi = A * math.sin(t)
+    phid = A * math.cos(t)
+    c = math.cos(q[Q_B0] + s * phi)
+    ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mb * L * l * c
+    thd_plus = (hp - mb * (l * l + L * l * c) * s * phid) / ip
+    return OK, t, th, thd_plus, py, flags
+
+

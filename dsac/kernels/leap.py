@@ -1,0 +1,265 @@
+"""One leap, N leaps and the trajectory sampler (docs/MODEL.md §6)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..params import Q_A, Q_D, Q_STRICT
+from .equations import (
+    FLAGGED,
+    NONFINITE,
+    NOT_RUN,
+    OK,
+    TWO_PI,
+    stance_accel,
+    stance_points,
+    wall_force,
+)
+from .flight import flight, flight_points, flight_state
+from .stance import stance
+
+# columns of the per-leap float output of iterate_kernel
+LEAP_FIELDS = ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time",
+               "max_lambda_n", "friction_demand", "t_release", "phase_release")
+NLF = len(LEAP_FIELDS)
+# columns of a trajectory sample row
+TRAJ_FIELDS = ("t", "theta", "theta_dot", "phi", "tip_x", "tip_y", "joint_x", "joint_y",
+               "body_x", "body_y", "lambda_n", "leap", "stance", "theta_frame")
+NTF = len(TRAJ_FIELDS)
+
+
+# ----------------------------------------------------------------------------- one leap, N leaps
+@njit(cache=True, error_model="numpy")
+def _leap(theta, theta_dot, tau, q, rec):
+    """One Poincaré map. Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n,
+    friction_demand, status, flags, t_land, theta_land, theta_dot_land, n_rec)."""
+    nan = math.nan
+    if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
+        return nan, nan, nan, nan, nan, nan, nan, nan, NONFINITE, 0, nan, nan, nan, 0
+    tau0 = tau % TWO_PI
+    st, t_hit, th_hit, thd_plus, climb, flags = flight(tau0, theta, theta_dot, q)
+    tf = t_hit - tau0
+    if st != OK:
+        return nan, nan, nan, nan, tf, nan, nan, nan, st, flags, nan, nan, nan, 0
+    # flip: the robot again stands on the right wall
+    t_land = (t_hit + math.pi) % TWO_PI
+    th_l = -th_hit
+    thd_l = -thd_plus
+    st, t_rel, th1, thd1, max_lam, fric, sflags, nrec = stance(t_land, th_l, thd_l, q, rec)
+    flags |= sflags
+    ts = t_rel - t_land
+    if st == OK and not (math.isfinite(th1) and math.isfinite(thd1)):
+        st = NONFINITE
+    if st == OK and (flags & int(q[Q_STRICT])) != 0:
+        st = FLAGGED
+    if st != OK and st != FLAGGED:  # the state after a failed stance means nothing
+        return nan, nan, nan, climb, tf, ts, max_lam, fric, st, flags, t_land, th_l, thd_l, nrec
+    return (th1, thd1, t_rel % TWO_PI, climb, tf, ts, max_lam, fric, st, flags,
+            t_land, th_l, thd_l, nrec)
+
+
+@njit(cache=True, error_model="numpy")
+def leap_kernel(theta, theta_dot, tau, q):
+    """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
+    friction_demand, status, flags)."""
+    r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
+
+
+@njit(cache=True, error_model="numpy")
+def map_kernel(theta, theta_dot, tau, q):
+    """The Poincaré map alone: (theta, theta', tau, climb, status)."""
+    r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
+    return r[0], r[1], r[2], r[3], r[8]
+
+
+@njit(cache=True, error_model="numpy")
+def leap_many_kernel(theta, theta_dot, tau, q):
+    """One leap from each of N states (1-D arrays of one length) in one call, no Python per
+    leap. Returns (vals (N x 8 float: the first 8 of LEAP_FIELDS), status (N int8), flags
+    (N int8)); a failed leap's row is what :func:`leap_kernel` gives (NaN where undefined)."""
+    n = theta.shape[0]
+    vals = np.empty((n, 8))
+    status = np.empty(n, dtype=np.int8)
+    flags = np.empty(n, dtype=np.int8)
+    rec = np.empty((1, 4))
+    for i in range(n):
+        r = _leap(theta[i], theta_dot[i], tau[i], q, rec)
+        vals[i, 0] = r[0]
+        vals[i, 1] = r[1]
+        vals[i, 2] = r[2]
+        vals[i, 3] = r[3]
+        vals[i, 4] = r[4]
+        vals[i, 5] = r[5]
+        vals[i, 6] = r[6]
+        vals[i, 7] = r[7]
+        status[i] = r[8]
+        flags[i] = r[9]
+    return vals, status, flags
+
+
+@njit(cache=True, error_model="numpy")
+def iterate_kernel(theta, theta_dot, tau, q, n):
+    """N leaps without Python in the loop.
+
+    Returns (vals (n x NLF float, columns LEAP_FIELDS), status (n int8), flags (n int8),
+    n_ok). Entries after a leap that is not ``ok`` are NaN with status ``not_run``.
+    ``t_release`` is the real time (in tau units) of the release ending each leap, counted from
+    the first release; ``phase_release`` the real-frame phase omega t mod 2 pi at that release
+    (the frame phase minus pi per flip).
+    """
+    vals = np.full((n, NLF), np.nan)
+    status = np.full(n, NOT_RUN, dtype=np.int8)
+    flags = np.zeros(n, dtype=np.int8)
+    rec = np.empty((1, 4))
+    th = theta
+    thd = theta_dot
+    tau0 = tau % TWO_PI
+    ta = tau0
+    t_real = 0.0
+    n_ok = 0
+    for i in range(n):
+        r = _leap(th, thd, ta, q, rec)
+        status[i] = r[8]
+        flags[i] = r[9]
+        vals[i, 4] = r[4]
+        if r[8] != OK:
+            break
+        t_real += r[4] + r[5]
+        vals[i, 0] = r[0]
+        vals[i, 1] = r[1]
+        vals[i, 2] = r[2]
+        vals[i, 3] = r[3]
+        vals[i, 5] = r[5]
+        vals[i, 6] = r[6]
+        vals[i, 7] = r[7]
+        vals[i, 8] = t_real
+        vals[i, 9] = (tau0 + t_real) % TWO_PI
+        th = r[0]
+        thd = r[1]
+        ta = r[2]
+        n_ok += 1
+    return vals, status, flags, n_ok
+
+
+@njit(cache=True, error_model="numpy")
+def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
+    """Quintic Hermite interpolation of y with y, y', y'' at both ends; returns (y, y')."""
+    h = t1 - t0
+    if h <= 0.0:
+        return y0, d0
+    s = (t - t0) / h
+    s2 = s * s
+    s3 = s2 * s
+    s4 = s3 * s
+    s5 = s4 * s
+    h00 = 1 - 10 * s3 + 15 * s4 - 6 * s5
+    h10 = s - 6 * s3 + 8 * s4 - 3 * s5
+    h20 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5
+    h01 = 10 * s3 - 15 * s4 + 6 * s5
+    h11 = -4 * s3 + 7 * s4 - 3 * s5
+    h21 = 0.5 * s3 - s4 + 0.5 * s5
+    y = (h00 * y0 + h * h10 * d0 + h * h * h20 * dd0
+         + h01 * y1 + h * h11 * d1 + h * h * h21 * dd1)
+    # derivative
+    g00 = -30 * s2 + 60 * s3 - 30 * s4
+    g10 = 1 - 18 * s2 + 32 * s3 - 15 * s4
+    g20 = s - 4.5 * s2 + 6 * s3 - 2.5 * s4
+    g01 = 30 * s2 - 60 * s3 + 30 * s4
+    g11 = -12 * s2 + 28 * s3 - 15 * s4
+    g21 = 1.5 * s2 - 4 * s3 + 2.5 * s4
+    yd = (g00 * y0 / h + g10 * d0 + h * g20 * dd0
+          + g01 * y1 / h + g11 * d1 + h * g21 * dd1)
+    return y, yd
+
+
+@njit(cache=True, error_model="numpy")
+def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
+    """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
+
+    Columns TRAJ_FIELDS; positions and angles in the real (unflipped) frame, ``theta_frame`` in
+    the flipped one. Returns the number of rows filled (stops at a non-ok leap or when full).
+    """
+    m = out.shape[0]
+    rec = np.empty((4096, 4))
+    half = 0.5 * q[Q_D]
+    A = q[Q_A]
+    th = theta
+    thd = theta_dot
+    ta = tau % TWO_PI
+    t_real = 0.0  # real time at the current release
+    y_base = 0.0  # tip height at the current release
+    sign = 1.0
+    k = 0  # next sample index
+    for i in range(n_leaps):
+        r = _leap(th, thd, ta, q, rec)
+        st = r[8]
+        tf = r[4]
+        if st != OK:
+            break
+        # flight samples: t in [t_real, t_real + tf)
+        hc, cx0, cy0, vx0, vy0 = flight_state(ta, th, thd, q)
+        while k < m and k * dt < t_real + tf:
+            tt = ta + (k * dt - t_real)
+            p = flight_points(tt, ta, th, hc, cx0, cy0, vx0, vy0, q)
+            phi = A * math.sin(tt)
+            out[k, 0] = k * dt
+            out[k, 1] = sign * p[0]
+            out[k, 2] = sign * p[1]
+            out[k, 3] = sign * phi
+            out[k, 4] = sign * p[4]
+            out[k, 5] = y_base + p[5]
+            out[k, 6] = sign * p[6]
+            out[k, 7] = y_base + p[7]
+            out[k, 8] = sign * p[8]
+            out[k, 9] = y_base + p[9]
+            out[k, 10] = math.nan
+            out[k, 11] = i
+            out[k, 12] = 0.0
+            out[k, 13] = p[0]
+            k += 1
+        y_base += r[3]
+        sign = -sign
+        t_land_real = t_real + tf
+        t_land = r[10]
+        nrec = r[13]
+        ts = r[5]
+        j = 0
+        while k < m and k * dt < t_land_real + ts:
+            tt = t_land + (k * dt - t_land_real)
+            while j < nrec - 2 and rec[j + 1, 0] < tt:
+                j += 1
+            if nrec >= 2:
+                y, yd = _hermite5(tt, rec[j, 0], rec[j + 1, 0], rec[j, 1], rec[j, 2], rec[j, 3],
+                                  rec[j + 1, 1], rec[j + 1, 2], rec[j + 1, 3])
+            else:
+                y, yd = rec[0, 1], rec[0, 2]
+            ydd = stance_accel(tt, y, yd, q)
+            lam, _lt = wall_force(tt, y, yd, ydd, q)
+            jx, jy, bx, by = stance_points(tt, y, q)
+            phi = A * math.sin(tt)
+            out[k, 0] = k * dt
+            out[k, 1] = sign * y
+            out[k, 2] = sign * yd
+            out[k, 3] = sign * phi
+            out[k, 4] = sign * half
+            out[k, 5] = y_base
+            out[k, 6] = sign * (half + jx)
+            out[k, 7] = y_base + jy
+            out[k, 8] = sign * (half + bx)
+            out[k, 9] = y_base + by
+            out[k, 10] = lam
+            out[k, 11] = i
+            out[k, 12] = 1.0
+            out[k, 13] = y
+            k += 1
+        t_real = t_land_real + ts
+        th = r[0]
+        thd = r[1]
+        ta = r[2]
+        if k >= m:
+            break
+    return k
