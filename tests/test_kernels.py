@@ -233,6 +233,23 @@ def test_rk_step_is_what_the_generator_writes():
     assert block == gen.generate()
 
 
+
+def test_numba_cache_stamp_covers_every_kernel_file():
+    """numba stamps a cached function with its own file only: a kernel in leap.py stayed cached
+    after an edit of equations.py that it inlines. dsac.kernels.cache adds a digest of every
+    kernel module and dsac/params.py to the stamp of every kernel."""
+    from pathlib import Path
+
+    from dsac.kernels import cache
+
+    pkg = Path(cache.__file__).resolve().parent
+    assert set(cache.SOURCES) == {*pkg.glob("*.py"), pkg.parent / "params.py"}
+    for kernel in (K._leap, K.leap_kernel, K.iterate_kernel, K._rk_step, K.stance, K.flight,
+                   K.build_table):
+        locator = kernel._cache._impl.locator
+        assert isinstance(locator, cache.KernelsLocator)
+        assert locator.get_source_stamp()[1] == cache.sources_digest()
+
 # --------------------------------------------------------------------------------------------
 # numba vs the SciPy reference, property-based, every reading and release rule
 # --------------------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ constants. A leap never raises: it returns a status code and a flag bit set
 (``dsac.params.STATUS`` / ``FLAG``).
 """
 
+from . import cache  # noqa: F401  (first: it stamps the numba cache of every kernel below)
 from .dop853 import _rk_step
 from .equations import (
     OK,
