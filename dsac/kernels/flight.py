@@ -31,6 +31,7 @@ from .equations import (
     NO_WALL,
     NONFINITE,
     OK,
+    TWO_PI,
     _crossing_flags,
 )
 
@@ -137,17 +138,22 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
 
 
 @njit(cache=True, error_model="numpy")
-def flight(tau0, theta0, theta_dot0, q):
-    """Flight from release to the far wall, then the impact (docs/MODEL.md §4-§5).
+def wall_guard(tau0, theta0, theta_dot0, flow, q):
+    """Where the flight from a release at tau0 ends (docs/MODEL.md §4, §7): at the first crossing
+    of the far wall's plane by the tip, P_x = -D/2 (status ok), where the tip is deeper than
+    ``blocked_depth`` in the wall it leaves (blocked; with depth 0, as soon as its acceleration
+    at release points into that wall), or at ``flight_limit`` (no_wall). ``flow`` is
+    :func:`flight_state`'s.
 
-    Returns (status, t_hit, theta_hit, theta_dot_plus, climb, flags): the impact time, the
-    angle and the post-impact angular velocity, both *before* the flip.
+    A grid of step ``flight_grid`` brackets the crossing, Newton on the analytic P_x' refines it.
+    Returns (status, t, theta, Cx, Cy, Px, Py, flags) at the end (NaN positions unless ok).
     """
+    nan = math.nan
     half = 0.5 * q[Q_D]
     depth_max = q[Q_BDEPTH]
     if depth_max == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
-        return BLOCKED, tau0, theta0, theta_dot0, 0.0, F_TIP_INTO_WALL
-    hc, cx0, cy0, vx0, vy0 = flight_state(tau0, theta0, theta_dot0, q)
+        return BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL
+    hc, cx0, cy0, vx0, vy0 = flow
     ml2 = q[Q_MU] * q[Q_LB] ** 2
     c1 = hc / (q[Q_J] + ml2)
     c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
@@ -179,12 +185,12 @@ def flight(tau0, theta0, theta_dot0, q):
         gb = px + half
         flags |= _crossing_flags(xj, xb, half)
         if not math.isfinite(gb):
-            return NONFINITE, tb, theta0, theta_dot0, 0.0, flags
+            return NONFINITE, tb, nan, nan, nan, nan, nan, flags
         depth = px - half  # > 0: the tip is inside the wall it leaves
         if depth > _WALL_EPS:
             flags |= F_TIP_INTO_WALL
             if depth > depth_max:
-                return BLOCKED, tb, theta0, theta_dot0, 0.0, flags
+                return BLOCKED, tb, nan, nan, nan, nan, nan, flags
         if gb <= 0.0:
             found = True
             break
@@ -193,7 +199,7 @@ def flight(tau0, theta0, theta_dot0, q):
         ta = tb
         ga = gb
     if not found:
-        return NO_WALL, t_end, theta0, theta_dot0, 0.0, flags
+        return NO_WALL, t_end, nan, nan, nan, nan, nan, flags
     # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
     t = tb - gb * (tb - ta) / (gb - ga)
     r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)  # r always holds the points at t
@@ -217,7 +223,15 @@ def flight(tau0, theta0, theta_dot0, q):
             break
     th, cx, cy, px, py = r[0], r[2], r[3], r[4], r[5]
     flags |= _crossing_flags(r[6], r[8], half)
-    # impact: H_P = H_c + (C - P) x V_C (total mass 1), conserved
+    return OK, t, th, cx, cy, px, py, flags
+
+
+@njit(cache=True, error_model="numpy")
+def impact(t, tau0, flow, cx, cy, px, py, q):
+    """theta' just after the tip sticks to the far wall at t (docs/MODEL.md §5): the angular
+    momentum about the new contact point P, H_P = H_c + (C - P) x V_C (total mass 1), is
+    conserved; (Cx, Cy, Px, Py) at t are :func:`wall_guard`'s."""
+    hc, _cx0, _cy0, vx0, vy0 = flow
     vx = vx0
     vy = vy0 - q[Q_G] * (t - tau0)
     hp = hc + (cx - px) * vy - (cy - py) * vx
@@ -230,7 +244,27 @@ def flight(tau0, theta0, theta_dot0, q):
     phid = A * math.cos(t)
     c = math.cos(q[Q_B0] + s * phi)
     ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mb * L * l * c
-    thd_plus = (hp - mb * (l * l + L * l * c) * s * phid) / ip
-    return OK, t, th, thd_plus, py, flags
+    return (hp - mb * (l * l + L * l * c) * s * phid) / ip
 
 
+@njit(cache=True, error_model="numpy")
+def flip(t_hit, theta, theta_dot):
+    """Mirror about the centre line (docs/MODEL.md §5): the robot again stands on the right wall.
+    x -> -x, theta -> -theta, theta' -> -theta', and the frame phase moves on by pi (reduced
+    into [0, 2 pi)). Returns (tau, theta, theta') at landing."""
+    return (t_hit + math.pi) % TWO_PI, -theta, -theta_dot
+
+
+@njit(cache=True, error_model="numpy")
+def flight(tau0, theta0, theta_dot0, q):
+    """Flight, wall guard and impact in one call (the tests' view of docs/MODEL.md §4-§5).
+
+    Returns (status, t_hit, theta_hit, theta_dot_plus, climb, flags): the impact time, the
+    angle and the post-impact angular velocity, both *before* the flip; (theta0, theta_dot0,
+    0) in their place unless the status is ok.
+    """
+    flow = flight_state(tau0, theta0, theta_dot0, q)
+    st, t, th, cx, cy, px, py, flags = wall_guard(tau0, theta0, theta_dot0, flow, q)
+    if st != OK:
+        return st, t, theta0, theta_dot0, 0.0, flags
+    return OK, t, th, impact(t, tau0, flow, cx, cy, px, py, q), py, flags

@@ -18,7 +18,7 @@ from .equations import (
     stance_points,
     wall_force,
 )
-from .flight import flight, flight_points, flight_state
+from .flight import flight_points, flight_state, flip, impact, wall_guard
 from .stance import stance
 
 # columns of the per-leap float output of iterate_kernel
@@ -31,36 +31,57 @@ TRAJ_FIELDS = ("t", "theta", "theta_dot", "phi", "tip_x", "tip_y", "joint_x", "j
 NTF = len(TRAJ_FIELDS)
 
 
-# ----------------------------------------------------------------------------- one leap, N leaps
+# ----------------------------------------------------------------------------- one leap
+@njit(cache=True, error_model="numpy")
+def release(status, t_rel, theta, theta_dot, flags, q):
+    """The release that ends a stance at t_rel (docs/MODEL.md §6-§7): the tip leaves the right
+    wall at rest, so the stance's end state is the next Poincaré point, at frame phase t_rel mod
+    2 pi. A non-finite state ends the leap ``nonfinite``, a strict flag ``flagged``; the state
+    after a failed stance means nothing (NaN). Returns (status, theta, theta', tau)."""
+    nan = math.nan
+    if status == OK and not (math.isfinite(theta) and math.isfinite(theta_dot)):
+        status = NONFINITE
+    if status == OK and (flags & int(q[Q_STRICT])) != 0:
+        status = FLAGGED
+    if status != OK and status != FLAGGED:
+        return status, nan, nan, nan
+    return status, theta, theta_dot, t_rel % TWO_PI
+
+
 @njit(cache=True, error_model="numpy")
 def _leap(theta, theta_dot, tau, q, rec):
-    """One Poincaré map. Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n,
-    friction_demand, status, flags, t_land, theta_land, theta_dot_land, n_rec)."""
+    """One Poincaré map from a release at frame phase tau, phase by phase (docs/MODEL.md §4-§7).
+
+    ``rec`` (m x 4) receives the stance record when m > 1 (:func:`dsac.kernels.stance.stance`).
+    Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n, friction_demand,
+    status, flags, t_land, theta_land, theta_dot_land, n_rec).
+    """
     nan = math.nan
     if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
         return nan, nan, nan, nan, nan, nan, nan, nan, NONFINITE, 0, nan, nan, nan, 0
     tau0 = tau % TWO_PI
-    st, t_hit, th_hit, thd_plus, climb, flags = flight(tau0, theta, theta_dot, q)
+    # flight: the closed-form flow from the release, the tip at rest on the right wall
+    flow = flight_state(tau0, theta, theta_dot, q)
+    # the wall guard: the tip reaches the far wall (or the flight is blocked, or too long)
+    st, t_hit, th_hit, cx, cy, px, py, flags = wall_guard(tau0, theta, theta_dot, flow, q)
     tf = t_hit - tau0
     if st != OK:
         return nan, nan, nan, nan, tf, nan, nan, nan, st, flags, nan, nan, nan, 0
+    climb = py
+    # impact: the tip sticks; the angular momentum about it is conserved
+    thd_plus = impact(t_hit, tau0, flow, cx, cy, px, py, q)
     # flip: the robot again stands on the right wall
-    t_land = (t_hit + math.pi) % TWO_PI
-    th_l = -th_hit
-    thd_l = -thd_plus
-    st, t_rel, th1, thd1, max_lam, fric, sflags, nrec = stance(t_land, th_l, thd_l, q, rec)
+    t_land, th_l, thd_l = flip(t_hit, th_hit, thd_plus)
+    # stance: pinned at the tip until the release guard
+    st, t_rel, th_end, thd_end, max_lam, fric, sflags, nrec = stance(t_land, th_l, thd_l, q, rec)
     flags |= sflags
-    ts = t_rel - t_land
-    if st == OK and not (math.isfinite(th1) and math.isfinite(thd1)):
-        st = NONFINITE
-    if st == OK and (flags & int(q[Q_STRICT])) != 0:
-        st = FLAGGED
-    if st != OK and st != FLAGGED:  # the state after a failed stance means nothing
-        return nan, nan, nan, climb, tf, ts, max_lam, fric, st, flags, t_land, th_l, thd_l, nrec
-    return (th1, thd1, t_rel % TWO_PI, climb, tf, ts, max_lam, fric, st, flags,
+    # release: the next Poincaré point
+    st, th1, thd1, tau1 = release(st, t_rel, th_end, thd_end, flags, q)
+    return (th1, thd1, tau1, climb, tf, t_rel - t_land, max_lam, fric, st, flags,
             t_land, th_l, thd_l, nrec)
 
 
+# ----------------------------------------------------------------------------- N leaps
 @njit(cache=True, error_model="numpy")
 def leap_kernel(theta, theta_dot, tau, q):
     """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
