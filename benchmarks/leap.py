@@ -41,10 +41,11 @@ def states(n: int, seed: int = 1) -> np.ndarray:
     return np.array(Z_STAR) + rng.normal(scale=[0.03, 0.03], size=(n, 2))
 
 
-def time_numba(model: Model, z: np.ndarray, repeat: int = 9) -> tuple[float, float, np.ndarray, float]:
+def time_numba(model: Model, z: np.ndarray,
+               repeat: int = 9) -> tuple[float, float, np.ndarray, float, float]:
     """(s/leap with one numba call for all states (median of ``repeat``), s/leap with a Python
-    loop over leap_kernel (best of 3), the states after one leap, the best one-call s/leap).
-    Process time."""
+    loop over leap_kernel (best of 3), the states after one leap, the best one-call s/leap,
+    s/leap with a Python loop over Model.leap (best of 3)). Process time."""
     from dsac.kernels import leap_kernel
 
     q = model.q
@@ -62,7 +63,14 @@ def time_numba(model: Model, z: np.ndarray, repeat: int = 9) -> tuple[float, flo
         for i in range(len(z)):
             leap_kernel(z[i, 0], z[i, 1], 0.0, q)
         best_loop = min(best_loop, time.process_time() - t0)
-    return float(np.median(times)) / len(z), best_loop / len(z), out, min(times) / len(z)
+    best_model = math.inf
+    for _ in range(3):
+        t0 = time.process_time()
+        for i in range(len(z)):
+            model.leap(z[i, 0], z[i, 1])
+        best_model = min(best_model, time.process_time() - t0)
+    return (float(np.median(times)) / len(z), best_loop / len(z), out, min(times) / len(z),
+            best_model / len(z))
 
 
 def time_iterate(model: Model, n: int = 20000, repeat: int = 5) -> float:
@@ -104,7 +112,7 @@ def main() -> None:
 
     model = Model(options=Options(rtol=a.rtol, atol=a.atol, blocked_depth=math.inf))
     z = states(a.states)
-    t_nb, t_loop, out_nb, t_best = time_numba(model, z)
+    t_nb, t_loop, out_nb, t_best, t_model = time_numba(model, z)
     t_it = time_iterate(model)
     zs = z[: a.scipy_states]
     t_sp, out_sp = time_scipy(zs, a.rtol, a.atol)
@@ -120,6 +128,7 @@ def main() -> None:
     print(f"{'numba Model.leap_many (one call)':34s} {t_nb * 1e6:10.2f} {1 / t_nb:10.0f}"
           f"   (median of 9; best {t_best * 1e6:.2f} us = {1 / t_best:.0f}/s)")
     print(f"{'numba leap_kernel (Python loop)':34s} {t_loop * 1e6:10.2f} {1 / t_loop:10.0f}")
+    print(f"{'numba Model.leap (Python loop)':34s} {t_model * 1e6:10.2f} {1 / t_model:10.0f}")
     print(f"{'numba iterate_kernel (orbit)':34s} {t_it * 1e6:10.2f} {1 / t_it:10.0f}")
     print(f"{'scipy solve_ivp DOP853 + events':34s} {t_sp * 1e6:10.1f} {1 / t_sp:10.1f}")
     print(f"ratio scipy/numba on the same states: {t_sp / t_nb:.0f}x   (Python loop: {t_sp / t_loop:.0f}x)")

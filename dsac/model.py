@@ -18,6 +18,7 @@ import numpy as np
 from . import kernels as K
 from .params import (
     FLAGS,
+    STATUS,
     STATUSES,
     Options,
     Params,
@@ -136,9 +137,10 @@ class Model:
     # -- one leap ------------------------------------------------------------------------
     def leap(self, theta: float, theta_dot: float, tau: float = 0.0) -> LeapResult:
         """One Poincaré map from a release at frame phase ``tau`` (docs/MODEL.md §6)."""
-        r = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
-        return LeapResult(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
-                          STATUSES[r[8]], flag_names(r[9]))
+        (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
+         flags) = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
+        return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
+                          friction_demand, STATUSES[status], flag_names(flags))
 
     def map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
         """P(z) as an array of the map's dimension; returns (P(z), climb, status code).
@@ -173,6 +175,36 @@ class Model:
         out["status"] = status.reshape(shape)
         out["flags"] = flags.reshape(shape)
         return out
+
+    # -- the wall force --------------------------------------------------------------------
+    def stance_profile(self, z: Any, n: int = 120) -> dict[str, Any]:
+        """The wall force along the stance of the leap from ``z`` (docs/MODEL.md §3).
+
+        ``z`` is (theta, theta') released at tau = 0 or (theta, theta', tau). Returns ``tau``
+        (frame phase, from the landing), ``lambda_n``, ``lambda_t`` at the accepted RK steps
+        plus ``n`` uniform points (quintic Hermite between steps), and the leap's ``status``;
+        empty arrays when the leap fails.
+        """
+        z = np.asarray(z, dtype=float)
+        tau0 = float(z[2]) if z.size > 2 else 0.0
+        rec = np.empty((K.REC_ROWS, 4))
+        r = K._leap(float(z[0]), float(z[1]), tau0, self._q, rec)  # type: ignore[attr-defined]
+        nrec = int(r.n_rec)
+        if r.status != STATUS["ok"] or nrec < 1:
+            empty = np.array([])
+            return {"tau": empty, "lambda_n": empty, "lambda_t": empty,
+                    "status": STATUSES[r.status]}
+        ts = rec[:nrec, 0]
+        grid = np.unique(np.concatenate([ts, np.linspace(ts[0], ts[-1], n)])) if nrec > 1 else ts
+        lam, lt = K.record_forces(grid, rec, nrec, self._q)  # type: ignore[attr-defined]
+        return {"tau": grid, "lambda_n": lam, "lambda_t": lt, "status": "ok"}
+
+    def wall_force(self, tau: float, theta: float, theta_dot: float) -> tuple[float, float]:
+        """(lambda_n, lambda_t), the wall's force on the robot in stance at (tau, theta, theta')
+        (docs/MODEL.md §3; lambda_n <= 0 is compression). At tau = 2 pi and the state after a
+        leap: the force at the paper's release."""
+        lam, lt = K.stance_force(float(tau), float(theta), float(theta_dot), self._q)  # type: ignore
+        return float(lam), float(lt)
 
     # -- N leaps ---------------------------------------------------------------------------
     def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100) -> dict[str, np.ndarray]:

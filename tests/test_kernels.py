@@ -111,6 +111,71 @@ def test_leap_many_equals_leap_bit_for_bit():
         m.leap_many(np.zeros(3), np.zeros(4))
 
 
+@pytest.mark.nojit
+def test_kernel_results_by_name():
+    """The kernels' one-leap result is the namedtuple K.Leap; leap_kernel hands Python its first
+    ten fields in LeapResult's order, the iterate columns start with its first eight."""
+    from dataclasses import fields
+
+    from dsac.model import LeapResult
+
+    assert K.LEAP_KERNEL_FIELDS == tuple(f.name for f in fields(LeapResult))
+    assert K.LEAP_FIELDS[:8] == K.Leap._fields[:8]
+    r = K._leap(-0.3874, 0.3713, 0.0, Model().q, np.empty((1, 4)))
+    assert isinstance(r, K.Leap) and r.status == K.OK and r.n_rec == 0
+    assert K.leap_kernel(-0.3874, 0.3713, 0.0, Model().q) == tuple(r[:10])
+    assert (r.theta_land, r.theta_dot_land) == (-K.flight(0.0, -0.3874, 0.3713, Model().q)[2],
+                                                -K.flight(0.0, -0.3874, 0.3713, Model().q)[3])
+
+
+#: Model.stance_profile / Model.wall_force against the numbers of the functions they replace
+#: (dsac.reproduction.stance_profile / release_force at commit 8e5f944): (model, z, size of
+#: the profile, (index, tau, lambda_n, lambda_t) at 4 indices, sum of lambda_n and of
+#: lambda_t, (lambda_n, lambda_t) at the release tau = 2 pi of z)
+PROFILES = [
+    (Model(), (-0.387448, 0.371349), 135,
+     [(0, 4.691691612271134, -0.19683871033492545, 0.7785112436908317),
+      (7, 4.785308888442219, -0.20188876921752302, 0.7732814582120291),
+      (67, 5.488750234296416, -0.29185145944734653, 0.35538581074770714),
+      (134, 6.283185307179586, -0.3898822658751691, -0.9409151742670353)],
+     (-42.46266478693572, 21.334826798970912), (-0.38988239239279376, -0.9409144514774279)),
+    (Model(reading=Reading(release="contact")), (-0.387448, 0.371349, 0.05), 139,
+     [(0, 4.6858270403347495, -0.2171658661715007, 0.774742189402567),
+      (7, 4.7850871297221405, -0.22366151359500203, 0.7685281243668556),
+      (69, 5.655249073096588, -0.35008216872370246, 0.0851324871267069),
+      (138, 6.608514071979063, 6.661338147750939e-16, -0.6829429198875895)],
+     (-41.02657329647603, -5.030398304223972), (-0.38988239239279376, -0.9409144514774279)),
+    (Model(Params(A=1.02)), (-0.40, 0.36), 138,
+     [(0, 4.513789074228233, -0.32429863975362994, 0.995526591521522),
+      (7, 4.6127374472757365, -0.3452751874539388, 0.9921420393497274),
+      (69, 5.412737447275734, -0.4850544450862484, 0.5559408047522414),
+      (137, 6.283185307179586, 0.10304959119638679, -1.9597651258903355)],
+     (-53.4940078556606, 12.789865212990087), (-0.6007522730326558, -1.4064083354749806)),
+]
+
+
+@pytest.mark.parametrize(("model", "z", "size", "points", "sums", "release"), PROFILES)
+def test_stance_profile_and_wall_force(model, z, size, points, sums, release):
+    """Model.stance_profile (RK steps plus 120 uniform points, quintic Hermite between steps)
+    and Model.wall_force give the numbers the reproduction functions they replace gave, and a
+    profile ends at the release force; a failed leap gives empty arrays and its status."""
+    pr = model.stance_profile(z)
+    assert pr["status"] == "ok" and pr["tau"].size == pr["lambda_n"].size == size
+    assert np.all(np.diff(pr["tau"]) > 0.0)
+    for i, tau, lam, lt in points:
+        assert (pr["tau"][i], pr["lambda_n"][i], pr["lambda_t"][i]) == pytest.approx(
+            (tau, lam, lt), rel=1e-12, abs=1e-14)
+    assert (pr["lambda_n"].sum(), pr["lambda_t"].sum()) == pytest.approx(sums, rel=1e-12)
+    assert model.wall_force(TWO_PI, z[0], z[1]) == pytest.approx(release, rel=1e-12)
+    r = model.leap(*z)
+    if model.reading.release == "paper":  # the profile's last point is the release of z's leap
+        assert model.wall_force(pr["tau"][-1], r.theta, r.theta_dot) == (
+            pr["lambda_n"][-1], pr["lambda_t"][-1])
+    assert pr["lambda_n"].max() == pytest.approx(r.max_lambda_n, abs=1e-6)
+    assert model.stance_profile(z, n=7)["tau"].size < size
+    failed = model.stance_profile((2.5, -4.0))
+    assert failed["status"] == "blocked" and failed["lambda_n"].size == 0
+
 def _newton_fixed_point(model: Model, z0, h: float = 1e-6, tol: float = 1e-14):
     """Newton-Raphson on F(z) = z - P(z) with a central-difference Jacobian of P."""
     z = np.asarray(z0, dtype=float)

@@ -26,26 +26,31 @@ from .equations import (
     _table_coefficients,
     build_table,
     stance_accel,
+    stance_force,
     time_coefficients,
     wall_force,
 )
 from .flight import flight, flight_points, flight_state
 from .leap import (
     LEAP_FIELDS,
+    LEAP_KERNEL_FIELDS,
     NTF,
+    REC_ROWS,
     TRAJ_FIELDS,
+    Leap,
     _hermite5,
     _leap,
     iterate_kernel,
     leap_kernel,
     leap_many_kernel,
     map_kernel,
+    record_forces,
     sample_kernel,
 )
 from .stance import stance
 
-__all__ = ["LEAP_FIELDS", "NTF", "OK", "TRAJ_FIELDS", "_hermite5", "_leap", "_rk_step",
-           "_stage_rhs", "_stance_observe", "_table_coefficients", "build_table", "flight",
-           "flight_points", "flight_state", "iterate_kernel", "leap_kernel", "leap_many_kernel",
-           "map_kernel", "sample_kernel", "stance", "stance_accel", "time_coefficients",
-           "wall_force"]
+__all__ = ["LEAP_FIELDS", "LEAP_KERNEL_FIELDS", "NTF", "OK", "REC_ROWS", "TRAJ_FIELDS", "Leap", "_hermite5", "_leap",
+           "_rk_step", "_stage_rhs", "_stance_observe", "_table_coefficients", "build_table",
+           "flight", "flight_points", "flight_state", "iterate_kernel", "leap_kernel",
+           "leap_many_kernel", "map_kernel", "record_forces", "sample_kernel", "stance",
+           "stance_accel", "stance_force", "time_coefficients", "wall_force"]

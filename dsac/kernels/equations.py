@@ -241,6 +241,13 @@ def wall_force(tau, theta, theta_dot, theta_ddot, q):
 
 
 @njit(cache=True, error_model="numpy")
+def stance_force(tau, theta, theta_dot, q):
+    """(lambda_n, lambda_t) of :func:`wall_force` at a stance state, theta'' from the stance
+    equation."""
+    return wall_force(tau, theta, theta_dot, stance_accel(tau, theta, theta_dot, q), q)
+
+
+@njit(cache=True, error_model="numpy")
 def _stance_observe(tau, theta, theta_dot, q):
     """theta'', lambda_n, lambda_t, crossing flags, sin theta and cos theta at one stance point:
     sin/cos theta and, from the tables (or directly without them), the time-only terms."""

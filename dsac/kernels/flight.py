@@ -4,6 +4,7 @@ finds where it ends, the impact on the far wall and the flip back onto the right
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 from numba import njit
 
@@ -34,6 +35,12 @@ from .equations import (
     TWO_PI,
     _crossing_flags,
 )
+
+#: Angles and positions in flight (COM C, tip P, joint J, body B), the tip's x velocity and
+#: beta' = theta' + s phi'.
+FlightPoints = namedtuple("FlightPoints", ("theta", "theta_dot", "com_x", "com_y", "tip_x", "tip_y",
+                                           "joint_x", "joint_y", "body_x", "body_y", "tip_x_dot",
+                                           "beta_dot"))
 
 
 @njit(cache=True, error_model="numpy")
@@ -76,7 +83,7 @@ def flight_theta(tau, tau0, theta0, hc, q):
 
 @njit(cache=True, error_model="numpy")
 def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
-    """Positions in flight: (theta, theta', Cx, Cy, Px, Py, Jx, Jy, Bx, By, Px', beta')."""
+    """Angles and positions in flight at tau: a :data:`FlightPoints`."""
     A = q[Q_A]
     s = q[Q_S]
     L = q[Q_L]
@@ -98,7 +105,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     bx = jx - l * sb
     by = jy + l * cb
     pxd = vx0 + ms * l * cb * bd + L * cl * thd
-    return th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd
+    return FlightPoints(th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd)
 
 
 @njit(cache=True, error_model="numpy")
@@ -204,12 +211,12 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     t = tb - gb * (tb - ta) / (gb - ga)
     r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)  # r always holds the points at t
     for _ in range(60):
-        g = r[4] + half
+        g = r.tip_x + half
         if g > 0.0:
             ta = t
         else:
             tb = t
-        dg = r[10]
+        dg = r.tip_x_dot
         if g == 0.0:
             break
         tn = t - g / dg if dg != 0.0 else 0.5 * (ta + tb)
@@ -221,9 +228,8 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
         r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
         if tb - ta < 1e-15 * max(1.0, abs(t)):
             break
-    th, cx, cy, px, py = r[0], r[2], r[3], r[4], r[5]
-    flags |= _crossing_flags(r[6], r[8], half)
-    return OK, t, th, cx, cy, px, py, flags
+    flags |= _crossing_flags(r.joint_x, r.body_x, half)
+    return OK, t, r.theta, r.com_x, r.com_y, r.tip_x, r.tip_y, flags
 
 
 @njit(cache=True, error_model="numpy")

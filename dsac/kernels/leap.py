@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -14,16 +15,21 @@ from .equations import (
     NOT_RUN,
     OK,
     TWO_PI,
-    stance_accel,
+    stance_force,
     stance_points,
-    wall_force,
 )
 from .flight import flight_points, flight_state, flip, impact, wall_guard
 from .stance import stance
 
-# columns of the per-leap float output of iterate_kernel
-LEAP_FIELDS = ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time",
-               "max_lambda_n", "friction_demand", "t_release", "phase_release")
+#: What one leap gives (:func:`_leap`): the next Poincaré point, the leap's readings, its
+#: status and flags, the landing state after the flip and how many stance points were recorded.
+Leap = namedtuple("Leap", ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time",
+                           "max_lambda_n", "friction_demand", "status", "flags", "t_land",
+                           "theta_land", "theta_dot_land", "n_rec"))
+#: What leap_kernel returns, in this order.
+LEAP_KERNEL_FIELDS = Leap._fields[:10]
+#: Columns of the per-leap float output of iterate_kernel (leap_many_kernel: the first 8).
+LEAP_FIELDS = (*Leap._fields[:8], "t_release", "phase_release")
 NLF = len(LEAP_FIELDS)
 # columns of a trajectory sample row
 TRAJ_FIELDS = ("t", "theta", "theta_dot", "phi", "tip_x", "tip_y", "joint_x", "joint_y",
@@ -53,12 +59,10 @@ def _leap(theta, theta_dot, tau, q, rec):
     """One Poincaré map from a release at frame phase tau, phase by phase (docs/MODEL.md §4-§7).
 
     ``rec`` (m x 4) receives the stance record when m > 1 (:func:`dsac.kernels.stance.stance`).
-    Returns (theta, theta', tau, climb, t_flight, t_stance, max_lambda_n, friction_demand,
-    status, flags, t_land, theta_land, theta_dot_land, n_rec).
+    Returns a :data:`Leap`.
     """
-    nan = math.nan
     if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
-        return nan, nan, nan, nan, nan, nan, nan, nan, NONFINITE, 0, nan, nan, nan, 0
+        return _no_stance(NONFINITE, math.nan, 0)
     tau0 = tau % TWO_PI
     # flight: the closed-form flow from the release, the tip at rest on the right wall
     flow = flight_state(tau0, theta, theta_dot, q)
@@ -66,8 +70,7 @@ def _leap(theta, theta_dot, tau, q, rec):
     st, t_hit, th_hit, cx, cy, px, py, flags = wall_guard(tau0, theta, theta_dot, flow, q)
     tf = t_hit - tau0
     if st != OK:
-        return nan, nan, nan, nan, tf, nan, nan, nan, st, flags, nan, nan, nan, 0
-    climb = py
+        return _no_stance(st, tf, flags)
     # impact: the tip sticks; the angular momentum about it is conserved
     thd_plus = impact(t_hit, tau0, flow, cx, cy, px, py, q)
     # flip: the robot again stands on the right wall
@@ -77,24 +80,50 @@ def _leap(theta, theta_dot, tau, q, rec):
     flags |= sflags
     # release: the next Poincaré point
     st, th1, thd1, tau1 = release(st, t_rel, th_end, thd_end, flags, q)
-    return (th1, thd1, tau1, climb, tf, t_rel - t_land, max_lam, fric, st, flags,
-            t_land, th_l, thd_l, nrec)
+    return Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=py, flight_time=tf,
+                stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
+                status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
+                n_rec=nrec)
+
+
+@njit(cache=True, error_model="numpy")
+def _no_stance(status, flight_time, flags):
+    """The :data:`Leap` of a leap that ended before its stance."""
+    nan = math.nan
+    return Leap(theta=nan, theta_dot=nan, tau=nan, climb=nan, flight_time=flight_time,
+                stance_time=nan, max_lambda_n=nan, friction_demand=nan, status=status,
+                flags=flags, t_land=nan, theta_land=nan, theta_dot_land=nan, n_rec=0)
 
 
 # ----------------------------------------------------------------------------- N leaps
 @njit(cache=True, error_model="numpy")
 def leap_kernel(theta, theta_dot, tau, q):
-    """One leap: (theta, theta', tau, climb, flight_time, stance_time, max_lambda_n,
-    friction_demand, status, flags)."""
+    """One leap, for a caller in Python: the :data:`LEAP_KERNEL_FIELDS` of its :data:`Leap` as
+    a plain tuple (numba returns a namedtuple through its Python constructor, ~0.5 us a call,
+    10% of a leap; inside the kernels a namedtuple costs nothing)."""
     r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
-    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9]
+    return (r.theta, r.theta_dot, r.tau, r.climb, r.flight_time, r.stance_time, r.max_lambda_n,
+            r.friction_demand, r.status, r.flags)
 
 
 @njit(cache=True, error_model="numpy")
 def map_kernel(theta, theta_dot, tau, q):
     """The Poincaré map alone: (theta, theta', tau, climb, status)."""
     r = _leap(theta, theta_dot, tau, q, np.empty((1, 4)))
-    return r[0], r[1], r[2], r[3], r[8]
+    return r.theta, r.theta_dot, r.tau, r.climb, r.status
+
+
+@njit(cache=True, error_model="numpy")
+def _store(vals, i, r):
+    """Row i of vals <- the first 8 LEAP_FIELDS of the :data:`Leap` r."""
+    vals[i, 0] = r.theta
+    vals[i, 1] = r.theta_dot
+    vals[i, 2] = r.tau
+    vals[i, 3] = r.climb
+    vals[i, 4] = r.flight_time
+    vals[i, 5] = r.stance_time
+    vals[i, 6] = r.max_lambda_n
+    vals[i, 7] = r.friction_demand
 
 
 @njit(cache=True, error_model="numpy")
@@ -109,16 +138,9 @@ def leap_many_kernel(theta, theta_dot, tau, q):
     rec = np.empty((1, 4))
     for i in range(n):
         r = _leap(theta[i], theta_dot[i], tau[i], q, rec)
-        vals[i, 0] = r[0]
-        vals[i, 1] = r[1]
-        vals[i, 2] = r[2]
-        vals[i, 3] = r[3]
-        vals[i, 4] = r[4]
-        vals[i, 5] = r[5]
-        vals[i, 6] = r[6]
-        vals[i, 7] = r[7]
-        status[i] = r[8]
-        flags[i] = r[9]
+        _store(vals, i, r)
+        status[i] = r.status
+        flags[i] = r.flags
     return vals, status, flags
 
 
@@ -144,26 +166,24 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
     n_ok = 0
     for i in range(n):
         r = _leap(th, thd, ta, q, rec)
-        status[i] = r[8]
-        flags[i] = r[9]
-        vals[i, 4] = r[4]
-        if r[8] != OK:
+        status[i] = r.status
+        flags[i] = r.flags
+        vals[i, 4] = r.flight_time  # a failed leap's row: its flight time only
+        if r.status != OK:
             break
-        t_real += r[4] + r[5]
-        vals[i, 0] = r[0]
-        vals[i, 1] = r[1]
-        vals[i, 2] = r[2]
-        vals[i, 3] = r[3]
-        vals[i, 5] = r[5]
-        vals[i, 6] = r[6]
-        vals[i, 7] = r[7]
+        t_real += r.flight_time + r.stance_time
+        _store(vals, i, r)
         vals[i, 8] = t_real
         vals[i, 9] = (tau0 + t_real) % TWO_PI
-        th = r[0]
-        thd = r[1]
-        ta = r[2]
+        th = r.theta
+        thd = r.theta_dot
+        ta = r.tau
         n_ok += 1
     return vals, status, flags, n_ok
+
+
+# ----------------------------------------------------------------------------- stance record
+REC_ROWS = 4096  # stance points a record holds (a stance takes ~20 steps at the defaults)
 
 
 @njit(cache=True, error_model="numpy")
@@ -198,6 +218,37 @@ def _hermite5(t, t0, t1, y0, d0, dd0, y1, d1, dd1):
 
 
 @njit(cache=True, error_model="numpy")
+def stance_at(tau, rec, n_rec, j):
+    """(theta, theta') at frame phase tau of a recorded stance, ``rec[:n_rec]`` with rows
+    (tau, theta, theta', theta'') of :func:`dsac.kernels.stance.stance`: quintic Hermite between
+    the recorded points around tau (the one point of a zero-length stance as it is).
+
+    The search for the interval starts at j, the caller's previous one (its taus ascend).
+    Returns (j, theta, theta')."""
+    while j < n_rec - 2 and rec[j + 1, 0] < tau:
+        j += 1
+    if n_rec >= 2:
+        y, yd = _hermite5(tau, rec[j, 0], rec[j + 1, 0], rec[j, 1], rec[j, 2], rec[j, 3],
+                          rec[j + 1, 1], rec[j + 1, 2], rec[j + 1, 3])
+    else:
+        y, yd = rec[0, 1], rec[0, 2]
+    return j, y, yd
+
+
+@njit(cache=True, error_model="numpy")
+def record_forces(taus, rec, n_rec, q):
+    """Wall force (lambda_n, lambda_t) along a recorded stance at ascending frame phases taus
+    (:func:`stance_at`, then the stance equation and the wall force at each)."""
+    lam = np.empty(taus.shape[0])
+    lt = np.empty(taus.shape[0])
+    j = 0
+    for i in range(taus.shape[0]):
+        j, y, yd = stance_at(taus[i], rec, n_rec, j)
+        lam[i], lt[i] = stance_force(taus[i], y, yd, q)
+    return lam, lt
+
+
+@njit(cache=True, error_model="numpy")
 def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
 
@@ -205,7 +256,7 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     the flipped one. Returns the number of rows filled (stops at a non-ok leap or when full).
     """
     m = out.shape[0]
-    rec = np.empty((4096, 4))
+    rec = np.empty((REC_ROWS, 4))
     half = 0.5 * q[Q_D]
     A = q[Q_A]
     th = theta
@@ -217,9 +268,8 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     k = 0  # next sample index
     for i in range(n_leaps):
         r = _leap(th, thd, ta, q, rec)
-        st = r[8]
-        tf = r[4]
-        if st != OK:
+        tf = r.flight_time
+        if r.status != OK:
             break
         # flight samples: t in [t_real, t_real + tf)
         hc, cx0, cy0, vx0, vy0 = flight_state(ta, th, thd, q)
@@ -228,38 +278,30 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
             p = flight_points(tt, ta, th, hc, cx0, cy0, vx0, vy0, q)
             phi = A * math.sin(tt)
             out[k, 0] = k * dt
-            out[k, 1] = sign * p[0]
-            out[k, 2] = sign * p[1]
+            out[k, 1] = sign * p.theta
+            out[k, 2] = sign * p.theta_dot
             out[k, 3] = sign * phi
-            out[k, 4] = sign * p[4]
-            out[k, 5] = y_base + p[5]
-            out[k, 6] = sign * p[6]
-            out[k, 7] = y_base + p[7]
-            out[k, 8] = sign * p[8]
-            out[k, 9] = y_base + p[9]
+            out[k, 4] = sign * p.tip_x
+            out[k, 5] = y_base + p.tip_y
+            out[k, 6] = sign * p.joint_x
+            out[k, 7] = y_base + p.joint_y
+            out[k, 8] = sign * p.body_x
+            out[k, 9] = y_base + p.body_y
             out[k, 10] = math.nan
             out[k, 11] = i
             out[k, 12] = 0.0
-            out[k, 13] = p[0]
+            out[k, 13] = p.theta
             k += 1
-        y_base += r[3]
+        y_base += r.climb
         sign = -sign
         t_land_real = t_real + tf
-        t_land = r[10]
-        nrec = r[13]
-        ts = r[5]
+        ts = r.stance_time
         j = 0
+        # stance samples: t in [t_land_real, t_land_real + ts), from the stance record
         while k < m and k * dt < t_land_real + ts:
-            tt = t_land + (k * dt - t_land_real)
-            while j < nrec - 2 and rec[j + 1, 0] < tt:
-                j += 1
-            if nrec >= 2:
-                y, yd = _hermite5(tt, rec[j, 0], rec[j + 1, 0], rec[j, 1], rec[j, 2], rec[j, 3],
-                                  rec[j + 1, 1], rec[j + 1, 2], rec[j + 1, 3])
-            else:
-                y, yd = rec[0, 1], rec[0, 2]
-            ydd = stance_accel(tt, y, yd, q)
-            lam, _lt = wall_force(tt, y, yd, ydd, q)
+            tt = r.t_land + (k * dt - t_land_real)
+            j, y, yd = stance_at(tt, rec, r.n_rec, j)
+            lam, _lt = stance_force(tt, y, yd, q)
             jx, jy, bx, by = stance_points(tt, y, q)
             phi = A * math.sin(tt)
             out[k, 0] = k * dt
@@ -278,9 +320,9 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
             out[k, 13] = y
             k += 1
         t_real = t_land_real + ts
-        th = r[0]
-        thd = r[1]
-        ta = r[2]
+        th = r.theta
+        thd = r.theta_dot
+        ta = r.tau
         if k >= m:
             break
     return k
