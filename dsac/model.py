@@ -1,7 +1,7 @@
 """Public, documented API over the numba kernels: one leap, N leaps, trajectories.
 
 >>> from dsac import Model
->>> m = Model()                       # Table I, MODEL.md's default reading, release "paper"
+>>> m = Model()                       # Table I, docs/MODEL.md's default reading, release "paper"
 >>> r = m.leap(-0.3874, 0.3713)
 >>> round(r.climb, 7), r.status
 (0.7731509, 'ok')
@@ -18,19 +18,22 @@ import numpy as np
 from . import kernels as K
 from .params import (
     FLAGS,
+    STATUS,
     STATUSES,
     Options,
     Params,
     Physical,
     Reading,
     flag_names,
+    gamma_from_omega,
+    omega_from_gamma,
     pack,
 )
 
 
 @dataclass(frozen=True)
 class LeapResult:
-    """Outputs of one Poincaré map (MODEL.md §6-§7)."""
+    """Outputs of one Poincaré map (docs/MODEL.md §6-§7)."""
 
     theta: float
     theta_dot: float
@@ -95,8 +98,7 @@ class Model:
         for k, v in kw.items():
             if k == "omega":
                 phys = (phys or Physical()).replace(omega=v)
-                denom = phys.d_wall * phys.omega**2
-                pk["gamma"] = phys.g / denom if denom > 0.0 else math.inf
+                pk["gamma"] = gamma_from_omega(phys.omega, phys.g, phys.d_wall)
             elif k in Params.__dataclass_fields__:
                 pk[k] = v
             elif k in Reading.__dataclass_fields__:
@@ -122,7 +124,7 @@ class Model:
     def omega(self) -> float:
         """Drive frequency in rad/s implied by gamma and the physical set's g and d_wall."""
         phys = self.physical or Physical()
-        return math.sqrt(phys.g / phys.d_wall / self.params.gamma)  # no underflow to 0
+        return omega_from_gamma(self.params.gamma, phys.g, phys.d_wall)
 
     def describe(self) -> dict[str, Any]:
         """Everything that defines the numbers: for NetCDF attributes and JSON output."""
@@ -134,10 +136,11 @@ class Model:
 
     # -- one leap ------------------------------------------------------------------------
     def leap(self, theta: float, theta_dot: float, tau: float = 0.0) -> LeapResult:
-        """One Poincaré map from a release at frame phase ``tau`` (MODEL.md §6)."""
-        r = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
-        return LeapResult(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7],
-                          STATUSES[r[8]], flag_names(r[9]))
+        """One Poincaré map from a release at frame phase ``tau`` (docs/MODEL.md §6)."""
+        (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
+         flags) = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
+        return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
+                          friction_demand, STATUSES[status], flag_names(flags))
 
     def map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
         """P(z) as an array of the map's dimension; returns (P(z), climb, status code).
@@ -173,6 +176,36 @@ class Model:
         out["flags"] = flags.reshape(shape)
         return out
 
+    # -- the wall force --------------------------------------------------------------------
+    def stance_profile(self, z: Any, n: int = 120) -> dict[str, Any]:
+        """The wall force along the stance of the leap from ``z`` (docs/MODEL.md §3).
+
+        ``z`` is (theta, theta') released at tau = 0 or (theta, theta', tau). Returns ``tau``
+        (frame phase, from the landing), ``lambda_n``, ``lambda_t`` at the accepted RK steps
+        plus ``n`` uniform points (quintic Hermite between steps), and the leap's ``status``;
+        empty arrays when the leap fails.
+        """
+        z = np.asarray(z, dtype=float)
+        tau0 = float(z[2]) if z.size > 2 else 0.0
+        rec = np.empty((K.REC_ROWS, 4))
+        r = K._leap(float(z[0]), float(z[1]), tau0, self._q, rec)  # type: ignore[attr-defined]
+        nrec = int(r.n_rec)
+        if r.status != STATUS["ok"] or nrec < 1:
+            empty = np.array([])
+            return {"tau": empty, "lambda_n": empty, "lambda_t": empty,
+                    "status": STATUSES[r.status]}
+        ts = rec[:nrec, 0]
+        grid = np.unique(np.concatenate([ts, np.linspace(ts[0], ts[-1], n)])) if nrec > 1 else ts
+        lam, lt = K.record_forces(grid, rec, nrec, self._q)  # type: ignore[attr-defined]
+        return {"tau": grid, "lambda_n": lam, "lambda_t": lt, "status": "ok"}
+
+    def wall_force(self, tau: float, theta: float, theta_dot: float) -> tuple[float, float]:
+        """(lambda_n, lambda_t), the wall's force on the robot in stance at (tau, theta, theta')
+        (docs/MODEL.md §3; lambda_n <= 0 is compression). At tau = 2 pi and the state after a
+        leap: the force at the paper's release."""
+        lam, lt = K.stance_force(float(tau), float(theta), float(theta_dot), self._q)  # type: ignore
+        return float(lam), float(lt)
+
     # -- N leaps ---------------------------------------------------------------------------
     def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100) -> dict[str, np.ndarray]:
         """N leaps without Python in the loop: arrays of every leap output.
@@ -199,7 +232,7 @@ class Model:
         stance), ``theta_frame`` (the flipped frame's theta). ``release_t``, ``release_theta``,
         ``release_theta_dot`` give the Poincaré points (real frame) at each release.
 
-        ``frame="flipped"`` returns angles and x positions in the flipped frame of MODEL.md §5
+        ``frame="flipped"`` returns angles and x positions in the flipped frame of docs/MODEL.md §5
         instead (the robot always leaps from the right wall to the left; y is unchanged).
         """
         if not (dt > 0 and math.isfinite(dt)):
