@@ -16,19 +16,15 @@ from __future__ import annotations
 import csv
 import math
 import os
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-try:
-    import dsac.reference as ref
-except ImportError:  # not installed: use the checkout this file lives in
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    import dsac.reference as ref
-
+from dsac.reference import flight as rflight
+from dsac.reference import geometry as rgeometry
 from dsac.reference import reference_fixed_point, reference_leap, reference_map
+from dsac.reference import stance as rstance
 
 TOL = 1e-9
 PARAM_COLUMNS = ("A", "gamma", "l_s", "m_s", "L_s", "J_Ls")
@@ -128,7 +124,7 @@ def test_stance_equation_symbolic(leg, body, s):
     """docs/MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
     sp = pytest.importorskip("sympy")
     A, gamma, l_s, m_s, L_s, J_Ls = 0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355
-    p = ref._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
+    p = rgeometry._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
 
     t = sp.symbols("t")
     th = sp.Function("theta")(t)
@@ -153,18 +149,18 @@ def test_stance_equation_symbolic(leg, body, s):
 
     rng = np.random.default_rng(7)
     for tau, theta, theta_dot in rng.uniform([0, -1.5, -2], [2 * math.pi, 1.5, 2], (5, 3)):
-        assert ref._stance_theta_ddot(p, tau, theta, theta_dot) == pytest.approx(
+        assert rstance._stance_theta_ddot(p, tau, theta, theta_dot) == pytest.approx(
             f(tau, theta, theta_dot), rel=1e-11, abs=1e-13
         )
 
 
 def test_flight_against_closed_form():
     """The ODE flight (and its wall event) agrees with docs/MODEL.md §4's closed form."""
-    p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
+    p = rgeometry._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
     theta0, theta_dot0, tau0 = -0.3874, 0.3713, 0.0
-    y0 = ref._release_state(p, theta0, theta_dot0, tau0)
-    assert np.abs(ref._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
-    (tau1, y1), sol, tau_end = ref._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+    y0 = rflight._release_state(p, theta0, theta_dot0, tau0)
+    assert np.abs(rflight._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
+    (tau1, y1), sol, tau_end = rflight._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
     assert tau_end == tau1
     assert np.abs(sol(tau1) - y1).max() < 1e-12  # the dense output ends at the event
 
@@ -177,7 +173,7 @@ def test_flight_against_closed_form():
     assert np.abs(y1[0:2] - C1).max() < 1e-11
     H_c1 = p.J * y1[5] + p.mu * p.l**2 * (y1[5] + p.s * p.A * math.cos(tau1))
     assert H_c1 == pytest.approx(H_c, abs=1e-11)
-    assert ref._flight_tip(p, tau1, y1)[0] == pytest.approx(-0.5, abs=1e-12)
+    assert rflight._flight_tip(p, tau1, y1)[0] == pytest.approx(-0.5, abs=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
@@ -190,10 +186,10 @@ def test_blocked_depth():
     very leaps that §10 and leaps.csv report as ok; the default depth 0.1 lets them through,
     and a depth below the dip blocks them again."""
     theta, theta_dot = -0.387448, 0.371349
-    p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
-    y0 = ref._release_state(p, theta, theta_dot, 0.0)
-    assert ref._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
-    assert ref._lambda_n(p, 0.0, theta, theta_dot) == pytest.approx(-0.390, abs=1e-3)
+    p = rgeometry._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
+    y0 = rflight._release_state(p, theta, theta_dot, 0.0)
+    assert rflight._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
+    assert rstance._lambda_n(p, 0.0, theta, theta_dot) == pytest.approx(-0.390, abs=1e-3)
     assert reference_leap(theta, theta_dot, blocked_depth=0.0)["status"] == "blocked"
     ok = reference_leap(theta, theta_dot)
     assert ok["status"] == "ok"
@@ -251,3 +247,24 @@ def test_max_lambda_n_peak_in_the_last_scan_interval():
     m = Model(Params(**pk), Reading(**reading), Options(rtol=1e-12))
     assert m.leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-8)  # parabola
     assert m.replace(max_step=0.001).leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-9)
+
+
+def test_reference_imports_nothing_of_the_package():
+    """The oracle shares no code with what it checks: its modules import only the standard
+    library, numpy, scipy and each other."""
+    import ast
+
+    import dsac.reference
+
+    allowed = {"__future__", "math", "dataclasses", "numpy", "scipy"}
+    for path in Path(dsac.reference.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                roots = {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                if node.level == 1:  # a sibling module of dsac.reference
+                    continue
+                roots = {(node.module or "").split(".")[0]}
+            else:
+                continue
+            assert roots <= allowed, (path.name, roots)

@@ -1,0 +1,146 @@
+"""Stance of the SciPy reference (docs/MODEL.md §3, §6): the Euler-Lagrange equation with the
+tip pinned, the wall force, and the integration to the release.
+
+Stance equation (derived here from the Lagrangian, tip pinned at the origin)::
+
+    J = L' e(aL),  B = J + l' e(aB),  aL = theta + a0,  aB = aL + b0 + s phi
+    T = 1/2 M'|J'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2
+      = 1/2 I_P theta'^2 + m'(l'^2 + L'l' c) s phi' theta' + (terms free of theta, theta')
+    V = g'(M' J_y + m' B_y)
+    I_P = (M'+m') L'^2 + J' + m' l'^2 + 2 m' L' l' c,   c = cos(aB - aL) = cos(b0 + s phi)
+
+with ``e(a) = (-sin a, cos a)``, ``n(a) = de/da = (-cos a, -sin a)``, ``e x n = 1`` and
+``n(a).n(b) = e(a) x n(b) = cos(a - b)``. Since ``T`` does not depend on ``theta``,
+``d/dtau dT/dtheta' = -dV/dtheta`` gives::
+
+    I_P theta'' = -2 m'L'l' c_phi phi' theta' - m'L'l' s c_phi phi'^2 - m'(l'^2 + L'l' c) s phi''
+                  + g'[(M'+m') L' sin aL + m' l' sin aB]
+
+(``c_phi = dc/dphi``), which is docs/MODEL.md §3's equation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
+
+from .geometry import _I_P, EVENT_STEP, TWO_PI, _angles, _c, _e, _Model, _n, _phi
+
+
+def _stance_theta_ddot(p: _Model, tau: float, theta: float, theta_dot: float) -> float:
+    phi, dphi, ddphi = _phi(p, tau)
+    aL, aB = _angles(p, theta, tau)
+    c, c_phi = _c(p, phi)
+    mLl = p.m * p.L * p.l
+    rhs = (
+        -2.0 * mLl * c_phi * dphi * theta_dot
+        - mLl * p.s * c_phi * dphi**2
+        - p.m * (p.l**2 + p.L * p.l * c) * p.s * ddphi
+        + p.g * ((p.M + p.m) * p.L * math.sin(aL) + p.m * p.l * math.sin(aB))
+    )
+    return rhs / _I_P(p, c)
+
+
+def _stance_rhs(tau: float, y: np.ndarray, p: _Model) -> list[float]:
+    return [y[1], _stance_theta_ddot(p, tau, y[0], y[1])]
+
+
+def _wall_force(p: _Model, tau: float, theta: float, theta_dot: float) -> np.ndarray:
+    """F = M' J'' + m' B'' + (M'+m') g' y_hat, the force the wall exerts on the robot."""
+    _, dphi, ddphi = _phi(p, tau)
+    aL, aB = _angles(p, theta, tau)
+    ddtheta = _stance_theta_ddot(p, tau, theta, theta_dot)
+    dbeta = theta_dot + p.s * dphi
+    ddbeta = ddtheta + p.s * ddphi
+    ddJ = p.L * (_n(aL) * ddtheta - _e(aL) * theta_dot**2)
+    ddB = ddJ + p.l * (_n(aB) * ddbeta - _e(aB) * dbeta**2)
+    return p.M * ddJ + p.m * ddB + np.array([0.0, (p.M + p.m) * p.g])
+
+
+def _lambda_n(p: _Model, tau: float, theta: float, theta_dot: float) -> float:
+    return float(_wall_force(p, tau, theta, theta_dot)[0])
+
+
+def _max_lambda_n(p: _Model, sol, t0: float, t1: float) -> float:
+    """Largest normal force on [t0, t1]: dense-output scan, then a bounded refinement."""
+    if t1 <= t0:
+        y = sol(t0)
+        return _lambda_n(p, t0, y[0], y[1])
+
+    def lam(t):
+        y = sol(t)
+        return _lambda_n(p, t, y[0], y[1])
+
+    ts = np.linspace(t0, t1, 401)
+    vals = np.array([lam(t) for t in ts])
+    best = float(vals.max())
+    # refine every local maximum of the scan, the two ends included (a peak between the last
+    # two samples was missed by 6.6e-4 when only an interior largest sample was refined)
+    up = np.r_[True, vals[1:] >= vals[:-1]]  # no smaller than the left neighbour
+    down = np.r_[vals[:-1] >= vals[1:], True]  # no smaller than the right neighbour
+    n = len(ts)
+    for k in np.flatnonzero(up & down):
+        res = minimize_scalar(
+            lambda t: -lam(t),
+            bounds=(ts[max(k - 1, 0)], ts[min(k + 1, n - 1)]),
+            method="bounded",
+            options={"xatol": 1e-12},
+        )
+        best = max(best, -float(res.fun))
+    return best
+
+
+def _stance(p, theta, theta_dot, tau, release, limit, rtol, atol):
+    """Integrate the stance from landing. Returns (status, tau_end, theta, theta_dot, max_ln)."""
+    lam0 = _lambda_n(p, tau, theta, theta_dot)
+    if release == "contact" and lam0 >= 0.0:
+        return "ok", tau, theta, theta_dot, lam0
+
+    if release == "paper":
+        # first tau = 0 (mod 2 pi) strictly after landing
+        tau_end = TWO_PI * (math.floor(tau / TWO_PI) + 1.0)
+        if tau_end - tau > limit:
+            return "fall", tau + limit, theta, theta_dot, lam0
+        sol = solve_ivp(
+            _stance_rhs,
+            (tau, tau_end),
+            [theta, theta_dot],
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            dense_output=True,
+            args=(p,),
+        )
+        if sol.status != 0:
+            return "nonfinite", tau_end, math.nan, math.nan, math.nan
+        th, thd = (float(v) for v in sol.y[:, -1])
+        return "ok", tau_end, th, thd, _max_lambda_n(p, sol.sol, tau, tau_end)
+
+    def contact(t, y, p):
+        return _lambda_n(p, t, y[0], y[1])
+
+    contact.terminal = True
+    contact.direction = 1.0
+    sol = solve_ivp(
+        _stance_rhs,
+        (tau, tau + limit),
+        [theta, theta_dot],
+        method="DOP853",
+        rtol=rtol,
+        atol=atol,
+        dense_output=True,
+        max_step=EVENT_STEP,
+        events=contact,
+        args=(p,),
+    )
+    if sol.status == 1 and len(sol.t_events[0]) > 0:
+        tau_end = float(sol.t_events[0][0])
+        th, thd = (float(v) for v in sol.y_events[0][0])
+        return "ok", tau_end, th, thd, _max_lambda_n(p, sol.sol, tau, tau_end)
+    if sol.status == 0:
+        return "fall", tau + limit, math.nan, math.nan, _max_lambda_n(p, sol.sol, tau, tau + limit)
+    return "nonfinite", math.nan, math.nan, math.nan, math.nan
+
