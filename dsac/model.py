@@ -1,4 +1,5 @@
-"""Public, documented API over the numba kernels: one leap, N leaps, trajectories.
+"""The public API over the numba kernels, and the one reader of their outputs: one leap, N
+leaps, trajectories, the wall force along a stance.
 
 >>> from dsac import Model
 >>> m = Model()                       # Table I, docs/MODEL.md's default reading, release "paper"

@@ -1,5 +1,6 @@
-"""The stance equation and the wall force (docs/MODEL.md §3), and the table of their
-time-only coefficients that the RK stages read instead of calling sin/cos."""
+"""The stance equation and the wall force (docs/MODEL.md §3), the table of their time-only
+coefficients that the RK stages read instead of calling sin/cos, the joint's and body's
+wall-crossing test, and the status codes and flag bits of dsac.params as kernel constants."""
 
 from __future__ import annotations
 

@@ -1,4 +1,10 @@
-"""One leap, N leaps and the trajectory sampler (docs/MODEL.md §6)."""
+"""One leap and what is built on it (docs/MODEL.md §4-§7).
+
+:func:`_leap` reads top to bottom through the phases of a leap: flight (the closed-form flow)
+-> wall guard -> impact -> flip (dsac/kernels/flight.py) -> stance to the release guard
+(dsac/kernels/stance.py) -> release. Then N leaps (leap_many_kernel, iterate_kernel), the
+trajectory sampler and the stance record's Hermite sampling.
+"""
 
 from __future__ import annotations
 
@@ -39,22 +45,6 @@ NTF = len(TRAJ_FIELDS)
 
 # ----------------------------------------------------------------------------- one leap
 @njit(cache=True, error_model="numpy")
-def release(status, t_rel, theta, theta_dot, flags, q):
-    """The release that ends a stance at t_rel (docs/MODEL.md §6-§7): the tip leaves the right
-    wall at rest, so the stance's end state is the next Poincaré point, at frame phase t_rel mod
-    2 pi. A non-finite state ends the leap ``nonfinite``, a strict flag ``flagged``; the state
-    after a failed stance means nothing (NaN). Returns (status, theta, theta', tau)."""
-    nan = math.nan
-    if status == OK and not (math.isfinite(theta) and math.isfinite(theta_dot)):
-        status = NONFINITE
-    if status == OK and (flags & int(q[Q_STRICT])) != 0:
-        status = FLAGGED
-    if status != OK and status != FLAGGED:
-        return status, nan, nan, nan
-    return status, theta, theta_dot, t_rel % TWO_PI
-
-
-@njit(cache=True, error_model="numpy")
 def _leap(theta, theta_dot, tau, q, rec):
     """One Poincaré map from a release at frame phase tau, phase by phase (docs/MODEL.md §4-§7).
 
@@ -84,6 +74,22 @@ def _leap(theta, theta_dot, tau, q, rec):
                 stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
                 status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
                 n_rec=nrec)
+
+
+@njit(cache=True, error_model="numpy")
+def release(status, t_rel, theta, theta_dot, flags, q):
+    """The release that ends a stance at t_rel (docs/MODEL.md §6-§7): the tip leaves the right
+    wall at rest, so the stance's end state is the next Poincaré point, at frame phase t_rel mod
+    2 pi. A non-finite state ends the leap ``nonfinite``, a strict flag ``flagged``; the state
+    after a failed stance means nothing (NaN). Returns (status, theta, theta', tau)."""
+    nan = math.nan
+    if status == OK and not (math.isfinite(theta) and math.isfinite(theta_dot)):
+        status = NONFINITE
+    if status == OK and (flags & int(q[Q_STRICT])) != 0:
+        status = FLAGGED
+    if status != OK and status != FLAGGED:
+        return status, nan, nan, nan
+    return status, theta, theta_dot, t_rel % TWO_PI
 
 
 @njit(cache=True, error_model="numpy")

@@ -1,5 +1,10 @@
-"""Stance (docs/MODEL.md §3, §6): DOP853 step-size control from landing to the release
-guard, with the lambda_n samples, peaks and flags along the way."""
+"""Stance (docs/MODEL.md §3, §6): DOP853 steps with Hairer's step-size control from landing to
+the release guard, with the lambda_n samples, peaks and flags along the way.
+
+The release guard: under "paper" the last step ends at tau = 2 pi; under "contact" the stance
+ends in the first step where lambda_n reaches 0 from below (at a step end or at a checked peak
+between samples), located inside the step by :func:`_locate_release`.
+"""
 
 from __future__ import annotations
 
