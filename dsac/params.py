@@ -331,8 +331,11 @@ def gamma_from_omega(omega: float | np.ndarray, g: float = G, d_wall: float = D_
 
 
 def omega_from_gamma(gamma: float | np.ndarray, g: float = G, d_wall: float = D_WALL):
-    """Inverse of :func:`gamma_from_omega`, as sqrt(g / d_wall / gamma) (d_wall gamma would
-    underflow to 0 for the tiniest admissible gamma). A scalar gives a float, an array an array."""
+    """Inverse of :func:`gamma_from_omega`. A scalar gives a float, sqrt(g / d_wall / gamma) (as
+    Model.omega always had it: d_wall gamma underflows to 0 for the tiniest admissible gamma);
+    an array an array, sqrt(g / (d_wall gamma)) (as the sweeps' omega coordinate), +inf where
+    d_wall gamma underflows. The two orders may differ in the last bit."""
     if np.ndim(gamma) == 0:
         return math.sqrt(g / d_wall / float(gamma))
-    return np.sqrt(g / d_wall / np.asarray(gamma, dtype=float))
+    with np.errstate(divide="ignore", over="ignore"):
+        return np.sqrt(g / (d_wall * np.asarray(gamma, dtype=float)))

@@ -287,6 +287,10 @@ def test_defaults_come_from_the_tables():
     ws = np.array([7.77, 25.0])
     assert np.array_equal(gamma_from_omega(ws), 0.98 / (0.045 * ws * ws))
     assert np.allclose(omega_from_gamma(gamma_from_omega(ws)), ws, rtol=1e-15, atol=0.0)
+    gs = np.array([0.03486, 0.0712])
+    assert np.array_equal(omega_from_gamma(gs), np.sqrt(0.98 / (0.045 * gs)))  # the sweeps'
+    assert omega_from_gamma(0.03486) == Model().omega == math.sqrt(0.98 / 0.045 / 0.03486)
+    assert omega_from_gamma(1e-320) == math.inf == omega_from_gamma(np.array([1e-320]))[0]
     assert gamma_from_omega(25.0, g=1.0, d_wall=1.0) == 1.0 / 625.0
     assert gamma_from_omega(1e-3, d_wall=1e-320) == math.inf  # d_wall omega^2 underflows
 
