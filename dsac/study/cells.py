@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis import BOUNDARY_KINDS as _BOUNDARY_KINDS
 from ..analysis import (
     FIXED_POINT_STATUSES,
     REGIMES,
@@ -35,7 +36,6 @@ from ..analysis import (
     orbit,
     power_spectrum,
 )
-from ..analysis import BOUNDARY_KINDS as _BOUNDARY_KINDS
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
 #: cell status codes
