@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from dsac import sweep as S
+from dsac import study as S
 from dsac.plots import paper as F
 from dsac.plots import style
 
@@ -29,7 +29,7 @@ def config():
 @pytest.fixture(scope="module")
 def datasets(config):
     """Every sweep of the .test config, computed in one piece (no files)."""
-    from dsac.results import _decorate
+    from dsac.io import decorated as _decorate
 
     out = {}
     for name in config["sweeps"]:

@@ -2,32 +2,28 @@
 
 * ``tests/data/leaps.csv``: 60 one-leap vectors made by two other implementations of
   docs/MODEL.md (6-D Lagrangian and closed forms), to 1e-9 (tests/data/README.md).
-* MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
+* docs/MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
 * A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
-  of MODEL.md §4, against the reference's own ODE right-hand sides.
+  of docs/MODEL.md §4, against the reference's own ODE right-hand sides.
 
 The CSV and §10 report the Table I gait as ``ok`` although its tip dips ~0.006 d_wall into
 the wall it leaves; the reference's default ``blocked_depth=0.1`` allows that, ``blocked_depth=0``
-is MODEL.md §7's literal rule (see test_blocked_depth).
+is docs/MODEL.md §7's literal rule (see test_blocked_depth).
 """
 
 from __future__ import annotations
 
 import csv
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-try:
-    import dsac.reference as ref
-except ImportError:  # not installed: use the checkout this file lives in
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    import dsac.reference as ref
-
+from dsac.reference import flight as rflight
+from dsac.reference import geometry as rgeometry
 from dsac.reference import reference_fixed_point, reference_leap, reference_map
+from dsac.reference import stance as rstance
 
 TOL = 1e-9
 PARAM_COLUMNS = ("A", "gamma", "l_s", "m_s", "L_s", "J_Ls")
@@ -79,7 +75,7 @@ def test_leaps_csv(row):
 
 
 def test_model_check_leap():
-    """MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
+    """docs/MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
     r = reference_leap(-0.3874, 0.3713, 0.0)
     assert r["status"] == "ok"
     assert round(r["flight_time"], 7) == 1.5500999
@@ -91,7 +87,7 @@ def test_model_check_leap():
 
 
 def test_model_fixed_point():
-    """MODEL.md §10: the period-1 fixed point and its multipliers."""
+    """docs/MODEL.md §10: the period-1 fixed point and its multipliers."""
     z, jac, eig = reference_fixed_point([-0.3874, 0.3713])
     assert np.abs(z - reference_map(z)).max() < 1e-12
     assert round(z[0], 6) == -0.387448
@@ -102,7 +98,7 @@ def test_model_fixed_point():
     assert round(abs(eig[0]), 5) == 0.92993
     assert jac.shape == (2, 2)
     climb = reference_leap(*z)["climb"]
-    assert abs(climb - 0.7731) < 1e-4  # MODEL.md prints 0.7731 for 0.773175 (truncated)
+    assert abs(climb - 0.7731) < 1e-4  # docs/MODEL.md prints 0.7731 for 0.773175 (truncated)
 
 
 # --------------------------------------------------------------------------------------------
@@ -110,10 +106,10 @@ def test_model_fixed_point():
 # --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize(("leg", "body", "s"), READINGS)
 def test_stance_equation_symbolic(leg, body, s):
-    """MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
+    """docs/MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
     sp = pytest.importorskip("sympy")
     A, gamma, l_s, m_s, L_s, J_Ls = 0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355
-    p = ref._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
+    p = rgeometry._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
 
     t = sp.symbols("t")
     th = sp.Function("theta")(t)
@@ -138,18 +134,18 @@ def test_stance_equation_symbolic(leg, body, s):
 
     rng = np.random.default_rng(7)
     for tau, theta, theta_dot in rng.uniform([0, -1.5, -2], [2 * math.pi, 1.5, 2], (5, 3)):
-        assert ref._stance_theta_ddot(p, tau, theta, theta_dot) == pytest.approx(
+        assert rstance._stance_theta_ddot(p, tau, theta, theta_dot) == pytest.approx(
             f(tau, theta, theta_dot), rel=1e-11, abs=1e-13
         )
 
 
 def test_flight_against_closed_form():
-    """The ODE flight (and its wall event) agrees with MODEL.md §4's closed form."""
-    p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
+    """The ODE flight (and its wall event) agrees with docs/MODEL.md §4's closed form."""
+    p = rgeometry._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
     theta0, theta_dot0, tau0 = -0.3874, 0.3713, 0.0
-    y0 = ref._release_state(p, theta0, theta_dot0, tau0)
-    assert np.abs(ref._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
-    (tau1, y1), sol, tau_end = ref._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+    y0 = rflight._release_state(p, theta0, theta_dot0, tau0)
+    assert np.abs(rflight._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
+    (tau1, y1), sol, tau_end = rflight._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
     assert tau_end == tau1
     assert np.abs(sol(tau1) - y1).max() < 1e-12  # the dense output ends at the event
 
@@ -162,7 +158,7 @@ def test_flight_against_closed_form():
     assert np.abs(y1[0:2] - C1).max() < 1e-11
     H_c1 = p.J * y1[5] + p.mu * p.l**2 * (y1[5] + p.s * p.A * math.cos(tau1))
     assert H_c1 == pytest.approx(H_c, abs=1e-11)
-    assert ref._flight_tip(p, tau1, y1)[0] == pytest.approx(-0.5, abs=1e-12)
+    assert rflight._flight_tip(p, tau1, y1)[0] == pytest.approx(-0.5, abs=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
@@ -171,14 +167,14 @@ def test_flight_against_closed_form():
 def test_blocked_depth():
     """Documents a conflict in the spec and its resolution: at the §10 gait the paper-release tip
     accelerates into the wall it leaves (the wall still pushes, lambda_n < 0) and dips ~0.006
-    d_wall into it, so the literal MODEL.md §7 "blocked" test (``blocked_depth=0``) ends the
+    d_wall into it, so the literal docs/MODEL.md §7 "blocked" test (``blocked_depth=0``) ends the
     very leaps that §10 and leaps.csv report as ok; the default depth 0.1 lets them through,
     and a depth below the dip blocks them again."""
     theta, theta_dot = -0.387448, 0.371349
-    p = ref._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
-    y0 = ref._release_state(p, theta, theta_dot, 0.0)
-    assert ref._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
-    assert ref._lambda_n(p, 0.0, theta, theta_dot) == pytest.approx(-0.390, abs=1e-3)
+    p = rgeometry._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
+    y0 = rflight._release_state(p, theta, theta_dot, 0.0)
+    assert rflight._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
+    assert rstance._lambda_n(p, 0.0, theta, theta_dot) == pytest.approx(-0.390, abs=1e-3)
     assert reference_leap(theta, theta_dot, blocked_depth=0.0)["status"] == "blocked"
     ok = reference_leap(theta, theta_dot)
     assert ok["status"] == "ok"
@@ -236,3 +232,24 @@ def test_max_lambda_n_peak_in_the_last_scan_interval():
     m = Model(Params(**pk), Reading(**reading), Options(rtol=1e-12))
     assert m.leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-8)  # parabola
     assert m.replace(max_step=0.001).leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-9)
+
+
+def test_reference_imports_nothing_of_the_package():
+    """The oracle shares no code with what it checks: its modules import only the standard
+    library, numpy, scipy and each other."""
+    import ast
+
+    import dsac.reference
+
+    allowed = {"__future__", "math", "dataclasses", "numpy", "scipy"}
+    for path in Path(dsac.reference.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                roots = {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                if node.level == 1:  # a sibling module of dsac.reference
+                    continue
+                roots = {(node.module or "").split(".")[0]}
+            else:
+                continue
+            assert roots <= allowed, (path.name, roots)

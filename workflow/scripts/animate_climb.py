@@ -8,7 +8,7 @@ import sys
 
 from dsac.io import Tee
 from dsac.plots.animate import animate_model
-from dsac.sweep import base_model
+from dsac.study import base_model
 
 
 def _given(section: dict | None) -> dict:
