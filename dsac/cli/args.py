@@ -156,8 +156,7 @@ def model_from_args(a: argparse.Namespace):
                                 g=a.g if a.g is not None else base.g,
                                 d_wall=a.d_wall if a.d_wall is not None else base.d_wall)
         # +inf (out of gamma's range below) where d_wall omega^2 underflows to 0
-        with np.errstate(divide="ignore"):
-            gamma = float(gamma_from_omega(physical.omega, physical.g, physical.d_wall))
+        gamma = gamma_from_omega(physical.omega, physical.g, physical.d_wall)
         spec = MODEL_PARAMS["gamma"]
         try:
             pkw["gamma"] = spec.check(gamma)
