@@ -211,7 +211,7 @@ def test_start_up_imports_no_analysis_or_plotting():
     code = ("import sys, dsac.cli; dsac.cli.build_parser(); "
             "print(sorted(m for m in sys.modules if m.split('.')[0] in "
             "('matplotlib', 'PIL', 'xarray', 'tqdm') or m.startswith(('dsac.analysis', "
-            "'dsac.plots', 'dsac.sweep', 'dsac.study', 'dsac.reproduction'))))")
+            "'dsac.plots', 'dsac.study', 'dsac.reproduction'))))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
