@@ -1,13 +1,28 @@
 """DSAC: reference dynamics of the Dynamic Single Actuated Climber (Degani, Choset, Mason 2010).
 
-The package's layers (each imports only those above it):
+The package's layers, in order: a module imports only from its own layer and those listed
+before it (``tests/test_layering.py`` reads every import, lazy ones included, and checks):
 
-* :mod:`dsac.params`  -- the one parameter table, model readings, physical -> nondimensional
-* :mod:`dsac.kernels` -- numba kernels: flight, impact, flip, stance (DOP853), one leap, N leaps
-* :mod:`dsac.model`   -- :class:`Model`, the public API over the kernels
-* :mod:`dsac.reference` -- an independent plain-SciPy map the kernels are tested against
+1. :mod:`dsac.params`       -- the one parameter table, readings, options, statuses and flags,
+                               physical -> nondimensional
+2. :mod:`dsac.kernels`      -- numba: the equations, flight + wall guard + impact + flip, stance
+                               (DOP853) + release guard, one leap and its loops
+3. :mod:`dsac.model`        -- :class:`Model`, the public API over the kernels (their only reader)
+4. :mod:`dsac.analysis`     -- the Poincaré map's analysis: fixed points, Jacobians,
+                               continuation, orbits, the regime table, classification, spectra,
+                               wall forces, basins (reaches the kernels only through a Model)
+5. :mod:`dsac.io`           -- NetCDF files, checksums, atomic writes, :func:`open_results`
+6. :mod:`dsac.reproduction` -- which of the paper's claims this model reproduces, per setup
+7. :mod:`dsac.plots`        -- style, the paper's figures, the reproduction figures, animation
+8. :mod:`dsac.study`        -- a sweep: config validation, grid and shards, the registry of
+                               per-cell analyses, merge
+9. :mod:`dsac.cli`          -- the ``dsac`` command
+
+:mod:`dsac.reference`, the plain-SciPy oracle the kernels are tested against, stands apart: it
+shares no code with them (it imports only numpy and scipy).
 """
 
+from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 
 try:
@@ -15,17 +30,23 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+unknown"
 
-from .io import open_results  # noqa: E402
-from .model import LeapResult, Model  # noqa: E402
-from .params import (  # noqa: E402
-    FLAGS,
-    STATUSES,
-    Options,
-    ParameterError,
-    Params,
-    Physical,
-    Reading,
-)
+#: the public names and the module each comes from; loaded on first use (PEP 562), so that
+#: ``import dsac.params`` does not load numba and ``import dsac.io`` does not load the kernels
+_PUBLIC = {
+    "Model": "model", "LeapResult": "model",
+    "Params": "params", "Reading": "params", "Options": "params", "Physical": "params",
+    "ParameterError": "params", "STATUSES": "params", "FLAGS": "params",
+    "open_results": "io", "open_shards": "study",
+}
 
-__all__ = ["Model", "LeapResult", "Params", "Reading", "Options", "Physical", "ParameterError",
-           "STATUSES", "FLAGS", "open_results", "__version__"]
+__all__ = [*_PUBLIC, "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        return getattr(import_module(f"{__name__}.{_PUBLIC[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_PUBLIC])
