@@ -232,7 +232,7 @@ def test_non_dict_config_and_inf_where_allowed(figure_names):
     {"scales": "yes"},                                   # a string where a bool is meant
 ], ids=["basin-n_theta-negative", "maps-num-zero", "scales-string"])
 def test_reproduction_values_are_checked_on_load(figure_names, section):
-    """Bad values of the reproduction section (dsac/reproduction.py's WORKFLOW_DEFAULTS) stop
+    """Bad values of the reproduction section (dsac.reproduction.WORKFLOW_DEFAULTS) stop
     the workflow on load with one line, like every other section (they once reached the jobs)."""
     cfg = _base_config()
     cfg["reproduction"] = section

@@ -17,9 +17,7 @@ constants. A leap never raises: it returns a status code and a flag bit set
 (``dsac.params.STATUS`` / ``FLAG``).
 """
 
-# What dsac.model and the tests use. dsac.poincare, dsac.orbits and dsac.reproduction still call
-# iterate_kernel, leap_kernel, _leap, _hermite5, stance_accel and wall_force directly: those
-# uses go once they call Model (Model.stance_profile, Model.wall_force, Model.leap(...).flags).
+# What dsac.model (the kernels' only reader in the package) and the tests use.
 from . import cache  # noqa: F401  (first: it stamps the numba cache of every kernel below)
 from .dop853 import _rk_step
 from .equations import (

@@ -1,4 +1,4 @@
-# The paper's figures (dsac.figures.FIGURES) and the animation, into results/figures/. They take
+# The paper's figures (dsac.plots.paper.FIGURES) and the animation, into results/figures/. They take
 # seconds: local rules (on a cluster they run on the submit host, not as batch jobs).
 #
 # One plot rule per configured figure, plot_<figure>: report(caption=...) takes a fixed file, so

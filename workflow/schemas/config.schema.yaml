@@ -6,7 +6,7 @@ description: >-
   memory and executors live in the profiles (profiles/<name>/, workflow/profiles/default/),
   never here.
   Every key has a description and a default; in a sweep, a null override means "inherit from
-  the model section". dsac.sweep.check_config validates a config against this schema, fills the
+  the model section". dsac.study.check_config validates a config against this schema, fills the
   defaults and checks parameter ranges against the one table in dsac/params.py.
 type: object
 additionalProperties: false
@@ -79,11 +79,11 @@ $defs:
 
   # -- analyses per cell ------------------------------------------------------------------
   # Counts have generous maxima (far above any use): an extra zero or three is a config error,
-  # not a MemoryError in every cell or a job that runs for days. dsac.sweep.check_config also
+  # not a MemoryError in every cell or a job that runs for days. dsac.study.check_config also
   # bounds the result data of one shard (512 MiB) and of one merged sweep (4 GiB).
   classify:
     description: >-
-      dsac.orbits.classify per cell: period-1 fixed point (Newton), its multipliers, the
+      dsac.analysis.classify per cell: period-1 fixed point (Newton), its multipliers, the
       period-2 orbit, forward iteration, period and Lyapunov exponent -> regime. true: defaults.
     type: ["object", "boolean", "null"]
     additionalProperties: false
@@ -93,7 +93,7 @@ $defs:
       n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 1, maximum: 100000, default: 200}
       max_period: {description: "longest period looked for", type: integer, minimum: 1, maximum: 10000, default: 64}
   orbit:
-    description: "dsac.orbits.orbit per cell: forward iteration, n_maps Poincare points kept. true: defaults."
+    description: "dsac.analysis.orbit per cell: forward iteration, n_maps Poincare points kept. true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
@@ -101,7 +101,7 @@ $defs:
       n_maps: {description: "maps (leaps) kept", type: integer, minimum: 1, maximum: 1000000, default: 2000}
       n_transient: {description: "maps dropped first", type: integer, minimum: 0, maximum: 1000000, default: 500}
   climb:
-    description: "dsac.orbits.climb_rate per cell: mean climb over n leaps (the paper's N ~ 50). true: defaults."
+    description: "dsac.analysis.climb_rate per cell: mean climb over n leaps (the paper's N ~ 50). true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
@@ -109,7 +109,7 @@ $defs:
       n: {description: "leaps averaged", type: integer, minimum: 1, maximum: 1000000, default: 50}
       n_transient: {description: "leaps dropped first", type: integer, minimum: 0, maximum: 1000000, default: 200}
   spectrum:
-    description: "dsac.spectra.power_spectrum per cell: Welch (Hamming) PSD of theta(tau) on the attractor. true: defaults."
+    description: "dsac.analysis.power_spectrum per cell: Welch (Hamming) PSD of theta(tau) on the attractor. true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
@@ -131,7 +131,7 @@ $defs:
       dt: {description: "sampling step in tau = omega t (at least 1e-4)", type: number, minimum: 1.0e-4, default: 0.02}
   continuation:
     description: >-
-      dsac.poincare.continuation per cell: follow the period-k orbit along one parameter (not on
+      dsac.analysis.continuation per cell: follow the period-k orbit along one parameter (not on
       the grid) and record where it changes stability (bisection to tol). true: defaults.
     type: ["object", "boolean", "null"]
     additionalProperties: false
@@ -266,7 +266,7 @@ properties:
   figures:
     description: >-
       Figures to draw into results/figures/<id>.png and .pdf; each names a registered function
-      of dsac.figures.FIGURES and the sweeps it reads. The caption is workflow/report/<id>.rst.
+      of dsac.plots.paper.FIGURES and the sweeps it reads. The caption is workflow/report/<id>.rst.
     type: object
     default: {}
     additionalProperties: false
@@ -276,7 +276,7 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          plot: {description: "name of the figure function in dsac.figures.FIGURES (null: the figure id)", type: ["string", "null"], default: null}
+          plot: {description: "name of the figure function in dsac.plots.paper.FIGURES (null: the figure id)", type: ["string", "null"], default: null}
           sweeps:
             description: "role -> sweep name: the datasets the figure function receives"
             type: object
