@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -64,6 +64,33 @@ class LeapResult:
             "status": self.status,
             "flags": list(self.flags),
         }
+
+
+class NewtonResult(NamedTuple):
+    """What :meth:`Model.newton` gives: the last iterate ``z``, ``P^k(z)``, the Jacobian of
+    ``P^k`` at ``z`` (NaN unless ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), the
+    status of the leap that failed (``leap_status``, "ok" if none), ``iterations``, ``residual``
+    (max norm of ``z - P^k(z)``)."""
+
+    z: np.ndarray
+    pz: np.ndarray
+    jacobian: np.ndarray
+    status: str
+    leap_status: str
+    iterations: int
+    residual: float
+
+
+def _jacobian_code(jacobian: str) -> int:
+    if jacobian not in K.JACOBIANS:
+        raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(K.JACOBIANS)}")
+    return K.JACOBIANS.index(jacobian)
+
+
+def _step(step: float) -> float:
+    if not (step > 0 and math.isfinite(step)):
+        raise ValueError(f"step = {step!r} must be a positive finite number")
+    return float(step)
 
 
 @dataclass(frozen=True)
@@ -177,6 +204,54 @@ class Model:
         out["flags"] = flags.reshape(shape)
         return out
 
+    # -- fixed points, Jacobians, Lyapunov exponents (docs/MODEL.md §8) -------------------
+    def _state(self, z: Any) -> np.ndarray:
+        z = np.asarray(z, dtype=float).ravel()
+        if z.size != self.state_dim:
+            raise ValueError(f"z has {z.size} components; the map of release "
+                             f"{self.reading.release!r} has {self.state_dim}")
+        return np.ascontiguousarray(z)
+
+    def newton(self, z: Any, period: int = 1, jacobian: str = "exact", step: float = 1e-6,
+               tol: float = 1e-11, max_iter: int = 40) -> NewtonResult:
+        """Safeguarded Newton for a fixed point of ``P^period`` from ``z`` in one numba call
+        (:func:`dsac.kernels.newton.newton_kernel`); ``jacobian`` "exact" (the product of the
+        exact one-leap Jacobians), "forward" or "central" (differences with ``step``). Never
+        raises on a physical failure: ``status`` tells."""
+        if int(period) < 1:
+            raise ValueError(f"period = {period} must be >= 1")
+        z, pz, jac, st, lst, it, res = K.newton_kernel(  # type: ignore[attr-defined]
+            self._state(z), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
+            float(tol), int(max_iter))
+        return NewtonResult(z, pz, jac, K.NEWTON_STATUSES[st], STATUSES[lst], int(it), float(res))
+
+    def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
+                     step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:
+        """``(P^period(z), its Jacobian, leap status)`` in one numba call; NaNs when a leap
+        fails (the status names the first that did), NaN columns where finite differences
+        cannot be formed."""
+        if int(period) < 1:
+            raise ValueError(f"period = {period} must be >= 1")
+        pz, jac, st = K.map_jacobian_kernel(self._state(z), int(period), self._q,  # type: ignore[attr-defined]
+                                            _jacobian_code(jacobian), _step(step))
+        return pz, jac, STATUSES[st]
+
+    def lyapunov(self, z: Any, n: int, n_transient: int = 0, jacobian: str = "exact",
+                 step: float = 1e-7) -> float:
+        """Largest Lyapunov exponent (per leap) on the orbit from ``z``: ``n_transient + 1``
+        leaps, then one tangent vector through the one-leap Jacobians at the next ``n`` points,
+        renormalised each leap (one numba call). NaN when the orbit ends first."""
+        lam, _st = K.lyapunov_kernel(self._state(z), self._q, int(n), int(n_transient),  # type: ignore[attr-defined]
+                                     _jacobian_code(jacobian), _step(step))
+        return float(lam)
+
+    def lyapunov_along(self, points: Any, jacobian: str = "exact", step: float = 1e-7) -> float:
+        """Largest Lyapunov exponent along consecutive map points (``points[i + 1] =
+        P(points[i])``, n x state_dim) in one numba call; NaN if a Jacobian cannot be formed."""
+        pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, self.state_dim))
+        return float(K.lyapunov_along_kernel(pts, self._q, _jacobian_code(jacobian),  # type: ignore[attr-defined]
+                                             _step(step)))
+
     # -- the wall force --------------------------------------------------------------------
     def stance_profile(self, z: Any, n: int = 120) -> dict[str, Any]:
         """The wall force along the stance of the leap from ``z`` (docs/MODEL.md §3).
@@ -263,4 +338,4 @@ class Model:
         return res
 
 
-__all__ = ["Model", "LeapResult", "Params", "Reading", "Options", "Physical", "STATUSES", "FLAGS"]
+__all__ = ["Model", "LeapResult", "NewtonResult", "Params", "Reading", "Options", "Physical", "STATUSES", "FLAGS"]

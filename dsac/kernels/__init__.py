@@ -9,6 +9,7 @@ Modules, in the order one leap runs through them (:func:`dsac.kernels.leap._leap
 * :mod:`.dop853`     -- the DOP853 tableau and the unrolled step generated from it
 * :mod:`.stance`     -- stance integration, step control, release guard
 * :mod:`.leap`       -- one leap, N leaps, the trajectory sampler and the stance record
+* :mod:`.newton`     -- Newton for fixed points of P^k, the Jacobian of P^k, Lyapunov exponents
 
 Kernels use numba's "numpy" error model: a division by zero gives inf/nan (then status
 ``nonfinite``), never an exception inside a sweep. Every kernel takes the parameter vector
@@ -48,9 +49,18 @@ from .leap import (
     record_forces,
     sample_kernel,
 )
+from .newton import (
+    JACOBIANS,
+    NEWTON_STATUSES,
+    lyapunov_along_kernel,
+    lyapunov_kernel,
+    map_jacobian_kernel,
+    newton_kernel,
+)
 from .stance import stance
 
-__all__ = ["LEAP_FIELDS", "LEAP_KERNEL_FIELDS", "NTF", "OK", "REC_ROWS", "TRAJ_FIELDS", "Leap", "_hermite5", "_leap",
+__all__ = ["JACOBIANS", "NEWTON_STATUSES", "lyapunov_along_kernel", "lyapunov_kernel",
+           "map_jacobian_kernel", "newton_kernel", "LEAP_FIELDS", "LEAP_KERNEL_FIELDS", "NTF", "OK", "REC_ROWS", "TRAJ_FIELDS", "Leap", "_hermite5", "_leap",
            "_rk_step", "_stage_rhs", "_stance_observe", "_table_coefficients", "build_table",
            "flight", "flight_points", "flight_state", "iterate_kernel", "leap_kernel",
            "leap_many_kernel", "map_kernel", "record_forces", "sample_kernel", "stance",

@@ -1,0 +1,554 @@
+"""Fixed points of P^k, the Jacobian of P^k and the largest Lyapunov exponent, each in one numba
+call (docs/MODEL.md §8).
+
+* :func:`newton_kernel` -- the safeguarded Newton of ``dsac.analysis.fixed_points`` on
+  ``F(z) = z - P^k(z)``: the step damped to ``|dz| <= 0.5`` (max norm), a backtracking line
+  search (12 halvings, sufficient decrease ``1 - 1e-4 alpha``), ``singular`` when
+  ``cond_2(I - J) > 1e14``, the noise-floor acceptance (``r <= max(1e3 tol, 1e-9)`` when the
+  line search cannot decrease ``r``) and a stall test (two steps below 1e-14). Returns the point,
+  ``P^k`` there, the Jacobian of ``P^k`` at the point (its eigenvalues are the multipliers), the
+  status (:data:`NEWTON_STATUSES`), the leap status of a failed leap, the iterations and the
+  residual.
+* :func:`map_jacobian_kernel` -- ``P^k(z)`` and its Jacobian.
+* :func:`lyapunov_kernel` / :func:`lyapunov_along_kernel` -- the largest Lyapunov exponent from
+  the product of one-leap Jacobians along an orbit, one tangent vector renormalised every leap
+  (for the largest exponent alone this is QR re-orthonormalisation with one column).
+
+The Jacobian is chosen by a method code (:data:`JACOBIANS`): ``exact`` -- the product of the
+exact one-leap Jacobians (:func:`leap_jacobian`) along the k leaps; ``forward`` -- forward
+differences of ``P^k`` with step ``step`` (the paper's method); ``central`` -- central
+differences, a perturbed leap that fails falling back to the one-sided difference on the other
+side. The finite differences are those of ``dsac.analysis.jacobians`` operation for operation.
+
+The map is 2-D ``(theta, theta')`` for release "paper" (tau = 0 at every release) and 3-D
+``(theta, theta', tau)`` for "contact"; the phase is wrapped as in ``dsac.analysis.maps``.
+Nothing here raises: a failed leap is a status.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..params import Q_REL
+from .equations import OK, TWO_PI
+from .leap import _leap
+
+#: Jacobian methods, by code
+JACOBIANS = ("exact", "forward", "central")
+J_EXACT, J_FORWARD, J_CENTRAL = 0, 1, 2
+#: Newton outcomes, by code (the analysis layer's FIXED_POINT_STATUSES)
+NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
+N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR = 0, 1, 2, 3
+#: I - J is singular for Newton above this 2-norm condition number
+SINGULAR_COND = 1e14
+#: relative step of the stand-in one-leap Jacobian (central differences of the leap)
+_FD_LEAP_STEP = 1e-6
+
+
+@njit(cache=True, error_model="numpy")
+def map_dim(q):
+    """2 for release "paper", 3 for "contact"."""
+    return 3 if q[Q_REL] == 1.0 else 2
+
+
+@njit(cache=True, error_model="numpy")
+def _wrap(d):
+    """A phase difference wrapped into [-pi, pi)."""
+    return (d + math.pi) % TWO_PI - math.pi
+
+
+# ----------------------------------------------------------------------------- one leap's Jacobian
+@njit(cache=True, error_model="numpy")
+def leap_jacobian(theta, theta_dot, tau, q):
+    """One leap and its 3 x 3 Jacobian w.r.t. (theta, theta', tau): (Leap, J); NaNs on a failed
+    leap. Stand-in by central differences of the leap (step 1e-6) until the exact Jacobian of
+    dsac.kernels.jacobian lands; under release "paper" the tau row and column are 0."""
+    rec = np.empty((1, 4))
+    r = _leap(theta, theta_dot, tau, q, rec)
+    jac = np.zeros((3, 3))
+    if r.status != OK:
+        jac[:, :] = math.nan
+        return r, jac
+    n = map_dim(q)
+    h = _FD_LEAP_STEP
+    for j in range(n):
+        xp0, xp1, xp2 = theta, theta_dot, tau
+        xm0, xm1, xm2 = theta, theta_dot, tau
+        if j == 0:
+            xp0 += h
+            xm0 -= h
+        elif j == 1:
+            xp1 += h
+            xm1 -= h
+        else:
+            xp2 += h
+            xm2 -= h
+        rp = _leap(xp0, xp1, xp2, q, rec)
+        rm = _leap(xm0, xm1, xm2, q, rec)
+        if rp.status != OK or rm.status != OK:
+            jac[:, :] = math.nan
+            return r, jac
+        jac[0, j] = (rp.theta - rm.theta) / (2.0 * h)
+        jac[1, j] = (rp.theta_dot - rm.theta_dot) / (2.0 * h)
+        if n == 3:
+            jac[2, j] = _wrap(rp.tau - rm.tau) / (2.0 * h)
+    return r, jac
+
+
+# ----------------------------------------------------------------------------- P^k
+@njit(cache=True, error_model="numpy")
+def _power(z, k, dim, q, rec, out):
+    """out <- P^k(z) (NaN after a failed leap). Returns the status of the first leap that is not
+    ok (OK if none). The leaps run as in iterate_kernel: tau wrapped, then each release's."""
+    th = z[0]
+    thd = z[1]
+    ta = z[2] % TWO_PI if dim == 3 else 0.0
+    for _ in range(k):
+        r = _leap(th, thd, ta, q, rec)
+        if r.status != OK:
+            out[:] = math.nan
+            return r.status
+        th = r.theta
+        thd = r.theta_dot
+        ta = r.tau
+    out[0] = th
+    out[1] = thd
+    if dim == 3:
+        out[2] = ta
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
+def _residual(z, pz, dim, f):
+    """f <- z - P^k(z) (phase wrapped); returns its max norm."""
+    r = 0.0
+    for i in range(dim):
+        d = z[i] - pz[i]
+        if i == 2:
+            d = _wrap(d)
+        f[i] = d
+        if abs(d) > r:
+            r = abs(d)
+    return r
+
+
+@njit(cache=True, error_model="numpy")
+def _column(jac, j, a, b, dim, den):
+    """jac[:, j] <- (a - b) / den, the phase component wrapped."""
+    for i in range(dim):
+        d = a[i] - b[i]
+        if i == 2:
+            d = _wrap(d)
+        jac[i, j] = d / den
+
+
+@njit(cache=True, error_model="numpy")
+def _exact_jacobian(z, k, dim, q, jac):
+    """jac <- dP^k/dz as the product of the one-leap Jacobians along the k leaps
+    (J_{k-1} ... J_0; the 2 x 2 blocks for the 2-D map). Returns the first non-ok leap status."""
+    th = z[0]
+    thd = z[1]
+    ta = z[2] % TWO_PI if dim == 3 else 0.0
+    tmp = np.empty((dim, dim))
+    for i in range(dim):
+        for j in range(dim):
+            jac[i, j] = 1.0 if i == j else 0.0
+    for _ in range(k):
+        r, jl = leap_jacobian(th, thd, ta, q)
+        if r.status != OK:
+            jac[:, :] = math.nan
+            return r.status
+        for i in range(dim):
+            for j in range(dim):
+                s = 0.0
+                for m in range(dim):
+                    s += jl[i, m] * jac[m, j]
+                tmp[i, j] = s
+        jac[:, :] = tmp
+        th = r.theta
+        thd = r.theta_dot
+        ta = r.tau
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
+def _jacobian(z, pz, k, dim, q, method, step, rec, jac):
+    """jac <- dP^k/dz at z, where pz = P^k(z) (its leaps ok). Finite differences as
+    dsac.analysis.jacobians.jacobian (non-chained): NaN columns where the perturbed leaps fail."""
+    if method == J_EXACT:
+        _exact_jacobian(z, k, dim, q, jac)
+        return
+    zp = np.empty(dim)
+    fp = np.empty(dim)
+    fm = np.empty(dim)
+    for j in range(dim):
+        zp[:] = z
+        zp[j] = z[j] + step
+        sp = _power(zp, k, dim, q, rec, fp)
+        if method == J_CENTRAL:
+            zp[j] = z[j] - step
+            sm = _power(zp, k, dim, q, rec, fm)
+            if sp == OK and sm == OK:
+                _column(jac, j, fp, fm, dim, 2.0 * step)
+            elif sp == OK:
+                _column(jac, j, fp, pz, dim, step)
+            elif sm == OK:
+                _column(jac, j, pz, fm, dim, step)
+            else:
+                jac[:, j] = math.nan
+        elif sp == OK:
+            _column(jac, j, fp, pz, dim, step)
+        else:
+            jac[:, j] = math.nan
+
+
+# ----------------------------------------------------------------------------- small linear algebra
+@njit(cache=True, error_model="numpy")
+def _solve(a, b, n, x):
+    """x <- a^-1 b for n <= 3 (Gaussian elimination with partial pivoting on copies).
+    Returns False when a pivot is 0 or not finite."""
+    m = a.copy()
+    y = b.copy()
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(m[i, c]) > abs(m[p, c]):
+                p = i
+        piv = m[p, c]
+        if not (piv != 0.0 and math.isfinite(piv)):
+            return False
+        if p != c:
+            for j in range(n):
+                m[c, j], m[p, j] = m[p, j], m[c, j]
+            y[c], y[p] = y[p], y[c]
+        for i in range(c + 1, n):
+            f = m[i, c] / piv
+            for j in range(c + 1, n):
+                m[i, j] -= f * m[c, j]
+            y[i] -= f * y[c]
+    for i in range(n - 1, -1, -1):
+        s = y[i]
+        for j in range(i + 1, n):
+            s -= m[i, j] * x[j]
+        x[i] = s / m[i, i]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _sym_max_eig(s, n):
+    """Largest eigenvalue of the symmetric n x n (n = 2 or 3) matrix s (closed forms)."""
+    if n == 2:
+        t = 0.5 * (s[0, 0] + s[1, 1])
+        d = 0.5 * (s[0, 0] - s[1, 1])
+        return t + math.sqrt(d * d + s[0, 1] * s[0, 1])
+    p1 = s[0, 1] ** 2 + s[0, 2] ** 2 + s[1, 2] ** 2
+    qq = (s[0, 0] + s[1, 1] + s[2, 2]) / 3.0
+    p2 = (s[0, 0] - qq) ** 2 + (s[1, 1] - qq) ** 2 + (s[2, 2] - qq) ** 2 + 2.0 * p1
+    if p2 == 0.0:
+        return qq
+    p = math.sqrt(p2 / 6.0)
+    b00 = (s[0, 0] - qq) / p
+    b11 = (s[1, 1] - qq) / p
+    b22 = (s[2, 2] - qq) / p
+    b01 = s[0, 1] / p
+    b02 = s[0, 2] / p
+    b12 = s[1, 2] / p
+    det = (b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02)
+           + b02 * (b01 * b12 - b11 * b02))
+    rr = min(1.0, max(-1.0, 0.5 * det))
+    return qq + 2.0 * p * math.cos(math.acos(rr) / 3.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _norm2(a, n):
+    """The spectral norm of the n x n matrix a: sqrt of the largest eigenvalue of a^T a."""
+    s = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            t = 0.0
+            for m in range(n):
+                t += a[m, i] * a[m, j]
+            s[i, j] = t
+    return math.sqrt(max(_sym_max_eig(s, n), 0.0))
+
+
+@njit(cache=True, error_model="numpy")
+def cond2(a, n):
+    """The 2-norm condition number ||a|| ||a^-1|| of an n x n matrix (n = 2 or 3), a^-1 from
+    the adjugate: inf (or NaN) for a singular or non-finite matrix. numpy.linalg.cond's number
+    up to rounding, without LAPACK."""
+    inv = np.empty((n, n))
+    if n == 2:
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        inv[0, 0] = a[1, 1] / det
+        inv[0, 1] = -a[0, 1] / det
+        inv[1, 0] = -a[1, 0] / det
+        inv[1, 1] = a[0, 0] / det
+    else:
+        c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+        c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+        c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+        det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+        inv[0, 0] = c00 / det
+        inv[1, 0] = c01 / det
+        inv[2, 0] = c02 / det
+        inv[0, 1] = (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) / det
+        inv[1, 1] = (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) / det
+        inv[2, 1] = (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) / det
+        inv[0, 2] = (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) / det
+        inv[1, 2] = (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) / det
+        inv[2, 2] = (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) / det
+    for i in range(n):
+        for j in range(n):
+            if not math.isfinite(inv[i, j]):
+                return math.inf
+    return _norm2(a, n) * _norm2(inv, n)
+
+
+# ----------------------------------------------------------------------------- Newton
+@njit(cache=True, error_model="numpy")
+def _converged(r, tol):
+    """Converged, or at the noise floor of the map (Newton cannot decrease r further)."""
+    return r <= tol or r <= max(1e3 * tol, 1e-9)
+
+
+@njit(cache=True, error_model="numpy")
+def newton_kernel(z0, k, q, method, step, tol, max_iter):
+    """Safeguarded Newton for a fixed point of P^k from z0 (the map's dimension).
+
+    Returns (z, P^k(z), J, status, leap_status, iterations, residual): J = dP^k/dz at the
+    returned z when status is N_OK (NaN otherwise); leap_status the status of the leap that
+    failed when status is N_LEAP_FAILED at the start (else OK).
+    """
+    dim = map_dim(q)
+    rec = np.empty((1, 4))
+    z = np.empty(dim)
+    for i in range(dim):
+        z[i] = z0[i]
+    if dim == 3:
+        z[2] = z[2] % TWO_PI
+    pz = np.empty(dim)
+    f = np.empty(dim)
+    jac = np.full((dim, dim), math.nan)
+    st = _power(z, k, dim, q, rec, pz)
+    if st != OK:
+        return z, pz, jac, N_LEAP_FAILED, st, 0, math.nan
+    r = _residual(z, pz, dim, f)
+    a = np.empty((dim, dim))
+    dz = np.empty(dim)
+    zt = np.empty(dim)
+    pt = np.empty(dim)
+    ft = np.empty(dim)
+    rhs = np.empty(dim)
+    it = 0
+    stall = 0
+    status = -1
+    while it < max_iter:
+        if r <= tol:
+            status = N_OK
+            break
+        it += 1
+        _jacobian(z, pz, k, dim, q, method, step, rec, jac)
+        for i in range(dim):
+            for j in range(dim):
+                if not math.isfinite(jac[i, j]):
+                    jac[:, :] = math.nan
+                    return z, pz, jac, N_LEAP_FAILED, OK, it, r
+                a[i, j] = (1.0 if i == j else 0.0) - jac[i, j]
+            rhs[i] = -f[i]
+        c = cond2(a, dim)
+        if not (c <= SINGULAR_COND) or not _solve(a, rhs, dim, dz):
+            jac[:, :] = math.nan
+            return z, pz, jac, N_SINGULAR, OK, it, r
+        # keep steps moderate: the map is strongly nonlinear far from a fixed point
+        big = 0.0
+        for i in range(dim):
+            big = max(big, abs(dz[i]))
+        if big > 0.5:
+            s = 0.5 / big
+            for i in range(dim):
+                dz[i] *= s
+        alpha = 1.0
+        accepted = False
+        rt = math.nan
+        for _ in range(12):
+            for i in range(dim):
+                zt[i] = z[i] + alpha * dz[i]
+            if dim == 3:
+                zt[2] = zt[2] % TWO_PI
+            if _power(zt, k, dim, q, rec, pt) == OK:
+                rt = _residual(zt, pt, dim, ft)
+                if rt < (1.0 - 1e-4 * alpha) * r or rt <= tol:
+                    accepted = True
+                    break
+            alpha *= 0.5
+        if not accepted:
+            status = N_OK if r <= max(1e3 * tol, 1e-9) else N_NO_CONVERGENCE
+            break
+        step_size = 0.0
+        for i in range(dim):
+            step_size = max(step_size, abs(zt[i] - z[i]))
+        z[:] = zt
+        pz[:] = pt
+        f[:] = ft
+        r = rt
+        if step_size < 1e-14:
+            stall += 1
+            if stall >= 2:
+                break
+    if status == -1:
+        status = N_OK if _converged(r, tol) else N_NO_CONVERGENCE
+    if status == N_OK:
+        _jacobian(z, pz, k, dim, q, method, step, rec, jac)
+    else:
+        jac[:, :] = math.nan
+    return z, pz, jac, status, OK, it, r
+
+
+@njit(cache=True, error_model="numpy")
+def map_jacobian_kernel(z0, k, q, method, step):
+    """(P^k(z), dP^k/dz, status of the first leap that is not ok): NaNs on a failed leap."""
+    dim = map_dim(q)
+    rec = np.empty((1, 4))
+    z = np.empty(dim)
+    for i in range(dim):
+        z[i] = z0[i]
+    pz = np.empty(dim)
+    jac = np.full((dim, dim), math.nan)
+    st = _power(z, k, dim, q, rec, pz)
+    if st == OK:
+        _jacobian(z, pz, k, dim, q, method, step, rec, jac)
+    return pz, jac, st
+
+
+# ----------------------------------------------------------------------------- Lyapunov
+@njit(cache=True, error_model="numpy")
+def _leap_state(z, dim, q, rec, out):
+    """out <- P(z); returns the leap status."""
+    return _power(z, 1, dim, q, rec, out)
+
+
+@njit(cache=True, error_model="numpy")
+def _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp):
+    """v <- J(z) v / |J(z) v| for the one-leap Jacobian at z; returns the log of the growth
+    |J v|, NaN when the Jacobian cannot be formed.
+
+    ``forward``: forward differences against pz = P(z) (given), backward where the forward leap
+    fails (as dsac.analysis.jacobians.leap_jacobian); ``central``: central differences, one-sided
+    where a side fails; ``exact``: the exact one-leap Jacobian, whose leap also sets pz."""
+    if method == J_EXACT:
+        r, jl = leap_jacobian(z[0], z[1], z[2] if dim == 3 else 0.0, q)
+        if r.status != OK:
+            return math.nan
+        pz[0] = r.theta
+        pz[1] = r.theta_dot
+        if dim == 3:
+            pz[2] = r.tau
+        for i in range(dim):
+            for j in range(dim):
+                jac[i, j] = jl[i, j]
+    else:
+        for j in range(dim):
+            zp[:] = z
+            zp[j] = z[j] + step
+            sp = _leap_state(zp, dim, q, rec, fp)
+            if method == J_FORWARD:
+                if sp == OK:
+                    _column(jac, j, fp, pz, dim, step)
+                    continue
+                zp[j] = z[j] - step
+                if _leap_state(zp, dim, q, rec, fp) != OK:
+                    return math.nan
+                _column(jac, j, pz, fp, dim, step)
+            else:
+                zp[j] = z[j] - step
+                fm = w  # scratch: w is set below
+                sm = _leap_state(zp, dim, q, rec, fm)
+                if sp == OK and sm == OK:
+                    _column(jac, j, fp, fm, dim, 2.0 * step)
+                elif sp == OK:
+                    _column(jac, j, fp, pz, dim, step)
+                elif sm == OK:
+                    _column(jac, j, pz, fm, dim, step)
+                else:
+                    return math.nan
+    g2 = 0.0
+    for i in range(dim):
+        s = 0.0
+        for j in range(dim):
+            s += jac[i, j] * v[j]
+        w[i] = s
+        g2 += s * s
+    g = math.sqrt(g2)
+    if not (g > 0.0 and math.isfinite(g)):
+        return math.nan
+    for i in range(dim):
+        v[i] = w[i] / g
+    return math.log(g)
+
+
+@njit(cache=True, error_model="numpy")
+def lyapunov_along_kernel(pts, q, method, step):
+    """Largest Lyapunov exponent (per leap) along consecutive map points ``pts`` (n x dim,
+    pts[i + 1] = P(pts[i])): one tangent vector, started at (1, ..., 1)/sqrt(dim), pushed through
+    the one-leap Jacobians at pts[0 .. n-2] and renormalised each leap. NaN when a Jacobian
+    cannot be formed or a growth is not positive and finite; NaN for fewer than 2 points."""
+    n = pts.shape[0]
+    dim = pts.shape[1]
+    rec = np.empty((1, 4))
+    jac = np.empty((dim, dim))
+    v = np.full(dim, 1.0 / math.sqrt(dim))
+    w = np.empty(dim)
+    zp = np.empty(dim)
+    fp = np.empty(dim)
+    z = np.empty(dim)
+    pz = np.empty(dim)
+    total = 0.0
+    for i in range(n - 1):
+        z[:] = pts[i]
+        pz[:] = pts[i + 1]
+        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp)
+        if not math.isfinite(lg):
+            return math.nan
+        total += lg
+    return total / (n - 1) if n > 1 else math.nan
+
+
+@njit(cache=True, error_model="numpy")
+def lyapunov_kernel(z0, q, n, n_transient, method, step):
+    """Largest Lyapunov exponent (per leap) on the orbit from z0: ``n_transient + 1`` leaps,
+    then the tangent vector through the one-leap Jacobians at the next ``n`` points (as
+    :func:`lyapunov_along_kernel` on the orbit's states after leap n_transient + 1 ... +
+    n + 1). Returns (exponent, status of the first leap that is not ok (OK if none)); NaN when
+    the orbit ends first or a Jacobian cannot be formed."""
+    dim = map_dim(q)
+    rec = np.empty((1, 4))
+    z = np.empty(dim)
+    pz = np.empty(dim)
+    for i in range(dim):
+        z[i] = z0[i]
+    for _ in range(n_transient + 1):
+        st = _leap_state(z, dim, q, rec, pz)
+        if st != OK:
+            return math.nan, st
+        z[:] = pz
+    jac = np.empty((dim, dim))
+    v = np.full(dim, 1.0 / math.sqrt(dim))
+    w = np.empty(dim)
+    zp = np.empty(dim)
+    fp = np.empty(dim)
+    total = 0.0
+    for _ in range(n):
+        if method != J_EXACT:  # the exact Jacobian's leap gives P(z)
+            st = _leap_state(z, dim, q, rec, pz)
+            if st != OK:
+                return math.nan, st
+        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp)
+        if not math.isfinite(lg):
+            return math.nan, OK
+        total += lg
+        z[:] = pz
+    return (total / n if n > 0 else math.nan), OK
