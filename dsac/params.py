@@ -130,6 +130,9 @@ WALL_GAP = Spec("wall_gap", READING_MEANING["wall_gap"], "d_wall", READINGS["wal
 
 #: Status codes of a leap (docs/MODEL.md §7); ``flagged`` ends a leap only in strict mode,
 #: ``not_run`` marks the unused tail of an orbit that ended early.
+#: how a Jacobian of the Poincaré map is formed (docs/MODEL.md §8): the exact derivative of the
+#: map the kernels compute, or forward (the paper's) / central finite differences
+JACOBIANS: tuple[str, ...] = ("exact", "forward", "central")
 STATUSES: tuple[str, ...] = ("ok", "no_wall", "blocked", "fall", "nonfinite", "flagged", "not_run")
 STATUS = {name: i for i, name in enumerate(STATUSES)}
 #: Flag bits of a leap (docs/MODEL.md §7).

@@ -75,7 +75,7 @@ def _mults(fp: FixedPoint) -> list[list[float]]:
 
 def continuation(model, param: str, start: float, stop: float, n_steps: int = 50,
                  guess=None, tol: float = 1e-4, period: int = 1, *,
-                 jacobian: str = "central", step: float = 1e-6,
+                 jacobian: str = "exact", step: float = 1e-6,
                  progress: Callable[[int, int], None] | None = None) -> Continuation:
     """Follow a fixed point of ``P^period`` from ``param = start`` to ``stop``.
 
@@ -86,6 +86,8 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
     > 0 -> fold, complex -> Neimark-Sacker. A branch that cannot be followed further ends with
     kind "fold" when its largest multiplier had approached +1, "lost" otherwise.
     ``param`` is any :meth:`Model.replace` field, e.g. "A", "gamma", "l_s", "omega" (rad/s).
+    ``jacobian`` (default "exact") is Newton's and the multipliers': the boundaries are located
+    on the exact multipliers unless "forward" or "central" differences are asked for.
     """
     n_steps = int(n_steps)
     if n_steps < 1:
@@ -204,10 +206,10 @@ class _Family:
 
 
 def follow(make: Callable[[float], Any], start: float, stop: float, guess, n_steps: int = 30,
-           tol: float = 1e-3, period: int = 1) -> Continuation:
+           tol: float = 1e-3, period: int = 1, *, jacobian: str = "exact") -> Continuation:
     """Continuation of a fixed point of P^period along ``v`` in ``make(v)`` (any family)."""
     return continuation(_Family(make), "v", start, stop, n_steps, guess=guess, tol=tol,
-                        period=period)
+                        period=period, jacobian=jacobian)
 
 
 __all__ = ["Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "continuation", "follow"]

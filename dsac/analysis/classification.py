@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import FLAG, flag_names
+from ..params import FLAG, JACOBIANS, flag_names
 from .fixed_points import (
     FixedPoint,
     default_guesses,
@@ -94,7 +94,8 @@ def _orbit_flags(model, pts: np.ndarray) -> list[str]:
 
 
 def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
-             warm: Any = None, chunk: int = 50, max_period: int = 64) -> Classification:
+             warm: Any = None, chunk: int = 50, max_period: int = 64,
+             jacobian: str = "exact") -> Classification:
     """Classify one parameter point (never raises; ``failed`` only for numerical failure).
 
     1. Period-1 search: Newton from ``warm`` (a neighbouring cell's :class:`FixedPoint` or
@@ -109,10 +110,15 @@ def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
        P^k refines it; a stable orbit of minimal period k is the attractor.
     3. No period: the largest Lyapunov exponent on the last ``n_keep`` points separates
        quasi-periodic (|lambda| <= LYAP_ZERO) from chaotic.
+
+    ``jacobian`` ("exact", "forward" or "central") is that of every Newton solve (so of the
+    multipliers) and of the Lyapunov exponent.
     """
+    if jacobian not in JACOBIANS:
+        raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(JACOBIANS)}")
     try:
         return _classify(model, guesses, int(n_transient), int(n_keep), warm, int(chunk),
-                         int(max_period))
+                         int(max_period), str(jacobian))
     except Exception as e:  # noqa: BLE001 - a sweep cell must never raise
         return _make("failed", message=f"{type(e).__name__}: {e}")
 
@@ -135,16 +141,17 @@ def _warm_points(model, warm) -> tuple[list[np.ndarray], list[FixedPoint]]:
     return p1s, others
 
 
-def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> Classification:
+def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
+              jacobian) -> Classification:
     leaps_done = 0
     warm_p1, warm_other = _warm_points(model, warm)
     if guesses is None:
         g1 = warm_p1 + default_guesses(model, 1, n_grid=0)
     else:
         g1 = warm_p1 + [pad(model, g) for g in guesses]
-    p1 = first_p1(model, g1)
+    p1 = first_p1(model, g1, jacobian=jacobian)
     if p1 is None and guesses is None:
-        p1 = first_p1(model, grid_candidates(model, 6))
+        p1 = first_p1(model, grid_candidates(model, 6), jacobian=jacobian)
     if p1 is not None and p1.stable:
         lyap = math.log(p1.max_modulus) if p1.max_modulus > 0 else -math.inf
         return _make("stable_p1", p1=p1, period=1, lyapunov=lyap, climb_rate=p1.climb_per_leap,
@@ -152,12 +159,12 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
 
     # a neighbour's periodic attractor may be ours too
     for f in warm_other:
-        fk = fixed_point(model, pad(model, f.z), f.period, max_iter=15)
+        fk = fixed_point(model, pad(model, f.z), f.period, max_iter=15, jacobian=jacobian)
         if fk.ok and fk.stable and fk.period > 1:
             return _periodic(model, p1, fk)
 
     # a period doubling of the period-1 point (forward iteration leaves it slowly)
-    f2 = p2_near(model, p1, CLASSIFY_P2_OFFSETS, max_iter=15)
+    f2 = p2_near(model, p1, CLASSIFY_P2_OFFSETS, max_iter=15, jacobian=jacobian)
     if f2 is not None:
         return _periodic(model, p1, f2, leaps_done)
 
@@ -196,7 +203,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
         k = detect_period(pts, tol=1e-4, max_period=max_period)
         if k and k not in tried:
             tried.add(k)
-            res = _stable_attractor(model, p1, pts[-1], k, leaps_done)
+            res = _stable_attractor(model, p1, pts[-1], k, leaps_done, jacobian)
             if res is not None:
                 return res
     # slow convergence (a multiplier near the unit circle, e.g. just past a period doubling):
@@ -204,7 +211,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
     cands = [detect_period(pts, tol=1e-2, max_period=max_period), 2, 1, 4]
     for k in dict.fromkeys(c for c in cands if c and c not in tried):
         tried.add(k)
-        res = _stable_attractor(model, p1, pts[-1], k, leaps_done)
+        res = _stable_attractor(model, p1, pts[-1], k, leaps_done, jacobian)
         if res is not None:
             return res
     k = detect_period(pts[-n_keep:], tol=PERIOD_TOL, max_period=max_period)
@@ -214,10 +221,10 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
         climb = float(np.mean(it["climb"][: int(it["n_ok"])]))
         regime = "stable_p1" if k == 1 else (
             "unstable_p1_stable_p2" if k == 2 and p1 is not None else "stable_pk")
-        lyap = lyapunov_along(model, kept[-min(len(kept), 100):])
+        lyap = lyapunov_along(model, kept[-min(len(kept), 100):], jacobian=jacobian)
         return _make(regime, p1=p1, period=k, lyapunov=lyap, climb_rate=climb,
                      n_leaps=leaps_done, message="period detected by iteration only")
-    lyap = lyapunov_along(model, kept)
+    lyap = lyapunov_along(model, kept, jacobian=jacobian)
     it = leaps(model, kept[-1], min(n_keep, 50))
     climb = float(np.mean(it["climb"][: int(it["n_ok"])])) if int(it["n_ok"]) else math.nan
     if not math.isfinite(lyap):
@@ -227,9 +234,10 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
                  flags=_orbit_flags(model, kept[-20:]))
 
 
-def _stable_attractor(model, p1, z, k: int, leaps_done: int) -> Classification | None:
+def _stable_attractor(model, p1, z, k: int, leaps_done: int,
+                      jacobian: str) -> Classification | None:
     """Newton for a period-k point from z on the attractor; the classification if it is stable."""
-    fk = fixed_point(model, z, k, max_iter=20)
+    fk = fixed_point(model, z, k, max_iter=20, jacobian=jacobian)
     if not (fk.ok and fk.stable):
         return None
     if fk.period == 1:
@@ -249,20 +257,20 @@ def _periodic(model, p1, fk: FixedPoint, leaps_done: int = 0) -> Classification:
                  n_leaps=leaps_done)
 
 
-def cell_regime(model, warm: Iterable = (), attractor: bool = True
+def cell_regime(model, warm: Iterable = (), attractor: bool = True, *, jacobian: str = "exact"
                 ) -> tuple[str, FixedPoint | None, FixedPoint | None]:
     """Fig. 3's verdict of one (A, omega) cell (:data:`dsac.analysis.regimes.CELL_REGIMES`):
     ``"no_fp"``, ``"stable_p1"``, ``"p2"`` (P1 unstable, a stable period-2 orbit: looked for
     along the critical eigenvector of a doubling, then, with ``attractor``, by :func:`classify`
     from the P1) or ``"unstable"`` (P1 unstable, no stable P2). Returns (regime, P1, P2)."""
-    p1 = find_p1(model, warm)
+    p1 = find_p1(model, warm, jacobian=jacobian)
     if p1 is None:
         return "no_fp", None, None
     if p1.stable:
         return "stable_p1", p1, None
-    p2 = p2_near(model, p1)
+    p2 = p2_near(model, p1, jacobian=jacobian)
     if p2 is None and attractor:
-        cl = classify(model, n_transient=200, n_keep=100, warm=p1)
+        cl = classify(model, n_transient=200, n_keep=100, warm=p1, jacobian=jacobian)
         if cl.attractor is not None and cl.attractor.period == 2 and cl.attractor.stable:
             p2 = cl.attractor
     return ("p2" if p2 is not None else "unstable"), p1, p2

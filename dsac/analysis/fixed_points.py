@@ -2,8 +2,9 @@
 where to start looking for them.
 
 * :func:`fixed_point` -- damped Newton-Raphson on ``F(z) = z - P^k(z)`` (docs/MODEL.md §8) with
-  a backtracking line search; the Jacobian by central (default) or forward (the paper's)
-  differences. Physical failures (a leap that ends ``no_wall``, ``fall``, ...) never raise:
+  a backtracking line search, in one numba call (:meth:`dsac.Model.newton`); the Jacobian
+  exact (default: the product of the exact one-leap Jacobians) or by forward (the paper's) or
+  central differences. Physical failures (a leap that ends ``no_wall``, ``fall``, ...) never raise:
   they come back as a :class:`FixedPoint` with a ``status``.
 * :func:`find_fixed_points` -- many starts, deduplicated, each orbit with its *minimal* period.
 * starts: :func:`default_guesses`, :func:`grid_candidates`, :func:`attractor_start`,
@@ -25,7 +26,6 @@ from typing import Any
 
 import numpy as np
 
-from .jacobians import jacobian as _jacobian
 from .jacobians import least_stable_direction
 from .maps import canon, diff, iterate_map, norm, pad, power_map, status_name
 
@@ -111,64 +111,15 @@ def _divisors(k: int) -> list[int]:
     return [d for d in range(1, k + 1) if k % d == 0]
 
 
-def _newton(model, z, k, jac_method, step, tol, max_iter):
-    """Damped Newton on z - P^k(z). Returns (z, residual, iterations, status, leap status)."""
-    dim = model.state_dim
-    z = canon(z)
-    pz, _c, st = power_map(model, z, k)
-    if st != 0:
-        return z, math.nan, 0, "leap_failed", status_name(st)
-    f = diff(z, pz)
-    r = norm(f)
-    it = 0
-    stall = 0
-    while it < max_iter:
-        if r <= tol:
-            return z, r, it, "ok", "ok"
-        it += 1
-        jac = _jacobian(model, z, k, jac_method, step)
-        if not np.all(np.isfinite(jac)):
-            return z, r, it, "leap_failed", "ok"
-        a = np.eye(dim) - jac
-        try:
-            if np.linalg.cond(a) > 1e14:
-                return z, r, it, "singular", "ok"
-            dz = np.linalg.solve(a, -f)
-        except np.linalg.LinAlgError:
-            return z, r, it, "singular", "ok"
-        # keep steps moderate: the map is strongly nonlinear far from a fixed point
-        big = norm(dz)
-        if big > 0.5:
-            dz *= 0.5 / big
-        alpha = 1.0
-        accepted = False
-        for _ in range(12):
-            zt = canon(z + alpha * dz)
-            pt, _c, st = power_map(model, zt, k)
-            if st == 0:
-                ft = diff(zt, pt)
-                rt = norm(ft)
-                if rt < (1.0 - 1e-4 * alpha) * r or rt <= tol:
-                    accepted = True
-                    break
-            alpha *= 0.5
-        if not accepted:
-            # at the noise floor of the map Newton cannot decrease r further: accept if tiny
-            if r <= max(1e3 * tol, 1e-9):
-                return z, r, it, "ok", "ok"
-            return z, r, it, "no_convergence", "ok"
-        step_size = norm(zt - z)
-        z, f, r = zt, ft, rt
-        if step_size < 1e-14:
-            stall += 1
-            if stall >= 2:
-                break
-    if r <= tol or r <= max(1e3 * tol, 1e-9):
-        return z, r, it, "ok", "ok"
-    return z, r, it, "no_convergence", "ok"
+def _newton(model, z, k, jacobian, step, tol, max_iter):
+    """Newton on z - P^k(z) in one numba call (:meth:`dsac.Model.newton`): the damped step, the
+    backtracking line search, the singular, stall and noise-floor tests of docs/MODEL.md §8.
+    Returns (z, residual, iterations, status, leap status, Jacobian of P^k at z)."""
+    r = model.newton(canon(z), k, jacobian, step, tol, max_iter)
+    return r.z, r.residual, r.iterations, r.status, r.leap_status, r.jacobian
 
 
-def fixed_point(model, guess, period: int = 1, *, jacobian: str = "central", step: float = 1e-6,
+def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step: float = 1e-6,
                 tol: float = 1e-11, max_iter: int = 40) -> FixedPoint:
     """A fixed point of ``P^period`` near ``guess`` (damped Newton-Raphson, docs/MODEL.md §8).
 
@@ -176,6 +127,10 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "central", ste
     a 2-element guess gets tau = 0). The result carries the *minimal* period: a period-1 point
     found while solving for period 2 is reported with ``period = 1``. Never raises on a physical
     failure; ``status`` tells.
+
+    ``jacobian``: "exact" (the product of the exact one-leap Jacobians along the orbit, the
+    default), "forward" (differences with ``step``: the paper's method) or "central"; the
+    multipliers are the eigenvalues of that Jacobian of ``P^period`` at the point.
     """
     k = int(period)
     if k < 1:
@@ -185,7 +140,7 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "central", ste
     if g.size not in (2, dim):
         raise ValueError(f"guess has {g.size} components; the map of release "
                          f"{model.reading.release!r} has {dim}")
-    z, r, it, status, lst = _newton(model, pad(model, g), k, jacobian, step, tol, max_iter)
+    z, r, it, status, lst, jac = _newton(model, pad(model, g), k, jacobian, step, tol, max_iter)
     if status != "ok":
         return failed_fixed_point(z, k, status, it, r, lst)
     # minimal period: the smallest divisor d of k with P^d(z) = z
@@ -198,12 +153,13 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "central", ste
             d = dd
             break
     if d < k:  # polish as a fixed point of the lower power
-        z2, r2, it2, status2, _l = _newton(model, z, d, jacobian, step, tol, max_iter)
+        z2, r2, it2, status2, _l, jac2 = _newton(model, z, d, jacobian, step, tol, max_iter)
         if status2 == "ok":
-            z, r = z2, r2
+            z, r, jac = z2, r2, jac2
+        else:
+            jac = model.map_jacobian(z, d, jacobian, step)[1]
         it += it2
         states, climbs, st, n_ok = iterate_map(model, z, d)
-    jac = _jacobian(model, z, d, jacobian, step)
     if not np.all(np.isfinite(jac)):
         return failed_fixed_point(z, d, "leap_failed", it, r)
     mult = np.linalg.eigvals(jac).astype(complex)
@@ -223,7 +179,7 @@ def _same_orbit(a: FixedPoint, b: FixedPoint) -> bool:
 
 
 def find_fixed_points(model, period: int = 1, guesses: Iterable | None = None, *,
-                      jacobian: str = "central", step: float = 1e-6, tol: float = 1e-11,
+                      jacobian: str = "exact", step: float = 1e-6, tol: float = 1e-11,
                       max_iter: int = 40, stop_at_stable: bool = False) -> list[FixedPoint]:
     """All distinct fixed points of ``P^period`` reached from ``guesses``.
 
@@ -232,7 +188,7 @@ def find_fixed_points(model, period: int = 1, guesses: Iterable | None = None, *
     ``stop_at_stable`` ends the search at the first stable orbit of the requested period.
     """
     if guesses is None:
-        guesses = default_guesses(model, period)
+        guesses = default_guesses(model, period, jacobian=jacobian)
     found: list[FixedPoint] = []
     for g in guesses:
         g = np.asarray(g, dtype=float)
@@ -272,16 +228,18 @@ def grid_candidates(model, n_best: int, theta: Sequence[float] = GRID_THETA,
     return [c[1] for c in cand[:n_best]]
 
 
-def first_p1(model, guesses: Iterable, max_iter: int = 25) -> FixedPoint | None:
+def first_p1(model, guesses: Iterable, max_iter: int = 25, *,
+             jacobian: str = "exact") -> FixedPoint | None:
     """The period-1 point Newton reaches from the first guess that converges, or None."""
     for g in guesses:
-        fp = fixed_point(model, pad(model, g), 1, max_iter=max_iter)
+        fp = fixed_point(model, pad(model, g), 1, max_iter=max_iter, jacobian=jacobian)
         if fp.ok and fp.period == 1:
             return fp
     return None
 
 
-def default_guesses(model, period: int = 1, n_grid: int = 8) -> list[np.ndarray]:
+def default_guesses(model, period: int = 1, n_grid: int = 8, *,
+                    jacobian: str = "exact") -> list[np.ndarray]:
     """Starting guesses for :func:`fixed_point`.
 
     Period 1: the Table I gait, then a few points of the Poincaré plane nearby, then the
@@ -297,7 +255,7 @@ def default_guesses(model, period: int = 1, n_grid: int = 8) -> list[np.ndarray]
         return g1 + (grid_candidates(model, n_grid) if n_grid > 0 else [])
     k = int(period)
     out: list[np.ndarray] = []
-    p1 = first_p1(model, g1, max_iter=20)
+    p1 = first_p1(model, g1, max_iter=20, jacobian=jacobian)
     starts: list[np.ndarray] = []
     if p1 is not None:
         vmax = least_stable_direction(p1.jacobian)
@@ -322,7 +280,8 @@ def nudge(fp: FixedPoint, eps: float = 1e-4) -> np.ndarray:
     return canon(fp.z + eps * least_stable_direction(fp.jacobian))
 
 
-def attractor_start(model, z0=None, guesses=None, max_iter: int = 25):
+def attractor_start(model, z0=None, guesses=None, max_iter: int = 25, *,
+                    jacobian: str = "exact"):
     """A point to start forward iteration from: ``z0`` if given; else the period-1 point found
     from ``guesses`` (default: :func:`default_guesses` without the grid scan), nudged 1e-4 off
     it along its least stable direction when it is unstable; else the first guess whose leap
@@ -331,7 +290,7 @@ def attractor_start(model, z0=None, guesses=None, max_iter: int = 25):
     if z0 is not None:
         return pad(model, z0), None
     g1 = [pad(model, g) for g in (guesses if guesses is not None else default_guesses(model, 1, 0))]
-    p1 = first_p1(model, g1, max_iter)
+    p1 = first_p1(model, g1, max_iter, jacobian=jacobian)
     if p1 is not None:
         return nudge(p1), p1
     for g in g1:
@@ -349,7 +308,7 @@ def _rank(fp: FixedPoint) -> tuple:
 
 
 def find_p1(model, warm: Iterable = (), wide: bool = False,
-            max_iter: int = 15) -> FixedPoint | None:
+            max_iter: int = 15, *, jacobian: str = "exact") -> FixedPoint | None:
     """The preferred period-1 point (stable and climbing first) reached from ``warm`` guesses,
     then the default guesses, then (``wide``) a 25 x 25 grid over [-1.5, 1.5]^2. None if none."""
     found: list[FixedPoint] = []
@@ -360,7 +319,7 @@ def find_p1(model, warm: Iterable = (), wide: bool = False,
             if any(np.max(np.abs(diff(g[: f.z.size], f.z[: g.size])[:2])) < 1e-6
                    for f in found):
                 continue
-            fp = fixed_point(model, pad(model, g), 1, max_iter=max_iter)
+            fp = fixed_point(model, pad(model, g), 1, max_iter=max_iter, jacobian=jacobian)
             if fp.ok and fp.period == 1 and not any(
                     np.max(np.abs(diff(fp.z, f.z))) < 1e-6 for f in found):
                 found.append(fp)
@@ -379,7 +338,7 @@ def find_p1(model, warm: Iterable = (), wide: bool = False,
 
 
 def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
-            max_iter: int = 12) -> FixedPoint | None:
+            max_iter: int = 12, *, jacobian: str = "exact") -> FixedPoint | None:
     """A stable period-2 orbit born at a period doubling of ``p1`` (real multiplier < -1):
     Newton on P^2 from ``p1`` moved by each of ``offsets`` along the critical eigenvector
     (forward iteration leaves a weakly unstable point only slowly); None if none."""
@@ -390,7 +349,7 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
         return None
     vec = least_stable_direction(p1.jacobian, lam)
     for c in offsets:
-        f2 = fixed_point(model, p1.z + c * vec, 2, max_iter=max_iter)
+        f2 = fixed_point(model, p1.z + c * vec, 2, max_iter=max_iter, jacobian=jacobian)
         if f2.ok and f2.period == 2 and f2.stable:
             return f2
     return None

@@ -2,7 +2,8 @@
 rates (docs/MODEL.md §8, the paper's Section V).
 
 Every function here iterates with the numba loop behind :meth:`dsac.Model.iterate` (no Python
-per leap) except the Lyapunov estimate, which needs the one-leap Jacobian along the orbit.
+per leap); the Lyapunov estimate runs in one numba call too (:meth:`dsac.Model.lyapunov`), with
+the exact one-leap Jacobians (default) or forward / central differences.
 """
 
 from __future__ import annotations
@@ -14,19 +15,20 @@ import numpy as np
 
 from ..params import Physical
 from .fixed_points import attractor_start
-from .jacobians import leap_jacobian
-from .maps import final_status, leaps, states
+from .maps import final_status, leaps, pad
 
 #: a forward orbit is "periodic" when it repeats to this (max norm) on its last points
 PERIOD_TOL = 1e-6
 
 
-def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500) -> dict[str, Any]:
+def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500, *,
+          jacobian: str = "exact") -> dict[str, Any]:
     """Forward iteration for bifurcation diagrams (the paper's Figs. 4 and 8).
 
     ``n_transient`` maps are dropped, the next ``n_maps`` kept. ``z0=None`` starts at the stable
     period-1 point if one is found (nudged off it along the unstable direction if it is
-    unstable), else at the first default guess with a valid leap.
+    unstable), else at the first default guess with a valid leap (``jacobian``: Newton's, see
+    :func:`dsac.analysis.fixed_points.fixed_point`).
     Returns ``theta, theta_dot, tau, climb`` (kept maps, the map's flipped frame; fewer when the
     orbit ends), ``status`` (final leap status), ``n_ok`` (ok leaps in all) and ``z0``.
     """
@@ -34,7 +36,7 @@ def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500) -> dict[st
     n_transient = int(n_transient)
     if n_maps < 1 or n_transient < 0:
         raise ValueError(f"n_maps = {n_maps} must be >= 1 and n_transient = {n_transient} >= 0")
-    z, _p1 = attractor_start(model, z0)
+    z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     it = leaps(model, z, n_transient + n_maps)
     n_ok = int(it["n_ok"])
     lo, hi = min(n_transient, n_ok), n_ok
@@ -71,40 +73,26 @@ def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
     return 0
 
 
-def lyapunov_along(model, pts: np.ndarray, step: float = 1e-7) -> float:
-    """Largest Lyapunov exponent from one-leap forward-difference Jacobians along ``pts``
-    (consecutive map points), with QR renormalisation of a single tangent vector."""
-    dim = pts.shape[1]
-    v = np.ones(dim) / math.sqrt(dim)
-    total = 0.0
-    n = 0
-    for i in range(len(pts) - 1):
-        jac = leap_jacobian(model, pts[i], pts[i + 1], step)
-        if jac is None:
-            return math.nan
-        v = jac @ v
-        g = float(np.linalg.norm(v))
-        if not (g > 0 and math.isfinite(g)):
-            return math.nan
-        total += math.log(g)
-        v /= g
-        n += 1
-    return total / n if n else math.nan
+def lyapunov_along(model, pts: np.ndarray, step: float = 1e-7, *,
+                   jacobian: str = "exact") -> float:
+    """Largest Lyapunov exponent from the one-leap Jacobians along ``pts`` (consecutive map
+    points), one tangent vector renormalised every leap (:meth:`dsac.Model.lyapunov_along`).
+    ``jacobian`` "exact", or "forward" / "central" differences with ``step`` (forward: against
+    the known next point, backward where the forward leap fails)."""
+    return model.lyapunov_along(np.asarray(pts, dtype=float), jacobian, step)
 
 
-def lyapunov(model, z0, n: int = 500, n_transient: int = 200) -> float:
+def lyapunov(model, z0, n: int = 500, n_transient: int = 200, *, jacobian: str = "exact",
+             step: float = 1e-7) -> float:
     """Largest Lyapunov exponent of the map (per leap) on the orbit from ``z0``.
 
     ``n_transient`` leaps are dropped, then the tangent vector is pushed through ``n`` one-leap
-    Jacobians (forward differences), renormalised each leap. At a stable fixed point this tends
-    to log of the largest multiplier modulus; ~0 on a quasi-periodic orbit; > 0 on a chaotic one.
+    Jacobians (exact by default; ``jacobian="forward"``: forward differences with ``step``, the
+    paper's), renormalised each leap, in one numba call. At a stable fixed point this tends to
+    log of the largest multiplier modulus; ~0 on a quasi-periodic orbit; > 0 on a chaotic one.
     NaN when the orbit ends before ``n`` leaps.
     """
-    it = leaps(model, z0, int(n_transient) + int(n) + 1)
-    n_ok = int(it["n_ok"])
-    if n_ok < int(n_transient) + int(n) + 1:
-        return math.nan
-    return lyapunov_along(model, states(model, it, int(n_transient), n_ok))
+    return model.lyapunov(pad(model, z0), int(n), int(n_transient), jacobian, step)
 
 
 def _per_second(model, climb: float, leap_tau: float) -> tuple[float, str]:
@@ -116,14 +104,15 @@ def _per_second(model, climb: float, leap_tau: float) -> tuple[float, str]:
     return climb * d_wall * omega / leap_tau, source
 
 
-def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200) -> dict[str, Any]:
+def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
+               jacobian: str = "exact") -> dict[str, Any]:
     """Mean climb over ``n`` leaps after ``n_transient`` (the paper's Fig. 7, N ~ 50).
 
     ``per_leap`` in d_wall; ``per_second`` in m/s, converted with the model's physical set when
     it has one, else with footnote 1's d_wall = 0.045 m and the omega implied by gamma with
     footnote 1's g (``units`` says which); ``leap_time`` mean duration of a leap in tau units.
     """
-    z, _p1 = attractor_start(model, z0)
+    z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     it = leaps(model, z, int(n_transient) + int(n))
     n_ok = int(it["n_ok"])
     lo = int(n_transient)

@@ -91,7 +91,7 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
 def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
                    samples_per_drive_period: int = 64, nperseg: int | None = None,
                    n_peaks: int = 5, rel_height: float = 1e-3,
-                   frame: str = "flipped") -> dict[str, Any]:
+                   frame: str = "flipped", *, jacobian: str = "exact") -> dict[str, Any]:
     """PSD of the leg angle theta(t) on the attractor (docs/MODEL.md §8).
 
     ``frame="flipped"`` (default) analyses theta in the flipped frame of docs/MODEL.md §5, the
@@ -116,7 +116,7 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
         raise ValueError(f"frame = {frame!r}: choose 'flipped' or 'real'")
     if int(n_leaps) < 2:
         raise ValueError(f"n_leaps = {n_leaps} must be >= 2")
-    z, _p1 = attractor_start(model, z0)
+    z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     status = "ok"
     if int(n_transient) > 0:
         states, _c, st, n_ok = iterate_map(model, z, int(n_transient))

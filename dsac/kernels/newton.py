@@ -32,13 +32,12 @@ import math
 import numpy as np
 from numba import njit
 
-from ..params import Q_REL
+from ..params import JACOBIANS, Q_REL
 from .equations import OK, TWO_PI
 from .leap import _leap
 
-#: Jacobian methods, by code
-JACOBIANS = ("exact", "forward", "central")
-J_EXACT, J_FORWARD, J_CENTRAL = 0, 1, 2
+# Jacobian methods by code: their index in dsac.params.JACOBIANS
+J_EXACT, J_FORWARD, J_CENTRAL = (JACOBIANS.index(m) for m in ("exact", "forward", "central"))
 #: Newton outcomes, by code (the analysis layer's FIXED_POINT_STATUSES)
 NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
 N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR = 0, 1, 2, 3
