@@ -46,13 +46,16 @@ class LeapResult:
     friction_demand: float
     status: str
     flags: list[str]
+    #: d(theta, theta'[, tau]) after / before, ``state_dim`` x ``state_dim``, when the leap was
+    #: asked for it (``Model.leap(..., jacobian=True)``); NaN when the leap's state is undefined.
+    jacobian: np.ndarray | None = field(default=None, compare=False)
 
     @property
     def ok(self) -> bool:
         return self.status == "ok"
 
     def as_dict(self) -> dict[str, Any]:
-        return {
+        d = {
             "theta": self.theta,
             "theta_dot": self.theta_dot,
             "tau": self.tau,
@@ -64,6 +67,9 @@ class LeapResult:
             "status": self.status,
             "flags": list(self.flags),
         }
+        if self.jacobian is not None:
+            d["jacobian"] = self.jacobian.tolist()
+        return d
 
 
 @dataclass(frozen=True)
@@ -136,12 +142,27 @@ class Model:
         return d
 
     # -- one leap ------------------------------------------------------------------------
-    def leap(self, theta: float, theta_dot: float, tau: float = 0.0) -> LeapResult:
-        """One Poincaré map from a release at frame phase ``tau`` (docs/MODEL.md §6)."""
+    def leap(self, theta: float, theta_dot: float, tau: float = 0.0,
+             jacobian: bool = False) -> LeapResult:
+        """One Poincaré map from a release at frame phase ``tau`` (docs/MODEL.md §6).
+
+        ``jacobian=True``: the result also carries the map's exact Jacobian
+        (:mod:`dsac.kernels.jacobian`), ``state_dim`` x ``state_dim``: d(theta, theta')/d(theta,
+        theta') at tau = 0 for release "paper", d(theta, theta', tau)/d(theta, theta', tau) for
+        "contact". The leap itself is the same, bit for bit.
+        """
+        args = (float(theta), float(theta_dot), float(tau), self._q)
+        jac = None
+        if jacobian:
+            out, J = K.leap_jacobian_kernel(*args)  # type: ignore[attr-defined]
+            d = self.state_dim
+            jac = J[:d, :d].copy()
+        else:
+            out = K.leap_kernel(*args)  # type: ignore[attr-defined]
         (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
-         flags) = K.leap_kernel(float(theta), float(theta_dot), float(tau), self._q)  # type: ignore
+         flags) = out
         return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
-                          friction_demand, STATUSES[status], flag_names(flags))
+                          friction_demand, STATUSES[status], flag_names(flags), jac)
 
     def map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
         """P(z) as an array of the map's dimension; returns (P(z), climb, status code).
@@ -155,13 +176,16 @@ class Model:
             return np.array([th, thd]), climb, st
         return np.array([th, thd, ta]), climb, st
 
-    def leap_many(self, theta: Any, theta_dot: Any, tau: Any = 0.0) -> dict[str, np.ndarray]:
+    def leap_many(self, theta: Any, theta_dot: Any, tau: Any = 0.0,
+                  jacobian: bool = False) -> dict[str, np.ndarray]:
         """One leap from each of many states in one numba call (no Python per leap).
 
         ``theta``, ``theta_dot`` and ``tau`` are broadcast against each other (any shapes
         numpy can broadcast); the result has that shape. Keys: the first eight of
         ``K.LEAP_FIELDS`` (theta ... friction_demand), ``status`` (int codes, ``STATUSES``)
         and ``flags`` (bits, ``FLAGS``). Equal, bit for bit, to :meth:`leap` on each state.
+        ``jacobian=True`` adds ``jacobian``, the shape plus (``state_dim``, ``state_dim``): each
+        leap's exact Jacobian (:meth:`leap`).
         """
         try:
             th, thd, ta = np.broadcast_arrays(*(np.asarray(x, dtype=float)
@@ -169,12 +193,18 @@ class Model:
         except ValueError as e:
             raise ValueError(f"theta, theta_dot and tau cannot be broadcast together: {e}") from None
         shape = th.shape
-        vals, status, flags = K.leap_many_kernel(np.ascontiguousarray(th).ravel(),  # type: ignore
-                                                 np.ascontiguousarray(thd).ravel(),
-                                                 np.ascontiguousarray(ta).ravel(), self._q)
+        args = (np.ascontiguousarray(th).ravel(), np.ascontiguousarray(thd).ravel(),
+                np.ascontiguousarray(ta).ravel(), self._q)
+        if jacobian:
+            vals, status, flags, jac = K.leap_many_jacobian_kernel(*args)  # type: ignore
+        else:
+            vals, status, flags = K.leap_many_kernel(*args)  # type: ignore[attr-defined]
         out = {name: vals[:, i].reshape(shape) for i, name in enumerate(K.LEAP_FIELDS[:8])}
         out["status"] = status.reshape(shape)
         out["flags"] = flags.reshape(shape)
+        if jacobian:
+            d = self.state_dim
+            out["jacobian"] = np.ascontiguousarray(jac[:, :d, :d]).reshape(*shape, d, d)
         return out
 
     # -- the wall force --------------------------------------------------------------------
@@ -208,17 +238,27 @@ class Model:
         return float(lam), float(lt)
 
     # -- N leaps ---------------------------------------------------------------------------
-    def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100) -> dict[str, np.ndarray]:
+    def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100,
+                jacobian: bool = False) -> dict[str, np.ndarray]:
         """N leaps without Python in the loop: arrays of every leap output.
 
         Keys: ``K.LEAP_FIELDS`` plus ``status`` (int codes, ``STATUSES``), ``flags`` (bits,
         ``FLAGS``) and ``n_ok``. The state arrays hold the state *after* each leap.
+        ``jacobian=True`` adds ``jacobian`` (n x ``state_dim`` x ``state_dim``): each leap's
+        exact Jacobian (:meth:`leap`), NaN after the last ok leap; the Jacobian of P^k along the
+        orbit is ``jacobian[k - 1] @ ... @ jacobian[0]``.
         """
         if n < 1:
             raise ValueError(f"n = {n} must be >= 1")
-        vals, status, flags, n_ok = K.iterate_kernel(float(theta), float(theta_dot), float(tau),
-                                                     self._q, int(n))  # type: ignore
+        args = (float(theta), float(theta_dot), float(tau), self._q, int(n))
+        if jacobian:
+            vals, status, flags, n_ok, jac = K.iterate_jacobian_kernel(*args)  # type: ignore
+        else:
+            vals, status, flags, n_ok = K.iterate_kernel(*args)  # type: ignore[attr-defined]
         out = {name: vals[:, i] for i, name in enumerate(K.LEAP_FIELDS)}
+        if jacobian:
+            d = self.state_dim
+            out["jacobian"] = np.ascontiguousarray(jac[:, :d, :d])
         out["status"] = status
         out["flags"] = flags
         out["n_ok"] = np.int64(n_ok)

@@ -9,6 +9,8 @@ Modules, in the order one leap runs through them (:func:`dsac.kernels.leap._leap
 * :mod:`.dop853`     -- the DOP853 tableau and the unrolled step generated from it
 * :mod:`.stance`     -- stance integration, step control, release guard
 * :mod:`.leap`       -- one leap, N leaps, the trajectory sampler and the stance record
+* :mod:`.jacobian`   -- the exact Jacobian of one leap (flight, wall hit, impact, flip, the
+  stance's variational equations on the same DOP853 steps, release), N leaps and orbits with it
 
 Kernels use numba's "numpy" error model: a division by zero gives inf/nan (then status
 ``nonfinite``), never an exception inside a sweep. Every kernel takes the parameter vector
@@ -32,6 +34,12 @@ from .equations import (
     wall_force,
 )
 from .flight import flight, flight_points, flight_state
+from .jacobian import (
+    iterate_jacobian_kernel,
+    leap_jacobian,
+    leap_jacobian_kernel,
+    leap_many_jacobian_kernel,
+)
 from .leap import (
     LEAP_FIELDS,
     LEAP_KERNEL_FIELDS,
@@ -52,6 +60,7 @@ from .stance import stance
 
 __all__ = ["LEAP_FIELDS", "LEAP_KERNEL_FIELDS", "NTF", "OK", "REC_ROWS", "TRAJ_FIELDS", "Leap", "_hermite5", "_leap",
            "_rk_step", "_stage_rhs", "_stance_observe", "_table_coefficients", "build_table",
-           "flight", "flight_points", "flight_state", "iterate_kernel", "leap_kernel",
+           "flight", "flight_points", "flight_state", "iterate_jacobian_kernel", "iterate_kernel",
+           "leap_jacobian", "leap_jacobian_kernel", "leap_kernel", "leap_many_jacobian_kernel",
            "leap_many_kernel", "map_kernel", "record_forces", "sample_kernel", "stance",
            "stance_accel", "stance_force", "time_coefficients", "wall_force"]

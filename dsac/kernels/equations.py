@@ -215,6 +215,27 @@ def _stage_rhs(tau, s, c, theta_dot, q):
 
 
 @njit(cache=True, error_model="numpy")
+def _stage_coef(tau, q):
+    """(a, G1, G2) at tau: d(theta'')/d(theta', sin theta, cos theta) of :func:`_stage_rhs` (the
+    variational stages of the exact Jacobian, dsac/kernels/jacobian.py)."""
+    if q[Q_NTAB] == 0.0:
+        a, _b, g1, g2 = time_coefficients(tau, q)
+    else:
+        a, _b, g1, g2 = _table_coefficients(tau, q)
+    return a, g1, g2
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_rhs_var(tau, s, c, theta_dot, q):
+    """:func:`_stage_rhs` (the same operations, the same bits) and its (a, G1, G2)."""
+    if q[Q_NTAB] == 0.0:
+        a, b, g1, g2 = time_coefficients(tau, q)
+    else:
+        a, b, g1, g2 = _table_coefficients(tau, q)
+    return _fma(a, theta_dot, _fma(g2, c, _fma(g1, s, b))), a, g1, g2
+
+
+@njit(cache=True, error_model="numpy")
 def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     s = q[Q_S]
     L = q[Q_L]

@@ -13,7 +13,7 @@ import math
 from numba import njit
 
 from ..params import Q_ATOL, Q_HMAX, Q_REL, Q_RTOL, Q_SLIM
-from .dop853 import _rk_step
+from .dop853 import _rk_step, _rk_step_var
 from .equations import (
     F_TENSION_LANDING,
     F_TENSION_STANCE,
@@ -116,12 +116,34 @@ def stance(t0, theta, theta_dot, q, rec):
     lambda_n >= 0 it is checked by re-stepping to it: a brief tension between two samples is
     caught (flag tension_stance, or the release under "contact").
     """
+    r = _stance(t0, theta, theta_dot, q, rec, False)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7]
+
+
+@njit(cache=True, error_model="numpy")
+def _mul2(m00, m01, m10, m11, p00, p01, p10, p11):
+    """The 2x2 product M P, entries row by row."""
+    return (m00 * p00 + m01 * p10, m00 * p01 + m01 * p11,
+            m10 * p00 + m11 * p10, m10 * p01 + m11 * p11)
+
+
+@njit(cache=True, error_model="numpy")
+def _stance(t0, theta, theta_dot, q, rec, var):
+    """:func:`stance`, and with ``var`` also the derivative of its end state with respect to the
+    landing state at fixed times, Phi = d(theta, theta')(t_release) / d(theta, theta')(t0):
+    the product of the accepted steps' derivatives (:func:`_rk_step_var`, the same steps and
+    bits as :func:`_rk_step`; the step control reads the plain state's error only) and, under
+    "contact", of the last re-step to the release. Returns :func:`stance`'s eight values and
+    Phi's entries (p00, p01, p10, p11), the identity without ``var``."""
     contact = q[Q_REL] == 1.0
     nrec_max = rec.shape[0]
     y0 = theta
     y1 = theta_dot
     t = t0
     f1, lam, lt, flags, sn0, cn0 = _stance_observe(t, y0, y1, q)
+    p00, p01, p10, p11 = 1.0, 0.0, 0.0, 1.0  # Phi at t; pp.. at the previous step's start
+    pp00, pp01, pp10, pp11 = 1.0, 0.0, 0.0, 1.0
+    m00, m01, m10, m11 = 1.0, 0.0, 0.0, 1.0
     max_lam = lam
     fric = abs(lt) / abs(lam) if lam != 0.0 else math.inf
     if lam > 0.0:
@@ -135,16 +157,16 @@ def stance(t0, theta, theta_dot, q, rec):
         nrec = 1
     if contact:
         if lam >= 0.0:  # the wall pulls at once: zero-length stance
-            return OK, t, y0, y1, max_lam, fric, flags, nrec
+            return OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
         t_end = t0 + q[Q_SLIM]
     else:
         t_end = TWO_PI  # t0 is reduced into [0, 2 pi)
         if t_end - t0 > q[Q_SLIM]:
-            return FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec
+            return FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
     hmax = q[Q_HMAX]
     h = min(_initial_step(t, y0, y1, f1, q), hmax)
     if not (h > 0.0):
-        return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+        return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
     rejected = False
     # the previous sample and the start of the previous step (for the peak check)
     tp = math.nan
@@ -160,11 +182,15 @@ def stance(t0, theta, theta_dot, q, rec):
             h = t_end - t
             last = True
         if h <= 1e-14:
-            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
-        yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, err = _rk_step(t, y0, y1, f1, sn0, cn0, h, q)
+            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+        if var:
+            (yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, err, m00, m01, m10,
+             m11) = _rk_step_var(t, y0, y1, f1, sn0, cn0, h, q)
+        else:
+            yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, err = _rk_step(t, y0, y1, f1, sn0, cn0, h, q)
         if not math.isfinite(err):
             if h < 1e-12:
-                return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+                return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
             h *= _MIN_FACTOR
             rejected = True
             continue
@@ -185,7 +211,10 @@ def stance(t0, theta, theta_dot, q, rec):
                 nrec += 1
             if max_lam < 0.0:
                 max_lam = 0.0  # the release point itself
-            return OK, t + d, z0, z1, max_lam, fric, flags | zfl, nrec
+            if var:  # the located re-step again, with its derivative
+                m00, m01, m10, m11 = _rk_step_var(t, y0, y1, f1, sn0, cn0, d, q)[9:]
+                p00, p01, p10, p11 = _mul2(m00, m01, m10, m11, p00, p01, p10, p11)
+            return OK, t + d, z0, z1, max_lam, fric, flags | zfl, nrec, p00, p01, p10, p11
         # a peak of lambda_n between samples?
         if math.isfinite(tp):
             tv, gv = _parabola_peak(tp, lamp, t, lam, tn, lam_n)
@@ -213,7 +242,15 @@ def stance(t0, theta, theta_dot, q, rec):
                                                              s_lam, tv - s_t, gvv, q)
                         if max_lam < 0.0:
                             max_lam = 0.0
-                        return OK, s_t + d, z0, z1, max_lam, fric, flags | zfl, nrec
+                        if var:  # from the start of the step that holds the peak
+                            m00, m01, m10, m11 = _rk_step_var(s_t, s0, s1, sf, ss, sc, d, q)[9:]
+                            if s_t == t:
+                                p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
+                                                           p00, p01, p10, p11)
+                            else:
+                                p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
+                                                           pp00, pp01, pp10, pp11)
+                        return OK, s_t + d, z0, z1, max_lam, fric, flags | zfl, nrec, p00, p01, p10, p11
                     flags |= F_TENSION_STANCE
                 if gvv > max_lam:
                     max_lam = gvv
@@ -224,6 +261,9 @@ def stance(t0, theta, theta_dot, q, rec):
         psf = f1
         pss = sn0
         psc = cn0
+        if var:
+            pp00, pp01, pp10, pp11 = p00, p01, p10, p11
+            p00, p01, p10, p11 = _mul2(m00, m01, m10, m11, p00, p01, p10, p11)
         t = tn
         y0 = yn0
         y1 = yn1
@@ -231,7 +271,7 @@ def stance(t0, theta, theta_dot, q, rec):
         sn0 = snn
         cn0 = cnn
         if not (math.isfinite(y0) and math.isfinite(y1)):
-            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
         if lam_n > max_lam:
             max_lam = lam_n
         if lam_n > 0.0:
@@ -250,8 +290,8 @@ def stance(t0, theta, theta_dot, q, rec):
             nrec += 1
         if last:
             if contact:
-                return FALL, t, y0, y1, max_lam, fric, flags, nrec
-            return OK, t, y0, y1, max_lam, fric, flags, nrec
+                return FALL, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+            return OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
         if h == hmax and err <= _KEEP_HMAX:
             # the step factor would be >= 1: h stays at max_step. A compare the CPU predicts
             # instead of a chain of square roots the next step waits for (same h as below)
@@ -265,6 +305,6 @@ def stance(t0, theta, theta_dot, q, rec):
             factor = min(1.0, factor)
         rejected = False
         h = min(h * factor, hmax)
-    return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+    return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
 
 

@@ -1,0 +1,291 @@
+"""The exact Jacobian of one leap (docs/MODEL.md §4-§6): the derivative of the map the kernels
+compute, (theta, theta', tau) at a release -> (theta, theta', tau) at the next one.
+
+The chain, phase by phase (z = (theta, theta', tau) at release, columns in that order):
+
+* flight (closed form, §4): the release constants (H_c, C0, V0) and theta(tau) differentiated
+  with respect to z at fixed tau;
+* wall hit: the guard g(tau, z) = P_x(tau; z) + D/2 = 0 gives, by the implicit function
+  theorem, dtau_hit/dz = -(dg/dz) / (dg/dtau) with dg/dtau = P_x'(tau_hit);
+* impact (§5): theta'_+ = (H_P - m'(l'^2 + L'l'c) s phi') / I_P with H_P = H_c + (C - P) x V_C,
+  a function of z and tau_hit, differentiated in both (the time derivative times dtau_hit);
+* flip: (tau, theta, theta') -> (tau + pi, -theta, -theta'), linear;
+* stance (§3): the variational equations ride on the same DOP853 steps
+  (:func:`dsac.kernels.stance._stance` with ``var``), so Phi is the derivative of the discrete
+  stance at fixed landing and release times; the moving landing time enters through the
+  saltation term, the tangent at landing being dx_land/dz - f(x_land, tau_land) dtau_land/dz;
+* release (§6): "paper" ends at the fixed tau = 2 pi (nothing to add; the tau row of J is 0);
+  "contact" ends where lambda_n = 0, so dtau_rel/dz = -(grad lambda_n . dx)/(dlambda_n/dtau)
+  along the flow, and the state moves by f(x_rel, tau_rel) dtau_rel/dz.
+
+What is not differentiated: the step sizes that the step control picks (they depend on the
+state through the error estimate; their effect is of the order of the tolerance) and the
+re-step that locates a contact release, taken as the exact crossing of the flow.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..params import Q_A, Q_A0, Q_B0, Q_G, Q_J, Q_KB, Q_L, Q_LB, Q_MB, Q_MJ, Q_MU, Q_REL, Q_S
+from .equations import FLAGGED, NONFINITE, NOT_RUN, OK, TWO_PI, _stance_terms, stance_accel
+from .flight import flight_state, flip, impact, wall_guard
+from .leap import NLF, Leap, _no_stance, _store, release
+from .stance import _stance
+
+
+# ----------------------------------------------------------------------------- flight, impact
+@njit(cache=True, error_model="numpy")
+def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
+    """Derivatives of the flight's end with respect to the release (theta0, theta_dot0, tau0).
+
+    ``t`` is the wall hit of the flight released at tau0 (:func:`wall_guard`). Writes into
+    ``out`` (3 x 3) the rows d tau_hit, d theta_hit, d theta'_+ (after the impact, before the
+    flip), columns (theta0, theta_dot0, tau0). Returns theta'_+ (as the derivative sees it).
+    """
+    A = q[Q_A]
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    ms = q[Q_MB]
+    mb = q[Q_MB]
+    g = q[Q_G]
+    ml2 = q[Q_MU] * l * l
+    den = q[Q_J] + ml2
+    # release (docs/MODEL.md §4): J = P + L e(aL), C = J + m'l' e(beta), tip at rest
+    phi0 = A * math.sin(tau0)
+    phid0 = A * math.cos(tau0)
+    al0 = theta0 + q[Q_A0]
+    be0 = al0 + q[Q_B0] + s * phi0
+    bd0 = theta_dot0 + s * phid0
+    sl0, cl0 = math.sin(al0), math.cos(al0)
+    sb0, cb0 = math.sin(be0), math.cos(be0)
+    hc = q[Q_J] * theta_dot0 + ml2 * bd0
+    vx0 = -L * cl0 * theta_dot0 - ms * l * cb0 * bd0
+    vy0 = -L * sl0 * theta_dot0 - ms * l * sb0 * bd0
+    # at the hit
+    dt = t - tau0
+    th = theta0 + (hc * dt - ml2 * s * A * (math.sin(t) - math.sin(tau0))) / den
+    thd = (hc - ml2 * s * A * math.cos(t)) / den
+    phi = A * math.sin(t)
+    phid = A * math.cos(t)
+    al = th + q[Q_A0]
+    be = al + q[Q_B0] + s * phi
+    bd = thd + s * phid
+    sl, cl = math.sin(al), math.cos(al)
+    sb, cb = math.sin(be), math.cos(be)
+    pxd = vx0 + ms * l * cb * bd + L * cl * thd  # dg/dtau
+    vy = vy0 - g * dt
+    rx = -(ms * l * sb + L * sl)  # C - P
+    ry = ms * l * cb + L * cl
+    hp = hc + rx * vy - ry * vx0
+    c = q[Q_KB] * math.cos(phi)  # cos(b0 + s phi)
+    mLl = mb * L * l
+    ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    num = hp - mb * (l * l + L * l * c) * s * phid
+    thdp = num / ip
+    # d/dtau at fixed release
+    rx_t = -(ms * l * cb * bd + L * cl * thd)
+    ry_t = -(ms * l * sb * bd + L * sl * thd)
+    hp_t = rx_t * vy - rx * g - ry_t * vx0
+    c_t = -q[Q_KB] * math.sin(phi) * phid
+    num_t = hp_t - mb * L * l * c_t * s * phid + mb * (l * l + L * l * c) * s * phi
+    thdp_t = (num_t - thdp * 2.0 * mLl * c_t) / ip
+    for j in range(3):
+        # unit vectors of (theta0, theta_dot0, tau0)
+        e_th = 1.0 if j == 0 else 0.0
+        e_thd = 1.0 if j == 1 else 0.0
+        e_tau = 1.0 if j == 2 else 0.0
+        dbe0 = e_th + s * phid0 * e_tau
+        dbd0 = e_thd - s * phi0 * e_tau
+        dhc = q[Q_J] * e_thd + ml2 * dbd0
+        dvx0 = (L * sl0 * theta_dot0 * e_th - L * cl0 * e_thd
+                + ms * l * sb0 * bd0 * dbe0 - ms * l * cb0 * dbd0)
+        dvy0 = (-L * cl0 * theta_dot0 * e_th - L * sl0 * e_thd
+                - ms * l * cb0 * bd0 * dbe0 - ms * l * sb0 * dbd0)
+        dcx0 = -L * cl0 * e_th - ms * l * cb0 * dbe0
+        # at fixed tau: d(tau - tau0) = -e_tau
+        dth = e_th + (dhc * dt - hc * e_tau + ml2 * s * A * math.cos(tau0) * e_tau) / den
+        dpx = dcx0 + dvx0 * dt - vx0 * e_tau + (ms * l * cb + L * cl) * dth
+        dthit = -dpx / pxd
+        # impact at fixed tau, then the moving hit time
+        drx = -(ms * l * cb + L * cl) * dth
+        dry = -(ms * l * sb + L * sl) * dth
+        dvy = dvy0 + g * e_tau
+        dhp = dhc + drx * vy + rx * dvy - dry * vx0 - ry * dvx0
+        out[0, j] = dthit
+        out[1, j] = dth + thd * dthit
+        out[2, j] = dhp / ip + thdp_t * dthit
+    return thdp
+
+
+# ----------------------------------------------------------------------------- contact release
+@njit(cache=True, error_model="numpy")
+def lambda_n_gradient(tau, theta, theta_dot, q):
+    """(lambda_n, d/dtheta, d/dtheta', d/dtau at fixed state, theta'') of the stance's normal
+    force (docs/MODEL.md §3), with theta'' from the stance equation."""
+    s = q[Q_S]
+    L = q[Q_L]
+    l = q[Q_LB]
+    mb = q[Q_MB]
+    mt = q[Q_MJ] + mb
+    kb = q[Q_KB]
+    thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
+    phi = -phidd
+    # theta'' = rhs / I_P and its partial derivatives
+    c = kb * math.cos(phi)
+    c_phi = -kb * math.sin(phi)
+    mLl = mb * L * l
+    ip = mt * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    c_t = c_phi * phid
+    cphi_t = -c * phid
+    rhs_t = (-2.0 * mLl * theta_dot * (cphi_t * phid + c_phi * phidd)
+             - mLl * s * (cphi_t * phid * phid + 2.0 * c_phi * phid * phidd)
+             - mb * L * l * c_t * s * phidd + mb * (l * l + L * l * c) * s * phid
+             + q[Q_G] * mb * l * cB * s * phid)
+    T_t = (rhs_t - thdd * 2.0 * mLl * c_t) / ip
+    T_th = q[Q_G] * (mt * L * cL + mb * l * cB) / ip
+    T_thd = -2.0 * mLl * c_phi * phid / ip
+    # lambda_n = Lambda(tau, theta, theta', T) at T = theta''
+    bd = theta_dot + s * phid
+    bdd = thdd + s * phidd
+    lam = mt * L * (-cL * thdd + sL * theta_dot * theta_dot) + mb * l * (-cB * bdd + sB * bd * bd)
+    lam_T = -mt * L * cL - mb * l * cB
+    lam_th = mt * L * (sL * thdd + cL * theta_dot * theta_dot) + mb * l * (sB * bdd + cB * bd * bd)
+    lam_thd = 2.0 * mt * L * sL * theta_dot + 2.0 * mb * l * sB * bd
+    lam_tau = mb * l * s * (sB * phid * bdd + cB * phid + cB * phid * bd * bd + 2.0 * sB * bd * phidd)
+    return (lam, lam_th + lam_T * T_th, lam_thd + lam_T * T_thd, lam_tau + lam_T * T_t, thdd)
+
+
+# ----------------------------------------------------------------------------- one leap
+@njit(cache=True, error_model="numpy")
+def _leap_jacobian(theta, theta_dot, tau, q, J):
+    """:func:`dsac.kernels.leap._leap` (the same :data:`Leap`, bit for bit) and its Jacobian
+    written into ``J`` (3 x 3): rows (theta1, theta_dot1, tau1), columns (theta, theta_dot, tau).
+    Release "paper": the tau row is 0. A leap whose state is undefined: J all NaN."""
+    J[:, :] = math.nan
+    if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
+        return _no_stance(NONFINITE, math.nan, 0)
+    tau0 = tau % TWO_PI
+    flow = flight_state(tau0, theta, theta_dot, q)
+    st, t_hit, th_hit, cx, cy, px, py, flags = wall_guard(tau0, theta, theta_dot, flow, q)
+    tf = t_hit - tau0
+    if st != OK:
+        return _no_stance(st, tf, flags)
+    thd_plus = impact(t_hit, tau0, flow, cx, cy, px, py, q)
+    t_land, th_l, thd_l = flip(t_hit, th_hit, thd_plus)
+    (st, t_rel, th_end, thd_end, max_lam, fric, sflags, nrec, p00, p01, p10,
+     p11) = _stance(t_land, th_l, thd_l, q, np.empty((1, 4)), True)
+    flags |= sflags
+    st, th1, thd1, tau1 = release(st, t_rel, th_end, thd_end, flags, q)
+    r = Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=py, flight_time=tf,
+             stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
+             status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
+             n_rec=nrec)
+    if st != OK and st != FLAGGED:
+        return r
+    F = np.empty((3, 3))
+    flight_jacobian(tau0, theta, theta_dot, t_hit, q, F)
+    # flip, then the tangent at landing corrected for the moving landing time
+    f_l = stance_accel(t_land, th_l, thd_l, q)
+    contact = q[Q_REL] == 1.0
+    for j in range(3):
+        dtl = F[0, j]
+        dth = -F[1, j]
+        dthd = -F[2, j]
+        if contact and t_rel == t_land:  # released at landing (lambda_n >= 0 there)
+            J[0, j] = dth
+            J[1, j] = dthd
+            J[2, j] = dtl
+            continue
+        x0 = dth - thd_l * dtl
+        x1 = dthd - f_l * dtl
+        y0 = p00 * x0 + p01 * x1
+        y1 = p10 * x0 + p11 * x1
+        if contact:
+            _lam, l_th, l_thd, l_tau, f_r = lambda_n_gradient(t_rel, th_end, thd_end, q)
+            rate = l_tau + l_th * thd_end + l_thd * f_r
+            dtr = -(l_th * y0 + l_thd * y1) / rate
+            J[0, j] = y0 + thd_end * dtr
+            J[1, j] = y1 + f_r * dtr
+            J[2, j] = dtr
+        else:
+            J[0, j] = y0
+            J[1, j] = y1
+            J[2, j] = 0.0
+    return r
+
+
+@njit(cache=True, error_model="numpy")
+def leap_jacobian(theta, theta_dot, tau, q):
+    """One leap and its exact Jacobian: (the :data:`Leap` that ``_leap`` returns, J (3 x 3)).
+
+    J = d(theta1, theta_dot1, tau1)/d(theta, theta_dot, tau). Release "paper": tau1 = 0 is
+    fixed, J's last row is 0 and the 2-D map's Jacobian is J[:2, :2]; "contact": the 3-D map's.
+    J is all NaN when the leap's state is undefined (a status other than ok / flagged)."""
+    J = np.empty((3, 3))
+    r = _leap_jacobian(theta, theta_dot, tau, q, J)
+    return r, J
+
+
+@njit(cache=True, error_model="numpy")
+def leap_jacobian_kernel(theta, theta_dot, tau, q):
+    """:func:`leap_jacobian` for a caller in Python: (the LEAP_KERNEL_FIELDS as a plain tuple,
+    J) (as :func:`dsac.kernels.leap.leap_kernel`)."""
+    r, J = leap_jacobian(theta, theta_dot, tau, q)
+    return (r.theta, r.theta_dot, r.tau, r.climb, r.flight_time, r.stance_time, r.max_lambda_n,
+            r.friction_demand, r.status, r.flags), J
+
+
+@njit(cache=True, error_model="numpy")
+def leap_many_jacobian_kernel(theta, theta_dot, tau, q):
+    """:func:`dsac.kernels.leap.leap_many_kernel` with each leap's Jacobian: (vals, status,
+    flags, jac (N x 3 x 3))."""
+    n = theta.shape[0]
+    vals = np.empty((n, 8))
+    status = np.empty(n, dtype=np.int8)
+    flags = np.empty(n, dtype=np.int8)
+    jac = np.empty((n, 3, 3))
+    for i in range(n):
+        r = _leap_jacobian(theta[i], theta_dot[i], tau[i], q, jac[i])
+        _store(vals, i, r)
+        status[i] = r.status
+        flags[i] = r.flags
+    return vals, status, flags, jac
+
+
+@njit(cache=True, error_model="numpy")
+def iterate_jacobian_kernel(theta, theta_dot, tau, q, n):
+    """:func:`dsac.kernels.leap.iterate_kernel` with each leap's Jacobian: (vals, status, flags,
+    n_ok, jac (n x 3 x 3), NaN after the last ok leap). The Jacobian of P^k along the orbit is
+    jac[k-1] ... jac[0]."""
+    vals = np.full((n, NLF), np.nan)
+    status = np.full(n, NOT_RUN, dtype=np.int8)
+    flags = np.zeros(n, dtype=np.int8)
+    jac = np.full((n, 3, 3), np.nan)
+    th = theta
+    thd = theta_dot
+    tau0 = tau % TWO_PI
+    ta = tau0
+    t_real = 0.0
+    n_ok = 0
+    for i in range(n):
+        r = _leap_jacobian(th, thd, ta, q, jac[i])
+        status[i] = r.status
+        flags[i] = r.flags
+        vals[i, 4] = r.flight_time
+        if r.status != OK:
+            jac[i, :, :] = math.nan
+            break
+        t_real += r.flight_time + r.stance_time
+        _store(vals, i, r)
+        vals[i, 8] = t_real
+        vals[i, 9] = (tau0 + t_real) % TWO_PI
+        th = r.theta
+        thd = r.theta_dot
+        ta = r.tau
+        n_ok += 1
+    return vals, status, flags, n_ok, jac
