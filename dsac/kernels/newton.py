@@ -14,9 +14,9 @@ call (docs/MODEL.md §8).
   the product of one-leap Jacobians along an orbit, one tangent vector renormalised every leap
   (for the largest exponent alone this is QR re-orthonormalisation with one column).
 
-The Jacobian is chosen by a method code (:data:`JACOBIANS`): ``exact`` -- the product of the
-exact one-leap Jacobians (:func:`leap_jacobian`) along the k leaps; ``forward`` -- forward
-differences of ``P^k`` with step ``step`` (the paper's method); ``central`` -- central
+The Jacobian is chosen by a method code (the index in :data:`dsac.params.JACOBIANS`): ``exact``
+-- the product of the exact one-leap Jacobians (:func:`dsac.kernels.jacobian.leap_jacobian`)
+along the k leaps; ``forward`` -- forward differences of ``P^k`` with step ``step`` (the paper's method); ``central`` -- central
 differences, a perturbed leap that fails falling back to the one-sided difference on the other
 side. The finite differences are those of ``dsac.analysis.jacobians`` operation for operation.
 
@@ -34,6 +34,7 @@ from numba import njit
 
 from ..params import JACOBIANS, Q_REL
 from .equations import OK, TWO_PI
+from .jacobian import _leap_jacobian
 from .leap import _leap
 
 # Jacobian methods by code: their index in dsac.params.JACOBIANS
@@ -43,8 +44,6 @@ NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
 N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR = 0, 1, 2, 3
 #: I - J is singular for Newton above this 2-norm condition number
 SINGULAR_COND = 1e14
-#: relative step of the stand-in one-leap Jacobian (central differences of the leap)
-_FD_LEAP_STEP = 1e-6
 
 
 @njit(cache=True, error_model="numpy")
@@ -57,44 +56,6 @@ def map_dim(q):
 def _wrap(d):
     """A phase difference wrapped into [-pi, pi)."""
     return (d + math.pi) % TWO_PI - math.pi
-
-
-# ----------------------------------------------------------------------------- one leap's Jacobian
-@njit(cache=True, error_model="numpy")
-def leap_jacobian(theta, theta_dot, tau, q):
-    """One leap and its 3 x 3 Jacobian w.r.t. (theta, theta', tau): (Leap, J); NaNs on a failed
-    leap. Stand-in by central differences of the leap (step 1e-6) until the exact Jacobian of
-    dsac.kernels.jacobian lands; under release "paper" the tau row and column are 0."""
-    rec = np.empty((1, 4))
-    r = _leap(theta, theta_dot, tau, q, rec)
-    jac = np.zeros((3, 3))
-    if r.status != OK:
-        jac[:, :] = math.nan
-        return r, jac
-    n = map_dim(q)
-    h = _FD_LEAP_STEP
-    for j in range(n):
-        xp0, xp1, xp2 = theta, theta_dot, tau
-        xm0, xm1, xm2 = theta, theta_dot, tau
-        if j == 0:
-            xp0 += h
-            xm0 -= h
-        elif j == 1:
-            xp1 += h
-            xm1 -= h
-        else:
-            xp2 += h
-            xm2 -= h
-        rp = _leap(xp0, xp1, xp2, q, rec)
-        rm = _leap(xm0, xm1, xm2, q, rec)
-        if rp.status != OK or rm.status != OK:
-            jac[:, :] = math.nan
-            return r, jac
-        jac[0, j] = (rp.theta - rm.theta) / (2.0 * h)
-        jac[1, j] = (rp.theta_dot - rm.theta_dot) / (2.0 * h)
-        if n == 3:
-            jac[2, j] = _wrap(rp.tau - rm.tau) / (2.0 * h)
-    return r, jac
 
 
 # ----------------------------------------------------------------------------- P^k
@@ -152,11 +113,12 @@ def _exact_jacobian(z, k, dim, q, jac):
     thd = z[1]
     ta = z[2] % TWO_PI if dim == 3 else 0.0
     tmp = np.empty((dim, dim))
+    jl = np.empty((3, 3))
     for i in range(dim):
         for j in range(dim):
             jac[i, j] = 1.0 if i == j else 0.0
     for _ in range(k):
-        r, jl = leap_jacobian(th, thd, ta, q)
+        r = _leap_jacobian(th, thd, ta, q, jl)
         if r.status != OK:
             jac[:, :] = math.nan
             return r.status
@@ -439,7 +401,8 @@ def _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp):
     fails (as dsac.analysis.jacobians.leap_jacobian); ``central``: central differences, one-sided
     where a side fails; ``exact``: the exact one-leap Jacobian, whose leap also sets pz."""
     if method == J_EXACT:
-        r, jl = leap_jacobian(z[0], z[1], z[2] if dim == 3 else 0.0, q)
+        jl = np.empty((3, 3))
+        r = _leap_jacobian(z[0], z[1], z[2] if dim == 3 else 0.0, q, jl)
         if r.status != OK:
             return math.nan
         pz[0] = r.theta
