@@ -12,6 +12,7 @@ model:
   physical: {g: 0.98, d_wall: 0.045}          # footnote 1: omega [rad/s] -> gamma
   reading: {leg: below, body: folded, phase_sign: 1, wall_gap: 1.0}   # docs/MODEL.md's default
   release: paper                               # the paper's eq. (3)
+  jacobian: exact                              # multipliers, Lyapunov: exact (forward: the paper's)
   options: {rtol: 1.0e-10, atol: 1.0e-12}
 
 sweeps:

@@ -18,7 +18,16 @@ from typing import Any
 import numpy as np
 
 from ..params import MODEL_PARAMS, ParameterError
-from .args import UsageError, add_common_args, emit, finite, integer, model_from_args, positive
+from .args import (
+    UsageError,
+    add_common_args,
+    add_jacobian_arg,
+    emit,
+    finite,
+    integer,
+    model_from_args,
+    positive,
+)
 
 
 # --------------------------------------------------------------------------------------------
@@ -126,9 +135,9 @@ def add_fixed_point(sub) -> None:
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
                    "default: many starts, the best (stable first) is printed")
-    p.add_argument("--jacobian", choices=("central", "forward"), default="central",
-                   help="finite differences of the Jacobian (the paper: forward)")
-    p.add_argument("--step", type=positive("step"), default=1e-6, help="difference step (1e-6)")
+    add_jacobian_arg(p)
+    p.add_argument("--step", type=positive("step"), default=1e-6,
+                   help="finite-difference step of --jacobian forward / central (1e-6)")
     p.add_argument("--tol", type=positive("tol"), default=1e-11,
                    help="Newton tolerance on |z - P^k(z)| (1e-11)")
     p.add_argument("--max-iter", dest="max_iter", type=integer("max-iter", 1, 10000),
@@ -147,7 +156,7 @@ def cmd_orbit(a: argparse.Namespace) -> int:
 
     model = model_from_args(a)
     z0 = _guess_for(model, a.start, "--start")
-    r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient)
+    r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient, jacobian=a.jacobian)
     cols = [r["theta"], r["theta_dot"]] + ([r["tau"]] if model.state_dim == 3 else [])
     pts = np.column_stack(cols) if len(r["theta"]) else np.empty((0, len(cols)))
     period = detect_period(pts) if len(pts) else 0
@@ -181,6 +190,7 @@ def add_orbit(sub) -> None:
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="start state (default: the period-1 point, nudged if unstable)")
     p.add_argument("--points", action="store_true", help="text mode: print every kept point")
+    add_jacobian_arg(p)
     add_common_args(p)
     p.set_defaults(func=cmd_orbit)
 
@@ -192,7 +202,8 @@ def cmd_classify(a: argparse.Namespace) -> int:
     from ..analysis.classification import classify
 
     model = model_from_args(a)
-    c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period)
+    c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period,
+                 jacobian=a.jacobian)
     d = c.as_dict()
     if a.json:
         emit(d, True)
@@ -218,6 +229,7 @@ def add_classify(sub) -> None:
     p.add_argument("--max-period", dest="max_period",
                    type=integer("max-period", 1, MAX_PERIOD),
                    default=64, help="longest period detected (64)")
+    add_jacobian_arg(p)
     add_common_args(p)
     p.set_defaults(func=cmd_classify)
 
@@ -289,7 +301,7 @@ def add_continue(sub) -> None:
                    help="follow a fixed point of P^k (default 1)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess at --from (default: many starts)")
-    p.add_argument("--jacobian", choices=("central", "forward"), default="central")
+    add_jacobian_arg(p)
     p.add_argument("--points", action="store_true", help="text mode: print every step")
     p.add_argument("--no-progress", dest="no_progress", action="store_true",
                    help="no progress bar")
@@ -304,7 +316,8 @@ def cmd_climb(a: argparse.Namespace) -> int:
     from ..analysis.orbits import climb_rate
 
     model = model_from_args(a)
-    r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient)
+    r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient,
+                   jacobian=a.jacobian)
     emit(r, a.json)
     return 0 if r.get("status") == "ok" else 1
 
@@ -315,6 +328,7 @@ def add_climb(sub) -> None:
     p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200,
                    help="leaps dropped first (200)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
+    add_jacobian_arg(p)
     add_common_args(p)
     p.set_defaults(func=cmd_climb)
 
@@ -329,7 +343,7 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
                          f"{MAX_SPECTRUM_SAMPLES} (fewer leaps or samples per period)")
     r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
                        n_transient=a.transient, samples_per_drive_period=a.samples,
-                       n_peaks=a.peaks, frame=a.frame)
+                       n_peaks=a.peaks, frame=a.frame, jacobian=a.jacobian)
     out = {"status": r["status"], "frame": a.frame, "n_leaps": r["n_leaps"],
            "peaks": [float(f) for f in r["peaks"]]}
     if a.json:
@@ -352,6 +366,7 @@ def add_spectrum(sub) -> None:
     p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
                    help="theta in the flipped frame (the paper's) or the real one")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
+    add_jacobian_arg(p)
     add_common_args(p)
     p.set_defaults(func=cmd_spectrum)
 

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..params import (
+    JACOBIANS,
     MODEL_PARAMS,
     OPTION_PARAMS,
     PHYSICAL_PARAMS,
@@ -204,6 +205,14 @@ def emit(result: dict[str, Any], as_json: bool) -> None:
         print(f"{k:<{width}}  {v}")
 
 
+def add_jacobian_arg(p: argparse.ArgumentParser) -> None:
+    """``--jacobian exact|forward|central`` (default exact): how Newton's Jacobians, the
+    multipliers and the Lyapunov exponents are formed."""
+    p.add_argument("--jacobian", choices=JACOBIANS, default="exact",
+                   help="Jacobians of the map (Newton, multipliers, Lyapunov): exact (default), "
+                   "forward (finite differences, the paper's) or central")
+
+
 def add_common_args(p: argparse.ArgumentParser) -> None:
     """The model flags and ``--json``: the last flags of every command."""
     add_model_args(p)
@@ -211,4 +220,4 @@ def add_common_args(p: argparse.ArgumentParser) -> None:
 
 
 __all__ = ["UsageError", "Parser", "number", "finite", "positive", "integer", "flag",
-           "add_model_args", "add_common_args", "model_from_args", "emit"]
+           "add_model_args", "add_jacobian_arg", "add_common_args", "model_from_args", "emit"]

@@ -80,8 +80,10 @@ class Dim:
 class CellAnalysis:
     """One per-cell analysis: ``compute(model, cfg, dim, out)`` fills ``out[variable]`` for
     the variables ``variables(cfg, dim)``; ``dims(cfg, options, dim)`` sizes their extra
-    dimensions. ``cfg`` is the sweep's settings of this analysis (``defaults`` filled in),
-    ``dim`` the map's dimension (2, or 3 with the contact release: tau is a state)."""
+    dimensions. ``cfg`` is the sweep's settings of this analysis (``defaults`` filled in; for
+    ``compute`` also ``jacobian``, the sweep's: how Newton's Jacobians and the Lyapunov
+    exponents are formed), ``dim`` the map's dimension (2, or 3 with the contact release: tau
+    is a state)."""
 
     name: str
     defaults: dict[str, Any]
@@ -161,7 +163,7 @@ def _classify_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
                _classify_vars, _classify_dims)
 def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     c = classify(model, n_transient=cfg["n_transient"], n_keep=cfg["n_keep"],
-                 max_period=cfg["max_period"])
+                 max_period=cfg["max_period"], jacobian=cfg["jacobian"])
     if c.regime == "failed" and c.message:
         out["_errors"].append(f"classify: {c.message}")
     out["regime"] = REGIMES.index(c.regime)
@@ -226,7 +228,8 @@ def _orbit_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
 
 @cell_analysis("orbit", {"n_maps": 2000, "n_transient": 500}, _orbit_vars, _orbit_dims)
 def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    r = orbit(model, n_maps=cfg["n_maps"], n_transient=cfg["n_transient"])
+    r = orbit(model, n_maps=cfg["n_maps"], n_transient=cfg["n_transient"],
+              jacobian=cfg["jacobian"])
     n = len(r["theta"])
     for key, var in (("theta", "orbit_theta"), ("theta_dot", "orbit_theta_dot"),
                      ("climb", "orbit_climb")) + ((("tau", "orbit_tau"),) if dim == 3 else ()):
@@ -258,7 +261,7 @@ def _climb_vars(cfg: dict, dim: int) -> list[Var]:
 
 @cell_analysis("climb", {"n": 50, "n_transient": 200}, _climb_vars)
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"])
+    r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"], jacobian=cfg["jacobian"])
     out["climb_rate"] = float(r["per_leap"])
     out["climb_speed"] = float(r["per_second"])
     out["leap_time"] = float(r["leap_time"])
@@ -323,7 +326,8 @@ def _peaks_of(r: dict, n_peaks: int) -> tuple[np.ndarray, np.ndarray]:
 def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     # power_spectrum's own n_peaks default (5) applies: at most 5 of the n_peaks slots are set
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
-                       samples_per_drive_period=cfg["samples_per_drive_period"])
+                       samples_per_drive_period=cfg["samples_per_drive_period"],
+                       jacobian=cfg["jacobian"])
     f = np.asarray(r["freq"], dtype=float)
     p = np.asarray(r["psd"], dtype=float)
     if f.size >= 2 and np.all(np.isfinite(p)):
@@ -373,7 +377,7 @@ def _trajectory_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
                _trajectory_vars, _trajectory_dims)
 def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     n_samples = _n_samples(cfg, model.options)
-    r = orbit(model, n_maps=1, n_transient=cfg["n_transient"])
+    r = orbit(model, n_maps=1, n_transient=cfg["n_transient"], jacobian=cfg["jacobian"])
     if len(r["theta"]) < 1:
         out["traj_n"] = 0
         return
@@ -433,7 +437,7 @@ def _continuation_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
                _continuation_vars, _continuation_dims)
 def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     c = continuation(model, cfg["param"], cfg["start"], cfg["stop"], int(cfg["n_steps"]),
-                     tol=float(cfg["tol"]), period=int(cfg["period"]))
+                     tol=float(cfg["tol"]), period=int(cfg["period"]), jacobian=cfg["jacobian"])
     nb = int(cfg["max_boundaries"])
     val = np.full(nb, np.nan)
     kind = np.full(nb, -1, np.int8)
@@ -478,15 +482,16 @@ def variables(sweep: dict, dim: int) -> list[Var]:
     return V
 
 
-def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
+def analyse_cell(model, analysis: dict, dim: int, jacobian: str = "exact") -> dict[str, Any]:
     """Run the requested analyses on one model; returns {variable: value} (missing = fill)
-    plus ``_errors`` (messages of analyses that raised: the cell's status says so)."""
+    plus ``_errors`` (messages of analyses that raised: the cell's status says so).
+    ``jacobian``: the sweep's (exact, forward or central), for every analysis."""
     out: dict[str, Any] = {"_errors": []}
     for name, entry in REGISTRY.items():
         if name not in analysis:
             continue
         try:
-            entry.compute(model, analysis[name], dim, out)
+            entry.compute(model, {**analysis[name], "jacobian": jacobian}, dim, out)
         except Exception as e:  # noqa: BLE001 - a sweep cell never raises; status tells
             out["_errors"].append(f"{name}: {type(e).__name__}: {e}")
     out["status"] = 0 if not out["_errors"] else 1

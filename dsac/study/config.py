@@ -273,8 +273,8 @@ def resolve_sweep(config: dict, name: str) -> dict:
     """One sweep with the config's ``model`` defaults merged in (a self-contained plain dict).
 
     Keys: ``name``, ``description``, ``grid`` (ordered), ``fixed`` (model ``params`` overridden by
-    the sweep's ``fixed``), ``reading``, ``release``, ``options``, ``physical``, ``analysis``
-    (only the analyses asked for, defaults filled), ``shards``.
+    the sweep's ``fixed``), ``reading``, ``release``, ``jacobian``, ``options``, ``physical``,
+    ``analysis`` (only the analyses asked for, defaults filled), ``shards``.
     """
     if name not in config.get("sweeps", {}):
         raise ConfigError(f"config error: sweeps.{name}: no such sweep; allowed: "
@@ -311,6 +311,7 @@ def resolve_sweep(config: dict, name: str) -> dict:
         "fixed": fixed,
         "reading": reading,
         "release": sw.get("release") or model.get("release", "paper"),
+        "jacobian": sw.get("jacobian") or model.get("jacobian", "exact"),
         "options": options,
         "physical": physical,
         "analysis": analysis,

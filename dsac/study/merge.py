@@ -30,8 +30,8 @@ class MergeError(RuntimeError):
 
 
 #: global attributes every shard must agree on (with each other and with the expected sweep)
-MERGE_KEYS = ("sweep_name", "dsac_version", "model_reading", "release_rule", "tolerances",
-              "physical_set", "sweep_fingerprint", "grid_dims")
+MERGE_KEYS = ("sweep_name", "dsac_version", "model_reading", "release_rule", "jacobian",
+              "tolerances", "physical_set", "sweep_fingerprint", "grid_dims")
 
 
 def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):

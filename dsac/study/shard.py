@@ -3,8 +3,9 @@
 Every cell is a pure function of its parameters and the analysis settings (:mod:`.cells`): no
 warm start crosses cells, so the numbers do not depend on the shard count, the order of the
 jobs or the number of cores (the workflow tests 1 shard against 4, byte for byte). The global
-attributes record what made the numbers (model reading, release rule, tolerances, physical set,
-package version, the resolved sweep and its fingerprint); the merge checks them.
+attributes record what made the numbers (model reading, release rule, how the Jacobians were
+formed, tolerances, physical set, package version, the resolved sweep and its fingerprint); the
+merge checks them.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ def global_attrs(sweep: dict, model) -> dict[str, Any]:
         "model_reading": _canonical({"leg": r.leg, "body": r.body, "phase_sign": r.phase_sign,
                                      "wall_gap": r.wall_gap}),
         "release_rule": r.release,
+        "jacobian": sweep.get("jacobian", "exact"),
         "tolerances": _canonical(model.options.as_dict()),
         "physical_set": _canonical({"g": (model.physical or Physical()).g,
                                     "d_wall": (model.physical or Physical()).d_wall}),
@@ -97,7 +99,7 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
             # prevents those); a shard never raises for one cell: its status tells
             res = {"status": 1, "_errors": [f"parameters: {type(e).__name__}: {e}"]}
         else:
-            res = analyse_cell(model, sweep["analysis"], dim)
+            res = analyse_cell(model, sweep["analysis"], dim, sweep.get("jacobian", "exact"))
         if res["_errors"]:
             n_err += 1
             if log is not None and n_err <= 20:

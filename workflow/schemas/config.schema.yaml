@@ -189,6 +189,10 @@ properties:
         description: "release rule: paper (tau = 0 mod 2 pi, eq. 3, a 2-D map) or contact (lambda_n = 0, eq. 2, a 3-D map)"
         enum: ["paper", "contact"]
         default: "paper"
+      jacobian:
+        description: "how Newton's Jacobians, the multipliers and the Lyapunov exponents are formed: exact (the derivative of the map the kernels compute), forward (finite differences, the paper's method) or central"
+        enum: ["exact", "forward", "central"]
+        default: "exact"
       options:
         description: Solver tolerances and limits (dsac.params.OPTION_PARAMS).
         type: object
@@ -242,6 +246,7 @@ properties:
           fixed: {$ref: "#/$defs/params_override", description: "parameters held fixed (override model.params)", default: {}}
           reading: {$ref: "#/$defs/reading_override", description: "model reading overrides", default: {}}
           release: {description: "release rule override (null: model.release)", enum: ["paper", "contact", null], default: null}
+          jacobian: {description: "Jacobian override (null: model.jacobian): exact, forward or central", enum: ["exact", "forward", "central", null], default: null}
           options: {$ref: "#/$defs/options_override", description: "solver option overrides", default: {}}
           analysis:
             description: The analyses run in every cell (at least one).
