@@ -73,13 +73,16 @@ class LeapResult:
 
 
 class NewtonResult(NamedTuple):
-    """What :meth:`Model.newton` gives: the last iterate ``z``, ``P^k(z)``, the Jacobian of
-    ``P^k`` at ``z`` (NaN unless ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), the
-    status of the leap that failed (``leap_status``, "ok" if none), ``iterations``, ``residual``
-    (max norm of ``z - P^k(z)``)."""
+    """What :meth:`Model.newton` gives: the last iterate ``z``, the minimal ``period`` d of the
+    orbit through it, the ``orbit`` (d x state_dim: z, P(z), ..., P^(d-1)(z)), the ``climbs`` of
+    its d leaps, the ``jacobian`` of P^d at z (its eigenvalues are the multipliers; NaN unless
+    ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), ``leap_status`` (the status of the
+    leap that failed, "ok" if none), ``iterations``, ``residual`` (max norm of z - P^k(z))."""
 
     z: np.ndarray
-    pz: np.ndarray
+    period: int
+    orbit: np.ndarray
+    climbs: np.ndarray
     jacobian: np.ndarray
     status: str
     leap_status: str
@@ -243,17 +246,20 @@ class Model:
         return np.ascontiguousarray(z)
 
     def newton(self, z: Any, period: int = 1, jacobian: str = "exact", step: float = 1e-6,
-               tol: float = 1e-11, max_iter: int = 40) -> NewtonResult:
-        """Safeguarded Newton for a fixed point of ``P^period`` from ``z`` in one numba call
-        (:func:`dsac.kernels.newton.newton_kernel`); ``jacobian`` "exact" (the product of the
+               tol: float = 1e-11, max_iter: int = 40, same_point: float = 1e-6) -> NewtonResult:
+        """Safeguarded Newton for a fixed point of ``P^period`` from ``z``, then the orbit's
+        minimal period (the smallest divisor d of ``period`` with ``|P^d(z) - z| <=
+        same_point``; none when ``same_point <= 0``), z polished on P^d -- all in one numba call
+        (:func:`dsac.kernels.newton.newton_kernel`). ``jacobian`` "exact" (the product of the
         exact one-leap Jacobians), "forward" or "central" (differences with ``step``). Never
         raises on a physical failure: ``status`` tells."""
         if int(period) < 1:
             raise ValueError(f"period = {period} must be >= 1")
-        z, pz, jac, st, lst, it, res = K.newton_kernel(  # type: ignore[attr-defined]
+        z, d, orbit, climbs, jac, st, lst, it, res = K.newton_kernel(  # type: ignore[attr-defined]
             self._state(z), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
-            float(tol), int(max_iter))
-        return NewtonResult(z, pz, jac, K.NEWTON_STATUSES[st], STATUSES[lst], int(it), float(res))
+            float(tol), int(max_iter), float(same_point))
+        return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
+                            int(it), float(res))
 
     def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
                      step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:

@@ -137,7 +137,7 @@ def test_finite_differences_reproduce_the_python_newton(change, guess, k, method
     m = Model().replace(**change)
     g = np.asarray(guess[: m.state_dim], dtype=float)
     z0, r0, it0, st0, lst0 = python_newton(m, g, k, method)
-    res = m.newton(g, k, method)
+    res = m.newton(g, k, method, same_point=0.0)
     assert res.status == st0 and res.iterations == it0
     if st0 == "leap_failed" and it0 == 0:
         assert res.leap_status != "ok"

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .jacobians import least_stable_direction
-from .maps import canon, diff, iterate_map, norm, pad, power_map, status_name
+from .maps import canon, diff, iterate_map, norm, pad
 
 FIXED_POINT_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
 #: two points of the map closer than this (max norm, tau wrapped) are the same point
@@ -107,18 +107,6 @@ def failed_fixed_point(z, k: int, status: str, it: int = 0, res: float = math.na
                       iterations=it, residual=res, requested_period=k, leap_status=leap_status)
 
 
-def _divisors(k: int) -> list[int]:
-    return [d for d in range(1, k + 1) if k % d == 0]
-
-
-def _newton(model, z, k, jacobian, step, tol, max_iter):
-    """Newton on z - P^k(z) in one numba call (:meth:`dsac.Model.newton`): the damped step, the
-    backtracking line search, the singular, stall and noise-floor tests of docs/MODEL.md §8.
-    Returns (z, residual, iterations, status, leap status, Jacobian of P^k at z)."""
-    r = model.newton(canon(z), k, jacobian, step, tol, max_iter)
-    return r.z, r.residual, r.iterations, r.status, r.leap_status, r.jacobian
-
-
 def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step: float = 1e-6,
                 tol: float = 1e-11, max_iter: int = 40) -> FixedPoint:
     """A fixed point of ``P^period`` near ``guess`` (damped Newton-Raphson, docs/MODEL.md §8).
@@ -140,36 +128,22 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     if g.size not in (2, dim):
         raise ValueError(f"guess has {g.size} components; the map of release "
                          f"{model.reading.release!r} has {dim}")
-    z, r, it, status, lst, jac = _newton(model, pad(model, g), k, jacobian, step, tol, max_iter)
-    if status != "ok":
-        return failed_fixed_point(z, k, status, it, r, lst)
-    # minimal period: the smallest divisor d of k with P^d(z) = z
-    states, climbs, st, n_ok = iterate_map(model, z, k)
-    if n_ok < k:  # cannot happen after a converged Newton, but never raise
-        return failed_fixed_point(z, k, "leap_failed", it, r, status_name(st))
-    d = k
-    for dd in _divisors(k)[:-1]:
-        if norm(diff(states[dd - 1], z)) <= SAME_POINT:
-            d = dd
-            break
-    if d < k:  # polish as a fixed point of the lower power
-        z2, r2, it2, status2, _l, jac2 = _newton(model, z, d, jacobian, step, tol, max_iter)
-        if status2 == "ok":
-            z, r, jac = z2, r2, jac2
-        else:
-            jac = model.map_jacobian(z, d, jacobian, step)[1]
-        it += it2
-        states, climbs, st, n_ok = iterate_map(model, z, d)
-    if not np.all(np.isfinite(jac)):
-        return failed_fixed_point(z, d, "leap_failed", it, r)
-    mult = np.linalg.eigvals(jac).astype(complex)
+    if g.size < dim:
+        g = np.array([g[0], g[1], 0.0])
+    # Newton (tau wrapped), the minimal period and the polish on P^d in one numba call
+    res = model.newton(g, k, jacobian, step, tol, max_iter, SAME_POINT)
+    if res.status != "ok":
+        return failed_fixed_point(res.z, res.period, res.status, res.iterations, res.residual,
+                                  res.leap_status)
+    mult = np.linalg.eigvals(res.jacobian).astype(complex)
     order = np.argsort(-np.abs(mult), kind="stable")
     mult = mult[order]
     mod = np.abs(mult)
-    orbit = np.vstack([z[None, :], states[: d - 1]]) if d > 1 else z[None, :].copy()
-    return FixedPoint(z=z, period=d, orbit=canon(orbit), multipliers=mult, moduli=mod,
-                      stable=bool(np.all(mod < 1.0)), climb_per_leap=float(np.mean(climbs[:d])),
-                      status="ok", iterations=it, residual=r, jacobian=jac, requested_period=k)
+    return FixedPoint(z=res.z, period=res.period, orbit=res.orbit, multipliers=mult, moduli=mod,
+                      stable=bool((mod < 1.0).all()),
+                      climb_per_leap=float(res.climbs.sum() / res.climbs.size),  # np.mean's
+                      status="ok", iterations=res.iterations, residual=res.residual,
+                      jacobian=res.jacobian, requested_period=k)
 
 
 def _same_orbit(a: FixedPoint, b: FixedPoint) -> bool:
@@ -216,16 +190,16 @@ def grid_candidates(model, n_best: int, theta: Sequence[float] = GRID_THETA,
                     phase: bool = True) -> list[np.ndarray]:
     """The points of a (theta, theta') grid (tau = 0) with the smallest one-leap residual
     ``|z - P(z)|`` (max norm; over theta and theta' only when ``phase`` is False), best first."""
-    cand = []
-    for th in theta:
-        for thd in theta_dot:
-            z = pad(model, (th, thd))
-            pz, _c, st = model.map(z)
-            if st == 0:
-                d = diff(z, pz)
-                cand.append((norm(d if phase else d[:2]), z))
-    cand.sort(key=lambda c: c[0])
-    return [c[1] for c in cand[:n_best]]
+    th, thd = (g.ravel() for g in np.meshgrid(np.asarray(theta, dtype=float),
+                                             np.asarray(theta_dot, dtype=float), indexing="ij"))
+    zs = np.column_stack([th, thd, np.zeros_like(th)])[:, : model.state_dim]
+    r = model.leap_many(th, thd, 0.0)  # one numba call for the grid, bit for bit model.map's
+    pz = np.column_stack([r["theta"], r["theta_dot"], r["tau"]])[:, : model.state_dim]
+    ok = np.flatnonzero(r["status"] == 0)
+    d = diff(zs[ok], pz[ok])
+    res = np.max(np.abs(d if phase else d[:, :2]), axis=1)
+    best = ok[np.argsort(res, kind="stable")[:n_best]]  # grid order among equal residuals
+    return [zs[i].copy() for i in best]
 
 
 def first_p1(model, guesses: Iterable, max_iter: int = 25, *,
@@ -238,6 +212,12 @@ def first_p1(model, guesses: Iterable, max_iter: int = 25, *,
     return None
 
 
+#: the period-1 starts of :func:`default_guesses` (tau = 0 on the 3-D map)
+_BASE_GUESSES = tuple(np.array([*b, 0.0]) for b in (
+    TABLE_I_GAIT, (-0.30, 0.30), (-0.50, 0.45), (-0.20, 0.20), (-0.60, 0.60), (-0.40, 0.15),
+    (-0.70, 0.43)))
+
+
 def default_guesses(model, period: int = 1, n_grid: int = 8, *,
                     jacobian: str = "exact") -> list[np.ndarray]:
     """Starting guesses for :func:`fixed_point`.
@@ -248,9 +228,7 @@ def default_guesses(model, period: int = 1, n_grid: int = 8, *,
     fixed point if one is found, perturbed along its least stable direction) plus small
     perturbations of the period-1 point, so that a period-doubled orbit born there is reached.
     """
-    base = [TABLE_I_GAIT, (-0.30, 0.30), (-0.50, 0.45), (-0.20, 0.20), (-0.60, 0.60),
-            (-0.40, 0.15), (-0.70, 0.43)]
-    g1 = [pad(model, b) for b in base]
+    g1 = [b[: model.state_dim].copy() for b in _BASE_GUESSES]
     if int(period) == 1:
         return g1 + (grid_candidates(model, n_grid) if n_grid > 0 else [])
     k = int(period)

@@ -2,11 +2,12 @@
 call (docs/MODEL.md §8).
 
 * :func:`newton_kernel` -- the safeguarded Newton of ``dsac.analysis.fixed_points`` on
-  ``F(z) = z - P^k(z)``: the step damped to ``|dz| <= 0.5`` (max norm), a backtracking line
-  search (12 halvings, sufficient decrease ``1 - 1e-4 alpha``), ``singular`` when
-  ``cond_2(I - J) > 1e14``, the noise-floor acceptance (``r <= max(1e3 tol, 1e-9)`` when the
-  line search cannot decrease ``r``) and a stall test (two steps below 1e-14). Returns the point,
-  ``P^k`` there, the Jacobian of ``P^k`` at the point (its eigenvalues are the multipliers), the
+  ``F(z) = z - P^k(z)`` (:func:`_newton`): the step damped to ``|dz| <= 0.5`` (max norm), a
+  backtracking line search (12 halvings, sufficient decrease ``1 - 1e-4 alpha``), ``singular``
+  when ``cond_2(I - J) > 1e14``, the noise-floor acceptance (``r <= max(1e3 tol, 1e-9)`` when
+  the line search cannot decrease ``r``) and a stall test (two steps below 1e-14); then the
+  orbit's minimal period d, the point polished on P^d. Returns the point, d, the orbit and its
+  climbs, the Jacobian of ``P^d`` at the point (its eigenvalues are the multipliers), the
   status (:data:`NEWTON_STATUSES`), the leap status of a failed leap, the iterations and the
   residual.
 * :func:`map_jacobian_kernel` -- ``P^k(z)`` and its Jacobian.
@@ -16,9 +17,10 @@ call (docs/MODEL.md §8).
 
 The Jacobian is chosen by a method code (the index in :data:`dsac.params.JACOBIANS`): ``exact``
 -- the product of the exact one-leap Jacobians (:func:`dsac.kernels.jacobian.leap_jacobian`)
-along the k leaps; ``forward`` -- forward differences of ``P^k`` with step ``step`` (the paper's method); ``central`` -- central
-differences, a perturbed leap that fails falling back to the one-sided difference on the other
-side. The finite differences are those of ``dsac.analysis.jacobians`` operation for operation.
+along the k leaps; ``forward`` -- forward differences of ``P^k`` with step ``step`` (the paper's
+method); ``central`` -- central differences, a perturbed leap that fails falling back to the
+one-sided difference on the other side. The finite differences are those of
+``dsac.analysis.jacobians``, operation for operation.
 
 The map is 2-D ``(theta, theta')`` for release "paper" (tau = 0 at every release) and 3-D
 ``(theta, theta', tau)`` for "contact"; the phase is wrapped as in ``dsac.analysis.maps``.
@@ -106,32 +108,51 @@ def _column(jac, j, a, b, dim, den):
 
 
 @njit(cache=True, error_model="numpy")
-def _exact_jacobian(z, k, dim, q, jac):
-    """jac <- dP^k/dz as the product of the one-leap Jacobians along the k leaps
-    (J_{k-1} ... J_0; the 2 x 2 blocks for the 2-D map). Returns the first non-ok leap status."""
+def _walk(z, k, dim, q, rec, with_jac, out, jac, states, climbs):
+    """out <- P^k(z), states[i] <- P^(i+1)(z) and climbs[i] <- leap i's climb; with_jac: also
+    jac <- dP^k/dz, the product of the exact one-leap Jacobians along the k leaps (J_{k-1} ...
+    J_0; their 2 x 2 blocks for the 2-D map). The leaps are :func:`_power`'s bit for bit
+    (``_leap_jacobian`` runs ``_leap``'s operations). Returns the status of the first leap
+    that is not ok (OK if none; out and jac NaN then)."""
     th = z[0]
     thd = z[1]
     ta = z[2] % TWO_PI if dim == 3 else 0.0
     tmp = np.empty((dim, dim))
     jl = np.empty((3, 3))
-    for i in range(dim):
-        for j in range(dim):
-            jac[i, j] = 1.0 if i == j else 0.0
-    for _ in range(k):
-        r = _leap_jacobian(th, thd, ta, q, jl)
-        if r.status != OK:
-            jac[:, :] = math.nan
-            return r.status
+    if with_jac:
         for i in range(dim):
             for j in range(dim):
-                s = 0.0
-                for m in range(dim):
-                    s += jl[i, m] * jac[m, j]
-                tmp[i, j] = s
-        jac[:, :] = tmp
+                jac[i, j] = 1.0 if i == j else 0.0
+    for n in range(k):
+        if with_jac:
+            r = _leap_jacobian(th, thd, ta, q, jl)
+        else:
+            r = _leap(th, thd, ta, q, rec)
+        if r.status != OK:
+            if with_jac:
+                jac[:, :] = math.nan
+            out[:] = math.nan
+            return r.status
+        if with_jac:
+            for i in range(dim):
+                for j in range(dim):
+                    s = 0.0
+                    for m in range(dim):
+                        s += jl[i, m] * jac[m, j]
+                    tmp[i, j] = s
+            jac[:, :] = tmp
         th = r.theta
         thd = r.theta_dot
         ta = r.tau
+        states[n, 0] = th
+        states[n, 1] = thd
+        if dim == 3:
+            states[n, 2] = ta
+        climbs[n] = r.climb
+    out[0] = th
+    out[1] = thd
+    if dim == 3:
+        out[2] = ta
     return OK
 
 
@@ -140,7 +161,7 @@ def _jacobian(z, pz, k, dim, q, method, step, rec, jac):
     """jac <- dP^k/dz at z, where pz = P^k(z) (its leaps ok). Finite differences as
     dsac.analysis.jacobians.jacobian (non-chained): NaN columns where the perturbed leaps fail."""
     if method == J_EXACT:
-        _exact_jacobian(z, k, dim, q, jac)
+        _walk(z, k, dim, q, rec, True, np.empty(dim), jac, np.empty((k, dim)), np.empty(k))
         return
     zp = np.empty(dim)
     fp = np.empty(dim)
@@ -277,12 +298,13 @@ def _converged(r, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def newton_kernel(z0, k, q, method, step, tol, max_iter):
+def _newton(z0, k, q, method, step, tol, max_iter):
     """Safeguarded Newton for a fixed point of P^k from z0 (the map's dimension).
 
-    Returns (z, P^k(z), J, status, leap_status, iterations, residual): J = dP^k/dz at the
-    returned z when status is N_OK (NaN otherwise); leap_status the status of the leap that
-    failed when status is N_LEAP_FAILED at the start (else OK).
+    Returns (z, P^k(z), J, status, leap_status, iterations, residual, states, climbs): J =
+    dP^k/dz at the returned z when status is N_OK (NaN otherwise); leap_status the status of the
+    leap that failed when status is N_LEAP_FAILED at the start (else OK); states[i] = P^(i+1)(z)
+    and climbs[i] the climb of leap i from z (when z's leaps are ok).
     """
     dim = map_dim(q)
     rec = np.empty((1, 4))
@@ -294,9 +316,18 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter):
     pz = np.empty(dim)
     f = np.empty(dim)
     jac = np.full((dim, dim), math.nan)
-    st = _power(z, k, dim, q, rec, pz)
+    jt = np.empty((dim, dim))
+    sz = np.empty((k, dim))  # z's orbit and climbs
+    cz = np.empty(k)
+    s_t = np.empty((k, dim))  # the trial point's
+    c_t = np.empty(k)
+    exact = method == J_EXACT
+    # exact: every full step's trial point gets its Jacobian with its leaps (1.45 leaps each
+    # instead of 1), so an accepted step needs no second pass, nor the solution a last one
+    st = _walk(z, k, dim, q, rec, exact, pz, jac, sz, cz)
     if st != OK:
-        return z, pz, jac, N_LEAP_FAILED, st, 0, math.nan
+        return z, pz, jac, N_LEAP_FAILED, st, 0, math.nan, sz, cz
+    have_jac = exact
     r = _residual(z, pz, dim, f)
     a = np.empty((dim, dim))
     dz = np.empty(dim)
@@ -312,18 +343,19 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter):
             status = N_OK
             break
         it += 1
-        _jacobian(z, pz, k, dim, q, method, step, rec, jac)
+        if not have_jac:
+            _jacobian(z, pz, k, dim, q, method, step, rec, jac)
         for i in range(dim):
             for j in range(dim):
                 if not math.isfinite(jac[i, j]):
                     jac[:, :] = math.nan
-                    return z, pz, jac, N_LEAP_FAILED, OK, it, r
+                    return z, pz, jac, N_LEAP_FAILED, OK, it, r, sz, cz
                 a[i, j] = (1.0 if i == j else 0.0) - jac[i, j]
             rhs[i] = -f[i]
         c = cond2(a, dim)
         if not (c <= SINGULAR_COND) or not _solve(a, rhs, dim, dz):
             jac[:, :] = math.nan
-            return z, pz, jac, N_SINGULAR, OK, it, r
+            return z, pz, jac, N_SINGULAR, OK, it, r, sz, cz
         # keep steps moderate: the map is strongly nonlinear far from a fixed point
         big = 0.0
         for i in range(dim):
@@ -340,7 +372,8 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter):
                 zt[i] = z[i] + alpha * dz[i]
             if dim == 3:
                 zt[2] = zt[2] % TWO_PI
-            if _power(zt, k, dim, q, rec, pt) == OK:
+            with_jac = exact and alpha == 1.0
+            if _walk(zt, k, dim, q, rec, with_jac, pt, jt, s_t, c_t) == OK:
                 rt = _residual(zt, pt, dim, ft)
                 if rt < (1.0 - 1e-4 * alpha) * r or rt <= tol:
                     accepted = True
@@ -356,6 +389,11 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter):
         pz[:] = pt
         f[:] = ft
         r = rt
+        sz[:, :] = s_t
+        cz[:] = c_t
+        have_jac = with_jac
+        if with_jac:
+            jac[:, :] = jt
         if step_size < 1e-14:
             stall += 1
             if stall >= 2:
@@ -363,10 +401,73 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter):
     if status == -1:
         status = N_OK if _converged(r, tol) else N_NO_CONVERGENCE
     if status == N_OK:
-        _jacobian(z, pz, k, dim, q, method, step, rec, jac)
+        if not have_jac:
+            _jacobian(z, pz, k, dim, q, method, step, rec, jac)
     else:
         jac[:, :] = math.nan
-    return z, pz, jac, status, OK, it, r
+    return z, pz, jac, status, OK, it, r, sz, cz
+
+
+@njit(cache=True, error_model="numpy")
+def _fails(z, k, dim, status, leap_status, it, r):
+    """The outputs of :func:`newton_kernel` for a search that ended with ``status``."""
+    orbit = np.empty((1, dim))
+    orbit[0, :] = z
+    return (z, k, orbit, np.empty(0), np.full((dim, dim), math.nan), status, leap_status, it,
+            r)
+
+
+@njit(cache=True, error_model="numpy")
+def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point):
+    """A periodic orbit through a fixed point of P^k near z0, in one call.
+
+    Newton on P^k (:func:`_newton`); then the minimal period d: the smallest divisor of k with
+    ``|P^d(z) - z| <= same_point`` (no reduction when same_point <= 0), z polished by Newton on
+    P^d when d < k (kept when that fails). Returns (z, d, orbit (d x dim: z, P(z), ...,
+    P^(d-1)(z)), climbs (the d leaps' climbs), J = dP^d/dz at z, status, leap_status,
+    iterations (both solves), residual). A Jacobian that cannot be formed at the solution
+    (NaN) is status N_LEAP_FAILED; any failure returns the last iterate, period k, a
+    one-point orbit, no climbs and a NaN Jacobian.
+    """
+    dim = map_dim(q)
+    z, pz, jac, st, lst, it, r, states, climbs = _newton(z0, k, q, method, step, tol, max_iter)
+    if st != N_OK:
+        return _fails(z, k, dim, st, lst, it, r)
+    rec = np.empty((1, 4))
+    d = k
+    if same_point > 0.0:
+        for dd in range(1, k):
+            if k % dd != 0:
+                continue
+            gap = 0.0
+            for i in range(dim):
+                e = states[dd - 1, i] - z[i]
+                if i == 2:
+                    e = _wrap(e)
+                gap = max(gap, abs(e))
+            if gap <= same_point:
+                d = dd
+                break
+    if d < k:  # polish as a fixed point of the lower power
+        z2, _p2, jac2, st2, _l2, it2, r2, s2, c2 = _newton(z, d, q, method, step, tol, max_iter)
+        if st2 == N_OK:
+            z, r, jac, states, climbs = z2, r2, jac2, s2, c2
+        else:  # z stays; states and climbs of its first d leaps are those of P^k's
+            _power(z, d, dim, q, rec, pz)
+            _jacobian(z, pz, d, dim, q, method, step, rec, jac)
+        it += it2
+    for i in range(dim):
+        for j in range(dim):
+            if not math.isfinite(jac[i, j]):
+                return _fails(z, d, dim, N_LEAP_FAILED, OK, it, r)
+    orbit = np.empty((d, dim))
+    orbit[0, :] = z
+    for i in range(1, d):
+        orbit[i, :] = states[i - 1]
+    if dim == 3:
+        for i in range(d):
+            orbit[i, 2] = orbit[i, 2] % TWO_PI
+    return z, d, orbit, climbs[:d].copy(), jac, N_OK, OK, it, r
 
 
 @njit(cache=True, error_model="numpy")
