@@ -23,15 +23,10 @@ shares no code with them (it imports only numpy and scipy).
 """
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("dsac")
-except PackageNotFoundError:  # running from a source tree
-    __version__ = "0.0.0+unknown"
 
 #: the public names and the module each comes from; loaded on first use (PEP 562), so that
 #: ``import dsac.params`` does not load numba and ``import dsac.io`` does not load the kernels
+#: (``__version__`` too: read from the installed metadata on first use)
 _PUBLIC = {
     "Model": "model", "LeapResult": "model",
     "Params": "params", "Reading": "params", "Options": "params", "Physical": "params",
@@ -42,11 +37,24 @@ _PUBLIC = {
 __all__ = [*_PUBLIC, "__version__"]
 
 
+def _version() -> str:
+    """The installed package's version (importlib.metadata costs ~50 ms: read when asked)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("dsac")
+    except PackageNotFoundError:  # running from a source tree
+        return "0.0.0+unknown"
+
+
 def __getattr__(name: str):
+    if name == "__version__":
+        globals()["__version__"] = v = _version()
+        return v
     if name in _PUBLIC:
         return getattr(import_module(f"{__name__}.{_PUBLIC[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *_PUBLIC])
+    return sorted([*globals(), *_PUBLIC, "__version__"])

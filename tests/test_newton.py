@@ -32,7 +32,7 @@ from dsac.analysis import (
 )
 from dsac.analysis.jacobians import leap_jacobian as fd_leap_jacobian
 from dsac.analysis.maps import leaps, states
-from dsac.kernels.newton import _solve, cond2
+from dsac.kernels.linalg import _solve, cond2
 
 P2_POINT = (-0.5937077, 0.4495963)  # on the stable period-2 orbit at A = 1.03
 

@@ -39,11 +39,23 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from .. import __version__
+class _Version(argparse.Action):
+    """``--version``: the installed version, read only when asked (importlib.metadata is slow)."""
 
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help="show the version and exit"):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .. import __version__
+
+        print(f"dsac {__version__}")
+        parser.exit()
+
+
+def build_parser() -> argparse.ArgumentParser:
     p = Parser(prog="dsac", description="Dynamics of DSAC, the Dynamic Single Actuated Climber.")
-    p.add_argument("--version", action="version", version=f"dsac {__version__}")
+    p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
     for add in COMMANDS:

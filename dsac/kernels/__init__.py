@@ -11,7 +11,9 @@ Modules, in the order one leap runs through them (:func:`dsac.kernels.leap._leap
 * :mod:`.leap`       -- one leap, N leaps, the trajectory sampler and the stance record
 * :mod:`.jacobian`   -- the exact Jacobian of one leap (flight, wall hit, impact, flip, the
   stance's variational equations on the same DOP853 steps, release), N leaps and orbits with it
-* :mod:`.newton`     -- Newton for fixed points of P^k, the Jacobian of P^k, Lyapunov exponents
+* :mod:`.newton`     -- Newton for fixed points of P^k and the Jacobian of P^k (:mod:`.linalg`:
+  the small solve and condition number it needs)
+* :mod:`.lyapunov`   -- the largest Lyapunov exponent along an orbit
 
 Kernels use numba's "numpy" error model: a division by zero gives inf/nan (then status
 ``nonfinite``), never an exception inside a sweep. Every kernel takes the parameter vector
@@ -21,7 +23,8 @@ constants. A leap never raises: it returns a status code and a flag bit set
 """
 
 # What dsac.model (the kernels' only reader in the package) and the tests use.
-from . import cache  # noqa: F401  (first: it stamps the numba cache of every kernel below)
+from . import lazy_blas  # noqa: F401, I001  (numba's CPU target without importing scipy)
+from . import cache  # noqa: F401  (before any kernel: it stamps the numba cache of each)
 from .dop853 import _rk_step
 from .equations import (
     OK,
@@ -57,14 +60,8 @@ from .leap import (
     record_forces,
     sample_kernel,
 )
-from .newton import (
-    JACOBIANS,
-    NEWTON_STATUSES,
-    lyapunov_along_kernel,
-    lyapunov_kernel,
-    map_jacobian_kernel,
-    newton_kernel,
-)
+from .lyapunov import lyapunov_along_kernel, lyapunov_kernel
+from .newton import JACOBIANS, NEWTON_STATUSES, map_jacobian_kernel, newton_kernel
 from .stance import stance
 
 __all__ = ["JACOBIANS", "NEWTON_STATUSES", "lyapunov_along_kernel", "lyapunov_kernel",

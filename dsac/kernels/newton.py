@@ -1,5 +1,4 @@
-"""Fixed points of P^k, the Jacobian of P^k and the largest Lyapunov exponent, each in one numba
-call (docs/MODEL.md §8).
+"""Fixed points of P^k and the Jacobian of P^k, each in one numba call (docs/MODEL.md §8).
 
 * :func:`newton_kernel` -- the safeguarded Newton of ``dsac.analysis.fixed_points`` on
   ``F(z) = z - P^k(z)`` (:func:`_newton`): the step damped to ``|dz| <= 0.5`` (max norm), a
@@ -11,9 +10,9 @@ call (docs/MODEL.md §8).
   status (:data:`NEWTON_STATUSES`), the leap status of a failed leap, the iterations and the
   residual.
 * :func:`map_jacobian_kernel` -- ``P^k(z)`` and its Jacobian.
-* :func:`lyapunov_kernel` / :func:`lyapunov_along_kernel` -- the largest Lyapunov exponent from
-  the product of one-leap Jacobians along an orbit, one tangent vector renormalised every leap
-  (for the largest exponent alone this is QR re-orthonormalisation with one column).
+
+The largest Lyapunov exponent is in :mod:`.lyapunov`, the 2 x 2 / 3 x 3 solve and condition
+number in :mod:`.linalg`.
 
 The Jacobian is chosen by a method code (the index in :data:`dsac.params.JACOBIANS`): ``exact``
 -- the product of the exact one-leap Jacobians (:func:`dsac.kernels.jacobian.leap_jacobian`)
@@ -38,6 +37,7 @@ from ..params import JACOBIANS, Q_REL
 from .equations import OK, TWO_PI
 from .jacobian import _leap_jacobian
 from .leap import _leap
+from .linalg import _solve, cond2
 
 # Jacobian methods by code: their index in dsac.params.JACOBIANS
 J_EXACT, J_FORWARD, J_CENTRAL = (JACOBIANS.index(m) for m in ("exact", "forward", "central"))
@@ -185,109 +185,6 @@ def _jacobian(z, pz, k, dim, q, method, step, rec, jac):
             _column(jac, j, fp, pz, dim, step)
         else:
             jac[:, j] = math.nan
-
-
-# ----------------------------------------------------------------------------- small linear algebra
-@njit(cache=True, error_model="numpy")
-def _solve(a, b, n, x):
-    """x <- a^-1 b for n <= 3 (Gaussian elimination with partial pivoting on copies).
-    Returns False when a pivot is 0 or not finite."""
-    m = a.copy()
-    y = b.copy()
-    for c in range(n):
-        p = c
-        for i in range(c + 1, n):
-            if abs(m[i, c]) > abs(m[p, c]):
-                p = i
-        piv = m[p, c]
-        if not (piv != 0.0 and math.isfinite(piv)):
-            return False
-        if p != c:
-            for j in range(n):
-                m[c, j], m[p, j] = m[p, j], m[c, j]
-            y[c], y[p] = y[p], y[c]
-        for i in range(c + 1, n):
-            f = m[i, c] / piv
-            for j in range(c + 1, n):
-                m[i, j] -= f * m[c, j]
-            y[i] -= f * y[c]
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for j in range(i + 1, n):
-            s -= m[i, j] * x[j]
-        x[i] = s / m[i, i]
-    return True
-
-
-@njit(cache=True, error_model="numpy")
-def _sym_max_eig(s, n):
-    """Largest eigenvalue of the symmetric n x n (n = 2 or 3) matrix s (closed forms)."""
-    if n == 2:
-        t = 0.5 * (s[0, 0] + s[1, 1])
-        d = 0.5 * (s[0, 0] - s[1, 1])
-        return t + math.sqrt(d * d + s[0, 1] * s[0, 1])
-    p1 = s[0, 1] ** 2 + s[0, 2] ** 2 + s[1, 2] ** 2
-    qq = (s[0, 0] + s[1, 1] + s[2, 2]) / 3.0
-    p2 = (s[0, 0] - qq) ** 2 + (s[1, 1] - qq) ** 2 + (s[2, 2] - qq) ** 2 + 2.0 * p1
-    if p2 == 0.0:
-        return qq
-    p = math.sqrt(p2 / 6.0)
-    b00 = (s[0, 0] - qq) / p
-    b11 = (s[1, 1] - qq) / p
-    b22 = (s[2, 2] - qq) / p
-    b01 = s[0, 1] / p
-    b02 = s[0, 2] / p
-    b12 = s[1, 2] / p
-    det = (b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02)
-           + b02 * (b01 * b12 - b11 * b02))
-    rr = min(1.0, max(-1.0, 0.5 * det))
-    return qq + 2.0 * p * math.cos(math.acos(rr) / 3.0)
-
-
-@njit(cache=True, error_model="numpy")
-def _norm2(a, n):
-    """The spectral norm of the n x n matrix a: sqrt of the largest eigenvalue of a^T a."""
-    s = np.empty((n, n))
-    for i in range(n):
-        for j in range(n):
-            t = 0.0
-            for m in range(n):
-                t += a[m, i] * a[m, j]
-            s[i, j] = t
-    return math.sqrt(max(_sym_max_eig(s, n), 0.0))
-
-
-@njit(cache=True, error_model="numpy")
-def cond2(a, n):
-    """The 2-norm condition number ||a|| ||a^-1|| of an n x n matrix (n = 2 or 3), a^-1 from
-    the adjugate: inf (or NaN) for a singular or non-finite matrix. numpy.linalg.cond's number
-    up to rounding, without LAPACK."""
-    inv = np.empty((n, n))
-    if n == 2:
-        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-        inv[0, 0] = a[1, 1] / det
-        inv[0, 1] = -a[0, 1] / det
-        inv[1, 0] = -a[1, 0] / det
-        inv[1, 1] = a[0, 0] / det
-    else:
-        c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
-        c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
-        c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
-        det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
-        inv[0, 0] = c00 / det
-        inv[1, 0] = c01 / det
-        inv[2, 0] = c02 / det
-        inv[0, 1] = (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) / det
-        inv[1, 1] = (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) / det
-        inv[2, 1] = (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) / det
-        inv[0, 2] = (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) / det
-        inv[1, 2] = (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) / det
-        inv[2, 2] = (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) / det
-    for i in range(n):
-        for j in range(n):
-            if not math.isfinite(inv[i, j]):
-                return math.inf
-    return _norm2(a, n) * _norm2(inv, n)
 
 
 # ----------------------------------------------------------------------------- Newton
@@ -484,134 +381,3 @@ def map_jacobian_kernel(z0, k, q, method, step):
     if st == OK:
         _jacobian(z, pz, k, dim, q, method, step, rec, jac)
     return pz, jac, st
-
-
-# ----------------------------------------------------------------------------- Lyapunov
-@njit(cache=True, error_model="numpy")
-def _leap_state(z, dim, q, rec, out):
-    """out <- P(z); returns the leap status."""
-    return _power(z, 1, dim, q, rec, out)
-
-
-@njit(cache=True, error_model="numpy")
-def _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp):
-    """v <- J(z) v / |J(z) v| for the one-leap Jacobian at z; returns the log of the growth
-    |J v|, NaN when the Jacobian cannot be formed.
-
-    ``forward``: forward differences against pz = P(z) (given), backward where the forward leap
-    fails (as dsac.analysis.jacobians.leap_jacobian); ``central``: central differences, one-sided
-    where a side fails; ``exact``: the exact one-leap Jacobian, whose leap also sets pz."""
-    if method == J_EXACT:
-        jl = np.empty((3, 3))
-        r = _leap_jacobian(z[0], z[1], z[2] if dim == 3 else 0.0, q, jl)
-        if r.status != OK:
-            return math.nan
-        pz[0] = r.theta
-        pz[1] = r.theta_dot
-        if dim == 3:
-            pz[2] = r.tau
-        for i in range(dim):
-            for j in range(dim):
-                jac[i, j] = jl[i, j]
-    else:
-        for j in range(dim):
-            zp[:] = z
-            zp[j] = z[j] + step
-            sp = _leap_state(zp, dim, q, rec, fp)
-            if method == J_FORWARD:
-                if sp == OK:
-                    _column(jac, j, fp, pz, dim, step)
-                    continue
-                zp[j] = z[j] - step
-                if _leap_state(zp, dim, q, rec, fp) != OK:
-                    return math.nan
-                _column(jac, j, pz, fp, dim, step)
-            else:
-                zp[j] = z[j] - step
-                fm = w  # scratch: w is set below
-                sm = _leap_state(zp, dim, q, rec, fm)
-                if sp == OK and sm == OK:
-                    _column(jac, j, fp, fm, dim, 2.0 * step)
-                elif sp == OK:
-                    _column(jac, j, fp, pz, dim, step)
-                elif sm == OK:
-                    _column(jac, j, pz, fm, dim, step)
-                else:
-                    return math.nan
-    g2 = 0.0
-    for i in range(dim):
-        s = 0.0
-        for j in range(dim):
-            s += jac[i, j] * v[j]
-        w[i] = s
-        g2 += s * s
-    g = math.sqrt(g2)
-    if not (g > 0.0 and math.isfinite(g)):
-        return math.nan
-    for i in range(dim):
-        v[i] = w[i] / g
-    return math.log(g)
-
-
-@njit(cache=True, error_model="numpy")
-def lyapunov_along_kernel(pts, q, method, step):
-    """Largest Lyapunov exponent (per leap) along consecutive map points ``pts`` (n x dim,
-    pts[i + 1] = P(pts[i])): one tangent vector, started at (1, ..., 1)/sqrt(dim), pushed through
-    the one-leap Jacobians at pts[0 .. n-2] and renormalised each leap. NaN when a Jacobian
-    cannot be formed or a growth is not positive and finite; NaN for fewer than 2 points."""
-    n = pts.shape[0]
-    dim = pts.shape[1]
-    rec = np.empty((1, 4))
-    jac = np.empty((dim, dim))
-    v = np.full(dim, 1.0 / math.sqrt(dim))
-    w = np.empty(dim)
-    zp = np.empty(dim)
-    fp = np.empty(dim)
-    z = np.empty(dim)
-    pz = np.empty(dim)
-    total = 0.0
-    for i in range(n - 1):
-        z[:] = pts[i]
-        pz[:] = pts[i + 1]
-        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp)
-        if not math.isfinite(lg):
-            return math.nan
-        total += lg
-    return total / (n - 1) if n > 1 else math.nan
-
-
-@njit(cache=True, error_model="numpy")
-def lyapunov_kernel(z0, q, n, n_transient, method, step):
-    """Largest Lyapunov exponent (per leap) on the orbit from z0: ``n_transient + 1`` leaps,
-    then the tangent vector through the one-leap Jacobians at the next ``n`` points (as
-    :func:`lyapunov_along_kernel` on the orbit's states after leap n_transient + 1 ... +
-    n + 1). Returns (exponent, status of the first leap that is not ok (OK if none)); NaN when
-    the orbit ends first or a Jacobian cannot be formed."""
-    dim = map_dim(q)
-    rec = np.empty((1, 4))
-    z = np.empty(dim)
-    pz = np.empty(dim)
-    for i in range(dim):
-        z[i] = z0[i]
-    for _ in range(n_transient + 1):
-        st = _leap_state(z, dim, q, rec, pz)
-        if st != OK:
-            return math.nan, st
-        z[:] = pz
-    jac = np.empty((dim, dim))
-    v = np.full(dim, 1.0 / math.sqrt(dim))
-    w = np.empty(dim)
-    zp = np.empty(dim)
-    fp = np.empty(dim)
-    total = 0.0
-    for _ in range(n):
-        if method != J_EXACT:  # the exact Jacobian's leap gives P(z)
-            st = _leap_state(z, dim, q, rec, pz)
-            if st != OK:
-                return math.nan, st
-        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp)
-        if not math.isfinite(lg):
-            return math.nan, OK
-        total += lg
-        z[:] = pz
-    return (total / n if n > 0 else math.nan), OK
