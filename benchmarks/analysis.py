@@ -1,65 +1,150 @@
-"""Analysis speed: fixed points, classification, and the `dsac fixed-point` command.
+"""Analysis speed, side by side in one run: the exact Jacobian path against the forward-difference
+path (this code, Newton and Lyapunov in numba) and against the code before it (Newton and
+finite differences in Python, forward differences made its default: the paper's method).
 
-Run: ``.venv/bin/python benchmarks/analysis.py``. Prints medians of repeated calls (one core)
-and the wall time of the CLI in a fresh process with a warm numba cache (issue #3: < 2 s).
+Run: ``.venv/bin/python benchmarks/analysis.py [--baseline REV] [--no-baseline]``.
+Rows: seconds per classification cell (a 12 x 12 grid of Fig. 3's plane, A 0.1-1.25, omega
+5-80 rad/s, the sweep's n_transient 200 / n_keep 100), the fixed point from 0.05 away, the
+continuation of the A-omega period-doubling boundary (continuation along A at 4 omegas), and
+the wall time of ``dsac fixed-point --json`` in a fresh process with a warm numba cache.
+Each column is measured in its own fresh process (``--measure``); process time, best of 3
+(the cells) or median (the rest). Numbers, not assertions: nothing here is a test.
 """
 
 from __future__ import annotations
 
-import resource
+import argparse
+import json
+import os
 import statistics
-import subprocess
-import sys
 import time
 
-from dsac import Model
-from dsac.analysis import classify, find_fixed_points, fixed_point
+from baseline import ROOT, baseline_env, default_rev, run_python
 
-Z_STAR = (-0.387448, 0.371349)
+GUESS = (-0.33, 0.42)  # ~0.05 from the Table I gait (-0.387448, 0.371349)
+PD_OMEGAS = (20.0, 25.0, 30.0, 40.0)  # rad/s: the doubling along A at each
 
 
-def median_ms(fn, repeat: int = 7) -> float:
-    fn()  # warm-up (JIT)
+def _cells(Model):
+    import numpy as np
+
+    m = Model()
+    return [m.replace(A=a, omega=w) for a in np.linspace(0.1, 1.25, 12)
+            for w in np.linspace(5.0, 80.0, 12)]
+
+
+def measure(method: str, legacy: bool) -> dict:
+    """The rows for one column, in this process."""
+    from dsac import Model
+    from dsac.analysis import classify, continuation, fixed_point
+
+    if legacy:  # the code before: its Newton's default becomes `method`; classify has no option
+        import dsac.analysis.fixed_points as F
+
+        F.fixed_point.__kwdefaults__["jacobian"] = method
+        ckw: dict = {}
+    else:
+        ckw = {"jacobian": method}
+    kw = {"jacobian": method}
+    out: dict = {"method": method, "legacy": legacy}
+    cells = _cells(Model)
+    for m in cells[:6]:
+        classify(m, n_transient=200, n_keep=100, **ckw)  # JIT / cache load
+    best = float("inf")
+    regimes = []
+    for _ in range(3):
+        t0 = time.process_time()
+        regimes = [classify(m, n_transient=200, n_keep=100, **ckw).regime for m in cells]
+        best = min(best, time.process_time() - t0)
+    out["cell_s"] = best / len(cells)
+    out["regimes"] = {r: regimes.count(r) for r in sorted(set(regimes))}
+    m = Model()
+    fp = fixed_point(m, GUESS, **kw)
+    ts = []
+    for _ in range(200):
+        t0 = time.process_time()
+        fixed_point(m, GUESS, **kw)
+        ts.append(time.process_time() - t0)
+    out["fp_s"] = statistics.median(ts)
+    out["fp_iterations"] = int(fp.iterations)
+    lam = max(fp.multipliers, key=lambda v: v.imag)
+    out["multiplier"] = [float(lam.real), float(lam.imag)]
+    pd = []
+    continuation(m.replace(omega=PD_OMEGAS[0]), "A", 0.8, 1.3, **kw)  # warm
+    t0 = time.process_time()
+    for w in PD_OMEGAS:
+        c = continuation(m.replace(omega=w), "A", 0.8, 1.3, **kw)
+        b = [b for b in c.boundaries if b["kind"] == "period_doubling"]
+        pd.append(float(b[0]["value"]) if b else float("nan"))
+    out["pd_s"] = time.process_time() - t0
+    out["pd"] = pd
+    return out
+
+
+def cli_seconds(env: dict | None, repeat: int = 5) -> float:
+    """Median wall time of `dsac fixed-point --json` in a fresh process (cache warmed first)."""
+    args = ["-m", "dsac", "fixed-point", "--json"]
+    p = run_python(args, env)
+    if p.returncode != 0:
+        raise SystemExit(f"dsac fixed-point failed: {p.stderr[-400:]}")
     ts = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(ts)
-
-
-def cli_seconds(args: list[str], repeat: int = 3) -> float:
-    cmd = [sys.executable, "-m", "dsac", *args]
-    subprocess.run(cmd, check=True, capture_output=True)  # warm the cache
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True)
+        run_python(args, env)
         ts.append(time.perf_counter() - t0)
     return statistics.median(ts)
 
 
+def column(method: str, legacy: bool, env: dict | None) -> dict:
+    args = [str(ROOT / "benchmarks" / "analysis.py"), "--measure", method]
+    if legacy:
+        args.append("--legacy")
+    p = run_python(args, env)
+    if p.returncode != 0:
+        raise SystemExit(f"measuring {method} (legacy={legacy}) failed:\n{p.stderr[-2000:]}")
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    out["cli_s"] = cli_seconds(env)
+    return out
+
+
 def main() -> None:
-    m = Model()
-    fp = fixed_point(m, Z_STAR)
-    rows = [
-        ("fixed_point, Table I (P1)", median_ms(lambda: fixed_point(m, Z_STAR)),
-         f"{fp.iterations} Newton iterations"),
-        ("find_fixed_points, Table I (all guesses)", median_ms(lambda: find_fixed_points(m, 1)), ""),
-        ("classify, Table I (stable P1)", median_ms(lambda: classify(m)), classify(m).regime),
-        ("classify, A = 1.03 (P2)", median_ms(lambda: classify(m.replace(A=1.03))),
-         classify(m.replace(A=1.03)).regime),
-        ("classify, A = 1.3, no tip-depth limit (chaos)",
-         median_ms(lambda: classify(m.replace(A=1.3, blocked_depth=1e9)), repeat=3),
-         classify(m.replace(A=1.3, blocked_depth=1e9)).regime),
-    ]
-    print(f"{'call':48s} {'median ms':>10s}  note")
-    for name, ms, note in rows:
-        print(f"{name:48s} {ms:10.2f}  {note}")
-    t_cli = cli_seconds(["fixed-point", "--json"])
-    print(f"`dsac fixed-point --json`, fresh process, warm cache: {t_cli:.2f} s (target < 2 s)")
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"peak memory (RSS): {peak:.0f} MiB")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--measure", help=argparse.SUPPRESS)
+    ap.add_argument("--legacy", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--baseline", default=None,
+                    help="git revision of the code before (default: merge base with main)")
+    ap.add_argument("--no-baseline", action="store_true", help="this code's two paths only")
+    a = ap.parse_args()
+    if a.measure:
+        print(json.dumps(measure(a.measure, a.legacy)))
+        return
+    here = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cols = [("exact", column("exact", False, here)), ("forward", column("forward", False, here))]
+    if not a.no_baseline:
+        rev = a.baseline or default_rev()
+        cols.append((f"before ({rev[:8]}), forward", column("forward", True, baseline_env(rev))))
+    ex = cols[0][1]
+    rows = [("classification, ms per cell (144 cells)", "cell_s", 1e3),
+            ("fixed point from 0.05 away, us", "fp_s", 1e6),
+            (f"PD boundary along A at {len(PD_OMEGAS)} omegas, s", "pd_s", 1.0),
+            ("`dsac fixed-point --json`, fresh process, s", "cli_s", 1.0)]
+    width = max(len(n) for n, _c in cols)
+    print("# the machine may be shared: ratios within this run are what to read")
+    print(f"{'':46s}" + "".join(f"{n:>{width + 2}s}" for n, _c in cols)
+          + "".join(f"{'exact vs ' + n.split(',')[0]:>{max(20, len(n) + 11)}s}"
+                    for n, _c in cols[1:]))
+    for label, key, scale in rows:
+        vals = [c[key] for _n, c in cols]
+        line = f"{label:46s}" + "".join(f"{v * scale:{width + 2}.3f}" for v in vals)
+        line += "".join(f"{v / ex[key]:{max(20, len(n) + 11)}.2f}x"
+                        for (n, _c), v in zip(cols[1:], vals[1:], strict=True))
+        print(line)
+    for name, c in cols:
+        print(f"# {name}: regimes {c['regimes']}; fixed point {c['fp_iterations']} iterations, "
+              f"multiplier {c['multiplier'][0]:.9f} {c['multiplier'][1]:+.9f}i; "
+              f"PD at A = " + ", ".join(f"{v:.6f}" for v in c["pd"])
+              + f" (omega = {', '.join(f'{w:g}' for w in PD_OMEGAS)} rad/s)")
+    print(f"# target: `dsac fixed-point` <= 0.5 s; got {ex['cli_s']:.2f} s (exact)")
 
 
 if __name__ == "__main__":
