@@ -3,7 +3,9 @@
 Run: ``.venv/bin/python benchmarks/leap.py [--states 1000] [--scipy-states 1000]``.
 Prints µs/leap for both on the same states (after warm-up; numba: one ``Model.leap_many`` call
 for all states, and a Python loop over single leaps), their ratio, the largest state
-difference, the Newton solve at Table I for both, the JIT/warm-cache start-up and peak memory.
+difference, the cost of one leap's exact Jacobian against the plain leap and against
+finite-difference Jacobians (the leaps they take, in one numba call), the Newton solve at
+Table I for both, the JIT/warm-cache start-up and peak memory.
 Numbers, not assertions: nothing here is a test.
 """
 
@@ -83,6 +85,54 @@ def time_iterate(model: Model, n: int = 20000, repeat: int = 5) -> float:
     return best / n
 
 
+def _median_per_leap(fn, n: int, repeat: int = 9) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return float(np.median(times)) / n
+
+
+def time_jacobian(model: Model, z: np.ndarray) -> dict[str, float]:
+    """s per state (medians of 9, one numba call for all states each): the plain leap, the
+    leap with its exact Jacobian (dsac.kernels.jacobian), and the leaps a finite-difference
+    Jacobian of the 2-D map takes: forward (the leap and 2 more) and central (the leap and 4
+    more); also one leap_jacobian_kernel call at the gait against one leap_kernel call."""
+    from dsac.kernels import (
+        leap_jacobian_kernel,
+        leap_kernel,
+        leap_many_jacobian_kernel,
+        leap_many_kernel,
+    )
+
+    q = model.q
+    n = len(z)
+    th, thd, ta = np.ascontiguousarray(z[:, 0]), np.ascontiguousarray(z[:, 1]), np.zeros(n)
+    h = 1e-6
+    fw = np.concatenate([z, z + [h, 0], z + [0, h]])
+    ce = np.concatenate([z, z + [h, 0], z - [h, 0], z + [0, h], z - [0, h]])
+
+    def many(pts):
+        pts = np.ascontiguousarray(pts)
+        return lambda: leap_many_kernel(pts[:, 0].copy(), pts[:, 1].copy(), np.zeros(len(pts)), q)
+
+    out = {
+        "plain": _median_per_leap(lambda: leap_many_kernel(th, thd, ta, q), n),
+        "exact": _median_per_leap(lambda: leap_many_jacobian_kernel(th, thd, ta, q), n),
+        "forward": _median_per_leap(many(fw), n),
+        "central": _median_per_leap(many(ce), n),
+    }
+    reps = 20000
+    for name, fn in (("plain_gait", leap_kernel), ("exact_gait", leap_jacobian_kernel)):
+        def loop(fn=fn):
+            for _ in range(reps):
+                fn(Z_STAR[0], Z_STAR[1], 0.0, q)
+        out[name] = _median_per_leap(loop, reps, repeat=5)
+    return out
+
+
 def time_scipy(z: np.ndarray, rtol: float, atol: float) -> tuple[float, np.ndarray]:
     kw = _ref_kw(rtol, atol)
     reference_leap(z[0, 0], z[0, 1], **kw)
@@ -134,6 +184,17 @@ def main() -> None:
     print(f"ratio scipy/numba on the same states: {t_sp / t_nb:.0f}x   (Python loop: {t_sp / t_loop:.0f}x)")
     print(f"max |state difference| numba vs scipy at equal tolerances: {diff:.2e}")
     print(f"max |state error| numba vs scipy at rtol 1e-13: {err_nb:.2e}")
+    tj = time_jacobian(model, z)
+    print(f"# one leap's Jacobian of the 2-D map, same {len(z)} states (one numba call, median of 9)")
+    print(f"{'method':44s} {'us/state':>10s} {'x plain leap':>13s}")
+    for label, key in (("plain leap (no Jacobian)", "plain"),
+                       ("leap + exact Jacobian (leap_jacobian)", "exact"),
+                       ("forward differences (3 leaps)", "forward"),
+                       ("central differences (5 leaps)", "central")):
+        print(f"{label:44s} {tj[key] * 1e6:10.2f} {tj[key] / tj['plain']:13.2f}")
+    print(f"at the gait, one call from Python (median of 5 x 20000): leap_kernel "
+          f"{tj['plain_gait'] * 1e6:.2f} us, leap_jacobian_kernel {tj['exact_gait'] * 1e6:.2f} us "
+          f"({tj['exact_gait'] / tj['plain_gait']:.2f}x)")
 
     try:
         from dsac.analysis import fixed_point
