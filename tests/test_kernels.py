@@ -114,12 +114,13 @@ def test_leap_many_equals_leap_bit_for_bit():
 @pytest.mark.nojit
 def test_kernel_results_by_name():
     """The kernels' one-leap result is the namedtuple K.Leap; leap_kernel hands Python its first
-    ten fields in LeapResult's order, the iterate columns start with its first eight."""
+    ten fields in LeapResult's order (then LeapResult's optional ``jacobian``), the iterate
+    columns start with its first eight."""
     from dataclasses import fields
 
     from dsac.model import LeapResult
 
-    assert K.LEAP_KERNEL_FIELDS == tuple(f.name for f in fields(LeapResult))
+    assert (*K.LEAP_KERNEL_FIELDS, "jacobian") == tuple(f.name for f in fields(LeapResult))
     assert K.LEAP_FIELDS[:8] == K.Leap._fields[:8]
     r = K._leap(-0.3874, 0.3713, 0.0, Model().q, np.empty((1, 4)))
     assert isinstance(r, K.Leap) and r.status == K.OK and r.n_rec == 0
