@@ -385,22 +385,24 @@ _DRAWS = dict(pick=st.integers(0, 1 << 30), dparams=st.tuples(*[unit] * 6),
 
 
 @pytest.mark.parametrize("key", KEYS, ids=_key_id)
-@settings(max_examples=3, deadline=None, derandomize=True,
+@settings(max_examples=2, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(**_DRAWS)
 def test_jacobian_matches_reference(jac_seeds, leap_tally, key, pick, dparams, dstate, scale):
     """The exact Jacobian (kernels at their default tolerances) equals Richardson-extrapolated
-    central differences (steps 1e-3 and 5e-4) of the SciPy reference map at rtol = atol = 1e-12,
-    entry by entry to 1e-6 relative to max(1, |entry|): the rows of the map (theta, theta' for
-    "paper", also tau for "contact"), all three columns (theta, theta', release phase tau).
-    80 draws over the 32 readings x rules; draws near an event change are skipped and counted
-    (a failing or differently flagged leap on the stencil, a leap where kernels and reference
-    disagree, differences that do not converge).
+    central differences (steps 5e-4 and 2.5e-4) of the SciPy reference map at rtol = atol =
+    1e-12, entry by entry to 1e-6 relative to max(1, |entry|): the rows of the map (theta,
+    theta' for "paper", also tau for "contact"), all three columns (theta, theta', release phase
+    tau). 2 draws for each of the 32 readings x rules (the first at a seed: the Table I gait for
+    the default reading); draws near an event change are skipped and counted (a failing or
+    differently flagged leap on the stencil, a leap where kernels and reference disagree,
+    differences that do not converge). ~25 s.
 
-    Measured: typically 1e-11 - 1e-9, worst ~1e-8 (the tally prints the distribution). What
-    limits it is the difference, not the Jacobian: the O(h^4) remainder of the extrapolation
-    (it grows as h^4 when h is doubled) and the reference's integration noise of ~1e-12 divided
-    by h; against the kernels' own map at rtol 1e-13 the Jacobian agrees to ~1e-10."""
+    Measured (this test and the slow one, ~470 draws): median 1e-11, 90 % below 6e-11, worst
+    1.3e-8 (the tally prints the distribution). What limits it is the difference, not the
+    Jacobian: at the worst draws the gap falls 16-fold per halving of the steps (the O(h^4)
+    remainder of the extrapolation: 5.6e-7, 3.5e-8, 2.1e-9 at h = 1e-3, 5e-4, 2.5e-4), and
+    elsewhere it is the reference's integration noise (~1e-12) over h."""
     _check_against_reference(key, jac_seeds, leap_tally, pick, dparams, dstate, scale)
 
 
@@ -411,7 +413,8 @@ def test_jacobian_matches_reference(jac_seeds, leap_tally, key, pick, dparams, d
 @given(**_DRAWS)
 def test_jacobian_matches_reference_many(jac_seeds, leap_tally, key, pick, dparams, dstate,
                                          scale):
-    """:func:`test_jacobian_matches_reference` on 400 more draws (slow: ~3 minutes)."""
+    """:func:`test_jacobian_matches_reference` on 384 more draws, 12 per reading x rule, not
+    derandomized (slow: ~4 minutes)."""
     _check_against_reference(key, jac_seeds, leap_tally, pick, dparams, dstate, scale)
 
 
