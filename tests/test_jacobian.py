@@ -443,6 +443,36 @@ def test_gait_multipliers():
     assert abs(lam[0] - FORWARD_MULTIPLIER.conjugate()) <= 1e-6, lam
 
 
+def test_contact_map_has_an_exact_zero_multiplier():
+    """Under "contact" every image lies on the surface lambda_n = 0, so grad lambda_n (theta,
+    theta', tau) at the release annihilates the columns of J: to 1e-13 on random ok contact
+    leaps of every reading (finite differences get ~1e-9 at best). At the contact period-1
+    point (docs/MODEL.md §10) the multipliers are -1.46725, -0.53142 and 0 (< 1e-13)."""
+    from dsac.analysis import fixed_point
+
+    rng = np.random.default_rng(3)
+    n = 0
+    for key in (k for k in KEYS if k[4] == "contact"):
+        for _ in range(200):
+            pk = {k: float(rng.uniform(*v)) for k, v in BOX.items()}
+            q = _model(key, pk).q
+            z = rng.uniform([-math.pi, -1.5, 0.0], [math.pi, 1.5, TWO_PI])
+            r, J = leap_jacobian(*z, q)
+            if r.status != 0 or r.stance_time == 0.0:
+                continue
+            g = np.array(lambda_n_gradient(r.tau, r.theta, r.theta_dot, q)[1:4])
+            assert np.abs(g @ J).max() <= 1e-13 * max(1.0, np.abs(g).max() * np.abs(J).max())
+            n += 1
+            if n % 4 == 0:
+                break
+    assert n >= 40
+    m = Model().replace(release="contact")
+    fp = fixed_point(m, (-0.195191, 0.354500, 0.313509))
+    lam = np.linalg.eigvals(m.leap(*fp.z, jacobian=True).jacobian)
+    lam = lam[np.argsort(-np.abs(lam))]
+    assert np.allclose(lam[:2], [-1.46725, -0.53142], atol=1e-5) and abs(lam[2]) < 1e-13, lam
+
+
 def test_p2_jacobian_is_the_product_of_the_leaps():
     """At the period-2 orbit of A = 1.03 (docs/MODEL.md §10) the P^2 Jacobian from
     iterate(jacobian=True) is J1 J0 of the two leap_jacobian calls to 1e-12, and equals central
