@@ -8,7 +8,11 @@ Run: ``.venv/bin/python benchmarks/sweep.py [--cells 10000] [--paper]``.
 * cost growth: time against grid size (1k, 4k, 16k cells, 1 worker) and against orbit length
   (maps per cell), with the time per unit, which stays flat when the cost is linear;
 * with ``--paper``: the per-rule wall and CPU time and peak memory of the last `make paper`
-  (Snakemake's ``benchmark:`` files under results/benchmarks/) and their totals.
+  (Snakemake's ``benchmark:`` files under results/benchmarks/) and their totals;
+* with ``--paths``: the same classification sweep computed, side by side in one run, with the
+  exact Jacobians, with forward differences (this code: Newton and Lyapunov in numba both), and
+  by the code before (``--baseline REV``, default the merge base with main: Newton and forward
+  differences in Python), 2 workers each; ``--only-paths`` skips the rest.
 
 Every worker is a fresh process (as a Snakemake job is) that computes its shard with
 ``dsac.study.run_shard``; numba's on-disk cache is warm after the first.
@@ -20,16 +24,22 @@ import argparse
 import csv
 import json
 import math
+import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
 WORKER = r"""
-import json, resource, sys, time
+import json, os, resource, sys, time
 from dsac.study import check_config, resolve_sweep, run_shard
+legacy = os.environ.get("DSAC_BENCH_LEGACY_JACOBIAN")
+if legacy:  # the code before: its Newton's default (central) becomes this one
+    import dsac.analysis.fixed_points as F
+    F.fixed_point.__kwdefaults__["jacobian"] = legacy
 cfg, shard, n_shards = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 check_config(cfg, sys.argv[4])
 sweep = resolve_sweep(cfg, "bench")
@@ -56,18 +66,22 @@ def config(n_a: int, n_w: int, analysis: dict) -> dict:
     }
 
 
-def run_workers(cfg: dict, n_workers: int, n_shards: int | None = None) -> tuple[float, list[dict]]:
+def run_workers(cfg: dict, n_workers: int, n_shards: int | None = None, env: dict | None = None,
+                root: Path = ROOT) -> tuple[float, list[dict]]:
     """Wall time of computing n_shards shards (default n_workers) with n_workers processes at a
     time, each shard a fresh process taking the next shard when one finishes (as Snakemake's
-    scheduler does with --cores n_workers), and each shard's report."""
+    scheduler does with --cores n_workers), and each shard's report. ``env`` / ``root``: the
+    environment and source tree of the workers (default this one's)."""
     from concurrent.futures import ThreadPoolExecutor
 
     n_shards = n_shards or n_workers
-    schema = str(ROOT / "workflow" / "schemas" / "config.schema.yaml")
+    schema = str(root / "workflow" / "schemas" / "config.schema.yaml")
+    env = env if env is not None else {**os.environ, "PYTHONPATH": str(ROOT)}
 
     def one(i: int) -> dict:
         p = subprocess.run([sys.executable, "-c", WORKER, json.dumps(cfg), str(i), str(n_shards),
-                            schema], capture_output=True, text=True)
+                            schema], capture_output=True, text=True, env=env,
+                           cwd=tempfile.gettempdir())
         if p.returncode != 0:
             raise SystemExit(f"worker failed ({p.returncode}): {p.stderr[-500:]}")
         return json.loads(p.stdout.strip().splitlines()[-1])
@@ -152,6 +166,36 @@ def bench_growth() -> None:
               f"{r['peak_mib']:9.0f}")
 
 
+def bench_paths(n_cells: int, n_shards: int = 16, rev: str | None = None) -> None:
+    """The classification sweep by each Jacobian path, 2 workers each, in one run."""
+    from baseline import baseline_env, baseline_tree, default_rev
+
+    side = int(round(math.sqrt(n_cells)))
+    here = {**os.environ, "PYTHONPATH": str(ROOT)}
+    rev = rev or default_rev()
+    legacy = {**baseline_env(rev), "DSAC_BENCH_LEGACY_JACOBIAN": "forward"}
+
+    def cfg(n: int, jac: str | None) -> dict:
+        c = config(n, n, CLASSIFY)
+        if jac is not None:
+            c["model"]["jacobian"] = jac
+        return c
+
+    paths = [("exact", "exact", here, ROOT), ("forward", "forward", here, ROOT),
+             (f"before ({rev[:8]}), forward", None, legacy, baseline_tree(rev))]
+    print(f"# classification sweep by Jacobian path: {side} x {side} = {side * side} cells, "
+          f"{n_shards} shards, 2 workers; the machine may be shared (compare within the run)")
+    print(f"{'path':28s} {'wall s':>8s} {'cells/s':>9s} {'ms/cell':>8s} {'vs exact':>9s}")
+    base = None
+    for name, jac, env, root in paths:
+        run_workers(cfg(4, jac), 1, env=env, root=root)  # warm (or fill) its numba cache
+        wall, reps = run_workers(cfg(side, jac), 2, n_shards, env=env, root=root)
+        per = 1e3 * sum(r["seconds"] for r in reps) / (side * side)
+        base = base or wall
+        print(f"{name:28s} {wall:8.2f} {side * side / wall:9.0f} {per:8.3f} {wall / base:8.2f}x")
+    print("# ms/cell: the workers' compute time (no start-up) per cell; vs exact: wall time ratio")
+
+
 def paper_table() -> None:
     bdir = ROOT / "results" / "benchmarks"
     files = sorted(bdir.rglob("*.tsv"))
@@ -186,7 +230,15 @@ def main() -> None:
     ap.add_argument("--no-growth", action="store_true")
     ap.add_argument("--no-abba", action="store_true", help="1 then 2 workers only (half the time)")
     ap.add_argument("--paper", action="store_true", help="also summarise results/benchmarks")
+    ap.add_argument("--paths", action="store_true",
+                    help="also the sweep by Jacobian path: exact, forward, the code before")
+    ap.add_argument("--only-paths", action="store_true", help="only that comparison")
+    ap.add_argument("--baseline", default=None, help="git revision of the code before")
     a = ap.parse_args()
+    if a.paths or a.only_paths:
+        bench_paths(a.cells, a.shards, a.baseline)
+    if a.only_paths:
+        return
     bench_cores(a.cells, a.shards, abba=not a.no_abba)
     if not a.no_growth:
         bench_growth()
