@@ -20,7 +20,15 @@ The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, 
 """
 
 from .basins import BASIN_MEANING, BASIN_OUTCOMES, basin
-from .bifurcations import BOUNDARY_KINDS, NONSMOOTH_JUMP, Continuation, continuation, follow
+from .bifurcations import (
+    BOUNDARY_KINDS,
+    NONSMOOTH_JUMP,
+    TOL_FLOOR,
+    Continuation,
+    continuation,
+    follow,
+    tol_floor,
+)
 from .classification import CLASSIFY_P2_OFFSETS, LYAP_ZERO, Classification, cell_regime, classify
 from .fixed_points import (
     FIXED_POINT_STATUSES,
@@ -66,7 +74,8 @@ __all__ = [
     "fixed_point", "failed_fixed_point", "find_fixed_points", "grid_candidates", "first_p1",
     "default_guesses", "nudge", "attractor_start", "find_p1", "p2_near",
     # continuation
-    "Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "continuation", "follow",
+    "Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "TOL_FLOOR", "tol_floor", "continuation",
+    "follow",
     # orbits
     "PERIOD_TOL", "orbit", "detect_period", "lyapunov", "lyapunov_along", "climb_rate",
     # regimes

@@ -24,6 +24,25 @@ BOUNDARY_KINDS = ("period_doubling", "fold", "neimark_sacker", "lost", "nonsmoot
 #: a stability change whose largest modulus jumps by more than this across the refined
 #: bracket is reported as "nonsmooth" (smooth crossings change it by ~ tol * d|lambda|/dp)
 NONSMOOTH_JUMP = 0.02
+#: the smallest bisection tolerance, relative to the parameter's scale (:func:`tol_floor`):
+#: 1e-12 is ~4500 float spacings (2.2e-16 relative) at any scale, so the midpoint of a bracket
+#: wider than it always lies strictly inside; and it is far below what a boundary can mean
+#: (Newton converges to 1e-11, the multipliers come from differences with step 1e-6). A step
+#: of the continuation is then bisected at most log2(step / floor) times (~40 for a unit step).
+TOL_FLOOR = 1e-12
+
+
+def tol_floor(start: float, stop: float) -> float:
+    """The smallest bisection tolerance of a continuation from ``start`` to ``stop``:
+    :data:`TOL_FLOOR` x max(1, |start|, |stop|) (absolute 1e-12 for parameters below 1)."""
+    return TOL_FLOOR * max(1.0, abs(float(start)), abs(float(stop)))
+
+
+def _midpoint(a: float, b: float) -> float | None:
+    """The midpoint of [a, b], or None when it equals an end (the bracket is as narrow as the
+    floats allow: bisection cannot shrink it any further)."""
+    c = 0.5 * (a + b)
+    return None if c == a or c == b else c
 
 
 @dataclass
@@ -81,7 +100,9 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
 
     Each step starts Newton from the previous solution (linearly extrapolated from the two
     previous ones). Between two steps where stability changes, or where the branch is lost,
-    the parameter is bisected until the bracket is narrower than ``tol``; the crossing's kind
+    the parameter is bisected until the bracket is narrower than ``tol`` (at least
+    :func:`tol_floor`, else ValueError; bisection also stops when the midpoint of the bracket
+    equals one of its ends, so it always ends); the crossing's kind
     comes from the critical multiplier just past it: real and < 0 -> period doubling, real and
     > 0 -> fold, complex -> Neimark-Sacker. A branch that cannot be followed further ends with
     kind "fold" when its largest multiplier had approached +1, "lost" otherwise.
@@ -90,8 +111,6 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
     n_steps = int(n_steps)
     if n_steps < 1:
         raise ValueError(f"n_steps = {n_steps} must be >= 1")
-    if not (tol > 0):
-        raise ValueError(f"tol = {tol} must be > 0")
     values = np.linspace(float(start), float(stop), n_steps + 1)
     k = int(period)
     kw = dict(jacobian=jacobian, step=step)
@@ -101,6 +120,10 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
 
     m0 = _set(model, param, values[0])
     _set(model, param, values[-1])  # both ends valid, or ParameterError before any work
+    floor = tol_floor(start, stop)
+    if not (tol >= floor):
+        raise ValueError(f"tol = {tol:g} is below the bisection floor; allowed: >= {floor:.3g} "
+                         f"({TOL_FLOOR:g} x max(1, |start|, |stop|))")
     if guess is None:
         cands = find_fixed_points(m0, k, None, **kw)
         cands = [c for c in cands if c.period == k] or cands
@@ -134,7 +157,9 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
             # the branch is lost between prev_v and v: bisect for the last value it exists
             a, fa, b, fb = prev_v, prev, v, fp
             while abs(b - a) > tol:
-                c = 0.5 * (a + b)
+                c = _midpoint(a, b)
+                if c is None:
+                    break
                 fc = solve(c, fa.z)
                 if fc.ok and fc.period == prev.period:
                     a, fa = c, fc
@@ -165,7 +190,9 @@ def _refine(solve, param, a, fa, b, fb, tol) -> dict[str, Any]:
     """Bisect a stability change between (a, fa) and (b, fb) to a bracket below tol."""
     sa = fa.stable
     while abs(b - a) > tol:
-        c = 0.5 * (a + b)
+        c = _midpoint(a, b)
+        if c is None:
+            break
         fc = solve(c, fa.z if abs(c - a) <= abs(c - b) else fb.z)
         if not fc.ok or fc.period != fa.period:
             fc = solve(c, fb.z)
@@ -210,4 +237,5 @@ def follow(make: Callable[[float], Any], start: float, stop: float, guess, n_ste
                         period=period)
 
 
-__all__ = ["Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "continuation", "follow"]
+__all__ = ["Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "TOL_FLOOR", "tol_floor",
+           "continuation", "follow"]

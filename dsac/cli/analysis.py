@@ -226,7 +226,7 @@ def add_classify(sub) -> None:
 # continue
 # --------------------------------------------------------------------------------------------
 def cmd_continue(a: argparse.Namespace) -> int:
-    from ..analysis.bifurcations import continuation
+    from ..analysis.bifurcations import TOL_FLOOR, continuation, tol_floor
 
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
@@ -236,6 +236,10 @@ def cmd_continue(a: argparse.Namespace) -> int:
         except ParameterError as e:
             raise UsageError(f"dsac continue: {flag} = {value:g} for --param {a.param}: "
                              f"{e}") from None
+    floor = tol_floor(a.start, a.stop)
+    if not a.tol >= floor:  # below it the bisection would wait for a bracket floats cannot hold
+        raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: >= {floor:.3g} "
+                         f"({TOL_FLOOR:g} x max(1, |--from|, |--to|))")
     bar = _progress(a, a.steps, f"continue {a.param}")
     last = [0]
 
@@ -284,7 +288,8 @@ def add_continue(sub) -> None:
     p.add_argument("--steps", type=integer("steps", 1, 100_000), default=50,
                    help="steps (50)")
     p.add_argument("--tol", type=positive("tol"), default=1e-4,
-                   help="bisection tolerance of a boundary in the parameter (1e-4)")
+                   help="bisection tolerance of a boundary in the parameter (1e-4; at least "
+                   "1e-12 x max(1, |--from|, |--to|))")
     p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
                    help="follow a fixed point of P^k (default 1)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",

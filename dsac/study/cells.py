@@ -35,6 +35,7 @@ from ..analysis import (
     detect_period,
     orbit,
     power_spectrum,
+    tol_floor,
 )
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
@@ -47,6 +48,8 @@ BOUNDARY_KINDS: tuple[str, ...] = tuple(_BOUNDARY_KINDS)
 BOUNDARY_DIRECTIONS: tuple[str, ...] = ("loses_stability", "gains_stability", "ends")
 #: leap statuses plus "no_ok_leap" (classification: no guess had a valid leap)
 ORBIT_STATUSES: tuple[str, ...] = tuple(STATUSES) + ("no_ok_leap",)
+#: the smallest ``continuation.tol`` of a sweep from ``start`` to ``stop`` (check_config's)
+continuation_tol_floor = tol_floor
 
 
 @dataclass(frozen=True)

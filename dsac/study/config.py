@@ -31,7 +31,7 @@ from ..params import (
     Reading,
 )
 from ..reproduction import workflow_config
-from .cells import ANALYSES, ANALYSIS_DEFAULTS
+from .cells import ANALYSES, ANALYSIS_DEFAULTS, continuation_tol_floor
 from .grid import GRID_PARAMS, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
 
@@ -262,6 +262,11 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             if p == "omega":
                 _check_omega_gamma(f"{where}.analysis.continuation.{k} = {cont[k]:g}", cont[k],
                                    physical)
+        floor = continuation_tol_floor(cont["start"], cont["stop"])
+        if not cont["tol"] >= floor:  # below it the bisection cannot shrink the bracket
+            raise ConfigError(f"config error: {where}.analysis.continuation.tol = "
+                              f"{short(cont['tol'])}; allowed: >= {floor:.3g} (1e-12 x max(1, "
+                              "|start|, |stop|))")
 
 
 def _given(d: dict | None) -> dict:

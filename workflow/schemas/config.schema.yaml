@@ -141,7 +141,7 @@ $defs:
       start: {description: "first value of the parameter", type: number, default: 5.0}
       stop: {description: "last value of the parameter", type: number, default: 60.0}
       n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, maximum: 100000, default: 40}
-      tol: {description: "bisection tolerance on the parameter", type: number, exclusiveMinimum: 0, default: 0.0001}
+      tol: {description: "bisection tolerance on the parameter; at least 1e-12 x max(1, |start|, |stop|) (checked by dsac.study.check_config): below that the bisection cannot shrink the bracket meaningfully", type: number, minimum: 1.0e-12, default: 0.0001}
       period: {description: "period k of the followed orbit", type: integer, minimum: 1, maximum: 1000, default: 1}
       max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, maximum: 1000, default: 4}
 
