@@ -129,8 +129,11 @@ READING_MEANING = {
 WALL_GAP = Spec("wall_gap", READING_MEANING["wall_gap"], "d_wall", READINGS["wall_gap"][0], 0.0, 100.0)
 
 #: Status codes of a leap (docs/MODEL.md §7); ``flagged`` ends a leap only in strict mode,
-#: ``not_run`` marks the unused tail of an orbit that ended early.
-STATUSES: tuple[str, ...] = ("ok", "no_wall", "blocked", "fall", "nonfinite", "flagged", "not_run")
+#: ``not_run`` marks the unused tail of an orbit that ended early, ``step_limit`` a stance
+#: that used up its step budget (a numerical end, never physical). The codes are stored in
+#: data files: never reorder, only append.
+STATUSES: tuple[str, ...] = ("ok", "no_wall", "blocked", "fall", "nonfinite", "flagged", "not_run",
+                             "step_limit")
 STATUS = {name: i for i, name in enumerate(STATUSES)}
 #: Flag bits of a leap (docs/MODEL.md §7).
 FLAGS: tuple[str, ...] = ("tension_landing", "tension_stance", "body_crosses_wall", "joint_crosses_wall",

@@ -13,8 +13,9 @@ from ..params import STATUSES
 from .fixed_points import FixedPoint
 from .orbits import detect_period
 
+#: the codes are stored in data files (basin.nc): never reorder, only append
 BASIN_OUTCOMES = ("gait", "other_attractor", "not_settled", "no_wall", "blocked", "fall",
-                  "nonfinite", "flagged")
+                  "nonfinite", "flagged", "step_limit")
 BASIN_MEANING = {
     "gait": "converges to the Table I gait",
     "other_attractor": "every leap ok, settles on another periodic orbit",
@@ -24,6 +25,7 @@ BASIN_MEANING = {
     "fall": "a leap ends: stance longer than its limit",
     "nonfinite": "a leap ends: non-finite state",
     "flagged": "a leap ends: a strict-mode flag",
+    "step_limit": "a leap ends: the stance used up its step budget (numerical, not physical)",
 }
 
 

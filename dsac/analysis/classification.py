@@ -23,12 +23,18 @@ from .fixed_points import (
     nudge,
     p2_near,
 )
-from .maps import final_status, leaps, pad, states
+from .maps import final_status, leaps, pad, states, status_name
 from .orbits import PERIOD_TOL, detect_period, lyapunov_along
 from .regimes import REGIME_CODE
 
 #: |lyapunov| below this (per leap) counts as zero: quasi-periodic, not chaotic
 LYAP_ZERO = 0.02
+#: leap statuses that are numerical ends, never physical ones: an orbit (or every start of
+#: the search) that ends in one makes the classification "failed", not a physical regime
+NUMERICAL_ENDS = ("nonfinite", "step_limit")
+_NUMERICAL_MESSAGE = {"nonfinite": "non-finite state on the forward orbit",
+                      "step_limit": "a stance used up its step budget (step_limit) on the "
+                                    "forward orbit"}
 #: offsets along the critical eigenvector where :func:`classify` looks for the period-2 orbit
 #: of a doubling (wider than :func:`dsac.analysis.fixed_points.p2_near`'s default)
 CLASSIFY_P2_OFFSETS = (0.02, -0.02, 0.06, -0.06, 0.15, -0.15)
@@ -166,12 +172,19 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
         z = nudge(p1, 1e-2)
     else:
         z = None
+        ends = set()
         for g in g1:
             g = pad(model, g)
-            if model.map(g)[2] == 0:
+            st = int(model.map(g)[2])
+            if st == 0:
                 z = g
                 break
+            ends.add(status_name(st))
         if z is None:
+            if "step_limit" in ends:  # no start got through a stance: nothing is known
+                return _make("failed", orbit_status="step_limit",
+                             message="a stance used up its step budget (step_limit) at the "
+                                     "starts of the search; no start had an ok leap")
             return _make("no_fixed_point", orbit_status="no_ok_leap")
     total = n_transient + n_keep
     pts = np.empty((0, model.state_dim))
@@ -187,9 +200,9 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
         done += n_ok
         if n_ok < n:
             st = final_status(it)
-            if st == "nonfinite":
+            if st in NUMERICAL_ENDS:
                 return _make("failed", p1=p1, orbit_status=st, n_leaps=leaps_done,
-                             message="non-finite state on the forward orbit")
+                             message=_NUMERICAL_MESSAGE[st])
             regime = "unstable_no_attractor" if p1 is not None else "no_fixed_point"
             return _make(regime, p1=p1, orbit_status=st, n_leaps=leaps_done)
         z = new[-1]
@@ -268,4 +281,5 @@ def cell_regime(model, warm: Iterable = (), attractor: bool = True
     return ("p2" if p2 is not None else "unstable"), p1, p2
 
 
-__all__ = ["Classification", "classify", "cell_regime", "LYAP_ZERO", "CLASSIFY_P2_OFFSETS"]
+__all__ = ["Classification", "classify", "cell_regime", "LYAP_ZERO", "CLASSIFY_P2_OFFSETS",
+           "NUMERICAL_ENDS"]

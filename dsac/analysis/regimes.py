@@ -19,7 +19,8 @@ The codes are stored in data files (a sweep's ``regime`` variable): never reorde
 ``chaotic``
     no period, largest Lyapunov exponent > LYAP_ZERO.
 ``failed``
-    a numerical failure (non-finite state, an exception): never a physical outcome.
+    a numerical failure (non-finite state, a stance that used up its step budget
+    ``step_limit``, an exception): never a physical outcome.
 ``unstable_no_attractor``
     a period-1 point exists but is unstable and the forward orbit from it ends in a failed leap
     (blocked / no_wall / fall) before settling: there is no stable gait. (Added after the
@@ -59,8 +60,8 @@ _ROWS = (
      "aperiodic attractor with largest Lyapunov exponent ~ 0", "quasi-periodic"),
     ("chaotic", "chaotic", "#31a354", "aperiodic attractor with positive largest Lyapunov exponent",
      "chaos"),
-    ("failed", "numerical failure", "#000000", "numerical failure (non-finite state or exception)",
-     "failed"),
+    ("failed", "numerical failure", "#000000",
+     "numerical failure (non-finite state, step_limit or exception)", "failed"),
     ("unstable_no_attractor", "unstable P1, orbit ends (no gait)", "#fbe3d6",
      "unstable period-1 point; forward orbit ends in a failed leap", "no gait ({orbit_status})"),
 )

@@ -20,6 +20,7 @@ from .equations import (
     FALL,
     NONFINITE,
     OK,
+    STEP_LIMIT,
     TWO_PI,
     _stance_observe,
     stance_accel,
@@ -27,6 +28,12 @@ from .equations import (
 
 _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 6.0  # step growth capped at 6 as in Hairer's DOP853
 _KEEP_HMAX = 0.43  # < _SAFETY ** 8 = 0.4305: below it the step factor exceeds 1
+#: the step budget of one stance (accepted and rejected steps): at least _MAX_STEPS, and at
+#: least twice the steps of max_step that span the stance, so every max_step of the declared
+#: range (down to 1e-6) reaches the release within any stance_limit: 2 pi / 1e-6 = 6.3e6 steps
+#: under "paper" (budget 1.26e7), stance_limit / max_step under "contact". With the defaults
+#: (4 pi / 0.1 = 126 steps) the budget is _MAX_STEPS. A stance that uses it up ends with
+#: status step_limit (its steps were cut far below max_step by the error control).
 _MAX_STEPS = 100000
 
 
@@ -142,6 +149,7 @@ def stance(t0, theta, theta_dot, q, rec):
         if t_end - t0 > q[Q_SLIM]:
             return FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec
     hmax = q[Q_HMAX]
+    n_max = max(_MAX_STEPS, 2 * int(math.ceil((t_end - t0) / hmax)))
     h = min(_initial_step(t, y0, y1, f1, q), hmax)
     if not (h > 0.0):
         return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
@@ -154,7 +162,7 @@ def stance(t0, theta, theta_dot, q, rec):
     psf = f1
     pss = sn0
     psc = cn0
-    for _ in range(_MAX_STEPS):
+    for _ in range(n_max):
         last = False
         if t + h >= t_end - 1e-14 * max(1.0, abs(t_end)):
             h = t_end - t
@@ -265,6 +273,6 @@ def stance(t0, theta, theta_dot, q, rec):
             factor = min(1.0, factor)
         rejected = False
         h = min(h * factor, hmax)
-    return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec
+    return STEP_LIMIT, t, y0, y1, max_lam, fric, flags, nrec
 
 

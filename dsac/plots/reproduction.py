@@ -114,7 +114,7 @@ def fig_readings(rows: list[dict]):
 
 BASIN_COLOURS = {"gait": "#6baed6", "other_attractor": "#e6550d", "not_settled": "#a1d99b",
                  "no_wall": "#bdbdbd", "blocked": "#f0f0f0", "fall": "#756bb1",
-                 "nonfinite": "#000000", "flagged": "#fdd0a2"}
+                 "nonfinite": "#000000", "flagged": "#fdd0a2", "step_limit": "#54278f"}
 
 
 def fig_basin(ds):

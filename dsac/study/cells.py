@@ -39,15 +39,19 @@ from ..analysis import (
 )
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
-#: cell status codes
-CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error")
+#: cell status codes (stored: only append): "analysis_error" an analysis raised or failed
+#: numerically, "step_limit" a leap used up the stance's step budget (the log says where)
+CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error", "step_limit")
 #: Newton outcomes (the analysis layer's FIXED_POINT_STATUSES) plus "not_found" (no point reached)
 FIXED_POINT_CODES: tuple[str, ...] = tuple(FIXED_POINT_STATUSES) + ("not_found",)
 #: kinds of a stability boundary along a continuation (the analysis layer's BOUNDARY_KINDS)
 BOUNDARY_KINDS: tuple[str, ...] = tuple(_BOUNDARY_KINDS)
 BOUNDARY_DIRECTIONS: tuple[str, ...] = ("loses_stability", "gains_stability", "ends")
-#: leap statuses plus "no_ok_leap" (classification: no guess had a valid leap)
-ORBIT_STATUSES: tuple[str, ...] = tuple(STATUSES) + ("no_ok_leap",)
+#: leap statuses plus "no_ok_leap" (classification: no guess had a valid leap); statuses
+#: appended to dsac.params.STATUSES since (step_limit) follow it: stored codes keep meaning
+_STORED = STATUSES[: STATUSES.index("not_run") + 1]
+ORBIT_STATUSES: tuple[str, ...] = (tuple(_STORED) + ("no_ok_leap",)
+                                   + tuple(STATUSES[len(_STORED):]))
 #: the smallest ``continuation.tol`` of a sweep from ``start`` to ``stop`` (check_config's)
 continuation_tol_floor = tol_floor
 
@@ -112,6 +116,12 @@ def cell_analysis(name: str, defaults: dict[str, Any], variables: Callable[[dict
     return register
 
 
+def _limit(out: dict[str, Any], analysis: str, status: str) -> None:
+    """Record a step_limit of ``analysis``: the cell is not ok, ``cells_failed`` counts it."""
+    if status == "step_limit":
+        out["_limits"].append(f"{analysis}: a stance used up its step budget (step_limit)")
+
+
 def _code(names: Sequence[str], name: str, other: str | None = None) -> int:
     if name in names:
         return names.index(name)
@@ -165,7 +175,9 @@ def _classify_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
 def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     c = classify(model, n_transient=cfg["n_transient"], n_keep=cfg["n_keep"],
                  max_period=cfg["max_period"])
-    if c.regime == "failed" and c.message:
+    if c.regime == "failed" and c.orbit_status == "step_limit":
+        _limit(out, "classify", c.orbit_status)
+    elif c.regime == "failed" and c.message:
         out["_errors"].append(f"classify: {c.message}")
     out["regime"] = REGIMES.index(c.regime)
     out["period"] = int(c.period)
@@ -237,6 +249,7 @@ def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
         a[:n] = r[key]
         out[var] = a
     out["orbit_status"] = _code(ORBIT_STATUSES, r["status"], "no_ok_leap")
+    _limit(out, "orbit", r["status"])
     out["orbit_n_ok"] = int(r["n_ok"])
     if n:
         pts = np.column_stack([r["theta"], r["theta_dot"]] + ([r["tau"]] if dim == 3 else []))
@@ -262,6 +275,7 @@ def _climb_vars(cfg: dict, dim: int) -> list[Var]:
 @cell_analysis("climb", {"n": 50, "n_transient": 200}, _climb_vars)
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"])
+    _limit(out, "climb", r["status"])
     out["climb_rate"] = float(r["per_leap"])
     out["climb_speed"] = float(r["per_second"])
     out["leap_time"] = float(r["leap_time"])
@@ -327,6 +341,7 @@ def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     # power_spectrum's own n_peaks default (5) applies: at most 5 of the n_peaks slots are set
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
                        samples_per_drive_period=cfg["samples_per_drive_period"])
+    _limit(out, "spectrum", r["status"])
     f = np.asarray(r["freq"], dtype=float)
     p = np.asarray(r["psd"], dtype=float)
     if f.size >= 2 and np.all(np.isfinite(p)):
@@ -377,12 +392,16 @@ def _trajectory_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
 def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     n_samples = _n_samples(cfg, model.options)
     r = orbit(model, n_maps=1, n_transient=cfg["n_transient"])
+    _limit(out, "trajectory", r["status"])
     if len(r["theta"]) < 1:
         out["traj_n"] = 0
         return
     th, thd = float(r["theta"][-1]), float(r["theta_dot"][-1])
     tau = float(r["tau"][-1]) if dim == 3 else 0.0
     tr = model.trajectory(th, thd, tau, n_leaps=int(cfg["n_leaps"]), dt=float(cfg["dt"]))
+    if len(tr["climb"]) < int(cfg["n_leaps"]):  # the sampled motion ended early: why?
+        it = model.iterate(th, thd, tau, int(cfg["n_leaps"]))
+        _limit(out, "trajectory", STATUSES[int(it["status"][int(it["n_ok"])])])
     n = min(len(tr["t"]), n_samples)
     # flips so far (the leap index in its flight, one more in its stance): real -> map frame
     sign = (-1.0) ** (tr["leap"][:n] + tr["stance"][:n])
@@ -449,6 +468,8 @@ def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     out["boundary_kind"] = kind
     out["boundary_direction"] = dirn
     out["boundary_count"] = len(c.boundaries)
+    ends = {b.get("leap_status", "ok") for b in c.boundaries} | {p.leap_status for p in c.points}
+    _limit(out, "continuation", "step_limit" if "step_limit" in ends else "ok")
 
 
 # ============================================================================================
@@ -483,8 +504,10 @@ def variables(sweep: dict, dim: int) -> list[Var]:
 
 def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
     """Run the requested analyses on one model; returns {variable: value} (missing = fill)
-    plus ``_errors`` (messages of analyses that raised: the cell's status says so)."""
-    out: dict[str, Any] = {"_errors": []}
+    plus ``_errors`` (messages of analyses that raised or failed numerically) and ``_limits``
+    (analyses whose leaps used up the stance's step budget): the cell's status says so,
+    ``analysis_error`` before ``step_limit``."""
+    out: dict[str, Any] = {"_errors": [], "_limits": []}
     for name, entry in REGISTRY.items():
         if name not in analysis:
             continue
@@ -492,5 +515,6 @@ def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
             entry.compute(model, analysis[name], dim, out)
         except Exception as e:  # noqa: BLE001 - a sweep cell never raises; status tells
             out["_errors"].append(f"{name}: {type(e).__name__}: {e}")
-    out["status"] = 0 if not out["_errors"] else 1
+    status = "analysis_error" if out["_errors"] else "step_limit" if out["_limits"] else "ok"
+    out["status"] = CELL_STATUSES.index(status)
     return out

@@ -64,8 +64,9 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     Returns an ``xarray.Dataset`` with dims named after the swept parameters (the outer one
     restricted to this shard's rows) plus the analyses' own dims (``map``, ``multiplier``, ...).
     A cell whose model cannot be built or whose analysis raises holds fill values and status
-    ``analysis_error``; the shard never raises for one cell (``log`` gets the first 20 errors
-    and the progress).
+    ``analysis_error``, one whose leaps used up the stance's step budget status ``step_limit``;
+    both count in ``cells_failed``. The shard never raises for one cell (``log`` gets the
+    first 20 failed cells with the reasons, and the progress).
     """
     import xarray as xr
 
@@ -98,10 +99,10 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
             res = {"status": 1, "_errors": [f"parameters: {type(e).__name__}: {e}"]}
         else:
             res = analyse_cell(model, sweep["analysis"], dim)
-        if res["_errors"]:
+        if res["status"] != 0:  # an analysis raised, failed numerically or hit a step limit
             n_err += 1
             if log is not None and n_err <= 20:
-                log(f"cell {cell}: " + "; ".join(res["_errors"]))
+                log(f"cell {cell}: " + "; ".join(res["_errors"] + res.get("_limits", [])))
         for name, val in res.items():
             if name.startswith("_") or name not in data:
                 continue
