@@ -273,3 +273,52 @@ def test_sweep_at_max_step_1e_5_finds_the_table_i_gait():
     assert REGIMES[int(ds.regime.values[0])] == "stable_p1"
     assert int(ds.status.values[0]) == 0 and ds.attrs["cells_failed"] == 0
     assert float(ds.theta_star.values[0]) == pytest.approx(-0.387448, abs=1e-6)
+
+
+# ============================================================================================
+# 2b. the continuation's parameter and the grid
+# ============================================================================================
+def test_sweep_continuation_along_gamma_on_an_omega_grid_is_refused_at_load():
+    """param: gamma on an omega grid ignored the grid (the continuation overrode the cell's
+    gamma = g/(d_wall omega^2): every cell held the same boundary). Refused at load: there is
+    nothing from the cell to keep, omega and gamma are one parameter."""
+    sw = {"grid": {"omega": {"values": [20.0, 30.0]}},
+          "analysis": {"continuation": {"param": "gamma", "start": 0.02, "stop": 0.05}}}
+    msg = _config_error(_config(sw))
+    assert "sweeps.s.analysis.continuation.param = 'gamma'" in msg
+    assert "the grid's omega sets gamma" in msg and "one of A, l_s, m_s, L_s, J_Ls" in msg
+    sw = {"grid": {"gamma": {"values": [0.02, 0.03]}},
+          "analysis": {"continuation": {"param": "omega", "start": 20.0, "stop": 30.0}}}
+    assert "continuation.param = 'omega'" in _config_error(_config(sw))
+
+
+def test_sweep_continuation_of_a_fixed_parameter_is_refused_at_load():
+    sw = {"grid": {"omega": {"values": [20.0, 30.0]}}, "fixed": {"A": 0.9},
+          "analysis": {"continuation": {"param": "A", "start": 0.3, "stop": 1.5}}}
+    msg = _config_error(_config(sw))
+    assert "sweeps.s.fixed.A = 0.9" in msg and "analysis.continuation varies" in msg
+
+
+def test_sweep_continuation_along_a_off_grid_parameter_follows_each_cell():
+    """The allowed case: A along an omega grid; each cell's omega comes from the cell (the
+    period doubling moves with omega)."""
+    cfg = S.check_config(_config({"grid": {"omega": {"values": [25.0, 30.0]}},
+                                  "analysis": {"continuation": {"param": "A", "start": 0.85,
+                                                                "stop": 1.1, "n_steps": 5,
+                                                                "tol": 1e-3}}}), SCHEMA)
+    ds = S.run_shard(S.resolve_sweep(cfg, "s"), 0, 1)
+    v = ds.boundary_value.values[:, 0]
+    assert np.all(np.isfinite(v)) and abs(v[0] - v[1]) > 1e-3
+
+
+@pytest.mark.parametrize("param, other, value", [("omega", "--gamma", "0.03"),
+                                                  ("gamma", "--omega", "25"),
+                                                  ("A", "--A", "0.9")])
+def test_continue_param_and_a_flag_that_sets_it_contradict(capsys, param, other, value):
+    """`dsac continue --param omega --gamma 0.03`: one line naming both flags, exit 2."""
+    start, stop = {"omega": ("20", "30"), "gamma": ("0.02", "0.03"), "A": ("0.8", "1")}[param]
+    code, out, err = _cli(capsys, "continue", "--param", param, other, value, "--from", start,
+                          "--to", stop)
+    assert code == 2 and out == ""
+    msg = _one_line(err)
+    assert f"--param {param}" in msg and other in msg and "contradict" in msg

@@ -18,7 +18,16 @@ from typing import Any
 import numpy as np
 
 from ..params import MODEL_PARAMS, ParameterError
-from .args import UsageError, add_common_args, emit, finite, integer, model_from_args, positive
+from .args import (
+    UsageError,
+    add_common_args,
+    emit,
+    finite,
+    flag,
+    integer,
+    model_from_args,
+    positive,
+)
 
 
 # --------------------------------------------------------------------------------------------
@@ -228,13 +237,21 @@ def add_classify(sub) -> None:
 def cmd_continue(a: argparse.Namespace) -> int:
     from ..analysis.bifurcations import TOL_FLOOR, continuation, tol_floor
 
+    # omega [rad/s] sets gamma = g/(d_wall omega^2): the two are one parameter
+    for name in {"omega": ("omega", "gamma"), "gamma": ("gamma", "omega")}.get(a.param, (a.param,)):
+        if getattr(a, name, None) is not None:
+            twin = "" if name == a.param else " (gamma = g/(d_wall omega^2))"
+            raise UsageError(f"dsac continue: --param {a.param} and {flag(name)} "
+                             f"{getattr(a, name):g} contradict each other{twin}: the "
+                             f"continuation varies {a.param} from --from to --to; drop "
+                             f"{flag(name)}")
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
-    for flag, value in (("--from", a.start), ("--to", a.stop)):
+    for opt, value in (("--from", a.start), ("--to", a.stop)):
         try:
             model.replace(**{a.param: value})
         except ParameterError as e:
-            raise UsageError(f"dsac continue: {flag} = {value:g} for --param {a.param}: "
+            raise UsageError(f"dsac continue: {opt} = {value:g} for --param {a.param}: "
                              f"{e}") from None
     floor = tol_floor(a.start, a.stop)
     if not a.tol >= floor:  # below it the bisection would wait for a bracket floats cannot hold

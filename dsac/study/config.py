@@ -248,10 +248,8 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             "maps, frequencies or trajectory samples)")
     cont = an.get("continuation")
     if cont:
+        _check_continuation_param(where, cont["param"], grid, fixed)
         p = cont["param"]
-        if p in grid:
-            raise ConfigError(f"config error: {where}.analysis.continuation.param = {p!r}; allowed: "
-                              "a parameter that is not on the grid")
         spec = PHYSICAL_PARAMS["omega"] if p == "omega" else MODEL_PARAMS[p]
         for k in ("start", "stop"):
             try:
@@ -267,6 +265,30 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             raise ConfigError(f"config error: {where}.analysis.continuation.tol = "
                               f"{short(cont['tol'])}; allowed: >= {floor:.3g} (1e-12 x max(1, "
                               "|start|, |stop|))")
+
+
+#: omega [rad/s] and gamma are one parameter: gamma = g / (d_wall omega^2)
+_SAME = {"omega": ("omega", "gamma"), "gamma": ("gamma", "omega")}
+
+
+def _check_continuation_param(where: str, p: str, grid: dict, fixed: dict) -> None:
+    """The continuation's parameter is neither on the grid nor in the sweep's ``fixed`` (nor
+    is its twin omega/gamma): the continuation sets it in every cell, so a grid over it (every
+    cell would follow the same branch, issue #13) or a fixed value of it contradicts it."""
+    same = _SAME.get(p, (p,))
+    on_grid = [q for q in same if q in grid]
+    if on_grid:
+        allowed = [q for q in GRID_PARAMS if not set(_SAME.get(q, (q,))) & set(grid)]
+        why = "" if on_grid[0] == p else (f" (the grid's {on_grid[0]} sets {p}: gamma = "
+                                          "g/(d_wall omega^2); every cell would hold the same "
+                                          "boundaries)")
+        raise ConfigError(f"config error: {where}.analysis.continuation.param = {p!r}; allowed: "
+                          f"a parameter that is not on the grid, one of {', '.join(allowed)}{why}")
+    in_fixed = [q for q in same if q in fixed]
+    if in_fixed:
+        raise ConfigError(f"config error: {where}.fixed.{in_fixed[0]} = "
+                          f"{short(fixed[in_fixed[0]])}; allowed: no fixed value of {p}, which "
+                          f"analysis.continuation varies from start to stop")
 
 
 def _given(d: dict | None) -> dict:
