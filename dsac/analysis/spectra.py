@@ -28,6 +28,14 @@ import numpy as np
 from .fixed_points import attractor_start
 from .maps import TWO_PI, iterate_map, status_name
 
+#: the fewest samples of theta(t) a spectrum is estimated from (Welch: 5 frequency bins);
+#: fewer end with status "too_few_samples" and empty arrays. Under the paper release a leap
+#: lasts half a drive period: 2 leaps at 8 samples per drive period give 8 samples.
+MIN_SAMPLES = 8
+#: the fewest samples per drive period: the Nyquist frequency (half of it, in drive units)
+#: lies above the leap frequency 2
+MIN_SAMPLES_PER_DRIVE_PERIOD = 8
+
 
 def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
                            min_freq: float | None = None) -> list[float]:
@@ -74,8 +82,8 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     from scipy.signal import welch
 
     x = np.asarray(x, dtype=float)
-    if x.size < 8:
-        raise ValueError(f"signal has {x.size} samples; need at least 8")
+    if x.size < MIN_SAMPLES:
+        raise ValueError(f"signal has {x.size} samples; need at least {MIN_SAMPLES}")
     if not np.all(np.isfinite(x)):
         raise ValueError("signal has non-finite samples")
     if nperseg is None:
@@ -107,7 +115,9 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
     Returns ``freq`` (drive-frequency units), ``psd``, ``peaks`` (strongest first), ``theta``
     (the sampled signal), ``t`` (tau), ``dt``, ``n_leaps`` (sampled; fewer if the orbit ended),
-    ``status`` (final leap status), ``release_theta`` (real-frame Poincaré points).
+    ``status`` (final leap status; "too_few_samples" when the orbit ran but gave fewer than
+    :data:`MIN_SAMPLES` samples: the arrays are empty), ``release_theta`` (real-frame
+    Poincaré points).
     """
     spp = int(samples_per_drive_period)
     if spp < 4:
@@ -132,8 +142,8 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
         status = status_name(st)
     theta = np.asarray(tr["theta"], dtype=float)
     theta = theta[np.isfinite(theta)]
-    if theta.size < 8:
-        return _empty(status, dt)
+    if theta.size < MIN_SAMPLES:  # no spectrum: never "ok" with empty arrays
+        return _empty(status if status != "ok" else "too_few_samples", dt)
     out = signal_spectrum(theta, dt, nperseg, n_peaks, rel_height)
     out.update(theta=theta, t=np.arange(theta.size) * dt, dt=dt, n_leaps=n_done,
                status=status, release_theta=np.asarray(tr["release_theta"]), frame=frame)
@@ -146,4 +156,5 @@ def _empty(status: str, dt: float) -> dict[str, Any]:
             "status": status, "release_theta": e, "nperseg": 0}
 
 
-__all__ = ["power_spectrum", "signal_spectrum", "find_peaks_in_spectrum"]
+__all__ = ["MIN_SAMPLES", "MIN_SAMPLES_PER_DRIVE_PERIOD", "power_spectrum", "signal_spectrum",
+           "find_peaks_in_spectrum"]

@@ -57,6 +57,10 @@ MAX_LEAPS = 1_000_000
 MAX_PERIOD = 1000
 #: spectrum: leaps x samples per drive period at most (the sampled trajectory stays < ~1 GB)
 MAX_SPECTRUM_SAMPLES = 2**21
+#: spectrum: samples per drive period at least (dsac.analysis.spectra's
+#: MIN_SAMPLES_PER_DRIVE_PERIOD, not imported at start-up): the Nyquist frequency, half of it,
+#: lies above the leap frequency 2, and 2 leaps (half a drive period each) give 8 samples
+MIN_SPECTRUM_SAMPLES_PER_PERIOD = 8
 
 
 #: parameters ``dsac continue --param`` may follow
@@ -368,8 +372,9 @@ def add_spectrum(sub) -> None:
     p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=200,
                    help="leaps (200)")
     p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200)
-    p.add_argument("--samples", type=integer("samples", 4, 4096), default=64,
-                   help="samples per drive period (64)")
+    p.add_argument("--samples", type=integer("samples", MIN_SPECTRUM_SAMPLES_PER_PERIOD, 4096),
+                   default=64, help="samples per drive period (64; at least "
+                   f"{MIN_SPECTRUM_SAMPLES_PER_PERIOD}: fewer give no spectrum)")
     p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=5)
     p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
                    help="theta in the flipped frame (the paper's) or the real one")

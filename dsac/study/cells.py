@@ -35,13 +35,14 @@ from ..analysis import (
     detect_period,
     orbit,
     power_spectrum,
-    tol_floor,
 )
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
 #: cell status codes (stored: only append): "analysis_error" an analysis raised or failed
-#: numerically, "step_limit" a leap used up the stance's step budget (the log says where)
-CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error", "step_limit")
+#: numerically; the numerical ends an analysis reports, :data:`LIMITS` (the log says where)
+CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error", "step_limit", "too_few_samples")
+LIMITS = {"step_limit": "a stance used up its step budget (step_limit)",
+          "too_few_samples": "too few samples for a spectrum (too_few_samples)"}
 #: Newton outcomes (the analysis layer's FIXED_POINT_STATUSES) plus "not_found" (no point reached)
 FIXED_POINT_CODES: tuple[str, ...] = tuple(FIXED_POINT_STATUSES) + ("not_found",)
 #: kinds of a stability boundary along a continuation (the analysis layer's BOUNDARY_KINDS)
@@ -52,8 +53,6 @@ BOUNDARY_DIRECTIONS: tuple[str, ...] = ("loses_stability", "gains_stability", "e
 _STORED = STATUSES[: STATUSES.index("not_run") + 1]
 ORBIT_STATUSES: tuple[str, ...] = (tuple(_STORED) + ("no_ok_leap",)
                                    + tuple(STATUSES[len(_STORED):]))
-#: the smallest ``continuation.tol`` of a sweep from ``start`` to ``stop`` (check_config's)
-continuation_tol_floor = tol_floor
 
 
 @dataclass(frozen=True)
@@ -117,9 +116,9 @@ def cell_analysis(name: str, defaults: dict[str, Any], variables: Callable[[dict
 
 
 def _limit(out: dict[str, Any], analysis: str, status: str) -> None:
-    """Record a step_limit of ``analysis``: the cell is not ok, ``cells_failed`` counts it."""
-    if status == "step_limit":
-        out["_limits"].append(f"{analysis}: a stance used up its step budget (step_limit)")
+    """Record a numerical end of ``analysis``: the cell is not ok, ``cells_failed`` counts it."""
+    if status in LIMITS:
+        out["_limits"].append((status, f"{analysis}: {LIMITS[status]}"))
 
 
 def _code(names: Sequence[str], name: str, other: str | None = None) -> int:
@@ -341,7 +340,7 @@ def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     # power_spectrum's own n_peaks default (5) applies: at most 5 of the n_peaks slots are set
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
                        samples_per_drive_period=cfg["samples_per_drive_period"])
-    _limit(out, "spectrum", r["status"])
+    _limit(out, "spectrum", r["status"])  # also too_few_samples: an empty spectrum is no result
     f = np.asarray(r["freq"], dtype=float)
     p = np.asarray(r["psd"], dtype=float)
     if f.size >= 2 and np.all(np.isfinite(p)):
@@ -505,8 +504,8 @@ def variables(sweep: dict, dim: int) -> list[Var]:
 def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
     """Run the requested analyses on one model; returns {variable: value} (missing = fill)
     plus ``_errors`` (messages of analyses that raised or failed numerically) and ``_limits``
-    (analyses whose leaps used up the stance's step budget): the cell's status says so,
-    ``analysis_error`` before ``step_limit``."""
+    ((status, message) of the numerical ends of :data:`LIMITS` they reported): the cell's
+    status says so, ``analysis_error`` first."""
     out: dict[str, Any] = {"_errors": [], "_limits": []}
     for name, entry in REGISTRY.items():
         if name not in analysis:
@@ -515,6 +514,6 @@ def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
             entry.compute(model, analysis[name], dim, out)
         except Exception as e:  # noqa: BLE001 - a sweep cell never raises; status tells
             out["_errors"].append(f"{name}: {type(e).__name__}: {e}")
-    status = "analysis_error" if out["_errors"] else "step_limit" if out["_limits"] else "ok"
+    status = "analysis_error" if out["_errors"] else out["_limits"][0][0] if out["_limits"] else "ok"
     out["status"] = CELL_STATUSES.index(status)
     return out

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.bifurcations import tol_floor as continuation_tol_floor
 from ..params import (
     MODEL_PARAMS,
     OPTION_PARAMS,
@@ -31,7 +32,7 @@ from ..params import (
     Reading,
 )
 from ..reproduction import workflow_config
-from .cells import ANALYSES, ANALYSIS_DEFAULTS, continuation_tol_floor
+from .cells import ANALYSES, ANALYSIS_DEFAULTS
 from .grid import GRID_PARAMS, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
 
@@ -246,6 +247,12 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             f"allowed: at most {MAX_SHARD_BYTES / 2**20:g} MiB per shard and "
             f"{MAX_SWEEP_BYTES / 2**20:g} MiB per sweep (more shards, a smaller grid, or fewer "
             "maps, frequencies or trajectory samples)")
+    spec = an.get("spectrum")
+    if spec and spec["f_max"] > spec["samples_per_drive_period"] / 2:
+        raise ConfigError(f"config error: {where}.analysis.spectrum.f_max = {short(spec['f_max'])}; "
+                          f"allowed: at most the Nyquist frequency samples_per_drive_period / 2 = "
+                          f"{spec['samples_per_drive_period'] / 2:g} (above it the stored PSD "
+                          "would be NaN)")
     cont = an.get("continuation")
     if cont:
         _check_continuation_param(where, cont["param"], grid, fixed)

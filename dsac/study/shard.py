@@ -102,7 +102,8 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
         if res["status"] != 0:  # an analysis raised, failed numerically or hit a step limit
             n_err += 1
             if log is not None and n_err <= 20:
-                log(f"cell {cell}: " + "; ".join(res["_errors"] + res.get("_limits", [])))
+                log(f"cell {cell}: " + "; ".join(res["_errors"] + [m for _s, m in
+                                                                   res.get("_limits", [])]))
         for name, val in res.items():
             if name.startswith("_") or name not in data:
                 continue

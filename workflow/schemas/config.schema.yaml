@@ -116,9 +116,9 @@ $defs:
     properties:
       n_leaps: {description: "leaps of the sampled attractor", type: integer, minimum: 2, maximum: 100000, default: 200}
       n_transient: {description: "leaps dropped first", type: integer, minimum: 0, maximum: 1000000, default: 200}
-      samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega", type: integer, minimum: 4, maximum: 4096, default: 64}
+      samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega (at least 8: the Nyquist frequency, half of it, lies above the leap frequency 2, and the fewest leaps give 8 samples)", type: integer, minimum: 8, maximum: 4096, default: 64}
       n_freq: {description: "points of the stored frequency axis 0..f_max (257 with f_max 8 keeps Welch's native 1/32 bins)", type: integer, minimum: 2, maximum: 1000000, default: 257}
-      f_max: {description: "largest stored frequency, in units of the drive frequency (the leap frequency is 2)", type: number, exclusiveMinimum: 0, default: 8.0}
+      f_max: {description: "largest stored frequency, in units of the drive frequency (the leap frequency is 2); at most the Nyquist frequency samples_per_drive_period / 2 (checked by dsac.study.check_config: above it the stored spectrum would be NaN)", type: number, exclusiveMinimum: 0, default: 8.0}
       n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, maximum: 1000, default: 8}
   trajectory:
     description: "Model.trajectory per cell: the motion on the attractor sampled uniformly in time. true: defaults."
