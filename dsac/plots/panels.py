@@ -21,9 +21,45 @@ def grid_dim(ds) -> str:
     return ds.attrs.get("grid_dims", list(ds.dims)[0]).split()[0]
 
 
+#: a figure's value is a grid value when they agree to this, relative (a linspace grid and a
+#: value written in decimal in the config may differ in the last bits; the grids' spacings
+#: are many orders of magnitude wider)
+VALUE_RTOL = 1e-9
+
+
+class FigureValueError(ValueError):
+    """A figure asks for a value its sweep does not hold (one line naming the value and the
+    available ones; :func:`dsac.plots.paper.draw` prefixes the figure)."""
+
+
+def match_value(grid, value: float) -> int | None:
+    """Index of the grid value equal to ``value`` to :data:`VALUE_RTOL` (relative), or None."""
+    g = np.asarray(grid, dtype=float)
+    v = float(value)
+    hit = np.nonzero(np.abs(g - v) <= VALUE_RTOL * np.maximum(np.abs(g), abs(v)))[0]
+    return int(hit[0]) if hit.size else None
+
+
+def values_text(grid) -> str:
+    """The grid values for a one-line message."""
+    return ", ".join(f"{float(x):.10g}" for x in np.asarray(grid, dtype=float))
+
+
 def cell(ds, dim: str, value: float):
-    """The cell of a 1-D sweep nearest to ``value``."""
-    return ds.sel({dim: value}, method="nearest")
+    """The cell of a 1-D sweep at ``value`` (to :data:`VALUE_RTOL`, never the nearest other
+    one): :class:`FigureValueError` naming the value and the available ones when it is not on
+    the grid."""
+    i = match_value(ds[dim].values, value)
+    if i is None:
+        sweep = ds.attrs.get("sweep_name", "the sweep")
+        raise FigureValueError(f"{dim} = {float(value):.10g} is not in sweep {sweep}; available: "
+                               f"{values_text(ds[dim].values)}")
+    return ds.isel({dim: i})
+
+
+def cells(ds, dim: str, values) -> list:
+    """The cells at ``values`` (every one checked before anything is drawn: :func:`cell`)."""
+    return [cell(ds, dim, v) for v in values]
 
 
 def period_text(c) -> str:
@@ -109,15 +145,19 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
     values = list(values) if values is not None else list(ds[dim].values)
     rows = len(values)
     if isinstance(closeup, list | tuple):
-        close = [float(v) in [float(x) for x in closeup] for v in values]
+        missing = [x for x in closeup if match_value(values, x) is None]
+        if missing:
+            raise FigureValueError(f"closeup value {float(missing[0]):.10g} is not among the "
+                                   f"values shown; available: {values_text(values)}")
+        close = [any(match_value([v], x) is not None for x in closeup) for v in values]
     else:
         close = [bool(closeup)] * rows
+    sel = cells(ds, dim, values)
     ncol = 3 if any(close) else 2
     fig, axes = plt.subplots(rows, ncol, figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
                              squeeze=False,
                              gridspec_kw={"width_ratios": [1.2, 1.0, 0.8][:ncol]})
-    for r, v in enumerate(values):
-        c = cell(ds, dim, v)
+    for r, c in enumerate(sel):
         ax = axes[r, 0]
         th, td = frame_segments(c)
         ax.plot(th, td, "-", color="k", lw=0.5)
@@ -168,5 +208,6 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
     return fig
 
 
-__all__ = ["grid_dim", "cell", "period_text", "frame_segments", "poincare_points", "distinct",
+__all__ = ["VALUE_RTOL", "FigureValueError", "match_value", "values_text", "grid_dim", "cell",
+           "cells", "period_text", "frame_segments", "poincare_points", "distinct",
            "closeup_box", "phase_spectra"]

@@ -27,7 +27,7 @@ import numpy as np
 from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
 from ..io import code
 from ..params import omega_from_gamma
-from .panels import cell, grid_dim, period_text, phase_spectra
+from .panels import FigureValueError, cell, cells, grid_dim, period_text, phase_spectra
 from .style import (
     COL,
     OMEGA,
@@ -60,7 +60,10 @@ def draw(figure_id: str, data: dict[str, Any], options: dict[str, Any] | None = 
     if name not in FIGURES:
         raise KeyError(f"figure {name!r} is not registered; known: {', '.join(sorted(FIGURES))}")
     with paper_style() as plt:
-        fig = FIGURES[name](data, **(options or {}))
+        try:
+            fig = FIGURES[name](data, **(options or {}))
+        except FigureValueError as e:  # one line: the figure, the value, the available ones
+            raise FigureValueError(f"figure {figure_id}: {e}") from None
         save(fig, png, pdf)
         plt.close(fig)
     return fig
@@ -353,9 +356,9 @@ def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | 
     ds = data["cases"]
     dim = grid_dim(ds)
     values = list(values) if values is not None else list(ds[dim].values)
+    sel = cells(ds, dim, values)
     fig, axes = plt.subplots(len(values), 1, figsize=(COL, 1.5 * len(values) + 0.3), squeeze=False)
-    for r, v in enumerate(values):
-        c = cell(ds, dim, v)
+    for r, c in enumerate(sel):
         w = float(c.omega) if "omega" in c.coords else float(omega_from_gamma(float(c.gamma)))
         n = int(c.traj_n)
         if n_leaps is not None:

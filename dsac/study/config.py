@@ -31,6 +31,7 @@ from ..params import (
     Physical,
     Reading,
 )
+from ..plots.panels import match_value, values_text
 from ..reproduction import workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
 from .grid import GRID_PARAMS, axis_values, shard_nbytes
@@ -68,6 +69,7 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             if sname not in config.get("sweeps", {}):
                 raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
                                   f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+        _check_figure_values(config, fid, fig)
     _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
@@ -77,6 +79,40 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
                                config.get("model", {}).get("physical", {}))
     return config
+
+
+def _check_figure_values(config: dict, fid: str, fig: dict) -> None:
+    """A figure's ``value`` / ``values`` (and a ``closeup`` list) are values of the grid of the
+    one sweep it reads (its first dimension, the one the figure selects along), to
+    dsac.plots.panels.VALUE_RTOL: a value not in the sweep is an error here, at load, instead
+    of the nearest cell drawn in silence (or an error in the plot job)."""
+    opts = fig.get("options") or {}
+    roles = fig.get("sweeps") or {}
+    close = opts.get("closeup")
+    if len(roles) != 1 or (opts.get("value") is None and opts.get("values") is None
+                           and not isinstance(close, list)):
+        return  # no values to check, or a figure of several sweeps (checked when it is drawn)
+    (sname,) = roles.values()
+    grid = _given(config["sweeps"][sname].get("grid", {}))
+    dim = next(iter(grid))
+    axis = axis_values(grid[dim])
+    where = f"figures.{fid}.options"
+    listed = [("value", opts["value"])] if opts.get("value") is not None else []
+    vals = opts.get("values")
+    if vals is not None:
+        if not isinstance(vals, list):
+            raise ConfigError(f"config error: {where}.values = {short(vals)}; allowed: a list of "
+                              f"values of sweeps.{sname}.grid.{dim}: {values_text(axis)}")
+        listed += [(f"values[{i}]", v) for i, v in enumerate(vals)]
+    shown = (f"{where}.values", vals) if vals is not None else (f"sweeps.{sname}.grid.{dim}", axis)
+    checks = [(key, v, (f"sweeps.{sname}.grid.{dim}", axis)) for key, v in listed]
+    if isinstance(close, list):  # the rows with a close-up: values shown
+        checks += [(f"closeup[{i}]", v, shown) for i, v in enumerate(close)]
+    for key, v, (of, allowed) in checks:
+        number = isinstance(v, int | float) and not isinstance(v, bool)
+        if not number or match_value(allowed, v) is None:
+            raise ConfigError(f"config error: {where}.{key} = {short(v)}; allowed: a value of "
+                              f"{of}: {values_text(allowed)}")
 
 
 def _check_reproduction(section: dict | None) -> None:
