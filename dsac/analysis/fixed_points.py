@@ -81,11 +81,13 @@ class FixedPoint:
         return float(np.max(self.moduli)) if self.moduli.size else math.nan
 
     def as_dict(self) -> dict[str, Any]:
-        z = self.z
+        """The point as plain data; a failed search has no point: theta, theta_dot and tau
+        are None (JSON null) and the orbit is empty (``leap_status`` says why a leap failed)."""
+        z, ok = self.z, self.ok
         return {
-            "theta": float(z[0]),
-            "theta_dot": float(z[1]),
-            "tau": float(z[2]) if z.size > 2 else 0.0,
+            "theta": float(z[0]) if ok else None,
+            "theta_dot": float(z[1]) if ok else None,
+            "tau": (float(z[2]) if z.size > 2 else 0.0) if ok else None,
             "period": int(self.period),
             "multipliers": [[float(v.real), float(v.imag)] for v in self.multipliers],
             "moduli": [float(v) for v in self.moduli],
@@ -94,7 +96,8 @@ class FixedPoint:
             "status": self.status,
             "iterations": int(self.iterations),
             "residual": float(self.residual),
-            "orbit": [[float(x) for x in p] for p in self.orbit],
+            "leap_status": self.leap_status,
+            "orbit": [[float(x) for x in p] for p in self.orbit] if self.ok else [],
         }
 
 

@@ -9,9 +9,10 @@ its commands' parsers and functions and imports the library lazily (start-up sta
 * :mod:`.figures`  -- ``animate``
 * :mod:`.args`     -- what they share: flag types, the model flags, ``model_from_args``, ``emit``
 
-Exit codes: 0 on success, 1 when an analysis ran but found nothing (the output says why), 2 on
-a user error (bad numbers, out-of-range parameters, unknown options: one line on stderr naming
-the field and what is allowed; never a traceback), 130 on Ctrl-C, 141 on a closed pipe.
+Exit codes (:data:`EXIT_CODES`, the epilog of every ``--help``): 0 on success, 1 when the
+computation failed physically or numerically (the output says why), 2 on a user error (bad
+numbers, out-of-range parameters, unknown options: one line on stderr naming the field and
+what is allowed; never a traceback), 130 on Ctrl-C, 141 on a closed pipe.
 """
 
 from __future__ import annotations
@@ -39,15 +40,31 @@ COMMANDS: tuple[Callable[[Any], None], ...] = (
 )
 
 
+#: what the exit code says (printed at the end of ``dsac --help`` and ``dsac COMMAND --help``)
+EXIT_CODES = """exit codes:
+  0    the computation succeeded (leap: the leap was computed; its status is the result)
+  1    the computation failed physically or numerically, the output says why: no fixed
+       point (fixed-point; continue at --from), an orbit that ends in a failed leap (orbit,
+       climb, spectrum), too few samples for a spectrum, classify's regime "failed" (every
+       other regime is an answer)
+  2    usage error: a bad flag or value (one line on stderr naming it and what is allowed)
+  130  interrupted (Ctrl-C);  141  the output pipe was closed"""
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
-    p = Parser(prog="dsac", description="Dynamics of DSAC, the Dynamic Single Actuated Climber.")
+    p = Parser(prog="dsac", description="Dynamics of DSAC, the Dynamic Single Actuated Climber.",
+               epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"dsac {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
     for add in COMMANDS:
         add(sub)
+    for command in sub.choices.values():
+        if command.epilog is None:
+            command.epilog = EXIT_CODES
+            command.formatter_class = argparse.RawDescriptionHelpFormatter
     return p
 
 
@@ -69,4 +86,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
 
 
-__all__ = ["COMMANDS", "build_parser", "main", "UsageError"]
+__all__ = ["COMMANDS", "EXIT_CODES", "build_parser", "main", "UsageError"]

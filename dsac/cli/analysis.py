@@ -1,8 +1,9 @@
 """The analysis commands of ``dsac``: fixed-point, orbit, classify, continue, climb, spectrum.
 
 Listed in :data:`dsac.cli.COMMANDS`; each imports its :mod:`dsac.analysis` module when it runs.
-Every command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes: 0 on
-success, 1 when the analysis ran but found nothing (e.g. Newton did not converge: the output
+Every command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes
+(:data:`dsac.cli.EXIT_CODES`): 0 on success, 1 when the computation failed physically or
+numerically (no fixed point, an orbit that ends, too few samples, regime "failed": the output
 says why), 2 on a usage error (one line on stderr).
 
 Negative numbers in a list value need the ``=`` form: ``--guess=-0.70,0.43``.
@@ -114,8 +115,8 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
     if not fps:
         from ..analysis.fixed_points import failed_fixed_point as _failed
 
-        g = model.state_dim
-        fps = [_failed(np.zeros(g), a.period, "no_convergence")]
+        # no start converged: there is no point to print (theta, theta_dot: null / "-")
+        fps = [_failed(np.full(model.state_dim, math.nan), a.period, "no_convergence")]
     d = fps[0].as_dict()
     emit(d if a.json else _text(d), a.json)
     return 0 if fps[0].ok else 1
@@ -128,7 +129,7 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
     t["moduli"] = ", ".join(f"{m:.9g}" for m in d["moduli"]) or "-"
     orbit = d.get("orbit") or []
     t["orbit"] = "; ".join(",".join(f"{x:.9g}" for x in p) for p in orbit[:8]) + (
-        " ..." if len(orbit) > 8 else "")
+        " ..." if len(orbit) > 8 else "") or "-"
     return t
 
 
@@ -182,7 +183,7 @@ def cmd_orbit(a: argparse.Namespace) -> int:
             print("# theta\ttheta_dot\ttau\tclimb")
             for row in zip(r["theta"], r["theta_dot"], r["tau"], r["climb"], strict=True):
                 print("\t".join(f"{x:.12g}" for x in row))
-    return 0
+    return 0 if r["status"] == "ok" else 1  # the orbit ended: a leap failed
 
 
 def add_orbit(sub) -> None:
@@ -275,16 +276,17 @@ def cmd_continue(a: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    pts = [{"value": float(v), "theta": float(p.z[0]), "theta_dot": float(p.z[1]),
-            "period": int(p.period), "max_modulus": float(p.max_modulus),
+    pts = [{"value": float(v), "theta": float(p.z[0]) if p.ok else None,
+            "theta_dot": float(p.z[1]) if p.ok else None, "period": int(p.period), "max_modulus": float(p.max_modulus),
             "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
             "status": p.status} for v, p in zip(c.values, c.points, strict=True)]
     out = {"param": a.param, "from": a.start, "to": a.stop, "steps": a.steps,
            "period": a.period, "boundaries": c.boundaries}
+    code = 0 if c.points[0].ok else 1  # no fixed point at --from: nothing was followed
     if a.json:
         out["points"] = pts
         emit(out, True)
-        return 0
+        return code
     print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
           f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
     for b in c.boundaries:
@@ -293,9 +295,11 @@ def cmd_continue(a: argparse.Namespace) -> int:
     if a.points:
         print("# value\ttheta\ttheta_dot\tmax_modulus\tstable\tstatus")
         for p in pts:
-            print(f"{p['value']:.10g}\t{p['theta']:.10g}\t{p['theta_dot']:.10g}\t"
-                  f"{p['max_modulus']:.6g}\t{int(p['stable'])}\t{p['status']}")
-    return 0
+            th, thd = (("-", "-") if p["theta"] is None else
+                       (f"{p['theta']:.10g}", f"{p['theta_dot']:.10g}"))
+            mod = "-" if math.isnan(p["max_modulus"]) else f"{p['max_modulus']:.6g}"
+            print(f"{p['value']:.10g}\t{th}\t{thd}\t{mod}\t{int(p['stable'])}\t{p['status']}")
+    return code
 
 
 def add_continue(sub) -> None:

@@ -193,13 +193,16 @@ def _clean(v: Any) -> Any:
 
 
 def emit(result: dict[str, Any], as_json: bool) -> None:
-    """Print ``result``: one JSON object, or aligned ``key  value`` rows."""
+    """Print ``result``: one JSON object (NaN and inf as null), or aligned ``key  value`` rows
+    ("-" for a value that is not there: None or NaN)."""
     if as_json:
         print(json.dumps(_clean(result), default=_json_default))
         return
     width = max(len(k) for k in result)
     for k, v in result.items():
-        if isinstance(v, float):
+        if v is None or (isinstance(v, float) and math.isnan(v)):
+            v = "-"
+        elif isinstance(v, float):
             v = f"{v:.12g}"
         print(f"{k:<{width}}  {v}")
 
