@@ -64,8 +64,9 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     Returns an ``xarray.Dataset`` with dims named after the swept parameters (the outer one
     restricted to this shard's rows) plus the analyses' own dims (``map``, ``multiplier``, ...).
     A cell whose model cannot be built or whose analysis raises holds fill values and status
-    ``analysis_error``, one whose leaps used up the stance's step budget status ``step_limit``;
-    both count in ``cells_failed``. The shard never raises for one cell (``log`` gets the
+    ``analysis_error``; one whose analyses ended numerically (a leap used up the stance's step
+    budget, a spectrum of too few samples) ``step_limit`` / ``too_few_samples``; all count in
+    ``cells_failed``. The shard never raises for one cell (``log`` gets the
     first 20 failed cells with the reasons, and the progress).
     """
     import xarray as xr
