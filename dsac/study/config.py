@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.bifurcations import tol_floor as continuation_tol_floor
 from ..params import (
     MODEL_PARAMS,
     OPTION_PARAMS,
@@ -30,6 +31,7 @@ from ..params import (
     Physical,
     Reading,
 )
+from ..plots.panels import match_value, values_text
 from ..reproduction import workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
 from .grid import GRID_PARAMS, axis_values, shard_nbytes
@@ -67,6 +69,7 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             if sname not in config.get("sweeps", {}):
                 raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
                                   f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+        _check_figure_values(config, fid, fig)
     _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
@@ -76,6 +79,40 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
                                config.get("model", {}).get("physical", {}))
     return config
+
+
+def _check_figure_values(config: dict, fid: str, fig: dict) -> None:
+    """A figure's ``value`` / ``values`` (and a ``closeup`` list) are values of the grid of the
+    one sweep it reads (its first dimension, the one the figure selects along), to
+    dsac.plots.panels.VALUE_RTOL: a value not in the sweep is an error here, at load, instead
+    of the nearest cell drawn in silence (or an error in the plot job)."""
+    opts = fig.get("options") or {}
+    roles = fig.get("sweeps") or {}
+    close = opts.get("closeup")
+    if len(roles) != 1 or (opts.get("value") is None and opts.get("values") is None
+                           and not isinstance(close, list)):
+        return  # no values to check, or a figure of several sweeps (checked when it is drawn)
+    (sname,) = roles.values()
+    grid = _given(config["sweeps"][sname].get("grid", {}))
+    dim = next(iter(grid))
+    axis = axis_values(grid[dim])
+    where = f"figures.{fid}.options"
+    listed = [("value", opts["value"])] if opts.get("value") is not None else []
+    vals = opts.get("values")
+    if vals is not None:
+        if not isinstance(vals, list):
+            raise ConfigError(f"config error: {where}.values = {short(vals)}; allowed: a list of "
+                              f"values of sweeps.{sname}.grid.{dim}: {values_text(axis)}")
+        listed += [(f"values[{i}]", v) for i, v in enumerate(vals)]
+    shown = (f"{where}.values", vals) if vals is not None else (f"sweeps.{sname}.grid.{dim}", axis)
+    checks = [(key, v, (f"sweeps.{sname}.grid.{dim}", axis)) for key, v in listed]
+    if isinstance(close, list):  # the rows with a close-up: values shown
+        checks += [(f"closeup[{i}]", v, shown) for i, v in enumerate(close)]
+    for key, v, (of, allowed) in checks:
+        number = isinstance(v, int | float) and not isinstance(v, bool)
+        if not number or match_value(allowed, v) is None:
+            raise ConfigError(f"config error: {where}.{key} = {short(v)}; allowed: a value of "
+                              f"{of}: {values_text(allowed)}")
 
 
 def _check_reproduction(section: dict | None) -> None:
@@ -246,12 +283,16 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             f"allowed: at most {MAX_SHARD_BYTES / 2**20:g} MiB per shard and "
             f"{MAX_SWEEP_BYTES / 2**20:g} MiB per sweep (more shards, a smaller grid, or fewer "
             "maps, frequencies or trajectory samples)")
+    spec = an.get("spectrum")
+    if spec and spec["f_max"] > spec["samples_per_drive_period"] / 2:
+        raise ConfigError(f"config error: {where}.analysis.spectrum.f_max = {short(spec['f_max'])}; "
+                          f"allowed: at most the Nyquist frequency samples_per_drive_period / 2 = "
+                          f"{spec['samples_per_drive_period'] / 2:g} (above it the stored PSD "
+                          "would be NaN)")
     cont = an.get("continuation")
     if cont:
+        _check_continuation_param(where, cont["param"], grid, fixed)
         p = cont["param"]
-        if p in grid:
-            raise ConfigError(f"config error: {where}.analysis.continuation.param = {p!r}; allowed: "
-                              "a parameter that is not on the grid")
         spec = PHYSICAL_PARAMS["omega"] if p == "omega" else MODEL_PARAMS[p]
         for k in ("start", "stop"):
             try:
@@ -262,6 +303,35 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
             if p == "omega":
                 _check_omega_gamma(f"{where}.analysis.continuation.{k} = {cont[k]:g}", cont[k],
                                    physical)
+        floor = continuation_tol_floor(cont["start"], cont["stop"])
+        if not cont["tol"] >= floor:  # below it the bisection cannot shrink the bracket
+            raise ConfigError(f"config error: {where}.analysis.continuation.tol = "
+                              f"{short(cont['tol'])}; allowed: >= {floor:.3g} (1e-12 x max(1, "
+                              "|start|, |stop|))")
+
+
+#: omega [rad/s] and gamma are one parameter: gamma = g / (d_wall omega^2)
+_SAME = {"omega": ("omega", "gamma"), "gamma": ("gamma", "omega")}
+
+
+def _check_continuation_param(where: str, p: str, grid: dict, fixed: dict) -> None:
+    """The continuation's parameter is neither on the grid nor in the sweep's ``fixed`` (nor
+    is its twin omega/gamma): the continuation sets it in every cell, so a grid over it (every
+    cell would follow the same branch, issue #13) or a fixed value of it contradicts it."""
+    same = _SAME.get(p, (p,))
+    on_grid = [q for q in same if q in grid]
+    if on_grid:
+        allowed = [q for q in GRID_PARAMS if not set(_SAME.get(q, (q,))) & set(grid)]
+        why = "" if on_grid[0] == p else (f" (the grid's {on_grid[0]} sets {p}: gamma = "
+                                          "g/(d_wall omega^2); every cell would hold the same "
+                                          "boundaries)")
+        raise ConfigError(f"config error: {where}.analysis.continuation.param = {p!r}; allowed: "
+                          f"a parameter that is not on the grid, one of {', '.join(allowed)}{why}")
+    in_fixed = [q for q in same if q in fixed]
+    if in_fixed:
+        raise ConfigError(f"config error: {where}.fixed.{in_fixed[0]} = "
+                          f"{short(fixed[in_fixed[0]])}; allowed: no fixed value of {p}, which "
+                          f"analysis.continuation varies from start to stop")
 
 
 def _given(d: dict | None) -> dict:
