@@ -4,8 +4,10 @@ Run: ``.venv/bin/python benchmarks/leap.py [--states 1000] [--scipy-states 1000]
 Prints µs/leap for both on the same states (after warm-up; numba: one ``Model.leap_many`` call
 for all states, and a Python loop over single leaps), their ratio, the largest state
 difference, the cost of one leap's exact Jacobian against the plain leap and against
-finite-difference Jacobians (the leaps they take, in one numba call), the Newton solve at
-Table I for both, the JIT/warm-cache start-up and peak memory.
+finite-difference Jacobians (the leaps they take, in one numba call), a peer: the Table I stance
+phase by CyRK's DOP853 (``nbsolve_ivp``, ``pysolve_ivp``; optional, ``pip install -e
+'.[bench]'``) against dsac's whole leap, the Newton solve at Table I for both, the
+JIT/warm-cache start-up and peak memory.
 Numbers, not assertions: nothing here is a test.
 """
 
@@ -144,6 +146,71 @@ def time_scipy(z: np.ndarray, rtol: float, atol: float) -> tuple[float, np.ndarr
     return (time.process_time() - t0) / len(z), out
 
 
+def time_cyrk(model: Model, repeat: int = 2000) -> dict | None:
+    """The stance phase of the leap from the Table I gait (landing -> release at tau = 2 pi),
+    integrated by CyRK's DOP853 with the same rtol, atol and max_step and the same stance
+    equation (dsac's njit ``stance_accel``): ``nbsolve_ivp`` (numba) and ``pysolve_ivp``
+    (Cython, a Python right-hand side), one call per stance from Python, against dsac's whole
+    leap (flight, wall guard, impact, stance, release) as one ``leap_kernel`` call. Median
+    s per call. None when CyRK is not installed (``pip install -e '.[bench]'``)."""
+    try:
+        from CyRK import nbsolve_ivp, pysolve_ivp
+    except ImportError:
+        return None
+    from numba import njit
+
+    from dsac import kernels as K
+
+    q = model.q
+    o = model.options
+    r = K._leap(Z_STAR[0], Z_STAR[1], 0.0, q, np.empty((1, 4)))
+    accel = K.stance_accel
+
+    @njit
+    def rhs_nb(t, y, q):
+        dy = np.empty(2)
+        dy[0] = y[1]
+        dy[1] = accel(t, y[0], y[1], q)
+        return dy
+
+    def rhs_py(dy, t, y, q):
+        dy[0] = y[1]
+        dy[1] = accel(t, y[0], y[1], q)
+
+    y0 = np.array([r.theta_land, r.theta_dot_land])
+    span = (r.t_land, 2.0 * math.pi)
+    kw = dict(rtol=o.rtol, atol=o.atol, max_step=o.max_step)
+
+    def nb():
+        return nbsolve_ivp(rhs_nb, span, y0, args=(q,), rk_method=2, warnings=False, **kw)
+
+    def py():
+        return pysolve_ivp(rhs_py, span, y0, method="DOP853", args=(q,), pass_dy_as_arg=True,
+                           **kw)
+
+    def leap():
+        return K.leap_kernel(Z_STAR[0], Z_STAR[1], 0.0, q)
+
+    out = {}
+    for name, fn in (("nbsolve_ivp", nb), ("pysolve_ivp", py), ("dsac_leap", leap)):
+        fn()
+        ts = []
+        for _ in range(5):
+            t0 = time.process_time()
+            for _ in range(repeat):
+                res = fn()
+            ts.append((time.process_time() - t0) / repeat)
+        out[name] = float(np.median(ts))
+        if name != "dsac_leap":
+            yend = np.asarray(res.y)[:, -1]
+            out[name + "_diff"] = float(np.max(np.abs(yend - [r.theta, r.theta_dot])))
+            out[name + "_steps"] = int(np.asarray(res.t).size - 1)
+    import CyRK
+
+    out["version"] = CyRK.__version__
+    return out
+
+
 def startup() -> float:
     """Wall time of `dsac leap` in a fresh process (warm numba cache)."""
     t0 = time.perf_counter()
@@ -195,6 +262,24 @@ def main() -> None:
     print(f"at the gait, one call from Python (median of 5 x 20000): leap_kernel "
           f"{tj['plain_gait'] * 1e6:.2f} us, leap_jacobian_kernel {tj['exact_gait'] * 1e6:.2f} us "
           f"({tj['exact_gait'] / tj['plain_gait']:.2f}x)")
+
+    cy = time_cyrk(model)
+    print(f"# peer: the Table I stance phase (landing -> release at tau = 2 pi) by CyRK's DOP853, "
+          f"rtol={a.rtol:g} atol={a.atol:g} max_step={model.options.max_step:g}, dsac's "
+          "stance equation; one call per stance from Python (process time, median of 5 x 2000)")
+    if cy is None:
+        print("CyRK is not installed: no peer row (pip install -e '.[bench]', i.e. cyrk>=0.20)")
+    else:
+        print(f"{'integrator':44s} {'us/call':>10s} {'x dsac leap':>12s}  note")
+        for name, label in (("nbsolve_ivp", f"CyRK {cy['version']} nbsolve_ivp, stance only"),
+                            ("pysolve_ivp", f"CyRK {cy['version']} pysolve_ivp, stance only")):
+            print(f"{label:44s} {cy[name] * 1e6:10.2f} {cy[name] / cy['dsac_leap']:12.1f}  "
+                  f"{cy[name + '_steps']} steps, release state vs dsac's "
+                  f"{cy[name + '_diff']:.1e}")
+        print(f"{'dsac leap_kernel, the whole leap':44s} {cy['dsac_leap'] * 1e6:10.2f} {1.0:12.1f}")
+        print(f"a whole dsac leap vs CyRK's stance alone: {cy['nbsolve_ivp'] / cy['dsac_leap']:.1f}x"
+              f" (nbsolve_ivp), {cy['pysolve_ivp'] / cy['dsac_leap']:.1f}x (pysolve_ivp); "
+              "target >= 10x")
 
     try:
         from dsac.analysis import fixed_point
