@@ -308,3 +308,65 @@ def test_small_linear_algebra_against_numpy():
         near[-1, -1] = 1e-15  # cond 1e15 > 1e14: Newton calls it singular
         assert cond2(near, n) == pytest.approx(1e15, rel=1e-6)
         assert not cond2(np.full((n, n), np.nan), n) <= 1e14
+
+
+# --------------------------------------------------------------------------------------------
+# the option end to end: CLI, config, the dataset's provenance
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["fixed-point", "orbit", "classify", "continue", "climb",
+                                     "spectrum"])
+def test_cli_jacobian_flag(command, capsys):
+    from dsac.cli import build_parser, main
+
+    extra = ["--param", "A", "--from", "0.8", "--to", "0.9"] if command == "continue" else []
+    a = build_parser().parse_args([command, *extra])
+    assert a.jacobian == "exact"
+    assert build_parser().parse_args([command, *extra, "--jacobian", "forward"]).jacobian == "forward"
+    assert main([command, *extra, "--jacobian", "backward"]) == 2
+    assert "--jacobian" in capsys.readouterr().err
+
+
+def test_cli_fixed_point_per_method(capsys):
+    import json
+
+    from dsac.cli import main
+
+    for method in ("exact", "forward", "central"):
+        assert main(["fixed-point", "--guess=-0.3874,0.3713", "--jacobian", method, "--json"]) == 0
+        d = json.loads(capsys.readouterr().out)
+        lib = fixed_point(Model(), (-0.3874, 0.3713), jacobian=method)
+        got = np.array([complex(*v) for v in d["multipliers"]])
+        assert np.max(np.abs(np.sort_complex(got) - np.sort_complex(lib.multipliers))) <= 1e-14
+
+
+def test_sweep_jacobian_config_and_provenance():
+    from pathlib import Path
+
+    from dsac import study as S
+
+    schema = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
+    base = {"sweeps": {"m": {"grid": {"A": {"values": [0.8, 1.03]}},
+                             "analysis": {"classify": {"n_transient": 60, "n_keep": 40}}}}}
+    import copy
+
+    cfg = S.check_config(copy.deepcopy(base), schema)
+    assert cfg["model"]["jacobian"] == "exact" and S.resolve_sweep(cfg, "m")["jacobian"] == "exact"
+    ds = {}
+    for method in ("exact", "forward"):
+        c = copy.deepcopy(base)
+        c["sweeps"]["m"]["jacobian"] = method
+        sw = S.resolve_sweep(S.check_config(c, schema), "m")
+        assert sw["jacobian"] == method
+        ds[method] = S.run_shard(sw, 0, 1)
+        assert ds[method].attrs["jacobian"] == method
+    c = copy.deepcopy(base)
+    c["model"] = {"jacobian": "central"}
+    assert S.resolve_sweep(S.check_config(c, schema), "m")["jacobian"] == "central"
+    # the same regimes; the multipliers of the paper's differences 1e-7 off the exact ones
+    assert (ds["exact"]["regime"].values == ds["forward"]["regime"].values).all()
+    d = np.abs(ds["exact"]["max_modulus"].values - ds["forward"]["max_modulus"].values)
+    assert 0 < np.nanmax(d) < 1e-6
+    bad = copy.deepcopy(base)
+    bad["sweeps"]["m"]["jacobian"] = "backward"
+    with pytest.raises(S.ConfigError, match="jacobian"):
+        S.check_config(bad, schema)
