@@ -8,7 +8,8 @@ Rows: seconds per classification cell (a 12 x 12 grid of Fig. 3's plane, A 0.1-1
 continuation of the A-omega period-doubling boundary (continuation along A at 4 omegas), and
 the wall time of ``dsac fixed-point --json`` in a fresh process with a warm numba cache.
 Each column is measured in its own fresh process (``--measure``); process time, best of 3
-(the cells) or median (the rest). Numbers, not assertions: nothing here is a test.
+(the cells) or median (the rest), and the columns are measured in interleaved rounds (A B C,
+A B C, ...; ``--rounds``), each row's best round kept. Numbers, not assertions.
 """
 
 from __future__ import annotations
@@ -114,33 +115,43 @@ def main() -> None:
     ap.add_argument("--baseline", default=None,
                     help="git revision of the code before (default: merge base with main)")
     ap.add_argument("--no-baseline", action="store_true", help="this code's two paths only")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="rounds of all columns, interleaved; the best round per row (3)")
     a = ap.parse_args()
     if a.measure:
         print(json.dumps(measure(a.measure, a.legacy)))
         return
     here = {**os.environ, "PYTHONPATH": str(ROOT)}
-    cols = [("exact", column("exact", False, here)), ("forward", column("forward", False, here))]
+    specs = [("exact (this code)", "exact", False, here),
+             ("forward (this code)", "forward", False, here)]
     if not a.no_baseline:
         rev = a.baseline or default_rev()
-        cols.append((f"before ({rev[:8]}), forward", column("forward", True, baseline_env(rev))))
+        specs.append((f"before ({rev[:8]}): Newton and forward differences in Python",
+                      "forward", True, baseline_env(rev)))
+    # rounds A B C, A B C, ...: each row's best round per column (the VM's speed drifts)
+    runs = [[column(m, legacy, env) for _n, m, legacy, env in specs] for _ in range(a.rounds)]
+    cols = []
+    for j, (name, *_rest) in enumerate(specs):
+        best = dict(runs[0][j])
+        for key in ("cell_s", "fp_s", "pd_s", "cli_s"):
+            best[key] = min(r[j][key] for r in runs)
+        cols.append((name, best))
     ex = cols[0][1]
     rows = [("classification, ms per cell (144 cells)", "cell_s", 1e3),
             ("fixed point from 0.05 away, us", "fp_s", 1e6),
             (f"PD boundary along A at {len(PD_OMEGAS)} omegas, s", "pd_s", 1.0),
             ("`dsac fixed-point --json`, fresh process, s", "cli_s", 1.0)]
-    width = max(len(n) for n, _c in cols)
-    print("# the machine may be shared: ratios within this run are what to read")
-    print(f"{'':46s}" + "".join(f"{n:>{width + 2}s}" for n, _c in cols)
-          + "".join(f"{'exact vs ' + n.split(',')[0]:>{max(20, len(n) + 11)}s}"
-                    for n, _c in cols[1:]))
+    tags = "ABC"[: len(cols)]
+    print("# the machine may be shared: read the ratios within this run")
+    print("# columns: " + "; ".join(f"{t} = {n}" for t, (n, _c) in zip(tags, cols, strict=True)))
+    print(f"{'':46s}" + "".join(f"{t:>10s}" for t in tags)
+          + "".join(f"{t + '/A':>8s}" for t in tags[1:]))
     for label, key, scale in rows:
         vals = [c[key] for _n, c in cols]
-        line = f"{label:46s}" + "".join(f"{v * scale:{width + 2}.3f}" for v in vals)
-        line += "".join(f"{v / ex[key]:{max(20, len(n) + 11)}.2f}x"
-                        for (n, _c), v in zip(cols[1:], vals[1:], strict=True))
-        print(line)
-    for name, c in cols:
-        print(f"# {name}: regimes {c['regimes']}; fixed point {c['fp_iterations']} iterations, "
+        print(f"{label:46s}" + "".join(f"{v * scale:10.3f}" for v in vals)
+              + "".join(f"{v / ex[key]:7.2f}x" for v in vals[1:]))
+    for (_name, c), t in zip(cols, tags, strict=True):
+        print(f"# {t}: regimes {c['regimes']}; fixed point {c['fp_iterations']} iterations, "
               f"multiplier {c['multiplier'][0]:.9f} {c['multiplier'][1]:+.9f}i; "
               f"PD at A = " + ", ".join(f"{v:.6f}" for v in c["pd"])
               + f" (omega = {', '.join(f'{w:g}' for w in PD_OMEGAS)} rad/s)")

@@ -151,8 +151,8 @@ def time_cyrk(model: Model, repeat: int = 2000) -> dict | None:
     integrated by CyRK's DOP853 with the same rtol, atol and max_step and the same stance
     equation (dsac's njit ``stance_accel``): ``nbsolve_ivp`` (numba) and ``pysolve_ivp``
     (Cython, a Python right-hand side), one call per stance from Python, against dsac's whole
-    leap (flight, wall guard, impact, stance, release) as one ``leap_kernel`` call. Median
-    s per call. None when CyRK is not installed (``pip install -e '.[bench]'``)."""
+    leap (flight, wall guard, impact, stance, release) as one ``leap_kernel`` call: s per
+    call, the best of 7 interleaved rounds of ``repeat`` calls (process time). None when CyRK is not installed (``pip install -e '.[bench]'``)."""
     try:
         from CyRK import nbsolve_ivp, pysolve_ivp
     except ImportError:
@@ -191,20 +191,22 @@ def time_cyrk(model: Model, repeat: int = 2000) -> dict | None:
     def leap():
         return K.leap_kernel(Z_STAR[0], Z_STAR[1], 0.0, q)
 
-    out = {}
-    for name, fn in (("nbsolve_ivp", nb), ("pysolve_ivp", py), ("dsac_leap", leap)):
-        fn()
-        ts = []
-        for _ in range(5):
-            t0 = time.process_time()
-            for _ in range(repeat):
-                res = fn()
-            ts.append((time.process_time() - t0) / repeat)
-        out[name] = float(np.median(ts))
+    out: dict = {}
+    fns = (("nbsolve_ivp", nb), ("pysolve_ivp", py), ("dsac_leap", leap))
+    for name, fn in fns:
+        res = fn()
         if name != "dsac_leap":
             yend = np.asarray(res.y)[:, -1]
             out[name + "_diff"] = float(np.max(np.abs(yend - [r.theta, r.theta_dot])))
             out[name + "_steps"] = int(np.asarray(res.t).size - 1)
+    best = {name: math.inf for name, _fn in fns}
+    for _ in range(7):  # interleaved rounds, the best of each: the VM's speed drifts
+        for name, fn in fns:
+            t0 = time.process_time()
+            for _ in range(repeat):
+                fn()
+            best[name] = min(best[name], (time.process_time() - t0) / repeat)
+    out.update(best)
     import CyRK
 
     out["version"] = CyRK.__version__
@@ -266,7 +268,8 @@ def main() -> None:
     cy = time_cyrk(model)
     print(f"# peer: the Table I stance phase (landing -> release at tau = 2 pi) by CyRK's DOP853, "
           f"rtol={a.rtol:g} atol={a.atol:g} max_step={model.options.max_step:g}, dsac's "
-          "stance equation; one call per stance from Python (process time, median of 5 x 2000)")
+          "stance equation; one call per stance from Python (process time, best of 7 interleaved "
+          "rounds of 2000)")
     if cy is None:
         print("CyRK is not installed: no peer row (pip install -e '.[bench]', i.e. cyrk>=0.20)")
     else:

@@ -43,13 +43,13 @@ if legacy:  # the code before: its Newton's default (central) becomes this one
 cfg, shard, n_shards = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 check_config(cfg, sys.argv[4])
 sweep = resolve_sweep(cfg, "bench")
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 ds = run_shard(sweep, shard, n_shards)
-dt = time.perf_counter() - t0
+dt, cpu = time.perf_counter() - t0, time.process_time() - c0
 cells = 1
 for d in sweep["grid"]:
     cells *= ds.sizes[d]
-print(json.dumps({"seconds": dt, "cells": cells,
+print(json.dumps({"seconds": dt, "cpu": cpu, "cells": cells,
                   "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
@@ -184,16 +184,26 @@ def bench_paths(n_cells: int, n_shards: int = 16, rev: str | None = None) -> Non
     paths = [("exact", "exact", here, ROOT), ("forward", "forward", here, ROOT),
              (f"before ({rev[:8]}), forward", None, legacy, baseline_tree(rev))]
     print(f"# classification sweep by Jacobian path: {side} x {side} = {side * side} cells, "
-          f"{n_shards} shards, 2 workers; the machine may be shared (compare within the run)")
-    print(f"{'path':28s} {'wall s':>8s} {'cells/s':>9s} {'ms/cell':>8s} {'vs exact':>9s}")
-    base = None
-    for name, jac, env, root in paths:
+          f"{n_shards} shards, 2 workers; runs in the order A B C C B A (the VM's speed "
+          "drifts: each path's two runs are summed); the machine may be shared")
+    for _name, jac, env, root in paths:
         run_workers(cfg(4, jac), 1, env=env, root=root)  # warm (or fill) its numba cache
+    walls = {name: 0.0 for name, *_ in paths}
+    cpus = {name: 0.0 for name, *_ in paths}
+    for name, jac, env, root in [*paths, *paths[::-1]]:
         wall, reps = run_workers(cfg(side, jac), 2, n_shards, env=env, root=root)
-        per = 1e3 * sum(r["seconds"] for r in reps) / (side * side)
-        base = base or wall
-        print(f"{name:28s} {wall:8.2f} {side * side / wall:9.0f} {per:8.3f} {wall / base:8.2f}x")
-    print("# ms/cell: the workers' compute time (no start-up) per cell; vs exact: wall time ratio")
+        walls[name] += wall
+        cpus[name] += sum(r.get("cpu", r["seconds"]) for r in reps)
+        print(f"#   {name}: {wall:.2f} s")
+    print(f"{'path':28s} {'wall s':>8s} {'cells/s':>9s} {'CPU ms/cell':>12s} {'wall vs exact':>14s} "
+          f"{'CPU vs exact':>13s}")
+    w0, c0 = walls[paths[0][0]], cpus[paths[0][0]]
+    for name, *_ in paths:
+        w, c = walls[name] / 2, cpus[name] / 2
+        print(f"{name:28s} {w:8.2f} {side * side / w:9.0f} {1e3 * c / (side * side):12.3f} "
+              f"{2 * w / w0:13.2f}x {2 * c / c0:12.2f}x")
+    print("# wall: first worker start to last exit (start-up included), mean of the two runs; "
+          "CPU: the workers' process time inside run_shard (no start-up)")
 
 
 def paper_table() -> None:
