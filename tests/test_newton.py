@@ -176,6 +176,7 @@ def test_forward_lyapunov_reproduces_todays(table1):
 # --------------------------------------------------------------------------------------------
 # the exact multipliers
 # --------------------------------------------------------------------------------------------
+@pytest.mark.nojit
 def test_table1_exact_multipliers(gait):
     lam = gait.multipliers[np.argmax(gait.multipliers.imag)]
     assert round(lam.real, 6) == -0.835038 and round(lam.imag, 6) == 0.409253
@@ -258,6 +259,7 @@ def test_classify_lyapunov_per_method(table1):
 # --------------------------------------------------------------------------------------------
 # failures are statuses; user errors raise
 # --------------------------------------------------------------------------------------------
+@pytest.mark.nojit
 def test_failures_never_raise():
     blocked = Model().replace(A=0.02)
     r = blocked.newton(TABLE_I_GAIT)
@@ -275,6 +277,7 @@ def test_failures_never_raise():
     assert fp.status == "leap_failed" and fp.leap_status == "blocked"
 
 
+@pytest.mark.nojit
 def test_bad_arguments_raise(table1):
     with pytest.raises(ValueError, match="jacobian"):
         table1.newton(TABLE_I_GAIT, jacobian="backward")
@@ -290,6 +293,7 @@ def test_bad_arguments_raise(table1):
         table1.map_jacobian(TABLE_I_GAIT, 0)
 
 
+@pytest.mark.nojit
 def test_small_linear_algebra_against_numpy():
     """The kernel's elimination and 2-norm condition number (no LAPACK in numba)."""
     rng = np.random.default_rng(7)
