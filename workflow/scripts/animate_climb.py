@@ -4,9 +4,7 @@ The config's ``model`` section with the ``animation.fixed`` overrides gives the 
 drawing is :func:`dsac.plots.animate.animate_model`.
 """
 
-import sys
-
-from dsac.io import Tee
+from dsac.io import job
 from dsac.plots.animate import animate_model
 from dsac.study import base_model
 
@@ -44,8 +42,7 @@ def animate_config(model_cfg: dict, anim_cfg: dict, path) -> dict:
 
 if "snakemake" in globals():  # run by Snakemake (a test imports the functions above)
     snakemake = globals()["snakemake"]
-    log = Tee(snakemake.log[0])
-    sys.stderr = log.f
-    info = animate_config(snakemake.params.model, snakemake.params.animation, snakemake.output[0])
-    log(f"wrote {snakemake.output[0]}: {info}")
-    log.close()
+    with job(snakemake.log[0], "animate_climb") as log:  # log = stderr; OSError: one line
+        info = animate_config(snakemake.params.model, snakemake.params.animation,
+                              snakemake.output[0])
+        log(f"wrote {snakemake.output[0]}: {info}")

@@ -1,16 +1,12 @@
 """rule plot_figure: merged sweep files -> results/figures/<figure>.png and .pdf."""
 
-import sys
-
-from dsac.io import Tee, open_results
+from dsac.io import job, open_results
 from dsac.plots.paper import draw
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-log = Tee(snakemake.log[0])
-sys.stderr = log.f
-fig = snakemake.params.figure
-datasets = {role: open_results(path) for role, path in snakemake.input.items()}
-draw(snakemake.wildcards.figure, datasets, fig.get("options", {}), plot=fig.get("plot"),
-     png=snakemake.output.png, pdf=snakemake.output.pdf)
-log(f"wrote {snakemake.output.png} and {snakemake.output.pdf}")
-log.close()
+with job(snakemake.log[0], "plot_figure") as log:  # log = stderr; OSError: one line
+    fig = snakemake.params.figure
+    datasets = {role: open_results(path) for role, path in snakemake.input.items()}
+    draw(snakemake.wildcards.figure, datasets, fig.get("options", {}), plot=fig.get("plot"),
+         png=snakemake.output.png, pdf=snakemake.output.pdf)
+    log(f"wrote {snakemake.output.png} and {snakemake.output.pdf}")
