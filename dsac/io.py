@@ -185,11 +185,32 @@ def content_checksum(ds) -> str:
     return "sha256:" + h.hexdigest()
 
 
+def _check_attrs(ds, path: Path) -> None:
+    """Refuse text attributes NetCDF cannot store as given (a NUL ends a C string; a lone
+    surrogate is no UTF-8): written, the file would differ from its checksum forever."""
+    for owner, attrs in [("", ds.attrs)] + [(f"{n}:", v.attrs) for n, v in ds.variables.items()]:
+        for k, v in attrs.items():
+            for text in (v if isinstance(v, list | tuple) else [v]):
+                if not isinstance(text, str):
+                    continue
+                bad = "\0" in text
+                if not bad:
+                    try:
+                        text.encode("utf-8")
+                    except UnicodeEncodeError:
+                        bad = True
+                if bad:
+                    raise ValueError(f"{path}: attribute {owner}{k} = {text[:40]!r}...: NetCDF "
+                                     "cannot store a NUL character or a lone surrogate")
+
+
 def write_dataset(ds, path: str | os.PathLike) -> Path:
     """Write ``ds`` as NetCDF4 (zlib, checksums) through :func:`atomic_path`: a file under its
     final name is always complete. The global attribute ``dsac_checksum``
-    (:func:`content_checksum`) lets :func:`read_dataset` verify the file."""
+    (:func:`content_checksum`) lets :func:`read_dataset` verify the file. Text attributes that
+    NetCDF cannot store as given (a NUL, a lone surrogate) are a ``ValueError`` naming them."""
     path = Path(path)
+    _check_attrs(ds, path)
     ds = ds.copy(deep=False)
     encoding = encoding_for(ds)
     ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}

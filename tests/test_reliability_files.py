@@ -189,3 +189,108 @@ def test_a_job_ends_with_the_process_it_watches(tmp_path):
     assert not _running(child)
     text = log.read_text()
     assert "has ended: stopping" in text and "finally ran" in text and "stopped by SIGTERM" in text
+
+
+# ============================================================================================
+# 3. unrecoverable files
+# ============================================================================================
+def _base_config() -> dict:
+    return yaml.safe_load(TEST_CONFIG.read_text())
+
+
+@pytest.fixture(scope="module")
+def figures():
+    from dsac.plots.paper import FIGURES
+
+    return FIGURES
+
+
+def _config_error(cfg: dict, figures) -> str:
+    from dsac import study as S
+
+    with pytest.raises(S.ConfigError) as e:
+        S.check_config(cfg, SCHEMA, figures)
+    return _one_line(str(e.value))
+
+
+@pytest.mark.parametrize(("where", "text", "allowed"), [
+    (("sweeps", "ls_bif", "description"), "Fig. 8\0 sweep", "without NUL"),
+    (("sweeps", "ls_bif", "description"), "lone \ud800 surrogate", "valid Unicode"),
+    (("figures", "fig5_omega_15_30", "options", "label"), "x\0", "without NUL"),
+])
+def test_text_netcdf_cannot_store_is_a_config_error(figures, where, text, allowed):
+    """A NUL (or a lone surrogate) in a sweep's description, or in any string of the config:
+    a one-line config error naming the key on load (the shard used to be written with the NUL
+    stripped, its checksum never matched, and delete-and-rerun repeated that forever)."""
+    cfg = _base_config()
+    node = cfg
+    for k in where[:-1]:
+        node = node[k]
+    node[where[-1]] = text
+    msg = _config_error(cfg, figures)
+    assert msg.startswith(f"config error: {'.'.join(where)} = ") and allowed in msg, msg
+
+
+def test_write_dataset_refuses_text_netcdf_cannot_store(tmp_path):
+    import numpy as np
+    import xarray as xr
+
+    from dsac import io as dio
+
+    ds = xr.Dataset({"v": ("x", np.arange(3.0), {"units": "1", "long_name": "a\0b"})},
+                    attrs={"summary": "fine"})
+    target = tmp_path / "x.nc"
+    with pytest.raises(ValueError, match=r"x\.nc: attribute v:long_name = 'a\\x00b'"):
+        dio.write_dataset(ds, target)
+    assert not list(tmp_path.iterdir())
+    ds["v"].attrs["long_name"] = "ab"
+    ds.attrs["summary"] = "\ud800"
+    with pytest.raises(ValueError, match=r"attribute summary"):
+        dio.write_dataset(ds, target)
+    assert not list(tmp_path.iterdir())
+
+
+#: two shards of a few cells each (seconds)
+SMALL = {
+    "sweeps": {"small": {"grid": {"A": {"values": [0.7, 0.9]}, "omega": {"values": [20.0, 40.0]}},
+                         "analysis": {"classify": {"n_transient": 40, "n_keep": 20}},
+                         "shards": 2}},
+    "figures": {},
+    "animation": {"enabled": False},
+}
+
+
+@pytest.mark.slow
+def test_a_foreign_shard_is_recomputed_by_a_rerun(tmp_path):
+    """A shard made by another sweep config put in place of one of ours (copied in, or left
+    from before a config change Snakemake has no record of): the merge removes it and fails
+    with one line naming it; the next run recomputes it and merges the same bytes as before.
+    A config change Snakemake does know of reruns the shards (the sweep is a rule param)."""
+    from dsac.io import open_results
+
+    wd = _write_config(tmp_path / "wf", SMALL)
+    target = "results/sweeps/small.nc"
+    _ok(_smk(wd, "--cores", "2", target))
+    good = (wd / target).read_bytes()
+    other = copy.deepcopy(SMALL)
+    other["sweeps"]["small"]["analysis"]["classify"]["n_keep"] = 21
+    wo = _write_config(tmp_path / "other", other)
+    _ok(_smk(wo, "--cores", "2", target))
+    shard = wd / "results" / "sweeps" / "small" / "shard~1.nc"
+    shard.write_bytes((wo / "results" / "sweeps" / "small" / "shard~1.nc").read_bytes())
+
+    failed = _smk(wd, "--cores", "2", target)
+    assert failed.returncode != 0
+    log = (wd / "results" / "logs" / "merge_sweep" / "small.log").read_text()
+    lines = [ln for ln in log.splitlines() if "shard~1.nc" in ln]
+    assert len(lines) == 1 and "sweep_fingerprint" in lines[0] and "removed it" in lines[0], log
+    assert "Traceback" not in log and not shard.exists()
+
+    _ok(_smk(wd, "--cores", "2", target))  # the rerun heals it
+    assert (wd / target).read_bytes() == good
+    assert open_results(wd / target).attrs["sweep_name"] == "small"
+
+    # a config change Snakemake knows of: the shards rerun ("params changed"), no refusal
+    _write_config(wd, other)
+    plan = _ok(_smk(wd, "--cores", "2", "-n", target)).stdout
+    assert plan.count("rule sweep_shard:") == 2, plan[-2000:]

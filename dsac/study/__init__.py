@@ -17,7 +17,8 @@ The data flow, one module each:
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
   and the global attributes the merge checks (:func:`sweep_fingerprint`).
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or
-  disagreeing shards), :func:`open_shards`.
+  disagreeing shards; :class:`StaleShardError` on a shard the config did not make),
+  :func:`stale_shards`, :func:`open_shards`.
 
 Files are written and read by :mod:`dsac.io` (atomic NetCDF with checksums).
 """
@@ -51,7 +52,14 @@ from .grid import (
     shard_indices,
     shard_nbytes,
 )
-from .merge import MERGE_KEYS, MergeError, merge_shards, open_shards
+from .merge import (
+    MERGE_KEYS,
+    MergeError,
+    StaleShardError,
+    merge_shards,
+    open_shards,
+    stale_shards,
+)
 from .schema import ConfigError, table_defaults
 from .shard import global_attrs, run_shard, sweep_fingerprint
 
@@ -64,5 +72,5 @@ __all__ = [
     "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS", "BOUNDARY_DIRECTIONS",
     "ORBIT_STATUSES", "variables", "extra_dims", "analyse_cell", "spectrum_freqs",
     "run_shard", "global_attrs", "sweep_fingerprint",
-    "MergeError", "MERGE_KEYS", "merge_shards", "open_shards",
+    "MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards", "open_shards",
 ]

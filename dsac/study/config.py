@@ -50,8 +50,10 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     may name. Raises :class:`ConfigError` (one line) on the first problem.
     """
     validate(config, schema)
-    # what a schema cannot say: finite numbers (a JSON schema's bounds let NaN through),
-    # parameter ranges (dsac.params), exclusive choices, references, the size of a shard
+    # what a schema cannot say: text NetCDF can store, finite numbers (a JSON schema's bounds
+    # let NaN through), parameter ranges (dsac.params), exclusive choices, references, the size
+    # of a shard
+    _check_text(config, ())
     for section in ("model", "sweeps", "figures", "animation"):
         _check_finite(config.get(section), (section,))
     _check_model_section(config.get("model", {}), "model")
@@ -94,6 +96,34 @@ def _check_reproduction(section: dict | None) -> None:
 
 #: option names whose value may be +inf (dsac.params: ``allow_inf``), e.g. blocked_depth
 _INF_OK = frozenset(name for name, spec in OPTION_PARAMS.items() if spec.allow_inf)
+
+
+def _text_problem(text: str) -> str | None:
+    """What NetCDF cannot store in ``text`` (an attribute is a C string in UTF-8), or None."""
+    if "\0" in text:
+        return "text without NUL characters (NetCDF cannot store them)"
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return "valid Unicode text (a lone surrogate cannot be written as UTF-8)"
+    return None
+
+
+def _check_text(node: Any, path: tuple) -> None:
+    """Every string of the config, keys included, can be stored in a NetCDF attribute: a
+    sweep's description becomes its files' ``summary`` (a NUL used to be stripped on write, so
+    that the file never matched its checksum and every rerun failed the merge again)."""
+    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(
+        node, list) else ()
+    for k, v in items:
+        where = (*path, k)
+        why = _text_problem(k) if isinstance(k, str) else None
+        if why:
+            raise ConfigError(f"config error: {key_path(path)}: the key {short(k)}; allowed: {why}")
+        why = _text_problem(v) if isinstance(v, str) else None
+        if why:
+            raise ConfigError(f"config error: {key_path(where)} = {short(v)}; allowed: {why}")
+        _check_text(v, where)
 
 
 def _check_finite(node: Any, path: tuple) -> None:

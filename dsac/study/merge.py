@@ -3,7 +3,9 @@
 :func:`merge_shards` refuses to merge (a :class:`MergeError` naming the shard, one line) when a
 cell is missing or duplicated, when a shard cannot be read, holds cells without a status, or
 when shards disagree with each other or with the sweep config on the reading, release,
-tolerances, package version, sweep config or variables. :func:`open_shards` opens a directory of
+tolerances, package version, sweep config or variables. A readable shard the sweep config did
+not make is a :class:`StaleShardError` (:func:`stale_shards` lists them all: the workflow's
+merge removes them, so that a rerun recomputes them). :func:`open_shards` opens a directory of
 shard files the same way, for a look at a sweep before the workflow merged it.
 """
 
@@ -29,27 +31,86 @@ class MergeError(RuntimeError):
     """Shards that cannot be merged: a missing or duplicated cell, or disagreeing metadata."""
 
 
+class StaleShardError(MergeError):
+    """A readable shard that the sweep config did not make (another sweep config, package
+    version or set of variables; not a dsac shard; cells never computed): it must be
+    recomputed. ``path`` names it; the workflow's merge removes it, so that a rerun recomputes
+    it (a shard copied in, or one left from before a config change that Snakemake has no record
+    of, would otherwise be refused forever)."""
+
+    def __init__(self, message: str, path: str | os.PathLike) -> None:
+        super().__init__(message)
+        self.path = Path(path)
+
+
 #: global attributes every shard must agree on (with each other and with the expected sweep)
 MERGE_KEYS = ("sweep_name", "dsac_version", "model_reading", "release_rule", "tolerances",
               "physical_set", "sweep_fingerprint", "grid_dims")
+
+
+def _expected(sweep: dict) -> dict[str, str]:
+    return {"sweep_fingerprint": sweep_fingerprint(sweep), "sweep_name": sweep["name"],
+            "dsac_version": str(__version__), "grid_dims": " ".join(sweep["grid"])}
+
+
+def _stale(p, ds, sweep: dict | None, expected: dict | None) -> StaleShardError | None:
+    """Why shard ``ds`` (file ``p``) is not one the sweep config made, or None."""
+    attrs = ds.attrs
+    for k in MERGE_KEYS:
+        if k not in attrs:
+            return StaleShardError(f"{p}: not a dsac sweep shard (global attribute {k!r} "
+                                   "missing); recompute this shard", p)
+    for k, v in (expected or {}).items():
+        if attrs[k] != v:
+            return StaleShardError(f"{p}: {k} = {short(attrs[k])} but the sweep config gives "
+                                   f"{short(v)}; recompute this shard", p)
+    if sweep is not None:
+        want = {v.name for v in variables(sweep, map_dim(sweep))}
+        have = set(ds.data_vars)
+        if have != want:
+            odd = sorted(have ^ want)
+            return StaleShardError(f"{p}: variables {', '.join(odd[:5])} differ from what the "
+                                   "sweep config makes; recompute this shard", p)
+    if "status" in ds:
+        st = ds["status"].values
+        bad = int(np.sum((st < 0) | (st >= len(CELL_STATUSES))))
+        if bad:
+            return StaleShardError(f"{p}: {bad} cells hold no status (never computed); "
+                                   "recompute this shard", p)
+    return None
+
+
+def stale_shards(paths: Sequence[str | os.PathLike], sweep: dict) -> list[StaleShardError]:
+    """Every readable shard among ``paths`` that ``sweep`` did not make (a
+    :class:`StaleShardError` each, naming it and why); unreadable ones are left to
+    :func:`merge_shards`, which names them."""
+    out = []
+    expected = _expected(sweep)
+    for p in paths:
+        try:
+            ds = read_dataset(p)
+        except UnreadableFileError:
+            continue
+        err = _stale(p, ds, sweep, expected)
+        if err is not None:
+            out.append(err)
+    return out
 
 
 def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     """Combine shard files into one Dataset, or raise :class:`MergeError` naming the shard.
 
     Checks: every shard agrees on :data:`MERGE_KEYS` (and with ``sweep`` when given: the
-    workflow passes the config that should have made them); the inner coordinates are the
-    grid's; every outer value of the grid is held by exactly one shard (a missing or
-    duplicated cell is an error). The result is concatenated along the outer dimension.
+    workflow passes the config that should have made them; a shard it did not make is a
+    :class:`StaleShardError`); the inner coordinates are the grid's; every outer value of the
+    grid is held by exactly one shard (a missing or duplicated cell is an error). The result is
+    concatenated along the outer dimension.
     """
     import xarray as xr
 
     if not paths:
         raise MergeError("no shard files to merge")
-    expected = None
-    if sweep is not None:
-        expected = {"sweep_fingerprint": sweep_fingerprint(sweep), "sweep_name": sweep["name"],
-                    "dsac_version": str(__version__), "grid_dims": " ".join(sweep["grid"])}
+    expected = _expected(sweep) if sweep is not None else None
     parts = []
     ref_attrs: dict[str, Any] | None = None
     ref_path = None
@@ -60,14 +121,9 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         except UnreadableFileError as e:
             raise MergeError(str(e)) from None
         attrs = ds.attrs
-        for k in MERGE_KEYS:
-            if k not in attrs:
-                raise MergeError(f"{p}: not a dsac sweep shard (global attribute {k!r} missing)")
-        if expected is not None:
-            for k, v in expected.items():
-                if attrs[k] != v:
-                    raise MergeError(f"{p}: {k} = {short(attrs[k])} but the sweep config gives "
-                                     f"{short(v)}; recompute this shard")
+        err = _stale(p, ds, sweep, expected)
+        if err is not None:
+            raise err
         if ref_attrs is None:
             ref_attrs, ref_path = dict(attrs), p
         else:
@@ -78,21 +134,9 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         shape = {name: tuple(v.dims) for name, v in ds.data_vars.items()}
         if ref_vars is None:
             ref_vars = shape
-            if sweep is not None:
-                want = {v.name for v in variables(sweep, map_dim(sweep))}
-                if set(shape) != want:
-                    odd = sorted(set(shape) ^ want)
-                    raise MergeError(f"{p}: variables {', '.join(odd[:5])} differ from what the "
-                                     "sweep config makes; recompute this shard")
         elif shape != ref_vars:
             odd = sorted(k for k in set(shape) | set(ref_vars) if shape.get(k) != ref_vars.get(k))
             raise MergeError(f"{p}: variables {', '.join(odd[:5])} differ from {ref_path}")
-        if "status" in ds:
-            st = ds["status"].values
-            bad = int(np.sum((st < 0) | (st >= len(CELL_STATUSES))))
-            if bad:
-                raise MergeError(f"{p}: {bad} cells hold no status (never computed); recompute "
-                                 "this shard")
         parts.append((p, ds))
     dims = ref_attrs["grid_dims"].split()
     outer = dims[0]

@@ -1,13 +1,27 @@
 """rule merge_sweep: the shards of a sweep -> results/sweeps/<sweep>.nc (refuses on a gap,
-a duplicate, an unreadable shard or disagreeing shards: one line naming the shard, exit 1)."""
+a duplicate, an unreadable shard or disagreeing shards: one line naming the shard, exit 1).
+
+A readable shard the sweep config did not make (copied from another config, left from before a
+config change Snakemake has no record of, cells never computed) is removed, one line each, and
+the job fails: the next run recomputes the removed shards (refusing alone would repeat forever).
+"""
 
 import sys
 
 from dsac.io import job, write_dataset
-from dsac.study import MergeError, merge_shards
+from dsac.study import MergeError, merge_shards, stale_shards
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 with job(snakemake.log[0], "merge_sweep") as log:  # log = stderr; OSError: one line
+    stale = stale_shards(list(snakemake.input), snakemake.params.sweep)
+    for err in stale:
+        err.path.unlink(missing_ok=True)
+        why = str(err).removesuffix("; recompute this shard")
+        log(f"merge_sweep: {why}; removed it, the next run recomputes it")
+    if stale:
+        log(f"merge_sweep: {len(stale)} of {len(snakemake.input)} shards were not made by this "
+            "sweep config and are removed; run the workflow again to recompute them")
+        sys.exit(1)
     try:
         ds = merge_shards(list(snakemake.input), snakemake.params.sweep)
     except MergeError as e:
