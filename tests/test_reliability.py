@@ -815,7 +815,7 @@ def test_same_config_same_bytes_for_1_3_7_shards(tmp_path):
         d = tmp_path / f"n{n}"
         paths = [dio.write_dataset(S.run_shard(sw, i, n), d / f"shard~{i}.nc") for i in range(n)]
         merged[n] = S.merge_shards(paths, sw)
-        assert merged[n].attrs["shard_count"] == n
+        assert "shard_count" not in merged[n].attrs
     again = S.run_shard(sw, 0, 1)
     _same_bytes(merged[1], again, "repeat")
     for n in (3, 7):

@@ -294,3 +294,36 @@ def test_a_foreign_shard_is_recomputed_by_a_rerun(tmp_path):
     _write_config(wd, other)
     plan = _ok(_smk(wd, "--cores", "2", "-n", target)).stdout
     assert plan.count("rule sweep_shard:") == 2, plan[-2000:]
+
+
+# ============================================================================================
+# 6. the same bytes
+# ============================================================================================
+def _resolved(sweep: dict, name: str) -> dict:
+    from dsac import study as S
+
+    cfg = S.check_config({"sweeps": {name: copy.deepcopy(sweep)}, "figures": {},
+                          "animation": {"enabled": False}}, SCHEMA)
+    return S.resolve_sweep(cfg, name)
+
+
+def test_merged_file_bytes_do_not_depend_on_the_shard_count(tmp_path):
+    """One sweep in 1, 2 and 3 shards, merged and written: the same file, byte for byte (the
+    merged file held shard_count and sweep_config.shards). The shards keep their own
+    shard_index / shard_count; the fingerprint the merge checks ignores the count."""
+    from dsac import io as dio
+    from dsac import study as S
+
+    sweep = {"grid": {"A": {"values": [0.6, 0.75, 0.9]}, "omega": {"values": [20.0, 40.0]}},
+             "analysis": {"classify": {"n_transient": 40, "n_keep": 20},
+                          "orbit": {"n_maps": 4, "n_transient": 10}}}
+    files, prints = {}, set()
+    for n in (1, 2, 3):
+        sw = _resolved(dict(sweep, shards=n), "bytes")
+        prints.add(S.sweep_fingerprint(sw))
+        d = tmp_path / f"n{n}"
+        paths = [dio.write_dataset(S.run_shard(sw, i), d / f"shard~{i}.nc") for i in range(n)]
+        assert dio.read_dataset(paths[-1]).attrs["shard_count"] == n
+        files[n] = dio.write_dataset(S.merge_shards(paths, sw), d / "merged.nc").read_bytes()
+    assert len(prints) == 1
+    assert files[1] == files[2] == files[3]

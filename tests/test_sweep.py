@@ -255,7 +255,7 @@ def test_netcdf_is_compressed_with_declared_fills(shards):
 def test_merge_equals_one_shard_byte_for_byte(shards):
     sw, paths, whole, _d = shards
     merged = S.merge_shards(list(reversed(paths)), sw)
-    assert merged.attrs["shard_count"] == 2
+    assert "shard_count" not in merged.attrs  # the merged file does not depend on it
     for name in list(whole.data_vars) + list(whole.coords):
         a, b = whole[name].values, merged[name].values
         assert a.dtype == b.dtype, name

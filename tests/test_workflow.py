@@ -82,7 +82,7 @@ def test_merged_datasets_have_the_grid_dims_and_attributes(run, test_config):
         assert ds.attrs["grid_dims"] == " ".join(coords)
         assert ds.attrs["release_rule"] == "paper"
         assert ds.attrs["dsac_version"] == dsac.__version__
-        assert ds.attrs["shard_count"] == sw["shards"]
+        assert "shard_count" not in ds.attrs and "shards" not in json.loads(ds.attrs["sweep_config"])
         assert "rtol" in ds.attrs["tolerances"] and "wall_gap" in ds.attrs["model_reading"]
         assert json.loads(ds.attrs["sweep_config"])["name"] == name
         assert "status" in ds and int(ds.status.max()) == 0, name  # no analysis raised
@@ -138,7 +138,8 @@ def test_one_shard_equals_four_shards_byte_for_byte(run, test_config, tmp_path):
     for name in ("stability_map", "omega_cases"):
         a = open_results(run / "results" / "sweeps" / f"{name}.nc", decorate=False)
         b = open_results(wd / "results" / "sweeps" / f"{name}.nc", decorate=False)
-        assert a.attrs["shard_count"] != b.attrs["shard_count"]
+        assert (run / "results" / "sweeps" / f"{name}.nc").read_bytes() == (
+            wd / "results" / "sweeps" / f"{name}.nc").read_bytes(), name  # the whole file
         assert sorted(a.data_vars) == sorted(b.data_vars)
         for v in list(a.data_vars) + list(a.coords):
             assert a[v].dtype == b[v].dtype, (name, v)

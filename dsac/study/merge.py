@@ -104,7 +104,9 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     workflow passes the config that should have made them; a shard it did not make is a
     :class:`StaleShardError`); the inner coordinates are the grid's; every outer value of the
     grid is held by exactly one shard (a missing or duplicated cell is an error). The result is
-    concatenated along the outer dimension.
+    concatenated along the outer dimension. Its attributes do not depend on the shard count
+    (the shard files keep ``shard_index``, ``shard_count`` and ``shard_rows``): one sweep gives
+    the same bytes in 1 or 7 shards.
     """
     import xarray as xr
 
@@ -168,9 +170,13 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
                                             kind="stable")})
     if not np.array_equal(merged[outer].values, full[outer]):
         raise MergeError(f"merged coordinate {outer!r} is not the sweep's grid")
-    for k in ("shard_index", "shard_rows"):
+    for k in ("shard_index", "shard_count", "shard_rows"):
         merged.attrs.pop(k, None)
-    merged.attrs["shard_count"] = len(parts)
+    if "sweep_config" in merged.attrs:  # the resolved sweep without its shard count
+        cfg = json.loads(merged.attrs["sweep_config"])
+        cfg.pop("shards", None)
+        merged.attrs["sweep_config"] = json.dumps(cfg, sort_keys=True, separators=(",", ":"),
+                                                  default=str)
     merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
     return merged
 
