@@ -297,6 +297,60 @@ def test_a_foreign_shard_is_recomputed_by_a_rerun(tmp_path):
 
 
 # ============================================================================================
+# 4. errors on load, one line
+# ============================================================================================
+def _patched(patch) -> dict:
+    cfg = _base_config()
+    patch(cfg)
+    return cfg
+
+
+def test_huge_grid_count_is_one_line_not_a_traceback(figures):
+    """``grid.A.num: 1e20`` was a ValueError traceback from numpy.linspace on load."""
+    cfg = _patched(lambda c: c["sweeps"]["stability_map"]["grid"]["A"].update(num=10**20))
+    msg = _config_error(cfg, figures)
+    assert msg == ("config error: sweeps.stability_map.grid.A.num = 100000000000000000000; "
+                   "allowed: <= 1000000"), msg
+    from dsac import study as S
+
+    with pytest.raises(S.ConfigError, match=r"num = 100000000000000000000; allowed: 1 to 1000000"):
+        S.axis_values({"start": 0.1, "stop": 1.0, "num": 10**20})  # without the schema too
+
+
+@pytest.mark.parametrize("grid", [
+    {"A": {"start": 0.6, "stop": 1.2, "num": 10**9}},                       # 7.45 GiB of A
+    {"A": {"start": 0.6, "stop": 1.2, "num": 10**6},
+     "omega": {"start": 15.0, "stop": 60.0, "num": 10**6}},                  # 10^12 cells
+])
+def test_sweep_size_is_refused_before_any_allocation(figures, grid):
+    """``num: 1e9`` allocated 7.45 GiB before any size check (MemoryError under a 6 GiB cap):
+    the sizes are computed from the counts, refused with one line while Python's allocations
+    stay below 50 MB."""
+    import tracemalloc
+
+    cfg = _patched(lambda c: c["sweeps"]["stability_map"].update(grid=grid))
+    tracemalloc.start()
+    try:
+        msg = _config_error(cfg, figures)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 2**20, peak
+    assert msg.startswith("config error: sweeps.stability_map."), msg
+    assert ("allowed: <= 1000000" in msg) or ("at most 512 MiB per shard" in msg), msg
+
+
+def test_shard_bytes_from_counts_do_not_overflow():
+    """Sizes are Python integers from the counts: 10^18 cells do not wrap around int64."""
+    from dsac import study as S
+
+    sw = _resolved({"grid": {"A": {"values": [0.6, 0.8]}}, "analysis": {"orbit": True}}, "n")
+    sw["grid"] = {d: {"start": 0.5, "stop": 1.0, "num": 10**6} for d in ("A", "l_s", "m_s")}
+    shard, total = S.shard_nbytes(sw)
+    assert total > 10**18 * 2000 * 8 and shard == total
+
+
+# ============================================================================================
 # 6. the same bytes
 # ============================================================================================
 def _resolved(sweep: dict, name: str) -> dict:

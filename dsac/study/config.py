@@ -32,7 +32,7 @@ from ..params import (
 )
 from ..reproduction import workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
-from .grid import GRID_PARAMS, axis_values, shard_nbytes
+from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
 
 #: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
@@ -227,11 +227,38 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     if "omega" in grid and "gamma" in grid:
         raise ConfigError(f"config error: {where}.grid.gamma: allowed: a grid over omega or gamma, "
                           "not both")
+    lengths = {}
     for dim, ax in grid.items():
         both = [k for k in ("start", "stop", "num") if ax.get(k) is not None]
         if ax.get("values") is not None and both:
             raise ConfigError(f"config error: {where}.grid.{dim} = {short(_given(ax))}; allowed: "
                               "either values or start, stop and num, not both")
+        try:
+            lengths[dim] = axis_length(ax)
+        except ConfigError as e:
+            raise ConfigError(f"config error: {where}.grid.{dim} {e}") from None
+    # the sizes from the counts, before any axis is built
+    merged = resolve_sweep(config, name)
+    _check_model_section(merged, where)  # its options, reading, physical set (the sizes read them)
+    an = merged["analysis"]
+    if not any(an.get(a) for a in ANALYSES):
+        raise ConfigError(f"config error: {where}.analysis = {short(sw.get('analysis'))}; "
+                          f"allowed: at least one of {', '.join(ANALYSES)}")
+    outer = next(iter(grid))
+    n_outer = lengths[outer]
+    if sw.get("shards", 1) > n_outer:
+        raise ConfigError(f"config error: {where}.shards = {sw['shards']}; allowed: 1 to {n_outer} "
+                          f"(shards split the outer dimension {outer!r}, which has {n_outer} values)")
+    shard, total = shard_nbytes(merged)
+    if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
+        raise ConfigError(
+            f"config error: {where}.shards = {merged['shards']}: one shard would hold "
+            f"{shard / 2**20:.4g} MiB and the merged sweep {total / 2**20:.4g} MiB of results "
+            f"({' x '.join(f'{n} {d}' for d, n in lengths.items())} cells); allowed: at most "
+            f"{MAX_SHARD_BYTES / 2**20:g} MiB per shard and {MAX_SWEEP_BYTES / 2**20:g} MiB per "
+            "sweep (more shards, a smaller grid, or fewer maps, frequencies or trajectory "
+            "samples)")
+    for dim, ax in grid.items():
         try:
             vals = axis_values(ax)
         except ConfigError as e:
@@ -257,25 +284,6 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     if clash:
         raise ConfigError(f"config error: {where}.fixed.{clash[0]} = {short(fixed[clash[0]])}; "
                           "allowed: a parameter that is not also on the grid")
-    merged = resolve_sweep(config, name)
-    _check_model_section(merged, where)
-    outer = next(iter(grid))
-    n_outer = len(axis_values(grid[outer]))
-    if sw.get("shards", 1) > n_outer:
-        raise ConfigError(f"config error: {where}.shards = {sw['shards']}; allowed: 1 to {n_outer} "
-                          f"(shards split the outer dimension {outer!r}, which has {n_outer} values)")
-    an = merged["analysis"]
-    if not any(an.get(a) for a in ANALYSES):
-        raise ConfigError(f"config error: {where}.analysis = {short(sw.get('analysis'))}; "
-                          f"allowed: at least one of {', '.join(ANALYSES)}")
-    shard, total = shard_nbytes(merged)
-    if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
-        raise ConfigError(
-            f"config error: {where}.shards = {merged['shards']}: one shard would hold "
-            f"{shard / 2**20:.4g} MiB and the merged sweep {total / 2**20:.4g} MiB of results; "
-            f"allowed: at most {MAX_SHARD_BYTES / 2**20:g} MiB per shard and "
-            f"{MAX_SWEEP_BYTES / 2**20:g} MiB per sweep (more shards, a smaller grid, or fewer "
-            "maps, frequencies or trajectory samples)")
     cont = an.get("continuation")
     if cont:
         p = cont["param"]

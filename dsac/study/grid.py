@@ -10,6 +10,8 @@ the merge puts the rows back in grid order.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..model import Model
@@ -19,23 +21,43 @@ from .schema import ConfigError, short
 
 #: parameters a grid (or ``fixed``) may set: the model table plus ``omega`` (rad/s -> gamma)
 GRID_PARAMS: tuple[str, ...] = tuple(MODEL_PARAMS) + ("omega",)
+#: the most values of one grid axis (the schema says the same), far above any use: an extra
+#: zero or ten in ``num`` is a config error, not a linspace of gigabytes
+MAX_AXIS_VALUES = 1_000_000
+
+
+def axis_length(ax: dict) -> int:
+    """The number of values of one axis, from the config alone (nothing is built): a bad count
+    is a :class:`ConfigError` (the caller names the key)."""
+    if "values" in ax and ax["values"] is not None:
+        vals = ax["values"]
+        if not isinstance(vals, list | tuple | np.ndarray) or len(vals) < 1:
+            raise ConfigError("values: allowed: a non-empty list of numbers")
+        return len(vals)
+    try:
+        float(ax["start"]), float(ax["stop"])
+        num = ax["num"]
+        if isinstance(num, bool) or int(num) != num:
+            raise ValueError
+        num = int(num)
+    except (KeyError, TypeError, ValueError, OverflowError):
+        raise ConfigError("= " + short(ax) + "; allowed: {values: [...]} or {start, stop, num}") from None
+    if not 1 <= num <= MAX_AXIS_VALUES:
+        raise ConfigError(f"num = {num}; allowed: 1 to {MAX_AXIS_VALUES}")
+    return num
 
 
 def axis_values(ax: dict) -> np.ndarray:
     """One axis of the grid: ``{values: [...]}`` or ``{start, stop, num}`` (linspace); finite,
-    strictly monotonic. A bad axis is a :class:`ConfigError` (the caller names the key)."""
+    strictly monotonic. A bad axis is a :class:`ConfigError` (the caller names the key); its
+    length is checked (:func:`axis_length`) before anything is built."""
+    n = axis_length(ax)
     if "values" in ax and ax["values"] is not None:
         vals = np.asarray(ax["values"], dtype=float)
-        if vals.ndim != 1 or vals.size < 1:
+        if vals.ndim != 1:
             raise ConfigError("values: allowed: a non-empty list of numbers")
     else:
-        try:
-            start, stop, num = float(ax["start"]), float(ax["stop"]), int(ax["num"])
-        except (KeyError, TypeError, ValueError):
-            raise ConfigError("= " + short(ax) + "; allowed: {values: [...]} or {start, stop, num}") from None
-        if num < 1:
-            raise ConfigError(f"num = {num}; allowed: >= 1")
-        vals = np.linspace(start, stop, num)
+        vals = np.linspace(float(ax["start"]), float(ax["stop"]), n)
     if not np.all(np.isfinite(vals)):
         raise ConfigError(f"= {short(vals.tolist())}; allowed: finite numbers")
     d = np.diff(vals)
@@ -90,14 +112,13 @@ def map_dim(sweep: dict) -> int:
 
 
 def shard_nbytes(sweep: dict) -> tuple[int, int]:
-    """(bytes of the largest shard, bytes of the merged sweep) of a resolved sweep's data."""
-    coords = grid_coords(sweep)
-    dims = list(coords)
-    n_outer = len(coords[dims[0]])
-    inner = int(np.prod([len(coords[d]) for d in dims[1:]] or [1]))
-    block = max(len(r) for r in shard_indices(n_outer, max(1, min(sweep["shards"], n_outer))))
+    """(bytes of the largest shard, bytes of the merged sweep) of a resolved sweep's data,
+    computed from the counts alone (Python integers: no overflow, nothing allocated)."""
+    lengths = [axis_length(ax) for ax in sweep["grid"].values()]
+    n_outer, inner = lengths[0], math.prod(lengths[1:])
+    block = -(-n_outer // max(1, min(int(sweep["shards"]), n_outer)))  # the largest shard's rows
     dim = map_dim(sweep)
-    sizes = {name: d.size for name, d in extra_dims(sweep, dim).items()}
-    per_cell = sum(np.dtype(v.dtype).itemsize * int(np.prod([sizes[e] for e in v.extra] or [1]))
+    sizes = {name: int(d.size) for name, d in extra_dims(sweep, dim).items()}
+    per_cell = sum(np.dtype(v.dtype).itemsize * math.prod(sizes[e] for e in v.extra)
                    for v in variables(sweep, dim))
     return block * inner * per_cell, n_outer * inner * per_cell

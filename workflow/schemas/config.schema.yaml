@@ -71,7 +71,7 @@ $defs:
       values: {description: "explicit coordinate values (strictly monotonic)", type: ["array", "null"], items: {type: number}, minItems: 1, default: null}
       start: {description: "first value", type: ["number", "null"], default: null}
       stop: {description: "last value (included)", type: ["number", "null"], default: null}
-      num: {description: "number of values", type: ["integer", "null"], minimum: 1, default: null}
+      num: {description: "number of values (at most 1000000; the data of a shard and a sweep are bounded too)", type: ["integer", "null"], minimum: 1, maximum: 1000000, default: null}
     anyOf:
       - {type: "null"}
       - {type: object, required: ["values"], properties: {values: {type: array}}}
