@@ -350,6 +350,142 @@ def test_shard_bytes_from_counts_do_not_overflow():
     assert total > 10**18 * 2000 * 8 and shard == total
 
 
+def _fig(c, fid):
+    return c["figures"][fid]
+
+
+#: (id, patch, the exact one-line error): each used to pass the load and fail in the plot job
+#: after every sweep had run (TypeError, AttributeError 'regime', KeyError 'map'), or silently
+FIGURE_CONFIGS = [
+    ("unknown-option", lambda c: _fig(c, "fig5_omega_15_30")["options"].update(valuez=[15.0]),
+     "config error: figures.fig5_omega_15_30.options.valuez: unknown option; allowed: values, "
+     "closeup, f_max"),
+    ("option-of-a-figure-without-options", lambda c: _fig(c, "fig3_stability_map").update(
+        options={"values": [1]}), "config error: figures.fig3_stability_map.options.values: "
+     "unknown option; allowed: none (fig3_stability_map takes no options)"),
+    ("map-without-classify", lambda c: _fig(c, "fig3_stability_map")["sweeps"].update(
+        map="ls_bif"), "config error: figures.fig3_stability_map.sweeps.map = 'ls_bif': the sweep "
+     "runs no classify analysis; allowed: a sweep with classify (fig3_stability_map reads their "
+     "variables)"),
+    ("bifurcation-without-orbit", lambda c: _fig(c, "fig4_bifurcation_omega")["sweeps"].update(
+        bif="pd_boundary"), "config error: figures.fig4_bifurcation_omega.sweeps.bif = "
+     "'pd_boundary': the sweep runs no orbit analysis; allowed: a sweep with orbit "
+     "(fig4_bifurcation_omega reads their variables)"),
+    ("bifurcation-over-the-wrong-axis", lambda c: _fig(c, "fig4_bifurcation_omega")["sweeps"]
+     .update(bif="ls_bif"), "config error: figures.fig4_bifurcation_omega.sweeps.bif = 'ls_bif': "
+     "the sweep's grid is over l_s; allowed: a grid over omega"),
+    ("climb-on-a-2d-map", lambda c: _fig(c, "fig7_climb_rate")["sweeps"].update(
+        bif="stability_map"), "config error: figures.fig7_climb_rate.sweeps.bif = "
+     "'stability_map': the sweep runs no climb analysis; allowed: a sweep with climb "
+     "(fig7_climb_rate reads their variables)"),
+    ("map-over-one-axis", lambda c: c["sweeps"]["stability_map"]["grid"].pop("omega"),
+     "config error: figures.fig3_stability_map.sweeps.map = 'stability_map': the sweep's grid is "
+     "over A; allowed: a grid over 2 parameters of A, omega"),
+    ("time-series-over-l_s", lambda c: _fig(c, "fig12_time_series")["sweeps"].update(
+        cases="ls_cases"), "config error: figures.fig12_time_series.sweeps.cases = 'ls_cases': "
+     "the sweep's grid is over l_s; allowed: a grid over omega or gamma"),
+    ("unknown-role", lambda c: _fig(c, "fig3_stability_map").update(
+        sweeps={"mapp": "stability_map"}), "config error: figures.fig3_stability_map.sweeps.mapp: "
+     "unknown role; allowed: map, boundary (the datasets fig3_stability_map reads)"),
+    ("missing-role", lambda c: _fig(c, "fig3_stability_map").update(
+        sweeps={"boundary": "pd_boundary"}), "config error: figures.fig3_stability_map.sweeps.map "
+     "is missing; it is required (fig3_stability_map reads a sweep as 'map')"),
+    ("id-collides-with-reproduction", lambda c: c["figures"].update(
+        reproduction_basin={"plot": "fig7_climb_rate", "sweeps": {"bif": "omega_bif"}}),
+     "config error: figures.reproduction_basin: the name is taken by an output of the "
+     "reproduction study (results/figures/reproduction_basin.png); allowed: a name other than "
+     "reproduction_readings, reproduction_basin, reproduction_friction_map, "
+     "reproduction_contact_map"),
+    ("bad-sweep-name-sorted-last", lambda c: c["sweeps"].update({"zz-top": c["sweeps"]["ls_bif"]}),
+     "config error: sweeps.zz-top: the name is not allowed; allowed: names matching "
+     "^[a-z][a-z0-9_]*$"),
+    ("bad-figure-name-sorted-last", lambda c: c["figures"].update(
+        {"zz-top": c["figures"]["fig7_climb_rate"]}), "config error: figures.zz-top: the name is "
+     "not allowed; allowed: names matching ^[a-z][a-z0-9_]*$"),
+    ("bad-name-among-several", lambda c: c["sweeps"].update(
+        {"b_ok": c["sweeps"]["ls_bif"], "Cbad": c["sweeps"]["ls_bif"], "d_ok": c["sweeps"]["ls_bif"]}),
+     "config error: sweeps.Cbad: the name is not allowed; allowed: names matching "
+     "^[a-z][a-z0-9_]*$"),
+]
+
+
+@pytest.mark.parametrize(("patch", "expected"), [f[1:] for f in FIGURE_CONFIGS],
+                         ids=[f[0] for f in FIGURE_CONFIGS])
+def test_figure_configs_are_checked_on_load(figures, patch, expected):
+    from dsac import study as S
+
+    S.check_config(_base_config(), SCHEMA, figures)  # the base is valid
+    assert _config_error(_patched(patch), figures) == expected
+
+
+def test_every_figure_declares_what_it_reads(figures):
+    """Each registered figure says per role what it reads; the real config satisfies it."""
+    from dsac import study as S
+
+    for name, fn in figures.items():
+        assert fn.needs, name
+        for need in fn.needs.values():
+            assert set(need.analyses) <= set(S.ANALYSES), name
+    S.check_config(S.load_yaml(ROOT / "config" / "config.yaml"), SCHEMA, figures)
+
+
+@pytest.mark.parametrize(("text", "line", "key", "first"), [
+    ("sweeps:\n  a:\n    shards: 1\n    shards: 2\n", 4, "'shards'", 3),
+    ("figures: {}\nanimation: {}\nfigures: {f: 1}\n", 3, "'figures'", 1),
+    ('{"sweeps": {}, "sweeps": {"a": 1}}', 1, "'sweeps'", 1),
+])
+def test_duplicate_yaml_keys_are_an_error_naming_key_and_lines(tmp_path, text, line, key, first):
+    """PyYAML, and Snakemake's loader, keep the last of a key given twice, silently."""
+    from dsac import study as S
+
+    path = tmp_path / "config.yaml"
+    path.write_text(text)
+    with pytest.raises(S.ConfigError) as e:
+        S.load_yaml(path)
+    assert _one_line(str(e.value)) == (f"config error: {path} line {line}: duplicate key {key} "
+                                       f"(also on line {first}); allowed: each key once in a "
+                                       "mapping")
+    merge = tmp_path / "merge.yaml"  # a YAML merge key overriding is no duplicate
+    merge.write_text("base: &b {x: 1}\nm:\n  <<: *b\n  x: 2\n")
+    assert S.load_yaml(merge)["m"] == {"x": 2}
+
+
+@pytest.mark.slow
+def test_load_errors_stop_the_real_workflow_before_any_job(tmp_path):
+    """Through `snakemake` (side by side): a duplicate key in config/config.yaml, a NUL in a
+    description, num 1e20, an unknown figure option, a figure bound to a sweep without its
+    data, a figure id that collides: exit code not 0, one line on stderr (besides
+    Snakemake's notes on profiles and config files), no results/."""
+    base = TEST_CONFIG.read_text()
+    cases = {
+        "duplicate-key": (base.replace("  ls_bif:\n", "  ls_bif:\n    shards: 1\n    shards: 1\n"),
+                          "duplicate key 'shards'"),
+    }
+    for name, patch, expected in [
+            ("nul", lambda c: c["sweeps"]["ls_bif"].update(description="a\0b"), "without NUL"),
+            ("num-1e20", lambda c: c["sweeps"]["stability_map"]["grid"]["A"].update(num=10**20),
+             "grid.A.num = 100000000000000000000; allowed: <= 1000000"),
+            *[(f[0], f[1], f[2]) for f in FIGURE_CONFIGS if f[0] in (
+                "unknown-option", "bifurcation-without-orbit", "id-collides-with-reproduction",
+                "bad-sweep-name-sorted-last")]]:
+        cases[name] = (yaml.safe_dump(_patched(patch), sort_keys=False), expected)
+    procs = {}
+    for name, (text, expected) in cases.items():
+        wd = tmp_path / name
+        (wd / "config").mkdir(parents=True)
+        (wd / "config" / "config.yaml").write_text(text)
+        procs[name] = (wd, expected, subprocess.Popen(
+            _smk_cmd(wd, "--cores", "1"), cwd=wd, env=_smk_env(), stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE, text=True))
+    for name, (wd, expected, proc) in procs.items():
+        _out, err = proc.communicate(timeout=180)
+        assert proc.returncode != 0, (name, err)
+        lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith("Using ")]
+        assert len(lines) == 1 and lines[0].startswith("config error: "), (name, err)
+        assert expected in lines[0], (name, lines[0])
+        assert not (wd / "results").exists(), name
+
+
 # ============================================================================================
 # 6. the same bytes
 # ============================================================================================

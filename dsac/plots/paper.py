@@ -7,8 +7,10 @@ and keyword options, and returns a ``matplotlib.figure.Figure`` styled like the 
 with every axis labelled with its unit. :func:`draw` looks a figure up in :data:`FIGURES` and
 writes PNG and PDF atomically (:func:`dsac.plots.style.save`).
 
-Adding a figure: one function here (decorated with ``@figure``), one entry under ``figures:``
-in the config, one caption ``workflow/report/<id>.rst``.
+Adding a figure: one function here (decorated with ``@figure(role=Needs(...))``: what it reads
+from the sweep of each role, checked against the config on load with its keyword options, by
+:func:`dsac.study.check_config`), one entry under ``figures:`` in the config, one caption
+``workflow/report/<id>.rst``.
 
 Units: angles in rad; ``θ′ = dθ/dτ`` with ``τ = ωt`` the nondimensional time (rad per unit τ);
 ω in rad/s; climbs in ``d_wall`` (the wall unit); frequencies in units of the drive frequency
@@ -20,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -46,10 +49,28 @@ from .style import (
 FIGURES: dict[str, Callable[..., Any]] = {}
 
 
-def figure(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """Register a figure function under its name."""
-    FIGURES[fn.__name__] = fn
-    return fn
+@dataclass(frozen=True)
+class Needs:
+    """What a figure reads from the sweep bound to one of its roles (``figures.<id>.sweeps``):
+    the per-cell analyses whose variables it reads, the number of grid dimensions and the
+    dimensions allowed (None: any). ``optional``: the role may be left out."""
+
+    analyses: tuple[str, ...] = ()
+    ndim: int | None = 1
+    dims: tuple[str, ...] | None = None
+    optional: bool = False
+
+
+def figure(**needs: Needs) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register a figure function under its name; ``needs``: role -> :class:`Needs` (stored as
+    the function's ``needs``, checked with its options against the config on load)."""
+
+    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
+        fn.needs = dict(needs)  # type: ignore[attr-defined]
+        FIGURES[fn.__name__] = fn
+        return fn
+
+    return register
 
 
 def draw(figure_id: str, data: dict[str, Any], options: dict[str, Any] | None = None,
@@ -125,7 +146,7 @@ def _cartoon(ax, c, k: int, sign: float, half: float, label: str, reach: float) 
     ax.set_title(label, fontsize=5.5, pad=1.5)
 
 
-@figure
+@figure(cycle=Needs(("trajectory",)))
 def fig2_cycle(data: dict[str, Any], value: float | None = None, cartoons: bool = True):
     """Fig. 2: phase plot (θ, θ′) of one climbing cycle in the map's frame, with the flip."""
     plt = pyplot()
@@ -183,7 +204,8 @@ def fig2_cycle(data: dict[str, Any], value: float | None = None, cartoons: bool 
 # ============================================================================================
 # Fig. 3: the A-omega stability map
 # ============================================================================================
-@figure
+@figure(map=Needs(("classify",), ndim=2, dims=("A", "omega")),
+        boundary=Needs(("continuation",), dims=("A", "omega"), optional=True))
 def fig3_stability_map(data: dict[str, Any]):
     """Fig. 3: regimes over (ω, A) with the continuation-refined period-doubling boundary."""
     plt = pyplot()
@@ -270,14 +292,14 @@ def _bifurcation(ds, dim: str, n_points: int | None = None):
     return fig
 
 
-@figure
+@figure(bif=Needs(("orbit",), dims=("omega",)))
 def fig4_bifurcation_omega(data: dict[str, Any], n_points: int | None = None):
     """Fig. 4: bifurcation diagram, θ at release against ω (forward orbits, transients dropped)."""
     ds = data["bif"]
     return _bifurcation(ds, "omega", n_points=n_points)
 
 
-@figure
+@figure(bif=Needs(("orbit",), dims=("l_s",)))
 def fig8_bifurcation_ls(data: dict[str, Any], n_points: int | None = None):
     """Fig. 8: bifurcation diagram, θ at release against the link ratio l_s."""
     ds = data["bif"]
@@ -287,7 +309,7 @@ def fig8_bifurcation_ls(data: dict[str, Any], n_points: int | None = None):
 # ============================================================================================
 # Fig. 7: climb rate
 # ============================================================================================
-@figure
+@figure(bif=Needs(("climb",)))
 def fig7_climb_rate(data: dict[str, Any]):
     """Fig. 7: average climb per leap (N maps after transients) against ω."""
     plt = pyplot()
@@ -311,33 +333,37 @@ def fig7_climb_rate(data: dict[str, Any]):
     return fig
 
 
-@figure
+#: Figs. 5, 6, 9: phase plots (trajectory), Poincaré points (orbit), spectra, one row per value
+CASES = Needs(("trajectory", "orbit", "spectrum"))
+
+
+@figure(cases=CASES)
 def fig5_omega_15_30(data: dict[str, Any], values=(15.0, 30.0), closeup=False, f_max=None):
     """Fig. 5: phase plots with Poincaré points and Welch spectra at ω = 15 and 30 rad/s."""
     return phase_spectra(data["cases"], values, closeup, f_max)
 
 
-@figure
+@figure(cases=CASES)
 def fig5b_omega_doubling(data: dict[str, Any], values=(60.0, 70.0, 100.0), closeup=False,
                          f_max=None):
     """Fig. 5b (not in the paper): as Fig. 5 across this model's period doubling at A = 0.8."""
     return phase_spectra(data["cases"], values, closeup, f_max)
 
 
-@figure
+@figure(cases=CASES)
 def fig6_omega_55_60(data: dict[str, Any], values=(55.0, 60.0), closeup=True, f_max=None):
     """Fig. 6: phase plots, spectra and close-ups of the Poincaré points at ω = 55 and 60 rad/s."""
     return phase_spectra(data["cases"], values, closeup, f_max)
 
 
-@figure
+@figure(cases=CASES)
 def fig9_ls_cases(data: dict[str, Any], values=(0.9, 0.8, 0.73, 0.715, 0.69), closeup=True,
                   f_max=None):
     """Fig. 9: phase plots, spectra and close-ups at l_s = 0.9, 0.8, 0.73, 0.715, 0.69."""
     return phase_spectra(data["cases"], values, closeup, f_max)
 
 
-@figure
+@figure(cases=CASES)
 def fig9b_ls_doubling(data: dict[str, Any], values=(1.2, 1.0, 0.9), closeup=False, f_max=None):
     """Fig. 9b (not in the paper): as Fig. 9 across this model's period doubling in l_s."""
     return phase_spectra(data["cases"], values, closeup, f_max)
@@ -346,7 +372,7 @@ def fig9b_ls_doubling(data: dict[str, Any], values=(1.2, 1.0, 0.9), closeup=Fals
 # ============================================================================================
 # Fig. 12: theta and phi against time
 # ============================================================================================
-@figure
+@figure(cases=Needs(("trajectory",), dims=("omega", "gamma")))
 def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | None = None):
     """Fig. 12 (simulated): θ and ϕ against time at ω = 15.3 and 19 rad/s, releases marked ×."""
     plt = pyplot()
@@ -382,4 +408,4 @@ def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | 
     return fig
 
 
-__all__ = ["FIGURES", "figure", "draw"] + list(FIGURES)
+__all__ = ["FIGURES", "Needs", "figure", "draw"] + list(FIGURES)

@@ -14,9 +14,10 @@ shard job receives (and whose fingerprint its file carries).
 from __future__ import annotations
 
 import copy
+import inspect
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -30,7 +31,7 @@ from ..params import (
     Physical,
     Reading,
 )
-from ..reproduction import workflow_config
+from ..reproduction import WORKFLOW_FIGURES, workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
 from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
@@ -46,8 +47,9 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     """Validate a workflow config in place (defaults filled) and return it.
 
     ``schema``: the JSON schema (a path to YAML/JSON, or the loaded dict). ``figure_names``:
-    the names in the figure registry (``FIGURES`` of the plots) that ``figures.*.plot``
-    may name. Raises :class:`ConfigError` (one line) on the first problem.
+    the names in the figure registry that ``figures.*.plot`` may name; given the registry
+    itself (``dsac.plots.paper.FIGURES``, name -> function), each figure's options are checked
+    against its function's keyword parameters and its sweeps against what it reads (``needs``). Raises :class:`ConfigError` (one line) on the first problem.
     """
     validate(config, schema)
     # what a schema cannot say: text NetCDF can store, finite numbers (a JSON schema's bounds
@@ -60,7 +62,12 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     for name, sw in config.get("sweeps", {}).items():
         _check_sweep(config, name, sw)
     known = set(figure_names) if figure_names is not None else None
+    registry = figure_names if isinstance(figure_names, Mapping) else None
     for fid, fig in config.get("figures", {}).items():
+        if fid in WORKFLOW_FIGURES:
+            raise ConfigError(f"config error: figures.{fid}: the name is taken by an output of the "
+                              f"reproduction study (results/figures/{fid}.png); allowed: a name "
+                              f"other than {', '.join(WORKFLOW_FIGURES)}")
         plot = fig.get("plot") or fid
         if known is not None and plot not in known:
             raise ConfigError(f"config error: figures.{fid}.plot = {plot!r}; allowed: one of "
@@ -69,6 +76,8 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             if sname not in config.get("sweeps", {}):
                 raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
                                   f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+        if registry is not None:
+            _check_figure(config, fid, fig, registry[plot])
     _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
@@ -78,6 +87,51 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
                                config.get("model", {}).get("physical", {}))
     return config
+
+
+def _check_figure(config: dict, fid: str, fig: dict, fn: Callable[..., Any]) -> None:
+    """A figure's options against its function's keyword parameters, its roles and the data
+    of the sweeps bound to them against what it reads (the function's ``needs``, role ->
+    ``dsac.plots.paper.Needs``): on load, not in the plot job after every sweep has run."""
+    where = f"figures.{fid}"
+    params = list(inspect.signature(fn).parameters.values())[1:]  # the first: the data
+    if not any(p.kind is p.VAR_KEYWORD for p in params):
+        names = [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+        for k in fig.get("options", {}):
+            if k not in names:
+                raise ConfigError(f"config error: {where}.options.{k}: unknown option; allowed: "
+                                  f"{', '.join(names) or f'none ({fn.__name__} takes no options)'}")
+    needs = getattr(fn, "needs", None)
+    if needs is None:
+        return
+    bound = fig.get("sweeps", {})
+    for role in bound:
+        if role not in needs:
+            raise ConfigError(f"config error: {where}.sweeps.{role}: unknown role; allowed: "
+                              f"{', '.join(needs) or 'none'} (the datasets {fn.__name__} reads)")
+    for role, need in needs.items():
+        if role not in bound:
+            if need.optional:
+                continue
+            raise ConfigError(f"config error: {where}.sweeps.{role} is missing; it is required "
+                              f"({fn.__name__} reads a sweep as {role!r})")
+        name = bound[role]
+        sw = config["sweeps"][name]
+        label = f"config error: {where}.sweeps.{role} = {name!r}"
+        have = [a for a in ANALYSES if (sw.get("analysis") or {}).get(a)]
+        missing = [a for a in need.analyses if a not in have]
+        if missing:
+            raise ConfigError(f"{label}: the sweep runs no {', '.join(missing)} analysis; "
+                              f"allowed: a sweep with {', '.join(need.analyses)} "
+                              f"({fn.__name__} reads their variables)")
+        dims = list(_given(sw.get("grid", {})))
+        if need.ndim is not None and len(dims) != need.ndim:
+            raise ConfigError(f"{label}: the sweep's grid is over {', '.join(dims)}; allowed: a "
+                              f"grid over {need.ndim} parameter{'s' if need.ndim > 1 else ''}"
+                              + (f" of {', '.join(need.dims)}" if need.dims else ""))
+        if need.dims is not None and not set(dims) <= set(need.dims):
+            raise ConfigError(f"{label}: the sweep's grid is over {', '.join(dims)}; allowed: a "
+                              f"grid over {' or '.join(need.dims)}")
 
 
 def _check_reproduction(section: dict | None) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import json
 import os
+import re
 from collections.abc import Iterable
 from typing import Any
 
@@ -21,11 +22,47 @@ class ConfigError(ValueError):
     """A bad workflow/sweep config: one line naming the key, the value and what is allowed."""
 
 
-def _load_yaml(path: str | os.PathLike) -> Any:
+def load_yaml(path: str | os.PathLike) -> Any:
+    """A YAML (or JSON) file, refusing a key given twice in one mapping (PyYAML, and Snakemake's
+    own loader, keep the last silently): a :class:`ConfigError` naming the file, the key and
+    both lines. YAML merge keys (``<<``) still override as YAML says."""
     import yaml
 
-    with open(path) as f:
-        return yaml.safe_load(f)
+    class StrictLoader(yaml.SafeLoader):
+        pass
+
+    def construct_mapping(loader, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, int] = {}
+            for key_node, _value in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = loader.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:  # an unhashable key: PyYAML's own error follows
+                    continue
+                line = key_node.start_mark.line + 1
+                if first is not None:
+                    raise ConfigError(f"config error: {path} line {line}: duplicate key {key!r} "
+                                      f"(also on line {first}); allowed: each key once in a "
+                                      "mapping")
+                seen[key] = line
+        return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+    StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                                 construct_mapping)
+    with open(path, encoding="utf-8") as f:
+        try:
+            return yaml.load(f, Loader=StrictLoader)  # noqa: S506 - a SafeLoader subclass
+        except yaml.YAMLError as e:
+            mark = getattr(e, "problem_mark", None)
+            where = f" line {mark.line + 1}" if mark is not None else ""
+            what = " ".join(str(getattr(e, "problem", None) or e).split())
+            raise ConfigError(f"config error: {path}{where}: not valid YAML ({what})") from None
+
+
+_load_yaml = load_yaml
 
 
 def _fill_defaults_validator(schema: dict):
@@ -68,8 +105,11 @@ def _schema_message(err) -> str:
     inst = err.instance
     if v == "additionalProperties":
         allowed = sorted(err.schema.get("properties", {}))
-        extra = sorted(set(inst) - set(allowed)) if isinstance(inst, dict) else []
         pat = err.schema.get("patternProperties")
+        # the offending key itself: neither a declared property nor matching a pattern, in the
+        # config's order (not the alphabetically first name of the section)
+        extra = [k for k in inst if k not in allowed and not any(
+            re.search(p, str(k)) for p in (pat or {}))] if isinstance(inst, dict) else []
         name = extra[0] if extra else "?"
         where = f"{key}.{name}" if key != "(top level)" else name
         if pat:

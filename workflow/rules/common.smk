@@ -10,9 +10,14 @@ from dsac import study as dsac_study
 from dsac.plots.paper import FIGURES
 
 # Validate on load, before any job: the schema fills the defaults, dsac.study.check_config adds
-# the range checks of dsac/params.py. (snakemake.utils.validate would do the schema part, but
-# its message is many lines with the schema dumped; ours is one line: key, value, allowed.)
+# the range checks of dsac/params.py, each figure's options and the data it reads (FIGURES).
+# (snakemake.utils.validate would do the schema part, but its message is many lines with the
+# schema dumped; ours is one line: key, value, allowed.) Snakemake's own loader keeps the last
+# of a key given twice, silently: every config file is read once more by dsac.study.load_yaml,
+# which refuses that.
 try:
+    for _configfile in workflow.configfiles:
+        dsac_study.load_yaml(_configfile)
     dsac_study.check_config(
         config,
         Path(workflow.current_basedir) / ".." / "schemas" / "config.schema.yaml",
