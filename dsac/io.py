@@ -38,7 +38,7 @@ import os
 import socket
 import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
@@ -117,9 +117,33 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         _fsync(tmp)  # the bytes reach the disk before the name does (a crash, not only a kill)
         os.replace(tmp, path)
         _fsync(path.parent)
+    except OSError as e:
+        if e.filename is not None or e.errno is None:
+            raise
+        # a writer's OSError names no file (savefig, Pillow): name the target
+        raise OSError(e.errno, _reason(e.errno, e.strerror), str(path)) from None
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _reason(err: int | None, text: str | None) -> str:
+    """The words of an errno, for one line (``cannot write, no space left on device``)."""
+    import errno as _errno
+
+    if err in (_errno.ENOSPC, getattr(_errno, "EDQUOT", -1)):
+        return "cannot write, no space left on device" + (
+            " (disk quota exceeded)" if err != _errno.ENOSPC else "")
+    return text or os.strerror(err or _errno.EIO)
+
+
+def _disk_full(folder: Path) -> bool:
+    """Whether the filesystem of ``folder`` is (nearly) full: under 1 MiB free."""
+    try:
+        st = os.statvfs(folder)
+    except (OSError, AttributeError):
+        return False
+    return st.f_bavail * st.f_frsize < 2**20
 
 
 # ============================================================================================
@@ -208,15 +232,27 @@ def write_dataset(ds, path: str | os.PathLike) -> Path:
     """Write ``ds`` as NetCDF4 (zlib, checksums) through :func:`atomic_path`: a file under its
     final name is always complete. The global attribute ``dsac_checksum``
     (:func:`content_checksum`) lets :func:`read_dataset` verify the file. Text attributes that
-    NetCDF cannot store as given (a NUL, a lone surrogate) are a ``ValueError`` naming them."""
+    NetCDF cannot store as given (a NUL, a lone surrogate) are a ``ValueError`` naming them; a
+    failed write (a full disk: netCDF4 says only "NetCDF: HDF error") is an ``OSError`` naming
+    the file and the reason, ``<path>: cannot write, no space left on device``."""
     path = Path(path)
     _check_attrs(ds, path)
     ds = ds.copy(deep=False)
     encoding = encoding_for(ds)
     ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}
     ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
+    import errno
+
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        except (OSError, RuntimeError) as e:  # netCDF4 says "NetCDF: HDF error" on a full disk
+            if isinstance(e, OSError) and e.filename is not None and not _disk_full(path.parent):
+                raise OSError(e.errno, e.strerror, str(path)) from None
+            why = " ".join(str(getattr(e, "strerror", None) or e).split())[:200]
+            if getattr(e, "errno", None) == errno.ENOSPC or _disk_full(path.parent):
+                raise OSError(errno.ENOSPC, _reason(errno.ENOSPC, None), str(path)) from None
+            raise OSError(errno.EIO, f"cannot write ({why})", str(path)) from None
     return path
 
 
@@ -454,17 +490,24 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
     for sig in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT):
         signal.signal(sig, _stop)
     stop_with_parent(log=log)
+    def last_word(line: str) -> None:  # to the log, or to Snakemake's console when the
+        try:                              # log cannot be written (the disk is full)
+            log(line)
+        except OSError:
+            print(line, file=sys.__stderr__)
+
     try:
         yield log
     except Stopped as e:
-        log(f"{name}: stopped by {signal.Signals(e.signum).name}")
+        last_word(f"{name}: stopped by {signal.Signals(e.signum).name}")
         raise
     except OSError as e:
-        log(f"{name}: error: {_os_error_text(e)}")
+        last_word(f"{name}: error: {_os_error_text(e)}")
         raise SystemExit(1) from None
     finally:
         sys.stderr = sys.__stderr__
-        log.close()
+        with suppress(OSError):
+            log.close()
 
 
 __all__ = ["atomic_path", "remove_stale_temporaries", "write_dataset", "read_dataset",

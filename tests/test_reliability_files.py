@@ -486,6 +486,183 @@ def test_load_errors_stop_the_real_workflow_before_any_job(tmp_path):
         assert not (wd / "results").exists(), name
 
 
+def _dsac(*args: str, stdout=None, env_extra: dict | None = None) -> subprocess.CompletedProcess:
+    env = _smk_env()
+    env.update(env_extra or {})
+    return subprocess.run([sys.executable, "-m", "dsac", *args], stdout=stdout,
+                          stderr=subprocess.PIPE, text=True, env=env, timeout=300)
+
+
+@pytest.mark.parametrize("unbuffered", ["1", ""])
+@pytest.mark.parametrize("args", [
+    ("fixed-point", "--json"),
+    ("fixed-point",),
+    ("orbit", "--json", "--maps", "20000", "--transient", "10"),   # more than a pipe buffer
+    ("leap", "--theta", "-0.387", "--theta-dot", "0.371"),
+    ("--version",),                                                 # argparse swallowed it
+])
+def test_output_to_a_full_device_is_one_line_exit_2(args, unbuffered):
+    """``dsac fixed-point --json > /dev/full`` was an OSError traceback (and --version, whose
+    argparse action ignores the error, exited 0 having written nothing)."""
+    with open("/dev/full", "w") as full:
+        proc = _dsac(*args, stdout=full, env_extra={"PYTHONUNBUFFERED": unbuffered})
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr == "dsac: error: cannot write output: No space left on device\n"
+
+
+def test_closed_stdout_is_one_line_exit_2():
+    """``dsac leap ... >&-``: print() would drop every line silently and exit 0 or 1."""
+    proc = subprocess.run([sys.executable, "-m", "dsac", "fixed-point"], stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True, env=_smk_env(), timeout=120,
+                          preexec_fn=lambda: os.close(1))
+    assert proc.returncode == 2
+    assert proc.stderr == "dsac: error: cannot write output: standard output is closed\n"
+
+
+def _cli(argv: list[str]) -> tuple[int, str, str]:
+    import io
+
+    from dsac.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+ANIM = ["animate", "--transient", "0"]
+
+
+@pytest.mark.parametrize(("flags", "expected"), [
+    (["--leaps", "2", "--frames-per-leap", "60", "--dpi", "1000"],
+     "dsac animate: 121 frames of 3400 x 4200 pixels (--dpi 1000) would hold 3.43 GiB until the "
+     "GIF is written; allowed: at most 2 GiB (fewer --leaps or --frames-per-leap, or a lower "
+     "--dpi)"),
+    (["--leaps", "1000", "--frames-per-leap", "5"],
+     "dsac animate: --leaps 1000 x --frames-per-leap 5 + 1 = 5001 frames; allowed: at most 5000"),
+    (["--leaps", "1000", "--frames-per-leap", "1000"],
+     "dsac animate: --leaps 1000 x --frames-per-leap 1000 + 1 = 1000001 frames; allowed: at most "
+     "5000"),
+])
+def test_animation_budget_is_checked_before_any_work(tmp_path, flags, expected):
+    """``--dpi 1000`` with 120 frames was a MemoryError after 98 s (the 5,000 frames allowed at
+    dpi 1000 need ~286 GB); 1000 leaps x 5 frames gave 5,001 frames past the limit: the real
+    count and the memory are checked first, one line, exit 2, in well under a second."""
+    t0 = time.perf_counter()
+    code, out, err = _cli(ANIM + flags + ["--out", str(tmp_path / "x.gif")])
+    assert time.perf_counter() - t0 < 2.0
+    assert code == 2 and out == "" and _one_line(err) == expected
+    assert not list(tmp_path.iterdir())
+
+
+def test_frame_count_is_the_real_count():
+    from dsac import Model, Params
+    from dsac.plots import animate as A
+
+    tr = A.frames(Model(Params(A=0.8)), n_leaps=2, n_transient=20, frames_per_leap=5)
+    assert len(tr["t"]) <= A.frame_count(2, 5) == 11
+    assert A.animation_problem(1, A.MAX_FRAMES - 1, 20) is None  # exactly MAX_FRAMES frames
+    assert "5001 frames" in A.animation_problem(1, A.MAX_FRAMES, 20)
+    with pytest.raises(ValueError, match="5001 frames"):  # the library checks too
+        A.animate_model(Model(Params(A=0.8)), "never.gif", n_leaps=1000, frames_per_leap=5)
+
+
+def test_animation_budget_is_a_config_error_on_load(figures):
+    cfg = _patched(lambda c: c["animation"].update(dpi=1000, frames_per_leap=60))
+    assert _config_error(cfg, figures) == (
+        "config error: animation: 121 frames of 3400 x 4200 pixels (animation.dpi 1000) would "
+        "hold 3.43 GiB until the GIF is written; allowed: at most 2 GiB (fewer animation.n_leaps "
+        "or animation.frames_per_leap, or a lower animation.dpi)")
+
+
+@pytest.mark.parametrize(("out", "expected"), [
+    ("/nonexistent-dsac/x.gif", "no directory '/nonexistent-dsac'"),
+    ("/proc/x.gif", "/proc/x.gif"),                          # a folder nothing can be written in
+    ("{tmp}/sub", "must end in .gif"),
+])
+def test_animate_out_errors_are_one_line(tmp_path, out, expected):
+    code, _out, err = _cli(ANIM + ["--leaps", "1", "--frames-per-leap", "2", "--dpi", "20",
+                                   "--out", out.format(tmp=tmp_path)])
+    assert code == 2 and expected in _one_line(err), err
+
+
+@pytest.fixture
+def tiny_disk(tmp_path):
+    """A 2 MB tmpfs (needs root); skipped where it cannot be mounted."""
+    d = tmp_path / "tiny"
+    d.mkdir()
+    r = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(d)],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs: {r.stderr.strip()}")
+    try:
+        yield d
+    finally:
+        subprocess.run(["umount", "-l", str(d)], check=False)
+
+
+def _big_dataset():
+    import numpy as np
+    import xarray as xr
+
+    return xr.Dataset({"v": ("x", np.random.default_rng(0).random(600_000), {"units": "1"})})
+
+
+def test_full_disk_during_a_netcdf_write_is_one_line_naming_the_file(tiny_disk):
+    """A full disk was an opaque ``RuntimeError: NetCDF: HDF error``; now an OSError naming
+    the file and "no space left", nothing left behind; in a workflow job, one log line."""
+    from dsac import io as dio
+
+    target = tiny_disk / "sweeps" / "x.nc"
+    with pytest.raises(OSError) as e:
+        dio.write_dataset(_big_dataset(), target)
+    assert e.value.errno == 28 and e.value.filename == str(target)
+    assert dio._os_error_text(e.value) == f"{target}: cannot write, no space left on device"
+    assert not list(target.parent.iterdir())  # no temporary, no half file
+    log = tiny_disk.parent / "job.log"
+    with pytest.raises(SystemExit) as ex, dio.job(log, "sweep_shard"):
+        dio.write_dataset(_big_dataset(), target)
+    assert ex.value.code == 1
+    assert log.read_text() == (f"sweep_shard: error: {target}: cannot write, no space left on "
+                               "device\n")
+
+
+def test_full_disk_for_figures_names_the_file(tiny_disk):
+    import numpy as np
+
+    from dsac.plots.style import paper_style, save
+
+    with paper_style() as plt:
+        fig, ax = plt.subplots(figsize=(20, 20))
+        ax.imshow(np.random.default_rng(1).random((1500, 1500)))
+        with pytest.raises(OSError) as e:
+            save(fig, tiny_disk / "f.png", tiny_disk / "f.pdf")
+        plt.close(fig)
+    assert e.value.errno == 28 and e.value.filename == str(tiny_disk / "f.png")
+    assert not list(tiny_disk.iterdir())
+
+
+def test_netcdf_library_error_is_an_oserror_naming_the_file(tmp_path, monkeypatch):
+    """Without a real full disk: netCDF4's RuntimeError is an OSError naming the file, with the
+    library's words when the disk is not full, "no space left" when it is."""
+    import xarray as xr
+
+    from dsac import io as dio
+
+    def hdf_error(self, path, *a, **k):
+        Path(path).write_bytes(b"half")
+        raise RuntimeError("NetCDF: HDF error")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", hdf_error)
+    with pytest.raises(OSError, match=r"cannot write \(NetCDF: HDF error\)") as e:
+        dio.write_dataset(_big_dataset(), tmp_path / "x.nc")
+    assert e.value.filename == str(tmp_path / "x.nc") and not list(tmp_path.iterdir())
+    monkeypatch.setattr(dio, "_disk_full", lambda folder: True)
+    with pytest.raises(OSError, match="no space left on device") as e:
+        dio.write_dataset(_big_dataset(), tmp_path / "x.nc")
+    assert e.value.errno == 28 and not list(tmp_path.iterdir())
+
+
 # ============================================================================================
 # 6. the same bytes
 # ============================================================================================

@@ -11,7 +11,9 @@ its commands' parsers and functions and imports the library lazily (start-up sta
 
 Exit codes: 0 on success, 1 when an analysis ran but found nothing (the output says why), 2 on
 a user error (bad numbers, out-of-range parameters, unknown options: one line on stderr naming
-the field and what is allowed; never a traceback), 130 on Ctrl-C, 141 on a closed pipe.
+the field and what is allowed; never a traceback) and when the output cannot be written (a
+full disk, ``> /dev/full``, a folder that cannot be written: ``dsac: error: cannot write output:
+No space left on device``, one line), 130 on Ctrl-C, 141 on a closed pipe.
 """
 
 from __future__ import annotations
@@ -51,22 +53,94 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def _say(line: str) -> None:
+    """One line on stderr (if even stderr cannot be written, nothing more can be said)."""
     try:
-        parser = build_parser()
-        a = parser.parse_args(argv)
-        return int(a.func(a) or 0)
-    except (UsageError, ParameterError) as e:
-        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
-        print(f"dsac: error: {msg}" if not msg.startswith("dsac") else f"{msg}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("dsac: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:  # e.g. `dsac orbit --json | head`
+        print(line, file=sys.stderr)
+    except (OSError, AttributeError):
+        pass
+
+
+class OutputError(OSError):
+    """Writing the command's output (stdout) failed: a full disk, ``> /dev/full``, ..."""
+
+
+class _Output:
+    """stdout during a command: a failed write or flush is an :class:`OutputError` (so that it
+    is told apart from an OSError of a file the command writes)."""
+
+    def __init__(self, f) -> None:
+        self._f = f
+        self.failed: OutputError | None = None  # argparse's --help/--version swallow OSError
+
+    def _do(self, fn, *args):
+        try:
+            return fn(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as e:
+            self.failed = OutputError(e.errno, e.strerror or str(e))
+            raise self.failed from None
+
+    def write(self, text: str):
+        return self._do(self._f.write, text)
+
+    def flush(self) -> None:
+        return self._do(self._f.flush)
+
+    def __getattr__(self, name: str):
+        return getattr(self._f, name)
+
+
+def _drop_stdout() -> None:
+    """Point stdout at /dev/null: what it still buffers cannot fail again at exit."""
+    try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # no real stdout (e.g. redirected in-process)
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    real = sys.stdout
+    try:
+        if real is None:  # `dsac ... >&-`: print() would drop every line silently
+            raise OutputError(9, "standard output is closed")
+        sys.stdout = _Output(real)
+        parser = build_parser()
+        try:
+            a = parser.parse_args(argv)
+        except SystemExit:  # --help, --version: what they print must reach stdout too
+            sys.stdout.flush()
+            if sys.stdout.failed is not None:
+                raise sys.stdout.failed from None
+            raise
+        code = int(a.func(a) or 0)
+        sys.stdout.flush()  # a full disk or /dev/full fails here, not in the interpreter's exit
+        return code
+    except (UsageError, ParameterError) as e:
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        _say(f"dsac: error: {msg}" if not msg.startswith("dsac") else f"{msg}")
+        return 2
+    except KeyboardInterrupt:
+        _say("dsac: interrupted")
+        return 130
+    except BrokenPipeError:  # e.g. `dsac orbit --json | head`
+        sys.stdout = real
+        _drop_stdout()
         return 141
+    except OutputError as e:  # e.g. `> /dev/full`, a full disk
+        sys.stdout = real
+        _drop_stdout()
+        _say(f"dsac: error: cannot write output: {e.strerror}")
+        return 2
+    except OSError as e:  # a file the command reads or writes
+        why = f"{e.filename}: {e.strerror}" if e.filename and e.strerror else (
+            e.strerror or " ".join(str(e).split()) or type(e).__name__)
+        _say(f"dsac: error: {why}")
+        return 2
+    finally:
+        sys.stdout = real
 
 
-__all__ = ["COMMANDS", "build_parser", "main", "UsageError"]
+__all__ = ["COMMANDS", "build_parser", "main", "UsageError", "OutputError"]

@@ -8,16 +8,16 @@ from pathlib import Path
 
 from .args import UsageError, add_common_args, emit, integer, model_from_args
 
-#: frames of one GIF at most (each is held in memory until the GIF is written)
-MAX_FRAMES = 5000
-
 
 def cmd_animate(a: argparse.Namespace) -> int:
+    # the frame count (MAX_FRAMES, the real count) and the memory of the GIF, before any work
+    from ..plots.animate import animation_problem
+
+    why = animation_problem(a.leaps, a.frames_per_leap, a.dpi,
+                            ("--leaps", "--frames-per-leap", "--dpi"))
+    if why:
+        raise UsageError(f"dsac animate: {why}")
     model = model_from_args(a)
-    if a.leaps * a.frames_per_leap > MAX_FRAMES:
-        raise UsageError(f"dsac animate: --leaps {a.leaps} x --frames-per-leap "
-                         f"{a.frames_per_leap} = {a.leaps * a.frames_per_leap} frames; "
-                         f"allowed: at most {MAX_FRAMES}")
     if not str(a.out).endswith(".gif"):
         raise UsageError(f"dsac animate: --out = {a.out!r} must end in .gif")
     folder = Path(a.out).parent
@@ -54,4 +54,4 @@ def add_animate(sub) -> None:
     p.set_defaults(func=cmd_animate)
 
 
-__all__ = ["MAX_FRAMES", "add_animate", "cmd_animate"]
+__all__ = ["add_animate", "cmd_animate"]

@@ -16,13 +16,64 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.orbits import orbit
 from ..io import atomic_path
+
+#: the size of a frame in inches (its pixels: this times the dpi)
+FIGSIZE = (3.4, 4.2)
+#: frames of one GIF at most
+MAX_FRAMES = 5000
+#: memory the frames of one GIF may hold until it is written
+MAX_GIF_BYTES = 2 * 2**30
+#: bytes per pixel of every frame until the GIF is written: the palette image kept (1) and
+#: Pillow's copy of it in the GIF writer (1); measured 1.9 at dpi 300 (20 against 80 frames)
+GIF_BYTES_PER_PIXEL = 2
+#: bytes per pixel of one frame held once whatever the count: the RGBA canvas, its RGB copy,
+#: the quantizer's and the writer's working images (measured ~15)
+GIF_FIXED_BYTES_PER_PIXEL = 16
+
+
+def frame_pixels(dpi: int) -> tuple[int, int]:
+    """(width, height) in pixels of one frame at ``dpi``."""
+    return int(round(FIGSIZE[0] * dpi)), int(round(FIGSIZE[1] * dpi))
+
+
+def frame_count(n_leaps: int, frames_per_leap: int) -> int:
+    """The frames of an animation: ``frames_per_leap`` per leap and the last release (the
+    uniform samples ``t = k dt`` include both ends: at most this many)."""
+    return int(n_leaps) * int(frames_per_leap) + 1
+
+
+def gif_nbytes(n_frames: int, dpi: int) -> int:
+    """The memory an animation of ``n_frames`` frames at ``dpi`` holds until it is written."""
+    w, h = frame_pixels(dpi)
+    return (int(n_frames) * GIF_BYTES_PER_PIXEL + GIF_FIXED_BYTES_PER_PIXEL) * w * h
+
+
+def animation_problem(n_leaps: int, frames_per_leap: int, dpi: int,
+                      names: tuple[str, str, str] = ("n_leaps", "frames_per_leap", "dpi")
+                      ) -> str | None:
+    """Why an animation of these settings may not be made (one line naming the settings by
+    ``names`` and what is allowed), or None: the real frame count against :data:`MAX_FRAMES`,
+    its memory against :data:`MAX_GIF_BYTES`; computed before any work starts."""
+    n = frame_count(n_leaps, frames_per_leap)
+    if n > MAX_FRAMES:
+        return (f"{names[0]} {n_leaps} x {names[1]} {frames_per_leap} + 1 = {n} frames; "
+                f"allowed: at most {MAX_FRAMES}")
+    need = gif_nbytes(n, dpi)
+    if need > MAX_GIF_BYTES:
+        w, h = frame_pixels(dpi)
+        return (f"{n} frames of {w} x {h} pixels ({names[2]} {dpi}) would hold "
+                f"{need / 2**30:.3g} GiB until the GIF is written; allowed: at most "
+                f"{MAX_GIF_BYTES / 2**30:g} GiB (fewer {names[0]} or {names[1]}, or a lower "
+                f"{names[2]})")
+    return None
 
 
 def state_on_attractor(model, n_transient: int = 300) -> tuple[float, float, float]:
     """A release state on the attractor: ``n_transient`` leaps from the default start
     (:func:`dsac.analysis.attractor_start`, the point forward iteration starts from)."""
+    from ..analysis.orbits import orbit
+
     r = orbit(model, n_maps=1, n_transient=int(n_transient))
     if len(r["theta"]) < 1:
         raise RuntimeError(f"no gait to animate: the orbit ends after {r['n_ok']} leaps "
@@ -56,8 +107,11 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
     from PIL import Image
 
     n = len(tr["t"])
+    if n > MAX_FRAMES or gif_nbytes(n, dpi) > MAX_GIF_BYTES:  # the real count, before drawing
+        raise ValueError(f"render_gif: {n} frames at dpi {dpi}: "
+                         f"{animation_problem(n - 1, 1, dpi, ('frames', 'one', 'dpi'))}")
     half = 0.5 * wall_gap
-    fig = Figure(figsize=(3.4, 4.2), dpi=dpi)
+    fig = Figure(figsize=FIGSIZE, dpi=dpi)
     canvas = FigureCanvasAgg(fig)
     ax = fig.add_axes((0.02, 0.02, 0.96, 0.86))
     ax.set_aspect("equal")
@@ -108,7 +162,12 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
 
 def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient: int = 300,
                   fps: int = 20, frames_per_leap: int = 24, dpi: int = 80) -> dict[str, Any]:
-    """Sample ``model`` on its attractor and write the GIF; returns a short summary."""
+    """Sample ``model`` on its attractor and write the GIF; returns a short summary. Settings
+    past the frame or memory budget (:func:`animation_problem`) are a ``ValueError`` before any
+    work starts."""
+    why = animation_problem(n_leaps, frames_per_leap, dpi)
+    if why:
+        raise ValueError(f"animate_model: {why}")
     tr = frames(model, n_leaps, n_transient, frames_per_leap)
     p = model.params
     title = (f"DSAC: A = {p.A:g} rad, omega = {model.omega:.3g} rad/s, l_s = {p.l_s:g}\n"
@@ -119,4 +178,6 @@ def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient:
     return info
 
 
-__all__ = ["animate_model", "render_gif", "frames", "state_on_attractor"]
+__all__ = ["animate_model", "render_gif", "frames", "state_on_attractor", "FIGSIZE",
+           "MAX_FRAMES", "MAX_GIF_BYTES", "frame_pixels", "frame_count", "gif_nbytes",
+           "animation_problem"]

@@ -31,6 +31,7 @@ from ..params import (
     Physical,
     Reading,
 )
+from ..plots.animate import animation_problem
 from ..reproduction import WORKFLOW_FIGURES, workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
 from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
@@ -81,6 +82,12 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
+        why = animation_problem(int(anim.get("n_leaps", 6)), int(anim.get("frames_per_leap", 24)),
+                                int(anim.get("dpi", 80)), ("animation.n_leaps",
+                                                           "animation.frames_per_leap",
+                                                           "animation.dpi"))
+        if why:  # every frame is held in memory until the GIF is written
+            raise ConfigError(f"config error: animation: {why}")
         _check_params(anim.get("fixed", {}), "animation.fixed")
         omega = _given(anim.get("fixed", {})).get("omega")
         if omega is not None:
