@@ -694,3 +694,33 @@ def test_merged_file_bytes_do_not_depend_on_the_shard_count(tmp_path):
         files[n] = dio.write_dataset(S.merge_shards(paths, sw), d / "merged.nc").read_bytes()
     assert len(prints) == 1
     assert files[1] == files[2] == files[3]
+
+
+def test_reproduction_outputs_hold_no_wall_clock_time(tmp_path):
+    """basin.nc and maps.nc carried a ``seconds`` attribute, readings.csv and the claims JSON a
+    ``seconds`` column, readings.md a Timings section: two clean runs differed. Computed twice,
+    the same bytes (the times go to the rule's log and benchmark file)."""
+    from dsac import io as dio
+    from dsac import reproduction as R
+
+    blobs: dict[str, list[bytes]] = {}
+    setup = R.setups_from_config(R.workflow_config({"readings": "default", "scales": False}))[0]
+    for k in range(2):
+        d = tmp_path / f"run{k}"
+        d.mkdir()
+        basin = R.basin_from_config({"n_theta": 4, "n_theta_dot": 3, "blocked_depths": [0.1]})
+        maps = R.maps_from_config({"A": {"num": 2}, "omega": {"num": 2}})
+        assert "seconds" not in basin.attrs and "seconds" not in maps.attrs
+        rows = R.check_setup(setup)
+        assert not any("seconds" in r for r in rows)
+        R.write_csv(rows, d / "readings.csv")
+        files = {"basin.nc": dio.write_dataset(basin, d / "basin.nc").read_bytes(),
+                 "maps.nc": dio.write_dataset(maps, d / "maps.nc").read_bytes(),
+                 "claims.json": R.dumps(rows).encode(),
+                 "readings.csv": (d / "readings.csv").read_bytes(),
+                 "readings.md": R.markdown(rows).encode()}
+        for name, b in files.items():
+            blobs.setdefault(name, []).append(b)
+    for name, (a, b) in blobs.items():
+        assert a == b, name
+    assert b"seconds" not in blobs["readings.csv"][0] and b"Timings" not in blobs["readings.md"][0]

@@ -4,7 +4,6 @@ map (release "paper", tau = 0): where each initial state goes under forward iter
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -49,8 +48,9 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
     Convergence: the state is within ``radius`` of ``fp`` in its real eigenbasis (where the
     linearised map contracts every leap). Returns an ``xarray.Dataset`` with ``outcome``
     (codes, ``flag_meanings``), ``n_leaps`` (leaps to converge or to the failing leap) and
-    ``period`` (of an other attractor, else 0), dims (theta_dot, theta); attributes the gait,
-    the leaps done and the wall-clock ``seconds``.
+    ``period`` (of an other attractor, else 0), dims (theta_dot, theta); attributes the gait
+    and the leaps done (no wall-clock time: the same inputs give the same bytes; the caller
+    times it, the workflow in its log and benchmark file).
     """
     import xarray as xr
 
@@ -66,7 +66,6 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
     nl = np.zeros((td.size, th.size), dtype=np.int32)
     per = np.zeros((td.size, th.size), dtype=np.int16)
     code = {n: i for i, n in enumerate(BASIN_OUTCOMES)}
-    t0 = time.perf_counter()
     total = 0
     for i, b in enumerate(td):
         for j, a in enumerate(th):
@@ -97,7 +96,6 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
                 per[i, j] = p
             out[i, j] = code[res]
             nl[i, j] = k
-    dt = time.perf_counter() - t0
     ds = xr.Dataset(
         {
             "outcome": (("theta_dot", "theta"), out, {
@@ -115,7 +113,7 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
         attrs={"title": "basin of attraction of the stable period-1 gait (tau = 0 section)",
                "gait_theta": float(zs[0]), "gait_theta_dot": float(zs[1]),
                "gait_max_modulus": float(fp.max_modulus), "n_max": int(n_max),
-               "radius": float(radius), "leaps": int(total), "seconds": float(dt),
+               "radius": float(radius), "leaps": int(total),
                "model": json.dumps(model.describe())},
     )
     return ds

@@ -44,8 +44,8 @@ def check_setup(setup: Setup, progress: Callable[[str], None] | None = None) -> 
 
     Row keys: :meth:`Setup.describe` plus ``claim``, ``title``, ``paper``, ``ours``,
     ``verdict`` (:data:`dsac.reproduction.claims.VERDICTS`), ``value`` (the main number, NaN if
-    none), ``evidence``, ``data`` (numbers behind ``ours``) and ``seconds`` (wall-clock time of
-    the whole setup).
+    none), ``evidence`` and ``data`` (numbers behind ``ours``); no wall-clock time (the rows of
+    the same setup are the same bytes in every run; ``progress`` gets the time of each check).
     """
     t0 = time.perf_counter()
     s = setup.resolved()
@@ -66,9 +66,7 @@ def check_setup(setup: Setup, progress: Callable[[str], None] | None = None) -> 
         log(f"  {s.name}: {name} {time.perf_counter() - t:.2f} s")
     order = {rid: i for i, rid in enumerate(CLAIM_ROWS)}
     rows.sort(key=lambda r: order[r["claim"]])
-    dt = time.perf_counter() - t0
-    for r in rows:
-        r["seconds"] = dt
+    log(f"  {s.name}: {time.perf_counter() - t0:.2f} s in all")
     return rows
 
 

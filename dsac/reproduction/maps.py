@@ -38,8 +38,8 @@ def stability_maps(A_values: Sequence[float], omega_values: Sequence[float],
     (:func:`dsac.analysis.friction_demand`, max over the P1 or P2 orbit; +inf where the wall
     would have to pull), lambda_n at tau = 2 pi of the paper P1, the contact-release period-1
     point (3-D map, warm-started from the paper one) and its stability, and the comparison
-    code :data:`CONTACT_VERDICTS`. Returns an ``xarray.Dataset`` (dims A, omega); its
-    ``seconds`` attribute is the wall-clock time.
+    code :data:`CONTACT_VERDICTS`. Returns an ``xarray.Dataset`` (dims A, omega), no
+    wall-clock time in it (``progress`` gets the time per column).
     """
     import xarray as xr
 
@@ -130,7 +130,7 @@ def stability_maps(A_values: Sequence[float], omega_values: Sequence[float],
         coords={"A": ("A", A, {"long_name": "amplitude of phi", "units": "rad"}),
                 "omega": ("omega", W, {"long_name": "drive frequency", "units": "rad s-1"})},
         attrs={"title": "friction demand and release rule across the A-omega map",
-               "setup": su.name, "seconds": float(time.perf_counter() - t0),
+               "setup": su.name,
                "model": json.dumps(su.model().describe(), default=json_default)},
     )
     return ds

@@ -14,7 +14,7 @@ from .claims import CLAIM_ROWS, VERDICTS
 
 CSV_COLUMNS = ("setup", "leg", "body", "phase_sign", "wall_gap", "release", "A_scale",
                "omega_scale", "blocked_depth", "claim", "verdict", "value", "ours", "paper",
-               "title", "evidence", "seconds")
+               "title", "evidence")
 
 
 def json_default(o: Any) -> Any:
@@ -34,19 +34,18 @@ def dumps(rows: list[dict]) -> str:
 
 
 def write_csv(rows: list[dict], path) -> None:
-    with open(path, "w", newline="") as f:
+    with open(path, "w", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         w.writeheader()
         for r in rows:
             rr = dict(r)
-            for k in ("value", "seconds"):
-                v = rr.get(k)
-                rr[k] = "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.6g}"
+            v = rr.get("value")
+            rr["value"] = "" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.6g}"
             w.writerow(rr)
 
 
 def read_csv(path) -> list[dict]:
-    with open(path, newline="") as f:
+    with open(path, newline="", encoding="utf-8") as f:
         return list(csv.DictReader(f))
 
 
@@ -80,7 +79,9 @@ def _md_escape(s: str) -> str:
 
 
 def markdown(rows: list[dict], timings: dict[str, float] | None = None) -> str:
-    """The generated comparison: a verdict matrix (setups x claims), scores, then every row."""
+    """The generated comparison: a verdict matrix (setups x claims), scores, then every row.
+    ``timings`` (setup -> seconds) adds a Timings section: for a look by hand only, the
+    workflow leaves it out (wall-clock times would make every run's file different)."""
     short = {"agree": "✔", "differ": "✗", "not reproducible": "–"}
     setups = list(dict.fromkeys(r["setup"] for r in rows))
     by = {(r["setup"], r["claim"]): r for r in rows}

@@ -118,15 +118,14 @@ def basin_from_config(cfg: dict | None = None, setup: Setup | None = None):
     ds = ds.assign_coords(blocked_depth=("blocked_depth", np.array(depths), {
         "long_name": "how far the tip may move into the wall it leaves", "units": "d_wall"}))
     ds.attrs["leaps"] = int(sum(p.attrs["leaps"] for p in panels))
-    ds.attrs["seconds"] = float(sum(p.attrs["seconds"] for p in panels))
     return ds
 
 
 def maps_from_config(cfg: dict | None = None, progress=None):
     """:func:`dsac.reproduction.maps.stability_maps` on the grid of the ``reproduction.maps``
     config section."""
-    cfg = {**WORKFLOW_DEFAULTS["maps"], **(cfg or {})}
-    a, w = cfg["A"], cfg["omega"]
+    cfg = cfg or {}
+    a, w = ({**WORKFLOW_DEFAULTS["maps"][k], **(cfg.get(k) or {})} for k in ("A", "omega"))
     return stability_maps(np.linspace(a["start"], a["stop"], int(a["num"])),
                           np.linspace(w["start"], w["stop"], int(w["num"])), progress=progress)
 

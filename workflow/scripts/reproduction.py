@@ -1,12 +1,14 @@
 """Rules reproduction_{claims,table,basin,maps} (workflow/rules/readings.smk): thin glue over
 dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
-snakemake.params/input, call the package, write snakemake.output."""
+snakemake.params/input, call the package, write snakemake.output (every file through
+dsac.io.atomic_path). No wall-clock time goes into an output: the same config gives the same
+bytes; the times are in the rule's log and benchmark file."""
 
 import json
 import time
 
 from dsac import reproduction as R
-from dsac.io import job, write_dataset
+from dsac.io import atomic_path, job, write_dataset
 from dsac.plots import reproduction as P
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
@@ -22,22 +24,22 @@ with job(snakemake.log[0], rule) as log:  # log = stderr; OSError: one line
         rows = []
         for su in setups:
             t = time.perf_counter()
-            rows += R.check_setup(su)
+            rows += R.check_setup(su, progress=log)
             log(f"  {su.name}: {time.perf_counter() - t:.1f} s")
-        with open(snakemake.output[0], "w") as f:
-            f.write(R.dumps(rows))
+        with atomic_path(snakemake.output[0]) as tmp:
+            tmp.write_text(R.dumps(rows), encoding="utf-8")
 
     elif rule == "reproduction_table":
         rows = []
         for path in snakemake.input:
-            with open(path) as f:
+            with open(path, encoding="utf-8") as f:
                 rows += json.load(f)
         order = {su.name: k for k, su in enumerate(R.setups_from_config(cfg))}
         rows.sort(key=lambda r: order.get(r["setup"], len(order)))
-        R.write_csv(rows, snakemake.output.csv)
-        timings = {r["setup"]: float(r["seconds"]) for r in rows}
-        with open(snakemake.output.md, "w") as f:
-            f.write(R.markdown(rows, timings))
+        with atomic_path(snakemake.output.csv) as tmp:
+            R.write_csv(rows, tmp)
+        with atomic_path(snakemake.output.md) as tmp:
+            tmp.write_text(R.markdown(rows), encoding="utf-8")
         with P.paper_style():  # its dpi and PDF font type apply when saving
             P.save(P.fig_readings(rows), snakemake.output.png, snakemake.output.pdf)
         for name, agree, differ in R.best_setups(rows)[:5]:
@@ -45,10 +47,10 @@ with job(snakemake.log[0], rule) as log:  # log = stderr; OSError: one line
 
     elif rule == "reproduction_basin":
         ds = R.basin_from_config(cfg["basin"])
+        log(f"basin: {ds.attrs['leaps']} leaps in {time.perf_counter() - t0:.1f} s")
         write_dataset(ds, snakemake.output.nc)
         with P.paper_style():
             P.save(P.fig_basin(ds), snakemake.output.png, snakemake.output.pdf)
-        log(f"basin: {ds.attrs['leaps']} leaps in {ds.attrs['seconds']:.1f} s")
 
     elif rule == "reproduction_maps":
         ds = R.maps_from_config(cfg["maps"], progress=log)
