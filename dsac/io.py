@@ -4,7 +4,9 @@ Every writer of the package goes through :func:`atomic_path`: it yields a tempor
 the target, and only a complete file is renamed to the final name (a killed job leaves a
 temporary, never half a file under the final name). Temporaries are named
 ``.<name>.<host>.<pid>.tmp``; those of writers on this host that no longer run are removed
-(:func:`remove_stale_temporaries`) when the file is written again.
+(:func:`remove_stale_temporaries`) when the file is written again, and all of them below a
+folder by :func:`remove_stale_temporaries_under` (the workflow does so when it starts: a figure,
+a GIF or a NetCDF file killed mid-write is swept even when no job writes it again).
 
 * :func:`write_dataset` writes NetCDF4 (zlib, Fletcher-32 checksums on every variable, and the
   global attribute ``dsac_checksum``, a SHA-256 of the contents, :func:`content_checksum`).
@@ -81,22 +83,48 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
-def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
-    """Delete the temporaries of ``path`` left by writers on this host that no longer run
-    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
-    path = Path(path)
-    prefix = f".{path.name}.{socket.gethostname()}."
+def _stale(tmp: Path, target_name: str | None = None) -> bool:
+    """Whether ``tmp`` is a temporary (``.<name>.<host>.<pid>.tmp``, of ``target_name`` when
+    given) of a writer on this host that no longer runs."""
+    core = tmp.name
+    if not (core.startswith(".") and core.endswith(".tmp")):
+        return False
+    core = core[1:-len(".tmp")]
+    mark = f".{socket.gethostname()}."
+    cut = core.rfind(mark)
+    if cut <= 0 or (target_name is not None and core[:cut] != target_name):
+        return False
+    pid = core[cut + len(mark):]
+    return pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid))
+
+
+def _unlink(paths) -> list[Path]:
     gone = []
-    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
-        pid = tmp.name[len(prefix):-len(".tmp")] if tmp.name.startswith(prefix) else ""
-        if not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
-            continue
+    for tmp in paths:
         try:
             tmp.unlink()
             gone.append(tmp)
         except FileNotFoundError:  # removed meanwhile by another cleaner
             pass
     return gone
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Delete the temporaries of ``path`` left by writers on this host that no longer run
+    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
+    path = Path(path)
+    return _unlink([t for t in path.parent.glob(f".{glob.escape(path.name)}.*.tmp")
+                    if _stale(t, path.name)])
+
+
+def remove_stale_temporaries_under(folder: str | os.PathLike) -> list[Path]:
+    """Delete every stale temporary (:func:`remove_stale_temporaries`) below ``folder``: those
+    of files no job writes again (a figure killed mid-plot whose job is not rerun, a GIF, a
+    NetCDF file; the workflow calls this when it starts). Returns them."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    return _unlink([t for t in folder.rglob(".*.tmp") if t.is_file() and _stale(t)])
 
 
 @contextmanager
@@ -510,7 +538,8 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
             log.close()
 
 
-__all__ = ["atomic_path", "remove_stale_temporaries", "write_dataset", "read_dataset",
+__all__ = ["atomic_path", "remove_stale_temporaries", "remove_stale_temporaries_under",
+           "write_dataset", "read_dataset",
            "encoding_for", "content_checksum", "CHECKSUM_ATTR", "UnreadableFileError",
            "open_results", "decorated", "code", "meanings", "Tee", "job", "Stopped",
            "stop_with_parent", "watched_parent"]

@@ -286,8 +286,27 @@ def test_a_foreign_shard_is_recomputed_by_a_rerun(tmp_path):
     assert len(lines) == 1 and "sweep_fingerprint" in lines[0] and "removed it" in lines[0], log
     assert "Traceback" not in log and not shard.exists()
 
+    # temporaries of killed writers whose files no job writes again: swept when a run starts
+    import socket
+
+    host = socket.gethostname()
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    res = wd / "results"
+    stale = [res / "figures" / f".fig7_climb_rate.{ext}.{host}.{dead.pid}.tmp"
+             for ext in ("png", "pdf")]
+    stale += [res / "figures" / f".climb.gif.{host}.{dead.pid}.tmp",
+              res / "sweeps" / f".gone.nc.{host}.{dead.pid}.tmp",
+              res / "reproduction" / f".maps.nc.{host}.{dead.pid}.tmp"]
+    kept = [res / "figures" / f".x.png.{host}.{os.getpid()}.tmp",
+            res / "figures" / ".x.png.another-host.1.tmp"]
+    for f in stale + kept:
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_bytes(b"half a file")
+
     _ok(_smk(wd, "--cores", "2", target))  # the rerun heals it
     assert (wd / target).read_bytes() == good
+    assert not [f for f in stale if f.exists()] and all(f.exists() for f in kept)
     assert open_results(wd / target).attrs["sweep_name"] == "small"
 
     # a config change Snakemake knows of: the shards rerun ("params changed"), no refusal
@@ -724,3 +743,87 @@ def test_reproduction_outputs_hold_no_wall_clock_time(tmp_path):
     for name, (a, b) in blobs.items():
         assert a == b, name
     assert b"seconds" not in blobs["readings.csv"][0] and b"Timings" not in blobs["readings.md"][0]
+
+
+_KILLED_WRITER = """
+import sys, time
+from pathlib import Path
+kind, out = sys.argv[1], sys.argv[2:]
+
+def stall(self, fp, *args, **kw):  # half a file, then the kill comes
+    Path(fp).write_bytes(b"half a file")
+    print("writing", flush=True)
+    time.sleep(120)
+
+if kind == "figure":
+    from matplotlib.figure import Figure
+    from dsac.plots.style import save
+    Figure.savefig = stall
+    save(Figure(), *out)
+else:
+    import numpy as np
+    from PIL import Image
+    from dsac.plots.animate import render_gif
+    Image.Image.save = stall
+    t = np.linspace(0.0, 1.0, 3)
+    tr = {k: np.zeros(3) for k in ("tip_x", "tip_y", "joint_x", "joint_y", "body_x", "body_y",
+                                    "stance")}
+    render_gif(dict(tr, t=t), out[0], dpi=20)
+"""
+
+
+def _kill_mid_write(kind: str, *out: Path) -> int:
+    proc = subprocess.Popen([sys.executable, "-c", _KILLED_WRITER, kind, *map(str, out)],
+                            stdout=subprocess.PIPE, text=True, env=_smk_env())
+    assert proc.stdout.readline().strip() == "writing"
+    proc.kill()
+    proc.wait()
+    return proc.pid
+
+
+@pytest.mark.parametrize("kind", ["figure", "gif"])
+def test_a_figure_or_gif_killed_mid_write_leaves_a_temporary_the_next_write_removes(
+        tmp_path, kind):
+    """SIGKILL mid-plot left ``.<name>.<host>.<pid>.tmp`` beside the figure: the next write of
+    the figure (or GIF) removes it, and so does the workflow's sweep when it starts, for
+    temporaries no job writes again (``remove_stale_temporaries_under``)."""
+    import socket
+
+    import numpy as np
+
+    from dsac import io as dio
+
+    host = socket.gethostname()
+    if kind == "figure":
+        out = (tmp_path / "figures" / "f.png", tmp_path / "figures" / "f.pdf")
+    else:
+        out = (tmp_path / "figures" / "climb.gif",)
+    pid = _kill_mid_write(kind, *out)
+    stale = out[0].with_name(f".{out[0].name}.{host}.{pid}.tmp")
+    assert stale.exists() and not out[0].exists()
+    if kind == "figure":
+        from matplotlib.figure import Figure
+
+        from dsac.plots.style import save
+
+        save(Figure(figsize=(1, 1)), *out)
+    else:
+        from dsac.plots.animate import render_gif
+
+        t = np.linspace(0.0, 1.0, 3)
+        tr = {k: np.zeros(3) for k in ("tip_x", "tip_y", "joint_x", "joint_y", "body_x",
+                                        "body_y", "stance")}
+        render_gif(dict(tr, t=t), out[0], dpi=20)
+    assert not stale.exists() and out[0].stat().st_size > 100
+    assert sorted(p.name for p in out[0].parent.iterdir()) == sorted(p.name for p in out)
+
+    # a temporary whose file is never written again: the sweep of a folder removes it
+    pid = _kill_mid_write(kind, *[p.with_name("other" + p.suffix) for p in out])
+    orphan = out[0].with_name(f".other{out[0].suffix}.{host}.{pid}.tmp")
+    live = out[0].with_name(f".x.png.{host}.{os.getppid()}.tmp")
+    elsewhere = out[0].with_name(".x.png.another-host.1.tmp")
+    for keep in (live, elsewhere):
+        keep.write_bytes(b"kept")
+    assert orphan.exists()
+    assert dio.remove_stale_temporaries_under(tmp_path) == [orphan]
+    assert live.exists() and elsewhere.exists()

@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import dsac
+from dsac import io as dsac_io
 from dsac import reproduction as dsac_reproduction
 from dsac import study as dsac_study
 from dsac.plots.paper import FIGURES
@@ -26,6 +27,15 @@ try:
 except dsac_study.ConfigError as err:
     print(err, file=sys.stderr)
     sys.exit(1)
+
+
+
+# When the workflow starts (not on a dry run): remove the temporaries of writers on this host
+# that no longer run, under results/ (a NetCDF file, figure or GIF killed mid-write whose job
+# may never run again; dsac.io names them .<name>.<host>.<pid>.tmp).
+onstart:
+    dsac_io.remove_stale_temporaries_under("results")
+
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweeps"]}
