@@ -127,6 +127,30 @@ def remove_stale_temporaries_under(folder: str | os.PathLike) -> list[Path]:
     return _unlink([t for t in folder.rglob(".*.tmp") if t.is_file() and _stale(t)])
 
 
+def clamp_future_mtimes(folder: str | os.PathLike, slack: float = 2.0) -> list[Path]:
+    """Set to now the modification time of every file below ``folder`` dated more than
+    ``slack`` seconds in the future (written under a clock that ran ahead, or since set back, or
+    touched): Snakemake touches each output when its job ends and refuses it when it is older
+    than an input, so one such input failed its job on every run until the clock caught up.
+    Returns the files moved (their dependants rerun, with the same bytes)."""
+    import time
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    now = time.time_ns()
+    moved = []
+    for p in folder.rglob("*"):
+        try:
+            st = p.lstat()
+            if p.is_file() and not p.is_symlink() and st.st_mtime_ns > now + int(slack * 1e9):
+                os.utime(p, ns=(st.st_atime_ns, now))
+                moved.append(p)
+        except OSError:  # removed meanwhile, or not ours to change
+            continue
+    return moved
+
+
 @contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; write the file there. On success it is synced
@@ -464,9 +488,11 @@ def _wait_for_end(pid: int) -> None:
 def stop_with_parent(pid: int | None = None, log=None, grace: float = 5.0):
     """End this process when ``pid`` (default :func:`watched_parent`) ends: a daemon thread
     waits for it, then sends this process SIGTERM (with :func:`job`'s handler, ``finally``
-    blocks run and temporaries are removed) and, should the main thread not get there within
-    ``grace`` seconds (inside one long numba call), exits hard (the temporary a hard exit
-    leaves is removed by the next writer, :func:`remove_stale_temporaries`). Returns the thread.
+    blocks run and temporaries are removed) and, should the main thread still run ``grace``
+    seconds later, exits hard (the temporary a hard exit leaves is removed by the next writer,
+    :func:`remove_stale_temporaries`). Returns the thread. A compiled (numba) call holds the
+    GIL: the job stops when the call it is in returns (a sweep cell's calls take milliseconds
+    to seconds).
 
     Why not ``prctl(PR_SET_PDEATHSIG)``: it fires when the parent *thread* that forked this
     process ends (Snakemake starts jobs from a thread pool), it sees only the direct parent
@@ -489,6 +515,15 @@ def stop_with_parent(pid: int | None = None, log=None, grace: float = 5.0):
     t = threading.Thread(target=watch, name=f"dsac-stop-with-{target}", daemon=True)
     t.start()
     return t
+
+
+def in_chain(e: BaseException | None, kind: type) -> Any:
+    """The exception of type ``kind`` behind ``e`` (its causes and contexts), or None."""
+    for _ in range(20):
+        if e is None or isinstance(e, kind):
+            return e
+        e = e.__cause__ or e.__context__
+    return None
 
 
 def _os_error_text(e: OSError) -> str:
@@ -529,6 +564,12 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
     except Stopped as e:
         last_word(f"{name}: stopped by {signal.Signals(e.signum).name}")
         raise
+    except SystemError as e:  # the signal arrived inside a compiled call: numba wraps it
+        stop = in_chain(e, Stopped)
+        if stop is None:
+            raise
+        last_word(f"{name}: stopped by {signal.Signals(stop.signum).name}")
+        raise stop from None
     except OSError as e:
         last_word(f"{name}: error: {_os_error_text(e)}")
         raise SystemExit(1) from None
@@ -539,7 +580,8 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
 
 
 __all__ = ["atomic_path", "remove_stale_temporaries", "remove_stale_temporaries_under",
+           "clamp_future_mtimes",
            "write_dataset", "read_dataset",
            "encoding_for", "content_checksum", "CHECKSUM_ATTR", "UnreadableFileError",
            "open_results", "decorated", "code", "meanings", "Tee", "job", "Stopped",
-           "stop_with_parent", "watched_parent"]
+           "stop_with_parent", "watched_parent", "in_chain"]

@@ -422,7 +422,7 @@ FIGURE_CONFIGS = [
         {"zz-top": c["figures"]["fig7_climb_rate"]}), "config error: figures.zz-top: the name is "
      "not allowed; allowed: names matching ^[a-z][a-z0-9_]*$"),
     ("bad-name-among-several", lambda c: c["sweeps"].update(
-        {"b_ok": c["sweeps"]["ls_bif"], "Cbad": c["sweeps"]["ls_bif"], "d_ok": c["sweeps"]["ls_bif"]}),
+        {k: c["sweeps"]["ls_bif"] for k in ("b_ok", "Cbad", "d_ok")}),
      "config error: sweeps.Cbad: the name is not allowed; allowed: names matching "
      "^[a-z][a-z0-9_]*$"),
 ]
@@ -827,3 +827,90 @@ def test_a_figure_or_gif_killed_mid_write_leaves_a_temporary_the_next_write_remo
     assert orphan.exists()
     assert dio.remove_stale_temporaries_under(tmp_path) == [orphan]
     assert live.exists() and elsewhere.exists()
+
+
+# ============================================================================================
+# attack, once more: signals, clocks, long and non-UTF-8 names, symlinked and read-only configs
+# ============================================================================================
+@pytest.mark.parametrize(("sig", "code", "err"), [
+    (signal.SIGINT, 130, "dsac: interrupted\n"),   # was a numba SystemError traceback, exit 1
+    (signal.SIGTERM, -signal.SIGTERM, ""),          # the default: at once (no handler waits for
+    (signal.SIGHUP, -signal.SIGHUP, ""),            # the compiled call to return)
+])
+def test_signals_to_a_running_command(tmp_path, sig, code, err):
+    """SIGINT inside a compiled call reached the user as ``SystemError: CPUDispatcher(...)
+    returned a result with an exception set`` (numba wraps the KeyboardInterrupt): now one
+    line, exit 130. SIGTERM and SIGHUP end the command at once, output nothing."""
+    proc = subprocess.Popen([sys.executable, "-m", "dsac", "orbit", "--maps", "400000",
+                             "--transient", "0", "--json"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=_smk_env())
+    time.sleep(3.0)  # imports done, inside the compiled orbit
+    proc.send_signal(sig)
+    out, got = proc.communicate(timeout=120)
+    assert proc.returncode == code and got == err and out == ""
+
+
+def _signal_job(tmp_path: Path, name: str, sig: int, whom: str) -> tuple[Path, int]:
+    wd = _write_config(tmp_path / name, SLOW)
+    proc, child = _start_job(wd, "sweep_shard.py", "results/sweeps/slow.nc")
+    try:
+        os.kill(child if whom == "job" else proc.pid, sig)
+        code = proc.wait(timeout=60)
+        t0 = time.monotonic()
+        while _running(child) and time.monotonic() - t0 < 10:
+            time.sleep(0.1)
+        assert not _running(child)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    return wd, code
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+@pytest.mark.parametrize(("sig", "whom", "stopped_by"), [
+    (signal.SIGTERM, "job", "SIGTERM"),
+    (signal.SIGINT, "job", "SIGINT"),
+    (signal.SIGHUP, "job", "SIGHUP"),
+    (signal.SIGHUP, "snakemake", "SIGTERM"),  # snakemake dies of it; its job follows
+])
+def test_signals_to_a_workflow_job(tmp_path, sig, whom, stopped_by):
+    """TERM, INT or HUP to a running shard job (or HUP to snakemake, which dies of it): the job
+    ends within seconds, its log's last line says by what, no temporary and no output is left,
+    snakemake reports the failure. (TERM or INT to snakemake alone: Snakemake waits for its
+    running jobs, by design.)"""
+    wd, code = _signal_job(tmp_path, f"{whom}-{sig}", sig, whom)
+    assert code != 0
+    log = (wd / "results" / "logs" / "sweep_shard" / "slow" / "shard~0.log").read_text()
+    assert log.splitlines()[-1] == f"sweep_shard: stopped by {stopped_by}", log
+    assert "Traceback" not in log
+    assert not [p for p in (wd / "results").rglob("*") if p.suffix in (".tmp", ".nc")]
+
+
+@pytest.mark.slow
+def test_files_dated_in_the_future_do_not_fail_every_run(tmp_path):
+    """A shard dated a day ahead (a node's clock ahead, a clock since set back, a touch) and the
+    merged file touched back to 1990: Snakemake reruns the merge, touches its output (now) and
+    refused it as older than the shard, on every run until the clock caught up. The workflow
+    sets such times to now when it starts: the run completes with the same bytes; so does a
+    rerun under a clock set a year back (faketime, where installed)."""
+    wd = _write_config(tmp_path / "wf", SMALL)
+    target = wd / "results" / "sweeps" / "small.nc"
+    _ok(_smk(wd, "--cores", "2", str(target.relative_to(wd))))
+    good = target.read_bytes()
+    shard = wd / "results" / "sweeps" / "small" / "shard~1.nc"
+    os.utime(shard, (time.time() + 86400,) * 2)
+    os.utime(target, (631152000,) * 2)
+    proc = _ok(_smk(wd, "--cores", "2", "results/sweeps/small.nc"))
+    assert "were dated in the future" in proc.stderr
+    assert target.read_bytes() == good and shard.stat().st_mtime <= time.time() + 5
+    plan = _ok(_smk(wd, "--cores", "2", "-n", "results/sweeps/small.nc")).stdout
+    assert "Nothing to be done" in plan
+    if subprocess.run(["which", "faketime"], capture_output=True).returncode == 0:
+        (wd / "results" / "sweeps" / "small" / "shard~0.nc").unlink()
+        env = dict(_smk_env(), FAKETIME_DONT_FAKE_MONOTONIC="1")
+        proc = subprocess.run(["faketime", "-f", "-365d", *_smk_cmd(wd, "--cores", "2",
+                                                                     "results/sweeps/small.nc")],
+                              cwd=wd, env=env, capture_output=True, text=True, timeout=300)
+        _ok(proc)
+        assert target.read_bytes() == good

@@ -13,7 +13,10 @@ Exit codes: 0 on success, 1 when an analysis ran but found nothing (the output s
 a user error (bad numbers, out-of-range parameters, unknown options: one line on stderr naming
 the field and what is allowed; never a traceback) and when the output cannot be written (a
 full disk, ``> /dev/full``, a folder that cannot be written: ``dsac: error: cannot write output:
-No space left on device``, one line), 130 on Ctrl-C, 141 on a closed pipe.
+No space left on device``, one line), 130 on Ctrl-C (also inside a compiled call, which numba
+reports as a SystemError), 141 on a closed pipe. SIGTERM and SIGHUP keep their default: the
+command ends at once (a Python handler would wait for the compiled call it interrupts to return;
+every file is written atomically, so no partial output is left under its final name).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from ..io import in_chain
 from ..params import ParameterError
 from . import analysis, figures, leap
 from .args import Parser, UsageError
@@ -123,6 +127,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         _say(f"dsac: error: {msg}" if not msg.startswith("dsac") else f"{msg}")
         return 2
     except KeyboardInterrupt:
+        _say("dsac: interrupted")
+        return 130
+    except SystemError as e:  # Ctrl-C inside a compiled call, wrapped by numba
+        if in_chain(e, KeyboardInterrupt) is None:
+            raise
         _say("dsac: interrupted")
         return 130
     except BrokenPipeError:  # e.g. `dsac orbit --json | head`

@@ -64,7 +64,8 @@ from .schema import ConfigError, load_yaml, table_defaults
 from .shard import global_attrs, run_shard, sweep_fingerprint
 
 __all__ = [
-    "ConfigError", "check_config", "resolve_sweep", "table_defaults", "load_yaml", "MAX_SHARD_BYTES",
+    "ConfigError", "check_config", "resolve_sweep", "table_defaults", "load_yaml",
+    "MAX_SHARD_BYTES",
     "MAX_SWEEP_BYTES",
     "GRID_PARAMS", "axis_values", "grid_coords", "shard_indices", "base_model", "cell_model",
     "map_dim", "shard_nbytes",

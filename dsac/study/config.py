@@ -50,7 +50,8 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     ``schema``: the JSON schema (a path to YAML/JSON, or the loaded dict). ``figure_names``:
     the names in the figure registry that ``figures.*.plot`` may name; given the registry
     itself (``dsac.plots.paper.FIGURES``, name -> function), each figure's options are checked
-    against its function's keyword parameters and its sweeps against what it reads (``needs``). Raises :class:`ConfigError` (one line) on the first problem.
+    against its function's keyword parameters and its sweeps against what it reads (``needs``).
+    Raises :class:`ConfigError` (one line) on the first problem.
     """
     validate(config, schema)
     # what a schema cannot say: text NetCDF can store, finite numbers (a JSON schema's bounds

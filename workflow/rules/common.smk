@@ -30,11 +30,17 @@ except dsac_study.ConfigError as err:
 
 
 
-# When the workflow starts (not on a dry run): remove the temporaries of writers on this host
-# that no longer run, under results/ (a NetCDF file, figure or GIF killed mid-write whose job
-# may never run again; dsac.io names them .<name>.<host>.<pid>.tmp).
+# When the workflow starts (not on a dry run), under results/: remove the temporaries of writers
+# on this host that no longer run (a NetCDF file, figure or GIF killed mid-write whose job may
+# never run again; dsac.io names them .<name>.<host>.<pid>.tmp), and set to now the times of
+# files dated in the future (a clock that ran ahead or was set back: Snakemake refuses an output
+# older than its input, so such an input failed its job on every run until the clock caught up).
 onstart:
     dsac_io.remove_stale_temporaries_under("results")
+    _future = dsac_io.clamp_future_mtimes("results")
+    if _future:
+        print(f"dsac: {len(_future)} files under results/ were dated in the future (e.g. "
+              f"{_future[0]}); their modification times are set to now", file=sys.stderr)
 
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params

@@ -12,7 +12,8 @@ from dsac.io import job, write_dataset
 from dsac.study import MergeError, merge_shards, stale_shards
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-with job(snakemake.log[0], "merge_sweep") as log:  # log = stderr; OSError: one line
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+with job(snakemake.log[0], "merge_sweep") as log:
     stale = stale_shards(list(snakemake.input), snakemake.params.sweep)
     for err in stale:
         err.path.unlink(missing_ok=True)

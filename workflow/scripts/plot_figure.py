@@ -4,7 +4,8 @@ from dsac.io import job, open_results
 from dsac.plots.paper import draw
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-with job(snakemake.log[0], "plot_figure") as log:  # log = stderr; OSError: one line
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+with job(snakemake.log[0], "plot_figure") as log:
     fig = snakemake.params.figure
     datasets = {role: open_results(path) for role, path in snakemake.input.items()}
     draw(snakemake.wildcards.figure, datasets, fig.get("options", {}), plot=fig.get("plot"),

@@ -13,7 +13,8 @@ from dsac.plots import reproduction as P
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 rule = snakemake.rule
-with job(snakemake.log[0], rule) as log:  # log = stderr; OSError: one line
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+with job(snakemake.log[0], rule) as log:
     cfg = snakemake.params.cfg
     t0 = time.perf_counter()
 

@@ -4,7 +4,7 @@ from dsac.io import job, write_dataset
 from dsac.study import run_shard
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-# the log is sys.stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
 with job(snakemake.log[0], "sweep_shard") as log:
     sweep = snakemake.params.sweep
     i = int(snakemake.wildcards.i)
