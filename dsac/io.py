@@ -3,7 +3,8 @@
 Every writer of the package goes through :func:`atomic_path`: it yields a temporary name beside
 the target, and only a complete file is renamed to the final name (a killed job leaves a
 temporary, never half a file under the final name). Temporaries are named
-``.<name>.<host>.<pid>.tmp``; those of writers on this host that no longer run are removed
+``.<name>.<host>.<pid>.tmp`` (a long name shortened to its head and a digest, so that a 255-byte
+name has a temporary too); those of writers on this host that no longer run are removed
 (:func:`remove_stale_temporaries`) when the file is written again, and all of them below a
 folder by :func:`remove_stale_temporaries_under` (the workflow does so when it starts: a figure,
 a GIF or a NetCDF file killed mid-write is swept even when no job writes it again).
@@ -54,9 +55,54 @@ class UnreadableFileError(OSError):
 # ============================================================================================
 # atomic writes
 # ============================================================================================
+#: the longest file name most filesystems allow (bytes)
+NAME_MAX = 255
+
+
+def _temporary_stem(name: str) -> str:
+    """``name``, or when ``.<name>.<host>.<pid>.tmp`` could pass :data:`NAME_MAX` bytes, its
+    head and a digest of it (a final name of 255 bytes has a temporary too)."""
+    budget = NAME_MAX - len(os.fsencode(f"..{socket.gethostname()}..tmp")) - 10  # 10: any pid
+    utf8 = _is_utf8(name)
+    if utf8 and len(os.fsencode(name)) <= budget:
+        return name
+    digest = "~" + hashlib.sha256(os.fsencode(name)).hexdigest()[:16]
+    head = name if utf8 else ""  # a name that is not UTF-8: the digest alone (NetCDF needs UTF-8)
+    while head and len(os.fsencode(head + digest)) > budget:
+        head = head[:-1]
+    return head + digest
+
+
+def _is_utf8(text: str) -> bool:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:  # bytes that are not UTF-8, surrogate-escaped by os.fsdecode
+        return False
+    return True
+
+
+@contextmanager
+def _utf8_path(path: Path, writing: bool) -> Iterator[str]:
+    """``path`` as netCDF4 can open it: netCDF4 encodes a path as UTF-8, and a folder or file
+    whose name is not UTF-8 is reached through ``/proc/self/fd`` (Linux) instead."""
+    import errno
+
+    if _is_utf8(os.path.abspath(path)):  # xarray makes a relative path absolute
+        yield str(path)
+        return
+    if not os.path.isdir("/proc/self/fd") or (writing and not _is_utf8(path.name)):
+        raise OSError(errno.EINVAL, "NetCDF cannot open a path that is not UTF-8", str(path))
+    fd = os.open(path.parent if writing else path, os.O_RDONLY)
+    try:
+        yield f"/proc/self/fd/{fd}/{path.name}" if writing else f"/proc/self/fd/{fd}"
+    finally:
+        os.close(fd)
+
+
 def _temporary_name(path: Path) -> Path:
     """``.<name>.<host>.<pid>.tmp`` beside ``path``: unique per writer, never a final name."""
-    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
+    stem = _temporary_stem(path.name)
+    return path.with_name(f".{stem}.{socket.gethostname()}.{os.getpid()}.tmp")
 
 
 def _fsync(path: Path) -> None:
@@ -113,8 +159,9 @@ def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
     """Delete the temporaries of ``path`` left by writers on this host that no longer run
     (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
     path = Path(path)
-    return _unlink([t for t in path.parent.glob(f".{glob.escape(path.name)}.*.tmp")
-                    if _stale(t, path.name)])
+    stem = _temporary_stem(path.name)
+    return _unlink([t for t in path.parent.glob(f".{glob.escape(stem)}.*.tmp")
+                    if _stale(t, stem)])
 
 
 def remove_stale_temporaries_under(folder: str | os.PathLike) -> list[Path]:
@@ -295,9 +342,9 @@ def write_dataset(ds, path: str | os.PathLike) -> Path:
     ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
     import errno
 
-    with atomic_path(path) as tmp:
+    with atomic_path(path) as tmp, _utf8_path(tmp, writing=True) as where:
         try:
-            ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+            ds.to_netcdf(where, engine="netcdf4", format="NETCDF4", encoding=encoding)
         except (OSError, RuntimeError) as e:  # netCDF4 says "NetCDF: HDF error" on a full disk
             if isinstance(e, OSError) and e.filename is not None and not _disk_full(path.parent):
                 raise OSError(e.errno, e.strerror, str(path)) from None
@@ -321,7 +368,8 @@ def read_dataset(path: str | os.PathLike):
     if not p.is_file():
         raise UnreadableFileError(f"{p}: no such file" if not p.exists() else f"{p}: not a file")
     try:
-        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
+        with _utf8_path(p, writing=False) as where, xr.open_dataset(
+                where, engine="netcdf4", mask_and_scale=False) as f:
             ds = f.load()
     except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
         why = getattr(e, "strerror", None) or str(e) or type(e).__name__
@@ -553,11 +601,19 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
     for sig in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT):
         signal.signal(sig, _stop)
     stop_with_parent(log=log)
+
     def last_word(line: str) -> None:  # to the log, or to Snakemake's console when the
         try:                              # log cannot be written (the disk is full)
             log(line)
         except OSError:
             print(line, file=sys.__stderr__)
+
+    def log_traceback() -> None:  # a bug: its traceback into the log too (stderr is restored)
+        if log.f is not None:
+            import traceback
+
+            with suppress(OSError, ValueError):
+                traceback.print_exc(file=log.f)
 
     try:
         yield log
@@ -567,12 +623,18 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
     except SystemError as e:  # the signal arrived inside a compiled call: numba wraps it
         stop = in_chain(e, Stopped)
         if stop is None:
+            log_traceback()
             raise
         last_word(f"{name}: stopped by {signal.Signals(stop.signum).name}")
         raise stop from None
     except OSError as e:
         last_word(f"{name}: error: {_os_error_text(e)}")
         raise SystemExit(1) from None
+    except SystemExit:
+        raise
+    except BaseException:
+        log_traceback()
+        raise
     finally:
         sys.stderr = sys.__stderr__
         with suppress(OSError):

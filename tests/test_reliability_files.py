@@ -914,3 +914,165 @@ def test_files_dated_in_the_future_do_not_fail_every_run(tmp_path):
                               cwd=wd, env=env, capture_output=True, text=True, timeout=300)
         _ok(proc)
         assert target.read_bytes() == good
+
+
+def _tiny_ds():
+    import numpy as np
+    import xarray as xr
+
+    return xr.Dataset({"v": ("x", np.arange(3.0), {"units": "1"})})
+
+
+@pytest.mark.parametrize("n", [200, 240, 252])
+def test_a_255_byte_file_name_has_a_temporary_too(tmp_path, n):
+    """A final name of up to 255 bytes failed with ENAMETOOLONG because its temporary,
+    ``.<name>.<host>.<pid>.tmp``, was longer: a long name's temporary is its head and a digest;
+    a killed writer's is removed by the next write as before."""
+    import socket
+
+    from dsac import io as dio
+
+    target = tmp_path / ("b" * n + ".nc")
+    assert len(target.name) == n + 3 <= 255
+    dio.write_dataset(_tiny_ds(), target)
+    assert dio.read_dataset(target).v.values.tolist() == [0.0, 1.0, 2.0]
+    tmp = dio._temporary_name(target)
+    assert len(os.fsencode(tmp.name)) <= 255
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp.with_name(tmp.name.replace(f".{os.getpid()}.tmp", f".{dead.pid}.tmp"))
+    assert socket.gethostname() in stale.name
+    stale.write_bytes(b"half")
+    dio.write_dataset(_tiny_ds(), target)
+    assert not stale.exists() and sorted(p.name for p in tmp_path.iterdir()) == [target.name]
+
+
+def test_a_long_animation_out_and_a_path_near_path_max(tmp_path):
+    name = "a" * 251 + ".gif"
+    code, out, err = _cli(ANIM + ["--leaps", "1", "--frames-per-leap", "2", "--dpi", "20",
+                                  "--out", str(tmp_path / name), "--json"])
+    assert code == 0 and err == "" and (tmp_path / name).stat().st_size > 100, err
+    from dsac import io as dio
+
+    deep = tmp_path
+    while len(str(deep)) < 3800:
+        deep = deep / ("c" * 200)
+    target = deep / ("d" * (4095 - len(str(deep)) - 1 - 3 - 40) + ".nc")  # 4055 bytes
+    dio.write_dataset(_tiny_ds(), target)
+    assert dio.read_dataset(target).sizes["x"] == 3
+
+
+def test_names_that_cannot_be_files_are_config_errors(figures):
+    cfg = _patched(lambda c: c["sweeps"].update({"s" + "x" * 250: c["sweeps"]["ls_bif"]}))
+    assert "the name is 251 bytes long; allowed: at most 200" in _config_error(cfg, figures)
+    cfg = _patched(lambda c: c["animation"].update(filename="a" * 300 + ".gif"))
+    assert "animation.filename" in _config_error(cfg, figures)
+
+
+def test_non_utf8_out_path_and_folders(tmp_path):
+    """``--out`` with bytes that are not UTF-8: the GIF is written under those bytes, and the
+    text output (stdout strict UTF-8) shows them escaped, not a UnicodeEncodeError traceback
+    after the file was written. NetCDF (netCDF4 encodes paths as UTF-8) writes and reads in a
+    folder, and under a name, that are not UTF-8."""
+    from dsac import io as dio
+
+    out = os.fsdecode(bytes(tmp_path) + b"/\xff\xfe.gif")
+    proc = subprocess.run([sys.executable, "-m", "dsac", *ANIM, "--leaps", "1",
+                           "--frames-per-leap", "2", "--dpi", "20", "--out", out],
+                          capture_output=True, env=dict(_smk_env(),
+                                                        PYTHONIOENCODING="utf-8:strict"),
+                          timeout=120)
+    assert proc.returncode == 0 and proc.stderr == b"", proc.stderr[-500:]
+    assert b"\\udcff\\udcfe.gif" in proc.stdout
+    assert os.path.getsize(os.fsencode(out)) > 100
+    folder = Path(os.fsdecode(bytes(tmp_path) + b"/dir\xff"))
+    folder.mkdir()
+    for name in ("a.nc", os.fsdecode(b"b\xfe.nc")):
+        p = dio.write_dataset(_tiny_ds(), folder / name)
+        assert dio.read_dataset(p).v.values.tolist() == [0.0, 1.0, 2.0]
+    assert sorted(os.listdir(os.fsencode(folder))) == [b"a.nc", b"b\xfe.nc"]
+
+
+def test_config_files_that_are_not_utf8_or_not_files(tmp_path):
+    from dsac import study as S
+
+    bad = tmp_path / "latin1.yaml"
+    bad.write_bytes(b"sweeps:\n  a:\n    description: \"caf\xe9\"\n")
+    with pytest.raises(S.ConfigError) as e:
+        S.load_yaml(bad)
+    assert str(e.value) == (f"config error: {bad} line 3: byte 0xe9 is not UTF-8; allowed: a "
+                            "file in UTF-8")
+    link = tmp_path / "link.yaml"
+    os.symlink(tmp_path / "nowhere.yaml", link)
+    with pytest.raises(S.ConfigError, match=r"a link to .*nowhere.yaml\): No such file"):
+        S.load_yaml(link)
+    with pytest.raises(S.ConfigError, match="Is a directory"):
+        S.load_yaml(tmp_path)
+
+
+@pytest.fixture
+def bind_ro():
+    """``mount --bind -o ro DIR DIR`` (needs root); skipped where it cannot be done."""
+    mounted = []
+
+    def mount(d: Path) -> None:
+        r = subprocess.run(["mount", "--bind", "-o", "ro", str(d), str(d)], capture_output=True,
+                           text=True)
+        if r.returncode != 0:
+            pytest.skip(f"cannot bind-mount read-only: {r.stderr.strip()}")
+        mounted.append(d)
+
+    yield mount
+    for d in reversed(mounted):
+        subprocess.run(["umount", "-l", str(d)], check=False)
+
+
+@pytest.mark.slow
+def test_config_symlinked_or_read_only_through_snakemake(tmp_path, bind_ro):
+    """A config that is a symlink, or in a folder mounted read-only, loads (a dry run plans the
+    jobs); a dangling link, a directory, a byte that is not UTF-8, and a working directory
+    mounted read-only are one line each (Snakemake: a two-line WorkflowError, tracebacks)."""
+    src = _write_config(tmp_path / "src", SMALL) / "config" / "config.yaml"
+    ok = {}
+    wd = tmp_path / "symlink"
+    (wd / "config").mkdir(parents=True)
+    os.symlink(src, wd / "config" / "config.yaml")
+    ok["symlink"] = wd
+    wd = _write_config(tmp_path / "roconf", SMALL)
+    bind_ro(wd / "config")
+    ok["read-only config"] = wd
+    for name, wd in ok.items():
+        plan = _ok(_smk(wd, "--cores", "1", "-n", "results/sweeps/small.nc")).stdout
+        assert plan.count("rule sweep_shard:") == 2, (name, plan[-1500:])
+    bad = {}
+    wd = tmp_path / "dangling"
+    (wd / "config").mkdir(parents=True)
+    os.symlink(tmp_path / "nowhere.yaml", wd / "config" / "config.yaml")
+    bad["dangling"] = (wd, "(a link to ")
+    wd = tmp_path / "dir"
+    (wd / "config" / "config.yaml").mkdir(parents=True)
+    bad["directory"] = (wd, "Is a directory")
+    wd = tmp_path / "latin1"
+    (wd / "config").mkdir(parents=True)
+    (wd / "config" / "config.yaml").write_bytes(src.read_bytes().replace(
+        b"small:\n", b"small:\n    description: \"caf\xe9\"\n"))
+    bad["latin-1"] = (wd, "byte 0xe9 is not UTF-8")
+    wd = _write_config(tmp_path / "rowd", SMALL)
+    bind_ro(wd)
+    bad["read-only workdir"] = (wd, "is not writable (Read-only file system)")
+    for name, (wd, expected) in bad.items():
+        proc = _smk(wd, "--cores", "1", "-n")
+        lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("Using ")]
+        assert proc.returncode != 0 and len(lines) == 1 and expected in lines[0], (name, lines)
+
+
+@pytest.mark.slow
+def test_the_workflow_in_a_folder_that_is_not_utf8(tmp_path):
+    """netCDF4 encodes paths as UTF-8: every shard job failed (UnicodeEncodeError) in a working
+    directory whose name is not UTF-8. It completes (Snakemake's own logging prints encoding
+    errors there; they are not ours)."""
+    from dsac.io import read_dataset
+
+    wd = _write_config(Path(os.fsdecode(bytes(tmp_path) + b"/run\xff\xfe")), SMALL)
+    _ok(_smk(wd, "--cores", "2", "results/sweeps/small.nc"))
+    assert read_dataset(wd / "results" / "sweeps" / "small.nc").attrs["sweep_name"] == "small"

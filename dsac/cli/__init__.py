@@ -71,7 +71,8 @@ class OutputError(OSError):
 
 class _Output:
     """stdout during a command: a failed write or flush is an :class:`OutputError` (so that it
-    is told apart from an OSError of a file the command writes)."""
+    is told apart from an OSError of a file the command writes); text stdout cannot encode (a
+    file name that is not UTF-8) is written with backslash escapes, as on stderr."""
 
     def __init__(self, f) -> None:
         self._f = f
@@ -87,7 +88,11 @@ class _Output:
             raise self.failed from None
 
     def write(self, text: str):
-        return self._do(self._f.write, text)
+        try:
+            return self._do(self._f.write, text)
+        except UnicodeEncodeError:  # e.g. a file name that is not UTF-8 (surrogate-escaped)
+            enc = getattr(self._f, "encoding", None) or "utf-8"
+            return self._do(self._f.write, text.encode(enc, "backslashreplace").decode(enc))
 
     def flush(self) -> None:
         return self._do(self._f.flush)

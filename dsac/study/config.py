@@ -58,6 +58,7 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     # let NaN through), parameter ranges (dsac.params), exclusive choices, references, the size
     # of a shard
     _check_text(config, ())
+    _check_names(config)
     for section in ("model", "sweeps", "figures", "animation"):
         _check_finite(config.get(section), (section,))
     _check_model_section(config.get("model", {}), "model")
@@ -158,6 +159,25 @@ def _check_reproduction(section: dict | None) -> None:
 
 #: option names whose value may be +inf (dsac.params: ``allow_inf``), e.g. blocked_depth
 _INF_OK = frozenset(name for name, spec in OPTION_PARAMS.items() if spec.allow_inf)
+
+
+#: the longest sweep or figure name: its files (``<name>.nc``, ``<id>.png``, a temporary, a log)
+#: must fit in a file name of 255 bytes, the limit of most filesystems
+MAX_NAME = 200
+
+
+def _check_names(config: dict) -> None:
+    """Sweep and figure names, and the animation's file name, fit in a file name."""
+    for section in ("sweeps", "figures"):
+        for name in config.get(section, {}):
+            if len(os.fsencode(name)) > MAX_NAME:
+                raise ConfigError(f"config error: {section}.{short(name)[1:-1][:40]}...: the name "
+                                  f"is {len(os.fsencode(name))} bytes long; allowed: at most "
+                                  f"{MAX_NAME} (its files must fit in a file name of 255 bytes)")
+    filename = str(config.get("animation", {}).get("filename", ""))
+    if len(os.fsencode(filename)) > 255:
+        raise ConfigError(f"config error: animation.filename = {short(filename)}: "
+                          f"{len(os.fsencode(filename))} bytes; allowed: at most 255 (a file name)")
 
 
 def _text_problem(text: str) -> str | None:

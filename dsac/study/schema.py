@@ -25,7 +25,8 @@ class ConfigError(ValueError):
 def load_yaml(path: str | os.PathLike) -> Any:
     """A YAML (or JSON) file, refusing a key given twice in one mapping (PyYAML, and Snakemake's
     own loader, keep the last silently): a :class:`ConfigError` naming the file, the key and
-    both lines. YAML merge keys (``<<``) still override as YAML says."""
+    both lines; so is a byte that is not UTF-8, or YAML that does not parse. YAML merge keys
+    (``<<``) still override as YAML says."""
     import yaml
 
     class StrictLoader(yaml.SafeLoader):
@@ -52,14 +53,26 @@ def load_yaml(path: str | os.PathLike) -> Any:
 
     StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
                                  construct_mapping)
-    with open(path, encoding="utf-8") as f:
-        try:
-            return yaml.load(f, Loader=StrictLoader)  # noqa: S506 - a SafeLoader subclass
-        except yaml.YAMLError as e:
-            mark = getattr(e, "problem_mark", None)
-            where = f" line {mark.line + 1}" if mark is not None else ""
-            what = " ".join(str(getattr(e, "problem", None) or e).split())
-            raise ConfigError(f"config error: {path}{where}: not valid YAML ({what})") from None
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:  # a directory, a dangling link, unreadable
+        link = f" (a link to {os.readlink(path)})" if os.path.islink(path) else ""
+        raise ConfigError(f"config error: {path}{link}: {e.strerror or e}; allowed: a readable "
+                          "YAML file") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        raise ConfigError(f"config error: {path} line {line}: byte 0x{data[e.start]:02x} is not "
+                          "UTF-8; allowed: a file in UTF-8") from None
+    try:
+        return yaml.load(text, Loader=StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark is not None else ""
+        what = " ".join(str(getattr(e, "problem", None) or e).split())
+        raise ConfigError(f"config error: {path}{where}: not valid YAML ({what})") from None
 
 
 _load_yaml = load_yaml

@@ -1,5 +1,6 @@
 # Helpers and config validation, shared by every rule file. Every import of the dsac package by
-# the rule files is here (the scripts under workflow/scripts/ import what they run themselves).
+# the rule files is here (the scripts under workflow/scripts/ import what they run themselves;
+# the Snakefile reads config/config.yaml once with dsac.study.load_yaml before Snakemake does).
 import re
 import sys
 from pathlib import Path
