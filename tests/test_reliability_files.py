@@ -163,11 +163,11 @@ def test_shard_job_ends_when_snakemake_is_killed(tmp_path):
 
 
 def test_a_job_ends_with_the_process_it_watches(tmp_path):
-    """dsac.io.job in a child of a short-lived process: when that process ends, the job
+    """dsac.study.jobs.job in a child of a short-lived process: when that process ends, the job
     stops (SIGTERM in its main thread: finally blocks run, exit code 143)."""
     code = (
         "import sys, time\n"
-        "from dsac.io import job\n"
+        "from dsac.study.jobs import job\n"
         "with job(sys.argv[1], 'probe') as log:\n"
         "    try:\n"
         "        time.sleep(60)\n"
@@ -631,15 +631,17 @@ def test_full_disk_during_a_netcdf_write_is_one_line_naming_the_file(tiny_disk):
     """A full disk was an opaque ``RuntimeError: NetCDF: HDF error``; now an OSError naming
     the file and "no space left", nothing left behind; in a workflow job, one log line."""
     from dsac import io as dio
+    from dsac import study as S
+    from dsac.study import jobs  # noqa: F401 - S.jobs
 
     target = tiny_disk / "sweeps" / "x.nc"
     with pytest.raises(OSError) as e:
         dio.write_dataset(_big_dataset(), target)
     assert e.value.errno == 28 and e.value.filename == str(target)
-    assert dio._os_error_text(e.value) == f"{target}: cannot write, no space left on device"
+    assert S.jobs._os_error_text(e.value) == f"{target}: cannot write, no space left on device"
     assert not list(target.parent.iterdir())  # no temporary, no half file
     log = tiny_disk.parent / "job.log"
-    with pytest.raises(SystemExit) as ex, dio.job(log, "sweep_shard"):
+    with pytest.raises(SystemExit) as ex, S.jobs.job(log, "sweep_shard"):
         dio.write_dataset(_big_dataset(), target)
     assert ex.value.code == 1
     assert log.read_text() == (f"sweep_shard: error: {target}: cannot write, no space left on "

@@ -4,9 +4,9 @@ The config's ``model`` section with the ``animation.fixed`` overrides gives the 
 drawing is :func:`dsac.plots.animate.animate_model`.
 """
 
-from dsac.io import job
 from dsac.plots.animate import animate_model
 from dsac.study import base_model
+from dsac.study.jobs import job
 
 
 def _given(section: dict | None) -> dict:
@@ -42,7 +42,7 @@ def animate_config(model_cfg: dict, anim_cfg: dict, path) -> dict:
 
 if "snakemake" in globals():  # run by Snakemake (a test imports the functions above)
     snakemake = globals()["snakemake"]
-    # the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+    # the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.study.jobs.job)
     with job(snakemake.log[0], "animate_climb") as log:
         info = animate_config(snakemake.params.model, snakemake.params.animation,
                               snakemake.output[0])

@@ -8,11 +8,12 @@ the job fails: the next run recomputes the removed shards (refusing alone would 
 
 import sys
 
-from dsac.io import job, write_dataset
+from dsac.io import write_dataset
 from dsac.study import MergeError, merge_shards, stale_shards
+from dsac.study.jobs import job
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.study.jobs.job)
 with job(snakemake.log[0], "merge_sweep") as log:
     stale = stale_shards(list(snakemake.input), snakemake.params.sweep)
     for err in stale:

@@ -1,10 +1,11 @@
 """rule plot_figure: merged sweep files -> results/figures/<figure>.png and .pdf."""
 
-from dsac.io import job, open_results
+from dsac.io import open_results
 from dsac.plots.paper import draw
+from dsac.study.jobs import job
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
-# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.study.jobs.job)
 with job(snakemake.log[0], "plot_figure") as log:
     fig = snakemake.params.figure
     datasets = {role: open_results(path) for role, path in snakemake.input.items()}

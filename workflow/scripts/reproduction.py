@@ -8,12 +8,13 @@ import json
 import time
 
 from dsac import reproduction as R
-from dsac.io import atomic_path, job, write_dataset
+from dsac.io import atomic_path, write_dataset
 from dsac.plots import reproduction as P
+from dsac.study.jobs import job
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
 rule = snakemake.rule
-# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.io.job)
+# the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.study.jobs.job)
 with job(snakemake.log[0], rule) as log:
     cfg = snakemake.params.cfg
     t0 = time.perf_counter()
