@@ -359,6 +359,20 @@ def test_sweep_size_is_refused_before_any_allocation(figures, grid):
     assert ("allowed: <= 1000000" in msg) or ("at most 512 MiB per shard" in msg), msg
 
 
+@pytest.mark.parametrize(("section", "expected"), [
+    ({"basin": {"n_theta": 10**20}}, "reproduction.basin.n_theta = 100000000000000000000; "
+     "allowed: <= 10000"),
+    ({"basin": {"n_max": 10**12}}, "reproduction.basin.n_max = 1000000000000; allowed: <= 100000"),
+    ({"maps": {"A": {"num": 10**9}}}, "reproduction.maps.A.num = 1000000000; allowed: <= 1000"),
+    ({"shards": 10**6}, "reproduction.shards = 1000000; allowed: <= 1000"),  # a DAG of 10^6 jobs
+])
+def test_reproduction_counts_are_bounded_on_load(figures, section, expected):
+    """The reproduction section's counts passed the load: a linspace ValueError in the basin
+    job, a map for days, a million claim jobs for Snakemake to plan."""
+    cfg = _patched(lambda c: c.update(reproduction=section))
+    assert _config_error(cfg, figures) == f"config error: {expected}"
+
+
 def test_shard_bytes_from_counts_do_not_overflow():
     """Sizes are Python integers from the counts: 10^18 cells do not wrap around int64."""
     from dsac import study as S

@@ -299,7 +299,7 @@ properties:
     type: object
     default: {}
     properties:
-      shards: {description: "jobs the setups (readings x scales) are split into", type: integer, minimum: 1, default: 2}
+      shards: {description: "jobs the setups (readings x scales) are split into", type: integer, minimum: 1, maximum: 1000, default: 2}
       readings: {description: "all: the 16 readings of docs/MODEL.md §2 with release paper, then the default reading with release contact; default: the default reading only", type: string, default: "all"}
       scales: {description: "also the rescalings of the paper's (A, omega) onto the model's tried as reconciliations (A x fit, gamma/2, gamma/4, ...)", type: boolean, default: true}
       lifted: {description: "also the default reading and release contact with blocked_depth = .inf (the failure criterion of docs/MODEL.md §7 lifted)", type: boolean, default: false}
@@ -315,10 +315,10 @@ properties:
         properties:
           theta: {description: "[first, last] theta of the grid of initial states [rad]", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [-1.0, 0.2]}
           theta_dot: {description: "[first, last] theta_dot = d theta / d tau of the grid", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [-0.2, 1.1]}
-          n_theta: {description: "grid points along theta", type: integer, minimum: 1, default: 120}
-          n_theta_dot: {description: "grid points along theta_dot", type: integer, minimum: 1, default: 120}
-          n_max: {description: "leaps at most per initial state", type: integer, minimum: 1, default: 200}
-          chunk: {description: "leaps per Model.iterate call between two convergence checks", type: integer, minimum: 1, default: 10}
+          n_theta: {description: "grid points along theta", type: integer, minimum: 1, maximum: 10000, default: 120}
+          n_theta_dot: {description: "grid points along theta_dot", type: integer, minimum: 1, maximum: 10000, default: 120}
+          n_max: {description: "leaps at most per initial state", type: integer, minimum: 1, maximum: 100000, default: 200}
+          chunk: {description: "leaps per Model.iterate call between two convergence checks", type: integer, minimum: 1, maximum: 100000, default: 10}
           radius: {description: "converged: this close to the gait, measured in its eigenbasis", type: number, default: 0.05}
           blocked_depths: {description: "one panel per value [d_wall]; .inf: never blocked", type: array, items: {type: number}, minItems: 1, default: [0.1, .inf]}
       maps:
@@ -338,7 +338,7 @@ properties:
             properties:
               start: {description: "first value [rad]", type: number, default: 0.05}
               stop: {description: "last value (included) [rad]", type: number, default: 1.25}
-              num: {description: "number of values", type: integer, minimum: 1, default: 25}
+              num: {description: "number of values", type: integer, minimum: 1, maximum: 1000, default: 25}
           omega:
             description: "axis over omega [rad/s]: start, stop and num points (numpy.linspace, both ends included)"
             type: object
@@ -347,7 +347,7 @@ properties:
             properties:
               start: {description: "first value [rad/s]", type: number, default: 5.0}
               stop: {description: "last value (included) [rad/s]", type: number, default: 80.0}
-              num: {description: "number of values", type: integer, minimum: 1, default: 25}
+              num: {description: "number of values", type: integer, minimum: 1, maximum: 1000, default: 25}
 
   animation:
     description: The GIF of the robot climbing between the walls (results/figures/<filename>).
