@@ -13,7 +13,14 @@ on load as one line, the same bytes.
 6. Bytes: merged files do not depend on the shard count; the reproduction outputs hold no
    wall-clock time; stale figure temporaries are swept like the NetCDF ones.
 
-Tests that run Snakemake are marked ``slow``.
+Attack, once more: SIGTERM/SIGINT/SIGHUP to a command, to a job and to snakemake; files dated in
+the future and a clock set back (faketime where installed); 255-byte names and paths near
+PATH_MAX; names and folders that are not UTF-8; a config that is a symlink, dangling, a
+directory, not UTF-8, in a read-only folder; a read-only working directory; the reproduction
+section's counts.
+
+Tests that run Snakemake are marked ``slow``; the tmpfs and read-only bind mounts need root
+(skipped otherwise).
 """
 
 from __future__ import annotations
