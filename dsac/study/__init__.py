@@ -16,8 +16,11 @@ The data flow, one module each:
   function; :func:`variables` of a sweep, :func:`analyse_cell`.
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
   and the global attributes the merge checks (:func:`sweep_fingerprint`).
+* :mod:`.jobs` -- :func:`~.jobs.job`, the frame of a workflow script (its log, signals, an
+  OSError as one line, ending with the Snakemake that started it); imported on its own.
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or
-  disagreeing shards), :func:`open_shards`.
+  disagreeing shards; :class:`StaleShardError` on a shard the config did not make),
+  :func:`stale_shards`, :func:`open_shards`.
 
 Files are written and read by :mod:`dsac.io` (atomic NetCDF with checksums).
 """
@@ -51,12 +54,20 @@ from .grid import (
     shard_indices,
     shard_nbytes,
 )
-from .merge import MERGE_KEYS, MergeError, merge_shards, open_shards
-from .schema import ConfigError, table_defaults
+from .merge import (
+    MERGE_KEYS,
+    MergeError,
+    StaleShardError,
+    merge_shards,
+    open_shards,
+    stale_shards,
+)
+from .schema import ConfigError, load_yaml, table_defaults
 from .shard import global_attrs, run_shard, sweep_fingerprint
 
 __all__ = [
-    "ConfigError", "check_config", "resolve_sweep", "table_defaults", "MAX_SHARD_BYTES",
+    "ConfigError", "check_config", "resolve_sweep", "table_defaults", "load_yaml",
+    "MAX_SHARD_BYTES",
     "MAX_SWEEP_BYTES",
     "GRID_PARAMS", "axis_values", "grid_coords", "shard_indices", "base_model", "cell_model",
     "map_dim", "shard_nbytes",
@@ -64,5 +75,5 @@ __all__ = [
     "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS", "BOUNDARY_DIRECTIONS",
     "ORBIT_STATUSES", "variables", "extra_dims", "analyse_cell", "spectrum_freqs",
     "run_shard", "global_attrs", "sweep_fingerprint",
-    "MergeError", "MERGE_KEYS", "merge_shards", "open_shards",
+    "MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards", "open_shards",
 ]

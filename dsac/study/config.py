@@ -14,9 +14,10 @@ shard job receives (and whose fingerprint its file carries).
 from __future__ import annotations
 
 import copy
+import inspect
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -31,10 +32,11 @@ from ..params import (
     Physical,
     Reading,
 )
+from ..plots.animate import animation_problem
 from ..plots.panels import match_value, values_text
-from ..reproduction import workflow_config
+from ..reproduction import WORKFLOW_FIGURES, workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
-from .grid import GRID_PARAMS, axis_values, shard_nbytes
+from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
 
 #: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
@@ -48,19 +50,29 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     """Validate a workflow config in place (defaults filled) and return it.
 
     ``schema``: the JSON schema (a path to YAML/JSON, or the loaded dict). ``figure_names``:
-    the names in the figure registry (``FIGURES`` of the plots) that ``figures.*.plot``
-    may name. Raises :class:`ConfigError` (one line) on the first problem.
+    the names in the figure registry that ``figures.*.plot`` may name; given the registry
+    itself (``dsac.plots.paper.FIGURES``, name -> function), each figure's options are checked
+    against its function's keyword parameters and its sweeps against what it reads (``needs``).
+    Raises :class:`ConfigError` (one line) on the first problem.
     """
     validate(config, schema)
-    # what a schema cannot say: finite numbers (a JSON schema's bounds let NaN through),
-    # parameter ranges (dsac.params), exclusive choices, references, the size of a shard
+    # what a schema cannot say: text NetCDF can store, finite numbers (a JSON schema's bounds
+    # let NaN through), parameter ranges (dsac.params), exclusive choices, references, the size
+    # of a shard
+    _check_text(config, ())
+    _check_names(config)
     for section in ("model", "sweeps", "figures", "animation"):
         _check_finite(config.get(section), (section,))
     _check_model_section(config.get("model", {}), "model")
     for name, sw in config.get("sweeps", {}).items():
         _check_sweep(config, name, sw)
     known = set(figure_names) if figure_names is not None else None
+    registry = figure_names if isinstance(figure_names, Mapping) else None
     for fid, fig in config.get("figures", {}).items():
+        if fid in WORKFLOW_FIGURES:
+            raise ConfigError(f"config error: figures.{fid}: the name is taken by an output of the "
+                              f"reproduction study (results/figures/{fid}.png); allowed: a name "
+                              f"other than {', '.join(WORKFLOW_FIGURES)}")
         plot = fig.get("plot") or fid
         if known is not None and plot not in known:
             raise ConfigError(f"config error: figures.{fid}.plot = {plot!r}; allowed: one of "
@@ -69,10 +81,18 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             if sname not in config.get("sweeps", {}):
                 raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
                                   f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+        if registry is not None:
+            _check_figure(config, fid, fig, registry[plot])
         _check_figure_values(config, fid, fig)
     _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
+        why = animation_problem(int(anim.get("n_leaps", 6)), int(anim.get("frames_per_leap", 24)),
+                                int(anim.get("dpi", 80)), ("animation.n_leaps",
+                                                           "animation.frames_per_leap",
+                                                           "animation.dpi"))
+        if why:  # every frame is held in memory until the GIF is written
+            raise ConfigError(f"config error: animation: {why}")
         _check_params(anim.get("fixed", {}), "animation.fixed")
         omega = _given(anim.get("fixed", {})).get("omega")
         if omega is not None:
@@ -115,6 +135,51 @@ def _check_figure_values(config: dict, fid: str, fig: dict) -> None:
                               f"{of}: {values_text(allowed)}")
 
 
+def _check_figure(config: dict, fid: str, fig: dict, fn: Callable[..., Any]) -> None:
+    """A figure's options against its function's keyword parameters, its roles and the data
+    of the sweeps bound to them against what it reads (the function's ``needs``, role ->
+    ``dsac.plots.paper.Needs``): on load, not in the plot job after every sweep has run."""
+    where = f"figures.{fid}"
+    params = list(inspect.signature(fn).parameters.values())[1:]  # the first: the data
+    if not any(p.kind is p.VAR_KEYWORD for p in params):
+        names = [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+        for k in fig.get("options", {}):
+            if k not in names:
+                raise ConfigError(f"config error: {where}.options.{k}: unknown option; allowed: "
+                                  f"{', '.join(names) or f'none ({fn.__name__} takes no options)'}")
+    needs = getattr(fn, "needs", None)
+    if needs is None:
+        return
+    bound = fig.get("sweeps", {})
+    for role in bound:
+        if role not in needs:
+            raise ConfigError(f"config error: {where}.sweeps.{role}: unknown role; allowed: "
+                              f"{', '.join(needs) or 'none'} (the datasets {fn.__name__} reads)")
+    for role, need in needs.items():
+        if role not in bound:
+            if need.optional:
+                continue
+            raise ConfigError(f"config error: {where}.sweeps.{role} is missing; it is required "
+                              f"({fn.__name__} reads a sweep as {role!r})")
+        name = bound[role]
+        sw = config["sweeps"][name]
+        label = f"config error: {where}.sweeps.{role} = {name!r}"
+        have = [a for a in ANALYSES if (sw.get("analysis") or {}).get(a)]
+        missing = [a for a in need.analyses if a not in have]
+        if missing:
+            raise ConfigError(f"{label}: the sweep runs no {', '.join(missing)} analysis; "
+                              f"allowed: a sweep with {', '.join(need.analyses)} "
+                              f"({fn.__name__} reads their variables)")
+        dims = list(_given(sw.get("grid", {})))
+        if need.ndim is not None and len(dims) != need.ndim:
+            raise ConfigError(f"{label}: the sweep's grid is over {', '.join(dims)}; allowed: a "
+                              f"grid over {need.ndim} parameter{'s' if need.ndim > 1 else ''}"
+                              + (f" of {', '.join(need.dims)}" if need.dims else ""))
+        if need.dims is not None and not set(dims) <= set(need.dims):
+            raise ConfigError(f"{label}: the sweep's grid is over {', '.join(dims)}; allowed: a "
+                              f"grid over {' or '.join(need.dims)}")
+
+
 def _check_reproduction(section: dict | None) -> None:
     """The ``reproduction`` section, with dsac.reproduction's own check (workflow_config, which
     readings.smk calls when it is included): here it is one line, before any rule file runs."""
@@ -131,6 +196,53 @@ def _check_reproduction(section: dict | None) -> None:
 
 #: option names whose value may be +inf (dsac.params: ``allow_inf``), e.g. blocked_depth
 _INF_OK = frozenset(name for name, spec in OPTION_PARAMS.items() if spec.allow_inf)
+
+
+#: the longest sweep or figure name: its files (``<name>.nc``, ``<id>.png``, a temporary, a log)
+#: must fit in a file name of 255 bytes, the limit of most filesystems
+MAX_NAME = 200
+
+
+def _check_names(config: dict) -> None:
+    """Sweep and figure names, and the animation's file name, fit in a file name."""
+    for section in ("sweeps", "figures"):
+        for name in config.get(section, {}):
+            if len(os.fsencode(name)) > MAX_NAME:
+                raise ConfigError(f"config error: {section}.{short(name)[1:-1][:40]}...: the name "
+                                  f"is {len(os.fsencode(name))} bytes long; allowed: at most "
+                                  f"{MAX_NAME} (its files must fit in a file name of 255 bytes)")
+    filename = str(config.get("animation", {}).get("filename", ""))
+    if len(os.fsencode(filename)) > 255:
+        raise ConfigError(f"config error: animation.filename = {short(filename)}: "
+                          f"{len(os.fsencode(filename))} bytes; allowed: at most 255 (a file name)")
+
+
+def _text_problem(text: str) -> str | None:
+    """What NetCDF cannot store in ``text`` (an attribute is a C string in UTF-8), or None."""
+    if "\0" in text:
+        return "text without NUL characters (NetCDF cannot store them)"
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return "valid Unicode text (a lone surrogate cannot be written as UTF-8)"
+    return None
+
+
+def _check_text(node: Any, path: tuple) -> None:
+    """Every string of the config, keys included, can be stored in a NetCDF attribute: a
+    sweep's description becomes its files' ``summary`` (a NUL used to be stripped on write, so
+    that the file never matched its checksum and every rerun failed the merge again)."""
+    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(
+        node, list) else ()
+    for k, v in items:
+        where = (*path, k)
+        why = _text_problem(k) if isinstance(k, str) else None
+        if why:
+            raise ConfigError(f"config error: {key_path(path)}: the key {short(k)}; allowed: {why}")
+        why = _text_problem(v) if isinstance(v, str) else None
+        if why:
+            raise ConfigError(f"config error: {key_path(where)} = {short(v)}; allowed: {why}")
+        _check_text(v, where)
 
 
 def _check_finite(node: Any, path: tuple) -> None:
@@ -234,11 +346,38 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     if "omega" in grid and "gamma" in grid:
         raise ConfigError(f"config error: {where}.grid.gamma: allowed: a grid over omega or gamma, "
                           "not both")
+    lengths = {}
     for dim, ax in grid.items():
         both = [k for k in ("start", "stop", "num") if ax.get(k) is not None]
         if ax.get("values") is not None and both:
             raise ConfigError(f"config error: {where}.grid.{dim} = {short(_given(ax))}; allowed: "
                               "either values or start, stop and num, not both")
+        try:
+            lengths[dim] = axis_length(ax)
+        except ConfigError as e:
+            raise ConfigError(f"config error: {where}.grid.{dim} {e}") from None
+    # the sizes from the counts, before any axis is built
+    merged = resolve_sweep(config, name)
+    _check_model_section(merged, where)  # its options, reading, physical set (the sizes read them)
+    an = merged["analysis"]
+    if not any(an.get(a) for a in ANALYSES):
+        raise ConfigError(f"config error: {where}.analysis = {short(sw.get('analysis'))}; "
+                          f"allowed: at least one of {', '.join(ANALYSES)}")
+    outer = next(iter(grid))
+    n_outer = lengths[outer]
+    if sw.get("shards", 1) > n_outer:
+        raise ConfigError(f"config error: {where}.shards = {sw['shards']}; allowed: 1 to {n_outer} "
+                          f"(shards split the outer dimension {outer!r}, which has {n_outer} values)")
+    shard, total = shard_nbytes(merged)
+    if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
+        raise ConfigError(
+            f"config error: {where}.shards = {merged['shards']}: one shard would hold "
+            f"{shard / 2**20:.4g} MiB and the merged sweep {total / 2**20:.4g} MiB of results "
+            f"({' x '.join(f'{n} {d}' for d, n in lengths.items())} cells); allowed: at most "
+            f"{MAX_SHARD_BYTES / 2**20:g} MiB per shard and {MAX_SWEEP_BYTES / 2**20:g} MiB per "
+            "sweep (more shards, a smaller grid, or fewer maps, frequencies or trajectory "
+            "samples)")
+    for dim, ax in grid.items():
         try:
             vals = axis_values(ax)
         except ConfigError as e:
@@ -264,25 +403,6 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     if clash:
         raise ConfigError(f"config error: {where}.fixed.{clash[0]} = {short(fixed[clash[0]])}; "
                           "allowed: a parameter that is not also on the grid")
-    merged = resolve_sweep(config, name)
-    _check_model_section(merged, where)
-    outer = next(iter(grid))
-    n_outer = len(axis_values(grid[outer]))
-    if sw.get("shards", 1) > n_outer:
-        raise ConfigError(f"config error: {where}.shards = {sw['shards']}; allowed: 1 to {n_outer} "
-                          f"(shards split the outer dimension {outer!r}, which has {n_outer} values)")
-    an = merged["analysis"]
-    if not any(an.get(a) for a in ANALYSES):
-        raise ConfigError(f"config error: {where}.analysis = {short(sw.get('analysis'))}; "
-                          f"allowed: at least one of {', '.join(ANALYSES)}")
-    shard, total = shard_nbytes(merged)
-    if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
-        raise ConfigError(
-            f"config error: {where}.shards = {merged['shards']}: one shard would hold "
-            f"{shard / 2**20:.4g} MiB and the merged sweep {total / 2**20:.4g} MiB of results; "
-            f"allowed: at most {MAX_SHARD_BYTES / 2**20:g} MiB per shard and "
-            f"{MAX_SWEEP_BYTES / 2**20:g} MiB per sweep (more shards, a smaller grid, or fewer "
-            "maps, frequencies or trajectory samples)")
     spec = an.get("spectrum")
     if spec and spec["f_max"] > spec["samples_per_drive_period"] / 2:
         raise ConfigError(f"config error: {where}.analysis.spectrum.f_max = {short(spec['f_max'])}; "

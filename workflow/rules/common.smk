@@ -1,18 +1,25 @@
 # Helpers and config validation, shared by every rule file. Every import of the dsac package by
-# the rule files is here (the scripts under workflow/scripts/ import what they run themselves).
+# the rule files is here (the scripts under workflow/scripts/ import what they run themselves;
+# the Snakefile reads config/config.yaml once with dsac.study.load_yaml before Snakemake does).
 import re
 import sys
 from pathlib import Path
 
 import dsac
+from dsac import io as dsac_io
 from dsac import reproduction as dsac_reproduction
 from dsac import study as dsac_study
 from dsac.plots.paper import FIGURES
 
 # Validate on load, before any job: the schema fills the defaults, dsac.study.check_config adds
-# the range checks of dsac/params.py. (snakemake.utils.validate would do the schema part, but
-# its message is many lines with the schema dumped; ours is one line: key, value, allowed.)
+# the range checks of dsac/params.py, each figure's options and the data it reads (FIGURES).
+# (snakemake.utils.validate would do the schema part, but its message is many lines with the
+# schema dumped; ours is one line: key, value, allowed.) Snakemake's own loader keeps the last
+# of a key given twice, silently: every config file is read once more by dsac.study.load_yaml,
+# which refuses that.
 try:
+    for _configfile in workflow.configfiles:
+        dsac_study.load_yaml(_configfile)
     dsac_study.check_config(
         config,
         Path(workflow.current_basedir) / ".." / "schemas" / "config.schema.yaml",
@@ -21,6 +28,21 @@ try:
 except dsac_study.ConfigError as err:
     print(err, file=sys.stderr)
     sys.exit(1)
+
+
+
+# When the workflow starts (not on a dry run), under results/: remove the temporaries of writers
+# on this host that no longer run (a NetCDF file, figure or GIF killed mid-write whose job may
+# never run again; dsac.io names them .<name>.<host>.<pid>.tmp), and set to now the times of
+# files dated in the future (a clock that ran ahead or was set back: Snakemake refuses an output
+# older than its input, so such an input failed its job on every run until the clock caught up).
+onstart:
+    dsac_io.remove_stale_temporaries_under("results")
+    _future = dsac_io.clamp_future_mtimes("results")
+    if _future:
+        print(f"dsac: {len(_future)} files under results/ were dated in the future (e.g. "
+              f"{_future[0]}); their modification times are set to now", file=sys.stderr)
+
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweeps"]}
