@@ -3,8 +3,11 @@
 Every writer of the package goes through :func:`atomic_path`: it yields a temporary name beside
 the target, and only a complete file is renamed to the final name (a killed job leaves a
 temporary, never half a file under the final name). Temporaries are named
-``.<name>.<host>.<pid>.tmp``; those of writers on this host that no longer run are removed
-(:func:`remove_stale_temporaries`) when the file is written again.
+``.<name>.<host>.<pid>.tmp`` (a long name shortened to its head and a digest, so that a 255-byte
+name has a temporary too); those of writers on this host that no longer run are removed
+(:func:`remove_stale_temporaries`) when the file is written again, and all of them below a
+folder by :func:`remove_stale_temporaries_under` (the workflow does so when it starts: a figure,
+a GIF or a NetCDF file killed mid-write is swept even when no job writes it again).
 
 * :func:`write_dataset` writes NetCDF4 (zlib, Fletcher-32 checksums on every variable, and the
   global attribute ``dsac_checksum``, a SHA-256 of the contents, :func:`content_checksum`).
@@ -22,7 +25,8 @@ temporary, never half a file under the final name). Temporaries are named
   :func:`code` turns a meaning into its value: ``ds.regime == code(ds.regime, "stable_p1")``.
   A directory of shards is merged by :func:`dsac.study.open_shards` (the merge is the sweep's
   business, not this module's).
-* :class:`Tee`: the log of a workflow job, to its log file and optionally stderr.
+* :class:`Tee`: the log of a workflow job, to its log file and optionally stderr (the frame
+  of a workflow script is :func:`dsac.study.jobs.job`).
 
 This module knows nothing of sweeps or models (it imports only numpy, and xarray when used).
 """
@@ -50,9 +54,54 @@ class UnreadableFileError(OSError):
 # ============================================================================================
 # atomic writes
 # ============================================================================================
+#: the longest file name most filesystems allow (bytes)
+NAME_MAX = 255
+
+
+def _temporary_stem(name: str) -> str:
+    """``name``, or when ``.<name>.<host>.<pid>.tmp`` could pass :data:`NAME_MAX` bytes, its
+    head and a digest of it (a final name of 255 bytes has a temporary too)."""
+    budget = NAME_MAX - len(os.fsencode(f"..{socket.gethostname()}..tmp")) - 10  # 10: any pid
+    utf8 = _is_utf8(name)
+    if utf8 and len(os.fsencode(name)) <= budget:
+        return name
+    digest = "~" + hashlib.sha256(os.fsencode(name)).hexdigest()[:16]
+    head = name if utf8 else ""  # a name that is not UTF-8: the digest alone (NetCDF needs UTF-8)
+    while head and len(os.fsencode(head + digest)) > budget:
+        head = head[:-1]
+    return head + digest
+
+
+def _is_utf8(text: str) -> bool:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:  # bytes that are not UTF-8, surrogate-escaped by os.fsdecode
+        return False
+    return True
+
+
+@contextmanager
+def _utf8_path(path: Path, writing: bool) -> Iterator[str]:
+    """``path`` as netCDF4 can open it: netCDF4 encodes a path as UTF-8, and a folder or file
+    whose name is not UTF-8 is reached through ``/proc/self/fd`` (Linux) instead."""
+    import errno
+
+    if _is_utf8(os.path.abspath(path)):  # xarray makes a relative path absolute
+        yield str(path)
+        return
+    if not os.path.isdir("/proc/self/fd") or (writing and not _is_utf8(path.name)):
+        raise OSError(errno.EINVAL, "NetCDF cannot open a path that is not UTF-8", str(path))
+    fd = os.open(path.parent if writing else path, os.O_RDONLY)
+    try:
+        yield f"/proc/self/fd/{fd}/{path.name}" if writing else f"/proc/self/fd/{fd}"
+    finally:
+        os.close(fd)
+
+
 def _temporary_name(path: Path) -> Path:
     """``.<name>.<host>.<pid>.tmp`` beside ``path``: unique per writer, never a final name."""
-    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
+    stem = _temporary_stem(path.name)
+    return path.with_name(f".{stem}.{socket.gethostname()}.{os.getpid()}.tmp")
 
 
 def _fsync(path: Path) -> None:
@@ -69,7 +118,7 @@ def _fsync(path: Path) -> None:
         os.close(fd)
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -79,22 +128,73 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
-def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
-    """Delete the temporaries of ``path`` left by writers on this host that no longer run
-    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
-    path = Path(path)
-    prefix = f".{path.name}.{socket.gethostname()}."
+def _stale(tmp: Path, target_name: str | None = None) -> bool:
+    """Whether ``tmp`` is a temporary (``.<name>.<host>.<pid>.tmp``, of ``target_name`` when
+    given) of a writer on this host that no longer runs."""
+    core = tmp.name
+    if not (core.startswith(".") and core.endswith(".tmp")):
+        return False
+    core = core[1:-len(".tmp")]
+    mark = f".{socket.gethostname()}."
+    cut = core.rfind(mark)
+    if cut <= 0 or (target_name is not None and core[:cut] != target_name):
+        return False
+    pid = core[cut + len(mark):]
+    return pid.isdigit() and int(pid) != os.getpid() and not pid_alive(int(pid))
+
+
+def _unlink(paths) -> list[Path]:
     gone = []
-    for tmp in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
-        pid = tmp.name[len(prefix):-len(".tmp")] if tmp.name.startswith(prefix) else ""
-        if not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
-            continue
+    for tmp in paths:
         try:
             tmp.unlink()
             gone.append(tmp)
         except FileNotFoundError:  # removed meanwhile by another cleaner
             pass
     return gone
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[Path]:
+    """Delete the temporaries of ``path`` left by writers on this host that no longer run
+    (a job killed mid-write); returns them. Another host's, or a live writer's, are kept."""
+    path = Path(path)
+    stem = _temporary_stem(path.name)
+    return _unlink([t for t in path.parent.glob(f".{glob.escape(stem)}.*.tmp")
+                    if _stale(t, stem)])
+
+
+def remove_stale_temporaries_under(folder: str | os.PathLike) -> list[Path]:
+    """Delete every stale temporary (:func:`remove_stale_temporaries`) below ``folder``: those
+    of files no job writes again (a figure killed mid-plot whose job is not rerun, a GIF, a
+    NetCDF file; the workflow calls this when it starts). Returns them."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    return _unlink([t for t in folder.rglob(".*.tmp") if t.is_file() and _stale(t)])
+
+
+def clamp_future_mtimes(folder: str | os.PathLike, slack: float = 2.0) -> list[Path]:
+    """Set to now the modification time of every file below ``folder`` dated more than
+    ``slack`` seconds in the future (written under a clock that ran ahead, or since set back, or
+    touched): Snakemake touches each output when its job ends and refuses it when it is older
+    than an input, so one such input failed its job on every run until the clock caught up.
+    Returns the files moved (their dependants rerun, with the same bytes)."""
+    import time
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    now = time.time_ns()
+    moved = []
+    for p in folder.rglob("*"):
+        try:
+            st = p.lstat()
+            if p.is_file() and not p.is_symlink() and st.st_mtime_ns > now + int(slack * 1e9):
+                os.utime(p, ns=(st.st_atime_ns, now))
+                moved.append(p)
+        except OSError:  # removed meanwhile, or not ours to change
+            continue
+    return moved
 
 
 @contextmanager
@@ -115,9 +215,33 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         _fsync(tmp)  # the bytes reach the disk before the name does (a crash, not only a kill)
         os.replace(tmp, path)
         _fsync(path.parent)
+    except OSError as e:
+        if e.filename is not None or e.errno is None:
+            raise
+        # a writer's OSError names no file (savefig, Pillow): name the target
+        raise OSError(e.errno, _reason(e.errno, e.strerror), str(path)) from None
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _reason(err: int | None, text: str | None) -> str:
+    """The words of an errno, for one line (``cannot write, no space left on device``)."""
+    import errno as _errno
+
+    if err in (_errno.ENOSPC, getattr(_errno, "EDQUOT", -1)):
+        return "cannot write, no space left on device" + (
+            " (disk quota exceeded)" if err != _errno.ENOSPC else "")
+    return text or os.strerror(err or _errno.EIO)
+
+
+def _disk_full(folder: Path) -> bool:
+    """Whether the filesystem of ``folder`` is (nearly) full: under 1 MiB free."""
+    try:
+        st = os.statvfs(folder)
+    except (OSError, AttributeError):
+        return False
+    return st.f_bavail * st.f_frsize < 2**20
 
 
 # ============================================================================================
@@ -183,17 +307,50 @@ def content_checksum(ds) -> str:
     return "sha256:" + h.hexdigest()
 
 
+def _check_attrs(ds, path: Path) -> None:
+    """Refuse text attributes NetCDF cannot store as given (a NUL ends a C string; a lone
+    surrogate is no UTF-8): written, the file would differ from its checksum forever."""
+    for owner, attrs in [("", ds.attrs)] + [(f"{n}:", v.attrs) for n, v in ds.variables.items()]:
+        for k, v in attrs.items():
+            for text in (v if isinstance(v, list | tuple) else [v]):
+                if not isinstance(text, str):
+                    continue
+                bad = "\0" in text
+                if not bad:
+                    try:
+                        text.encode("utf-8")
+                    except UnicodeEncodeError:
+                        bad = True
+                if bad:
+                    raise ValueError(f"{path}: attribute {owner}{k} = {text[:40]!r}...: NetCDF "
+                                     "cannot store a NUL character or a lone surrogate")
+
+
 def write_dataset(ds, path: str | os.PathLike) -> Path:
     """Write ``ds`` as NetCDF4 (zlib, checksums) through :func:`atomic_path`: a file under its
     final name is always complete. The global attribute ``dsac_checksum``
-    (:func:`content_checksum`) lets :func:`read_dataset` verify the file."""
+    (:func:`content_checksum`) lets :func:`read_dataset` verify the file. Text attributes that
+    NetCDF cannot store as given (a NUL, a lone surrogate) are a ``ValueError`` naming them; a
+    failed write (a full disk: netCDF4 says only "NetCDF: HDF error") is an ``OSError`` naming
+    the file and the reason, ``<path>: cannot write, no space left on device``."""
     path = Path(path)
+    _check_attrs(ds, path)
     ds = ds.copy(deep=False)
     encoding = encoding_for(ds)
     ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}
     ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
-    with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    import errno
+
+    with atomic_path(path) as tmp, _utf8_path(tmp, writing=True) as where:
+        try:
+            ds.to_netcdf(where, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        except (OSError, RuntimeError) as e:  # netCDF4 says "NetCDF: HDF error" on a full disk
+            if isinstance(e, OSError) and e.filename is not None and not _disk_full(path.parent):
+                raise OSError(e.errno, e.strerror, str(path)) from None
+            why = " ".join(str(getattr(e, "strerror", None) or e).split())[:200]
+            if getattr(e, "errno", None) == errno.ENOSPC or _disk_full(path.parent):
+                raise OSError(errno.ENOSPC, _reason(errno.ENOSPC, None), str(path)) from None
+            raise OSError(errno.EIO, f"cannot write ({why})", str(path)) from None
     return path
 
 
@@ -210,7 +367,8 @@ def read_dataset(path: str | os.PathLike):
     if not p.is_file():
         raise UnreadableFileError(f"{p}: no such file" if not p.exists() else f"{p}: not a file")
     try:
-        with xr.open_dataset(p, engine="netcdf4", mask_and_scale=False) as f:
+        with _utf8_path(p, writing=False) as where, xr.open_dataset(
+                where, engine="netcdf4", mask_and_scale=False) as f:
             ds = f.load()
     except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
         why = getattr(e, "strerror", None) or str(e) or type(e).__name__
@@ -296,7 +454,7 @@ class Tee:
         self.echo = echo
 
     def __call__(self, line: str) -> None:
-        if self.f:
+        if self.f and not self.f.closed:
             self.f.write(line + "\n")
             self.f.flush()
         if self.echo or not self.f:
@@ -307,6 +465,17 @@ class Tee:
             self.f.close()
 
 
-__all__ = ["atomic_path", "remove_stale_temporaries", "write_dataset", "read_dataset",
+def in_chain(e: BaseException | None, kind: type) -> Any:
+    """The exception of type ``kind`` behind ``e`` (its causes and contexts), or None."""
+    for _ in range(20):
+        if e is None or isinstance(e, kind):
+            return e
+        e = e.__cause__ or e.__context__
+    return None
+
+
+__all__ = ["atomic_path", "remove_stale_temporaries", "remove_stale_temporaries_under",
+           "clamp_future_mtimes",
+           "write_dataset", "read_dataset",
            "encoding_for", "content_checksum", "CHECKSUM_ATTR", "UnreadableFileError",
-           "open_results", "decorated", "code", "meanings", "Tee"]
+           "open_results", "decorated", "code", "meanings", "Tee", "in_chain", "pid_alive"]
