@@ -374,3 +374,26 @@ def test_sweep_jacobian_config_and_provenance():
     bad["sweeps"]["m"]["jacobian"] = "backward"
     with pytest.raises(S.ConfigError, match="jacobian"):
         S.check_config(bad, schema)
+
+
+def test_ctrl_c_during_the_first_compiled_call():
+    """Ctrl-C while the first (and long) iterate_kernel call runs: one line and exit 130. numba
+    boxes a kernel's first results partly in Python; a KeyboardInterrupt raised there killed the
+    process with SIGSEGV (dsac.cli waits until numba has handed the results over)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = {**os.environ, "PYTHONPATH": root}
+    cmd = [sys.executable, "-m", "dsac", "orbit", "--maps", "1000000", "--transient", "0",
+           "--json", "--start=-0.387448,0.371349"]
+    subprocess.run([*cmd[:5], "10", *cmd[6:]], env=env, capture_output=True, check=True)  # cache
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env)
+    time.sleep(2.0)  # start-up ~0.7 s, then ~4 s inside the compiled orbit
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and err == "dsac: interrupted\n" and out == ""

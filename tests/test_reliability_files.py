@@ -864,9 +864,9 @@ def test_signals_to_a_running_command(tmp_path, sig, code, err):
     """SIGINT inside a compiled call reached the user as ``SystemError: CPUDispatcher(...)
     returned a result with an exception set`` (numba wraps the KeyboardInterrupt): now one
     line, exit 130. SIGTERM and SIGHUP end the command at once, output nothing."""
-    # ~5 s of leaps: still inside the compiled orbit at 3 s now that start-up is ~0.7 s
-    # (400,000 leaps could end before the signal)
-    proc = subprocess.Popen([sys.executable, "-m", "dsac", "orbit", "--maps", "1200000",
+    # ~4 s of leaps (the most --maps allows): still inside the compiled orbit at 3 s now that
+    # start-up is ~0.7 s (400,000 leaps could end before the signal)
+    proc = subprocess.Popen([sys.executable, "-m", "dsac", "orbit", "--maps", "1000000",
                              "--transient", "0", "--json"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=_smk_env())
     time.sleep(3.0)  # imports done, inside the compiled orbit

@@ -24,7 +24,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -139,8 +141,29 @@ def _drop_stdout() -> None:
         pass
 
 
+def _interrupt(signum, frame) -> None:
+    """SIGINT as KeyboardInterrupt, except while numba's own Python code runs: numba boxes a
+    compiled call's results partly in Python (a kernel's first call unpickles type data), and
+    an exception raised in there kills the process with SIGSEGV instead of propagating (seen
+    with Ctrl-C during the first, long ``iterate_kernel`` call of ``dsac orbit``). There the
+    interrupt waits 5 ms (SIGALRM, this handler again) until numba has handed the results over."""
+    if frame is not None and str(frame.f_globals.get("__name__", "")).startswith("numba."):
+        signal.setitimer(signal.ITIMER_REAL, 0.005)
+        return
+    raise KeyboardInterrupt
+
+
+def _catch_interrupts() -> dict:
+    """Install :func:`_interrupt` for SIGINT and SIGALRM (main thread only); returns the
+    previous handlers, for :func:`main` to restore."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGALRM)}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     real = sys.stdout
+    handlers = _catch_interrupts()
     try:
         if real is None:  # `dsac ... >&-`: print() would drop every line silently
             raise OutputError(9, "standard output is closed")
@@ -184,6 +207,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     finally:
         sys.stdout = real
+        for sig, h in handlers.items():
+            if h is not None:  # None: a handler not installed from Python, left alone
+                signal.signal(sig, h)
 
 
 __all__ = ["COMMANDS", "EXIT_CODES", "build_parser", "main", "UsageError", "OutputError"]
