@@ -1,8 +1,8 @@
 """The one declaration of every DSAC parameter, model reading and solver option.
 
-Everything else (the dataclasses' defaults, CLI flags, the workflow's config schema, NetCDF
-attributes) is generated from the tables below, so a parameter's name, unit, meaning, default
-and valid range live in exactly one place. Also here: the statuses and flags of a leap, the
+Everything else (the dataclasses' fields and defaults, CLI flags, the workflow's config schema,
+NetCDF attributes) is generated from the tables below, so a parameter's name, unit, meaning,
+default and valid range live in exactly one place. Also here: the statuses and flags of a leap, the
 kernel parameter vector ``q`` and physical -> nondimensional (:func:`gamma_from_omega`).
 
 Nondimensional units (docs/MODEL.md §1): length ``d_wall``, mass ``m + M``, time ``1/omega``
@@ -12,8 +12,8 @@ Nondimensional units (docs/MODEL.md §1): length ``d_wall``, mass ``m + M``, tim
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any
+from dataclasses import asdict, dataclass, field, make_dataclass, replace
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -143,31 +143,45 @@ def flag_names(bits: int) -> list[str]:
     return [name for name, b in FLAG.items() if int(bits) & b]
 
 
-@dataclass(frozen=True)
-class Params:
-    """Nondimensional parameters of one DSAC (Table I defaults, from ``MODEL_PARAMS``)."""
+class _Checked:
+    """What the parameter dataclasses share: each field named in ``_SPECS`` is checked against
+    its :class:`Spec` on construction; ``replace`` and ``as_dict``."""
 
-    A: float = MODEL_PARAMS["A"].default
-    gamma: float = MODEL_PARAMS["gamma"].default
-    l_s: float = MODEL_PARAMS["l_s"].default
-    m_s: float = MODEL_PARAMS["m_s"].default
-    L_s: float = MODEL_PARAMS["L_s"].default
-    J_Ls: float = MODEL_PARAMS["J_Ls"].default
+    _SPECS: ClassVar[dict[str, Spec]] = {}
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            object.__setattr__(self, f.name, MODEL_PARAMS[f.name].check(getattr(self, f.name)))
+        for name, spec in self._SPECS.items():
+            object.__setattr__(self, name, spec.check(getattr(self, name)))
 
-    def replace(self, **kw: float) -> Params:
+    def replace(self: _T, **kw: Any) -> _T:
         return replace(self, **kw)
 
-    def as_dict(self) -> dict[str, float]:
+    def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
+_T = TypeVar("_T", bound=_Checked)
+
+
+def _table_fields(name: str, table: dict[str, Spec]) -> type:
+    """A frozen dataclass with one float field per entry of ``table``, in table order, each
+    defaulting to the entry's default and checked against it: the table is the one declaration
+    of the fields of :class:`Params`, :class:`Options` and :class:`Physical`."""
+    return make_dataclass(name, [(s.name, float, field(default=s.default)) for s in table.values()],
+                          bases=(_Checked,), frozen=True, namespace={"_SPECS": table})
+
+
 @dataclass(frozen=True)
-class Reading:
+class Params(_table_fields("_ParamsFields", MODEL_PARAMS)):
+    """Nondimensional parameters of one DSAC: a field per ``MODEL_PARAMS`` entry (A, gamma, l_s,
+    m_s, L_s, J_Ls), Table I defaults."""
+
+
+@dataclass(frozen=True)
+class Reading(_Checked):
     """A model reading (docs/MODEL.md §2) and release rule (§6); defaults are docs/MODEL.md's."""
+
+    _SPECS: ClassVar[dict[str, Spec]] = {"wall_gap": WALL_GAP}
 
     leg: str = READINGS["leg"][0]
     body: str = READINGS["body"][0]
@@ -187,47 +201,28 @@ class Reading:
         if s not in (1, -1) or float(self.phase_sign) != s:
             raise ParameterError(f"phase_sign = {self.phase_sign!r} is not allowed; choose 1 or -1")
         object.__setattr__(self, "phase_sign", s)
-        object.__setattr__(self, "wall_gap", WALL_GAP.check(self.wall_gap))
+        super().__post_init__()  # wall_gap
         if self.release not in RELEASES:
             raise ParameterError(f"release = {self.release!r} is not allowed; choose one of {list(RELEASES)}")
-
-    def replace(self, **kw: Any) -> Reading:
-        return replace(self, **kw)
-
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
     def label(self) -> str:
         return f"{self.leg}/{self.body}/s={self.phase_sign:+d}/D={self.wall_gap:g}/{self.release}"
 
 
 @dataclass(frozen=True)
-class Options:
-    """Solver tolerances and limits (defaults from ``OPTION_PARAMS``). ``strict`` lists flags
-    that end a leap (status flagged)."""
+class Options(_table_fields("_OptionsFields", OPTION_PARAMS)):
+    """Solver tolerances and limits: a field per ``OPTION_PARAMS`` entry, and ``strict``, the
+    flags that end a leap (status flagged)."""
 
-    rtol: float = OPTION_PARAMS["rtol"].default
-    atol: float = OPTION_PARAMS["atol"].default
-    flight_limit: float = OPTION_PARAMS["flight_limit"].default
-    stance_limit: float = OPTION_PARAMS["stance_limit"].default
-    flight_grid: float = OPTION_PARAMS["flight_grid"].default
-    max_step: float = OPTION_PARAMS["max_step"].default
-    blocked_depth: float = OPTION_PARAMS["blocked_depth"].default
     strict: tuple[str, ...] = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            if f.name == "strict":
-                continue
-            object.__setattr__(self, f.name, OPTION_PARAMS[f.name].check(getattr(self, f.name)))
+        super().__post_init__()
         strict = tuple(self.strict)
         for name in strict:
             if name not in FLAG:
                 raise ParameterError(f"strict = {name!r} is not a flag; choose from {list(FLAGS)}")
         object.__setattr__(self, "strict", strict)
-
-    def replace(self, **kw: Any) -> Options:
-        return replace(self, **kw)
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -279,21 +274,9 @@ def pack(params: Params | None = None, reading: Reading | None = None,
 
 # --- physical <-> nondimensional ---------------------------------------------------------------
 @dataclass(frozen=True)
-class Physical:
-    """Footnote 1's physical set (SI; defaults from ``PHYSICAL_PARAMS``)."""
-
-    M: float = PHYSICAL_PARAMS["M"].default
-    m: float = PHYSICAL_PARAMS["m"].default
-    L: float = PHYSICAL_PARAMS["L"].default
-    l: float = PHYSICAL_PARAMS["l"].default
-    J_L: float = PHYSICAL_PARAMS["J_L"].default
-    omega: float = PHYSICAL_PARAMS["omega"].default
-    g: float = G
-    d_wall: float = D_WALL
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            object.__setattr__(self, f.name, PHYSICAL_PARAMS[f.name].check(getattr(self, f.name)))
+class Physical(_table_fields("_PhysicalFields", PHYSICAL_PARAMS)):
+    """Footnote 1's physical set (SI): a field per ``PHYSICAL_PARAMS`` entry (M, m, L, l, J_L,
+    omega, g, d_wall)."""
 
     def to_params(self, A: float = 0.8) -> Params:
         """Nondimensional parameters (docs/MODEL.md §1); reproduces Table I for the defaults."""
@@ -306,9 +289,6 @@ class Physical:
             L_s=self.L / self.d_wall,
             J_Ls=self.J_L / (self.L**2 * mass),
         )
-
-    def replace(self, **kw: float) -> Physical:
-        return replace(self, **kw)
 
     @property
     def time_unit(self) -> float:
