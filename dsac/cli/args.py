@@ -16,11 +16,13 @@ from typing import Any
 import numpy as np
 
 from ..params import (
+    D_WALL,
     MODEL_PARAMS,
     OPTION_PARAMS,
     PHYSICAL_PARAMS,
     READINGS,
     RELEASES,
+    G,
     Options,
     ParameterError,
     Params,
@@ -123,18 +125,20 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     om = PHYSICAL_PARAMS["omega"]
     grav.add_argument("--omega", dest="omega", type=number("omega"), default=None, metavar="W",
                       help=f"{om.meaning} [{om.unit}]; sets gamma = g/(d_wall omega^2) with --g and "
-                      f"--d-wall (footnote 1: 0.98 m/s2, 0.045 m); range {om.range_text()}")
+                      f"--d-wall (footnote 1: {G:g} m/s2, {D_WALL:g} m); range {om.range_text()}")
     for name in ("g", "d_wall"):
         s = PHYSICAL_PARAMS[name]
         g.add_argument(flag(name), dest=name, type=number(name), default=None, metavar="X",
                        help=f"{s.meaning} [{s.unit}] for --omega, default {s.default:g}")
     r = p.add_argument_group("model reading (docs/MODEL.md §2, §6)")
-    r.add_argument("--release", choices=RELEASES, default="paper",
+    reading = Reading()  # the defaults
+    r.add_argument("--release", choices=RELEASES, default=reading.release,
                    help="release rule: paper (tau = 0 mod 2 pi, eq. 3) or contact (lambda_n = 0, eq. 2)")
-    r.add_argument("--leg", choices=READINGS["leg"], default="below")
-    r.add_argument("--body", choices=READINGS["body"], default="folded")
-    r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=(1, -1), default=1)
-    r.add_argument("--wall-gap", dest="wall_gap", type=number("wall_gap"), default=1.0,
+    r.add_argument("--leg", choices=READINGS["leg"], default=reading.leg)
+    r.add_argument("--body", choices=READINGS["body"], default=reading.body)
+    r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=READINGS["phase_sign"],
+                   default=reading.phase_sign)
+    r.add_argument("--wall-gap", dest="wall_gap", type=number("wall_gap"), default=reading.wall_gap,
                    metavar="D", help="distance between the walls in d_wall (docs/MODEL.md: 1; paper text: 2)")
     o = p.add_argument_group("solver options")
     for spec in OPTION_PARAMS.values():

@@ -29,6 +29,8 @@ from ..params import (
     ParameterError,
     Physical,
     Reading,
+    gamma_from_omega,
+    omega_from_gamma,
 )
 from ..reproduction import workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
@@ -116,11 +118,11 @@ def _check_omega_gamma(label: str, omega: float, physical: dict | None) -> None:
     """omega [rad/s] must give gamma = g/(d_wall omega^2) inside gamma's range."""
     phys = Physical(**_given(physical))
     spec = MODEL_PARAMS["gamma"]
-    gamma = phys.g / (phys.d_wall * float(omega) ** 2)
+    gamma = gamma_from_omega(omega, phys.g, phys.d_wall)  # +inf where d_wall omega^2 underflows
     try:
         spec.check(gamma)
     except ParameterError:
-        w_min = math.sqrt(phys.g / (phys.d_wall * spec.hi))
+        w_min = omega_from_gamma(spec.hi, phys.g, phys.d_wall)
         raise ConfigError(f"config error: {label} gives gamma = g/(d_wall omega^2) = {gamma:.4g}; "
                           f"allowed: gamma in {spec.range_text()}, i.e. omega >= {w_min:.4g} rad/s "
                           f"(g = {phys.g:g}, d_wall = {phys.d_wall:g})") from None

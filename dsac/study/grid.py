@@ -13,7 +13,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Model
-from ..params import MODEL_PARAMS, PHYSICAL_PARAMS, Options, Params, Physical, Reading
+from ..params import (
+    MODEL_PARAMS,
+    PHYSICAL_PARAMS,
+    Options,
+    Params,
+    Physical,
+    Reading,
+    gamma_from_omega,
+)
 from .cells import extra_dims, variables
 from .schema import ConfigError, short
 
@@ -73,7 +81,7 @@ def base_model(sweep: dict) -> Model:
     params = {k: v for k, v in fixed.items() if k in MODEL_PARAMS}
     if "omega" in fixed:
         phys = phys.replace(omega=float(fixed["omega"]))
-        params["gamma"] = phys.g / (phys.d_wall * phys.omega**2)
+        params["gamma"] = gamma_from_omega(phys.omega, phys.g, phys.d_wall)
     reading = Reading(**sweep["reading"], release=sweep["release"])
     options = Options(**{k: (tuple(v) if k == "strict" else v) for k, v in sweep["options"].items()})
     return Model(Params(**params), reading, options, phys)

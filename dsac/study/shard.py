@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..params import Physical
+from ..params import Physical, gamma_from_omega, omega_from_gamma
 from .cells import analyse_cell, extra_dims, variables
 from .grid import base_model, cell_model, grid_coords, param_attrs, shard_indices
 
@@ -112,14 +112,13 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     ds = xr.Dataset()
     for d in dims:
         ds.coords[d] = (d, local[d], param_attrs(d))
+    phys = base.physical or Physical()
     if "omega" in dims:
-        phys = base.physical or Physical()
-        g = phys.g / (phys.d_wall * local["omega"] ** 2)
+        g = gamma_from_omega(local["omega"], phys.g, phys.d_wall)
         ds.coords["gamma"] = ("omega", g, {**param_attrs("gamma"),
                                            "comment": "gamma = g / (d_wall omega^2)"})
     if "gamma" in dims:
-        phys = base.physical or Physical()
-        w = np.sqrt(phys.g / (phys.d_wall * local["gamma"]))
+        w = omega_from_gamma(local["gamma"], phys.g, phys.d_wall)
         ds.coords["omega"] = ("gamma", w, {**param_attrs("omega"),
                                            "comment": "omega = sqrt(g / (d_wall gamma))"})
     for e, d in extra.items():
