@@ -57,32 +57,28 @@ def number(name: str) -> Callable[[str], float]:
     return parse
 
 
-def finite(name: str) -> Callable[[str], float]:
-    """A finite float flag."""
-    base = number(name)
+def _narrowed(base: Callable[[str], float], name: str, ok: Callable[[float], bool],
+              why: str) -> Callable[[str], float]:
+    """``base``'s flag, its value also passing ``ok`` (else ``--name = 'text' why``)."""
 
     def parse(text: str) -> float:
         v = base(text)
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not finite; give a finite number")
+        if not ok(v):
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} {why}")
         return v
 
     parse.__name__ = name
     return parse
+
+
+def finite(name: str) -> Callable[[str], float]:
+    """A finite float flag."""
+    return _narrowed(number(name), name, math.isfinite, "is not finite; give a finite number")
 
 
 def positive(name: str) -> Callable[[str], float]:
     """A finite float flag > 0."""
-    base = finite(name)
-
-    def parse(text: str) -> float:
-        v = base(text)
-        if not v > 0:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} must be > 0")
-        return v
-
-    parse.__name__ = name
-    return parse
+    return _narrowed(finite(name), name, lambda v: v > 0, "must be > 0")
 
 
 def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
