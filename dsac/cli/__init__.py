@@ -19,23 +19,22 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 from ..params import ParameterError
 from . import analysis, figures, leap
-from .args import Parser, UsageError
+from .args import Command, Parser, UsageError, resolve_library_defaults
 
-#: the sub-parser builders (each adds one command to the sub-parsers), in help order
-COMMANDS: tuple[Callable[[Any], None], ...] = (
-    leap.add_leap,
-    analysis.add_fixed_point,
-    analysis.add_orbit,
-    analysis.add_classify,
-    analysis.add_continue,
-    analysis.add_climb,
-    analysis.add_spectrum,
-    figures.add_animate,
+#: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
+COMMANDS: tuple[Command, ...] = (
+    leap.LEAP,
+    analysis.FIXED_POINT,
+    analysis.ORBIT,
+    analysis.CLASSIFY,
+    analysis.CONTINUE,
+    analysis.CLIMB,
+    analysis.SPECTRUM,
+    figures.ANIMATE,
 )
 
 
@@ -46,15 +45,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"dsac {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
-    for add in COMMANDS:
-        add(sub)
+    for command in COMMANDS:
+        command.add_to(sub)
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()
-        a = parser.parse_args(argv)
+        a = resolve_library_defaults(parser.parse_args(argv))
         return int(a.func(a) or 0)
     except (UsageError, ParameterError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__

@@ -1,7 +1,9 @@
 """The analysis commands of ``dsac``: fixed-point, orbit, classify, continue, climb, spectrum.
 
 Listed in :data:`dsac.cli.COMMANDS`; each imports its :mod:`dsac.analysis` module when it runs.
-Every command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes: 0 on
+Every command takes the same parameter, reading and option flags as ``dsac leap``; a flag that
+is passed on to an analysis function defaults to that function's own default
+(:class:`dsac.cli.args.LibraryDefault`). Exit codes: 0 on
 success, 1 when the analysis ran but found nothing (e.g. Newton did not converge: the output
 says why), 2 on a usage error (one line on stderr).
 
@@ -18,7 +20,17 @@ from typing import Any
 import numpy as np
 
 from ..params import MODEL_PARAMS, ParameterError
-from .args import UsageError, add_common_args, emit, finite, integer, model_from_args, positive
+from .args import (
+    Command,
+    UsageError,
+    at_most,
+    emit,
+    finite,
+    integer,
+    library,
+    model_from_args,
+    positive,
+)
 
 
 # --------------------------------------------------------------------------------------------
@@ -119,24 +131,27 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
     return t
 
 
-def add_fixed_point(sub) -> None:
-    p = sub.add_parser("fixed-point", help="fixed point of P^k (Newton), multipliers, stability")
-    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
-                   help="k of P^k (default 1); the minimal period is reported")
+def _fixed_point_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.fixed_points:fixed_point")
+    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
+                   help="k of P^k (default %(default)s); the minimal period is reported")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
                    "default: many starts, the best (stable first) is printed")
-    p.add_argument("--jacobian", choices=("central", "forward"), default="central",
-                   help="finite differences of the Jacobian (the paper: forward)")
-    p.add_argument("--step", type=positive("step"), default=1e-6, help="difference step (1e-6)")
-    p.add_argument("--tol", type=positive("tol"), default=1e-11,
-                   help="Newton tolerance on |z - P^k(z)| (1e-11)")
+    p.add_argument("--jacobian", choices=("central", "forward"), default=d("jacobian"),
+                   help="finite differences of the Jacobian (the paper: forward; default "
+                   "%(default)s)")
+    p.add_argument("--step", type=positive("step"), default=d("step"),
+                   help="difference step (%(default)s)")
+    p.add_argument("--tol", type=positive("tol"), default=d("tol"),
+                   help="Newton tolerance on |z - P^k(z)| (%(default)s)")
     p.add_argument("--max-iter", dest="max_iter", type=integer("max-iter", 1, 10000),
-                   default=40,
-                   help="Newton iterations at most (40)")
+                   default=d("max_iter"), help="Newton iterations at most (%(default)s)")
     p.add_argument("--all", action="store_true", help="print every distinct orbit found")
-    add_common_args(p)
-    p.set_defaults(func=cmd_fixed_point)
+
+
+FIXED_POINT = Command("fixed-point", "fixed point of P^k (Newton), multipliers, stability",
+                      _fixed_point_flags, cmd_fixed_point)
 
 
 # --------------------------------------------------------------------------------------------
@@ -172,17 +187,19 @@ def cmd_orbit(a: argparse.Namespace) -> int:
     return 0
 
 
-def add_orbit(sub) -> None:
-    p = sub.add_parser("orbit", help="forward iteration of the map (bifurcation-diagram data)")
-    p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=2000,
-                   help="maps kept after the transient (2000)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=500,
-                   help="maps dropped first (500)")
+def _orbit_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.orbits:orbit")
+    p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=d("n_maps"),
+                   help="maps kept after the transient (%(default)s)")
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help="maps dropped first (%(default)s)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="start state (default: the period-1 point, nudged if unstable)")
     p.add_argument("--points", action="store_true", help="text mode: print every kept point")
-    add_common_args(p)
-    p.set_defaults(func=cmd_orbit)
+
+
+ORBIT = Command("orbit", "forward iteration of the map (bifurcation-diagram data)", _orbit_flags,
+                cmd_orbit)
 
 
 # --------------------------------------------------------------------------------------------
@@ -209,17 +226,18 @@ def cmd_classify(a: argparse.Namespace) -> int:
     return 1 if c.regime == "failed" else 0
 
 
-def add_classify(sub) -> None:
-    p = sub.add_parser("classify", help="regime of a parameter point (stable_p1, p2, chaos, ...)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=300,
-                   help="forward-iteration transient at most (300)")
-    p.add_argument("--keep", type=integer("keep", 2, 100_000), default=200,
-                   help="attractor points for period and Lyapunov (200)")
-    p.add_argument("--max-period", dest="max_period",
-                   type=integer("max-period", 1, MAX_PERIOD),
-                   default=64, help="longest period detected (64)")
-    add_common_args(p)
-    p.set_defaults(func=cmd_classify)
+def _classify_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.classification:classify")
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help="forward-iteration transient at most (%(default)s)")
+    p.add_argument("--keep", type=integer("keep", 2, 100_000), default=d("n_keep"),
+                   help="attractor points for period and Lyapunov (%(default)s)")
+    p.add_argument("--max-period", dest="max_period", type=integer("max-period", 1, MAX_PERIOD),
+                   default=d("max_period"), help="longest period detected (%(default)s)")
+
+
+CLASSIFY = Command("classify", "regime of a parameter point (stable_p1, p2, chaos, ...)",
+                   _classify_flags, cmd_classify)
 
 
 # --------------------------------------------------------------------------------------------
@@ -273,28 +291,31 @@ def cmd_continue(a: argparse.Namespace) -> int:
     return 0
 
 
-def add_continue(sub) -> None:
-    p = sub.add_parser("continue", help="follow a fixed point along a parameter; print where it "
-                       "loses stability (period doubling, fold, Neimark-Sacker)")
+def _continue_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.bifurcations:continuation")
     p.add_argument("--param", required=True, choices=CONTINUE_PARAMS,
                    help="parameter to vary (omega in rad/s sets gamma)")
     p.add_argument("--from", dest="start", type=finite("from"), required=True,
                    help="first value")
     p.add_argument("--to", dest="stop", type=finite("to"), required=True, help="last value")
-    p.add_argument("--steps", type=integer("steps", 1, 100_000), default=50,
-                   help="steps (50)")
-    p.add_argument("--tol", type=positive("tol"), default=1e-4,
-                   help="bisection tolerance of a boundary in the parameter (1e-4)")
-    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
-                   help="follow a fixed point of P^k (default 1)")
+    p.add_argument("--steps", type=integer("steps", 1, 100_000), default=d("n_steps"),
+                   help="steps (%(default)s)")
+    p.add_argument("--tol", type=positive("tol"), default=d("tol"),
+                   help="bisection tolerance of a boundary in the parameter (%(default)s)")
+    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
+                   help="follow a fixed point of P^k (default %(default)s)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess at --from (default: many starts)")
-    p.add_argument("--jacobian", choices=("central", "forward"), default="central")
+    p.add_argument("--jacobian", choices=("central", "forward"), default=d("jacobian"),
+                   help="finite differences of the Jacobian (default %(default)s)")
     p.add_argument("--points", action="store_true", help="text mode: print every step")
     p.add_argument("--no-progress", dest="no_progress", action="store_true",
                    help="no progress bar")
-    add_common_args(p)
-    p.set_defaults(func=cmd_continue)
+
+
+CONTINUE = Command("continue", "follow a fixed point along a parameter; print where it loses "
+                   "stability (period doubling, fold, Neimark-Sacker)", _continue_flags,
+                   cmd_continue)
 
 
 # --------------------------------------------------------------------------------------------
@@ -309,24 +330,24 @@ def cmd_climb(a: argparse.Namespace) -> int:
     return 0 if r.get("status") == "ok" else 1
 
 
-def add_climb(sub) -> None:
-    p = sub.add_parser("climb", help="mean climb per leap and speed on the attractor")
-    p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=50, help="leaps averaged (50)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200,
-                   help="leaps dropped first (200)")
+def _climb_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.orbits:climb_rate")
+    p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=d("n"),
+                   help="leaps averaged (%(default)s)")
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help="leaps dropped first (%(default)s)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
-    add_common_args(p)
-    p.set_defaults(func=cmd_climb)
+
+
+CLIMB = Command("climb", "mean climb per leap and speed on the attractor", _climb_flags, cmd_climb)
 
 
 def cmd_spectrum(a: argparse.Namespace) -> int:
     from ..analysis.spectra import power_spectrum
 
     model = model_from_args(a)
-    if a.leaps * a.samples > MAX_SPECTRUM_SAMPLES:
-        raise UsageError(f"dsac spectrum: --leaps {a.leaps} x --samples {a.samples} = "
-                         f"{a.leaps * a.samples} samples; allowed: at most "
-                         f"{MAX_SPECTRUM_SAMPLES} (fewer leaps or samples per period)")
+    at_most("spectrum", ("--leaps", "--samples"), (a.leaps, a.samples), MAX_SPECTRUM_SAMPLES,
+            "samples", "fewer leaps or samples per period")
     r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
                        n_transient=a.transient, samples_per_drive_period=a.samples,
                        n_peaks=a.peaks, frame=a.frame)
@@ -341,21 +362,27 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
     return 0 if r["status"] == "ok" else 1
 
 
-def add_spectrum(sub) -> None:
-    p = sub.add_parser("spectrum", help="Welch power spectrum of theta(t) on the attractor")
-    p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=200,
-                   help="leaps (200)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200)
-    p.add_argument("--samples", type=integer("samples", 4, 4096), default=64,
-                   help="samples per drive period (64)")
-    p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=5)
-    p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
-                   help="theta in the flipped frame (the paper's) or the real one")
+def _spectrum_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.spectra:power_spectrum")
+    p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=d("n_leaps"),
+                   help="leaps (%(default)s)")
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help="leaps dropped first (%(default)s)")
+    p.add_argument("--samples", type=integer("samples", 4, 4096),
+                   default=d("samples_per_drive_period"),
+                   help="samples per drive period (%(default)s)")
+    p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=d("n_peaks"),
+                   help="strongest peaks listed (%(default)s)")
+    p.add_argument("--frame", choices=("flipped", "real"), default=d("frame"),
+                   help="theta in the flipped frame (the paper's) or the real one (default "
+                   "%(default)s)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
-    add_common_args(p)
-    p.set_defaults(func=cmd_spectrum)
 
 
-__all__ = ["CONTINUE_PARAMS", "add_fixed_point", "add_orbit", "add_classify", "add_continue",
-           "add_climb", "add_spectrum", "cmd_fixed_point", "cmd_orbit", "cmd_classify",
-           "cmd_continue", "cmd_climb", "cmd_spectrum"]
+SPECTRUM = Command("spectrum", "Welch power spectrum of theta(t) on the attractor",
+                   _spectrum_flags, cmd_spectrum)
+
+
+__all__ = ["CONTINUE_PARAMS", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
+           "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue", "cmd_climb",
+           "cmd_spectrum"]

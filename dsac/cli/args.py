@@ -1,5 +1,6 @@
-"""What the ``dsac`` commands share: the error type, the parser, flag types, the model flags
-(generated from the parameter tables), the Model they give, and the output (text or JSON).
+"""What the ``dsac`` commands share: the error type, the parser, a command's declaration, flag
+types, flag defaults read from the library, the model flags (generated from the parameter
+tables), the Model they give, and the output (text or JSON).
 
 User errors (bad numbers, out-of-range parameters, unknown options) end with exit code 2 and
 one line on stderr naming the field and what is allowed; never a traceback.
@@ -8,9 +9,13 @@ one line on stderr naming the field and what is allowed; never a traceback.
 from __future__ import annotations
 
 import argparse
+import functools
+import inspect
 import json
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import import_module
 from typing import Any
 
 import numpy as np
@@ -41,6 +46,61 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # one line, no usage dump
         raise UsageError(f"{self.prog}: {message}")
+
+
+@dataclass(frozen=True)
+class Command:
+    """One ``dsac`` command: its name, its one-line help, the function that adds its own flags
+    (the model flags and ``--json`` follow them) and the function that runs it (exit code)."""
+
+    name: str
+    help: str
+    flags: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+    def add_to(self, sub) -> argparse.ArgumentParser:
+        """Add the command to the sub-parsers ``sub``."""
+        p = sub.add_parser(self.name, help=self.help)
+        self.flags(p)
+        add_common_args(p)
+        p.set_defaults(func=self.run)
+        return p
+
+
+class LibraryDefault:
+    """A flag's default that is a library function's own: parameter ``parameter`` of
+    ``where`` (``"module:function"``), read from the signature only when it is needed, when
+    ``--help`` shows it (``%(default)s``) or :func:`resolve_library_defaults` fills it in, so
+    that building the parser imports no analysis."""
+
+    def __init__(self, where: str, parameter: str) -> None:
+        self.where = where
+        self.parameter = parameter
+
+    @functools.cached_property
+    def value(self) -> Any:
+        module, _, name = self.where.partition(":")
+        obj: Any = import_module(module)
+        for part in name.split("."):
+            obj = getattr(obj, part)
+        return inspect.signature(obj).parameters[self.parameter].default
+
+    def __str__(self) -> str:
+        v = self.value
+        return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def library(where: str) -> Callable[[str], LibraryDefault]:
+    """``library("dsac.analysis.orbits:orbit")("n_maps")``: that parameter's default."""
+    return functools.partial(LibraryDefault, where)
+
+
+def resolve_library_defaults(a: argparse.Namespace) -> argparse.Namespace:
+    """The parsed flags with every flag left at a :class:`LibraryDefault` set to its value."""
+    for k, v in vars(a).items():
+        if isinstance(v, LibraryDefault):
+            setattr(a, k, v.value)
+    return a
 
 
 def number(name: str) -> Callable[[str], float]:
@@ -210,5 +270,15 @@ def add_common_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-__all__ = ["UsageError", "Parser", "number", "finite", "positive", "integer", "flag",
-           "add_model_args", "add_common_args", "model_from_args", "emit"]
+def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most: int,
+            unit: str, hint: str = "") -> None:
+    """A :class:`UsageError` unless the product of two count flags is at most ``most``."""
+    n = values[0] * values[1]
+    if n > most:
+        raise UsageError(f"dsac {command}: {flags[0]} {values[0]} x {flags[1]} {values[1]} = {n} "
+                         f"{unit}; allowed: at most {most}" + (f" ({hint})" if hint else ""))
+
+
+__all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
+           "resolve_library_defaults", "number", "finite", "positive", "integer", "flag",
+           "add_model_args", "add_common_args", "model_from_args", "emit", "at_most"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .args import UsageError, add_common_args, emit, integer, model_from_args
+from .args import Command, UsageError, at_most, emit, integer, library, model_from_args
 
 #: frames of one GIF at most (each is held in memory until the GIF is written)
 MAX_FRAMES = 5000
@@ -14,10 +14,8 @@ MAX_FRAMES = 5000
 
 def cmd_animate(a: argparse.Namespace) -> int:
     model = model_from_args(a)
-    if a.leaps * a.frames_per_leap > MAX_FRAMES:
-        raise UsageError(f"dsac animate: --leaps {a.leaps} x --frames-per-leap "
-                         f"{a.frames_per_leap} = {a.leaps * a.frames_per_leap} frames; "
-                         f"allowed: at most {MAX_FRAMES}")
+    at_most("animate", ("--leaps", "--frames-per-leap"), (a.leaps, a.frames_per_leap),
+            MAX_FRAMES, "frames")
     if not str(a.out).endswith(".gif"):
         raise UsageError(f"dsac animate: --out = {a.out!r} must end in .gif")
     folder = Path(a.out).parent
@@ -37,21 +35,25 @@ def cmd_animate(a: argparse.Namespace) -> int:
     return 0
 
 
-def add_animate(sub) -> None:
-    p = sub.add_parser("animate", help="GIF of the robot climbing between the walls")
+def _animate_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.plots.animate:animate_model")
     p.add_argument("--out", default="climb.gif", help="output GIF file (default climb.gif)")
-    p.add_argument("--leaps", type=integer("leaps", 1, 1000), default=6,
-                   help="leaps shown (default 6, at most 1000)")
-    p.add_argument("--transient", type=integer("transient", 0, 1_000_000), default=300,
-                   help="leaps dropped first to reach the gait (default 300)")
-    p.add_argument("--fps", type=integer("fps", 1, 60), default=20,
-                   help="frames per second (default 20, 1 to 60)")
-    p.add_argument("--frames-per-leap", dest="frames_per_leap", type=integer("frames-per-leap", 2, 1000),
-                   default=24, help="frames per leap (default 24, 2 to 1000)")
-    p.add_argument("--dpi", type=integer("dpi", 20, 1000), default=80,
-                   help="frame resolution (default 80, 20 to 1000)")
-    add_common_args(p)
-    p.set_defaults(func=cmd_animate)
+    p.add_argument("--leaps", type=integer("leaps", 1, 1000), default=d("n_leaps"),
+                   help="leaps shown (default %(default)s, at most 1000)")
+    p.add_argument("--transient", type=integer("transient", 0, 1_000_000),
+                   default=d("n_transient"),
+                   help="leaps dropped first to reach the gait (default %(default)s)")
+    p.add_argument("--fps", type=integer("fps", 1, 60), default=d("fps"),
+                   help="frames per second (default %(default)s, 1 to 60)")
+    p.add_argument("--frames-per-leap", dest="frames_per_leap",
+                   type=integer("frames-per-leap", 2, 1000), default=d("frames_per_leap"),
+                   help="frames per leap (default %(default)s, 2 to 1000)")
+    p.add_argument("--dpi", type=integer("dpi", 20, 1000), default=d("dpi"),
+                   help="frame resolution (default %(default)s, 20 to 1000)")
 
 
-__all__ = ["MAX_FRAMES", "add_animate", "cmd_animate"]
+ANIMATE = Command("animate", "GIF of the robot climbing between the walls", _animate_flags,
+                  cmd_animate)
+
+
+__all__ = ["MAX_FRAMES", "ANIMATE", "cmd_animate"]

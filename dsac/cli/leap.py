@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .args import add_common_args, emit, finite, model_from_args
+from .args import Command, emit, finite, library, model_from_args
 
 
 def cmd_leap(a: argparse.Namespace) -> int:
@@ -14,14 +14,15 @@ def cmd_leap(a: argparse.Namespace) -> int:
     return 0
 
 
-def add_leap(sub) -> None:
-    p = sub.add_parser("leap", help="one Poincaré map (one leap) from a release state")
+def _leap_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--theta", type=finite("theta"), required=True, help="leg angle at release [rad]")
     p.add_argument("--theta-dot", dest="theta_dot", type=finite("theta-dot"), required=True,
                    help="d theta / d tau at release")
-    p.add_argument("--tau", type=finite("tau"), default=0.0, help="frame phase at release [rad]")
-    add_common_args(p)
-    p.set_defaults(func=cmd_leap)
+    p.add_argument("--tau", type=finite("tau"), default=library("dsac.model:Model.leap")("tau"),
+                   help="frame phase at release [rad] (default %(default)s)")
 
 
-__all__ = ["cmd_leap", "add_leap"]
+LEAP = Command("leap", "one Poincaré map (one leap) from a release state", _leap_flags, cmd_leap)
+
+
+__all__ = ["LEAP", "cmd_leap"]
