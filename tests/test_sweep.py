@@ -190,6 +190,67 @@ def test_schema_defaults_match_the_parameter_table():
             assert props[k]["default"] == v, (a, k)
 
 
+#: which library function each analysis setting is passed to (the sweep's own settings, e.g.
+#: the stored spectrum axis or the continuation's range, have no library default)
+LIBRARY_KEYS = {
+    "classify": ("dsac.analysis:classify", ("n_transient", "n_keep", "max_period")),
+    "orbit": ("dsac.analysis:orbit", ("n_maps", "n_transient")),
+    "climb": ("dsac.analysis:climb_rate", ("n", "n_transient")),
+    "spectrum": ("dsac.analysis:power_spectrum",
+                 ("n_leaps", "n_transient", "samples_per_drive_period", "n_peaks")),
+    "trajectory": ("dsac.analysis:state_on_attractor", ("n_transient",)),
+    "continuation": ("dsac.analysis:continuation", ("n_steps", "tol", "period")),
+}
+
+
+def _library_default(where: str, parameter: str):
+    import importlib
+    import inspect
+
+    module, _, name = where.partition(":")
+    obj = importlib.import_module(module)
+    for part in name.split("."):
+        obj = getattr(obj, part)
+    return inspect.signature(obj).parameters[parameter].default
+
+
+@pytest.mark.parametrize("analysis", sorted(LIBRARY_KEYS))
+def test_schema_analysis_defaults_are_the_library_defaults(analysis):
+    """Every analysis setting passed on to a library function has that function's default, in
+    the schema, in the registry and in the dsac command's flag."""
+    schema = yaml.safe_load(SCHEMA.read_text())
+    props = schema["$defs"][analysis]["properties"]
+    where, keys = LIBRARY_KEYS[analysis]
+    pairs = [(where, k) for k in keys]
+    if analysis == "trajectory":
+        pairs += [("dsac.model:Model.trajectory", "n_leaps"), ("dsac.model:Model.trajectory", "dt")]
+    for fn, key in pairs:
+        lib = _library_default(fn, key)
+        assert props[key]["default"] == lib, (
+            f"workflow/schemas/config.schema.yaml: $defs.{analysis}.{key} default is "
+            f"{props[key]['default']!r}, {fn} says {lib!r}")
+        assert S.ANALYSIS_DEFAULTS[analysis][key] == lib, (analysis, key)
+
+
+def test_cli_flag_defaults_are_the_library_defaults():
+    """The analysis commands' count and tolerance flags default to the library's own."""
+    from dsac.cli import build_parser
+
+    a = build_parser().parse_args(["spectrum"])
+    assert str(a.peaks) == str(_library_default("dsac.analysis:power_spectrum", "n_peaks"))
+    from dsac.cli.args import resolve_library_defaults
+
+    resolve_library_defaults(a)
+    assert (a.leaps, a.transient, a.samples, a.peaks, a.frame) == tuple(
+        _library_default("dsac.analysis:power_spectrum", k) for k in
+        ("n_leaps", "n_transient", "samples_per_drive_period", "n_peaks", "frame"))
+    a = build_parser().parse_args(["continue", "--param", "A", "--from", "0.8", "--to", "1.1"])
+    resolve_library_defaults(a)
+    assert (a.steps, a.tol, a.period, a.jacobian) == tuple(
+        _library_default("dsac.analysis:continuation", k)
+        for k in ("n_steps", "tol", "period", "jacobian"))
+
+
 def test_every_registered_cell_analysis_has_its_schema_entry():
     """Adding a cell analysis is one registry entry (dsac.study.cells) plus its schema entry:
     the sweep's analysis properties are the registry's names, in its order."""

@@ -42,7 +42,16 @@ from .fixed_points import (
 from .forces import friction_demand, release_force
 from .jacobians import jacobian, leap_jacobian, least_stable_direction, orbit_jacobians
 from .maps import TWO_PI, canon, diff, iterate_map, leaps, norm, pad, power_map
-from .orbits import PERIOD_TOL, climb_rate, detect_period, lyapunov, lyapunov_along, orbit
+from .orbits import (
+    PERIOD_TOL,
+    NoGait,
+    climb_rate,
+    detect_period,
+    lyapunov,
+    lyapunov_along,
+    orbit,
+    state_on_attractor,
+)
 from .regimes import (
     CELL_REGIME_MEANING,
     CELL_REGIMES,
@@ -68,7 +77,7 @@ __all__ = [
     # continuation
     "Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "continuation", "follow",
     # orbits
-    "PERIOD_TOL", "orbit", "detect_period", "lyapunov", "lyapunov_along", "climb_rate",
+    "PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "detect_period", "lyapunov", "lyapunov_along", "climb_rate",
     # regimes
     "Regime", "REGIME", "REGIMES", "REGIME_CODE", "REGIME_MEANING", "REGIME_LABEL",
     "REGIME_COLOUR", "CELL_REGIMES", "CELL_REGIME_MEANING",

@@ -49,6 +49,21 @@ def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500) -> dict[st
     }
 
 
+class NoGait(RuntimeError):
+    """The forward orbit ends (a failed leap) before it reaches the attractor."""
+
+
+def state_on_attractor(model, n_transient: int = 300) -> tuple[float, float, float]:
+    """A release state (theta, theta', tau) on the attractor: ``n_transient`` leaps from the
+    default start (:func:`dsac.analysis.attractor_start`, the point forward iteration starts
+    from); tau is 0 with release "paper". Raises :class:`NoGait` when the orbit ends first."""
+    r = orbit(model, n_maps=1, n_transient=int(n_transient))
+    if len(r["theta"]) < 1:
+        raise NoGait(f"no gait: the orbit ends after {r['n_ok']} leaps (status {r['status']})")
+    tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
+    return float(r["theta"][-1]), float(r["theta_dot"][-1]), tau
+
+
 def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
     """Smallest p <= max_period with ``points[i + p] == points[i]`` (to ``tol``, max norm) on the
     last points of the sequence (at least two cycles and 32 points are compared when there are
@@ -138,4 +153,4 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200) -> dict[str,
             "units": source, "status": "ok"}
 
 
-__all__ = ["PERIOD_TOL", "orbit", "detect_period", "lyapunov", "lyapunov_along", "climb_rate"]
+__all__ = ["PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "detect_period", "lyapunov", "lyapunov_along", "climb_rate"]

@@ -2,8 +2,9 @@
 
 :func:`animate_model` takes a :class:`dsac.Model`; building one from a config is the caller's
 business (the workflow script ``workflow/scripts/animate_climb.py``, the command line). The
-motion is :meth:`dsac.Model.trajectory` on the attractor (``n_transient`` leaps from the
-default start dropped), sampled at ``frames_per_leap`` frames per leap, drawn in the real
+motion is :meth:`dsac.Model.trajectory` on the attractor
+(:func:`dsac.analysis.orbits.state_on_attractor`: ``n_transient`` leaps from the default start
+dropped), sampled at ``frames_per_leap`` frames per leap, drawn in the real
 (unflipped) frame: the two walls, the leg (tip -> joint) and the body (joint -> body mass), with
 the camera following the climb. Frames are rendered with matplotlib's Agg canvas and assembled
 with Pillow, so no external encoder is needed.
@@ -16,23 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.orbits import orbit
+from ..analysis.orbits import state_on_attractor
 from ..io import atomic_path
 
 
-def state_on_attractor(model, n_transient: int = 300) -> tuple[float, float, float]:
-    """A release state on the attractor: ``n_transient`` leaps from the default start
-    (:func:`dsac.analysis.attractor_start`, the point forward iteration starts from)."""
-    r = orbit(model, n_maps=1, n_transient=int(n_transient))
-    if len(r["theta"]) < 1:
-        raise RuntimeError(f"no gait to animate: the orbit ends after {r['n_ok']} leaps "
-                           f"(status {r['status']})")
-    tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
-    return float(r["theta"][-1]), float(r["theta_dot"][-1]), tau
-
-
 def frames(model, n_leaps: int = 6, n_transient: int = 300, frames_per_leap: int = 24) -> dict:
-    """The sampled motion for an animation (``Model.trajectory`` keys) and its time step."""
+    """The sampled motion for an animation (``Model.trajectory`` keys) and its time step
+    (:class:`dsac.analysis.orbits.NoGait`, a RuntimeError, where there is no gait)."""
     th, thd, tau = state_on_attractor(model, n_transient)
     probe = model.iterate(th, thd, tau, n=int(n_leaps))
     n_ok = int(probe["n_ok"])
@@ -119,4 +110,4 @@ def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient:
     return info
 
 
-__all__ = ["animate_model", "render_gif", "frames", "state_on_attractor"]
+__all__ = ["animate_model", "render_gif", "frames"]

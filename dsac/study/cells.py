@@ -18,6 +18,7 @@ analysis layer.
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -29,13 +30,16 @@ from ..analysis import BOUNDARY_KINDS as _BOUNDARY_KINDS
 from ..analysis import (
     FIXED_POINT_STATUSES,
     REGIMES,
+    NoGait,
     classify,
     climb_rate,
     continuation,
     detect_period,
     orbit,
     power_spectrum,
+    state_on_attractor,
 )
+from ..model import Model
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
 #: cell status codes
@@ -109,6 +113,14 @@ def cell_analysis(name: str, defaults: dict[str, Any], variables: Callable[[dict
     return register
 
 
+def _defaults_of(function: Callable, *names: str) -> dict[str, Any]:
+    """The defaults of ``function``'s parameters ``names``: the settings a cell analysis passes
+    on to a library function default to that function's own (its signature is the one
+    declaration; the CLI's flags read the same signatures)."""
+    params = inspect.signature(function).parameters
+    return {name: params[name].default for name in names}
+
+
 def _code(names: Sequence[str], name: str, other: str | None = None) -> int:
     if name in names:
         return names.index(name)
@@ -157,7 +169,7 @@ def _classify_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
             "p2_point": Dim(2, "index of the point on the period-2 orbit")}
 
 
-@cell_analysis("classify", {"n_transient": 300, "n_keep": 200, "max_period": 64},
+@cell_analysis("classify", _defaults_of(classify, "n_transient", "n_keep", "max_period"),
                _classify_vars, _classify_dims)
 def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     c = classify(model, n_transient=cfg["n_transient"], n_keep=cfg["n_keep"],
@@ -224,7 +236,7 @@ def _orbit_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
     return {"map": Dim(int(cfg["n_maps"]), "index of the kept map (leap) on the forward orbit")}
 
 
-@cell_analysis("orbit", {"n_maps": 2000, "n_transient": 500}, _orbit_vars, _orbit_dims)
+@cell_analysis("orbit", _defaults_of(orbit, "n_maps", "n_transient"), _orbit_vars, _orbit_dims)
 def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = orbit(model, n_maps=cfg["n_maps"], n_transient=cfg["n_transient"])
     n = len(r["theta"])
@@ -256,7 +268,7 @@ def _climb_vars(cfg: dict, dim: int) -> list[Var]:
     ]
 
 
-@cell_analysis("climb", {"n": 50, "n_transient": 200}, _climb_vars)
+@cell_analysis("climb", _defaults_of(climb_rate, "n", "n_transient"), _climb_vars)
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"])
     out["climb_rate"] = float(r["per_leap"])
@@ -317,11 +329,12 @@ def _peaks_of(r: dict, n_peaks: int) -> tuple[np.ndarray, np.ndarray]:
     return fq, pw
 
 
-@cell_analysis("spectrum", {"n_leaps": 200, "n_transient": 200, "samples_per_drive_period": 64,
-                            "n_freq": 257, "f_max": 8.0, "n_peaks": 8},
+@cell_analysis("spectrum", {**_defaults_of(power_spectrum, "n_leaps", "n_transient",
+                                           "samples_per_drive_period", "n_peaks"),
+                            "n_freq": 257, "f_max": 8.0},
                _spectrum_vars, _spectrum_dims)
 def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    # power_spectrum's own n_peaks default (5) applies: at most 5 of the n_peaks slots are set
+    # n_peaks slots (by default as many as power_spectrum finds: its own n_peaks default)
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
                        samples_per_drive_period=cfg["samples_per_drive_period"])
     f = np.asarray(r["freq"], dtype=float)
@@ -369,16 +382,16 @@ def _trajectory_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
             "release": Dim(int(cfg["n_leaps"]) + 1, "index of the release on the sampled trajectory")}
 
 
-@cell_analysis("trajectory", {"n_leaps": 4, "n_transient": 300, "dt": 0.02},
+@cell_analysis("trajectory", {**_defaults_of(Model.trajectory, "n_leaps", "dt"),
+                              **_defaults_of(state_on_attractor, "n_transient")},
                _trajectory_vars, _trajectory_dims)
 def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     n_samples = _n_samples(cfg, model.options)
-    r = orbit(model, n_maps=1, n_transient=cfg["n_transient"])
-    if len(r["theta"]) < 1:
+    try:
+        th, thd, tau = state_on_attractor(model, cfg["n_transient"])
+    except NoGait:
         out["traj_n"] = 0
         return
-    th, thd = float(r["theta"][-1]), float(r["theta_dot"][-1])
-    tau = float(r["tau"][-1]) if dim == 3 else 0.0
     tr = model.trajectory(th, thd, tau, n_leaps=int(cfg["n_leaps"]), dt=float(cfg["dt"]))
     n = min(len(tr["t"]), n_samples)
     # flips so far (the leap index in its flight, one more in its stance): real -> map frame
@@ -428,11 +441,12 @@ def _continuation_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
     return {"boundary": Dim(int(cfg["max_boundaries"]), "index of the boundary along the continuation")}
 
 
-@cell_analysis("continuation", {"param": "omega", "start": 5.0, "stop": 60.0, "n_steps": 40,
-                                "tol": 1e-4, "period": 1, "max_boundaries": 4},
+@cell_analysis("continuation", {"param": "omega", "start": 5.0, "stop": 60.0,
+                                **_defaults_of(continuation, "n_steps", "tol", "period"),
+                                "max_boundaries": 4},
                _continuation_vars, _continuation_dims)
 def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    c = continuation(model, cfg["param"], cfg["start"], cfg["stop"], int(cfg["n_steps"]),
+    c = continuation(model, cfg["param"], cfg["start"], cfg["stop"], n_steps=int(cfg["n_steps"]),
                      tol=float(cfg["tol"]), period=int(cfg["period"]))
     nb = int(cfg["max_boundaries"])
     val = np.full(nb, np.nan)
@@ -453,7 +467,8 @@ def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
 # ============================================================================================
 #: the analysis names, in the order they run in a cell
 ANALYSES: tuple[str, ...] = tuple(REGISTRY)
-#: defaults of each analysis (mirrored in workflow/schemas/config.schema.yaml; a test checks)
+#: defaults of each analysis: the library's own for the settings it passes on (mirrored in
+#: workflow/schemas/config.schema.yaml; tests check both)
 ANALYSIS_DEFAULTS: dict[str, dict[str, Any]] = {a.name: a.defaults for a in REGISTRY.values()}
 
 

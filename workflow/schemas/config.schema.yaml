@@ -119,16 +119,16 @@ $defs:
       samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega", type: integer, minimum: 4, maximum: 4096, default: 64}
       n_freq: {description: "points of the stored frequency axis 0..f_max (257 with f_max 8 keeps Welch's native 1/32 bins)", type: integer, minimum: 2, maximum: 1000000, default: 257}
       f_max: {description: "largest stored frequency, in units of the drive frequency (the leap frequency is 2)", type: number, exclusiveMinimum: 0, default: 8.0}
-      n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, maximum: 1000, default: 8}
+      n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, maximum: 1000, default: 5}
   trajectory:
     description: "Model.trajectory per cell: the motion on the attractor sampled uniformly in time. true: defaults."
     type: ["object", "boolean", "null"]
     additionalProperties: false
     default: null
     properties:
-      n_leaps: {description: "leaps sampled", type: integer, minimum: 1, maximum: 10000, default: 4}
+      n_leaps: {description: "leaps sampled", type: integer, minimum: 1, maximum: 10000, default: 1}
       n_transient: {description: "leaps dropped first (from the default start) to reach the attractor", type: integer, minimum: 0, maximum: 1000000, default: 300}
-      dt: {description: "sampling step in tau = omega t (at least 1e-4)", type: number, minimum: 1.0e-4, default: 0.02}
+      dt: {description: "sampling step in tau = omega t (at least 1e-4)", type: number, minimum: 1.0e-4, default: 0.01}
   continuation:
     description: >-
       dsac.analysis.continuation per cell: follow the period-k orbit along one parameter (not on
@@ -140,7 +140,7 @@ $defs:
       param: {description: "parameter followed", enum: ["A", "omega", "gamma", "l_s", "m_s", "L_s", "J_Ls"], default: "omega"}
       start: {description: "first value of the parameter", type: number, default: 5.0}
       stop: {description: "last value of the parameter", type: number, default: 60.0}
-      n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, maximum: 100000, default: 40}
+      n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, maximum: 100000, default: 50}
       tol: {description: "bisection tolerance on the parameter", type: number, exclusiveMinimum: 0, default: 0.0001}
       period: {description: "period k of the followed orbit", type: integer, minimum: 1, maximum: 1000, default: 1}
       max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, maximum: 1000, default: 4}
