@@ -75,6 +75,15 @@ def _guess_for(model, g: tuple[float, ...] | None, flag: str = "--guess"):
     return np.asarray(g, dtype=float)
 
 
+def _start_flags(p: argparse.ArgumentParser, d, dropped: str = "leaps") -> None:
+    """``--transient`` (the library's ``n_transient``; ``d``: :func:`dsac.cli.args.library` of
+    the analysis function) and ``--start``: where the analysed orbit starts."""
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help=f"{dropped} dropped first (%(default)s)")
+    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
+                   help="start state (default: the period-1 point, nudged if unstable)")
+
+
 def _progress(a: argparse.Namespace, total: int, desc: str):
     """A tqdm bar on stderr, or None (not a tty, --json, or --no-progress)."""
     if getattr(a, "json", False) or getattr(a, "no_progress", False) or not sys.stderr.isatty():
@@ -191,10 +200,7 @@ def _orbit_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.orbits:orbit")
     p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=d("n_maps"),
                    help="maps kept after the transient (%(default)s)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
-                   default=d("n_transient"), help="maps dropped first (%(default)s)")
-    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
-                   help="start state (default: the period-1 point, nudged if unstable)")
+    _start_flags(p, d, "maps")
     p.add_argument("--points", action="store_true", help="text mode: print every kept point")
 
 
@@ -334,9 +340,7 @@ def _climb_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.orbits:climb_rate")
     p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=d("n"),
                    help="leaps averaged (%(default)s)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
-                   default=d("n_transient"), help="leaps dropped first (%(default)s)")
-    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
+    _start_flags(p, d)
 
 
 CLIMB = Command("climb", "mean climb per leap and speed on the attractor", _climb_flags, cmd_climb)
@@ -366,8 +370,7 @@ def _spectrum_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.spectra:power_spectrum")
     p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=d("n_leaps"),
                    help="leaps (%(default)s)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
-                   default=d("n_transient"), help="leaps dropped first (%(default)s)")
+    _start_flags(p, d)
     p.add_argument("--samples", type=integer("samples", 4, 4096),
                    default=d("samples_per_drive_period"),
                    help="samples per drive period (%(default)s)")
@@ -376,7 +379,6 @@ def _spectrum_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--frame", choices=("flipped", "real"), default=d("frame"),
                    help="theta in the flipped frame (the paper's) or the real one (default "
                    "%(default)s)")
-    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
 
 
 SPECTRUM = Command("spectrum", "Welch power spectrum of theta(t) on the attractor",
