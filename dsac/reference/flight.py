@@ -7,10 +7,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from .geometry import _I_P, EVENT_STEP, _angles, _c, _cross, _e, _Model, _n, _phi
+from .geometry import _I_P, _angles, _c, _cross, _e, _integrate, _Model, _n, _phi
 
 
 def _release_state(p: _Model, theta: float, theta_dot: float, tau: float) -> np.ndarray:
@@ -74,23 +73,9 @@ def _fly(p: _Model, y0: np.ndarray, tau0: float, limit: float, rtol: float, atol
     def wall(tau, y, p):
         return _flight_tip(p, tau, y)[0] + 0.5 * p.D
 
-    wall.terminal = True
-    wall.direction = -1.0
-    sol = solve_ivp(
-        _flight_rhs,
-        (tau0, tau0 + limit),
-        y0,
-        method="DOP853",
-        rtol=rtol,
-        atol=atol,
-        max_step=EVENT_STEP,
-        events=wall,
-        dense_output=True,
-        args=(p,),
-    )
-    if sol.status == 1 and len(sol.t_events[0]) > 0:
-        tau_hit = float(sol.t_events[0][0])
-        return (tau_hit, np.asarray(sol.y_events[0][0], dtype=float)), sol.sol, tau_hit
+    sol, hit = _integrate(_flight_rhs, (tau0, tau0 + limit), y0, p, rtol, atol, wall, -1.0)
+    if hit is not None:
+        return hit, sol.sol, hit[0]
     if sol.status != 0:
         return None, None, tau0
     return None, sol.sol, float(sol.t[-1])

@@ -1,5 +1,5 @@
-"""Constants of one reading and the robot's geometry, for the SciPy reference (docs/MODEL.md
-§1-§2)."""
+"""Constants of one reading, the robot's geometry (docs/MODEL.md §1-§2) and the one ODE
+integration (to an event) of the SciPy reference."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import solve_ivp
 
 TWO_PI = 2.0 * math.pi
 _WALL_EPS = 1e-12  # the tip is "inside" the wall it leaves when deeper than this
@@ -14,6 +15,26 @@ _WALL_EPS = 1e-12  # the tip is "inside" the wall it leaves when deeper than thi
 #: solve_ivp only sees a sign change between two steps, and the flight ODE is so smooth that
 #: DOP853 would otherwise take steps of order 1 and step over a shallow wall hit.
 EVENT_STEP = 0.02
+
+
+def _integrate(rhs, span, y0, p, rtol: float, atol: float, event=None, direction: float = 0.0):
+    """``solve_ivp`` (DOP853, dense output) of ``rhs(tau, y, p)`` over ``span``, to the first
+    ``event(tau, y, p) = 0`` crossed in ``direction`` when an event is given (steps then at most
+    :data:`EVENT_STEP`).
+
+    Returns ``(sol, hit)``: ``hit`` is ``(tau, y)`` at the event, or None (no event, none found
+    or the integration failed: ``sol.status`` says which).
+    """
+    kw = {}
+    if event is not None:
+        event.terminal = True
+        event.direction = direction
+        kw = {"events": event, "max_step": EVENT_STEP}
+    sol = solve_ivp(rhs, span, y0, method="DOP853", rtol=rtol, atol=atol, dense_output=True,
+                    args=(p,), **kw)
+    if event is not None and sol.status == 1 and len(sol.t_events[0]) > 0:
+        return sol, (float(sol.t_events[0][0]), np.asarray(sol.y_events[0][0], dtype=float))
+    return sol, None
 
 
 @dataclass(frozen=True)

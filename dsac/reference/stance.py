@@ -24,10 +24,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from .geometry import _I_P, EVENT_STEP, TWO_PI, _angles, _c, _e, _Model, _n, _phi
+from .geometry import _I_P, TWO_PI, _angles, _c, _e, _integrate, _Model, _n, _phi
 
 
 def _stance_theta_ddot(p: _Model, tau: float, theta: float, theta_dot: float) -> float:
@@ -104,16 +103,7 @@ def _stance(p, theta, theta_dot, tau, release, limit, rtol, atol):
         tau_end = TWO_PI * (math.floor(tau / TWO_PI) + 1.0)
         if tau_end - tau > limit:
             return "fall", tau + limit, theta, theta_dot, lam0
-        sol = solve_ivp(
-            _stance_rhs,
-            (tau, tau_end),
-            [theta, theta_dot],
-            method="DOP853",
-            rtol=rtol,
-            atol=atol,
-            dense_output=True,
-            args=(p,),
-        )
+        sol, _ = _integrate(_stance_rhs, (tau, tau_end), [theta, theta_dot], p, rtol, atol)
         if sol.status != 0:
             return "nonfinite", tau_end, math.nan, math.nan, math.nan
         th, thd = (float(v) for v in sol.y[:, -1])
@@ -122,23 +112,11 @@ def _stance(p, theta, theta_dot, tau, release, limit, rtol, atol):
     def contact(t, y, p):
         return _lambda_n(p, t, y[0], y[1])
 
-    contact.terminal = True
-    contact.direction = 1.0
-    sol = solve_ivp(
-        _stance_rhs,
-        (tau, tau + limit),
-        [theta, theta_dot],
-        method="DOP853",
-        rtol=rtol,
-        atol=atol,
-        dense_output=True,
-        max_step=EVENT_STEP,
-        events=contact,
-        args=(p,),
-    )
-    if sol.status == 1 and len(sol.t_events[0]) > 0:
-        tau_end = float(sol.t_events[0][0])
-        th, thd = (float(v) for v in sol.y_events[0][0])
+    sol, hit = _integrate(_stance_rhs, (tau, tau + limit), [theta, theta_dot], p, rtol, atol,
+                          contact, 1.0)
+    if hit is not None:
+        tau_end = hit[0]
+        th, thd = (float(v) for v in hit[1])
         return "ok", tau_end, th, thd, _max_lambda_n(p, sol.sol, tau, tau_end)
     if sol.status == 0:
         return "fall", tau + limit, math.nan, math.nan, _max_lambda_n(p, sol.sol, tau, tau + limit)
