@@ -4,9 +4,9 @@ numba kernels are tested against.
 It is written to be *independent* of them: it imports only ``math``, ``numpy`` and ``scipy`` and
 shares no code with the rest of the package. Clarity wins over speed throughout (one leap takes
 a few tens of milliseconds). Modules: :mod:`.geometry` (constants of a reading, the robot's
-geometry), :mod:`.flight` (flight ODE, wall event, tip depth, impact, flip), :mod:`.stance`
-(the Lagrangian stance equation, wall force, release), :mod:`.leap` (the leap, the map, its
-fixed point).
+geometry, the ODE integration), :mod:`.flight` (flight ODE, wall event, tip depth, impact,
+flip), :mod:`.stance` (the Lagrangian stance equation, wall force, release), :mod:`.leap` (the
+leap, the map, its fixed point).
 
 One leap, as composed in :func:`reference_leap`:
 
