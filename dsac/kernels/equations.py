@@ -1,6 +1,8 @@
 """The stance equation and the wall force (docs/MODEL.md §3), the table of their time-only
 coefficients that the RK stages read instead of calling sin/cos, the joint's and body's
-wall-crossing test, and the status codes and flag bits of dsac.params as kernel constants."""
+wall-crossing test, and the status codes and flag bits of dsac.params as kernel constants.
+Also the pieces flight and stance share: the imposed joint angle (:func:`joint_angle`), the
+links' constants (:func:`links`) and the inertia about the tip (:func:`inertia`)."""
 
 from __future__ import annotations
 
@@ -51,35 +53,58 @@ _WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
 
 # ----------------------------------------------------------------------------- geometry, stance
 @njit(cache=True, error_model="numpy")
+def joint_angle(tau, q):
+    """The imposed joint angle phi = A sin(tau) and its derivatives: (phi, phi', phi'')."""
+    A = q[Q_A]
+    phi = A * math.sin(tau)
+    return phi, A * math.cos(tau), -phi
+
+
+@njit(cache=True, error_model="numpy")
+def links(q):
+    """The links' constants (M', m', L', l'): the joint's and the body's mass, the leg's and
+    the body's length (docs/MODEL.md §1)."""
+    return q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB]
+
+
+@njit(cache=True, error_model="numpy")
+def inertia(c, q):
+    """I_P, the inertia about the pinned tip, at c = cos(alpha_B - alpha_L) (docs/MODEL.md §3):
+    (M' + m') L'^2 + J' + m' l'^2 + 2 m' L' l' c."""
+    mj, mb, L, l = links(q)
+    return (mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * (mb * L * l) * c
+
+
+@njit(cache=True, error_model="numpy")
+def _joint_terms(tau, q):
+    """The time-only terms of the stance equation: (phi', phi'', sin phi, cos phi, c, dc/dphi)
+    with c = cos(alpha_B - alpha_L) = cos(b0) cos(phi)."""
+    kb = q[Q_KB]  # cos(b0) = +-1: alpha_B - alpha_L = b0 + s phi
+    phi, phid, phidd = joint_angle(tau, q)
+    sp = math.sin(phi)
+    cp = math.cos(phi)
+    return phid, phidd, sp, cp, kb * cp, -kb * sp
+
+
+@njit(cache=True, error_model="numpy")
 def _stance_terms(tau, theta, theta_dot, q):
     """Trigonometry shared by the stance equation and the wall force (6 transcendental calls).
 
     Returns (theta'', sin aL, cos aL, sin aB, cos aB, phi', phi'').
     """
-    A = q[Q_A]
     s = q[Q_S]
     ka = q[Q_KA]  # cos(a0) = +-1: alpha_L = theta + a0
-    kb = q[Q_KB]  # cos(b0) = +-1: alpha_B - alpha_L = b0 + s phi
-    mj = q[Q_MJ]
-    mb = q[Q_MB]
-    L = q[Q_L]
-    l = q[Q_LB]
-    st = math.sin(tau)
-    phi = A * st
-    phid = A * math.cos(tau)
-    phidd = -phi
-    sp = math.sin(phi)
-    cp = math.cos(phi)
+    kb = q[Q_KB]
+    mj, mb, L, l = links(q)
+    phid, phidd, sp, cp, c, c_phi = _joint_terms(tau, q)
     sth = math.sin(theta)
     cth = math.cos(theta)
-    c = kb * cp  # cos(alpha_B - alpha_L)
-    c_phi = -kb * sp  # dc/dphi
     sL = ka * sth
     cL = ka * cth
     sB = ka * kb * (sth * cp + s * cth * sp)
     cB = ka * kb * (cth * cp - s * sth * sp)
     mLl = mb * L * l
-    ip = (mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    ip = inertia(c, q)
     rhs = (-2.0 * mLl * c_phi * phid * theta_dot
            - mLl * s * c_phi * phid * phid
            - mb * (l * l + L * l * c) * s * phidd
@@ -115,23 +140,13 @@ _FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
 @njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):
     """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
-    A = q[Q_A]
     s = q[Q_S]
     ka = q[Q_KA]
     kb = q[Q_KB]
-    mj = q[Q_MJ]
-    mb = q[Q_MB]
-    L = q[Q_L]
-    l = q[Q_LB]
-    phi = A * math.sin(tau)
-    phid = A * math.cos(tau)
-    phidd = -phi
-    sp = math.sin(phi)
-    cp = math.cos(phi)
-    c = kb * cp
-    c_phi = -kb * sp
+    mj, mb, L, l = links(q)
+    phid, phidd, sp, cp, c, c_phi = _joint_terms(tau, q)
     mLl = mb * L * l
-    inv = 1.0 / ((mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c)
+    inv = 1.0 / inertia(c, q)
     a = -2.0 * mLl * c_phi * phid * inv
     b = (-mLl * s * c_phi * phid * phid - mb * (l * l + L * l * c) * s * phidd) * inv
     g1 = q[Q_G] * ka * ((mj + mb) * L + mb * l * kb * cp) * inv
@@ -217,10 +232,8 @@ def _stage_rhs(tau, s, c, theta_dot, q):
 @njit(cache=True, error_model="numpy")
 def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    mb = q[Q_MB]
-    mt = q[Q_MJ] + mb
+    mj, mb, L, l = links(q)
+    mt = mj + mb
     bd = theta_dot + s * phid
     bdd = thdd + s * phidd
     # J'' = L (n(aL) th'' - e(aL) th'^2), n = (-cos, -sin), e = (-sin, cos)

@@ -21,7 +21,6 @@ from ..params import (
     Q_L,
     Q_LB,
     Q_MB,
-    Q_MJ,
     Q_MU,
     Q_S,
 )
@@ -34,6 +33,9 @@ from .equations import (
     OK,
     TWO_PI,
     _crossing_flags,
+    inertia,
+    joint_angle,
+    links,
 )
 
 #: Angles and positions in flight (COM C, tip P, joint J, body B), the tip's x velocity and
@@ -50,13 +52,9 @@ def flight_state(tau0, theta0, theta_dot0, q):
     Returns (H_c, Cx0, Cy0, Vx0, Vy0): angular momentum about the COM and the COM's position
     and velocity at release.
     """
-    A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
-    phi = A * math.sin(tau0)
-    phid = A * math.cos(tau0)
+    _mj, ms, L, l = links(q)
+    phi, phid, _phidd = joint_angle(tau0, q)
     aL = theta0 + q[Q_A0]
     beta = aL + q[Q_B0] + s * phi
     bd = theta_dot0 + s * phid
@@ -86,9 +84,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     """Angles and positions in flight at tau: a :data:`FlightPoints`."""
     A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
+    _mj, ms, L, l = links(q)
     dt = tau - tau0
     th, thd = flight_theta(tau, tau0, theta0, hc, q)
     aL = th + q[Q_A0]
@@ -125,15 +121,10 @@ def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
 @njit(cache=True, error_model="numpy")
 def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
-    A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
+    _mj, ms, L, l = links(q)
     ml2 = q[Q_MU] * l * l
-    phi = A * math.sin(tau0)
-    phid = A * math.cos(tau0)
-    phidd = -phi
+    phi, phid, phidd = joint_angle(tau0, q)
     thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
     aL = theta0 + q[Q_A0]
     beta = aL + q[Q_B0] + s * phi
@@ -241,16 +232,11 @@ def impact(t, tau0, flow, cx, cy, px, py, q):
     vx = vx0
     vy = vy0 - q[Q_G] * (t - tau0)
     hp = hc + (cx - px) * vy - (cy - py) * vx
-    A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    mb = q[Q_MB]
-    phi = A * math.sin(t)
-    phid = A * math.cos(t)
+    _mj, mb, L, l = links(q)
+    phi, phid, _phidd = joint_angle(t, q)
     c = math.cos(q[Q_B0] + s * phi)
-    ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mb * L * l * c
-    return (hp - mb * (l * l + L * l * c) * s * phid) / ip
+    return (hp - mb * (l * l + L * l * c) * s * phid) / inertia(c, q)
 
 
 @njit(cache=True, error_model="numpy")

@@ -14,13 +14,14 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from ..params import Q_A, Q_D, Q_STRICT
+from ..params import Q_D, Q_STRICT
 from .equations import (
     FLAGGED,
     NONFINITE,
     NOT_RUN,
     OK,
     TWO_PI,
+    joint_angle,
     stance_force,
     stance_points,
 )
@@ -264,7 +265,6 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     m = out.shape[0]
     rec = np.empty((REC_ROWS, 4))
     half = 0.5 * q[Q_D]
-    A = q[Q_A]
     th = theta
     thd = theta_dot
     ta = tau % TWO_PI
@@ -282,7 +282,7 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
         while k < m and k * dt < t_real + tf:
             tt = ta + (k * dt - t_real)
             p = flight_points(tt, ta, th, hc, cx0, cy0, vx0, vy0, q)
-            phi = A * math.sin(tt)
+            phi, _phid, _phidd = joint_angle(tt, q)
             out[k, 0] = k * dt
             out[k, 1] = sign * p.theta
             out[k, 2] = sign * p.theta_dot
@@ -309,7 +309,7 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
             j, y, yd = stance_at(tt, rec, r.n_rec, j)
             lam, _lt = stance_force(tt, y, yd, q)
             jx, jy, bx, by = stance_points(tt, y, q)
-            phi = A * math.sin(tt)
+            phi, _phid, _phidd = joint_angle(tt, q)
             out[k, 0] = k * dt
             out[k, 1] = sign * y
             out[k, 2] = sign * yd
