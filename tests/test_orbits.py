@@ -72,8 +72,9 @@ def test_analysis_reaches_the_kernels_only_through_the_model():
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.level:
                 base = "dsac" if node.level == 2 else "dsac.analysis"
-                name = f"{base}.{node.module}" if node.module else base
-                assert name in allowed, (path.name, name)
+                names = ([f"{base}.{node.module}"] if node.module else  # `from . import maps`
+                         [f"{base}.{a.name}" for a in node.names])
+                assert set(names) <= allowed, (path.name, names)
             elif isinstance(node, ast.Import | ast.ImportFrom):
                 mods = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module]
                 assert not any(m.startswith("dsac") for m in mods), (path.name, mods)
