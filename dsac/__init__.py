@@ -33,7 +33,7 @@ except PackageNotFoundError:  # running from a source tree
 #: the public names and the module each comes from; loaded on first use (PEP 562), so that
 #: ``import dsac.params`` does not load numba and ``import dsac.io`` does not load the kernels
 _PUBLIC = {
-    "Model": "model", "LeapResult": "model",
+    "Model": "model", "LeapResult": "model", "MapResult": "model",
     "Params": "params", "Reading": "params", "Options": "params", "Physical": "params",
     "ParameterError": "params", "STATUSES": "params", "FLAGS": "params",
     "open_results": "io", "open_shards": "study",

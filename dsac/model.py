@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -30,6 +30,15 @@ from .params import (
     omega_from_gamma,
     pack,
 )
+
+
+class MapResult(NamedTuple):
+    """What :meth:`Model.map` returns: P(z) as an array of the map's dimension, the leap's
+    climb and its status code (``STATUSES``)."""
+
+    z: np.ndarray
+    climb: float
+    status: int
 
 
 @dataclass(frozen=True)
@@ -143,17 +152,17 @@ class Model:
         return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
                           friction_demand, STATUSES[status], flag_names(flags))
 
-    def map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
-        """P(z) as an array of the map's dimension; returns (P(z), climb, status code).
+    def map(self, z: np.ndarray) -> MapResult:
+        """P(z) as an array of the map's dimension: a :class:`MapResult` (P(z), climb, status
+        code).
 
         For release "paper" z = (theta, theta'), tau = 0; for "contact" z = (theta, theta', tau).
         A failed leap gives NaNs with its status code; it never raises.
         """
         tau = float(z[2]) if len(z) > 2 else 0.0
         th, thd, ta, climb, st = K.map_kernel(float(z[0]), float(z[1]), tau, self._q)  # type: ignore
-        if self.state_dim == 2:
-            return np.array([th, thd]), climb, st
-        return np.array([th, thd, ta]), climb, st
+        pz = np.array([th, thd]) if self.state_dim == 2 else np.array([th, thd, ta])
+        return MapResult(pz, climb, st)
 
     def leap_many(self, theta: Any, theta_dot: Any, tau: Any = 0.0) -> dict[str, np.ndarray]:
         """One leap from each of many states in one numba call (no Python per leap).
@@ -263,4 +272,4 @@ class Model:
         return res
 
 
-__all__ = ["Model", "LeapResult", "Params", "Reading", "Options", "Physical", "STATUSES", "FLAGS"]
+__all__ = ["Model", "LeapResult", "MapResult", "Params", "Reading", "Options", "Physical", "STATUSES", "FLAGS"]

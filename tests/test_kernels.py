@@ -85,6 +85,15 @@ def test_model_check_leap():
     assert r.max_lambda_n < 0.0  # the wall pushes throughout the stance
 
 
+def test_the_sampler_writes_the_columns_of_traj_fields():
+    """One function writes a trajectory row, its parameters named and ordered as TRAJ_FIELDS."""
+    import inspect
+
+    from dsac.kernels.leap import _put_sample
+
+    assert tuple(inspect.signature(_put_sample.py_func).parameters)[2:] == K.TRAJ_FIELDS
+
+
 def test_leap_many_equals_leap_bit_for_bit():
     """Model.leap_many (one numba call for N states) gives what Model.leap gives on each state,
     bit for bit, failed leaps included (status, flags, NaNs), and broadcasts its inputs."""

@@ -17,6 +17,7 @@ from .fixed_points import (
     FixedPoint,
     default_guesses,
     find_p1,
+    first_leap_ok,
     first_p1,
     fixed_point,
     grid_candidates,
@@ -165,12 +166,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period) -> C
     if p1 is not None:
         z = nudge(p1, 1e-2)
     else:
-        z = None
-        for g in g1:
-            g = pad(model, g)
-            if model.map(g)[2] == 0:
-                z = g
-                break
+        z = first_leap_ok(model, g1)
         if z is None:
             return _make("no_fixed_point", orbit_status="no_ok_leap")
     total = n_transient + n_keep

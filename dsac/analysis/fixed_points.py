@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..params import STATUS
 from .jacobians import jacobian as _jacobian
 from .jacobians import least_stable_direction
 from .maps import canon, diff, iterate_map, norm, pad, power_map, status_name
@@ -334,10 +335,17 @@ def attractor_start(model, z0=None, guesses=None, max_iter: int = 25):
     p1 = first_p1(model, g1, max_iter)
     if p1 is not None:
         return nudge(p1), p1
-    for g in g1:
-        if model.map(g)[2] == 0:
-            return g, None
-    return g1[0], None
+    z = first_leap_ok(model, g1)
+    return (z if z is not None else g1[0]), None
+
+
+def first_leap_ok(model, guesses: Iterable) -> np.ndarray | None:
+    """The first of ``guesses`` (padded to the map's dimension) whose leap succeeds, or None."""
+    for g in guesses:
+        g = pad(model, g)
+        if model.map(g).status == STATUS["ok"]:
+            return g
+    return None
 
 
 # --------------------------------------------------------------------------------------------
@@ -398,4 +406,5 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
 
 __all__ = ["FixedPoint", "FIXED_POINT_STATUSES", "SAME_POINT", "TABLE_I_GAIT", "P2_OFFSETS",
            "fixed_point", "failed_fixed_point", "find_fixed_points", "grid_candidates",
-           "first_p1", "default_guesses", "nudge", "attractor_start", "find_p1", "p2_near"]
+           "first_p1", "first_leap_ok", "default_guesses", "nudge", "attractor_start", "find_p1",
+           "p2_near"]

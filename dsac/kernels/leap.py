@@ -38,6 +38,8 @@ LEAP_KERNEL_FIELDS = Leap._fields[:10]
 #: Columns of the per-leap float output of iterate_kernel (leap_many_kernel: the first 8).
 LEAP_FIELDS = (*Leap._fields[:8], "t_release", "phase_release")
 NLF = len(LEAP_FIELDS)
+_FLIGHT_TIME, _T_RELEASE, _PHASE_RELEASE = (LEAP_FIELDS.index(f) for f in
+                                            ("flight_time", "t_release", "phase_release"))
 # columns of a trajectory sample row
 TRAJ_FIELDS = ("t", "theta", "theta_dot", "phi", "tip_x", "tip_y", "joint_x", "joint_y",
                "body_x", "body_y", "lambda_n", "leap", "stance", "theta_frame")
@@ -175,13 +177,13 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
         r = _leap(th, thd, ta, q, rec)
         status[i] = r.status
         flags[i] = r.flags
-        vals[i, 4] = r.flight_time  # a failed leap's row: its flight time only
+        vals[i, _FLIGHT_TIME] = r.flight_time  # a failed leap's row: its flight time only
         if r.status != OK:
             break
         t_real += r.flight_time + r.stance_time
         _store(vals, i, r)
-        vals[i, 8] = t_real
-        vals[i, 9] = (tau0 + t_real) % TWO_PI
+        vals[i, _T_RELEASE] = t_real
+        vals[i, _PHASE_RELEASE] = (tau0 + t_real) % TWO_PI
         th = r.theta
         thd = r.theta_dot
         ta = r.tau
@@ -256,6 +258,26 @@ def record_forces(taus, rec, n_rec, q):
 
 
 @njit(cache=True, error_model="numpy")
+def _put_sample(out, k, t, theta, theta_dot, phi, tip_x, tip_y, joint_x, joint_y, body_x, body_y,
+                lambda_n, leap, stance, theta_frame):
+    """Row k of a trajectory sample: the columns of :data:`TRAJ_FIELDS`, in that order."""
+    out[k, 0] = t
+    out[k, 1] = theta
+    out[k, 2] = theta_dot
+    out[k, 3] = phi
+    out[k, 4] = tip_x
+    out[k, 5] = tip_y
+    out[k, 6] = joint_x
+    out[k, 7] = joint_y
+    out[k, 8] = body_x
+    out[k, 9] = body_y
+    out[k, 10] = lambda_n
+    out[k, 11] = leap
+    out[k, 12] = stance
+    out[k, 13] = theta_frame
+
+
+@njit(cache=True, error_model="numpy")
 def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
     """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
 
@@ -283,20 +305,9 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
             tt = ta + (k * dt - t_real)
             p = flight_points(tt, ta, th, hc, cx0, cy0, vx0, vy0, q)
             phi, _phid, _phidd = joint_angle(tt, q)
-            out[k, 0] = k * dt
-            out[k, 1] = sign * p.theta
-            out[k, 2] = sign * p.theta_dot
-            out[k, 3] = sign * phi
-            out[k, 4] = sign * p.tip_x
-            out[k, 5] = y_base + p.tip_y
-            out[k, 6] = sign * p.joint_x
-            out[k, 7] = y_base + p.joint_y
-            out[k, 8] = sign * p.body_x
-            out[k, 9] = y_base + p.body_y
-            out[k, 10] = math.nan
-            out[k, 11] = i
-            out[k, 12] = 0.0
-            out[k, 13] = p.theta
+            _put_sample(out, k, k * dt, sign * p.theta, sign * p.theta_dot, sign * phi,
+                        sign * p.tip_x, y_base + p.tip_y, sign * p.joint_x, y_base + p.joint_y,
+                        sign * p.body_x, y_base + p.body_y, math.nan, i, 0.0, p.theta)
             k += 1
         y_base += r.climb
         sign = -sign
@@ -310,20 +321,9 @@ def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
             lam, _lt = stance_force(tt, y, yd, q)
             jx, jy, bx, by = stance_points(tt, y, q)
             phi, _phid, _phidd = joint_angle(tt, q)
-            out[k, 0] = k * dt
-            out[k, 1] = sign * y
-            out[k, 2] = sign * yd
-            out[k, 3] = sign * phi
-            out[k, 4] = sign * half
-            out[k, 5] = y_base
-            out[k, 6] = sign * (half + jx)
-            out[k, 7] = y_base + jy
-            out[k, 8] = sign * (half + bx)
-            out[k, 9] = y_base + by
-            out[k, 10] = lam
-            out[k, 11] = i
-            out[k, 12] = 1.0
-            out[k, 13] = y
+            _put_sample(out, k, k * dt, sign * y, sign * yd, sign * phi, sign * half, y_base,
+                        sign * (half + jx), y_base + jy, sign * (half + bx), y_base + by, lam, i,
+                        1.0, y)
             k += 1
         t_real = t_land_real + ts
         th = r.theta
