@@ -10,7 +10,6 @@ Numbers, not assertions: nothing here is a test.
 from __future__ import annotations
 
 import argparse
-import inspect
 import math
 import resource
 import subprocess
@@ -20,6 +19,7 @@ import time
 import numpy as np
 
 from dsac import Model, Options
+from dsac.analysis import fixed_point
 from dsac.reference import reference_fixed_point, reference_leap
 
 TABLE_I = dict(A=0.8, gamma=0.03486, l_s=0.8, m_s=0.7, L_s=5 / 3, J_Ls=0.00355)
@@ -27,13 +27,7 @@ Z_STAR = (-0.387448, 0.371349)
 
 
 def _ref_kw(rtol: float, atol: float) -> dict:
-    kw = dict(TABLE_I, rtol=rtol, atol=atol)
-    params = inspect.signature(reference_leap).parameters
-    if "blocked_depth" in params:
-        kw["blocked_depth"] = 1e6  # never blocked, as the numba side
-    elif "blocked_check" in params:
-        kw["blocked_check"] = "none"
-    return kw
+    return dict(TABLE_I, rtol=rtol, atol=atol, blocked_depth=1e6)  # never blocked, as numba
 
 
 def states(n: int, seed: int = 1) -> np.ndarray:
@@ -135,26 +129,21 @@ def main() -> None:
     print(f"max |state difference| numba vs scipy at equal tolerances: {diff:.2e}")
     print(f"max |state error| numba vs scipy at rtol 1e-13: {err_nb:.2e}")
 
-    try:
-        from dsac.analysis import fixed_point
-    except ImportError:
-        fixed_point = None
     guess = (-0.33, 0.42)  # ~0.05 from z*: a few Newton iterations
-    if fixed_point is not None:
-        fixed_point(model, guess)
-        t0 = time.perf_counter()
-        fp = fixed_point(model, guess)
-        t_fp = time.perf_counter() - t0
-        kw = _ref_kw(a.rtol, a.atol)
-        kw.pop("rtol")
-        kw.pop("atol")
-        t0 = time.perf_counter()
-        zr, _jac, _eig = reference_fixed_point(guess, rtol=a.rtol, atol=a.atol, **kw)
-        t_fr = time.perf_counter() - t0
-        print(f"# fixed point at Table I from {guess}")
-        print(f"numba Newton: {t_fp * 1e3:.2f} ms, {fp.iterations} iterations, z*={fp.z}")
-        print(f"scipy root(hybr): {t_fr * 1e3:.0f} ms, z*={zr}; ratio {t_fr / t_fp:.0f}x; "
-              f"|dz*|={np.abs(np.asarray(zr) - fp.z[:2]).max():.2e}")
+    fixed_point(model, guess)
+    t0 = time.perf_counter()
+    fp = fixed_point(model, guess)
+    t_fp = time.perf_counter() - t0
+    kw = _ref_kw(a.rtol, a.atol)
+    kw.pop("rtol")
+    kw.pop("atol")
+    t0 = time.perf_counter()
+    zr, _jac, _eig = reference_fixed_point(guess, rtol=a.rtol, atol=a.atol, **kw)
+    t_fr = time.perf_counter() - t0
+    print(f"# fixed point at Table I from {guess}")
+    print(f"numba Newton: {t_fp * 1e3:.2f} ms, {fp.iterations} iterations, z*={fp.z}")
+    print(f"scipy root(hybr): {t_fr * 1e3:.0f} ms, z*={zr}; ratio {t_fr / t_fp:.0f}x; "
+          f"|dz*|={np.abs(np.asarray(zr) - fp.z[:2]).max():.2e}")
     print(f"# start-up: `dsac leap` in a fresh process, warm cache: {startup():.2f} s")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"# peak memory (RSS): {peak:.0f} MiB")

@@ -290,11 +290,6 @@ class Physical(_table_fields("_PhysicalFields", PHYSICAL_PARAMS)):
             J_Ls=self.J_L / (self.L**2 * mass),
         )
 
-    @property
-    def time_unit(self) -> float:
-        """Seconds per unit of tau (1/omega)."""
-        return 1.0 / self.omega
-
 
 def gamma_from_omega(omega: float | np.ndarray, g: float = G, d_wall: float = D_WALL):
     """gamma = g/(d_wall omega^2) (docs/MODEL.md §1): footnote 1's g and d_wall unless given.

@@ -133,7 +133,7 @@ def free_robot_equations():
     """The 6-D Euler-Lagrange equations of the free robot (joint (x, y), leg angle theta),
     derived with sympy from T = 1/2 M'|J'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2, V = g'(M' J_y +
     m' B_y), phi = A sin t imposed; returns (mass matrix, rest) as numeric functions."""
-    sp = pytest.importorskip("sympy")
+    import sympy as sp
     t = sp.symbols("t")
     A, Mj, mb, L, l, Jl, g, a0, b0, s = sp.symbols("A M m L l J g a0 b0 s")
     x, y, th = (sp.Function(n)(t) for n in ("x", "y", "theta"))

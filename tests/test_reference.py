@@ -107,7 +107,7 @@ def test_model_fixed_point():
 @pytest.mark.parametrize(("leg", "body", "s"), READINGS)
 def test_stance_equation_symbolic(leg, body, s):
     """docs/MODEL.md §3's theta equation equals the Euler-Lagrange equation derived by sympy."""
-    sp = pytest.importorskip("sympy")
+    import sympy as sp
     A, gamma, l_s, m_s, L_s, J_Ls = 0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355
     p = rgeometry._make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, s, 1.0)
 

@@ -22,9 +22,8 @@
 7. Invariants (hypothesis): a random admissible leap is ok with finite outputs and docs/MODEL.md
    §9's flight and impact momentum laws, or a non-ok status; never an exception or NaN with ok.
 
-Bugs in modules this file may not change are xfail(strict=True) tests (the reproduction
-section's values, Model.omega at a denormal gamma). What was tried and injected is counted in
-the terminal summary ("reliability: faults injected and bad inputs tried").
+What was tried and injected is counted in the terminal summary ("reliability: faults injected
+and bad inputs tried").
 """
 
 from __future__ import annotations

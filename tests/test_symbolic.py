@@ -20,12 +20,11 @@ import math
 
 import numpy as np
 import pytest
+import sympy as sp
 
 from dsac import Params, Reading
 from dsac import kernels as K
 from dsac.params import pack
-
-sp = pytest.importorskip("sympy")
 
 GEOMETRIES = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1)))
 

@@ -39,12 +39,6 @@ TABLE_I = Params()
 OMEGA_TABLE_I = 25.0
 
 LS_MODES = ("L_s_fixed", "l_fixed")
-LS_MODE_MEANING = {
-    "L_s_fixed": "l_s = l/L varied at fixed L_s = L/d_wall (Table I read literally: the body "
-                 "length changes)",
-    "l_fixed": "body length l = l_s0 L_s0 d_wall fixed, leg lengthened: L_s = l_s0 L_s0 / l_s; "
-               "m_s, J_Ls (leg inertia scaling as M L^2), gamma unchanged",
-}
 
 
 @dataclass(frozen=True)
@@ -62,10 +56,6 @@ class Setup:
     omega_scale: float | str = 1.0
     blocked_depth: float = 0.1
     note: str = ""
-
-    @property
-    def is_scaled(self) -> bool:
-        return not (self.A_scale == 1.0 and self.omega_scale == 1.0)
 
     def resolved(self) -> Setup:
         """A copy with ``"fit"`` scales replaced by numbers (see :func:`fit_scale`)."""
@@ -219,6 +209,6 @@ def fit_scale(setup: Setup) -> Setup:
     return Setup(setup.name, setup.reading, a, w, setup.blocked_depth, note)
 
 
-__all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "LS_MODE_MEANING", "Setup", "ls_params",
+__all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "Setup", "ls_params",
            "reading_setups", "SCALES", "scale_setups", "default_setups", "setups_from_config",
            "first_loss", "fit_scale"]
