@@ -88,10 +88,8 @@ def _progress(a: argparse.Namespace, total: int, desc: str):
     """A tqdm bar on stderr, or None (not a tty, --json, or --no-progress)."""
     if getattr(a, "json", False) or getattr(a, "no_progress", False) or not sys.stderr.isatty():
         return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        return None
+    from tqdm import tqdm  # a dependency, imported only when a bar is shown
+
     return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
 
 
