@@ -232,6 +232,13 @@ def test_schema_analysis_defaults_are_the_library_defaults(analysis):
         assert S.ANALYSIS_DEFAULTS[analysis][key] == lib, (analysis, key)
 
 
+def test_schema_animation_defaults_are_animate_models():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    props = schema["properties"]["animation"]["properties"]
+    for key in ("n_leaps", "n_transient", "fps", "frames_per_leap", "dpi"):
+        assert props[key]["default"] == _library_default("dsac.plots.animate:animate_model", key)
+
+
 def test_cli_flag_defaults_are_the_library_defaults():
     """The analysis commands' count and tolerance flags default to the library's own."""
     from dsac.cli import build_parser

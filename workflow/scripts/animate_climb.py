@@ -32,14 +32,14 @@ def animation_model(model_cfg: dict, anim_cfg: dict):
                        "physical": _given(model_cfg.get("physical"))})
 
 
+#: the animation settings passed on to animate_model (absent: its own defaults)
+SETTINGS = ("n_leaps", "n_transient", "fps", "frames_per_leap", "dpi")
+
+
 def animate_config(model_cfg: dict, anim_cfg: dict, path) -> dict:
     """The workflow's animation of ``config["model"]`` and ``config["animation"]``, to ``path``."""
-    return animate_model(animation_model(model_cfg, anim_cfg), path,
-                         n_leaps=int(anim_cfg.get("n_leaps", 6)),
-                         n_transient=int(anim_cfg.get("n_transient", 300)),
-                         fps=int(anim_cfg.get("fps", 20)),
-                         frames_per_leap=int(anim_cfg.get("frames_per_leap", 24)),
-                         dpi=int(anim_cfg.get("dpi", 80)))
+    kw = {k: int(anim_cfg[k]) for k in SETTINGS if anim_cfg.get(k) is not None}
+    return animate_model(animation_model(model_cfg, anim_cfg), path, **kw)
 
 
 if "snakemake" in globals():  # run by Snakemake (a test imports the functions above)
