@@ -15,7 +15,8 @@ dsac.analysis; never the plots):
 * :mod:`.maps`     -- :func:`stability_maps`: friction demand and contact vs paper release
   across Fig. 3's (A, omega) plane
 * :mod:`.workflow` -- the ``reproduction`` config section (:data:`WORKFLOW_DEFAULTS`,
-  :func:`workflow_config`), the targets, the basin and maps of the config
+  :func:`workflow_config`), its setups (:func:`setups_from_config`), the targets, the basin and
+  maps of the config
 
 Tables are plain lists of dicts, maps ``xarray.Dataset``; the figures of the study are in
 :mod:`dsac.plots.reproduction`.
@@ -36,7 +37,6 @@ from .setups import (
     ls_params,
     reading_setups,
     scale_setups,
-    setups_from_config,
 )
 from .tables import best_setups, dumps, markdown, read_csv, scores, write_csv
 from .workflow import (
@@ -44,6 +44,7 @@ from .workflow import (
     WORKFLOW_FIGURES,
     basin_from_config,
     maps_from_config,
+    setups_from_config,
     workflow_config,
     workflow_targets,
 )
@@ -53,7 +54,7 @@ __all__ = [
     "CLAIMS", "CLAIM_ROWS", "VERDICTS", "claim_of",
     # setups
     "Setup", "LS_MODES", "SCALES", "TABLE_I", "OMEGA_TABLE_I", "ls_params", "reading_setups",
-    "scale_setups", "default_setups", "setups_from_config", "fit_scale",
+    "scale_setups", "default_setups", "fit_scale",
     # checks
     "check_setup", "cascade_along_A",
     # tables
@@ -61,6 +62,7 @@ __all__ = [
     # maps
     "CONTACT_VERDICTS", "stability_maps",
     # workflow
-    "WORKFLOW_DEFAULTS", "WORKFLOW_FIGURES", "workflow_config", "workflow_targets",
+    "WORKFLOW_DEFAULTS", "WORKFLOW_FIGURES", "workflow_config", "setups_from_config",
+    "workflow_targets",
     "basin_from_config", "maps_from_config",
 ]

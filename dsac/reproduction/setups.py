@@ -32,7 +32,7 @@ from typing import Any
 
 from ..analysis import Continuation, find_p1, follow
 from ..model import Model
-from ..params import Options, Params, Reading, gamma_from_omega
+from ..params import OPTION_PARAMS, Options, Params, Reading, gamma_from_omega
 
 #: Table I (the paper) and the drive of Table I's gamma (rad/s)
 TABLE_I = Params()
@@ -54,7 +54,7 @@ class Setup:
     reading: Reading = field(default_factory=Reading)
     A_scale: float | str = 1.0
     omega_scale: float | str = 1.0
-    blocked_depth: float = 0.1
+    blocked_depth: float = OPTION_PARAMS["blocked_depth"].default
     note: str = ""
 
     def resolved(self) -> Setup:
@@ -156,19 +156,6 @@ def default_setups(lifted: bool = False) -> list[Setup]:
     return reading_setups(lifted) + scale_setups()
 
 
-def setups_from_config(cfg: dict | None) -> list[Setup]:
-    """Setups from the ``reproduction`` config section (``readings: all|default``,
-    ``scales: true|false``, ``lifted``, ``blocked_depth``); defaults: all readings and scales."""
-    cfg = cfg or {}
-    out = reading_setups(bool(cfg.get("lifted", False))) if cfg.get("readings", "all") == "all" else [
-        Setup(Reading().label(), Reading())]
-    if cfg.get("scales", True):
-        out += scale_setups()
-    bd = float(cfg.get("blocked_depth", 0.1))
-    return [Setup(s.name, s.reading, s.A_scale, s.omega_scale,
-                  s.blocked_depth if math.isinf(s.blocked_depth) else bd, s.note) for s in out]
-
-
 # --------------------------------------------------------------------------------------------
 # "fit" scales
 # --------------------------------------------------------------------------------------------
@@ -210,5 +197,5 @@ def fit_scale(setup: Setup) -> Setup:
 
 
 __all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "Setup", "ls_params",
-           "reading_setups", "SCALES", "scale_setups", "default_setups", "setups_from_config",
+           "reading_setups", "SCALES", "scale_setups", "default_setups",
            "first_loss", "fit_scale"]

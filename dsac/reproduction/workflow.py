@@ -1,6 +1,6 @@
 """The workflow glue (workflow/rules/readings.smk, workflow/scripts/reproduction.py): the
-``reproduction`` config section with its defaults, the study's targets, and the basin and maps
-of that section."""
+``reproduction`` config section with its defaults, its setups, the study's targets, and the basin
+and maps of that section."""
 
 from __future__ import annotations
 
@@ -11,9 +11,11 @@ from typing import Any
 import numpy as np
 
 from ..analysis import TABLE_I_GAIT, basin, find_p1
-from ..params import Reading
+from ..params import OPTION_PARAMS, Reading
 from .maps import stability_maps
-from .setups import Setup
+from .setups import Setup, reading_setups, scale_setups
+
+_BLOCKED_DEPTH = OPTION_PARAMS["blocked_depth"].default
 
 #: defaults of ``config["reproduction"]``, the one place they are declared (the schema's
 #: ``reproduction`` section describes the keys); a given key overrides (nested dicts merged)
@@ -22,7 +24,7 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "readings": "all",  # "all": the 16 readings + contact; "default": the default one
     "scales": True,  # also the scales of the paper's (A, omega) onto the model's
     "lifted": False,  # also the default reading and contact with blocked_depth = inf
-    "blocked_depth": 0.1,  # docs/MODEL.md §7 (the bd=inf setups keep inf)
+    "blocked_depth": _BLOCKED_DEPTH,  # docs/MODEL.md §7 (the bd=inf setups keep inf)
     "basin": {
         "theta": [-1.0, 0.2],
         "theta_dot": [-0.2, 1.1],
@@ -31,7 +33,7 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
         "n_max": 200,  # leaps at most per initial state
         "chunk": 10,  # leaps per Model.iterate call between convergence checks
         "radius": 0.05,  # converged: this close to the gait in its eigenbasis
-        "blocked_depths": [0.1, math.inf],  # one panel each
+        "blocked_depths": [_BLOCKED_DEPTH, math.inf],  # one panel each
     },
     "maps": {  # Fig. 3's ranges (config sweeps.stability_map), coarser
         "A": {"start": 0.05, "stop": 1.25, "num": 25},
@@ -88,6 +90,20 @@ def workflow_config(section: dict | None = None) -> dict[str, Any]:
     return cfg
 
 
+def setups_from_config(section: dict | None = None) -> list[Setup]:
+    """The setups of a ``reproduction`` config section (:func:`workflow_config`: ``readings``
+    all|default, ``scales``, ``lifted``, ``blocked_depth`` for every setup that does not lift
+    it)."""
+    cfg = workflow_config(section)
+    out = (reading_setups(cfg["lifted"]) if cfg["readings"] == "all"
+           else [Setup(Reading().label(), Reading())])
+    if cfg["scales"]:
+        out += scale_setups()
+    bd = float(cfg["blocked_depth"])
+    return [Setup(s.name, s.reading, s.A_scale, s.omega_scale,
+                  s.blocked_depth if math.isinf(s.blocked_depth) else bd, s.note) for s in out]
+
+
 def workflow_targets() -> list[str]:
     """Every output of the study: what ``rule readings`` (and ``rule all``) request."""
     out = ["results/reproduction/readings.csv", "results/reproduction/readings.md"]
@@ -131,5 +147,6 @@ def maps_from_config(cfg: dict | None = None, progress=None):
                           np.linspace(w["start"], w["stop"], int(w["num"])), progress=progress)
 
 
-__all__ = ["WORKFLOW_DEFAULTS", "WORKFLOW_FIGURES", "workflow_config", "workflow_targets",
+__all__ = ["WORKFLOW_DEFAULTS", "WORKFLOW_FIGURES", "workflow_config", "setups_from_config",
+           "workflow_targets",
            "basin_from_config", "maps_from_config"]
