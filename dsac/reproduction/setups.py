@@ -32,11 +32,11 @@ from typing import Any
 
 from ..analysis import Continuation, find_p1, follow
 from ..model import Model
-from ..params import OPTION_PARAMS, Options, Params, Reading, gamma_from_omega
+from ..params import OPTION_PARAMS, PHYSICAL_PARAMS, Options, Params, Reading, gamma_from_omega
 
 #: Table I (the paper) and the drive of Table I's gamma (rad/s)
 TABLE_I = Params()
-OMEGA_TABLE_I = 25.0
+OMEGA_TABLE_I = PHYSICAL_PARAMS["omega"].default
 
 LS_MODES = ("L_s_fixed", "l_fixed")
 
