@@ -61,7 +61,7 @@ sweeps:
     analysis:
       classify: {}
       orbit: {n_maps: 2000, n_transient: 1000}
-      spectrum: {n_leaps: 256, n_transient: 500, samples_per_drive_period: 64, f_max: 8.0, n_freq: 257, n_peaks: 8}
+      spectrum: {n_leaps: 256, n_transient: 500, samples_per_drive_period: 64, f_max: 8.0, n_freq: 257}
       trajectory: {n_leaps: 12, n_transient: 1000, dt: 0.01}
 
   # Fig. 9 (and 9b): link ratios; the paper's five plus 1.0 and 1.2 past this model's doubling
@@ -71,7 +71,7 @@ sweeps:
     analysis:
       classify: {}
       orbit: {n_maps: 2000, n_transient: 1000}
-      spectrum: {n_leaps: 256, n_transient: 500, samples_per_drive_period: 64, f_max: 8.0, n_freq: 257, n_peaks: 8}
+      spectrum: {n_leaps: 256, n_transient: 500, samples_per_drive_period: 64, f_max: 8.0, n_freq: 257}
       trajectory: {n_leaps: 12, n_transient: 1000, dt: 0.01}
 
 figures:

@@ -32,14 +32,14 @@ sweeps:
     analysis:
       classify: {n_transient: 100, n_keep: 50}
       orbit: {n_maps: 50, n_transient: 100}
-      spectrum: {n_leaps: 32, n_transient: 50, f_max: 8.0, n_freq: 257, n_peaks: 8}
+      spectrum: {n_leaps: 32, n_transient: 50, f_max: 8.0, n_freq: 257}
       trajectory: {n_leaps: 3, n_transient: 100, dt: 0.05}
     shards: 2
   ls_cases:
     grid: {l_s: {values: [1.0, 0.9, 0.8, 0.73, 0.715, 0.69]}}
     analysis:
       orbit: {n_maps: 50, n_transient: 100}
-      spectrum: {n_leaps: 32, n_transient: 50, f_max: 8.0, n_freq: 257, n_peaks: 8}
+      spectrum: {n_leaps: 32, n_transient: 50, f_max: 8.0, n_freq: 257}
       trajectory: {n_leaps: 3, n_transient: 100, dt: 0.05}
 
 figures:

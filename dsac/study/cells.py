@@ -334,9 +334,9 @@ def _peaks_of(r: dict, n_peaks: int) -> tuple[np.ndarray, np.ndarray]:
                             "n_freq": 257, "f_max": 8.0},
                _spectrum_vars, _spectrum_dims)
 def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
-    # n_peaks slots (by default as many as power_spectrum finds: its own n_peaks default)
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
-                       samples_per_drive_period=cfg["samples_per_drive_period"])
+                       samples_per_drive_period=cfg["samples_per_drive_period"],
+                       n_peaks=cfg["n_peaks"])
     f = np.asarray(r["freq"], dtype=float)
     p = np.asarray(r["psd"], dtype=float)
     if f.size >= 2 and np.all(np.isfinite(p)):

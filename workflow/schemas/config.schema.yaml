@@ -119,7 +119,7 @@ $defs:
       samples_per_drive_period: {description: "uniform samples per drive period 2 pi / omega", type: integer, minimum: 4, maximum: 4096, default: 64}
       n_freq: {description: "points of the stored frequency axis 0..f_max (257 with f_max 8 keeps Welch's native 1/32 bins)", type: integer, minimum: 2, maximum: 1000000, default: 257}
       f_max: {description: "largest stored frequency, in units of the drive frequency (the leap frequency is 2)", type: number, exclusiveMinimum: 0, default: 8.0}
-      n_peaks: {description: "largest spectral peaks stored", type: integer, minimum: 1, maximum: 1000, default: 5}
+      n_peaks: {description: "strongest spectral peaks found and stored", type: integer, minimum: 1, maximum: 1000, default: 5}
   trajectory:
     description: "Model.trajectory per cell: the motion on the attractor sampled uniformly in time. true: defaults."
     type: ["object", "boolean", "null"]
