@@ -82,11 +82,13 @@ class FixedPoint:
         return float(np.max(self.moduli)) if self.moduli.size else math.nan
 
     def as_dict(self) -> dict[str, Any]:
-        z = self.z
+        """The point as plain data; a failed search has no point: theta, theta_dot and tau
+        are None (JSON null) and the orbit is empty (``leap_status`` says why a leap failed)."""
+        z, ok = self.z, self.ok
         return {
-            "theta": float(z[0]),
-            "theta_dot": float(z[1]),
-            "tau": float(z[2]) if z.size > 2 else 0.0,
+            "theta": float(z[0]) if ok else None,
+            "theta_dot": float(z[1]) if ok else None,
+            "tau": (float(z[2]) if z.size > 2 else 0.0) if ok else None,
             "period": int(self.period),
             "multipliers": [[float(v.real), float(v.imag)] for v in self.multipliers],
             "moduli": [float(v) for v in self.moduli],
@@ -95,7 +97,8 @@ class FixedPoint:
             "status": self.status,
             "iterations": int(self.iterations),
             "residual": float(self.residual),
-            "orbit": [[float(x) for x in p] for p in self.orbit],
+            "leap_status": self.leap_status,
+            "orbit": [[float(x) for x in p] for p in self.orbit] if self.ok else [],
         }
 
 
@@ -335,17 +338,21 @@ def attractor_start(model, z0=None, guesses=None, max_iter: int = 25):
     p1 = first_p1(model, g1, max_iter)
     if p1 is not None:
         return nudge(p1), p1
-    z = first_leap_ok(model, g1)
+    z, _ends = first_leap_ok(model, g1)
     return (z if z is not None else g1[0]), None
 
 
-def first_leap_ok(model, guesses: Iterable) -> np.ndarray | None:
-    """The first of ``guesses`` (padded to the map's dimension) whose leap succeeds, or None."""
+def first_leap_ok(model, guesses: Iterable) -> tuple[np.ndarray | None, set[str]]:
+    """The first of ``guesses`` (padded to the map's dimension) whose leap succeeds (None if
+    none does), and the statuses of the leaps that failed before it."""
+    ends = set()
     for g in guesses:
         g = pad(model, g)
-        if model.map(g).status == STATUS["ok"]:
-            return g
-    return None
+        st = model.map(g).status
+        if st == STATUS["ok"]:
+            return g, ends
+        ends.add(status_name(st))
+    return None, ends
 
 
 # --------------------------------------------------------------------------------------------

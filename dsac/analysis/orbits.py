@@ -50,7 +50,12 @@ def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500) -> dict[st
 
 
 class NoGait(RuntimeError):
-    """The forward orbit ends (a failed leap) before it reaches the attractor."""
+    """The forward orbit ends (a failed leap, its status ``status``) before it reaches the
+    attractor."""
+
+    def __init__(self, message: str, status: str) -> None:
+        super().__init__(message)
+        self.status = status
 
 
 def state_on_attractor(model, n_transient: int = 300) -> tuple[float, float, float]:
@@ -59,7 +64,8 @@ def state_on_attractor(model, n_transient: int = 300) -> tuple[float, float, flo
     from); tau is 0 with release "paper". Raises :class:`NoGait` when the orbit ends first."""
     r = orbit(model, n_maps=1, n_transient=int(n_transient))
     if len(r["theta"]) < 1:
-        raise NoGait(f"no gait: the orbit ends after {r['n_ok']} leaps (status {r['status']})")
+        raise NoGait(f"no gait: the orbit ends after {r['n_ok']} leaps (status {r['status']})",
+                     r["status"])
     tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
     return float(r["theta"][-1]), float(r["theta_dot"][-1]), tau
 

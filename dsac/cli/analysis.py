@@ -3,9 +3,10 @@
 Listed in :data:`dsac.cli.COMMANDS`; each imports its :mod:`dsac.analysis` module when it runs.
 Every command takes the same parameter, reading and option flags as ``dsac leap``; a flag that
 is passed on to an analysis function defaults to that function's own default
-(:class:`dsac.cli.args.LibraryDefault`). Exit codes: 0 on
-success, 1 when the analysis ran but found nothing (e.g. Newton did not converge: the output
-says why), 2 on a usage error (one line on stderr).
+(:class:`dsac.cli.args.LibraryDefault`). Exit codes (:data:`dsac.cli.EXIT_CODES`): 0 on
+success, 1 when the computation failed physically or numerically (no fixed point, an orbit that
+ends, too few samples, regime "failed": the output says why), 2 on a usage error (one line on
+stderr).
 
 Negative numbers in a list value need the ``=`` form: ``--guess=-0.70,0.43``.
 """
@@ -26,6 +27,7 @@ from .args import (
     at_most,
     emit,
     finite,
+    flag,
     integer,
     library,
     model_from_args,
@@ -60,6 +62,10 @@ MAX_LEAPS = 1_000_000
 MAX_PERIOD = 1000
 #: spectrum: leaps x samples per drive period at most (the sampled trajectory stays < ~1 GB)
 MAX_SPECTRUM_SAMPLES = 2**21
+#: spectrum: samples per drive period at least (dsac.analysis.spectra's
+#: MIN_SAMPLES_PER_DRIVE_PERIOD, not imported at start-up): the Nyquist frequency, half of it,
+#: lies above the leap frequency 2, and 2 leaps (half a drive period each) give 8 samples
+MIN_SPECTRUM_SAMPLES_PER_PERIOD = 8
 
 
 #: parameters ``dsac continue --param`` may follow
@@ -120,8 +126,8 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
     if not fps:
         from ..analysis.fixed_points import failed_fixed_point as _failed
 
-        g = model.state_dim
-        fps = [_failed(np.zeros(g), a.period, "no_convergence")]
+        # no start converged: there is no point to print (theta, theta_dot: null / "-")
+        fps = [_failed(np.full(model.state_dim, math.nan), a.period, "no_convergence")]
     d = fps[0].as_dict()
     emit(d if a.json else _text(d), a.json)
     return 0 if fps[0].ok else 1
@@ -134,7 +140,7 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
     t["moduli"] = ", ".join(f"{m:.9g}" for m in d["moduli"]) or "-"
     orbit = d.get("orbit") or []
     t["orbit"] = "; ".join(",".join(f"{x:.9g}" for x in p) for p in orbit[:8]) + (
-        " ..." if len(orbit) > 8 else "")
+        " ..." if len(orbit) > 8 else "") or "-"
     return t
 
 
@@ -191,7 +197,7 @@ def cmd_orbit(a: argparse.Namespace) -> int:
             print("# theta\ttheta_dot\ttau\tclimb")
             for row in zip(r["theta"], r["theta_dot"], r["tau"], r["climb"], strict=True):
                 print("\t".join(f"{x:.12g}" for x in row))
-    return 0
+    return 0 if r["status"] == "ok" else 1  # the orbit ended: a leap failed
 
 
 def _orbit_flags(p: argparse.ArgumentParser) -> None:
@@ -248,16 +254,28 @@ CLASSIFY = Command("classify", "regime of a parameter point (stable_p1, p2, chao
 # continue
 # --------------------------------------------------------------------------------------------
 def cmd_continue(a: argparse.Namespace) -> int:
-    from ..analysis.bifurcations import continuation
+    from ..analysis.bifurcations import TOL_FLOOR, continuation, tol_floor
 
+    # omega [rad/s] sets gamma = g/(d_wall omega^2): the two are one parameter
+    for name in {"omega": ("omega", "gamma"), "gamma": ("gamma", "omega")}.get(a.param, (a.param,)):
+        if getattr(a, name, None) is not None:
+            twin = "" if name == a.param else " (gamma = g/(d_wall omega^2))"
+            raise UsageError(f"dsac continue: --param {a.param} and {flag(name)} "
+                             f"{getattr(a, name):g} contradict each other{twin}: the "
+                             f"continuation varies {a.param} from --from to --to; drop "
+                             f"{flag(name)}")
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
-    for flag, value in (("--from", a.start), ("--to", a.stop)):
+    for opt, value in (("--from", a.start), ("--to", a.stop)):
         try:
             model.replace(**{a.param: value})
         except ParameterError as e:
-            raise UsageError(f"dsac continue: {flag} = {value:g} for --param {a.param}: "
+            raise UsageError(f"dsac continue: {opt} = {value:g} for --param {a.param}: "
                              f"{e}") from None
+    floor = tol_floor(a.start, a.stop)
+    if not a.tol >= floor:  # below it the bisection would wait for a bracket floats cannot hold
+        raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: >= {floor:.3g} "
+                         f"({TOL_FLOOR:g} x max(1, |--from|, |--to|))")
     bar = _progress(a, a.steps, f"continue {a.param}")
     last = [0]
 
@@ -272,16 +290,17 @@ def cmd_continue(a: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    pts = [{"value": float(v), "theta": float(p.z[0]), "theta_dot": float(p.z[1]),
-            "period": int(p.period), "max_modulus": float(p.max_modulus),
+    pts = [{"value": float(v), "theta": float(p.z[0]) if p.ok else None,
+            "theta_dot": float(p.z[1]) if p.ok else None, "period": int(p.period), "max_modulus": float(p.max_modulus),
             "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
             "status": p.status} for v, p in zip(c.values, c.points, strict=True)]
     out = {"param": a.param, "from": a.start, "to": a.stop, "steps": a.steps,
            "period": a.period, "boundaries": c.boundaries}
+    code = 0 if c.points[0].ok else 1  # no fixed point at --from: nothing was followed
     if a.json:
         out["points"] = pts
         emit(out, True)
-        return 0
+        return code
     print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
           f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
     for b in c.boundaries:
@@ -290,9 +309,11 @@ def cmd_continue(a: argparse.Namespace) -> int:
     if a.points:
         print("# value\ttheta\ttheta_dot\tmax_modulus\tstable\tstatus")
         for p in pts:
-            print(f"{p['value']:.10g}\t{p['theta']:.10g}\t{p['theta_dot']:.10g}\t"
-                  f"{p['max_modulus']:.6g}\t{int(p['stable'])}\t{p['status']}")
-    return 0
+            th, thd = (("-", "-") if p["theta"] is None else
+                       (f"{p['theta']:.10g}", f"{p['theta_dot']:.10g}"))
+            mod = "-" if math.isnan(p["max_modulus"]) else f"{p['max_modulus']:.6g}"
+            print(f"{p['value']:.10g}\t{th}\t{thd}\t{mod}\t{int(p['stable'])}\t{p['status']}")
+    return code
 
 
 def _continue_flags(p: argparse.ArgumentParser) -> None:
@@ -305,7 +326,8 @@ def _continue_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--steps", type=integer("steps", 1, 100_000), default=d("n_steps"),
                    help="steps (%(default)s)")
     p.add_argument("--tol", type=positive("tol"), default=d("tol"),
-                   help="bisection tolerance of a boundary in the parameter (%(default)s)")
+                   help="bisection tolerance of a boundary in the parameter (%(default)s; at "
+                   "least 1e-12 x max(1, |--from|, |--to|))")
     p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
                    help="follow a fixed point of P^k (default %(default)s)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
@@ -369,9 +391,10 @@ def _spectrum_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=d("n_leaps"),
                    help="leaps (%(default)s)")
     _start_flags(p, d)
-    p.add_argument("--samples", type=integer("samples", 4, 4096),
+    p.add_argument("--samples", type=integer("samples", MIN_SPECTRUM_SAMPLES_PER_PERIOD, 4096),
                    default=d("samples_per_drive_period"),
-                   help="samples per drive period (%(default)s)")
+                   help="samples per drive period (%(default)s; at least "
+                   f"{MIN_SPECTRUM_SAMPLES_PER_PERIOD}: fewer give no spectrum)")
     p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=d("n_peaks"),
                    help="strongest peaks listed (%(default)s)")
     p.add_argument("--frame", choices=("flipped", "real"), default=d("frame"),

@@ -42,6 +42,7 @@ FALL = STATUS["fall"]
 NONFINITE = STATUS["nonfinite"]
 FLAGGED = STATUS["flagged"]
 NOT_RUN = STATUS["not_run"]
+STEP_LIMIT = STATUS["step_limit"]
 F_TENSION_LANDING = FLAG["tension_landing"]
 F_TENSION_STANCE = FLAG["tension_stance"]
 F_BODY_CROSSES = FLAG["body_crosses_wall"]
@@ -227,6 +228,27 @@ def _stage_rhs(tau, s, c, theta_dot, q):
         a, b, g1, g2 = _table_coefficients(tau, q)
     # theta' last: it is the newest value of an RK stage, so one multiply-add follows it
     return _fma(a, theta_dot, _fma(g2, c, _fma(g1, s, b)))
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_coef(tau, q):
+    """(a, G1, G2) at tau: d(theta'')/d(theta', sin theta, cos theta) of :func:`_stage_rhs` (the
+    variational stages of the exact Jacobian, dsac/kernels/jacobian.py)."""
+    if q[Q_NTAB] == 0.0:
+        a, _b, g1, g2 = time_coefficients(tau, q)
+    else:
+        a, _b, g1, g2 = _table_coefficients(tau, q)
+    return a, g1, g2
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_rhs_var(tau, s, c, theta_dot, q):
+    """:func:`_stage_rhs` (the same operations, the same bits) and its (a, G1, G2)."""
+    if q[Q_NTAB] == 0.0:
+        a, b, g1, g2 = time_coefficients(tau, q)
+    else:
+        a, b, g1, g2 = _table_coefficients(tau, q)
+    return _fma(a, theta_dot, _fma(g2, c, _fma(g1, s, b))), a, g1, g2
 
 
 @njit(cache=True, error_model="numpy")

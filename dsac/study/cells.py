@@ -37,20 +37,27 @@ from ..analysis import (
     detect_period,
     orbit,
     power_spectrum,
+    resample_psd,
     state_on_attractor,
 )
 from ..model import Model
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
-#: cell status codes
-CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error")
+#: cell status codes (stored: only append): "analysis_error" an analysis raised or failed
+#: numerically; the numerical ends an analysis reports, :data:`LIMITS` (the log says where)
+CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error", "step_limit", "too_few_samples")
+LIMITS = {"step_limit": "a stance used up its step budget (step_limit)",
+          "too_few_samples": "too few samples for a spectrum (too_few_samples)"}
 #: Newton outcomes (the analysis layer's FIXED_POINT_STATUSES) plus "not_found" (no point reached)
 FIXED_POINT_CODES: tuple[str, ...] = tuple(FIXED_POINT_STATUSES) + ("not_found",)
 #: kinds of a stability boundary along a continuation (the analysis layer's BOUNDARY_KINDS)
 BOUNDARY_KINDS: tuple[str, ...] = tuple(_BOUNDARY_KINDS)
 BOUNDARY_DIRECTIONS: tuple[str, ...] = ("loses_stability", "gains_stability", "ends")
-#: leap statuses plus "no_ok_leap" (classification: no guess had a valid leap)
-ORBIT_STATUSES: tuple[str, ...] = tuple(STATUSES) + ("no_ok_leap",)
+#: leap statuses plus "no_ok_leap" (classification: no guess had a valid leap); statuses
+#: appended to dsac.params.STATUSES since (step_limit) follow it: stored codes keep meaning
+_STORED = STATUSES[: STATUSES.index("not_run") + 1]
+ORBIT_STATUSES: tuple[str, ...] = (tuple(_STORED) + ("no_ok_leap",)
+                                   + tuple(STATUSES[len(_STORED):]))
 
 
 @dataclass(frozen=True)
@@ -121,6 +128,12 @@ def _defaults_of(function: Callable, *names: str) -> dict[str, Any]:
     return {name: params[name].default for name in names}
 
 
+def _limit(out: dict[str, Any], analysis: str, status: str) -> None:
+    """Record a numerical end of ``analysis``: the cell is not ok, ``cells_failed`` counts it."""
+    if status in LIMITS:
+        out["_limits"].append((status, f"{analysis}: {LIMITS[status]}"))
+
+
 def _code(names: Sequence[str], name: str, other: str | None = None) -> int:
     if name in names:
         return names.index(name)
@@ -174,7 +187,9 @@ def _classify_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
 def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     c = classify(model, n_transient=cfg["n_transient"], n_keep=cfg["n_keep"],
                  max_period=cfg["max_period"])
-    if c.regime == "failed" and c.message:
+    if c.regime == "failed" and c.orbit_status == "step_limit":
+        _limit(out, "classify", c.orbit_status)
+    elif c.regime == "failed" and c.message:
         out["_errors"].append(f"classify: {c.message}")
     out["regime"] = REGIMES.index(c.regime)
     out["period"] = int(c.period)
@@ -246,6 +261,7 @@ def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
         a[:n] = r[key]
         out[var] = a
     out["orbit_status"] = _code(ORBIT_STATUSES, r["status"], "no_ok_leap")
+    _limit(out, "orbit", r["status"])
     out["orbit_n_ok"] = int(r["n_ok"])
     if n:
         pts = np.column_stack([r["theta"], r["theta_dot"]] + ([r["tau"]] if dim == 3 else []))
@@ -271,6 +287,7 @@ def _climb_vars(cfg: dict, dim: int) -> list[Var]:
 @cell_analysis("climb", _defaults_of(climb_rate, "n", "n_transient"), _climb_vars)
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"])
+    _limit(out, "climb", r["status"])
     out["climb_rate"] = float(r["per_leap"])
     out["climb_speed"] = float(r["per_second"])
     out["leap_time"] = float(r["leap_time"])
@@ -300,23 +317,6 @@ def _spectrum_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
             "peak": Dim(int(cfg["n_peaks"]), "rank of the spectral peak (largest first)")}
 
 
-def _resample_psd(f: np.ndarray, p: np.ndarray, grid: np.ndarray) -> np.ndarray:
-    """PSD on ``grid``: the maximum of the native bins that fall into each grid bin (so a
-    narrow line keeps its height), linear interpolation where the native axis is coarser."""
-    out = np.interp(grid, f, p, left=np.nan, right=np.nan)
-    if grid.size < 2:
-        return out
-    h = grid[1] - grid[0]
-    idx = np.floor((f - grid[0]) / h + 0.5).astype(np.int64)
-    ok = (idx >= 0) & (idx < grid.size)
-    if np.any(ok):
-        best = np.full(grid.size, -np.inf)
-        np.maximum.at(best, idx[ok], p[ok])
-        hit = np.isfinite(best)
-        out[hit] = best[hit]
-    return out
-
-
 def _peaks_of(r: dict, n_peaks: int) -> tuple[np.ndarray, np.ndarray]:
     """The first ``n_peaks`` of ``power_spectrum``'s peak frequencies, strongest first, with
     the PSD interpolated at each (NaN where there are fewer peaks)."""
@@ -337,10 +337,11 @@ def _cell_spectrum(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = power_spectrum(model, n_leaps=cfg["n_leaps"], n_transient=cfg["n_transient"],
                        samples_per_drive_period=cfg["samples_per_drive_period"],
                        n_peaks=cfg["n_peaks"])
+    _limit(out, "spectrum", r["status"])  # also too_few_samples: an empty spectrum is no result
     f = np.asarray(r["freq"], dtype=float)
     p = np.asarray(r["psd"], dtype=float)
     if f.size >= 2 and np.all(np.isfinite(p)):
-        out["psd"] = _resample_psd(f, p, spectrum_freqs(cfg))
+        out["psd"] = resample_psd(f, p, spectrum_freqs(cfg))
     out["peak_freq"], out["peak_power"] = _peaks_of(r, cfg["n_peaks"])
 
 
@@ -389,10 +390,14 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     n_samples = _n_samples(cfg, model.options)
     try:
         th, thd, tau = state_on_attractor(model, cfg["n_transient"])
-    except NoGait:
+    except NoGait as e:
+        _limit(out, "trajectory", e.status)
         out["traj_n"] = 0
         return
     tr = model.trajectory(th, thd, tau, n_leaps=int(cfg["n_leaps"]), dt=float(cfg["dt"]))
+    if len(tr["climb"]) < int(cfg["n_leaps"]):  # the sampled motion ended early: why?
+        it = model.iterate(th, thd, tau, int(cfg["n_leaps"]))
+        _limit(out, "trajectory", STATUSES[int(it["status"][int(it["n_ok"])])])
     n = min(len(tr["t"]), n_samples)
     # flips so far (the leap index in its flight, one more in its stance): real -> map frame
     sign = (-1.0) ** (tr["leap"][:n] + tr["stance"][:n])
@@ -460,6 +465,8 @@ def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     out["boundary_kind"] = kind
     out["boundary_direction"] = dirn
     out["boundary_count"] = len(c.boundaries)
+    ends = {b.get("leap_status", "ok") for b in c.boundaries} | {p.leap_status for p in c.points}
+    _limit(out, "continuation", "step_limit" if "step_limit" in ends else "ok")
 
 
 # ============================================================================================
@@ -495,8 +502,10 @@ def variables(sweep: dict, dim: int) -> list[Var]:
 
 def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
     """Run the requested analyses on one model; returns {variable: value} (missing = fill)
-    plus ``_errors`` (messages of analyses that raised: the cell's status says so)."""
-    out: dict[str, Any] = {"_errors": []}
+    plus ``_errors`` (messages of analyses that raised or failed numerically) and ``_limits``
+    ((status, message) of the numerical ends of :data:`LIMITS` they reported): the cell's
+    status says so, ``analysis_error`` first."""
+    out: dict[str, Any] = {"_errors": [], "_limits": []}
     for name, entry in REGISTRY.items():
         if name not in analysis:
             continue
@@ -504,5 +513,6 @@ def analyse_cell(model, analysis: dict, dim: int) -> dict[str, Any]:
             entry.compute(model, analysis[name], dim, out)
         except Exception as e:  # noqa: BLE001 - a sweep cell never raises; status tells
             out["_errors"].append(f"{name}: {type(e).__name__}: {e}")
-    out["status"] = 0 if not out["_errors"] else 1
+    status = "analysis_error" if out["_errors"] else out["_limits"][0][0] if out["_limits"] else "ok"
+    out["status"] = CELL_STATUSES.index(status)
     return out
