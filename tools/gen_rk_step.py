@@ -36,6 +36,22 @@ def _coeffs():
     return t["A"], t["B"], t["C"], t["E5"], t["E3"]
 
 
+def fused(terms: list[tuple[float, str]]) -> str:
+    """sum of coef * name, oldest first, as explicit fused multiply-adds (the newest term,
+    last in the list, is the last one added: one FMA after it is known)."""
+    c, n = terms[0]
+    expr = f"{c!r} * {n}"
+    for c, n in terms[1:]:
+        expr = f"_fma({c!r}, {n}, {expr})"
+    return expr
+
+
+def stage_sum(A, s: int, name: str) -> str:
+    """Stage ``s``'s combination of the earlier stages' ``name0``, ``name1``, ... (the nonzero
+    coefficients of row s of A), as :func:`fused` writes it."""
+    return fused([(float(A[s, j]), f"{name}{j}") for j in range(s) if A[s, j] != 0.0])
+
+
 def generate() -> str:
     A, B, C, E5, E3 = _coeffs()
     L = [
@@ -56,24 +72,10 @@ def generate() -> str:
         "    a0 = c0 * y1",
         "    b0 = -s0 * y1",
     ]
-    def fused(terms: list[tuple[float, str]]) -> str:
-        """sum of coef * name, oldest first, as explicit fused multiply-adds (the newest term,
-        last in the list, is the last one added: one FMA after it is known)."""
-        c, n = terms[0]
-        expr = f"{c!r} * {n}"
-        for c, n in terms[1:]:
-            expr = f"_fma({c!r}, {n}, {expr})"
-        return expr
-
     for s in range(1, 12):
-        js = [j for j in range(s) if A[s, j] != 0.0]
-
-        def comb(name: str, js=js, s=s) -> str:
-            return fused([(float(A[s, j]), f"{name}{j}") for j in js])
-
-        L.append(f"    v{s} = _fma(h, {comb('k')}, y1)")
-        L.append(f"    u{s} = _fma(h, {comb('a')}, s0)")
-        L.append(f"    w{s} = _fma(h, {comb('b')}, c0)")
+        L.append(f"    v{s} = _fma(h, {stage_sum(A, s, 'k')}, y1)")
+        L.append(f"    u{s} = _fma(h, {stage_sum(A, s, 'a')}, s0)")
+        L.append(f"    w{s} = _fma(h, {stage_sum(A, s, 'b')}, c0)")
         L.append(f"    k{s} = _stage_rhs(t + {float(C[s])!r} * h, u{s}, w{s}, v{s}, q)")
         if s < 11:
             L.append(f"    a{s} = w{s} * v{s}")
@@ -151,26 +153,14 @@ def generate_var() -> str:
         "    Qb0 = -s0",
     ]
 
-    def fused(terms: list[tuple[float, str]]) -> str:
-        c, n = terms[0]
-        expr = f"{c!r} * {n}"
-        for c, n in terms[1:]:
-            expr = f"_fma({c!r}, {n}, {expr})"
-        return expr
-
     for s in range(1, 12):
-        js = [j for j in range(s) if A[s, j] != 0.0]
-
-        def comb(name: str, js=js, s=s) -> str:
-            return fused([(float(A[s, j]), f"{name}{j}") for j in js])
-
-        L.append(f"    Pv{s} = h * {comb('Pk')}")
-        L.append(f"    Pu{s} = _fma(h, {comb('Pa')}, c0)")
-        L.append(f"    Pw{s} = _fma(h, {comb('Pb')}, -s0)")
+        L.append(f"    Pv{s} = h * {stage_sum(A, s, 'Pk')}")
+        L.append(f"    Pu{s} = _fma(h, {stage_sum(A, s, 'Pa')}, c0)")
+        L.append(f"    Pw{s} = _fma(h, {stage_sum(A, s, 'Pb')}, -s0)")
         L.append(f"    Pk{s} = _fma(ga{s}, Pv{s}, _fma(gc{s}, Pw{s}, gb{s} * Pu{s}))")
-        L.append(f"    Qv{s} = _fma(h, {comb('Qk')}, 1.0)")
-        L.append(f"    Qu{s} = h * {comb('Qa')}")
-        L.append(f"    Qw{s} = h * {comb('Qb')}")
+        L.append(f"    Qv{s} = _fma(h, {stage_sum(A, s, 'Qk')}, 1.0)")
+        L.append(f"    Qu{s} = h * {stage_sum(A, s, 'Qa')}")
+        L.append(f"    Qw{s} = h * {stage_sum(A, s, 'Qb')}")
         L.append(f"    Qk{s} = _fma(ga{s}, Qv{s}, _fma(gc{s}, Qw{s}, gb{s} * Qu{s}))")
         if s < 11:
             for X in "PQ":

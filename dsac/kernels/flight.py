@@ -46,23 +46,32 @@ FlightPoints = namedtuple("FlightPoints", ("theta", "theta_dot", "com_x", "com_y
 
 
 @njit(cache=True, error_model="numpy")
+def flight_angles(tau, theta, theta_dot, q):
+    """The robot's angles at tau with leg angle theta and theta' (docs/MODEL.md §2): (phi, phi',
+    sin aL, cos aL, sin beta, cos beta, beta') with aL = theta + a0, beta = aL + b0 + s phi the
+    body's direction and beta' = theta' + s phi'."""
+    s = q[Q_S]
+    phi, phid, _phidd = joint_angle(tau, q)
+    aL = theta + q[Q_A0]
+    beta = aL + q[Q_B0] + s * phi
+    return (phi, phid, math.sin(aL), math.cos(aL), math.sin(beta), math.cos(beta),
+            theta_dot + s * phid)
+
+
+@njit(cache=True, error_model="numpy")
 def flight_state(tau0, theta0, theta_dot0, q):
     """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
 
     Returns (H_c, Cx0, Cy0, Vx0, Vy0): angular momentum about the COM and the COM's position
     and velocity at release.
     """
-    s = q[Q_S]
     _mj, ms, L, l = links(q)
-    phi, phid, _phidd = joint_angle(tau0, q)
-    aL = theta0 + q[Q_A0]
-    beta = aL + q[Q_B0] + s * phi
-    bd = theta_dot0 + s * phid
+    _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
     # J = P + L e(aL), C = J + ms l e(beta); velocities with the tip at rest
-    cx = 0.5 * q[Q_D] - L * math.sin(aL) - ms * l * math.sin(beta)
-    cy = L * math.cos(aL) + ms * l * math.cos(beta)
-    vx = -L * math.cos(aL) * theta_dot0 - ms * l * math.cos(beta) * bd
-    vy = -L * math.sin(aL) * theta_dot0 - ms * l * math.sin(beta) * bd
+    cx = 0.5 * q[Q_D] - L * sl - ms * l * sb
+    cy = L * cl + ms * l * cb
+    vx = -L * cl * theta_dot0 - ms * l * cb * bd
+    vy = -L * sl * theta_dot0 - ms * l * sb * bd
     hc = q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
     return hc, cx, cy, vx, vy
 
@@ -82,18 +91,12 @@ def flight_theta(tau, tau0, theta0, hc, q):
 @njit(cache=True, error_model="numpy")
 def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     """Angles and positions in flight at tau: a :data:`FlightPoints`."""
-    A = q[Q_A]
-    s = q[Q_S]
     _mj, ms, L, l = links(q)
     dt = tau - tau0
     th, thd = flight_theta(tau, tau0, theta0, hc, q)
-    aL = th + q[Q_A0]
-    beta = aL + q[Q_B0] + s * A * math.sin(tau)
-    bd = thd + s * A * math.cos(tau)
+    _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau, th, thd, q)
     cx = cx0 + vx0 * dt
     cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
-    sb, cb = math.sin(beta), math.cos(beta)
-    sl, cl = math.sin(aL), math.cos(aL)
     jx = cx + ms * l * sb
     jy = cy - ms * l * cb
     px = jx + L * sl
@@ -124,15 +127,12 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     s = q[Q_S]
     _mj, ms, L, l = links(q)
     ml2 = q[Q_MU] * l * l
-    phi, phid, phidd = joint_angle(tau0, q)
+    phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
+    phidd = -phi
     thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
-    aL = theta0 + q[Q_A0]
-    beta = aL + q[Q_B0] + s * phi
-    bd = theta_dot0 + s * phid
     bdd = thdd + s * phidd
     # P_x = C_x + ms l sin(beta) + L sin(aL), C_x'' = 0
-    return (ms * l * (math.cos(beta) * bdd - math.sin(beta) * bd * bd)
-            + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
+    return ms * l * (cb * bdd - sb * bd * bd) + L * (cl * thdd - sl * theta_dot0 * theta_dot0)
 
 
 @njit(cache=True, error_model="numpy")

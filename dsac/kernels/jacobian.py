@@ -30,11 +30,19 @@ import math
 import numpy as np
 from numba import njit
 
-from ..params import Q_A, Q_A0, Q_B0, Q_G, Q_J, Q_KB, Q_L, Q_LB, Q_MB, Q_MJ, Q_MU, Q_REL, Q_S
-from .equations import FLAGGED, NONFINITE, NOT_RUN, OK, TWO_PI, _stance_terms, stance_accel
-from .flight import flight_state, flip, impact, wall_guard
-from .leap import NLF, Leap, _no_stance, _store, release
-from .stance import _stance
+from ..params import Q_A, Q_G, Q_J, Q_KB, Q_MU, Q_REL, Q_S
+from .equations import (
+    FLAGGED,
+    OK,
+    TWO_PI,
+    _joint_terms,
+    _stance_terms,
+    inertia,
+    links,
+    stance_accel,
+)
+from .flight import flight_angles
+from .leap import _orbit_arrays, _phases, _record, _store
 
 
 # ----------------------------------------------------------------------------- flight, impact
@@ -48,21 +56,13 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     """
     A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
-    mb = q[Q_MB]
+    _mj, mb, L, l = links(q)
+    ms = mb
     g = q[Q_G]
     ml2 = q[Q_MU] * l * l
     den = q[Q_J] + ml2
     # release (docs/MODEL.md §4): J = P + L e(aL), C = J + m'l' e(beta), tip at rest
-    phi0 = A * math.sin(tau0)
-    phid0 = A * math.cos(tau0)
-    al0 = theta0 + q[Q_A0]
-    be0 = al0 + q[Q_B0] + s * phi0
-    bd0 = theta_dot0 + s * phid0
-    sl0, cl0 = math.sin(al0), math.cos(al0)
-    sb0, cb0 = math.sin(be0), math.cos(be0)
+    phi0, phid0, sl0, cl0, sb0, cb0, bd0 = flight_angles(tau0, theta0, theta_dot0, q)
     hc = q[Q_J] * theta_dot0 + ml2 * bd0
     vx0 = -L * cl0 * theta_dot0 - ms * l * cb0 * bd0
     vy0 = -L * sl0 * theta_dot0 - ms * l * sb0 * bd0
@@ -70,13 +70,7 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     dt = t - tau0
     th = theta0 + (hc * dt - ml2 * s * A * (math.sin(t) - math.sin(tau0))) / den
     thd = (hc - ml2 * s * A * math.cos(t)) / den
-    phi = A * math.sin(t)
-    phid = A * math.cos(t)
-    al = th + q[Q_A0]
-    be = al + q[Q_B0] + s * phi
-    bd = thd + s * phid
-    sl, cl = math.sin(al), math.cos(al)
-    sb, cb = math.sin(be), math.cos(be)
+    phi, phid, sl, cl, sb, cb, bd = flight_angles(t, th, thd, q)
     pxd = vx0 + ms * l * cb * bd + L * cl * thd  # dg/dtau
     vy = vy0 - g * dt
     rx = -(ms * l * sb + L * sl)  # C - P
@@ -84,7 +78,7 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     hp = hc + rx * vy - ry * vx0
     c = q[Q_KB] * math.cos(phi)  # cos(b0 + s phi)
     mLl = mb * L * l
-    ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    ip = inertia(c, q)
     num = hp - mb * (l * l + L * l * c) * s * phid
     thdp = num / ip
     # d/dtau at fixed release
@@ -128,18 +122,13 @@ def lambda_n_gradient(tau, theta, theta_dot, q):
     """(lambda_n, d/dtheta, d/dtheta', d/dtau at fixed state, theta'') of the stance's normal
     force (docs/MODEL.md §3), with theta'' from the stance equation."""
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    mb = q[Q_MB]
-    mt = q[Q_MJ] + mb
-    kb = q[Q_KB]
+    mj, mb, L, l = links(q)
+    mt = mj + mb
     thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
-    phi = -phidd
     # theta'' = rhs / I_P and its partial derivatives
-    c = kb * math.cos(phi)
-    c_phi = -kb * math.sin(phi)
+    _phid, _phidd, _sp, _cp, c, c_phi = _joint_terms(tau, q)
     mLl = mb * L * l
-    ip = mt * L * L + q[Q_J] + mb * l * l + 2.0 * mLl * c
+    ip = inertia(c, q)
     c_t = c_phi * phid
     cphi_t = -c * phid
     rhs_t = (-2.0 * mLl * theta_dot * (cphi_t * phid + c_phi * phidd)
@@ -167,28 +156,14 @@ def _leap_jacobian(theta, theta_dot, tau, q, J):
     written into ``J`` (3 x 3): rows (theta1, theta_dot1, tau1), columns (theta, theta_dot, tau).
     Release "paper": the tau row is 0. A leap whose state is undefined: J all NaN."""
     J[:, :] = math.nan
-    if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
-        return _no_stance(NONFINITE, math.nan, 0)
-    tau0 = tau % TWO_PI
-    flow = flight_state(tau0, theta, theta_dot, q)
-    st, t_hit, th_hit, cx, cy, px, py, flags = wall_guard(tau0, theta, theta_dot, flow, q)
-    tf = t_hit - tau0
-    if st != OK:
-        return _no_stance(st, tf, flags)
-    thd_plus = impact(t_hit, tau0, flow, cx, cy, px, py, q)
-    t_land, th_l, thd_l = flip(t_hit, th_hit, thd_plus)
-    (st, t_rel, th_end, thd_end, max_lam, fric, sflags, nrec, p00, p01, p10,
-     p11) = _stance(t_land, th_l, thd_l, q, np.empty((1, 4)), True)
-    flags |= sflags
-    st, th1, thd1, tau1 = release(st, t_rel, th_end, thd_end, flags, q)
-    r = Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=py, flight_time=tf,
-             stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
-             status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
-             n_rec=nrec)
-    if st != OK and st != FLAGGED:
+    r, t_hit, t_rel, p00, p01, p10, p11 = _phases(theta, theta_dot, tau, q, np.empty((1, 4)), True)
+    if r.status != OK and r.status != FLAGGED:
         return r
+    # the state at landing, and at the release: the next Poincaré point (ok or flagged)
+    t_land, th_l, thd_l = r.t_land, r.theta_land, r.theta_dot_land
+    th_end, thd_end = r.theta, r.theta_dot
     F = np.empty((3, 3))
-    flight_jacobian(tau0, theta, theta_dot, t_hit, q, F)
+    flight_jacobian(tau % TWO_PI, theta, theta_dot, t_hit, q, F)
     # flip, then the tangent at landing corrected for the moving landing time
     f_l = stance_accel(t_land, th_l, thd_l, q)
     contact = q[Q_REL] == 1.0
@@ -262,30 +237,18 @@ def iterate_jacobian_kernel(theta, theta_dot, tau, q, n):
     """:func:`dsac.kernels.leap.iterate_kernel` with each leap's Jacobian: (vals, status, flags,
     n_ok, jac (n x 3 x 3), NaN after the last ok leap). The Jacobian of P^k along the orbit is
     jac[k-1] ... jac[0]."""
-    vals = np.full((n, NLF), np.nan)
-    status = np.full(n, NOT_RUN, dtype=np.int8)
-    flags = np.zeros(n, dtype=np.int8)
+    vals, status, flags = _orbit_arrays(n)
     jac = np.full((n, 3, 3), np.nan)
-    th = theta
-    thd = theta_dot
     tau0 = tau % TWO_PI
-    ta = tau0
+    th, thd, ta = theta, theta_dot, tau0
     t_real = 0.0
     n_ok = 0
     for i in range(n):
         r = _leap_jacobian(th, thd, ta, q, jac[i])
-        status[i] = r.status
-        flags[i] = r.flags
-        vals[i, 4] = r.flight_time
+        t_real = _record(vals, status, flags, i, r, tau0, t_real)
         if r.status != OK:
             jac[i, :, :] = math.nan
             break
-        t_real += r.flight_time + r.stance_time
-        _store(vals, i, r)
-        vals[i, 8] = t_real
-        vals[i, 9] = (tau0 + t_real) % TWO_PI
-        th = r.theta
-        thd = r.theta_dot
-        ta = r.tau
+        th, thd, ta = r.theta, r.theta_dot, r.tau
         n_ok += 1
     return vals, status, flags, n_ok, jac

@@ -1,8 +1,8 @@
 """One leap and what is built on it (docs/MODEL.md §4-§7).
 
-:func:`_leap` reads top to bottom through the phases of a leap: flight (the closed-form flow)
--> wall guard -> impact -> flip (dsac/kernels/flight.py) -> stance to the release guard
-(dsac/kernels/stance.py) -> release. Then N leaps (leap_many_kernel, iterate_kernel), the
+:func:`_phases` (behind :func:`_leap`) reads top to bottom through the phases of a leap:
+flight (the closed-form flow) -> wall guard -> impact -> flip (dsac/kernels/flight.py) -> stance
+to the release guard (dsac/kernels/stance.py) -> release. Then N leaps (leap_many_kernel, iterate_kernel), the
 trajectory sampler and the stance record's Hermite sampling.
 """
 
@@ -26,7 +26,7 @@ from .equations import (
     stance_points,
 )
 from .flight import flight_points, flight_state, flip, impact, wall_guard
-from .stance import stance
+from .stance import _stance
 
 #: What one leap gives (:func:`_leap`): the next Poincaré point, the leap's readings, its
 #: status and flags, the landing state after the flip and how many stance points were recorded.
@@ -49,13 +49,27 @@ NTF = len(TRAJ_FIELDS)
 # ----------------------------------------------------------------------------- one leap
 @njit(cache=True, error_model="numpy")
 def _leap(theta, theta_dot, tau, q, rec):
-    """One Poincaré map from a release at frame phase tau, phase by phase (docs/MODEL.md §4-§7).
+    """One Poincaré map from a release at frame phase tau (docs/MODEL.md §4-§7): the
+    :data:`Leap` of :func:`_phases`.
 
     ``rec`` (m x 4) receives the stance record when m > 1 (:func:`dsac.kernels.stance.stance`).
-    Returns a :data:`Leap`.
     """
+    r, _t_hit, _t_rel, _p00, _p01, _p10, _p11 = _phases(theta, theta_dot, tau, q, rec, False)
+    return r
+
+
+@njit(cache=True, error_model="numpy")
+def _phases(theta, theta_dot, tau, q, rec, var):
+    """One leap, phase by phase: flight, wall guard, impact, flip, stance, release.
+
+    Returns (the :data:`Leap`, t_hit, t_release, p00, p01, p10, p11): the impact and release
+    times and, with ``var``, the stance's variational matrix d(theta, theta')_release /
+    d(theta, theta')_landing (:func:`dsac.kernels.stance._stance`; what the exact Jacobian,
+    dsac/kernels/jacobian.py, builds on). NaN where the leap did not get there.
+    """
+    nan = math.nan
     if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
-        return _no_stance(NONFINITE, math.nan, 0)
+        return _no_stance(NONFINITE, nan, 0), nan, nan, nan, nan, nan, nan
     tau0 = tau % TWO_PI
     # flight: the closed-form flow from the release, the tip at rest on the right wall
     flow = flight_state(tau0, theta, theta_dot, q)
@@ -63,20 +77,22 @@ def _leap(theta, theta_dot, tau, q, rec):
     st, t_hit, th_hit, cx, cy, px, py, flags = wall_guard(tau0, theta, theta_dot, flow, q)
     tf = t_hit - tau0
     if st != OK:
-        return _no_stance(st, tf, flags)
+        return _no_stance(st, tf, flags), t_hit, nan, nan, nan, nan, nan
     # impact: the tip sticks; the angular momentum about it is conserved
     thd_plus = impact(t_hit, tau0, flow, cx, cy, px, py, q)
     # flip: the robot again stands on the right wall
     t_land, th_l, thd_l = flip(t_hit, th_hit, thd_plus)
     # stance: pinned at the tip until the release guard
-    st, t_rel, th_end, thd_end, max_lam, fric, sflags, nrec = stance(t_land, th_l, thd_l, q, rec)
+    (st, t_rel, th_end, thd_end, max_lam, fric, sflags, nrec, p00, p01, p10,
+     p11) = _stance(t_land, th_l, thd_l, q, rec, var)
     flags |= sflags
     # release: the next Poincaré point
     st, th1, thd1, tau1 = release(st, t_rel, th_end, thd_end, flags, q)
-    return Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=py, flight_time=tf,
-                stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
-                status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
-                n_rec=nrec)
+    r = Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=py, flight_time=tf,
+             stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
+             status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
+             n_rec=nrec)
+    return r, t_hit, t_rel, p00, p01, p10, p11
 
 
 @njit(cache=True, error_model="numpy")
@@ -163,32 +179,44 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
     the first release; ``phase_release`` the real-frame phase omega t mod 2 pi at that release
     (the frame phase minus pi per flip).
     """
-    vals = np.full((n, NLF), np.nan)
-    status = np.full(n, NOT_RUN, dtype=np.int8)
-    flags = np.zeros(n, dtype=np.int8)
+    vals, status, flags = _orbit_arrays(n)
     rec = np.empty((1, 4))
-    th = theta
-    thd = theta_dot
     tau0 = tau % TWO_PI
-    ta = tau0
+    th, thd, ta = theta, theta_dot, tau0
     t_real = 0.0
     n_ok = 0
     for i in range(n):
         r = _leap(th, thd, ta, q, rec)
-        status[i] = r.status
-        flags[i] = r.flags
-        vals[i, _FLIGHT_TIME] = r.flight_time  # a failed leap's row: its flight time only
+        t_real = _record(vals, status, flags, i, r, tau0, t_real)
         if r.status != OK:
             break
-        t_real += r.flight_time + r.stance_time
-        _store(vals, i, r)
-        vals[i, _T_RELEASE] = t_real
-        vals[i, _PHASE_RELEASE] = (tau0 + t_real) % TWO_PI
-        th = r.theta
-        thd = r.theta_dot
-        ta = r.tau
+        th, thd, ta = r.theta, r.theta_dot, r.tau
         n_ok += 1
     return vals, status, flags, n_ok
+
+
+@njit(cache=True, error_model="numpy")
+def _orbit_arrays(n):
+    """The outputs of an orbit of n leaps before it runs: (vals (n x NLF, NaN), status (n,
+    not_run), flags (n, 0))."""
+    return (np.full((n, NLF), np.nan), np.full(n, NOT_RUN, dtype=np.int8),
+            np.zeros(n, dtype=np.int8))
+
+
+@njit(cache=True, error_model="numpy")
+def _record(vals, status, flags, i, r, tau0, t_real):
+    """Row i of an orbit's outputs from its leap r (a failed leap's row: its flight time only);
+    returns the real time at the leap's release (counted from the orbit's first one)."""
+    status[i] = r.status
+    flags[i] = r.flags
+    vals[i, _FLIGHT_TIME] = r.flight_time
+    if r.status != OK:
+        return t_real
+    t_real += r.flight_time + r.stance_time
+    _store(vals, i, r)
+    vals[i, _T_RELEASE] = t_real
+    vals[i, _PHASE_RELEASE] = (tau0 + t_real) % TWO_PI
+    return t_real
 
 
 # ----------------------------------------------------------------------------- stance record

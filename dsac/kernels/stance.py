@@ -123,8 +123,9 @@ def stance(t0, theta, theta_dot, q, rec):
     lambda_n >= 0 it is checked by re-stepping to it: a brief tension between two samples is
     caught (flag tension_stance, or the release under "contact").
     """
-    r = _stance(t0, theta, theta_dot, q, rec, False)
-    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7]
+    (status, t_rel, th, thd, max_lam, fric, flags, n_rec, _p00, _p01, _p10,
+     _p11) = _stance(t0, theta, theta_dot, q, rec, False)
+    return status, t_rel, th, thd, max_lam, fric, flags, n_rec
 
 
 @njit(cache=True, error_model="numpy")
