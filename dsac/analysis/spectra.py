@@ -150,6 +150,25 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     return out
 
 
+def resample_psd(f: np.ndarray, p: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """A PSD ``p`` on frequencies ``f`` put on the uniform axis ``grid`` (a sweep stores every
+    cell's spectrum on one axis): the maximum of the native bins that fall into each grid bin
+    (so a narrow line keeps its height), linear interpolation where the native axis is
+    coarser."""
+    out = np.interp(grid, f, p, left=np.nan, right=np.nan)
+    if grid.size < 2:
+        return out
+    h = grid[1] - grid[0]
+    idx = np.floor((f - grid[0]) / h + 0.5).astype(np.int64)
+    ok = (idx >= 0) & (idx < grid.size)
+    if np.any(ok):
+        best = np.full(grid.size, -np.inf)
+        np.maximum.at(best, idx[ok], p[ok])
+        hit = np.isfinite(best)
+        out[hit] = best[hit]
+    return out
+
+
 def _empty(status: str, dt: float) -> dict[str, Any]:
     e = np.array([])
     return {"freq": e, "psd": e, "peaks": [], "theta": e, "t": e, "dt": dt, "n_leaps": 0,
@@ -157,4 +176,4 @@ def _empty(status: str, dt: float) -> dict[str, Any]:
 
 
 __all__ = ["MIN_SAMPLES", "MIN_SAMPLES_PER_DRIVE_PERIOD", "power_spectrum", "signal_spectrum",
-           "find_peaks_in_spectrum"]
+           "find_peaks_in_spectrum", "resample_psd"]

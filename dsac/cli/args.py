@@ -1,5 +1,6 @@
-"""What the ``dsac`` commands share: the error type, the parser, flag types, the model flags
-(generated from the parameter tables), the Model they give, and the output (text or JSON).
+"""What the ``dsac`` commands share: the error type, the parser, a command's declaration, flag
+types, flag defaults read from the library, the model flags (generated from the parameter
+tables), the Model they give, and the output (text or JSON).
 
 User errors (bad numbers, out-of-range parameters, unknown options) end with exit code 2 and
 one line on stderr naming the field and what is allowed; never a traceback.
@@ -8,19 +9,25 @@ one line on stderr naming the field and what is allowed; never a traceback.
 from __future__ import annotations
 
 import argparse
+import functools
+import inspect
 import json
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import import_module
 from typing import Any
 
 import numpy as np
 
 from ..params import (
+    D_WALL,
     MODEL_PARAMS,
     OPTION_PARAMS,
     PHYSICAL_PARAMS,
     READINGS,
     RELEASES,
+    G,
     Options,
     ParameterError,
     Params,
@@ -41,6 +48,61 @@ class Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
+@dataclass(frozen=True)
+class Command:
+    """One ``dsac`` command: its name, its one-line help, the function that adds its own flags
+    (the model flags and ``--json`` follow them) and the function that runs it (exit code)."""
+
+    name: str
+    help: str
+    flags: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+    def add_to(self, sub) -> argparse.ArgumentParser:
+        """Add the command to the sub-parsers ``sub``."""
+        p = sub.add_parser(self.name, help=self.help)
+        self.flags(p)
+        add_common_args(p)
+        p.set_defaults(func=self.run)
+        return p
+
+
+class LibraryDefault:
+    """A flag's default that is a library function's own: parameter ``parameter`` of
+    ``where`` (``"module:function"``), read from the signature only when it is needed, when
+    ``--help`` shows it (``%(default)s``) or :func:`resolve_library_defaults` fills it in, so
+    that building the parser imports no analysis."""
+
+    def __init__(self, where: str, parameter: str) -> None:
+        self.where = where
+        self.parameter = parameter
+
+    @functools.cached_property
+    def value(self) -> Any:
+        module, _, name = self.where.partition(":")
+        obj: Any = import_module(module)
+        for part in name.split("."):
+            obj = getattr(obj, part)
+        return inspect.signature(obj).parameters[self.parameter].default
+
+    def __str__(self) -> str:
+        v = self.value
+        return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def library(where: str) -> Callable[[str], LibraryDefault]:
+    """``library("dsac.analysis.orbits:orbit")("n_maps")``: that parameter's default."""
+    return functools.partial(LibraryDefault, where)
+
+
+def resolve_library_defaults(a: argparse.Namespace) -> argparse.Namespace:
+    """The parsed flags with every flag left at a :class:`LibraryDefault` set to its value."""
+    for k, v in vars(a).items():
+        if isinstance(v, LibraryDefault):
+            setattr(a, k, v.value)
+    return a
+
+
 def number(name: str) -> Callable[[str], float]:
     """A float flag; a bad value is a one-line argparse error."""
 
@@ -55,32 +117,28 @@ def number(name: str) -> Callable[[str], float]:
     return parse
 
 
-def finite(name: str) -> Callable[[str], float]:
-    """A finite float flag."""
-    base = number(name)
+def _narrowed(base: Callable[[str], float], name: str, ok: Callable[[float], bool],
+              why: str) -> Callable[[str], float]:
+    """``base``'s flag, its value also passing ``ok`` (else ``--name = 'text' why``)."""
 
     def parse(text: str) -> float:
         v = base(text)
-        if not math.isfinite(v):
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not finite; give a finite number")
+        if not ok(v):
+            raise argparse.ArgumentTypeError(f"--{name} = {text!r} {why}")
         return v
 
     parse.__name__ = name
     return parse
+
+
+def finite(name: str) -> Callable[[str], float]:
+    """A finite float flag."""
+    return _narrowed(number(name), name, math.isfinite, "is not finite; give a finite number")
 
 
 def positive(name: str) -> Callable[[str], float]:
     """A finite float flag > 0."""
-    base = finite(name)
-
-    def parse(text: str) -> float:
-        v = base(text)
-        if not v > 0:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} must be > 0")
-        return v
-
-    parse.__name__ = name
-    return parse
+    return _narrowed(finite(name), name, lambda v: v > 0, "must be > 0")
 
 
 def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
@@ -123,18 +181,20 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     om = PHYSICAL_PARAMS["omega"]
     grav.add_argument("--omega", dest="omega", type=number("omega"), default=None, metavar="W",
                       help=f"{om.meaning} [{om.unit}]; sets gamma = g/(d_wall omega^2) with --g and "
-                      f"--d-wall (footnote 1: 0.98 m/s2, 0.045 m); range {om.range_text()}")
+                      f"--d-wall (footnote 1: {G:g} m/s2, {D_WALL:g} m); range {om.range_text()}")
     for name in ("g", "d_wall"):
         s = PHYSICAL_PARAMS[name]
         g.add_argument(flag(name), dest=name, type=number(name), default=None, metavar="X",
                        help=f"{s.meaning} [{s.unit}] for --omega, default {s.default:g}")
     r = p.add_argument_group("model reading (docs/MODEL.md §2, §6)")
-    r.add_argument("--release", choices=RELEASES, default="paper",
+    reading = Reading()  # the defaults
+    r.add_argument("--release", choices=RELEASES, default=reading.release,
                    help="release rule: paper (tau = 0 mod 2 pi, eq. 3) or contact (lambda_n = 0, eq. 2)")
-    r.add_argument("--leg", choices=READINGS["leg"], default="below")
-    r.add_argument("--body", choices=READINGS["body"], default="folded")
-    r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=(1, -1), default=1)
-    r.add_argument("--wall-gap", dest="wall_gap", type=number("wall_gap"), default=1.0,
+    r.add_argument("--leg", choices=READINGS["leg"], default=reading.leg)
+    r.add_argument("--body", choices=READINGS["body"], default=reading.body)
+    r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=READINGS["phase_sign"],
+                   default=reading.phase_sign)
+    r.add_argument("--wall-gap", dest="wall_gap", type=number("wall_gap"), default=reading.wall_gap,
                    metavar="D", help="distance between the walls in d_wall (docs/MODEL.md: 1; paper text: 2)")
     o = p.add_argument_group("solver options")
     for spec in OPTION_PARAMS.values():
@@ -213,5 +273,15 @@ def add_common_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-__all__ = ["UsageError", "Parser", "number", "finite", "positive", "integer", "flag",
-           "add_model_args", "add_common_args", "model_from_args", "emit"]
+def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most: int,
+            unit: str, hint: str = "") -> None:
+    """A :class:`UsageError` unless the product of two count flags is at most ``most``."""
+    n = values[0] * values[1]
+    if n > most:
+        raise UsageError(f"dsac {command}: {flags[0]} {values[0]} x {flags[1]} {values[1]} = {n} "
+                         f"{unit}; allowed: at most {most}" + (f" ({hint})" if hint else ""))
+
+
+__all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
+           "resolve_library_defaults", "number", "finite", "positive", "integer", "flag",
+           "add_model_args", "add_common_args", "model_from_args", "emit", "at_most"]

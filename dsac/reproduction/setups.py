@@ -32,19 +32,13 @@ from typing import Any
 
 from ..analysis import Continuation, find_p1, follow
 from ..model import Model
-from ..params import Options, Params, Reading, gamma_from_omega
+from ..params import OPTION_PARAMS, PHYSICAL_PARAMS, Options, Params, Reading, gamma_from_omega
 
 #: Table I (the paper) and the drive of Table I's gamma (rad/s)
 TABLE_I = Params()
-OMEGA_TABLE_I = 25.0
+OMEGA_TABLE_I = PHYSICAL_PARAMS["omega"].default
 
 LS_MODES = ("L_s_fixed", "l_fixed")
-LS_MODE_MEANING = {
-    "L_s_fixed": "l_s = l/L varied at fixed L_s = L/d_wall (Table I read literally: the body "
-                 "length changes)",
-    "l_fixed": "body length l = l_s0 L_s0 d_wall fixed, leg lengthened: L_s = l_s0 L_s0 / l_s; "
-               "m_s, J_Ls (leg inertia scaling as M L^2), gamma unchanged",
-}
 
 
 @dataclass(frozen=True)
@@ -60,12 +54,8 @@ class Setup:
     reading: Reading = field(default_factory=Reading)
     A_scale: float | str = 1.0
     omega_scale: float | str = 1.0
-    blocked_depth: float = 0.1
+    blocked_depth: float = OPTION_PARAMS["blocked_depth"].default
     note: str = ""
-
-    @property
-    def is_scaled(self) -> bool:
-        return not (self.A_scale == 1.0 and self.omega_scale == 1.0)
 
     def resolved(self) -> Setup:
         """A copy with ``"fit"`` scales replaced by numbers (see :func:`fit_scale`)."""
@@ -166,19 +156,6 @@ def default_setups(lifted: bool = False) -> list[Setup]:
     return reading_setups(lifted) + scale_setups()
 
 
-def setups_from_config(cfg: dict | None) -> list[Setup]:
-    """Setups from the ``reproduction`` config section (``readings: all|default``,
-    ``scales: true|false``, ``lifted``, ``blocked_depth``); defaults: all readings and scales."""
-    cfg = cfg or {}
-    out = reading_setups(bool(cfg.get("lifted", False))) if cfg.get("readings", "all") == "all" else [
-        Setup(Reading().label(), Reading())]
-    if cfg.get("scales", True):
-        out += scale_setups()
-    bd = float(cfg.get("blocked_depth", 0.1))
-    return [Setup(s.name, s.reading, s.A_scale, s.omega_scale,
-                  s.blocked_depth if math.isinf(s.blocked_depth) else bd, s.note) for s in out]
-
-
 # --------------------------------------------------------------------------------------------
 # "fit" scales
 # --------------------------------------------------------------------------------------------
@@ -219,6 +196,6 @@ def fit_scale(setup: Setup) -> Setup:
     return Setup(setup.name, setup.reading, a, w, setup.blocked_depth, note)
 
 
-__all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "LS_MODE_MEANING", "Setup", "ls_params",
-           "reading_setups", "SCALES", "scale_setups", "default_setups", "setups_from_config",
+__all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "Setup", "ls_params",
+           "reading_setups", "SCALES", "scale_setups", "default_setups",
            "first_loss", "fit_scale"]
