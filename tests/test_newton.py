@@ -321,10 +321,11 @@ def test_small_linear_algebra_against_numpy():
                                      "spectrum"])
 def test_cli_jacobian_flag(command, capsys):
     from dsac.cli import build_parser, main
+    from dsac.cli.args import resolve_library_defaults
 
     extra = ["--param", "A", "--from", "0.8", "--to", "0.9"] if command == "continue" else []
-    a = build_parser().parse_args([command, *extra])
-    assert a.jacobian == "exact"
+    a = resolve_library_defaults(build_parser().parse_args([command, *extra]))
+    assert a.jacobian == "exact"  # the library function's default
     assert build_parser().parse_args([command, *extra, "--jacobian", "forward"]).jacobian == "forward"
     assert main([command, *extra, "--jacobian", "backward"]) == 2
     assert "--jacobian" in capsys.readouterr().err

@@ -17,13 +17,14 @@ from .fixed_points import (
     FixedPoint,
     default_guesses,
     find_p1,
+    first_leap_ok,
     first_p1,
     fixed_point,
     grid_candidates,
     nudge,
     p2_near,
 )
-from .maps import final_status, leaps, pad, states, status_name
+from .maps import final_status, leaps, pad, states
 from .orbits import PERIOD_TOL, detect_period, lyapunov_along
 from .regimes import REGIME_CODE
 
@@ -178,15 +179,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     if p1 is not None:
         z = nudge(p1, 1e-2)
     else:
-        z = None
-        ends = set()
-        for g in g1:
-            g = pad(model, g)
-            st = int(model.map(g)[2])
-            if st == 0:
-                z = g
-                break
-            ends.add(status_name(st))
+        z, ends = first_leap_ok(model, g1)
         if z is None:
             if "step_limit" in ends:  # no start got through a stance: nothing is known
                 return _make("failed", orbit_status="step_limit",

@@ -27,24 +27,23 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 from ..io import in_chain
 from ..params import ParameterError
 from . import analysis, figures, leap
-from .args import Parser, UsageError
+from .args import Command, Parser, UsageError, resolve_library_defaults
 
-#: the sub-parser builders (each adds one command to the sub-parsers), in help order
-COMMANDS: tuple[Callable[[Any], None], ...] = (
-    leap.add_leap,
-    analysis.add_fixed_point,
-    analysis.add_orbit,
-    analysis.add_classify,
-    analysis.add_continue,
-    analysis.add_climb,
-    analysis.add_spectrum,
-    figures.add_animate,
+#: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
+COMMANDS: tuple[Command, ...] = (
+    leap.LEAP,
+    analysis.FIXED_POINT,
+    analysis.ORBIT,
+    analysis.CLASSIFY,
+    analysis.CONTINUE,
+    analysis.CLIMB,
+    analysis.SPECTRUM,
+    figures.ANIMATE,
 )
 
 
@@ -79,12 +78,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action=_Version)
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
-    for add in COMMANDS:
-        add(sub)
-    for command in sub.choices.values():
-        if command.epilog is None:
-            command.epilog = EXIT_CODES
-            command.formatter_class = argparse.RawDescriptionHelpFormatter
+    for command in COMMANDS:
+        command.add_to(sub)
+    for parser in sub.choices.values():
+        if parser.epilog is None:
+            parser.epilog = EXIT_CODES
+            parser.formatter_class = argparse.RawDescriptionHelpFormatter
     return p
 
 
@@ -170,7 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout = _Output(real)
         parser = build_parser()
         try:
-            a = parser.parse_args(argv)
+            a = resolve_library_defaults(parser.parse_args(argv))
         except SystemExit:  # --help, --version: what they print must reach stdout too
             sys.stdout.flush()
             if sys.stdout.failed is not None:

@@ -1,10 +1,12 @@
 """The analysis commands of ``dsac``: fixed-point, orbit, classify, continue, climb, spectrum.
 
 Listed in :data:`dsac.cli.COMMANDS`; each imports its :mod:`dsac.analysis` module when it runs.
-Every command takes the same parameter, reading and option flags as ``dsac leap``. Exit codes
-(:data:`dsac.cli.EXIT_CODES`): 0 on success, 1 when the computation failed physically or
-numerically (no fixed point, an orbit that ends, too few samples, regime "failed": the output
-says why), 2 on a usage error (one line on stderr).
+Every command takes the same parameter, reading and option flags as ``dsac leap``; a flag that
+is passed on to an analysis function defaults to that function's own default
+(:class:`dsac.cli.args.LibraryDefault`). Exit codes (:data:`dsac.cli.EXIT_CODES`): 0 on
+success, 1 when the computation failed physically or numerically (no fixed point, an orbit that
+ends, too few samples, regime "failed": the output says why), 2 on a usage error (one line on
+stderr).
 
 Negative numbers in a list value need the ``=`` form: ``--guess=-0.70,0.43``.
 """
@@ -20,13 +22,15 @@ import numpy as np
 
 from ..params import MODEL_PARAMS, ParameterError
 from .args import (
+    Command,
     UsageError,
-    add_common_args,
     add_jacobian_arg,
+    at_most,
     emit,
     finite,
     flag,
     integer,
+    library,
     model_from_args,
     positive,
 )
@@ -78,14 +82,21 @@ def _guess_for(model, g: tuple[float, ...] | None, flag: str = "--guess"):
     return np.asarray(g, dtype=float)
 
 
+def _start_flags(p: argparse.ArgumentParser, d, dropped: str = "leaps") -> None:
+    """``--transient`` (the library's ``n_transient``; ``d``: :func:`dsac.cli.args.library` of
+    the analysis function) and ``--start``: where the analysed orbit starts."""
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help=f"{dropped} dropped first (%(default)s)")
+    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
+                   help="start state (default: the period-1 point, nudged if unstable)")
+
+
 def _progress(a: argparse.Namespace, total: int, desc: str):
     """A tqdm bar on stderr, or None (not a tty, --json, or --no-progress)."""
     if getattr(a, "json", False) or getattr(a, "no_progress", False) or not sys.stderr.isatty():
         return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        return None
+    from tqdm import tqdm  # a dependency, imported only when a bar is shown
+
     return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
 
 
@@ -134,24 +145,25 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
     return t
 
 
-def add_fixed_point(sub) -> None:
-    p = sub.add_parser("fixed-point", help="fixed point of P^k (Newton), multipliers, stability")
-    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
-                   help="k of P^k (default 1); the minimal period is reported")
+def _fixed_point_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.fixed_points:fixed_point")
+    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
+                   help="k of P^k (default %(default)s); the minimal period is reported")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
                    "default: many starts, the best (stable first) is printed")
-    add_jacobian_arg(p)
-    p.add_argument("--step", type=positive("step"), default=1e-6,
-                   help="finite-difference step of --jacobian forward / central (1e-6)")
-    p.add_argument("--tol", type=positive("tol"), default=1e-11,
-                   help="Newton tolerance on |z - P^k(z)| (1e-11)")
+    add_jacobian_arg(p, d)
+    p.add_argument("--step", type=positive("step"), default=d("step"),
+                   help="finite-difference step of --jacobian forward / central (%(default)s)")
+    p.add_argument("--tol", type=positive("tol"), default=d("tol"),
+                   help="Newton tolerance on |z - P^k(z)| (%(default)s)")
     p.add_argument("--max-iter", dest="max_iter", type=integer("max-iter", 1, 10000),
-                   default=40,
-                   help="Newton iterations at most (40)")
+                   default=d("max_iter"), help="Newton iterations at most (%(default)s)")
     p.add_argument("--all", action="store_true", help="print every distinct orbit found")
-    add_common_args(p)
-    p.set_defaults(func=cmd_fixed_point)
+
+
+FIXED_POINT = Command("fixed-point", "fixed point of P^k (Newton), multipliers, stability",
+                      _fixed_point_flags, cmd_fixed_point)
 
 
 # --------------------------------------------------------------------------------------------
@@ -187,18 +199,17 @@ def cmd_orbit(a: argparse.Namespace) -> int:
     return 0 if r["status"] == "ok" else 1  # the orbit ended: a leap failed
 
 
-def add_orbit(sub) -> None:
-    p = sub.add_parser("orbit", help="forward iteration of the map (bifurcation-diagram data)")
-    p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=2000,
-                   help="maps kept after the transient (2000)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=500,
-                   help="maps dropped first (500)")
-    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
-                   help="start state (default: the period-1 point, nudged if unstable)")
+def _orbit_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.orbits:orbit")
+    p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=d("n_maps"),
+                   help="maps kept after the transient (%(default)s)")
+    _start_flags(p, d, "maps")
     p.add_argument("--points", action="store_true", help="text mode: print every kept point")
-    add_jacobian_arg(p)
-    add_common_args(p)
-    p.set_defaults(func=cmd_orbit)
+    add_jacobian_arg(p, d)
+
+
+ORBIT = Command("orbit", "forward iteration of the map (bifurcation-diagram data)", _orbit_flags,
+                cmd_orbit)
 
 
 # --------------------------------------------------------------------------------------------
@@ -226,18 +237,19 @@ def cmd_classify(a: argparse.Namespace) -> int:
     return 1 if c.regime == "failed" else 0
 
 
-def add_classify(sub) -> None:
-    p = sub.add_parser("classify", help="regime of a parameter point (stable_p1, p2, chaos, ...)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=300,
-                   help="forward-iteration transient at most (300)")
-    p.add_argument("--keep", type=integer("keep", 2, 100_000), default=200,
-                   help="attractor points for period and Lyapunov (200)")
-    p.add_argument("--max-period", dest="max_period",
-                   type=integer("max-period", 1, MAX_PERIOD),
-                   default=64, help="longest period detected (64)")
-    add_jacobian_arg(p)
-    add_common_args(p)
-    p.set_defaults(func=cmd_classify)
+def _classify_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.classification:classify")
+    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+                   default=d("n_transient"), help="forward-iteration transient at most (%(default)s)")
+    p.add_argument("--keep", type=integer("keep", 2, 100_000), default=d("n_keep"),
+                   help="attractor points for period and Lyapunov (%(default)s)")
+    p.add_argument("--max-period", dest="max_period", type=integer("max-period", 1, MAX_PERIOD),
+                   default=d("max_period"), help="longest period detected (%(default)s)")
+    add_jacobian_arg(p, d)
+
+
+CLASSIFY = Command("classify", "regime of a parameter point (stable_p1, p2, chaos, ...)",
+                   _classify_flags, cmd_classify)
 
 
 # --------------------------------------------------------------------------------------------
@@ -306,29 +318,31 @@ def cmd_continue(a: argparse.Namespace) -> int:
     return code
 
 
-def add_continue(sub) -> None:
-    p = sub.add_parser("continue", help="follow a fixed point along a parameter; print where it "
-                       "loses stability (period doubling, fold, Neimark-Sacker)")
+def _continue_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.bifurcations:continuation")
     p.add_argument("--param", required=True, choices=CONTINUE_PARAMS,
                    help="parameter to vary (omega in rad/s sets gamma)")
     p.add_argument("--from", dest="start", type=finite("from"), required=True,
                    help="first value")
     p.add_argument("--to", dest="stop", type=finite("to"), required=True, help="last value")
-    p.add_argument("--steps", type=integer("steps", 1, 100_000), default=50,
-                   help="steps (50)")
-    p.add_argument("--tol", type=positive("tol"), default=1e-4,
-                   help="bisection tolerance of a boundary in the parameter (1e-4; at least "
-                   "1e-12 x max(1, |--from|, |--to|))")
-    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=1,
-                   help="follow a fixed point of P^k (default 1)")
+    p.add_argument("--steps", type=integer("steps", 1, 100_000), default=d("n_steps"),
+                   help="steps (%(default)s)")
+    p.add_argument("--tol", type=positive("tol"), default=d("tol"),
+                   help="bisection tolerance of a boundary in the parameter (%(default)s; at "
+                   "least 1e-12 x max(1, |--from|, |--to|))")
+    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
+                   help="follow a fixed point of P^k (default %(default)s)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess at --from (default: many starts)")
-    add_jacobian_arg(p)
+    add_jacobian_arg(p, d)
     p.add_argument("--points", action="store_true", help="text mode: print every step")
     p.add_argument("--no-progress", dest="no_progress", action="store_true",
                    help="no progress bar")
-    add_common_args(p)
-    p.set_defaults(func=cmd_continue)
+
+
+CONTINUE = Command("continue", "follow a fixed point along a parameter; print where it loses "
+                   "stability (period doubling, fold, Neimark-Sacker)", _continue_flags,
+                   cmd_continue)
 
 
 # --------------------------------------------------------------------------------------------
@@ -344,25 +358,23 @@ def cmd_climb(a: argparse.Namespace) -> int:
     return 0 if r.get("status") == "ok" else 1
 
 
-def add_climb(sub) -> None:
-    p = sub.add_parser("climb", help="mean climb per leap and speed on the attractor")
-    p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=50, help="leaps averaged (50)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200,
-                   help="leaps dropped first (200)")
-    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
-    add_jacobian_arg(p)
-    add_common_args(p)
-    p.set_defaults(func=cmd_climb)
+def _climb_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.orbits:climb_rate")
+    p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=d("n"),
+                   help="leaps averaged (%(default)s)")
+    _start_flags(p, d)
+    add_jacobian_arg(p, d)
+
+
+CLIMB = Command("climb", "mean climb per leap and speed on the attractor", _climb_flags, cmd_climb)
 
 
 def cmd_spectrum(a: argparse.Namespace) -> int:
     from ..analysis.spectra import power_spectrum
 
     model = model_from_args(a)
-    if a.leaps * a.samples > MAX_SPECTRUM_SAMPLES:
-        raise UsageError(f"dsac spectrum: --leaps {a.leaps} x --samples {a.samples} = "
-                         f"{a.leaps * a.samples} samples; allowed: at most "
-                         f"{MAX_SPECTRUM_SAMPLES} (fewer leaps or samples per period)")
+    at_most("spectrum", ("--leaps", "--samples"), (a.leaps, a.samples), MAX_SPECTRUM_SAMPLES,
+            "samples", "fewer leaps or samples per period")
     r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
                        n_transient=a.transient, samples_per_drive_period=a.samples,
                        n_peaks=a.peaks, frame=a.frame, jacobian=a.jacobian)
@@ -377,23 +389,27 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
     return 0 if r["status"] == "ok" else 1
 
 
-def add_spectrum(sub) -> None:
-    p = sub.add_parser("spectrum", help="Welch power spectrum of theta(t) on the attractor")
-    p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=200,
-                   help="leaps (200)")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS), default=200)
+def _spectrum_flags(p: argparse.ArgumentParser) -> None:
+    d = library("dsac.analysis.spectra:power_spectrum")
+    p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=d("n_leaps"),
+                   help="leaps (%(default)s)")
+    _start_flags(p, d)
+    add_jacobian_arg(p, d)
     p.add_argument("--samples", type=integer("samples", MIN_SPECTRUM_SAMPLES_PER_PERIOD, 4096),
-                   default=64, help="samples per drive period (64; at least "
+                   default=d("samples_per_drive_period"),
+                   help="samples per drive period (%(default)s; at least "
                    f"{MIN_SPECTRUM_SAMPLES_PER_PERIOD}: fewer give no spectrum)")
-    p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=5)
-    p.add_argument("--frame", choices=("flipped", "real"), default="flipped",
-                   help="theta in the flipped frame (the paper's) or the real one")
-    p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]")
-    add_jacobian_arg(p)
-    add_common_args(p)
-    p.set_defaults(func=cmd_spectrum)
+    p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=d("n_peaks"),
+                   help="strongest peaks listed (%(default)s)")
+    p.add_argument("--frame", choices=("flipped", "real"), default=d("frame"),
+                   help="theta in the flipped frame (the paper's) or the real one (default "
+                   "%(default)s)")
 
 
-__all__ = ["CONTINUE_PARAMS", "add_fixed_point", "add_orbit", "add_classify", "add_continue",
-           "add_climb", "add_spectrum", "cmd_fixed_point", "cmd_orbit", "cmd_classify",
-           "cmd_continue", "cmd_climb", "cmd_spectrum"]
+SPECTRUM = Command("spectrum", "Welch power spectrum of theta(t) on the attractor",
+                   _spectrum_flags, cmd_spectrum)
+
+
+__all__ = ["CONTINUE_PARAMS", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
+           "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue", "cmd_climb",
+           "cmd_spectrum"]

@@ -21,7 +21,6 @@ from ..params import (
     Q_L,
     Q_LB,
     Q_MB,
-    Q_MJ,
     Q_MU,
     Q_S,
 )
@@ -34,6 +33,9 @@ from .equations import (
     OK,
     TWO_PI,
     _crossing_flags,
+    inertia,
+    joint_angle,
+    links,
 )
 
 #: Angles and positions in flight (COM C, tip P, joint J, body B), the tip's x velocity and
@@ -44,27 +46,32 @@ FlightPoints = namedtuple("FlightPoints", ("theta", "theta_dot", "com_x", "com_y
 
 
 @njit(cache=True, error_model="numpy")
+def flight_angles(tau, theta, theta_dot, q):
+    """The robot's angles at tau with leg angle theta and theta' (docs/MODEL.md §2): (phi, phi',
+    sin aL, cos aL, sin beta, cos beta, beta') with aL = theta + a0, beta = aL + b0 + s phi the
+    body's direction and beta' = theta' + s phi'."""
+    s = q[Q_S]
+    phi, phid, _phidd = joint_angle(tau, q)
+    aL = theta + q[Q_A0]
+    beta = aL + q[Q_B0] + s * phi
+    return (phi, phid, math.sin(aL), math.cos(aL), math.sin(beta), math.cos(beta),
+            theta_dot + s * phid)
+
+
+@njit(cache=True, error_model="numpy")
 def flight_state(tau0, theta0, theta_dot0, q):
     """Constants of a flight released at tau0 with the tip at rest at (D/2, 0).
 
     Returns (H_c, Cx0, Cy0, Vx0, Vy0): angular momentum about the COM and the COM's position
     and velocity at release.
     """
-    A = q[Q_A]
-    s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
-    phi = A * math.sin(tau0)
-    phid = A * math.cos(tau0)
-    aL = theta0 + q[Q_A0]
-    beta = aL + q[Q_B0] + s * phi
-    bd = theta_dot0 + s * phid
+    _mj, ms, L, l = links(q)
+    _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
     # J = P + L e(aL), C = J + ms l e(beta); velocities with the tip at rest
-    cx = 0.5 * q[Q_D] - L * math.sin(aL) - ms * l * math.sin(beta)
-    cy = L * math.cos(aL) + ms * l * math.cos(beta)
-    vx = -L * math.cos(aL) * theta_dot0 - ms * l * math.cos(beta) * bd
-    vy = -L * math.sin(aL) * theta_dot0 - ms * l * math.sin(beta) * bd
+    cx = 0.5 * q[Q_D] - L * sl - ms * l * sb
+    cy = L * cl + ms * l * cb
+    vx = -L * cl * theta_dot0 - ms * l * cb * bd
+    vy = -L * sl * theta_dot0 - ms * l * sb * bd
     hc = q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
     return hc, cx, cy, vx, vy
 
@@ -84,20 +91,12 @@ def flight_theta(tau, tau0, theta0, hc, q):
 @njit(cache=True, error_model="numpy")
 def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     """Angles and positions in flight at tau: a :data:`FlightPoints`."""
-    A = q[Q_A]
-    s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
+    _mj, ms, L, l = links(q)
     dt = tau - tau0
     th, thd = flight_theta(tau, tau0, theta0, hc, q)
-    aL = th + q[Q_A0]
-    beta = aL + q[Q_B0] + s * A * math.sin(tau)
-    bd = thd + s * A * math.cos(tau)
+    _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau, th, thd, q)
     cx = cx0 + vx0 * dt
     cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
-    sb, cb = math.sin(beta), math.cos(beta)
-    sl, cl = math.sin(aL), math.cos(aL)
     jx = cx + ms * l * sb
     jy = cy - ms * l * cb
     px = jx + L * sl
@@ -125,23 +124,15 @@ def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
 @njit(cache=True, error_model="numpy")
 def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
-    A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    ms = q[Q_MB]
+    _mj, ms, L, l = links(q)
     ml2 = q[Q_MU] * l * l
-    phi = A * math.sin(tau0)
-    phid = A * math.cos(tau0)
+    phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
     phidd = -phi
     thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
-    aL = theta0 + q[Q_A0]
-    beta = aL + q[Q_B0] + s * phi
-    bd = theta_dot0 + s * phid
     bdd = thdd + s * phidd
     # P_x = C_x + ms l sin(beta) + L sin(aL), C_x'' = 0
-    return (ms * l * (math.cos(beta) * bdd - math.sin(beta) * bd * bd)
-            + L * (math.cos(aL) * thdd - math.sin(aL) * theta_dot0 * theta_dot0))
+    return ms * l * (cb * bdd - sb * bd * bd) + L * (cl * thdd - sl * theta_dot0 * theta_dot0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -241,16 +232,11 @@ def impact(t, tau0, flow, cx, cy, px, py, q):
     vx = vx0
     vy = vy0 - q[Q_G] * (t - tau0)
     hp = hc + (cx - px) * vy - (cy - py) * vx
-    A = q[Q_A]
     s = q[Q_S]
-    L = q[Q_L]
-    l = q[Q_LB]
-    mb = q[Q_MB]
-    phi = A * math.sin(t)
-    phid = A * math.cos(t)
+    _mj, mb, L, l = links(q)
+    phi, phid, _phidd = joint_angle(t, q)
     c = math.cos(q[Q_B0] + s * phi)
-    ip = (q[Q_MJ] + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * mb * L * l * c
-    return (hp - mb * (l * l + L * l * c) * s * phid) / ip
+    return (hp - mb * (l * l + L * l * c) * s * phid) / inertia(c, q)
 
 
 @njit(cache=True, error_model="numpy")
