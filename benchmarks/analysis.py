@@ -82,9 +82,10 @@ def measure(method: str, legacy: bool) -> dict:
     return out
 
 
-def cli_seconds(env: dict | None, repeat: int = 5) -> float:
-    """Median wall time of `dsac fixed-point --json` in a fresh process (cache warmed first)."""
-    args = ["-m", "dsac", "fixed-point", "--json"]
+def cli_seconds(env: dict | None, jacobian: str | None, repeat: int = 5) -> float:
+    """Median wall time of `dsac fixed-point --json [--jacobian J]` in a fresh process (cache
+    warmed first)."""
+    args = ["-m", "dsac", "fixed-point", "--json"] + (["--jacobian", jacobian] if jacobian else [])
     p = run_python(args, env)
     if p.returncode != 0:
         raise SystemExit(f"dsac fixed-point failed: {p.stderr[-400:]}")
@@ -104,7 +105,7 @@ def column(method: str, legacy: bool, env: dict | None) -> dict:
     if p.returncode != 0:
         raise SystemExit(f"measuring {method} (legacy={legacy}) failed:\n{p.stderr[-2000:]}")
     out = json.loads(p.stdout.strip().splitlines()[-1])
-    out["cli_s"] = cli_seconds(env)
+    out["cli_s"] = cli_seconds(env, None if legacy else method)  # before: its default
     return out
 
 
