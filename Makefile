@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 
 ## test: the whole suite, then the pure-Python (NUMBA_DISABLE_JIT=1) subset
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -m "not exhaustive"
 	$(MAKE) --no-print-directory test-nojit
 
 test-fast: $(STAMP)

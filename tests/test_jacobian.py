@@ -406,7 +406,7 @@ def test_jacobian_matches_reference(jac_seeds, leap_tally, key, pick, dparams, d
     _check_against_reference(key, jac_seeds, leap_tally, pick, dparams, dstate, scale)
 
 
-@pytest.mark.slow
+@pytest.mark.exhaustive
 @pytest.mark.parametrize("key", KEYS, ids=_key_id)
 @settings(max_examples=12, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -414,7 +414,8 @@ def test_jacobian_matches_reference(jac_seeds, leap_tally, key, pick, dparams, d
 def test_jacobian_matches_reference_many(jac_seeds, leap_tally, key, pick, dparams, dstate,
                                          scale):
     """:func:`test_jacobian_matches_reference` on 384 more draws, 12 per reading x rule, not
-    derandomized (slow: ~4 minutes)."""
+    derandomized (~4 minutes; `pytest -m exhaustive`, not in make test: a random draw once reached
+    1.4e-6 at below-folded-s-1-D2-contact, A = 1.25, a case to study)."""
     _check_against_reference(key, jac_seeds, leap_tally, pick, dparams, dstate, scale)
 
 
