@@ -62,6 +62,15 @@ def _wrap(d):
 
 # ----------------------------------------------------------------------------- P^k
 @njit(cache=True, error_model="numpy")
+def _put(out, th, thd, ta, dim):
+    """out <- the map's state (theta, theta', and tau for the 3-D map)."""
+    out[0] = th
+    out[1] = thd
+    if dim == 3:
+        out[2] = ta
+
+
+@njit(cache=True, error_model="numpy")
 def _power(z, k, dim, q, rec, out):
     """out <- P^k(z) (NaN after a failed leap). Returns the status of the first leap that is not
     ok (OK if none). The leaps run as in iterate_kernel: tau wrapped, then each release's."""
@@ -76,10 +85,7 @@ def _power(z, k, dim, q, rec, out):
         th = r.theta
         thd = r.theta_dot
         ta = r.tau
-    out[0] = th
-    out[1] = thd
-    if dim == 3:
-        out[2] = ta
+    _put(out, th, thd, ta, dim)
     return OK
 
 
@@ -149,10 +155,7 @@ def _walk(z, k, dim, q, rec, with_jac, out, jac, states, climbs):
         if dim == 3:
             states[n, 2] = ta
         climbs[n] = r.climb
-    out[0] = th
-    out[1] = thd
-    if dim == 3:
-        out[2] = ta
+    _put(out, th, thd, ta, dim)
     return OK
 
 
