@@ -300,7 +300,9 @@ def test_a_cluster_run_gets_the_cluster_resources(tmp_path):
     (prof / "config.yaml").write_text(yaml.safe_dump(cfg))
     got, _ = settings_in_force("--profile", str(prof))
     assert got["latency_wait"] == 77 and got["default_resources"]["runtime"] == 33
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "--profile", str(prof), "-n"],
+    # --forceall: the whole DAG, whatever a `make paper` already left in results/
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--profile", str(prof), "-n",
+                           "--forceall"],
                           cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
     ok(proc)
     assert f"Using profiles {prof} and workflow specific profile workflow/profiles/default" \
