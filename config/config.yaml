@@ -8,7 +8,8 @@
 # (workflow/report/<figure>.rst) says so.
 
 model:
-  params: {A: 0.8, gamma: 0.03486, l_s: 0.8, m_s: 0.7, L_s: 1.6666666666666667, J_Ls: 0.00355}
+  params: {A: 0.8, gamma: 0.03486, l_s: 0.8, m_s: 0.7, L_s: 1.6666666666666667, J_Ls: 0.00355,
+           leg_com: 1.0, J_Bs: 0.0}
   physical: {g: 0.98, d_wall: 0.045}          # footnote 1: omega [rad/s] -> gamma
   reading: {leg: below, body: folded, phase_sign: 1, wall_gap: 1.0}   # docs/MODEL.md's default
   release: paper                               # the paper's eq. (3)

@@ -70,8 +70,12 @@ MODEL_PARAMS: dict[str, Spec] = {
         Spec("l_s", "link length ratio l/L (body over leg)", "1", 0.8, 0.0, 20.0),
         Spec("m_s", "mass ratio m/(m+M) (body point mass share)", "1", 0.7, 0.0, 1.0, hi_open=True),
         Spec("L_s", "leg length over wall gap unit L/d_wall", "1", 5.0 / 3.0, 0.0, 100.0),
-        Spec("J_Ls", "leg inertia about the joint J_L/(L^2 (m+M))", "1", 0.00355, 0.0, 10.0,
-             lo_open=False),
+        Spec("J_Ls", "leg inertia about the leg's centre of mass J_L/(L^2 (m+M))", "1", 0.00355,
+             0.0, 10.0, lo_open=False),
+        Spec("leg_com", "where the leg's mass sits: its centre of mass as a fraction of L from the "
+             "tip (1: at the joint)", "1", 1.0, 0.0, 1.0, lo_open=False),
+        Spec("J_Bs", "body inertia about the body mass J_B/(L^2 (m+M)) (0: a point mass)", "1", 0.0,
+             0.0, 10.0, lo_open=False),
     ]
 }
 
@@ -79,11 +83,16 @@ MODEL_PARAMS: dict[str, Spec] = {
 PHYSICAL_PARAMS: dict[str, Spec] = {
     s.name: s
     for s in [
-        Spec("M", "leg mass (at the joint)", "kg", 0.3, 0.0, INF),
+        Spec("M", "leg mass", "kg", 0.3, 0.0, INF),
         Spec("m", "body point mass", "kg", 0.7, 0.0, INF),
         Spec("L", "leg length", "m", 0.075, 0.0, INF),
         Spec("l", "body length", "m", 0.06, 0.0, INF),
-        Spec("J_L", "leg moment of inertia about the joint", "kg m2", 2e-5, 0.0, INF, lo_open=False),
+        Spec("J_L", "leg moment of inertia about the leg's centre of mass", "kg m2", 2e-5, 0.0, INF,
+             lo_open=False),
+        Spec("leg_com", "the leg's centre of mass as a fraction of L from the tip (1: at the joint)",
+             "1", 1.0, 0.0, 1.0, lo_open=False),
+        Spec("J_B", "body moment of inertia about the body mass", "kg m2", 0.0, 0.0, INF,
+             lo_open=False),
         Spec("omega", "angular frequency of the joint oscillation", "rad s-1", 25.0, 0.0, 10000.0),
         Spec("g", "(effective) gravitational acceleration", "m s-2", 0.98, 0.0, INF),
         Spec("d_wall", "length unit: half the distance of the paper's walls from the centre line",
@@ -242,7 +251,11 @@ Q_A, Q_S, Q_A0, Q_B0, Q_MJ, Q_MB, Q_L, Q_LB, Q_J, Q_G, Q_MU, Q_D = range(12)
 Q_REL, Q_RTOL, Q_ATOL, Q_FLIM, Q_SLIM, Q_DTG, Q_STRICT, Q_HMAX, Q_BDEPTH = range(12, 21)
 Q_KA, Q_KB = 21, 22  # cos(a0), cos(b0): +-1
 Q_NTAB = 23  # intervals of the stance coefficient table appended after NQ (0: none)
-NQ = 24
+# the leg's centre of mass (docs/MODEL.md §1): r = leg_com, its distance d = (1 - r) L' from the
+# joint, the leg mass's first and second moments about the tip over L' and L'^2 (with the body's),
+# the lever L' - M' d from the centre of mass's leg term to the tip, the body inertia J_B'
+Q_R, Q_DL, Q_M1, Q_M2, Q_LE, Q_JB = range(24, 30)
+NQ = 30
 
 
 def pack(params: Params | None = None, reading: Reading | None = None,
@@ -261,6 +274,12 @@ def pack(params: Params | None = None, reading: Reading | None = None,
     q[Q_L] = p.L_s
     q[Q_LB] = p.l_s * p.L_s
     q[Q_J] = p.J_Ls * p.L_s**2
+    q[Q_R] = p.leg_com
+    q[Q_DL] = (1.0 - p.leg_com) * p.L_s
+    q[Q_M1] = (1.0 - p.m_s) * p.leg_com + p.m_s  # M' r + m': (M' + m') = 1 at r = 1, bit for bit
+    q[Q_M2] = (1.0 - p.m_s) * p.leg_com * p.leg_com + p.m_s
+    q[Q_LE] = p.L_s - (1.0 - p.m_s) * q[Q_DL]
+    q[Q_JB] = p.J_Bs * p.L_s**2
     q[Q_G] = p.gamma
     q[Q_MU] = p.m_s * (1.0 - p.m_s)
     q[Q_D] = r.wall_gap
@@ -294,6 +313,8 @@ class Physical(_table_fields("_PhysicalFields", PHYSICAL_PARAMS)):
             m_s=self.m / mass,
             L_s=self.L / self.d_wall,
             J_Ls=self.J_L / (self.L**2 * mass),
+            leg_com=self.leg_com,
+            J_Bs=self.J_B / (self.L**2 * mass),
         )
 
 

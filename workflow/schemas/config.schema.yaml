@@ -28,7 +28,9 @@ $defs:
       l_s: {description: "link length ratio l/L", type: ["number", "null"], default: null}
       m_s: {description: "mass ratio m/(m+M)", type: ["number", "null"], default: null}
       L_s: {description: "leg length over the wall unit L/d_wall", type: ["number", "null"], default: null}
-      J_Ls: {description: "leg inertia J_L/(L^2 (m+M))", type: ["number", "null"], default: null}
+      J_Ls: {description: "leg inertia about the leg's centre of mass J_L/(L^2 (m+M))", type: ["number", "null"], default: null}
+      leg_com: {description: "leg's centre of mass as a fraction of L from the tip (1: at the joint)", type: ["number", "null"], default: null}
+      J_Bs: {description: "body inertia about the body mass J_B/(L^2 (m+M))", type: ["number", "null"], default: null}
 
   reading_override:
     description: Model reading (docs/MODEL.md §2), each key null to inherit.
@@ -137,7 +139,7 @@ $defs:
     additionalProperties: false
     default: null
     properties:
-      param: {description: "parameter followed", enum: ["A", "omega", "gamma", "l_s", "m_s", "L_s", "J_Ls"], default: "omega"}
+      param: {description: "parameter followed", enum: ["A", "omega", "gamma", "l_s", "m_s", "L_s", "J_Ls", "leg_com", "J_Bs"], default: "omega"}
       start: {description: "first value of the parameter", type: number, default: 5.0}
       stop: {description: "last value of the parameter", type: number, default: 60.0}
       n_steps: {description: "continuation steps between start and stop", type: integer, minimum: 1, maximum: 100000, default: 50}
@@ -166,7 +168,9 @@ properties:
           l_s: {description: "link length ratio l/L", type: number, default: 0.8}
           m_s: {description: "mass ratio m/(m+M)", type: number, default: 0.7}
           L_s: {description: "leg length over the wall unit L/d_wall", type: number, default: 1.6666666666666667}
-          J_Ls: {description: "leg inertia J_L/(L^2 (m+M))", type: number, default: 0.00355}
+          J_Ls: {description: "leg inertia about the leg's centre of mass J_L/(L^2 (m+M))", type: number, default: 0.00355}
+          leg_com: {description: "leg's centre of mass as a fraction of L from the tip (1: at the joint)", type: number, default: 1.0}
+          J_Bs: {description: "body inertia about the body mass J_B/(L^2 (m+M))", type: number, default: 0.0}
       physical:
         description: The physical g and d_wall (footnote 1) that convert omega [rad/s] to gamma and climbs to m/s.
         type: object
@@ -230,7 +234,7 @@ properties:
           grid:
             description: >-
               The swept parameters in order; the first is the outer dimension that shards split.
-              Any of A, omega or gamma, l_s, m_s, L_s, J_Ls.
+              Any of A, omega or gamma, l_s, m_s, L_s, J_Ls, leg_com, J_Bs.
             type: object
             minProperties: 1
             additionalProperties: false
@@ -243,6 +247,8 @@ properties:
               m_s: {$ref: "#/$defs/axis", description: "grid over m_s", default: null}
               L_s: {$ref: "#/$defs/axis", description: "grid over L_s", default: null}
               J_Ls: {$ref: "#/$defs/axis", description: "grid over J_Ls", default: null}
+              leg_com: {$ref: "#/$defs/axis", description: "grid over leg_com", default: null}
+              J_Bs: {$ref: "#/$defs/axis", description: "grid over J_Bs", default: null}
           fixed: {$ref: "#/$defs/params_override", description: "parameters held fixed (override model.params)", default: {}}
           reading: {$ref: "#/$defs/reading_override", description: "model reading overrides", default: {}}
           release: {description: "release rule override (null: model.release)", enum: ["paper", "contact", null], default: null}
