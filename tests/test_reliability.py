@@ -118,7 +118,7 @@ def _ob(c):
 BAD_CONFIGS = [
     ("unknown-top-key", lambda c: c.update(colour="red"), "colour", "colour", "allowed: animation"),
     ("unknown-param", lambda c: c["model"]["params"].update(B=1.0), "model.params.B", "B",
-     "allowed: A, J_Ls"),
+     "allowed: A, J_Bs, J_Ls"),
     ("A-string", lambda c: c["model"]["params"].update(A="0.8"), "model.params.A", "'0.8'",
      "type number"),
     ("A-bool", lambda c: c["model"]["params"].update(A=True), "model.params.A", "true",
@@ -1061,9 +1061,12 @@ def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
     return err
 
 
+#: the leg's centre of mass and the body inertia: drawn by the mass-layout tests; the §9 checks
+#: here place the leg's mass at the joint (their defaults)
+_MASS_LAYOUT = ("leg_com", "J_Bs")
 _PARAMS = st.fixed_dictionaries({name: st.floats(spec.lo, spec.hi, exclude_min=spec.lo_open,
                                                  exclude_max=spec.hi_open, allow_nan=False)
-                                 for name, spec in MODEL_PARAMS.items()})
+                                 for name, spec in MODEL_PARAMS.items() if name not in _MASS_LAYOUT})
 _READINGS = st.fixed_dictionaries({"leg": st.sampled_from(["below", "above"]),
                                    "body": st.sampled_from(["folded", "straight"]),
                                    "phase_sign": st.sampled_from([1, -1]),
@@ -1073,7 +1076,8 @@ _READINGS = st.fixed_dictionaries({"leg": st.sampled_from(["below", "above"]),
 _STATE = st.tuples(st.floats(-math.pi, math.pi), st.floats(-3.0, 3.0), st.floats(0.0, TWO_PI))
 #: near Table I and the gait, where most leaps are ok (the full ranges mostly miss the wall)
 _NEAR = st.fixed_dictionaries({name: st.floats(0.7, 1.4).map(lambda f, d=spec.default: d * f)
-                               for name, spec in MODEL_PARAMS.items() if name != "m_s"}
+                               for name, spec in MODEL_PARAMS.items()
+                               if name != "m_s" and name not in _MASS_LAYOUT}
                               ).map(lambda d: {**d, "m_s": 0.7, "A": min(d["A"], 3.0)})
 _NEAR_STATE = st.tuples(st.floats(-0.6, -0.2), st.floats(0.2, 0.6), st.floats(0.0, 0.5))
 
