@@ -17,14 +17,15 @@ from .claims import (
     regime_text,
     row,
 )
-from .setups import LS_MODES, OMEGA_TABLE_I, TABLE_I, Setup, first_loss
+from .setups import OMEGA_TABLE_I, TABLE_I, Setup, first_loss
 
 
 def check_ls(s: Setup, ctx: dict) -> list[dict]:
-    """``ls_cascade[mode]`` and ``ls_pd[mode]`` for each of :data:`LS_MODES`."""
+    """``ls_cascade[mode]`` and ``ls_pd[mode]`` for each of the setup's l_s modes
+    (:attr:`Setup.ls_modes`: both of :data:`LS_MODES` unless the setup names one)."""
     out = []
     p1t = ctx.get("p1")
-    for mode in LS_MODES:
+    for mode in s.ls_modes:
         periods, texts, ups = [], [], []
         warm = None
         for ls, _want in PAPER_LS_CASCADE:

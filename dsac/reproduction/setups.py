@@ -27,7 +27,7 @@ reading with release "contact", and the scales of the study.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ..analysis import Continuation, find_p1, follow
@@ -47,7 +47,10 @@ class Setup:
 
     ``A_scale`` / ``omega_scale``: numbers, or ``"fit"`` (see :meth:`resolved`).
     ``blocked_depth`` is the :class:`dsac.params.Options` field of the same name
-    (docs/MODEL.md §7).
+    (docs/MODEL.md §7). ``leg_com`` and ``J_Bs`` override Table I's mass layout (the
+    :data:`dsac.params.MODEL_PARAMS` of the same names: the leg's centre of mass as a fraction
+    of L from the tip, the body's inertia; defaults = Table I as read so far). ``ls_mode``: the
+    one way to vary l_s this setup is scored with (:data:`LS_MODES`), or None for both.
     """
 
     name: str
@@ -56,6 +59,19 @@ class Setup:
     omega_scale: float | str = 1.0
     blocked_depth: float = OPTION_PARAMS["blocked_depth"].default
     note: str = ""
+    leg_com: float = TABLE_I.leg_com
+    J_Bs: float = TABLE_I.J_Bs
+    ls_mode: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.ls_mode is not None and self.ls_mode not in LS_MODES:
+            raise ValueError(f"setup {self.name!r}: ls_mode = {self.ls_mode!r}; allowed: "
+                             f"{', '.join(LS_MODES)} or None (both)")
+
+    @property
+    def ls_modes(self) -> tuple[str, ...]:
+        """The ways to vary l_s the setup's l_s claims are checked with."""
+        return LS_MODES if self.ls_mode is None else (self.ls_mode,)
 
     def resolved(self) -> Setup:
         """A copy with ``"fit"`` scales replaced by numbers (see :func:`fit_scale`)."""
@@ -82,7 +98,7 @@ class Setup:
             gamma = TABLE_I.gamma / float(self.omega_scale) ** 2
         else:
             gamma = gamma_from_omega(float(self.omega_scale) * float(omega))
-        p = TABLE_I.replace(A=a, gamma=gamma)
+        p = TABLE_I.replace(A=a, gamma=gamma, leg_com=float(self.leg_com), J_Bs=float(self.J_Bs))
         if l_s is not None:
             p = ls_params(p, float(l_s), ls_mode)
         return Model(p, self.reading, self.options(**opts))
@@ -92,7 +108,8 @@ class Setup:
         return {"setup": self.name, "leg": r.leg, "body": r.body, "phase_sign": r.phase_sign,
                 "wall_gap": r.wall_gap, "release": r.release, "A_scale": self.A_scale,
                 "omega_scale": self.omega_scale, "blocked_depth": self.blocked_depth,
-                "note": self.note}
+                "leg_com": self.leg_com, "J_Bs": self.J_Bs,
+                "ls_mode": self.ls_mode or "both", "note": self.note}
 
 
 def ls_params(p: Params, l_s: float, mode: str = "L_s_fixed", base: Params = TABLE_I) -> Params:
@@ -171,10 +188,8 @@ def fit_scale(setup: Setup) -> Setup:
     """Resolve a ``"fit"`` scale: ``A_scale`` = A_pd(omega = 25) / 0.8, or ``omega_scale`` =
     omega_pd(A = 0.8) / 25, with the doubling of the stable period-1 gait of the unscaled
     axis. Falls back to 1.0 when there is no doubling to fit (``note`` says so)."""
-    base = Setup(setup.name, setup.reading,
-                 1.0 if setup.A_scale == "fit" else setup.A_scale,
-                 1.0 if setup.omega_scale == "fit" else setup.omega_scale,
-                 setup.blocked_depth, setup.note)
+    base = replace(setup, A_scale=1.0 if setup.A_scale == "fit" else setup.A_scale,
+                   omega_scale=1.0 if setup.omega_scale == "fit" else setup.omega_scale)
     p1 = find_p1(base.model(), wide=True)
     k = math.nan
     if p1 is not None and p1.stable:
@@ -193,7 +208,7 @@ def fit_scale(setup: Setup) -> Setup:
         k, note = 1.0, (note + "; no doubling to fit: scale 1").lstrip("; ")
     a = round(k, 5) if setup.A_scale == "fit" else base.A_scale
     w = round(k, 5) if setup.omega_scale == "fit" else base.omega_scale
-    return Setup(setup.name, setup.reading, a, w, setup.blocked_depth, note)
+    return replace(setup, A_scale=a, omega_scale=w, note=note)
 
 
 __all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "Setup", "ls_params",

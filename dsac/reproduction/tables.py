@@ -13,7 +13,7 @@ import numpy as np
 from .claims import CLAIM_ROWS, VERDICTS
 
 CSV_COLUMNS = ("setup", "leg", "body", "phase_sign", "wall_gap", "release", "A_scale",
-               "omega_scale", "blocked_depth", "claim", "verdict", "value", "ours", "paper",
+               "omega_scale", "blocked_depth", "leg_com", "J_Bs", "ls_mode", "claim", "verdict", "value", "ours", "paper",
                "title", "evidence")
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -100,8 +101,8 @@ def setups_from_config(section: dict | None = None) -> list[Setup]:
     if cfg["scales"]:
         out += scale_setups()
     bd = float(cfg["blocked_depth"])
-    return [Setup(s.name, s.reading, s.A_scale, s.omega_scale,
-                  s.blocked_depth if math.isinf(s.blocked_depth) else bd, s.note) for s in out]
+    return [replace(s, blocked_depth=s.blocked_depth if math.isinf(s.blocked_depth) else bd)
+            for s in out]
 
 
 def workflow_targets() -> list[str]:

@@ -1,0 +1,122 @@
+"""Named presets: a scored setup of the search (:mod:`.search`) under a name, for the command
+line (``--preset paper_fit``) and the workflow config (``preset: paper_fit``).
+
+A preset is a fit, not a reading of the paper: its :class:`Setup` (release, leg mass position,
+body inertia, the omega scale, the way l_s is varied) scored best under the search's rule
+(docs/REPRODUCTION.md §6), and ``score``/``wrong`` say how well and what it still gets wrong.
+
+**What a preset does to the paper's values** (:meth:`Preset.params`, :meth:`Preset.physical`):
+the paper's omega maps to the model's ``omega_scale * omega`` -- carried as the physical set's
+``g / omega_scale**2``, so that every omega -> gamma conversion (a flag, a grid, a continuation
+in omega) goes through it -- and a gamma given directly (Table I's 0.03486 when none is) to
+``gamma / omega_scale**2``; A is the paper's (the search scales gamma only). ``leg_com`` and
+``J_Bs`` are the preset's unless given. With ``ls_mode = "l_fixed"`` a link ratio l_s given
+without L_s keeps the body length: ``L_s = l_s0 L_s0 / l_s`` (Table I: 4/3 / l_s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..params import Params, Physical, Reading
+from .setups import TABLE_I, Setup, ls_params
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named setup: ``setup`` (numbers only, one l_s mode), its ``score`` under the search's
+    rule, the claims it reproduces (``agrees``) and what it gets wrong (``wrong``)."""
+
+    name: str
+    setup: Setup
+    score: str
+    agrees: tuple[str, ...]
+    wrong: str
+
+    def __post_init__(self) -> None:
+        s = self.setup
+        if s.A_scale != 1.0 or isinstance(s.omega_scale, str) or s.ls_mode is None:
+            raise ValueError(f"preset {self.name!r}: a preset scales omega only, by a number, "
+                             "and names one ls_mode")
+
+    @property
+    def k(self) -> float:
+        return float(self.setup.omega_scale)
+
+    def physical(self, phys: Physical | None = None) -> Physical:
+        """The physical set whose omega -> gamma conversion maps the paper's omega."""
+        p = phys or Physical()
+        return p.replace(g=p.g / self.k**2)
+
+    def params(self, given: dict[str, float] | None = None) -> Params:
+        """The model's parameters from the paper's ``given`` values (names of
+        :data:`dsac.params.MODEL_PARAMS`; the rest Table I's; module docstring)."""
+        g = dict(given or {})
+        base = TABLE_I.replace(leg_com=self.setup.leg_com, J_Bs=self.setup.J_Bs)
+        p = base.replace(**{k: v for k, v in g.items() if k != "l_s"})
+        p = p.replace(gamma=p.gamma / self.k**2)
+        if "l_s" in g:
+            p = p.replace(l_s=g["l_s"]) if "L_s" in g else ls_params(p, g["l_s"],
+                                                                      self.setup.ls_mode, p)
+        return p
+
+    def body_length(self, p: Params) -> float | None:
+        """l / d_wall held when l_s varies (``l_fixed``), or None (``L_s_fixed``)."""
+        return p.l_s * p.L_s if self.setup.ls_mode == "l_fixed" else None
+
+    def model(self, A: float | None = None, omega: float | None = None,
+              l_s: float | None = None, **opts):
+        """The preset's model at the paper's A, omega (rad/s), l_s (Table I where None)."""
+        return self.setup.model(A=A, omega=omega, l_s=l_s, ls_mode=self.setup.ls_mode, **opts)
+
+    def describe(self) -> dict:
+        return {"preset": self.name, **self.setup.describe(), "score": self.score}
+
+
+class PresetFamily:
+    """A model family for :func:`dsac.analysis.continuation` under a preset: ``replace`` maps
+    the paper's gamma (``/ omega_scale**2``) and, with ``l_fixed``, l_s at the body length
+    ``l`` (L_s = l / l_s); the rest is :meth:`dsac.Model.replace`."""
+
+    def __init__(self, model, preset: Preset, l_body: float | None) -> None:
+        self.model = model
+        self.preset = preset
+        self.l_body = l_body
+        self.state_dim = model.state_dim
+
+    def replace(self, **kw):
+        kw = dict(kw)
+        if "gamma" in kw:
+            kw["gamma"] = float(kw["gamma"]) / self.preset.k**2
+        if "l_s" in kw and self.l_body is not None and "L_s" not in kw:
+            kw["L_s"] = self.l_body / float(kw["l_s"])
+        return self.model.replace(**kw)
+
+
+#: the presets, by name (one declaration each); ``paper_fit`` is the search's best setup
+PRESETS: dict[str, Preset] = {
+    p.name: p
+    for p in [
+        Preset(
+            "paper_fit",
+            Setup("paper_fit", Reading(), 1.0, 2.0 * math.sqrt(2.0), leg_com=1.0, J_Bs=0.0,
+                  ls_mode="l_fixed", note="the search's best setup (docs/REPRODUCTION.md §7)"),
+            score="provisional",
+            agrees=("fig3_regions", "pd_omega", "pd_A", "ls_pd", "exp_15_3"),
+            wrong="provisional",
+        ),
+    ]
+}
+
+
+def get_preset(name: str, where: str = "preset") -> Preset:
+    """The preset ``name``; an unknown name is a ValueError of one line listing the presets."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"{where} = {name!r}: unknown preset; allowed: "
+                         f"{', '.join(PRESETS)}") from None
+
+
+__all__ = ["Preset", "PresetFamily", "PRESETS", "get_preset"]

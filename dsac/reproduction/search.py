@@ -1,0 +1,151 @@
+"""The search for the model the paper used (issue #15): the claims (:func:`check_setup`) scored
+over the leg's mass position x the body's inertia x the gamma scale x the way l_s is varied,
+for the default reading with release "paper" (eq. 3) and "contact" (eq. 2).
+
+**Scoring rule** (stated before the search; docs/REPRODUCTION.md §6). A scored setup is one
+grid point with one l_s mode: its claims are the rows of :data:`CLAIM_ROWS` without the other
+mode's two l_s rows (13 claims). Its score is, in this order:
+
+1. ``agree``: the number of claims with verdict "agree" (the tolerances of
+   docs/REPRODUCTION.md: doublings within 20 %, the first l_s doubling in [0.79, 0.91],
+   periods exact, gaits climbing);
+2. ``partial``: ties broken by the samples of the paper's l_s cascade that match (0-5; the
+   one claim whose agreement is graded);
+3. then by ``pd_error`` = |omega_pd / 25 - 1| + |A_pd / 0.8 - 1| (smaller first; inf where a
+   doubling is missing): how near the two doublings of Figs. 3-4 fall.
+
+One :func:`check_setup` scores both l_s modes of a grid point (the other checks do not
+depend on the mode), so :func:`search_setups` lists grid points with ``ls_mode=None`` and
+:func:`search_table` splits their rows into one scored setup per mode.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Any
+
+from ..params import Reading
+from .claims import claim_of
+from .setups import LS_MODES, Setup
+
+#: the grid of the search: the leg's centre of mass (fraction of L from the tip; 1 = at the
+#: joint, today), the body's inertia J_B/(L^2 (m+M)) (a uniform rod of the body length l about
+#: its middle would be m l^2/12 -> 0.037), the omega scale (gamma / scale^2; "fit": the doubling
+#: at A = 0.8 put at 25 rad/s) and the release rule
+SEARCH_LEG_COM: tuple[float, ...] = (1.0, 0.85, 0.7, 0.5)
+SEARCH_J_BS: tuple[float, ...] = (0.0, 0.02)
+SEARCH_OMEGA_SCALES: tuple[tuple[str, float | str], ...] = (
+    ("omega x 1", 1.0),
+    ("omega x 2", 2.0),
+    ("omega x 2 sqrt2", 2.0 * math.sqrt(2.0)),
+    ("omega x fit", "fit"),
+)
+SEARCH_RELEASES: tuple[str, ...] = ("paper", "contact")
+#: the columns of the search table (one row per scored setup)
+SEARCH_COLUMNS = ("rank", "setup", "release", "leg_com", "J_Bs", "omega_scale", "ls_mode",
+                  "agree", "partial", "pd_error", "differ", "not_reproducible", "claims",
+                  "agreed")
+
+
+def search_name(leg_com: float, J_Bs: float, scale: str, release: str) -> str:
+    return f"search lc={leg_com:g} JB={J_Bs:g} {scale} {release}"
+
+
+def search_setups() -> list[Setup]:
+    """Every grid point of the search, ``ls_mode=None`` (both modes scored from one check)."""
+    out = []
+    for release in SEARCH_RELEASES:
+        r = Reading(release=release)
+        for lc in SEARCH_LEG_COM:
+            for jb in SEARCH_J_BS:
+                for label, k in SEARCH_OMEGA_SCALES:
+                    out.append(Setup(search_name(lc, jb, label, release), r, 1.0, k,
+                                     note="search (issue #15)", leg_com=lc, J_Bs=jb))
+    return out
+
+
+def is_search(name: str) -> bool:
+    return str(name).startswith("search ")
+
+
+def _float(v: Any) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def score(rows: list[dict], ls_mode: str) -> dict[str, Any]:
+    """The score (module docstring) of one setup's rows with one l_s mode."""
+    other = [m for m in LS_MODES if m != ls_mode]
+    mine = [r for r in rows if not any(r["claim"].endswith(f"[{m}]") for m in other)]
+    by = {r["claim"]: r for r in mine}
+    n = {v: sum(r["verdict"] == v for r in mine) for v in ("agree", "differ", "not reproducible")}
+    casc = by.get(f"ls_cascade[{ls_mode}]")
+    partial = _float(casc["value"]) if casc is not None else math.nan
+    err = 0.0
+    for cid, target in (("pd_omega", 25.0), ("pd_A", 0.8)):
+        r = by.get(cid)
+        v = _float(r["value"]) if r is not None else math.nan
+        ok = r is not None and "period doubling" in str(r["ours"]) and math.isfinite(v)
+        err += abs(v / target - 1.0) if ok else math.inf
+    return {"agree": n["agree"], "partial": int(partial) if math.isfinite(partial) else 0,
+            "pd_error": err, "differ": n["differ"], "not_reproducible": n["not reproducible"],
+            "claims": len(mine),
+            "agreed": " ".join(claim_of(r["claim"]) for r in mine if r["verdict"] == "agree")}
+
+
+def rank_key(s: dict) -> tuple:
+    """The scoring rule as a sort key (best first)."""
+    return (-int(s["agree"]), -int(s["partial"]), float(s["pd_error"]))
+
+
+def search_table(rows: list[dict]) -> list[dict]:
+    """One row per scored setup (every search grid point x l_s mode; a setup with its own
+    ``ls_mode`` once), ranked by the scoring rule (``rank`` 1 is the best). ``rows``: the
+    claim rows of :func:`check_setup` (dicts, or read back from readings.csv)."""
+    by: dict[str, list[dict]] = {}
+    for r in rows:
+        if is_search(r["setup"]):
+            by.setdefault(r["setup"], []).append(r)
+    out = []
+    for name, rs in by.items():
+        r0 = rs[0]
+        modes = LS_MODES if str(r0.get("ls_mode", "both")) in ("both", "None", "") \
+            else (str(r0["ls_mode"]),)
+        for mode in modes:
+            s = score(rs, mode)
+            s.update({"setup": name, "release": r0["release"], "leg_com": _float(r0["leg_com"]),
+                      "J_Bs": _float(r0["J_Bs"]), "omega_scale": _float(r0["omega_scale"]),
+                      "ls_mode": mode})
+            out.append(s)
+    out.sort(key=rank_key)
+    for i, s in enumerate(out, 1):
+        s["rank"] = i
+    return out
+
+
+def best_setup(table: list[dict], rows: list[dict] | None = None) -> Setup:
+    """The best-scoring setup of a search table as a :class:`Setup` (its omega scale the
+    resolved number, its l_s mode fixed)."""
+    b = table[0]
+    return replace(Setup(b["setup"], Reading(release=b["release"]), 1.0, b["omega_scale"],
+                         leg_com=b["leg_com"], J_Bs=b["J_Bs"]), ls_mode=b["ls_mode"])
+
+
+def search_markdown(table: list[dict]) -> str:
+    """The search table as Markdown (docs/REPRODUCTION.md §6 copies it)."""
+    lines = ["| rank | release | leg_com | J_Bs | omega scale | l_s mode | agree | partial | "
+             "pd error | differ | n.r. | claims that agree |", "|" + "---|" * 12]
+    for s in table:
+        err = "inf" if math.isinf(s["pd_error"]) else f"{s['pd_error']:.3f}"
+        lines.append(f"| {s['rank']} | {s['release']} | {s['leg_com']:g} | {s['J_Bs']:g} | "
+                     f"{s['omega_scale']:.4g} | {s['ls_mode']} | {s['agree']} | {s['partial']} | "
+                     f"{err} | {s['differ']} | {s['not_reproducible']} | {s['agreed']} |")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES", "SEARCH_RELEASES",
+           "SEARCH_COLUMNS", "search_name", "search_setups", "is_search", "score", "rank_key",
+           "search_table", "best_setup", "search_markdown"]
