@@ -26,6 +26,7 @@ from .args import (
     UsageError,
     add_jacobian_arg,
     at_most,
+    continuation_family,
     emit,
     finite,
     flag,
@@ -266,7 +267,7 @@ def cmd_continue(a: argparse.Namespace) -> int:
                              f"{getattr(a, name):g} contradict each other{twin}: the "
                              f"continuation varies {a.param} from --from to --to; drop "
                              f"{flag(name)}")
-    model = model_from_args(a)
+    model = continuation_family(a, model_from_args(a))  # --preset: the paper's gamma, l_s
     guess = _guess_for(model, a.guess)
     for opt, value in (("--from", a.start), ("--to", a.stop)):
         try:

@@ -166,8 +166,38 @@ def flag(name: str) -> str:
 # --------------------------------------------------------------------------------------------
 # the shared model flags, generated from the parameter tables
 # --------------------------------------------------------------------------------------------
+class _Presets:
+    """The preset names (``dsac.reproduction.presets.PRESETS``, their one declaration) as the
+    choices of ``--preset``, read only when ``--preset`` is given or ``--help`` lists them, so
+    that building the parser imports no analysis."""
+
+    def _names(self) -> list[str]:
+        from ..reproduction.presets import PRESETS
+
+        return list(PRESETS)
+
+    def __iter__(self):
+        return iter(self._names())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._names()
+
+
+def add_preset_arg(p: argparse.ArgumentParser) -> None:
+    """``--preset NAME``: a named fit of the reproduction study (docs/REPRODUCTION.md §7)."""
+    p.add_argument("--preset", choices=_Presets(), default=None, metavar="NAME",
+                   help="a named fit of the reproduction study (docs/REPRODUCTION.md §7): "
+                   "%(choices)s. The paper's values map through the preset's scales: --omega W "
+                   "is the paper's omega (the model runs at omega_scale x W: gamma / "
+                   "omega_scale^2, and so is --gamma and the default gamma); --A is the paper's "
+                   "A; --leg-com, --J-Bs and --release default to the preset's; with its l_s "
+                   "mode l_fixed, --l-s without --L-s keeps the body length (L_s = "
+                   "l_s0 L_s0 / l_s = (4/3)/l_s)")
+
+
 def add_model_args(p: argparse.ArgumentParser) -> None:
     """Parameter, reading and option flags shared by every simulating command."""
+    add_preset_arg(p)
     g = p.add_argument_group("parameters (nondimensional, Table I defaults)")
     for spec in MODEL_PARAMS.values():
         if spec.name == "gamma":
@@ -189,8 +219,9 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
                        help=f"{s.meaning} [{s.unit}] for --omega, default {s.default:g}")
     r = p.add_argument_group("model reading (docs/MODEL.md §2, §6)")
     reading = Reading()  # the defaults
-    r.add_argument("--release", choices=RELEASES, default=reading.release,
-                   help="release rule: paper (tau = 0 mod 2 pi, eq. 3) or contact (lambda_n = 0, eq. 2)")
+    r.add_argument("--release", choices=RELEASES, default=None,
+                   help="release rule: paper (tau = 0 mod 2 pi, eq. 3) or contact (lambda_n = "
+                   f"0, eq. 2); default {reading.release} (a --preset's own)")
     r.add_argument("--leg", choices=READINGS["leg"], default=reading.leg)
     r.add_argument("--body", choices=READINGS["body"], default=reading.body)
     r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=READINGS["phase_sign"],
@@ -229,9 +260,36 @@ def model_from_args(a: argparse.Namespace):
         raise ParameterError("--g and --d-wall only apply together with --omega")
     okw = {k: getattr(a, k) for k in OPTION_PARAMS if getattr(a, k, None) is not None}
     okw["strict"] = tuple(a.strict or ())
+    preset = preset_of(a)
+    release = a.release or (preset.setup.reading.release if preset else Reading().release)
     reading = Reading(leg=a.leg, body=a.body, phase_sign=a.phase_sign, wall_gap=a.wall_gap,
-                      release=a.release)
-    return Model(Params(**pkw), reading, Options(**okw), physical)
+                      release=release)
+    if preset is None:
+        return Model(Params(**pkw), reading, Options(**okw), physical)
+    # the paper's values through the preset's scales (dsac.reproduction.presets)
+    return Model(preset.params(pkw), reading, Options(**okw), preset.physical(physical))
+
+
+def preset_of(a: argparse.Namespace):
+    """The :class:`dsac.reproduction.Preset` of ``--preset``, or None."""
+    name = getattr(a, "preset", None)
+    if name is None:
+        return None
+    from ..reproduction.presets import get_preset
+
+    return get_preset(name, "--preset")
+
+
+def continuation_family(a: argparse.Namespace, model):
+    """What ``dsac continue`` follows: ``model``, or under ``--preset`` the family that maps
+    the paper's gamma and (l_s mode ``l_fixed``) l_s at the body length, as the flags do."""
+    preset = preset_of(a)
+    if preset is None:
+        return model
+    from ..reproduction.presets import PresetFamily
+
+    keep_L = getattr(a, "L_s", None) is not None
+    return PresetFamily(model, preset, None if keep_L else preset.body_length(model.params))
 
 
 def _json_default(o: Any) -> Any:
@@ -294,5 +352,5 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
            "resolve_library_defaults", "number", "finite", "positive", "integer", "flag",
-           "add_model_args", "add_jacobian_arg", "add_common_args", "model_from_args", "emit",
-           "at_most"]
+           "add_model_args", "add_preset_arg", "preset_of", "continuation_family",
+           "add_jacobian_arg", "add_common_args", "model_from_args", "emit", "at_most"]

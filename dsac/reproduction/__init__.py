@@ -12,6 +12,11 @@ dsac.analysis; never the plots):
 * :mod:`.cascades` -- the l_s cascade and doubling checks, the cascade along A (Feigenbaum)
 * :mod:`.checks`   -- :func:`check_setup`: every claim of one setup, one row each
 * :mod:`.tables`   -- rows as JSON, CSV and the generated Markdown; scores per setup
+* :mod:`.search`   -- the search for the paper's model (issue #15): its grid, the scoring
+  rule, the table of every scored setup
+* :mod:`.presets`  -- named presets (``paper_fit``: the search's best setup) for the command
+  line and the config
+* :mod:`.neimark`  -- the Neimark-Sacker scan (P1, P2 continued, torus test)
 * :mod:`.maps`     -- :func:`stability_maps`: friction demand and contact vs paper release
   across Fig. 3's (A, omega) plane
 * :mod:`.workflow` -- the ``reproduction`` config section (:data:`WORKFLOW_DEFAULTS`,
@@ -26,6 +31,8 @@ from .cascades import cascade_along_A
 from .checks import check_setup
 from .claims import CLAIM_ROWS, CLAIMS, VERDICTS, claim_of
 from .maps import CONTACT_VERDICTS, stability_maps
+from .presets import PRESETS, Preset, PresetFamily, get_preset
+from .search import search_setups, search_table
 from .setups import (
     LS_MODES,
     OMEGA_TABLE_I,
@@ -59,6 +66,8 @@ __all__ = [
     "check_setup", "cascade_along_A",
     # tables
     "dumps", "write_csv", "read_csv", "scores", "best_setups", "markdown",
+    # search, presets
+    "search_setups", "search_table", "PRESETS", "Preset", "PresetFamily", "get_preset",
     # maps
     "CONTACT_VERDICTS", "stability_maps",
     # workflow

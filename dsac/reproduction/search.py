@@ -21,6 +21,7 @@ depend on the mode), so :func:`search_setups` lists grid points with ``ls_mode=N
 
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import replace
 from typing import Any
@@ -146,6 +147,15 @@ def search_markdown(table: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES", "SEARCH_RELEASES",
+def write_table(table: list[dict], path, columns: tuple[str, ...] = SEARCH_COLUMNS) -> None:
+    """A table (list of dicts) as CSV with ``columns`` (numbers to 6 significant digits)."""
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+        w.writeheader()
+        for r in table:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+__all__ = ["write_table", "SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES", "SEARCH_RELEASES",
            "SEARCH_COLUMNS", "search_name", "search_setups", "is_search", "score", "rank_key",
            "search_table", "best_setup", "search_markdown"]

@@ -14,6 +14,8 @@ import numpy as np
 from ..analysis import TABLE_I_GAIT, basin, find_p1
 from ..params import OPTION_PARAMS, Reading
 from .maps import stability_maps
+from .presets import PRESETS
+from .search import search_setups
 from .setups import Setup, reading_setups, scale_setups
 
 _BLOCKED_DEPTH = OPTION_PARAMS["blocked_depth"].default
@@ -25,6 +27,8 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "readings": "all",  # "all": the 16 readings + contact; "default": the default one
     "scales": True,  # also the scales of the paper's (A, omega) onto the model's
     "lifted": False,  # also the default reading and contact with blocked_depth = inf
+    "search": True,  # also the search grid (dsac.reproduction.search) and the presets
+    "neimark_sacker": True,  # the Neimark-Sacker scan (dsac.reproduction.neimark)
     "blocked_depth": _BLOCKED_DEPTH,  # docs/MODEL.md §7 (the bd=inf setups keep inf)
     "basin": {
         "theta": [-1.0, 0.2],
@@ -93,21 +97,27 @@ def workflow_config(section: dict | None = None) -> dict[str, Any]:
 
 def setups_from_config(section: dict | None = None) -> list[Setup]:
     """The setups of a ``reproduction`` config section (:func:`workflow_config`: ``readings``
-    all|default, ``scales``, ``lifted``, ``blocked_depth`` for every setup that does not lift
-    it)."""
+    all|default, ``scales``, ``lifted``, ``search`` (the search grid, then every preset's
+    setup), ``blocked_depth`` for every setup that does not lift it)."""
     cfg = workflow_config(section)
     out = (reading_setups(cfg["lifted"]) if cfg["readings"] == "all"
            else [Setup(Reading().label(), Reading())])
     if cfg["scales"]:
         out += scale_setups()
+    if cfg["search"]:
+        out += search_setups() + [p.setup for p in PRESETS.values()]
     bd = float(cfg["blocked_depth"])
     return [replace(s, blocked_depth=s.blocked_depth if math.isinf(s.blocked_depth) else bd)
             for s in out]
 
 
-def workflow_targets() -> list[str]:
-    """Every output of the study: what ``rule readings`` (and ``rule all``) request."""
-    out = ["results/reproduction/readings.csv", "results/reproduction/readings.md"]
+def workflow_targets(cfg: dict | None = None) -> list[str]:
+    """Every output of the study (``cfg``: :func:`workflow_config`'s; None: every optional
+    output too): what ``rule readings`` (and ``rule all``) request."""
+    out = ["results/reproduction/readings.csv", "results/reproduction/readings.md",
+           "results/reproduction/search.csv", "results/reproduction/search.md"]
+    if cfg is None or cfg["neimark_sacker"]:
+        out += ["results/reproduction/neimark_sacker.csv"]
     for f in WORKFLOW_FIGURES:
         out += [f"results/figures/{f}.png", f"results/figures/{f}.pdf"]
     return out

@@ -50,7 +50,7 @@ SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweep
 #: dsac.reproduction.workflow_config: what the rules of readings.smk receive as params
 REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])
 #: the outputs of the reproduction study (rule readings)
-REPRODUCTION_TARGETS = dsac_reproduction.workflow_targets()
+REPRODUCTION_TARGETS = dsac_reproduction.workflow_targets(REPRODUCTION)
 #: a params entry of the computing rules, so a new package version recomputes the sweeps
 DSAC_VERSION = dsac.__version__
 REPORT_DIR = Path(workflow.current_basedir) / ".." / "report"

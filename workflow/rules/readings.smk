@@ -2,7 +2,10 @@
 # reading and scale, then three analyses past the paper. Target: `snakemake readings`.
 #
 #   reproduction_claims   shard~{i} of the setups (readings x scales)  -> claims/shard~{i}.json
-#   reproduction_table    the shards -> readings.csv, readings.md, reproduction_readings.png/pdf
+#   reproduction_table    the shards -> readings.csv, readings.md, reproduction_readings.png/pdf,
+#                         search.csv/.md (the search's setups scored and ranked, §6)
+#   reproduction_ns       Neimark-Sacker scan: P1, P2 continued along A, omega, l_s, leg_com,
+#                         J_Bs                                  -> neimark_sacker.csv
 #   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
 #   reproduction_maps     friction demand, release rule over Fig. 3   -> maps.nc + two figures
 #
@@ -40,6 +43,8 @@ rule reproduction_table:
     output:
         csv="results/reproduction/readings.csv",
         md="results/reproduction/readings.md",
+        search_csv="results/reproduction/search.csv",
+        search_md="results/reproduction/search.md",
         png=report(
             "results/figures/reproduction_readings.png",
             caption="../report/reproduction_readings.rst",
@@ -104,6 +109,23 @@ rule reproduction_maps:
         "results/logs/reproduction/maps.log",
     benchmark:
         "results/benchmarks/reproduction/maps.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_ns:
+    output:
+        "results/reproduction/neimark_sacker.csv",
+    params:
+        cfg=REPRODUCTION,
+        version=DSAC_VERSION,
+    log:
+        "results/logs/reproduction/neimark_sacker.log",
+    benchmark:
+        "results/benchmarks/reproduction/neimark_sacker.tsv"
     threads: 1
     conda:
         CONDA_ENV

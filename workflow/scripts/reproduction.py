@@ -1,4 +1,4 @@
-"""Rules reproduction_{claims,table,basin,maps} (workflow/rules/readings.smk): thin glue over
+"""Rules reproduction_{claims,table,basin,maps,ns} (workflow/rules/readings.smk): thin glue over
 dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
 snakemake.params/input, call the package, write snakemake.output (every file through
 dsac.io.atomic_path). No wall-clock time goes into an output: the same config gives the same
@@ -10,6 +10,8 @@ import time
 from dsac import reproduction as R
 from dsac.io import atomic_path, write_dataset
 from dsac.plots import reproduction as P
+from dsac.reproduction import neimark as NS
+from dsac.reproduction import search as S
 from dsac.study.jobs import job
 
 snakemake = globals()["snakemake"]  # injected by Snakemake
@@ -46,6 +48,21 @@ with job(snakemake.log[0], rule) as log:
             P.save(P.fig_readings(rows), snakemake.output.png, snakemake.output.pdf)
         for name, agree, differ in R.best_setups(rows)[:5]:
             log(f"  {name}: {agree} agree, {differ} differ")
+        table = S.search_table(rows)  # one row per scored setup (grid point x l_s mode)
+        with atomic_path(snakemake.output.search_csv) as tmp:
+            S.write_table(table, tmp)
+        with atomic_path(snakemake.output.search_md) as tmp:
+            tmp.write_text(S.search_markdown(table), encoding="utf-8")
+        for t in table[:5]:
+            log(f"  search #{t['rank']}: {t['setup']} {t['ls_mode']}: {t['agree']} agree, "
+                f"partial {t['partial']}, pd error {t['pd_error']:.3f}")
+
+    elif rule == "reproduction_ns":
+        rows = NS.ns_scan(progress=log)
+        with atomic_path(snakemake.output[0]) as tmp:
+            S.write_table(rows, tmp, NS.NS_COLUMNS)
+        found = [r for r in rows if r["ns_direction"]]
+        log(f"Neimark-Sacker: {len(found)} of {len(rows)} branches; {len(rows)} rows")
 
     elif rule == "reproduction_basin":
         ds = R.basin_from_config(cfg["basin"])
