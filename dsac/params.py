@@ -255,7 +255,8 @@ Q_NTAB = 23  # intervals of the stance coefficient table appended after NQ (0: n
 # joint, the leg mass's first and second moments about the tip over L' and L'^2 (with the body's),
 # the lever L' - M' d from the centre of mass's leg term to the tip, the body inertia J_B'
 Q_R, Q_DL, Q_M1, Q_M2, Q_LE, Q_JB = range(24, 30)
-NQ = 30
+Q_FK = 30  # kappa = F(2 pi)/(2 pi) of the flight table (docs/MODEL.md §4); set with the table
+NQ = 31
 
 
 def pack(params: Params | None = None, reading: Reading | None = None,

@@ -18,14 +18,20 @@ from ..params import (
     Q_A0,
     Q_B0,
     Q_D,
+    Q_DL,
+    Q_FK,
     Q_G,
     Q_J,
+    Q_JB,
     Q_KA,
     Q_KB,
     Q_L,
     Q_LB,
+    Q_M1,
+    Q_M2,
     Q_MB,
     Q_MJ,
+    Q_MU,
     Q_NTAB,
     Q_S,
     STATUS,
@@ -71,9 +77,79 @@ def links(q):
 @njit(cache=True, error_model="numpy")
 def inertia(c, q):
     """I_P, the inertia about the pinned tip, at c = cos(alpha_B - alpha_L) (docs/MODEL.md §3):
-    (M' + m') L'^2 + J' + m' l'^2 + 2 m' L' l' c."""
-    mj, mb, L, l = links(q)
-    return (mj + mb) * L * L + q[Q_J] + mb * l * l + 2.0 * (mb * L * l) * c
+    (M' r^2 + m') L'^2 + J' + m' l'^2 + J_B' + 2 m' L' l' c."""
+    _mj, mb, L, l = links(q)
+    return q[Q_M2] * L * L + q[Q_J] + mb * l * l + q[Q_JB] + 2.0 * (mb * L * l) * c
+
+
+@njit(cache=True, error_model="numpy")
+def coupling(c, q):
+    """The coefficient of s phi' in the pinned robot's angular momentum about the tip
+    (docs/MODEL.md §3): m'(l'^2 + L'l'c) + J_B'."""
+    _mj, mb, L, l = links(q)
+    return mb * (l * l + L * l * c) + q[Q_JB]
+
+
+# ----------------------------------------------------------------------------- flight inertia
+# In flight the angular momentum about the centre of mass is H_c = I_c theta' + N s phi' with
+# I_c = J' + N + mu d (d + l' c) and N = J_B' + mu l' (l' + d c), d = (1 - r) L' the leg's
+# centre of mass's distance from the joint (docs/MODEL.md §4). With d = 0 both are constant and
+# theta(tau) has a closed form; otherwise theta = theta0 + H_c dF - s dW with F' = 1/I_c and
+# W' = N phi'/I_c, functions of tau alone: tabulated with the stance coefficients (block 2 of
+# :func:`build_table`) or, without a table, by Gauss-Legendre quadrature.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
+_GL_PANEL = 0.1  # panels of 12-point Gauss-Legendre: error far below rounding for these integrands
+
+
+@njit(cache=True, error_model="numpy")
+def flight_inertia(tau, q):
+    """(I_c, N, dI_c/dtau, dN/dtau) at tau (docs/MODEL.md §4)."""
+    l = q[Q_LB]
+    mu = q[Q_MU]
+    d = q[Q_DL]
+    phi, phid, _phidd = joint_angle(tau, q)
+    c = q[Q_KB] * math.cos(phi)
+    c_t = -q[Q_KB] * math.sin(phi) * phid
+    n = q[Q_JB] + mu * l * (l + d * c)
+    return q[Q_J] + n + mu * d * (d + l * c), n, 2.0 * mu * d * l * c_t, mu * d * l * c_t
+
+
+@njit(cache=True, error_model="numpy")
+def flight_rates(tau, q):
+    """(F', W') = (1/I_c, N phi'/I_c) at tau."""
+    ic, n, _ic_t, _n_t = flight_inertia(tau, q)
+    return 1.0 / ic, n * q[Q_A] * math.cos(tau) / ic
+
+
+@njit(cache=True, error_model="numpy")
+def flight_quadrature(t0, t1, q):
+    """(F(t1) - F(t0), W(t1) - W(t0)) by Gauss-Legendre on panels of at most 0.1."""
+    n = max(1, int(math.ceil(abs(t1 - t0) / _GL_PANEL)))
+    h = (t1 - t0) / n
+    f = 0.0
+    w = 0.0
+    for i in range(n):
+        a = t0 + i * h
+        for k in range(_GL_X.size):
+            r1, r2 = flight_rates(a + 0.5 * h * (1.0 + _GL_X[k]), q)
+            f += _GL_W[k] * r1
+            w += _GL_W[k] * r2
+    return 0.5 * h * f, 0.5 * h * w
+
+
+@njit(cache=True, error_model="numpy")
+def flight_integrals(tau, tau0, q):
+    """(F(tau) - F(tau0), W(tau) - W(tau0), F'(tau), W'(tau)) for d != 0: from the table's block
+    2 (F = kappa tau + a periodic part, W periodic) or by quadrature without a table."""
+    if q[Q_NTAB] == 0.0:
+        df, dw = flight_quadrature(tau0, tau, q)
+        r1, r2 = flight_rates(tau, q)
+        return df, dw, r1, r2
+    o, u, blk = _table_offset(tau, q)
+    fp, w, r1, r2 = _horner4(q, o + 2 * blk, u)
+    o0, u0, _blk = _table_offset(tau0, q)
+    fp0, w0, _r1, _r2 = _horner4(q, o0 + 2 * blk, u0)
+    return q[Q_FK] * (tau - tau0) + (fp - fp0), w - w0, r1, r2
 
 
 @njit(cache=True, error_model="numpy")
@@ -96,7 +172,7 @@ def _stance_terms(tau, theta, theta_dot, q):
     s = q[Q_S]
     ka = q[Q_KA]  # cos(a0) = +-1: alpha_L = theta + a0
     kb = q[Q_KB]
-    mj, mb, L, l = links(q)
+    _mj, mb, L, l = links(q)
     phid, phidd, sp, cp, c, c_phi = _joint_terms(tau, q)
     sth = math.sin(theta)
     cth = math.cos(theta)
@@ -108,8 +184,8 @@ def _stance_terms(tau, theta, theta_dot, q):
     ip = inertia(c, q)
     rhs = (-2.0 * mLl * c_phi * phid * theta_dot
            - mLl * s * c_phi * phid * phid
-           - mb * (l * l + L * l * c) * s * phidd
-           + q[Q_G] * ((mj + mb) * L * sL + mb * l * sB))
+           - coupling(c, q) * s * phidd
+           + q[Q_G] * (q[Q_M1] * L * sL + mb * l * sB))
     return rhs / ip, sL, cL, sB, cB, phid, phidd
 
 
@@ -144,13 +220,13 @@ def time_coefficients(tau, q):
     s = q[Q_S]
     ka = q[Q_KA]
     kb = q[Q_KB]
-    mj, mb, L, l = links(q)
+    _mj, mb, L, l = links(q)
     phid, phidd, sp, cp, c, c_phi = _joint_terms(tau, q)
     mLl = mb * L * l
     inv = 1.0 / inertia(c, q)
     a = -2.0 * mLl * c_phi * phid * inv
-    b = (-mLl * s * c_phi * phid * phid - mb * (l * l + L * l * c) * s * phidd) * inv
-    g1 = q[Q_G] * ka * ((mj + mb) * L + mb * l * kb * cp) * inv
+    b = (-mLl * s * c_phi * phid * phid - coupling(c, q) * s * phidd) * inv
+    g1 = q[Q_G] * ka * (q[Q_M1] * L + mb * l * kb * cp) * inv
     g2 = q[Q_G] * ka * mb * l * kb * s * sp * inv
     return a, b, g1, g2
 
@@ -159,10 +235,11 @@ def time_coefficients(tau, q):
 def build_table(q):
     """q with the polynomial tables appended (Q_NTAB set): block 0 holds the coefficients of
     :func:`time_coefficients` (a, b, G1, G2), block 1 (sin tau, cos tau, sin phi, cos phi) for
-    the wall force at the step ends (:func:`_stance_observe`)."""
+    the wall force at the step ends (:func:`_stance_observe`), block 2 the flight's (F - kappa
+    tau, W, F', W') when the leg's centre of mass is off the joint (:func:`flight_integrals`)."""
     n = NTAB_INTERVALS
     blk = n * 4 * NCHEB
-    out = np.empty(NQ + 2 * blk)
+    out = np.zeros(NQ + 3 * blk)
     out[:NQ] = q[:NQ]
     out[Q_NTAB] = n
     w = TWO_PI / n
@@ -187,7 +264,42 @@ def build_table(q):
                 for k in range(NCHEB):
                     acc += _FIT[j, k] * vals[f, k]
                 out[NQ + (f // 4) * blk + (i * NCHEB + j) * 4 + f % 4] = acc
+    if q[Q_DL] != 0.0:
+        _flight_table(out, n, w)
     return out
+
+
+@njit(cache=True, error_model="numpy")
+def _flight_table(out, n, w):
+    """Block 2 of :func:`build_table`: F - kappa tau, W, F', W' (kappa = F(2 pi)/(2 pi) makes
+    the first periodic), the integrals by quadrature from each interval's start."""
+    f_start = np.empty(n)
+    w_start = np.empty(n)
+    f_cum = 0.0
+    w_cum = 0.0
+    for i in range(n):
+        f_start[i] = f_cum
+        w_start[i] = w_cum
+        df, dw = flight_quadrature(w * i, w * (i + 1), out)
+        f_cum += df
+        w_cum += dw
+    kappa = f_cum / TWO_PI
+    out[Q_FK] = kappa
+    base = NQ + 2 * n * 4 * NCHEB
+    vals = np.empty((4, NCHEB))
+    for i in range(n):
+        for k in range(NCHEB):
+            tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
+            df, dw = flight_quadrature(w * i, tau, out)
+            vals[0, k] = f_start[i] + df - kappa * tau
+            vals[1, k] = w_start[i] + dw
+            vals[2, k], vals[3, k] = flight_rates(tau, out)
+        for f in range(4):
+            for j in range(NCHEB):
+                acc = 0.0
+                for k in range(NCHEB):
+                    acc += _FIT[j, k] * vals[f, k]
+                out[base + (i * NCHEB + j) * 4 + f] = acc
 
 
 
@@ -255,7 +367,7 @@ def _stage_rhs_var(tau, s, c, theta_dot, q):
 def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     s = q[Q_S]
     mj, mb, L, l = links(q)
-    mt = mj + mb
+    m1 = q[Q_M1]  # M' r + m': the leg's centre of mass moves with r times the joint
     bd = theta_dot + s * phid
     bdd = thdd + s * phidd
     # J'' = L (n(aL) th'' - e(aL) th'^2), n = (-cos, -sin), e = (-sin, cos)
@@ -263,12 +375,13 @@ def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     jy = L * (-sL * thdd - cL * theta_dot * theta_dot)
     bx = l * (-cB * bdd + sB * bd * bd)
     by = l * (-sB * bdd - cB * bd * bd)
-    return mt * jx + mb * bx, mt * jy + mb * by + mt * q[Q_G]
+    return m1 * jx + mb * bx, m1 * jy + mb * by + (mj + mb) * q[Q_G]
 
 
 @njit(cache=True, error_model="numpy")
 def wall_force(tau, theta, theta_dot, theta_ddot, q):
-    """Wall force on the robot in stance, F = M' J'' + m' B'' + g' y (docs/MODEL.md §3).
+    """Wall force on the robot in stance, F = M' K'' + m' B'' + g' y with K = P + r (J - P) the
+    leg's centre of mass (docs/MODEL.md §3).
 
     Returns (lambda_n, lambda_t) = (F_x, F_y); lambda_n <= 0 is compression.
     """

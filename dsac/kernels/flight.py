@@ -14,13 +14,18 @@ from ..params import (
     Q_B0,
     Q_BDEPTH,
     Q_D,
+    Q_DL,
     Q_DTG,
     Q_FLIM,
     Q_G,
     Q_J,
+    Q_JB,
+    Q_KB,
     Q_L,
     Q_LB,
+    Q_LE,
     Q_MB,
+    Q_MJ,
     Q_MU,
     Q_S,
 )
@@ -33,6 +38,9 @@ from .equations import (
     OK,
     TWO_PI,
     _crossing_flags,
+    coupling,
+    flight_inertia,
+    flight_integrals,
     inertia,
     joint_angle,
     links,
@@ -65,27 +73,37 @@ def flight_state(tau0, theta0, theta_dot0, q):
     Returns (H_c, Cx0, Cy0, Vx0, Vy0): angular momentum about the COM and the COM's position
     and velocity at release.
     """
-    _mj, ms, L, l = links(q)
-    _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
-    # J = P + L e(aL), C = J + ms l e(beta); velocities with the tip at rest
-    cx = 0.5 * q[Q_D] - L * sl - ms * l * sb
-    cy = L * cl + ms * l * cb
-    vx = -L * cl * theta_dot0 - ms * l * cb * bd
-    vy = -L * sl * theta_dot0 - ms * l * sb * bd
-    hc = q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
+    _mj, ms, _L, l = links(q)
+    phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
+    # C = P + L_e e(aL) + ms l e(beta), L_e = (M' r + m') L'; velocities with the tip at rest
+    le = q[Q_LE]
+    cx = 0.5 * q[Q_D] - le * sl - ms * l * sb
+    cy = le * cl + ms * l * cb
+    vx = -le * cl * theta_dot0 - ms * l * cb * bd
+    vy = -le * sl * theta_dot0 - ms * l * sb * bd
+    # H_c = J' theta' + J_B' beta' + mu (l^2 beta' + d^2 theta' + d l c (theta' + beta')); the
+    # terms past the first two are 0 for today's model (leg mass at the joint, point body)
+    d = q[Q_DL]
+    c = q[Q_KB] * math.cos(phi)
+    hc = (q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
+          + (q[Q_JB] * bd + q[Q_MU] * d * (d * theta_dot0 + l * c * (theta_dot0 + bd))))
     return hc, cx, cy, vx, vy
 
 
 @njit(cache=True, error_model="numpy")
 def flight_theta(tau, tau0, theta0, hc, q):
-    """theta(tau), theta'(tau) in flight (closed form, docs/MODEL.md §4)."""
-    A = q[Q_A]
+    """theta(tau), theta'(tau) in flight (docs/MODEL.md §4): closed form with the leg's mass at
+    the joint, theta0 + H_c dF - s dW (:func:`flight_integrals`) otherwise."""
     s = q[Q_S]
-    ml2 = q[Q_MU] * q[Q_LB] ** 2
-    den = q[Q_J] + ml2
-    th = theta0 + (hc * (tau - tau0) - ml2 * s * A * (math.sin(tau) - math.sin(tau0))) / den
-    thd = (hc - ml2 * s * A * math.cos(tau)) / den
-    return th, thd
+    if q[Q_DL] == 0.0:
+        A = q[Q_A]
+        ml2 = q[Q_MU] * q[Q_LB] ** 2 + q[Q_JB]
+        den = q[Q_J] + ml2
+        th = theta0 + (hc * (tau - tau0) - ml2 * s * A * (math.sin(tau) - math.sin(tau0))) / den
+        thd = (hc - ml2 * s * A * math.cos(tau)) / den
+        return th, thd
+    df, dw, r1, r2 = flight_integrals(tau, tau0, q)
+    return theta0 + hc * df - s * dw, hc * r1 - s * r2
 
 
 @njit(cache=True, error_model="numpy")
@@ -95,44 +113,54 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     dt = tau - tau0
     th, thd = flight_theta(tau, tau0, theta0, hc, q)
     _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau, th, thd, q)
+    md = q[Q_MJ] * q[Q_DL]  # J = C + M'd e(aL) - ms l e(beta)
     cx = cx0 + vx0 * dt
     cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
-    jx = cx + ms * l * sb
-    jy = cy - ms * l * cb
+    jx = cx + ms * l * sb - md * sl
+    jy = cy - ms * l * cb + md * cl
     px = jx + L * sl
     py = jy - L * cl
     bx = jx - l * sb
     by = jy + l * cb
-    pxd = vx0 + ms * l * cb * bd + L * cl * thd
+    pxd = vx0 + ms * l * cb * bd + q[Q_LE] * cl * thd
     return FlightPoints(th, thd, cx, cy, px, py, jx, jy, bx, by, pxd, bd)
 
 
 @njit(cache=True, error_model="numpy")
-def _flight_grid_point(tau, st, tau0, th0, c1, c2, st0, cx0, vx0, q):
-    """Tip, joint and body x in flight at tau, st = sin(tau) (2 transcendental calls, no
-    division): the wall guard.
+def _flight_grid_point(tau, st, tau0, th0, hc, c1, c2, st0, cx0, vx0, q):
+    """Tip, joint and body x in flight at tau, st = sin(tau) (3 transcendental calls, no
+    division with the leg's mass at the joint): the wall guard.
 
-    theta(tau) = th0 + c1 (tau - tau0) - c2 (sin tau - sin tau0) with c1 = H_c/(J' + mu l'^2),
-    c2 = mu l'^2 s A/(J' + mu l'^2), st0 = sin(tau0) (flight_theta, factored).
+    With the leg's mass at the joint theta(tau) = th0 + c1 (tau - tau0) - c2 (sin tau -
+    sin tau0), c1 = H_c/(J' + N), c2 = N s A/(J' + N), st0 = sin(tau0) (flight_theta, factored).
     """
-    aL = th0 + c1 * (tau - tau0) - c2 * (st - st0) + q[Q_A0]
+    if q[Q_DL] == 0.0:
+        aL = th0 + c1 * (tau - tau0) - c2 * (st - st0) + q[Q_A0]
+    else:
+        aL = flight_theta(tau, tau0, th0, hc, q)[0] + q[Q_A0]
     sb = math.sin(aL + q[Q_B0] + q[Q_S] * q[Q_A] * st)
-    jx = cx0 + vx0 * (tau - tau0) + q[Q_MB] * q[Q_LB] * sb
-    return jx + q[Q_L] * math.sin(aL), jx, jx - q[Q_LB] * sb
+    sl = math.sin(aL)
+    jx = cx0 + vx0 * (tau - tau0) + q[Q_MB] * q[Q_LB] * sb - q[Q_MJ] * q[Q_DL] * sl
+    return jx + q[Q_L] * sl, jx, jx - q[Q_LB] * sb
 
 
 @njit(cache=True, error_model="numpy")
 def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
     """Tip acceleration along x just after release (tip at rest): > 0 moves into the wall."""
     s = q[Q_S]
-    _mj, ms, L, l = links(q)
-    ml2 = q[Q_MU] * l * l
-    phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
+    _mj, ms, _L, l = links(q)
+    phi, phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
     phidd = -phi
-    thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
+    if q[Q_DL] == 0.0:
+        ml2 = q[Q_MU] * l * l + q[Q_JB]
+        thdd = -ml2 * s * phidd / (q[Q_J] + ml2)
+    else:  # d/dtau of theta' = (H_c - N s phi')/I_c
+        ic, n, ic_t, n_t = flight_inertia(tau0, q)
+        thdd = -(n_t * s * phid + n * s * phidd + ic_t * theta_dot0) / ic
     bdd = thdd + s * phidd
-    # P_x = C_x + ms l sin(beta) + L sin(aL), C_x'' = 0
-    return ms * l * (cb * bdd - sb * bd * bd) + L * (cl * thdd - sl * theta_dot0 * theta_dot0)
+    # P_x = C_x + ms l sin(beta) + L_e sin(aL), C_x'' = 0
+    return (ms * l * (cb * bdd - sb * bd * bd)
+            + q[Q_LE] * (cl * thdd - sl * theta_dot0 * theta_dot0))
 
 
 @njit(cache=True, error_model="numpy")
@@ -152,7 +180,7 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     if depth_max == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
         return BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL
     hc, cx0, cy0, vx0, vy0 = flow
-    ml2 = q[Q_MU] * q[Q_LB] ** 2
+    ml2 = q[Q_MU] * q[Q_LB] ** 2 + q[Q_JB]
     c1 = hc / (q[Q_J] + ml2)
     c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
     st0 = math.sin(tau0)
@@ -179,7 +207,7 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
         if tb > t_end:
             tb = t_end
             sk = math.sin(tb)
-        px, xj, xb = _flight_grid_point(tb, sk, tau0, theta0, c1, c2, st0, cx0, vx0, q)
+        px, xj, xb = _flight_grid_point(tb, sk, tau0, theta0, hc, c1, c2, st0, cx0, vx0, q)
         gb = px + half
         flags |= _crossing_flags(xj, xb, half)
         if not math.isfinite(gb):
@@ -233,10 +261,9 @@ def impact(t, tau0, flow, cx, cy, px, py, q):
     vy = vy0 - q[Q_G] * (t - tau0)
     hp = hc + (cx - px) * vy - (cy - py) * vx
     s = q[Q_S]
-    _mj, mb, L, l = links(q)
     phi, phid, _phidd = joint_angle(t, q)
     c = math.cos(q[Q_B0] + s * phi)
-    return (hp - mb * (l * l + L * l * c) * s * phid) / inertia(c, q)
+    return (hp - coupling(c, q) * s * phid) / inertia(c, q)
 
 
 @njit(cache=True, error_model="numpy")

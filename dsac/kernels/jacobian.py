@@ -30,18 +30,21 @@ import math
 import numpy as np
 from numba import njit
 
-from ..params import Q_A, Q_G, Q_J, Q_KB, Q_MU, Q_REL, Q_S
+from ..params import Q_A, Q_DL, Q_G, Q_J, Q_JB, Q_KB, Q_LE, Q_M1, Q_MU, Q_REL, Q_S
 from .equations import (
     FLAGGED,
     OK,
     TWO_PI,
     _joint_terms,
     _stance_terms,
+    coupling,
+    flight_inertia,
+    flight_integrals,
     inertia,
     links,
     stance_accel,
 )
-from .flight import flight_angles
+from .flight import flight_angles, flight_state, flight_theta
 from .leap import _orbit_arrays, _phases, _record, _store
 
 
@@ -56,37 +59,42 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     """
     A = q[Q_A]
     s = q[Q_S]
-    _mj, mb, L, l = links(q)
+    _mj, mb, _L, l = links(q)
     ms = mb
+    le = q[Q_LE]  # C - P = L_e e(aL) + m'l' e(beta)
+    d = q[Q_DL]
+    mu = q[Q_MU]
     g = q[Q_G]
-    ml2 = q[Q_MU] * l * l
+    ml2 = mu * l * l + q[Q_JB]  # N with the leg's mass at the joint
     den = q[Q_J] + ml2
-    # release (docs/MODEL.md §4): J = P + L e(aL), C = J + m'l' e(beta), tip at rest
+    # release (docs/MODEL.md §4): C = P + L_e e(aL) + m'l' e(beta), tip at rest
+    hc, _cx0, _cy0, vx0, vy0 = flight_state(tau0, theta0, theta_dot0, q)
     phi0, phid0, sl0, cl0, sb0, cb0, bd0 = flight_angles(tau0, theta0, theta_dot0, q)
-    hc = q[Q_J] * theta_dot0 + ml2 * bd0
-    vx0 = -L * cl0 * theta_dot0 - ms * l * cb0 * bd0
-    vy0 = -L * sl0 * theta_dot0 - ms * l * sb0 * bd0
+    c0 = q[Q_KB] * math.cos(phi0)
+    c0_t = -q[Q_KB] * math.sin(phi0) * phid0
     # at the hit
     dt = t - tau0
-    th = theta0 + (hc * dt - ml2 * s * A * (math.sin(t) - math.sin(tau0))) / den
-    thd = (hc - ml2 * s * A * math.cos(t)) / den
+    th, thd = flight_theta(t, tau0, theta0, hc, q)
+    if d != 0.0:
+        df, _dw, _r1, _r2 = flight_integrals(t, tau0, q)
+        ic0, n0, _ic0_t, _n0_t = flight_inertia(tau0, q)
     phi, phid, sl, cl, sb, cb, bd = flight_angles(t, th, thd, q)
-    pxd = vx0 + ms * l * cb * bd + L * cl * thd  # dg/dtau
+    pxd = vx0 + ms * l * cb * bd + le * cl * thd  # dg/dtau
     vy = vy0 - g * dt
-    rx = -(ms * l * sb + L * sl)  # C - P
-    ry = ms * l * cb + L * cl
+    rx = -(ms * l * sb + le * sl)  # C - P
+    ry = ms * l * cb + le * cl
     hp = hc + rx * vy - ry * vx0
     c = q[Q_KB] * math.cos(phi)  # cos(b0 + s phi)
-    mLl = mb * L * l
+    mLl = mb * _L * l
     ip = inertia(c, q)
-    num = hp - mb * (l * l + L * l * c) * s * phid
+    num = hp - coupling(c, q) * s * phid
     thdp = num / ip
     # d/dtau at fixed release
-    rx_t = -(ms * l * cb * bd + L * cl * thd)
-    ry_t = -(ms * l * sb * bd + L * sl * thd)
+    rx_t = -(ms * l * cb * bd + le * cl * thd)
+    ry_t = -(ms * l * sb * bd + le * sl * thd)
     hp_t = rx_t * vy - rx * g - ry_t * vx0
     c_t = -q[Q_KB] * math.sin(phi) * phid
-    num_t = hp_t - mb * L * l * c_t * s * phid + mb * (l * l + L * l * c) * s * phi
+    num_t = hp_t - mb * _L * l * c_t * s * phid + coupling(c, q) * s * phi
     thdp_t = (num_t - thdp * 2.0 * mLl * c_t) / ip
     for j in range(3):
         # unit vectors of (theta0, theta_dot0, tau0)
@@ -95,19 +103,26 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
         e_tau = 1.0 if j == 2 else 0.0
         dbe0 = e_th + s * phid0 * e_tau
         dbd0 = e_thd - s * phi0 * e_tau
-        dhc = q[Q_J] * e_thd + ml2 * dbd0
-        dvx0 = (L * sl0 * theta_dot0 * e_th - L * cl0 * e_thd
+        # H_c = J' theta' + N0 beta' + mu d (d + l c) theta' (flight_state); the last terms
+        # vanish with the leg's mass at the joint
+        dhc = (q[Q_J] * e_thd + ml2 * dbd0
+               + mu * d * ((d + l * c0) * e_thd + l * c0_t * e_tau * (theta_dot0 + bd0)
+                           + l * c0 * dbd0))
+        dvx0 = (le * sl0 * theta_dot0 * e_th - le * cl0 * e_thd
                 + ms * l * sb0 * bd0 * dbe0 - ms * l * cb0 * dbd0)
-        dvy0 = (-L * cl0 * theta_dot0 * e_th - L * sl0 * e_thd
+        dvy0 = (-le * cl0 * theta_dot0 * e_th - le * sl0 * e_thd
                 - ms * l * cb0 * bd0 * dbe0 - ms * l * sb0 * dbd0)
-        dcx0 = -L * cl0 * e_th - ms * l * cb0 * dbe0
+        dcx0 = -le * cl0 * e_th - ms * l * cb0 * dbe0
         # at fixed tau: d(tau - tau0) = -e_tau
-        dth = e_th + (dhc * dt - hc * e_tau + ml2 * s * A * math.cos(tau0) * e_tau) / den
-        dpx = dcx0 + dvx0 * dt - vx0 * e_tau + (ms * l * cb + L * cl) * dth
+        if d == 0.0:
+            dth = e_th + (dhc * dt - hc * e_tau + ml2 * s * A * math.cos(tau0) * e_tau) / den
+        else:  # theta = theta0 + H_c (F(t) - F(tau0)) - s (W(t) - W(tau0))
+            dth = e_th + dhc * df - (hc - n0 * s * phid0) / ic0 * e_tau
+        dpx = dcx0 + dvx0 * dt - vx0 * e_tau + (ms * l * cb + le * cl) * dth
         dthit = -dpx / pxd
         # impact at fixed tau, then the moving hit time
-        drx = -(ms * l * cb + L * cl) * dth
-        dry = -(ms * l * sb + L * sl) * dth
+        drx = -(ms * l * cb + le * cl) * dth
+        dry = -(ms * l * sb + le * sl) * dth
         dvy = dvy0 + g * e_tau
         dhp = dhc + drx * vy + rx * dvy - dry * vx0 - ry * dvx0
         out[0, j] = dthit
@@ -122,8 +137,8 @@ def lambda_n_gradient(tau, theta, theta_dot, q):
     """(lambda_n, d/dtheta, d/dtheta', d/dtau at fixed state, theta'') of the stance's normal
     force (docs/MODEL.md §3), with theta'' from the stance equation."""
     s = q[Q_S]
-    mj, mb, L, l = links(q)
-    mt = mj + mb
+    _mj, mb, L, l = links(q)
+    mt = q[Q_M1]  # M' r + m' (docs/MODEL.md §3)
     thdd, sL, cL, sB, cB, phid, phidd = _stance_terms(tau, theta, theta_dot, q)
     # theta'' = rhs / I_P and its partial derivatives
     _phid, _phidd, _sp, _cp, c, c_phi = _joint_terms(tau, q)
@@ -133,7 +148,7 @@ def lambda_n_gradient(tau, theta, theta_dot, q):
     cphi_t = -c * phid
     rhs_t = (-2.0 * mLl * theta_dot * (cphi_t * phid + c_phi * phidd)
              - mLl * s * (cphi_t * phid * phid + 2.0 * c_phi * phid * phidd)
-             - mb * L * l * c_t * s * phidd + mb * (l * l + L * l * c) * s * phid
+             - mb * L * l * c_t * s * phidd + coupling(c, q) * s * phid
              + q[Q_G] * mb * l * cB * s * phid)
     T_t = (rhs_t - thdd * 2.0 * mLl * c_t) / ip
     T_th = q[Q_G] * (mt * L * cL + mb * l * cB) / ip
