@@ -36,12 +36,13 @@ _FIXED = {"A": TABLE_I.A, "omega": OMEGA_TABLE_I, "l_s": TABLE_I.l_s,
 #: the ranges of each continuation parameter
 NS_RANGES: dict[str, tuple[float, float]] = {
     "A": (0.3, 1.5), "omega": (10.0, 120.0), "l_s": (1.0, 0.6),
-    "leg_com": (1.0, 0.3), "J_Bs": (0.0, 0.1),
+    "leg_com": (1.0, 0.3), "J_Bs": (0.0, 0.2),
 }
 #: the mass layouts at which A, omega and l_s are followed, and the (A, omega) points at
 #: which the mass layout is followed
-NS_LAYOUTS: tuple[tuple[float, float], ...] = ((1.0, 0.0), (0.85, 0.0), (0.7, 0.0), (0.5, 0.0),
-                                               (0.5, 0.02), (1.0, 0.02))
+NS_LAYOUTS: tuple[tuple[float, float], ...] = ((1.0, 0.0), (0.85, 0.0), (0.7, 0.0), (0.6, 0.0),
+                                               (0.55, 0.0), (0.5, 0.0), (0.5, 0.02), (1.0, 0.02),
+                                               (1.0, 0.05), (1.0, 0.1))
 NS_POINTS: tuple[tuple[float, float], ...] = ((0.8, 25.0), (0.8, 55.0), (1.0, 25.0))
 
 

@@ -94,6 +94,34 @@ class PresetFamily:
         return self.model.replace(**kw)
 
 
+def preset_sweep(sweep: dict, own: dict, preset: Preset) -> dict:
+    """A resolved sweep (:func:`dsac.study.resolve_sweep`) under ``preset``: the paper's values
+    of the config through the preset's scales, as the command line's flags (module docstring).
+    ``own``: the sweep's own ``fixed`` (what it sets itself wins over the preset). Sets
+    ``preset`` (the name) and, with ``l_fixed`` and l_s on the grid, ``l_body``: the body
+    length at which each cell's L_s = l_body / l_s (:func:`dsac.study.grid.cell_model`)."""
+    out = dict(sweep)
+    fixed, grid = dict(sweep["fixed"]), sweep["grid"]
+    for k in ("leg_com", "J_Bs"):
+        if k not in own and k not in grid:
+            fixed[k] = getattr(preset.setup, k)
+    if "gamma" in fixed:
+        fixed["gamma"] = float(fixed["gamma"]) / preset.k**2
+    base = TABLE_I.replace(**{k: v for k, v in fixed.items() if k in ("l_s", "L_s")
+                              and k not in own})
+    l_body = preset.body_length(base)
+    if l_body is not None and "L_s" not in own and "L_s" not in grid:
+        if "l_s" in own:
+            fixed["L_s"] = l_body / float(own["l_s"])
+        if "l_s" in grid:
+            out["l_body"] = l_body
+    phys = Physical(**sweep.get("physical", {}))
+    out.update({"fixed": fixed, "physical": {**sweep.get("physical", {}),
+                                             "g": preset.physical(phys).g},
+                "preset": preset.name})
+    return out
+
+
 #: the presets, by name (one declaration each); ``paper_fit`` is the search's best setup
 PRESETS: dict[str, Preset] = {
     p.name: p
@@ -119,4 +147,4 @@ def get_preset(name: str, where: str = "preset") -> Preset:
                          f"{', '.join(PRESETS)}") from None
 
 
-__all__ = ["Preset", "PresetFamily", "PRESETS", "get_preset"]
+__all__ = ["Preset", "PresetFamily", "PRESETS", "get_preset", "preset_sweep"]

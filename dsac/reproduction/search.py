@@ -34,8 +34,8 @@ from .setups import LS_MODES, Setup
 #: joint, today), the body's inertia J_B/(L^2 (m+M)) (a uniform rod of the body length l about
 #: its middle would be m l^2/12 -> 0.037), the omega scale (gamma / scale^2; "fit": the doubling
 #: at A = 0.8 put at 25 rad/s) and the release rule
-SEARCH_LEG_COM: tuple[float, ...] = (1.0, 0.85, 0.7, 0.5)
-SEARCH_J_BS: tuple[float, ...] = (0.0, 0.02)
+SEARCH_LEG_COM: tuple[float, ...] = (1.0, 0.85, 0.7, 0.6, 0.5)
+SEARCH_J_BS: tuple[float, ...] = (0.0, 0.02, 0.05, 0.1)
 SEARCH_OMEGA_SCALES: tuple[tuple[str, float | str], ...] = (
     ("omega x 1", 1.0),
     ("omega x 2", 2.0),

@@ -109,9 +109,13 @@ def base_model(sweep: dict) -> Model:
     return Model(Params(**params), reading, options, phys)
 
 
-def cell_model(base: Model, cell: dict[str, float]) -> Model:
-    """``base`` with one grid cell's values (``omega`` converts to gamma with the physical set)."""
-    return base.replace(**{k: float(v) for k, v in cell.items()})
+def cell_model(base: Model, cell: dict[str, float], l_body: float | None = None) -> Model:
+    """``base`` with one grid cell's values (``omega`` converts to gamma with the physical set);
+    ``l_body`` (a preset that keeps the body length): a cell's l_s sets L_s = l_body / l_s."""
+    kw = {k: float(v) for k, v in cell.items()}
+    if l_body is not None and "l_s" in kw:
+        kw["L_s"] = float(l_body) / kw["l_s"]
+    return base.replace(**kw)
 
 
 def map_dim(sweep: dict) -> int:

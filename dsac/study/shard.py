@@ -96,7 +96,7 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
         idx = np.unravel_index(flat, shape)
         cell = {d: float(local[d][i]) for d, i in zip(dims, idx, strict=True)}
         try:
-            model = cell_model(base, cell)
+            model = cell_model(base, cell, sweep.get("l_body"))
         except Exception as e:  # noqa: BLE001 - e.g. an out-of-range cell (check_config
             # prevents those); a shard never raises for one cell: its status tells
             res = {"status": 1, "_errors": [f"parameters: {type(e).__name__}: {e}"]}

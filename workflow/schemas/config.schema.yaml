@@ -148,6 +148,13 @@ $defs:
       max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, maximum: 1000, default: 4}
 
 properties:
+  preset:
+    description: >-
+      A named fit of the reproduction study (dsac.reproduction.PRESETS, docs/REPRODUCTION.md
+      §7), or null: every sweep then runs the preset's model at the paper's values (omega
+      through the preset's omega scale, gamma / scale^2, its leg_com, J_Bs and l_s mode).
+    type: ["string", "null"]
+    default: null
   model:
     description: >-
       Defaults for every sweep: Table I parameters, docs/MODEL.md's default reading, the release
