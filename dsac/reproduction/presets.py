@@ -31,8 +31,13 @@ class Preset:
     name: str
     setup: Setup
     score: str
-    agrees: tuple[str, ...]
+    #: (claim, verdict, what the preset gives) for each claim, as check_setup found them
+    claims: tuple[tuple[str, str, str], ...]
     wrong: str
+
+    @property
+    def agrees(self) -> tuple[str, ...]:
+        return tuple(c for c, v, _o in self.claims if v == "agree")
 
     def __post_init__(self) -> None:
         s = self.setup
@@ -131,11 +136,52 @@ PRESETS: dict[str, Preset] = {
             Setup("paper_fit", Reading(), 1.0, 2.0 * math.sqrt(2.0), leg_com=1.0, J_Bs=0.0,
                   ls_mode="l_fixed", note="the search's best setup (docs/REPRODUCTION.md §7)"),
             score="provisional",
-            agrees=("fig3_regions", "pd_omega", "pd_A", "ls_pd", "exp_15_3"),
+            claims=(("pd_omega", "agree", "provisional"),),
             wrong="provisional",
         ),
     ]
 }
+
+
+#: the claims each paper figure shows (by the figure's plot function, dsac.plots.paper)
+FIGURE_CLAIMS: dict[str, tuple[str, ...]] = {
+    "fig2_cycle": ("table1_p1",),
+    "fig3_stability_map": ("fig3_regions", "pd_A"),
+    "fig4_bifurcation_omega": ("pd_omega",),
+    "fig5_omega_15_30": ("exp_15_3",),
+    "fig5b_omega_doubling": ("pd_omega",),
+    "fig6_omega_55_60": ("qp_55", "p10_60"),
+    "fig7_climb_rate": ("climb_jump",),
+    "fig8_bifurcation_ls": ("ls_pd",),
+    "fig9_ls_cases": ("ls_cascade",),
+    "fig9b_ls_doubling": ("ls_pd",),
+    "fig12_time_series": ("exp_15_3", "exp_19"),
+}
+
+
+def figure_caption(name: str, fid: str, figure: dict | None = None) -> str:
+    """The report caption (reStructuredText) of figure ``fid`` drawn under preset ``name``:
+    the fit, its score, and for each claim the figure shows whether the preset reproduces it."""
+    p = get_preset(name)
+    s = p.setup
+    plot = (figure or {}).get("plot") or fid
+    by = {c: (v, o) for c, v, o in p.claims}
+    lines = [f"**{fid} under preset {name}** (a fit, not a reading of the paper: "
+             f"docs/REPRODUCTION.md §7). The paper's figure at the paper's parameter values, "
+             f"mapped through the preset: omega_model = {s.omega_scale:.4g} x omega_paper "
+             f"(gamma / {s.omega_scale**2:.4g}), leg_com = {s.leg_com:g}, J_Bs = {s.J_Bs:g}, "
+             f"release {s.reading.release}, l_s varied with {s.ls_mode}. Score: {p.score}.", ""]
+    shown = FIGURE_CLAIMS.get(plot, ())
+    from .claims import CLAIMS  # the titles
+
+    for c in shown:
+        v, o = by.get(c, ("not checked", ""))
+        word = "**reproduced**" if v == "agree" else f"**not reproduced** ({v})"
+        lines.append(f"* {CLAIMS[c]['title']}: {word}. Under the preset: {o}.")
+    if not shown:
+        lines.append("* The paper states no claim for this figure alone.")
+    lines += ["", f"What the preset gets wrong overall: {p.wrong}"]
+    return "\n".join(lines) + "\n"
 
 
 def get_preset(name: str, where: str = "preset") -> Preset:
@@ -147,4 +193,5 @@ def get_preset(name: str, where: str = "preset") -> Preset:
                          f"{', '.join(PRESETS)}") from None
 
 
-__all__ = ["Preset", "PresetFamily", "PRESETS", "get_preset", "preset_sweep"]
+__all__ = ["Preset", "PresetFamily", "PRESETS", "FIGURE_CLAIMS", "get_preset", "preset_sweep",
+           "figure_caption"]

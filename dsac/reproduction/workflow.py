@@ -27,8 +27,9 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "readings": "all",  # "all": the 16 readings + contact; "default": the default one
     "scales": True,  # also the scales of the paper's (A, omega) onto the model's
     "lifted": False,  # also the default reading and contact with blocked_depth = inf
-    "search": True,  # also the search grid (dsac.reproduction.search) and the presets
-    "neimark_sacker": True,  # the Neimark-Sacker scan (dsac.reproduction.neimark)
+    "search": False,  # also the search grid (dsac.reproduction.search) and the presets
+    "neimark_sacker": False,  # also the Neimark-Sacker scan (dsac.reproduction.neimark)
+    "preset_figures": False,  # also the paper's figures under every preset (rules/preset.smk)
     "blocked_depth": _BLOCKED_DEPTH,  # docs/MODEL.md §7 (the bd=inf setups keep inf)
     "basin": {
         "theta": [-1.0, 0.2],
