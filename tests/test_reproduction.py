@@ -213,9 +213,11 @@ def test_workflow_config_and_targets():
         with pytest.raises(ValueError):
             R.workflow_config(bad)
     assert R.workflow_config(None) == R.WORKFLOW_DEFAULTS
-    t = R.workflow_targets()
-    assert "results/reproduction/readings.csv" in t
-    assert "results/figures/reproduction_basin.pdf" in t and len(t) == 2 + 2 * 4
+    t = R.workflow_targets(R.workflow_config(None))
+    assert "results/reproduction/readings.csv" in t and "results/reproduction/search.csv" in t
+    assert "results/figures/reproduction_basin.pdf" in t and len(t) == 4 + 2 * 4
+    t = R.workflow_targets(R.workflow_config({"neimark_sacker": True}))
+    assert t[-1] == "results/reproduction/neimark_sacker.csv" and len(t) == 4 + 2 * 4 + 1
 
 
 def test_tables_roundtrip(tmp_path):

@@ -7,7 +7,7 @@ few fixed values of the others (paper units: omega in rad/s, no scale). :func:`n
 them and returns one row per scan: every stability boundary, the first Neimark-Sacker one
 (where, the angle of the pair), the largest modulus a complex pair reaches on the branch
 (how near the circle it comes), and, at a Neimark-Sacker boundary, :func:`torus_test`: a long
-orbit (5000 leaps) from next to the unstable point just past it, whose distance from that
+orbit (20000 leaps) from next to the unstable point just past it, whose distance from that
 point either stops growing (a torus: supercritical) or does not (subcritical: it escapes or
 the gait fails).
 """
@@ -28,8 +28,10 @@ from .setups import OMEGA_TABLE_I, TABLE_I, Setup
 #: a multiplier counts as complex when its imaginary part exceeds this
 COMPLEX_IMAG = 1e-7
 #: the leaps of the torus test, and the windows whose largest distances are compared
-TORUS_LEAPS = 5000
+TORUS_LEAPS = 20000
 TORUS_OFFSET = 1e-3
+#: where past a Neimark-Sacker boundary the torus test runs (fractions of the scan's range)
+TORUS_STEPS = (0.02, 0.05, 0.1)
 
 _FIXED = {"A": TABLE_I.A, "omega": OMEGA_TABLE_I, "l_s": TABLE_I.l_s,
           "leg_com": TABLE_I.leg_com, "J_Bs": TABLE_I.J_Bs}
@@ -41,7 +43,7 @@ NS_RANGES: dict[str, tuple[float, float]] = {
 #: the mass layouts at which A, omega and l_s are followed, and the (A, omega) points at
 #: which the mass layout is followed
 NS_LAYOUTS: tuple[tuple[float, float], ...] = ((1.0, 0.0), (0.85, 0.0), (0.7, 0.0), (0.6, 0.0),
-                                               (0.55, 0.0), (0.5, 0.0), (0.5, 0.02), (1.0, 0.02),
+                                               (0.57, 0.0), (0.55, 0.0), (0.5, 0.0), (0.5, 0.02), (1.0, 0.02),
                                                (1.0, 0.05), (1.0, 0.1))
 NS_POINTS: tuple[tuple[float, float], ...] = ((0.8, 25.0), (0.8, 55.0), (1.0, 25.0))
 
@@ -184,19 +186,29 @@ def _row(scan, orbit, v0, cont, k, make) -> dict[str, Any]:
     lam = complex(*ns["multipliers"][0])
     out.update({"ns_value": float(ns["value"]), "ns_direction": ns["direction"],
                 "ns_angle_deg": abs(math.degrees(math.atan2(lam.imag, lam.real)))})
-    # just past it, on the unstable side
+    # past it, on the unstable side, at a few distances (near the bifurcation the spiral is
+    # slow: |lambda| - 1 ~ 1e-4 needs ~1e4 leaps to grow, so one point is not enough)
     lo, hi = ns["bracket"]
-    step = 0.01 * abs(scan["stop"] - scan["start"])
-    before = [p for v, p in zip(cont.values, cont.points, strict=True) if p.ok
-              and min(abs(v - lo), abs(v - hi)) <= 2 * abs(cont.values[1] - cont.values[0])]
-    guess = before[-1].z if before else cont.points[0].z
     towards = 1.0 if scan["stop"] > scan["start"] else -1.0
-    v_u = (hi + step if towards > 0 else lo - step) if ns["direction"] == "loses_stability" \
-        else (lo - step if towards > 0 else hi + step)
-    t = torus_test(make, v_u, guess, k)
-    out["torus"] = t["torus"]
-    out.update({f"torus_{k_}": v for k_, v in t.items() if k_ not in ("torus", "moduli")})
+    side = towards if ns["direction"] == "loses_stability" else -towards
+    edge = hi if side > 0 else lo
+    tries = []
+    for frac in TORUS_STEPS:
+        v_u = edge + side * frac * abs(scan["stop"] - scan["start"])
+        tries.append(torus_test(make, v_u, _nearest(cont, v_u), k))
+    best = next((t for t in tries if t["torus"].startswith("torus")), tries[0])
+    out["torus"] = best["torus"]
+    out.update({f"torus_{k_}": v for k_, v in best.items() if k_ not in ("torus", "moduli")})
+    out["torus_tries"] = "; ".join(f"{t['value']:.5g}: {t['torus']}"
+                                   + (f", d {t['d_last']:.3g}" if "d_last" in t else "")
+                                   for t in tries)
     return out
+
+
+def _nearest(cont, v: float):
+    """The state of the branch's point nearest ``v`` (a Newton guess there)."""
+    pts = [(abs(x - v), p.z) for x, p in zip(cont.values, cont.points, strict=True) if p.ok]
+    return min(pts, key=lambda t: t[0])[1]
 
 
 def ns_scan(scans: list[dict] | None = None, progress=None) -> list[dict]:
@@ -214,7 +226,7 @@ NS_COLUMNS = ("orbit", "param", "ls_mode", "start", "stop", "fixed_A", "fixed_om
               "fixed_leg_com", "fixed_J_Bs", "boundaries", "ns_value", "ns_direction",
               "ns_angle_deg", "max_complex_modulus", "max_complex_at", "max_complex_angle_deg",
               "torus", "torus_value", "torus_leaps_ok", "torus_d_first", "torus_d_middle",
-              "torus_d_last")
+              "torus_d_last", "torus_tries")
 
 
 __all__ = ["NS_RANGES", "NS_LAYOUTS", "NS_POINTS", "NS_COLUMNS", "TORUS_LEAPS", "ns_scans",

@@ -12,7 +12,10 @@ mode's two l_s rows (13 claims). Its score is, in this order:
 2. ``partial``: ties broken by the samples of the paper's l_s cascade that match (0-5; the
    one claim whose agreement is graded);
 3. then by ``pd_error`` = |omega_pd / 25 - 1| + |A_pd / 0.8 - 1| (smaller first; inf where a
-   doubling is missing): how near the two doublings of Figs. 3-4 fall.
+   doubling is missing): how near the two doublings of Figs. 3-4 fall;
+4. what is still tied (added after the first search run showed exact ties): the setup nearest
+   the literal model first, ``(1 - leg_com) + J_Bs + |ln omega_scale|`` smaller, then
+   ``L_s_fixed`` (Table I read literally) before ``l_fixed``.
 
 One :func:`check_setup` scores both l_s modes of a grid point (the other checks do not
 depend on the mode), so :func:`search_setups` lists grid points with ``ls_mode=None`` and
@@ -34,8 +37,8 @@ from .setups import LS_MODES, Setup
 #: joint, today), the body's inertia J_B/(L^2 (m+M)) (a uniform rod of the body length l about
 #: its middle would be m l^2/12 -> 0.037), the omega scale (gamma / scale^2; "fit": the doubling
 #: at A = 0.8 put at 25 rad/s) and the release rule
-SEARCH_LEG_COM: tuple[float, ...] = (1.0, 0.85, 0.7, 0.6, 0.5)
-SEARCH_J_BS: tuple[float, ...] = (0.0, 0.02, 0.05, 0.1)
+SEARCH_LEG_COM: tuple[float, ...] = (1.0, 0.85, 0.7, 0.6, 0.57, 0.55, 0.5)
+SEARCH_J_BS: tuple[float, ...] = (0.0, 0.02, 0.05, 0.1, 0.2)
 SEARCH_OMEGA_SCALES: tuple[tuple[str, float | str], ...] = (
     ("omega x 1", 1.0),
     ("omega x 2", 2.0),
@@ -44,7 +47,7 @@ SEARCH_OMEGA_SCALES: tuple[tuple[str, float | str], ...] = (
 )
 SEARCH_RELEASES: tuple[str, ...] = ("paper", "contact")
 #: the columns of the search table (one row per scored setup)
-SEARCH_COLUMNS = ("rank", "setup", "release", "leg_com", "J_Bs", "omega_scale", "ls_mode",
+SEARCH_COLUMNS = ("rank", "setup", "scale", "release", "leg_com", "J_Bs", "omega_scale", "ls_mode",
                   "agree", "partial", "pd_error", "differ", "not_reproducible", "claims",
                   "agreed")
 
@@ -64,6 +67,11 @@ def search_setups() -> list[Setup]:
                     out.append(Setup(search_name(lc, jb, label, release), r, 1.0, k,
                                      note="search (issue #15)", leg_com=lc, J_Bs=jb))
     return out
+
+
+def scale_label(name: str) -> str:
+    """The omega scale's label in a search setup's name (:func:`search_name`)."""
+    return str(name).split(" ", 3)[3].rsplit(" ", 1)[0] if is_search(name) else ""
 
 
 def is_search(name: str) -> bool:
@@ -99,7 +107,11 @@ def score(rows: list[dict], ls_mode: str) -> dict[str, Any]:
 
 def rank_key(s: dict) -> tuple:
     """The scoring rule as a sort key (best first)."""
-    return (-int(s["agree"]), -int(s["partial"]), float(s["pd_error"]))
+    k = float(s["omega_scale"])
+    change = (1.0 - float(s["leg_com"])) + float(s["J_Bs"]) + (abs(math.log(k)) if k > 0
+                                                                 else math.inf)
+    return (-int(s["agree"]), -int(s["partial"]), float(s["pd_error"]), round(change, 9),
+            LS_MODES.index(s["ls_mode"]))
 
 
 def search_table(rows: list[dict]) -> list[dict]:
@@ -117,7 +129,8 @@ def search_table(rows: list[dict]) -> list[dict]:
             else (str(r0["ls_mode"]),)
         for mode in modes:
             s = score(rs, mode)
-            s.update({"setup": name, "release": r0["release"], "leg_com": _float(r0["leg_com"]),
+            s.update({"setup": name, "scale": scale_label(name), "release": r0["release"],
+                      "leg_com": _float(r0["leg_com"]),
                       "J_Bs": _float(r0["J_Bs"]), "omega_scale": _float(r0["omega_scale"]),
                       "ls_mode": mode})
             out.append(s)
@@ -147,6 +160,34 @@ def search_markdown(table: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def search_matrix(table: list[dict]) -> str:
+    """Every scored setup in one Markdown matrix: a row per (release, leg_com, J_Bs), a column
+    per (omega scale, l_s mode), each cell ``agree/partial`` (docs/REPRODUCTION.md §6)."""
+    scales = list(dict.fromkeys(s["scale"] for s in sorted(table, key=lambda s: s["setup"])))
+    scales = [lab for lab, _k in SEARCH_OMEGA_SCALES if lab in scales] + [
+        lab for lab in scales if lab not in dict(SEARCH_OMEGA_SCALES)]
+    modes = [m for m in LS_MODES if any(s["ls_mode"] == m for s in table)]
+    cols = [(k, m) for k in scales for m in modes]
+    keys = list(dict.fromkeys((s["release"], s["leg_com"], s["J_Bs"]) for s in sorted(
+        table, key=lambda s: (S_RELEASE_ORDER.get(s["release"], 9), -s["leg_com"], s["J_Bs"]))))
+    by = {(s["release"], s["leg_com"], s["J_Bs"], s["scale"], s["ls_mode"]): s for s in table}
+    head = "| release | leg_com | J_Bs | " + " | ".join(
+        f"{k.removeprefix('omega ')}, {'L_s' if m == 'L_s_fixed' else 'l'} fixed"
+        for k, m in cols) + " |"
+    lines = [head, "|" + "---|" * (3 + len(cols))]
+    for rel, lc, jb in keys:
+        cells = []
+        for k, m in cols:
+            s = by.get((rel, lc, jb, k, m))
+            cells.append("" if s is None else f"{s['agree']}/{s['partial']}"
+                         + (" **#1**" if s["rank"] == 1 else ""))
+        lines.append(f"| {rel} | {lc:g} | {jb:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+S_RELEASE_ORDER = {"paper": 0, "contact": 1}
+
+
 def write_table(table: list[dict], path, columns: tuple[str, ...] = SEARCH_COLUMNS) -> None:
     """A table (list of dicts) as CSV with ``columns`` (numbers to 6 significant digits)."""
     with open(path, "w", newline="", encoding="utf-8") as f:
@@ -156,6 +197,6 @@ def write_table(table: list[dict], path, columns: tuple[str, ...] = SEARCH_COLUM
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
-__all__ = ["write_table", "SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES", "SEARCH_RELEASES",
+__all__ = ["write_table", "search_matrix", "SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES", "SEARCH_RELEASES",
            "SEARCH_COLUMNS", "search_name", "search_setups", "is_search", "score", "rank_key",
            "search_table", "best_setup", "search_markdown"]

@@ -113,11 +113,11 @@ def setups_from_config(section: dict | None = None) -> list[Setup]:
 
 
 def workflow_targets(cfg: dict | None = None) -> list[str]:
-    """Every output of the study (``cfg``: :func:`workflow_config`'s; None: every optional
-    output too): what ``rule readings`` (and ``rule all``) request."""
+    """Every output of the study (``cfg``: :func:`workflow_config`'s; None: the defaults'):
+    what ``rule readings`` (and ``rule all``) request."""
     out = ["results/reproduction/readings.csv", "results/reproduction/readings.md",
            "results/reproduction/search.csv", "results/reproduction/search.md"]
-    if cfg is None or cfg["neimark_sacker"]:
+    if cfg is not None and cfg["neimark_sacker"]:
         out += ["results/reproduction/neimark_sacker.csv"]
     for f in WORKFLOW_FIGURES:
         out += [f"results/figures/{f}.png", f"results/figures/{f}.pdf"]

@@ -45,7 +45,9 @@ with job(snakemake.log[0], rule) as log:
         with atomic_path(snakemake.output.md) as tmp:
             tmp.write_text(R.markdown(rows), encoding="utf-8")
         with P.paper_style():  # its dpi and PDF font type apply when saving
-            P.save(P.fig_readings(rows), snakemake.output.png, snakemake.output.pdf)
+            # the matrix of the readings and scales; the search's setups are in search.md
+            P.save(P.fig_readings([r for r in rows if not S.is_search(r["setup"])]),
+                   snakemake.output.png, snakemake.output.pdf)
         for name, agree, differ in R.best_setups(rows)[:5]:
             log(f"  {name}: {agree} agree, {differ} differ")
         table = S.search_table(rows)  # one row per scored setup (grid point x l_s mode)
