@@ -16,7 +16,6 @@ import yaml
 from dsac import reproduction as R
 from dsac.analysis import find_p1
 from dsac.cli import main
-from dsac.params import Reading
 from dsac.reproduction import claims
 from dsac.reproduction import neimark as NS
 from dsac.reproduction import presets as PR

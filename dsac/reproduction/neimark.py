@@ -42,9 +42,9 @@ NS_RANGES: dict[str, tuple[float, float]] = {
 }
 #: the mass layouts at which A, omega and l_s are followed, and the (A, omega) points at
 #: which the mass layout is followed
-NS_LAYOUTS: tuple[tuple[float, float], ...] = ((1.0, 0.0), (0.85, 0.0), (0.7, 0.0), (0.6, 0.0),
-                                               (0.57, 0.0), (0.55, 0.0), (0.5, 0.0), (0.5, 0.02), (1.0, 0.02),
-                                               (1.0, 0.05), (1.0, 0.1))
+NS_LAYOUTS: tuple[tuple[float, float], ...] = (
+    (1.0, 0.0), (0.85, 0.0), (0.7, 0.0), (0.6, 0.0), (0.57, 0.0), (0.55, 0.0), (0.5, 0.0),
+    (0.5, 0.02), (1.0, 0.02), (1.0, 0.05), (1.0, 0.1))
 NS_POINTS: tuple[tuple[float, float], ...] = ((0.8, 25.0), (0.8, 55.0), (1.0, 25.0))
 
 
