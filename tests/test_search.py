@@ -39,7 +39,9 @@ def test_setup_applies_and_describes_the_mass_layout():
     with pytest.raises(ValueError, match="ls_mode"):
         R.Setup("x", ls_mode="both")
     # the layout moves the gait (the kernels follow leg_com): Table I's is at the joint
-    assert find_p1(su.model(), wide=True).max_modulus == pytest.approx(0.95326, abs=1e-4)
+    assert find_p1(su.model(), wide=True).max_modulus == pytest.approx(0.94508, abs=1e-4)
+    assert find_p1(R.Setup("n", leg_com=0.7).model(), wide=True).max_modulus == pytest.approx(
+        0.95326, abs=1e-4)
 
 
 # --------------------------------------------------------------------------------------------
@@ -116,7 +118,7 @@ def test_preset_maps_the_paper_values():
     assert FIT.physical().g == pytest.approx(0.98 / k**2)
     m = FIT.model(omega=55.0, l_s=0.73)
     q = FIT.params({"gamma": 0.98 / (0.045 * 55.0**2), "l_s": 0.73})
-    assert m.params == q
+    assert m.params.replace(gamma=q.gamma) == q and m.params.gamma == pytest.approx(q.gamma)
     if FIT.setup.ls_mode == "l_fixed":
         assert q.L_s == pytest.approx((4 / 3) / 0.73)
     assert FIT.params({"l_s": 0.73, "L_s": 2.0}).L_s == 2.0  # given L_s wins

@@ -71,7 +71,8 @@ def search_setups() -> list[Setup]:
 
 def scale_label(name: str) -> str:
     """The omega scale's label in a search setup's name (:func:`search_name`)."""
-    return str(name).split(" ", 3)[3].rsplit(" ", 1)[0] if is_search(name) else ""
+    parts = str(name).split(" ", 3)
+    return parts[3].rsplit(" ", 1)[0] if is_search(name) and len(parts) == 4 else ""
 
 
 def is_search(name: str) -> bool:
