@@ -125,10 +125,14 @@ def test_preset_maps_the_paper_values():
 
 
 def test_cli_preset_is_the_preset_model(capsys):
-    assert main(["fixed-point", "--preset", "paper_fit", "--omega", "19", "--json"]) in (0, 1)
+    assert main(["fixed-point", "--preset", "paper_fit", "--omega", "19", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     fp = find_p1(FIT.model(omega=19.0), wide=True)
-    assert out["theta"] == pytest.approx(float(fp.z[0]), abs=1e-8)
+    assert (out["theta"], out["tau"]) == pytest.approx((float(fp.z[0]), float(fp.z[2])), abs=1e-8)
+    assert main(["continue", "--preset", "paper_fit", "--param", "omega", "--from", "15",
+                 "--to", "30", "--steps", "10", "--json"]) == 0
+    b = json.loads(capsys.readouterr().out)["boundaries"][0]
+    assert b["kind"] == "period_doubling" and b["value"] == pytest.approx(25.0, abs=0.01)
     assert main(["fixed-point", "--preset", "nope"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "invalid choice: 'nope'" in err and "paper_fit" in err
@@ -188,3 +192,24 @@ def test_neimark_sacker_of_p1_along_omega_with_the_mass_at_mid_leg():
     assert row["torus"].startswith("escapes")
     fp = find_p1(NS.family("omega", scan["fixed"])(15.0), wide=True)
     assert fp.max_modulus == pytest.approx(0.97704, abs=1e-4)  # the probe's 0.977
+
+
+def test_paper_fit_claims_are_the_documented_ones():
+    """The preset's claims with the numbers docs/REPRODUCTION.md §7 and its captions print."""
+    rows = {r["claim"]: r for r in R.check_setup(FIT.setup)}
+    assert len(rows) == 13  # one l_s mode
+    declared = {c: v for c, v, _o in FIT.claims}
+    assert {claims.claim_of(k): r["verdict"] for k, r in rows.items()} == declared
+    assert sum(v == "agree" for v in declared.values()) == 7
+    assert rows["pd_omega"]["value"] == pytest.approx(25.0, abs=0.005)
+    assert rows["pd_A"]["value"] == pytest.approx(0.800, abs=5e-4)
+    assert rows["ls_pd[L_s_fixed]"]["value"] == pytest.approx(0.800, abs=5e-4)
+    assert rows["table1_p1"]["value"] == pytest.approx(0.9996, abs=1e-4)
+    d = rows["table1_p1"]["data"]
+    assert d["z"] == pytest.approx([-0.2575, 0.1301, 0.2316], abs=1e-4)
+    assert d["climb"] == pytest.approx(0.4989, abs=1e-4)
+    j = rows["climb_jump"]["data"]
+    assert (j["climb_below"], j["climb_above"]) == pytest.approx((0.4986, 0.6952), abs=1e-4)
+    assert j["relative_jump"] == pytest.approx(0.394, abs=1e-3)
+    assert rows["qp_55"]["ours"] == rows["p10_60"]["ours"] == "no gait (blocked)"
+    assert rows["feigenbaum"]["data"]["A_pd"] == pytest.approx([0.80004], abs=1e-4)

@@ -133,11 +133,42 @@ PRESETS: dict[str, Preset] = {
     for p in [
         Preset(
             "paper_fit",
-            Setup("paper_fit", Reading(), 1.0, 2.0 * math.sqrt(2.0), leg_com=1.0, J_Bs=0.0,
-                  ls_mode="l_fixed", note="the search's best setup (docs/REPRODUCTION.md §7)"),
-            score="provisional",
-            claims=(("pd_omega", "agree", "provisional"),),
-            wrong="provisional",
+            # rank 1 of the search (results/reproduction/search.csv): the omega scale is its
+            # "fit" (the doubling at A = 0.8 put at 25 rad/s) resolved to 5 digits
+            Setup("paper_fit", Reading(release="contact"), 1.0, 1.2198, leg_com=1.0, J_Bs=0.1,
+                  ls_mode="L_s_fixed", note="the search's best setup (docs/REPRODUCTION.md §7)"),
+            score="7 of 13 claims agree (partial 1/5 of the l_s cascade; rank 1 of 560 scored "
+                  "setups)",
+            claims=(
+                ("table1_p1", "agree", "stable P1 (theta, theta', tau) = (-0.2575, 0.1301, "
+                 "0.2316), |lambda| = 0.9996 (on its doubling), climbs 0.4989 per leap"),
+                ("fig3_regions", "agree", "5 no-fp / 15 stable P1 / 3 P2 / 11 unstable, no P2 "
+                 "/ 2 descending of the 36 check cells, in the paper's order"),
+                ("pd_omega", "agree", "period doubling at omega = 25.00 rad/s (by the fit)"),
+                ("pd_A", "agree", "period doubling at A = 0.800 (it follows from the fit)"),
+                ("qp_55", "not reproducible", "no gait: the orbit is blocked (the tip digs "
+                 "into the wall it leaves)"),
+                ("p10_60", "not reproducible", "no gait: blocked"),
+                ("climb_jump", "agree", "mean climb 0.4986 at 0.99 omega_pd, 0.6952 at 1.01 "
+                 "omega_pd (+39.4 %); the two P2 leaps climb 71 % apart at 1.05 omega_pd"),
+                ("ls_cascade", "differ", "P1 at 0.9 and 0.8, no gait (blocked) at 0.73, 0.715, "
+                 "0.69 (1/5)"),
+                ("ls_pd", "agree", "P1 stable at l_s = 1, doubles at l_s = 0.800 as l_s "
+                 "decreases (Table I sits on it, as in the paper)"),
+                ("feigenbaum", "not reproducible", "one doubling along A (0.80004), then the "
+                 "P2 is lost: no cascade"),
+                ("eq3", "not reproducible", "the preset releases by eq. (2) itself"),
+                ("exp_15_3", "agree", "P1"),
+                ("exp_19", "differ", "P1 (the paper's experiment: P2)"),
+            ),
+            wrong="it releases by eq. (2) (lambda_n = 0), not by the paper's eq. (3), and gives "
+                  "the body an inertia (J_Bs = 0.1) the paper does not state; its omega scale "
+                  "1.22 is fitted, so the doublings at (25 rad/s, 0.8) and l_s = 0.8 are placed "
+                  "there by construction, not predicted. Past the doubling the P2 gait soon "
+                  "digs into the wall it leaves (blocked): nothing is left at omega = 55 and 60 "
+                  "(Fig. 6's quasi-periodic motion and period 10) nor below l_s = 0.8 (Fig. 9's "
+                  "P4, P8 and chaos), and there is no Feigenbaum cascade; the experiment's P2 "
+                  "at 19 rad/s is a P1.",
         ),
     ]
 }

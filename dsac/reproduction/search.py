@@ -11,8 +11,9 @@ mode's two l_s rows (13 claims). Its score is, in this order:
    periods exact, gaits climbing);
 2. ``partial``: ties broken by the samples of the paper's l_s cascade that match (0-5; the
    one claim whose agreement is graded);
-3. then by ``pd_error`` = |omega_pd / 25 - 1| + |A_pd / 0.8 - 1| (smaller first; inf where a
-   doubling is missing): how near the two doublings of Figs. 3-4 fall;
+3. then by ``pd_error`` = |omega_pd / 25 - 1| + |A_pd / 0.8 - 1| to 3 decimals (smaller first;
+   inf where a doubling is missing): how near the two doublings of Figs. 3-4 fall (below 1e-3
+   the difference is the bisection's tolerance, not the model's);
 4. what is still tied (added after the first search run showed exact ties): the setup nearest
    the literal model first, ``(1 - leg_com) + J_Bs + |ln omega_scale|`` smaller, then
    ``L_s_fixed`` (Table I read literally) before ``l_fixed``.
@@ -111,7 +112,7 @@ def rank_key(s: dict) -> tuple:
     k = float(s["omega_scale"])
     change = (1.0 - float(s["leg_com"])) + float(s["J_Bs"]) + (abs(math.log(k)) if k > 0
                                                                  else math.inf)
-    return (-int(s["agree"]), -int(s["partial"]), float(s["pd_error"]), round(change, 9),
+    return (-int(s["agree"]), -int(s["partial"]), round(float(s["pd_error"]), 3), round(change, 9),
             LS_MODES.index(s["ls_mode"]))
 
 
