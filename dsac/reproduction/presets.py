@@ -16,7 +16,6 @@ without L_s keeps the body length: ``L_s = l_s0 L_s0 / l_s`` (Table I: 4/3 / l_s
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from ..params import Params, Physical, Reading
@@ -127,6 +126,32 @@ def preset_sweep(sweep: dict, own: dict, preset: Preset) -> dict:
     return out
 
 
+def preset_problem(config: dict) -> str | None:
+    """What is wrong with a workflow config's ``preset`` (one line), or None: a name of
+    :data:`PRESETS`; under it the sweeps give omega, not gamma, on a grid or to a continuation
+    (the preset maps omega; a gamma per cell would not be mapped), and no continuation along
+    l_s when the preset keeps the body length."""
+    name = config.get("preset")
+    if not name:
+        return None
+    try:
+        preset = get_preset(name)
+    except ValueError as e:
+        return str(e)
+    for sname, sw in config.get("sweeps", {}).items():
+        cont = (sw.get("analysis") or {}).get("continuation") or {}
+        grid = {k for k, v in (sw.get("grid") or {}).items() if v is not None}
+        bad = (["grid.gamma"] if "gamma" in grid else []) + (
+            ["analysis.continuation.param = 'gamma'"] if cont.get("param") == "gamma" else []) + (
+            ["analysis.continuation.param = 'l_s'"] if cont.get("param") == "l_s"
+            and preset.setup.ls_mode == "l_fixed" else [])
+        if bad:
+            return (f"sweeps.{sname}.{bad[0]} under preset {name!r}; allowed: omega instead of "
+                    "gamma, and no continuation along l_s (the preset maps omega and the grid's "
+                    "l_s, not these)")
+    return None
+
+
 #: the presets, by name (one declaration each); ``paper_fit`` is the search's best setup
 PRESETS: dict[str, Preset] = {
     p.name: p
@@ -225,4 +250,4 @@ def get_preset(name: str, where: str = "preset") -> Preset:
 
 
 __all__ = ["Preset", "PresetFamily", "PRESETS", "FIGURE_CLAIMS", "get_preset", "preset_sweep",
-           "figure_caption"]
+           "preset_problem", "figure_caption"]

@@ -37,7 +37,7 @@ from ..params import (
 from ..plots.animate import animation_problem
 from ..plots.panels import match_value, values_text
 from ..reproduction import WORKFLOW_FIGURES, workflow_config
-from ..reproduction.presets import get_preset, preset_sweep
+from ..reproduction.presets import get_preset, preset_problem, preset_sweep
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
 from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
@@ -64,7 +64,8 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     # of a shard
     _check_text(config, ())
     _check_names(config)
-    _check_preset(config)
+    if preset_problem(config):  # a named fit (dsac.reproduction.presets) and what it can map
+        raise ConfigError(f"config error: {preset_problem(config)}")
     for section in ("model", "sweeps", "figures", "animation"):
         _check_finite(config.get(section), (section,))
     _check_model_section(config.get("model", {}), "model")
@@ -103,29 +104,6 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
                                config.get("model", {}).get("physical", {}))
     return config
-
-
-def _check_preset(config: dict) -> None:
-    """``preset``: a name of dsac.reproduction.PRESETS; under it the sweeps give omega, not
-    gamma, on a grid or to a continuation (the preset maps omega; a gamma per cell would not
-    be mapped), and no continuation along l_s when the preset keeps the body length."""
-    name = config.get("preset")
-    if not name:
-        return
-    try:
-        preset = get_preset(name)
-    except ValueError as e:
-        raise ConfigError(f"config error: {e}") from None
-    for sname, sw in config.get("sweeps", {}).items():
-        cont = (sw.get("analysis") or {}).get("continuation") or {}
-        bad = (["grid.gamma"] if "gamma" in _given(sw.get("grid", {})) else []) + (
-            ["analysis.continuation.param = 'gamma'"] if cont.get("param") == "gamma" else []) + (
-            ["analysis.continuation.param = 'l_s'"] if cont.get("param") == "l_s"
-            and preset.setup.ls_mode == "l_fixed" else [])
-        if bad:
-            raise ConfigError(f"config error: sweeps.{sname}.{bad[0]} under preset {name!r}; "
-                              "allowed: omega instead of gamma, and no continuation along l_s "
-                              "(the preset maps omega and the grid's l_s, not these)")
 
 
 def _check_figure_values(config: dict, fid: str, fig: dict) -> None:

@@ -28,18 +28,9 @@ for _p in PRESET_NAMES:
     PRESET_SWEEPS[_p] = {name: dsac_study.resolve_sweep(_pc, name) for name in config["sweeps"]}
 
 
-def preset_targets():
-    out = []
-    for p in PRESET_NAMES:
-        for fid in config["figures"]:
-            out += [f"results/figures/{p}/{fid}.png", f"results/figures/{p}/{fid}.pdf"]
-    return out
-
-
-def _preset_shards(wildcards):
-    n = PRESET_SWEEPS[wildcards.preset][wildcards.sweep]["shards"]
-    return [f"results/presets/{wildcards.preset}/sweeps/{wildcards.sweep}/shard~{i}.nc"
-            for i in range(n)]
+#: what rule all requests of this file
+PRESET_TARGETS = [f"results/figures/{p}/{fid}.{ext}" for p in PRESET_NAMES
+                  for fid in config["figures"] for ext in ("png", "pdf")]
 
 
 rule preset_sweep_shard:
@@ -64,7 +55,8 @@ rule preset_sweep_shard:
 rule preset_merge_sweep:
     localrule: True
     input:
-        _preset_shards,
+        lambda w: [f"results/presets/{w.preset}/sweeps/{w.sweep}/shard~{i}.nc"
+                   for i in range(PRESET_SWEEPS[w.preset][w.sweep]["shards"])],
     output:
         "results/presets/{preset}/sweeps/{sweep}.nc",
     params:
