@@ -148,7 +148,7 @@ def test_config_preset_resolves_the_sweeps():
     check_config(cfg, schema)
     sw = resolve_sweep(cfg, "ls_cases")
     m = cell_model(base_model(sw), {"l_s": 0.73}, sw.get("l_body"))
-    assert m.params == FIT.model(l_s=0.73).params
+    assert m.params == FIT.model(l_s=0.73).params and m.reading == FIT.setup.reading
     sw = resolve_sweep(cfg, "omega_cases")
     m = cell_model(base_model(sw), {"omega": 55.0}, sw.get("l_body"))
     assert m.params.gamma == pytest.approx(FIT.model(omega=55.0).params.gamma, rel=1e-14)

@@ -98,10 +98,11 @@ class PresetFamily:
         return self.model.replace(**kw)
 
 
-def preset_sweep(sweep: dict, own: dict, preset: Preset) -> dict:
+def preset_sweep(sweep: dict, own: dict, preset: Preset, own_release: str | None = None) -> dict:
     """A resolved sweep (:func:`dsac.study.resolve_sweep`) under ``preset``: the paper's values
-    of the config through the preset's scales, as the command line's flags (module docstring).
-    ``own``: the sweep's own ``fixed`` (what it sets itself wins over the preset). Sets
+    of the config through the preset's scales, as the command line's flags (module docstring),
+    and the preset's release rule. ``own``, ``own_release``: the sweep's own ``fixed`` and
+    ``release`` (what it sets itself wins over the preset). Sets
     ``preset`` (the name) and, with ``l_fixed`` and l_s on the grid, ``l_body``: the body
     length at which each cell's L_s = l_body / l_s (:func:`dsac.study.grid.cell_model`)."""
     out = dict(sweep)
@@ -122,7 +123,7 @@ def preset_sweep(sweep: dict, own: dict, preset: Preset) -> dict:
     phys = Physical(**sweep.get("physical", {}))
     out.update({"fixed": fixed, "physical": {**sweep.get("physical", {}),
                                              "g": preset.physical(phys).g},
-                "preset": preset.name})
+                "release": own_release or preset.setup.reading.release, "preset": preset.name})
     return out
 
 

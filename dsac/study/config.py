@@ -513,5 +513,5 @@ def resolve_sweep(config: dict, name: str) -> dict:
         "shards": int(sw.get("shards", 1)),
     }
     if config.get("preset"):  # the paper's values through a named fit's scales
-        out = preset_sweep(out, own, get_preset(config["preset"]))
+        out = preset_sweep(out, own, get_preset(config["preset"]), sw.get("release"))
     return out
