@@ -213,3 +213,15 @@ def test_paper_fit_claims_are_the_documented_ones():
     assert j["relative_jump"] == pytest.approx(0.394, abs=1e-3)
     assert rows["qp_55"]["ours"] == rows["p10_60"]["ours"] == "no gait (blocked)"
     assert rows["feigenbaum"]["data"]["A_pd"] == pytest.approx([0.80004], abs=1e-4)
+
+
+def test_make_paper_scores_every_search_setup_and_the_preset():
+    """config/config.yaml turns the search, the scan and the preset figures on: the claim
+    shards get every grid point (readings.csv: a row per claim of each), then the preset."""
+    section = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["reproduction"]
+    cfg = R.workflow_config(section)
+    assert cfg["search"] and cfg["neimark_sacker"] and cfg["preset_figures"]
+    names = [s.name for s in R.setups_from_config(section)]
+    assert sum(S.is_search(n) for n in names) == 280 and names[-1] == "paper_fit"
+    assert "results/reproduction/neimark_sacker.csv" in R.workflow_targets(cfg)
+    assert not R.workflow_config(None)["search"]  # off by default (the CI config stays small)
