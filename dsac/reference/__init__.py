@@ -8,13 +8,18 @@ geometry, the ODE integration), :mod:`.flight` (flight ODE, wall event, tip dept
 flip), :mod:`.stance` (the Lagrangian stance equation, wall force, release), :mod:`.leap` (the
 leap, the map, its fixed point).
 
+The mass layout is general: the leg's mass at the fraction ``leg_com`` of the leg from the tip
+with its inertia about that point, and the body's own inertia ``J_Bs`` about the body mass
+(defaults 1 and 0: the model of docs/MODEL.md §1).
+
 One leap, as composed in :func:`reference_leap`:
 
 1. **release** -- the tip is at rest on the right wall ``x = +D/2``; the centre of mass ``C``
    and its velocity follow from ``(theta, theta_dot, tau)`` (docs/MODEL.md §2).
 2. **flight** -- unlike the closed form of docs/MODEL.md §4, the flight is integrated as an ODE with
-   ``solve_ivp(DOP853)``: ``C'' = -g' y``, and ``theta'' = -mu l'^2 s phi'' / (J' + mu l'^2)``,
-   which is ``dH_c/dtau = 0`` written out. The wall guard is the terminal event
+   ``solve_ivp(DOP853)``: ``C'' = -g' y``, and ``theta''`` from ``dH_c/dtau = 0`` with the
+   phi-dependent inertia about the centre of mass (derived in :mod:`.flight`; with the leg's
+   mass at the joint, ``theta'' = -mu l'^2 s phi'' / (J' + mu l'^2)``). The wall guard is the terminal event
    ``P_x + D/2 = 0`` (direction -1). No event within ``flight_limit`` -> ``no_wall``.
    The leap is ``blocked`` when the tip moves into the wall it leaves, ``P_x > D/2``, deeper than
    ``blocked_depth`` at any time of the flight (the largest depth is measured on the dense

@@ -58,6 +58,8 @@ def reference_leap(
     m_s: float = 0.7,
     L_s: float = 5.0 / 3.0,
     J_Ls: float = 0.00355,
+    leg_com: float = 1.0,
+    J_Bs: float = 0.0,
     leg: str = "below",
     body: str = "folded",
     phase_sign: int = 1,
@@ -77,7 +79,12 @@ def reference_leap(
         State at release: the tip at rest on the right wall ``x = +wall_gap/2``; ``tau`` is the
         frame phase (``phi = A sin tau``).
     A, gamma, l_s, m_s, L_s, J_Ls
-        Nondimensional parameters (docs/MODEL.md §1).
+        Nondimensional parameters (docs/MODEL.md §1); ``J_Ls`` is the leg's inertia about its
+        centre of mass.
+    leg_com, J_Bs
+        The mass layout: the leg's centre of mass at the fraction ``leg_com`` of the leg from
+        the tip (1: at the joint, the default model), and the body's own inertia about the
+        body mass, ``J_Bs`` in units of ``L^2 (m + M)`` (0: a point mass).
     leg, body, phase_sign, wall_gap
         The reading (docs/MODEL.md §2): ``leg="below"`` (a0 = pi) or ``"above"`` (a0 = 0);
         ``body="folded"`` (aB = aL + pi + s phi) or ``"straight"`` (aB = aL + s phi).
@@ -113,7 +120,7 @@ def reference_leap(
     blocked_depth = float(blocked_depth)
     if not (blocked_depth >= 0.0 and math.isfinite(blocked_depth)):
         raise ValueError(f"blocked_depth must be a finite number >= 0, not {blocked_depth!r}")
-    p = _make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, phase_sign, wall_gap)
+    p = _make_model(A, gamma, l_s, m_s, L_s, J_Ls, leg, body, phase_sign, wall_gap, leg_com, J_Bs)
     if not all(math.isfinite(v) for v in (theta, theta_dot, tau)):
         return _result("nonfinite")
     theta, theta_dot, tau = float(theta), float(theta_dot), float(tau)

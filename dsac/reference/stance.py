@@ -3,20 +3,23 @@ tip pinned, the wall force, and the integration to the release.
 
 Stance equation (derived here from the Lagrangian, tip pinned at the origin)::
 
-    J = L' e(aL),  B = J + l' e(aB),  aL = theta + a0,  aB = aL + b0 + s phi
-    T = 1/2 M'|J'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2
-      = 1/2 I_P theta'^2 + m'(l'^2 + L'l' c) s phi' theta' + (terms free of theta, theta')
-    V = g'(M' J_y + m' B_y)
-    I_P = (M'+m') L'^2 + J' + m' l'^2 + 2 m' L' l' c,   c = cos(aB - aL) = cos(b0 + s phi)
+    K = r L' e(aL),  J = L' e(aL),  B = J + l' e(aB),  aL = theta + a0,  aB = aL + b0 + s phi
+    T = 1/2 M'|K'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2 + 1/2 J_B' beta'^2,   beta' = theta' + s phi'
+      = 1/2 I_P theta'^2 + (m'(l'^2 + L'l' c) + J_B') s phi' theta' + (terms free of theta, theta')
+    V = g'(M' K_y + m' B_y)
+    I_P = (M' r^2 + m') L'^2 + J' + m' l'^2 + 2 m' L' l' c + J_B',   c = cos(aB - aL) = cos(b0 + s phi)
 
-with ``e(a) = (-sin a, cos a)``, ``n(a) = de/da = (-cos a, -sin a)``, ``e x n = 1`` and
-``n(a).n(b) = e(a) x n(b) = cos(a - b)``. Since ``T`` does not depend on ``theta``,
-``d/dtau dT/dtheta' = -dV/dtheta`` gives::
+(the leg's mass M' at K, the fraction r of the leg from the tip, with its inertia J' about K;
+the body's mass m' at B with its own inertia J_B' about B) with ``e(a) = (-sin a, cos a)``,
+``n(a) = de/da = (-cos a, -sin a)``, ``e x n = 1`` and ``n(a).n(b) = e(a) x n(b) = cos(a -
+b)``. Since ``T`` does not depend on ``theta``, ``d/dtau dT/dtheta' = -dV/dtheta`` gives::
 
-    I_P theta'' = -2 m'L'l' c_phi phi' theta' - m'L'l' s c_phi phi'^2 - m'(l'^2 + L'l' c) s phi''
-                  + g'[(M'+m') L' sin aL + m' l' sin aB]
+    I_P theta'' = -2 m'L'l' c_phi phi' theta' - m'L'l' s c_phi phi'^2
+                  - (m'(l'^2 + L'l' c) + J_B') s phi'' + g'[(M' r + m') L' sin aL + m' l' sin aB]
 
-(``c_phi = dc/dphi``), which is docs/MODEL.md §3's equation.
+(``c_phi = dc/dphi``); at r = 1, J_B' = 0 it is docs/MODEL.md §3's equation. The wall force is
+Newton's law for the whole robot, F = M' K'' + m' B'' + (M' + m') g' y_hat: the inertias do
+not enter it.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from .geometry import _I_P, TWO_PI, _angles, _c, _e, _integrate, _Model, _n, _phi
+from .geometry import _I_P, TWO_PI, _angles, _c, _coupling_P, _e, _integrate, _Model, _n, _phi
 
 
 def _stance_theta_ddot(p: _Model, tau: float, theta: float, theta_dot: float) -> float:
@@ -37,8 +40,8 @@ def _stance_theta_ddot(p: _Model, tau: float, theta: float, theta_dot: float) ->
     rhs = (
         -2.0 * mLl * c_phi * dphi * theta_dot
         - mLl * p.s * c_phi * dphi**2
-        - p.m * (p.l**2 + p.L * p.l * c) * p.s * ddphi
-        + p.g * ((p.M + p.m) * p.L * math.sin(aL) + p.m * p.l * math.sin(aB))
+        - _coupling_P(p, c) * p.s * ddphi
+        + p.g * (p.M1 * p.L * math.sin(aL) + p.m * p.l * math.sin(aB))
     )
     return rhs / _I_P(p, c)
 
@@ -48,15 +51,16 @@ def _stance_rhs(tau: float, y: np.ndarray, p: _Model) -> list[float]:
 
 
 def _wall_force(p: _Model, tau: float, theta: float, theta_dot: float) -> np.ndarray:
-    """F = M' J'' + m' B'' + (M'+m') g' y_hat, the force the wall exerts on the robot."""
+    """F = M' K'' + m' B'' + (M'+m') g' y_hat, the force the wall exerts on the robot."""
     _, dphi, ddphi = _phi(p, tau)
     aL, aB = _angles(p, theta, tau)
     ddtheta = _stance_theta_ddot(p, tau, theta, theta_dot)
     dbeta = theta_dot + p.s * dphi
     ddbeta = ddtheta + p.s * ddphi
     ddJ = p.L * (_n(aL) * ddtheta - _e(aL) * theta_dot**2)
+    ddK = p.r * ddJ  # K = P + r (J - P), P pinned
     ddB = ddJ + p.l * (_n(aB) * ddbeta - _e(aB) * dbeta**2)
-    return p.M * ddJ + p.m * ddB + np.array([0.0, (p.M + p.m) * p.g])
+    return p.M * ddK + p.m * ddB + np.array([0.0, (p.M + p.m) * p.g])
 
 
 def _lambda_n(p: _Model, tau: float, theta: float, theta_dot: float) -> float:
