@@ -5,6 +5,10 @@
 * docs/MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
 * A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
   of docs/MODEL.md §4, against the reference's own ODE right-hand sides.
+* The mass layout (``leg_com``, ``J_Bs``): at the defaults the reference is today's; off them its
+  ODE flight conserves H_c, keeps C on the parabola and equals a quadrature of theta'; the numba
+  kernels equal it to 1e-9 on hypothesis draws; its fixed points reproduce issue 15's probe.
+  (The equations themselves are checked against sympy in tests/test_symbolic.py.)
 
 The CSV and §10 report the Table I gait as ``ok`` although its tip dips ~0.006 d_wall into
 the wall it leaves; the reference's default ``blocked_depth=0.1`` allows that, ``blocked_depth=0``
@@ -19,6 +23,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
 
 from dsac.reference import flight as rflight
 from dsac.reference import geometry as rgeometry
@@ -159,6 +166,129 @@ def test_flight_against_closed_form():
     H_c1 = p.J * y1[5] + p.mu * p.l**2 * (y1[5] + p.s * p.A * math.cos(tau1))
     assert H_c1 == pytest.approx(H_c, abs=1e-11)
     assert rflight._flight_tip(p, tau1, y1)[0] == pytest.approx(-0.5, abs=1e-12)
+
+
+# --------------------------------------------------------------------------------------------
+# the mass layout: the leg's centre of mass along the leg (leg_com), the body's inertia (J_Bs)
+# --------------------------------------------------------------------------------------------
+TABLE_I = {"A": 0.8, "gamma": 0.03486, "l_s": 0.8, "m_s": 0.7, "L_s": 5 / 3, "J_Ls": 0.00355}
+LEAP_KEYS = ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time", "max_lambda_n")
+
+
+def test_mass_layout_defaults_are_todays(leap_rows):
+    """leg_com = 1, J_Bs = 0 given explicitly is the reference without them, to 1e-13, on the
+    first CSV row of each case (every reading there) and on contact leaps; the CSV rows are today's
+    leaps (test_leaps_csv). A layout a hair off the defaults (r = 1 - 1e-7, J_Bs = 1e-9) moves the
+    gait's leap continuously: by more than 1e-12 and less than 1e-5."""
+    seen, n = set(), 0
+    for row in leap_rows:
+        if row["case"] in seen:
+            continue
+        seen.add(row["case"])
+        for release in ("paper", "contact"):
+            kw = dict(_row_kwargs(row), release=release)
+            a = reference_leap(row["theta0"], row["theta_dot0"], 0.0, **kw)
+            b = reference_leap(row["theta0"], row["theta_dot0"], 0.0, leg_com=1.0, J_Bs=0.0, **kw)
+            assert a["status"] == b["status"]
+            if a["status"] == "ok":
+                n += 1
+                for k in LEAP_KEYS:
+                    assert abs(a[k] - b[k]) <= 1e-13, (k, a[k], b[k])
+    assert n >= 6
+    z = (-0.387448, 0.371349)
+    base = reference_leap(*z)
+    near = reference_leap(*z, leg_com=1.0 - 1e-7, J_Bs=1e-9)
+    dev = max(abs(near[k] - base[k]) for k in ("theta", "theta_dot", "climb", "flight_time"))
+    assert 1e-12 < dev < 1e-5, dev
+
+
+@pytest.mark.parametrize(("leg_com", "J_Bs", "z"), [(0.5, 0.02, (-0.5766, 0.9540, 0.0)),
+                                                    (0.3, 0.0, (-0.3874, 0.3713, 0.7)),
+                                                    (0.8, 0.05, (-0.4, 0.35, 1.0))])
+def test_layout_flight_conserves_momentum(leg_com, J_Bs, z):
+    """Off the defaults theta' varies in flight even at constant H_c (the inertia about C depends
+    on phi): along the reference's ODE flight, H_c from the masses stays at its release value
+    (1e-11), C stays on the release parabola (1e-11), and theta at the wall hit equals theta0 +
+    the quadrature of theta' = (H_c - K_C(phi) s phi') / I_C(phi) (1e-10), with I_C = J' + J_B'
+    + mu |B - K|^2 and K_C = J_B' + mu (l'^2 + d l' c) (tests/test_symbolic.py checks both
+    against the free robot)."""
+    p = rgeometry._make_model(*TABLE_I.values(), "below", "folded", 1, 1.0, leg_com, J_Bs)
+    th0, thd0, tau0 = z
+    y0 = rflight._release_state(p, th0, thd0, tau0)
+    hit, sol, tau_end = rflight._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+    assert hit is not None and tau_end > tau0 + 0.5
+    tau1, y1 = hit
+    H0 = rflight._flight_H_c(p, tau0, y0)
+    for t in np.linspace(tau0, tau1, 40):
+        y = sol(t)
+        assert abs(rflight._flight_H_c(p, t, y) - H0) < 1e-11
+        par = y0[0:2] + y0[2:4] * (t - tau0) - np.array([0.0, 0.5 * p.g * (t - tau0) ** 2])
+        assert np.abs(y[0:2] - par).max() < 1e-11
+
+    def theta_dot(t):
+        c, _ = rgeometry._c(p, p.A * math.sin(t))
+        return (H0 - rgeometry._coupling_C(p, c) * p.s * p.A * math.cos(t)) / rgeometry._I_C(p, c)
+
+    assert y1[4] == pytest.approx(th0 + quad(theta_dot, tau0, tau1, epsabs=1e-13, epsrel=1e-13,
+                                             limit=200)[0], abs=1e-10)
+    assert y1[5] == pytest.approx(theta_dot(tau1), abs=1e-11)
+    # theta' is not constant plus a multiple of phi' as at r = 1 (the layout matters in flight)
+    assert abs(rgeometry._I_C(p, 1.0) - rgeometry._I_C(p, -1.0)) > 1e-3
+
+
+def test_layout_fixed_points_reproduce_the_probe():
+    """Issue 15's probe (a sympy Lagrangian and a SciPy map outside this project): with the leg's
+    mass at the leg's midpoint (J_L about it), Table I, A = 0.8, the period-1 point's complex pair
+    has |lambda| 0.977 at omega = 15 rad/s and 1.005 at 20 (a Neimark-Sacker bifurcation between),
+    arg lambda ~ 141 deg at 55; with the mass at the joint, 0.93. The reference gives 0.97704,
+    1.00479, 141.08 deg and 0.92993 (omega -> gamma with footnote 1's g = 0.98, d_wall = 0.045)."""
+    def multipliers(leg_com, omega):
+        kw = dict(TABLE_I, gamma=0.98 / (0.045 * omega**2), leg_com=leg_com, rtol=1e-11,
+                  atol=1e-12)
+        _z, _jac, eig = reference_fixed_point([-0.3874, 0.3713], **kw)
+        return eig[np.argmax(eig.imag)]
+
+    assert abs(multipliers(0.5, 15.0)) == pytest.approx(0.97704, abs=2e-5)
+    assert abs(multipliers(0.5, 20.0)) == pytest.approx(1.00479, abs=2e-5)
+    assert math.degrees(np.angle(multipliers(0.5, 55.0))) == pytest.approx(141.08, abs=0.02)
+    assert abs(multipliers(1.0, 25.0)) == pytest.approx(0.92993, abs=2e-5)
+
+
+#: The numba leap at fine stance tolerances (the reference runs at rtol = atol = 1e-12).
+_FINE = dict(rtol=1e-12, atol=1e-14)
+
+
+@settings(max_examples=24, deadline=None, derandomize=True, phases=(Phase.generate,),
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(leg_com=st.floats(0.3, 1.0), J_Bs=st.floats(0.0, 0.05),
+       scale=st.tuples(*[st.floats(0.9, 1.1)] * 5),
+       z=st.tuples(st.floats(-0.55, -0.25), st.floats(0.25, 0.6), st.floats(0.0, 0.5)),
+       release=st.sampled_from(["paper", "contact"]))
+def test_numba_matches_reference_mass_layout(leap_tally, leg_com, J_Bs, scale, z, release):
+    """numba Model(Params(leg_com=..., J_Bs=...)).leap equals the reference to 1e-9 (theta,
+    theta', tau, climb, flight time, stance time), with the same status, at leg_com in [0.3, 1],
+    J_Bs in [0, 0.05], A, gamma, l_s, L_s, J_Ls within 10 % of Table I, releases near the gait,
+    both release rules (24 derandomized draws)."""
+    from dsac import Model, Options, Params, Reading
+
+    pk = {k: v * f for (k, v), f in zip({k: TABLE_I[k] for k in TABLE_I if k != "m_s"}.items(),
+                                        scale, strict=True)}
+    pk.update(m_s=0.7, leg_com=leg_com, J_Bs=J_Bs)
+    th, thd, tau = z
+    if release == "paper":
+        tau = 0.0
+    ref = reference_leap(th, thd, tau, release=release, **pk)
+    r = Model(Params(**pk), Reading(release=release), Options(**_FINE)).leap(th, thd, tau)
+    leap_tally["numba vs reference, mass layout"][ref["status"]] += 1
+    assert r.status == ref["status"], (r.status, ref["status"], pk, z)
+    if r.status != "ok":
+        return
+    dev = {"theta": abs(r.theta - ref["theta"]), "theta_dot": abs(r.theta_dot - ref["theta_dot"]),
+           "tau": abs((r.tau - ref["tau"] + math.pi) % (2 * math.pi) - math.pi),
+           "climb": abs(r.climb - ref["climb"]),
+           "flight_time": abs(r.flight_time - ref["flight_time"]),
+           "stance_time": abs(r.stance_time - ref["stance_time"])}
+    assert max(dev.values()) <= TOL, (dev, pk, z, release)
 
 
 # --------------------------------------------------------------------------------------------
