@@ -65,10 +65,12 @@ from dsac.params import (
     Q_D,
     Q_G,
     Q_J,
+    Q_JB,
     Q_L,
     Q_LB,
     Q_MB,
     Q_MJ,
+    Q_R,
     Q_S,
     STATUSES,
 )
@@ -1006,6 +1008,7 @@ def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
     hc, cx0, cy0, vx0, vy0 = K.flight_state(tau0, th0, thd0, q)
     Mj, mb, L, l, Jl, s, A, g = (q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_S], q[Q_A],
                                  q[Q_G])
+    rc, Jb = q[Q_R], q[Q_JB]  # the leg's centre of mass K = P + rc (J - P); the body's inertia
     size = 1.0 + L + l + abs(vx0 * (t_hit - tau0)) + abs(vy0 * (t_hit - tau0)) \
         + 0.5 * g * (t_hit - tau0) ** 2
     if min(L, l) < 1e-6 * size:
@@ -1022,21 +1025,25 @@ def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
     B0 = J0 + l * _e(aB)
     vJ0 = L * _n(aL) * thd0
     vB0 = vJ0 + l * _n(aB) * (thd0 + s * phid)
-    C0, V0 = Mj * J0 + mb * B0, Mj * vJ0 + mb * vB0
+    K0, vK0 = P0 + rc * (J0 - P0), rc * vJ0
+    C0, V0 = Mj * K0 + mb * B0, Mj * vK0 + mb * vB0
     err = {"H_c": 0.0, "parabola": 0.0, "H_P": 0.0}
     for t in np.linspace(tau0, t_hit, 6):
         p = at(t)
         h = 1e-3 / max(1.0, abs(p[1]), abs(p[11]))  # step below the fastest rotation
         d = (-at(t + 2 * h) + 8 * at(t + h) - 8 * at(t - h) + at(t - 2 * h)) / (12 * h)
-        J, B = p[6:8], p[8:10]
-        C = Mj * J + mb * B
-        # two point masses about their COM: J - C = -m'(B - J), B - C = M'(B - J), so
-        # H_c = mu (B - J) x (B - J)' + J' theta' (no cancellation when m' or M' is tiny)
-        r, vr = B - J, d[8:10] - d[6:8]
-        H = Mj * mb * _cross(r, vr) + Jl * d[0]
-        scale = Mj * mb * np.linalg.norm(r) * np.linalg.norm(vr) + Jl * abs(d[0]) + 1e-300
+        P, J, B = p[4:6], p[6:8], p[8:10]
+        Kp, vK = P + rc * (J - P), d[4:6] + rc * (d[6:8] - d[4:6])
+        C = Mj * Kp + mb * B
+        # two masses about their COM: K - C = -m'(B - K), B - C = M'(B - K), so H_c =
+        # mu (B - K) x (B - K)' + J' theta' + J_B' beta' (no cancellation when m' or M' is tiny)
+        r, vr = B - Kp, d[8:10] - vK
+        bd = d[0] + s * A * math.cos(t)
+        H = Mj * mb * _cross(r, vr) + Jl * d[0] + Jb * bd
+        scale = (Mj * mb * np.linalg.norm(r) * np.linalg.norm(vr) + Jl * abs(d[0]) + Jb * abs(bd)
+                 + 1e-300)
         # what finite differences of double positions resolve: ~100 ulp / h per velocity
-        floor = 1e-14 / h * (Jl * (1.0 + abs(p[0])) + Mj * mb * np.linalg.norm(r) * size)
+        floor = 1e-14 / h * ((Jl + Jb) * (1.0 + abs(p[0])) + Mj * mb * np.linalg.norm(r) * size)
         err["H_c"] = max(err["H_c"], abs(H - hc) / (max(scale, abs(hc)) + 1e7 * floor))
         dt = t - tau0
         par = C0 + V0 * dt - np.array([0.0, 0.5 * g * dt * dt])
@@ -1048,25 +1055,31 @@ def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
     aL = th_hit + q[Q_A0]
     aB = aL + q[Q_B0] + s * A * math.sin(t_hit)
     VC = np.array([vx0, vy0 - g * (t_hit - tau0)])
-    vJ = VC - mb * l * _n(aB) * p[11]
-    vB = vJ + l * _n(aB) * p[11]
-    before = Mj * _cross(J - P, vJ) + mb * _cross(B - P, vB) + Jl * p[1]
+    Kp = P + rc * (J - P)
+    # the free robot: rho = B - K = (1 - rc) L e(aL) + l e(aB) turns with theta' and beta'
+    vrho = (1.0 - rc) * L * _n(aL) * p[1] + l * _n(aB) * p[11]
+    vK = VC - mb * vrho
+    vB = VC + Mj * vrho
+    before = Mj * _cross(Kp - P, vK) + mb * _cross(B - P, vB) + Jl * p[1] + Jb * p[11]
     vJp = L * _n(aL) * thd_plus
-    vBp = vJp + l * _n(aB) * (thd_plus + s * phid)
-    after = Mj * _cross(J - P, vJp) + mb * _cross(B - P, vBp) + Jl * thd_plus
-    scale = (Mj * np.linalg.norm(J - P) * (np.linalg.norm(vJ) + np.linalg.norm(vJp))
+    vKp = rc * vJp
+    bdp = thd_plus + s * phid
+    vBp = vJp + l * _n(aB) * bdp
+    after = Mj * _cross(Kp - P, vKp) + mb * _cross(B - P, vBp) + Jl * thd_plus + Jb * bdp
+    scale = (Mj * np.linalg.norm(Kp - P) * (np.linalg.norm(vK) + np.linalg.norm(vKp))
              + mb * np.linalg.norm(B - P) * (np.linalg.norm(vB) + np.linalg.norm(vBp))
-             + Jl * (abs(p[1]) + abs(thd_plus)) + 1e-300)
+             + (Jl + Jb) * (abs(p[1]) + abs(thd_plus) + abs(p[11]) + abs(bdp)) + 1e-300)
     err["H_P"] = abs(before - after) / scale
     return err
 
 
-#: the leg's centre of mass and the body inertia: drawn by the mass-layout tests; the §9 checks
-#: here place the leg's mass at the joint (their defaults)
+#: the leg's centre of mass and the body inertia: drawn over their whole range by _PARAMS; near
+#: the gait (where the J_Bs range up to 10 would dwarf every other inertia) over [0.5, 1] and
+#: [0, 0.05]
 _MASS_LAYOUT = ("leg_com", "J_Bs")
 _PARAMS = st.fixed_dictionaries({name: st.floats(spec.lo, spec.hi, exclude_min=spec.lo_open,
                                                  exclude_max=spec.hi_open, allow_nan=False)
-                                 for name, spec in MODEL_PARAMS.items() if name not in _MASS_LAYOUT})
+                                 for name, spec in MODEL_PARAMS.items()})
 _READINGS = st.fixed_dictionaries({"leg": st.sampled_from(["below", "above"]),
                                    "body": st.sampled_from(["folded", "straight"]),
                                    "phase_sign": st.sampled_from([1, -1]),
@@ -1079,6 +1092,8 @@ _NEAR = st.fixed_dictionaries({name: st.floats(0.7, 1.4).map(lambda f, d=spec.de
                                for name, spec in MODEL_PARAMS.items()
                                if name != "m_s" and name not in _MASS_LAYOUT}
                               ).map(lambda d: {**d, "m_s": 0.7, "A": min(d["A"], 3.0)})
+_NEAR = st.tuples(_NEAR, st.floats(0.5, 1.0), st.floats(0.0, 0.05)).map(
+    lambda t: {**t[0], "leg_com": t[1], "J_Bs": t[2]})
 _NEAR_STATE = st.tuples(st.floats(-0.6, -0.2), st.floats(0.2, 0.6), st.floats(0.0, 0.5))
 
 
