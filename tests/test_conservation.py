@@ -131,18 +131,22 @@ def test_flight_momentum_and_parabola(g, flights):
 @pytest.fixture(scope="module")
 def free_robot_equations():
     """The 6-D Euler-Lagrange equations of the free robot (joint (x, y), leg angle theta),
-    derived with sympy from T = 1/2 M'|J'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2, V = g'(M' J_y +
-    m' B_y), phi = A sin t imposed; returns (mass matrix, rest) as numeric functions."""
+    derived with sympy from T = 1/2 M'|K'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2 + 1/2 J_B'
+    alpha_B'^2, V = g'(M' K_y + m' B_y), the leg's mass at K = J - (1 - r) L' e(alpha_L) (r = 1:
+    at the joint), phi = A sin t imposed; returns (mass matrix, rest) as numeric functions of
+    (t, z, z', A, M', m', L', l', J', g', a0, b0, s, r, J_B')."""
     import sympy as sp
     t = sp.symbols("t")
-    A, Mj, mb, L, l, Jl, g, a0, b0, s = sp.symbols("A M m L l J g a0 b0 s")
+    A, Mj, mb, L, l, Jl, g, a0, b0, s, r, JB = sp.symbols("A M m L l J g a0 b0 s r JB")
     x, y, th = (sp.Function(n)(t) for n in ("x", "y", "theta"))
-    aB = th + a0 + b0 + s * A * sp.sin(t)
+    aL = th + a0
+    aB = aL + b0 + s * A * sp.sin(t)
     J = sp.Matrix([x, y])
+    Kp = J - (1 - r) * L * sp.Matrix([-sp.sin(aL), sp.cos(aL)])
     B = J + l * sp.Matrix([-sp.sin(aB), sp.cos(aB)])
-    Jd, Bd = J.diff(t), B.diff(t)
-    T = (Mj * Jd.dot(Jd) + Jl * th.diff(t) ** 2 + mb * Bd.dot(Bd)) / 2
-    V = g * (Mj * J[1] + mb * B[1])
+    Kd, Bd = Kp.diff(t), B.diff(t)
+    T = (Mj * Kd.dot(Kd) + Jl * th.diff(t) ** 2 + mb * Bd.dot(Bd) + JB * aB.diff(t) ** 2) / 2
+    V = g * (Mj * Kp[1] + mb * B[1])
     Lag = T - V
     coords = [x, y, th]
     qs = sp.symbols("qx qy qth")
@@ -155,7 +159,7 @@ def free_robot_equations():
     el = [e.subs(rep).subs(rep2).subs(rep3) for e in el]
     mass = sp.Matrix([[e.diff(a_) for a_ in acc] for e in el])
     rest = sp.Matrix([e.subs(dict.fromkeys(acc, 0)) for e in el])
-    args = (t, *qs, *vs, A, Mj, mb, L, l, Jl, g, a0, b0, s)
+    args = (t, *qs, *vs, A, Mj, mb, L, l, Jl, g, a0, b0, s, r, JB)
     return sp.lambdify(args, mass, "numpy"), sp.lambdify(args, rest, "numpy")
 
 
@@ -167,7 +171,8 @@ def test_flight_equals_6d_lagrangian(g, flights, free_robot_equations):
     mass_f, rest_f = free_robot_equations
     m, found = flights[g]
     q = m.q
-    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S])
+    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S],
+              1.0, 0.0)
     tau0, th0, thd0 = found[0]
     hc, at = _points(q, tau0, th0, thd0)
     t_hit = K.flight(tau0, th0, thd0, q)[1]
@@ -216,6 +221,154 @@ def test_flight_wall_hit_is_first_crossing(th, thd, tau, gi):
     grid = np.arange(tau + 1e-3, t_hit - 1e-6, 1e-3)
     xs = np.array([at(t)[4] for t in grid])
     assert np.all(xs > -0.5 * q[Q_D])
+
+
+# --------------------------------------------------------------------------------------------
+# flight with the mass layout off its defaults, along Model.trajectory
+# --------------------------------------------------------------------------------------------
+#: (leg_com, J_Bs, reading): the leg's mass off the joint, with and without a body inertia
+LAYOUTS = [(0.5, 0.02, ("below", "folded", 1)), (0.3, 0.0, ("below", "folded", 1)),
+           (0.8, 0.05, ("below", "folded", -1)), (0.6, 0.01, ("above", "straight", 1))]
+LAYOUT_DT = 0.002
+
+
+def _rot(u):
+    """n(a) from e(a): a quarter turn counter-clockwise."""
+    return np.stack([-u[..., 1], u[..., 0]], axis=-1)
+
+
+@pytest.fixture(scope="module")
+def layout_flights():
+    """Per layout: (model, release state, trajectory over 2 leaps at dt = LAYOUT_DT) from a
+    release near the gait whose first 2 leaps are ok (numba search)."""
+    rng = np.random.default_rng(15)
+    out = {}
+    for r, jb, (leg, body, s) in LAYOUTS:
+        m = Model(Params(leg_com=r, J_Bs=jb), Reading(leg=leg, body=body, phase_sign=s))
+        for _ in range(4000):
+            z = (float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-1.0, 1.0)),
+                 float(rng.uniform(0.0, TWO_PI)))
+            if m.iterate(*z, n=2)["n_ok"] == 2:
+                break
+        else:
+            raise AssertionError(f"no release leaps twice at leg_com {r}, J_Bs {jb}")
+        out[(r, jb)] = (m, z, m.trajectory(*z, n_leaps=2, dt=LAYOUT_DT))
+    return out
+
+
+def _cross_rows(u, v):
+    return u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+
+
+def _flight_segments(tr):
+    """Index arrays of the flight samples of each leap (stance == 0), at least 30 samples."""
+    segs = []
+    for i in np.unique(tr["leap"]):
+        idx = np.flatnonzero((tr["leap"] == i) & (tr["stance"] == 0))
+        if len(idx) >= 30:
+            assert np.all(np.diff(idx) == 1)
+            segs.append(idx)
+    return segs
+
+
+@pytest.mark.parametrize(("r", "jb"), [x[:2] for x in LAYOUTS], ids=lambda v: f"{v}")
+def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
+    """The leg's mass at K = P + r (J - P) off the joint, a body inertia J_B': along the flight
+    samples of Model.trajectory (real frame, 2 leaps), the centre of mass C = M'K + m'B is a
+    parabola with C'' = -g' y (a quadratic fit: residual 1e-12, coefficients 1e-12), and the
+    angular momentum about it, H_c = M'(K - C) x K' + m'(B - C) x B' + J' theta' + J_B' beta',
+    is constant (1e-10), with the rates theta' and beta' = theta' + s phi' confirmed by 5-point
+    differences of the sampled angles (1e-7, the stencil's error). In the first flight C, V_C and H_c at the release
+    equal the SciPy reference's release state (1e-12, independent code)."""
+    from dsac.reference import flight as rflight
+    from dsac.reference import geometry as rgeometry
+
+    m, z, tr = layout_flights[(r, jb)]
+    q = m.q
+    Mj, mb, L, l, Jl, A, s = q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_A], q[Q_S]
+    JB = jb * m.params.L_s**2
+    mu, d = Mj * mb, (1.0 - r) * L
+    t = tr["t"]
+    assert np.abs(tr["phi"] - A * np.sin(z[2] + t)).max() < 1e-13  # the real drive phase
+    P = np.column_stack([tr["tip_x"], tr["tip_y"]])
+    J = np.column_stack([tr["joint_x"], tr["joint_y"]])
+    B = np.column_stack([tr["body_x"], tr["body_y"]])
+    segs = _flight_segments(tr)
+    assert len(segs) == 2
+    for k, idx in enumerate(segs):
+        eL, eB = (J[idx] - P[idx]) / L, (B[idx] - J[idx]) / l
+        assert np.abs(np.hypot(*eL.T) - 1).max() < 1e-13 and np.abs(np.hypot(*eB.T) - 1).max() < 1e-13
+        Kp = P[idx] + r * (J[idx] - P[idx])
+        C = Mj * Kp + mb * B[idx]
+        tt = t[idx] - t[idx[0]]
+        for axis, curvature in ((0, 0.0), (1, -q[Q_G])):
+            coef, res, *_ = np.polyfit(tt, C[:, axis], 2, full=True)
+            fit = np.polyval(coef, tt)
+            assert np.abs(C[:, axis] - fit).max() < 1e-12
+            assert abs(2 * coef[0] - curvature) < 1e-12
+        VC = np.column_stack([np.polyval(np.polyder(np.polyfit(tt, C[:, a], 2)), tt) for a in (0, 1)])
+        thd = tr["theta_dot"][idx]
+        bd = thd + s * A * np.cos(z[2] + t[idx])
+        # the rates against differences of the sampled angles (interior samples)
+        ang_L = np.unwrap(np.arctan2(-eL[:, 0], eL[:, 1]))
+        ang_B = np.unwrap(np.arctan2(-eB[:, 0], eB[:, 1]))
+        for ang, rate in ((ang_L, thd), (ang_B, bd)):
+            fd = (-ang[4:] + 8 * ang[3:-1] - 8 * ang[1:-3] + ang[:-4]) / (12 * LAYOUT_DT)
+            assert np.abs(fd - rate[2:-2]).max() < 1e-7  # the stencil's own error, h^4
+        R = B[idx] - Kp  # = d e_L + l e_B; K - C = -m'R, B - C = M'R
+        dR = d * _rot(eL) * thd[:, None] + l * _rot(eB) * bd[:, None]
+        vK, vB = VC - mb * dR, VC + Mj * dR
+        hc = Mj * _cross_rows(Kp - C, vK) + mb * _cross_rows(B[idx] - C, vB) + Jl * thd + JB * bd
+        assert np.abs(hc - hc[0]).max() < 1e-10, np.abs(hc - hc[0]).max()
+        if k == 0:
+            leg, body, sign = next(x[2] for x in LAYOUTS if x[:2] == (r, jb))
+            p = rgeometry._make_model(*(getattr(m.params, n) for n in
+                                        ("A", "gamma", "l_s", "m_s", "L_s", "J_Ls")),
+                                      leg, body, sign, 1.0, r, jb)
+            y0 = rflight._release_state(p, z[0], z[1], z[2])
+            assert np.abs(C[0] - y0[0:2]).max() < 1e-12
+            assert np.abs(VC[0] - y0[2:4]).max() < 1e-10
+            assert abs(hc[0] - rflight._flight_H_c(p, z[2], y0)) < 1e-12
+
+
+@pytest.mark.parametrize(("r", "jb"), [x[:2] for x in LAYOUTS], ids=lambda v: f"{v}")
+def test_layout_flight_equals_6d_lagrangian(layout_flights, free_robot_equations, r, jb):
+    """Off the default layout the flight's theta follows from a quadrature (no closed form): its
+    first flight in Model.trajectory (theta, joint) equals an integration of the free robot's
+    6-D Euler-Lagrange equations (sympy, leg's mass at K, J' about K, J_B' about B; solve_ivp
+    rtol 1e-12) to 1e-10, and the 6-D tip reaches the far wall at the leap's flight time
+    (1e-10)."""
+    mass_f, rest_f = free_robot_equations
+    m, z, tr = layout_flights[(r, jb)]
+    q = m.q
+    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S],
+              r, jb * m.params.L_s**2)
+    th0, thd0, tau0 = z
+    t_flight = m.leap(*z).flight_time
+
+    def rhs(t, y):
+        M = np.asarray(mass_f(t, *y, *consts), dtype=float)
+        rest = np.asarray(rest_f(t, *y, *consts), dtype=float).ravel()
+        return np.concatenate([y[3:], np.linalg.solve(M, -rest)])
+
+    aL = th0 + q[Q_A0]
+    J0 = np.array([0.5 * q[Q_D], 0.0]) + q[Q_L] * _e(aL)
+    vJ0 = q[Q_L] * _n(aL) * thd0
+    idx = _flight_segments(tr)[0]
+    ts = tr["t"][idx][::40]
+    sol = solve_ivp(rhs, (tau0, tau0 + t_flight), [J0[0], J0[1], th0, vJ0[0], vJ0[1], thd0],
+                    method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
+    assert sol.success
+    for t in ts:
+        x, y, th = sol.sol(tau0 + t)[0:3]
+        k = int(round(t / LAYOUT_DT))
+        assert abs(th - tr["theta"][k]) < 1e-10
+        assert abs(x - tr["joint_x"][k]) < 1e-10 and abs(y - tr["joint_y"][k]) < 1e-10
+    yy = sol.sol(tau0 + t_flight)
+    tip_x = yy[0] + q[Q_L] * math.sin(yy[2] + q[Q_A0])
+    v = rhs(tau0 + t_flight, yy)
+    tip_vx = v[0] + q[Q_L] * math.cos(yy[2] + q[Q_A0]) * v[2]
+    assert abs(tip_x + 0.5 * q[Q_D]) / abs(tip_vx) < 1e-10
 
 
 # --------------------------------------------------------------------------------------------
