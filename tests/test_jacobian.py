@@ -333,11 +333,23 @@ def _check_against_reference(key, seeds, leap_tally, pick, dparams, dstate, scal
           for (k, v), d in zip(pk0.items(), dparams, strict=True)}
     z = np.array([th + scale * dstate[0], thd + scale * dstate[1],
                   0.0 if key[4] == "paper" else tau + scale * dstate[2]])
+    err = _compare_with_reference(key, pk, z, leap_tally, name)
+    if err is not None:
+        event(f"agreement <= {_bucket(err):.0e}")
+
+
+def _bucket(err: float) -> float:
+    return next(b for b in (1e-10, 1e-9, 1e-8, 1e-7, 1e-6, math.inf) if err <= b)
+
+
+def _compare_with_reference(key, pk, z, leap_tally, name) -> float | None:
+    """The exact Jacobian at (pk, z) against Richardson central differences of the reference
+    map: asserts the agreement and returns the error, or None for a skipped draw (tallied)."""
     model = _model(key, pk)
     r, J = leap_jacobian(*z, model.q)
     if r.status != 0:
         leap_tally[name]["(no ok leap at the draw)"] += 1
-        return
+        return None
     rows = 2 if key[4] == "paper" else 3
     # the reference map and the kernels' leaps on the stencil z +- h e_j, h = H, H/2
     D = {}
@@ -352,15 +364,15 @@ def _check_against_reference(key, seeds, leap_tally, pick, dparams, dstate, scal
                 mine = model.leap(*zz)
                 if ref is None or mine.status != "ok":
                     leap_tally[name]["(skipped: a leap on the stencil fails)"] += 1
-                    return
+                    return None
                 if mine.flags != flag_names(int(r.flags)):
                     leap_tally[name]["(skipped: flags change on the stencil)"] += 1
-                    return
+                    return None
                 dev = np.abs(ref - [mine.theta, mine.theta_dot, mine.tau])
                 dev[2] = abs(_wrap(dev[2]))
                 if dev.max() > 1e-7:  # a different sequence of events (or a missed crossing)
                     leap_tally[name]["(skipped: kernels and reference leap differently)"] += 1
-                    return
+                    return None
                 pts.append(ref)
             d = pts[0] - pts[1]
             d[2] = _wrap(d[2])
@@ -369,14 +381,13 @@ def _check_against_reference(key, seeds, leap_tally, pick, dparams, dstate, scal
     # differences that do not converge
     if np.any(np.abs(D[H] - D[H / 2])[:rows] > 1e-3 * np.maximum(1.0, np.abs(D[H / 2][:rows]))):
         leap_tally[name]["(skipped: not smooth on the stencil)"] += 1
-        return
+        return None
     rich = (4.0 * D[H / 2] - D[H]) / 3.0
     err = float(np.max(np.abs(J[:rows] - rich[:rows]) / np.maximum(1.0, np.abs(rich[:rows]))))
     leap_tally[name]["ok"] += 1
-    bucket = next(b for b in (1e-10, 1e-9, 1e-8, 1e-7, 1e-6, math.inf) if err <= b)
-    leap_tally[name][f"(agreement <= {bucket:.0e})"] += 1
-    event(f"agreement <= {bucket:.0e}")
+    leap_tally[name][f"(agreement <= {_bucket(err):.0e})"] += 1
     assert err <= JAC_TOL, (key, pk, z, J[:rows], rich[:rows])
+    return err
 
 
 unit = st.floats(-1.0, 1.0, allow_nan=False)
@@ -417,6 +428,40 @@ def test_jacobian_matches_reference_many(jac_seeds, leap_tally, key, pick, dpara
     derandomized (~4 minutes; `pytest -m exhaustive`, not in make test: a random draw once reached
     1.4e-6 at below-folded-s-1-D2-contact, A = 1.25, a case to study)."""
     _check_against_reference(key, jac_seeds, leap_tally, pick, dparams, dstate, scale)
+
+
+#: The mass layout off its defaults: the readings and rules of its Jacobian draws, its box.
+LAYOUT_KEYS = [("below", "folded", 1, 1.0, "paper"), ("below", "folded", 1, 1.0, "contact"),
+               ("above", "straight", -1, 2.0, "paper"), ("below", "straight", 1, 1.0, "contact")]
+LAYOUT_BOX = {"leg_com": (0.3, 0.95), "J_Bs": (0.005, 0.05)}
+
+
+@pytest.mark.parametrize("key", LAYOUT_KEYS, ids=_key_id)
+def test_jacobian_matches_reference_mass_layout(leap_tally, key):
+    """The leg's mass off the joint and a body inertia (leg_com in [0.3, 0.95], J_Bs in [0.005,
+    0.05], the other parameters in BOX): the exact Jacobian equals Richardson central
+    differences of the SciPy reference map to 1e-6 relative per entry (as
+    test_jacobian_matches_reference), at 3 seeded draws per reading x rule whose neighbourhood
+    leaps ok (a random numba search, the Table I gait's parameters first for the default
+    reading); draws near an event change are skipped and counted, and at least 3 per key are
+    compared."""
+    rng = np.random.default_rng(1500 + LAYOUT_KEYS.index(key))
+    name = "jacobian vs reference, mass layout"
+    errs = []
+    for k in range(3000):
+        if len(errs) >= 3:
+            break
+        pk = dict(TABLE_I) if key[:4] == LAYOUT_KEYS[0][:4] and k % 2 == 0 else \
+            {n: float(rng.uniform(*v)) for n, v in BOX.items()}
+        pk.update({n: float(rng.uniform(*v)) for n, v in LAYOUT_BOX.items()})
+        z = np.array([rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5),
+                      rng.uniform(0, TWO_PI) if key[4] == "contact" else 0.0])
+        if not _robust_ok(_model(key, pk), *z):
+            continue
+        err = _compare_with_reference(key, pk, z, leap_tally, name)
+        if err is not None:
+            errs.append(err)
+    assert len(errs) >= 3, (key, errs)
 
 
 # --------------------------------------------------------------------------------------------
