@@ -287,7 +287,7 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
     q = m.q
     Mj, mb, L, l, Jl, A, s = q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_A], q[Q_S]
     JB = jb * m.params.L_s**2
-    mu, d = Mj * mb, (1.0 - r) * L
+    d = (1.0 - r) * L  # from the leg's mass K back to the joint
     t = tr["t"]
     assert np.abs(tr["phi"] - A * np.sin(z[2] + t)).max() < 1e-13  # the real drive phase
     P = np.column_stack([tr["tip_x"], tr["tip_y"]])
@@ -315,7 +315,8 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
         for ang, rate in ((ang_L, thd), (ang_B, bd)):
             fd = (-ang[4:] + 8 * ang[3:-1] - 8 * ang[1:-3] + ang[:-4]) / (12 * LAYOUT_DT)
             assert np.abs(fd - rate[2:-2]).max() < 1e-7  # the stencil's own error, h^4
-        R = B[idx] - Kp  # = d e_L + l e_B; K - C = -m'R, B - C = M'R
+        R = B[idx] - Kp  # K - C = -m'R, B - C = M'R
+        assert np.abs(R - (d * eL + l * eB)).max() < 1e-13
         dR = d * _rot(eL) * thd[:, None] + l * _rot(eB) * bd[:, None]
         vK, vB = VC - mb * dR, VC + Mj * dR
         hc = Mj * _cross_rows(Kp - C, vK) + mb * _cross_rows(B[idx] - C, vB) + Jl * thd + JB * bd
