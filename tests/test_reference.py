@@ -291,6 +291,43 @@ def test_numba_matches_reference_mass_layout(leap_tally, leg_com, J_Bs, scale, z
     assert max(dev.values()) <= TOL, (dev, pk, z, release)
 
 
+LAYOUT_KEYS = [(*g, gap, rel) for g in READINGS for gap in (1.0, 2.0) for rel in ("paper", "contact")]
+#: Admissible parameter box of the all-readings draws (as tests/test_kernels.py), and the layout.
+BOX = {"A": (0.3, 1.4), "gamma": (0.01, 0.12), "l_s": (0.4, 1.2), "m_s": (0.3, 0.9),
+       "L_s": (1.0, 2.5), "J_Ls": (0.0, 0.02), "leg_com": (0.3, 1.0), "J_Bs": (0.0, 0.05)}
+
+
+@pytest.mark.parametrize("key", LAYOUT_KEYS, ids=lambda k: "-".join(map(str, k)))
+def test_numba_matches_reference_mass_layout_every_reading(key):
+    """Every reading and rule, parameters anywhere in BOX (leg_com in [0.3, 1], J_Bs in [0,
+    0.05]): the first 2 seeded random releases that numba leaps ok, the reference leaps ok too,
+    to 1e-9 (theta, theta', tau, climb, flight time, stance time; measured worst 1.3e-11)."""
+    from dsac import Model, Options, Params, Reading
+
+    leg, body, s, gap, rel = key
+    reading = dict(leg=leg, body=body, phase_sign=s, wall_gap=gap)
+    rng = np.random.default_rng(LAYOUT_KEYS.index(key))
+    n = 0
+    for _ in range(2000):
+        if n >= 2:
+            break
+        pk = {k: float(rng.uniform(*v)) for k, v in BOX.items()}
+        z = (rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5),
+             0.0 if rel == "paper" else rng.uniform(0.0, 2 * math.pi))
+        r = Model(Params(**pk), Reading(release=rel, **reading), Options(**_FINE)).leap(*z)
+        if r.status != "ok":
+            continue
+        ref = reference_leap(*z, release=rel, **reading, **pk)
+        assert ref["status"] == "ok", (ref, pk, z)
+        for mine, theirs in ((r.theta, ref["theta"]), (r.theta_dot, ref["theta_dot"]),
+                             (r.climb, ref["climb"]), (r.flight_time, ref["flight_time"]),
+                             (r.stance_time, ref["stance_time"])):
+            assert abs(mine - theirs) <= TOL, (pk, z, r, ref)
+        assert abs((r.tau - ref["tau"] + math.pi) % (2 * math.pi) - math.pi) <= TOL
+        n += 1
+    assert n == 2
+
+
 # --------------------------------------------------------------------------------------------
 # behaviour of the reference
 # --------------------------------------------------------------------------------------------
