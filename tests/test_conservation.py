@@ -277,9 +277,10 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
     samples of Model.trajectory (real frame, 2 leaps), the centre of mass C = M'K + m'B is a
     parabola with C'' = -g' y (a quadratic fit: residual 1e-12, coefficients 1e-12), and the
     angular momentum about it, H_c = M'(K - C) x K' + m'(B - C) x B' + J' theta' + J_B' beta',
-    is constant (1e-10), with the rates theta' and beta' = theta' + s phi' confirmed by 5-point
-    differences of the sampled angles (1e-7, the stencil's error). In the first flight C, V_C and H_c at the release
-    equal the SciPy reference's release state (1e-12, independent code)."""
+    is constant (1e-12; measured 2e-14), with the rates theta' and beta' = theta' + s phi'
+    confirmed by 5-point differences of the sampled angles (1e-7, the stencil's error). In the
+    first flight C, V_C and H_c at the release equal the SciPy reference's release state (1e-12,
+    independent code)."""
     from dsac.reference import flight as rflight
     from dsac.reference import geometry as rgeometry
 
@@ -320,7 +321,7 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
         dR = d * _rot(eL) * thd[:, None] + l * _rot(eB) * bd[:, None]
         vK, vB = VC - mb * dR, VC + Mj * dR
         hc = Mj * _cross_rows(Kp - C, vK) + mb * _cross_rows(B[idx] - C, vB) + Jl * thd + JB * bd
-        assert np.abs(hc - hc[0]).max() < 1e-10, np.abs(hc - hc[0]).max()
+        assert np.abs(hc - hc[0]).max() < 1e-12, np.abs(hc - hc[0]).max()
         if k == 0:
             leg, body, sign = next(x[2] for x in LAYOUTS if x[:2] == (r, jb))
             p = rgeometry._make_model(*(getattr(m.params, n) for n in
