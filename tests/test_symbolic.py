@@ -307,3 +307,41 @@ def test_impact_conserves_momentum_about_the_tip(derivation, free_robot, leg, bo
                 sym = f_hp(tau, z[2], w, 0.0, *consts)
                 worst = max(worst, abs(formula - sym) / (1.0 + abs(sym)))
     assert worst < 1e-12, worst
+
+
+@pytest.mark.parametrize(("leg", "body", "s"), GEOMETRIES)
+def test_kernels_impact_conserves_momentum_about_the_tip(derivation, free_robot, leg, body, s):
+    """The kernels' impact with the mass layout off its defaults: for releases whose flight
+    (dsac.kernels.flight) reaches the far wall, the free robot's angular momentum about the
+    contact point just before the hit (sympy; the state at the kernels' hit time from the
+    reference's ODE flight, whose tip sympy checks above) equals the pinned robot's after it at
+    the kernels' theta'+ (sympy dT/dtheta'), to 1e-12 relative (measured 8e-15); 3 hits per
+    geometry, r < 1 and J_B' > 0 each."""
+    _, _, f_hp = derivation
+    f = free_robot
+    rng = np.random.default_rng(400 + GEOMETRIES.index((leg, body, s)))
+    worst, hits = 0.0, 0
+    for _ in range(2000):
+        if hits >= 3:
+            break
+        q, consts, ref = _random_case(rng, leg, body, s, layout=True)
+        tau0, th0, thd0 = rng.uniform([0.0, -math.pi, -1.5], [2 * math.pi, math.pi, 1.5])
+        status, t_hit, th_hit, thd_plus, _climb, _flags = K.flight(tau0, th0, thd0, q)
+        if status != K.OK:
+            continue
+        y0 = rflight._release_state(ref, th0, thd0, tau0)
+        hit, sol, _ = rflight._fly(ref, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
+        if hit is None or abs(hit[0] - t_hit) > 1e-9:
+            continue  # a grazing hit the two flights resolve differently
+        y = sol(t_hit)
+        assert y[4] == pytest.approx(th_hit, abs=1e-10)
+        L, aL = consts[3], y[4] + consts[7]
+        jx, jy = rflight._flight_tip(ref, t_hit, y) + L * np.array([-math.sin(aL), math.cos(aL)])
+        vx, vy = (rflight._flight_tip_velocity(ref, t_hit, y)
+                  + L * np.array([-math.cos(aL), -math.sin(aL)]) * y[5])
+        before = f["H_tip"](t_hit, jx, jy, y[4], vx, vy, y[5], *consts)
+        after = f_hp(t_hit, th_hit, thd_plus, 0.0, *consts)
+        worst = max(worst, abs(after - before) / (1.0 + abs(before)))
+        hits += 1
+    assert hits == 3
+    assert worst < 1e-12, worst
