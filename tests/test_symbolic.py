@@ -21,8 +21,8 @@ must equal the first for all 8 combinations of leg below/above (a0 = pi/0), body
 folded/straight (b0 = pi/0) and phase sign s = +-1, at random states and random admissible
 parameters, half of them with the leg's mass off the joint (r < 1) and a body inertia. The
 reference's flight (theta'' of the free robot, H_c, the tip) and impact (H_P conserved,
-H_P = I_P theta'+ + (m'(l'^2 + L'l'c) + J_B') s phi') and the kernels' H_c at release must
-equal the second.
+H_P = I_P theta'+ + (m'(l'^2 + L'l'c) + J_B') s phi'), the kernels' H_c at release and the
+kernels' theta'+ at a wall hit must equal the second.
 """
 
 from __future__ import annotations
