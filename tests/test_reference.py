@@ -328,6 +328,55 @@ def test_numba_matches_reference_mass_layout_every_reading(key):
     assert n == 2
 
 
+@pytest.mark.parametrize(("leg_com", "J_Bs"), [(0.0, 0.0), (0.0, 0.05), (0.6, 10.0),
+                                            (1.0 - 1e-6, 1e-6)])
+def test_numba_matches_reference_layout_edges(leg_com, J_Bs):
+    """The ends of the declared ranges: the leg's mass at the tip (leg_com = 0), the largest body
+    inertia (J_Bs = 10) and a layout a hair off the defaults (the kernels' quadrature flight next
+    to its closed form): 6 seeded releases near the gait, both rules, same status and the same
+    leap to 1e-9 (measured <= 4e-12)."""
+    from dsac import Model, Options, Params, Reading
+
+    rng = np.random.default_rng(int(leg_com * 100 + J_Bs))
+    ok = 0
+    for k in range(6):
+        rel = ("paper", "contact")[k % 2]
+        pk = dict(TABLE_I, A=0.8 * rng.uniform(0.9, 1.1), J_Ls=0.00355 * rng.uniform(0.0, 2.0),
+                  leg_com=leg_com, J_Bs=J_Bs)
+        z = (rng.uniform(-1.0, 0.0), rng.uniform(0.0, 1.2), 0.0 if rel == "paper" else
+             rng.uniform(0.0, 0.5))
+        ref = reference_leap(*z, release=rel, **pk)
+        r = Model(Params(**pk), Reading(release=rel), Options(**_FINE)).leap(*z)
+        assert r.status == ref["status"], (pk, z, r.status, ref["status"])
+        if r.status != "ok":
+            continue
+        ok += 1
+        for mine, theirs in ((r.theta, ref["theta"]), (r.theta_dot, ref["theta_dot"]),
+                             (r.climb, ref["climb"]), (r.flight_time, ref["flight_time"])):
+            assert abs(mine - theirs) <= TOL, (pk, z, r, ref)
+        assert abs((r.tau - ref["tau"] + math.pi) % (2 * math.pi) - math.pi) <= TOL
+    assert ok >= 3
+
+
+def test_layout_fixed_point_numba_equals_reference():
+    """The period-1 point with the leg's mass at the leg's midpoint and J_Bs = 0.01, omega = 20
+    rad/s (past the Neimark-Sacker bifurcation of issue 15's probe): dsac.analysis.fixed_point
+    (numba, exact Jacobian) equals reference_fixed_point (SciPy, central differences) to 1e-9
+    in the point and 1e-6 in the multipliers (measured 1e-12 and 5e-9; |lambda| = 1.00963)."""
+    from dsac import Model, Options, Params
+    from dsac.analysis import fixed_point
+
+    kw = dict(TABLE_I, gamma=0.98 / (0.045 * 20.0**2), leg_com=0.5, J_Bs=0.01)
+    z_ref, _jac, eig_ref = reference_fixed_point([-0.58, 0.97], **kw)
+    m = Model(Params(**kw), options=Options(**_FINE))
+    fp = fixed_point(m, (-0.58, 0.97))
+    assert fp.ok
+    assert np.abs(np.asarray(fp.z) - z_ref).max() < 1e-9
+    lam = np.sort_complex(np.asarray(fp.multipliers))
+    assert np.abs(lam - np.sort_complex(eig_ref)).max() < 1e-6
+    assert abs(lam[0]) == pytest.approx(1.00963, abs=1e-5)
+
+
 # --------------------------------------------------------------------------------------------
 # behaviour of the reference
 # --------------------------------------------------------------------------------------------
