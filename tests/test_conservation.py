@@ -298,7 +298,8 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
     assert len(segs) == 2
     for k, idx in enumerate(segs):
         eL, eB = (J[idx] - P[idx]) / L, (B[idx] - J[idx]) / l
-        assert np.abs(np.hypot(*eL.T) - 1).max() < 1e-13 and np.abs(np.hypot(*eB.T) - 1).max() < 1e-13
+        for e in (eL, eB):  # the links keep their lengths
+            assert np.abs(np.hypot(*e.T) - 1).max() < 1e-13
         Kp = P[idx] + r * (J[idx] - P[idx])
         C = Mj * Kp + mb * B[idx]
         tt = t[idx] - t[idx[0]]
@@ -307,7 +308,8 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
             fit = np.polyval(coef, tt)
             assert np.abs(C[:, axis] - fit).max() < 1e-12
             assert abs(2 * coef[0] - curvature) < 1e-12
-        VC = np.column_stack([np.polyval(np.polyder(np.polyfit(tt, C[:, a], 2)), tt) for a in (0, 1)])
+        VC = np.column_stack([np.polyval(np.polyder(np.polyfit(tt, C[:, a], 2)), tt)
+                              for a in (0, 1)])
         thd = tr["theta_dot"][idx]
         bd = thd + s * A * np.cos(z[2] + t[idx])
         # the rates against differences of the sampled angles (interior samples)

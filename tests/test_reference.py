@@ -291,7 +291,8 @@ def test_numba_matches_reference_mass_layout(leap_tally, leg_com, J_Bs, scale, z
     assert max(dev.values()) <= TOL, (dev, pk, z, release)
 
 
-LAYOUT_KEYS = [(*g, gap, rel) for g in READINGS for gap in (1.0, 2.0) for rel in ("paper", "contact")]
+LAYOUT_KEYS = [(*g, gap, rel) for g in READINGS for gap in (1.0, 2.0)
+               for rel in ("paper", "contact")]
 #: Admissible parameter box of the all-readings draws (as tests/test_kernels.py), and the layout.
 BOX = {"A": (0.3, 1.4), "gamma": (0.01, 0.12), "l_s": (0.4, 1.2), "m_s": (0.3, 0.9),
        "L_s": (1.0, 2.5), "J_Ls": (0.0, 0.02), "leg_com": (0.3, 1.0), "J_Bs": (0.0, 0.05)}

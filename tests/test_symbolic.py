@@ -180,8 +180,10 @@ def test_stance_accel_is_euler_lagrange(derivation, leg, body, s):
     for q, consts, ref in _cases(rng, leg, body, s):
         for tau, theta, theta_dot in rng.uniform([-10, -4, -3], [10, 4, 3], (5, 3)):
             sym = f_thdd(tau, theta, theta_dot, 0.0, *consts)
-            for side, mine in (("kernels", K.stance_accel(tau, theta, theta_dot, q)),
-                               ("reference", rstance._stance_theta_ddot(ref, tau, theta, theta_dot))):
+            for side, mine in (
+                ("kernels", K.stance_accel(tau, theta, theta_dot, q)),
+                ("reference", rstance._stance_theta_ddot(ref, tau, theta, theta_dot)),
+            ):
                 worst[side] = max(worst[side], abs(mine - sym) / (1.0 + abs(sym)))
     assert max(worst.values()) < 1e-12, worst
 

@@ -19,8 +19,8 @@ One leap, as composed in :func:`reference_leap`:
 2. **flight** -- unlike the closed form of docs/MODEL.md §4, the flight is integrated as an ODE with
    ``solve_ivp(DOP853)``: ``C'' = -g' y``, and ``theta''`` from ``dH_c/dtau = 0`` with the
    phi-dependent inertia about the centre of mass (derived in :mod:`.flight`; with the leg's
-   mass at the joint, ``theta'' = -mu l'^2 s phi'' / (J' + mu l'^2)``). The wall guard is the terminal event
-   ``P_x + D/2 = 0`` (direction -1). No event within ``flight_limit`` -> ``no_wall``.
+   mass at the joint, ``theta'' = -mu l'^2 s phi'' / (J' + mu l'^2)``). The wall guard is the
+   terminal event ``P_x + D/2 = 0`` (direction -1). No event within ``flight_limit`` -> ``no_wall``.
    The leap is ``blocked`` when the tip moves into the wall it leaves, ``P_x > D/2``, deeper than
    ``blocked_depth`` at any time of the flight (the largest depth is measured on the dense
    output, sampled every 0.01 tau and refined); ``blocked_depth = 0`` is docs/MODEL.md §7 read

@@ -104,7 +104,8 @@ def _flight_tip_velocity(p: _Model, tau: float, y: np.ndarray) -> np.ndarray:
 
 
 def _flight_tip_acceleration(p: _Model, tau: float, y: np.ndarray) -> np.ndarray:
-    """P'' = C'' - (M'r + m') L'(n(aL) theta'' - e(aL) theta'^2) - m' l'(n(aB) beta'' - e(aB) beta'^2)."""
+    """P'' = C'' - (M'r + m') L'(n(aL) theta'' - e(aL) theta'^2)
+    - m' l'(n(aB) beta'' - e(aB) beta'^2)."""
     _, dphi, ddphi = _phi(p, tau)
     aL, aB = _angles(p, y[4], tau)
     ddtheta = _flight_theta_ddot(p, tau, y[5])
@@ -166,7 +167,8 @@ def _tip_depth(p: _Model, sol, tau0: float, tau1: float, step: float = 0.01) -> 
 # impact and flip
 # --------------------------------------------------------------------------------------------
 def _impact(p: _Model, tau: float, y: np.ndarray) -> float:
-    """theta' just after the tip sticks: H_P before = I_P theta'+ + (m'(l'^2 + L'l'c) + J_B') s phi'."""
+    """theta' just after the tip sticks: H_P before = I_P theta'+ + (m'(l'^2 + L'l'c) + J_B')
+    s phi'."""
     phi, dphi, _ = _phi(p, tau)
     P = _flight_tip(p, tau, y)
     H_P = _flight_H_c(p, tau, y) + _cross(y[0:2] - P, y[2:4])

@@ -7,7 +7,8 @@ Stance equation (derived here from the Lagrangian, tip pinned at the origin)::
     T = 1/2 M'|K'|^2 + 1/2 J' theta'^2 + 1/2 m'|B'|^2 + 1/2 J_B' beta'^2,   beta' = theta' + s phi'
       = 1/2 I_P theta'^2 + (m'(l'^2 + L'l' c) + J_B') s phi' theta' + (terms free of theta, theta')
     V = g'(M' K_y + m' B_y)
-    I_P = (M' r^2 + m') L'^2 + J' + m' l'^2 + 2 m' L' l' c + J_B',   c = cos(aB - aL) = cos(b0 + s phi)
+    I_P = (M' r^2 + m') L'^2 + J' + m' l'^2 + 2 m' L' l' c + J_B'
+    c = cos(aB - aL) = cos(b0 + s phi)
 
 (the leg's mass M' at K, the fraction r of the leg from the tip, with its inertia J' about K;
 the body's mass m' at B with its own inertia J_B' about B) with ``e(a) = (-sin a, cos a)``,
