@@ -266,7 +266,8 @@ _FINE = dict(rtol=1e-12, atol=1e-14)
        release=st.sampled_from(["paper", "contact"]))
 def test_numba_matches_reference_mass_layout(leap_tally, leg_com, J_Bs, scale, z, release):
     """numba Model(Params(leg_com=..., J_Bs=...)).leap equals the reference to 1e-9 (theta,
-    theta', tau, climb, flight time, stance time), with the same status, at leg_com in [0.3, 1],
+    theta', tau, climb, flight time, stance time), with the same status and the same largest
+    normal force over the stance (2e-5) and tension_landing flag, at leg_com in [0.3, 1],
     J_Bs in [0, 0.05], A, gamma, l_s, L_s, J_Ls within 10 % of Table I, releases near the gait,
     both release rules (24 derandomized draws)."""
     from dsac import Model, Options, Params, Reading
@@ -289,6 +290,10 @@ def test_numba_matches_reference_mass_layout(leap_tally, leg_com, J_Bs, scale, z
            "flight_time": abs(r.flight_time - ref["flight_time"]),
            "stance_time": abs(r.stance_time - ref["stance_time"])}
     assert max(dev.values()) <= TOL, (dev, pk, z, release)
+    # the wall force along the stance: both estimate a continuous maximum (test_kernels.py)
+    assert r.max_lambda_n == pytest.approx(ref["max_lambda_n"], rel=2e-5, abs=1e-6)
+    if abs(ref["lambda_n_landing"]) > 1e-9:
+        assert ("tension_landing" in r.flags) == (ref["lambda_n_landing"] > 0.0)
 
 
 LAYOUT_KEYS = [(*g, gap, rel) for g in READINGS for gap in (1.0, 2.0)
