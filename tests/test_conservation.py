@@ -419,14 +419,17 @@ def test_impact_conserves_momentum_about_contact(g, flights):
 # mirror
 # --------------------------------------------------------------------------------------------
 @pytest.mark.nojit
+@pytest.mark.parametrize("layout", [(1.0, 0.0), (0.6, 0.02)], ids=lambda v: f"r{v[0]}-JB{v[1]}")
 @pytest.mark.parametrize("g", GEOMETRIES, ids=_gid)
-def test_equations_mirror_equivariant(g):
+def test_equations_mirror_equivariant(g, layout):
     """The mirror x -> -x maps every angle a -> -a, i.e. theta -> -theta and phi -> -phi, and
     phi(tau + pi) = -phi(tau): so theta''(tau + pi, -theta, -theta') = -theta''(tau, theta,
     theta') and the wall force mirrors, (lambda_n, lambda_t) -> (-lambda_n, lambda_t); and the
-    robot of phase sign -s at tau is the robot of +s at tau + pi (1e-13)."""
-    q = Model(Params(A=1.1, l_s=0.9, J_Ls=0.004), Reading(leg=g[0], body=g[1], phase_sign=g[2])).q
-    qm = Model(Params(A=1.1, l_s=0.9, J_Ls=0.004), Reading(leg=g[0], body=g[1], phase_sign=-g[2])).q
+    robot of phase sign -s at tau is the robot of +s at tau + pi (1e-13); with the leg's mass at
+    the joint and off it (r = 0.6, J_Bs = 0.02)."""
+    pk = dict(A=1.1, l_s=0.9, J_Ls=0.004, leg_com=layout[0], J_Bs=layout[1])
+    q = Model(Params(**pk), Reading(leg=g[0], body=g[1], phase_sign=g[2])).q
+    qm = Model(Params(**pk), Reading(leg=g[0], body=g[1], phase_sign=-g[2])).q
     rng = np.random.default_rng(5)
     for tau, th, thd, thdd in rng.uniform([0, -3, -2, -2], [TWO_PI, 3, 2, 2], (50, 4)):
         a = K.stance_accel(tau, th, thd, q)
@@ -463,6 +466,24 @@ def test_mirrored_robot_commutes_with_map(g, gap, flights):
                 assert a.theta_dot == pytest.approx(b.theta_dot, abs=1e-9)
                 d = (a.tau - (b.tau - math.pi) + math.pi) % TWO_PI - math.pi
                 assert abs(d) < 1e-9
+
+
+@pytest.mark.parametrize(("r", "jb"), [x[:2] for x in LAYOUTS], ids=lambda v: f"{v}")
+def test_mirrored_robot_commutes_with_map_mass_layout(layout_flights, r, jb):
+    """The phase-sign mirror with the leg's mass off the joint and a body inertia: P_{-s}(theta,
+    theta', tau + pi) = P_s(theta, theta', tau) + (0, 0, pi) for the contact release, same
+    status and flags, to 1e-9 (at the release of each layout's flights)."""
+    m, z, _tr = layout_flights[(r, jb)]
+    leg, body, s = next(x[2] for x in LAYOUTS if x[:2] == (r, jb))
+    mk = {sg: Model(m.params, Reading(leg=leg, body=body, phase_sign=sg, release="contact"))
+          for sg in (1, -1)}
+    a = mk[-s].leap(z[0], z[1], z[2] + math.pi)
+    b = mk[s].leap(z[0], z[1], z[2])
+    assert a.status == b.status == "ok"
+    assert set(a.flags) == set(b.flags)
+    for key in ("theta", "theta_dot", "flight_time", "climb", "stance_time"):
+        assert getattr(a, key) == pytest.approx(getattr(b, key), abs=1e-9), key
+    assert abs((a.tau - (b.tau + math.pi) + math.pi) % TWO_PI - math.pi) < 1e-9
 
 
 @pytest.mark.nojit
