@@ -26,7 +26,7 @@ from .fixed_points import (
 )
 from .maps import final_status, leaps, pad, states
 from .orbits import PERIOD_TOL, detect_period, lyapunov_along
-from .regimes import REGIME_CODE
+from .regimes import REGIME_CODE, stable_p1_regime
 
 #: |lyapunov| below this (per leap) counts as zero: quasi-periodic, not chaotic
 LYAP_ZERO = 0.02
@@ -86,6 +86,8 @@ class Classification:
 
 
 def _make(regime: str, **kw) -> Classification:
+    if regime == "stable_p1":  # climbing and descending gaits are separate regimes
+        regime = stable_p1_regime(kw.get("climb_rate", math.nan))
     return Classification(regime=regime, code=REGIME_CODE[regime], **kw)
 
 

@@ -8,7 +8,8 @@ The codes are stored in data files (a sweep's ``regime`` variable): never reorde
     no period-1 point found and forward iteration does not settle (the paper's bottom-left
     region of Fig. 3: the tip does not reach the other wall, or every orbit ends).
 ``stable_p1``
-    a stable period-1 gait (the centre of Fig. 3).
+    a stable period-1 gait that climbs (its climb per leap is not negative; the centre of
+    Fig. 3).
 ``unstable_p1_stable_p2``
     the period-1 point is unstable and the attractor is a stable period-2 orbit (top right).
 ``stable_pk``
@@ -25,6 +26,11 @@ The codes are stored in data files (a sweep's ``regime`` variable): never reorde
     a period-1 point exists but is unstable and the forward orbit from it ends in a failed leap
     (blocked / no_wall / fall) before settling: there is no stable gait. (Added after the
     original six; at Table I this is A > ~1.1 where the period-2 orbit's tip digs into the wall.)
+``stable_p1_descending``
+    a stable period-1 gait whose climb per leap is negative: the robot slides down the walls
+    (added after ``unstable_no_attractor``; at Table I's l_s, m_s it is the low-A edge of Fig. 3,
+    e.g. ``dsac classify --A 0.1``). The paper's regions are about climbing gaits, so Fig. 3's
+    "stable period-1" is ``stable_p1`` alone.
 """
 
 from __future__ import annotations
@@ -51,7 +57,7 @@ class Regime:
 _ROWS = (
     ("no_fixed_point", "no fixed point", "#d9d9d9",
      "no period-1 point found and no attractor reached by forward iteration", "no fixed point"),
-    ("stable_p1", "stable period-1", "#9ecae1", "stable period-1 gait", "P{period}"),
+    ("stable_p1", "stable period-1", "#9ecae1", "stable period-1 gait that climbs", "P{period}"),
     ("unstable_p1_stable_p2", "unstable P1 + stable period-2", "#fdae6b",
      "period-1 point unstable, stable period-2 attractor", "P{period}"),
     ("stable_pk", "stable period-k (k > 2)", "#e6550d", "stable period-k attractor (k in `period`)",
@@ -64,6 +70,8 @@ _ROWS = (
      "numerical failure (non-finite state, step_limit or exception)", "failed"),
     ("unstable_no_attractor", "unstable P1, orbit ends (no gait)", "#fbe3d6",
      "unstable period-1 point; forward orbit ends in a failed leap", "no gait ({orbit_status})"),
+    ("stable_p1_descending", "stable period-1, descending", "#756bb1",
+     "stable period-1 gait with a negative climb per leap (it slides down)", "P{period} down"),
 )
 TABLE: tuple[Regime, ...] = tuple(Regime(n, i, lab, col, mean, short)
                                   for i, (n, lab, col, mean, short) in enumerate(_ROWS))
@@ -74,6 +82,14 @@ REGIME_CODE: dict[str, int] = {r.name: r.code for r in TABLE}
 REGIME_MEANING: dict[str, str] = {r.name: r.meaning for r in TABLE}
 REGIME_LABEL: dict[str, str] = {r.name: r.label for r in TABLE}
 REGIME_COLOUR: dict[str, str] = {r.name: r.colour for r in TABLE}
+
+
+
+def stable_p1_regime(climb_per_leap: float) -> str:
+    """The regime of a stable period-1 gait: ``stable_p1_descending`` when it loses height
+    (climb per leap < 0), else ``stable_p1`` (a NaN climb is not called descending)."""
+    return "stable_p1_descending" if climb_per_leap < 0 else "stable_p1"
+
 
 #: the coarser verdicts of :func:`dsac.analysis.classification.cell_regime` (the reproduction
 #: study's (A, omega) maps store these codes)
@@ -86,4 +102,4 @@ CELL_REGIME_MEANING: dict[str, str] = {
 }
 
 __all__ = ["Regime", "TABLE", "REGIME", "REGIMES", "REGIME_CODE", "REGIME_MEANING",
-           "REGIME_LABEL", "REGIME_COLOUR", "CELL_REGIMES", "CELL_REGIME_MEANING"]
+           "REGIME_LABEL", "REGIME_COLOUR", "stable_p1_regime", "CELL_REGIMES", "CELL_REGIME_MEANING"]

@@ -127,7 +127,7 @@ def row(setup, rid: str, ours: str, verdict: str, value: float | None = None,
 # a classification (dsac.analysis.classify) as a claim row reads it
 # --------------------------------------------------------------------------------------------
 #: regimes whose attractor is periodic (``period`` tells its period), and aperiodic ones
-PERIODIC = ("stable_p1", "unstable_p1_stable_p2", "stable_pk")
+PERIODIC = ("stable_p1", "unstable_p1_stable_p2", "stable_pk", "stable_p1_descending")
 APERIODIC = ("quasi_periodic", "chaotic")
 
 
