@@ -47,10 +47,15 @@ def test_registry_holds_every_paper_figure_with_a_caption():
 
 
 def test_shipped_configs_draw_every_registered_figure():
+    """The paper's configs draw every paper figure; the generic ones are what a study draws
+    (tests/test_study.py draws them through `dsac study`)."""
+    from dsac.plots.generic import GENERIC
+
+    assert set(F.PAPER) | set(GENERIC) == set(F.FIGURES) and not set(F.PAPER) & set(GENERIC)
     for path in (ROOT / "config" / "config.yaml", TEST_CONFIG):
         cfg = yaml.safe_load(path.read_text())
         plotted = {f.get("plot") or fid for fid, f in cfg["figures"].items()}
-        assert plotted == set(F.FIGURES), path
+        assert plotted == set(F.PAPER), path
 
 
 @pytest.mark.parametrize("fid", sorted(yaml.safe_load(TEST_CONFIG.read_text())["figures"]))
@@ -193,8 +198,10 @@ def test_gif_never_leaves_a_half_written_file(tmp_path, monkeypatch):
 def test_figures_use_the_one_regime_table():
     """Colours and legend labels come from dsac.analysis.regimes, not a copy."""
     from dsac.analysis import regimes
+    from dsac.plots import generic as G
     from dsac.plots import panels
 
-    assert F.REGIME_COLOUR is regimes.REGIME_COLOUR and F.REGIME_LABEL is regimes.REGIME_LABEL
+    assert G.REGIME_COLOUR is regimes.REGIME_COLOUR and G.REGIME_LABEL is regimes.REGIME_LABEL
     assert panels.REGIME_LABEL is regimes.REGIME_LABEL
-    assert not hasattr(F, "REGIME_COLOURS") and not hasattr(F, "REGIME_LABELS")
+    for m in (F, G):
+        assert not hasattr(m, "REGIME_COLOURS") and not hasattr(m, "REGIME_LABELS")

@@ -134,15 +134,20 @@ def closeup_box(th: np.ndarray, td: np.ndarray,
 
 
 def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None = None,
-                  n_poincare: int = 2000):
+                  n_poincare: int = 2000, picked: tuple[list, list[str]] | None = None):
     """One row per value of the sweep's dimension: (a) the phase plot with its Poincaré points,
     (b) the Welch spectrum, and (c) a close-up of the Poincaré points where ``closeup`` says
-    (True: every row; a list: the rows of those values)."""
+    (True: every row; a list: the rows of those values). ``picked``: (cells, their labels)
+    chosen by the caller instead of ``values`` (points of a sweep over several axes)."""
     plt = pyplot()
     from matplotlib.patches import Rectangle
 
     dim = grid_dim(ds)
-    values = list(values) if values is not None else list(ds[dim].values)
+    if picked is not None:
+        sel, labels = picked
+        values = list(range(len(sel)))
+    else:
+        values = list(values) if values is not None else list(ds[dim].values)
     rows = len(values)
     if isinstance(closeup, list | tuple):
         missing = [x for x in closeup if match_value(values, x) is None]
@@ -152,7 +157,9 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
         close = [any(match_value([v], x) is not None for x in closeup) for v in values]
     else:
         close = [bool(closeup)] * rows
-    sel = cells(ds, dim, values)
+    if picked is None:
+        sel = cells(ds, dim, values)
+        labels = [value_label(dim, float(c[dim])) for c in sel]
     ncol = 3 if any(close) else 2
     fig, axes = plt.subplots(rows, ncol, figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
                              squeeze=False,
@@ -164,7 +171,7 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
         pth, ptd = distinct(*poincare_points(c, n_poincare))
         ax.plot(pth, ptd, markersize=3.5, mew=0.7, rasterized=pth.size > 300, **POINCARE)
         ax.set_ylabel(THETA_DOT if r == rows // 2 else r"$\theta'$")
-        ax.text(0.02, 0.95, f"{value_label(dim, float(c[dim]))}\n{period_text(c)}",
+        ax.text(0.02, 0.95, f"{labels[r]}\n{period_text(c)}",
                 transform=ax.transAxes, va="top", fontsize=6.5)
         # spectrum
         axs = axes[r, 1]

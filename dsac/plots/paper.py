@@ -20,74 +20,23 @@ Units: angles in rad; ``θ′ = dθ/dτ`` with ``τ = ωt`` the nondimensional t
 from __future__ import annotations
 
 import json
-import os
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
-from ..io import code
 from ..params import omega_from_gamma
-from .panels import FigureValueError, cell, cells, grid_dim, period_text, phase_spectra
+from . import generic
+from .generic import draw_bifurcation, draw_climb_rate, draw_regime_map
+from .panels import cell, cells, grid_dim, period_text, phase_spectra
+from .registry import FIGURES, Needs, draw, figure
 from .style import (
     COL,
-    OMEGA,
     POINCARE,
     THETA,
     THETA_DOT,
-    axis_label,
-    edges,
-    paper_style,
     pyplot,
-    save,
     value_label,
 )
-
-#: figure id -> function(data, **options) -> matplotlib Figure
-FIGURES: dict[str, Callable[..., Any]] = {}
-
-
-@dataclass(frozen=True)
-class Needs:
-    """What a figure reads from the sweep bound to one of its roles (``figures.<id>.sweeps``):
-    the per-cell analyses whose variables it reads, the number of grid dimensions and the
-    dimensions allowed (None: any). ``optional``: the role may be left out."""
-
-    analyses: tuple[str, ...] = ()
-    ndim: int | None = 1
-    dims: tuple[str, ...] | None = None
-    optional: bool = False
-
-
-def figure(**needs: Needs) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Register a figure function under its name; ``needs``: role -> :class:`Needs` (stored as
-    the function's ``needs``, checked with its options against the config on load)."""
-
-    def register(fn: Callable[..., Any]) -> Callable[..., Any]:
-        fn.needs = dict(needs)  # type: ignore[attr-defined]
-        FIGURES[fn.__name__] = fn
-        return fn
-
-    return register
-
-
-def draw(figure_id: str, data: dict[str, Any], options: dict[str, Any] | None = None,
-         plot: str | None = None, png: str | os.PathLike | None = None,
-         pdf: str | os.PathLike | None = None):
-    """Draw figure ``plot`` (default ``figure_id``) of the registry and save it."""
-    name = plot or figure_id
-    if name not in FIGURES:
-        raise KeyError(f"figure {name!r} is not registered; known: {', '.join(sorted(FIGURES))}")
-    with paper_style() as plt:
-        try:
-            fig = FIGURES[name](data, **(options or {}))
-        except FigureValueError as e:  # one line: the figure, the value, the available ones
-            raise FigureValueError(f"figure {figure_id}: {e}") from None
-        save(fig, png, pdf)
-        plt.close(fig)
-    return fig
 
 
 # ============================================================================================
@@ -99,24 +48,6 @@ def _json_attr(ds, key: str) -> dict:
     except (ValueError, TypeError):
         return {}
 
-
-def _first_change(ds, dim: str) -> float | None:
-    """The first grid value (ascending) where the forward orbit is not period-1."""
-    if "orbit_period" not in ds:
-        return None
-    vals = ds[dim].values
-    order = np.argsort(vals)
-    per = ds.orbit_period.values[order]
-    ok = per >= 0
-    seen_p1 = False
-    for v, p, good in zip(vals[order], per, ok, strict=True):
-        if not good:
-            continue
-        if p == 1:
-            seen_p1 = True
-        elif seen_p1 and p != 1:
-            return float(v)
-    return None
 
 
 # ============================================================================================
@@ -210,103 +141,25 @@ def fig2_cycle(data: dict[str, Any], value: float | None = None, cartoons: bool 
 @figure(map=Needs(("classify",), ndim=2, dims=("A", "omega")),
         boundary=Needs(("continuation",), dims=("A", "omega"), optional=True))
 def fig3_stability_map(data: dict[str, Any]):
-    """Fig. 3: regimes over (ω, A) with the continuation-refined period-doubling boundary."""
-    plt = pyplot()
-    from matplotlib.colors import BoundaryNorm, ListedColormap
-    from matplotlib.patches import Patch
-
-    ds = data["map"]
-    reg = ds.regime.transpose("A", "omega")
-    names = str(reg.attrs["flag_meanings"]).split()
-    colours = [REGIME_COLOUR.get(n, "#ffffff") for n in names]
-    cmap = ListedColormap(colours)
-    norm = BoundaryNorm(np.arange(len(names) + 1) - 0.5, len(names))
-    w = ds.omega.values
-    A = ds.A.values
-    fig, ax = plt.subplots(figsize=(COL, 2.9))
-    vals = np.ma.masked_less(reg.values, 0)
-    ax.pcolormesh(edges(w), edges(A), vals, cmap=cmap, norm=norm, shading="flat",
-                  rasterized=True)
-    present = [n for i, n in enumerate(names) if np.any(reg.values == i)]
-    handles = [Patch(facecolor=REGIME_COLOUR[n], edgecolor="0.5", lw=0.3,
-                     label=REGIME_LABEL.get(n, n)) for n in present]
-    b = data.get("boundary")
-    if b is not None:
-        bdim = grid_dim(b)
-        kind = b.boundary_kind.values
-        dirn = b.boundary_direction.values
-        pd = code(b.boundary_kind, "period_doubling")
-        loses = code(b.boundary_direction, "loses_stability")
-        xs, ys = [], []
-        for i, v in enumerate(b[bdim].values):
-            hit = np.nonzero((kind[i] == pd) & (dirn[i] == loses))[0]
-            if hit.size:
-                xs.append(v)
-                ys.append(float(b.boundary_value.values[i, hit[0]]))
-        xs, ys = np.asarray(xs), np.asarray(ys)
-        if bdim == "omega":  # continuation in A at fixed omega
-            ax.plot(xs, ys, "-", color="k", lw=1.0, marker=".", ms=2.5)
-        else:  # continuation in omega at fixed A
-            ax.plot(ys, xs, "-", color="k", lw=1.0, marker=".", ms=2.5)
-        from matplotlib.lines import Line2D
-
-        handles.append(Line2D([], [], color="k", lw=1.0, marker=".", ms=2.5,
-                              label="period doubling (continuation)"))
-    ax.set_xlim(w.min(), w.max())
-    ax.set_ylim(A.min(), A.max())
-    ax.set_xlabel(OMEGA)
-    ax.set_ylabel(r"$A$ (rad)")
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
-              fontsize=6, handlelength=1.2, columnspacing=0.8)
-    fig.tight_layout()
-    return fig
+    """Fig. 3: regimes over (ω, A) with the continuation-refined period-doubling boundary (the
+    generic regime map, :func:`dsac.plots.generic.regime_map`, on the paper's axes)."""
+    return draw_regime_map(data["map"], data.get("boundary"), "omega", "A",
+                           kinds=("period_doubling",))
 
 
 # ============================================================================================
 # Figs. 4 and 8: bifurcation diagrams
 # ============================================================================================
-def _bifurcation(ds, dim: str, n_points: int | None = None):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(COL, 2.4))
-    vals = ds[dim].values
-    th = ds.orbit_theta.transpose(dim, "map").values
-    if n_points is not None:
-        th = th[:, -n_points:]
-    xs, ys = [], []
-    for v, row in zip(vals, th, strict=True):
-        u = np.unique(np.round(row[np.isfinite(row)], 9))  # periodic orbits: k points
-        xs.append(np.full(u.size, v))
-        ys.append(u)
-    x, y = np.concatenate(xs), np.concatenate(ys)
-    ax.plot(x, y, ".", color="k", ms=0.6, mew=0, alpha=0.8, rasterized=True)
-    if "theta_star" in ds and "stable" in ds:
-        ts = ds.theta_star.values
-        unstable = ds.stable.values == 0
-        tsu = np.where(unstable, ts, np.nan)
-        ax.plot(vals, tsu, "--", color="tab:red", lw=0.8, label="unstable period-1 (Newton)")
-        ax.legend(loc="best", fontsize=6)
-    change = _first_change(ds, dim)
-    if change is not None:
-        ax.axvline(change, color="0.5", lw=0.5, ls=":")
-    ax.set_xlabel(axis_label(dim))
-    ax.set_ylabel(r"$\theta$ at release (rad)")
-    ax.set_xlim(vals.min(), vals.max())
-    fig.tight_layout()
-    return fig
-
-
 @figure(bif=Needs(("orbit",), dims=("omega",)))
 def fig4_bifurcation_omega(data: dict[str, Any], n_points: int | None = None):
     """Fig. 4: bifurcation diagram, θ at release against ω (forward orbits, transients dropped)."""
-    ds = data["bif"]
-    return _bifurcation(ds, "omega", n_points=n_points)
+    return draw_bifurcation(data["bif"], "omega", n_points=n_points)
 
 
 @figure(bif=Needs(("orbit",), dims=("l_s",)))
 def fig8_bifurcation_ls(data: dict[str, Any], n_points: int | None = None):
     """Fig. 8: bifurcation diagram, θ at release against the link ratio l_s."""
-    ds = data["bif"]
-    return _bifurcation(ds, "l_s", n_points=n_points)
+    return draw_bifurcation(data["bif"], "l_s", n_points=n_points)
 
 
 # ============================================================================================
@@ -315,25 +168,8 @@ def fig8_bifurcation_ls(data: dict[str, Any], n_points: int | None = None):
 @figure(bif=Needs(("climb",)))
 def fig7_climb_rate(data: dict[str, Any]):
     """Fig. 7: average climb per leap (N maps after transients) against ω."""
-    plt = pyplot()
     ds = data["bif"]
-    dim = grid_dim(ds)
-    vals = ds[dim].values
-    fig, ax = plt.subplots(figsize=(COL, 2.3))
-    ax.plot(vals, ds.climb_rate.values, "-", color="k", marker=".", ms=2, label="forward orbit, mean of N leaps")
-    if "p1_climb" in ds and "stable" in ds:
-        unstable = ds.stable.values == 0
-        ax.plot(vals, np.where(unstable, ds.p1_climb.values, np.nan), "--", color="tab:red",
-                lw=0.8, label="unstable period-1 (Newton)")
-    change = _first_change(ds, dim)
-    if change is not None:
-        ax.axvline(change, color="0.5", lw=0.5, ls=":", label="period doubling")
-    ax.set_xlabel(axis_label(dim))
-    ax.set_ylabel(r"average climb $\Delta y$ ($d_{wall}$ per leap)")
-    ax.set_xlim(vals.min(), vals.max())
-    ax.legend(loc="best", fontsize=6)
-    fig.tight_layout()
-    return fig
+    return draw_climb_rate(ds, grid_dim(ds))
 
 
 #: Figs. 5, 6, 9: phase plots (trajectory), Poincaré points (orbit), spectra, one row per value
@@ -411,4 +247,7 @@ def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | 
     return fig
 
 
-__all__ = ["FIGURES", "Needs", "figure", "draw"] + list(FIGURES)
+#: the paper's figures (the registry also holds the generic ones, dsac.plots.generic.GENERIC)
+PAPER = tuple(f for f in FIGURES if f not in generic.GENERIC)
+
+__all__ = ["FIGURES", "PAPER", "Needs", "figure", "draw", *PAPER]

@@ -26,7 +26,10 @@ OMEGA = r"$\omega$ (rad/s)"
 POINCARE = {"marker": "x", "color": "red", "linestyle": "none"}
 
 #: axis labels of the sweep dimensions
-_AXIS_LABELS = {"omega": OMEGA, "l_s": r"$l_s = l/L$", "A": r"$A$ (rad)", "gamma": r"$\gamma$"}
+_AXIS_LABELS = {"omega": OMEGA, "l_s": r"$l_s = l/L$", "A": r"$A$ (rad)", "gamma": r"$\gamma$",
+                "m_s": r"$m_s = m/(m+M)$", "L_s": r"$L_s = L/d_{wall}$",
+                "J_Ls": r"$J_{Ls} = J_L/(L^2 (m+M))$", "J_Bs": r"$J_{Bs} = J_B/(L^2 (m+M))$",
+                "leg_com": r"leg centre of mass (fraction of $L$ from the tip)"}
 
 STYLE = {
     "font.family": "serif",

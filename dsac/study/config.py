@@ -14,10 +14,9 @@ shard job receives (and whose fingerprint its file carries).
 from __future__ import annotations
 
 import copy
-import inspect
 import math
 import os
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
@@ -35,11 +34,12 @@ from ..params import (
     omega_from_gamma,
 )
 from ..plots.animate import animation_problem
-from ..plots.panels import match_value, values_text
 from ..reproduction import WORKFLOW_FIGURES, workflow_config
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
+from .figcheck import check_figure, check_figure_values
 from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
+from .schema import given as _given
 
 #: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
 MAX_SHARD_BYTES = 512 * 2**20
@@ -84,8 +84,8 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
                 raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
                                   f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
         if registry is not None:
-            _check_figure(config, fid, fig, registry[plot])
-        _check_figure_values(config, fid, fig)
+            check_figure(config, fid, fig, registry[plot], resolve_sweep)
+        check_figure_values(config, fid, fig)
     _check_reproduction(config.get("reproduction"))
     anim = config.get("animation", {})
     if anim.get("enabled", False):
@@ -101,85 +101,6 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
             _check_omega_gamma(f"animation.fixed.omega = {omega:g}", omega,
                                config.get("model", {}).get("physical", {}))
     return config
-
-
-def _check_figure_values(config: dict, fid: str, fig: dict) -> None:
-    """A figure's ``value`` / ``values`` (and a ``closeup`` list) are values of the grid of the
-    one sweep it reads (its first dimension, the one the figure selects along), to
-    dsac.plots.panels.VALUE_RTOL: a value not in the sweep is an error here, at load, instead
-    of the nearest cell drawn in silence (or an error in the plot job)."""
-    opts = fig.get("options") or {}
-    roles = fig.get("sweeps") or {}
-    close = opts.get("closeup")
-    if len(roles) != 1 or (opts.get("value") is None and opts.get("values") is None
-                           and not isinstance(close, list)):
-        return  # no values to check, or a figure of several sweeps (checked when it is drawn)
-    (sname,) = roles.values()
-    grid = _given(config["sweeps"][sname].get("grid", {}))
-    dim = next(iter(grid))
-    axis = axis_values(grid[dim])
-    where = f"figures.{fid}.options"
-    listed = [("value", opts["value"])] if opts.get("value") is not None else []
-    vals = opts.get("values")
-    if vals is not None:
-        if not isinstance(vals, list):
-            raise ConfigError(f"config error: {where}.values = {short(vals)}; allowed: a list of "
-                              f"values of sweeps.{sname}.grid.{dim}: {values_text(axis)}")
-        listed += [(f"values[{i}]", v) for i, v in enumerate(vals)]
-    shown = (f"{where}.values", vals) if vals is not None else (f"sweeps.{sname}.grid.{dim}", axis)
-    checks = [(key, v, (f"sweeps.{sname}.grid.{dim}", axis)) for key, v in listed]
-    if isinstance(close, list):  # the rows with a close-up: values shown
-        checks += [(f"closeup[{i}]", v, shown) for i, v in enumerate(close)]
-    for key, v, (of, allowed) in checks:
-        number = isinstance(v, int | float) and not isinstance(v, bool)
-        if not number or match_value(allowed, v) is None:
-            raise ConfigError(f"config error: {where}.{key} = {short(v)}; allowed: a value of "
-                              f"{of}: {values_text(allowed)}")
-
-
-def _check_figure(config: dict, fid: str, fig: dict, fn: Callable[..., Any]) -> None:
-    """A figure's options against its function's keyword parameters, its roles and the data
-    of the sweeps bound to them against what it reads (the function's ``needs``, role ->
-    ``dsac.plots.paper.Needs``): on load, not in the plot job after every sweep has run."""
-    where = f"figures.{fid}"
-    params = list(inspect.signature(fn).parameters.values())[1:]  # the first: the data
-    if not any(p.kind is p.VAR_KEYWORD for p in params):
-        names = [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
-        for k in fig.get("options", {}):
-            if k not in names:
-                raise ConfigError(f"config error: {where}.options.{k}: unknown option; allowed: "
-                                  f"{', '.join(names) or f'none ({fn.__name__} takes no options)'}")
-    needs = getattr(fn, "needs", None)
-    if needs is None:
-        return
-    bound = fig.get("sweeps", {})
-    for role in bound:
-        if role not in needs:
-            raise ConfigError(f"config error: {where}.sweeps.{role}: unknown role; allowed: "
-                              f"{', '.join(needs) or 'none'} (the datasets {fn.__name__} reads)")
-    for role, need in needs.items():
-        if role not in bound:
-            if need.optional:
-                continue
-            raise ConfigError(f"config error: {where}.sweeps.{role} is missing; it is required "
-                              f"({fn.__name__} reads a sweep as {role!r})")
-        name = bound[role]
-        sw = config["sweeps"][name]
-        label = f"config error: {where}.sweeps.{role} = {name!r}"
-        have = [a for a in ANALYSES if (sw.get("analysis") or {}).get(a)]
-        missing = [a for a in need.analyses if a not in have]
-        if missing:
-            raise ConfigError(f"{label}: the sweep runs no {', '.join(missing)} analysis; "
-                              f"allowed: a sweep with {', '.join(need.analyses)} "
-                              f"({fn.__name__} reads their variables)")
-        dims = list(_given(sw.get("grid", {})))
-        if need.ndim is not None and len(dims) != need.ndim:
-            raise ConfigError(f"{label}: the sweep's grid is over {', '.join(dims)}; allowed: a "
-                              f"grid over {need.ndim} parameter{'s' if need.ndim > 1 else ''}"
-                              + (f" of {', '.join(need.dims)}" if need.dims else ""))
-        if need.dims is not None and not set(dims) <= set(need.dims):
-            raise ConfigError(f"{label}: the sweep's grid is over {', '.join(dims)}; allowed: a "
-                              f"grid over {' or '.join(need.dims)}")
 
 
 def _check_reproduction(section: dict | None) -> None:
@@ -454,11 +375,6 @@ def _check_continuation_param(where: str, p: str, grid: dict, fixed: dict) -> No
         raise ConfigError(f"config error: {where}.fixed.{in_fixed[0]} = "
                           f"{short(fixed[in_fixed[0]])}; allowed: no fixed value of {p}, which "
                           f"analysis.continuation varies from start to stop")
-
-
-def _given(d: dict | None) -> dict:
-    """The entries of ``d`` that are not None (null means "inherit" / "not given")."""
-    return {k: v for k, v in (d or {}).items() if v is not None}
 
 
 def resolve_sweep(config: dict, name: str) -> dict:

@@ -96,6 +96,11 @@ def _fill_defaults_validator(schema: dict):
     return cls(schema)
 
 
+def given(d: dict | None) -> dict:
+    """The entries of ``d`` that are not None (null means "inherit" / "not given")."""
+    return {k: v for k, v in (d or {}).items() if v is not None}
+
+
 def key_path(path: Iterable[Any]) -> str:
     """A key as a config reader writes it: ``sweeps.m.grid.A``, ``...blocked_depths[1]``."""
     out = ""

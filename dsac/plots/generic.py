@@ -1,0 +1,291 @@
+"""Figures for any sweep: a regime map over any two swept axes, a bifurcation diagram and a
+climb rate over any one axis, phase plots + Poincaré points + spectra at any list of points.
+
+Registered in :data:`dsac.plots.registry.FIGURES` under the names of :data:`GENERIC` (what
+``dsac study`` draws for a sweep when the study file has no ``figures:`` section,
+:func:`dsac.study.generic_figures`); the paper's Figs. 3, 4, 7, 8 (:mod:`dsac.plots.paper`)
+are these drawings with the paper's axes and dressing. Axis labels carry units
+(:func:`dsac.plots.style.axis_label`).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
+from ..io import code
+from .panels import FigureValueError, grid_dim, match_value, phase_spectra, values_text
+from .registry import Needs, figure
+from .style import COL, axis_label, edges, pyplot, value_label
+
+#: line style and legend text of each boundary kind a regime map draws
+BOUNDARY_STYLE = {
+    "period_doubling": ("-", "period doubling (continuation)"),
+    "neimark_sacker": ("--", "Neimark-Sacker (continuation)"),
+    "fold": (":", "fold (continuation)"),
+}
+
+
+def grid_dims(ds) -> list[str]:
+    """The grid dimensions of a sweep, in the config's order."""
+    return str(ds.attrs.get("grid_dims", " ".join(ds.dims))).split()
+
+
+def map_axes(dims: list[str], x: str | None, y: str | None) -> tuple[str, str]:
+    """The (x, y) axes of a regime map over a 2-D grid: by default x the second dimension and
+    y the first (Fig. 3: grid A, omega -> omega across, A up)."""
+    x = x or (dims[1] if y in (None, dims[0]) else dims[0])
+    y = y or next(d for d in dims if d != x)
+    return x, y
+
+
+def _check_regime_map(sweeps: dict[str, dict], options: dict[str, Any]) -> str | None:
+    """On load: ``x`` / ``y`` are the map sweep's axes, and a ``boundary`` sweep runs over one
+    of them with its continuation along the other (else its lines would not lie in the map)."""
+    dims = list(sweeps["map"]["grid"])
+    for k in ("x", "y"):
+        v = options.get(k)
+        if v is not None and v not in dims:
+            return f"options.{k} = {v!r}; allowed: an axis of sweep {sweeps['map']['name']}: " \
+                   f"{', '.join(dims)}"
+    if options.get("x") is not None and options.get("x") == options.get("y"):
+        return f"options.y = {options['y']!r}; allowed: the other axis than x"
+    b = sweeps.get("boundary")
+    if b is not None:
+        bdim = next(iter(b["grid"]))
+        param = b["analysis"]["continuation"]["param"]
+        if {bdim, param} != set(dims):
+            return (f"sweeps.boundary = {b['name']!r}: its grid is over {bdim} and its "
+                    f"continuation follows {param}; allowed: a grid over one of "
+                    f"{', '.join(dims)} with the continuation along the other (the map's plane)")
+    return None
+
+
+def boundary_points(b, kind: str) -> tuple[np.ndarray, np.ndarray]:
+    """(grid value, boundary value) of the first boundary of ``kind`` where the orbit loses
+    stability, one per cell of the boundary sweep that has one."""
+    bdim = grid_dim(b)
+    kinds = b.boundary_kind.values
+    dirn = b.boundary_direction.values
+    want = code(b.boundary_kind, kind)
+    loses = code(b.boundary_direction, "loses_stability")
+    xs, ys = [], []
+    for i, v in enumerate(b[bdim].values):
+        hit = np.nonzero((kinds[i] == want) & (dirn[i] == loses))[0]
+        if hit.size:
+            xs.append(v)
+            ys.append(float(b.boundary_value.values[i, hit[0]]))
+    return np.asarray(xs), np.asarray(ys)
+
+
+def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",), figsize=(COL, 2.9)):
+    """Regimes over (x, y) as coloured cells, the boundaries of ``kinds`` of the continuation
+    sweep ``b`` (or None) as lines, the legend below (the regimes present only)."""
+    plt = pyplot()
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    reg = ds.regime.transpose(y, x)
+    names = str(reg.attrs["flag_meanings"]).split()
+    cmap = ListedColormap([REGIME_COLOUR.get(n, "#ffffff") for n in names])
+    norm = BoundaryNorm(np.arange(len(names) + 1) - 0.5, len(names))
+    xv, yv = ds[x].values, ds[y].values
+    fig, ax = plt.subplots(figsize=figsize)
+    ax.pcolormesh(edges(xv), edges(yv), np.ma.masked_less(reg.values, 0), cmap=cmap, norm=norm,
+                  shading="flat", rasterized=True)
+    present = [n for i, n in enumerate(names) if np.any(reg.values == i)]
+    handles = [Patch(facecolor=REGIME_COLOUR[n], edgecolor="0.5", lw=0.3,
+                     label=REGIME_LABEL.get(n, n)) for n in present]
+    if b is not None:
+        bdim = grid_dim(b)
+        for kind in kinds:
+            gs, vs = boundary_points(b, kind)
+            if kind != kinds[0] and not gs.size:
+                continue  # the first kind is always in the legend (Fig. 3's line), others if seen
+            ls, label = BOUNDARY_STYLE.get(kind, ("-.", f"{kind} (continuation)"))
+            px, py = (gs, vs) if bdim == x else (vs, gs)
+            ax.plot(px, py, ls, color="k", lw=1.0, marker=".", ms=2.5)
+            handles.append(Line2D([], [], color="k", lw=1.0, ls=ls, marker=".", ms=2.5,
+                                  label=label))
+    ax.set_xlim(xv.min(), xv.max())
+    ax.set_ylim(yv.min(), yv.max())
+    ax.set_xlabel(axis_label(x))
+    ax.set_ylabel(axis_label(y))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+              fontsize=6, handlelength=1.2, columnspacing=0.8)
+    fig.tight_layout()
+    return fig
+
+
+@figure(check=_check_regime_map, map=Needs(("classify",), ndim=2),
+        boundary=Needs(("continuation",), optional=True))
+def regime_map(data: dict[str, Any], x: str | None = None, y: str | None = None,
+               boundaries=("period_doubling", "neimark_sacker")):
+    """Regime map over any two swept axes (``x`` across, ``y`` up; default the grid's second
+    and first), with the period-doubling and Neimark-Sacker boundaries of a continuation sweep
+    over the same plane when one is given (role ``boundary``)."""
+    ds = data["map"]
+    x, y = map_axes(grid_dims(ds), x, y)
+    return draw_regime_map(ds, data.get("boundary"), x, y, tuple(boundaries))
+
+
+# ============================================================================================
+# one axis: bifurcation diagram, climb rate
+# ============================================================================================
+def first_change(ds, dim: str) -> float | None:
+    """The first grid value (ascending) where the forward orbit is not period-1 after being
+    period-1 (a period doubling or the end of the gait), or None."""
+    if "orbit_period" not in ds:
+        return None
+    vals = ds[dim].values
+    order = np.argsort(vals)
+    per = ds.orbit_period.values[order]
+    seen_p1 = False
+    for v, p in zip(vals[order], per, strict=True):
+        if p < 0:
+            continue
+        if p == 1:
+            seen_p1 = True
+        elif seen_p1:
+            return float(v)
+    return None
+
+
+def draw_bifurcation(ds, dim: str, n_points: int | None = None):
+    """θ at release against the axis ``dim``: the distinct points of each forward orbit (a
+    period-k orbit draws k points), the unstable period-1 branch dashed when classified."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(COL, 2.4))
+    vals = ds[dim].values
+    th = ds.orbit_theta.transpose(dim, "map").values
+    if n_points is not None:
+        th = th[:, -n_points:]
+    xs, ys = [], []
+    for v, row in zip(vals, th, strict=True):
+        u = np.unique(np.round(row[np.isfinite(row)], 9))  # periodic orbits: k points
+        xs.append(np.full(u.size, v))
+        ys.append(u)
+    ax.plot(np.concatenate(xs), np.concatenate(ys), ".", color="k", ms=0.6, mew=0, alpha=0.8,
+            rasterized=True)
+    if "theta_star" in ds and "stable" in ds:
+        unstable = ds.stable.values == 0
+        ax.plot(vals, np.where(unstable, ds.theta_star.values, np.nan), "--", color="tab:red",
+                lw=0.8, label="unstable period-1 (Newton)")
+        ax.legend(loc="best", fontsize=6)
+    change = first_change(ds, dim)
+    if change is not None:
+        ax.axvline(change, color="0.5", lw=0.5, ls=":")
+    ax.set_xlabel(axis_label(dim))
+    ax.set_ylabel(r"$\theta$ at release (rad)")
+    ax.set_xlim(vals.min(), vals.max())
+    fig.tight_layout()
+    return fig
+
+
+def draw_climb_rate(ds, dim: str):
+    """Mean climb per leap against the axis ``dim`` (the unstable period-1 climb dashed)."""
+    plt = pyplot()
+    vals = ds[dim].values
+    fig, ax = plt.subplots(figsize=(COL, 2.3))
+    ax.plot(vals, ds.climb_rate.values, "-", color="k", marker=".", ms=2,
+            label="forward orbit, mean of N leaps")
+    if "p1_climb" in ds and "stable" in ds:
+        unstable = ds.stable.values == 0
+        ax.plot(vals, np.where(unstable, ds.p1_climb.values, np.nan), "--", color="tab:red",
+                lw=0.8, label="unstable period-1 (Newton)")
+    change = first_change(ds, dim)
+    if change is not None:
+        ax.axvline(change, color="0.5", lw=0.5, ls=":", label="period doubling")
+    ax.set_xlabel(axis_label(dim))
+    ax.set_ylabel(r"average climb $\Delta y$ ($d_{wall}$ per leap)")
+    ax.set_xlim(vals.min(), vals.max())
+    ax.legend(loc="best", fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+@figure(sweep=Needs(("orbit",)))
+def bifurcation_diagram(data: dict[str, Any], n_points: int | None = None):
+    """Bifurcation diagram over any one swept axis: θ at release of the forward orbits."""
+    ds = data["sweep"]
+    return draw_bifurcation(ds, grid_dim(ds), n_points=n_points)
+
+
+@figure(sweep=Needs(("climb",)))
+def climb_rate(data: dict[str, Any]):
+    """Average climb per leap (N leaps after transients) over any one swept axis."""
+    ds = data["sweep"]
+    return draw_climb_rate(ds, grid_dim(ds))
+
+
+# ============================================================================================
+# any points: phase plot, Poincaré points, spectrum
+# ============================================================================================
+def _check_points(sweeps: dict[str, dict], options: dict[str, Any]) -> str | None:
+    """On load: every point names each axis of the sweep once, with a value on its grid."""
+    sw = sweeps["cases"]
+    pts = options.get("points")
+    if pts is None:
+        return None if len(sw["grid"]) == 1 else (
+            f"options.points is missing; allowed: a list of points, each a mapping of "
+            f"{', '.join(sw['grid'])} to grid values (sweep {sw['name']} has "
+            f"{len(sw['grid'])} axes)")
+    if not isinstance(pts, list) or not pts:
+        return "options.points: allowed: a non-empty list"
+    for i, p in enumerate(pts):
+        p = p if isinstance(p, dict) else {next(iter(sw["grid"])): p}
+        if set(p) != set(sw["grid"]):
+            return (f"options.points[{i}] = {p!r}; allowed: a value of each of "
+                    f"{', '.join(sw['grid'])}")
+        for d, v in p.items():
+            axis = sw["axes"][d]
+            ok = isinstance(v, int | float) and not isinstance(v, bool)
+            if not ok or match_value(axis, v) is None:
+                return (f"options.points[{i}].{d} = {v!r}; allowed: a value of "
+                        f"sweeps.{sw['name']}.grid.{d}: {values_text(axis)}")
+    return None
+
+
+def pick_points(ds, points) -> tuple[list, list[str]]:
+    """The cells at ``points`` (mappings dim -> value, or values of a 1-D sweep) and their
+    labels; a value not on the grid is a :class:`FigureValueError`."""
+    dims = grid_dims(ds)
+    cells, labels = [], []
+    for p in points:
+        p = p if isinstance(p, dict) else {dims[0]: p}
+        idx = {}
+        for d in dims:
+            i = match_value(ds[d].values, p[d])
+            if i is None:
+                raise FigureValueError(f"{d} = {float(p[d]):.10g} is not in sweep "
+                                       f"{ds.attrs.get('sweep_name', '')}; available: "
+                                       f"{values_text(ds[d].values)}")
+            idx[d] = i
+        cells.append(ds.isel(idx))
+        labels.append(", ".join(value_label(d, float(ds[d].values[idx[d]])) for d in dims))
+    return cells, labels
+
+
+@figure(check=_check_points, cases=Needs(("trajectory", "orbit", "spectrum"), ndim=None))
+def phase_portraits(data: dict[str, Any], points=None, closeup: bool = False,
+                    f_max: float | None = None):
+    """Phase plot with Poincaré points, Welch spectrum (and a close-up) at any list of points
+    of a sweep: ``points`` a list of grid values (1-D sweep; default all) or of mappings axis ->
+    value."""
+    ds = data["cases"]
+    if points is None:
+        if len(grid_dims(ds)) != 1:
+            raise FigureValueError("points: give the points of a sweep over several axes")
+        points = list(ds[grid_dims(ds)[0]].values)
+    return phase_spectra(ds, None, bool(closeup), f_max, picked=pick_points(ds, points))
+
+
+#: the generic figures: the one that fits a sweep is drawn when a study names no figures
+GENERIC = ("regime_map", "bifurcation_diagram", "climb_rate", "phase_portraits")
+
+__all__ = ["GENERIC", "BOUNDARY_STYLE", "grid_dims", "map_axes", "boundary_points",
+           "draw_regime_map", "first_change", "draw_bifurcation", "draw_climb_rate",
+           "pick_points", *GENERIC]
