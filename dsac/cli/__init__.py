@@ -7,6 +7,7 @@ its commands' parsers and functions and imports the library lazily (start-up sta
 * :mod:`.analysis` -- ``fixed-point``, ``orbit``, ``classify``, ``continue``, ``climb``,
   ``spectrum``
 * :mod:`.figures`  -- ``animate``
+* :mod:`.study`    -- ``study`` (the workflow on a study file of one's own)
 * :mod:`.args`     -- what they share: flag types, the model flags, ``model_from_args``, ``emit``
 
 Exit codes (:data:`EXIT_CODES`, the epilog of every ``--help``): 0 on success, 1 when the
@@ -31,7 +32,7 @@ from collections.abc import Sequence
 
 from ..io import in_chain
 from ..params import ParameterError
-from . import analysis, figures, leap
+from . import analysis, figures, leap, study
 from .args import Command, Parser, UsageError, resolve_library_defaults
 
 #: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
@@ -44,6 +45,7 @@ COMMANDS: tuple[Command, ...] = (
     analysis.CLIMB,
     analysis.SPECTRUM,
     figures.ANIMATE,
+    study.STUDY,
 )
 
 

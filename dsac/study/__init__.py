@@ -16,6 +16,9 @@ The data flow, one module each:
   function; :func:`variables` of a sweep, :func:`analyse_cell`.
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
   and the global attributes the merge checks (:func:`sweep_fingerprint`).
+* :mod:`.studyfile` -- :func:`study_config`: a user's study file over the defaults (what
+  ``dsac study`` runs), :func:`generic_figures` for its sweeps when it names none.
+* :mod:`.figcheck` -- each figure's options and sweeps against what its function reads.
 * :mod:`.jobs` -- :func:`~.jobs.job`, the frame of a workflow script (its log, signals, an
   OSError as one line, ending with the Snakemake that started it); imported on its own.
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or
@@ -64,6 +67,7 @@ from .merge import (
 )
 from .schema import ConfigError, load_yaml, table_defaults
 from .shard import global_attrs, run_shard, sweep_fingerprint
+from .studyfile import generic_figures, study_config
 
 __all__ = [
     "ConfigError", "check_config", "resolve_sweep", "table_defaults", "load_yaml",
@@ -76,4 +80,5 @@ __all__ = [
     "ORBIT_STATUSES", "variables", "extra_dims", "analyse_cell", "spectrum_freqs",
     "run_shard", "global_attrs", "sweep_fingerprint",
     "MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards", "open_shards",
+    "study_config", "generic_figures",
 ]
