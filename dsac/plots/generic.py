@@ -63,26 +63,29 @@ def _check_regime_map(sweeps: dict[str, dict], options: dict[str, Any]) -> str |
     return None
 
 
-def boundary_points(b, kind: str) -> tuple[np.ndarray, np.ndarray]:
-    """(grid value, boundary value) of the first boundary of ``kind`` where the orbit loses
-    stability, one per cell of the boundary sweep that has one."""
+def boundary_points(b, kind: str, directions=("loses_stability",)
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(grid value, boundary value) of the first boundary of ``kind`` crossed in one of
+    ``directions``, one per cell of the boundary sweep that has one."""
     bdim = grid_dim(b)
     kinds = b.boundary_kind.values
     dirn = b.boundary_direction.values
     want = code(b.boundary_kind, kind)
-    loses = code(b.boundary_direction, "loses_stability")
+    ways = [code(b.boundary_direction, d) for d in directions]
     xs, ys = [], []
     for i, v in enumerate(b[bdim].values):
-        hit = np.nonzero((kinds[i] == want) & (dirn[i] == loses))[0]
+        hit = np.nonzero((kinds[i] == want) & np.isin(dirn[i], ways))[0]
         if hit.size:
             xs.append(v)
             ys.append(float(b.boundary_value.values[i, hit[0]]))
     return np.asarray(xs), np.asarray(ys)
 
 
-def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",), figsize=(COL, 2.9)):
-    """Regimes over (x, y) as coloured cells, the boundaries of ``kinds`` of the continuation
-    sweep ``b`` (or None) as lines, the legend below (the regimes present only)."""
+def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
+                    directions=("loses_stability",), figsize=(COL, 2.9)):
+    """Regimes over (x, y) as coloured cells, the boundaries of ``kinds`` crossed in
+    ``directions`` of the continuation sweep ``b`` (or None) as lines, the legend below (the
+    regimes present only)."""
     plt = pyplot()
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.lines import Line2D
@@ -102,7 +105,7 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",), figsize=(
     if b is not None:
         bdim = grid_dim(b)
         for kind in kinds:
-            gs, vs = boundary_points(b, kind)
+            gs, vs = boundary_points(b, kind, directions)
             if kind != kinds[0] and not gs.size:
                 continue  # the first kind is always in the legend (Fig. 3's line), others if seen
             ls, label = BOUNDARY_STYLE.get(kind, ("-.", f"{kind} (continuation)"))
@@ -125,11 +128,12 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",), figsize=(
 def regime_map(data: dict[str, Any], x: str | None = None, y: str | None = None,
                boundaries=("period_doubling", "neimark_sacker")):
     """Regime map over any two swept axes (``x`` across, ``y`` up; default the grid's second
-    and first), with the period-doubling and Neimark-Sacker boundaries of a continuation sweep
-    over the same plane when one is given (role ``boundary``)."""
+    and first), with the period-doubling and Neimark-Sacker boundaries (either way across) of a
+    continuation sweep over the same plane when one is given (role ``boundary``)."""
     ds = data["map"]
     x, y = map_axes(grid_dims(ds), x, y)
-    return draw_regime_map(ds, data.get("boundary"), x, y, tuple(boundaries))
+    return draw_regime_map(ds, data.get("boundary"), x, y, tuple(boundaries),
+                           directions=("loses_stability", "gains_stability"))
 
 
 # ============================================================================================

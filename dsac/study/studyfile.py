@@ -29,7 +29,7 @@ import numpy as np
 
 from .config import check_config, resolve_sweep
 from .grid import axis_values
-from .schema import ConfigError, load_yaml
+from .schema import ConfigError, load_yaml, validate
 
 #: the first line of a config written by ``dsac study`` (a folder whose config/config.yaml
 #: does not start with it is not overwritten)
@@ -109,6 +109,7 @@ def study_config(path: str | os.PathLike, schema: str | os.PathLike | dict,
     if not isinstance(user, dict):
         raise ConfigError(f"config error: {path} holds a {type(user).__name__}; allowed: a "
                           "mapping of sections (model, sweeps, figures, animation, reproduction)")
+    validate(copy.deepcopy(user), schema)  # an unknown key is named before a missing section
     if not user.get("sweeps"):
         raise ConfigError(f"config error: {path}: sweeps is missing or empty; allowed: at least "
                           "one sweep (config/README.md, section sweeps)")
