@@ -1,9 +1,18 @@
-# The paper's figures (dsac.plots.paper.FIGURES) and the animation, into results/figures/. They take
+# The configured figures (dsac.plots.paper.FIGURES: the paper's and the generic ones of
+# dsac.plots.generic) and the animation, into results/figures/. They take
 # seconds: local rules (on a cluster they run on the submit host, not as batch jobs).
 #
 # One plot rule per configured figure, plot_<figure>: report(caption=...) takes a fixed file, so
 # this is how each figure gets its own caption, workflow/report/<figure>.rst. The caption is no
 # params entry: editing it changes the report only and reruns no plot job.
+def _caption(fid):
+    """The figure's own caption, else its function's (the generic figures of a study:
+    report/regime_map.rst, ...), else the generic report/figure.rst."""
+    own = figure_caption_file(fid)
+    plot = config["figures"][fid].get("plot") or fid
+    return own if own != "../report/figure.rst" else figure_caption_file(plot)
+
+
 for _fid in config["figures"]:
 
     rule:
@@ -15,7 +24,7 @@ for _fid in config["figures"]:
         output:
             png=report(
                 "results/figures/{figure}.png",
-                caption=figure_caption_file(_fid),
+                caption=_caption(_fid),
                 category="Figures",
                 labels={"figure": "{figure}"},
             ),
