@@ -5,15 +5,12 @@
 # One plot rule per configured figure, plot_<figure>: report(caption=...) takes a fixed file, so
 # this is how each figure gets its own caption, workflow/report/<figure>.rst. The caption is no
 # params entry: editing it changes the report only and reruns no plot job.
-def _caption(fid):
-    """The figure's own caption, else its function's (the generic figures of a study:
-    report/regime_map.rst, ...), else the generic report/figure.rst."""
-    own = figure_caption_file(fid)
-    plot = config["figures"][fid].get("plot") or fid
-    return own if own != "../report/figure.rst" else figure_caption_file(plot)
-
-
 for _fid in config["figures"]:
+    # the figure's own caption, else its function's (the generic figures of a study:
+    # report/regime_map.rst, ...), else the generic report/figure.rst
+    _caption = figure_caption_file(_fid)
+    if _caption == "../report/figure.rst":
+        _caption = figure_caption_file(config["figures"][_fid].get("plot") or _fid)
 
     rule:
         name:
@@ -24,7 +21,7 @@ for _fid in config["figures"]:
         output:
             png=report(
                 "results/figures/{figure}.png",
-                caption=_caption(_fid),
+                caption=_caption,
                 category="Figures",
                 labels={"figure": "{figure}"},
             ),
