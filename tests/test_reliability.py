@@ -165,7 +165,7 @@ BAD_CONFIGS = [
     ("wall-gap-zero", lambda c: c["model"].update(reading={"wall_gap": 0.0}),
      "model.reading.wall_gap", "0.0", "(0, 100]"),
     ("unknown-figure-name", lambda c: c["figures"].update(fig99={"sweeps": {"bif": "omega_bif"}}),
-     "figures.fig99.plot", "'fig99'", "one of fig12_time_series"),
+     "figures.fig99.plot", "'fig99'", "one of bifurcation_diagram, climb_rate, fig12_time_series"),
     ("omega-gives-gamma-out-of-range", lambda c: _ob(c)["grid"].update(
         omega={"values": [0.1, 20.0]}), "sweeps.omega_bif.grid.omega (min)", "0.1",
      "omega >= 0.4667 rad/s"),
