@@ -184,7 +184,7 @@ def cmd_study(a: argparse.Namespace) -> int:
         return 1
     if any(x.split("=", 1)[0] in DRY for x in a.snakemake_args):
         return 0
-    print(f"dsac study: done in {took:.1f} s; in {out}:")
+    print(f"dsac study: done in {took:.1f} s; in {a.out}:")
     for line in summary(out, cfg):
         print(line)
     return 0
