@@ -293,3 +293,24 @@ def test_descending_stable_gait_is_its_own_regime(capsys):
     assert main(["classify", "--json"]) == 0  # Table I climbs
     d = json.loads(capsys.readouterr().out)
     assert d["regime"] == "stable_p1" and d["climb_rate"] > 0.7
+
+
+def test_a_long_line_gets_phase_portraits_at_six_of_its_values(tmp_path):
+    p = _study(tmp_path, "sweeps:\n  w:\n    grid: {omega: {start: 10, stop: 100, num: 10}}\n"
+                         "    analysis: {orbit: true, spectrum: true, trajectory: true}\n")
+    cfg, notes = study_config(p, SCHEMA, FIGURES)
+    assert notes == [] and sorted(cfg["figures"]) == ["w_bifurcation", "w_phase_portraits"]
+    pts = cfg["figures"]["w_phase_portraits"]["options"]["points"]
+    np.testing.assert_allclose(pts, [10.0, 30.0, 50.0, 60.0, 80.0, 100.0])  # evenly spread
+
+
+def test_dry_run_with_a_profile_writes_only_the_config(tmp_path, capfd):
+    out = tmp_path / "run"
+    rc = main(["study", str(EXAMPLE), "--out", str(out), "--profile", "local", "--", "-n"])
+    cap = capfd.readouterr()
+    assert rc == 0, cap.err[-3000:]
+    assert "This was a dry-run" in cap.out + cap.err
+    assert "sweep_shard                       4" in cap.out + cap.err  # arm_map 2, the others 1
+    text = (out / "config" / "config.yaml").read_text()
+    assert text.startswith("# written by dsac study from ")
+    assert not (out / "results").exists()
