@@ -104,7 +104,7 @@ def test_continue_text_omega(capsys):
 
 def test_climb_and_spectrum_json(capsys):
     rc, d, _ = _run(capsys, "climb", "--json")
-    assert rc == 0 and d["per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
+    assert rc == 0 and d["climb_per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
     rc, d, _ = _run(capsys, "spectrum", "--leaps", "60", "--json")
     assert rc == 0 and d["peaks"][0] == pytest.approx(2.0, abs=0.02)
     assert len(d["freq"]) == len(d["psd"])

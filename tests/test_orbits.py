@@ -135,15 +135,15 @@ def test_orbit_that_ends():
 def test_climb_rate(table1):
     r = climb_rate(table1)
     assert r["n"] == 50 and r["units"] == "footnote_1"
-    assert r["per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
+    assert r["climb_per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
     assert r["leap_time"] == pytest.approx(math.pi, abs=1e-9)  # half a drive period per leap
     # d_wall = 0.045 m, omega = 25 rad/s (gamma 0.03486 with footnote 1's g): one leap in pi/omega s
     omega = table1.omega
-    assert r["per_second"] == pytest.approx(0.7731746805 * 0.045 * omega / math.pi, rel=1e-9)
+    assert r["climb_speed"] == pytest.approx(0.7731746805 * 0.045 * omega / math.pi, rel=1e-9)
     phys = Model.from_physical(Physical(omega=20.0, d_wall=0.05, g=0.98 * 0.05 / 0.045))
     rp = climb_rate(phys)
     assert rp["units"] == "physical"
-    assert rp["per_second"] == pytest.approx(rp["per_leap"] * 0.05 * 20.0 / rp["leap_time"], rel=1e-12)
+    assert rp["climb_speed"] == pytest.approx(rp["climb_per_leap"] * 0.05 * 20.0 / rp["leap_time"], rel=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
@@ -184,7 +184,7 @@ def test_classify_table1(table1):
     assert c.regime == "stable_p1" and c.period == 1 and c.p2 is None
     assert np.max(np.abs(c.p1.z - np.array(GAIT))) < 1e-9
     assert c.lyapunov == pytest.approx(math.log(0.9299336), abs=1e-6)
-    assert c.climb_rate == pytest.approx(0.7731746805, abs=1e-9)
+    assert c.climb_per_leap == pytest.approx(0.7731746805, abs=1e-9)
     assert "body_crosses_wall" in c.flags  # docs/MODEL.md §7: the body swings past the wall
     # forward iteration agrees
     r = orbit(table1, GAIT + np.array([1e-3, 0.0]), n_maps=20, n_transient=400)
@@ -204,7 +204,7 @@ def test_classify_period2_agrees_with_iteration():
     pts = np.column_stack([r["theta"], r["theta_dot"]])
     assert detect_period(pts) == 2
     assert min(np.max(np.abs(pts[-1] - q)) for q in c.p2.orbit) < 1e-8
-    assert c.climb_rate == pytest.approx(float(np.mean(r["climb"])), abs=1e-8)
+    assert c.climb_per_leap == pytest.approx(float(np.mean(r["climb"])), abs=1e-8)
 
 
 def test_classify_period4_and_chaos():

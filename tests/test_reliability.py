@@ -529,8 +529,8 @@ def test_a_cell_that_raises_is_a_status_not_an_exception(monkeypatch):
     st_ = ds.status.values
     assert st_.tolist() == [[0, 1], [0, 0], [1, 0]]
     assert ds.attrs["cells_failed"] == 2
-    assert np.isnan(ds.climb_rate.values[0, 1]) and np.isnan(ds.climb_rate.values[2, 0])
-    assert np.isfinite(ds.climb_rate.values[1]).all()
+    assert np.isnan(ds.climb_per_leap.values[0, 1]) and np.isnan(ds.climb_per_leap.values[2, 0])
+    assert np.isfinite(ds.climb_per_leap.values[1]).all()
     assert any("ZeroDivisionError" in ln for ln in lines)
     assert any("MemoryError" in ln for ln in lines)
 
@@ -709,14 +709,14 @@ def test_a_rewritten_value_fails_the_content_checksum(small_shards, tmp_path):
     bad = tmp_path / "shard~0.nc"
     bad.write_bytes(paths[0].read_bytes())
     with netCDF4.Dataset(bad, "a") as nc:
-        nc["climb_rate"][0, 0] = nc["climb_rate"][0, 0] + 1e-9
+        nc["climb_per_leap"][0, 0] = nc["climb_per_leap"][0, 0] + 1e-9
     with pytest.raises(dio.UnreadableFileError, match=r"shard~0\.nc: contents differ from the "
                                                      "checksum"):
         dio.read_dataset(bad)
     with netCDF4.Dataset(bad, "a") as nc:
         nc.delncattr(dio.CHECKSUM_ATTR)
-    assert float(dio.read_dataset(bad).climb_rate[0, 0]) == pytest.approx(
-        float(dio.read_dataset(paths[0]).climb_rate[0, 0]) + 1e-9, abs=1e-15)
+    assert float(dio.read_dataset(bad).climb_per_leap[0, 0]) == pytest.approx(
+        float(dio.read_dataset(paths[0]).climb_per_leap[0, 0]) + 1e-9, abs=1e-15)
 
 
 def _edited(path: Path, out: Path, edit) -> Path:
@@ -730,7 +730,7 @@ def _edited(path: Path, out: Path, edit) -> Path:
     (lambda ds: ds.attrs.update(sweep_name="other"), "sweep_name"),
     (lambda ds: ds.attrs.update(grid_dims="omega A"), "grid_dims"),
     (lambda ds: ds.attrs.pop("tolerances"), "global attribute 'tolerances' missing"),
-    (lambda ds: ds.__delitem__("climb_rate"), "variables climb_rate"),
+    (lambda ds: ds.__delitem__("climb_per_leap"), "variables climb_per_leap"),
     (lambda ds: ds["status"].values.__setitem__((0, 0), -1), "1 cells hold no status"),
     (lambda ds: ds.__setitem__("omega", ds.omega + 1.0), "coordinate 'omega' differs"),
     (lambda ds: ds.__setitem__("A", ds.A + 0.05), "not on the grid"),

@@ -470,7 +470,7 @@ def test_failed_orbit_exits_1_like_climb(capsys):
     """`dsac orbit` exited 0 on a failed orbit while `dsac climb` exited 1."""
     code, d = _json(capsys, "orbit", "--flight-limit", "1", "--maps", "3", "--transient", "0")
     assert code == 1 and d["status"] == "no_wall" and d["n_kept"] == 0
-    assert d["climb_mean"] is None
+    assert d["climb_per_leap"] is None
     code, d = _json(capsys, "climb", "--flight-limit", "1", "--n", "3", "--transient", "0")
     assert code == 1 and d["status"] == "no_wall"
     code, d = _json(capsys, "orbit", "--maps", "3", "--transient", "0")

@@ -436,7 +436,7 @@ def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
     sw["analysis"] = {"climb": {"n": 5, "n_transient": 5}}
     ds = S.run_shard(sw, 0, 2)
     assert np.all(ds.status.values == S.CELL_STATUSES.index("analysis_error"))
-    assert np.all(np.isnan(ds.climb_rate.values))
+    assert np.all(np.isnan(ds.climb_per_leap.values))
     assert ds.attrs["cells_failed"] == ds.status.size
 
 

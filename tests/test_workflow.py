@@ -92,7 +92,7 @@ def test_merged_datasets_have_the_grid_dims_and_attributes(run, test_config):
             assert ds[v].attrs.get("units") is not None and ds[v].attrs.get("long_name"), (name, v)
     bif = open_results(run / "results" / "sweeps" / "omega_bif.nc")
     for v in ("theta_star", "theta_dot_star", "multipliers", "stable", "period", "regime",
-              "climb_rate", "orbit_theta", "orbit_theta_dot", "status"):
+              "climb_per_leap", "orbit_theta", "orbit_theta_dot", "status"):
         assert v in bif, v
     assert bif.orbit_theta.dims == ("omega", "map")
 

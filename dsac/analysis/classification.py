@@ -48,7 +48,7 @@ class Classification:
     ``p1``: the period-1 point found (stable or not) or None; ``p2``: the period-2 attractor
     orbit when there is one; ``attractor``: the Newton-refined periodic attractor of any period;
     ``period``: the attractor's period (0 if none or aperiodic); ``lyapunov`` per leap;
-    ``climb_rate`` mean climb per leap on the attractor (d_wall); ``orbit_status`` the last
+    ``climb_per_leap`` mean climb per leap on the attractor (d_wall); ``orbit_status`` the last
     leap status of the forward orbit ("ok" when it did not end); ``flags`` the flags seen on
     the attractor's leaps; ``n_leaps`` how many leaps the classification cost.
     """
@@ -59,7 +59,7 @@ class Classification:
     p2: FixedPoint | None = None
     period: int = 0
     lyapunov: float = math.nan
-    climb_rate: float = math.nan
+    climb_per_leap: float = math.nan
     attractor: FixedPoint | None = None
     orbit_status: str = "ok"
     flags: list[str] = field(default_factory=list)
@@ -75,7 +75,7 @@ class Classification:
             "code": self.code,
             "period": int(self.period),
             "lyapunov": float(self.lyapunov),
-            "climb_rate": float(self.climb_rate),
+            "climb_per_leap": float(self.climb_per_leap),
             "orbit_status": self.orbit_status,
             "flags": list(self.flags),
             "p1": fp(self.p1),
@@ -161,7 +161,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
         p1 = first_p1(model, grid_candidates(model, 6), jacobian=jacobian)
     if p1 is not None and p1.stable:
         lyap = math.log(p1.max_modulus) if p1.max_modulus > 0 else -math.inf
-        return _make("stable_p1", p1=p1, period=1, lyapunov=lyap, climb_rate=p1.climb_per_leap,
+        return _make("stable_p1", p1=p1, period=1, lyapunov=lyap, climb_per_leap=p1.climb_per_leap,
                      attractor=p1, flags=_orbit_flags(model, p1.orbit))
 
     # a neighbour's periodic attractor may be ours too
@@ -228,7 +228,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
         regime = "stable_p1" if k == 1 else (
             "unstable_p1_stable_p2" if k == 2 and p1 is not None else "stable_pk")
         lyap = lyapunov_along(model, kept[-min(len(kept), 100):], jacobian=jacobian)
-        return _make(regime, p1=p1, period=k, lyapunov=lyap, climb_rate=climb,
+        return _make(regime, p1=p1, period=k, lyapunov=lyap, climb_per_leap=climb,
                      n_leaps=leaps_done, message="period detected by iteration only")
     lyap = lyapunov_along(model, kept, jacobian=jacobian)
     it = leaps(model, kept[-1], min(n_keep, 50))
@@ -236,7 +236,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     if not math.isfinite(lyap):
         return _make("failed", p1=p1, n_leaps=leaps_done, message="Lyapunov estimate not finite")
     regime = "chaotic" if lyap > LYAP_ZERO else "quasi_periodic"
-    return _make(regime, p1=p1, period=0, lyapunov=lyap, climb_rate=climb, n_leaps=leaps_done,
+    return _make(regime, p1=p1, period=0, lyapunov=lyap, climb_per_leap=climb, n_leaps=leaps_done,
                  flags=_orbit_flags(model, kept[-20:]))
 
 
@@ -249,7 +249,7 @@ def _stable_attractor(model, p1, z, k: int, leaps_done: int,
     if fk.period == 1:
         return _make("stable_p1", p1=fk, period=1,
                      lyapunov=math.log(max(fk.max_modulus, 1e-300)),
-                     climb_rate=fk.climb_per_leap, attractor=fk,
+                     climb_per_leap=fk.climb_per_leap, attractor=fk,
                      flags=_orbit_flags(model, fk.orbit), n_leaps=leaps_done)
     return _periodic(model, p1, fk, leaps_done)
 
@@ -259,7 +259,7 @@ def _periodic(model, p1, fk: FixedPoint, leaps_done: int = 0) -> Classification:
     regime = "unstable_p1_stable_p2" if (k == 2 and p1 is not None) else "stable_pk"
     lyap = math.log(max(fk.max_modulus, 1e-300)) / k
     return _make(regime, p1=p1, p2=fk if k == 2 else None, period=k, lyapunov=lyap,
-                 climb_rate=fk.climb_per_leap, attractor=fk, flags=_orbit_flags(model, fk.orbit),
+                 climb_per_leap=fk.climb_per_leap, attractor=fk, flags=_orbit_flags(model, fk.orbit),
                  n_leaps=leaps_done)
 
 

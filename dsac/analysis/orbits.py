@@ -118,7 +118,7 @@ def lyapunov(model, z0, n: int = 500, n_transient: int = 200, *, jacobian: str =
     return model.lyapunov(pad(model, z0), int(n), int(n_transient), jacobian, step)
 
 
-def _per_second(model, climb: float, leap_tau: float) -> tuple[float, str]:
+def _climb_speed(model, climb: float, leap_tau: float) -> tuple[float, str]:
     """Climb per leap (d_wall) and mean leap duration (tau) -> m/s, and the unit source."""
     phys = model.physical
     source = "physical" if phys is not None else "footnote_1"
@@ -129,9 +129,10 @@ def _per_second(model, climb: float, leap_tau: float) -> tuple[float, str]:
 
 def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
                jacobian: str = "exact") -> dict[str, Any]:
-    """Mean climb over ``n`` leaps after ``n_transient`` (the paper's Fig. 7, N ~ 50).
+    """Mean climb over ``n`` leaps after ``n_transient``: the paper's "average climb rate" (Fig. 7,
+    N ~ 50), named as everywhere else (CLI, JSON, datasets) by its unit.
 
-    ``per_leap`` in d_wall; ``per_second`` in m/s, converted with the model's physical set when
+    ``climb_per_leap`` in d_wall; ``climb_speed`` in m/s, converted with the model's physical set when
     it has one, else with footnote 1's d_wall = 0.045 m and the omega implied by gamma with
     footnote 1's g (``units`` says which); ``leap_time`` mean duration of a leap in tau units.
     """
@@ -140,13 +141,13 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
     n_ok = int(it["n_ok"])
     lo = int(n_transient)
     if n_ok < lo + int(n):
-        return {"per_leap": math.nan, "per_second": math.nan, "n": max(0, n_ok - lo),
+        return {"climb_per_leap": math.nan, "climb_speed": math.nan, "n": max(0, n_ok - lo),
                 "leap_time": math.nan, "units": "physical" if model.physical else "footnote_1",
                 "status": final_status(it)}
     climb = float(np.mean(it["climb"][lo:n_ok]))
     leap_tau = float(np.mean(it["flight_time"][lo:n_ok] + it["stance_time"][lo:n_ok]))
-    ps, source = _per_second(model, climb, leap_tau)
-    return {"per_leap": climb, "per_second": ps, "n": n_ok - lo, "leap_time": leap_tau,
+    ps, source = _climb_speed(model, climb, leap_tau)
+    return {"climb_per_leap": climb, "climb_speed": ps, "n": n_ok - lo, "leap_time": leap_tau,
             "units": source, "status": "ok"}
 
 

@@ -183,7 +183,7 @@ def cmd_orbit(a: argparse.Namespace) -> int:
         "n_ok": int(r["n_ok"]),
         "n_kept": len(r["theta"]),
         "period": int(period),
-        "climb_mean": float(np.mean(r["climb"])) if len(r["climb"]) else math.nan,
+        "climb_per_leap": float(np.mean(r["climb"])) if len(r["climb"]) else math.nan,
         "z0": [float(x) for x in r["z0"]],
     }
     if a.json:

@@ -320,10 +320,10 @@ def fig7_climb_rate(data: dict[str, Any]):
     dim = grid_dim(ds)
     vals = ds[dim].values
     fig, ax = plt.subplots(figsize=(COL, 2.3))
-    ax.plot(vals, ds.climb_rate.values, "-", color="k", marker=".", ms=2, label="forward orbit, mean of N leaps")
-    if "p1_climb" in ds and "stable" in ds:
+    ax.plot(vals, ds.climb_per_leap.values, "-", color="k", marker=".", ms=2, label="forward orbit, mean of N leaps")
+    if "p1_climb_per_leap" in ds and "stable" in ds:
         unstable = ds.stable.values == 0
-        ax.plot(vals, np.where(unstable, ds.p1_climb.values, np.nan), "--", color="tab:red",
+        ax.plot(vals, np.where(unstable, ds.p1_climb_per_leap.values, np.nan), "--", color="tab:red",
                 lw=0.8, label="unstable period-1 (Newton)")
     change = _first_change(ds, dim)
     if change is not None:

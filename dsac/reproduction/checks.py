@@ -191,7 +191,7 @@ def check_fig6(s: Setup, ctx: dict) -> list[dict]:
         else:
             verdict = "agree" if per == want and climbs(cl) else "differ"
         data = {"regime": cl.regime, "period": int(cl.period), "lyapunov": cl.lyapunov,
-                "climb": cl.climb_rate}
+                "climb": cl.climb_per_leap}
         if math.isfinite(cl.lyapunov):
             txt += f" (Lyapunov {fmt(cl.lyapunov)} per leap)"
         out.append(row(s, rid, txt, verdict, float(per) if per is not None else math.nan, data))
@@ -206,7 +206,7 @@ def check_climb_jump(s: Setup, ctx: dict) -> dict:
     res = {}
     for tag, f in (("below", 0.99), ("above", 1.01), ("above5", 1.05)):
         cl = classify_point(s.model(omega=w0 * f))
-        res[tag] = (cl.climb_rate, period_of(cl), cl)
+        res[tag] = (cl.climb_per_leap, period_of(cl), cl)
     c_lo, c_hi = res["below"][0], res["above"][0]
     jump = (c_hi - c_lo) / abs(c_lo) if math.isfinite(c_lo) and c_lo != 0 else math.nan
     split = math.nan
@@ -273,7 +273,7 @@ def check_experiment(s: Setup, ctx: dict) -> list[dict]:
                    else "agree" if per == want and climbs(cl) else "differ")
         out.append(row(s, rid, regime_text(cl), verdict, float(per) if per is not None
                        else math.nan, {"regime": cl.regime, "period": int(cl.period),
-                                       "climb": cl.climb_rate}))
+                                       "climb": cl.climb_per_leap}))
     return out
 
 

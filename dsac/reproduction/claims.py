@@ -133,7 +133,7 @@ APERIODIC = ("quasi_periodic", "chaotic")
 
 def climbs(cl: Classification) -> bool:
     """The attractor climbs (mean climb per leap > 0): the paper's gaits all climb."""
-    return bool(cl.climb_rate > 0)
+    return bool(cl.climb_per_leap > 0)
 
 
 def regime_text(cl: Classification) -> str:

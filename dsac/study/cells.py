@@ -150,7 +150,7 @@ def _classify_vars(cfg: dict, dim: int) -> list[Var]:
             "dsac.analysis.classify: Newton search for the period-1 point, then forward iteration"),
         Var("period", (), "i2", "1", "period of the attractor in leaps (0: none found)"),
         Var("lyapunov", (), "f8", "1", "largest Lyapunov exponent of the Poincare map (per leap)"),
-        Var("attractor_climb", (), "f8", "d_wall", "mean climb per leap on the attractor"),
+        Var("attractor_climb_per_leap", (), "f8", "d_wall", "mean climb per leap on the attractor"),
         Var("theta_star", (), "f8", "rad", "leg angle theta of the period-1 fixed point P1 (at release)"),
         Var("theta_dot_star", (), "f8", "1", "d theta / d tau of the period-1 fixed point P1 (at release)"),
         Var("multipliers_re", ("multiplier",), "f8", "1",
@@ -161,13 +161,13 @@ def _classify_vars(cfg: dict, dim: int) -> list[Var]:
         Var("stable", (), "i1", "1", "P1 is orbitally stable (all multipliers inside the unit circle)",
             ("unstable", "stable")),
         Var("p1_status", (), "i1", "1", "outcome of the Newton search for P1", FIXED_POINT_CODES),
-        Var("p1_climb", (), "f8", "d_wall", "climb per leap on P1"),
+        Var("p1_climb_per_leap", (), "f8", "d_wall", "climb per leap on P1"),
         Var("theta_p2", ("p2_point",), "f8", "rad", "leg angle theta of the two points of the stable period-2 orbit P2"),
         Var("theta_dot_p2", ("p2_point",), "f8", "1", "d theta / d tau of the two points of the stable period-2 orbit P2"),
         Var("multipliers_p2_re", ("multiplier",), "f8", "1", "real part of the multipliers of P2 (eigenvalues of DP^2)"),
         Var("multipliers_p2_im", ("multiplier",), "f8", "1", "imaginary part of the multipliers of P2 (eigenvalues of DP^2)"),
         Var("stable_p2", (), "i1", "1", "a stable period-2 orbit P2 was found", ("no", "yes")),
-        Var("p2_climb", (), "f8", "d_wall", "mean climb per leap on P2"),
+        Var("p2_climb_per_leap", (), "f8", "d_wall", "mean climb per leap on P2"),
         Var("classify_orbit_status", (), "i1", "1", "how the classification's forward orbit ended",
             ORBIT_STATUSES),
         Var("attractor_flags", (), "i2", "1", "flags seen on the attractor's leaps (bit set)", FLAGS),
@@ -195,7 +195,7 @@ def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     out["regime"] = REGIMES.index(c.regime)
     out["period"] = int(c.period)
     out["lyapunov"] = float(c.lyapunov)
-    out["attractor_climb"] = float(c.climb_rate)
+    out["attractor_climb_per_leap"] = float(c.climb_per_leap)
     out["classify_orbit_status"] = _code(ORBIT_STATUSES, c.orbit_status, "no_ok_leap")
     out["attractor_flags"] = int(sum(FLAG[f] for f in c.flags if f in FLAG))
     p1 = c.p1
@@ -214,7 +214,7 @@ def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
         out["multipliers_im"] = m.imag
         out["max_modulus"] = float(p1.max_modulus)
         out["stable"] = int(bool(p1.stable))
-        out["p1_climb"] = float(p1.climb_per_leap)
+        out["p1_climb_per_leap"] = float(p1.climb_per_leap)
     p2 = c.p2
     out["stable_p2"] = 0
     if p2 is not None and p2.ok and p2.period == 2:
@@ -228,7 +228,7 @@ def _cell_classify(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
         out["multipliers_p2_re"] = m.real
         out["multipliers_p2_im"] = m.imag
         out["stable_p2"] = int(bool(p2.stable))
-        out["p2_climb"] = float(p2.climb_per_leap)
+        out["p2_climb_per_leap"] = float(p2.climb_per_leap)
 
 
 # ============================================================================================
@@ -276,7 +276,7 @@ def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
 # ============================================================================================
 def _climb_vars(cfg: dict, dim: int) -> list[Var]:
     return [
-        Var("climb_rate", (), "f8", "d_wall", "average climb per leap (mean over N leaps after transients)",
+        Var("climb_per_leap", (), "f8", "d_wall", "average climb per leap (mean over N leaps after transients)",
             comment=f"dsac.analysis.climb_rate: mean climb over N = {cfg['n']} leaps after "
                     f"{cfg['n_transient']} transient leaps"),
         Var("climb_speed", (), "f8", "m s-1", "average climbing speed (physical units)"),
@@ -289,8 +289,8 @@ def _climb_vars(cfg: dict, dim: int) -> list[Var]:
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"], jacobian=cfg["jacobian"])
     _limit(out, "climb", r["status"])
-    out["climb_rate"] = float(r["per_leap"])
-    out["climb_speed"] = float(r["per_second"])
+    out["climb_per_leap"] = float(r["climb_per_leap"])
+    out["climb_speed"] = float(r["climb_speed"])
     out["leap_time"] = float(r["leap_time"])
     out["climb_n"] = int(r["n"])
 
