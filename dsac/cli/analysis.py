@@ -29,10 +29,12 @@ from .args import (
     emit,
     finite,
     flag,
+    given,
     integer,
     library,
     model_from_args,
     positive,
+    request,
 )
 
 
@@ -106,6 +108,13 @@ def _progress(a: argparse.Namespace, total: int, desc: str):
 def cmd_fixed_point(a: argparse.Namespace) -> int:
     from ..analysis.fixed_points import find_fixed_points, fixed_point
 
+    if a.all and a.guess is not None:
+        raise UsageError("dsac fixed-point: --all and --guess contradict each other: --all "
+                         "searches from many starts, --guess starts from one; drop one")
+    if a.jacobian == "exact" and given(a, "step"):
+        raise UsageError(f"dsac fixed-point: --step {a.step:g} applies to --jacobian forward "
+                         "or central (finite differences); --jacobian exact has no step: drop "
+                         "--step or choose a difference Jacobian")
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     kw = dict(jacobian=a.jacobian, step=a.step, tol=a.tol, max_iter=a.max_iter)
@@ -118,7 +127,7 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
     if a.all:
         out = {"count": len(fps), "fixed_points": [f.as_dict() for f in fps]}
         if a.json:
-            emit(out, True)
+            emit(out, True, request(a, model))
         else:
             for i, f in enumerate(fps):
                 print(f"# fixed point {i}")
@@ -130,7 +139,7 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
         # no start converged: there is no point to print (theta, theta_dot: null / "-")
         fps = [_failed(np.full(model.state_dim, math.nan), a.period, "no_convergence")]
     d = fps[0].as_dict()
-    emit(d if a.json else _text(d), a.json)
+    emit(d if a.json else _text(d), a.json, request(a, model))
     return 0 if fps[0].ok else 1
 
 
@@ -189,7 +198,7 @@ def cmd_orbit(a: argparse.Namespace) -> int:
     if a.json:
         out.update(theta=r["theta"].tolist(), theta_dot=r["theta_dot"].tolist(),
                    tau=r["tau"].tolist(), climb=r["climb"].tolist())
-        emit(out, True)
+        emit(out, True, request(a, model))
     else:
         emit(out, False)
         if a.points:
@@ -223,7 +232,7 @@ def cmd_classify(a: argparse.Namespace) -> int:
                  jacobian=a.jacobian)
     d = c.as_dict()
     if a.json:
-        emit(d, True)
+        emit(d, True, request(a, model))
     else:
         rows = {k: v for k, v in d.items() if k not in ("p1", "p2", "attractor")}
         rows["flags"] = ",".join(c.flags) or "-"
@@ -266,6 +275,9 @@ def cmd_continue(a: argparse.Namespace) -> int:
                              f"{getattr(a, name):g} contradict each other{twin}: the "
                              f"continuation varies {a.param} from --from to --to; drop "
                              f"{flag(name)}")
+    if a.start == a.stop:
+        raise UsageError(f"dsac continue: --from = --to = {a.start:g}: nothing to follow; give "
+                         "two different values")
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     for opt, value in (("--from", a.start), ("--to", a.stop)):
@@ -301,7 +313,7 @@ def cmd_continue(a: argparse.Namespace) -> int:
     code = 0 if c.points[0].ok else 1  # no fixed point at --from: nothing was followed
     if a.json:
         out["points"] = pts
-        emit(out, True)
+        emit(out, True, request(a, model))
         return code
     print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
           f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
@@ -354,7 +366,7 @@ def cmd_climb(a: argparse.Namespace) -> int:
     model = model_from_args(a)
     r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient,
                    jacobian=a.jacobian)
-    emit(r, a.json)
+    emit(r, a.json, request(a, model))
     return 0 if r.get("status") == "ok" else 1
 
 
@@ -382,7 +394,7 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
            "peaks": [float(f) for f in r["peaks"]]}
     if a.json:
         out.update(freq=np.asarray(r["freq"]).tolist(), psd=np.asarray(r["psd"]).tolist())
-        emit(out, True)
+        emit(out, True, request(a, model))
     else:
         out["peaks"] = ", ".join(f"{f:.6g}" for f in r["peaks"]) or "-"
         emit(out, False)

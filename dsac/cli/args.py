@@ -13,6 +13,7 @@ import functools
 import inspect
 import json
 import math
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
@@ -58,10 +59,11 @@ class Command:
     help: str
     flags: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace], int]
+    description: str | None = None  # ``dsac NAME --help``'s text (default: ``help``)
 
     def add_to(self, sub) -> argparse.ArgumentParser:
         """Add the command to the sub-parsers ``sub``."""
-        p = sub.add_parser(self.name, help=self.help)
+        p = sub.add_parser(self.name, help=self.help, description=self.description or self.help)
         self.flags(p)
         add_common_args(p)
         p.set_defaults(func=self.run)
@@ -97,21 +99,30 @@ def library(where: str) -> Callable[[str], LibraryDefault]:
 
 
 def resolve_library_defaults(a: argparse.Namespace) -> argparse.Namespace:
-    """The parsed flags with every flag left at a :class:`LibraryDefault` set to its value."""
-    for k, v in vars(a).items():
+    """The parsed flags with every flag left at a :class:`LibraryDefault` set to its value
+    (their names kept in ``a.library_defaulted``: :func:`given` tells them apart)."""
+    left = set()
+    for k, v in list(vars(a).items()):
         if isinstance(v, LibraryDefault):
             setattr(a, k, v.value)
+            left.add(k)
+    a.library_defaulted = frozenset(left)
     return a
 
 
+def given(a: argparse.Namespace, dest: str) -> bool:
+    """Whether a flag with a :class:`LibraryDefault` was typed (not left at its default)."""
+    return dest not in getattr(a, "library_defaulted", frozenset())
+
+
 def number(name: str) -> Callable[[str], float]:
-    """A float flag; a bad value is a one-line argparse error."""
+    """A float flag; a bad value is a one-line argparse error naming the flag as typed."""
 
     def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not a number") from None
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {text!r} is not a number") from None
         return v
 
     parse.__name__ = name
@@ -125,7 +136,7 @@ def _narrowed(base: Callable[[str], float], name: str, ok: Callable[[float], boo
     def parse(text: str) -> float:
         v = base(text)
         if not ok(v):
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} {why}")
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {text!r} {why}")
         return v
 
     parse.__name__ = name
@@ -149,9 +160,9 @@ def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {text!r} is not an integer") from None
         if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {v}; allowed: {lo} to {hi}")
         return v
 
     parse.__name__ = name
@@ -205,8 +216,31 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
                    help="flags that end a leap (status flagged), e.g. body_crosses_wall")
 
 
+#: what a model flag's value is checked as (the parameter tables' names), for the messages
+_CHECKED_NAMES = (*MODEL_PARAMS, *OPTION_PARAMS, *PHYSICAL_PARAMS, "wall_gap", "strict")
+
+
+def as_flag_error(e: ParameterError) -> ParameterError:
+    """The library's ``m_s = 1 is out of range ...`` as the flag typed: ``--m-s = 1 ...``."""
+    msg = str(e)
+    name, sep, rest = msg.partition(" = ")
+    if sep and name in _CHECKED_NAMES:
+        return ParameterError(f"{flag(name)} = {rest}")
+    return e
+
+
 def model_from_args(a: argparse.Namespace):
-    """Validated :class:`dsac.Model` from parsed flags (raises ParameterError)."""
+    """Validated :class:`dsac.Model` from parsed flags (raises ParameterError naming the flag
+    as typed); says once on stderr when the kernels compile (a cold numba cache)."""
+    try:
+        model = _model_from_args(a)
+    except ParameterError as e:
+        raise as_flag_error(e) from None
+    announce_compilation()
+    return model
+
+
+def _model_from_args(a: argparse.Namespace):
     from ..model import Model
 
     pkw = {k: getattr(a, k) for k in MODEL_PARAMS if getattr(a, k, None) is not None}
@@ -234,6 +268,62 @@ def model_from_args(a: argparse.Namespace):
     return Model(Params(**pkw), reading, Options(**okw), physical)
 
 
+def _say_compiling() -> None:
+    try:
+        print("dsac: compiling kernels (first run only)", file=sys.stderr, flush=True)
+    except (OSError, AttributeError):  # no stderr to say it on
+        pass
+
+
+_notice: list = []  # the one listener, made on first use (numba is not imported at start-up)
+
+
+def announce_compilation() -> None:
+    """Say once on stderr when numba compiles a kernel: numba fires ``numba:compile`` only
+    for a kernel not in its on-disk cache (a fresh clone, an edited kernel), so the first
+    command does not sit silent for the seconds that takes and a warm cache says nothing."""
+    if _notice:
+        return
+    from numba.core import event
+
+    class CompileNotice(event.Listener):
+        said = False
+
+        def on_start(self, ev) -> None:
+            if not self.said:
+                self.said = True
+                _say_compiling()
+
+        def on_end(self, ev) -> None:
+            pass
+
+    _notice.append(CompileNotice())
+    event.register("numba:compile", _notice[0])
+
+
+#: the flags of the model (parameters, reading, release, solver options): the rest of a
+#: command's flags are its own settings (:func:`request`)
+MODEL_DESTS = frozenset((*MODEL_PARAMS, *OPTION_PARAMS, "omega", "g", "d_wall", "release", "leg",
+                         "body", "phase_sign", "wall_gap", "strict"))
+
+
+def request(a: argparse.Namespace, model) -> dict[str, Any]:
+    """What a command computed with, echoed in its ``--json`` output (key ``request``): the
+    command, the dsac version, every parameter (omega in rad/s too), the reading, the release
+    rule, the solver options and the command's own settings (jacobian, counts, start, ...)."""
+    from .. import __version__
+
+    own = {k: v for k, v in sorted(vars(a).items())
+           if k not in MODEL_DESTS and k not in ("json", "func", "command", "library_defaulted")}
+    return {"command": getattr(a, "command", None), "dsac_version": __version__,
+            "params": model.params.as_dict(), "omega": float(model.omega),
+            "physical": model.physical.as_dict() if model.physical is not None else None,
+            "reading": {k: getattr(model.reading, k) for k in ("leg", "body", "phase_sign",
+                                                               "wall_gap")},
+            "release": model.reading.release, "options": model.options.as_dict(),
+            "settings": own}
+
+
 def _json_default(o: Any) -> Any:
     if isinstance(o, np.generic):
         return o.item()
@@ -253,11 +343,13 @@ def _clean(v: Any) -> Any:
     return v
 
 
-def emit(result: dict[str, Any], as_json: bool) -> None:
-    """Print ``result``: one JSON object (NaN and inf as null), or aligned ``key  value`` rows
-    ("-" for a value that is not there: None or NaN)."""
+def emit(result: dict[str, Any], as_json: bool, echo: dict[str, Any] | None = None) -> None:
+    """Print ``result``: one JSON object (NaN and inf as null; ``echo``, the :func:`request`,
+    under the key ``request``), or aligned ``key  value`` rows ("-" for a value that is not
+    there: None or NaN)."""
     if as_json:
-        print(json.dumps(_clean(result), default=_json_default))
+        out = result if echo is None else {**result, "request": echo}
+        print(json.dumps(_clean(out), default=_json_default))
         return
     width = max(len(k) for k in result)
     for k, v in result.items():
@@ -293,6 +385,7 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
-           "resolve_library_defaults", "number", "finite", "positive", "integer", "flag",
+           "resolve_library_defaults", "given", "as_flag_error", "announce_compilation",
+           "MODEL_DESTS", "request", "number", "finite", "positive", "integer", "flag",
            "add_model_args", "add_jacobian_arg", "add_common_args", "model_from_args", "emit",
            "at_most"]

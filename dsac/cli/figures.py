@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .args import Command, UsageError, emit, integer, library, model_from_args
+from .args import Command, UsageError, emit, integer, library, model_from_args, request
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
@@ -33,7 +33,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
     except OSError as e:  # e.g. the folder is not writable
         raise UsageError(f"dsac animate: --out = {a.out!r}: "
                          f"{e.strerror or type(e).__name__}") from None
-    emit(info, a.json)
+    emit(info, a.json, request(a, model))
     return 0
 
 

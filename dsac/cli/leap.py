@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from .args import Command, emit, finite, library, model_from_args
+from .args import Command, emit, finite, library, model_from_args, request
 
 
 def cmd_leap(a: argparse.Namespace) -> int:
     m = model_from_args(a)
     r = m.leap(a.theta, a.theta_dot, a.tau)
-    emit(r.as_dict(), a.json)
+    emit(r.as_dict(), a.json, request(a, m))
     return 0
 
 
@@ -22,7 +22,10 @@ def _leap_flags(p: argparse.ArgumentParser) -> None:
                    help="frame phase at release [rad] (default %(default)s)")
 
 
-LEAP = Command("leap", "one Poincaré map (one leap) from a release state", _leap_flags, cmd_leap)
+LEAP = Command("leap", "one Poincaré map (one leap) from a release state", _leap_flags, cmd_leap,
+               "One Poincaré map (one leap) from a release state. A leap that does not end "
+               "ok (status flagged, nonfinite, a flight or stance limit, ...) is a physical "
+               "result, not an error: its status and flags are printed and the exit code is 0.")
 
 
 __all__ = ["LEAP", "cmd_leap"]
