@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from typing import Any
 
 import numpy as np
@@ -23,6 +22,7 @@ import numpy as np
 from ..params import MODEL_PARAMS, ParameterError
 from .args import (
     Command,
+    Progress,
     UsageError,
     add_jacobian_arg,
     at_most,
@@ -91,15 +91,6 @@ def _start_flags(p: argparse.ArgumentParser, d, dropped: str = "leaps") -> None:
                    default=d("n_transient"), help=f"{dropped} dropped first (%(default)s)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="start state (default: the period-1 point, nudged if unstable)")
-
-
-def _progress(a: argparse.Namespace, total: int, desc: str):
-    """A tqdm bar on stderr, or None (not a tty, --json, or --no-progress)."""
-    if getattr(a, "json", False) or getattr(a, "no_progress", False) or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm  # a dependency, imported only when a bar is shown
-
-    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
 
 
 # --------------------------------------------------------------------------------------------
@@ -290,20 +281,9 @@ def cmd_continue(a: argparse.Namespace) -> int:
     if not a.tol >= floor:  # below it the bisection would wait for a bracket floats cannot hold
         raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: >= {floor:.3g} "
                          f"({TOL_FLOOR:g} x max(1, |--from|, |--to|))")
-    bar = _progress(a, a.steps, f"continue {a.param}")
-    last = [0]
-
-    def progress(i: int, n: int) -> None:
-        if bar is not None:
-            bar.update(i - last[0])
-            last[0] = i
-
-    try:
+    with Progress(a, a.steps, f"continue {a.param}") as progress:
         c = continuation(model, a.param, a.start, a.stop, n_steps=a.steps, guess=guess,
                          tol=a.tol, period=a.period, jacobian=a.jacobian, progress=progress)
-    finally:
-        if bar is not None:
-            bar.close()
     pts = [{"value": float(v), "theta": float(p.z[0]) if p.ok else None,
             "theta_dot": float(p.z[1]) if p.ok else None, "period": int(p.period), "max_modulus": float(p.max_modulus),
             "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
@@ -348,8 +328,6 @@ def _continue_flags(p: argparse.ArgumentParser) -> None:
                    help="starting guess at --from (default: many starts)")
     add_jacobian_arg(p, d)
     p.add_argument("--points", action="store_true", help="text mode: print every step")
-    p.add_argument("--no-progress", dest="no_progress", action="store_true",
-                   help="no progress bar")
 
 
 CONTINUE = Command("continue", "follow a fixed point along a parameter; print where it loses "

@@ -314,7 +314,8 @@ def request(a: argparse.Namespace, model) -> dict[str, Any]:
     from .. import __version__
 
     own = {k: v for k, v in sorted(vars(a).items())
-           if k not in MODEL_DESTS and k not in ("json", "func", "command", "library_defaulted")}
+           if k not in MODEL_DESTS and k not in ("json", "func", "command", "library_defaulted",
+                                                  "no_progress")}
     return {"command": getattr(a, "command", None), "dsac_version": __version__,
             "params": model.params.as_dict(), "omega": float(model.omega),
             "physical": model.physical.as_dict() if model.physical is not None else None,
@@ -361,9 +362,46 @@ def emit(result: dict[str, Any], as_json: bool, echo: dict[str, Any] | None = No
 
 
 def add_common_args(p: argparse.ArgumentParser) -> None:
-    """The model flags and ``--json``: the last flags of every command."""
+    """The model flags, ``--json`` and ``--no-progress``: the last flags of every command."""
     add_model_args(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--json", action="store_true", help="print one JSON object (with the request "
+                   "it answers: parameters, reading, release, settings, dsac version)")
+    p.add_argument("--no-progress", dest="no_progress", action="store_true",
+                   help="no progress bar (there is none with --json or when stderr is not a "
+                   "terminal either)")
+
+
+class Progress:
+    """A tqdm bar on stderr for a long computation, or nothing (stderr not a terminal,
+    ``--json``, ``--no-progress``); ``progress(done, total)`` is the library's callback."""
+
+    def __init__(self, a: argparse.Namespace, total: int, desc: str) -> None:
+        self.bar = None
+        self.done = 0
+        if getattr(a, "json", False) or getattr(a, "no_progress", False) or not _tty():
+            return
+        from tqdm import tqdm  # a dependency, imported only when a bar is shown
+
+        self.bar = tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is not None:
+            self.bar.update(done - self.done)
+            self.done = done
+
+    def __enter__(self) -> Progress:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _tty() -> bool:
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):  # no stderr, or a closed one
+        return False
 
 
 def add_jacobian_arg(p: argparse.ArgumentParser, d: Callable[[str], LibraryDefault]) -> None:
@@ -386,6 +424,6 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
            "resolve_library_defaults", "given", "as_flag_error", "announce_compilation",
-           "MODEL_DESTS", "request", "number", "finite", "positive", "integer", "flag",
+           "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "flag",
            "add_model_args", "add_jacobian_arg", "add_common_args", "model_from_args", "emit",
            "at_most"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .args import Command, UsageError, emit, integer, library, model_from_args, request
+from .args import Command, Progress, UsageError, emit, integer, library, model_from_args, request
 
 
 def cmd_animate(a: argparse.Namespace) -> int:
@@ -23,11 +23,13 @@ def cmd_animate(a: argparse.Namespace) -> int:
     folder = Path(a.out).parent
     if not folder.is_dir():
         raise UsageError(f"dsac animate: --out = {a.out!r}: no directory {str(folder)!r}")
-    from ..plots.animate import animate_model
+    from ..plots.animate import animate_model, frame_count
 
     try:
-        info = animate_model(model, a.out, n_leaps=a.leaps, n_transient=a.transient, fps=a.fps,
-                             frames_per_leap=a.frames_per_leap, dpi=a.dpi)
+        with Progress(a, frame_count(a.leaps, a.frames_per_leap), "animate frames") as progress:
+            info = animate_model(model, a.out, n_leaps=a.leaps, n_transient=a.transient,
+                                 fps=a.fps, frames_per_leap=a.frames_per_leap, dpi=a.dpi,
+                                 progress=progress)
     except RuntimeError as e:  # no gait at these parameters: a user-level outcome
         raise UsageError(f"dsac animate: {e}") from None
     except OSError as e:  # e.g. the folder is not writable

@@ -13,6 +13,7 @@ with Pillow, so no external encoder is needed.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -87,8 +88,10 @@ def frames(model, n_leaps: int = 6, n_transient: int = 300, frames_per_leap: int
 
 
 def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: int = 20,
-               dpi: int = 80, omega: float | None = None, title: str = "") -> dict[str, Any]:
-    """Render a sampled motion to a GIF (written through :func:`dsac.io.atomic_path`)."""
+               dpi: int = 80, omega: float | None = None, title: str = "",
+               progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+    """Render a sampled motion to a GIF (written through :func:`dsac.io.atomic_path`);
+    ``progress(done, total)`` after each frame."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -143,6 +146,8 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
         buf = np.asarray(canvas.buffer_rgba())[..., :3].copy()
         images.append(Image.fromarray(buf).quantize(colors=64, method=Image.Quantize.MEDIANCUT,
                                                     dither=Image.Dither.NONE))
+        if progress is not None:
+            progress(k + 1, n)
     with atomic_path(path) as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                        duration=int(round(1000 / fps)), loop=0, optimize=False, disposal=1)
@@ -151,10 +156,11 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
 
 
 def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient: int = 300,
-                  fps: int = 20, frames_per_leap: int = 24, dpi: int = 80) -> dict[str, Any]:
+                  fps: int = 20, frames_per_leap: int = 24, dpi: int = 80,
+                  progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Sample ``model`` on its attractor and write the GIF; returns a short summary. Settings
     past the frame or memory budget (:func:`animation_problem`) are a ``ValueError`` before any
-    work starts."""
+    work starts. ``progress(done, total)`` is called after each frame drawn."""
     why = animation_problem(n_leaps, frames_per_leap, dpi)
     if why:
         raise ValueError(f"animate_model: {why}")
@@ -163,7 +169,7 @@ def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient:
     title = (f"DSAC: A = {p.A:g} rad, omega = {model.omega:.3g} rad/s, l_s = {p.l_s:g}\n"
              f"{model.reading.release} release, walls {model.reading.wall_gap:g} d_wall apart")
     info = render_gif(tr, path, wall_gap=model.reading.wall_gap, fps=fps, dpi=dpi,
-                      omega=model.omega, title=title)
+                      omega=model.omega, title=title, progress=progress)
     info["leaps"] = int(n_leaps)
     return info
 
