@@ -42,8 +42,8 @@ def _run(argv):
 
 
 def _same(cli: dict, model: dict):
-    """JSON values equal the library's (NaN/inf written as null)."""
-    assert list(cli) == KEYS
+    """JSON values equal the library's (NaN/inf written as null); the request echoed last."""
+    assert list(cli) == [*KEYS, "request"]
     for k in KEYS:
         v = model[k]
         if isinstance(v, float) and not math.isfinite(v):
@@ -120,10 +120,11 @@ def test_console_script():
 
 
 BAD = [
-    (["--A", "abc"], "A"), (["--A", "nan"], "A"), (["--gamma", "inf"], "gamma"),
-    (["--A", "-1"], "A"), (["--m-s", "1.5"], "m_s"), (["--l-s", "0"], "l_s"),
-    (["--J-Ls", "-0.1"], "J_Ls"), (["--omega", "-25"], "omega"), (["--omega", "nan"], "omega"),
-    (["--rtol", "0"], "rtol"), (["--wall-gap", "-1"], "wall_gap"),
+    (["--A", "abc"], "--A = "), (["--A", "nan"], "--A = "), (["--gamma", "inf"], "--gamma = "),
+    (["--A", "-1"], "--A = "), (["--m-s", "1.5"], "--m-s = "), (["--l-s", "0"], "--l-s = "),
+    (["--J-Ls", "-0.1"], "--J-Ls = "), (["--omega", "-25"], "--omega = "),
+    (["--omega", "nan"], "--omega = "), (["--rtol", "0"], "--rtol = "),
+    (["--wall-gap", "-1"], "--wall-gap = "),
     (["--bogus", "1"], "bogus"), (["--gamma", "0.03", "--omega", "25"], "omega"),
     (["--phase-sign", "2"], "phase-sign"), (["--release", "often"], "release"),
     (["--leg", "sideways"], "leg"), (["--strict", "nonsense"], "strict"),
@@ -177,7 +178,7 @@ def test_fuzz_flags_never_traceback(pairs):
     assert "Traceback" not in err
     if code == 0:
         res = json.loads(out)
-        assert list(res) == KEYS
+        assert list(res) == [*KEYS, "request"]
     else:
         assert len(err.splitlines()) == 1, (argv, err)
 
@@ -215,3 +216,46 @@ def test_start_up_imports_no_analysis_or_plotting():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
+
+
+def test_json_echoes_the_request(capsys):
+    """--json echoes what was computed: command, version, every parameter (omega too), the
+    reading, the release rule, the solver options and the command's own flags."""
+    from dsac import __version__
+
+    assert main([*GAIT_ARGS, "--omega", "30", "--m-s", "0.6", "--release", "contact",
+                 "--wall-gap", "2", "--strict", "tip_into_wall", "--json"]) == 0
+    req = json.loads(capsys.readouterr().out)["request"]
+    assert req["command"] == "leap" and req["dsac_version"] == __version__ == "0.1.0"
+    assert req["params"]["m_s"] == 0.6 and req["params"]["A"] == 0.8
+    assert req["params"]["gamma"] == pytest.approx(0.98 / (0.045 * 900.0), rel=1e-15)
+    assert req["omega"] == 30.0 and req["physical"]["omega"] == 30.0
+    assert req["reading"] == {"leg": "below", "body": "folded", "phase_sign": 1, "wall_gap": 2.0}
+    assert req["release"] == "contact"
+    assert req["options"]["strict"] == ["tip_into_wall"] and req["options"]["rtol"] == 1e-10
+    assert req["settings"] == {"theta": -0.3874, "theta_dot": 0.3713, "tau": 0.0}
+
+
+@pytest.mark.nojit
+@pytest.mark.parametrize(("argv", "line"), [
+    (["--m-s", "1"], "dsac: error: --m-s = 1 is out of range; allowed (0, 1)"),
+    (["--J-Ls", "-1"], "dsac: error: --J-Ls = -1 is out of range; allowed [0, 10]"),
+    (["--wall-gap", "0"], "dsac: error: --wall-gap = 0 is out of range; allowed (0, 100]"),
+    (["--rtol", "1"], "dsac: error: --rtol = 1 is out of range; allowed (1e-15, 0.01]"),
+    (["--strict", "nope"], "dsac: error: --strict = 'nope' is not a flag; choose from "
+     "['tension_landing', 'tension_stance', 'body_crosses_wall', 'joint_crosses_wall', "
+     "'tip_into_wall']"),
+    (["--leg-com", "x"], "dsac leap: argument --leg-com: --leg-com = 'x' is not a number"),
+])
+def test_errors_name_the_flag_as_typed(argv, line):
+    """A bad value is one line naming the flag as typed (--m-s), not the parameter (m_s)."""
+    code, out, err = _run([*GAIT_ARGS, *argv])
+    assert (code, out, err) == (2, "", line + "\n")
+
+
+def test_a_leap_that_does_not_end_ok_is_a_result():
+    """--help says a non-ok leap is a result with exit 0; a leap into the flight limit is one."""
+    code, out, _err = _run(["leap", "--help"])
+    assert code == 0 and "is a physical result, not an error" in " ".join(out.split())
+    code, out, _err = _run([*GAIT_ARGS, "--flight-limit", "0.5", "--json"])
+    assert code == 0 and json.loads(out)["status"] == "no_wall"

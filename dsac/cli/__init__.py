@@ -32,7 +32,7 @@ from collections.abc import Sequence
 from ..io import in_chain
 from ..params import ParameterError
 from . import analysis, figures, leap
-from .args import Command, Parser, UsageError, resolve_library_defaults
+from .args import Command, Parser, UsageError, compile_notice, resolve_library_defaults
 
 #: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
 COMMANDS: tuple[Command, ...] = (
@@ -175,7 +175,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if sys.stdout.failed is not None:
                 raise sys.stdout.failed from None
             raise
-        code = int(a.func(a) or 0)
+        with compile_notice():
+            code = int(a.func(a) or 0)
         sys.stdout.flush()  # a full disk or /dev/full fails here, not in the interpreter's exit
         return code
     except (UsageError, ParameterError) as e:

@@ -9,12 +9,13 @@ one line on stderr naming the field and what is allowed; never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import inspect
 import json
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from importlib import import_module
 from typing import Any
@@ -231,13 +232,11 @@ def as_flag_error(e: ParameterError) -> ParameterError:
 
 def model_from_args(a: argparse.Namespace):
     """Validated :class:`dsac.Model` from parsed flags (raises ParameterError naming the flag
-    as typed); says once on stderr when the kernels compile (a cold numba cache)."""
+    as typed)."""
     try:
-        model = _model_from_args(a)
+        return _model_from_args(a)
     except ParameterError as e:
         raise as_flag_error(e) from None
-    announce_compilation()
-    return model
 
 
 def _model_from_args(a: argparse.Namespace):
@@ -268,37 +267,39 @@ def _model_from_args(a: argparse.Namespace):
     return Model(Params(**pkw), reading, Options(**okw), physical)
 
 
-def _say_compiling() -> None:
-    try:
-        print("dsac: compiling kernels (first run only)", file=sys.stderr, flush=True)
-    except (OSError, AttributeError):  # no stderr to say it on
-        pass
-
-
-_notice: list = []  # the one listener, made on first use (numba is not imported at start-up)
-
-
-def announce_compilation() -> None:
-    """Say once on stderr when numba compiles a kernel: numba fires ``numba:compile`` only
-    for a kernel not in its on-disk cache (a fresh clone, an edited kernel), so the first
-    command does not sit silent for the seconds that takes and a warm cache says nothing."""
-    if _notice:
+@contextlib.contextmanager
+def compile_notice() -> Iterator[None]:
+    """While a command runs: the first compilation of a dsac kernel says "dsac: compiling
+    kernels (first run only)" once on stderr, so the first command of a fresh clone (or after
+    a kernel edit) does not sit silent for the seconds it takes. numba fires ``numba:compile``
+    only for a kernel not in its on-disk cache, so a warm cache says nothing. Only when stderr
+    is a terminal (like the progress bar): a script reading stderr gets no extra line."""
+    if not _tty():
+        yield
         return
-    from numba.core import event
+    from numba.core import event  # the command imports numba anyway
 
-    class CompileNotice(event.Listener):
+    class Notice(event.Listener):
         said = False
 
         def on_start(self, ev) -> None:
-            if not self.said:
+            py_func = getattr(ev.data.get("dispatcher"), "py_func", None)
+            if not self.said and str(getattr(py_func, "__module__", "")).startswith("dsac."):
                 self.said = True
-                _say_compiling()
+                try:
+                    print("dsac: compiling kernels (first run only)", file=sys.stderr, flush=True)
+                except (OSError, AttributeError):  # no stderr to say it on
+                    pass
 
         def on_end(self, ev) -> None:
             pass
 
-    _notice.append(CompileNotice())
-    event.register("numba:compile", _notice[0])
+    notice = Notice()
+    event.register("numba:compile", notice)
+    try:
+        yield
+    finally:
+        event.unregister("numba:compile", notice)
 
 
 #: the flags of the model (parameters, reading, release, solver options): the rest of a
@@ -423,7 +424,7 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
-           "resolve_library_defaults", "given", "as_flag_error", "announce_compilation",
+           "resolve_library_defaults", "given", "as_flag_error", "compile_notice",
            "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "flag",
            "add_model_args", "add_jacobian_arg", "add_common_args", "model_from_args", "emit",
            "at_most"]

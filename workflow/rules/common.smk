@@ -9,6 +9,7 @@ import dsac
 from dsac import io as dsac_io
 from dsac import reproduction as dsac_reproduction
 from dsac import study as dsac_study
+from dsac.study import report as dsac_study_report
 from dsac.plots.paper import FIGURES
 
 # Validate on load, before any job: the schema fills the defaults, dsac.study.check_config adds
@@ -88,6 +89,13 @@ def figure_caption_file(fid):
     report/figure.rst when the figure has none (yet)."""
     own = REPORT_DIR / f"{fid}.rst"
     return f"../report/{fid}.rst" if own.is_file() else "../report/figure.rst"
+
+
+def figure_order(fid):
+    """The report label that sorts the figures in the paper's order: ``fig5b_...`` -> "Fig. 05b"
+    (the report sorts labels as text); a figure of no paper number keeps its name."""
+    m = re.match(r"fig(\d+)([a-z]*)_", fid)
+    return f"Fig. {int(m.group(1)):02d}{m.group(2)}" if m else fid
 
 
 def animation_file():

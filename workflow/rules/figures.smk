@@ -17,7 +17,7 @@ for _fid in config["figures"]:
                 "results/figures/{figure}.png",
                 caption=figure_caption_file(_fid),
                 category="Figures",
-                labels={"figure": "{figure}"},
+                labels={"paper": figure_order(_fid), "figure": "{figure}"},
             ),
             pdf="results/figures/{figure}.pdf",
         params:
