@@ -12,6 +12,7 @@ text out; rule ``key_numbers`` (workflow/rules/report.smk) reads and writes the 
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 from collections.abc import Sequence
 from pathlib import Path
@@ -51,6 +52,8 @@ def _cell(text: Any) -> str:
 
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], widths: str) -> list[str]:
+    if not rows:  # a list-table needs a body
+        return ["", "(none)", ""]
     out = ["", ".. list-table::", "   :header-rows: 1", f"   :widths: {widths}", ""]
     for row in [header, *rows]:
         out.append(f"   * - {_cell(row[0])}")
@@ -143,6 +146,14 @@ def _sweep_text(path: str) -> str:
     return "-"
 
 
+def figure_order(fid: str) -> str:
+    """The report label that sorts a figure in the paper's order: ``fig5b_omega_doubling`` ->
+    "Fig. 05b", ``fig12_time_series`` -> "Fig. 12" (the report sorts labels as text); a figure
+    with no paper number keeps its name."""
+    m = re.match(r"fig(\d+)([a-z]*)_", fid)
+    return f"Fig. {int(m.group(1)):02d}{m.group(2)}" if m else fid
+
+
 def git_commit(where: str | Path) -> str:
     """The commit checked out at ``where`` (``git rev-parse HEAD``), or "not a git checkout"."""
     try:
@@ -153,4 +164,4 @@ def git_commit(where: str | Path) -> str:
     return out.stdout.strip() or "not a git checkout"
 
 
-__all__ = ["key_numbers_rst", "git_commit", "DOUBLINGS", "DATA_FILES"]
+__all__ = ["key_numbers_rst", "figure_order", "git_commit", "DOUBLINGS", "DATA_FILES"]

@@ -91,13 +91,6 @@ def figure_caption_file(fid):
     return f"../report/{fid}.rst" if own.is_file() else "../report/figure.rst"
 
 
-def figure_order(fid):
-    """The report label that sorts the figures in the paper's order: ``fig5b_...`` -> "Fig. 05b"
-    (the report sorts labels as text); a figure of no paper number keeps its name."""
-    m = re.match(r"fig(\d+)([a-z]*)_", fid)
-    return f"Fig. {int(m.group(1)):02d}{m.group(2)}" if m else fid
-
-
 def animation_file():
     return f"results/figures/{config['animation']['filename']}"
 

@@ -17,7 +17,7 @@ for _fid in config["figures"]:
                 "results/figures/{figure}.png",
                 caption=figure_caption_file(_fid),
                 category="Figures",
-                labels={"paper": figure_order(_fid), "figure": "{figure}"},
+                labels={"paper": dsac_study_report.figure_order(_fid), "figure": "{figure}"},
             ),
             pdf="results/figures/{figure}.pdf",
         params:
