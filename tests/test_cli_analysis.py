@@ -161,3 +161,140 @@ def test_console_script_subprocess():
                          env=env, timeout=120)
     assert bad.returncode == 2 and bad.stdout == ""
     assert len(bad.stderr.strip().splitlines()) == 1 and "Traceback" not in bad.stderr
+
+
+# --------------------------------------------------------------------------------------------
+# issue #12 item 5: one name per quantity, the request echoed, flags named as typed,
+# contradictory or empty requests refused, progress and the compile notice on a terminal
+# --------------------------------------------------------------------------------------------
+def test_one_name_for_the_climb_per_leap(capsys):
+    """The mean climb per leap (d_wall) is climb_per_leap in every command's JSON (orbit:
+    the mean of its kept leaps; classify: on the attractor; climb: over N leaps; fixed-point
+    and continue: on the orbit of the point); climb_speed is the same in m/s."""
+    from dsac.analysis import climb_rate
+
+    rc, d, _ = _run(capsys, "orbit", "--maps", "40", "--json")
+    assert rc == 0 and d["climb_per_leap"] == pytest.approx(np.mean(d["climb"]), abs=1e-12)
+    assert d["climb_per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
+    rc, d, _ = _run(capsys, "classify", "--A", "1.03", "--json")
+    assert rc == 0 and d["climb_per_leap"] == pytest.approx(0.9704, abs=1e-4)  # the P2 orbit
+    assert d["p2"]["climb_per_leap"] == pytest.approx(d["climb_per_leap"], abs=1e-12)
+    rc, d, _ = _run(capsys, "climb", "--omega", "30", "--json")
+    lib = climb_rate(Model().replace(omega=30.0))
+    assert rc == 0 and d["climb_per_leap"] == lib["climb_per_leap"]
+    assert d["climb_speed"] == lib["climb_speed"] == pytest.approx(
+        d["climb_per_leap"] * 0.045 * 30.0 / d["leap_time"], rel=1e-12)
+    rc, d, _ = _run(capsys, "continue", "--param", "A", "--from", "0.8", "--to", "0.9",
+                    "--steps", "2", "--json")
+    assert rc == 0 and d["points"][0]["climb_per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
+    for old in ("climb_rate", "per_leap", "climb_mean", "attractor_climb", "per_second"):
+        assert f'"{old}"' not in json.dumps(d)  # as a key
+
+
+@pytest.mark.parametrize(("argv", "settings"), [
+    (["fixed-point", "--jacobian", "forward", "--step", "1e-6"],
+     {"jacobian": "forward", "step": 1e-6, "period": 1, "guess": None, "all": False}),
+    (["orbit", "--maps", "5", "--jacobian", "central"],
+     {"jacobian": "central", "maps": 5, "transient": 500, "start": None, "points": False}),
+    (["classify", "--keep", "50"], {"jacobian": "exact", "keep": 50, "max_period": 64}),
+    (["continue", "--param", "A", "--from", "0.8", "--to", "0.85", "--steps", "2"],
+     {"jacobian": "exact", "param": "A", "start": 0.8, "stop": 0.85, "steps": 2}),
+    (["climb", "--n", "7"], {"jacobian": "exact", "n": 7, "transient": 200}),
+    (["spectrum", "--leaps", "40", "--frame", "real"],
+     {"jacobian": "exact", "leaps": 40, "frame": "real", "samples": 64}),
+])
+def test_every_command_echoes_its_request(capsys, argv, settings):
+    """--json of every analysis command echoes the parameters, reading, release rule, solver
+    options, the dsac version and its own settings (the jacobian among them)."""
+    rc, d, _ = _run(capsys, *argv, "--release", "paper", "--l-s", "0.75", "--json")
+    assert rc == 0
+    req = d["request"]
+    assert req["command"] == argv[0] and req["dsac_version"] == "0.1.0"
+    assert req["params"] == {**Model().params.as_dict(), "l_s": 0.75}
+    assert req["release"] == "paper" and req["reading"]["leg"] == "below"
+    assert req["omega"] == pytest.approx(Model().omega, rel=1e-15)
+    assert req["options"]["atol"] == 1e-12 and req["physical"] is None
+    assert settings.items() <= req["settings"].items(), req["settings"]
+
+
+@pytest.mark.parametrize(("argv", "line"), [
+    (["continue", "--param", "A", "--from", "0.3", "--to", "0.3"],
+     "dsac continue: --from = --to = 0.3: nothing to follow; give two different values"),
+    (["continue", "--param", "omega", "--gamma", "0.03", "--from", "20", "--to", "30"],
+     "dsac continue: --param omega and --gamma 0.03 contradict each other (gamma = "
+     "g/(d_wall omega^2)): the continuation varies omega from --from to --to; drop --gamma"),
+    (["continue", "--param", "gamma", "--omega", "25", "--from", "0.03", "--to", "0.04"],
+     "dsac continue: --param gamma and --omega 25 contradict each other (gamma = "
+     "g/(d_wall omega^2)): the continuation varies gamma from --from to --to; drop --omega"),
+    (["continue", "--param", "A", "--A", "0.9", "--from", "0.3", "--to", "1"],
+     "dsac continue: --param A and --A 0.9 contradict each other: the continuation varies A "
+     "from --from to --to; drop --A"),
+    (["fixed-point", "--all", "--guess=-0.39,0.37"],
+     "dsac fixed-point: --all and --guess contradict each other: --all searches from many "
+     "starts, --guess starts from one; drop one"),
+    (["fixed-point", "--step", "1e-6"],
+     "dsac fixed-point: --step 1e-06 applies to --jacobian forward or central (finite "
+     "differences); --jacobian exact has no step: drop --step or choose a difference Jacobian"),
+    (["classify", "--m-s", "1"], "dsac: error: --m-s = 1 is out of range; allowed (0, 1)"),
+    (["orbit", "--l-s", "0"], "dsac: error: --l-s = 0 is out of range; allowed (0, 20]"),
+    (["climb", "--max-step", "0"], "dsac: error: --max-step = 0 is out of range; allowed "
+     "(1e-06, 10]"),
+])
+def test_contradictory_or_empty_requests_and_flags_as_typed(capsys, argv, line):
+    """Exit 2 and exactly this one line on stderr, before any work; nothing on stdout."""
+    rc = main(argv)
+    out, err = capsys.readouterr()
+    assert (rc, out, err) == (2, "", line + "\n")
+
+
+def _tty_run(argv: list[str], env: dict | None = None, timeout: float = 600):
+    """(exit code, stdout, what reached the terminal that is stderr) of `python -m dsac`."""
+    import fcntl
+    import struct
+    import termios
+
+    master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 30, 100, 0, 0))  # 30 x 100
+    try:
+        proc = subprocess.run([sys.executable, "-m", "dsac", *argv], stdout=subprocess.PIPE,
+                              stderr=slave, env={**os.environ, **(env or {})},
+                              timeout=timeout, cwd=Path(__file__).resolve().parents[1])
+    finally:
+        os.close(slave)
+    chunks = []
+    os.set_blocking(master, False)
+    try:
+        while chunk := os.read(master, 1 << 16):
+            chunks.append(chunk)
+    except (BlockingIOError, OSError):  # drained (Linux: EIO once the other end is closed)
+        pass
+    os.close(master)
+    return proc.returncode, proc.stdout.decode(), b"".join(chunks).decode(errors="replace")
+
+
+def test_progress_bar_on_a_terminal_only(tmp_path):
+    """continue and animate draw a tqdm bar on a terminal; --json or --no-progress: none."""
+    cont = ["continue", "--param", "A", "--from", "0.8", "--to", "1.1", "--steps", "30"]
+    rc, out, tty = _tty_run(cont)
+    assert rc == 0 and "continue A:" in tty and "/30 [" in tty and "1 boundary" in out
+    rc, out, tty = _tty_run([*cont, "--no-progress"])
+    assert rc == 0 and tty == "" and "1 boundary" in out
+    rc, out, tty = _tty_run([*cont, "--json"])
+    assert rc == 0 and tty == "" and json.loads(out)["boundaries"][0]["kind"] == "period_doubling"
+    gif = tmp_path / "a.gif"
+    rc, out, tty = _tty_run(["animate", "--out", str(gif), "--leaps", "1", "--transient", "10",
+                             "--frames-per-leap", "4", "--dpi", "20"])
+    assert rc == 0 and "animate frames:" in tty and "/5 [" in tty and gif.stat().st_size > 100
+
+
+@pytest.mark.slow
+def test_cold_cache_says_it_compiles_once(tmp_path):
+    """An empty numba cache: the first command says "compiling kernels (first run only)" once
+    on the terminal; the second, warm, says nothing."""
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    leap = ["leap", "--theta", "-0.39", "--theta-dot", "0.37", "--json"]
+    rc, out, tty = _tty_run(leap, env)
+    assert rc == 0 and tty == "dsac: compiling kernels (first run only)\r\n"
+    assert json.loads(out)["status"] == "ok"
+    rc, out, tty = _tty_run(leap, env)
+    assert rc == 0 and tty == "" and json.loads(out)["status"] == "ok"
