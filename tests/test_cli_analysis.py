@@ -298,3 +298,17 @@ def test_cold_cache_says_it_compiles_once(tmp_path):
     assert json.loads(out)["status"] == "ok"
     rc, out, tty = _tty_run(leap, env)
     assert rc == 0 and tty == "" and json.loads(out)["status"] == "ok"
+
+
+def test_continue_in_omega_with_own_g_and_d_wall(capsys):
+    """continue --param omega with --g / --d-wall converts every omega with them: twice the g
+    moves the doubling (gamma = g/(d_wall omega^2) fixed) by sqrt(2)."""
+    rc, d, _ = _run(capsys, "continue", "--param", "omega", "--from", "20", "--to", "80",
+                    "--steps", "20", "--json")
+    base = d["boundaries"][0]["value"]
+    assert rc == 0 and base == pytest.approx(65.1249, abs=1e-3)
+    rc, d, _ = _run(capsys, "continue", "--param", "omega", "--from", "60", "--to", "120",
+                    "--steps", "20", "--g", "1.96", "--json")
+    assert rc == 0 and [b["kind"] for b in d["boundaries"]] == ["period_doubling"]
+    assert d["boundaries"][0]["value"] == pytest.approx(base * 2**0.5, abs=2e-3)
+    assert d["request"]["physical"]["g"] == 1.96

@@ -269,6 +269,8 @@ def cmd_continue(a: argparse.Namespace) -> int:
     if a.start == a.stop:
         raise UsageError(f"dsac continue: --from = --to = {a.start:g}: nothing to follow; give "
                          "two different values")
+    if a.param == "omega" and (a.g is not None or a.d_wall is not None):
+        a.omega = a.start  # a physical set: --g / --d-wall convert every omega followed
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     for opt, value in (("--from", a.start), ("--to", a.stop)):
