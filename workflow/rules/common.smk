@@ -54,6 +54,9 @@ REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])
 REPRODUCTION_TARGETS = dsac_reproduction.workflow_targets()
 #: a params entry of the computing rules, so a new package version recomputes the sweeps
 DSAC_VERSION = dsac.__version__
+#: the commit of the dsac code that runs (its checkout), read once at parse time: a params entry
+#: of rule key_numbers (a new commit redoes the report's front page, nothing else)
+DSAC_COMMIT = dsac_study_report.git_commit(Path(dsac.__file__).resolve().parent)
 REPORT_DIR = Path(workflow.current_basedir) / ".." / "report"
 #: the software of every rule: the dsac package and its pinned-below dependencies
 #: (workflow/envs/dsac.yaml; used with --software-deployment-method conda)
@@ -89,6 +92,15 @@ def figure_caption_file(fid):
     report/figure.rst when the figure has none (yet)."""
     own = REPORT_DIR / f"{fid}.rst"
     return f"../report/{fid}.rst" if own.is_file() else "../report/figure.rst"
+
+
+def key_numbers_data():
+    """The data files the report's key-numbers page links to, relative to results/ (where the
+    report is): every sweep, the reproduction tables, basin and maps (rule key_numbers)."""
+    out = [f"sweeps/{name}.nc" for name in config["sweeps"]]
+    out += [t.removeprefix("results/") for t in REPRODUCTION_TARGETS
+            if not t.endswith((".png", ".pdf"))]
+    return out + ["reproduction/basin.nc", "reproduction/maps.nc"]
 
 
 def animation_file():

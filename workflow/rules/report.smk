@@ -5,19 +5,6 @@
 # (dsac.study.report.key_numbers_rst). Seconds: a local rule.
 
 
-#: the commit checked out, read once at parse time (a params entry: a new commit redoes this
-#: page, only this page)
-DSAC_COMMIT = dsac_study_report.git_commit(Path(workflow.basedir))
-
-
-def key_numbers_data():
-    """The data files the page links to, relative to results/ (where the report is)."""
-    out = [f"sweeps/{name}.nc" for name in config["sweeps"]]
-    out += [t.removeprefix("results/") for t in REPRODUCTION_TARGETS if not t.endswith((".png", ".pdf"))]
-    out += [f"reproduction/{n}" for n in ("basin.nc", "maps.nc")]
-    return out
-
-
 rule key_numbers:
     localrule: True
     input:
