@@ -229,6 +229,8 @@ def test_every_command_echoes_its_request(capsys, argv, settings):
     (["continue", "--param", "A", "--A", "0.9", "--from", "0.3", "--to", "1"],
      "dsac continue: --param A and --A 0.9 contradict each other: the continuation varies A "
      "from --from to --to; drop --A"),
+    (["continue", "--param", "A", "--from", "0.8", "--to", "0.9", "--tol", "0.5"],
+     "dsac continue: --tol = 0.5; allowed: below |--to - --from| = 0.1"),
     (["fixed-point", "--all", "--guess=-0.39,0.37"],
      "dsac fixed-point: --all and --guess contradict each other: --all searches from many "
      "starts, --guess starts from one; drop one"),

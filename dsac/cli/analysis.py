@@ -279,6 +279,9 @@ def cmd_continue(a: argparse.Namespace) -> int:
         except ParameterError as e:
             raise UsageError(f"dsac continue: {opt} = {value:g} for --param {a.param}: "
                              f"{e}") from None
+    if not a.tol < abs(a.stop - a.start):  # a boundary would be "located" to the whole range
+        raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: below |--to - --from| = "
+                         f"{abs(a.stop - a.start):g}")
     floor = tol_floor(a.start, a.stop)
     if not a.tol >= floor:  # below it the bisection would wait for a bracket floats cannot hold
         raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: >= {floor:.3g} "
