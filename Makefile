@@ -33,6 +33,7 @@ test-nojit: $(STAMP)
 paper: $(STAMP)
 	snakemake --profile profiles/local --cores $(CORES)
 	snakemake --profile profiles/local --report results/report.html
+	@echo "results/report.html: opens with the key numbers (results/report/key_numbers.rst), then the figures in the paper's order"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check dsac tests workflow benchmarks
