@@ -16,6 +16,8 @@ The data flow, one module each:
   function; :func:`variables` of a sweep, :func:`analyse_cell`.
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
   and the global attributes the merge checks (:func:`sweep_fingerprint`).
+* :mod:`.report` -- :func:`~.report.key_numbers_rst`, the report's front page from the
+  reproduction study's claim rows (rule ``key_numbers``); imported on its own.
 * :mod:`.jobs` -- :func:`~.jobs.job`, the frame of a workflow script (its log, signals, an
   OSError as one line, ending with the Snakemake that started it); imported on its own.
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or
