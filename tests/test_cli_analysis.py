@@ -275,7 +275,8 @@ def _tty_run(argv: list[str], env: dict | None = None, timeout: float = 600):
 
 
 def test_progress_bar_on_a_terminal_only(tmp_path):
-    """continue and animate draw a tqdm bar on a terminal; --json or --no-progress: none."""
+    """continue, animate and a long orbit draw a tqdm bar on a terminal; --json or
+    --no-progress: none."""
     cont = ["continue", "--param", "A", "--from", "0.8", "--to", "1.1", "--steps", "30"]
     rc, out, tty = _tty_run(cont)
     assert rc == 0 and "continue A:" in tty and "/30 [" in tty and "1 boundary" in out
@@ -283,6 +284,8 @@ def test_progress_bar_on_a_terminal_only(tmp_path):
     assert rc == 0 and tty == "" and "1 boundary" in out
     rc, out, tty = _tty_run([*cont, "--json"])
     assert rc == 0 and tty == "" and json.loads(out)["boundaries"][0]["kind"] == "period_doubling"
+    rc, out, tty = _tty_run(["orbit", "--maps", "30000", "--transient", "100"])
+    assert rc == 0 and "orbit leaps:" in tty and "/30100 [" in tty and "n_kept          30000" in out
     gif = tmp_path / "a.gif"
     rc, out, tty = _tty_run(["animate", "--out", str(gif), "--leaps", "1", "--transient", "10",
                              "--frames-per-leap", "4", "--dpi", "20"])
@@ -314,3 +317,27 @@ def test_continue_in_omega_with_own_g_and_d_wall(capsys):
     assert rc == 0 and [b["kind"] for b in d["boundaries"]] == ["period_doubling"]
     assert d["boundaries"][0]["value"] == pytest.approx(base * 2**0.5, abs=2e-3)
     assert d["request"]["physical"]["g"] == 1.96
+
+
+@pytest.mark.parametrize(("model", "n_maps", "n_transient", "chunk"), [
+    (Model().replace(A=1.03), 400, 137, 100),             # period 2, the transient cut mid-chunk
+    (Model().replace(release="contact", A=0.5), 50, 0, 7),  # the 3-D map (theta, theta', tau)
+    (Model().replace(A=1.3), 50, 10, 4),                  # ends (blocked) after 21 leaps
+    (Model().replace(omega=70), 30, 5, 1000),             # one chunk
+])
+def test_orbit_in_chunks_is_the_orbit_bit_for_bit(model, n_maps, n_transient, chunk):
+    """dsac orbit's chunked path (a progress bar on long orbits) gives the library's orbit
+    exactly: states, climbs, status, ok leaps and start."""
+    from dsac.cli.analysis import orbit_in_chunks
+
+    calls = []
+    got = orbit_in_chunks(model, None, n_maps, n_transient, "exact",
+                          lambda done, total: calls.append((done, total)), chunk=chunk)
+    ref = orbit(model, None, n_maps=n_maps, n_transient=n_transient)
+    for k in ("theta", "theta_dot", "tau", "climb", "z0"):
+        assert np.array_equal(got[k], ref[k]), k
+    assert (got["status"], got["n_ok"]) == (ref["status"], ref["n_ok"])
+    total = n_maps + n_transient
+    assert calls[0] == (min(chunk, total), total) and all(t == total for _, t in calls)
+    if ref["n_ok"] == total:
+        assert calls[-1] == (total, total) and len(calls) == -(-total // chunk)

@@ -169,12 +169,46 @@ FIXED_POINT = Command("fixed-point", "fixed point of P^k (Newton), multipliers, 
 # --------------------------------------------------------------------------------------------
 # orbit
 # --------------------------------------------------------------------------------------------
+#: leaps per library call when ``dsac orbit`` draws a progress bar (about 0.2 s each)
+ORBIT_CHUNK = 20_000
+
+
+def orbit_in_chunks(model, z0, n_maps: int, n_transient: int, jacobian: str, progress,
+                    chunk: int = ORBIT_CHUNK) -> dict[str, Any]:
+    """:func:`dsac.analysis.orbit` computed ``chunk`` leaps at a time, each call starting
+    from the state the last one ended in, with ``progress(done, total)`` after each: the same
+    result, bit for bit (a leap depends only on the state it starts from; tested)."""
+    from ..analysis.orbits import orbit
+
+    total = n_transient + n_maps
+    parts: list[dict[str, Any]] = []
+    z, done = z0, 0
+    while done < total:
+        n = min(chunk, total - done)
+        r = orbit(model, z, n_maps=n, n_transient=0, jacobian=jacobian)
+        parts.append(r)
+        done += n
+        progress(done, total)
+        if r["n_ok"] < n:  # the orbit ended in this chunk
+            break
+        z = np.array([r["theta"][-1], r["theta_dot"][-1], r["tau"][-1]][:model.state_dim])
+    n_ok = sum(int(r["n_ok"]) for r in parts)
+    lo = min(n_transient, n_ok)
+    out = {k: np.concatenate([r[k] for r in parts])[lo:n_ok]
+           for k in ("theta", "theta_dot", "tau", "climb")}
+    return {**out, "status": parts[-1]["status"], "n_ok": n_ok, "z0": parts[0]["z0"]}
+
+
 def cmd_orbit(a: argparse.Namespace) -> int:
     from ..analysis.orbits import detect_period, orbit
 
     model = model_from_args(a)
     z0 = _guess_for(model, a.start, "--start")
-    r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient, jacobian=a.jacobian)
+    with Progress(a, a.transient + a.maps, "orbit leaps") as bar:
+        if bar.bar is not None and a.transient + a.maps > ORBIT_CHUNK:  # long: show progress
+            r = orbit_in_chunks(model, z0, a.maps, a.transient, a.jacobian, bar)
+        else:
+            r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient, jacobian=a.jacobian)
     cols = [r["theta"], r["theta_dot"]] + ([r["tau"]] if model.state_dim == 3 else [])
     pts = np.column_stack(cols) if len(r["theta"]) else np.empty((0, len(cols)))
     period = detect_period(pts) if len(pts) else 0
@@ -405,6 +439,6 @@ SPECTRUM = Command("spectrum", "Welch power spectrum of theta(t) on the attracto
                    _spectrum_flags, cmd_spectrum)
 
 
-__all__ = ["CONTINUE_PARAMS", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
+__all__ = ["CONTINUE_PARAMS", "ORBIT_CHUNK", "orbit_in_chunks", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
            "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue", "cmd_climb",
            "cmd_spectrum"]
