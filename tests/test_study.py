@@ -108,7 +108,7 @@ def test_example_dataset_opens_with_xarray_and_holds_the_classification(example_
     assert set(names[(A > 0.35) & (A < a_pd - 0.06), col]) == {"stable_p1"}
     assert "stable_p1" not in set(names[A > a_pd + 0.06, col])
     with xr.open_dataset(out / "results" / "sweeps" / "mass_line.nc") as ds:
-        rate = ds.climb_rate.values
+        rate = ds.climb_per_leap.values
         assert ds.m_s.size == 31
     assert np.all(np.diff(rate[:10]) > 0) and rate[0] > 0.3  # heavier body: faster climb
 
@@ -289,10 +289,10 @@ def test_descending_stable_gait_is_its_own_regime(capsys):
     assert main(["classify", "--A", "0.1", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["regime"] == "stable_p1_descending" and d["code"] == 8 and d["period"] == 1
-    assert d["climb_rate"] == pytest.approx(-0.98727, abs=1e-4)
+    assert d["climb_per_leap"] == pytest.approx(-0.98727, abs=1e-4)
     assert main(["classify", "--json"]) == 0  # Table I climbs
     d = json.loads(capsys.readouterr().out)
-    assert d["regime"] == "stable_p1" and d["climb_rate"] > 0.7
+    assert d["regime"] == "stable_p1" and d["climb_per_leap"] > 0.7
 
 
 def test_a_long_line_gets_phase_portraits_at_six_of_its_values(tmp_path):

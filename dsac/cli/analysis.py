@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from typing import Any
 
 import numpy as np
@@ -23,16 +22,19 @@ import numpy as np
 from ..params import MODEL_PARAMS, ParameterError
 from .args import (
     Command,
+    Progress,
     UsageError,
     add_jacobian_arg,
     at_most,
     emit,
     finite,
     flag,
+    given,
     integer,
     library,
     model_from_args,
     positive,
+    request,
 )
 
 
@@ -91,21 +93,19 @@ def _start_flags(p: argparse.ArgumentParser, d, dropped: str = "leaps") -> None:
                    help="start state (default: the period-1 point, nudged if unstable)")
 
 
-def _progress(a: argparse.Namespace, total: int, desc: str):
-    """A tqdm bar on stderr, or None (not a tty, --json, or --no-progress)."""
-    if getattr(a, "json", False) or getattr(a, "no_progress", False) or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm  # a dependency, imported only when a bar is shown
-
-    return tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
-
-
 # --------------------------------------------------------------------------------------------
 # fixed-point
 # --------------------------------------------------------------------------------------------
 def cmd_fixed_point(a: argparse.Namespace) -> int:
     from ..analysis.fixed_points import find_fixed_points, fixed_point
 
+    if a.all and a.guess is not None:
+        raise UsageError("dsac fixed-point: --all and --guess contradict each other: --all "
+                         "searches from many starts, --guess starts from one; drop one")
+    if a.jacobian == "exact" and given(a, "step"):
+        raise UsageError(f"dsac fixed-point: --step {a.step:g} applies to --jacobian forward "
+                         "or central (finite differences); --jacobian exact has no step: drop "
+                         "--step or choose a difference Jacobian")
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     kw = dict(jacobian=a.jacobian, step=a.step, tol=a.tol, max_iter=a.max_iter)
@@ -118,7 +118,7 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
     if a.all:
         out = {"count": len(fps), "fixed_points": [f.as_dict() for f in fps]}
         if a.json:
-            emit(out, True)
+            emit(out, True, request(a, model))
         else:
             for i, f in enumerate(fps):
                 print(f"# fixed point {i}")
@@ -130,7 +130,7 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
         # no start converged: there is no point to print (theta, theta_dot: null / "-")
         fps = [_failed(np.full(model.state_dim, math.nan), a.period, "no_convergence")]
     d = fps[0].as_dict()
-    emit(d if a.json else _text(d), a.json)
+    emit(d if a.json else _text(d), a.json, request(a, model))
     return 0 if fps[0].ok else 1
 
 
@@ -169,12 +169,46 @@ FIXED_POINT = Command("fixed-point", "fixed point of P^k (Newton), multipliers, 
 # --------------------------------------------------------------------------------------------
 # orbit
 # --------------------------------------------------------------------------------------------
+#: leaps per library call when ``dsac orbit`` draws a progress bar (about 0.2 s each)
+ORBIT_CHUNK = 20_000
+
+
+def orbit_in_chunks(model, z0, n_maps: int, n_transient: int, jacobian: str, progress,
+                    chunk: int = ORBIT_CHUNK) -> dict[str, Any]:
+    """:func:`dsac.analysis.orbit` computed ``chunk`` leaps at a time, each call starting
+    from the state the last one ended in, with ``progress(done, total)`` after each: the same
+    result, bit for bit (a leap depends only on the state it starts from; tested)."""
+    from ..analysis.orbits import orbit
+
+    total = n_transient + n_maps
+    parts: list[dict[str, Any]] = []
+    z, done = z0, 0
+    while done < total:
+        n = min(chunk, total - done)
+        r = orbit(model, z, n_maps=n, n_transient=0, jacobian=jacobian)
+        parts.append(r)
+        done += n
+        progress(done, total)
+        if r["n_ok"] < n:  # the orbit ended in this chunk
+            break
+        z = np.array([r["theta"][-1], r["theta_dot"][-1], r["tau"][-1]][:model.state_dim])
+    n_ok = sum(int(r["n_ok"]) for r in parts)
+    lo = min(n_transient, n_ok)
+    out = {k: np.concatenate([r[k] for r in parts])[lo:n_ok]
+           for k in ("theta", "theta_dot", "tau", "climb")}
+    return {**out, "status": parts[-1]["status"], "n_ok": n_ok, "z0": parts[0]["z0"]}
+
+
 def cmd_orbit(a: argparse.Namespace) -> int:
     from ..analysis.orbits import detect_period, orbit
 
     model = model_from_args(a)
     z0 = _guess_for(model, a.start, "--start")
-    r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient, jacobian=a.jacobian)
+    with Progress(a, a.transient + a.maps, "orbit leaps") as bar:
+        if bar.bar is not None and a.transient + a.maps > ORBIT_CHUNK:  # long: show progress
+            r = orbit_in_chunks(model, z0, a.maps, a.transient, a.jacobian, bar)
+        else:
+            r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient, jacobian=a.jacobian)
     cols = [r["theta"], r["theta_dot"]] + ([r["tau"]] if model.state_dim == 3 else [])
     pts = np.column_stack(cols) if len(r["theta"]) else np.empty((0, len(cols)))
     period = detect_period(pts) if len(pts) else 0
@@ -183,13 +217,13 @@ def cmd_orbit(a: argparse.Namespace) -> int:
         "n_ok": int(r["n_ok"]),
         "n_kept": len(r["theta"]),
         "period": int(period),
-        "climb_mean": float(np.mean(r["climb"])) if len(r["climb"]) else math.nan,
+        "climb_per_leap": float(np.mean(r["climb"])) if len(r["climb"]) else math.nan,
         "z0": [float(x) for x in r["z0"]],
     }
     if a.json:
         out.update(theta=r["theta"].tolist(), theta_dot=r["theta_dot"].tolist(),
                    tau=r["tau"].tolist(), climb=r["climb"].tolist())
-        emit(out, True)
+        emit(out, True, request(a, model))
     else:
         emit(out, False)
         if a.points:
@@ -223,7 +257,7 @@ def cmd_classify(a: argparse.Namespace) -> int:
                  jacobian=a.jacobian)
     d = c.as_dict()
     if a.json:
-        emit(d, True)
+        emit(d, True, request(a, model))
     else:
         rows = {k: v for k, v in d.items() if k not in ("p1", "p2", "attractor")}
         rows["flags"] = ",".join(c.flags) or "-"
@@ -266,6 +300,11 @@ def cmd_continue(a: argparse.Namespace) -> int:
                              f"{getattr(a, name):g} contradict each other{twin}: the "
                              f"continuation varies {a.param} from --from to --to; drop "
                              f"{flag(name)}")
+    if a.start == a.stop:
+        raise UsageError(f"dsac continue: --from = --to = {a.start:g}: nothing to follow; give "
+                         "two different values")
+    if a.param == "omega" and (a.g is not None or a.d_wall is not None):
+        a.omega = a.start  # a physical set: --g / --d-wall convert every omega followed
     model = model_from_args(a)
     guess = _guess_for(model, a.guess)
     for opt, value in (("--from", a.start), ("--to", a.stop)):
@@ -274,24 +313,16 @@ def cmd_continue(a: argparse.Namespace) -> int:
         except ParameterError as e:
             raise UsageError(f"dsac continue: {opt} = {value:g} for --param {a.param}: "
                              f"{e}") from None
+    if not a.tol < abs(a.stop - a.start):  # a boundary would be "located" to the whole range
+        raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: below |--to - --from| = "
+                         f"{abs(a.stop - a.start):g}")
     floor = tol_floor(a.start, a.stop)
     if not a.tol >= floor:  # below it the bisection would wait for a bracket floats cannot hold
         raise UsageError(f"dsac continue: --tol = {a.tol:g}; allowed: >= {floor:.3g} "
                          f"({TOL_FLOOR:g} x max(1, |--from|, |--to|))")
-    bar = _progress(a, a.steps, f"continue {a.param}")
-    last = [0]
-
-    def progress(i: int, n: int) -> None:
-        if bar is not None:
-            bar.update(i - last[0])
-            last[0] = i
-
-    try:
+    with Progress(a, a.steps, f"continue {a.param}") as progress:
         c = continuation(model, a.param, a.start, a.stop, n_steps=a.steps, guess=guess,
                          tol=a.tol, period=a.period, jacobian=a.jacobian, progress=progress)
-    finally:
-        if bar is not None:
-            bar.close()
     pts = [{"value": float(v), "theta": float(p.z[0]) if p.ok else None,
             "theta_dot": float(p.z[1]) if p.ok else None, "period": int(p.period), "max_modulus": float(p.max_modulus),
             "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
@@ -301,7 +332,7 @@ def cmd_continue(a: argparse.Namespace) -> int:
     code = 0 if c.points[0].ok else 1  # no fixed point at --from: nothing was followed
     if a.json:
         out["points"] = pts
-        emit(out, True)
+        emit(out, True, request(a, model))
         return code
     print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
           f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
@@ -336,8 +367,6 @@ def _continue_flags(p: argparse.ArgumentParser) -> None:
                    help="starting guess at --from (default: many starts)")
     add_jacobian_arg(p, d)
     p.add_argument("--points", action="store_true", help="text mode: print every step")
-    p.add_argument("--no-progress", dest="no_progress", action="store_true",
-                   help="no progress bar")
 
 
 CONTINUE = Command("continue", "follow a fixed point along a parameter; print where it loses "
@@ -354,7 +383,7 @@ def cmd_climb(a: argparse.Namespace) -> int:
     model = model_from_args(a)
     r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient,
                    jacobian=a.jacobian)
-    emit(r, a.json)
+    emit(r, a.json, request(a, model))
     return 0 if r.get("status") == "ok" else 1
 
 
@@ -382,7 +411,7 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
            "peaks": [float(f) for f in r["peaks"]]}
     if a.json:
         out.update(freq=np.asarray(r["freq"]).tolist(), psd=np.asarray(r["psd"]).tolist())
-        emit(out, True)
+        emit(out, True, request(a, model))
     else:
         out["peaks"] = ", ".join(f"{f:.6g}" for f in r["peaks"]) or "-"
         emit(out, False)
@@ -410,6 +439,6 @@ SPECTRUM = Command("spectrum", "Welch power spectrum of theta(t) on the attracto
                    _spectrum_flags, cmd_spectrum)
 
 
-__all__ = ["CONTINUE_PARAMS", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
+__all__ = ["CONTINUE_PARAMS", "ORBIT_CHUNK", "orbit_in_chunks", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
            "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue", "cmd_climb",
            "cmd_spectrum"]

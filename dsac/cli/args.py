@@ -9,11 +9,13 @@ one line on stderr naming the field and what is allowed; never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import inspect
 import json
 import math
-from collections.abc import Callable
+import sys
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from importlib import import_module
 from typing import Any
@@ -58,10 +60,11 @@ class Command:
     help: str
     flags: Callable[[argparse.ArgumentParser], None]
     run: Callable[[argparse.Namespace], int]
+    description: str | None = None  # ``dsac NAME --help``'s text (default: ``help``)
 
     def add_to(self, sub) -> argparse.ArgumentParser:
         """Add the command to the sub-parsers ``sub``."""
-        p = sub.add_parser(self.name, help=self.help)
+        p = sub.add_parser(self.name, help=self.help, description=self.description or self.help)
         self.flags(p)
         add_common_args(p)
         p.set_defaults(func=self.run)
@@ -97,21 +100,30 @@ def library(where: str) -> Callable[[str], LibraryDefault]:
 
 
 def resolve_library_defaults(a: argparse.Namespace) -> argparse.Namespace:
-    """The parsed flags with every flag left at a :class:`LibraryDefault` set to its value."""
-    for k, v in vars(a).items():
+    """The parsed flags with every flag left at a :class:`LibraryDefault` set to its value
+    (their names kept in ``a.library_defaulted``: :func:`given` tells them apart)."""
+    left = set()
+    for k, v in list(vars(a).items()):
         if isinstance(v, LibraryDefault):
             setattr(a, k, v.value)
+            left.add(k)
+    a.library_defaulted = frozenset(left)
     return a
 
 
+def given(a: argparse.Namespace, dest: str) -> bool:
+    """Whether a flag with a :class:`LibraryDefault` was typed (not left at its default)."""
+    return dest not in getattr(a, "library_defaulted", frozenset())
+
+
 def number(name: str) -> Callable[[str], float]:
-    """A float flag; a bad value is a one-line argparse error."""
+    """A float flag; a bad value is a one-line argparse error naming the flag as typed."""
 
     def parse(text: str) -> float:
         try:
             v = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not a number") from None
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {text!r} is not a number") from None
         return v
 
     parse.__name__ = name
@@ -125,7 +137,7 @@ def _narrowed(base: Callable[[str], float], name: str, ok: Callable[[float], boo
     def parse(text: str) -> float:
         v = base(text)
         if not ok(v):
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} {why}")
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {text!r} {why}")
         return v
 
     parse.__name__ = name
@@ -149,9 +161,9 @@ def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"--{name} = {text!r} is not an integer") from None
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {text!r} is not an integer") from None
         if not lo <= v <= hi:
-            raise argparse.ArgumentTypeError(f"--{name} = {v}; allowed: {lo} to {hi}")
+            raise argparse.ArgumentTypeError(f"{flag(name)} = {v}; allowed: {lo} to {hi}")
         return v
 
     parse.__name__ = name
@@ -205,8 +217,29 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
                    help="flags that end a leap (status flagged), e.g. body_crosses_wall")
 
 
+#: what a model flag's value is checked as (the parameter tables' names), for the messages
+_CHECKED_NAMES = (*MODEL_PARAMS, *OPTION_PARAMS, *PHYSICAL_PARAMS, "wall_gap", "strict")
+
+
+def as_flag_error(e: ParameterError) -> ParameterError:
+    """The library's ``m_s = 1 is out of range ...`` as the flag typed: ``--m-s = 1 ...``."""
+    msg = str(e)
+    name, sep, rest = msg.partition(" = ")
+    if sep and name in _CHECKED_NAMES:
+        return ParameterError(f"{flag(name)} = {rest}")
+    return e
+
+
 def model_from_args(a: argparse.Namespace):
-    """Validated :class:`dsac.Model` from parsed flags (raises ParameterError)."""
+    """Validated :class:`dsac.Model` from parsed flags (raises ParameterError naming the flag
+    as typed)."""
+    try:
+        return _model_from_args(a)
+    except ParameterError as e:
+        raise as_flag_error(e) from None
+
+
+def _model_from_args(a: argparse.Namespace):
     from ..model import Model
 
     pkw = {k: getattr(a, k) for k in MODEL_PARAMS if getattr(a, k, None) is not None}
@@ -234,6 +267,65 @@ def model_from_args(a: argparse.Namespace):
     return Model(Params(**pkw), reading, Options(**okw), physical)
 
 
+@contextlib.contextmanager
+def compile_notice() -> Iterator[None]:
+    """While a command runs: the first compilation of a dsac kernel says "dsac: compiling
+    kernels (first run only)" once on stderr, so the first command of a fresh clone (or after
+    a kernel edit) does not sit silent for the seconds it takes. numba fires ``numba:compile``
+    only for a kernel not in its on-disk cache, so a warm cache says nothing. Only when stderr
+    is a terminal (like the progress bar): a script reading stderr gets no extra line."""
+    if not _tty():
+        yield
+        return
+    from numba.core import event  # the command imports numba anyway
+
+    class Notice(event.Listener):
+        said = False
+
+        def on_start(self, ev) -> None:
+            py_func = getattr(ev.data.get("dispatcher"), "py_func", None)
+            if not self.said and str(getattr(py_func, "__module__", "")).startswith("dsac."):
+                self.said = True
+                try:
+                    print("dsac: compiling kernels (first run only)", file=sys.stderr, flush=True)
+                except (OSError, AttributeError):  # no stderr to say it on
+                    pass
+
+        def on_end(self, ev) -> None:
+            pass
+
+    notice = Notice()
+    event.register("numba:compile", notice)
+    try:
+        yield
+    finally:
+        event.unregister("numba:compile", notice)
+
+
+#: the flags of the model (parameters, reading, release, solver options): the rest of a
+#: command's flags are its own settings (:func:`request`)
+MODEL_DESTS = frozenset((*MODEL_PARAMS, *OPTION_PARAMS, "omega", "g", "d_wall", "release", "leg",
+                         "body", "phase_sign", "wall_gap", "strict"))
+
+
+def request(a: argparse.Namespace, model) -> dict[str, Any]:
+    """What a command computed with, echoed in its ``--json`` output (key ``request``): the
+    command, the dsac version, every parameter (omega in rad/s too), the reading, the release
+    rule, the solver options and the command's own settings (jacobian, counts, start, ...)."""
+    from .. import __version__
+
+    own = {k: v for k, v in sorted(vars(a).items())
+           if k not in MODEL_DESTS and k not in ("json", "func", "command", "library_defaulted",
+                                                  "no_progress")}
+    return {"command": getattr(a, "command", None), "dsac_version": __version__,
+            "params": model.params.as_dict(), "omega": float(model.omega),
+            "physical": model.physical.as_dict() if model.physical is not None else None,
+            "reading": {k: getattr(model.reading, k) for k in ("leg", "body", "phase_sign",
+                                                               "wall_gap")},
+            "release": model.reading.release, "options": model.options.as_dict(),
+            "settings": own}
+
+
 def _json_default(o: Any) -> Any:
     if isinstance(o, np.generic):
         return o.item()
@@ -253,11 +345,13 @@ def _clean(v: Any) -> Any:
     return v
 
 
-def emit(result: dict[str, Any], as_json: bool) -> None:
-    """Print ``result``: one JSON object (NaN and inf as null), or aligned ``key  value`` rows
-    ("-" for a value that is not there: None or NaN)."""
+def emit(result: dict[str, Any], as_json: bool, echo: dict[str, Any] | None = None) -> None:
+    """Print ``result``: one JSON object (NaN and inf as null; ``echo``, the :func:`request`,
+    under the key ``request``), or aligned ``key  value`` rows ("-" for a value that is not
+    there: None or NaN)."""
     if as_json:
-        print(json.dumps(_clean(result), default=_json_default))
+        out = result if echo is None else {**result, "request": echo}
+        print(json.dumps(_clean(out), default=_json_default))
         return
     width = max(len(k) for k in result)
     for k, v in result.items():
@@ -269,9 +363,46 @@ def emit(result: dict[str, Any], as_json: bool) -> None:
 
 
 def add_common_args(p: argparse.ArgumentParser) -> None:
-    """The model flags and ``--json``: the last flags of every command."""
+    """The model flags, ``--json`` and ``--no-progress``: the last flags of every command."""
     add_model_args(p)
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--json", action="store_true", help="print one JSON object (with the request "
+                   "it answers: parameters, reading, release, settings, dsac version)")
+    p.add_argument("--no-progress", dest="no_progress", action="store_true",
+                   help="no progress bar (there is none with --json or when stderr is not a "
+                   "terminal either)")
+
+
+class Progress:
+    """A tqdm bar on stderr for a long computation, or nothing (stderr not a terminal,
+    ``--json``, ``--no-progress``); ``progress(done, total)`` is the library's callback."""
+
+    def __init__(self, a: argparse.Namespace, total: int, desc: str) -> None:
+        self.bar = None
+        self.done = 0
+        if getattr(a, "json", False) or getattr(a, "no_progress", False) or not _tty():
+            return
+        from tqdm import tqdm  # a dependency, imported only when a bar is shown
+
+        self.bar = tqdm(total=total, desc=desc, file=sys.stderr, leave=False)
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is not None:
+            self.bar.update(done - self.done)
+            self.done = done
+
+    def __enter__(self) -> Progress:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _tty() -> bool:
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):  # no stderr, or a closed one
+        return False
 
 
 def add_jacobian_arg(p: argparse.ArgumentParser, d: Callable[[str], LibraryDefault]) -> None:
@@ -293,6 +424,7 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
-           "resolve_library_defaults", "number", "finite", "positive", "integer", "flag",
+           "resolve_library_defaults", "given", "as_flag_error", "compile_notice",
+           "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "flag",
            "add_model_args", "add_jacobian_arg", "add_common_args", "model_from_args", "emit",
            "at_most"]

@@ -19,6 +19,8 @@ The data flow, one module each:
 * :mod:`.studyfile` -- :func:`study_config`: a user's study file over the defaults (what
   ``dsac study`` runs), :func:`generic_figures` for its sweeps when it names none.
 * :mod:`.figcheck` -- each figure's options and sweeps against what its function reads.
+* :mod:`.report` -- :func:`~.report.key_numbers_rst`, the report's front page from the
+  reproduction study's claim rows (rule ``key_numbers``); imported on its own.
 * :mod:`.jobs` -- :func:`~.jobs.job`, the frame of a workflow script (its log, signals, an
   OSError as one line, ending with the Snakemake that started it); imported on its own.
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or

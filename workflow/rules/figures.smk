@@ -23,7 +23,7 @@ for _fid in config["figures"]:
                 "results/figures/{figure}.png",
                 caption=_caption,
                 category="Figures",
-                labels={"figure": "{figure}"},
+                labels={"paper": dsac_study_report.figure_order(_fid), "figure": "{figure}"},
             ),
             pdf="results/figures/{figure}.pdf",
         params:
