@@ -131,7 +131,9 @@ def test_cli_preset_is_the_preset_model(capsys):
     assert (out["theta"], out["tau"]) == pytest.approx((float(fp.z[0]), float(fp.z[2])), abs=1e-8)
     assert main(["continue", "--preset", "paper_fit", "--param", "omega", "--from", "15",
                  "--to", "30", "--steps", "10", "--json"]) == 0
-    b = json.loads(capsys.readouterr().out)["boundaries"][0]
+    out = json.loads(capsys.readouterr().out)
+    assert out["request"]["preset"] == "paper_fit" and out["request"]["release"] == "contact"
+    b = out["boundaries"][0]
     assert b["kind"] == "period_doubling" and b["value"] == pytest.approx(25.0, abs=0.01)
     assert main(["fixed-point", "--preset", "nope"]) == 2
     err = capsys.readouterr().err.strip()

@@ -363,7 +363,7 @@ def compile_notice() -> Iterator[None]:
 #: the flags of the model (parameters, reading, release, solver options): the rest of a
 #: command's flags are its own settings (:func:`request`)
 MODEL_DESTS = frozenset((*MODEL_PARAMS, *OPTION_PARAMS, "omega", "g", "d_wall", "release", "leg",
-                         "body", "phase_sign", "wall_gap", "strict"))
+                         "body", "phase_sign", "wall_gap", "strict", "preset"))
 
 
 def request(a: argparse.Namespace, model) -> dict[str, Any]:
@@ -381,7 +381,7 @@ def request(a: argparse.Namespace, model) -> dict[str, Any]:
             "reading": {k: getattr(model.reading, k) for k in ("leg", "body", "phase_sign",
                                                                "wall_gap")},
             "release": model.reading.release, "options": model.options.as_dict(),
-            "settings": own}
+            "settings": own} | ({"preset": a.preset} if getattr(a, "preset", None) else {})
 
 
 def _json_default(o: Any) -> Any:

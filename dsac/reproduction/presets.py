@@ -89,6 +89,9 @@ class PresetFamily:
         self.l_body = l_body
         self.state_dim = model.state_dim
 
+    def __getattr__(self, name: str):  # the rest (params, physical, ...) is the model's
+        return getattr(self.model, name)
+
     def replace(self, **kw):
         kw = dict(kw)
         if "gamma" in kw:
