@@ -207,7 +207,8 @@ GOOD_SWEEP = "    grid: {A: {start: 0.3, stop: 1.0, num: 3}, l_s: {values: [0.7,
      "config error: sweeps.s.shard: unknown key; allowed: analysis, description, fixed, grid, "
      "jacobian, options, reading, release, shards"),
     ("sweep:\n  s:\n" + GOOD_SWEEP,
-     "config error: sweep: unknown key; allowed: animation, figures, model, reproduction, sweeps"),
+     "config error: sweep: unknown key; allowed: animation, figures, model, preset, reproduction, "
+     "sweeps"),
     ("sweeps:\n  s:\n" + GOOD_SWEEP + "figures:\n  f3: {plot: fig3_stability_map, sweeps: {map: s}}\n",
      "config error: figures.f3.sweeps.map = 's': the sweep's grid is over A, l_s; allowed: a "
      "grid over A or omega"),
