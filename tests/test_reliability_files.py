@@ -29,6 +29,7 @@ import contextlib
 import copy
 import os
 import signal
+import shutil
 import subprocess
 import sys
 import time
@@ -931,7 +932,11 @@ def test_files_dated_in_the_future_do_not_fail_every_run(tmp_path):
     assert target.read_bytes() == good and shard.stat().st_mtime <= time.time() + 5
     plan = _ok(_smk(wd, "--cores", "2", "-n", "results/sweeps/small.nc")).stdout
     assert "Nothing to be done" in plan
-    if subprocess.run(["which", "faketime"], capture_output=True).returncode == 0:
+    # under libfaketime a timed subprocess wait sleeps a negative delay (EINVAL): the SLURM
+    # executor plugin makes one at import (scontrol show config) wherever scontrol exists, so
+    # the set-back clock is tried where it does not (make test runs before make test-slurm)
+    if (subprocess.run(["which", "faketime"], capture_output=True).returncode == 0
+            and shutil.which("scontrol") is None):
         (wd / "results" / "sweeps" / "small" / "shard~0.nc").unlink()
         env = dict(_smk_env(), FAKETIME_DONT_FAKE_MONOTONIC="1")
         proc = subprocess.run(["faketime", "-f", "-365d", *_smk_cmd(wd, "--cores", "2",
