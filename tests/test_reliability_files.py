@@ -28,8 +28,8 @@ from __future__ import annotations
 import contextlib
 import copy
 import os
-import signal
 import shutil
+import signal
 import subprocess
 import sys
 import time
