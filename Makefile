@@ -8,7 +8,7 @@ STAMP := $(VENV)/.dsac-installed
 CORES ?= 2
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: all test test-fast test-nojit paper lint bench clean
+.PHONY: all test test-fast test-nojit test-slurm paper lint bench clean
 
 all: test
 
@@ -28,6 +28,11 @@ test-fast: $(STAMP)
 
 test-nojit: $(STAMP)
 	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -m nojit -p no:cacheprovider
+
+## test-slurm: the tests marked slurm on a single-node SLURM that ci/slurm/ installs (apt, when
+## missing), starts on this host and stops afterwards; needs root (not in make test)
+test-slurm: $(STAMP)
+	PY=$(abspath $(PY)) ci/slurm/run-tests.sh
 
 ## paper: run the workflow (workflow/Snakefile) with the local profile, then build the report
 paper: $(STAMP)

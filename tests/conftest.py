@@ -132,3 +132,15 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         terminalreporter.write_line(f"{name}: {n} draws, ok fraction {frac:.3f}"
                                     + (f" (others: {rest})" if rest else "")
                                     + (f"; {note}" if note else ""))
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``slurm`` need the single-node SLURM that ``make test-slurm`` starts: an
+    ordinary run (``make test``, plain ``pytest``) deselects them; a -m that names ``slurm``
+    decides for itself."""
+    if "slurm" in (config.option.markexpr or ""):
+        return
+    slurm = [item for item in items if item.get_closest_marker("slurm")]
+    if slurm:
+        config.hook.pytest_deselected(items=slurm)
+        items[:] = [item for item in items if not item.get_closest_marker("slurm")]

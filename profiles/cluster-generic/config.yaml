@@ -1,15 +1,22 @@
-# Every job submitted separately through the cluster-generic executor plugin
-# (snakemake-executor-plugin-cluster-generic). The submit command is a local stand-in for a
-# batch scheduler: submit.sh (beside this file; Snakemake resolves the path against the profile
-# directory) runs the job script in the background and prints its process id as the job id.
-# For a real scheduler put e.g. "sbatch --parsable --mem={resources.mem_mb}" here instead.
-# Per-rule resources: workflow/profiles/default/config.yaml (added to this profile).
+# Every job submitted separately to SLURM through the cluster-generic executor plugin
+# (snakemake-executor-plugin-cluster-generic), for a cluster where the SLURM plugin
+# (profiles/slurm) cannot be installed; the same pattern fits another scheduler with its own
+# submit line and scripts. The request of each job comes from its rule's resources: per-rule in
+# the workflow profile (workflow/profiles/default/config.yaml, added to this profile), the rest
+# from default-resources below. runtime is in minutes; SLURM kills a job over its --time or
+# --mem and status.sh reports it failed. sbatch does not create the --output folder, hence the
+# mkdir. status.sh and cancel.sh sit beside this file (Snakemake resolves them against it).
 executor: cluster-generic
-cluster-generic-submit-cmd: submit.sh
-jobs: 4
-latency-wait: 10
+cluster-generic-submit-cmd: >-
+  mkdir -p results/logs/slurm &&
+  sbatch --parsable --time={resources.runtime} --cpus-per-task={threads}
+  --mem={resources.mem_mb} --output=results/logs/slurm/%x-%j.out
+cluster-generic-status-cmd: status.sh
+cluster-generic-cancel-cmd: cancel.sh
+jobs: 100
+latency-wait: 60
 max-status-checks-per-second: 5
-seconds-between-status-checks: 2   # a local stand-in answers fast; use 10+ on a real scheduler
+seconds-between-status-checks: 10
 rerun-incomplete: true
 show-failed-logs: true
 default-resources:
