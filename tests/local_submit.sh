@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Local "scheduler" for the cluster-generic profile: run the job script given as the last
-# argument in the background, detached, and print its PID as the external job id. Snakemake
-# learns that the job ended from the marker files its job script writes.
+# Local stand-in for a batch scheduler, for tests/test_workflow.py: the cluster-generic profile
+# with this as its submit command runs the job script given as the last argument in the
+# background, detached, and prints its PID as the external job id. Snakemake learns that the job
+# ended from the marker files its job script writes (no status command).
 set -euo pipefail
 jobscript="${@: -1}"
 mkdir -p results/logs/cluster

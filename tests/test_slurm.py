@@ -156,13 +156,21 @@ def runs(cluster, tmp_path_factory):
                      "--cores", "2"),
     }
     try:
+        while any(run.proc.poll() is None for run in started.values()):
+            for run in started.values():  # each run's own time, not when it was waited for
+                if run.seconds is None and run.proc.poll() is not None:
+                    run.seconds = time.monotonic() - run.t0
+            if time.monotonic() - min(r.t0 for r in started.values()) > RUN_TIMEOUT:
+                break
+            time.sleep(0.5)
         done = {name: (*run.result(), run) for name, run in started.items()}
     finally:
         for run in started.values():
             if run.proc.poll() is None:
                 run.proc.terminate()
                 run.proc.wait(timeout=60)
-    print("\nseconds: " + ", ".join(f"{k} {r.seconds:.0f}" for k, (_, _, r) in done.items()))
+    print("\nseconds: " + ", ".join(f"{k} {r.seconds:.0f}" for k, (_, _, r) in done.items())
+          + f"; load average {os.getloadavg()[0]:.1f}")
     return done
 
 
@@ -201,7 +209,7 @@ def test_the_slurm_run_submits_the_heavy_jobs_and_runs_the_light_ones_locally(ru
     assert {states[jid] for jid, _rule in submitted} == {"COMPLETED"}
     assert {node for _jid, _s, node in _squeue("-o", "%i|%T|%N")} == {cluster["node"]}
     local = re.findall(r"^localrule (\w+):", log, flags=re.M)
-    assert "merge_sweep" in local and "animate_climb" in local and len(local) == 34 - 14 - 1, local
+    assert "merge_sweep" in local and "animate_climb" in local and len(local) == 34 - 14, local
 
 
 def _failure_times(log: str) -> dict[str, float]:

@@ -149,8 +149,18 @@ def test_one_shard_equals_four_shards_byte_for_byte(run, test_config, tmp_path):
 
 
 def test_cluster_generic_profile_submits_every_job(run, test_config, tmp_path):
+    """The cluster-generic profile with its sbatch line replaced by a local stand-in
+    (tests/local_submit.sh runs the job script in the background) and Snakemake's marker files
+    in place of status.sh; on a real SLURM: tests/test_slurm.py (make test-slurm)."""
+    prof = tmp_path / "local-batch"
+    prof.mkdir()
+    cfg = _profile("cluster-generic")
+    del cfg["cluster-generic-status-cmd"], cfg["cluster-generic-cancel-cmd"]
+    cfg.update({"cluster-generic-submit-cmd": str(ROOT / "tests" / "local_submit.sh"),
+                "seconds-between-status-checks": 2})
+    (prof / "config.yaml").write_text(yaml.safe_dump(cfg))
     wd = make_workdir(tmp_path / "cluster")
-    proc = snakemake(wd, "results/sweeps/stability_map.nc", profile="cluster-generic")
+    proc = snakemake(wd, "results/sweeps/stability_map.nc", profile=str(prof))
     ok(proc)
     log = proc.stdout + proc.stderr
     submitted = re.findall(r"Submitted job (\d+) with external jobid '(\d+)'", log)
@@ -240,7 +250,7 @@ def test_a_cluster_profiles_values_are_the_ones_in_force(name):
             continue
         if key == "default-resources":
             assert {k: got[_arg(key)][k] for k in value} == value, (name, key, got[_arg(key)])
-        elif key == "cluster-generic-submit-cmd":
+        elif key.startswith("cluster-generic-") and key.endswith("-cmd"):  # scripts: resolved
             assert got[_arg(key)].endswith(value), (name, key, got[_arg(key)])
         else:
             assert got[_arg(key)] == value, (name, key, got[_arg(key)])
@@ -455,7 +465,8 @@ def test_lint_is_clean():
     assert "Lints for" not in out
 
 
-def test_the_submit_script_is_executable():
-    script = PROFILES / "cluster-generic" / "submit.sh"
-    assert os.access(script, os.X_OK)
+def test_the_cluster_scripts_are_executable():
+    for script in (PROFILES / "cluster-generic" / "status.sh",
+                   PROFILES / "cluster-generic" / "cancel.sh", ROOT / "tests" / "local_submit.sh"):
+        assert os.access(script, os.X_OK), script
     assert shutil.which("bash")
