@@ -44,8 +44,13 @@ SLURM_ARGS = ("--slurm-status-command", "squeue", "--slurm-init-seconds-before-s
 #: the memory request of the job that allocates 2 GB; it is the whole job's (the Snakemake
 #: inside the job counts too)
 HOG_MB, HOG_ALLOC_MB = 500, 2000
-#: seconds: SLURM checks time limits every 30 s; the plugin polls every 5-15 s
-FAIL_BOUND = 60 * 1 + 30 + 45
+#: seconds from SLURM ending a job to Snakemake reporting it: the plugin checks 5 s after a job
+#: ended, then 10 s later each time nothing did (capped at 180 s); the kills here come within
+#: ~3 min of the last change, when the interval is < 65 s
+REPORT_BOUND = 90
+#: seconds from the overtime job's start (limit 1 min) to SLURM's kill: limits are checked
+#: every 30 s
+TIMEOUT_BOUND = 60 + 30 + 10
 RUN_TIMEOUT = 900
 
 #: a workflow whose jobs exceed their requests; each would run for 10 minutes if not killed
@@ -212,16 +217,28 @@ def test_the_slurm_run_submits_the_heavy_jobs_and_runs_the_light_ones_locally(ru
     assert "merge_sweep" in local and "animate_climb" in local and len(local) == 34 - 14, local
 
 
-def _failure_times(log: str) -> dict[str, float]:
-    """rule -> seconds from the run's first timestamp to Snakemake's 'Error in rule'."""
+def _errors(log: str) -> dict[str, datetime]:
+    """rule -> the time Snakemake printed 'Error in rule <rule>' (its timestamp line above)."""
     stamps = [(m.start(), datetime.strptime(m.group(1), "%a %b %d %H:%M:%S %Y"))
               for m in re.finditer(r"^\[(\w{3} \w{3} +\d+ [\d:]{8} \d{4})\]$", log, flags=re.M)]
-    t0 = stamps[0][1]
-    out = {}
-    for m in re.finditer(r"^Error in rule (\w+):", log, flags=re.M):
-        at = max(t for pos, t in stamps if pos < m.start())
-        out[m.group(1)] = (at - t0).total_seconds()
-    return out
+    return {m.group(1): max(t for pos, t in stamps if pos < m.start())
+            for m in re.finditer(r"^Error in rule (\w+):", log, flags=re.M)}
+
+
+def _jobs() -> dict[str, tuple[str, str, datetime | None, datetime | None]]:
+    """SLURM job id -> (name, state, start, end) of every job squeue still knows."""
+
+    def when(text: str) -> datetime | None:
+        return None if text in ("N/A", "Unknown") else datetime.fromisoformat(text)
+
+    return {jid: (name, state, when(start), when(end))
+            for jid, name, state, start, end in _squeue("-o", "%i|%j|%T|%S|%e")}
+
+
+def _killed_and_reported(jid: str, rule: str, errors: dict, jobs: dict) -> tuple[float, float]:
+    """(seconds the job ran before SLURM ended it, seconds until Snakemake reported it)."""
+    _name, _state, start, end = jobs[jid]
+    return (end - start).total_seconds(), (errors[rule] - end).total_seconds()
 
 
 def test_jobs_over_their_memory_or_time_request_are_reported_failed(runs):
@@ -230,22 +247,26 @@ def test_jobs_over_their_memory_or_time_request_are_reported_failed(runs):
     assert "Exiting because a job execution failed" in log, log[-3000:]
     assert (run.workdir / "ok.txt").read_text() == "done\n"
     assert not (run.workdir / "hog.txt").exists() and not (run.workdir / "overtime.txt").exists()
-    failed = _failure_times(log)
-    assert sorted(failed) == ["hog", "overtime"], log[-3000:]
-    assert failed["hog"] < 60, failed  # killed within seconds of its allocation
-    assert 60 <= failed["overtime"] < FAIL_BOUND, failed  # its limit is 1 min
-    assert run.seconds < FAIL_BOUND + 30, run.seconds  # not the 10 minutes the jobs would take
-    jobs = dict(re.findall(r"^Job \d+ has been submitted with SLURM jobid (\d+) \(log: "
-                           r".*/slurm_logs/rule_(\w+)/", log, flags=re.M))
-    states = {jid: state for jid, state in _squeue("-o", "%i|%T")}
-    by_rule = {rule: states[jid] for jid, rule in jobs.items()}
+    errors = _errors(log)
+    assert sorted(errors) == ["hog", "overtime"], log[-3000:]
+    ids = dict(re.findall(r"^Job \d+ has been submitted with SLURM jobid (\d+) \(log: "
+                          r".*/slurm_logs/rule_(\w+)/", log, flags=re.M))
+    jobs = _jobs()
+    by_rule = {rule: jobs[jid][1] for jid, rule in ids.items()}
     # with no cgroups SLURM's memory watchdog (jobacct_gather, OverMemoryKill) cancels the job,
     # which squeue shows as FAILED; cgroups would show OUT_OF_MEMORY
     assert by_rule == {"ok": "COMPLETED", "hog": "FAILED", "overtime": "TIMEOUT"}, by_rule
+    # the jobs are queued behind the other runs' jobs: times count from their own start
+    timing = {rule: _killed_and_reported(jid, rule, errors, jobs) for jid, rule in ids.items()
+              if rule != "ok"}
+    assert timing["hog"][0] < 30, timing  # killed within seconds of its allocation
+    assert 60 <= timing["overtime"][0] < TIMEOUT_BOUND, timing  # its limit is 1 min
+    assert all(0 <= rep < REPORT_BOUND for _ran, rep in timing.values()), timing  # not waited on
+    print(f"\nkilled after / reported after (s): {timing}")
     hog_log = next((run.workdir / ".snakemake" / "slurm_logs" / "rule_hog").rglob("*.log"))
     assert "exceeded memory limit" in hog_log.read_text()
     status = PROFILES / "cluster-generic" / "status.sh"
-    for jid, rule in jobs.items():  # the cluster-generic status script reads the same states
+    for jid, rule in ids.items():  # the cluster-generic status script reads the same states
         got = subprocess.run([str(status), jid], capture_output=True, text=True, timeout=30)
         assert got.returncode == 0
         assert got.stdout == ("success\n" if rule == "ok" else "failed\n"), (rule, got)
@@ -258,11 +279,14 @@ def test_the_cluster_generic_profile_runs_on_slurm_and_reports_a_killed_job(runs
     assert len(ids) == 2, log[-3000:]
     assert (run.workdir / "ok.txt").read_text() == "done\n"
     assert not (run.workdir / "hog.txt").exists()
-    failed = _failure_times(log)
-    assert list(failed) == ["hog"] and failed["hog"] < 60, (failed, log[-3000:])
-    states = {jid: (name, state) for jid, name, state in _squeue("-o", "%i|%j|%T")}
-    got = sorted((states[j][0].split(".")[1], states[j][1]) for j in ids)  # snakejob.<rule>.<n>.sh
+    errors = _errors(log)
+    assert list(errors) == ["hog"], log[-3000:]
+    jobs = _jobs()
+    got = sorted((jobs[j][0].split(".")[1], jobs[j][1]) for j in ids)  # snakejob.<rule>.<n>.sh
     assert got == [("hog", "FAILED"), ("ok", "COMPLETED")], got
+    hog = next(j for j in ids if ".hog." in jobs[j][0])
+    ran, reported = _killed_and_reported(hog, "hog", errors, jobs)
+    assert ran < 30 and 0 <= reported < 10, (ran, reported)  # status.sh every 3 s
     # sbatch's --output, from the profile's submit line
     outs = sorted(p.name for p in (run.workdir / "results" / "logs" / "slurm").glob("*.out"))
     assert len(outs) == 2 and all(re.fullmatch(r"snakejob\.\w+\.\d+\.sh-\d+\.out", o)
