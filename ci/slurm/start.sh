@@ -27,12 +27,15 @@ runuser -u munge -- munged --key-file="$M/munge.key" --socket="$M/munge.socket" 
     --pid-file="$M/munged.pid" --log-file="$M/munged.log" --seed-file="$M/munged.seed"
 
 host="$(hostname -s)"
-cpus="$(nproc)"
-mem_mb=$(( $(awk '/^MemTotal:/ {print $2}' /proc/meminfo) / 1024 ))
+# the node as slurmd itself sees it (a larger value in slurm.conf would drain the node)
+node="$(slurmd -C | head -n 1)"
+cpus="$(sed -n 's/.* CPUs=\([0-9]*\).*/\1/p' <<< "$node")"
+mem_mb="$(sed -n 's/.* RealMemory=\([0-9]*\).*/\1/p' <<< "$node")"
+# addresses given: the host name need not resolve (a CI container's often does not)
 cat > "$SLURM_CONF" <<CONF
 # single-node cluster for the DSAC tests (ci/slurm/start.sh)
 ClusterName=dsac
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -65,7 +68,7 @@ KillWait=5
 InactiveLimit=0
 SlurmctldTimeout=30
 SlurmdTimeout=30
-NodeName=$host CPUs=$cpus RealMemory=$mem_mb State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem_mb State=UNKNOWN
 PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 
