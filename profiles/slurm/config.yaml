@@ -8,6 +8,9 @@
 # workflow/profiles/default/config.yaml, which Snakemake adds to this one (and which would
 # replace a set-resources written here: keep them there). Set your account/partition here or
 # with --default-resources slurm_account=... slurm_partition=...
+# Without an accounting database (sacct says accounting is disabled) add
+# --slurm-status-command squeue, with MinJobAge in slurm.conf well above the status-check
+# interval (README "On a cluster"; tests/test_slurm.py runs this profile on such a SLURM).
 executor: slurm
 jobs: 200
 latency-wait: 60
