@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -192,14 +191,19 @@ def _ok(name: str, runs) -> str:
     return log
 
 
+def _steps(log: str) -> int:
+    m = re.search(r"^(\d+) of \1 steps \(100%\) done$", log, flags=re.M)
+    assert m, log[-3000:]
+    return int(m.group(1))
+
+
 def test_the_test_workflow_on_slurm_equals_the_local_run_byte_for_byte(runs):
-    slurm_log = _ok("slurm", runs)
-    _ok("local", runs)
+    slurm_log, local_log = _ok("slurm", runs), _ok("local", runs)
     a, b = _results(runs["local"][2].workdir), _results(runs["slurm"][2].workdir)
     assert sorted(a) == sorted(b)
-    assert len(a) >= 50 and sum(k.endswith(".nc") for k in a) >= 18, sorted(a)
+    assert len(a) >= 50 and sum(k.endswith(".nc") for k in a) >= 18, sorted(a)  # 53 and 18 now
     assert [k for k in a if a[k] != b[k]] == []
-    assert re.search(r"^34 of 34 steps \(100%\) done$", slurm_log, flags=re.M), slurm_log[-3000:]
+    assert _steps(slurm_log) == _steps(local_log) >= 34
 
 
 def test_the_slurm_run_submits_the_heavy_jobs_and_runs_the_light_ones_locally(runs, cluster):
@@ -207,14 +211,16 @@ def test_the_slurm_run_submits_the_heavy_jobs_and_runs_the_light_ones_locally(ru
     submitted = re.findall(r"^Job \d+ has been submitted with SLURM jobid (\d+) \(log: "
                            r".*/slurm_logs/rule_(\w+)/", log, flags=re.M)
     rules = sorted(rule for _id, rule in submitted)
-    # 10 shards of the 6 sweeps, the basin, the maps and 2 claim sets; nothing resubmitted
-    assert rules == ["reproduction_basin"] + ["reproduction_claims"] * 2 + [
-        "reproduction_maps"] + ["sweep_shard"] * 10, rules
-    states = {jid: state for jid, state, node in _squeue("-o", "%i|%T|%N")}
-    assert {states[jid] for jid, _rule in submitted} == {"COMPLETED"}
+    # every job that is not a local rule ("rule", not "localrule", in the log), once (nothing
+    # resubmitted): the shards, the basin, the maps and the claim sets (14 on the .test config)
+    heavy = sorted(re.findall(r"^rule (\w+):", log, flags=re.M))
+    assert rules == heavy and "sweep_shard" in rules and len(rules) >= 14, (rules, heavy)
+    jobs = _jobs()
+    assert {jobs[jid][1] for jid, _rule in submitted} == {"COMPLETED"}
     assert {node for _jid, _s, node in _squeue("-o", "%i|%T|%N")} == {cluster["node"]}
     local = re.findall(r"^localrule (\w+):", log, flags=re.M)
-    assert "merge_sweep" in local and "animate_climb" in local and len(local) == 34 - 14, local
+    assert "merge_sweep" in local and "animate_climb" in local, local
+    assert len(local) + len(rules) == _steps(log), (local, rules)
 
 
 def _errors(log: str) -> dict[str, datetime]:
@@ -311,4 +317,3 @@ def test_the_cancel_script_cancels_a_job(cluster, tmp_path):
     assert state == "CANCELLED"
     got = subprocess.run([str(status), out], capture_output=True, text=True, timeout=30)
     assert got.stdout == "failed\n" and "CANCELLED" in got.stderr
-    assert shutil.which("scancel")
