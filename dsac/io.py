@@ -9,20 +9,26 @@ name has a temporary too); those of writers on this host that no longer run are 
 folder by :func:`remove_stale_temporaries_under` (the workflow does so when it starts: a figure,
 a GIF or a NetCDF file killed mid-write is swept even when no job writes it again).
 
-* :func:`write_dataset` writes NetCDF4 (zlib, Fletcher-32 checksums on every variable, and the
-  global attribute ``dsac_checksum``, a SHA-256 of the contents, :func:`content_checksum`).
+* :func:`write_dataset` writes NetCDF4 (zlib, Fletcher-32 checksums on every variable,
+  ``Conventions`` :data:`CONVENTIONS`, and in the group :data:`FILE_GROUP` the attribute
+  ``dsac_checksum``, a SHA-256 of the contents, :func:`content_checksum`, beside the file's
+  own attributes such as a shard's index: xarray neither reads nor copies that group).
 * :func:`read_dataset` opens one file; a truncated or corrupted one is an
-  :class:`UnreadableFileError` naming it (one line), never a NetCDF/HDF5 traceback.
+  :class:`UnreadableFileError` naming it (one line), never a NetCDF/HDF5 traceback. Only a
+  file :func:`write_dataset` wrote is checked against its checksum: a subset or an edit a user
+  saved with xarray is the user's file, not a corrupted one.
 * :func:`open_results` opens a merged sweep file (``results/sweeps/<sweep>.nc``) for a user:
 
   >>> ds = open_results("results/sweeps/stability_map.nc")        # doctest: +SKIP
   >>> ds.A.where((ds.stable == 1) & (ds.A > 0.7), drop=True)        # doctest: +SKIP
 
-  It adds, for convenience (:func:`decorated`), ``multipliers`` / ``multipliers_p2`` (complex,
-  from the stored ``*_re`` / ``*_im`` pairs) and ``regime_name`` (``status_name``, ...): the
+  It adds, for convenience (:func:`decorated`), ``regime_name`` (``status_name``, ...): the
   flag meaning of each integer code, so ``ds.where(ds.regime_name == "stable_p1")`` reads as it
-  says. Codes stay small integers in the file (``flag_values`` / ``flag_meanings``);
-  :func:`code` turns a meaning into its value: ``ds.regime == code(ds.regime, "stable_p1")``.
+  says. Codes stay small integers in the file (``flag_values`` / ``flag_meanings``, no
+  ``_FillValue``: a plain ``xr.open_dataset`` keeps them integers too); :func:`code` turns a
+  meaning into its value: ``ds.regime == code(ds.regime, "stable_p1")``. The multipliers are
+  stored as ``*_re`` / ``*_im`` pairs; :func:`complex_pair` makes them complex. What
+  ``open_results`` returns writes back with ``to_netcdf`` and reopens with it.
   A directory of shards is merged by :func:`dsac.study.open_shards` (the merge is the sweep's
   business, not this module's).
 * :class:`Tee`: the log of a workflow job, to its log file and optionally stderr (the frame
@@ -248,28 +254,59 @@ def _disk_full(folder: Path) -> bool:
 # NetCDF
 # ============================================================================================
 def encoding_for(ds) -> dict[str, dict[str, Any]]:
-    """zlib-compressed encoding; fill values declared (NaN for floats, -1 for codes); a
-    Fletcher-32 checksum on every variable, coordinates included, so that a flipped bit is a
-    read error (:class:`UnreadableFileError`), never a silently wrong number."""
+    """zlib-compressed encoding and a Fletcher-32 checksum on every variable, coordinates
+    included, so that a flipped bit is a read error (:class:`UnreadableFileError`), never a
+    silently wrong number. Floats declare the fill NaN; integers (codes, counts) declare none:
+    xarray turns an integer variable with a ``_FillValue`` into floats, and a code must stay an
+    integer under a plain ``xr.open_dataset`` (its -1, "no value", is outside ``valid_min``)."""
     enc: dict[str, dict[str, Any]] = {}
-    for name, v in ds.data_vars.items():
-        e: dict[str, Any] = {"zlib": True, "complevel": 4, "shuffle": True, "fletcher32": True}
-        v.attrs.pop("_FillValue", None)  # a file opened with mask_and_scale=False carries it
-        e["_FillValue"] = np.nan if v.dtype.kind == "f" else np.array(-1, dtype=v.dtype)
+    for name, v in ds.variables.items():
+        for key in ("_FillValue", "missing_value"):  # a file opened with mask_and_scale=False
+            v.attrs.pop(key, None)
+        e: dict[str, Any] = {"fletcher32": True}
+        if name not in ds.dims:  # a dimension's coordinate: small, never missing, no fill
+            e.update(zlib=True, complevel=4, shuffle=True)
+        e["_FillValue"] = np.nan if v.dtype.kind == "f" and name not in ds.dims else None
+        if v.dtype.kind in "OUS":  # text (a user's *_name variable): no filters apply
+            e = {}
         enc[name] = e
-    for name in ds.coords:
-        enc[name] = {"_FillValue": None, "fletcher32": True}
     return enc
 
 
-#: global attribute holding :func:`content_checksum` of a file written by :func:`write_dataset`
+#: the unit of the model's lengths in the parameter table: half the wall gap, d_wall
+LENGTH_UNIT = "d_wall"
+
+
+def cf_units(units: str, d_wall: float) -> dict[str, str]:
+    """The CF attributes of a unit of the parameter table: UDUNITS has no ``d_wall``, so a
+    length in units of d_wall is nondimensional, ``units = "1"``, with its scale in
+    ``length_unit = "d_wall = 0.045 m"``; any other unit is returned as it is."""
+    if units == LENGTH_UNIT:
+        return {"units": "1", "length_unit": f"{LENGTH_UNIT} = {float(d_wall):g} m"}
+    return {"units": units}
+
+
+#: the CF version every file written by :func:`write_dataset` declares (the newest one the CF
+#: checker, ``cfchecks`` 4.1, knows; tests/test_data_conventions.py runs it on every file)
+CONVENTIONS = "CF-1.8"
+#: the netCDF group of a file written by :func:`write_dataset` that holds what belongs to that
+#: file rather than to its data: :data:`CHECKSUM_ATTR` and the per-file attributes
+#: (:data:`FILE_ATTRS`, e.g. a shard's index). xarray reads and writes the root group only, so
+#: a copy made by xarray (``ds.sel(...).to_netcdf(f)``) carries no checksum that its changed
+#: contents would contradict, and ``xr.open_mfdataset`` never sees a per-shard attribute.
+FILE_GROUP = "dsac"
+#: attribute of :data:`FILE_GROUP` holding :func:`content_checksum` of the file's contents
 CHECKSUM_ATTR = "dsac_checksum"
+#: key of ``Dataset.encoding``: the global attributes :func:`write_dataset` stores in
+#: :data:`FILE_GROUP` instead of the root (set by the producer, e.g. a shard; restored there by
+#: :func:`read_dataset`, which returns them among ``ds.attrs``)
+FILE_ATTRS = "dsac_file_attrs"
 
 
 def _plain(v: Any) -> Any:
     """An attribute value as plain JSON-able Python (numpy scalars and arrays unwrapped)."""
     if isinstance(v, np.ndarray):
-        return [_plain(x) for x in v.tolist()]
+        return [_plain(x) for x in v.tolist()] if v.ndim else v.item()
     if isinstance(v, np.generic):
         return v.item()
     if isinstance(v, list | tuple):
@@ -327,23 +364,36 @@ def _check_attrs(ds, path: Path) -> None:
 
 
 def write_dataset(ds, path: str | os.PathLike) -> Path:
-    """Write ``ds`` as NetCDF4 (zlib, checksums) through :func:`atomic_path`: a file under its
-    final name is always complete. The global attribute ``dsac_checksum``
-    (:func:`content_checksum`) lets :func:`read_dataset` verify the file. Text attributes that
+    """Write ``ds`` as NetCDF4 (zlib, Fletcher-32) through :func:`atomic_path`: a file under its
+    final name is always complete. ``Conventions`` is :data:`CONVENTIONS` unless ``ds`` says
+    otherwise. The group :data:`FILE_GROUP` holds :data:`CHECKSUM_ATTR`
+    (:func:`content_checksum` of what :func:`read_dataset` will return) and the global
+    attributes named in ``ds.encoding[FILE_ATTRS]``. Text attributes that
     NetCDF cannot store as given (a NUL, a lone surrogate) are a ``ValueError`` naming them; a
     failed write (a full disk: netCDF4 says only "NetCDF: HDF error") is an ``OSError`` naming
     the file and the reason, ``<path>: cannot write, no space left on device``."""
     path = Path(path)
     _check_attrs(ds, path)
     ds = ds.copy(deep=False)
+    for v in ds.variables.values():  # the copy's own attribute dicts: encoding_for edits them
+        v.attrs = dict(v.attrs)
     encoding = encoding_for(ds)
     ds.attrs = {k: v for k, v in ds.attrs.items() if k != CHECKSUM_ATTR}
-    ds.attrs[CHECKSUM_ATTR] = content_checksum(ds)
+    ds.attrs.setdefault("Conventions", CONVENTIONS)
+    checksum = content_checksum(ds)  # of the attributes read_dataset returns: root and group
+    own = tuple(ds.encoding.get(FILE_ATTRS, ()))
+    group = {k: ds.attrs.pop(k) for k in own if k in ds.attrs}
+    group[CHECKSUM_ATTR] = checksum
     import errno
 
     with atomic_path(path) as tmp, _utf8_path(tmp, writing=True) as where:
         try:
             ds.to_netcdf(where, engine="netcdf4", format="NETCDF4", encoding=encoding)
+            import netCDF4
+
+            with netCDF4.Dataset(where, "a") as nc:
+                nc.createGroup(FILE_GROUP).setncatts(
+                    {k: _plain(v) if isinstance(v, np.generic) else v for k, v in group.items()})
         except (OSError, RuntimeError) as e:  # netCDF4 says "NetCDF: HDF error" on a full disk
             if isinstance(e, OSError) and e.filename is not None and not _disk_full(path.parent):
                 raise OSError(e.errno, e.strerror, str(path)) from None
@@ -354,28 +404,60 @@ def write_dataset(ds, path: str | os.PathLike) -> Path:
     return path
 
 
+def _decoded(ds) -> None:
+    """Codes kept as integers, floats masked (in place): the file was opened with
+    ``mask_and_scale=False``. An integer's fill (files of dsac before 0.x, or another writer's)
+    is dropped, a float's moves to the encoding (NaN where the file holds it), so the Dataset
+    writes back with ``to_netcdf`` as it came."""
+    for name, v in ds.variables.items():
+        fill = v.attrs.pop("_FillValue", None)
+        missing = v.attrs.pop("missing_value", None)
+        if v.dtype.kind != "f":
+            v.encoding["_FillValue"] = None
+            continue
+        for f in (fill, missing):
+            if f is not None and np.isfinite(np.asarray(f, dtype=float)).all():
+                v.values = np.where(np.isin(v.values, np.asarray(f)), np.nan, v.values)
+        v.encoding["_FillValue"] = None if name in ds.dims else np.nan
+
+
 def read_dataset(path: str | os.PathLike):
-    """Open one NetCDF file written by :func:`write_dataset`, loaded into memory, codes kept as
-    integers (``mask_and_scale=False``). A missing, truncated, corrupted (Fletcher-32 or the
-    ``dsac_checksum`` attribute disagree) or non-NetCDF file raises
-    :class:`UnreadableFileError` with one line naming it. The checksum attribute is verified
-    and dropped (the returned Dataset may be changed; :func:`write_dataset` writes a new one).
-    """
+    """Open one NetCDF file, loaded into memory, codes kept as integers, floats with NaN where
+    missing. A missing, truncated, corrupted (Fletcher-32, or a file of :func:`write_dataset`
+    whose contents differ from its :data:`CHECKSUM_ATTR`) or non-NetCDF file raises
+    :class:`UnreadableFileError` with one line naming it. The per-file attributes of
+    :data:`FILE_GROUP` are returned among ``ds.attrs`` (their names in
+    ``ds.encoding[FILE_ATTRS]``), the checksum is dropped (the Dataset may be changed;
+    :func:`write_dataset` writes a new one).
+
+    Integrity is checked on the files :func:`write_dataset` wrote: a file without the group
+    (written by xarray or another tool, a subset of a result) is read unchecked, and a global
+    attribute ``dsac_checksum`` (files of dsac 0.x before the group, and every copy xarray
+    made of one) is dropped unchecked: a copy carries it forward without its meaning."""
     import xarray as xr
 
     p = Path(path)
     if not p.is_file():
         raise UnreadableFileError(f"{p}: no such file" if not p.exists() else f"{p}: not a file")
     try:
-        with _utf8_path(p, writing=False) as where, xr.open_dataset(
-                where, engine="netcdf4", mask_and_scale=False) as f:
-            ds = f.load()
+        with _utf8_path(p, writing=False) as where:
+            with xr.open_dataset(where, engine="netcdf4", mask_and_scale=False) as f:
+                ds = f.load()
+            import netCDF4
+
+            with netCDF4.Dataset(where) as nc:
+                grp = nc.groups.get(FILE_GROUP)
+                own = {k: _plain(grp.getncattr(k)) for k in grp.ncattrs()} if grp else {}
     except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
         why = getattr(e, "strerror", None) or str(e) or type(e).__name__
         why = " ".join(str(why).split())[:200]
         raise UnreadableFileError(f"{p}: not a readable NetCDF file, truncated or corrupted "
                                   f"({why}); delete it and rerun to recompute it") from None
-    stored = ds.attrs.pop(CHECKSUM_ATTR, None)
+    _decoded(ds)
+    ds.attrs.pop(CHECKSUM_ATTR, None)
+    stored = own.pop(CHECKSUM_ATTR, None)
+    ds.attrs.update(own)
+    ds.encoding[FILE_ATTRS] = tuple(own)
     if stored is not None and str(stored) != content_checksum(ds):
         raise UnreadableFileError(f"{p}: contents differ from the checksum written with them, "
                                   "truncated or corrupted; delete it and rerun to recompute it")
@@ -407,14 +489,9 @@ def meanings(da) -> np.ndarray:
 
 
 def decorated(ds) -> Any:
-    """Add the complex ``multipliers`` / ``multipliers_p2`` and a ``<code>_name`` string
-    variable for every code variable (in place; returns ``ds``)."""
-    for base in ("multipliers", "multipliers_p2"):
-        re_, im_ = f"{base}_re", f"{base}_im"
-        if re_ in ds and im_ in ds:
-            ds[base] = ds[re_] + 1j * ds[im_]
-            ds[base].attrs = {"units": "1", "long_name": ds[re_].attrs.get("long_name", base)
-                              .replace("real part of the ", "")}
+    """Add a ``<code>_name`` string variable for every code variable (in place; returns
+    ``ds``). Nothing complex is added (NetCDF and CF have no complex type, so the Dataset
+    writes back with ``to_netcdf``): :func:`complex_pair` gives the multipliers as complex."""
     for name in list(ds.data_vars):
         da = ds[name]
         if "flag_values" in da.attrs and "flag_meanings" in da.attrs:
@@ -423,12 +500,23 @@ def decorated(ds) -> Any:
     return ds
 
 
-def open_results(path: str | os.PathLike, decorate: bool = True):
-    """Open a results file (a merged sweep) as an ``xarray.Dataset`` loaded into memory, codes
-    as integers (fill -1; floats use NaN). ``decorate`` adds the complex ``multipliers`` and the
-    ``*_name`` string variables (:func:`decorated`).
+def complex_pair(ds, base: str = "multipliers"):
+    """The complex DataArray ``<base>_re + 1j <base>_im`` (``multipliers``, ``multipliers_p2``:
+    stored as two real variables, the pair CF and netCDF4 both read)."""
+    re_, im_ = ds[f"{base}_re"], ds[f"{base}_im"]
+    out = re_ + 1j * im_
+    out.attrs = {"units": re_.attrs.get("units", "1"),
+                 "long_name": str(re_.attrs.get("long_name", base)).replace("real part of the ", "")}
+    return out.rename(base)
 
-    A truncated or corrupted file raises :class:`UnreadableFileError` (an ``OSError``) with one
+
+def open_results(path: str | os.PathLike, decorate: bool = True):
+    """Open a results file (a merged sweep, or any NetCDF file, e.g. a subset a user wrote with
+    ``to_netcdf``) as an ``xarray.Dataset`` loaded into memory, codes as integers (-1: no value;
+    floats use NaN); it writes back with ``to_netcdf``. ``decorate`` adds the ``*_name`` string
+    variables (:func:`decorated`); :func:`complex_pair` gives the complex multipliers.
+
+    A truncated or corrupted file of the workflow raises :class:`UnreadableFileError` (an ``OSError``) with one
     line naming it; a directory (of shards) an ``IsADirectoryError`` naming
     :func:`dsac.study.open_shards`, which merges it with the workflow's checks.
     """
@@ -477,5 +565,5 @@ def in_chain(e: BaseException | None, kind: type) -> Any:
 __all__ = ["atomic_path", "remove_stale_temporaries", "remove_stale_temporaries_under",
            "clamp_future_mtimes",
            "write_dataset", "read_dataset",
-           "encoding_for", "content_checksum", "CHECKSUM_ATTR", "UnreadableFileError",
-           "open_results", "decorated", "code", "meanings", "Tee", "in_chain", "pid_alive"]
+           "encoding_for", "content_checksum", "CHECKSUM_ATTR", "CONVENTIONS", "FILE_GROUP",
+           "FILE_ATTRS", "LENGTH_UNIT", "cf_units", "UnreadableFileError", "open_results", "decorated", "complex_pair", "code", "meanings", "Tee", "in_chain", "pid_alive"]

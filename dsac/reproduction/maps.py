@@ -19,8 +19,9 @@ from ..analysis import (
     friction_demand,
     release_force,
 )
+from ..io import cf_units
 from ..model import Model
-from ..params import Reading
+from ..params import D_WALL, Reading
 from .setups import Setup
 from .tables import json_default
 
@@ -106,7 +107,11 @@ def stability_maps(A_values: Sequence[float], omega_values: Sequence[float],
     dims = ("A", "omega")
 
     def var(x, long, units="1", **kw):
-        return (dims, x, {"long_name": long, "units": units, **kw})
+        # a setup converts omega with footnote 1's d_wall: the length unit's scale
+        attrs = {"long_name": long, **cf_units(units, D_WALL), **kw}
+        if x.dtype.kind == "i":  # -1: no value, below valid_min (no _FillValue: stays integer)
+            attrs.update(valid_min=x.dtype.type(0), comment="-1: no value")
+        return (dims, x, attrs)
 
     ds = xr.Dataset(
         {

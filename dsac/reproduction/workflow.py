@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 
 from ..analysis import TABLE_I_GAIT, basin, find_p1
-from ..params import OPTION_PARAMS, Reading
+from ..io import cf_units
+from ..params import D_WALL, OPTION_PARAMS, Reading
 from .maps import stability_maps
 from .setups import Setup, reading_setups, scale_setups
 
@@ -132,7 +133,8 @@ def basin_from_config(cfg: dict | None = None, setup: Setup | None = None):
                             float(cfg["radius"])))
     ds = xr.concat(panels, dim="blocked_depth", combine_attrs="drop_conflicts")
     ds = ds.assign_coords(blocked_depth=("blocked_depth", np.array(depths), {
-        "long_name": "how far the tip may move into the wall it leaves", "units": "d_wall"}))
+        "long_name": "how far the tip may move into the wall it leaves",
+        **cf_units("d_wall", D_WALL)}))
     ds.attrs["leaps"] = int(sum(p.attrs["leaps"] for p in panels))
     return ds
 

@@ -1,11 +1,12 @@
 """The grid of a sweep and its shards: axes, coordinates, the models of the cells, data size.
 
 The grid is known in advance: :func:`grid_coords` gives its coordinates in the config's order
-(the first is the outer dimension). Shard ``i`` of ``k`` holds the outer-dimension rows
-``i, i + k, i + 2k, ...`` (:func:`shard_indices`; strided, not a block: the cost of a cell
-varies ~10x along A, and strided shards all get the same mix, so they take about equal time and
-a 2-core run is not left waiting on one expensive tail shard) and every value of the others;
-the merge puts the rows back in grid order.
+(the first is the outer dimension). Shard ``i`` of ``k`` holds the ``i``-th contiguous block of
+the outer-dimension rows (:func:`shard_indices`) and every value of the others, so the shard
+files tile the grid and ``xr.open_mfdataset`` combines them by their coordinates. (Strided rows
+gave every shard the same mix of cheap and expensive cells, the cost varying ~10x along A, but
+the shards then overlap in A and do not combine as xarray data; more shards than cores evens
+out the blocks' cost instead.)
 """
 
 from __future__ import annotations
@@ -80,11 +81,11 @@ def grid_coords(sweep: dict) -> dict[str, np.ndarray]:
 
 
 def shard_indices(n_outer: int, n_shards: int) -> list[np.ndarray]:
-    """Outer-dimension rows of each shard: shard i holds rows i, i + n_shards, ... (strided, so
-    every shard gets the same mix of cheap and expensive cells); sizes differ by at most one."""
+    """Outer-dimension rows of each shard: contiguous blocks in grid order (shard 0 the first),
+    sizes differing by at most one, the larger ones first."""
     if not (1 <= n_shards <= n_outer):
         raise ValueError(f"n_shards = {n_shards} must be between 1 and {n_outer}")
-    return [np.arange(i, n_outer, n_shards) for i in range(n_shards)]
+    return np.array_split(np.arange(n_outer), n_shards)
 
 
 def param_attrs(name: str) -> dict[str, str]:

@@ -5,8 +5,14 @@ cell is missing or duplicated, when a shard cannot be read, holds cells without 
 when shards disagree with each other or with the sweep config on the reading, release,
 tolerances, package version, sweep config or variables. A readable shard the sweep config did
 not make is a :class:`StaleShardError` (:func:`stale_shards` lists them all: the workflow's
-merge removes them, so that a rerun recomputes them). :func:`open_shards` opens a directory of
-shard files the same way, for a look at a sweep before the workflow merged it.
+merge removes them, so that a rerun recomputes them; so are the files :func:`leftover_shards`
+lists, left by a larger ``shards:`` value). :func:`open_shards` opens a directory of shard files
+the same way, for a look at a sweep before the workflow merged it; so does one call of xarray:
+
+    xr.open_mfdataset("results/sweeps/<sweep>/shard~*.nc", combine="by_coords")
+
+(the shards are contiguous blocks of the outer dimension; their own attributes, index and
+checksum, sit in the file group :data:`dsac.io.FILE_GROUP`, which xarray does not read).
 """
 
 from __future__ import annotations
@@ -20,11 +26,11 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..io import UnreadableFileError, decorated, read_dataset
+from ..io import FILE_ATTRS, UnreadableFileError, decorated, read_dataset
 from .cells import CELL_STATUSES, variables
 from .grid import grid_coords, map_dim
 from .schema import short
-from .shard import sweep_fingerprint
+from .shard import SHARD_ATTRS, sweep_fingerprint
 
 
 class MergeError(RuntimeError):
@@ -65,8 +71,11 @@ def _stale(p, ds, sweep: dict | None, expected: dict | None) -> StaleShardError 
             return StaleShardError(f"{p}: {k} = {short(attrs[k])} but the sweep config gives "
                                    f"{short(v)}; recompute this shard", p)
     if sweep is not None:
-        want = {v.name for v in variables(sweep, map_dim(sweep))}
-        have = set(ds.data_vars)
+        specs = variables(sweep, map_dim(sweep))
+        want = {v.name for v in specs if not v.coord} | {f"{v.name} (coordinate)"
+                                                         for v in specs if v.coord}
+        have = set(ds.data_vars) | {f"{c} (coordinate)" for c in ds.coords
+                                    if c in {v.name for v in specs}}
         if have != want:
             odd = sorted(have ^ want)
             return StaleShardError(f"{p}: variables {', '.join(odd[:5])} differ from what the "
@@ -170,8 +179,9 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
                                             kind="stable")})
     if not np.array_equal(merged[outer].values, full[outer]):
         raise MergeError(f"merged coordinate {outer!r} is not the sweep's grid")
-    for k in ("shard_index", "shard_count", "shard_rows"):
+    for k in SHARD_ATTRS:
         merged.attrs.pop(k, None)
+    merged.encoding.pop(FILE_ATTRS, None)  # a merged file's attributes all belong to the sweep
     if "sweep_config" in merged.attrs:  # the resolved sweep without its shard count
         cfg = json.loads(merged.attrs["sweep_config"])
         cfg.pop("shards", None)
@@ -181,15 +191,63 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     return merged
 
 
+def _shard_number(q: Path) -> int | None:
+    tail = q.stem.split("~", 1)[-1]
+    return int(tail) if q.stem.startswith("shard~") and tail.isdigit() else None
+
+
+def leftover_shards(directory: str | os.PathLike,
+                    inputs: Sequence[str | os.PathLike]) -> list[Path]:
+    """The shard files ``shard~<i>.nc`` of ``directory`` that are not among ``inputs``: left by
+    a run with a larger ``shards:`` value (the workflow's merge removes them, so that neither
+    ``open_shards`` nor ``xr.open_mfdataset`` of the directory reads them)."""
+    keep = {Path(p).resolve() for p in inputs}
+    return sorted((q for q in Path(directory).glob("shard~*.nc")
+                   if _shard_number(q) is not None and q.resolve() not in keep),
+                  key=lambda q: _shard_number(q) or 0)
+
+
+def current_shards(directory: str | os.PathLike) -> list[Path]:
+    """The shard files of ``directory`` that make one complete set: those of the most recent
+    complete ``shard_count`` (its ``shard_index`` 0 .. count - 1 all present), so that a file
+    left from an earlier ``shards:`` value is not read. No complete set: a :class:`MergeError`
+    naming the missing shards."""
+    p = Path(directory)
+    sets: dict[int, dict[int, Path]] = {}
+    unread: list[Path] = []
+    for q in p.glob("shard~*.nc"):
+        i = _shard_number(q)
+        if i is None:
+            continue
+        try:
+            attrs = read_dataset(q).attrs
+        except UnreadableFileError:
+            unread.append(q)
+            continue
+        count = int(attrs.get("shard_count", -1))
+        if int(attrs.get("shard_index", i)) == i and 0 <= i < count:
+            sets.setdefault(count, {})[i] = q
+    complete = {k: v for k, v in sets.items() if len(v) == k}
+    if not complete:
+        if unread:
+            read_dataset(unread[0])  # names the file: an UnreadableFileError
+        if not sets:
+            raise MergeError(f"{p}: no shard files shard~<i>.nc")
+        k, have = max(sets.items(), key=lambda t: len(t[1]))
+        gone = [f"shard~{i}.nc" for i in range(k) if i not in have]
+        raise MergeError(f"{p}: shards {', '.join(gone[:5])} of {k} are missing")
+    newest = max(complete, key=lambda k: max(q.stat().st_mtime_ns for q in complete[k].values()))
+    return [complete[newest][i] for i in range(newest)]
+
+
 def open_shards(path: str | os.PathLike, decorate: bool = True):
     """The shard files ``shard~<i>.nc`` of a directory merged by :func:`merge_shards` (the
     metadata checks of the workflow's merge, without a sweep config to compare with), as
-    :func:`dsac.io.open_results` opens a merged file (``decorate``: complex multipliers and
-    ``*_name`` variables). A bad set of shards is a :class:`MergeError`."""
+    :func:`dsac.io.open_results` opens a merged file (``decorate``: the ``*_name``
+    variables). Only one complete set of shards is read (:func:`current_shards`: a file left
+    from an earlier ``shards:`` value is not). A bad set of shards is a :class:`MergeError`."""
     p = Path(path)
     if not p.is_dir():
         raise NotADirectoryError(f"{p}: not a directory of shards")
-    shards = sorted((q for q in p.glob("shard~*.nc") if q.stem.split("~")[1].isdigit()),
-                    key=lambda q: int(q.stem.split("~")[1]))
-    ds = merge_shards(shards)
+    ds = merge_shards(current_shards(p))
     return decorated(ds) if decorate else ds

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..params import Physical, gamma_from_omega, omega_from_gamma
+from ..io import CONVENTIONS, FILE_ATTRS, cf_units
+from ..params import MODEL_PARAMS, Physical, gamma_from_omega, omega_from_gamma
 from .cells import analyse_cell, extra_dims, variables
 from .grid import base_model, cell_model, grid_coords, param_attrs, shard_indices
 
@@ -38,7 +39,7 @@ def global_attrs(sweep: dict, model) -> dict[str, Any]:
     """The global attributes of every shard of ``sweep`` (``model``: its base model)."""
     r = model.reading
     return {
-        "Conventions": "CF-1.8",
+        "Conventions": CONVENTIONS,
         "title": f"DSAC sweep {sweep['name']}",
         "summary": sweep.get("description", "") or f"sweep {sweep['name']}",
         "source": f"dsac {__version__} (dsac.study)",
@@ -57,6 +58,29 @@ def global_attrs(sweep: dict, model) -> dict[str, Any]:
         "sweep_config": _canonical(sweep),
         "sweep_fingerprint": sweep_fingerprint(sweep),
     }
+
+
+#: the global attributes of one shard file, not of the sweep: kept in the file's own group
+#: (:data:`dsac.io.FILE_GROUP`), so that ``xr.open_mfdataset`` of the shards does not carry
+#: them into the combination; :func:`dsac.io.read_dataset` returns them among the attributes
+SHARD_ATTRS = ("shard_index", "shard_count", "shard_rows", "cells_failed")
+
+
+def fixed_coords(sweep: dict, model) -> dict[str, tuple]:
+    """Every model parameter the grid does not sweep, and omega, as a scalar coordinate
+    (``ds.omega`` of a sweep at fixed omega; ``fixed_params`` keeps the config's JSON)."""
+    grid = set(sweep["grid"])
+    phys = model.physical or Physical()
+    out: dict[str, tuple] = {}
+    for name in MODEL_PARAMS:
+        if name in grid or (name == "gamma" and "omega" in grid):
+            continue
+        out[name] = ((), float(getattr(model.params, name)), param_attrs(name))
+    if not grid & {"omega", "gamma"}:
+        w = omega_from_gamma(float(model.params.gamma), phys.g, phys.d_wall)
+        out["omega"] = ((), float(w), {**param_attrs("omega"),
+                                       "comment": "omega = sqrt(g / (d_wall gamma))"})
+    return out
 
 
 def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
@@ -118,6 +142,8 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     for d in dims:
         ds.coords[d] = (d, local[d], param_attrs(d))
     phys = base.physical or Physical()
+    for name, value in fixed_coords(sweep, base).items():
+        ds.coords[name] = value
     if "omega" in dims:
         g = gamma_from_omega(local["omega"], phys.g, phys.d_wall)
         ds.coords["gamma"] = ("omega", g, {**param_attrs("gamma"),
@@ -130,18 +156,25 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
         values = d.values if d.values is not None else np.arange(d.size, dtype=np.int32)
         ds.coords[e] = (e, values, {"units": "1", "long_name": d.long_name})
     for v in specs:
-        attrs = {"units": v.units, "long_name": v.long_name}
+        attrs = {**cf_units(v.units, phys.d_wall), "long_name": v.long_name}
+        if np.dtype(v.dtype).kind == "i":  # its fill -1 ("no value") lies below: no _FillValue,
+            attrs["valid_min"] = np.dtype(v.dtype).type(0)  # so xarray keeps it an integer
         if v.flags is not None:
             if v.name == "attractor_flags":  # a bit set: one mask per flag
                 attrs["flag_masks"] = np.array([1 << i for i in range(len(v.flags))], dtype=v.dtype)
             else:
                 attrs["flag_values"] = np.arange(len(v.flags), dtype=v.dtype)
             attrs["flag_meanings"] = " ".join(v.flags)
-        if v.comment:
-            attrs["comment"] = v.comment
-        ds[v.name] = (tuple(dims) + v.extra, data[v.name], attrs)
+        comment = [v.comment] if v.comment else []
+        if np.dtype(v.dtype).kind == "i":
+            comment.append("-1: no value (the analysis did not reach it)")
+        if comment:
+            attrs["comment"] = "; ".join(comment)
+        where = ds.coords if v.coord else ds
+        where[v.name] = (tuple(dims) + v.extra, data[v.name], attrs)
     ds.attrs.update(global_attrs(sweep, base))
     ds.attrs.update({"shard_index": int(shard), "shard_count": int(n_shards),
-                     "shard_rows": f"{outer}[{shard}::{n_shards}]",
+                     "shard_rows": f"{outer}[{int(rows[0])}:{int(rows[-1]) + 1}]",
                      "cells_failed": int(n_err)})
+    ds.encoding[FILE_ATTRS] = SHARD_ATTRS
     return ds

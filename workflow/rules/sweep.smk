@@ -1,5 +1,5 @@
-# One shard of a sweep: every n-th row of the outer grid dimension (strided, so shards cost
-# about the same), every cell computed
+# One shard of a sweep: a contiguous block of rows of the outer grid dimension (the shards tile
+# the grid, so xr.open_mfdataset combines them), every cell computed
 # independently (no warm start across cells), so the numbers do not depend on the shard count.
 
 
