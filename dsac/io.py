@@ -497,6 +497,7 @@ def decorated(ds) -> Any:
         if "flag_values" in da.attrs and "flag_meanings" in da.attrs:
             ds[f"{name}_name"] = (da.dims, meanings(da),
                                   {"long_name": f"{da.attrs.get('long_name', name)} (meaning)"})
+            ds[f"{name}_name"].encoding["dtype"] = "S1"  # written as CF's char array, not vlen
     return ds
 
 

@@ -714,7 +714,7 @@ def test_a_rewritten_value_fails_the_content_checksum(small_shards, tmp_path):
                                                      "checksum"):
         dio.read_dataset(bad)
     with netCDF4.Dataset(bad, "a") as nc:
-        nc.delncattr(dio.CHECKSUM_ATTR)
+        nc.groups[dio.FILE_GROUP].delncattr(dio.CHECKSUM_ATTR)
     assert float(dio.read_dataset(bad).climb_rate[0, 0]) == pytest.approx(
         float(dio.read_dataset(paths[0]).climb_rate[0, 0]) + 1e-9, abs=1e-15)
 

@@ -68,18 +68,11 @@ def test_shard_indices_cover_the_outer_dimension_once():
             assert sorted(np.concatenate(rows).tolist()) == list(range(n))  # each row once
             sizes = [len(r) for r in rows]
             assert max(sizes) - min(sizes) <= 1 and min(sizes) >= 1
-            for i, r in enumerate(rows):  # strided: shard i holds rows i, i + k, ...
-                assert r.tolist() == list(range(i, n, k))
+            # contiguous blocks in grid order: the shard files tile the grid
+            assert np.concatenate(rows).tolist() == list(range(n))
+            assert all(np.all(np.diff(r) == 1) for r in rows)
     with pytest.raises(ValueError):
         S.shard_indices(3, 4)
-
-
-def test_strided_shards_balance_the_cost_along_A():
-    """The cost of a cell grows along A; strided shards each get the same mix of A values, so
-    their mean A (a proxy of their cost) is nearly equal, unlike contiguous blocks."""
-    a = np.linspace(0.1, 1.25, 100)
-    means = [a[r].mean() for r in S.shard_indices(100, 16)]
-    assert max(means) - min(means) < 0.12 * (a[-1] - a[0])  # contiguous blocks: 0.94
 
 
 def test_grid_coords_linspace_and_values():
@@ -296,8 +289,8 @@ def test_shard_dataset_dims_attrs_and_cf(shards):
     assert json.loads(ds.attrs["tolerances"])["rtol"] == 1e-10
     assert ds.attrs["release_rule"] == "paper"
     assert ds.attrs["shard_index"] == 0 and ds.attrs["shard_count"] == 2
-    assert ds.attrs["shard_rows"] == "A[0::2]"  # strided rows of the outer dimension
-    np.testing.assert_array_equal(ds.A.values, whole.A.values[0::2])
+    assert ds.attrs["shard_rows"] == "A[0:2]"  # a contiguous block of the outer dimension
+    np.testing.assert_array_equal(ds.A.values, whole.A.values[0:2])
     if 0.8 not in ds.A.values:
         ds = open_results(paths[1], decorate=False)
     # the gamma coordinate follows omega
@@ -317,7 +310,9 @@ def test_netcdf_is_compressed_with_declared_fills(shards):
         v = nc.variables["orbit_theta"]
         assert v.filters()["zlib"] is True
         assert np.isnan(v.getncattr("_FillValue"))
-        assert nc.variables["regime"].getncattr("_FillValue") == -1
+        # a code declares no fill (xarray would make it float): -1 lies below valid_min
+        assert "_FillValue" not in nc.variables["regime"].ncattrs()
+        assert nc.variables["regime"].getncattr("valid_min") == 0
 
 
 def test_merge_equals_one_shard_byte_for_byte(shards):
@@ -332,7 +327,7 @@ def test_merge_equals_one_shard_byte_for_byte(shards):
 
 def test_merge_refuses_a_missing_shard(shards):
     sw, paths, _whole, _d = shards
-    with pytest.raises(S.MergeError, match="missing cells A = 0.8, 1.1"):  # shard 1: rows 1, 3
+    with pytest.raises(S.MergeError, match="missing cells A = 0.9, 1.1"):  # shard 1: rows 2, 3
         S.merge_shards(paths[:1], sw)
 
 
@@ -340,7 +335,7 @@ def test_merge_refuses_a_duplicated_cell(shards, tmp_path):
     sw, paths, _whole, _d = shards
     dup = tmp_path / "shard~2.nc"
     dup.write_bytes(paths[1].read_bytes())
-    with pytest.raises(S.MergeError, match=r"shard~2\.nc: duplicated cells A = 0\.8"):
+    with pytest.raises(S.MergeError, match=r"shard~2\.nc: duplicated cells A = 0\.9"):
         S.merge_shards([*paths, dup], sw)
 
 
@@ -405,8 +400,9 @@ def test_open_shards_decorates_and_merges_a_directory(shards):
     ds = S.open_shards(d)  # a directory of shards
     with pytest.raises(IsADirectoryError, match="open_shards"):  # io opens files, study merges
         open_results(d)
-    assert ds.multipliers.dtype.kind == "c"
-    np.testing.assert_array_equal(ds.multipliers.real.values, whole.multipliers_re.values)
+    mult = io.complex_pair(ds)
+    assert mult.dtype.kind == "c" and "multipliers" not in ds  # ds itself writes back
+    np.testing.assert_array_equal(mult.real.values, whole.multipliers_re.values)
     assert set(np.unique(ds.regime_name.values)) <= set(whole.regime.attrs["flag_meanings"].split()) | {""}
     stable_hi = ds.stable.where((ds.stable == 1) & (ds.A > 0.75), drop=True)
     assert stable_hi.sizes["A"] >= 1 and float(stable_hi.A.min()) > 0.75
