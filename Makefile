@@ -8,11 +8,12 @@ STAMP := $(VENV)/.dsac-installed
 CORES ?= 2
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: all test test-fast test-nojit paper lint bench clean
+.PHONY: all test test-fast test-nojit paper lint bench clean udunits
 
 all: test
 
 $(STAMP): pyproject.toml
+	@$(MAKE) --no-print-directory udunits
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check --upgrade pip
 	$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
@@ -33,6 +34,19 @@ test-nojit: $(STAMP)
 paper: $(STAMP)
 	snakemake --profile profiles/local --cores $(CORES)
 	snakemake --profile profiles/local --report results/report.html
+
+## udunits: the udunits2 C library the CF checker (cfchecker, a test extra) loads; installed
+## with apt-get when it is missing and we are root (CI), else a note says what to install
+udunits:
+	@if ! ldconfig -p 2>/dev/null | grep -q libudunits2; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    apt-get install -y -q libudunits2-0 >/dev/null 2>&1 || \
+	      { apt-get update -q >/dev/null && apt-get install -y -q libudunits2-0 >/dev/null; }; \
+	  else \
+	    echo "note: tests/test_data_conventions.py needs the udunits2 C library" \
+	         "(Debian/Ubuntu: sudo apt-get install libudunits2-0)"; \
+	  fi; \
+	fi
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check dsac tests workflow benchmarks

@@ -125,8 +125,8 @@ def bench_cores(n_cells: int, n_shards: int = 16, abba: bool = True) -> None:
     cfg = config(side, side, CLASSIFY)
     run_workers(config(4, 4, CLASSIFY), 1)  # warm the numba cache
     print(f"# classification sweep, {side} x {side} = {side * side} cells (A 0.1-1.25, "
-          f"omega 5-80 rad/s), {n_shards} shards (strided rows of A: the cost per cell")
-    print("# varies ~10x along A and every shard gets the same mix; scheduled as in Snakemake)")
+          f"omega 5-80 rad/s), {n_shards} shards (contiguous blocks of A: the cost per cell")
+    print("# varies ~10x along A, many shards even it out; scheduled as in Snakemake)")
     print("# wall: from the first worker's start to the last one's exit (imports included)")
     print(f"{'workers':>7s} {'wall s':>8s} {'cells/s':>9s} {'speed-up':>9s} {'ms/cell':>8s} "
           f"{'peak MiB/worker':>16s}")

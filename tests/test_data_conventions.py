@@ -150,7 +150,6 @@ def test_open_results_round_trips_through_to_netcdf(files, tmp_path):
 
 
 def test_shards_open_with_one_open_mfdataset_call(files):
-    pytest.importorskip("dask")
     _sw, shards, merged = files
     # the call the README documents
     with xr.open_mfdataset(str(shards[0].parent / "shard~*.nc"), combine="by_coords") as mf:
@@ -186,16 +185,27 @@ def test_shards_of_a_larger_shards_value_are_not_read(files, tmp_path):
 
 
 # -- every file the workflow writes ---------------------------------------------------------
+def _workflow():
+    """tests/test_workflow.py as a module: its Snakemake runner and work folder (the test
+    modules are no package, --import-mode=importlib)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("_dsac_test_workflow",
+                                                  ROOT / "tests" / "test_workflow.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 @pytest.fixture(scope="module")
 def workflow_files(tmp_path_factory):
     """The .test config's NetCDF files, written by the workflow into a temporary folder."""
-    from test_workflow import TEST_CONFIG, make_workdir, ok, snakemake
-
-    cfg = yaml.safe_load(TEST_CONFIG.read_text())
-    wd = make_workdir(tmp_path_factory.mktemp("wfcf"), cfg)
+    wf = _workflow()
+    cfg = yaml.safe_load(wf.TEST_CONFIG.read_text())
+    wd = wf.make_workdir(tmp_path_factory.mktemp("wfcf"), cfg)
     targets = [f"results/sweeps/{s}.nc" for s in cfg["sweeps"]]
     targets += ["results/reproduction/basin.nc", "results/reproduction/maps.nc"]
-    ok(snakemake(wd, "--cores", "2", *targets))
+    wf.ok(wf.snakemake(wd, "--cores", "2", *targets))
     return wd, cfg
 
 
@@ -225,14 +235,13 @@ def test_cf_checker_finds_no_error_in_any_file_the_workflow_writes(workflow_file
 
 @pytest.mark.slow
 def test_lowering_shards_leaves_only_the_new_shards(workflow_files):
-    from test_workflow import ok, snakemake
-
+    wf = _workflow()
     wd, cfg = workflow_files
     before = (wd / "results" / "sweeps" / "stability_map.nc").read_bytes()
     cfg = {**cfg, "sweeps": {**cfg["sweeps"],
                              "stability_map": {**cfg["sweeps"]["stability_map"], "shards": 2}}}
     (wd / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    ok(snakemake(wd, "--cores", "2", "results/sweeps/stability_map.nc"))
+    wf.ok(wf.snakemake(wd, "--cores", "2", "results/sweeps/stability_map.nc"))
     d = wd / "results" / "sweeps" / "stability_map"
     assert sorted(p.name for p in d.glob("shard~*.nc")) == ["shard~0.nc", "shard~1.nc"]
     assert (wd / "results" / "sweeps" / "stability_map.nc").read_bytes() == before

@@ -9,7 +9,7 @@ The data flow, one module each:
 * :mod:`.config` -- :func:`check_config` validates the whole config (:mod:`.schema`: the JSON
   schema, defaults filled, one-line :class:`ConfigError`); :func:`resolve_sweep` gives one
   sweep as a self-contained plain dict.
-* :mod:`.grid` -- :func:`grid_coords`, :func:`shard_indices` (strided rows of the outer
+* :mod:`.grid` -- :func:`grid_coords`, :func:`shard_indices` (contiguous blocks of the outer
   dimension), :func:`base_model` / :func:`cell_model`, :func:`shard_nbytes`.
 * :mod:`.cells` -- :data:`REGISTRY` of the per-cell analyses (classify, orbit, climb, spectrum,
   trajectory, continuation): each one's defaults, :class:`Var` variables, dims and compute

@@ -10,10 +10,9 @@ Adding an analysis: one ``@cell_analysis`` function here (with its variables, di
 defaults), and its schema entry in ``workflow/schemas/config.schema.yaml`` (``$defs.<name>``,
 with the same defaults, and ``sweeps.<sweep>.analysis.<name>``; a test checks both).
 
-Every cell is a pure function of its parameters and the analysis settings; a cell whose
-analysis raises keeps fill values for that analysis and :func:`analyse_cell` records the error
-(the cell's ``status`` says so). This is the one module of :mod:`dsac.study` that calls the
-analysis layer.
+Every cell is a pure function of its parameters and the analysis settings; a cell whose analysis
+raises keeps fill values for that analysis and :func:`analyse_cell` records the error (the
+cell's ``status`` says so). The one module of :mod:`dsac.study` that calls the analysis layer.
 """
 
 from __future__ import annotations
@@ -62,9 +61,7 @@ ORBIT_STATUSES: tuple[str, ...] = (tuple(_STORED) + ("no_ok_leap",)
 
 @dataclass(frozen=True)
 class Var:
-    """One data variable: extra dims (beyond the grid), dtype, CF attributes, fill, codes.
-    ``units`` is the parameter table's (``d_wall``: written as CF ``1`` with the scale,
-    :func:`dsac.io.cf_units`); ``coord``: stored as a coordinate (a time-like sample axis)."""
+    """One data variable: extra dims (beyond the grid), dtype, CF attributes, fill, codes."""
 
     name: str
     extra: tuple[str, ...]
@@ -73,7 +70,7 @@ class Var:
     long_name: str
     flags: tuple[str, ...] | None = None
     comment: str = ""
-    coord: bool = False
+    coord: bool = False  # stored as a coordinate (a time axis: traj_t, release_t)
 
     @property
     def fill(self):
@@ -361,8 +358,7 @@ def _n_samples(cfg: dict, options: Options) -> int:
 
 def _trajectory_vars(cfg: dict, dim: int) -> list[Var]:
     return [
-        Var("traj_t", ("sample",), "f8", "1", "time tau = omega t since the first sampled release",
-            coord=True),
+        Var("traj_t", ("sample",), "f8", "1", "time tau = omega t since the first sampled release", coord=True),
         Var("traj_theta", ("sample",), "f8", "rad", "leg angle theta (real frame)"),
         Var("traj_theta_dot", ("sample",), "f8", "1", "d theta / d tau (real frame)"),
         Var("traj_phi", ("sample",), "f8", "rad", "joint angle phi (real frame)"),
@@ -377,8 +373,7 @@ def _trajectory_vars(cfg: dict, dim: int) -> list[Var]:
         Var("traj_stance", ("sample",), "i1", "1", "phase of the motion", ("flight", "stance")),
         Var("traj_leap", ("sample",), "i2", "1", "index of the leap a sample belongs to"),
         Var("traj_n", (), "i4", "1", "number of valid samples"),
-        Var("release_t", ("release",), "f8", "1", "time tau of each release (Poincare section)",
-            coord=True),
+        Var("release_t", ("release",), "f8", "1", "time tau of each release (Poincare section)", coord=True),
         Var("release_theta", ("release",), "f8", "rad", "theta at each release (real frame)"),
         Var("release_theta_dot", ("release",), "f8", "1", "d theta / d tau at each release (real frame)"),
     ]
