@@ -87,11 +87,11 @@ def test_merged_datasets_have_the_grid_dims_and_attributes(run, test_config):
         assert json.loads(ds.attrs["sweep_config"])["name"] == name
         assert "status" in ds and int(ds.status.max()) == 0, name  # no analysis raised
         for v in ds.data_vars:
-            if v.endswith("_name") or v in ("multipliers", "multipliers_p2"):
+            if v.endswith("_name"):
                 continue  # added by open_results
             assert ds[v].attrs.get("units") is not None and ds[v].attrs.get("long_name"), (name, v)
     bif = open_results(run / "results" / "sweeps" / "omega_bif.nc")
-    for v in ("theta_star", "theta_dot_star", "multipliers", "stable", "period", "regime",
+    for v in ("theta_star", "theta_dot_star", "multipliers_re", "stable", "period", "regime",
               "climb_rate", "orbit_theta", "orbit_theta_dot", "status"):
         assert v in bif, v
     assert bif.orbit_theta.dims == ("omega", "map")

@@ -101,7 +101,7 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
     ds = xr.Dataset(
         {
             "outcome": (("theta_dot", "theta"), out, {
-                "long_name": "fate of the release state under forward iteration",
+                "long_name": "fate of the release state under forward iteration", "units": "1",
                 "flag_values": np.arange(len(BASIN_OUTCOMES), dtype=np.int8),
                 "flag_meanings": " ".join(BASIN_OUTCOMES)}),
             "n_leaps": (("theta_dot", "theta"), nl, {
