@@ -174,7 +174,7 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
                        coords="minimal", compat="override", join="override",
                        combine_attrs="override")
-    pos = {v: i for i, v in enumerate(full[outer].tolist())}  # strided shards: back to grid order
+    pos = {v: i for i, v in enumerate(full[outer].tolist())}  # grid order, whatever order the shards came in
     merged = merged.isel({outer: np.argsort([pos[v] for v in merged[outer].values.tolist()],
                                             kind="stable")})
     if not np.array_equal(merged[outer].values, full[outer]):
