@@ -699,7 +699,7 @@ def test_netcdf_library_error_is_an_oserror_naming_the_file(tmp_path, monkeypatc
     with pytest.raises(OSError, match=r"cannot write \(NetCDF: HDF error\)") as e:
         dio.write_dataset(_big_dataset(), tmp_path / "x.nc")
     assert e.value.filename == str(tmp_path / "x.nc") and not list(tmp_path.iterdir())
-    monkeypatch.setattr(dio, "_disk_full", lambda folder: True)
+    monkeypatch.setattr(dio.netcdf, "_disk_full", lambda folder: True)  # where write_dataset looks
     with pytest.raises(OSError, match="no space left on device") as e:
         dio.write_dataset(_big_dataset(), tmp_path / "x.nc")
     assert e.value.errno == 28 and not list(tmp_path.iterdir())

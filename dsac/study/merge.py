@@ -229,8 +229,11 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
             sets.setdefault(count, {})[i] = q
     complete = {k: v for k, v in sets.items() if len(v) == k}
     if not complete:
-        if unread:
-            read_dataset(unread[0])  # names the file: an UnreadableFileError
+        if unread:  # it may be the shard that completes a set: name it
+            try:
+                read_dataset(unread[0])
+            except UnreadableFileError as e:
+                raise MergeError(str(e)) from None
         if not sets:
             raise MergeError(f"{p}: no shard files shard~<i>.nc")
         k, have = max(sets.items(), key=lambda t: len(t[1]))
