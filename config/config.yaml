@@ -25,7 +25,7 @@ sweeps:
       omega: {start: 5.0, stop: 80.0, num: 60}
     analysis:
       classify: {n_transient: 200, n_keep: 100}
-    shards: 4
+    shards: 8   # contiguous blocks of A: more shards even out the cost that grows with A
 
   # Fig. 3 overlay: the period-doubling boundary, by continuation in A at fixed omega
   pd_boundary:
