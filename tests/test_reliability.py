@@ -512,10 +512,10 @@ def test_a_cell_that_raises_is_a_status_not_an_exception(monkeypatch):
 
     real_cell_model, real_climb = S.cell_model, cells.REGISTRY["climb"].compute
 
-    def cell_model(base, cell):
+    def cell_model(base, cell, l_body=None):
         if cell == {"A": 0.7, "omega": 25.0}:
             raise ZeroDivisionError("synthetic failure building the model")
-        return real_cell_model(base, cell)
+        return real_cell_model(base, cell, l_body)
 
     def climb(model, cfg, dim, out):
         if model.params.A == 0.9 and abs(model.omega - 20.0) < 1e-9:

@@ -515,8 +515,8 @@ def test_continue_without_a_fixed_point_at_from_exits_1(capsys):
 def test_exit_codes_are_documented_in_help_and_readme(capsys):
     from dsac.cli import COMMANDS, EXIT_CODES, build_parser
 
-    assert len(COMMANDS) == 8
-    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"]):
+    assert len(COMMANDS) == 9
+    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"], ["study"]):
         with pytest.raises(SystemExit) as e:
             build_parser().parse_args([*argv, "--help"])
         assert e.value.code == 0
