@@ -172,6 +172,19 @@ def test_figure_captions_name_the_claims():
         assert set(ids) <= set(claims.CLAIMS)
 
 
+def test_figure_captions_are_clean_restructuredtext():
+    """The report renders each caption: no docutils message (a bare |lambda| was one)."""
+    import io
+
+    import docutils.core
+
+    for fid in PR.FIGURE_CLAIMS:
+        err = io.StringIO()
+        docutils.core.publish_string(PR.figure_caption("paper_fit", fid), writer_name="null",
+                                     settings_overrides={"warning_stream": err, "report_level": 1})
+        assert err.getvalue() == "", (fid, err.getvalue())
+
+
 # --------------------------------------------------------------------------------------------
 # Neimark-Sacker
 # --------------------------------------------------------------------------------------------

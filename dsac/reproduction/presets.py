@@ -241,7 +241,8 @@ def figure_caption(name: str, fid: str, figure: dict | None = None) -> str:
     if not shown:
         lines.append("* The paper states no claim for this figure alone.")
     lines += ["", f"What the preset gets wrong overall: {p.wrong}"]
-    return "\n".join(lines) + "\n"
+    # a bar is reStructuredText's substitution mark: |lambda| must stay text
+    return "\n".join(lines).replace("|", "\\|") + "\n"
 
 
 def get_preset(name: str, where: str = "preset") -> Preset:
