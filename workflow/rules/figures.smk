@@ -23,7 +23,8 @@ for _fid in config["figures"]:
                 "results/figures/{figure}.png",
                 caption=_caption,
                 category="Figures",
-                labels={"paper": dsac_study_report.figure_order(_fid), "figure": "{figure}"},
+                labels={"paper": dsac_study_report.figure_order(_fid), "figure": "{figure}",
+                        "model": "literal"},
             ),
             pdf="results/figures/{figure}.pdf",
         params:

@@ -4,7 +4,8 @@
 # figure of the `figures` section is drawn from those sweeps by the same script
 # (workflow/scripts/plot_figure.py), into results/figures/<preset>/. The caption of each says
 # which of the paper's claims the figure shows and whether the preset reproduces them
-# (dsac.reproduction.presets.figure_caption; the report's category "Figures (preset <name>)").
+# (dsac.reproduction.presets.figure_caption); the report lists them in category "Figures" next
+# to the literal model's (label "model": "literal" / "preset <name>").
 #
 #   preset_sweep_shard   results/presets/<preset>/sweeps/<sweep>/shard~<i>.nc
 #   preset_merge_sweep   results/presets/<preset>/sweeps/<sweep>.nc
@@ -89,8 +90,11 @@ for _p in PRESET_NAMES:
                 png=report(
                     f"results/figures/{_p}/{{figure}}.png",
                     caption="../report/preset_figure.rst",
-                    category=f"Figures (preset {_p})",
-                    labels={"figure": "{figure}", "preset": _p},
+                    # the same category and paper label as the literal figure: the report's
+                    # table puts each figure's two versions on adjacent rows
+                    category="Figures",
+                    labels={"paper": dsac_study_report.figure_order(_fid), "figure": "{figure}",
+                            "model": f"preset {_p}"},
                 ),
                 pdf=f"results/figures/{_p}/{{figure}}.pdf",
             params:
