@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from .jacobian import _leap_jacobian
-from .newton import J_EXACT, J_FORWARD, OK, _column, _power, map_dim
+from .newton import J_EXACT, OK, _jacobian, _power, map_dim
 
 
 @njit(cache=True, error_model="numpy")
@@ -22,7 +22,7 @@ def _leap_state(z, dim, q, rec, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp):
+def _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w):
     """v <- J(z) v / |J(z) v| for the one-leap Jacobian at z; returns the log of the growth
     |J v|, NaN when the Jacobian cannot be formed.
 
@@ -42,30 +42,10 @@ def _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp):
             for j in range(dim):
                 jac[i, j] = jl[i, j]
     else:
+        _jacobian(z, pz, 1, dim, q, method, step, rec, jac, True)
         for j in range(dim):
-            zp[:] = z
-            zp[j] = z[j] + step
-            sp = _leap_state(zp, dim, q, rec, fp)
-            if method == J_FORWARD:
-                if sp == OK:
-                    _column(jac, j, fp, pz, dim, step)
-                    continue
-                zp[j] = z[j] - step
-                if _leap_state(zp, dim, q, rec, fp) != OK:
-                    return math.nan
-                _column(jac, j, pz, fp, dim, step)
-            else:
-                zp[j] = z[j] - step
-                fm = w  # scratch: w is set below
-                sm = _leap_state(zp, dim, q, rec, fm)
-                if sp == OK and sm == OK:
-                    _column(jac, j, fp, fm, dim, 2.0 * step)
-                elif sp == OK:
-                    _column(jac, j, fp, pz, dim, step)
-                elif sm == OK:
-                    _column(jac, j, pz, fm, dim, step)
-                else:
-                    return math.nan
+            if math.isnan(jac[0, j]):  # the perturbed leaps failed on both sides
+                return math.nan
     g2 = 0.0
     for i in range(dim):
         s = 0.0
@@ -93,15 +73,13 @@ def lyapunov_along_kernel(pts, q, method, step):
     jac = np.empty((dim, dim))
     v = np.full(dim, 1.0 / math.sqrt(dim))
     w = np.empty(dim)
-    zp = np.empty(dim)
-    fp = np.empty(dim)
     z = np.empty(dim)
     pz = np.empty(dim)
     total = 0.0
     for i in range(n - 1):
         z[:] = pts[i]
         pz[:] = pts[i + 1]
-        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp)
+        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w)
         if not math.isfinite(lg):
             return math.nan
         total += lg
@@ -129,15 +107,13 @@ def lyapunov_kernel(z0, q, n, n_transient, method, step):
     jac = np.empty((dim, dim))
     v = np.full(dim, 1.0 / math.sqrt(dim))
     w = np.empty(dim)
-    zp = np.empty(dim)
-    fp = np.empty(dim)
     total = 0.0
     for _ in range(n):
         if method != J_EXACT:  # the exact Jacobian's leap gives P(z)
             st = _leap_state(z, dim, q, rec, pz)
             if st != OK:
                 return math.nan, st
-        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w, zp, fp)
+        lg = _tangent_step(z, pz, dim, q, method, step, rec, jac, v, w)
         if not math.isfinite(lg):
             return math.nan, OK
         total += lg

@@ -160,9 +160,11 @@ def _walk(z, k, dim, q, rec, with_jac, out, jac, states, climbs):
 
 
 @njit(cache=True, error_model="numpy")
-def _jacobian(z, pz, k, dim, q, method, step, rec, jac):
+def _jacobian(z, pz, k, dim, q, method, step, rec, jac, backward=False):
     """jac <- dP^k/dz at z, where pz = P^k(z) (its leaps ok). Finite differences as
-    dsac.analysis.jacobians.jacobian (non-chained): NaN columns where the perturbed leaps fail."""
+    dsac.analysis.jacobians.jacobian (non-chained): NaN columns where the perturbed leaps fail;
+    with ``backward``, a forward column whose leap fails is a backward one instead (as
+    dsac.analysis.jacobians.leap_jacobian, the Lyapunov exponent's)."""
     if method == J_EXACT:
         _walk(z, k, dim, q, rec, True, np.empty(dim), jac, np.empty((k, dim)), np.empty(k))
         return
@@ -186,6 +188,12 @@ def _jacobian(z, pz, k, dim, q, method, step, rec, jac):
                 jac[:, j] = math.nan
         elif sp == OK:
             _column(jac, j, fp, pz, dim, step)
+        elif backward:
+            zp[j] = z[j] - step
+            if _power(zp, k, dim, q, rec, fp) == OK:
+                _column(jac, j, pz, fp, dim, step)
+            else:
+                jac[:, j] = math.nan
         else:
             jac[:, j] = math.nan
 
