@@ -153,8 +153,10 @@ class Model:
                 ok[k] = v
             else:
                 raise KeyError(f"unknown model field {k!r}")
-        return Model(self.params.replace(**pk), self.reading.replace(**rk),
-                     self.options.replace(**ok), phys)
+        # frozen, so an unchanged part is shared, not re-validated (a sweep builds a Model per cell)
+        return Model(self.params.replace(**pk) if pk else self.params,
+                     self.reading.replace(**rk) if rk else self.reading,
+                     self.options.replace(**ok) if ok else self.options, phys)
 
     @property
     def q(self) -> np.ndarray:

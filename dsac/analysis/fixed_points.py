@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..params import STATUS
-from .jacobians import least_stable_direction
+from .jacobians import least_stable_direction, multipliers
 from .maps import canon, diff, iterate_map, norm, pad, status_name
 
 FIXED_POINT_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
@@ -139,9 +139,7 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     if res.status != "ok":
         return failed_fixed_point(res.z, res.period, res.status, res.iterations, res.residual,
                                   res.leap_status)
-    mult = np.linalg.eigvals(res.jacobian).astype(complex)
-    order = np.argsort(-np.abs(mult), kind="stable")
-    mult = mult[order]
+    mult = multipliers(res.jacobian)
     mod = np.abs(mult)
     return FixedPoint(z=res.z, period=res.period, orbit=res.orbit, multipliers=mult, moduli=mod,
                       stable=bool((mod < 1.0).all()),

@@ -90,6 +90,29 @@ def leap_jacobian(model, z: np.ndarray, pz: np.ndarray, step: float = 1e-7) -> n
     return jac
 
 
+def multipliers(jac: np.ndarray) -> np.ndarray:
+    """The eigenvalues of a map's Jacobian (complex), largest modulus first (a complex pair:
+    positive imaginary part first). 2 x 2 (release "paper"): the closed form, ~5x cheaper than
+    LAPACK's dgeev at this size (the call's set-up dominates: ~8 us of a ~30 us fixed-point
+    solve), each root to a few ulps (the real pair from the stable quadratic formula, the
+    discriminant from (a - d)^2 / 4 + b c so that it does not cancel); 3 x 3: numpy's."""
+    if jac.shape != (2, 2):
+        mult = np.linalg.eigvals(jac).astype(complex)
+        return mult[np.argsort(-np.abs(mult), kind="stable")]
+    a, b, c, d = float(jac[0, 0]), float(jac[0, 1]), float(jac[1, 0]), float(jac[1, 1])
+    h = 0.5 * (a + d)
+    e = 0.5 * (a - d)
+    disc = e * e + b * c
+    if not math.isfinite(disc):
+        return np.array([complex(math.nan, 0.0)] * 2)
+    if disc < 0.0:
+        s = math.sqrt(-disc)
+        return np.array([complex(h, s), complex(h, -s)])
+    big = h + math.copysign(math.sqrt(disc), h)
+    small = (a * d - b * c) / big if big != 0.0 else 0.0
+    return np.array([complex(big, 0.0), complex(small, 0.0)])
+
+
 def least_stable_direction(jac: np.ndarray, multiplier: complex | None = None) -> np.ndarray:
     """Unit real part of the eigenvector of ``jac`` for its largest-modulus eigenvalue (or, given
     ``multiplier``, for the eigenvalue closest to it): where an unstable point is left from."""
@@ -99,4 +122,5 @@ def least_stable_direction(jac: np.ndarray, multiplier: complex | None = None) -
     return vec / max(float(np.linalg.norm(vec)), 1e-300)
 
 
-__all__ = ["jacobian", "orbit_jacobians", "leap_jacobian", "least_stable_direction"]
+__all__ = ["jacobian", "orbit_jacobians", "leap_jacobian", "multipliers",
+           "least_stable_direction"]

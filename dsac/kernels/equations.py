@@ -217,11 +217,19 @@ _FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
 @njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):
     """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
+    phid, phidd, sp, cp, _c, _c_phi = _joint_terms(tau, q)
+    return _coefficients(phid, phidd, sp, cp, q)
+
+
+@njit(cache=True, error_model="numpy")
+def _coefficients(phid, phidd, sp, cp, q):
+    """:func:`time_coefficients` from phi', phi'', sin phi, cos phi (the same operations)."""
     s = q[Q_S]
     ka = q[Q_KA]
     kb = q[Q_KB]
     _mj, mb, L, l = links(q)
-    phid, phidd, sp, cp, c, c_phi = _joint_terms(tau, q)
+    c = kb * cp
+    c_phi = -kb * sp
     mLl = mb * L * l
     inv = 1.0 / inertia(c, q)
     a = -2.0 * mLl * c_phi * phid * inv
@@ -243,27 +251,41 @@ def build_table(q):
     out[:NQ] = q[:NQ]
     out[Q_NTAB] = n
     w = TWO_PI / n
-    vals = np.empty((8, NCHEB))
+    vals = np.empty((NCHEB, 8))  # node-major: the fit's inner loop runs along a row
+    acc = np.empty(8)
     A = q[Q_A]
     for i in range(n):
         for k in range(NCHEB):
             tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
-            a, b, g1, g2 = time_coefficients(tau, q)
-            vals[0, k] = a
-            vals[1, k] = b
-            vals[2, k] = g1
-            vals[3, k] = g2
+            # the four calls time_coefficients would make, made once for both blocks (the
+            # same values, so the same table bits, at half the cost of a Model)
             st = math.sin(tau)
-            vals[4, k] = st
-            vals[5, k] = math.cos(tau)
-            vals[6, k] = math.sin(A * st)
-            vals[7, k] = math.cos(A * st)
-        for f in range(8):
-            for j in range(NCHEB):
-                acc = 0.0
-                for k in range(NCHEB):
-                    acc += _FIT[j, k] * vals[f, k]
-                out[NQ + (f // 4) * blk + (i * NCHEB + j) * 4 + f % 4] = acc
+            ct = math.cos(tau)
+            phi = A * st
+            sp = math.sin(phi)
+            cp = math.cos(phi)
+            a, b, g1, g2 = _coefficients(A * ct, -phi, sp, cp, q)
+            vals[k, 0] = a
+            vals[k, 1] = b
+            vals[k, 2] = g1
+            vals[k, 3] = g2
+            vals[k, 4] = st
+            vals[k, 5] = ct
+            vals[k, 6] = sp
+            vals[k, 7] = cp
+        # the fit, with the 8 fields innermost (independent sums LLVM vectorises); each sum
+        # still adds its terms in node order k = 0, 1, ..., so the bits are those of one sum
+        # per field and coefficient
+        for j in range(NCHEB):
+            acc[:] = 0.0
+            for k in range(NCHEB):
+                c = _FIT[j, k]
+                for f in range(8):
+                    acc[f] += c * vals[k, f]
+            o = NQ + (i * NCHEB + j) * 4
+            for f in range(4):
+                out[o + f] = acc[f]
+                out[o + blk + f] = acc[4 + f]
     if q[Q_DL] != 0.0:
         _flight_table(out, n, w)
     return out
