@@ -1,9 +1,10 @@
-"""The code before this branch, for side-by-side benchmarks: a git revision extracted once into a
+"""The code before issue #14, for side-by-side benchmarks: a git revision extracted once into a
 cache directory and run in subprocesses (its own numba cache next to its sources).
 
 ``baseline_env(rev)`` gives the environment of a subprocess that imports that revision's
-``dsac``; the default revision is the merge base of HEAD with ``main`` (the code this branch
-started from: Newton and finite-difference Jacobians in Python).
+``dsac``; the default revision is :data:`BEFORE_NEWTON`, the last commit before Newton and the
+Jacobians moved into numba (Newton and finite-difference Jacobians in Python): the "code
+before" of issue #14's targets.
 """
 
 from __future__ import annotations
@@ -17,13 +18,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+#: the parent of the commit that moved Newton into numba (kernels/newton.py): Newton, its
+#: forward-difference Jacobians and the Lyapunov exponent in Python, the paper's method
+BEFORE_NEWTON = "200b2c0"
+
+
 def default_rev() -> str:
-    """The merge base of HEAD and main (HEAD itself when there is no main)."""
-    for args in (["merge-base", "HEAD", "main"], ["rev-parse", "HEAD"]):
-        p = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True)
-        if p.returncode == 0:
-            return p.stdout.strip()
-    raise SystemExit("benchmarks/baseline.py: not a git checkout")
+    """:data:`BEFORE_NEWTON` as a full hash (a checkout without that history: a one-line exit)."""
+    p = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet",
+                        f"{BEFORE_NEWTON}^{{commit}}"], capture_output=True, text=True)
+    if p.returncode == 0:
+        return p.stdout.strip()
+    raise SystemExit(f"benchmarks/baseline.py: revision {BEFORE_NEWTON} (the code before issue "
+                     "#14) is not in this checkout; pass --baseline REV or --no-baseline")
 
 
 def baseline_tree(rev: str) -> Path:

@@ -11,7 +11,7 @@ Run: ``.venv/bin/python benchmarks/sweep.py [--cells 10000] [--paper]``.
   (Snakemake's ``benchmark:`` files under results/benchmarks/) and their totals;
 * with ``--paths``: the same classification sweep computed, side by side in one run, with the
   exact Jacobians, with forward differences (this code: Newton and Lyapunov in numba both), and
-  by the code before (``--baseline REV``, default the merge base with main: Newton and forward
+  by the code before (``--baseline REV``, default baseline.BEFORE_NEWTON: Newton and forward
   differences in Python), 2 workers each; ``--only-paths`` skips the rest.
 
 Every worker is a fresh process (as a Snakemake job is) that computes its shard with
