@@ -257,18 +257,22 @@ class Model:
         return np.ascontiguousarray(z)
 
     def newton(self, z: Any, period: int = 1, jacobian: str = "exact", step: float = 1e-6,
-               tol: float = 1e-11, max_iter: int = 40, same_point: float = 1e-6) -> NewtonResult:
+               tol: float = 1e-11, max_iter: int = 40, same_point: float = 1e-6,
+               avoid: Any = None, avoid_tol: float = 0.0) -> NewtonResult:
         """Safeguarded Newton for a fixed point of ``P^period`` from ``z``, then the orbit's
         minimal period (the smallest divisor d of ``period`` with ``|P^d(z) - z| <=
         same_point``; none when ``same_point <= 0``), z polished on P^d -- all in one numba call
-        (:func:`dsac.kernels.newton.newton_kernel`). ``jacobian`` "exact" (the product of the
+        (:func:`dsac.kernels.newton.newton_kernel`). ``avoid``, ``avoid_tol``: a known fixed point
+        of P^period; an iterate within ``avoid_tol`` of it ends the search, status
+        "reached_avoid". ``jacobian`` "exact" (the product of the
         exact one-leap Jacobians), "forward" or "central" (differences with ``step``). Never
         raises on a physical failure: ``status`` tells."""
         if int(period) < 1:
             raise ValueError(f"period = {period} must be >= 1")
         z, d, orbit, climbs, jac, st, lst, it, res = K.newton_kernel(  # type: ignore[attr-defined]
             self._state(z), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
-            float(tol), int(max_iter), float(same_point))
+            float(tol), int(max_iter), float(same_point),
+            self._state(z) if avoid is None else self._state(avoid), float(avoid_tol))
         return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
                             int(it), float(res))
 

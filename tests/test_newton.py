@@ -31,6 +31,7 @@ from dsac.analysis import (
     power_map,
 )
 from dsac.analysis.jacobians import leap_jacobian as fd_leap_jacobian
+from dsac.analysis.jacobians import multipliers
 from dsac.analysis.maps import leaps, states
 from dsac.kernels.linalg import _solve, cond2
 
@@ -312,6 +313,30 @@ def test_small_linear_algebra_against_numpy():
         near[-1, -1] = 1e-15  # cond 1e15 > 1e14: Newton calls it singular
         assert cond2(near, n) == pytest.approx(1e15, rel=1e-6)
         assert not cond2(np.full((n, n), np.nan), n) <= 1e14
+
+
+@pytest.mark.nojit
+def test_multipliers_closed_form_against_lapack():
+    """The 2 x 2 multipliers in closed form = numpy's eigvals (LAPACK) to 1e-13 relative, in
+    the same order (largest modulus first, a complex pair with +imag first); 3 x 3 are numpy's."""
+    rng = np.random.default_rng(11)
+    cases = [rng.normal(size=(2, 2)) * 10.0 ** rng.uniform(-3, 3) for _ in range(2000)]
+    cases += [np.array([[0.0, 1.0], [-1.0, 0.0]]), np.array([[2.0, 0.0], [0.0, -0.5]]),
+              np.array([[1e-8, 1.0], [0.0, 1e-8]]), np.zeros((2, 2))]
+    for jac in cases:
+        got = multipliers(jac)
+        want = np.linalg.eigvals(jac).astype(complex)
+        want = want[np.argsort(-np.abs(want), kind="stable")]
+        scale = max(float(np.max(np.abs(want))), 1e-300)
+        if abs(abs(want[0]) - abs(want[1])) > 1e-9 * scale or want[0].imag != 0:
+            assert np.max(np.abs(got - want)) <= 1e-13 * scale
+        else:  # equal moduli, both real (+-lambda or a double root): the order is a tie
+            assert np.max(np.abs(np.sort_complex(got) - np.sort_complex(want))) <= 1e-7 * scale
+    j3 = rng.normal(size=(3, 3))
+    w3 = np.linalg.eigvals(j3)
+    assert np.allclose(np.sort_complex(multipliers(j3)), np.sort_complex(w3), rtol=0, atol=1e-14)
+    assert np.all(np.diff(np.abs(multipliers(j3))) <= 0)
+    assert np.isnan(multipliers(np.full((2, 2), np.nan))).all()
 
 
 # --------------------------------------------------------------------------------------------

@@ -40,6 +40,7 @@ from dsac.analysis import (
     pad,
     power_map,
 )
+from dsac.analysis.fixed_points import AVOID_TOL
 
 P2_POINT = (-0.5937077, 0.4495963)  # on the stable period-2 orbit at A = 1.03
 
@@ -330,6 +331,30 @@ def test_nudge_and_p2_near(fp1, a103):
     assert p2 is not None and p2.period == 2 and p2.stable
     assert min(np.max(np.abs(p - np.array(P2_POINT))) for p in p2.orbit) < 1e-6
     assert P2_OFFSETS == CLASSIFY_P2_OFFSETS[:4]
+
+
+def test_p2_search_stops_when_it_returns_to_p1(a103):
+    """p2_near's searches that head back to the unstable P1 stop there (status reached_avoid,
+    no more iterations, no polish on P^1) and p2_near's answers are those of the full searches: the offsets that
+    return to P1 end at P1 (period 1) without ``avoid`` too, and the one that finds the period-2
+    orbit finds the same orbit, to the bit."""
+    p1 = find_p1(a103)
+    vec = least_stable_direction(p1.jacobian, p1.multipliers[0])
+    returned = 0
+    for c in CLASSIFY_P2_OFFSETS:
+        full = fixed_point(a103, p1.z + c * vec, 2, max_iter=15)
+        short = fixed_point(a103, p1.z + c * vec, 2, max_iter=15, avoid=p1.z)
+        if short.status == "reached_avoid":
+            returned += 1
+            assert full.ok and full.period == 1 and np.max(np.abs(full.z - p1.z)) < 1e-9
+            assert short.iterations <= full.iterations  # and no polish on P^1 after
+            assert np.max(np.abs(short.z - p1.z)) < AVOID_TOL
+        else:
+            assert short.status == full.status and short.period == full.period
+            assert np.array_equal(short.z, full.z) and short.iterations == full.iterations
+    assert returned >= 2  # the small offsets fall back to P1 (measured: 4 of 6)
+    p2 = p2_near(a103, p1, CLASSIFY_P2_OFFSETS, max_iter=15)
+    assert p2 is not None and min(np.max(np.abs(p - np.array(P2_POINT))) for p in p2.orbit) < 1e-6
 
 
 def test_find_p1_prefers_the_stable_climbing_gait(table1, fp1):

@@ -43,6 +43,11 @@ SCAN_THETA = np.linspace(-1.5, 1.5, 25)
 SCAN_THETA_DOT = np.linspace(-1.5, 1.5, 25)
 #: offsets along the critical eigenvector where :func:`p2_near` starts Newton on P^2
 P2_OFFSETS = (0.02, -0.02, 0.06, -0.06)
+#: a period-2 search whose iterate comes this close to the unstable P1 it started beside stops
+#: (:func:`p2_near`): from there Newton converges to P1 (a simple root of z - P^2(z): its
+#: multiplier is below -1), and an orbit within SAME_POINT of P1 would be reported as period 1
+#: anyway, so the search could not have found a period-2 orbit; 10x below SAME_POINT
+AVOID_TOL = SAME_POINT / 10
 
 
 # --------------------------------------------------------------------------------------------
@@ -112,7 +117,7 @@ def failed_fixed_point(z, k: int, status: str, it: int = 0, res: float = math.na
 
 
 def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step: float = 1e-6,
-                tol: float = 1e-11, max_iter: int = 40) -> FixedPoint:
+                tol: float = 1e-11, max_iter: int = 40, avoid=None) -> FixedPoint:
     """A fixed point of ``P^period`` near ``guess`` (damped Newton-Raphson, docs/MODEL.md §8).
 
     ``guess`` is ``(theta, theta')`` (release "paper") or ``(theta, theta', tau)`` ("contact";
@@ -123,6 +128,10 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     ``jacobian``: "exact" (the product of the exact one-leap Jacobians along the orbit, the
     default), "forward" (differences with ``step``: the paper's method) or "central"; the
     multipliers are the eigenvalues of that Jacobian of ``P^period`` at the point.
+
+    ``avoid``: a fixed point of ``P^period`` already known; a search whose iterate comes within
+    :data:`AVOID_TOL` of it ends at once with status "reached_avoid" (the one status beyond
+    :data:`FIXED_POINT_STATUSES`, only with ``avoid``; :func:`p2_near` uses it).
     """
     k = int(period)
     if k < 1:
@@ -135,7 +144,9 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     if g.size < dim:
         g = np.array([g[0], g[1], 0.0])
     # Newton (tau wrapped), the minimal period and the polish on P^d in one numba call
-    res = model.newton(g, k, jacobian, step, tol, max_iter, SAME_POINT)
+    res = model.newton(g, k, jacobian, step, tol, max_iter, SAME_POINT,
+                       None if avoid is None else pad(model, avoid),
+                       AVOID_TOL if avoid is not None else 0.0)
     if res.status != "ok":
         return failed_fixed_point(res.z, res.period, res.status, res.iterations, res.residual,
                                   res.leap_status)
@@ -340,7 +351,8 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
         return None
     vec = least_stable_direction(p1.jacobian, lam)
     for c in offsets:
-        f2 = fixed_point(model, p1.z + c * vec, 2, max_iter=max_iter, jacobian=jacobian)
+        f2 = fixed_point(model, p1.z + c * vec, 2, max_iter=max_iter, jacobian=jacobian,
+                         avoid=p1.z)
         if f2.ok and f2.period == 2 and f2.stable:
             return f2
     return None

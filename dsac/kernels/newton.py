@@ -42,8 +42,10 @@ from .linalg import _solve, cond2
 # Jacobian methods by code: their index in dsac.params.JACOBIANS
 J_EXACT, J_FORWARD, J_CENTRAL = (JACOBIANS.index(m) for m in ("exact", "forward", "central"))
 #: Newton outcomes, by code (the analysis layer's FIXED_POINT_STATUSES)
-NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
-N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR = 0, 1, 2, 3
+#: "reached_avoid": an iterate came within avoid_tol of the point the caller said to avoid (a
+#: fixed point it already knows, e.g. the period-1 point a period-2 search starts beside)
+NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular", "reached_avoid")
+N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR, N_REACHED_AVOID = 0, 1, 2, 3, 4
 #: I - J is singular for Newton above this 2-norm condition number
 SINGULAR_COND = 1e14
 
@@ -206,8 +208,25 @@ def _converged(r, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def _newton(z0, k, q, method, step, tol, max_iter):
+def _gap(a, b, dim):
+    """max |a - b| over the map's components (phase wrapped)."""
+    g = 0.0
+    for i in range(dim):
+        e = a[i] - b[i]
+        if i == 2:
+            e = _wrap(e)
+        g = max(g, abs(e))
+    return g
+
+
+@njit(cache=True, error_model="numpy")
+def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
     """Safeguarded Newton for a fixed point of P^k from z0 (the map's dimension).
+
+    ``avoid_tol > 0``: stop with N_REACHED_AVOID as soon as an accepted iterate is within
+    ``avoid_tol`` of ``avoid``, a fixed point of P^k the caller knows (Newton converges to a
+    simple root from that close, so nothing new would be found; the period-2 search from beside
+    an unstable P1 mostly returns to it, and stopping saves its last iterations and polish).
 
     Returns (z, P^k(z), J, status, leap_status, iterations, residual, states, climbs): J =
     dP^k/dz at the returned z when status is N_OK (NaN otherwise); leap_status the status of the
@@ -302,6 +321,9 @@ def _newton(z0, k, q, method, step, tol, max_iter):
         have_jac = with_jac
         if with_jac:
             jac[:, :] = jt
+        if avoid_tol > 0.0 and _gap(z, avoid, dim) < avoid_tol:
+            jac[:, :] = math.nan
+            return z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz
         if step_size < 1e-14:
             stall += 1
             if stall >= 2:
@@ -326,8 +348,9 @@ def _fails(z, k, dim, status, leap_status, it, r):
 
 
 @njit(cache=True, error_model="numpy")
-def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point):
-    """A periodic orbit through a fixed point of P^k near z0, in one call.
+def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol):
+    """A periodic orbit through a fixed point of P^k near z0, in one call (``avoid``,
+    ``avoid_tol``: :func:`_newton`'s; ``avoid_tol <= 0`` for none).
 
     Newton on P^k (:func:`_newton`); then the minimal period d: the smallest divisor of k with
     ``|P^d(z) - z| <= same_point`` (no reduction when same_point <= 0), z polished by Newton on
@@ -338,7 +361,8 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point):
     one-point orbit, no climbs and a NaN Jacobian.
     """
     dim = map_dim(q)
-    z, pz, jac, st, lst, it, r, states, climbs = _newton(z0, k, q, method, step, tol, max_iter)
+    z, pz, jac, st, lst, it, r, states, climbs = _newton(z0, k, q, method, step, tol, max_iter,
+                                                         avoid, avoid_tol)
     if st != N_OK:
         return _fails(z, k, dim, st, lst, it, r)
     rec = np.empty((1, 4))
@@ -357,7 +381,8 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point):
                 d = dd
                 break
     if d < k:  # polish as a fixed point of the lower power
-        z2, _p2, jac2, st2, _l2, it2, r2, s2, c2 = _newton(z, d, q, method, step, tol, max_iter)
+        z2, _p2, jac2, st2, _l2, it2, r2, s2, c2 = _newton(z, d, q, method, step, tol, max_iter,
+                                                           avoid, 0.0)
         if st2 == N_OK:
             z, r, jac, states, climbs = z2, r2, jac2, s2, c2
         else:  # z stays; states and climbs of its first d leaps are those of P^k's
