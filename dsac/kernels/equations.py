@@ -291,38 +291,82 @@ def build_table(q):
     return out
 
 
+# F and W at each table node from F', W' at the interval's nodes: the degree-7 interpolant of the
+# rate, integrated exactly from the interval's start (u = -1) to the node -- the rates are smooth
+# on an interval of 2 pi / 256, so the interpolant's error (~1e-20) is far below rounding, and 8
+# rate evaluations per interval replace the 108 of Gauss-Legendre per node. In the Chebyshev
+# basis (no monomial cancellation): int_{-1}^{x} T_j = [T_{j+1}/(j+1) - T_{j-1}/(j-1)]/2 + const.
+def _chebyshev_antiderivative_at_nodes() -> tuple[np.ndarray, np.ndarray]:
+    theta = np.pi * (np.arange(NCHEB) + 0.5) / NCHEB  # _CHEB_X = cos(theta)
+
+    def t_at(n: int, x_theta: np.ndarray | float) -> np.ndarray:
+        return np.cos(n * np.asarray(x_theta))
+
+    def anti(j: int, th) -> np.ndarray:  # int_{-1}^{cos th} T_j(u) du
+        x = np.cos(np.asarray(th, dtype=float))
+        if j == 0:
+            return x + 1.0
+        if j == 1:
+            return 0.5 * (x * x - 1.0)
+        def prim(tn_plus, tn_minus):
+            return 0.5 * (tn_plus / (j + 1) - tn_minus / (j - 1))
+        return prim(t_at(j + 1, th), t_at(j - 1, th)) - prim((-1.0) ** (j + 1), (-1.0) ** (j - 1))
+
+    to_node = np.array([[float(anti(j, th)) for j in range(NCHEB)] for th in theta])
+    whole = np.array([float(anti(j, 0.0)) for j in range(NCHEB)])  # to u = 1
+    return to_node @ _CHEB_T, whole @ _CHEB_T
+
+
+_INT_TO_NODE, _INT_WHOLE = _chebyshev_antiderivative_at_nodes()
+
+
 @njit(cache=True, error_model="numpy")
 def _flight_table(out, n, w):
     """Block 2 of :func:`build_table`: F - kappa tau, W, F', W' (kappa = F(2 pi)/(2 pi) makes
-    the first periodic), the integrals by quadrature from each interval's start."""
+    the first periodic); the integrals from the rates at each interval's nodes
+    (:data:`_INT_TO_NODE`), the interval starts summed from 0."""
+    rates = np.empty((n, 2, NCHEB))
     f_start = np.empty(n)
     w_start = np.empty(n)
     f_cum = 0.0
     w_cum = 0.0
+    half = 0.5 * w
     for i in range(n):
+        for k in range(NCHEB):
+            r1, r2 = flight_rates(w * (i + 0.5) + half * _CHEB_X[k], out)
+            rates[i, 0, k] = r1
+            rates[i, 1, k] = r2
         f_start[i] = f_cum
         w_start[i] = w_cum
-        df, dw = flight_quadrature(w * i, w * (i + 1), out)
-        f_cum += df
-        w_cum += dw
+        df = 0.0
+        dw = 0.0
+        for k in range(NCHEB):
+            df += _INT_WHOLE[k] * rates[i, 0, k]
+            dw += _INT_WHOLE[k] * rates[i, 1, k]
+        f_cum += half * df
+        w_cum += half * dw
     kappa = f_cum / TWO_PI
     out[Q_FK] = kappa
     base = NQ + 2 * n * 4 * NCHEB
     vals = np.empty((4, NCHEB))
     for i in range(n):
         for k in range(NCHEB):
-            tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
-            df, dw = flight_quadrature(w * i, tau, out)
-            vals[0, k] = f_start[i] + df - kappa * tau
-            vals[1, k] = w_start[i] + dw
-            vals[2, k], vals[3, k] = flight_rates(tau, out)
+            tau = w * (i + 0.5) + half * _CHEB_X[k]
+            df = 0.0
+            dw = 0.0
+            for m in range(NCHEB):
+                df += _INT_TO_NODE[k, m] * rates[i, 0, m]
+                dw += _INT_TO_NODE[k, m] * rates[i, 1, m]
+            vals[0, k] = f_start[i] + half * df - kappa * tau
+            vals[1, k] = w_start[i] + half * dw
+            vals[2, k] = rates[i, 0, k]
+            vals[3, k] = rates[i, 1, k]
         for f in range(4):
             for j in range(NCHEB):
                 acc = 0.0
                 for k in range(NCHEB):
                     acc += _FIT[j, k] * vals[f, k]
                 out[base + (i * NCHEB + j) * 4 + f] = acc
-
 
 
 @njit(cache=True, error_model="numpy")
