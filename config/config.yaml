@@ -17,15 +17,15 @@ model:
   options: {rtol: 1.0e-10, atol: 1.0e-12}
 
 sweeps:
-  # Fig. 3: the A-omega stability map (60 x 60; the paper does not state its axis ranges)
+  # Fig. 3: the A-omega stability map (200 x 200; the paper does not state its axis ranges)
   stability_map:
     description: "A-omega stability map: regime, P1 and P2 fixed points and multipliers per cell"
     grid:
-      A: {start: 0.05, stop: 1.25, num: 60}
-      omega: {start: 5.0, stop: 80.0, num: 60}
+      A: {start: 0.05, stop: 1.25, num: 200}
+      omega: {start: 5.0, stop: 80.0, num: 200}
     analysis:
       classify: {n_transient: 200, n_keep: 100}
-    shards: 8   # contiguous blocks of A: more shards even out the cost that grows with A
+    shards: 10  # contiguous blocks of A (4,000 cells each): more shards even out the cost that grows with A
 
   # Fig. 3 overlay: the period-doubling boundary, by continuation in A at fixed omega
   pd_boundary:

@@ -34,7 +34,7 @@ CLAIMS: dict[str, dict[str, str]] = {
         "title": "Fig. 3: no fixed point (low A, low omega) / stable P1 / unstable P1 + stable P2 "
                  "(high A, high omega)",
         "paper": "three regions in that order",
-        "evidence": "results/figures/fig3_stability_map.png (60x60, default reading); "
+        "evidence": "results/figures/fig3_stability_map.png (200x200, default reading); "
                     "coarse grid per setup here",
     },
     "pd_omega": {
