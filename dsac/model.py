@@ -86,7 +86,8 @@ class NewtonResult(NamedTuple):
     orbit through it, the ``orbit`` (d x state_dim: z, P(z), ..., P^(d-1)(z)), the ``climbs`` of
     its d leaps, the ``jacobian`` of P^d at z (its eigenvalues are the multipliers; NaN unless
     ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), ``leap_status`` (the status of the
-    leap that failed, "ok" if none), ``iterations``, ``residual`` (max norm of z - P^k(z))."""
+    leap that failed, "ok" if none), ``iterations``, ``residual`` (max norm of z - P^k(z)),
+    ``flags`` (the flag bits raised by the orbit's d leaps, docs/MODEL.md §7; 0 unless "ok")."""
 
     z: np.ndarray
     period: int
@@ -97,6 +98,7 @@ class NewtonResult(NamedTuple):
     leap_status: str
     iterations: int
     residual: float
+    flags: int
 
 
 def _jacobian_code(jacobian: str) -> int:
@@ -269,12 +271,12 @@ class Model:
         raises on a physical failure: ``status`` tells."""
         if int(period) < 1:
             raise ValueError(f"period = {period} must be >= 1")
-        z, d, orbit, climbs, jac, st, lst, it, res = K.newton_kernel(  # type: ignore[attr-defined]
+        z, d, orbit, climbs, jac, st, lst, it, res, fl = K.newton_kernel(  # type: ignore[attr-defined]
             self._state(z), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
             float(tol), int(max_iter), float(same_point),
             self._state(z) if avoid is None else self._state(avoid), float(avoid_tol))
         return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
-                            int(it), float(res))
+                            int(it), float(res), int(fl))
 
     def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
                      step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:

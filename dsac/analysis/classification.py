@@ -164,7 +164,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     if p1 is not None and p1.stable:
         lyap = math.log(p1.max_modulus) if p1.max_modulus > 0 else -math.inf
         return _make("stable_p1", p1=p1, period=1, lyapunov=lyap, climb_per_leap=p1.climb_per_leap,
-                     attractor=p1, flags=_orbit_flags(model, p1.orbit))
+                     attractor=p1, flags=list(p1.flags))
 
     # a neighbour's periodic attractor may be ours too
     for f in warm_other:
@@ -252,7 +252,7 @@ def _stable_attractor(model, p1, z, k: int, leaps_done: int,
         return _make("stable_p1", p1=fk, period=1,
                      lyapunov=math.log(max(fk.max_modulus, 1e-300)),
                      climb_per_leap=fk.climb_per_leap, attractor=fk,
-                     flags=_orbit_flags(model, fk.orbit), n_leaps=leaps_done)
+                     flags=list(fk.flags), n_leaps=leaps_done)
     return _periodic(model, p1, fk, leaps_done)
 
 
@@ -261,7 +261,7 @@ def _periodic(model, p1, fk: FixedPoint, leaps_done: int = 0) -> Classification:
     regime = "unstable_p1_stable_p2" if (k == 2 and p1 is not None) else "stable_pk"
     lyap = math.log(max(fk.max_modulus, 1e-300)) / k
     return _make(regime, p1=p1, p2=fk if k == 2 else None, period=k, lyapunov=lyap,
-                 climb_per_leap=fk.climb_per_leap, attractor=fk, flags=_orbit_flags(model, fk.orbit),
+                 climb_per_leap=fk.climb_per_leap, attractor=fk, flags=list(fk.flags),
                  n_leaps=leaps_done)
 
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import STATUS
+from ..params import STATUS, flag_names
 from .jacobians import least_stable_direction, multipliers
 from .maps import canon, diff, iterate_map, norm, pad, status_name
 
@@ -59,9 +59,10 @@ class FixedPoint:
 
     ``period`` is the *minimal* period; ``orbit`` its points in map order (period x dim);
     ``multipliers`` the eigenvalues of ``dP^period/dz`` at ``z``; ``climb_per_leap`` the mean
-    climb over the orbit's leaps (d_wall). ``status``: "ok", "no_convergence",
-    "leap_failed" (the map is undefined at the guess or along the way: ``leap_status`` names
-    the leap status), "singular".
+    climb over the orbit's leaps (d_wall); ``flags`` the flags its leaps raise (docs/MODEL.md
+    §7, from the solve's own leaps). ``status``: "ok", "no_convergence", "leap_failed" (the map
+    is undefined at the guess or along the way: ``leap_status`` names the leap status),
+    "singular".
     """
 
     z: np.ndarray
@@ -77,6 +78,7 @@ class FixedPoint:
     jacobian: np.ndarray | None = field(default=None, repr=False)
     requested_period: int = 1
     leap_status: str = "ok"
+    flags: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -103,6 +105,7 @@ class FixedPoint:
             "iterations": int(self.iterations),
             "residual": float(self.residual),
             "leap_status": self.leap_status,
+            "flags": list(self.flags),
             "orbit": [[float(x) for x in p] for p in self.orbit] if self.ok else [],
         }
 
@@ -156,7 +159,7 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
                       stable=bool((mod < 1.0).all()),
                       climb_per_leap=float(res.climbs.sum() / res.climbs.size),  # np.mean's
                       status="ok", iterations=res.iterations, residual=res.residual,
-                      jacobian=res.jacobian, requested_period=k)
+                      jacobian=res.jacobian, requested_period=k, flags=flag_names(res.flags))
 
 
 def _same_orbit(a: FixedPoint, b: FixedPoint) -> bool:

@@ -116,8 +116,8 @@ def _column(jac, j, a, b, dim, den):
 
 
 @njit(cache=True, error_model="numpy")
-def _walk(z, k, dim, q, rec, with_jac, out, jac, states, climbs):
-    """out <- P^k(z), states[i] <- P^(i+1)(z) and climbs[i] <- leap i's climb; with_jac: also
+def _walk(z, k, dim, q, rec, with_jac, out, jac, states, climbs, flags):
+    """out <- P^k(z), states[i] <- P^(i+1)(z), climbs[i] and flags[i] <- leap i's; with_jac: also
     jac <- dP^k/dz, the product of the exact one-leap Jacobians along the k leaps (J_{k-1} ...
     J_0; their 2 x 2 blocks for the 2-D map). The leaps are :func:`_power`'s bit for bit
     (``_leap_jacobian`` runs ``_leap``'s operations). Returns the status of the first leap
@@ -157,6 +157,7 @@ def _walk(z, k, dim, q, rec, with_jac, out, jac, states, climbs):
         if dim == 3:
             states[n, 2] = ta
         climbs[n] = r.climb
+        flags[n] = r.flags
     _put(out, th, thd, ta, dim)
     return OK
 
@@ -168,7 +169,8 @@ def _jacobian(z, pz, k, dim, q, method, step, rec, jac, backward=False):
     with ``backward``, a forward column whose leap fails is a backward one instead (as
     dsac.analysis.jacobians.leap_jacobian, the Lyapunov exponent's)."""
     if method == J_EXACT:
-        _walk(z, k, dim, q, rec, True, np.empty(dim), jac, np.empty((k, dim)), np.empty(k))
+        _walk(z, k, dim, q, rec, True, np.empty(dim), jac, np.empty((k, dim)), np.empty(k),
+              np.empty(k, np.int64))
         return
     zp = np.empty(dim)
     fp = np.empty(dim)
@@ -228,10 +230,10 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
     simple root from that close, so nothing new would be found; the period-2 search from beside
     an unstable P1 mostly returns to it, and stopping saves its last iterations and polish).
 
-    Returns (z, P^k(z), J, status, leap_status, iterations, residual, states, climbs): J =
+    Returns (z, P^k(z), J, status, leap_status, iterations, residual, states, climbs, flags): J =
     dP^k/dz at the returned z when status is N_OK (NaN otherwise); leap_status the status of the
     leap that failed when status is N_LEAP_FAILED at the start (else OK); states[i] = P^(i+1)(z)
-    and climbs[i] the climb of leap i from z (when z's leaps are ok).
+    and climbs[i], flags[i] the climb and flags of leap i from z (when z's leaps are ok).
     """
     dim = map_dim(q)
     rec = np.empty((1, 4))
@@ -246,14 +248,16 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
     jt = np.empty((dim, dim))
     sz = np.empty((k, dim))  # z's orbit and climbs
     cz = np.empty(k)
+    fz = np.zeros(k, np.int64)
     s_t = np.empty((k, dim))  # the trial point's
     c_t = np.empty(k)
+    f_t = np.zeros(k, np.int64)
     exact = method == J_EXACT
     # exact: every full step's trial point gets its Jacobian with its leaps (1.45 leaps each
     # instead of 1), so an accepted step needs no second pass, nor the solution a last one
-    st = _walk(z, k, dim, q, rec, exact, pz, jac, sz, cz)
+    st = _walk(z, k, dim, q, rec, exact, pz, jac, sz, cz, fz)
     if st != OK:
-        return z, pz, jac, N_LEAP_FAILED, st, 0, math.nan, sz, cz
+        return z, pz, jac, N_LEAP_FAILED, st, 0, math.nan, sz, cz, fz
     have_jac = exact
     r = _residual(z, pz, dim, f)
     a = np.empty((dim, dim))
@@ -276,13 +280,13 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
             for j in range(dim):
                 if not math.isfinite(jac[i, j]):
                     jac[:, :] = math.nan
-                    return z, pz, jac, N_LEAP_FAILED, OK, it, r, sz, cz
+                    return z, pz, jac, N_LEAP_FAILED, OK, it, r, sz, cz, fz
                 a[i, j] = (1.0 if i == j else 0.0) - jac[i, j]
             rhs[i] = -f[i]
         c = cond2(a, dim)
         if not (c <= SINGULAR_COND) or not _solve(a, rhs, dim, dz):
             jac[:, :] = math.nan
-            return z, pz, jac, N_SINGULAR, OK, it, r, sz, cz
+            return z, pz, jac, N_SINGULAR, OK, it, r, sz, cz, fz
         # keep steps moderate: the map is strongly nonlinear far from a fixed point
         big = 0.0
         for i in range(dim):
@@ -300,7 +304,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
             if dim == 3:
                 zt[2] = zt[2] % TWO_PI
             with_jac = exact and alpha == 1.0
-            if _walk(zt, k, dim, q, rec, with_jac, pt, jt, s_t, c_t) == OK:
+            if _walk(zt, k, dim, q, rec, with_jac, pt, jt, s_t, c_t, f_t) == OK:
                 rt = _residual(zt, pt, dim, ft)
                 if rt < (1.0 - 1e-4 * alpha) * r or rt <= tol:
                     accepted = True
@@ -318,12 +322,13 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
         r = rt
         sz[:, :] = s_t
         cz[:] = c_t
+        fz[:] = f_t
         have_jac = with_jac
         if with_jac:
             jac[:, :] = jt
         if avoid_tol > 0.0 and _gap(z, avoid, dim) < avoid_tol:
             jac[:, :] = math.nan
-            return z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz
+            return z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz, fz
         if step_size < 1e-14:
             stall += 1
             if stall >= 2:
@@ -335,7 +340,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
             _jacobian(z, pz, k, dim, q, method, step, rec, jac)
     else:
         jac[:, :] = math.nan
-    return z, pz, jac, status, OK, it, r, sz, cz
+    return z, pz, jac, status, OK, it, r, sz, cz, fz
 
 
 @njit(cache=True, error_model="numpy")
@@ -344,7 +349,7 @@ def _fails(z, k, dim, status, leap_status, it, r):
     orbit = np.empty((1, dim))
     orbit[0, :] = z
     return (z, k, orbit, np.empty(0), np.full((dim, dim), math.nan), status, leap_status, it,
-            r)
+            r, 0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -356,13 +361,13 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoi
     ``|P^d(z) - z| <= same_point`` (no reduction when same_point <= 0), z polished by Newton on
     P^d when d < k (kept when that fails). Returns (z, d, orbit (d x dim: z, P(z), ...,
     P^(d-1)(z)), climbs (the d leaps' climbs), J = dP^d/dz at z, status, leap_status,
-    iterations (both solves), residual). A Jacobian that cannot be formed at the solution
+    iterations (both solves), residual, flags: the OR of the orbit's d leaps' flag bits). A Jacobian that cannot be formed at the solution
     (NaN) is status N_LEAP_FAILED; any failure returns the last iterate, period k, a
     one-point orbit, no climbs and a NaN Jacobian.
     """
     dim = map_dim(q)
-    z, pz, jac, st, lst, it, r, states, climbs = _newton(z0, k, q, method, step, tol, max_iter,
-                                                         avoid, avoid_tol)
+    z, pz, jac, st, lst, it, r, states, climbs, fl = _newton(z0, k, q, method, step, tol,
+                                                             max_iter, avoid, avoid_tol)
     if st != N_OK:
         return _fails(z, k, dim, st, lst, it, r)
     rec = np.empty((1, 4))
@@ -381,11 +386,11 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoi
                 d = dd
                 break
     if d < k:  # polish as a fixed point of the lower power
-        z2, _p2, jac2, st2, _l2, it2, r2, s2, c2 = _newton(z, d, q, method, step, tol, max_iter,
-                                                           avoid, 0.0)
+        z2, _p2, jac2, st2, _l2, it2, r2, s2, c2, f2 = _newton(z, d, q, method, step, tol,
+                                                               max_iter, avoid, 0.0)
         if st2 == N_OK:
-            z, r, jac, states, climbs = z2, r2, jac2, s2, c2
-        else:  # z stays; states and climbs of its first d leaps are those of P^k's
+            z, r, jac, states, climbs, fl = z2, r2, jac2, s2, c2, f2
+        else:  # z stays; states, climbs and flags of its first d leaps are those of P^k's
             _power(z, d, dim, q, rec, pz)
             _jacobian(z, pz, d, dim, q, method, step, rec, jac)
         it += it2
@@ -400,7 +405,10 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoi
     if dim == 3:
         for i in range(d):
             orbit[i, 2] = orbit[i, 2] % TWO_PI
-    return z, d, orbit, climbs[:d].copy(), jac, N_OK, OK, it, r
+    bits = 0
+    for i in range(d):
+        bits |= fl[i]
+    return z, d, orbit, climbs[:d].copy(), jac, N_OK, OK, it, r, bits
 
 
 @njit(cache=True, error_model="numpy")
