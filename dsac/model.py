@@ -278,6 +278,26 @@ class Model:
         return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
                             int(it), float(res), int(fl))
 
+    def newton_first(self, starts: Any, first: int = 0, period: int = 1, want_period: int = 0,
+                     jacobian: str = "exact", step: float = 1e-6, tol: float = 1e-11,
+                     max_iter: int = 40, same_point: float = 1e-6, avoid: Any = None,
+                     avoid_tol: float = 0.0) -> tuple[int, NewtonResult]:
+        """:meth:`newton` from each row of ``starts`` (n x state_dim) in turn from row ``first``,
+        up to the first that ends "ok" with minimal period ``want_period`` (any period if
+        ``want_period <= 0``), in one numba call: (its row, its result), or (-1, the last
+        row's result)."""
+        if int(period) < 1:
+            raise ValueError(f"period = {period} must be >= 1")
+        g = np.ascontiguousarray(np.asarray(starts, dtype=float).reshape(-1, self.state_dim))
+        if not 0 <= int(first) < g.shape[0]:
+            raise ValueError(f"first = {first} must be in [0, {g.shape[0]})")
+        i, (z, d, orbit, climbs, jac, st, lst, it, res, fl) = K.newton_first_kernel(  # type: ignore[attr-defined]
+            g, int(first), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
+            float(tol), int(max_iter), float(same_point),
+            g[0] if avoid is None else self._state(avoid), float(avoid_tol), int(want_period))
+        return int(i), NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st],
+                                    STATUSES[lst], int(it), float(res), int(fl))
+
     def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
                      step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:
         """``(P^period(z), its Jacobian, leap status)`` in one numba call; NaNs when a leap

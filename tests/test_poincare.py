@@ -40,7 +40,7 @@ from dsac.analysis import (
     pad,
     power_map,
 )
-from dsac.analysis.fixed_points import AVOID_TOL
+from dsac.analysis.fixed_points import AVOID_TOL, first_orbit
 
 P2_POINT = (-0.5937077, 0.4495963)  # on the stable period-2 orbit at A = 1.03
 
@@ -331,6 +331,30 @@ def test_nudge_and_p2_near(fp1, a103):
     assert p2 is not None and p2.period == 2 and p2.stable
     assert min(np.max(np.abs(p - np.array(P2_POINT))) for p in p2.orbit) < 1e-6
     assert P2_OFFSETS == CLASSIFY_P2_OFFSETS[:4]
+
+
+def test_first_orbit_is_the_loop_over_guesses(a103):
+    """first_orbit (one numba call over all guesses) = fixed_point per guess in turn: the same
+    first guess that converges to the period asked for, the same point to the bit; none: -1."""
+    guesses = [(5.0, 5.0), (-0.2, 0.2), (-0.45, 0.45), (-0.387448, 0.371349), (-0.6, 0.6)]
+    for period in (1, 2):
+        want = next(((i, f) for i, f in ((i, fixed_point(a103, g, period, max_iter=20))
+                                        for i, g in enumerate(guesses))
+                     if f.ok and f.period == period), (-1, None))
+        for first in (0, 1, 3):
+            i, f = first_orbit(a103, guesses, period, first, max_iter=20)
+            w = want if want[0] >= first else next(
+                ((j, g) for j, g in ((j, fixed_point(a103, guesses[j], period, max_iter=20))
+                                     for j in range(first, len(guesses)))
+                 if g.ok and g.period == period), (-1, None))
+            assert i == w[0]
+            if i >= 0:
+                assert np.array_equal(f.z, w[1].z) and f.iterations == w[1].iterations
+                assert np.array_equal(f.multipliers, w[1].multipliers) and f.flags == w[1].flags
+            else:
+                assert f is None
+    assert first_orbit(a103, guesses, 1, len(guesses)) == (-1, None)
+    assert first_orbit(a103, [(5.0, 5.0)], 1) == (-1, None)  # its leap fails: no orbit
 
 
 def test_p2_search_stops_when_it_returns_to_p1(a103):

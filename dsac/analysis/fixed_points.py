@@ -150,6 +150,11 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     res = model.newton(g, k, jacobian, step, tol, max_iter, SAME_POINT,
                        None if avoid is None else pad(model, avoid),
                        AVOID_TOL if avoid is not None else 0.0)
+    return _fixed_point_of(res, k)
+
+
+def _fixed_point_of(res, k: int) -> FixedPoint:
+    """The :class:`FixedPoint` of a :meth:`dsac.Model.newton` result (requested period k)."""
     if res.status != "ok":
         return failed_fixed_point(res.z, res.period, res.status, res.iterations, res.residual,
                                   res.leap_status)
@@ -218,14 +223,27 @@ def grid_candidates(model, n_best: int, theta: Sequence[float] = GRID_THETA,
     return [zs[i].copy() for i in best]
 
 
+def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *, max_iter: int = 40,
+                jacobian: str = "exact", avoid=None) -> tuple[int, FixedPoint | None]:
+    """(i, the orbit) of the first of ``guesses[first:]`` from which :func:`fixed_point` on
+    P^period ends ok with minimal period ``period``; (-1, None) if none. One numba call for all
+    the guesses (:meth:`dsac.Model.newton_first`), each solved exactly as by
+    :func:`fixed_point` (``avoid`` as there)."""
+    starts = [pad(model, g) for g in guesses]
+    if first >= len(starts):
+        return -1, None
+    i, res = model.newton_first(starts, first, period, period, jacobian,
+                                fixed_point.__kwdefaults__["step"],
+                                fixed_point.__kwdefaults__["tol"], max_iter, SAME_POINT,
+                                None if avoid is None else pad(model, avoid),
+                                AVOID_TOL if avoid is not None else 0.0)
+    return (i, _fixed_point_of(res, period)) if i >= 0 else (-1, None)
+
+
 def first_p1(model, guesses: Iterable, max_iter: int = 25, *,
              jacobian: str = "exact") -> FixedPoint | None:
     """The period-1 point Newton reaches from the first guess that converges, or None."""
-    for g in guesses:
-        fp = fixed_point(model, pad(model, g), 1, max_iter=max_iter, jacobian=jacobian)
-        if fp.ok and fp.period == 1:
-            return fp
-    return None
+    return first_orbit(model, guesses, 1, max_iter=max_iter, jacobian=jacobian)[1]
 
 
 #: the period-1 starts of :func:`default_guesses` (tau = 0 on the 3-D map)
@@ -353,15 +371,20 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
     if not (abs(lam.imag) < 1e-9 and lam.real < -1.0):
         return None
     vec = least_stable_direction(p1.jacobian, lam)
-    for c in offsets:
-        f2 = fixed_point(model, p1.z + c * vec, 2, max_iter=max_iter, jacobian=jacobian,
-                         avoid=p1.z)
-        if f2.ok and f2.period == 2 and f2.stable:
+    starts = [p1.z + c * vec for c in offsets]
+    i = 0
+    while i < len(starts):  # the first stable one of the period-2 orbits the offsets reach
+        i, f2 = first_orbit(model, starts, 2, i, max_iter=max_iter, jacobian=jacobian,
+                            avoid=p1.z)
+        if f2 is None:
+            return None
+        if f2.stable:
             return f2
+        i += 1
     return None
 
 
 __all__ = ["FixedPoint", "FIXED_POINT_STATUSES", "SAME_POINT", "TABLE_I_GAIT", "P2_OFFSETS",
            "fixed_point", "failed_fixed_point", "find_fixed_points", "grid_candidates",
-           "first_p1", "first_leap_ok", "default_guesses", "nudge", "attractor_start", "find_p1",
-           "p2_near"]
+           "first_orbit", "first_p1", "first_leap_ok", "default_guesses", "nudge",
+           "attractor_start", "find_p1", "p2_near"]

@@ -9,6 +9,8 @@
   climbs, the Jacobian of ``P^d`` at the point (its eigenvalues are the multipliers), the
   status (:data:`NEWTON_STATUSES`), the leap status of a failed leap, the iterations and the
   residual.
+* :func:`newton_first_kernel` -- that search from several starts in turn, up to the first that
+  converges to an orbit of the period asked for.
 * :func:`map_jacobian_kernel` -- ``P^k(z)`` and its Jacobian.
 
 The largest Lyapunov exponent is in :mod:`.lyapunov`, the 2 x 2 / 3 x 3 solve and condition
@@ -409,6 +411,25 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoi
     for i in range(d):
         bits |= fl[i]
     return z, d, orbit, climbs[:d].copy(), jac, N_OK, OK, it, r, bits
+
+
+@njit(cache=True, error_model="numpy")
+def newton_first_kernel(starts, first, k, q, method, step, tol, max_iter, same_point, avoid,
+                        avoid_tol, want_period):
+    """:func:`newton_kernel` from ``starts[first]``, ``starts[first + 1]``, ... until a solve ends
+    ok with minimal period ``want_period`` (any period when ``want_period <= 0``), in one call
+    (a search over several guesses pays Python once, not per guess). Returns (the index of that
+    start or -1, that solve's outputs -- the last start's when none)."""
+    res = newton_kernel(starts[first], k, q, method, step, tol, max_iter, same_point, avoid,
+                        avoid_tol)
+    if res[5] == N_OK and (want_period <= 0 or res[1] == want_period):
+        return first, res
+    for i in range(first + 1, starts.shape[0]):
+        res = newton_kernel(starts[i], k, q, method, step, tol, max_iter, same_point, avoid,
+                            avoid_tol)
+        if res[5] == N_OK and (want_period <= 0 or res[1] == want_period):
+            return i, res
+    return -1, res
 
 
 @njit(cache=True, error_model="numpy")
