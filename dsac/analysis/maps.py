@@ -22,9 +22,12 @@ def pad(model, z) -> np.ndarray:
     """``z`` as a state of ``model``'s map: a 2-element guess gets tau = 0 on the 3-D map;
     extra components are dropped on the 2-D map."""
     z = np.asarray(z, dtype=float).ravel()
-    if model.state_dim == 3 and z.size == 2:
-        z = np.array([z[0], z[1], 0.0])
-    return z[: model.state_dim]
+    dim = model.state_dim
+    if z.size == dim:  # the usual case, first: a search pads every guess
+        return z
+    if dim == 3 and z.size == 2:
+        return np.array([z[0], z[1], 0.0])
+    return z[:dim]
 
 
 def diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
