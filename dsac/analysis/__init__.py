@@ -17,32 +17,35 @@ Modules, each importing only those before it:
 
 The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, ``leap``,
 ``stance_profile``, ``wall_force``). This package re-exports every module's public names (its
-``__all__``), in the order above.
+``__all__``), in the order above; each module is imported when one of its names is first used
+(PEP 562), so that ``dsac fixed-point`` loads the modules of fixed points only.
 """
 
-from . import (
-    basins,
-    bifurcations,
-    classification,
-    fixed_points,
-    forces,
-    jacobians,
-    maps,
-    orbits,
-    regimes,
-    spectra,
-)
-from .basins import *  # noqa: F403
-from .bifurcations import *  # noqa: F403
-from .classification import *  # noqa: F403
-from .fixed_points import *  # noqa: F403
-from .forces import *  # noqa: F403
-from .jacobians import *  # noqa: F403
-from .maps import *  # noqa: F403
-from .orbits import *  # noqa: F403
-from .regimes import *  # noqa: F403
-from .spectra import *  # noqa: F403
+from importlib import import_module
 
-__all__ = [name for module in (maps, jacobians, fixed_points, bifurcations, orbits, regimes,
-                                classification, spectra, forces, basins)
-           for name in module.__all__]
+#: the modules, in the order above (a name is looked up in them in this order)
+MODULES = ("maps", "jacobians", "fixed_points", "bifurcations", "orbits", "regimes",
+           "classification", "spectra", "forces", "basins")
+
+
+def _all() -> list[str]:
+    return [name for module in MODULES for name in import_module(f"{__name__}.{module}").__all__]
+
+
+def __getattr__(name: str):
+    if name in MODULES:
+        return import_module(f"{__name__}.{name}")
+    if name == "__all__":
+        globals()["__all__"] = names = _all()
+        return names
+    if not name.startswith("__"):
+        for module in MODULES:
+            m = import_module(f"{__name__}.{module}")
+            if name in m.__all__:
+                globals()[name] = value = getattr(m, name)
+                return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *MODULES, *_all()})

@@ -39,9 +39,11 @@ a GIF or a NetCDF file killed mid-write is swept even when no job writes it agai
   of a workflow script is :func:`dsac.study.jobs.job`).
 
 This package knows nothing of sweeps or models (it imports only numpy, and xarray and netCDF4
-when used).
+when used). :mod:`.netcdf`'s names are imported when first used (PEP 562): a command that
+writes no NetCDF file does not load it.
 """
 
+from importlib import import_module
 
 from .files import (
     NAME_MAX,
@@ -55,23 +57,6 @@ from .files import (
     remove_stale_temporaries,
     remove_stale_temporaries_under,
 )
-from .netcdf import (
-    CHECKSUM_ATTR,
-    CONVENTIONS,
-    FILE_ATTRS,
-    FILE_GROUP,
-    LENGTH_UNIT,
-    cf_units,
-    code,
-    complex_pair,
-    content_checksum,
-    decorated,
-    encoding_for,
-    meanings,
-    open_results,
-    read_dataset,
-    write_dataset,
-)
 
 __all__ = ["NAME_MAX", "atomic_path", "remove_stale_temporaries",
            "remove_stale_temporaries_under", "clamp_future_mtimes",
@@ -79,3 +64,17 @@ __all__ = ["NAME_MAX", "atomic_path", "remove_stale_temporaries",
            "CHECKSUM_ATTR", "CONVENTIONS", "FILE_GROUP", "FILE_ATTRS", "LENGTH_UNIT", "cf_units",
            "UnreadableFileError", "open_results", "decorated", "complex_pair", "code",
            "meanings", "Tee", "in_chain", "pid_alive"]
+
+
+def __getattr__(name: str):
+    """A name of :mod:`.netcdf` (those in ``__all__`` not imported above), on first use."""
+    if name == "netcdf":
+        return import_module(f"{__name__}.netcdf")
+    if name in __all__:
+        globals()[name] = value = getattr(import_module(f"{__name__}.netcdf"), name)
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -23,7 +23,7 @@ constants. A leap never raises: it returns a status code and a flag bit set
 """
 
 # What dsac.model (the kernels' only reader in the package) and the tests use.
-from . import lazy_blas  # noqa: F401, I001  (numba's CPU target without importing scipy)
+from . import numba_start  # noqa: F401, I001  (cached kernels load without the compiler)
 from . import cache  # noqa: F401  (before any kernel: it stamps the numba cache of each)
 from .dop853 import _rk_step
 from .equations import (
