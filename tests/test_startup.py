@@ -134,3 +134,42 @@ def test_io_package_names_are_its_modules_names():
         assert getattr(IO, n) is getattr(files if hasattr(files, n) else netcdf, n)
     with pytest.raises(AttributeError):
         IO.np  # noqa: B018 - netcdf's own imports are not the package's names
+
+
+def test_study_package_names_are_its_modules_names():
+    """The lazy dsac.study: each name from the module that defines it, its modules too."""
+    import importlib
+    import pathlib
+
+    import dsac.study as S
+
+    for name in S.__all__:
+        module = importlib.import_module(f"dsac.study.{S._MODULE_OF[name]}")
+        assert getattr(S, name) is getattr(module, name)
+    here = pathlib.Path(S.__file__).parent
+    assert set(S._MODULES) == {p.stem for p in here.glob("*.py")} - {"__init__"}
+    for m in S._MODULES:
+        assert getattr(S, m) is importlib.import_module(f"dsac.study.{m}")
+
+
+#: what each workflow script's imports may load (a job loads what it runs when it runs it):
+#: the frame of every job is dsac.study.jobs over dsac.io.files
+SCRIPT_IMPORTS = {
+    "plot_figure": {"numba", "dsac.kernels", "dsac.study.config", "dsac.reproduction"},
+    "sweep_shard": {"matplotlib", "dsac.plots", "dsac.study.config", "dsac.reproduction"},
+    "merge_sweep": {"matplotlib", "dsac.plots", "dsac.study.config", "dsac.reproduction"},
+}
+
+
+@pytest.mark.parametrize("script", list(SCRIPT_IMPORTS))
+def test_a_workflow_script_imports_only_what_its_job_needs(script):
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "workflow" / "scripts" / f"{script}.py"
+    code = (f"import sys; src = open({str(path)!r}).read(); "
+            "exec(src[: src.index('snakemake = globals()')]); print(' '.join(sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    loaded = set(r.stdout.split())
+    bad = {m for m in loaded for h in SCRIPT_IMPORTS[script] if m == h or m.startswith(h + ".")}
+    assert not bad, sorted(bad)

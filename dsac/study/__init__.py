@@ -30,57 +30,39 @@ The data flow, one module each:
 Files are written and read by :mod:`dsac.io` (atomic NetCDF with checksums).
 """
 
-from .cells import (
-    ANALYSES,
-    ANALYSIS_DEFAULTS,
-    BOUNDARY_DIRECTIONS,
-    BOUNDARY_KINDS,
-    CELL_STATUSES,
-    FIXED_POINT_CODES,
-    ORBIT_STATUSES,
-    REGISTRY,
-    CellAnalysis,
-    Dim,
-    Var,
-    analyse_cell,
-    cell_analysis,
-    extra_dims,
-    spectrum_freqs,
-    variables,
-)
-from .config import MAX_SHARD_BYTES, MAX_SWEEP_BYTES, check_config, resolve_sweep
-from .grid import (
-    GRID_PARAMS,
-    axis_values,
-    base_model,
-    cell_model,
-    grid_coords,
-    map_dim,
-    shard_indices,
-    shard_nbytes,
-)
-from .merge import (
-    MERGE_KEYS,
-    MergeError,
-    StaleShardError,
-    merge_shards,
-    open_shards,
-    stale_shards,
-)
-from .schema import ConfigError, load_yaml, table_defaults
-from .shard import global_attrs, run_shard, sweep_fingerprint
-from .studyfile import generic_figures, study_config
+from importlib import import_module
 
-__all__ = [
-    "ConfigError", "check_config", "resolve_sweep", "table_defaults", "load_yaml",
-    "MAX_SHARD_BYTES",
-    "MAX_SWEEP_BYTES",
-    "GRID_PARAMS", "axis_values", "grid_coords", "shard_indices", "base_model", "cell_model",
-    "map_dim", "shard_nbytes",
-    "REGISTRY", "CellAnalysis", "cell_analysis", "Var", "Dim", "ANALYSES", "ANALYSIS_DEFAULTS",
-    "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS", "BOUNDARY_DIRECTIONS",
-    "ORBIT_STATUSES", "variables", "extra_dims", "analyse_cell", "spectrum_freqs",
-    "run_shard", "global_attrs", "sweep_fingerprint",
-    "MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards", "open_shards",
-    "study_config", "generic_figures",
-]
+#: the public names of each module (each imported on first use, PEP 562: a workflow job loads
+#: the modules it runs, not the whole study)
+_NAMES = {
+    "config": ("check_config", "resolve_sweep", "MAX_SHARD_BYTES", "MAX_SWEEP_BYTES"),
+    "schema": ("ConfigError", "table_defaults", "load_yaml"),
+    "grid": ("GRID_PARAMS", "axis_values", "grid_coords", "shard_indices", "base_model",
+             "cell_model", "map_dim", "shard_nbytes"),
+    "cells": ("REGISTRY", "CellAnalysis", "cell_analysis", "Var", "Dim", "ANALYSES",
+              "ANALYSIS_DEFAULTS", "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS",
+              "BOUNDARY_DIRECTIONS", "ORBIT_STATUSES", "variables", "extra_dims",
+              "analyse_cell", "spectrum_freqs"),
+    "shard": ("run_shard", "global_attrs", "sweep_fingerprint"),
+    "merge": ("MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards",
+              "open_shards"),
+    "studyfile": ("study_config", "generic_figures"),
+}
+_MODULE_OF = {name: module for module, names in _NAMES.items() for name in names}
+
+__all__ = list(_MODULE_OF)
+#: every module of the package (``dsac.study.merge`` is an attribute before its first import too)
+_MODULES = (*_NAMES, "figcheck", "jobs", "report")
+
+
+def __getattr__(name: str):
+    if name in _MODULE_OF:
+        globals()[name] = value = getattr(import_module(f".{_MODULE_OF[name]}", __name__), name)
+        return value
+    if name in _MODULES:
+        return import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
