@@ -8,10 +8,11 @@ code links against) and then imports and installs every registry of typing and l
 refreshes the context itself before each compilation (``CompilerBase.__init__`` in
 numba/core/compiler.py); so does ``BaseContext.get_function`` when a rule is missing.
 
-What we skip. :func:`_load_overload` replaces ``Cache.load_overload``: it initialises the NRT
-(without it loaded code crashes: the runtime's symbols are not yet defined) and loads, nothing
-else. A cached kernel is machine code plus pickled type descriptions; loading links it, calling
-it types the arguments (``typeof``, imported with numba), and its result boxing is compiled in.
+What we skip. :func:`_load_overload` replaces ``Cache.load_overload``: for the CPU target it
+initialises the NRT (without it loaded code crashes: the runtime's symbols are not yet defined)
+and loads, nothing else. A cached kernel is machine code plus pickled type descriptions:
+loading links it, calling it types the arguments (``typeof``, imported with numba), and its
+result boxing is compiled in.
 
 Why it is safe. The first compilation of the process (a new signature, a fresh ``@njit``, a
 cache miss) runs the full refresh exactly as before, so the same registries are installed in
@@ -62,8 +63,12 @@ def _import_arraymath_without_scipy() -> None:
 
 
 def _load_overload(self, sig, target_context):
-    """``Cache.load_overload`` without the registries: the NRT, then numba's own load."""
-    rtsys.initialize(target_context)
+    """``Cache.load_overload`` without the registries: the NRT, then numba's own load (another
+    target, e.g. CUDA, refreshes as in numba)."""
+    if isinstance(target_context, cpu.CPUContext):
+        rtsys.initialize(target_context)
+    else:  # pragma: no cover - no other target here
+        target_context.refresh()
     with self._guard_against_spurious_io_errors():
         return self._load_overload(sig, target_context)
     # None when the `with` block swallows an exception (as numba's own)
