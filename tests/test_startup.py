@@ -12,7 +12,13 @@ import os
 import subprocess
 import sys
 
+import numba
 import pytest
+
+from dsac.kernels.numba_start import VERIFIED_NUMBA
+
+#: whether this numba is the one dsac/kernels/numba_start.py patches (another: numba as usual)
+VERIFIED = numba.__version__ == VERIFIED_NUMBA
 
 pytestmark = pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0"),
                                 reason="nothing is loaded from numba's cache without the JIT")
@@ -57,8 +63,8 @@ def _probe(*flags: str) -> dict:
 def test_cached_kernels_load_without_registries_then_numba_compiles_as_usual():
     _probe()  # warm the cache (a cold one compiles here)
     new, old = _probe(), _probe("unpatched")
-    assert new["patched"] and not old["patched"]
-    assert not new["registries_after_load"] and old["registries_after_load"]
+    assert new["patched"] == VERIFIED and not old["patched"]
+    assert new["registries_after_load"] != VERIFIED and old["registries_after_load"]
     assert new["registries_after_compile"] and not new["scipy_linalg"]
     for key in ("leap", "fresh", "leap_after_compile"):
         assert new[key] == old[key], key
@@ -102,7 +108,8 @@ def test_a_command_imports_only_what_it_needs(command):
     assert not HEAVY & {m for m in loaded for h in HEAVY if m == h or m.startswith(h + ".")}
     analysis = {m.split(".")[2] for m in loaded if m.startswith("dsac.analysis.")}
     assert analysis <= allowed, analysis - allowed
-    assert "numba.np.arraymath" not in loaded  # every kernel came from the cache
+    if VERIFIED:  # every kernel came from the cache, loaded without the registries
+        assert "numba.np.arraymath" not in loaded
 
 
 def test_analysis_package_names_are_its_modules_names():
