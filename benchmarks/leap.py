@@ -145,8 +145,10 @@ def time_cyrk(model: Model, repeat: int = 2000) -> dict | None:
     integrated by CyRK's DOP853 with the same rtol, atol and max_step and the same stance
     equation (dsac's njit ``stance_accel``): ``nbsolve_ivp`` (numba) and ``pysolve_ivp``
     (Cython, a Python right-hand side), one call per stance from Python, against dsac's whole
-    leap (flight, wall guard, impact, stance, release) as one ``leap_kernel`` call: s per
-    call, the best of 7 interleaved rounds of ``repeat`` calls (process time). None when CyRK is not installed (``pip install -e '.[bench]'``)."""
+    leap (flight, wall guard, impact, stance, release) as one ``leap_kernel`` call; and both
+    with no Python in the loop (``*_in``: an @njit loop calls ``nbsolve_ivp`` / dsac's ``_leap``
+    ``repeat`` times). s per call, the best of 7 interleaved rounds of ``repeat`` calls
+    (process time). None when CyRK is not installed (``pip install -e '.[bench]'``)."""
     try:
         from CyRK import nbsolve_ivp, pysolve_ivp
     except ImportError:
@@ -185,20 +187,57 @@ def time_cyrk(model: Model, repeat: int = 2000) -> dict | None:
     def leap():
         return K.leap_kernel(Z_STAR[0], Z_STAR[1], 0.0, q)
 
+    # the same comparison with no Python in the loop on either side: nbsolve_ivp is itself a
+    # numba function, so an @njit loop calls it n times (same diffeq, same arguments), and
+    # another calls dsac's whole leap (_leap) n times at the same Table I state
+    leap1 = K._leap
+    t0s, t1s = span
+    rtol, atol, hmax = o.rtol, o.atol, o.max_step
+
+    @njit
+    def nb_loop(n, y0, q):
+        acc = 0.0
+        for _ in range(n):
+            res = nbsolve_ivp(rhs_nb, (t0s, t1s), y0, args=(q,), rk_method=2, rtol=rtol,
+                              atol=atol, max_step=hmax, warnings=False)
+            acc += res.y[0, -1]
+        return acc
+
+    @njit
+    def leap_loop(n, th, thd, q):
+        acc = 0.0
+        rec = np.empty((1, 4))
+        for _ in range(n):
+            acc += leap1(th, thd, 0.0, q, rec).theta
+        return acc
+
+    def nb_in():
+        return nb_loop(repeat, y0, q)
+
+    def leap_in():
+        return leap_loop(repeat, Z_STAR[0], Z_STAR[1], q)
+
     out: dict = {}
     fns = (("nbsolve_ivp", nb), ("pysolve_ivp", py), ("dsac_leap", leap))
+    fns_in = (("nbsolve_ivp_in", nb_in), ("dsac_leap_in", leap_in))
+    for _name, fn in fns_in:
+        fn()  # compile (nbsolve_ivp is not cached) and warm up
     for name, fn in fns:
         res = fn()
         if name != "dsac_leap":
             yend = np.asarray(res.y)[:, -1]
             out[name + "_diff"] = float(np.max(np.abs(yend - [r.theta, r.theta_dot])))
             out[name + "_steps"] = int(np.asarray(res.t).size - 1)
-    best = {name: math.inf for name, _fn in fns}
+    best = {name: math.inf for name, _fn in fns + fns_in}
     for _ in range(7):  # interleaved rounds, the best of each: the VM's speed drifts
         for name, fn in fns:
             t0 = time.process_time()
             for _ in range(repeat):
                 fn()
+            best[name] = min(best[name], (time.process_time() - t0) / repeat)
+        for name, fn in fns_in:  # one call runs all repeat
+            t0 = time.process_time()
+            fn()
             best[name] = min(best[name], (time.process_time() - t0) / repeat)
     out.update(best)
     import CyRK
@@ -262,7 +301,8 @@ def main() -> None:
     cy = time_cyrk(model)
     print(f"# peer: the Table I stance phase (landing -> release at tau = 2 pi) by CyRK's DOP853, "
           f"rtol={a.rtol:g} atol={a.atol:g} max_step={model.options.max_step:g}, dsac's "
-          "stance equation; one call per stance from Python (process time, best of 7 interleaved "
+          "stance equation; one call per stance from Python, then the same in one @njit loop "
+          "(process time, best of 7 interleaved "
           "rounds of 2000)")
     if cy is None:
         print("CyRK is not installed: no peer row (pip install -e '.[bench]', i.e. cyrk>=0.20)")
@@ -274,8 +314,16 @@ def main() -> None:
                   f"{cy[name + '_steps']} steps, release state vs dsac's "
                   f"{cy[name + '_diff']:.1e}")
         print(f"{'dsac leap_kernel, the whole leap':44s} {cy['dsac_leap'] * 1e6:10.2f} {1.0:12.1f}")
-        print(f"a whole dsac leap vs CyRK's stance alone: {cy['nbsolve_ivp'] / cy['dsac_leap']:.1f}x"
-              f" (nbsolve_ivp), {cy['pysolve_ivp'] / cy['dsac_leap']:.1f}x (pysolve_ivp); "
+        print("no Python in the loop on either side: an @njit loop of 2000 calls each "
+              "(same arguments; best of the same 7 rounds)")
+        label = f"CyRK {cy['version']} nbsolve_ivp, stance only"
+        print(f"{label:44s} "
+              f"{cy['nbsolve_ivp_in'] * 1e6:10.2f} {cy['nbsolve_ivp_in'] / cy['dsac_leap_in']:12.1f}")
+        print(f"{'dsac _leap, the whole leap':44s} {cy['dsac_leap_in'] * 1e6:10.2f} {1.0:12.1f}")
+        print(f"a whole dsac leap vs CyRK's stance alone (nbsolve_ivp): "
+              f"{cy['nbsolve_ivp_in'] / cy['dsac_leap_in']:.1f}x in numba (the fair ratio), "
+              f"{cy['nbsolve_ivp'] / cy['dsac_leap']:.1f}x called from Python; "
+              f"{cy['pysolve_ivp'] / cy['dsac_leap']:.1f}x (pysolve_ivp, from Python); "
               "target >= 10x")
 
     guess = (-0.33, 0.42)  # ~0.05 from z*: a few Newton iterations
