@@ -32,6 +32,8 @@ from ..params import (
 from .equations import (
     _WALL_EPS,
     BLOCKED,
+    F_BODY_CROSSES,
+    F_JOINT_CROSSES,
     F_TIP_INTO_WALL,
     NO_WALL,
     NONFINITE,
@@ -163,6 +165,205 @@ def _tip_x_accel_at_release(tau0, theta0, theta_dot0, q):
             + q[Q_LE] * (cl * thdd - sl * theta_dot0 * theta_dot0))
 
 
+_GUARD_SUB = 8  # grid steps per screened interval of the wall guard (Hermite screen)
+_SCREEN_TOL = 1e-12  # the screen's margin for rounding (positions are O(1))
+# the outcomes of one grid point of the wall guard
+_G_ON, _G_FOUND, _G_NONFINITE, _G_BLOCKED, _G_END = range(5)
+
+
+@njit(cache=True, error_model="numpy")
+def _grid_point_check(tb, px, xj, xb, flags, half, depth_max, t_end):
+    """One point of the wall guard's grid (P_x, joint and body x at tb): (outcome, flags).
+    The far wall reached (g <= 0) is _G_FOUND; the flight limit reached is _G_END."""
+    gb = px + half
+    flags |= _crossing_flags(xj, xb, half)
+    if not math.isfinite(gb):
+        return _G_NONFINITE, flags
+    depth = px - half  # > 0: the tip is inside the wall it leaves
+    if depth > _WALL_EPS:
+        flags |= F_TIP_INTO_WALL
+        if depth > depth_max:
+            return _G_BLOCKED, flags
+    if gb <= 0.0:
+        return _G_FOUND, flags
+    if tb >= t_end:
+        return _G_END, flags
+    return _G_ON, flags
+
+
+@njit(cache=True, error_model="numpy")
+def _grid_scan(k, sk, ck, ta, ga, flags, tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
+    """The wall guard's grid from point k + 1 on, every point evaluated (sk, ck = sin, cos of
+    point k's tau; sin tau on the grid by rotation: rounding grows ~1 ulp per point, <= 1e-13
+    at the flight limit; the bracket only needs its sign, Newton then uses exact values).
+    Returns (outcome, tb, gb, ta, ga, flags): the last point and the one before it."""
+    half = 0.5 * q[Q_D]
+    depth_max = q[Q_BDEPTH]
+    dtg = q[Q_DTG]
+    sd = math.sin(dtg)
+    cd = math.cos(dtg)
+    while True:
+        k += 1
+        tb = tau0 + k * dtg
+        sk, ck = sk * cd + ck * sd, ck * cd - sk * sd
+        if tb > t_end:
+            tb = t_end
+            sk = math.sin(tb)
+        px, xj, xb = _flight_grid_point(tb, sk, tau0, theta0, hc, c1, c2, st0, cx0, vx0, q)
+        out, flags = _grid_point_check(tb, px, xj, xb, flags, half, depth_max, t_end)
+        if out != _G_ON:
+            return out, tb, px + half, ta, ga, flags
+        ta = tb
+        ga = px + half
+
+
+@njit(cache=True, error_model="numpy")
+def _guard_node(tau, st, ct, tau0, theta0, c1, c2, st0, cx0, vx0, q):
+    """Tip, joint and body x in flight at tau (:func:`_flight_grid_point`'s values, the leg's
+    mass at the joint; st, ct = sin, cos tau) and their tau-derivatives: (px, xj, xb, px', xj',
+    xb')."""
+    aL = theta0 + c1 * (tau - tau0) - c2 * (st - st0) + q[Q_A0]
+    sa = q[Q_S] * q[Q_A]
+    beta = aL + q[Q_B0] + sa * st
+    sb = math.sin(beta)
+    sl = math.sin(aL)
+    dl = math.cos(aL) * (c1 - c2 * ct)  # d sin(aL) / dtau
+    db = math.cos(beta) * (c1 - (c2 - sa) * ct)
+    mbl = q[Q_MB] * q[Q_LB]
+    jx = cx0 + vx0 * (tau - tau0) + mbl * sb - q[Q_MJ] * q[Q_DL] * sl
+    djx = vx0 + mbl * db
+    return (jx + q[Q_L] * sl, jx, jx - q[Q_LB] * sb, djx + q[Q_L] * dl, djx,
+            djx - q[Q_LB] * db)
+
+
+@njit(cache=True, error_model="numpy")
+def _d4_sin_bound(x1, x2):
+    """A bound of |d^4/dtau^4 sin(x(tau))| from a bound x1 of |x'| and x2 of |x''|, |x'''| and
+    |x''''| (Faa di Bruno; |sin|, |cos| <= 1)."""
+    return x1 ** 4 + 6.0 * x1 * x1 * x2 + 4.0 * x1 * x2 + 3.0 * x2 * x2 + x2
+
+
+@njit(cache=True, error_model="numpy")
+def _hermite3(f0, d0, f1, d1, h, s):
+    """The cubic Hermite interpolant on an interval of length h at s in [0, 1]."""
+    s1 = 1.0 - s
+    return (s1 * s1 * ((1.0 + 2.0 * s) * f0 + s * h * d0)
+            + s * s * ((3.0 - 2.0 * s) * f1 - s1 * h * d1))
+
+
+@njit(cache=True, error_model="numpy")
+def _hull(f0, d0, f1, d1, h):
+    """(min, max) of the cubic Hermite interpolant's Bernstein coefficients on an interval of
+    length h: bounds of the cubic on it."""
+    b1 = f0 + h / 3.0 * d0
+    b2 = f1 - h / 3.0 * d1
+    return min(min(f0, b1), min(b2, f1)), max(max(f0, b1), max(b2, f1))
+
+
+@njit(cache=True, error_model="numpy")
+def _clear(p_lo, p_hi, j_lo, j_hi, b_lo, b_hi, flags, half, depth_max):
+    """Whether no test of a grid point (:func:`_grid_point_check`) can fire with the tip, joint
+    and body x within these bounds. False when unsure (and for NaN)."""
+    if not (p_lo + half > 0.0):  # the far wall may be reached
+        return False
+    up = p_hi - half  # the deepest the tip may be in the wall it leaves
+    if not (up <= _WALL_EPS or ((flags & F_TIP_INTO_WALL) != 0 and up <= depth_max)):
+        return False
+    lo = -half - _WALL_EPS
+    hi = half + _WALL_EPS
+    if (flags & F_BODY_CROSSES) == 0 and not (b_hi <= hi and b_lo >= lo):
+        return False
+    if (flags & F_JOINT_CROSSES) == 0 and not (j_hi <= hi and j_lo >= lo):
+        return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
+    """:func:`_grid_scan` from release with the leg's mass at the joint: the same outcome,
+    decided by the same grid points, without evaluating the points that cannot decide.
+
+    The grid is visited in intervals of _GUARD_SUB steps whose ends are evaluated with their
+    tau-derivatives. The cubic Hermite interpolant of each position between the ends, widened
+    by its error bound (max |f^(4)| (t - a)^2 (t - b)^2 / 24, f^(4) bounded from the closed-form
+    flight, plus a rounding margin), clears the inner points where no test can fire; only
+    the others are evaluated. Near the flight limit the plain grid takes over."""
+    half = 0.5 * q[Q_D]
+    depth_max = q[Q_BDEPTH]
+    dtg = q[Q_DTG]
+    m = _GUARD_SUB
+    hh = m * dtg
+    # the error bounds at (s (1 - s))^2 = 1 of sin(beta) and sin(aL): aL = theta0 + a0 +
+    # c1 (tau - tau0) - c2 (sin tau - sin tau0), beta = aL + b0 + s A sin tau
+    e2 = abs(c2 - q[Q_S] * q[Q_A])
+    h4 = hh ** 4 / 24.0
+    eb = _d4_sin_bound(abs(c1) + e2, e2) * h4
+    el = _d4_sin_bound(abs(c1) + abs(c2), abs(c2)) * h4
+    mbl = abs(q[Q_MB] * q[Q_LB])
+    e_px = mbl * eb + abs(q[Q_L]) * el
+    e_xj = mbl * eb
+    e_xb = abs((q[Q_MB] - 1.0) * q[Q_LB]) * eb
+    tol = _SCREEN_TOL
+    sH = math.sin(hh)
+    cH = math.cos(hh)
+    sk = st0
+    ck = math.cos(tau0)
+    ta = tau0
+    ga = q[Q_D]
+    flags = 0
+    pa, ja, ba, dpa, dja, dba = _guard_node(tau0, sk, ck, tau0, theta0, c1, c2, st0, cx0, vx0, q)
+    k = 0
+    while True:
+        tn = tau0 + (k + m) * dtg
+        if tn > t_end:
+            return _grid_scan(k, sk, ck, ta, ga, flags, tau0, theta0, hc, c1, c2, st0, cx0,
+                              vx0, t_end, q)
+        sn, cn = sk * cH + ck * sH, ck * cH - sk * sH
+        pb, jb, bb, dpb, djb, dbb = _guard_node(tn, sn, cn, tau0, theta0, c1, c2, st0, cx0,
+                                                vx0, q)
+        # the whole interval at once: the cubics' hulls widened by the largest error, 1/16
+        p_lo, p_hi = _hull(pa, dpa, pb, dpb, hh)
+        j_lo, j_hi = _hull(ja, dja, jb, djb, hh)
+        b_lo, b_hi = _hull(ba, dba, bb, dbb, hh)
+        ep = e_px / 16.0 + tol
+        ej = e_xj / 16.0 + tol
+        eb_ = e_xb / 16.0 + tol
+        if _clear(p_lo - ep, p_hi + ep, j_lo - ej, j_hi + ej, b_lo - eb_, b_hi + eb_, flags,
+                  half, depth_max):
+            ta = tau0 + (k + m - 1) * dtg
+            ga = _hermite3(pa, dpa, pb, dpb, hh, (m - 1.0) / m) + half
+        else:  # point by point
+            for i in range(1, m):
+                tb = tau0 + (k + i) * dtg
+                s = i / m
+                w = (s * (1.0 - s)) ** 2
+                p = _hermite3(pa, dpa, pb, dpb, hh, s)
+                xj = _hermite3(ja, dja, jb, djb, hh, s)
+                xb = _hermite3(ba, dba, bb, dbb, hh, s)
+                ep = e_px * w + tol
+                ej = e_xj * w + tol
+                eb_ = e_xb * w + tol
+                if not _clear(p - ep, p + ep, xj - ej, xj + ej, xb - eb_, xb + eb_, flags,
+                              half, depth_max):
+                    p, xj, xb = _flight_grid_point(tb, math.sin(tb), tau0, theta0, hc, c1, c2,
+                                                   st0, cx0, vx0, q)
+                    out, flags = _grid_point_check(tb, p, xj, xb, flags, half, depth_max,
+                                                   t_end)
+                    if out != _G_ON:
+                        return out, tb, p + half, ta, ga, flags
+                ta = tb
+                ga = p + half
+        # the interval's end is a grid point too
+        out, flags = _grid_point_check(tn, pb, jb, bb, flags, half, depth_max, t_end)
+        if out != _G_ON:
+            return out, tn, pb + half, ta, ga, flags
+        ta = tn
+        ga = pb + half
+        k += m
+        sk, ck = sn, cn
+        pa, ja, ba, dpa, dja, dba = pb, jb, bb, dpb, djb, dbb
+
+
 @njit(cache=True, error_model="numpy")
 def wall_guard(tau0, theta0, theta_dot0, flow, q):
     """Where the flight from a release at tau0 ends (docs/MODEL.md §4, §7): at the first crossing
@@ -171,7 +372,9 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     at release points into that wall), or at ``flight_limit`` (no_wall). ``flow`` is
     :func:`flight_state`'s.
 
-    A grid of step ``flight_grid`` brackets the crossing, Newton on the analytic P_x' refines it.
+    A grid of step ``flight_grid`` brackets the crossing (with the leg's mass at the joint only
+    the points a Hermite screen cannot clear are evaluated, :func:`_screened_scan`), Newton on
+    the analytic P_x' refines it.
     Returns (status, t, theta, Cx, Cy, Px, Py, flags) at the end (NaN positions unless ok).
     """
     nan = math.nan
@@ -184,47 +387,18 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     c1 = hc / (q[Q_J] + ml2)
     c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
     st0 = math.sin(tau0)
-    dtg = q[Q_DTG]
     t_end = tau0 + q[Q_FLIM]
-    # sin(tau) on the grid by rotation (rounding grows ~1 ulp per point: <= 1e-13 at the
-    # flight limit; the bracket only needs its sign, Newton then uses exact values)
-    sd = math.sin(dtg)
-    cd = math.cos(dtg)
-    sk = st0
-    ck = math.cos(tau0)
-    flags = 0
-    # bracket the first crossing of P_x = -D/2 on a grid
-    ta = tau0
-    ga = q[Q_D]
-    tb = tau0
-    gb = ga
-    found = False
-    k = 0
-    while True:
-        k += 1
-        tb = tau0 + k * dtg
-        sk, ck = sk * cd + ck * sd, ck * cd - sk * sd
-        if tb > t_end:
-            tb = t_end
-            sk = math.sin(tb)
-        px, xj, xb = _flight_grid_point(tb, sk, tau0, theta0, hc, c1, c2, st0, cx0, vx0, q)
-        gb = px + half
-        flags |= _crossing_flags(xj, xb, half)
-        if not math.isfinite(gb):
-            return NONFINITE, tb, nan, nan, nan, nan, nan, flags
-        depth = px - half  # > 0: the tip is inside the wall it leaves
-        if depth > _WALL_EPS:
-            flags |= F_TIP_INTO_WALL
-            if depth > depth_max:
-                return BLOCKED, tb, nan, nan, nan, nan, nan, flags
-        if gb <= 0.0:
-            found = True
-            break
-        if tb >= t_end:
-            break
-        ta = tb
-        ga = gb
-    if not found:
+    if q[Q_DL] == 0.0:
+        out, tb, gb, ta, ga, flags = _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0,
+                                                    t_end, q)
+    else:
+        out, tb, gb, ta, ga, flags = _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_D], 0, tau0,
+                                                theta0, hc, c1, c2, st0, cx0, vx0, t_end, q)
+    if out == _G_NONFINITE:
+        return NONFINITE, tb, nan, nan, nan, nan, nan, flags
+    if out == _G_BLOCKED:
+        return BLOCKED, tb, nan, nan, nan, nan, nan, flags
+    if out == _G_END:
         return NO_WALL, t_end, nan, nan, nan, nan, nan, flags
     # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
     t = tb - gb * (tb - ta) / (gb - ga)
