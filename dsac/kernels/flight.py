@@ -365,6 +365,23 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
 
 
 @njit(cache=True, error_model="numpy")
+def _guard_scan(tau0, theta0, flow, q, screened):
+    """The wall guard's grid from a release at tau0: :func:`_screened_scan` (the leg's mass at
+    the joint only) or every point (:func:`_grid_scan`). Returns (outcome, tb, gb, ta, ga,
+    flags): the point that ended the scan, the grid point before it, the flags."""
+    hc, cx0, _cy0, vx0, _vy0 = flow
+    ml2 = q[Q_MU] * q[Q_LB] ** 2 + q[Q_JB]
+    c1 = hc / (q[Q_J] + ml2)
+    c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
+    st0 = math.sin(tau0)
+    t_end = tau0 + q[Q_FLIM]
+    if screened:
+        return _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q)
+    return _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_D], 0, tau0, theta0, hc, c1, c2, st0,
+                      cx0, vx0, t_end, q)
+
+
+@njit(cache=True, error_model="numpy")
 def wall_guard(tau0, theta0, theta_dot0, flow, q):
     """Where the flight from a release at tau0 ends (docs/MODEL.md §4, §7): at the first crossing
     of the far wall's plane by the tip, P_x = -D/2 (status ok), where the tip is deeper than
@@ -379,21 +396,11 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     """
     nan = math.nan
     half = 0.5 * q[Q_D]
-    depth_max = q[Q_BDEPTH]
-    if depth_max == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
+    if q[Q_BDEPTH] == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
         return BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL
     hc, cx0, cy0, vx0, vy0 = flow
-    ml2 = q[Q_MU] * q[Q_LB] ** 2 + q[Q_JB]
-    c1 = hc / (q[Q_J] + ml2)
-    c2 = ml2 * q[Q_S] * q[Q_A] / (q[Q_J] + ml2)
-    st0 = math.sin(tau0)
     t_end = tau0 + q[Q_FLIM]
-    if q[Q_DL] == 0.0:
-        out, tb, gb, ta, ga, flags = _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0,
-                                                    t_end, q)
-    else:
-        out, tb, gb, ta, ga, flags = _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_D], 0, tau0,
-                                                theta0, hc, c1, c2, st0, cx0, vx0, t_end, q)
+    out, tb, gb, ta, ga, flags = _guard_scan(tau0, theta0, flow, q, q[Q_DL] == 0.0)
     if out == _G_NONFINITE:
         return NONFINITE, tb, nan, nan, nan, nan, nan, flags
     if out == _G_BLOCKED:
