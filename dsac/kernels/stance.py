@@ -45,6 +45,13 @@ def _err_factor(err):
 
 
 @njit(cache=True, error_model="numpy")
+def _err_norm(he5, den):
+    """DOP853's scaled error norm from the step's pair (|h| e5, 2 (e5 + 0.01 e3)): |h| e5 /
+    sqrt(2 (e5 + 0.01 e3)), 0 where |h| e5 is 0 (Hairer's formula, as SciPy's)."""
+    return 0.0 if he5 == 0.0 else he5 / math.sqrt(den)
+
+
+@njit(cache=True, error_model="numpy")
 def _initial_step(t, y0, y1, f1, q):
     """Hairer's starting step (as scipy.integrate's select_initial_step)."""
     rtol = q[Q_RTOL]
@@ -193,20 +200,24 @@ def _stance(t0, theta, theta_dot, q, rec, var):
         if h <= 1e-14:
             return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
         if var:
-            (yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, err, m00, m01, m10,
+            (yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, en, m00, m01, m10,
              m11) = _rk_step_var(t, y0, y1, f1, sn0, cn0, h, q)
         else:
-            yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, err = _rk_step(t, y0, y1, f1, sn0, cn0, h, q)
-        if not math.isfinite(err):
-            if h < 1e-12:
-                return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
-            h *= _MIN_FACTOR
-            rejected = True
-            continue
-        if err >= 1.0:
-            h *= max(_MIN_FACTOR, _SAFETY * _err_factor(err))
-            rejected = True
-            continue
+            yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, en = _rk_step(t, y0, y1, f1, sn0, cn0, h, q)
+        he5, den = en
+        err = -1.0  # not yet taken: the error's square root and division only where they decide
+        if not (he5 * he5 < 0.81 * den):  # else err < 0.9: accepted
+            err = _err_norm(he5, den)
+            if not math.isfinite(err):
+                if h < 1e-12:
+                    return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+                h *= _MIN_FACTOR
+                rejected = True
+                continue
+            if err >= 1.0:
+                h *= max(_MIN_FACTOR, _SAFETY * _err_factor(err))
+                rejected = True
+                continue
         # accepted
         tn = t_end if last else t + h
         if contact and lam_n >= 0.0:
@@ -301,6 +312,11 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             if contact:
                 return FALL, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
             return OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+        if h == hmax and he5 * he5 <= 0.18 * den:  # err <= 0.4243 < _KEEP_HMAX, no root
+            rejected = False
+            continue
+        if err < 0.0:
+            err = _err_norm(he5, den)
         if h == hmax and err <= _KEEP_HMAX:
             # the step factor would be >= 1: h stays at max_step. A compare the CPU predicts
             # instead of a chain of square roots the next step waits for (same h as below)
