@@ -58,6 +58,19 @@ F_TIP_INTO_WALL = FLAG["tip_into_wall"]
 _WALL_EPS = 1e-12  # a point is "past the wall" when beyond it by more than this
 
 
+@njit(cache=True, error_model="numpy")
+def wrap_2pi(x):
+    """x % 2 pi, the same bits (a float % in numba costs ~14 ns, a call to fmod; here ~2 ns
+    where x lies in [0, 4 pi): the subtraction is exact there, as fmod's result)."""
+    if 0.0 < x < TWO_PI:
+        return x
+    if TWO_PI <= x < 2.0 * TWO_PI:
+        return x - TWO_PI
+    if x == 0.0:
+        return 0.0  # +0, as % gives for -0 too
+    return x % TWO_PI
+
+
 # ----------------------------------------------------------------------------- geometry, stance
 @njit(cache=True, error_model="numpy")
 def joint_angle(tau, q):

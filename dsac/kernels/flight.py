@@ -38,7 +38,6 @@ from .equations import (
     NO_WALL,
     NONFINITE,
     OK,
-    TWO_PI,
     _crossing_flags,
     coupling,
     flight_inertia,
@@ -46,6 +45,7 @@ from .equations import (
     inertia,
     joint_angle,
     links,
+    wrap_2pi,
 )
 
 #: Angles and positions in flight (COM C, tip P, joint J, body B), the tip's x velocity and
@@ -452,7 +452,7 @@ def flip(t_hit, theta, theta_dot):
     """Mirror about the centre line (docs/MODEL.md §5): the robot again stands on the right wall.
     x -> -x, theta -> -theta, theta' -> -theta', and the frame phase moves on by pi (reduced
     into [0, 2 pi)). Returns (tau, theta, theta') at landing."""
-    return (t_hit + math.pi) % TWO_PI, -theta, -theta_dot
+    return wrap_2pi(t_hit + math.pi), -theta, -theta_dot
 
 
 @njit(cache=True, error_model="numpy")

@@ -43,6 +43,7 @@ from .equations import (
     inertia,
     links,
     stance_accel,
+    wrap_2pi,
 )
 from .flight import flight_angles, flight_state, flight_theta
 from .leap import _orbit_arrays, _phases, _record, _store
@@ -178,7 +179,7 @@ def _leap_jacobian(theta, theta_dot, tau, q, J):
     t_land, th_l, thd_l = r.t_land, r.theta_land, r.theta_dot_land
     th_end, thd_end = r.theta, r.theta_dot
     F = np.empty((3, 3))
-    flight_jacobian(tau % TWO_PI, theta, theta_dot, t_hit, q, F)
+    flight_jacobian(wrap_2pi(tau), theta, theta_dot, t_hit, q, F)
     # flip, then the tangent at landing corrected for the moving landing time
     f_l = stance_accel(t_land, th_l, thd_l, q)
     contact = q[Q_REL] == 1.0

@@ -24,6 +24,7 @@ from .equations import (
     joint_angle,
     stance_force,
     stance_points,
+    wrap_2pi,
 )
 from .flight import flight_points, flight_state, flip, impact, wall_guard
 from .stance import _stance
@@ -70,7 +71,7 @@ def _phases(theta, theta_dot, tau, q, rec, var):
     nan = math.nan
     if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
         return _no_stance(NONFINITE, nan, 0), nan, nan, nan, nan, nan, nan
-    tau0 = tau % TWO_PI
+    tau0 = wrap_2pi(tau)
     # flight: the closed-form flow from the release, the tip at rest on the right wall
     flow = flight_state(tau0, theta, theta_dot, q)
     # the wall guard: the tip reaches the far wall (or the flight is blocked, or too long)
@@ -108,7 +109,7 @@ def release(status, t_rel, theta, theta_dot, flags, q):
         status = FLAGGED
     if status != OK and status != FLAGGED:
         return status, nan, nan, nan
-    return status, theta, theta_dot, t_rel % TWO_PI
+    return status, theta, theta_dot, wrap_2pi(t_rel)
 
 
 @njit(cache=True, error_model="numpy")
@@ -215,7 +216,7 @@ def _record(vals, status, flags, i, r, tau0, t_real):
     t_real += r.flight_time + r.stance_time
     _store(vals, i, r)
     vals[i, _T_RELEASE] = t_real
-    vals[i, _PHASE_RELEASE] = (tau0 + t_real) % TWO_PI
+    vals[i, _PHASE_RELEASE] = wrap_2pi(tau0 + t_real)
     return t_real
 
 
