@@ -45,7 +45,11 @@ PIECES = {
     # sin/cos theta, both table blocks (2 x 8 vector multiply-adds), theta'', wall force, crossing x
     "_stance_observe": (2, 16 + 40),
     "_rk_step": (0, _rk_step_ops()),
-    "_flight_grid_point": (2, 14),  # sin(tau) by rotation on the grid
+    # the wall guard: an interval end of the Hermite screen (sin, cos of aL and beta; sin and
+    # cos tau by rotation), then a grid point the screen cannot clear (sin tau by rotation on
+    # the plain grid, the leg's mass off the joint)
+    "_guard_node": (4, 18),
+    "_flight_grid_point": (2, 14),
     "flight_points": (8, 30),
 }
 
