@@ -1,5 +1,6 @@
 """The wall guard's Hermite screen (dsac/kernels/flight.py, ``_screened_scan``) decides as the
-plain 0.05 grid does: the same outcome, the same bracketing grid points, the same flags, on
+plain 0.05 grid does: the same outcome, the same bracketing grid points and their g (to the
+bit: Newton starts from them), the same flags, on
 random flights and on flights built to graze a threshold at one grid point (a brief dip of the
 tip to the far wall, of the body or joint past it, the tip's deepest point in the wall it leaves
 against ``blocked_depth``), just on either side of it."""
@@ -20,16 +21,19 @@ F = importlib.import_module("dsac.kernels.flight")  # dsac.kernels.flight is als
 
 def _scan(q, tau0, theta, theta_dot, screened):
     flow = F.flight_state(tau0, theta, theta_dot, q)
-    out, tb, _gb, ta, _ga, flags = F._guard_scan(tau0, theta, flow, q, screened)
-    return out, tb, ta, flags
+    out, tb, gb, ta, ga, flags = F._guard_scan(tau0, theta, flow, q, screened)
+    return out, tb, ta, flags, gb, ga
 
 
 def _agree(q, tau0, theta, theta_dot):
-    """The screened and the plain scan's (outcome, tb, ta, flags); asserts they agree."""
+    """The screened and the plain scan's (outcome, tb, ta, flags, gb, ga); asserts they agree:
+    to the bit where the far wall was found (the bracket Newton starts from)."""
     a = _scan(q, tau0, theta, theta_dot, True)
     b = _scan(q, tau0, theta, theta_dot, False)
     assert a[0] == b[0] and a[3] == b[3], (a, b)
-    assert a[1] == pytest.approx(b[1], abs=1e-12) and a[2] == pytest.approx(b[2], abs=1e-12)
+    assert a[1] == b[1] and a[2] == b[2], (a, b)
+    if a[0] == F._G_FOUND:
+        assert a[4] == b[4] and a[5] == b[5], (a, b)
     return a
 
 

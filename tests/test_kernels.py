@@ -141,9 +141,7 @@ def test_kernel_results_by_name():
 #: Model.stance_profile / Model.wall_force against the numbers of the functions they replace
 #: (dsac.reproduction.stance_profile / release_force at commit 8e5f944): (model, z, size of
 #: the profile, (index, tau, lambda_n, lambda_t) at 4 indices, sum of lambda_n and of
-#: lambda_t, (lambda_n, lambda_t) at the release tau = 2 pi of z). The A = 1.02 sums are those
-#: after the wall guard's Hermite screen (its Newton start moved the landing by 1e-15, and the
-#: step control turns that into step times 3e-9 apart: uniform points between the steps move)
+#: lambda_t, (lambda_n, lambda_t) at the release tau = 2 pi of z)
 PROFILES = [
     (Model(), (-0.387448, 0.371349), 135,
      [(0, 4.691691612271134, -0.19683871033492545, 0.7785112436908317),
@@ -162,7 +160,7 @@ PROFILES = [
       (7, 4.6127374472757365, -0.3452751874539388, 0.9921420393497274),
       (69, 5.412737447275734, -0.4850544450862484, 0.5559408047522414),
       (137, 6.283185307179586, 0.10304959119638679, -1.9597651258903355)],
-     (-53.49400788059638, 12.789865299967524), (-0.6007522730326558, -1.4064083354749806)),
+     (-53.4940078556606, 12.789865212990087), (-0.6007522730326558, -1.4064083354749806)),
 ]
 
 

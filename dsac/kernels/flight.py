@@ -281,13 +281,17 @@ def _clear(p_lo, p_hi, j_lo, j_hi, b_lo, b_hi, flags, half, depth_max):
 @njit(cache=True, error_model="numpy")
 def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
     """:func:`_grid_scan` from release with the leg's mass at the joint: the same outcome,
-    decided by the same grid points, without evaluating the points that cannot decide.
+    decided by the same grid points with the same bits, without evaluating the points that
+    cannot decide.
 
     The grid is visited in intervals of _GUARD_SUB steps whose ends are evaluated with their
     tau-derivatives. The cubic Hermite interpolant of each position between the ends, widened
     by its error bound (max |f^(4)| (t - a)^2 (t - b)^2 / 24, f^(4) bounded from the closed-form
     flight, plus a rounding margin), clears the inner points where no test can fire; only
-    the others are evaluated. Near the flight limit the plain grid takes over."""
+    the others are evaluated. sin tau follows the plain grid's rotation point by point, so
+    every evaluated point (and the point before the bracket, evaluated at the end when it was
+    cleared) has the plain grid's bits, and so has Newton's start. Near the flight limit the
+    plain grid takes over."""
     half = 0.5 * q[Q_D]
     depth_max = q[Q_BDEPTH]
     dtg = q[Q_DTG]
@@ -304,21 +308,29 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
     e_xj = mbl * eb
     e_xb = abs((q[Q_MB] - 1.0) * q[Q_LB]) * eb
     tol = _SCREEN_TOL
-    sH = math.sin(hh)
-    cH = math.cos(hh)
-    sk = st0
+    sd = math.sin(dtg)
+    cd = math.cos(dtg)
+    sk = st0  # sin, cos tau at grid point k (the plain grid's rotation)
     ck = math.cos(tau0)
     ta = tau0
     ga = q[Q_D]
+    s_ta = st0  # sin tau at ta; ga exact unless ta was cleared
+    ga_ok = True
     flags = 0
     pa, ja, ba, dpa, dja, dba = _guard_node(tau0, sk, ck, tau0, theta0, c1, c2, st0, cx0, vx0, q)
     k = 0
     while True:
         tn = tau0 + (k + m) * dtg
         if tn > t_end:
+            if not ga_ok:
+                ga = _flight_grid_point(ta, s_ta, tau0, theta0, hc, c1, c2, st0, cx0, vx0, q)[0] + half
             return _grid_scan(k, sk, ck, ta, ga, flags, tau0, theta0, hc, c1, c2, st0, cx0,
                               vx0, t_end, q)
-        sn, cn = sk * cH + ck * sH, ck * cH - sk * sH
+        sn, cn = sk, ck
+        s_last = sk
+        for _i in range(m):
+            s_last = sn
+            sn, cn = sn * cd + cn * sd, cn * cd - sn * sd
         pb, jb, bb, dpb, djb, dbb = _guard_node(tn, sn, cn, tau0, theta0, c1, c2, st0, cx0,
                                                 vx0, q)
         # the whole interval at once: the cubics' hulls widened by the largest error, 1/16
@@ -331,9 +343,12 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
         if _clear(p_lo - ep, p_hi + ep, j_lo - ej, j_hi + ej, b_lo - eb_, b_hi + eb_, flags,
                   half, depth_max):
             ta = tau0 + (k + m - 1) * dtg
-            ga = _hermite3(pa, dpa, pb, dpb, hh, (m - 1.0) / m) + half
+            s_ta = s_last
+            ga_ok = False
         else:  # point by point
+            si, ci = sk, ck
             for i in range(1, m):
+                si, ci = si * cd + ci * sd, ci * cd - si * sd
                 tb = tau0 + (k + i) * dtg
                 s = i / m
                 w = (s * (1.0 - s)) ** 2
@@ -343,22 +358,33 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
                 ep = e_px * w + tol
                 ej = e_xj * w + tol
                 eb_ = e_xb * w + tol
-                if not _clear(p - ep, p + ep, xj - ej, xj + ej, xb - eb_, xb + eb_, flags,
-                              half, depth_max):
-                    p, xj, xb = _flight_grid_point(tb, math.sin(tb), tau0, theta0, hc, c1, c2,
-                                                   st0, cx0, vx0, q)
-                    out, flags = _grid_point_check(tb, p, xj, xb, flags, half, depth_max,
-                                                   t_end)
-                    if out != _G_ON:
-                        return out, tb, p + half, ta, ga, flags
+                if _clear(p - ep, p + ep, xj - ej, xj + ej, xb - eb_, xb + eb_, flags, half,
+                          depth_max):
+                    ta = tb
+                    s_ta = si
+                    ga_ok = False
+                    continue
+                p, xj, xb = _flight_grid_point(tb, si, tau0, theta0, hc, c1, c2, st0, cx0, vx0,
+                                               q)
+                out, flags = _grid_point_check(tb, p, xj, xb, flags, half, depth_max, t_end)
+                if out != _G_ON:
+                    if out == _G_FOUND and not ga_ok:
+                        ga = _flight_grid_point(ta, s_ta, tau0, theta0, hc, c1, c2, st0, cx0,
+                                                vx0, q)[0] + half
+                    return out, tb, p + half, ta, ga, flags
                 ta = tb
                 ga = p + half
+                ga_ok = True
         # the interval's end is a grid point too
         out, flags = _grid_point_check(tn, pb, jb, bb, flags, half, depth_max, t_end)
         if out != _G_ON:
+            if out == _G_FOUND and not ga_ok:
+                ga = _flight_grid_point(ta, s_ta, tau0, theta0, hc, c1, c2, st0, cx0, vx0,
+                                        q)[0] + half
             return out, tn, pb + half, ta, ga, flags
         ta = tn
         ga = pb + half
+        ga_ok = True
         k += m
         sk, ck = sn, cn
         pa, ja, ba, dpa, dja, dba = pb, jb, bb, dpb, djb, dbb
