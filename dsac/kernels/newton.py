@@ -4,7 +4,8 @@
   ``F(z) = z - P^k(z)`` (:func:`_newton`): the step damped to ``|dz| <= 0.5`` (max norm), a
   backtracking line search (12 halvings, sufficient decrease ``1 - 1e-4 alpha``), ``singular``
   when ``cond_2(I - J) > 1e14``, the noise-floor acceptance (``r <= max(1e3 tol, 1e-9)`` when
-  the line search cannot decrease ``r``) and a stall test (two steps below 1e-14); then the
+  the line search cannot decrease ``r``), a stall test (two steps below 1e-14) and a stagnation
+  test (:data:`CREEP_STEPS` steps in a row damped below :data:`CREEP_ALPHA`); then the
   orbit's minimal period d, the point polished on P^d. Returns the point, d, the orbit and its
   climbs, the Jacobian of ``P^d`` at the point (its eigenvalues are the multipliers), the
   status (:data:`NEWTON_STATUSES`), the leap status of a failed leap, the iterations and the
@@ -50,6 +51,13 @@ NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular", "reached_a
 N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR, N_REACHED_AVOID = 0, 1, 2, 3, 4
 #: I - J is singular for Newton above this 2-norm condition number
 SINGULAR_COND = 1e14
+#: stagnation: CREEP_STEPS accepted steps in a row with a line-search factor below CREEP_ALPHA
+#: (>= 5 halvings each) end the search as no_convergence -- Newton is crawling far from a root
+#: (cf. MINPACK's "iteration is not making good progress"). Measured over 1,586 solves of a
+#: 20 x 20 plane of Fig. 3: no converging solve had two such steps in a row; the failing ones
+#: spent 51 % of all Newton leaps, a third of it after their third
+CREEP_ALPHA = 1.0 / 16.0
+CREEP_STEPS = 3
 
 
 @njit(cache=True, error_model="numpy")
@@ -270,6 +278,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
     rhs = np.empty(dim)
     it = 0
     stall = 0
+    creep = 0
     status = -1
     while it < max_iter:
         if r <= tol:
@@ -331,6 +340,10 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
         if avoid_tol > 0.0 and _gap(z, avoid, dim) < avoid_tol:
             jac[:, :] = math.nan
             return z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz, fz
+        creep = creep + 1 if alpha < CREEP_ALPHA else 0
+        if creep >= CREEP_STEPS and not _converged(r, tol):
+            status = N_NO_CONVERGENCE
+            break
         if step_size < 1e-14:
             stall += 1
             if stall >= 2:
