@@ -53,9 +53,13 @@ N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR, N_REACHED_AVOID = 0, 1, 2, 3,
 SINGULAR_COND = 1e14
 #: stagnation: CREEP_STEPS accepted steps in a row with a line-search factor below CREEP_ALPHA
 #: (>= 5 halvings each) end the search as no_convergence -- Newton is crawling far from a root
-#: (cf. MINPACK's "iteration is not making good progress"). Measured over 1,586 solves of a
-#: 20 x 20 plane of Fig. 3: no converging solve had two such steps in a row; the failing ones
-#: spent 51 % of all Newton leaps, a third of it after their third
+#: (cf. MINPACK's "iteration is not making good progress"). Over 1,586 solves of a 20 x 20
+#: plane of Fig. 3 no converging solve had two such steps in a row and the failing ones spent
+#: 51 % of Newton's leaps, a third of it after their third; a classification cell is ~10 %
+#: cheaper. On the 200 x 200 Fig. 3 map 2 cells of 40,000 change regime (omega 8.4 rad/s, A
+#: ~0.1: a crawl that reached an unstable P1 with |lambda| 13 or 57 stops; one cell finds the
+#: stable descending gait instead, one no fixed point) and one P2 orbit is listed from its
+#: other point
 CREEP_ALPHA = 1.0 / 16.0
 CREEP_STEPS = 3
 
