@@ -357,6 +357,20 @@ def test_first_orbit_is_the_loop_over_guesses(a103):
     assert first_orbit(a103, [(5.0, 5.0)], 1) == (-1, None)  # its leap fails: no orbit
 
 
+def test_a_search_gives_up_a_crawling_start(table1):
+    """In a search over several starts a solve that crawls (3 steps in a row damped below 1/16)
+    gives way to the next start; a single fixed_point from the same guess crawls on to the
+    root. At A = 0.1, omega = 10 rad/s the start (0.2, -0.2) converges in 13 iterations alone."""
+    m = table1.replace(A=0.1, omega=10.0)
+    alone = fixed_point(m, (0.2, -0.2), 1, max_iter=25)
+    assert alone.ok and alone.iterations == 13 and alone.residual < 1e-11
+    assert first_orbit(m, [(0.2, -0.2)], 1, max_iter=25) == (-1, None)
+    i, f = first_orbit(m, [(0.2, -0.2), (0.1, -0.2)], 1, max_iter=25)
+    other = fixed_point(m, (0.1, -0.2), 1, max_iter=25)
+    assert i == 1 and np.array_equal(f.z, other.z) and f.iterations == other.iterations == 8
+    assert np.max(np.abs(f.z - alone.z)) < 1e-9  # the same point, from the start that does not crawl
+
+
 def test_p2_search_stops_when_it_returns_to_p1(a103):
     """p2_near's searches that head back to the unstable P1 stop there (status reached_avoid,
     no more iterations, no polish on P^1) and p2_near's answers are those of the full searches: the offsets that

@@ -51,8 +51,9 @@ NEWTON_STATUSES = ("ok", "no_convergence", "leap_failed", "singular", "reached_a
 N_OK, N_NO_CONVERGENCE, N_LEAP_FAILED, N_SINGULAR, N_REACHED_AVOID = 0, 1, 2, 3, 4
 #: I - J is singular for Newton above this 2-norm condition number
 SINGULAR_COND = 1e14
-#: stagnation: CREEP_STEPS accepted steps in a row with a line-search factor below CREEP_ALPHA
-#: (>= 5 halvings each) end the search as no_convergence -- Newton is crawling far from a root
+#: stagnation, in a search over several starts (newton_first_kernel): CREEP_STEPS accepted steps
+#: in a row with a line-search factor below CREEP_ALPHA (>= 5 halvings each) end that start's
+#: solve as no_convergence -- Newton is crawling far from a root, the next start is tried
 #: (cf. MINPACK's "iteration is not making good progress"). Over 1,586 solves of a 20 x 20
 #: plane of Fig. 3 no converging solve had two such steps in a row and the failing ones spent
 #: 51 % of Newton's leaps, a third of it after their third; a classification cell is ~10 %
@@ -236,9 +237,11 @@ def _gap(a, b, dim):
 
 
 @njit(cache=True, error_model="numpy")
-def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
+def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps):
     """Safeguarded Newton for a fixed point of P^k from z0 (the map's dimension).
 
+    ``creep_steps > 0``: the stagnation test (:data:`CREEP_STEPS`), for a search that has other
+    starts to try; 0: none (a single solve from the caller's guess may crawl to its root).
     ``avoid_tol > 0``: stop with N_REACHED_AVOID as soon as an accepted iterate is within
     ``avoid_tol`` of ``avoid``, a fixed point of P^k the caller knows (Newton converges to a
     simple root from that close, so nothing new would be found; the period-2 search from beside
@@ -345,7 +348,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol):
             jac[:, :] = math.nan
             return z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz, fz
         creep = creep + 1 if alpha < CREEP_ALPHA else 0
-        if creep >= CREEP_STEPS and not _converged(r, tol):
+        if creep_steps > 0 and creep >= creep_steps and not _converged(r, tol):
             status = N_NO_CONVERGENCE
             break
         if step_size < 1e-14:
@@ -374,19 +377,26 @@ def _fails(z, k, dim, status, leap_status, it, r):
 @njit(cache=True, error_model="numpy")
 def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol):
     """A periodic orbit through a fixed point of P^k near z0, in one call (``avoid``,
-    ``avoid_tol``: :func:`_newton`'s; ``avoid_tol <= 0`` for none).
+    ``avoid_tol``: :func:`_newton`'s; ``avoid_tol <= 0`` for none); no stagnation test."""
+    return _orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, 0)
+
+
+@njit(cache=True, error_model="numpy")
+def _orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, creep_steps):
+    """:func:`newton_kernel` (``creep_steps``: :func:`_newton`'s).
 
     Newton on P^k (:func:`_newton`); then the minimal period d: the smallest divisor of k with
     ``|P^d(z) - z| <= same_point`` (no reduction when same_point <= 0), z polished by Newton on
     P^d when d < k (kept when that fails). Returns (z, d, orbit (d x dim: z, P(z), ...,
     P^(d-1)(z)), climbs (the d leaps' climbs), J = dP^d/dz at z, status, leap_status,
-    iterations (both solves), residual, flags: the OR of the orbit's d leaps' flag bits). A Jacobian that cannot be formed at the solution
-    (NaN) is status N_LEAP_FAILED; any failure returns the last iterate, period k, a
-    one-point orbit, no climbs and a NaN Jacobian.
+    iterations (both solves), residual, flags: the OR of the orbit's d leaps' flag bits). A
+    Jacobian that cannot be formed at the solution (NaN) is status N_LEAP_FAILED; any failure
+    returns the last iterate, period k, a one-point orbit, no climbs and a NaN Jacobian.
     """
     dim = map_dim(q)
     z, pz, jac, st, lst, it, r, states, climbs, fl = _newton(z0, k, q, method, step, tol,
-                                                             max_iter, avoid, avoid_tol)
+                                                             max_iter, avoid, avoid_tol,
+                                                             creep_steps)
     if st != N_OK:
         return _fails(z, k, dim, st, lst, it, r)
     rec = np.empty((1, 4))
@@ -406,7 +416,7 @@ def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoi
                 break
     if d < k:  # polish as a fixed point of the lower power
         z2, _p2, jac2, st2, _l2, it2, r2, s2, c2, f2 = _newton(z, d, q, method, step, tol,
-                                                               max_iter, avoid, 0.0)
+                                                               max_iter, avoid, 0.0, 0)
         if st2 == N_OK:
             z, r, jac, states, climbs, fl = z2, r2, jac2, s2, c2, f2
         else:  # z stays; states, climbs and flags of its first d leaps are those of P^k's
@@ -435,15 +445,16 @@ def newton_first_kernel(starts, first, k, q, method, step, tol, max_iter, same_p
                         avoid_tol, want_period):
     """:func:`newton_kernel` from ``starts[first]``, ``starts[first + 1]``, ... until a solve ends
     ok with minimal period ``want_period`` (any period when ``want_period <= 0``), in one call
-    (a search over several guesses pays Python once, not per guess). Returns (the index of that
-    start or -1, that solve's outputs -- the last start's when none)."""
-    res = newton_kernel(starts[first], k, q, method, step, tol, max_iter, same_point, avoid,
-                        avoid_tol)
+    (a search over several guesses pays Python once, not per guess), each with the stagnation
+    test (:data:`CREEP_STEPS`: a crawling start gives way to the next). Returns (the index of
+    that start or -1, that solve's outputs -- the last start's when none)."""
+    res = _orbit(starts[first], k, q, method, step, tol, max_iter, same_point, avoid,
+                 avoid_tol, CREEP_STEPS)
     if res[5] == N_OK and (want_period <= 0 or res[1] == want_period):
         return first, res
     for i in range(first + 1, starts.shape[0]):
-        res = newton_kernel(starts[i], k, q, method, step, tol, max_iter, same_point, avoid,
-                            avoid_tol)
+        res = _orbit(starts[i], k, q, method, step, tol, max_iter, same_point, avoid,
+                     avoid_tol, CREEP_STEPS)
         if res[5] == N_OK and (want_period <= 0 or res[1] == want_period):
             return i, res
     return -1, res
