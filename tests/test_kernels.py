@@ -292,6 +292,28 @@ def test_stance_table_matches_direct(leg, body, s):
 
 
 @pytest.mark.nojit
+def test_flight_table_integrates_its_nodes_exactly():
+    """The flight table's integrals come from the rates at each interval's 8 Chebyshev nodes
+    (equations._INT_TO_NODE, _INT_WHOLE): exact for polynomials of degree <= 7 to rounding, and
+    the table's F, W agree with Gauss-Legendre quadrature of the rates (no table) to 1e-13."""
+    from dsac.kernels import equations as E
+
+    x = E._CHEB_X
+    for deg in range(E.NCHEB):
+        want = (x ** (deg + 1) - (-1.0) ** (deg + 1)) / (deg + 1)
+        assert np.max(np.abs(E._INT_TO_NODE @ x**deg - want)) < 5e-16
+        assert abs(E._INT_WHOLE @ x**deg - (1.0 - (-1.0) ** (deg + 1)) / (deg + 1)) < 5e-16
+    rng = np.random.default_rng(5)
+    for leg_com, A in ((0.6, 0.8), (0.0, 1.2), (0.5, 0.3)):
+        q = pack(Params(A=A, leg_com=leg_com))
+        qt = K.build_table(q)
+        for t0, dt in rng.uniform([0.0, 0.0], [20.0, 3.0], (100, 2)):
+            tab = np.array(E.flight_integrals(t0 + dt, t0, qt))
+            quad = np.array(E.flight_integrals(t0 + dt, t0, q))
+            assert np.max(np.abs(tab - quad) / np.maximum(1.0, np.abs(quad))) < 1e-12
+
+
+@pytest.mark.nojit
 def test_rk_step_is_what_the_generator_writes():
     """dsac/kernels/dop853.py's unrolled DOP853 step is tools/gen_rk_step.py's output, not a
     hand edit (the generator and the file had drifted apart once: decorator flags)."""

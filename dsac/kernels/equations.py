@@ -310,23 +310,17 @@ def build_table(q):
 # rate evaluations per interval replace the 108 of Gauss-Legendre per node. In the Chebyshev
 # basis (no monomial cancellation): int_{-1}^{x} T_j = [T_{j+1}/(j+1) - T_{j-1}/(j-1)]/2 + const.
 def _chebyshev_antiderivative_at_nodes() -> tuple[np.ndarray, np.ndarray]:
+    """Matrices from the rate at the nodes to its integral from u = -1 to each node, and to 1."""
+    def anti(j: int, th: float) -> float:  # int_{-1}^{cos th} T_j(u) du, T_n(cos th) = cos(n th)
+        x = math.cos(th)
+        if j < 2:
+            return x + 1.0 if j == 0 else 0.5 * (x * x - 1.0)
+        return (0.5 * (math.cos((j + 1) * th) / (j + 1) - math.cos((j - 1) * th) / (j - 1))
+                - 0.5 * ((-1.0) ** (j + 1) / (j + 1) - (-1.0) ** (j - 1) / (j - 1)))
+
     theta = np.pi * (np.arange(NCHEB) + 0.5) / NCHEB  # _CHEB_X = cos(theta)
-
-    def t_at(n: int, x_theta: np.ndarray | float) -> np.ndarray:
-        return np.cos(n * np.asarray(x_theta))
-
-    def anti(j: int, th) -> np.ndarray:  # int_{-1}^{cos th} T_j(u) du
-        x = np.cos(np.asarray(th, dtype=float))
-        if j == 0:
-            return x + 1.0
-        if j == 1:
-            return 0.5 * (x * x - 1.0)
-        def prim(tn_plus, tn_minus):
-            return 0.5 * (tn_plus / (j + 1) - tn_minus / (j - 1))
-        return prim(t_at(j + 1, th), t_at(j - 1, th)) - prim((-1.0) ** (j + 1), (-1.0) ** (j - 1))
-
-    to_node = np.array([[float(anti(j, th)) for j in range(NCHEB)] for th in theta])
-    whole = np.array([float(anti(j, 0.0)) for j in range(NCHEB)])  # to u = 1
+    to_node = np.array([[anti(j, th) for j in range(NCHEB)] for th in theta])
+    whole = np.array([anti(j, 0.0) for j in range(NCHEB)])
     return to_node @ _CHEB_T, whole @ _CHEB_T
 
 
