@@ -1,7 +1,5 @@
 """`python -m dsac ...` is the `dsac` command."""
 
-import sys
+from dsac.cli import entry
 
-from dsac.cli import main
-
-sys.exit(main())
+entry()

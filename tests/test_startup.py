@@ -180,3 +180,26 @@ def test_a_workflow_script_imports_only_what_its_job_needs(script):
     loaded = set(r.stdout.split())
     bad = {m for m in loaded for h in SCRIPT_IMPORTS[script] if m == h or m.startswith(h + ".")}
     assert not bad, sorted(bad)
+
+
+def test_the_dsac_process_exits_with_mains_code_and_all_its_output():
+    """``python -m dsac`` leaves through dsac.cli.entry (no interpreter teardown once the
+    streams are flushed): the whole JSON document arrives, the exit codes are main's (0, 2 for a
+    usage error, 2 for a full device), and the error is one line."""
+    env = {**os.environ, "PYTHONPATH": os.getcwd()}
+
+    def run(*args: str, stdout=subprocess.PIPE) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "dsac", *args], stdout=stdout,
+                              stderr=subprocess.PIPE, text=True, env=env, timeout=300)
+
+    ok = run("orbit", "--maps", "3000", "--json")
+    assert ok.returncode == 0 and ok.stderr == ""
+    d = json.loads(ok.stdout)
+    assert len(d["theta"]) == 3000 and d["request"]["command"] == "orbit"
+    bad = run("fixed-point", "--A", "9")
+    assert bad.returncode == 2 and bad.stdout == ""
+    assert bad.stderr == "dsac: error: --A = 9 is out of range; allowed (0, 3.14159]\n"
+    with open("/dev/full", "w") as full:
+        nospace = run("fixed-point", "--json", stdout=full)
+    assert nospace.returncode == 2
+    assert nospace.stderr == "dsac: error: cannot write output: No space left on device\n"

@@ -214,4 +214,25 @@ def main(argv: Sequence[str] | None = None) -> int:
                 signal.signal(sig, h)
 
 
-__all__ = ["COMMANDS", "EXIT_CODES", "build_parser", "main", "UsageError", "OutputError"]
+def entry() -> None:
+    """The ``dsac`` process (console script, ``python -m dsac``): :func:`main`, then, once
+    standard output and error are flushed, the exit without the interpreter's teardown -- it
+    finalises numba's and LLVM's objects one by one, 60-90 ms of a 0.5 s ``dsac fixed-point``.
+    Nothing is left to do by then: every file is written and renamed before ``main`` returns
+    (``dsac.io.atomic_path``), numba writes its cache when it compiles, and ``dsac study``'s
+    Snakemake is a child process that has ended. A flush that fails, or a thread still
+    running, exits the usual way."""
+    code = main()
+    try:
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:  # None: `dsac ... >&-`, reported by main already
+                stream.flush()
+    except (OSError, ValueError):  # e.g. /dev/full: the interpreter reports it as before
+        sys.exit(code)
+    if threading.active_count() > 1:
+        sys.exit(code)
+    os._exit(code)
+
+
+__all__ = ["COMMANDS", "EXIT_CODES", "build_parser", "entry", "main", "UsageError",
+           "OutputError"]
