@@ -168,24 +168,12 @@ def test_flight_equals_6d_lagrangian(g, flights, free_robot_equations):
     """The closed-form flight (theta, joint, body and tip) equals an integration of the free
     robot's 6-D Euler-Lagrange equations (solve_ivp, rtol 1e-12) to 1e-10, and the 6-D tip
     meets the far wall at the kernel's impact time to 1e-10."""
-    mass_f, rest_f = free_robot_equations
     m, found = flights[g]
     q = m.q
-    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S],
-              1.0, 0.0)
     tau0, th0, thd0 = found[0]
     hc, at = _points(q, tau0, th0, thd0)
     t_hit = K.flight(tau0, th0, thd0, q)[1]
-
-    def rhs(t, z):
-        M = np.asarray(mass_f(t, *z, *consts), dtype=float)
-        r = np.asarray(rest_f(t, *z, *consts), dtype=float).ravel()
-        return np.concatenate([z[3:], np.linalg.solve(M, -r)])
-
-    aL = th0 + q[Q_A0]
-    J0 = np.array([0.5 * q[Q_D], 0.0]) + q[Q_L] * _e(aL)
-    vJ0 = q[Q_L] * _n(aL) * thd0
-    z0 = [J0[0], J0[1], th0, vJ0[0], vJ0[1], thd0]
+    rhs, z0 = _free_robot(free_robot_equations, q, th0, thd0)
     ts = np.linspace(tau0, t_hit, 9)
     sol = solve_ivp(rhs, (tau0, t_hit), z0, method="DOP853", rtol=1e-12, atol=1e-12, t_eval=ts,
                     dense_output=True)
@@ -230,6 +218,25 @@ def test_flight_wall_hit_is_first_crossing(th, thd, tau, gi):
 LAYOUTS = [(0.5, 0.02, ("below", "folded", 1)), (0.3, 0.0, ("below", "folded", 1)),
            (0.8, 0.05, ("below", "folded", -1)), (0.6, 0.01, ("above", "straight", 1))]
 LAYOUT_DT = 0.002
+
+
+def _free_robot(free_robot_equations, q, th0, thd0, r=1.0, jb=0.0):
+    """(right-hand side of the free robot's 6-D Euler-Lagrange equations (x, y, theta of the
+    joint and their rates), its state at a release (th0, thd0) with the tip at rest on the
+    wall) for the kernels' parameter vector q; ``r``, ``jb`` the mass layout (leg_com, J_B')."""
+    mass_f, rest_f = free_robot_equations
+    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S],
+              r, jb)
+
+    def rhs(t, y):
+        M = np.asarray(mass_f(t, *y, *consts), dtype=float)
+        rest = np.asarray(rest_f(t, *y, *consts), dtype=float).ravel()
+        return np.concatenate([y[3:], np.linalg.solve(M, -rest)])
+
+    aL = th0 + q[Q_A0]
+    J0 = np.array([0.5 * q[Q_D], 0.0]) + q[Q_L] * _e(aL)
+    vJ0 = q[Q_L] * _n(aL) * thd0
+    return rhs, [J0[0], J0[1], th0, vJ0[0], vJ0[1], thd0]
 
 
 def _rot(u):
@@ -342,25 +349,14 @@ def test_layout_flight_equals_6d_lagrangian(layout_flights, free_robot_equations
     6-D Euler-Lagrange equations (sympy, leg's mass at K, J' about K, J_B' about B; solve_ivp
     rtol 1e-12) to 1e-10, and the 6-D tip reaches the far wall at the leap's flight time
     (1e-10)."""
-    mass_f, rest_f = free_robot_equations
     m, z, tr = layout_flights[(r, jb)]
     q = m.q
-    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S],
-              r, jb * m.params.L_s**2)
     th0, thd0, tau0 = z
     t_flight = m.leap(*z).flight_time
-
-    def rhs(t, y):
-        M = np.asarray(mass_f(t, *y, *consts), dtype=float)
-        rest = np.asarray(rest_f(t, *y, *consts), dtype=float).ravel()
-        return np.concatenate([y[3:], np.linalg.solve(M, -rest)])
-
-    aL = th0 + q[Q_A0]
-    J0 = np.array([0.5 * q[Q_D], 0.0]) + q[Q_L] * _e(aL)
-    vJ0 = q[Q_L] * _n(aL) * thd0
+    rhs, z0 = _free_robot(free_robot_equations, q, th0, thd0, r, jb * m.params.L_s**2)
     idx = _flight_segments(tr)[0]
     ts = tr["t"][idx][::40]
-    sol = solve_ivp(rhs, (tau0, tau0 + t_flight), [J0[0], J0[1], th0, vJ0[0], vJ0[1], thd0],
+    sol = solve_ivp(rhs, (tau0, tau0 + t_flight), z0,
                     method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
     assert sol.success
     for t in ts:
