@@ -271,10 +271,11 @@ class Model:
         raises on a physical failure: ``status`` tells."""
         if int(period) < 1:
             raise ValueError(f"period = {period} must be >= 1")
+        z0 = self._state(z)
         z, d, orbit, climbs, jac, st, lst, it, res, fl = K.newton_kernel(  # type: ignore[attr-defined]
-            self._state(z), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
+            z0, int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
             float(tol), int(max_iter), float(same_point),
-            self._state(z) if avoid is None else self._state(avoid), float(avoid_tol))
+            z0 if avoid is None else self._state(avoid), float(avoid_tol))
         return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
                             int(it), float(res), int(fl))
 
