@@ -913,6 +913,70 @@ def test_signals_to_a_workflow_job(tmp_path, sig, whom, stopped_by):
     assert not [p for p in (wd / "results").rglob("*") if p.suffix in (".tmp", ".nc")]
 
 
+def _raise_in_a_ctypes_callback(sig: int) -> list[str]:
+    """Deliver ``sig`` while a ctypes callback runs (as llvmlite's object-cache notification
+    does while a cached kernel loads); returns what the callback's code went on to do."""
+    import ctypes
+
+    done = []
+
+    def callback() -> None:
+        signal.raise_signal(sig)  # the handler runs at the next bytecode: in here
+        done.append("callback")
+
+    ctypes.CFUNCTYPE(None)(callback)()
+    done.append("after")
+    time.sleep(2.0)  # interruptible: a signal raised again arrives within milliseconds
+    done.append("slept")
+    return done
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_job_signal_swallowed_by_a_callback_is_raised_again(sig, capfd):
+    """CI failure: SIGINT to a shard job landed in llvmlite's ctypes callback while a cached
+    kernel loaded; Python printed "Exception ignored on calling ctypes callback" and the job
+    computed on to the end (snakemake exited 0). The exception, swallowed, is raised again."""
+    from dsac.io import raise_on_signals, restore_signals
+    from dsac.study.jobs import Stopped
+
+    hook = sys.unraisablehook
+    before = raise_on_signals((signal.SIGTERM, signal.SIGHUP, signal.SIGINT), Stopped)
+    t0 = time.monotonic()
+    try:
+        with pytest.raises(Stopped) as e:
+            _raise_in_a_ctypes_callback(sig)
+    finally:
+        restore_signals(before)
+    assert e.value.signum == sig and e.value.code == 128 + sig
+    assert time.monotonic() - t0 < 1.0  # raised in the 5 ms after, not after the sleep
+    assert "Exception ignored" not in capfd.readouterr().err
+    assert signal.getsignal(sig) is before[sig] and sys.unraisablehook is hook
+
+
+def test_a_signal_waits_while_numba_code_runs_then_is_raised():
+    """Inside numba's own Python code (it boxes a compiled call's results) an exception crashed
+    the process: the signal waits until that code has returned, then is raised."""
+    from dsac.io import raise_on_signals, restore_signals
+
+    numba_code = {"__name__": "numba.core.boxing_stand_in", "signal": signal, "time": time}
+    exec("def boxing(sig):\n"
+         "    signal.raise_signal(sig)\n"
+         "    t = time.monotonic()\n"
+         "    while time.monotonic() - t < 0.05:\n"  # past the 5 ms wait, once or more
+         "        pass\n"
+         "    return 'boxed'\n", numba_code)
+    before = raise_on_signals((signal.SIGINT,), lambda _sig: KeyboardInterrupt())
+    got = []
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            got.append(numba_code["boxing"](signal.SIGINT))
+            time.sleep(2.0)
+            got.append("slept")
+    finally:
+        restore_signals(before)
+    assert got == ["boxed"]
+
+
 @pytest.mark.slow
 def test_files_dated_in_the_future_do_not_fail_every_run(tmp_path):
     """A shard dated a day ahead (a node's clock ahead, a clock since set back, a touch) and the

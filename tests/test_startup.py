@@ -135,10 +135,11 @@ def test_analysis_package_names_are_its_modules_names():
 
 def test_io_package_names_are_its_modules_names():
     import dsac.io as IO
-    from dsac.io import files, netcdf
+    from dsac.io import files, netcdf, signals
 
     for n in IO.__all__:
-        assert getattr(IO, n) is getattr(files if hasattr(files, n) else netcdf, n)
+        module = next(m for m in (files, signals, netcdf) if hasattr(m, n))
+        assert getattr(IO, n) is getattr(module, n)
     with pytest.raises(AttributeError):
         IO.np  # noqa: B018 - netcdf's own imports are not the package's names
 

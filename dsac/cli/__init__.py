@@ -30,7 +30,7 @@ import sys
 import threading
 from collections.abc import Sequence
 
-from ..io import in_chain
+from ..io import in_chain, raise_on_signals, restore_signals
 from ..params import ParameterError
 from . import analysis, figures, leap, study
 from .args import Command, Parser, UsageError, compile_notice, resolve_library_defaults
@@ -142,29 +142,10 @@ def _drop_stdout() -> None:
         pass
 
 
-def _interrupt(signum, frame) -> None:
-    """SIGINT as KeyboardInterrupt, except while numba's own Python code runs: numba boxes a
-    compiled call's results partly in Python (a kernel's first call unpickles type data), and
-    an exception raised in there kills the process with SIGSEGV instead of propagating (seen
-    with Ctrl-C during the first, long ``iterate_kernel`` call of ``dsac orbit``). There the
-    interrupt waits 5 ms (SIGALRM, this handler again) until numba has handed the results over."""
-    if frame is not None and str(frame.f_globals.get("__name__", "")).startswith("numba."):
-        signal.setitimer(signal.ITIMER_REAL, 0.005)
-        return
-    raise KeyboardInterrupt
-
-
-def _catch_interrupts() -> dict:
-    """Install :func:`_interrupt` for SIGINT and SIGALRM (main thread only); returns the
-    previous handlers, for :func:`main` to restore."""
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-    return {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGALRM)}
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     real = sys.stdout
-    handlers = _catch_interrupts()
+    # SIGINT as KeyboardInterrupt, where it can propagate (not inside numba's own code)
+    handlers = raise_on_signals((signal.SIGINT,), lambda _signum: KeyboardInterrupt())
     try:
         if real is None:  # `dsac ... >&-`: print() would drop every line silently
             raise OutputError(9, "standard output is closed")
@@ -209,9 +190,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     finally:
         sys.stdout = real
-        for sig, h in handlers.items():
-            if h is not None:  # None: a handler not installed from Python, left alone
-                signal.signal(sig, h)
+        restore_signals(handlers)
 
 
 def entry() -> None:

@@ -1,8 +1,9 @@
 """Files: atomic writes, NetCDF write/read with checksums, opening results, the job-log tee.
 
-Two modules: :mod:`.files` (the atomic writer, temporaries, mtimes, the job log) and
-:mod:`.netcdf` (CF attributes, checksums, writing and reading NetCDF, opening results); every
-name below is importable from :mod:`dsac.io`.
+Three modules: :mod:`.files` (the atomic writer, temporaries, mtimes, the job log),
+:mod:`.netcdf` (CF attributes, checksums, writing and reading NetCDF, opening results) and
+:mod:`.signals` (signals raised as exceptions where Python can pass them on: the command's
+Ctrl-C, a job's SIGTERM); every name below is importable from :mod:`dsac.io`.
 
 Every writer of the package goes through :func:`atomic_path`: it yields a temporary name beside
 the target, and only a complete file is renamed to the final name (a killed job leaves a
@@ -57,13 +58,14 @@ from .files import (
     remove_stale_temporaries,
     remove_stale_temporaries_under,
 )
+from .signals import raise_on_signals, restore_signals
 
 __all__ = ["NAME_MAX", "atomic_path", "remove_stale_temporaries",
            "remove_stale_temporaries_under", "clamp_future_mtimes",
            "write_dataset", "read_dataset", "encoding_for", "content_checksum",
            "CHECKSUM_ATTR", "CONVENTIONS", "FILE_GROUP", "FILE_ATTRS", "LENGTH_UNIT", "cf_units",
            "UnreadableFileError", "open_results", "decorated", "complex_pair", "code",
-           "meanings", "Tee", "in_chain", "pid_alive"]
+           "meanings", "Tee", "in_chain", "pid_alive", "raise_on_signals", "restore_signals"]
 
 
 def __getattr__(name: str):

@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
 
-from ..io import Tee, in_chain, pid_alive
+from ..io import Tee, in_chain, pid_alive, raise_on_signals
 
 
 class Stopped(SystemExit):
@@ -25,10 +25,6 @@ class Stopped(SystemExit):
     def __init__(self, signum: int) -> None:
         super().__init__(128 + signum)
         self.signum = signum
-
-
-def _stop(signum: int, _frame) -> None:
-    raise Stopped(signum)
 
 
 def _proc_ppid(pid: int) -> int | None:
@@ -141,8 +137,8 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
     log = Tee(log_path)
     if log.f is not None:
         sys.stderr = log.f
-    for sig in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT):
-        signal.signal(sig, _stop)
+    # raised where it can propagate: not inside numba's or llvmlite's own code (dsac.io.signals)
+    raise_on_signals((signal.SIGTERM, signal.SIGHUP, signal.SIGINT), Stopped)
     stop_with_parent(log=log)
 
     def last_word(line: str) -> None:  # to the log, or to Snakemake's console when the
