@@ -291,18 +291,43 @@ def test_stance_table_matches_direct(leg, body, s):
         assert np.allclose(obs_t[:3], obs_d[:3], rtol=1e-13, atol=1e-13)
 
 
+def test_node_trig_has_the_bits_the_kernels_compute():
+    """build_table reads sin tau, cos tau at its nodes from table_nodes (computed once with
+    Python's math.sin): the bits a compiled math.sin gives, so a table is what it was when each
+    Model computed them (2 of its 4 trig calls a node: a Model's table in ~half the time)."""
+    import math
+
+    from numba import njit
+
+    from dsac.kernels import table_nodes as T
+
+    @njit
+    def node_trig(n, x):
+        w = T.TWO_PI / n
+        s, c = np.empty((n, x.size)), np.empty((n, x.size))
+        for i in range(n):
+            for k in range(x.size):
+                tau = w * (i + 0.5) + 0.5 * w * x[k]
+                s[i, k], c[i, k] = math.sin(tau), math.cos(tau)
+        return s, c
+
+    s, c = node_trig(T.NTAB_INTERVALS, T.CHEB_X)
+    assert s.tobytes() == T.NODE_SIN.tobytes() and c.tobytes() == T.NODE_COS.tobytes()
+
+
 @pytest.mark.nojit
 def test_flight_table_integrates_its_nodes_exactly():
     """The flight table's integrals come from the rates at each interval's 8 Chebyshev nodes
-    (equations._INT_TO_NODE, _INT_WHOLE): exact for polynomials of degree <= 7 to rounding, and
+    (table_nodes.INT_TO_NODE, INT_WHOLE): exact for polynomials of degree <= 7 to rounding, and
     the table's F, W agree with Gauss-Legendre quadrature of the rates (no table) to 1e-13."""
     from dsac.kernels import equations as E
+    from dsac.kernels import table_nodes as T
 
-    x = E._CHEB_X
-    for deg in range(E.NCHEB):
+    x = T.CHEB_X
+    for deg in range(T.NCHEB):
         want = (x ** (deg + 1) - (-1.0) ** (deg + 1)) / (deg + 1)
-        assert np.max(np.abs(E._INT_TO_NODE @ x**deg - want)) < 5e-16
-        assert abs(E._INT_WHOLE @ x**deg - (1.0 - (-1.0) ** (deg + 1)) / (deg + 1)) < 5e-16
+        assert np.max(np.abs(T.INT_TO_NODE @ x**deg - want)) < 5e-16
+        assert abs(T.INT_WHOLE @ x**deg - (1.0 - (-1.0) ** (deg + 1)) / (deg + 1)) < 5e-16
     rng = np.random.default_rng(5)
     for leg_com, A in ((0.6, 0.8), (0.0, 1.2), (0.5, 0.3)):
         q = pack(Params(A=A, leg_com=leg_com))

@@ -37,8 +37,16 @@ from ..params import (
     STATUS,
 )
 from .intrinsics import NCHEB, _fma, _horner4
-
-TWO_PI = 2.0 * math.pi
+from .table_nodes import (
+    CHEB_X,
+    FIT,
+    INT_TO_NODE,
+    INT_WHOLE,
+    NODE_COS,
+    NODE_SIN,
+    NTAB_INTERVALS,
+    TWO_PI,
+)
 
 # status codes and flag bits of dsac.params as module constants (numba freezes globals)
 OK = STATUS["ok"]
@@ -215,18 +223,6 @@ def stance_accel(tau, theta, theta_dot, q):
 # vector and appended to q, replaces 4 of the 6 transcendental calls of each RK stage and the
 # division by I_P. Accuracy ~1e-15 (tests/test_kernels.py); q without a table (Q_NTAB = 0)
 # evaluates the coefficients directly.
-NTAB_INTERVALS = 256  # a power of two (periodic index by bit mask)
-_CHEB_X = np.cos(np.pi * (np.arange(NCHEB) + 0.5) / NCHEB)
-_CHEB_T = np.cos(np.pi * np.outer(np.arange(NCHEB), np.arange(NCHEB) + 0.5) / NCHEB) * (2.0 / NCHEB)
-_CHEB_T[0, :] *= 0.5
-# Chebyshev -> monomial coefficients on [-1, 1]: column j holds T_j's monomial coefficients
-_C2M = np.zeros((NCHEB, NCHEB))
-for _j in range(NCHEB):
-    _m = np.polynomial.chebyshev.cheb2poly(np.eye(NCHEB)[_j])
-    _C2M[: len(_m), _j] = _m
-_FIT = _C2M @ _CHEB_T  # node values -> monomial coefficients
-
-
 @njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):
     """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
@@ -269,11 +265,10 @@ def build_table(q):
     A = q[Q_A]
     for i in range(n):
         for k in range(NCHEB):
-            tau = w * (i + 0.5) + 0.5 * w * _CHEB_X[k]
-            # the four calls time_coefficients would make, made once for both blocks (the
-            # same values, so the same table bits, at half the cost of a Model)
-            st = math.sin(tau)
-            ct = math.cos(tau)
+            # the calls time_coefficients would make, made once for both blocks (the same
+            # values, so the same table bits), sin tau and cos tau once for all models
+            st = NODE_SIN[i, k]
+            ct = NODE_COS[i, k]
             phi = A * st
             sp = math.sin(phi)
             cp = math.cos(phi)
@@ -292,7 +287,7 @@ def build_table(q):
         for j in range(NCHEB):
             acc[:] = 0.0
             for k in range(NCHEB):
-                c = _FIT[j, k]
+                c = FIT[j, k]
                 for f in range(8):
                     acc[f] += c * vals[k, f]
             o = NQ + (i * NCHEB + j) * 4
@@ -304,34 +299,11 @@ def build_table(q):
     return out
 
 
-# F and W at each table node from F', W' at the interval's nodes: the degree-7 interpolant of the
-# rate, integrated exactly from the interval's start (u = -1) to the node -- the rates are smooth
-# on an interval of 2 pi / 256, so the interpolant's error (~1e-20) is far below rounding, and 8
-# rate evaluations per interval replace the 108 of Gauss-Legendre per node. In the Chebyshev
-# basis (no monomial cancellation): int_{-1}^{x} T_j = [T_{j+1}/(j+1) - T_{j-1}/(j-1)]/2 + const.
-def _chebyshev_antiderivative_at_nodes() -> tuple[np.ndarray, np.ndarray]:
-    """Matrices from the rate at the nodes to its integral from u = -1 to each node, and to 1."""
-    def anti(j: int, th: float) -> float:  # int_{-1}^{cos th} T_j(u) du, T_n(cos th) = cos(n th)
-        x = math.cos(th)
-        if j < 2:
-            return x + 1.0 if j == 0 else 0.5 * (x * x - 1.0)
-        return (0.5 * (math.cos((j + 1) * th) / (j + 1) - math.cos((j - 1) * th) / (j - 1))
-                - 0.5 * ((-1.0) ** (j + 1) / (j + 1) - (-1.0) ** (j - 1) / (j - 1)))
-
-    theta = np.pi * (np.arange(NCHEB) + 0.5) / NCHEB  # _CHEB_X = cos(theta)
-    to_node = np.array([[anti(j, th) for j in range(NCHEB)] for th in theta])
-    whole = np.array([anti(j, 0.0) for j in range(NCHEB)])
-    return to_node @ _CHEB_T, whole @ _CHEB_T
-
-
-_INT_TO_NODE, _INT_WHOLE = _chebyshev_antiderivative_at_nodes()
-
-
 @njit(cache=True, error_model="numpy")
 def _flight_table(out, n, w):
     """Block 2 of :func:`build_table`: F - kappa tau, W, F', W' (kappa = F(2 pi)/(2 pi) makes
     the first periodic); the integrals from the rates at each interval's nodes
-    (:data:`_INT_TO_NODE`), the interval starts summed from 0."""
+    (:data:`INT_TO_NODE`), the interval starts summed from 0."""
     rates = np.empty((n, 2, NCHEB))
     f_start = np.empty(n)
     w_start = np.empty(n)
@@ -340,7 +312,7 @@ def _flight_table(out, n, w):
     half = 0.5 * w
     for i in range(n):
         for k in range(NCHEB):
-            r1, r2 = flight_rates(w * (i + 0.5) + half * _CHEB_X[k], out)
+            r1, r2 = flight_rates(w * (i + 0.5) + half * CHEB_X[k], out)
             rates[i, 0, k] = r1
             rates[i, 1, k] = r2
         f_start[i] = f_cum
@@ -348,8 +320,8 @@ def _flight_table(out, n, w):
         df = 0.0
         dw = 0.0
         for k in range(NCHEB):
-            df += _INT_WHOLE[k] * rates[i, 0, k]
-            dw += _INT_WHOLE[k] * rates[i, 1, k]
+            df += INT_WHOLE[k] * rates[i, 0, k]
+            dw += INT_WHOLE[k] * rates[i, 1, k]
         f_cum += half * df
         w_cum += half * dw
     kappa = f_cum / TWO_PI
@@ -358,12 +330,12 @@ def _flight_table(out, n, w):
     vals = np.empty((4, NCHEB))
     for i in range(n):
         for k in range(NCHEB):
-            tau = w * (i + 0.5) + half * _CHEB_X[k]
+            tau = w * (i + 0.5) + half * CHEB_X[k]
             df = 0.0
             dw = 0.0
             for m in range(NCHEB):
-                df += _INT_TO_NODE[k, m] * rates[i, 0, m]
-                dw += _INT_TO_NODE[k, m] * rates[i, 1, m]
+                df += INT_TO_NODE[k, m] * rates[i, 0, m]
+                dw += INT_TO_NODE[k, m] * rates[i, 1, m]
             vals[0, k] = f_start[i] + half * df - kappa * tau
             vals[1, k] = w_start[i] + half * dw
             vals[2, k] = rates[i, 0, k]
@@ -372,7 +344,7 @@ def _flight_table(out, n, w):
             for j in range(NCHEB):
                 acc = 0.0
                 for k in range(NCHEB):
-                    acc += _FIT[j, k] * vals[f, k]
+                    acc += FIT[j, k] * vals[f, k]
                 out[base + (i * NCHEB + j) * 4 + f] = acc
 
 
