@@ -950,7 +950,34 @@ def test_a_job_signal_swallowed_by_a_callback_is_raised_again(sig, capfd):
     assert e.value.signum == sig and e.value.code == 128 + sig
     assert time.monotonic() - t0 < 1.0  # raised in the 5 ms after, not after the sleep
     assert "Exception ignored" not in capfd.readouterr().err
-    assert signal.getsignal(sig) is before[sig] and sys.unraisablehook is hook
+    assert signal.getsignal(sig) is before["handlers"][sig] and sys.unraisablehook is hook
+
+
+def test_signal_handlers_nest_and_a_job_restores_them(tmp_path):
+    """An install inside another (a job run in-process by the CLI or a test) restores the outer
+    one exactly; job() leaves the handlers and the unraisable hook as it found them."""
+    from dsac.io import raise_on_signals, restore_signals
+    from dsac.io.signals import _handler
+    from dsac.study.jobs import Stopped, job
+
+    hook, sigint = sys.unraisablehook, signal.getsignal(signal.SIGINT)
+    sigterm = signal.getsignal(signal.SIGTERM)
+    outer = raise_on_signals((signal.SIGINT,), lambda _s: KeyboardInterrupt())
+    inner = raise_on_signals((signal.SIGINT, signal.SIGTERM), Stopped)
+    with pytest.raises(Stopped):
+        signal.raise_signal(signal.SIGINT)
+        time.sleep(1.0)
+    restore_signals(inner)
+    assert signal.getsignal(signal.SIGINT) is _handler and sys.unraisablehook is not hook
+    with pytest.raises(KeyboardInterrupt):
+        signal.raise_signal(signal.SIGINT)
+        time.sleep(1.0)
+    restore_signals(outer)
+    assert signal.getsignal(signal.SIGINT) is sigint and sys.unraisablehook is hook
+    with job(tmp_path / "job.log", "test") as log:
+        log("inside")
+        assert signal.getsignal(signal.SIGTERM) is _handler
+    assert signal.getsignal(signal.SIGTERM) is sigterm and sys.unraisablehook is hook
 
 
 def test_a_signal_waits_while_numba_code_runs_then_is_raised():

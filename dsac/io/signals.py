@@ -70,13 +70,15 @@ def _unraisable(info) -> None:
 
 def raise_on_signals(signals: Iterable[int], make: Callable[[int], BaseException]) -> dict:
     """Raise ``make(signum)`` in the main thread on each of ``signals``, where it can propagate
-    (see the module's docstring). Returns what :func:`restore_signals` puts back; nothing is
+    (see the module's docstring). Returns what :func:`restore_signals` puts back (the handlers,
+    the unraisable hook and the exception maker before this call: installs nest); nothing is
     installed outside the main thread (Python allows handlers only there)."""
     global _make, _hook_before
     if threading.current_thread() is not threading.main_thread():
         return {}
+    before = {"make": _make, "hook": sys.unraisablehook, "hook_before": _hook_before}
     _make = make
-    before = {sig: signal.signal(sig, _handler) for sig in (*signals, signal.SIGALRM)}
+    before["handlers"] = {sig: signal.signal(sig, _handler) for sig in (*signals, signal.SIGALRM)}
     if sys.unraisablehook is not _unraisable:
         _hook_before = sys.unraisablehook
         sys.unraisablehook = _unraisable
@@ -84,14 +86,14 @@ def raise_on_signals(signals: Iterable[int], make: Callable[[int], BaseException
 
 
 def restore_signals(before: dict) -> None:
-    """Put back the handlers :func:`raise_on_signals` replaced, and the unraisable hook."""
-    global _make, _pending, _raised
+    """Put back what :func:`raise_on_signals` replaced (``before``, what it returned)."""
+    global _make, _pending, _raised, _hook_before
     if not before:
         return
     signal.setitimer(signal.ITIMER_REAL, 0)
-    for sig, h in before.items():
+    for sig, h in before["handlers"].items():
         if h is not None:  # None: a handler not installed from Python, left alone
             signal.signal(sig, h)
-    if sys.unraisablehook is _unraisable:
-        sys.unraisablehook = _hook_before or sys.__unraisablehook__
-    _make = _pending = _raised = None
+    sys.unraisablehook = before["hook"]
+    _make, _hook_before = before["make"], before["hook_before"]
+    _pending = _raised = None

@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
 
-from ..io import Tee, in_chain, pid_alive, raise_on_signals
+from ..io import Tee, in_chain, pid_alive, raise_on_signals, restore_signals
 
 
 class Stopped(SystemExit):
@@ -138,7 +138,7 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
     if log.f is not None:
         sys.stderr = log.f
     # raised where it can propagate: not inside numba's or llvmlite's own code (dsac.io.signals)
-    raise_on_signals((signal.SIGTERM, signal.SIGHUP, signal.SIGINT), Stopped)
+    handlers = raise_on_signals((signal.SIGTERM, signal.SIGHUP, signal.SIGINT), Stopped)
     stop_with_parent(log=log)
 
     def last_word(line: str) -> None:  # to the log, or to Snakemake's console when the
@@ -176,6 +176,7 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
         raise
     finally:
         sys.stderr = sys.__stderr__
+        restore_signals(handlers)  # a job run in-process (a test, a notebook) leaves none behind
         with suppress(OSError):
             log.close()
 
