@@ -8,7 +8,7 @@ STAMP := $(VENV)/.dsac-installed
 CORES ?= 2
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: all test test-fast test-nojit test-slurm paper lint bench clean udunits
+.PHONY: all test test-fast test-nojit test-slurm paper lint bench clean udunits bytecode
 
 all: test
 
@@ -20,23 +20,23 @@ $(STAMP): pyproject.toml
 	@touch $@
 
 ## test: the whole suite, then the pure-Python (NUMBA_DISABLE_JIT=1) subset
-test: $(STAMP)
+test: $(STAMP) bytecode
 	$(PY) -m pytest -m "not exhaustive"
 	$(MAKE) --no-print-directory test-nojit
 
-test-fast: $(STAMP)
+test-fast: $(STAMP) bytecode
 	$(PY) -m pytest -m "not slow"
 
-test-nojit: $(STAMP)
+test-nojit: $(STAMP) bytecode
 	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -m nojit -p no:cacheprovider
 
 ## test-slurm: the tests marked slurm on a single-node SLURM that ci/slurm/ installs (apt, when
 ## missing), starts on this host and stops afterwards; needs root (not in make test)
-test-slurm: $(STAMP)
+test-slurm: $(STAMP) bytecode
 	PY=$(abspath $(PY)) ci/slurm/run-tests.sh
 
 ## paper: run the workflow (workflow/Snakefile) with the local profile, then build the report
-paper: $(STAMP)
+paper: $(STAMP) bytecode
 	snakemake --profile profiles/local --cores $(CORES)
 	snakemake --profile profiles/local --report results/report.html
 	@echo "results/report.html: opens with the key numbers (results/report/key_numbers.rst), then the figures in the paper's order"
@@ -54,10 +54,17 @@ udunits:
 	  fi; \
 	fi
 
+## bytecode: the package's .pyc files (only those out of date are written). pip compiles what it
+## installs, but not an editable checkout, and with PYTHONDONTWRITEBYTECODE set (as on this
+## project's CI) Python never writes them: every dsac command and workflow job compiled the
+## package's sources again, ~0.1 s of a 0.6 s `dsac fixed-point`
+bytecode: $(STAMP)
+	@$(PY) -m compileall -q dsac >/dev/null
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check dsac tests workflow benchmarks
 
-bench: $(STAMP)
+bench: $(STAMP) bytecode
 	$(PY) benchmarks/leap.py
 
 clean:
