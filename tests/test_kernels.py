@@ -292,8 +292,8 @@ def test_stance_table_matches_direct(leg, body, s):
 
 
 def test_node_trig_has_the_bits_the_kernels_compute():
-    """build_table reads sin tau, cos tau at its nodes from table_nodes (computed once with
-    Python's math.sin): the bits a compiled math.sin gives, so a table is what it was when each
+    """build_table reads tau, sin tau, cos tau at its nodes from table_nodes (computed once in
+    Python): the bits the compiled arithmetic and math.sin give, so a table is what it was when each
     Model computed them (2 of its 4 trig calls a node: a Model's table in ~half the time)."""
     import math
 
@@ -304,14 +304,15 @@ def test_node_trig_has_the_bits_the_kernels_compute():
     @njit
     def node_trig(n, x):
         w = T.TWO_PI / n
-        s, c = np.empty((n, x.size)), np.empty((n, x.size))
+        t, s, c = np.empty((n, x.size)), np.empty((n, x.size)), np.empty((n, x.size))
         for i in range(n):
             for k in range(x.size):
-                tau = w * (i + 0.5) + 0.5 * w * x[k]
+                t[i, k] = tau = w * (i + 0.5) + 0.5 * w * x[k]
                 s[i, k], c[i, k] = math.sin(tau), math.cos(tau)
-        return s, c
+        return t, s, c
 
-    s, c = node_trig(T.NTAB_INTERVALS, T.CHEB_X)
+    t, s, c = node_trig(T.NTAB_INTERVALS, T.CHEB_X)
+    assert t.tobytes() == T.NODE_TAU.tobytes()
     assert s.tobytes() == T.NODE_SIN.tobytes() and c.tobytes() == T.NODE_COS.tobytes()
 
 

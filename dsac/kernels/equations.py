@@ -38,12 +38,12 @@ from ..params import (
 )
 from .intrinsics import NCHEB, _fma, _horner4
 from .table_nodes import (
-    CHEB_X,
     FIT,
     INT_TO_NODE,
     INT_WHOLE,
     NODE_COS,
     NODE_SIN,
+    NODE_TAU,
     NTAB_INTERVALS,
     TWO_PI,
 )
@@ -312,7 +312,7 @@ def _flight_table(out, n, w):
     half = 0.5 * w
     for i in range(n):
         for k in range(NCHEB):
-            r1, r2 = flight_rates(w * (i + 0.5) + half * CHEB_X[k], out)
+            r1, r2 = flight_rates(NODE_TAU[i, k], out)
             rates[i, 0, k] = r1
             rates[i, 1, k] = r2
         f_start[i] = f_cum
@@ -330,7 +330,7 @@ def _flight_table(out, n, w):
     vals = np.empty((4, NCHEB))
     for i in range(n):
         for k in range(NCHEB):
-            tau = w * (i + 0.5) + half * CHEB_X[k]
+            tau = NODE_TAU[i, k]
             df = 0.0
             dw = 0.0
             for m in range(NCHEB):

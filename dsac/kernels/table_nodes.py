@@ -25,16 +25,18 @@ for _j in range(NCHEB):
 FIT = C2M @ CHEB_T  # node values -> monomial coefficients
 
 
-def _node_trig() -> tuple[np.ndarray, np.ndarray]:
-    """sin tau and cos tau at the table's nodes: the same for every model (math.sin is the C
-    library's, as the kernels' is: the same bits), so a Model's table makes 2 trig calls a node."""
+def _node_times() -> np.ndarray:
+    """tau at node k of interval i, as the kernels computed it: w (i + 1/2) + (w/2) x_k."""
     w = TWO_PI / NTAB_INTERVALS
-    taus = [[w * (i + 0.5) + 0.5 * w * float(x) for x in CHEB_X] for i in range(NTAB_INTERVALS)]
-    return (np.array([[math.sin(t) for t in row] for row in taus]),
-            np.array([[math.cos(t) for t in row] for row in taus]))
+    return np.array([[w * (i + 0.5) + 0.5 * w * float(x) for x in CHEB_X]
+                     for i in range(NTAB_INTERVALS)])
 
 
-NODE_SIN, NODE_COS = _node_trig()
+#: the table's node times, and their sin and cos: the same for every model (math.sin is the C
+#: library's, as the kernels' is: the same bits), so a Model's table makes 2 trig calls a node
+NODE_TAU = _node_times()
+NODE_SIN = np.array([[math.sin(t) for t in row] for row in NODE_TAU])
+NODE_COS = np.array([[math.cos(t) for t in row] for row in NODE_TAU])
 
 
 # F and W at each table node from F', W' at the interval's nodes: the degree-7 interpolant of the
