@@ -913,22 +913,19 @@ def test_signals_to_a_workflow_job(tmp_path, sig, whom, stopped_by):
     assert not [p for p in (wd / "results").rglob("*") if p.suffix in (".tmp", ".nc")]
 
 
-def _raise_in_a_ctypes_callback(sig: int) -> list[str]:
+def _raise_in_a_ctypes_callback(sig: int, done: list[str]) -> None:
     """Deliver ``sig`` while a ctypes callback runs (as llvmlite's object-cache notification
-    does while a cached kernel loads); returns what the callback's code went on to do."""
+    does while a cached kernel loads); ``done`` records how far the code got."""
     import ctypes
-
-    done = []
 
     def callback() -> None:
         signal.raise_signal(sig)  # the handler runs at the next bytecode: in here
-        done.append("callback")
+        done.append("callback")  # not reached: the exception ends the callback...
 
     ctypes.CFUNCTYPE(None)(callback)()
-    done.append("after")
+    done.append("after")  # ...and ctypes swallows it there: the caller goes on
     time.sleep(2.0)  # interruptible: a signal raised again arrives within milliseconds
     done.append("slept")
-    return done
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
@@ -941,12 +938,13 @@ def test_a_job_signal_swallowed_by_a_callback_is_raised_again(sig, capfd):
 
     hook = sys.unraisablehook
     before = raise_on_signals((signal.SIGTERM, signal.SIGHUP, signal.SIGINT), Stopped)
-    t0 = time.monotonic()
+    t0, done = time.monotonic(), []
     try:
         with pytest.raises(Stopped) as e:
-            _raise_in_a_ctypes_callback(sig)
+            _raise_in_a_ctypes_callback(sig, done)
     finally:
         restore_signals(before)
+    assert done == ["after"]  # swallowed at the callback's end, raised again in the sleep
     assert e.value.signum == sig and e.value.code == 128 + sig
     assert time.monotonic() - t0 < 1.0  # raised in the 5 ms after, not after the sleep
     assert "Exception ignored" not in capfd.readouterr().err
