@@ -69,4 +69,4 @@ bench: $(STAMP) bytecode
 
 clean:
 	rm -rf results/* .snakemake .pytest_cache .hypothesis
-	@touch results/.gitkeep
+	@mkdir -p results
