@@ -123,7 +123,7 @@ def test_license_and_citation():
     """LICENSE is MIT as pyproject says; CITATION.cff (CFF 1.2.0) has the keys the format
     requires, the package's version and licence, and the paper under references."""
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
-    assert project["license"] == {"text": "MIT"}
+    assert project["license"] == "MIT" and project["license-files"] == ["LICENSE"]
     lic = (ROOT / "LICENSE").read_text(encoding="utf-8")
     assert lic.startswith("MIT License\n") and "WITHOUT WARRANTY OF ANY KIND" in lic
     cff = yaml.safe_load((ROOT / "CITATION.cff").read_text(encoding="utf-8"))
