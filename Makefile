@@ -8,7 +8,7 @@ STAMP := $(VENV)/.dsac-installed
 CORES ?= 2
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: all test test-fast test-nojit test-slurm paper lint bench clean udunits bytecode
+.PHONY: all test test-fast test-nojit test-slurm paper lint bench clean udunits bytecode browser
 
 all: test
 
@@ -20,7 +20,7 @@ $(STAMP): pyproject.toml
 	@touch $@
 
 ## test: the whole suite, then the pure-Python (NUMBA_DISABLE_JIT=1) subset
-test: $(STAMP) bytecode
+test: $(STAMP) bytecode browser
 	$(PY) -m pytest -m "not exhaustive"
 	$(MAKE) --no-print-directory test-nojit
 
@@ -40,6 +40,11 @@ paper: $(STAMP) bytecode
 	snakemake --profile profiles/local --cores $(CORES)
 	snakemake --profile profiles/local --report results/report.html
 	@echo "results/report.html: opens with the key numbers (results/report/key_numbers.rst), then the figures in the paper's order"
+
+## browser: Debian's chromium, which the report's browser test opens results/report.html in
+## (ci/browser/install.sh: apt, when missing and we are root; else the test is skipped, on CI failed)
+browser:
+	@ci/browser/install.sh || echo "note: the report's browser test needs chromium (apt-get install chromium)"
 
 ## udunits: the udunits2 C library the CF checker (cfchecker, a test extra) loads; installed
 ## with apt-get when it is missing and we are root (CI), else a note says what to install

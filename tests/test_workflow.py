@@ -2,7 +2,8 @@
 cores), its datasets and figures; 1 shard against 4, byte for byte; the cluster-generic
 executor with a local submit command; the profiles (a cluster profile's values are the ones in
 force, the workflow profile adds only per-rule resources); captions that rerun nothing; the
-config check, the schema against the Python defaults and config/README.md; the linter.
+config check, the schema against the Python defaults and config/README.md; the linter; the
+report opened in headless chromium.
 
 Marked slow (``make test-fast`` skips them) but part of ``make test``.
 """
@@ -470,3 +471,70 @@ def test_the_cluster_scripts_are_executable():
                    PROFILES / "cluster-generic" / "cancel.sh", ROOT / "tests" / "local_submit.sh"):
         assert os.access(script, os.X_OK), script
     assert shutil.which("bash")
+
+
+def _chromium() -> str:
+    """Debian's chromium (installed by ci/browser/install.sh, which make test runs); on CI its
+    absence is a failure, elsewhere a skip that says what to install."""
+    path = shutil.which("chromium")
+    if path is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("chromium is missing: ci/browser/install.sh should have installed it")
+        pytest.skip("needs chromium (ci/browser/install.sh, or apt-get install chromium)")
+    return path
+
+
+def _browse(report: Path, tmp_path: Path, first_figure: str) -> tuple[dict, Path]:
+    """Open a copy of the report in headless chromium with tests/report_drive.js appended (it
+    clicks Figures, the first figure and its view button, as a reader would); return the text
+    each step saw and a screenshot of the last."""
+    import html as html_lib
+
+    drive = (ROOT / "tests" / "report_drive.js").read_text()
+    drive = drive.replace("FIRST_FIGURE", json.dumps(first_figure))
+    page = report.read_text(encoding="utf-8")
+    cut = page.rfind("</body>")
+    driven = tmp_path / "driven.html"
+    driven.write_text(page[:cut] + "<script>" + drive + "</script>" + page[cut:], encoding="utf-8")
+    args = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+            f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=20000",
+            "--window-size=1280,900"]
+    dom = subprocess.run([*args, "--dump-dom", driven.as_uri()], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    shot = tmp_path / "shot.png"
+    subprocess.run([*args, f"--screenshot={shot}", driven.as_uri()], capture_output=True,
+                   timeout=120, check=True)
+    steps = {k: html_lib.unescape(v) for k, v in re.findall(r'data-(\w+)="([^"]*)"', dom)}
+    return steps, shot
+
+
+def test_the_report_in_a_browser(run, test_config, tmp_path):
+    """results/report.html in headless chromium: the front page shows the key-numbers table;
+    Figures lists every configured figure; the first one's caption names its sweeps' axes and
+    fixed parameters as this config has them (dsac.study.describe), its image is decoded and the
+    screenshot of the figure view is not blank."""
+    from PIL import Image
+
+    from dsac.plots.paper import FIGURES
+
+    steps, shot = _browse(run / "results" / "report.html", tmp_path, "fig3_stability_map.png")
+    front = steps["front"]
+    assert "Key numbers" in front and "Table I gait (θ, θ′) at release" in front, front[:2000]
+    assert re.search(r"θ = -0\.38\d+ rad", front), front[:2000]
+    cfg = S.check_config(copy.deepcopy(test_config), ROOT / "workflow/schemas/config.schema.yaml",
+                         FIGURES)
+    caption = steps["caption"]
+    assert "DESCRIPTION" in caption.upper() and "fig3_stability_map" in caption
+    from dsac.study.describe import sweep_summary
+
+    for name in ("stability_map", "pd_boundary"):
+        assert sweep_summary(S.resolve_sweep(cfg, name)) in " ".join(caption.split()), caption
+    assert "A = 0.6, 0.8, 1, 1.2 rad; omega = 15, 37.5, 60 rad/s" in caption
+    width, height = map(int, steps["image"].split("x"))
+    assert width > 300 and height > 300, steps["image"]
+    with Image.open(shot) as im:
+        rgb = im.convert("RGB")
+        colours = rgb.getcolors(maxcolors=1 << 20) or []
+        white = sum(n for n, c in colours if c == (255, 255, 255))
+    assert len(colours) > 200, len(colours)  # text, the map's colours, antialiasing
+    assert white < 0.8 * rgb.width * rgb.height

@@ -9,6 +9,7 @@ import dsac
 from dsac import io as dsac_io
 from dsac import reproduction as dsac_reproduction
 from dsac import study as dsac_study
+from dsac.study import describe as dsac_study_describe
 from dsac.study import report as dsac_study_report
 from dsac.plots.paper import FIGURES
 
@@ -85,6 +86,13 @@ def figure_inputs(wildcards):
     """role -> merged sweep file, for one figure."""
     fig = config["figures"][wildcards.figure]
     return {role: f"results/sweeps/{name}.nc" for role, name in fig["sweeps"].items()}
+
+
+def figure_data_text(fid):
+    """What a figure's caption says it was drawn from: each of its sweeps' axes and fixed
+    parameters with units (dsac.study.describe.sweep_summary), whatever config ran."""
+    names = dict.fromkeys(config["figures"][fid]["sweeps"].values())
+    return " | ".join(dsac_study_describe.sweep_summary(SWEEPS[n]) for n in names)
 
 
 def figure_caption_file(fid):

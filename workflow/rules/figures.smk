@@ -29,6 +29,7 @@ for _fid in config["figures"]:
             pdf="results/figures/{figure}.pdf",
         params:
             figure=config["figures"][_fid],
+            data=figure_data_text(_fid),
         log:
             "results/logs/plot_figure/{figure}.log",
         benchmark:
