@@ -203,7 +203,7 @@ def test_commands_are_the_explicit_list():
 
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
     assert list(sub.choices) == ["leap", "fixed-point", "orbit", "classify", "continue", "climb",
-                                 "spectrum", "animate", "study"]
+                                 "spectrum", "animate", "study", "check-cf"]
     assert len(COMMANDS) == len(sub.choices)
 
 

@@ -12,7 +12,7 @@ in a subprocess, like tests/test_workflow.py), marked slow.
 
 from __future__ import annotations
 
-import re
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -24,10 +24,10 @@ import yaml
 
 from dsac import io
 from dsac import study as S
+from dsac.io import cf as io_cf
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-CF_TABLES = ROOT / "tests" / "data" / "cf"
 
 
 def _sweep(name: str = "s", shards: int = 1, **over) -> dict:
@@ -51,20 +51,37 @@ def files(tmp_path_factory):
 
 
 def cf_check(path: Path) -> tuple[list[str], list[str]]:
-    """(errors, warnings) of the CF checker on ``path``, offline (empty tables, tests/data/cf)."""
-    table = str(CF_TABLES / "empty-list.xml")
-    proc = subprocess.run(
-        [sys.executable, "-c", "import sys; from cfchecker.cfchecks import main; sys.exit(main())",
-         "-s", str(CF_TABLES / "standard-name-table.xml"), "-a", table, "-r", table, str(path)],
-        capture_output=True, text=True, timeout=300)
-    out = proc.stdout + proc.stderr
-    assert "ERRORS detected" in out, out[-2000:]
-    errors = re.findall(r"^(?:ERROR|FATAL)\b.*?:.*$", out, re.M)
-    errors = [e for e in errors if not e.startswith("ERRORS detected")]
-    warnings = re.findall(r"^WARN:.*$", out, re.M)
-    count = int(re.search(r"ERRORS detected: (\d+)", out).group(1))
-    assert count == len(errors), out[-2000:]  # each error seen, none missed by the pattern
-    return errors, warnings
+    """(errors, warnings) of the CF checker on ``path``, offline (the empty tables that
+    dsac check-cf passes, dsac/io/cf_tables)."""
+    report = io_cf.cf_check(path)
+    return list(report.errors), list(report.warnings)
+
+
+def test_dsac_check_cf(files, tmp_path):
+    """``dsac check-cf``: offline, one summary line per file and its findings; exit 0 on the
+    project's files, 1 on a file with a CF error (a unit UDUNITS does not know), 2 on a missing
+    file (one line, no traceback)."""
+    _sw, _shards, merged = files
+    dsac_cmd = [sys.executable, "-m", "dsac", "check-cf"]
+    proc = subprocess.run([*dsac_cmd, str(merged)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == [f"{merged}: CF-1.8, 0 errors, 1 warning",
+                                        "  L_s: WARN: (2.3): variable clash"]
+    bad = tmp_path / "bad.nc"
+    with xr.open_dataset(merged) as ds:
+        ds = ds.load()
+    ds["lyapunov"].attrs["units"] = "furlongs per fortnight squared"
+    ds.to_netcdf(bad)
+    proc = subprocess.run([*dsac_cmd, "--json", str(bad)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    (rep,) = json.loads(proc.stdout)
+    assert rep["ok"] is False and rep["conventions"] == "CF-1.8"
+    assert rep["errors"] == ["lyapunov: ERROR: (3.1): Invalid units: furlongs per fortnight squared"]
+    proc = subprocess.run([*dsac_cmd, str(tmp_path / "none.nc")], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip().splitlines() == [f"dsac check-cf: {tmp_path / 'none.nc'}: no such file"]
 
 
 # -- one sweep, in memory and on disk ------------------------------------------------------
@@ -227,7 +244,7 @@ def test_cf_checker_finds_no_error_in_any_file_the_workflow_writes(workflow_file
             assert ds.attrs["Conventions"] == io.CONVENTIONS, p
             for name, v in ds.variables.items():
                 assert "units" in v.attrs and "long_name" in v.attrs, (p, name)
-                # the empty tables of tests/data/cf hide no check
+                # the empty tables of dsac/io/cf_tables hide no check
                 assert not {"standard_name", "area_type", "region"} & set(v.attrs), (p, name)
                 if v.dtype.kind in "iu":
                     assert "_FillValue" not in v.encoding, (p, name)

@@ -515,7 +515,7 @@ def test_continue_without_a_fixed_point_at_from_exits_1(capsys):
 def test_exit_codes_are_documented_in_help_and_readme(capsys):
     from dsac.cli import COMMANDS, EXIT_CODES, build_parser
 
-    assert len(COMMANDS) == 9
+    assert len(COMMANDS) == 10
     for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"], ["study"]):
         with pytest.raises(SystemExit) as e:
             build_parser().parse_args([*argv, "--help"])

@@ -8,6 +8,7 @@ its commands' parsers and functions and imports the library lazily (start-up sta
   ``spectrum``
 * :mod:`.figures`  -- ``animate``
 * :mod:`.study`    -- ``study`` (the workflow on a study file of one's own)
+* :mod:`.checkcf`  -- ``check-cf`` (the CF checker on result files, offline)
 * :mod:`.args`     -- what they share: flag types, the model flags, ``model_from_args``, ``emit``
 
 Exit codes (:data:`EXIT_CODES`, the epilog of every ``--help``): 0 on success, 1 when the
@@ -32,7 +33,7 @@ from collections.abc import Sequence
 
 from ..io import in_chain, raise_on_signals, restore_signals
 from ..params import ParameterError
-from . import analysis, figures, leap, study
+from . import analysis, checkcf, figures, leap, study
 from .args import Command, Parser, UsageError, compile_notice, resolve_library_defaults
 
 #: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
@@ -46,6 +47,7 @@ COMMANDS: tuple[Command, ...] = (
     analysis.SPECTRUM,
     figures.ANIMATE,
     study.STUDY,
+    checkcf.CHECK_CF,
 )
 
 
@@ -55,7 +57,7 @@ EXIT_CODES = """exit codes:
   1    the computation failed physically or numerically, the output says why: no fixed
        point (fixed-point; continue at --from), an orbit that ends in a failed leap (orbit,
        climb, spectrum), too few samples for a spectrum, classify's regime "failed" (every
-       other regime is an answer)
+       other regime is an answer), a CF error in a file (check-cf)
   2    usage error: a bad flag or value (one line on stderr naming it and what is allowed)
   130  interrupted (Ctrl-C);  141  the output pipe was closed"""
 
