@@ -110,7 +110,12 @@ def test_resolve_merges_model_defaults_and_overrides():
         (lambda c: c["sweeps"]["m"].update(shards=9), "sweeps.m.shards = 9; allowed: 1 to 4"),
         (lambda c: c["sweeps"]["m"].update(shards=0), "sweeps.m.shards = 0; allowed: >= 1"),
         (lambda c: c["sweeps"]["m"]["analysis"]["orbit"].update(n_maps="many"),
-         "sweeps.m.analysis.orbit.n_maps = 'many'; allowed: a value of type integer"),
+         "sweeps.m.analysis.orbit.n_maps = 'many'; allowed: an integer"),
+        (lambda c: c["sweeps"]["m"]["grid"].update(A=[0.5, 0.6]),
+         "sweeps.m.grid.A = [0.5, 0.6]; allowed: {values: [v1, v2, ...]} or "
+         "{start: a, stop: b, num: n}"),
+        (lambda c: c["sweeps"]["m"]["analysis"].update(orbit=5),
+         "sweeps.m.analysis.orbit = 5; allowed: a mapping, true/false or null"),
         (lambda c: c["sweeps"]["m"].update(release="sometimes"),
          "sweeps.m.release = 'sometimes'; allowed: one of paper, contact"),
         (lambda c: c["sweeps"]["m"]["grid"].update(wobble={"values": [1.0]}),

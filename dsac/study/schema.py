@@ -115,6 +115,17 @@ def short(v: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
+#: a JSON schema type as a config error names it (a node's ``x-allowed`` says more, where set)
+TYPE_WORDS = {"object": "a mapping", "array": "a list", "null": "null", "integer": "an integer",
+              "number": "a number", "boolean": "true/false", "string": "text"}
+
+
+def _first_sentence(node: dict) -> str:
+    """The first sentence of a schema node's description (what a section may hold)."""
+    descr = " ".join(str(node.get("description", "")).split())
+    return descr.split(". ")[0].rstrip(".") if descr else "see the schema"
+
+
 def _schema_message(err) -> str:
     """One line: key, value, what is allowed."""
     key = key_path(err.absolute_path)
@@ -139,8 +150,11 @@ def _schema_message(err) -> str:
     if v == "enum":
         return f"config error: {key} = {short(inst)}; allowed: one of {', '.join(map(str, val))}"
     if v == "type":
-        t = " or ".join(val) if isinstance(val, list) else val
-        return f"config error: {key} = {short(inst)}; allowed: a value of type {t}"
+        types = val if isinstance(val, list) else [val]
+        words = [TYPE_WORDS.get(t, t) for t in types]
+        listed = ", ".join(words[:-1]) + " or " + words[-1] if len(words) > 1 else words[0]
+        allowed = err.schema.get("x-allowed") or listed
+        return f"config error: {key} = {short(inst)}; allowed: {allowed}"
     bounds = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">", "exclusiveMaximum": "<"}
     if v in bounds:
         return f"config error: {key} = {short(inst)}; allowed: {bounds[v]} {val}"
@@ -153,9 +167,7 @@ def _schema_message(err) -> str:
     if v == "pattern":
         return f"config error: {key} = {short(inst)}; allowed: text matching {val}"
     if v in ("oneOf", "anyOf"):
-        descr = " ".join(str(err.schema.get("description", "")).split())
-        first = descr.split(". ")[0].rstrip(".") if descr else "see the schema"
-        return f"config error: {key} = {short(inst)}; allowed: {first}"
+        return f"config error: {key} = {short(inst)}; allowed: {_first_sentence(err.schema)}"
     msg = err.message.splitlines()[0]
     return f"config error: {key} = {short(inst)}; {msg}"
 

@@ -66,6 +66,7 @@ $defs:
     description: >-
       One grid axis: either an explicit strictly monotonic list (values) or start, stop and num
       points (numpy.linspace, both ends included).
+    x-allowed: "{values: [v1, v2, ...]} or {start: a, stop: b, num: n}"
     type: ["object", "null"]
     additionalProperties: false
     default: null
