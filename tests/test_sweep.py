@@ -483,3 +483,23 @@ def test_code_tables_follow_the_analysis_layer():
     sw = S.resolve_sweep(checked(tiny_config()), "m")
     regime = next(v for v in S.variables(sw, 2) if v.name == "regime")
     assert regime.flags == tuple(AN.REGIMES)
+
+
+def test_sweep_config_keeps_the_grid_order(tmp_path):
+    """A merged file's sweep_config lists the grid axes in the config's order (its dims), and
+    open_shards, which reads the grid from it, gives the same dims; two sweeps that differ only
+    in the order of their axes have different fingerprints (their files differ)."""
+    sw = S.resolve_sweep(S.check_config(
+        {"sweeps": {"m": {"grid": {"omega": {"values": [20.0, 30.0]}, "A": {"values": [0.7, 0.8]}},
+                          "analysis": {"classify": {"n_transient": 20, "n_keep": 10}},
+                          "shards": 2}}}, SCHEMA), "m")
+    paths = [io.write_dataset(S.run_shard(sw, i), tmp_path / "m" / f"shard~{i}.nc")
+             for i in range(2)]
+    merged = S.merge_shards(paths, sw)
+    assert list(json.loads(merged.attrs["sweep_config"])["grid"]) == ["omega", "A"]
+    assert merged.status.dims == ("omega", "A")
+    io.write_dataset(merged, tmp_path / "m.nc")
+    reread = S.open_shards(tmp_path / "m")
+    assert reread.status.dims == ("omega", "A")
+    swapped = {**sw, "grid": {"A": sw["grid"]["A"], "omega": sw["grid"]["omega"]}}
+    assert S.sweep_fingerprint(swapped) != S.sweep_fingerprint(sw)

@@ -30,7 +30,7 @@ from ..io import FILE_ATTRS, UnreadableFileError, decorated, read_dataset
 from .cells import CELL_STATUSES, variables
 from .grid import grid_coords, map_dim
 from .schema import short
-from .shard import SHARD_ATTRS, sweep_fingerprint
+from .shard import SHARD_ATTRS, ordered_json, sweep_fingerprint
 
 
 class MergeError(RuntimeError):
@@ -185,8 +185,7 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     if "sweep_config" in merged.attrs:  # the resolved sweep without its shard count
         cfg = json.loads(merged.attrs["sweep_config"])
         cfg.pop("shards", None)
-        merged.attrs["sweep_config"] = json.dumps(cfg, sort_keys=True, separators=(",", ":"),
-                                                  default=str)
+        merged.attrs["sweep_config"] = ordered_json(cfg)
     merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
     return merged
 

@@ -29,9 +29,16 @@ def _canonical(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
 
 
+def ordered_json(obj: Any) -> str:
+    """JSON in the config's own key order: a sweep's grid axes are its dims, in that order."""
+    return json.dumps(obj, separators=(",", ":"), default=str)
+
+
 def sweep_fingerprint(sweep: dict) -> str:
-    """SHA-256 of everything that defines the numbers of a sweep (not its shard count)."""
+    """SHA-256 of everything that defines the numbers of a sweep (not its shard count), the
+    order of the grid's axes (the file's dims) included."""
     d = {k: v for k, v in sweep.items() if k not in ("shards", "description")}
+    d["grid_dims"] = list(sweep["grid"])
     return hashlib.sha256(_canonical(d).encode()).hexdigest()
 
 
@@ -55,7 +62,7 @@ def global_attrs(sweep: dict, model) -> dict[str, Any]:
                                     "d_wall": (model.physical or Physical()).d_wall}),
         "fixed_params": _canonical(sweep["fixed"]),
         "analyses": " ".join(sweep["analysis"]),
-        "sweep_config": _canonical(sweep),
+        "sweep_config": ordered_json(sweep),
         "sweep_fingerprint": sweep_fingerprint(sweep),
     }
 
