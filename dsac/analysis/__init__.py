@@ -8,6 +8,8 @@ Modules, each importing only those before it:
 * :mod:`.fixed_points` -- Newton on z - P^k(z), starting guesses, the period-1 and period-2 searches
 * :mod:`.bifurcations` -- continuation: follow a fixed point along a parameter, locate where it
   changes stability (period doubling, fold, Neimark-Sacker) or ends
+* :mod:`.normal_forms` -- the criticality of a Neimark-Sacker bifurcation (first Lyapunov
+  coefficient of its normal form)
 * :mod:`.orbits`       -- forward orbits, period detection, Lyapunov exponents, climb rates
 * :mod:`.regimes`      -- THE table of regimes (name, code, label, colour, meaning)
 * :mod:`.classification` -- the regime of a parameter point
@@ -24,8 +26,8 @@ The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, 
 from importlib import import_module
 
 #: the modules, in the order above (a name is looked up in them in this order)
-MODULES = ("maps", "jacobians", "fixed_points", "bifurcations", "orbits", "regimes",
-           "classification", "spectra", "forces", "basins")
+MODULES = ("maps", "jacobians", "fixed_points", "bifurcations", "normal_forms", "orbits",
+           "regimes", "classification", "spectra", "forces", "basins")
 
 
 def _all() -> list[str]:
