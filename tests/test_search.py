@@ -196,14 +196,17 @@ def test_scan_list_covers_every_parameter():
 
 def test_neimark_sacker_of_p1_along_omega_with_the_mass_at_mid_leg():
     """leg_com = 0.5 (the issue's probe: |lambda| 0.977 -> 1.005 between 15 and 20 rad/s): the
-    complex pair of P1 leaves the unit circle at omega = 18.6 rad/s, and it is subcritical: an
-    orbit next to the unstable P1 just past it does not settle on a torus, the gait fails."""
+    complex pair of the first P1 branch leaves the unit circle at omega = 18.6 rad/s at 119.2 deg,
+    next to the 1:3 resonance: its criticality is not determined; an orbit next to the unstable
+    P1 just past it does not settle on a torus, the gait fails."""
     scan = {"param": "omega", "start": 10.0, "stop": 40.0, "ls_mode": "L_s_fixed",
             "fixed": {"A": 0.8, "l_s": 0.8, "leg_com": 0.5, "J_Bs": 0.0}}
-    (row,) = [r for r in NS.run_scan(scan, n_steps=15) if r["orbit"] == "P1"]
+    row = next(r for r in NS.run_scan(scan, n_steps=15) if r["orbit"] == "P1")
+    assert row["branch"] == 0
     assert row["ns_direction"] == "loses_stability"
     assert row["ns_value"] == pytest.approx(18.62, abs=0.01)
-    assert 90 < row["ns_angle_deg"] < 180
+    assert row["ns_angle_deg"] == pytest.approx(119.2, abs=0.1)
+    assert row["criticality"].startswith("not determined") and "1:3" in row["criticality"]
     assert row["torus"].startswith("escapes")
     fp = find_p1(NS.family("omega", scan["fixed"])(15.0), wide=True)
     assert fp.max_modulus == pytest.approx(0.97704, abs=1e-4)  # the probe's 0.977

@@ -385,6 +385,7 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
 
 
 __all__ = ["FixedPoint", "FIXED_POINT_STATUSES", "SAME_POINT", "TABLE_I_GAIT", "P2_OFFSETS",
+           "SCAN_THETA", "SCAN_THETA_DOT",
            "fixed_point", "failed_fixed_point", "find_fixed_points", "grid_candidates",
            "first_orbit", "first_p1", "first_leap_ok", "default_guesses", "nudge",
            "attractor_start", "find_p1", "p2_near"]

@@ -1,15 +1,15 @@
-"""Looking for Neimark-Sacker bifurcations (issue #15): where a complex pair of multipliers of
-P1 or P2 leaves the unit circle, the one way to the paper's quasi-periodic motion (Fig. 6).
+"""Looking for Neimark-Sacker bifurcations: where a complex pair of multipliers of P1 or P2
+leaves the unit circle, the one way to the paper's quasi-periodic motion (Fig. 6).
 
-:data:`NS_SCANS` lists continuations of P1 and of P2 (started just past P1's doubling) along
-A, omega, l_s, the leg's mass position ``leg_com`` and the body's inertia ``J_Bs``, each at a
-few fixed values of the others (paper units: omega in rad/s, no scale). :func:`ns_scan` runs
-them and returns one row per scan: every stability boundary, the first Neimark-Sacker one
-(where, the angle of the pair), the largest modulus a complex pair reaches on the branch
-(how near the circle it comes), and, at a Neimark-Sacker boundary, :func:`torus_test`: a long
-orbit (20000 leaps) from next to the unstable point just past it, whose distance from that
-point either stops growing (a torus: supercritical) or does not (subcritical: it escapes or
-the gait fails).
+:func:`ns_scans` lists continuations along A, omega, l_s, the leg's mass position ``leg_com``
+and the body's inertia ``J_Bs``, each at a few fixed values of the others (paper units: omega
+in rad/s, no scale). :func:`run_scan` follows every P1 branch found at the start
+(:func:`p1_branches`) and, from every doubling of each, stable or not (a real multiplier
+through -1, :func:`doublings`), the P2 found on either side of it (:func:`p2_starts`). One row
+per followed orbit: every stability boundary, the first Neimark-Sacker one (where, the angle
+of the pair, its criticality from the first Lyapunov coefficient of the normal form,
+:func:`dsac.analysis.ns_criticality`), the largest modulus a complex pair reaches on the
+branch, and the torus test (:func:`dsac.reproduction.torus.torus_test`) past the boundary.
 """
 
 from __future__ import annotations
@@ -21,15 +21,26 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import cell_regime, diff, find_p1, fixed_point, follow
+from ..analysis import (
+    P2_OFFSETS,
+    SCAN_THETA,
+    SCAN_THETA_DOT,
+    default_guesses,
+    diff,
+    find_fixed_points,
+    find_p1,
+    first_orbit,
+    fixed_point,
+    follow,
+    grid_candidates,
+    ns_criticality,
+)
 from ..params import Reading
 from .setups import OMEGA_TABLE_I, TABLE_I, Setup
+from .torus import torus_test
 
 #: a multiplier counts as complex when its imaginary part exceeds this
 COMPLEX_IMAG = 1e-7
-#: the leaps of the torus test, and the windows whose largest distances are compared
-TORUS_LEAPS = 20000
-TORUS_OFFSET = 1e-3
 #: where past a Neimark-Sacker boundary the torus test runs (fractions of the scan's range)
 TORUS_STEPS = (0.02, 0.05, 0.1)
 
@@ -92,79 +103,129 @@ def _complex_max(cont) -> tuple[float, float, float]:
     return best
 
 
-def torus_test(make: Callable[[float], Any], value: float, z, period: int,
-               n: int = TORUS_LEAPS) -> dict[str, Any]:
-    """A long orbit next to the unstable period-``period`` point at ``value``: the distance
-    from it (nearest orbit point) in the first, middle and last tenth of ``n`` leaps; a torus
-    when the orbit survives and the distance stops growing (last tenth's largest below 1.5 x
-    the middle tenth's, and above 10 x the offset: it did leave the point)."""
-    m = make(value)
-    fp = fixed_point(m, z, period)
-    if not fp.ok:
-        return {"torus": "no point", "value": value}
-    z0 = np.asarray(fp.z, dtype=float) + TORUS_OFFSET * np.eye(fp.z.size)[0]
-    it = m.iterate(float(z0[0]), float(z0[1]), 0.0, n)
-    n_ok = int(it["n_ok"])
-    pts = np.column_stack([it["theta"][:n_ok], it["theta_dot"][:n_ok]])
-    orb = np.asarray(fp.orbit, dtype=float)[:, :2]
-    d = (np.min(np.stack([np.hypot(*diff(pts, o).T) for o in orb]), axis=0)
-         if n_ok else np.array([math.nan]))
-    tenth = max(1, n // 10)
-
-    def peak(a, b):
-        seg = d[a:b]
-        return float(np.max(seg)) if seg.size else math.nan
-
-    first, middle, last = peak(0, tenth), peak(n // 2 - tenth, n // 2), peak(n - tenth, n)
-    if n_ok < n:
-        verdict = f"escapes (the gait fails after {n_ok} leaps)"
-    elif last < 1.5 * middle and last > 10 * TORUS_OFFSET:
-        verdict = "torus (distance saturates)"
-    elif last <= 10 * TORUS_OFFSET:
-        verdict = "returns (no growth)"
-    else:
-        verdict = "escapes (distance still growing)"
-    return {"torus": verdict, "value": float(value), "leaps_ok": n_ok, "d_first": first,
-            "d_middle": middle, "d_last": last,
-            "moduli": [float(x) for x in fp.moduli]}
+def p1_branches(m) -> list:
+    """Every distinct period-1 point of ``m`` reached from the preferred one's search
+    (:func:`dsac.analysis.find_p1`, wide), the default guesses and the wide grid's best starts:
+    the preferred first, then stable first and by largest modulus."""
+    first = find_p1(m, wide=True)
+    guesses = ([first.z] if first is not None else []) + default_guesses(m, 1, n_grid=8) \
+        + grid_candidates(m, 10, SCAN_THETA, SCAN_THETA_DOT, phase=False)
+    found = [f for f in find_fixed_points(m, 1, guesses) if f.period == 1]
+    if first is not None:
+        found = [first] + [f for f in found if np.max(np.abs(diff(f.z, first.z))) > 1e-6]
+    return found
 
 
-def _p2_start(make, start: float, stop: float, p1_cont) -> tuple[float, Any] | None:
-    """Where P2 is followed from: just past P1's first doubling on the branch."""
-    for b in p1_cont.boundaries:
-        if b["kind"] == "period_doubling" and b["direction"] == "loses_stability":
-            v = b["value"] + 0.01 * (stop - start)
-            reg, p1, p2 = cell_regime(make(v), [p.z for p in p1_cont.points if p.ok][-1:])
-            if p2 is not None:
-                return v, p2
-            return None
-    return None
+def _pd_poly(fp) -> float:
+    """det(I + J) at a fixed point: the characteristic polynomial at -1 (up to sign), which
+    changes sign where a real multiplier crosses -1, whether the point is stable or not."""
+    return float(np.linalg.det(np.eye(fp.jacobian.shape[0]) + fp.jacobian))
+
+
+def doublings(make, cont, period: int = 1, tol: float = 1e-4) -> list[float]:
+    """Every value on a branch where a real multiplier crosses -1 (a period doubling of a
+    stable or an unstable orbit): sign changes of :func:`_pd_poly` between neighbouring points,
+    bisected to ``tol``."""
+    pts = [(float(v), p) for v, p in zip(cont.values, cont.points, strict=True)
+           if p.ok and p.jacobian is not None]
+    out = []
+    for (a, fa), (b, fb) in zip(pts, pts[1:], strict=False):
+        ga, gb = _pd_poly(fa), _pd_poly(fb)
+        if not (ga * gb < 0):
+            continue
+        while abs(b - a) > tol:
+            c = 0.5 * (a + b)
+            fc = fixed_point(make(c), fa.z, period)
+            if not fc.ok or fc.period != period:
+                break
+            if _pd_poly(fc) * ga > 0:
+                a, fa = c, fc
+            else:
+                b, fb = c, fc
+        out.append(0.5 * (a + b))
+    return out
+
+
+def p2_starts(make, start: float, stop: float, cont) -> list[tuple[float, float, Any]]:
+    """(doubling value, start value, period-2 orbit) for each doubling of the P1 branch
+    ``cont`` (:func:`doublings`) and each side of it: Newton on P^2 from the P1 at 1 % of the
+    range before and past it, moved along each of its eigenvectors (near a 1:2 resonance both
+    multipliers are near -1, and the P2 grows fast: offsets up to :data:`P2_REACH`), then from
+    the end of a forward orbit next to it (where a stable P2 attracts); the first period-2
+    orbit found, stable or not."""
+    out = []
+    span = stop - start
+    lo, hi = min(start, stop), max(start, stop)
+    for v_pd in doublings(make, cont):
+        for side in (1.0, -1.0):
+            for frac in P2_STEPS:
+                v = v_pd + side * frac * span
+                if not lo <= v <= hi:
+                    continue
+                m = make(v)
+                p1 = fixed_point(m, _nearest(cont, v), 1)
+                f2 = _p2_near(m, p1) if p1.ok and p1.period == 1 else None
+                if f2 is not None:
+                    out.append((v_pd, v, f2))
+                    break
+    return out
+
+
+#: where past a doubling the P2 is looked for (fractions of the range, the nearest first: a
+#: boundary of the P2 close to its birth lies inside the branch followed from there)
+P2_STEPS = (0.001, 0.01)
+#: a P2 is followed with this many times the P1's steps: near a 1:2 resonance it grows fast
+#: past its birth (at leg_com 0.6, A 1.142 it is lost in one step of 1/40 of the range)
+P2_STEPS_FACTOR = 5
+
+
+#: offsets (state units) along each eigenvector of the P1 where Newton on P^2 starts
+P2_REACH = (*P2_OFFSETS, 0.15, -0.15, 0.3, -0.3)
+
+
+def _p2_near(m, p1):
+    """A period-2 orbit next to ``p1`` (:func:`p2_starts`), or None."""
+    w, v = np.linalg.eig(p1.jacobian)
+    vecs = [np.real(v[:, i]) for i in range(w.size)] + [np.imag(v[:, i]) for i in range(w.size)
+                                                         if abs(w[i].imag) > COMPLEX_IMAG]
+    vecs = [x / np.linalg.norm(x) for x in vecs if np.linalg.norm(x) > 1e-9]
+    starts = [p1.z + c * x for c in P2_REACH for x in vecs]
+    it = m.iterate(float(p1.z[0]) + 1e-3, float(p1.z[1]),
+                   float(p1.z[2]) if p1.z.size > 2 else 0.0, 2000)
+    if int(it["n_ok"]) == 2000:
+        last = [it["theta"][-1], it["theta_dot"][-1]] + ([it["tau"][-1]] if p1.z.size > 2
+                                                         else [])
+        starts.append(np.array(last))
+    _i, f2 = first_orbit(m, starts, 2, avoid=p1.z)
+    return f2
 
 
 def run_scan(scan: dict[str, Any], n_steps: int = 40, tol: float = 1e-4) -> list[dict]:
-    """One scan's rows: P1 along the parameter, then P2 from just past P1's doubling."""
+    """One scan's rows: every P1 branch along the parameter (:func:`p1_branches` at the
+    start), then, from each doubling of each (stable or not) and on each side of it, the P2
+    followed away from the doubling to the end of the range on that side."""
     make = family(scan["param"], scan["fixed"], ls_mode=scan.get("ls_mode", "L_s_fixed"))
     start, stop = scan["start"], scan["stop"]
-    rows = []
-    p1 = find_p1(make(start), wide=True)
-    conts = []
-    if p1 is not None:
+    branches = p1_branches(make(start))
+    if not branches:
+        return [_row(scan, "P1", start, None, 1, make)]
+    rows, p2s = [], []
+    for i, p1 in enumerate(branches):
         c1 = follow(make, start, stop, p1.z, n_steps, tol)
-        conts.append(("P1", start, c1, 1))
-        s2 = _p2_start(make, start, stop, c1)
-        if s2 is not None:
-            c2 = follow(make, s2[0], stop, s2[1].z, n_steps, tol, period=2)
-            conts.append(("P2", s2[0], c2, 2))
-    else:
-        rows.append(_row(scan, "P1", start, None, 1, make))
-    for orbit, v0, c, k in conts:
-        rows.append(_row(scan, orbit, v0, c, k, make))
-    return rows
+        rows.append(_row(scan, "P1", start, c1, 1, make, branch=i))
+        for v_pd, v0, f2 in p2_starts(make, start, stop, c1):
+            end = stop if (v0 - v_pd) * (stop - start) > 0 else start
+            c2 = follow(make, v0, end, f2.z, P2_STEPS_FACTOR * n_steps, tol, period=2)
+            p2s.append(_row(scan, "P2", v0, c2, 2, make, branch=i, born_at=v_pd, stop=end))
+    return rows + p2s
 
 
-def _row(scan, orbit, v0, cont, k, make) -> dict[str, Any]:
-    out = {"orbit": orbit, "param": scan["param"], "ls_mode": scan.get("ls_mode", "L_s_fixed"),
-           "start": float(v0), "stop": scan["stop"],
+def _row(scan, orbit, v0, cont, k, make, branch: int = 0, born_at: float = math.nan,
+         stop: float | None = None) -> dict[str, Any]:
+    stop = scan["stop"] if stop is None else stop
+    out = {"orbit": orbit, "branch": branch, "born_at": float(born_at),
+           "param": scan["param"], "ls_mode": scan.get("ls_mode", "L_s_fixed"),
+           "start": float(v0), "stop": float(stop),
            **{f"fixed_{k_}": v for k_, v in scan["fixed"].items()}}
     if cont is None:
         out.update({"boundaries": "no period-1 point at the start", "ns_value": math.nan,
@@ -186,23 +247,42 @@ def _row(scan, orbit, v0, cont, k, make) -> dict[str, Any]:
     lam = complex(*ns["multipliers"][0])
     out.update({"ns_value": float(ns["value"]), "ns_direction": ns["direction"],
                 "ns_angle_deg": abs(math.degrees(math.atan2(lam.imag, lam.real)))})
-    # past it, on the unstable side, at a few distances (near the bifurcation the spiral is
-    # slow: |lambda| - 1 ~ 1e-4 needs ~1e4 leaps to grow, so one point is not enough)
+    out.update(_criticality(make, ns, _nearest(cont, ns["value"]), k))
+    # past it, on the unstable side, at a few distances (the test's leaps grow with
+    # 1 / ln|lambda|, and farther points show whether the curve persists or locks)
     lo, hi = ns["bracket"]
-    towards = 1.0 if scan["stop"] > scan["start"] else -1.0
+    towards = 1.0 if out["stop"] > out["start"] else -1.0
     side = towards if ns["direction"] == "loses_stability" else -towards
     edge = hi if side > 0 else lo
-    tries = []
-    for frac in TORUS_STEPS:
-        v_u = edge + side * frac * abs(scan["stop"] - scan["start"])
-        tries.append(torus_test(make, v_u, _nearest(cont, v_u), k))
-    best = next((t for t in tries if t["torus"].startswith("torus")), tries[0])
+    ok = [float(x) for x, p in zip(cont.values, cont.points, strict=True) if p.ok]
+    lo_ok, hi_ok = min(ok), max(ok)
+    vals = [v for v in (edge + side * f * abs(scan["stop"] - scan["start"]) for f in TORUS_STEPS)
+            if lo_ok <= v <= hi_ok]
+    if not vals:  # the unstable side is shorter than 2 % of the range: its middle
+        vals = [0.5 * (edge + (hi_ok if side > 0 else lo_ok))]
+    tries = [torus_test(make, v_u, _nearest(cont, v_u), k) for v_u in vals]
+    best = next((t for t in tries if t["torus"].startswith("quasi")), tries[0])
     out["torus"] = best["torus"]
     out.update({f"torus_{k_}": v for k_, v in best.items() if k_ not in ("torus", "moduli")})
     out["torus_tries"] = "; ".join(f"{t['value']:.5g}: {t['torus']}"
                                    + (f", d {t['d_last']:.3g}" if "d_last" in t else "")
                                    for t in tries)
     return out
+
+
+def _criticality(make, ns: dict, z, k: int) -> dict[str, Any]:
+    """The first Lyapunov coefficient at the boundary (:func:`dsac.analysis.ns_criticality`);
+    "not determined" at a nonsmooth boundary (the multipliers jump: no normal form)."""
+    if ns["kind"] == "nonsmooth":
+        return {"criticality": "not determined (nonsmooth: the leap's events change)",
+                "l1": math.nan, "l1_error": math.nan}
+    m = make(ns["value"])
+    fp = fixed_point(m, z, k)
+    if not fp.ok or fp.period != k:
+        return {"criticality": "not determined (no point at the boundary)", "l1": math.nan,
+                "l1_error": math.nan}
+    r = ns_criticality(m, fp.z, k)
+    return {key: r[key] for key in ("criticality", "l1", "l1_error")}
 
 
 def _nearest(cont, v: float):
@@ -222,12 +302,13 @@ def ns_scan(scans: list[dict] | None = None, progress=None) -> list[dict]:
 
 
 #: the columns of the Neimark-Sacker table (results/reproduction/neimark_sacker.csv)
-NS_COLUMNS = ("orbit", "param", "ls_mode", "start", "stop", "fixed_A", "fixed_omega", "fixed_l_s",
-              "fixed_leg_com", "fixed_J_Bs", "boundaries", "ns_value", "ns_direction",
-              "ns_angle_deg", "max_complex_modulus", "max_complex_at", "max_complex_angle_deg",
-              "torus", "torus_value", "torus_leaps_ok", "torus_d_first", "torus_d_middle",
-              "torus_d_last", "torus_tries")
+NS_COLUMNS = ("orbit", "branch", "born_at", "param", "ls_mode", "start", "stop", "fixed_A",
+              "fixed_omega", "fixed_l_s", "fixed_leg_com", "fixed_J_Bs", "boundaries",
+              "ns_value", "ns_direction", "ns_angle_deg", "criticality", "l1", "l1_error",
+              "max_complex_modulus", "max_complex_at", "max_complex_angle_deg", "torus",
+              "torus_value", "torus_leaps", "torus_leaps_ok", "torus_period", "torus_rotation",
+              "torus_gap_deg", "torus_d_first", "torus_d_middle", "torus_d_last", "torus_tries")
 
 
-__all__ = ["NS_RANGES", "NS_LAYOUTS", "NS_POINTS", "NS_COLUMNS", "TORUS_LEAPS", "ns_scans",
-           "family", "torus_test", "run_scan", "ns_scan"]
+__all__ = ["NS_RANGES", "NS_LAYOUTS", "NS_POINTS", "NS_COLUMNS", "ns_scans", "family",
+           "p1_branches", "doublings", "p2_starts", "torus_test", "run_scan", "ns_scan"]
