@@ -25,6 +25,7 @@ from ..analysis import (
     P2_OFFSETS,
     SCAN_THETA,
     SCAN_THETA_DOT,
+    Continuation,
     default_guesses,
     diff,
     find_fixed_points,
@@ -171,9 +172,10 @@ def p2_starts(make, start: float, stop: float, cont) -> list[tuple[float, float,
     return out
 
 
-#: where past a doubling the P2 is looked for (fractions of the range, the nearest first: a
-#: boundary of the P2 close to its birth lies inside the branch followed from there)
-P2_STEPS = (0.001, 0.01)
+#: where past a doubling the P2 is looked for (fractions of the range): at 1 % it is far
+#: enough from the P1 for Newton on P^2 not to slide back onto it; it is then followed back
+#: to its birth as well (:func:`_both_ways`)
+P2_STEPS = (0.01, 0.003)
 #: a P2 is followed with this many times the P1's steps: near a 1:2 resonance it grows fast
 #: past its birth (at leg_com 0.6, A 1.142 it is lost in one step of 1/40 of the range)
 P2_STEPS_FACTOR = 5
@@ -200,6 +202,24 @@ def _p2_near(m, p1):
     return f2
 
 
+def _both_ways(make, v_pd: float, v0: float, end: float, z, n_steps: int, tol: float):
+    """The P2 from ``v0`` back to its birth at ``v_pd`` (``n_steps``) and on to ``end``
+    (:data:`P2_STEPS_FACTOR` x n_steps), as one :class:`dsac.analysis.Continuation` from
+    ``v_pd`` to ``end``: the backward piece's boundaries with their direction as seen going
+    towards ``end``."""
+    back = follow(make, v0, v_pd, z, n_steps, tol, period=2)
+    fwd = follow(make, v0, end, z, P2_STEPS_FACTOR * n_steps, tol, period=2)
+    flip = {"loses_stability": "gains_stability", "gains_stability": "loses_stability"}
+    bounds = [{**b, "direction": flip.get(b["direction"], b["direction"])}
+              for b in reversed(back.boundaries) if b["direction"] != "ends"]
+    keep = [(v, p) for v, p in zip(back.values, back.points, strict=True)
+            if p.ok and p.period == 2][::-1]
+    values = np.array([v for v, _p in keep] + list(fwd.values[1:]))
+    points = [p for _v, p in keep] + list(fwd.points[1:])
+    return Continuation(param=fwd.param, values=values, points=points,
+                        boundaries=bounds + fwd.boundaries, period=2)
+
+
 def run_scan(scan: dict[str, Any], n_steps: int = 40, tol: float = 1e-4) -> list[dict]:
     """One scan's rows: every P1 branch along the parameter (:func:`p1_branches` at the
     start), then, from each doubling of each (stable or not) and on each side of it, the P2
@@ -215,8 +235,9 @@ def run_scan(scan: dict[str, Any], n_steps: int = 40, tol: float = 1e-4) -> list
         rows.append(_row(scan, "P1", start, c1, 1, make, branch=i))
         for v_pd, v0, f2 in p2_starts(make, start, stop, c1):
             end = stop if (v0 - v_pd) * (stop - start) > 0 else start
-            c2 = follow(make, v0, end, f2.z, P2_STEPS_FACTOR * n_steps, tol, period=2)
-            p2s.append(_row(scan, "P2", v0, c2, 2, make, branch=i, born_at=v_pd, stop=end))
+            c2 = _both_ways(make, v_pd, v0, end, f2.z, n_steps, tol)
+            p2s.append(_row(scan, "P2", c2.values[0], c2, 2, make, branch=i, born_at=v_pd,
+                            stop=end))
     return rows + p2s
 
 
@@ -271,8 +292,9 @@ def _row(scan, orbit, v0, cont, k, make, branch: int = 0, born_at: float = math.
 
 
 def _criticality(make, ns: dict, z, k: int) -> dict[str, Any]:
-    """The first Lyapunov coefficient at the boundary (:func:`dsac.analysis.ns_criticality`);
-    "not determined" at a nonsmooth boundary (the multipliers jump: no normal form)."""
+    """The first Lyapunov coefficient at the boundary (:func:`dsac.analysis.ns_criticality`)
+    and the flags of the orbit's leaps there (docs/MODEL.md §7); "not determined" at a
+    nonsmooth boundary (the multipliers jump: no normal form)."""
     if ns["kind"] == "nonsmooth":
         return {"criticality": "not determined (nonsmooth: the leap's events change)",
                 "l1": math.nan, "l1_error": math.nan}
@@ -282,7 +304,8 @@ def _criticality(make, ns: dict, z, k: int) -> dict[str, Any]:
         return {"criticality": "not determined (no point at the boundary)", "l1": math.nan,
                 "l1_error": math.nan}
     r = ns_criticality(m, fp.z, k)
-    return {key: r[key] for key in ("criticality", "l1", "l1_error")}
+    return {**{key: r[key] for key in ("criticality", "l1", "l1_error")},
+            "ns_flags": " ".join(fp.flags)}
 
 
 def _nearest(cont, v: float):
@@ -304,7 +327,7 @@ def ns_scan(scans: list[dict] | None = None, progress=None) -> list[dict]:
 #: the columns of the Neimark-Sacker table (results/reproduction/neimark_sacker.csv)
 NS_COLUMNS = ("orbit", "branch", "born_at", "param", "ls_mode", "start", "stop", "fixed_A",
               "fixed_omega", "fixed_l_s", "fixed_leg_com", "fixed_J_Bs", "boundaries",
-              "ns_value", "ns_direction", "ns_angle_deg", "criticality", "l1", "l1_error",
+              "ns_value", "ns_direction", "ns_angle_deg", "criticality", "l1", "l1_error", "ns_flags",
               "max_complex_modulus", "max_complex_at", "max_complex_angle_deg", "torus",
               "torus_value", "torus_leaps", "torus_leaps_ok", "torus_period", "torus_rotation",
               "torus_gap_deg", "torus_d_first", "torus_d_middle", "torus_d_last", "torus_tries")

@@ -29,7 +29,7 @@ WORKFLOW_DEFAULTS: dict[str, Any] = {
     "scales": True,  # also the scales of the paper's (A, omega) onto the model's
     "lifted": False,  # also the default reading and contact with blocked_depth = inf
     "search": False,  # also the search grid (dsac.reproduction.search) and the presets
-    "neimark_sacker": False,  # also the Neimark-Sacker scan (dsac.reproduction.neimark)
+    "neimark_sacker": False,  # also the Neimark-Sacker scan and the 1:2 resonance table
     "preset_figures": False,  # also the paper's figures under every preset (rules/preset.smk)
     "blocked_depth": _BLOCKED_DEPTH,  # docs/MODEL.md §7 (the bd=inf setups keep inf)
     "basin": {
@@ -119,7 +119,8 @@ def workflow_targets(cfg: dict | None = None) -> list[str]:
     out = ["results/reproduction/readings.csv", "results/reproduction/readings.md",
            "results/reproduction/search.csv", "results/reproduction/search.md"]
     if cfg is not None and cfg["neimark_sacker"]:
-        out += ["results/reproduction/neimark_sacker.csv"]
+        out += ["results/reproduction/neimark_sacker.csv",
+                "results/reproduction/resonance_1to2.csv"]
     for f in WORKFLOW_FIGURES:
         out += [f"results/figures/{f}.png", f"results/figures/{f}.pdf"]
     return out

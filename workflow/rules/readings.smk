@@ -6,6 +6,8 @@
 #                         search.csv/.md (the search's setups scored and ranked, §6)
 #   reproduction_ns       Neimark-Sacker scan: P1, P2 continued along A, omega, l_s, leg_com,
 #                         J_Bs                                  -> neimark_sacker.csv
+#   reproduction_resonance  the 1:2 resonance of P1 (both multipliers -1) per omega, and the
+#                         P2's Neimark-Sacker next to it        -> resonance_1to2.csv
 #   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
 #   reproduction_maps     friction demand, release rule over Fig. 3   -> maps.nc + two figures
 #
@@ -126,6 +128,23 @@ rule reproduction_ns:
         "results/logs/reproduction/neimark_sacker.log",
     benchmark:
         "results/benchmarks/reproduction/neimark_sacker.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_resonance:
+    output:
+        "results/reproduction/resonance_1to2.csv",
+    params:
+        cfg=REPRODUCTION,
+        version=DSAC_VERSION,
+    log:
+        "results/logs/reproduction/resonance_1to2.log",
+    benchmark:
+        "results/benchmarks/reproduction/resonance_1to2.tsv"
     threads: 1
     conda:
         CONDA_ENV

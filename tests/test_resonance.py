@@ -1,0 +1,28 @@
+"""The 1:2 resonance of P1 (dsac.reproduction.resonance): both multipliers -1, solved by
+Newton's method in (leg_com, A) at fixed omega, against the independent audit's value."""
+
+import math
+
+import pytest
+
+from dsac.reproduction import resonance as RS
+
+#: the audit quotes 4 decimals and its outside model agrees with ours to 5-6 digits: 2e-4
+TOL = 2e-4
+
+
+def test_the_1to2_point_at_25_rad_s_is_the_audits():
+    r = RS.solve_1to2(25.0)
+    assert r["status"] == "ok" and r["residual"] < RS.TOL_1TO2
+    lc, a = RS.AUDIT_1TO2[(25.0, 0.0)]
+    assert r["leg_com"] == pytest.approx(lc, abs=TOL)
+    assert r["A"] == pytest.approx(a, abs=TOL)
+    for lam in r["multipliers"]:  # a double multiplier -1 (split ~ sqrt(residual))
+        assert abs(lam + 1) < 1e-5
+    assert "tension_stance" in r["flags"]
+
+
+def test_no_p1_at_a_bad_guess_is_a_status():
+    r = RS.solve_1to2(25.0, guess=(0.3, 0.05))
+    assert r["status"] != "ok"
+    assert not math.isfinite(r.get("A", math.nan))
