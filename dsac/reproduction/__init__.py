@@ -16,7 +16,10 @@ dsac.analysis; never the plots):
   rule, the table of every scored setup
 * :mod:`.presets`  -- named presets (``paper_fit``: the search's best setup) for the command
   line and the config
-* :mod:`.neimark`  -- the Neimark-Sacker scan (P1, P2 continued, torus test)
+* :mod:`.torus`    -- the torus test: periodic (locked) or quasi-periodic past a Neimark-Sacker
+* :mod:`.neimark`  -- the Neimark-Sacker scan (every P1 branch, the P2 of every doubling, the
+  criticality, the torus test)
+* :mod:`.resonance` -- the 1:2 resonance of P1 and the P2's Neimark-Sacker next to it
 * :mod:`.maps`     -- :func:`stability_maps`: friction demand and contact vs paper release
   across Fig. 3's (A, omega) plane
 * :mod:`.workflow` -- the ``reproduction`` config section (:data:`WORKFLOW_DEFAULTS`,
