@@ -126,7 +126,7 @@ reproduction:
   lifted: false          # also blocked_depth = inf setups
   blocked_depth: 0.1
   search: true           # the search for the paper's model (docs/REPRODUCTION.md §6)
-  neimark_sacker: true   # the Neimark-Sacker scan of P1 and P2
+  neimark_sacker: true   # the Neimark-Sacker scan of P1 and P2, and the 1:2 resonance table
   preset_figures: true   # the figures below also under preset paper_fit: results/figures/paper_fit/
   basin: {theta: [-1.0, 0.2], theta_dot: [-0.2, 1.1], n_theta: 120, n_theta_dot: 120, n_max: 200, chunk: 10, radius: 0.05, blocked_depths: [0.1, .inf]}
   maps:

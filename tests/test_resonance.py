@@ -2,6 +2,7 @@
 Newton's method in (leg_com, A) at fixed omega, against the independent audit's value."""
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -26,3 +27,15 @@ def test_no_p1_at_a_bad_guess_is_a_status():
     r = RS.solve_1to2(25.0, guess=(0.3, 0.05))
     assert r["status"] != "ok"
     assert not math.isfinite(r.get("A", math.nan))
+
+
+def test_the_documented_row_at_25_rad_s_is_the_computed_one():
+    """docs/REPRODUCTION.md §9 prints the 1:2 table of resonance_1to2.csv; its omega-25 row
+    holds the point this code computes (5 decimals)."""
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "REPRODUCTION.md").read_text("utf-8")
+    row = next(line for line in doc[doc.index("**The 1:2 resonance.**"):].splitlines()
+               if line.startswith("| 25 | 0 |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    r = RS.solve_1to2(25.0)
+    assert float(cells[2]) == pytest.approx(r["leg_com"], abs=5e-6)
+    assert float(cells[3]) == pytest.approx(r["A"], abs=5e-6)
