@@ -119,8 +119,7 @@ def resonance_table(progress=None) -> list[dict[str, Any]]:
     rows, last = [], {}
     for omega, jb in RESONANCE_POINTS:
         prev = last.get(jb) or last.get(0.0)
-        guess, z = ((prev["leg_com"], prev["A"]), None) if prev else (FIRST_GUESS, None)
-        r = solve_1to2(omega, jb, guess, z)
+        r = solve_1to2(omega, jb, (prev["leg_com"], prev["A"]) if prev else FIRST_GUESS)
         ref = AUDIT_1TO2.get((omega, jb), (math.nan, math.nan))
         row: dict[str, Any] = {"omega": omega, "J_Bs": jb, "status": r["status"],
                                "audit_leg_com": ref[0], "audit_A": ref[1]}
