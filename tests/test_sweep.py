@@ -503,3 +503,20 @@ def test_sweep_config_keeps_the_grid_order(tmp_path):
     assert reread.status.dims == ("omega", "A")
     swapped = {**sw, "grid": {"A": sw["grid"]["A"], "omega": sw["grid"]["omega"]}}
     assert S.sweep_fingerprint(swapped) != S.sweep_fingerprint(sw)
+
+
+def test_a_continued_parameter_is_no_scalar_coordinate():
+    """A continuation sweep's continued parameter varies within each cell: no scalar coordinate
+    claims it holds the model default (omega and gamma go together); its range is in the
+    boundary's long_name; the parameters it does not vary stay coordinates."""
+    for param, gone in (("A", {"A"}), ("omega", {"omega", "gamma"})):
+        start, stop = (0.7, 1.2) if param == "A" else (20.0, 40.0)
+        sw = S.resolve_sweep(S.check_config(
+            {"sweeps": {"b": {"grid": {"l_s": {"values": [0.8]}},
+                              "analysis": {"continuation": {"param": param, "start": start,
+                                                            "stop": stop, "n_steps": 2}}}}},
+            SCHEMA), "b")
+        ds = S.run_shard(sw, 0)
+        assert not gone & set(ds.coords), (param, sorted(ds.coords))
+        assert {"m_s", "L_s", "J_Ls"} <= set(ds.coords)
+        assert f"(continued from {start:g} to {stop:g})" in ds.boundary_value.attrs["long_name"]

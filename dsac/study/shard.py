@@ -73,10 +73,18 @@ def global_attrs(sweep: dict, model) -> dict[str, Any]:
 SHARD_ATTRS = ("shard_index", "shard_count", "shard_rows", "cells_failed")
 
 
+def continued(sweep: dict) -> set[str]:
+    """The parameters a sweep's continuation varies within each cell (omega and gamma are one
+    parameter): no scalar coordinate holds them, the continuation's own variables do."""
+    param = (sweep["analysis"].get("continuation") or {}).get("param")
+    return {"omega", "gamma"} if param in ("omega", "gamma") else ({param} if param else set())
+
+
 def fixed_coords(sweep: dict, model) -> dict[str, tuple]:
     """Every model parameter the grid does not sweep, and omega, as a scalar coordinate
-    (``ds.omega`` of a sweep at fixed omega; ``fixed_params`` keeps the config's JSON)."""
-    grid = set(sweep["grid"])
+    (``ds.omega`` of a sweep at fixed omega; ``fixed_params`` keeps the config's JSON); a
+    parameter a continuation varies is none (:func:`continued`)."""
+    grid = set(sweep["grid"]) | continued(sweep)
     phys = model.physical or Physical()
     out: dict[str, tuple] = {}
     for name in MODEL_PARAMS:
