@@ -318,6 +318,17 @@ class Physical(_table_fields("_PhysicalFields", PHYSICAL_PARAMS)):
             J_Bs=self.J_B / (self.L**2 * mass),
         )
 
+    def matching(self, p: Params) -> Physical:
+        """The physical set of the nondimensional parameters ``p``: this set's g, d_wall, omega
+        and total mass M + m (kg) kept, and M, m, L, l (m), J_L, J_B (kg m2) and leg_com derived
+        so that ``to_params`` gives ``p``'s l_s, m_s, L_s, J_Ls, leg_com and J_Bs (to rounding).
+        The caller keeps omega consistent with ``p.gamma`` (gamma = g/(d_wall omega^2))."""
+        mass = self.M + self.m
+        L = p.L_s * self.d_wall
+        return self.replace(M=(1.0 - p.m_s) * mass, m=p.m_s * mass, L=L, l=p.l_s * L,
+                            J_L=p.J_Ls * L**2 * mass, leg_com=p.leg_com,
+                            J_B=p.J_Bs * L**2 * mass)
+
 
 def gamma_from_omega(omega: float | np.ndarray, g: float = G, d_wall: float = D_WALL):
     """gamma = g/(d_wall omega^2) (docs/MODEL.md §1): footnote 1's g and d_wall unless given.

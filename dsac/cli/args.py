@@ -298,9 +298,12 @@ def _model_from_args(a: argparse.Namespace):
     reading = Reading(leg=a.leg, body=a.body, phase_sign=a.phase_sign, wall_gap=a.wall_gap,
                       release=release)
     if preset is None:
-        return Model(Params(**pkw), reading, Options(**okw), physical)
-    # the paper's values through the preset's scales (dsac.reproduction.presets)
-    return Model(preset.params(pkw), reading, Options(**okw), preset.physical(physical))
+        params = Params(**pkw)
+    else:  # the paper's values through the preset's scales (dsac.reproduction.presets)
+        params, physical = preset.params(pkw), preset.physical(physical)
+    # the physical set echoes the model it runs (--leg-com, --l-s, ... included), not Table I's
+    phys = physical.matching(params) if physical is not None else None
+    return Model(params, reading, Options(**okw), phys)
 
 
 def preset_of(a: argparse.Namespace):
