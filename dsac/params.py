@@ -153,6 +153,34 @@ FLAGS: tuple[str, ...] = ("tension_landing", "tension_stance", "body_crosses_wal
 FLAG = {name: 1 << i for i, name in enumerate(FLAGS)}
 
 
+#: Which gaits count as physical (docs/MODEL.md §7, "Admissible gaits"): the one table of it.
+#: A gait (every leap of a periodic orbit, or of the attractor's kept leaps) is inadmissible
+#: when one leap raises a flag listed with ``True`` or needs more friction than
+#: :data:`MU_MAX`; the flags listed with ``False`` are recorded and admitted, each said why.
+ADMISSIBILITY: dict[str, tuple[bool, str]] = {
+    "tension_landing": (True, "lambda_n > 0 at landing: the wall would have to pull the tip "
+                              "onto it; a real tip bounces off"),
+    "tension_stance": (True, "lambda_n > 0 in stance: the wall would have to pull; a real tip "
+                             "lets go"),
+    "friction": (True, "friction demand |lambda_t|/|lambda_n| above MU_MAX (release eq. (3) "
+                       "only: under eq. (2) lambda_n -> 0 at release makes it unbounded for "
+                       "every gait, the paper's own exact section included)"),
+    "body_crosses_wall": (False, "the paper assumes the body does not collide with the walls; "
+                                 "its own Table I gait needs it"),
+    "joint_crosses_wall": (False, "the flag has no depth (a graze of 1e-12 sets it); recorded "
+                                  "in each row, not judged"),
+    "tip_into_wall": (False, "its depth is judged by the status blocked (blocked_depth); a "
+                             "shallower dip, as at Table I (0.0061 d_wall), is admitted"),
+}
+#: the largest friction coefficient an admissible gait may need: the paper's "high friction"
+#: covers its own Table I gait (3.955); 10 admits 2.5 times that and rejects the demands of
+#: tens to 10^4 near a tension flag; above 10 no dry contact holds (rubber on rock ~1)
+MU_MAX: float = 10.0
+#: the flags of :data:`ADMISSIBILITY` that make a gait inadmissible
+INADMISSIBLE_FLAGS: tuple[str, ...] = tuple(k for k, (bad, _w) in ADMISSIBILITY.items()
+                                            if bad and k in FLAGS)
+
+
 def flag_names(bits: int) -> list[str]:
     """Names of the flags set in ``bits``."""
     return [name for name, b in FLAG.items() if int(bits) & b]

@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from .maps import TWO_PI
+from ..params import ADMISSIBILITY, INADMISSIBLE_FLAGS, MU_MAX
+from .maps import TWO_PI, pad
 
 
 def friction_demand(model, orbit) -> tuple[float, float]:
@@ -41,4 +42,36 @@ def release_force(model, z) -> tuple[float, float]:
     return model.wall_force(TWO_PI, float(z[0]), float(z[1]))
 
 
-__all__ = ["friction_demand", "release_force"]
+def admissibility(model, orbit, flags=()) -> dict:
+    """Whether a gait is physical (:data:`dsac.params.ADMISSIBILITY`, docs/MODEL.md §7).
+
+    ``orbit``: the release states of the gait's leaps (a periodic orbit's points, or kept
+    points of an aperiodic attractor); each is leapt once. ``flags``: flags already known for
+    the gait (a classification's), added to the leaps' own. Returns ``admissible`` (bool),
+    ``why`` (the failed criteria: inadmissible flag names and ``friction``), ``flags`` (every
+    flag raised, admitted ones too), ``friction_demand`` (the largest leap-sampled
+    |lambda_t|/|lambda_n|, docs/MODEL.md §6; judged against :data:`MU_MAX` under release eq.
+    (3) only) and ``max_lambda_n``. A leap that fails makes the gait inadmissible (``why``
+    names its status).
+    """
+    seen = set(flags)
+    need, top, why = 0.0, -math.inf, []
+    for z in (np.atleast_2d(orbit) if orbit is not None and np.size(orbit) else ()):
+        z = pad(model, z)
+        r = model.leap(float(z[0]), float(z[1]), float(z[2]) if z.size > 2 else 0.0)
+        seen.update(r.flags)
+        if r.status != "ok":
+            why.append(f"leap {r.status}")
+            continue
+        need = max(need, float(r.friction_demand))
+        top = max(top, float(r.max_lambda_n))
+    why += [f for f in INADMISSIBLE_FLAGS if f in seen]
+    if model.reading.release == "paper" and ADMISSIBILITY["friction"][0] and need > MU_MAX:
+        why.append("friction")
+    order = {f: i for i, f in enumerate(ADMISSIBILITY)}
+    return {"admissible": not why, "why": list(dict.fromkeys(why)),
+            "flags": sorted(seen, key=lambda f: order.get(f, len(order))),
+            "friction_demand": need, "max_lambda_n": top}
+
+
+__all__ = ["friction_demand", "release_force", "admissibility"]

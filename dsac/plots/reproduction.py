@@ -25,7 +25,8 @@ from ..reproduction import (
 )
 from .style import COL, OMEGA, PAGE, POINCARE, THETA, THETA_DOT, edges, paper_style, save
 
-VERDICT_COLOURS = {"agree": "#74c476", "differ": "#fd8d3c", "not reproducible": "#d9d9d9"}
+VERDICT_COLOURS = {"agree": "#74c476", "differ": "#fd8d3c", "not reproducible": "#d9d9d9",
+                   "reproduced only by an inadmissible gait": "#9e9ac8"}
 
 
 def _short_value(r: dict) -> str:

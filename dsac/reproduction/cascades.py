@@ -13,11 +13,13 @@ from .claims import (
     PAPER_LS_CASCADE,
     classify_point,
     climbs,
+    gait_admissibility,
+    judge,
     period_of,
     regime_text,
     row,
 )
-from .setups import OMEGA_TABLE_I, TABLE_I, Setup, first_loss
+from .setups import OMEGA_TABLE_I, TABLE_I, Setup, first_loss, gait_before
 
 
 def check_ls(s: Setup, ctx: dict) -> list[dict]:
@@ -26,23 +28,29 @@ def check_ls(s: Setup, ctx: dict) -> list[dict]:
     out = []
     p1t = ctx.get("p1")
     for mode in s.ls_modes:
-        periods, texts, ups = [], [], []
+        periods, texts, hit, adms = [], [], [], []
         warm = None
-        for ls, _want in PAPER_LS_CASCADE:
-            cl = classify_point(s.model(l_s=ls, ls_mode=mode), warm)
+        for ls, want in PAPER_LS_CASCADE:
+            m = s.model(l_s=ls, ls_mode=mode)
+            cl = classify_point(m, warm)
             warm = cl if cl.regime not in ("failed",) else None
             periods.append(period_of(cl))
-            ups.append(climbs(cl))
+            hit.append(period_of(cl) == want and climbs(cl))
+            adms.append(gait_admissibility(m, cl) if hit[-1] else None)
             texts.append(f"{ls:g}: {regime_text(cl)}")
-        hits = sum(1 for (_ls, want), got, up in zip(PAPER_LS_CASCADE, periods, ups,
-                                                    strict=True) if got == want and up)
+        hits = sum(hit)
+        # a sample matches only with an admissible gait (the score's ``partial``)
+        good = sum(1 for a in adms if a is not None and a["admissible"])
+        data = {"periods": periods, "l_s": [c[0] for c in PAPER_LS_CASCADE],
+                "matches": hits, "admissible_matches": good}
+        txt = "; ".join(texts) + f" ({hits}/5 match" + (
+            f", {good} with an admissible gait)" if good < hits else ")")
         if all(p is None for p in periods):
             verdict = "not reproducible"
         else:
             verdict = "agree" if hits == len(PAPER_LS_CASCADE) else "differ"
-        out.append(row(s, f"ls_cascade[{mode}]", "; ".join(texts) + f" ({hits}/5 match)",
-                       verdict, float(hits), {"periods": periods,
-                                              "l_s": [c[0] for c in PAPER_LS_CASCADE]}))
+        verdict, txt = judge(verdict, txt, [a for a in adms if a is not None], data)
+        out.append(row(s, f"ls_cascade[{mode}]", txt, verdict, float(good), data))
         # first doubling as l_s decreases from 1.0 (the paper's direction), and increasing
         make = (lambda mode_: (lambda v: s.model(l_s=v, ls_mode=mode_)))(mode)
         p1 = find_p1(make(1.0), [p1t.z] if p1t is not None else [], wide=True)
@@ -62,7 +70,10 @@ def check_ls(s: Setup, ctx: dict) -> list[dict]:
               and first["kind"] == "period_doubling" and first["direction"] == "loses_stability"
               and LS_PD_WINDOW[0] <= first["value"] <= LS_PD_WINDOW[1])
         val = float(first["value"]) if first is not None else math.nan
-        out.append(row(s, f"ls_pd[{mode}]", txt, "agree" if ok else "differ", val, data))
+        gait = gait_before(down, val) if ok else None
+        adm = [gait_admissibility(make(gait[0]), gait[1])] if gait is not None else []
+        verdict, txt = judge("agree" if ok else "differ", txt, adm, data)
+        out.append(row(s, f"ls_pd[{mode}]", txt, verdict, val, data))
     return out
 
 

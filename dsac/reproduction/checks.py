@@ -29,8 +29,19 @@ from ..analysis import (
 )
 from ..model import Model
 from .cascades import check_feigenbaum, check_ls
-from .claims import CLAIM_ROWS, classify_point, climbs, fmt, period_of, regime_text, row
-from .setups import OMEGA_TABLE_I, Setup, first_loss
+from .claims import (
+    CLAIM_ROWS,
+    INADMISSIBLE,
+    classify_point,
+    climbs,
+    fmt,
+    gait_admissibility,
+    judge,
+    period_of,
+    regime_text,
+    row,
+)
+from .setups import OMEGA_TABLE_I, Setup, first_loss, gait_before
 
 #: Fig. 3's coarse grid for the region check (paper units)
 REGION_A = (0.15, 0.4, 0.65, 0.85, 1.0, 1.2)
@@ -87,21 +98,27 @@ def check_table1(s: Setup, ctx: dict) -> dict:
     txt = (f"{'stable' if p1.stable else 'unstable'} P1 at theta={p1.z[0]:.4f}, "
            f"theta'={p1.z[1]:.4f}, |lambda|={p1.max_modulus:.4f}, climb {p1.climb_per_leap:.4f}")
     ok = p1.stable and p1.climb_per_leap > 0
-    return row(s, "table1_p1", txt, "agree" if ok else "differ", p1.max_modulus, data)
+    ctx["p1_adm"] = adm = gait_admissibility(m, p1)
+    verdict, txt = judge("agree" if ok else "differ", txt, [adm], data)
+    return row(s, "table1_p1", txt, verdict, p1.max_modulus, data)
 
 
 def check_regions(s: Setup, ctx: dict) -> dict:
     grid = np.empty((len(REGION_A), len(REGION_OMEGA)), dtype=object)
+    bad = np.zeros(grid.shape, dtype=bool)  # the cell's gait is inadmissible
     p1t = ctx.get("p1")
     prev_col: list[Any] = [None] * len(REGION_A)
     for j, w in enumerate(REGION_OMEGA):
         prev = None
         for i, a in enumerate(REGION_A):
             warm = [x.z for x in (prev, prev_col[i], p1t) if x is not None]
-            reg, p1, p2 = cell_regime(s.model(A=a, omega=w), warm)
+            m = s.model(A=a, omega=w)
+            reg, p1, p2 = cell_regime(m, warm)
             gait = p1 if reg == "stable_p1" else p2
             if gait is not None and not gait.climb_per_leap > 0:
                 reg = "descending"  # the paper's regions are of climbing gaits
+            if reg in ("stable_p1", "p2"):
+                bad[i, j] = not gait_admissibility(m, gait)["admissible"]
             grid[i, j] = reg
             prev = p1
             prev_col[i] = p1
@@ -115,7 +132,8 @@ def check_regions(s: Setup, ctx: dict) -> dict:
 
     ranks = {k: mean_rank(k) for k in ("no_fp", "stable_p1", "p2")}
     data = {"A": list(REGION_A), "omega": list(REGION_OMEGA), "grid": grid.tolist(),
-            "counts": counts, "mean_rank": ranks}
+            "counts": counts, "mean_rank": ranks, "inadmissible": bad.tolist(),
+            "inadmissible_cells": int(bad.sum())}
     txt = (f"{counts['no_fp']} no-fp / {counts['stable_p1']} stable P1 / {counts['p2']} P2 / "
            f"{counts['unstable']} unstable-no-P2 / {counts['descending']} descending of "
            f"{grid.size} cells")
@@ -123,6 +141,13 @@ def check_regions(s: Setup, ctx: dict) -> dict:
     ordered = present and ranks["no_fp"] < ranks["stable_p1"] < ranks["p2"]
     if ordered:
         verdict = "agree"
+        if bad.any():
+            txt += f" ({int(bad.sum())} with an inadmissible gait)"
+            good = np.where(bad, "inadmissible", grid)
+            if not _ordered(good, rank):
+                verdict = INADMISSIBLE
+                txt += "; without them the regions are " + ("out of order" if all(
+                    np.any(good == k) for k in ("no_fp", "stable_p1", "p2")) else "missing")
     elif counts["stable_p1"] > 0:
         verdict = "differ"
         txt += "; regions " + ("out of order" if present else "missing")
@@ -130,6 +155,15 @@ def check_regions(s: Setup, ctx: dict) -> dict:
         verdict = "not reproducible"
     ctx["regions"] = grid
     return row(s, "fig3_regions", txt, verdict, float(counts["stable_p1"]), data)
+
+
+def _ordered(grid: np.ndarray, rank: np.ndarray) -> bool:
+    """The no-fp, stable-P1 and P2 cells are all present and in that order along the diagonal."""
+    sel = {k: grid == k for k in ("no_fp", "stable_p1", "p2")}
+    if not all(np.any(v) for v in sel.values()):
+        return False
+    r = [float(np.mean(rank[v])) for v in sel.values()]
+    return r[0] < r[1] < r[2]
 
 
 def _pd_along(s: Setup, ctx: dict, make: Callable[[float], Model], values: Sequence[float],
@@ -161,7 +195,10 @@ def _pd_along(s: Setup, ctx: dict, make: Callable[[float], Model], values: Seque
     if b["kind"] == "period_doubling" and b["direction"] == "loses_stability":
         rel = v / target - 1.0
         txt = f"period doubling at {v:.4g} {unit} ({rel:+.0%} vs paper)"
-        return row(s, key, txt, "agree" if abs(rel) <= 0.2 else "differ", v, data)
+        gait = gait_before(c, v)
+        adm = [gait_admissibility(make(gait[0]), gait[1])] if gait is not None else []
+        verdict, txt = judge("agree" if abs(rel) <= 0.2 else "differ", txt, adm, data)
+        return row(s, key, txt, verdict, v, data)
     what = "branch ends" if b["direction"] == "ends" else f"{b['kind']}"
     return row(s, key, f"P1 (stable from {start:g}) loses stability by {what} at {v:.4g} {unit}",
                "differ", v, data)
@@ -194,6 +231,8 @@ def check_fig6(s: Setup, ctx: dict) -> list[dict]:
                 "climb": cl.climb_per_leap}
         if math.isfinite(cl.lyapunov):
             txt += f" (Lyapunov {fmt(cl.lyapunov)} per leap)"
+        if per is not None:
+            verdict, txt = judge(verdict, txt, [gait_admissibility(s.model(omega=w), cl)], data)
         out.append(row(s, rid, txt, verdict, float(per) if per is not None else math.nan, data))
     return out
 
@@ -204,9 +243,12 @@ def check_climb_jump(s: Setup, ctx: dict) -> dict:
         return row(s, "climb_jump", "no period doubling along omega to test", "not reproducible")
     w0 = float(pd["boundary"]["value"])
     res = {}
+    adms = []
     for tag, f in (("below", 0.99), ("above", 1.01), ("above5", 1.05)):
         cl = classify_point(s.model(omega=w0 * f))
         res[tag] = (cl.climb_per_leap, period_of(cl), cl)
+        if tag != "above5":
+            adms.append(gait_admissibility(s.model(omega=w0 * f), cl))
     c_lo, c_hi = res["below"][0], res["above"][0]
     jump = (c_hi - c_lo) / abs(c_lo) if math.isfinite(c_lo) and c_lo != 0 else math.nan
     split = math.nan
@@ -225,7 +267,8 @@ def check_climb_jump(s: Setup, ctx: dict) -> dict:
            f"({jump:+.2%}{': continuous' if abs(jump) <= 0.02 else ''})")
     if math.isfinite(split):
         txt += f"; the two P2 leaps climb {100 * split:.0f} % apart at 1.05 omega_pd"
-    return row(s, "climb_jump", txt, "agree" if abs(jump) > 0.02 else "differ", jump, data)
+    verdict, txt = judge("agree" if abs(jump) > 0.02 else "differ", txt, adms, data)
+    return row(s, "climb_jump", txt, verdict, jump, data)
 
 
 def check_eq3(s: Setup, ctx: dict) -> dict:
@@ -261,7 +304,9 @@ def check_eq3(s: Setup, ctx: dict) -> dict:
             f"climb {fc.climb_per_leap:.3f} vs {p1.climb_per_leap:.3f}")
     near = (abs(lam) <= 0.1 * abs(lam_min) and fc.stable == p1.stable
             and float(np.max(np.abs(dz))) < 0.05)
-    return row(s, "eq3", txt, "agree" if near else "differ", lam, data)
+    verdict, txt = judge("agree" if near else "differ", txt,
+                         [ctx.get("p1_adm") or gait_admissibility(m, p1)], data)
+    return row(s, "eq3", txt, verdict, lam, data)
 
 
 def check_experiment(s: Setup, ctx: dict) -> list[dict]:
@@ -271,9 +316,10 @@ def check_experiment(s: Setup, ctx: dict) -> list[dict]:
         per = period_of(cl)
         verdict = ("not reproducible" if per is None
                    else "agree" if per == want and climbs(cl) else "differ")
-        out.append(row(s, rid, regime_text(cl), verdict, float(per) if per is not None
-                       else math.nan, {"regime": cl.regime, "period": int(cl.period),
-                                       "climb": cl.climb_per_leap}))
+        data = {"regime": cl.regime, "period": int(cl.period), "climb": cl.climb_per_leap}
+        verdict, txt = judge(verdict, regime_text(cl),
+                             [gait_admissibility(s.model(omega=w), cl)], data)
+        out.append(row(s, rid, txt, verdict, float(per) if per is not None else math.nan, data))
     return out
 
 

@@ -11,9 +11,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..analysis import REGIME, Classification, classify
+from ..analysis import REGIME, Classification, admissibility, classify
 
-VERDICTS = ("agree", "differ", "not reproducible")
+#: "reproduced only by an inadmissible gait": the claim would agree, but every gait that shows
+#: it needs what no wall gives (dsac.params.ADMISSIBILITY: the wall pulls, or too much friction)
+INADMISSIBLE = "reproduced only by an inadmissible gait"
+VERDICTS = ("agree", "differ", "not reproducible", INADMISSIBLE)
 #: the paper's l_s cascade (Figs. 8-9): l_s -> period (0: chaos)
 PAPER_LS_CASCADE = ((0.9, 1), (0.8, 2), (0.73, 4), (0.715, 8), (0.69, 0))
 #: where the paper's first l_s doubling lies: between its P1 (0.9) and P2 (0.8) samples, +-0.01
@@ -157,6 +160,35 @@ def period_of(cl: Classification) -> int | None:
     return None
 
 
+def gait_admissibility(model, gait) -> dict:
+    """:func:`dsac.analysis.admissibility` of a gait: a :class:`FixedPoint` (its orbit), a
+    :class:`Classification` (its periodic attractor's orbit, or for an aperiodic one the
+    flags of its kept leaps) or None (nothing to judge: admissible)."""
+    if gait is None:
+        return {"admissible": True, "why": [], "flags": [], "friction_demand": math.nan,
+                "max_lambda_n": math.nan}
+    if isinstance(gait, Classification):
+        orbit = gait.attractor.orbit if gait.attractor is not None else None
+        return admissibility(model, orbit, gait.flags)
+    return admissibility(model, gait.orbit, gait.flags)
+
+
+def judge(verdict: str, txt: str, adms: list[dict], data: dict | None = None) -> tuple[str, str]:
+    """An "agree" whose gaits (``adms``, :func:`gait_admissibility`) are not all admissible
+    becomes :data:`INADMISSIBLE`, its text saying what fails; ``data`` gets ``admissible`` and
+    ``inadmissible_why``. Other verdicts pass unchanged."""
+    why = list(dict.fromkeys(w for a in adms for w in a["why"]))
+    fd = [a["friction_demand"] for a in adms if math.isfinite(a["friction_demand"])]
+    if data is not None:
+        data["admissible"] = not why
+        data["inadmissible_why"] = why
+        data["friction_demand"] = max(fd) if fd else math.nan
+        data["max_lambda_n"] = max((a["max_lambda_n"] for a in adms), default=math.nan)
+    if verdict != "agree" or not why:
+        return verdict, txt
+    return INADMISSIBLE, txt + f"; inadmissible gait: {', '.join(why)}"
+
+
 def fmt(x: float | None, nd: int = 3) -> str:
     """A number for a row's text: ``nd`` significant digits, ``-`` for None or NaN."""
     if x is None or not math.isfinite(x):
@@ -164,6 +196,6 @@ def fmt(x: float | None, nd: int = 3) -> str:
     return f"{x:.{nd}g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.2e}"
 
 
-__all__ = ["VERDICTS", "CLAIMS", "CLAIM_ROWS", "PAPER_LS_CASCADE", "LS_PD_WINDOW",
+__all__ = ["INADMISSIBLE", "gait_admissibility", "judge", "VERDICTS", "CLAIMS", "CLAIM_ROWS", "PAPER_LS_CASCADE", "LS_PD_WINDOW",
            "FEIGENBAUM", "PAPER_LS_RATIO", "claim_of", "row", "PERIODIC", "APERIODIC",
            "classify_point", "climbs", "regime_text", "period_of", "fmt"]

@@ -31,7 +31,7 @@ from dataclasses import replace
 from typing import Any
 
 from ..params import Reading
-from .claims import claim_of
+from .claims import INADMISSIBLE, claim_of
 from .setups import LS_MODES, Setup
 
 #: the grid of the search: the leg's centre of mass (fraction of L from the tip; 1 = at the
@@ -49,8 +49,8 @@ SEARCH_OMEGA_SCALES: tuple[tuple[str, float | str], ...] = (
 SEARCH_RELEASES: tuple[str, ...] = ("paper", "contact")
 #: the columns of the search table (one row per scored setup)
 SEARCH_COLUMNS = ("rank", "setup", "scale", "release", "leg_com", "J_Bs", "omega_scale", "ls_mode",
-                  "agree", "partial", "pd_error", "differ", "not_reproducible", "claims",
-                  "agreed")
+                  "agree", "partial", "pd_error", "differ", "not_reproducible", "inadmissible",
+                  "claims", "agreed", "inadmissible_claims")
 
 
 def search_name(leg_com: float, J_Bs: float, scale: str, release: str) -> str:
@@ -92,7 +92,8 @@ def score(rows: list[dict], ls_mode: str) -> dict[str, Any]:
     other = [m for m in LS_MODES if m != ls_mode]
     mine = [r for r in rows if not any(r["claim"].endswith(f"[{m}]") for m in other)]
     by = {r["claim"]: r for r in mine}
-    n = {v: sum(r["verdict"] == v for r in mine) for v in ("agree", "differ", "not reproducible")}
+    n = {v: sum(r["verdict"] == v for r in mine)
+         for v in ("agree", "differ", "not reproducible", INADMISSIBLE)}
     casc = by.get(f"ls_cascade[{ls_mode}]")
     partial = _float(casc["value"]) if casc is not None else math.nan
     err = 0.0
@@ -103,8 +104,10 @@ def score(rows: list[dict], ls_mode: str) -> dict[str, Any]:
         err += abs(v / target - 1.0) if ok else math.inf
     return {"agree": n["agree"], "partial": int(partial) if math.isfinite(partial) else 0,
             "pd_error": err, "differ": n["differ"], "not_reproducible": n["not reproducible"],
-            "claims": len(mine),
-            "agreed": " ".join(claim_of(r["claim"]) for r in mine if r["verdict"] == "agree")}
+            "inadmissible": n[INADMISSIBLE], "claims": len(mine),
+            "agreed": " ".join(claim_of(r["claim"]) for r in mine if r["verdict"] == "agree"),
+            "inadmissible_claims": " ".join(claim_of(r["claim"]) for r in mine
+                                            if r["verdict"] == INADMISSIBLE)}
 
 
 def rank_key(s: dict) -> tuple:
@@ -153,12 +156,14 @@ def best_setup(table: list[dict], rows: list[dict] | None = None) -> Setup:
 def search_markdown(table: list[dict]) -> str:
     """The search table as Markdown (docs/REPRODUCTION.md §6 copies it)."""
     lines = ["| rank | release | leg_com | J_Bs | omega scale | l_s mode | agree | partial | "
-             "pd error | differ | n.r. | claims that agree |", "|" + "---|" * 12]
+             "pd error | differ | n.r. | inadm. | claims that agree | only inadmissible |",
+             "|" + "---|" * 14]
     for s in table:
         err = "inf" if math.isinf(s["pd_error"]) else f"{s['pd_error']:.3f}"
         lines.append(f"| {s['rank']} | {s['release']} | {s['leg_com']:g} | {s['J_Bs']:g} | "
                      f"{s['omega_scale']:.4g} | {s['ls_mode']} | {s['agree']} | {s['partial']} | "
-                     f"{err} | {s['differ']} | {s['not_reproducible']} | {s['agreed']} |")
+                     f"{err} | {s['differ']} | {s['not_reproducible']} | {s['inadmissible']} | "
+                     f"{s['agreed']} | {s['inadmissible_claims']} |")
     return "\n".join(lines) + "\n"
 
 

@@ -184,6 +184,16 @@ def first_loss(cont: Continuation) -> dict | None:
     return None
 
 
+def gait_before(cont: Continuation, value: float) -> tuple[float, Any] | None:
+    """(parameter value, FixedPoint) of the stable point of ``cont`` nearest ``value`` (the
+    gait just before a boundary there), or None."""
+    best = None
+    for v, p in zip(cont.values, cont.points, strict=True):
+        if p.ok and p.stable and (best is None or abs(v - value) < abs(best[0] - value)):
+            best = (float(v), p)
+    return best
+
+
 def fit_scale(setup: Setup) -> Setup:
     """Resolve a ``"fit"`` scale: ``A_scale`` = A_pd(omega = 25) / 0.8, or ``omega_scale`` =
     omega_pd(A = 0.8) / 25, with the doubling of the stable period-1 gait of the unscaled
@@ -213,4 +223,4 @@ def fit_scale(setup: Setup) -> Setup:
 
 __all__ = ["TABLE_I", "OMEGA_TABLE_I", "LS_MODES", "Setup", "ls_params",
            "reading_setups", "SCALES", "scale_setups", "default_setups",
-           "first_loss", "fit_scale"]
+           "first_loss", "gait_before", "fit_scale"]
