@@ -52,23 +52,37 @@ def test_key_numbers_from_the_default_reading(rows):
     assert "period doubling at l_s = 0.9453 (gains stability)" in text
     assert "none as l_s decreases from 1" in text  # l fixed: no doubling
     verdicts = [r["verdict"] for r in rows]
-    assert (verdicts.count("agree"), verdicts.count("differ")) == (3, 12)
-    assert "3 agree, 12 differ, 0 not reproducible (of 15 claims)" in text
+    assert (verdicts.count("agree"), verdicts.count("differ")) == (2, 12)
+    assert by["fig3_regions"]["verdict"] == R.VERDICTS[3]  # its P2 cells are inadmissible
+    assert ("2 agree, 12 differ, 0 not reproducible, 1 reproduced only by an inadmissible gait "
+            "(of 15 claims), both l_s modes") in text
+    assert "admissible (friction demand 3.955)" in text
+    assert "(l_s mode L_s_fixed: Table I literally, the body length changes)" in text
+    assert "(l_s mode l_fixed: the body length kept, the leg lengthened)" in text
     assert "dsac 0.1.0" in text and "commit ``0123abc``" in text
     html = _html(text)
     assert '<a class="reference external" href="sweeps/omega_bif.nc">' in html
-    assert html.count("<tr>") == 9 + 16 + 3  # the three tables with their header rows
+    assert html.count("<tr>") == 10 + 16 + 3  # the three tables with their header rows
     # every claim is a row of the second table, with the paper's statement and ours
     for r in rows:
         assert r["verdict"] in text and str(r["paper"]).split()[0] in text
 
 
-def test_key_numbers_best_setup_and_a_reading_without_rows(rows):
-    """With a second setup the page names the best one; a reading with no rows says so."""
-    other = [dict(r, setup="A x fit", verdict="agree") for r in rows]
-    text = key_numbers_rst(rows + other, DEFAULT, [], "0.1.0", "x")
-    assert "what reproduces (best of 2 readings and scales)" in text
-    assert "A x fit: 15 agree, 0 differ, 0 not reproducible (of 15 claims)" in text
+def test_key_numbers_literal_and_preset_side_by_side_and_a_reading_without_rows(rows):
+    """With the preset's rows the page has a column for each, the same counts as
+    docs/REPRODUCTION.md (of 15 claims for the literal model, of 13 for the preset: its one
+    l_s mode), and the preset's l_s row of the other mode says so; a reading with no rows
+    says so."""
+    fit = [dict(r, setup="paper_fit", verdict="agree") for r in rows
+           if not r["claim"].endswith("[l_fixed]")]
+    text = key_numbers_rst(rows + fit, DEFAULT, [], "0.1.0", "x")
+    assert "and the preset ``paper_fit``" in text
+    assert "literal model (below/folded/s=+1/D=1/paper)" in text and "preset paper_fit" in text
+    assert ("13 agree, 0 differ, 0 not reproducible, 0 reproduced only by an inadmissible gait "
+            "(of 13 claims), l_s mode L_s_fixed") in text
+    assert "- (not its l_s mode)" in text
+    assert "best of" not in text  # no raw best-of-all-rows headline
+    _html(text)
     text = key_numbers_rst(rows, "above/folded/s=-1/D=1/paper", [], "0.1.0", "x")
     assert "- (no rows for this reading)" in text and "- (no claim row)" in text
     _html(text)

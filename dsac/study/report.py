@@ -61,28 +61,41 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], widths: str) ->
     return out + [""]
 
 
-def _gait(row: dict | None) -> list[list[str]]:
+def _gait(row: dict | None) -> list[str]:
+    """The Table I gait's cells of one setup: (θ, θ′), |λ|, climb, admissibility."""
     if row is None:
-        return [["Table I gait", "- (no claim row)", "-", "-"]]
+        return ["- (no claim row)"] * 4
     d = row.get("data") or {}
     z, moduli = d.get("z") or [], d.get("moduli") or []
     mult = d.get("multipliers") or []
     mtext = ", ".join(f"{re:.4f}{im:+.4f}i" for re, im in mult)
     stable = "stable" if d.get("stable") else "unstable"
-    return [
-        ["Table I gait (θ, θ′) at release",
-         f"θ = {_g(z[0])} rad, θ′ = {_g(z[1])}" if len(z) >= 2 else "- (no period-1 point)",
-         row.get("paper", "-"), row["verdict"]],
-        ["its largest multiplier modulus |λ|",
-         f"{_g(max(moduli))} ({stable}; multipliers {mtext})" if moduli else "-", "< 1",
-         row["verdict"]],
-        ["its climb per leap", f"{_g(d.get('climb'))} d_wall", "climbing (> 0)", row["verdict"]],
-    ]
+    why = d.get("inadmissible_why") or []
+    adm = ("-" if "admissible" not in d else
+           f"{'admissible' if d['admissible'] else 'inadmissible: ' + ', '.join(why)} "
+           f"(friction demand {_g(d.get('friction_demand'), 4)})")
+    return [f"θ = {_g(z[0])} rad, θ′ = {_g(z[1])}" if len(z) >= 2 else "- (no period-1 point)",
+            f"{_g(max(moduli))} ({stable}; multipliers {mtext})" if moduli else "-",
+            f"{_g(d.get('climb'))} d_wall", adm]
 
 
-def _doubling(row: dict | None, param: str, unit: str) -> list[str]:
+#: the two ways to vary l_s, as the page names them (dsac.reproduction.LS_MODES)
+LS_MODE_TEXT = {"L_s_fixed": "l_s mode L_s_fixed: Table I literally, the body length changes",
+                "l_fixed": "l_s mode l_fixed: the body length kept, the leg lengthened"}
+
+
+def _mode_of(claim: str) -> str:
+    return claim.partition("[")[2].rstrip("]")
+
+
+def _claim_title(row: dict) -> str:
+    mode = _mode_of(row["claim"])
+    return row.get("title", row["claim"]) + (f" ({LS_MODE_TEXT[mode]})" if mode else "")
+
+
+def _doubling(row: dict | None, unit: str) -> str:
     if row is None:
-        return [f"first period doubling along {param}", "- (no claim row)", "-", "-"]
+        return "- (not checked: not this setup's l_s mode)"
     d = row.get("data") or {}
     if row["claim"].startswith("ls_pd"):
         found = [f"{kind.replace('_', ' ')} at l_s = {_g(v, 4)} ({direction.replace('_', ' ')})"
@@ -91,9 +104,7 @@ def _doubling(row: dict | None, param: str, unit: str) -> list[str]:
     else:
         ours = (f"{_g(d.get('value'), 6)} {unit}" if d.get("value") is not None
                 else row.get("ours", "-"))
-    variant = row["claim"].partition("[")[2].rstrip("]").replace("_fixed", " fixed")
-    title = row.get("title", row["claim"]) + (f" ({variant})" if variant else "")
-    return [title, ours, row.get("paper", "-"), row["verdict"]]
+    return f"{ours} ({row['verdict']})"
 
 
 def _counts(c: dict[str, int]) -> str:
@@ -101,38 +112,89 @@ def _counts(c: dict[str, int]) -> str:
     return ", ".join(f"{c.get(v, 0)} {v}" for v in VERDICTS) + f" (of {n} claims)"
 
 
+def _rank_of(table: list[dict], su) -> dict | None:
+    """The search's scored setup that is ``su`` (a preset's Setup: the same release, mass
+    layout, l_s mode and omega scale to 1e-3), or None."""
+    for t in table:
+        if (t["release"] == su.reading.release and t["ls_mode"] == su.ls_mode
+                and abs(t["leg_com"] - su.leg_com) < 1e-9 and abs(t["J_Bs"] - su.J_Bs) < 1e-9
+                and abs(t["omega_scale"] - float(su.omega_scale)) < 1e-3):
+            return t
+    return None
+
+
 def key_numbers_rst(rows: list[dict], setup: str, data_files: Sequence[str], version: str,
-                    commit: str) -> str:
-    """The key-numbers page (reStructuredText) from the claim rows of every setup; ``setup``
-    is the configured reading's row label (``Reading.label()``), ``data_files`` the paths
-    relative to ``results/`` (the report's folder) that the page links to."""
-    mine = [r for r in rows if r.get("setup") == setup]
-    by_claim = {r["claim"]: r for r in mine}
-    n_setups = len({r.get("setup") for r in rows})
+                    commit: str, preset: str = "paper_fit") -> str:
+    """The key-numbers page (reStructuredText) from the claim rows of every setup: the
+    configured reading ``setup`` (``Reading.label()``: the literal model) and the preset
+    ``preset`` side by side (its column only when its rows are there: ``reproduction.search``),
+    with the counts of docs/REPRODUCTION.md: the literal model's of its 15 claim rows (both l_s
+    modes), the preset's of its 13 and its rank among the search's scored setups
+    (:func:`dsac.reproduction.search.search_table`). ``data_files``: the paths relative to
+    ``results/`` (the report's folder) that the page links to."""
+    from ..reproduction.presets import get_preset
+    from ..reproduction.search import search_table
+
+    pname = get_preset(preset).setup.name
+    mine = {r["claim"]: r for r in rows if r.get("setup") == setup}
+    fit = {r["claim"]: r for r in rows if r.get("setup") == pname}
+    sides = [(f"literal model ({setup})", mine)] + ([(f"preset {preset}", fit)] if fit else [])
     s = scores(rows)
+    table = search_table(rows)
     lines = [
-        f"**Key numbers** -- model reading ``{setup}`` (the configured one), dsac {version}, "
-        f"commit ``{commit}``. Every number below is from the reproduction study's claim rows "
-        "(rule ``reproduction_claims``; also in ``reproduction/readings.csv``).",
+        f"**Key numbers** -- the literal model (reading ``{setup}``, the configured one)"
+        + (f" and the preset ``{preset}`` (a fit, not a reading: docs/REPRODUCTION.md §7)"
+           if fit else "") + f", dsac {version}, commit ``{commit}``. Every number below is "
+        "from the reproduction study's claim rows (rule ``reproduction_claims``; also in "
+        "``reproduction/readings.csv``; the search's ranks in ``reproduction/search.csv``).",
     ]
-    table = _gait(by_claim.get("table1_p1"))
-    table += [_doubling(by_claim.get(c), p, u) for c, p, u in DOUBLINGS if c in by_claim]
-    table.append(["what reproduces (this reading)",
-                  _counts(s[setup]) if setup in s else "- (no rows for this reading)",
-                  f"{len(by_claim)} claims checked", ""])
-    if n_setups > 1:
-        best = max(s.items(), key=lambda kv: (kv[1].get("agree", 0), -kv[1].get("differ", 0)))
-        table.append([f"what reproduces (best of {n_setups} readings and scales)",
-                      f"{best[0]}: {_counts(best[1])}", "", ""])
-    lines += _table(("quantity", "this model", "the paper", "verdict"), table, "22 38 28 12")
-    lines.append(f"**The paper's claims under reading** ``{setup}`` (all {n_setups} setups: "
+    quantities = ["Table I gait (θ, θ′) at release", "its largest multiplier modulus |λ|",
+                  "its climb per leap", "is it admissible (docs/MODEL.md §7)"]
+    paper = ["stable, climbing P1", "< 1", "climbing (> 0)", "-"]
+    cells = [_gait(side.get("table1_p1")) for _n, side in sides]
+    body = [[q, *(c[i] for c in cells), p] for i, (q, p) in enumerate(zip(quantities, paper,
+                                                                          strict=True))]
+    for cid, param, unit in DOUBLINGS:
+        ref = next((side[cid] for _n, side in sides if cid in side), None)
+        if ref is None:
+            continue
+        body.append([_claim_title(ref) if param == "l_s" else f"first period doubling along "
+                     f"{param}", *(_doubling(side.get(cid), unit) for _n, side in sides),
+                     ref.get("paper", "-")])
+    counts = [_counts(s[setup]) + ", both l_s modes" if setup in s
+              else "- (no rows for this reading)"]
+    if fit:
+        su = get_preset(preset).setup
+        t = _rank_of(table, su)
+        counts.append(_counts(s[pname]) + f", l_s mode {su.ls_mode}" + (
+            f"; search rank {t['rank']} of {len(table)} scored setups" if t else ""))
+    body.append(["what reproduces", *counts, "-"])
+    lines += _table(("quantity", *(n for n, _s in sides), "the paper"), body,
+                    "22 30 30 18" if fit else "22 50 28")
+    if table:
+        b = table[0]
+        lines.append(f"**The search's best** (rank 1 of {len(table)} scored setups, 13 claims "
+                     f"each, docs/REPRODUCTION.md §6): ``{b['setup']}``, l_s mode "
+                     f"{b['ls_mode']}: {b['agree']} agree, {b['differ']} differ, "
+                     f"{b['not_reproducible']} not reproducible, {b['inadmissible']} "
+                     f"reproduced only by an inadmissible gait (of {b['claims']} claims).")
+        lines.append("")
+    lines.append("**The paper's claims**, each under both (all setups: "
                  "``reproduction/readings.csv`` and the figure *reproduction_readings.png*):")
-    claims = [[r.get("title", r["claim"]), r.get("paper", "-"), r.get("ours", "-"), r["verdict"]]
-              for r in mine]
-    lines += _table(("claim", "the paper", "this model", "verdict"), claims, "25 28 35 12")
+    claims = []
+    for cid in dict.fromkeys([*mine, *fit]):
+        ref = mine.get(cid) or fit[cid]
+        cl = [_claim_title(ref), ref.get("paper", "-")]
+        for _n, side in sides:
+            r = side.get(cid)
+            cl += [r.get("ours", "-"), r["verdict"]] if r else ["- (not its l_s mode)", "-"]
+        claims.append(cl)
+    head = ["claim", "the paper"] + [x for n, _s in sides for x in (n, "verdict")]
+    lines += _table(head, claims, "16 16 24 10 24 10" if fit else "25 28 35 12")
     lines.append("**Data** (paths relative to ``results/``, where this report is; open a NetCDF "
                  "file with ``dsac.open_results``):")
-    data = [[Markup(f"`{f} <{f}>`__"), DATA_FILES.get(Path(f).name, _sweep_text(f))] for f in data_files]
+    data = [[Markup(f"`{f} <{f}>`__"), DATA_FILES.get(Path(f).name, _sweep_text(f))]
+            for f in data_files]
     lines += _table(("file", "what"), data, "35 65")
     return "\n".join(lines) + "\n"
 
@@ -164,4 +226,5 @@ def git_commit(where: str | Path) -> str:
     return out.stdout.strip() or "not a git checkout"
 
 
-__all__ = ["key_numbers_rst", "figure_order", "git_commit", "DOUBLINGS", "DATA_FILES"]
+__all__ = ["key_numbers_rst", "figure_order", "git_commit", "DOUBLINGS", "DATA_FILES",
+           "LS_MODE_TEXT"]
