@@ -51,11 +51,11 @@ def admissibility(model, orbit, flags=()) -> dict:
     ``why`` (the failed criteria: inadmissible flag names and ``friction``), ``flags`` (every
     flag raised, admitted ones too), ``friction_demand`` (the largest leap-sampled
     |lambda_t|/|lambda_n|, docs/MODEL.md §6; judged against :data:`MU_MAX` under release eq.
-    (3) only) and ``max_lambda_n``. A leap that fails makes the gait inadmissible (``why``
+    (3) only) and ``max_lambda_n`` (both NaN when no leap was judged). A leap that fails makes the gait inadmissible (``why``
     names its status).
     """
     seen = set(flags)
-    need, top, why = 0.0, -math.inf, []
+    need, top, why = math.nan, math.nan, []  # NaN: no leap judged (flags only)
     for z in (np.atleast_2d(orbit) if orbit is not None and np.size(orbit) else ()):
         z = pad(model, z)
         r = model.leap(float(z[0]), float(z[1]), float(z[2]) if z.size > 2 else 0.0)
@@ -63,8 +63,8 @@ def admissibility(model, orbit, flags=()) -> dict:
         if r.status != "ok":
             why.append(f"leap {r.status}")
             continue
-        need = max(need, float(r.friction_demand))
-        top = max(top, float(r.max_lambda_n))
+        need = float(r.friction_demand) if math.isnan(need) else max(need, r.friction_demand)
+        top = float(r.max_lambda_n) if math.isnan(top) else max(top, r.max_lambda_n)
     why += [f for f in INADMISSIBLE_FLAGS if f in seen]
     if model.reading.release == "paper" and ADMISSIBILITY["friction"][0] and need > MU_MAX:
         why.append("friction")

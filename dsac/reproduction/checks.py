@@ -106,6 +106,7 @@ def check_table1(s: Setup, ctx: dict) -> dict:
 def check_regions(s: Setup, ctx: dict) -> dict:
     grid = np.empty((len(REGION_A), len(REGION_OMEGA)), dtype=object)
     bad = np.zeros(grid.shape, dtype=bool)  # the cell's gait is inadmissible
+    why: set[str] = set()
     p1t = ctx.get("p1")
     prev_col: list[Any] = [None] * len(REGION_A)
     for j, w in enumerate(REGION_OMEGA):
@@ -118,7 +119,9 @@ def check_regions(s: Setup, ctx: dict) -> dict:
             if gait is not None and not gait.climb_per_leap > 0:
                 reg = "descending"  # the paper's regions are of climbing gaits
             if reg in ("stable_p1", "p2"):
-                bad[i, j] = not gait_admissibility(m, gait)["admissible"]
+                adm = gait_admissibility(m, gait)
+                bad[i, j] = not adm["admissible"]
+                why.update(adm["why"])
             grid[i, j] = reg
             prev = p1
             prev_col[i] = p1
@@ -133,7 +136,9 @@ def check_regions(s: Setup, ctx: dict) -> dict:
     ranks = {k: mean_rank(k) for k in ("no_fp", "stable_p1", "p2")}
     data = {"A": list(REGION_A), "omega": list(REGION_OMEGA), "grid": grid.tolist(),
             "counts": counts, "mean_rank": ranks, "inadmissible": bad.tolist(),
-            "inadmissible_cells": int(bad.sum())}
+            "inadmissible_cells": int(bad.sum()), "admissible": not bad.any(),
+            "inadmissible_why": sorted(why), "friction_demand": math.nan,
+            "max_lambda_n": math.nan}
     txt = (f"{counts['no_fp']} no-fp / {counts['stable_p1']} stable P1 / {counts['p2']} P2 / "
            f"{counts['unstable']} unstable-no-P2 / {counts['descending']} descending of "
            f"{grid.size} cells")

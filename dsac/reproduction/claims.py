@@ -183,7 +183,8 @@ def judge(verdict: str, txt: str, adms: list[dict], data: dict | None = None) ->
         data["admissible"] = not why
         data["inadmissible_why"] = why
         data["friction_demand"] = max(fd) if fd else math.nan
-        data["max_lambda_n"] = max((a["max_lambda_n"] for a in adms), default=math.nan)
+        top = [a["max_lambda_n"] for a in adms if math.isfinite(a["max_lambda_n"])]
+        data["max_lambda_n"] = max(top) if top else math.nan
     if verdict != "agree" or not why:
         return verdict, txt
     return INADMISSIBLE, txt + f"; inadmissible gait: {', '.join(why)}"
