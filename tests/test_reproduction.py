@@ -229,7 +229,8 @@ def test_tables_roundtrip(tmp_path):
     assert back[0]["verdict"] == "agree" and float(back[0]["value"]) == 0.93
     assert back[1]["value"] == ""
     sc = R.scores(rows)["s-1"]
-    assert sc == {"agree": 1, "differ": 0, "not reproducible": len(R.CLAIM_ROWS) - 1}
+    assert sc == {"agree": 1, "differ": 0, "not reproducible": len(R.CLAIM_ROWS) - 1,
+                  "reproduced only by an inadmissible gait": 0}
     md = R.markdown(rows, {"s-1": 0.1})
     assert "| s-1 | ✔ |" in md and "## Every check" in md
     assert R.best_setups(rows) == [("s-1", 1, 0)]
