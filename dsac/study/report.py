@@ -71,9 +71,10 @@ def _gait(row: dict | None) -> list[str]:
     mtext = ", ".join(f"{re:.4f}{im:+.4f}i" for re, im in mult)
     stable = "stable" if d.get("stable") else "unstable"
     why = d.get("inadmissible_why") or []
+    judged = "" if row.get("release", "paper") == "paper" else ", not judged under eq. (2)"
     adm = ("-" if "admissible" not in d else
            f"{'admissible' if d['admissible'] else 'inadmissible: ' + ', '.join(why)} "
-           f"(friction demand {_g(d.get('friction_demand'), 4)})")
+           f"(friction demand {_g(d.get('friction_demand'), 4)}{judged})")
     return [f"θ = {_g(z[0])} rad, θ′ = {_g(z[1])}" if len(z) >= 2 else "- (no period-1 point)",
             f"{_g(max(moduli))} ({stable}; multipliers {mtext})" if moduli else "-",
             f"{_g(d.get('climb'))} d_wall", adm]
@@ -173,8 +174,11 @@ def key_numbers_rst(rows: list[dict], setup: str, data_files: Sequence[str], ver
                     "22 30 30 18" if fit else "22 50 28")
     if table:
         b = table[0]
+        mine_b = fit and (_rank_of(table, get_preset(preset).setup) or {}).get("rank") == 1
         lines.append(f"**The search's best** (rank 1 of {len(table)} scored setups, 13 claims "
-                     f"each, docs/REPRODUCTION.md §6): ``{b['setup']}``, l_s mode "
+                     f"each, docs/REPRODUCTION.md §6"
+                     f"{f'; the preset {preset} is it' if mine_b else ''}): "
+                     f"``{b['setup']}``, l_s mode "
                      f"{b['ls_mode']}: {b['agree']} agree, {b['differ']} differ, "
                      f"{b['not_reproducible']} not reproducible, {b['inadmissible']} "
                      f"reproduced only by an inadmissible gait (of {b['claims']} claims).")
