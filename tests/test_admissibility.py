@@ -79,3 +79,43 @@ def test_the_score_does_not_count_an_inadmissible_agreement():
     s = score(rows, "L_s_fixed")
     assert (s["agree"], s["inadmissible"], s["differ"], s["claims"]) == (2, 1, 1, 4)
     assert s["agreed"] == "table1_p1 exp_15_3" and s["inadmissible_claims"] == "qp_55"
+
+
+def test_the_preset_is_the_search_best_with_admissibility():
+    """paper_fit is rank 1 of the search scored with admissibility (the checked-in copy of
+    search.csv, tests/data/reproduction/: tests/test_doc_numbers.py proves it current), and
+    the 7 claims it reproduces are all by admissible gaits."""
+    import csv
+    import gzip
+    from pathlib import Path
+
+    data = Path(__file__).resolve().parent / "data" / "reproduction" / "search.csv.gz"
+    with gzip.open(data, "rt", newline="", encoding="utf-8") as f:
+        best = next(r for r in csv.DictReader(f) if r["rank"] == "1")
+    su = get_preset("paper_fit").setup
+    assert (best["release"], float(best["leg_com"]), float(best["J_Bs"]), best["ls_mode"]) == (
+        su.reading.release, su.leg_com, su.J_Bs, su.ls_mode)
+    assert float(best["omega_scale"]) == pytest.approx(float(su.omega_scale), abs=1e-4)
+    assert (int(best["agree"]), int(best["inadmissible"]), int(best["claims"])) == (7, 0, 13)
+
+
+def test_the_torus_pulls_on_most_leaps():
+    """docs/REPRODUCTION.md §6: from 1e-3 off the leg_com 0.55 P1, leaps 1500-2500 need the wall
+    to pull on 98 % of the leaps at 47 rad/s (max lambda_n +0.011) and 57 % at 55 (+0.042,
+    locked to period 5), with leap-sampled friction demands in the hundreds (median)."""
+    import numpy as np
+
+    from dsac.analysis.maps import leaps
+
+    got = {}
+    for w in (47.0, 55.0):
+        m = Setup("x", leg_com=0.55).model(omega=w)
+        p1 = find_p1(m, wide=True)
+        it = leaps(m, np.asarray(p1.z) + np.array([1e-3, 0.0]), 2500)
+        assert int(it["n_ok"]) == 2500
+        lam = np.asarray(it["max_lambda_n"])[1500:]
+        fd = np.asarray(it["friction_demand"])[1500:]
+        got[w] = (round(float(lam.max()), 3), round(float(np.mean(lam > 0)), 2),
+                  float(np.median(fd)))
+    assert got[47.0][:2] == (0.011, 0.98) and got[55.0][:2] == (0.042, 0.57)
+    assert got[47.0][2] == pytest.approx(427, abs=1) and got[55.0][2] == pytest.approx(176, abs=1)
