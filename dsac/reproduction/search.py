@@ -8,9 +8,10 @@ mode's two l_s rows (13 claims). Its score is, in this order:
 
 1. ``agree``: the number of claims with verdict "agree" (the tolerances of
    docs/REPRODUCTION.md: doublings within 20 %, the first l_s doubling in [0.79, 0.91],
-   periods exact, gaits climbing);
-2. ``partial``: ties broken by the samples of the paper's l_s cascade that match (0-5; the
-   one claim whose agreement is graded);
+   periods exact, gaits climbing and admissible: "reproduced only by an inadmissible gait",
+   counted as ``inadmissible``, does not count);
+2. ``partial``: ties broken by the samples of the paper's l_s cascade that match with an
+   admissible gait (0-5; the one claim whose agreement is graded);
 3. then by ``pd_error`` = |omega_pd / 25 - 1| + |A_pd / 0.8 - 1| to 3 decimals (smaller first;
    inf where a doubling is missing): how near the two doublings of Figs. 3-4 fall (below 1e-3
    the difference is the bisection's tolerance, not the model's);
