@@ -222,3 +222,22 @@ def test_paper_fit_climb_jump_is_a_hysteresis_not_the_grid():
     (b,) = c.boundaries
     assert b["kind"] == "fold" and b["value"] == pytest.approx(24.36, abs=0.015)
     assert all(p.stable for v, p in zip(c.values, c.points, strict=True) if v > 24.4)
+
+
+def test_key_numbers_page_has_the_docs_counts():
+    """The key-numbers page, rendered from the same rows (the copy of readings.csv), states the
+    counts docs/REPRODUCTION.md marks: the literal model's of 15 rows, paper_fit's of 13 and
+    its search rank among 560."""
+    from dsac.study.report import key_numbers_rst
+
+    rows = _rows("readings")
+    text = key_numbers_rst(rows, "below/folded/s=+1/D=1/paper", [], "0.1.0", "x")
+    lit = _select(rows, "setup=below/folded/s=+1/D=1/paper")
+    n = {v: sum(r["verdict"] == v for r in lit) for v in ("agree", "differ")}
+    assert f"{n['agree']} agree, {n['differ']} differ" in text and "(of 15 claims)" in text
+    best = _select(_rows("search"), "rank=1")[0]
+    assert (f"{best['agree']} agree, {best['differ']} differ, {best['not_reproducible']} not "
+            f"reproducible, {best['inadmissible']} reproduced only by an inadmissible gait "
+            f"(of 13 claims), l_s mode L_s_fixed; search rank 1 of "
+            f"{len(_rows('search'))} scored setups") in text
+    assert "the preset paper_fit is it" in text
