@@ -51,8 +51,8 @@ def admissibility(model, orbit, flags=()) -> dict:
     ``why`` (the failed criteria: inadmissible flag names and ``friction``), ``flags`` (every
     flag raised, admitted ones too), ``friction_demand`` (the largest leap-sampled
     |lambda_t|/|lambda_n|, docs/MODEL.md §6; judged against :data:`MU_MAX` under release eq.
-    (3) only) and ``max_lambda_n`` (both NaN when no leap was judged). A leap that fails makes the gait inadmissible (``why``
-    names its status).
+    (3) only) and ``max_lambda_n`` (both NaN when no leap was judged). A leap that fails
+    makes the gait inadmissible (``why`` names its status).
     """
     seen = set(flags)
     need, top, why = math.nan, math.nan, []  # NaN: no leap judged (flags only)

@@ -197,6 +197,7 @@ def fmt(x: float | None, nd: int = 3) -> str:
     return f"{x:.{nd}g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.2e}"
 
 
-__all__ = ["INADMISSIBLE", "gait_admissibility", "judge", "VERDICTS", "CLAIMS", "CLAIM_ROWS", "PAPER_LS_CASCADE", "LS_PD_WINDOW",
-           "FEIGENBAUM", "PAPER_LS_RATIO", "claim_of", "row", "PERIODIC", "APERIODIC",
-           "classify_point", "climbs", "regime_text", "period_of", "fmt"]
+__all__ = ["INADMISSIBLE", "gait_admissibility", "judge", "VERDICTS", "CLAIMS", "CLAIM_ROWS",
+           "PAPER_LS_CASCADE", "LS_PD_WINDOW", "FEIGENBAUM", "PAPER_LS_RATIO", "claim_of", "row",
+           "PERIODIC", "APERIODIC", "classify_point", "climbs", "regime_text", "period_of",
+           "fmt"]
