@@ -519,4 +519,4 @@ def test_a_continued_parameter_is_no_scalar_coordinate():
         ds = S.run_shard(sw, 0)
         assert not gone & set(ds.coords), (param, sorted(ds.coords))
         assert {"m_s", "L_s", "J_Ls"} <= set(ds.coords)
-        assert f"(continued from {start:g} to {stop:g})" in ds.boundary_value.attrs["long_name"]
+        assert ds.boundary_value.attrs["long_name"].endswith(f"lost, from {start:g} to {stop:g}")

@@ -434,9 +434,8 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
 def _continuation_vars(cfg: dict, dim: int) -> list[Var]:
     unit = "rad s-1" if cfg["param"] == "omega" else MODEL_PARAMS[cfg["param"]].unit
     return [
-        Var("boundary_value", ("boundary",), "f8", unit,
-            f"{cfg['param']} where the followed period-{cfg['period']} orbit changes stability or is "
-            f"lost (continued from {cfg['start']:g} to {cfg['stop']:g})"),
+        Var("boundary_value", ("boundary",), "f8", unit, f"{cfg['param']} where the followed period-"
+            f"{cfg['period']} orbit changes stability or is lost, from {cfg['start']:g} to {cfg['stop']:g}"),
         Var("boundary_kind", ("boundary",), "i1", "1", "kind of the boundary", BOUNDARY_KINDS),
         Var("boundary_direction", ("boundary",), "i1", "1", "direction of the boundary along the parameter",
             BOUNDARY_DIRECTIONS),
