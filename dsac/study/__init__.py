@@ -19,6 +19,8 @@ The data flow, one module each:
 * :mod:`.studyfile` -- :func:`study_config`: a user's study file over the defaults (what
   ``dsac study`` runs), :func:`generic_figures` for its sweeps when it names none.
 * :mod:`.figcheck` -- each figure's options and sweeps against what its function reads.
+* :mod:`.preflight` -- :func:`~.preflight.workdir_problem`, what the Snakefile checks before
+  Snakemake reads the config (one line, not a traceback); imported on its own.
 * :mod:`.describe` -- :func:`~.describe.sweep_summary`, a sweep's axes and fixed parameters
   in words with units (the figure captions' "Data:" line); imported on its own.
 * :mod:`.report` -- :func:`~.report.key_numbers_rst`, the report's front page from the
@@ -54,7 +56,7 @@ _MODULE_OF = {name: module for module, names in _NAMES.items() for name in names
 
 __all__ = list(_MODULE_OF)
 #: every module of the package (``dsac.study.merge`` is an attribute before its first import too)
-_MODULES = (*_NAMES, "describe", "figcheck", "jobs", "report")
+_MODULES = (*_NAMES, "describe", "figcheck", "jobs", "preflight", "report")
 
 
 def __getattr__(name: str):

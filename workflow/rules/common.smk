@@ -31,6 +31,15 @@ except dsac_study.ConfigError as err:
     print(err, file=sys.stderr)
     sys.exit(1)
 
+# `snakemake --configfile my.yaml` merges my.yaml INTO config/config.yaml (Snakemake's rule): the
+# paper's sweeps and figures run too, and an axis written one way there and the other way here
+# is both. Said once, with the command for a study of one's own.
+if workflow.overwrite_configfiles and Path("config/config.yaml").exists() and not getattr(
+        workflow.config_settings, "replace_workflow_config", False):
+    print("dsac: note: --configfile is merged into config/config.yaml (its sweeps and figures run "
+          "too); a study of your own, over the defaults only: dsac study FILE --out DIR",
+          file=sys.stderr)
+
 
 
 # When the workflow starts (not on a dry run), under results/: remove the temporaries of writers
