@@ -305,13 +305,11 @@ def test_a_long_line_gets_phase_portraits_at_six_of_its_values(tmp_path):
     np.testing.assert_allclose(pts, [10.0, 30.0, 50.0, 60.0, 80.0, 100.0])  # evenly spread
 
 
-def test_dry_run_with_a_profile_writes_only_the_config(tmp_path, capfd):
+def test_dry_run_with_a_profile_writes_nothing(tmp_path, capfd):
     out = tmp_path / "run"
     rc = main(["study", str(EXAMPLE), "--out", str(out), "--profile", "local", "--", "-n"])
     cap = capfd.readouterr()
     assert rc == 0, cap.err[-3000:]
     assert "This was a dry-run" in cap.out + cap.err
     assert "sweep_shard                       4" in cap.out + cap.err  # arm_map 2, the others 1
-    text = (out / "config" / "config.yaml").read_text()
-    assert text.startswith("# written by dsac study from ")
-    assert not (out / "results").exists()
+    assert not out.exists()  # not even the config (tests/test_study_folder.py: nowhere)

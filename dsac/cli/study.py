@@ -8,18 +8,30 @@ the repository's ``config/`` or ``results/``. Snakemake's output passes through;
 ends with a summary of the datasets and figures and the time it took. Options for Snakemake
 go after ``--`` (``-- -n``, ``-- --forceall``, a target). Rerunning with the same file reruns
 nothing that is up to date; ``snakemake --directory DIR`` works on the folder as well.
+
+The folder (:mod:`dsac.study.folder`): ``DIR`` is new, empty or an earlier study's, never the
+filesystem root, the home folder or a folder of the repository; one ``dsac study`` runs in it
+at a time; another study file (another config) needs ``--replace``; Snakemake dies with the
+command, and a lock a killed run left is removed by the next. A dry run (``-- -n`` and the
+other options of :data:`DRY`) writes nothing: Snakemake runs in a temporary stand-in.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
 import time
+from contextlib import suppress
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .args import Command, Parser, UsageError, integer
+
+if TYPE_CHECKING:
+    from ..study.folder import Claim
 
 #: the repository that holds the workflow (the package is installed from it, editable)
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,9 +41,19 @@ SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 #: elsewhere: another workflow, another folder or config)
 OWN = ("--snakefile", "-s", "--directory", "-d", "--configfile", "--configfiles", "--config",
        "-C", "--cores", "-c", "--profile")
-#: the Snakemake options after ``--`` that make a run that writes nothing
-DRY = ("-n", "--dry-run", "--dryrun", "--summary", "-S", "--detailed-summary", "-D", "--lint",
-       "--list", "-l", "--dag", "--rulegraph", "--filegraph")
+#: the Snakemake options (their dests) after ``--`` that make a run that writes nothing: it
+#: runs in a temporary copy of the folder (:func:`_dry_copy`)
+DRY = ("dryrun", "summary", "detailed_summary", "lint", "list_rules", "list_target_rules", "dag",
+       "rulegraph", "filegraph", "d3dag", "list_changes", "list_input_changes",
+       "list_params_changes", "print_compilation")
+#: the repository's own top-level folders, existing or made by a build (any other folder that
+#: exists there is the repository's too, except runs/ and a study folder)
+REPO_DIRS = ("benchmarks", "build", "ci", "config", "dist", "docs", "dsac", "profiles",
+             "results", "tests", "tools", "workflow")
+#: what --replace deletes of the folder's other study
+REPLACED = ("config", "results", ".snakemake")
+#: the header line of a written config that names its study file (JSON, absolute)
+FILE_LINE = "# study file: "
 
 
 class StudyParser(Parser):
@@ -58,31 +80,98 @@ def _profile(text: str) -> Path:
                                      f"config.yaml); allowed: a folder or one of {', '.join(names)}")
 
 
-def _out_dir(text: str) -> Path:
-    """``--out``: the study's folder, not the repository itself nor its config/ or results/."""
-    out = Path(text).expanduser().resolve()
-    for own in (ROOT, ROOT / "config", ROOT / "results", ROOT / "workflow"):
-        if out == own or (own != ROOT and own in out.parents):
-            raise UsageError(f"dsac study: --out = {text!r} is the repository's "
-                             f"{own.relative_to(ROOT) if own != ROOT else 'root'}; allowed: a "
-                             "folder of its own, e.g. runs/my (the paper's config and results "
-                             "stay as they are)")
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"dsac study: --out = {text!r} is a file; allowed: a folder")
-    mine = out / "config" / "config.yaml"
-    if mine.exists():
-        from ..study.studyfile import MARK
+def _home() -> Path | None:
+    try:
+        return Path.home().resolve()
+    except (RuntimeError, KeyError, OSError):  # no HOME and no password entry
+        return None
 
-        with open(mine, encoding="utf-8", errors="replace") as f:
-            if not f.readline().startswith(MARK):
-                raise UsageError(f"dsac study: --out = {text!r} holds a config/config.yaml that "
-                                 "dsac study did not write; allowed: a new folder or one of an "
-                                 "earlier dsac study")
+
+def _repo_part(out: Path) -> str | None:
+    """The repository's own folder ``out`` is or lies in ("root" for the repository itself),
+    else None: a new top-level name (e.g. runs/, git-ignored) or a study folder there is not
+    the repository's."""
+    from ..study.folder import is_study_folder
+
+    if out == ROOT:
+        return "root"
+    if ROOT not in out.parents:
+        return None
+    top = ROOT / out.relative_to(ROOT).parts[0]
+    if top.name == "runs" or (out == top and is_study_folder(top)):
+        return None
+    if top.name.startswith(".") or top.name in REPO_DIRS or top.is_dir():
+        return top.name
+    return None
+
+
+def _out_dir(text: str) -> Path:
+    """``--out``: a new or empty folder, or the folder of an earlier study; never the
+    filesystem root, the home folder, the repository or a folder of it, nor a folder that
+    holds anything else."""
+    from ..study.folder import foreign_entries, is_study_folder
+
+    out = Path(text).expanduser().resolve()
+    mine = "a folder of its own, e.g. runs/my"
+
+    def refuse(why: str, allowed: str) -> None:
+        raise UsageError(f"dsac study: --out = {text!r} {why}; allowed: {allowed}")
+
+    if out == Path(out.anchor):
+        refuse("is the filesystem root", mine)
+    if out == _home():
+        refuse("is your home folder", mine)
+    own = _repo_part(out)
+    if own is not None:
+        refuse(f"is the repository's {own}", f"{mine} (the paper's config and results stay "
+               "as they are)")
+    if out.exists() and not out.is_dir():
+        refuse("is a file", "a folder")
+    if (out / "config" / "config.yaml").exists() and not is_study_folder(out):
+        refuse("holds a config/config.yaml that dsac study did not write",
+               "a new folder or one of an earlier dsac study")
+    others = [] if is_study_folder(out) else foreign_entries(out)
+    if others:
+        refuse(f"holds {len(others)} other entries (e.g. {others[0]!r}) and no study",
+               "a new or empty folder, or one of an earlier dsac study")
     return out
 
 
-def _check_snakemake_args(extra: list[str]) -> None:
-    """The options after ``--`` are Snakemake's, and none of those this command sets."""
+def _recorded(text: str) -> str | None:
+    """The study file a config written by dsac study names (its ``# study file:`` line)."""
+    for line in text.splitlines():
+        if not line.startswith("#"):
+            break
+        if line.startswith(FILE_LINE):
+            with suppress(ValueError):
+                return str(json.loads(line[len(FILE_LINE):]))
+    return None
+
+
+def _other_study(out: Path, cfg: dict, source: Path) -> str | None:
+    """What the folder's study is when it is not this one (None: none, the same study file,
+    or the same config from another file)."""
+    import yaml
+
+    try:
+        text = (out / "config" / "config.yaml").read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return None
+    was = _recorded(text)
+    if was == str(source):
+        return None
+    try:
+        old = yaml.safe_load(text)
+    except yaml.YAMLError:
+        old = None
+    if old == yaml.safe_load(yaml.safe_dump(cfg, sort_keys=False)):
+        return None
+    return f"another study (from {was})" if was else "another study"
+
+
+def _check_snakemake_args(extra: list[str]) -> bool:
+    """The options after ``--`` are Snakemake's, and none of those this command sets. Returns
+    whether they make a run that writes nothing (:data:`DRY`)."""
     for a in extra:
         name = a.split("=", 1)[0]
         if name in OWN:
@@ -98,26 +187,84 @@ def _check_snakemake_args(extra: list[str]) -> None:
                          "--help)")
 
     parser.error = error  # one line instead of Snakemake's usage dump
-    _, unknown = parser.parse_known_args(extra)
+    ns, unknown = parser.parse_known_args(extra)
     if unknown:
         error(f"unrecognized arguments: {' '.join(unknown)}")
+    return any(getattr(ns, d, None) not in (None, False) for d in DRY)
 
 
-def _write_config(cfg: dict, source: str, out: Path) -> Path:
-    """``out/config/config.yaml``: the study file over the defaults (atomic)."""
+def _shown(p: str | Path) -> str:
+    s = str(p)
+    return s if s.isprintable() else ascii(s)  # a newline would end the YAML comment
+
+
+def _config_text(cfg: dict, source: Path, shown: str, out: Path) -> str:
+    """The study's ``config/config.yaml``: the study file over the defaults, with a header
+    naming the file (read back by :func:`_other_study`)."""
     import yaml
 
-    from ..io import atomic_path
     from ..study.studyfile import MARK
+
+    return (f"{MARK} from {_shown(shown)}: that file over the defaults (edit it, not this; "
+            f"rerun:\n# dsac study {_shown(shown)} --out {_shown(out)}). Every section: "
+            f"config/README.md.\n{FILE_LINE}{json.dumps(str(source))}\n"
+            + yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
+
+
+def _write_config(text: str, out: Path) -> Path:
+    """``out/config/config.yaml`` (atomic)."""
+    from ..io import atomic_path
 
     path = out / "config" / "config.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = (f"{MARK} from {source}: that file over the defaults (edit it, not this; rerun:\n"
-            f"# dsac study {source} --out {out}). Every section: config/README.md.\n"
-            + yaml.safe_dump(cfg, sort_keys=False, allow_unicode=True))
     with atomic_path(path) as tmp:
         Path(tmp).write_text(text, encoding="utf-8")
     return path
+
+
+def _dry_copy(out: Path, text: str, fresh: bool, tmp: Path) -> Path:
+    """A stand-in for ``out`` under ``tmp`` that a dry run may write into (Snakemake writes its
+    lock and I/O cache even then): the config to run, ``results`` linked to the folder's, and
+    a copy of Snakemake's records of them (``.snakemake/metadata``, ``incomplete``). ``fresh``:
+    as the folder will be (--replace: empty)."""
+    import shutil
+
+    (tmp / "config").mkdir(parents=True)
+    (tmp / "config" / "config.yaml").write_text(text, encoding="utf-8")
+    if fresh or not out.is_dir():
+        return tmp
+    if (out / "results").is_dir():
+        os.symlink(out / "results", tmp / "results")
+    for sub in ("metadata", "incomplete"):
+        if (out / ".snakemake" / sub).is_dir():
+            shutil.copytree(out / ".snakemake" / sub, tmp / ".snakemake" / sub, symlinks=True)
+    return tmp
+
+
+def _run(cmd: list[str], cwd: Path) -> int:
+    """Snakemake, ending with this process (:func:`~dsac.study.folder.die_with_parent`) and
+    carrying this process's :data:`~dsac.study.folder.OWNER_ENV`. Ctrl-C: Snakemake and its
+    jobs get the terminal's SIGINT (else this one's, after 1 s) and 10 s to stop and release
+    the lock (Snakemake alone would wait for its running jobs to finish)."""
+    import signal
+
+    from ..study.folder import OWNER_ENV, Owner, descendants, die_with_parent
+
+    env = {**os.environ, OWNER_ENV: Owner.me().token}
+    sys.stdout.flush()
+    proc = subprocess.Popen(cmd, cwd=cwd, env=env, preexec_fn=die_with_parent())
+    try:
+        return proc.wait()
+    except BaseException:
+        for sig, wait in ((None, 1.0), (signal.SIGINT, 10.0), (signal.SIGKILL, None)):
+            if proc.poll() is not None:
+                break
+            for pid in ([] if sig is None else [proc.pid, *descendants(proc.pid)]):
+                with suppress(OSError):
+                    os.kill(pid, sig)
+            with suppress(subprocess.TimeoutExpired, KeyboardInterrupt):
+                proc.wait(wait)
+        raise
 
 
 def summary(out: Path, cfg: dict) -> list[str]:
@@ -147,42 +294,108 @@ def summary(out: Path, cfg: dict) -> list[str]:
     return lines
 
 
+def _take(out: Path) -> Claim:
+    """Hold the folder: one line and exit code 2 when another dsac study holds it."""
+    from ..study.folder import Busy, claim
+
+    try:
+        return claim(out)
+    except Busy as e:
+        raise UsageError(f"dsac study: another dsac study (pid {e.pid or '?'}) is running in "
+                         f"{out}; allowed: wait for it to end, or stop it") from None
+
+
+def _clear(out: Path, held: Claim, say) -> None:
+    """Nothing else runs in the folder (one line and exit code 2 for a Snakemake working
+    there); a lock left by a killed dsac study is removed (one line)."""
+    from ..study.folder import Busy, release_stale_lock, running_snakemakes
+
+    smk = running_snakemakes(out)
+    if smk:
+        raise UsageError(f"dsac study: a Snakemake (pid {smk[0]}) is running in {out}; "
+                         "allowed: wait for it to end, or stop it")
+    try:
+        release_stale_lock(out, held.previous, say)
+    except Busy as e:
+        raise UsageError(f"dsac study: a job of the ended dsac study (pid {e.pid}) still runs "
+                         f"in {out}; allowed: wait for it to end, or stop it") from None
+
+
+def _replace(out: Path, what: str, say) -> None:
+    """--replace: the folder's other study goes (its config, results and Snakemake state)."""
+    import shutil
+
+    for sub in REPLACED:
+        if (out / sub).is_symlink() or (out / sub).is_file():
+            (out / sub).unlink()
+        elif (out / sub).is_dir():
+            shutil.rmtree(out / sub)
+    say(f"--replace: deleted {what} in {out} ({', '.join(f'{s}/' for s in REPLACED)})")
+
+
 def cmd_study(a: argparse.Namespace) -> int:
+    import tempfile
+
     from ..study import ConfigError
     from ..study.studyfile import study_config
+
+    def say(line: str) -> None:
+        print(f"dsac study: {line}", file=sys.stderr, flush=True)
 
     t0 = time.monotonic()
     if not SNAKEFILE.is_file():
         raise UsageError(f"dsac study: the workflow {SNAKEFILE} is not there; allowed: dsac "
                          "installed from a clone of the repository (pip install -e .)")
     out = _out_dir(a.out)
-    _check_snakemake_args(a.snakemake_args)
+    dry = _check_snakemake_args(a.snakemake_args)
     from ..plots.paper import FIGURES
 
     try:
         cfg, notes = study_config(a.file, SCHEMA, FIGURES)
     except ConfigError as e:
         raise UsageError(f"dsac study: {e}") from None
-    written = _write_config(cfg, a.file, out)
-    for note in notes:
-        print(f"dsac study: note: {note}", file=sys.stderr)
-    print(f"dsac study: {len(cfg['sweeps'])} sweeps ({', '.join(cfg['sweeps'])}), "
-          f"{len(cfg['figures'])} figures; config {written}; Snakemake runs in {out}",
-          file=sys.stderr, flush=True)
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(SNAKEFILE), "--directory",
-           str(out)]
-    if a.profile is not None:
-        cmd += ["--profile", str(a.profile)]
-    if a.cores is not None or a.profile is None:
-        cmd += ["--cores", str(a.cores or 1)]
-    sys.stdout.flush()
-    rc = subprocess.run([*cmd, *a.snakemake_args], cwd=out, env=os.environ.copy()).returncode
+    source = Path(a.file).resolve()
+    text = _config_text(cfg, source, a.file, out)
+    held = None if dry else _take(out)
+    try:
+        other = _other_study(out, cfg, source)
+        if other is not None and not a.replace:
+            raise UsageError(f"dsac study: --out = {a.out!r} holds {other}; allowed: that "
+                             "study's file, a new folder, or --replace (deletes that study's "
+                             "config/, results/ and .snakemake/ first)")
+        if held is not None:
+            held.write()  # from here on, another run names this one
+            _clear(out, held, say)
+        for note in notes:
+            say(f"note: {note}")
+        cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(SNAKEFILE)]
+        if a.profile is not None:
+            cmd += ["--profile", str(a.profile)]
+        if a.cores is not None or a.profile is None:
+            cmd += ["--cores", str(a.cores or 1)]
+        head = (f"{len(cfg['sweeps'])} sweeps ({', '.join(cfg['sweeps'])}), "
+                f"{len(cfg['figures'])} figures")
+        if dry:
+            say(f"{head}; dry run: nothing written (the config is "
+                f"{out / 'config' / 'config.yaml'}; Snakemake runs in a temporary copy)")
+            with tempfile.TemporaryDirectory(prefix="dsac-study-dry-") as tmp:
+                wd = _dry_copy(out, text, other is not None, Path(tmp))
+                rc = _run([*cmd, "--directory", str(wd), *a.snakemake_args], wd)
+        else:
+            if other is not None:
+                _replace(out, other, say)
+            written = _write_config(text, out)
+            say(f"{head}; config {written}; Snakemake runs in {out}")
+            rc = _run([*cmd, "--directory", str(out), *a.snakemake_args], out)
+    finally:
+        if held is not None:
+            held.close()
     took = time.monotonic() - t0
     if rc != 0:
-        print(f"dsac study: Snakemake failed (exit code {rc}) after {took:.0f} s; its log is "
-              f"above and in {out / '.snakemake' / 'log'}", file=sys.stderr)
+        log = "" if dry else f" and in {out / '.snakemake' / 'log'}"
+        say(f"Snakemake failed (exit code {rc}) after {took:.0f} s; its log is above{log}")
         return 1
-    if any(x.split("=", 1)[0] in DRY for x in a.snakemake_args):
+    if dry:
         return 0
     print(f"dsac study: done in {took:.1f} s; in {a.out}:")
     for line in summary(out, cfg):
@@ -194,12 +407,19 @@ def _study_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE", help="the study file (YAML): only what differs from "
                    "the defaults, e.g. config/examples/arm_and_mass.yaml")
     p.add_argument("--out", required=True, metavar="DIR",
-                   help="the study's folder: its config/, results/ and Snakemake's state")
+                   help="the study's folder: its config/, results/ and Snakemake's state; a new "
+                   "or empty folder, or an earlier study's (not /, home, the repository or "
+                   "its folders; runs/ in it is fine)")
     p.add_argument("--cores", type=integer("cores", 1, 4096), default=None, metavar="N",
                    help="cores for Snakemake (default: the profile's, else 1)")
     p.add_argument("--profile", type=_profile, default=None, metavar="P",
                    help="a Snakemake profile: a folder, or local, slurm, cluster-generic "
                    "(profiles/)")
+    p.add_argument("--replace", action="store_true",
+                   help="DIR holds another study (another study file, another config): "
+                   "delete its config/, results/ and .snakemake/ first, then run this one "
+                   "(without it such a folder is refused; the same file edited is not "
+                   "another study: what changed reruns)")
 
 
 class StudyCommand(Command):
@@ -208,7 +428,7 @@ class StudyCommand(Command):
     def add_to(self, sub) -> argparse.ArgumentParser:
         p = sub.add_parser(self.name, help=self.help,
                            usage="dsac study FILE --out DIR [--cores N] [--profile P] "
-                           "[-- SNAKEMAKE OPTIONS]",
+                           "[--replace] [-- SNAKEMAKE OPTIONS]",
                            description="Run the workflow on a study file of one's own into its "
                            "own folder. Options after -- go to Snakemake (e.g. -- -n).")
         p.__class__ = StudyParser

@@ -23,6 +23,9 @@ The data flow, one module each:
   reproduction study's claim rows (rule ``key_numbers``); imported on its own.
 * :mod:`.jobs` -- :func:`~.jobs.job`, the frame of a workflow script (its log, signals, an
   OSError as one line, ending with the Snakemake that started it); imported on its own.
+* :mod:`.folder` -- the folder of a ``dsac study``: what counts as one, one study at a time in
+  it, Snakemake's lock left by a killed one, Snakemake ending with the command; imported on
+  its own.
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or
   disagreeing shards; :class:`StaleShardError` on a shard the config did not make),
   :func:`stale_shards`, :func:`open_shards`.
@@ -52,7 +55,7 @@ _MODULE_OF = {name: module for module, names in _NAMES.items() for name in names
 
 __all__ = list(_MODULE_OF)
 #: every module of the package (``dsac.study.merge`` is an attribute before its first import too)
-_MODULES = (*_NAMES, "figcheck", "jobs", "report")
+_MODULES = (*_NAMES, "figcheck", "folder", "jobs", "report")
 
 
 def __getattr__(name: str):
