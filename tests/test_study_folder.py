@@ -322,28 +322,51 @@ def _descendants(pid: int) -> list[int]:
     return seen
 
 
-@pytest.mark.slow
-def test_kill_9_of_dsac_study_leaves_no_process_and_a_rerun_unlocks(tmp_path):
+def _start_long(tmp_path: Path, out: Path):
+    """``dsac study`` on LONG's slow sweep in its own session; returns (the process, the pid
+    of its shard job, the job's log) once the job has logged computed cells."""
     study = _file(tmp_path, "long.yaml", LONG)
-    out = tmp_path / "run"
     log = open(tmp_path / "first.log", "w")
     proc = subprocess.Popen([sys.executable, "-m", "dsac", "study", str(study), "--out", str(out),
                              "--cores", "1", "--", "results/sweeps/slow.nc"], cwd=ROOT, env=_env(),
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
                             preexec_fn=_default_signals)
+    log.close()
+    t0 = time.monotonic()
+    shard_log = out / "results" / "logs" / "sweep_shard" / "slow" / "shard~0.log"
+    while time.monotonic() - t0 < 240:
+        jobs = [p for p in _descendants(proc.pid) if "sweep_shard.py" in _cmdline(p)]
+        if jobs and shard_log.is_file() and "cells" in shard_log.read_text():
+            return proc, jobs[0], shard_log
+        if proc.poll() is not None:
+            break
+        time.sleep(0.2)
+    _kill_all(proc)
+    raise AssertionError("the shard job did not start: "
+                         + (tmp_path / "first.log").read_text()[-3000:])
+
+
+def _kill_all(proc: subprocess.Popen) -> None:
+    """What is left of the run ``proc`` started in its own session (a failed test's)."""
+    if proc.poll() is None:
+        for p in _alive([proc.pid, *_descendants(proc.pid)]):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(p, signal.SIGKILL)
+    for p in _left(proc.pid, Path("/nonexistent"), but=-1):
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(p, signal.SIGKILL)
+    proc.wait()
+
+
+@pytest.mark.slow
+def test_kill_9_of_dsac_study_leaves_no_process_and_a_rerun_unlocks(tmp_path):
+    out = tmp_path / "run"
+    study = tmp_path / "long.yaml"
+    proc, job, shard_log = _start_long(tmp_path, out)
+    rerun = None
     try:
-        t0 = time.monotonic()
-        shard_log = out / "results" / "logs" / "sweep_shard" / "slow" / "shard~0.log"
-        while time.monotonic() - t0 < 240:
-            jobs = [p for p in _descendants(proc.pid) if "sweep_shard.py" in _cmdline(p)]
-            if jobs and shard_log.is_file() and "cells" in shard_log.read_text():
-                break
-            assert proc.poll() is None, (tmp_path / "first.log").read_text()[-3000:]
-            time.sleep(0.2)
-        else:
-            raise AssertionError("the shard job did not start")
         tree = [proc.pid, *_descendants(proc.pid)]
-        env = Path(f"/proc/{jobs[0]}/environ").read_bytes().split(b"\0")
+        env = Path(f"/proc/{job}/environ").read_bytes().split(b"\0")
         assert f"{OWNER_ENV}={Owner(proc.pid, _stat(proc.pid)[19], '').token}".encode() in env
         # a second study meanwhile: one line naming the first, exit code 2
         second = _study(str(study), "--out", str(out))
@@ -368,12 +391,9 @@ def test_kill_9_of_dsac_study_leaves_no_process_and_a_rerun_unlocks(tmp_path):
         assert _left(proc.pid, out, but=rerun.pid) == []
         stdout, stderr = rerun.communicate(timeout=300)
     finally:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(proc.pid, signal.SIGKILL)
-        for p in _alive([proc.pid, *_descendants(proc.pid)]):
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(p, signal.SIGKILL)
-        log.close()
+        _kill_all(proc)
+        if rerun is not None and rerun.poll() is None:
+            _kill_all(rerun)
     assert rerun.returncode == 0, stderr[-3000:]
     assert (f"dsac study: Snakemake's lock in {out} was left by dsac study pid {proc.pid}, "
             "which has ended (killed?): unlocked\n") in stderr
@@ -384,3 +404,25 @@ def test_kill_9_of_dsac_study_leaves_no_process_and_a_rerun_unlocks(tmp_path):
     assert not (out / "results" / "sweeps" / "slow" / "shard~0.nc").exists()
     assert not list((out / "results").rglob("*.tmp"))
     print(f"snakemake and its job were gone {gone:.2f} s after kill -9 of dsac study")
+
+
+@pytest.mark.slow
+def test_ctrl_c_of_dsac_study_stops_its_jobs_and_releases_the_lock(tmp_path):
+    """SIGINT to dsac study alone (not its process group): Snakemake and its job get it too
+    (Snakemake alone would wait for the job to finish), the lock is released, exit 130."""
+    out = tmp_path / "run"
+    proc, job, shard_log = _start_long(tmp_path, out)
+    try:
+        tree = [proc.pid, *_descendants(proc.pid)]
+        os.kill(proc.pid, signal.SIGINT)
+        assert proc.wait(timeout=60) == 130
+        t0 = time.monotonic()
+        while _alive(tree) and time.monotonic() - t0 < 10:
+            time.sleep(0.05)
+        assert _alive(tree) == [], [_cmdline(p) for p in _alive(tree)]
+    finally:
+        _kill_all(proc)
+    assert (tmp_path / "first.log").read_text().endswith("dsac: interrupted\n")
+    assert "stopped by SIGINT" in shard_log.read_text()
+    assert not (out / ".snakemake" / "locks").exists()
+    assert not list((out / "results").rglob("*.tmp"))

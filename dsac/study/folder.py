@@ -268,5 +268,5 @@ def die_with_parent() -> Callable[[], None] | None:
 
 
 __all__ = ["PIDFILE", "OWNER_ENV", "Owner", "Busy", "Claim", "claim", "is_study_folder",
-           "foreign_entries", "running_snakemakes", "descendants", "processes_of", "release_stale_lock",
-           "die_with_parent"]
+           "foreign_entries", "running_snakemakes", "descendants", "processes_of",
+           "release_stale_lock", "die_with_parent"]
