@@ -317,8 +317,9 @@ def _clear(out: Path, held: Claim, say) -> None:
     try:
         release_stale_lock(out, held.previous, say)
     except Busy as e:
-        raise UsageError(f"dsac study: a job of the ended dsac study (pid {e.pid}) still runs "
-                         f"in {out}; allowed: wait for it to end, or stop it") from None
+        raise UsageError(f"dsac study: a process (pid {e.pid}) of the ended dsac study "
+                         f"{held.previous.pid} still runs in {out}; allowed: wait for it to "
+                         "end, or stop it") from None
 
 
 def _replace(out: Path, what: str, say) -> None:
