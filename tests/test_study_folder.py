@@ -426,3 +426,64 @@ def test_ctrl_c_of_dsac_study_stops_its_jobs_and_releases_the_lock(tmp_path):
     assert "stopped by SIGINT" in shard_log.read_text()
     assert not (out / ".snakemake" / "locks").exists()
     assert not list((out / "results").rglob("*.tmp"))
+
+
+# ------------------------------------------------------------------------------------------
+# a lock left by a killed dsac study (dsac.study.folder.release_stale_lock)
+# ------------------------------------------------------------------------------------------
+def _ended_owner() -> Owner:
+    """The owner record of a process that has ended (its real pid and start time)."""
+    p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        for _ in range(100):
+            if _stat(p.pid) is not None:
+                break
+            time.sleep(0.01)
+        me = Owner.me()
+        owner = Owner(p.pid, _stat(p.pid)[19], me.host)
+    finally:
+        p.kill()
+        p.wait()
+    return owner
+
+
+def _locked(folder: Path) -> Path:
+    locks = folder / ".snakemake" / "locks"
+    locks.mkdir(parents=True)
+    (locks / "0.input.lock").write_text("results/sweeps/t.nc\n")
+    return locks
+
+
+def test_a_lock_is_removed_only_when_its_dsac_study_has_ended(tmp_path, monkeypatch):
+    from dsac.study import folder as F
+
+    said: list[str] = []
+    ended = _ended_owner()
+    assert ended.alive() is False and Owner.me().alive() is True
+    assert Owner(os.getpid(), "1", Owner.me().host).alive() is False  # the pid reused
+    assert Owner(os.getpid(), "1", "another-host").alive() is None
+    for i, previous in enumerate((None, Owner.me(), Owner(ended.pid, ended.start, "elsewhere"))):
+        locks = _locked(tmp_path / f"kept{i}")
+        assert not F.release_stale_lock(locks.parents[1], previous, said.append)
+        assert (locks / "0.input.lock").is_file() and said == []
+    # a job of the ended study still runs (it carries the study's token): waited for, then
+    # one line naming it
+    monkeypatch.setattr(F, "LINGER_S", 0.3)
+    locks = _locked(tmp_path / "lingering")
+    job = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"],
+                           env={**os.environ, OWNER_ENV: ended.token})
+    try:
+        for _ in range(100):
+            if F.processes_of(ended):
+                break
+            time.sleep(0.01)
+        with pytest.raises(F.Busy) as e:
+            F.release_stale_lock(locks.parents[1], ended, said.append)
+        assert e.value.pid == job.pid and (locks / "0.input.lock").is_file()
+    finally:
+        job.kill()
+        job.wait()
+    assert F.release_stale_lock(locks.parents[1], ended, said.append)
+    assert not locks.exists()
+    assert said == [f"Snakemake's lock in {locks.parents[1]} was left by dsac study pid "
+                    f"{ended.pid}, which has ended (killed?): unlocked"]
