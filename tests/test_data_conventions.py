@@ -1,10 +1,11 @@
 """The data behave like xarray data (issue #12, item 3): the CF checker finds no error in any
 NetCDF file the workflow writes; codes stay integers under a plain ``xr.open_dataset``; fixed
 parameters and time-like samples are coordinates; lengths in d_wall are CF units ``1`` with
-their scale; a subset or an edit saved by xarray reopens with ``dsac.open_results`` (the
-checksum guards the workflow's own files only); ``open_results`` output writes back with
-``to_netcdf``; the shards of a sweep open with one ``xr.open_mfdataset`` call, no per-shard
-attribute in the combination; shards left by a larger ``shards:`` value are not read.
+their scale; a subset or an edit saved by xarray reopens with ``dsac.open_results(path,
+require_checksum=False)`` (by default a file without dsac's checksum is refused);
+``open_results`` output writes back with ``to_netcdf``; the shards of a sweep open with one
+``xr.open_mfdataset`` call, no per-shard attribute in the combination; shards left by a
+larger ``shards:`` value are not read.
 
 The workflow part runs the `.test` config's NetCDF targets in a temporary folder (Snakemake
 in a subprocess, like tests/test_workflow.py), marked slow.
@@ -117,11 +118,14 @@ def test_a_subset_or_an_edit_saved_by_xarray_reopens(files, tmp_path):
         edited = ds.load().copy()
     edited["lyapunov"] = edited.lyapunov * 2
     edited.to_netcdf(tmp_path / "edited.nc")
-    sub = io.open_results(tmp_path / "sub.nc")  # the user's file: opened, not "corrupted"
+    with pytest.raises(io.ForeignFileError, match="not a file written by dsac"):
+        io.open_results(tmp_path / "sub.nc")  # nothing vouches for it: only when asked
+    sub = io.open_results(tmp_path / "sub.nc", require_checksum=False)  # the user's file
     assert sub.A.values.tolist() == [0.8, 0.9] and sub.regime.dtype.kind == "i"
     assert sub.regime_name.sel(A=0.8).item() == "stable_p1"
     whole = io.open_results(merged)
-    np.testing.assert_array_equal(io.open_results(tmp_path / "edited.nc").lyapunov.values,
+    np.testing.assert_array_equal(io.open_results(tmp_path / "edited.nc",
+                                                  require_checksum=False).lyapunov.values,
                                   2 * whole.lyapunov.values)
     # the workflow's own file changed in place: still caught
     import netCDF4
@@ -138,7 +142,7 @@ def test_open_results_round_trips_through_to_netcdf(files, tmp_path):
     _sw, _shards, merged = files
     ds = io.open_results(merged)
     ds.to_netcdf(tmp_path / "copy.nc")
-    back = io.open_results(tmp_path / "copy.nc")
+    back = io.open_results(tmp_path / "copy.nc", require_checksum=False)
     xr.testing.assert_identical(ds, back)
     assert all(v.dtype.kind != "c" for v in ds.variables.values())
     lam = io.complex_pair(back)  # the multipliers as complex numbers, from the stored pair

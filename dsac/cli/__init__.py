@@ -56,7 +56,9 @@ EXIT_CODES = """exit codes:
        point (fixed-point; continue at --from), an orbit that ends in a failed leap (orbit,
        climb, spectrum), too few samples for a spectrum, classify's regime "failed" (every
        other regime is an answer)
-  2    usage error: a bad flag or value (one line on stderr naming it and what is allowed)
+  2    usage error: a bad flag or value (one line on stderr naming it and what is allowed),
+       or a file that cannot be read or written, e.g. a result changed since it was written
+       (one line naming it)
   130  interrupted (Ctrl-C);  141  the output pipe was closed"""
 
 

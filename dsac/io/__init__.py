@@ -18,10 +18,11 @@ a GIF or a NetCDF file killed mid-write is swept even when no job writes it agai
   ``Conventions`` :data:`CONVENTIONS`, and in the group :data:`FILE_GROUP` the attribute
   ``dsac_checksum``, a SHA-256 of the contents, :func:`content_checksum`, beside the file's
   own attributes such as a shard's index: xarray neither reads nor copies that group).
-* :func:`read_dataset` opens one file; a truncated or corrupted one is an
-  :class:`UnreadableFileError` naming it (one line), never a NetCDF/HDF5 traceback. Only a
-  file :func:`write_dataset` wrote is checked against its checksum: a subset or an edit a user
-  saved with xarray is the user's file, not a corrupted one.
+* :func:`read_dataset` opens one file; a truncated or corrupted one, or one whose checksum is
+  missing or not its contents', is an :class:`UnreadableFileError` naming it (one line), never
+  a NetCDF/HDF5 traceback. A file without the group (not written by dsac: a subset or an edit
+  a user saved with xarray) is a :class:`ForeignFileError` unless ``require_checksum=False``,
+  which opens it unchecked: the user's file, vouched for by the user.
 * :func:`open_results` opens a merged sweep file (``results/sweeps/<sweep>.nc``) for a user:
 
   >>> ds = open_results("results/sweeps/stability_map.nc")        # doctest: +SKIP
@@ -33,7 +34,8 @@ a GIF or a NetCDF file killed mid-write is swept even when no job writes it agai
   ``_FillValue``: a plain ``xr.open_dataset`` keeps them integers too); :func:`code` turns a
   meaning into its value: ``ds.regime == code(ds.regime, "stable_p1")``. The multipliers are
   stored as ``*_re`` / ``*_im`` pairs; :func:`complex_pair` makes them complex. What
-  ``open_results`` returns writes back with ``to_netcdf`` and reopens with it.
+  ``open_results`` returns writes back with ``to_netcdf`` and reopens with
+  ``open_results(path, require_checksum=False)``.
   A directory of shards is merged by :func:`dsac.study.open_shards` (the merge is the sweep's
   business, not this module's).
 * :class:`Tee`: the log of a workflow job, to its log file and optionally stderr (the frame
@@ -64,8 +66,9 @@ __all__ = ["NAME_MAX", "atomic_path", "remove_stale_temporaries",
            "remove_stale_temporaries_under", "clamp_future_mtimes",
            "write_dataset", "read_dataset", "encoding_for", "content_checksum",
            "CHECKSUM_ATTR", "CONVENTIONS", "FILE_GROUP", "FILE_ATTRS", "LENGTH_UNIT", "cf_units",
-           "UnreadableFileError", "open_results", "decorated", "complex_pair", "code",
-           "meanings", "Tee", "in_chain", "pid_alive", "raise_on_signals", "restore_signals"]
+           "UnreadableFileError", "ForeignFileError", "open_results", "decorated",
+           "complex_pair", "code", "meanings", "Tee", "in_chain", "pid_alive",
+           "raise_on_signals", "restore_signals"]
 
 
 def __getattr__(name: str):

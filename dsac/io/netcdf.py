@@ -187,19 +187,26 @@ def _decoded(ds) -> None:
         v.encoding["_FillValue"] = None if name in ds.dims else np.nan
 
 
-def read_dataset(path: str | os.PathLike):
-    """Open one NetCDF file, loaded into memory, codes kept as integers, floats with NaN where
-    missing. A missing, truncated, corrupted (Fletcher-32, or a file of :func:`write_dataset`
-    whose contents differ from its :data:`CHECKSUM_ATTR`) or non-NetCDF file raises
-    :class:`UnreadableFileError` with one line naming it. The per-file attributes of
-    :data:`FILE_GROUP` are returned among ``ds.attrs`` (their names in
-    ``ds.encoding[FILE_ATTRS]``), the checksum is dropped (the Dataset may be changed;
-    :func:`write_dataset` writes a new one).
+class ForeignFileError(UnreadableFileError):
+    """A readable NetCDF file that :func:`write_dataset` did not write (no group
+    :data:`FILE_GROUP`): a copy made with xarray, or another tool's file. Its contents cannot be
+    checked; a workflow input of this kind is recomputed (:func:`dsac.study.stale_shards`)."""
 
-    Integrity is checked on the files :func:`write_dataset` wrote: a file without the group
-    (written by xarray or another tool, a subset of a result) is read unchecked, and a global
-    attribute ``dsac_checksum`` (files of dsac 0.x before the group, and every copy xarray
-    made of one) is dropped unchecked: a copy carries it forward without its meaning."""
+
+def read_dataset(path: str | os.PathLike, require_checksum: bool = True):
+    """Open one NetCDF file, loaded into memory, codes kept as integers, floats with NaN where
+    missing. The per-file attributes of :data:`FILE_GROUP` are returned among ``ds.attrs``
+    (their names in ``ds.encoding[FILE_ATTRS]``), the checksum is dropped (the Dataset may be
+    changed; :func:`write_dataset` writes a new one).
+
+    Refused, each an :class:`UnreadableFileError` with one line naming the file: a missing,
+    truncated, corrupted (Fletcher-32) or non-NetCDF file; a file with the group
+    :data:`FILE_GROUP` whose :data:`CHECKSUM_ATTR` is missing or differs from its contents
+    (changed after it was written); and, with ``require_checksum`` (the default), a file without
+    the group (:class:`ForeignFileError`: not written by dsac, so nothing vouches for it).
+    ``require_checksum=False`` opens such a file (a subset a user saved with xarray) unchecked;
+    its global ``dsac_checksum`` (every xarray copy carries one of a file of dsac 0.x forward,
+    without its meaning) is dropped."""
     import xarray as xr
 
     p = Path(path)
@@ -213,17 +220,28 @@ def read_dataset(path: str | os.PathLike):
 
             with netCDF4.Dataset(where) as nc:
                 grp = nc.groups.get(FILE_GROUP)
-                own = {k: _plain(grp.getncattr(k)) for k in grp.ncattrs()} if grp else {}
+                own = {k: _plain(grp.getncattr(k)) for k in grp.ncattrs()} if grp else None
     except Exception as e:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ValueError...
         why = getattr(e, "strerror", None) or str(e) or type(e).__name__
         why = " ".join(str(why).split())[:200]
         raise UnreadableFileError(f"{p}: not a readable NetCDF file, truncated or corrupted "
                                   f"({why}); delete it and rerun to recompute it") from None
+    if own is None and require_checksum:
+        raise ForeignFileError(f"{p}: not a file written by dsac (no group /{FILE_GROUP} with "
+                               "its checksum), so its contents cannot be checked; a file of "
+                               "your own (e.g. a subset saved with xarray) opens with "
+                               "open_results(path, require_checksum=False)")
+    has_group = own is not None
+    own = own or {}
     _decoded(ds)
     ds.attrs.pop(CHECKSUM_ATTR, None)
     stored = own.pop(CHECKSUM_ATTR, None)
     ds.attrs.update(own)
     ds.encoding[FILE_ATTRS] = tuple(own)
+    if has_group and stored is None:
+        raise UnreadableFileError(f"{p}: the checksum written with it is missing (attribute "
+                                  f"{CHECKSUM_ATTR} of group /{FILE_GROUP}): changed after it "
+                                  "was written; delete it and rerun to recompute it")
     if stored is not None and str(stored) != content_checksum(ds):
         raise UnreadableFileError(f"{p}: contents differ from the checksum written with them, "
                                   "truncated or corrupted; delete it and rerun to recompute it")
@@ -277,15 +295,19 @@ def complex_pair(ds, base: str = "multipliers"):
     return out.rename(base)
 
 
-def open_results(path: str | os.PathLike, decorate: bool = True):
-    """Open a results file (a merged sweep, or any NetCDF file, e.g. a subset a user wrote with
-    ``to_netcdf``) as an ``xarray.Dataset`` loaded into memory, codes as integers (-1: no value;
-    floats use NaN); it writes back with ``to_netcdf``. ``decorate`` adds the ``*_name`` string
-    variables (:func:`decorated`); :func:`complex_pair` gives the complex multipliers.
+def open_results(path: str | os.PathLike, decorate: bool = True,
+                 require_checksum: bool = True):
+    """Open a results file (a merged sweep) as an ``xarray.Dataset`` loaded into memory, codes
+    as integers (-1: no value; floats use NaN); it writes back with ``to_netcdf``. ``decorate``
+    adds the ``*_name`` string variables (:func:`decorated`); :func:`complex_pair` gives the
+    complex multipliers.
 
-    A truncated or corrupted file of the workflow raises :class:`UnreadableFileError` (an ``OSError``) with one
-    line naming it; a directory (of shards) an ``IsADirectoryError`` naming
-    :func:`dsac.study.open_shards`, which merges it with the workflow's checks.
+    A truncated, corrupted or changed file of the workflow (its checksum missing or not its
+    contents') raises :class:`UnreadableFileError` (an ``OSError``) with one line naming it, so
+    does a file dsac did not write (:class:`ForeignFileError`) unless ``require_checksum`` is
+    False (a subset a user wrote with ``to_netcdf``: opened unchecked; :func:`read_dataset`); a
+    directory (of shards) an ``IsADirectoryError`` naming :func:`dsac.study.open_shards`, which
+    merges it with the workflow's checks.
     """
     p = Path(path)
     if p.is_dir():
@@ -293,5 +315,5 @@ def open_results(path: str | os.PathLike, decorate: bool = True):
                                 "dsac.study.open_shards (it merges them with the workflow's checks)")
     if not p.exists():
         raise FileNotFoundError(f"{p}: no such results file (run `make paper` first?)")
-    ds = read_dataset(p)
+    ds = read_dataset(p, require_checksum=require_checksum)
     return decorated(ds) if decorate else ds
