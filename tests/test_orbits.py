@@ -226,8 +226,8 @@ def test_classify_without_a_gait_never_raises():
     assert c.regime == "no_fixed_point" and c.p1 is None
     c = classify(Model().replace(flight_limit=0.1))  # the tip never reaches the other wall
     assert c.regime == "no_fixed_point"
-    c = classify(Model(), guesses=[("not", "numbers")])  # a programming error: "failed"
-    assert c.regime == "failed" and c.message
+    with pytest.raises((TypeError, ValueError)):  # a programming error raises, not "failed"
+        classify(Model(), guesses=[("not", "numbers")])
 
 
 def test_classify_warm_start(table1):

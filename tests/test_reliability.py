@@ -502,10 +502,11 @@ def test_grid_half_in_the_failing_region_completes_with_statuses(tmp_path):
                                                               .split())))
 
 
-def test_a_cell_that_raises_is_a_status_not_an_exception(monkeypatch):
+def test_cells_that_raise_are_recorded_when_the_sweep_asks(monkeypatch):
     """One cell whose model cannot be built (any exception, not only ParameterError) and one
-    whose analysis raises: the shard completes, those two cells have status analysis_error,
-    the others ok."""
+    whose analysis raises, under ``on_cell_error: record``: the shard completes, those two
+    cells have status exception, the others ok (by default the shard fails:
+    tests/test_cell_faults.py)."""
     sw = _resolved({"grid": {"A": {"values": [0.7, 0.8, 0.9]}, "omega": {"values": [20.0, 25.0]}},
                     "analysis": {"climb": {"n": 3, "n_transient": 3}}})
     from dsac.study import cells, shard
@@ -526,11 +527,12 @@ def test_a_cell_that_raises_is_a_status_not_an_exception(monkeypatch):
     monkeypatch.setitem(cells.REGISTRY, "climb",
                         dataclasses.replace(cells.REGISTRY["climb"], compute=climb))
     lines = []
-    ds = S.run_shard(sw, 0, 1, log=lines.append)
+    ds = S.run_shard({**sw, "on_cell_error": "record"}, 0, 1, log=lines.append)
     _count("exceptions injected into shard cells", 2)
     st_ = ds.status.values
-    assert st_.tolist() == [[0, 1], [0, 0], [1, 0]]
-    assert ds.attrs["cells_failed"] == 2
+    exc = S.CELL_STATUSES.index("exception")
+    assert st_.tolist() == [[0, exc], [0, 0], [exc, 0]]
+    assert ds.attrs["cells_failed"] == 2 == ds.attrs["cell_faults"]
     assert np.isnan(ds.climb_per_leap.values[0, 1]) and np.isnan(ds.climb_per_leap.values[2, 0])
     assert np.isfinite(ds.climb_per_leap.values[1]).all()
     assert any("ZeroDivisionError" in ln for ln in lines)
@@ -703,8 +705,8 @@ def test_random_bit_flips_are_detected_or_harmless(small_shards, tmp_path):
 
 def test_a_rewritten_value_fails_the_content_checksum(small_shards, tmp_path):
     """A value changed in place through the NetCDF library (valid HDF5, Fletcher-32 redone):
-    the content checksum written with the file catches it; a file without that attribute (an
-    older one, or written elsewhere) still opens."""
+    the content checksum written with the file catches it, and so does the file whose
+    checksum was deleted too (tests/test_checksums.py)."""
     import netCDF4
 
     _sw, paths = small_shards
@@ -717,8 +719,9 @@ def test_a_rewritten_value_fails_the_content_checksum(small_shards, tmp_path):
         dio.read_dataset(bad)
     with netCDF4.Dataset(bad, "a") as nc:
         nc.groups[dio.FILE_GROUP].delncattr(dio.CHECKSUM_ATTR)
-    assert float(dio.read_dataset(bad).climb_per_leap[0, 0]) == pytest.approx(
-        float(dio.read_dataset(paths[0]).climb_per_leap[0, 0]) + 1e-9, abs=1e-15)
+    with pytest.raises(dio.UnreadableFileError, match=r"shard~0\.nc: the checksum written "
+                                                     "with it is missing"):
+        dio.read_dataset(bad)
 
 
 def _edited(path: Path, out: Path, edit) -> Path:

@@ -420,7 +420,7 @@ def test_trajectory_and_omega_line(tmp_path):
     assert int(ds.status.max()) == 0
 
 
-def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
+def test_a_raising_analysis_fails_the_shard_or_is_recorded_when_asked(monkeypatch):
     from dsac.study import cells
 
     def broken(*a, **k):
@@ -430,10 +430,12 @@ def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
     cfg = checked(tiny_config())
     sw = S.resolve_sweep(cfg, "m")
     sw["analysis"] = {"climb": {"n": 5, "n_transient": 5}}
-    ds = S.run_shard(sw, 0, 2)
-    assert np.all(ds.status.values == S.CELL_STATUSES.index("analysis_error"))
+    with pytest.raises(S.CellFault, match="climb: RuntimeError: synthetic failure"):
+        S.run_shard(sw, 0, 2)
+    ds = S.run_shard({**sw, "on_cell_error": "record"}, 0, 2)
+    assert np.all(ds.status.values == S.CELL_STATUSES.index("exception"))
     assert np.all(np.isnan(ds.climb_per_leap.values))
-    assert ds.attrs["cells_failed"] == ds.status.size
+    assert ds.attrs["cells_failed"] == ds.status.size == ds.attrs["cell_faults"]
 
 
 def test_peak_memory_of_the_default_shards_is_estimated_small():

@@ -105,7 +105,8 @@ def _orbit_flags(model, pts: np.ndarray) -> list[str]:
 def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
              warm: Any = None, chunk: int = 50, max_period: int = 64,
              jacobian: str = "exact") -> Classification:
-    """Classify one parameter point (never raises; ``failed`` only for numerical failure).
+    """Classify one parameter point (``failed`` only for a numerical failure: a non-finite
+    state or estimate, a stance that used up its step budget; a bug raises, as in any function).
 
     1. Period-1 search: Newton from ``warm`` (a neighbouring cell's :class:`FixedPoint` or
        :class:`Classification`), then ``guesses`` (default:
@@ -125,11 +126,8 @@ def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
     """
     if jacobian not in JACOBIANS:
         raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(JACOBIANS)}")
-    try:
-        return _classify(model, guesses, int(n_transient), int(n_keep), warm, int(chunk),
-                         int(max_period), str(jacobian))
-    except Exception as e:  # noqa: BLE001 - a sweep cell must never raise
-        return _make("failed", message=f"{type(e).__name__}: {e}")
+    return _classify(model, guesses, int(n_transient), int(n_keep), warm, int(chunk),
+                     int(max_period), str(jacobian))
 
 
 def _warm_points(model, warm) -> tuple[list[np.ndarray], list[FixedPoint]]:

@@ -20,8 +20,9 @@ The codes are stored in data files (a sweep's ``regime`` variable): never reorde
 ``chaotic``
     no period, largest Lyapunov exponent > LYAP_ZERO.
 ``failed``
-    a numerical failure (non-finite state, a stance that used up its step budget
-    ``step_limit``, an exception): never a physical outcome.
+    a numerical failure (non-finite state or estimate, a stance that used up its step budget
+    ``step_limit``): never a physical outcome. (An exception is a fault, not a regime: it
+    raises.)
 ``unstable_no_attractor``
     a period-1 point exists but is unstable and the forward orbit from it ends in a failed leap
     (blocked / no_wall / fall) before settling: there is no stable gait. (Added after the
@@ -67,7 +68,7 @@ _ROWS = (
     ("chaotic", "chaotic", "#31a354", "aperiodic attractor with positive largest Lyapunov exponent",
      "chaos"),
     ("failed", "numerical failure", "#000000",
-     "numerical failure (non-finite state, step_limit or exception)", "failed"),
+     "numerical failure (non-finite state or estimate, or step_limit)", "failed"),
     ("unstable_no_attractor", "unstable P1, orbit ends (no gait)", "#fbe3d6",
      "unstable period-1 point; forward orbit ends in a failed leap", "no gait ({orbit_status})"),
     ("stable_p1_descending", "stable period-1, descending", "#756bb1",

@@ -121,7 +121,9 @@ def _write_config(cfg: dict, source: str, out: Path) -> Path:
 
 
 def summary(out: Path, cfg: dict) -> list[str]:
-    """One line per dataset (its grid, its regimes when classified) and per figure."""
+    """One line per dataset (its grid, its regimes when classified, the cells that raised under
+    ``on_cell_error: record``) and per figure. Every dataset is read whole, its checksum
+    checked: a file changed since it was written is an ``UnreadableFileError`` naming it."""
     import numpy as np
 
     from ..io import open_results
@@ -140,6 +142,9 @@ def summary(out: Path, cfg: dict) -> list[str]:
                 order = np.argsort(-counts, kind="stable")
                 line += "; " + ", ".join(f"{names[i]} {counts[i]}" for i in order)
             lines.append(line)
+            if int(ds.attrs.get("cell_faults", 0)):  # on_cell_error: record, and cells raised
+                lines.append(f"    {int(ds.attrs['cell_faults'])} cells raised an exception "
+                             f"(status exception, fill values): {ds.attrs['cell_fault_reasons']}")
     for fid in cfg["figures"]:
         png = out / "results" / "figures" / f"{fid}.png"
         if png.is_file():
@@ -184,8 +189,9 @@ def cmd_study(a: argparse.Namespace) -> int:
         return 1
     if any(x.split("=", 1)[0] in DRY for x in a.snakemake_args):
         return 0
-    print(f"dsac study: done in {took:.1f} s; in {a.out}:")
-    for line in summary(out, cfg):
+    lines = summary(out, cfg)  # before "done": a dataset changed since it was written is
+    print(f"dsac study: done in {took:.1f} s; in {a.out}:")  # an OSError, exit 2, no "done"
+    for line in lines:
         print(line)
     return 0
 

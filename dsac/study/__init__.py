@@ -15,7 +15,8 @@ The data flow, one module each:
   trajectory, continuation): each one's defaults, :class:`Var` variables, dims and compute
   function; :func:`variables` of a sweep, :func:`analyse_cell`.
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
-  and the global attributes the merge checks (:func:`sweep_fingerprint`).
+  and the global attributes the merge checks (:func:`sweep_fingerprint`); the cell runner, the
+  one place that catches an exception of a cell (:class:`CellFault`, ``on_cell_error``).
 * :mod:`.studyfile` -- :func:`study_config`: a user's study file over the defaults (what
   ``dsac study`` runs), :func:`generic_figures` for its sweeps when it names none.
 * :mod:`.figcheck` -- each figure's options and sweeps against what its function reads.
@@ -43,7 +44,7 @@ _NAMES = {
               "ANALYSIS_DEFAULTS", "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS",
               "BOUNDARY_DIRECTIONS", "ORBIT_STATUSES", "variables", "extra_dims",
               "analyse_cell", "spectrum_freqs"),
-    "shard": ("run_shard", "global_attrs", "sweep_fingerprint"),
+    "shard": ("run_shard", "global_attrs", "sweep_fingerprint", "CellFault", "ON_CELL_ERROR"),
     "merge": ("MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards",
               "open_shards"),
     "studyfile": ("study_config", "generic_figures"),

@@ -10,9 +10,9 @@ Adding an analysis: one ``@cell_analysis`` function here (with its variables, di
 defaults), and its schema entry in ``workflow/schemas/config.schema.yaml`` (``$defs.<name>``,
 with the same defaults, and ``sweeps.<sweep>.analysis.<name>``; a test checks both).
 
-Every cell is a pure function of its parameters and the analysis settings; a cell whose analysis
-raises keeps fill values for that analysis and :func:`analyse_cell` records the error (the
-cell's ``status`` says so). The one module of :mod:`dsac.study` that calls the analysis layer.
+Every cell is a pure function of its parameters and the analysis settings; a numerical end is
+its ``status``, an exception a fault :func:`analyse_cell` lets through to the cell runner
+(:func:`dsac.study.run_shard`). The one module of :mod:`dsac.study` calling the analysis layer.
 """
 
 from __future__ import annotations
@@ -42,9 +42,10 @@ from ..analysis import (
 from ..model import Model
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
-#: cell status codes (stored: only append): "analysis_error" an analysis raised or failed
-#: numerically; the numerical ends an analysis reports, :data:`LIMITS` (the log says where)
-CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error", "step_limit", "too_few_samples")
+#: cell status codes (stored: only append): "analysis_error" a numerical failure (non-finite
+#: state or estimate); :data:`LIMITS` numerical ends; "exception" an analysis raised (a software
+#: fault), recorded under a sweep's ``on_cell_error: record`` only (else the shard fails)
+CELL_STATUSES = ("ok", "analysis_error", "step_limit", "too_few_samples", "exception")
 LIMITS = {"step_limit": "a stance used up its step budget (step_limit)",
           "too_few_samples": "too few samples for a spectrum (too_few_samples)"}
 #: Newton outcomes (the analysis layer's FIXED_POINT_STATUSES) plus "not_found" (no point reached)
@@ -502,19 +503,18 @@ def variables(sweep: dict, dim: int) -> list[Var]:
     return V
 
 
-def analyse_cell(model, analysis: dict, dim: int, jacobian: str = "exact") -> dict[str, Any]:
-    """Run the requested analyses on one model; returns {variable: value} (missing = fill)
-    plus ``_errors`` (messages of analyses that raised or failed numerically) and ``_limits``
-    ((status, message) of the numerical ends of :data:`LIMITS` they reported): the cell's
-    status says so, ``analysis_error`` first. ``jacobian``: the sweep's, for every analysis."""
-    out: dict[str, Any] = {"_errors": [], "_limits": []}
+def analyse_cell(model, analysis: dict, dim: int, jacobian: str = "exact",
+                 out: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The requested analyses of one model into ``out`` (a new dict by default), returned:
+    {variable: value} (missing = fill), ``_errors`` (numerical failures) and ``_limits``
+    ((status, message) of :data:`LIMITS`), the status (``analysis_error`` first). ``jacobian``:
+    the sweep's. An exception passes (``out["_running"]``: the analysis last started)."""
+    out = {} if out is None else out
+    out.update({"_errors": [], "_limits": []})
     for name, entry in REGISTRY.items():
-        if name not in analysis:
-            continue
-        try:
+        if name in analysis:
+            out["_running"] = name
             entry.compute(model, {**analysis[name], "jacobian": jacobian}, dim, out)
-        except Exception as e:  # noqa: BLE001 - a sweep cell never raises; status tells
-            out["_errors"].append(f"{name}: {type(e).__name__}: {e}")
     status = "analysis_error" if out["_errors"] else out["_limits"][0][0] if out["_limits"] else "ok"
     out["status"] = CELL_STATUSES.index(status)
     return out

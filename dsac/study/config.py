@@ -385,7 +385,8 @@ def resolve_sweep(config: dict, name: str) -> dict:
 
     Keys: ``name``, ``description``, ``grid`` (ordered), ``fixed`` (model ``params`` overridden by
     the sweep's ``fixed``), ``reading``, ``release``, ``jacobian``, ``options``, ``physical``,
-    ``analysis`` (only the analyses asked for, defaults filled), ``shards``.
+    ``analysis`` (only the analyses asked for, defaults filled), ``shards``,
+    ``on_cell_error``.
     """
     if name not in config.get("sweeps", {}):
         raise ConfigError(f"config error: sweeps.{name}: no such sweep; allowed: "
@@ -427,6 +428,7 @@ def resolve_sweep(config: dict, name: str) -> dict:
         "physical": physical,
         "analysis": analysis,
         "shards": int(sw.get("shards", 1)),
+        "on_cell_error": sw.get("on_cell_error", "fail"),
     }
     if config.get("preset"):  # the paper's values through a named fit's scales
         out = preset_sweep(out, own, get_preset(config["preset"]), sw.get("release"))

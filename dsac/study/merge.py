@@ -26,9 +26,9 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..io import FILE_ATTRS, UnreadableFileError, decorated, read_dataset
+from ..io import FILE_ATTRS, ForeignFileError, UnreadableFileError, decorated, read_dataset
 from .cells import CELL_STATUSES, variables
-from .grid import grid_coords, map_dim
+from .grid import grid_coords, map_dim, shard_indices
 from .schema import short
 from .shard import SHARD_ATTRS, sweep_fingerprint
 
@@ -98,12 +98,36 @@ def stale_shards(paths: Sequence[str | os.PathLike], sweep: dict) -> list[StaleS
     for p in paths:
         try:
             ds = read_dataset(p)
+        except ForeignFileError as e:  # readable, but nothing vouches for its contents
+            out.append(StaleShardError(f"{e}; recompute this shard", p))
+            continue
         except UnreadableFileError:
             continue
         err = _stale(p, ds, sweep, expected)
         if err is not None:
             out.append(err)
     return out
+
+
+def _misnamed(p, attrs: dict) -> str | None:
+    """Why the file ``p`` named ``shard~<i>.nc`` is not shard ``i`` (renamed, or two names
+    swapped), or None: the rows it holds and those its name stands for."""
+    i = _shard_number(Path(p))
+    idx, count = attrs.get("shard_index"), attrs.get("shard_count")
+    if i is None or idx is None or count is None or int(idx) == i:
+        return None
+    want = "none (beyond the shard count)"
+    try:
+        if 0 <= i < int(count):
+            outer = str(attrs["grid_dims"]).split()[0]
+            n = len(grid_coords(json.loads(attrs["sweep_config"]))[outer])
+            rows = shard_indices(n, int(count))[i]
+            want = f"{outer}[{int(rows[0])}:{int(rows[-1]) + 1}]"
+    except (KeyError, TypeError, ValueError, IndexError):
+        want = f"those of shard {i}"
+    return (f"{p}: holds rows {attrs.get('shard_rows', '?')} (shard {int(idx)} of {int(count)}), "
+            f"expected rows {want} (shard {i}): shard files renamed or swapped; rename them "
+            "back, or delete them and rerun to recompute them")
 
 
 def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
@@ -129,6 +153,8 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     for p in paths:
         try:
             ds = read_dataset(p)
+        except ForeignFileError as e:
+            raise StaleShardError(f"{e}; recompute this shard", p) from None
         except UnreadableFileError as e:
             raise MergeError(str(e)) from None
         attrs = ds.attrs
@@ -170,6 +196,10 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         raise MergeError(f"missing cells {outer} = {', '.join(f'{v:g}' for v in missing[:5])}"
                          f"{' ...' if len(missing) > 5 else ''}: no shard holds them "
                          f"(shards: {', '.join(str(p) for p, _ in parts)})")
+    for p, ds in parts:  # every cell once: are the files named after what they hold?
+        misnamed = _misnamed(p, ds.attrs)
+        if misnamed:
+            raise MergeError(misnamed)
     parts.sort(key=lambda t: float(np.where(full[outer] == t[1][outer].values[0])[0][0]))
     merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
                        coords="minimal", compat="override", join="override",
@@ -188,7 +218,24 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         merged.attrs["sweep_config"] = json.dumps(cfg, sort_keys=True, separators=(",", ":"),
                                                   default=str)
     merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
+    if any("cell_faults" in ds.attrs for _p, ds in parts):  # the sweep's on_cell_error: record
+        reasons: dict[str, int] = {}
+        for _p, ds in parts:
+            for why, n in json.loads(str(ds.attrs.get("cell_fault_reasons", "{}"))).items():
+                reasons[why] = reasons.get(why, 0) + int(n)
+        merged.attrs["cell_faults"] = int(sum(int(ds.attrs.get("cell_faults", 0))
+                                              for _p, ds in parts))
+        merged.attrs["cell_fault_reasons"] = fault_text(reasons)
     return merged
+
+
+def fault_text(reasons: dict[str, int], most: int = 20) -> str:
+    """The distinct reasons of the cells that raised, most cells first, each with its count
+    (``most`` of them, then how many more): a merged sweep's ``cell_fault_reasons``."""
+    order = sorted(reasons.items(), key=lambda t: (-t[1], t[0]))
+    text = "; ".join(f"{why} ({n} cell{'s' if n != 1 else ''})" for why, n in order[:most])
+    more = f"; and {len(order) - most} more reasons" if len(order) > most else ""
+    return (text + more) or "none"
 
 
 def _shard_number(q: Path) -> int | None:
@@ -215,7 +262,8 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
     p = Path(directory)
     sets: dict[int, dict[int, Path]] = {}
     unread: list[Path] = []
-    for q in p.glob("shard~*.nc"):
+    misnamed: list[str] = []
+    for q in sorted(p.glob("shard~*.nc"), key=lambda q: (_shard_number(q) or 0, q.name)):
         i = _shard_number(q)
         if i is None:
             continue
@@ -225,7 +273,10 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
             unread.append(q)
             continue
         count = int(attrs.get("shard_count", -1))
-        if int(attrs.get("shard_index", i)) == i and 0 <= i < count:
+        why = _misnamed(q, attrs)
+        if why:
+            misnamed.append(why)
+        elif 0 <= i < count:
             sets.setdefault(count, {})[i] = q
     complete = {k: v for k, v in sets.items() if len(v) == k}
     if not complete:
@@ -234,6 +285,8 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
                 read_dataset(unread[0])
             except UnreadableFileError as e:
                 raise MergeError(str(e)) from None
+        if misnamed:  # a renamed file may be the one that completes a set
+            raise MergeError(misnamed[0])
         if not sets:
             raise MergeError(f"{p}: no shard files shard~<i>.nc")
         k, have = max(sets.items(), key=lambda t: len(t[1]))

@@ -13,15 +13,17 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+import traceback
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import __version__
-from ..io import CONVENTIONS, FILE_ATTRS, cf_units
+from ..io import CONVENTIONS, FILE_ATTRS, cf_units, in_chain
 from ..params import MODEL_PARAMS, Physical, gamma_from_omega, omega_from_gamma
-from .cells import analyse_cell, extra_dims, variables
+from .cells import CELL_STATUSES, analyse_cell, extra_dims, variables
 from .grid import base_model, cell_model, grid_coords, param_attrs, shard_indices
 
 
@@ -63,7 +65,56 @@ def global_attrs(sweep: dict, model) -> dict[str, Any]:
 #: the global attributes of one shard file, not of the sweep: kept in the file's own group
 #: (:data:`dsac.io.FILE_GROUP`), so that ``xr.open_mfdataset`` of the shards does not carry
 #: them into the combination; :func:`dsac.io.read_dataset` returns them among the attributes
-SHARD_ATTRS = ("shard_index", "shard_count", "shard_rows", "cells_failed")
+SHARD_ATTRS = ("shard_index", "shard_count", "shard_rows", "cells_failed", "cell_faults",
+               "cell_fault_reasons")
+#: what a sweep's ``on_cell_error`` may say: an exception inside a cell fails the shard
+#: (``fail``, the default) or is recorded as the cell's status ``exception`` (``record``)
+ON_CELL_ERROR = ("fail", "record")
+
+
+class CellFault(RuntimeError):
+    """An exception inside a cell: a software fault, not a physical outcome. Under
+    ``on_cell_error: fail`` it fails the shard with one line naming the cell (``cell``: its
+    grid values), the analysis and the exception (``reason``); nothing of the shard is written,
+    so the next run computes it again."""
+
+    def __init__(self, message: str, cell: dict[str, float], reason: str) -> None:
+        super().__init__(message)
+        self.cell = cell
+        self.reason = reason
+
+
+def _reason(e: BaseException, where: str) -> str:
+    """``<analysis>: <exception type>: <first line of its message>`` (one line)."""
+    text = " ".join((str(e).splitlines() or [""])[0].split())[:200]
+    return f"{where}: {type(e).__name__}" + (f": {text}" if text else "")
+
+
+def _origin(e: BaseException) -> str:
+    """Where ``e`` was raised: `` (at <file>:<line>)`` of its innermost frame."""
+    tb = traceback.extract_tb(e.__traceback__)
+    return f" (at {Path(tb[-1].filename).name}:{tb[-1].lineno})" if tb else ""
+
+
+def _run_cell(base, cell: dict[str, float], sweep: dict, dim: int,
+              faults: dict[str, int]) -> dict[str, Any]:
+    """One cell's analyses (:func:`dsac.study.cells.analyse_cell`): the one place of a sweep
+    that catches an exception. ``on_cell_error: fail`` raises :class:`CellFault`; ``record``
+    gives the cell status ``exception`` and fill values, and counts the reason in ``faults``."""
+    out: dict[str, Any] = {"_running": "parameters"}  # building the model
+    try:
+        model = cell_model(base, cell, sweep.get("l_body"))
+        return analyse_cell(model, sweep["analysis"], dim, sweep.get("jacobian", "exact"), out)
+    except Exception as e:  # noqa: BLE001 - every fault of a cell: named, then fail or record
+        if in_chain(e, (SystemExit, KeyboardInterrupt)) is not None:
+            raise  # a signal raised inside a compiled call (numba wraps it): the job stops
+        reason = _reason(e, out["_running"])
+        if sweep.get("on_cell_error", "fail") != "record":
+            where = ", ".join(f"{k} = {v:g}" for k, v in cell.items())
+            raise CellFault(f"cell {where}: {reason}{_origin(e)}; the shard is not written "
+                            "(on_cell_error: fail)", cell, reason) from e
+        faults[reason] = faults.get(reason, 0) + 1
+        return {"status": CELL_STATUSES.index("exception"), "_errors": [reason]}
 
 
 def fixed_coords(sweep: dict, model) -> dict[str, tuple]:
@@ -89,11 +140,14 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
 
     Returns an ``xarray.Dataset`` with dims named after the swept parameters (the outer one
     restricted to this shard's rows) plus the analyses' own dims (``map``, ``multiplier``, ...).
-    A cell whose model cannot be built or whose analysis raises holds fill values and status
-    ``analysis_error``; one whose analyses ended numerically (a leap used up the stance's step
-    budget, a spectrum of too few samples) ``step_limit`` / ``too_few_samples``; all count in
-    ``cells_failed``. The shard never raises for one cell (``log`` gets the
-    first 20 failed cells with the reasons, and the progress).
+    A cell whose analyses failed numerically has status ``analysis_error``, one whose analyses
+    ended numerically (a leap used up the stance's step budget, a spectrum of too few samples)
+    ``step_limit`` / ``too_few_samples``; all count in ``cells_failed`` (``log`` gets the first
+    20 such cells with the reasons, and the progress). An exception in a cell (its model cannot
+    be built, an analysis raised: a software fault) raises :class:`CellFault` naming the cell,
+    unless the sweep's ``on_cell_error`` is ``record``: then the cell holds fill values and
+    status ``exception``, and the attributes ``cell_faults`` (how many) and
+    ``cell_fault_reasons`` (JSON: reason -> cells) say so.
     """
     import xarray as xr
 
@@ -116,16 +170,11 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     n_cells = int(np.prod(shape))
     t0 = time.perf_counter()
     n_err = 0
+    faults: dict[str, int] = {}
     for flat in range(n_cells):
         idx = np.unravel_index(flat, shape)
         cell = {d: float(local[d][i]) for d, i in zip(dims, idx, strict=True)}
-        try:
-            model = cell_model(base, cell, sweep.get("l_body"))
-        except Exception as e:  # noqa: BLE001 - e.g. an out-of-range cell (check_config
-            # prevents those); a shard never raises for one cell: its status tells
-            res = {"status": 1, "_errors": [f"parameters: {type(e).__name__}: {e}"]}
-        else:
-            res = analyse_cell(model, sweep["analysis"], dim, sweep.get("jacobian", "exact"))
+        res = _run_cell(base, cell, sweep, dim, faults)
         if res["status"] != 0:  # an analysis raised, failed numerically or hit a step limit
             n_err += 1
             if log is not None and n_err <= 20:
@@ -176,5 +225,8 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     ds.attrs.update({"shard_index": int(shard), "shard_count": int(n_shards),
                      "shard_rows": f"{outer}[{int(rows[0])}:{int(rows[-1]) + 1}]",
                      "cells_failed": int(n_err)})
+    if sweep.get("on_cell_error", "fail") == "record":
+        ds.attrs.update({"cell_faults": int(sum(faults.values())),
+                         "cell_fault_reasons": _canonical(faults)})
     ds.encoding[FILE_ATTRS] = SHARD_ATTRS
     return ds

@@ -280,6 +280,15 @@ properties:
             type: integer
             minimum: 1
             default: 1
+          on_cell_error:
+            description: >-
+              What a Python exception inside a cell (a software fault, not a physical outcome)
+              does: fail (its shard job fails with one line naming the cell and the exception,
+              nothing of it is merged, the next run computes it again) or record (the cell gets
+              status exception and fill values; the merged file's cell_faults and
+              cell_fault_reasons say how many cells raised and why, and dsac study prints them).
+            enum: ["fail", "record"]
+            default: "fail"
 
   figures:
     description: >-

@@ -37,4 +37,6 @@ with job(snakemake.log[0], "merge_sweep") as log:
         sys.exit(1)
     write_dataset(ds, snakemake.output[0])
     log(f"merged {len(snakemake.input)} shards into {snakemake.output[0]}: "
-        f"{dict(ds.sizes)}, {ds.attrs['cells_failed']} cells with an analysis error")
+        f"{dict(ds.sizes)}, {ds.attrs['cells_failed']} cells not ok"
+        + (f", {ds.attrs['cell_faults']} raised: {ds.attrs['cell_fault_reasons']}"
+           if ds.attrs.get("cell_faults") else ""))
