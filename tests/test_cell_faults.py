@@ -128,6 +128,35 @@ def test_recorded_faults_are_a_status_and_the_merged_file_says_how_many_and_why(
         S.run_shard(_sweep("fail", shards=2), 1)
 
 
+def test_dsac_study_prints_the_recorded_faults(monkeypatch, tmp_path, capsys):
+    """The study's summary says how many cells raised and why (Snakemake replaced by one that
+    has nothing to do: the merged file is already there)."""
+    import types
+
+    from dsac.cli import main
+    from dsac.cli import study as cli_study
+    from dsac.study import cells
+
+    monkeypatch.setattr(cells, "climb_rate", _eof_at(0.8))
+    sw = _sweep("record", shards=1)
+    out = tmp_path / "run"
+    dio.write_dataset(S.merge_shards([dio.write_dataset(S.run_shard(sw, 0), tmp_path / "s.nc")],
+                                     sw), out / "results" / "sweeps" / "m.nc")
+    study = tmp_path / "s.yaml"
+    study.write_text("sweeps:\n  m:\n    grid:\n      A: {values: [0.7, 0.8]}\n"
+                     "      omega: {values: [20.0, 40.0]}\n    analysis:\n"
+                     "      climb: {n: 3, n_transient: 3}\n    on_cell_error: record\n"
+                     "figures: {}\n")
+    done = types.SimpleNamespace(returncode=0)
+    monkeypatch.setattr(cli_study, "subprocess", types.SimpleNamespace(run=lambda *a, **k: done))
+    assert main(["study", str(study), "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("dsac study: done in ")
+    assert lines[1:] == ["  results/sweeps/m.nc: A 2 x omega 2",
+                         "    2 cells raised an exception (status exception, fill values): "
+                         "climb: EOFError: Ran out of input (2 cells)"]
+
+
 def test_fault_text_lists_the_most_common_reasons_first():
     from dsac.study.merge import fault_text
 
@@ -223,3 +252,12 @@ def test_dsac_study_with_a_faulting_cell_exits_1_and_a_rerun_recomputes(tmp_path
     ds = dio.open_results(sweeps / "m.nc")
     assert (ds.status.values == 0).all() and np.isfinite(ds.climb_per_leap.values).all()
     assert "cell_faults" not in ds.attrs
+    # asked for explicitly: the faults are recorded, and the summary says so
+    study.write_text(STUDY.replace("    shards: 2\n", "    shards: 2\n    on_cell_error: record\n"))
+    env["DSAC_TEST_FAULT"] = "1"
+    rec = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert rec.returncode == 0, rec.stderr[-3000:]
+    assert ("    4 cells raised an exception (status exception, fill values): climb: EOFError: "
+            "Ran out of input (4 cells)") in rec.stdout.splitlines(), rec.stdout
+    ds = dio.open_results(sweeps / "m.nc")
+    assert (ds.status_name.values == "exception").all() and ds.attrs["cell_faults"] == 4

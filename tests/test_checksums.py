@@ -144,34 +144,91 @@ def test_swapped_shard_names_say_what_is_wrong(shards, tmp_path):
         S.open_shards(d2)
 
 
-def test_dsac_study_after_a_detected_change_is_one_failure_exit_2(shards, tmp_path, capsys,
-                                                                  monkeypatch):
-    """Snakemake has nothing to do (the changed file is newer than its inputs): the summary
-    reads the file before anything claims success; one line, exit 2, nothing on stdout."""
-    from dsac.cli import main
+STUDY = ("sweeps:\n  m:\n    grid:\n      A: {values: [0.7, 0.8]}\n"
+         "      omega: {values: [20.0, 40.0]}\n    analysis:\n"
+         "      climb: {n: 3, n_transient: 3}\n    shards: 2\nfigures: {}\n")
+
+
+def test_checksum_problem_reads_the_group_only(shards, tmp_path):
+    import netCDF4
+
+    _sw, paths, merged = shards
+    assert dio.checksum_problem(merged) is None and dio.checksum_problem(tmp_path / "x") is None
+    bad = _copy(paths[0], tmp_path / "a" / "shard~0.nc")
+    with netCDF4.Dataset(bad, "a") as nc:  # a changed value alone: read_dataset's business
+        nc["climb_per_leap"][0, 0] = nc["climb_per_leap"][0, 0] + 1.0
+    assert dio.checksum_problem(bad) is None
+    _edit_and_drop_checksum(bad)
+    assert dio.checksum_problem(bad) == (f"{bad}: the checksum written with it is missing "
+                                         "(attribute dsac_checksum of group /dsac): changed "
+                                         "after it was written; delete it and rerun to "
+                                         "recompute it")
+    with xr.open_dataset(merged) as ds:
+        ds.load().to_netcdf(tmp_path / "copy.nc")
+    assert "not a file written by dsac" in dio.checksum_problem(tmp_path / "copy.nc")
+    # every file of a sweep under a folder: the merged one and its shards
+    root = tmp_path / "study"
+    _copy(merged, root / "results" / "sweeps" / "m.nc")
+    _copy(paths[0], root / "results" / "sweeps" / "m" / "shard~0.nc")
+    _copy(bad, root / "results" / "sweeps" / "m" / "shard~1.nc")
+    assert S.untrusted_files({"m": {"shards": 2}}, root) == [
+        dio.checksum_problem(root / "results" / "sweeps" / "m" / "shard~1.nc")]
+
+
+def _fake_snakemake(monkeypatch) -> None:
+    """Snakemake that has nothing to do (the changed file is newer than its inputs)."""
+    import types
+
     from dsac.cli import study as cli_study
+
+    done = types.SimpleNamespace(returncode=0)
+    monkeypatch.setattr(cli_study, "subprocess", types.SimpleNamespace(run=lambda *a, **k: done))
+
+
+def test_dsac_study_after_a_removed_checksum_is_one_failure_exit_2(shards, tmp_path, capsys,
+                                                                  monkeypatch):
+    """Refused before Snakemake runs (nothing written: the folder's config stays): one line,
+    exit 2, nothing on stdout."""
+    from dsac.cli import main
 
     _sw, _paths, merged = shards
     study = tmp_path / "s.yaml"
-    study.write_text("sweeps:\n  m:\n    grid:\n      A: {values: [0.7, 0.8]}\n"
-                     "      omega: {values: [20.0, 40.0]}\n    analysis:\n"
-                     "      climb: {n: 3, n_transient: 3}\n    shards: 2\nfigures: {}\n")
+    study.write_text(STUDY)
     out = tmp_path / "run"
     bad = _copy(merged, out / "results" / "sweeps" / "m.nc")
     _edit_and_drop_checksum(bad)
-
-    import types
-
-    snakemake = types.SimpleNamespace(returncode=0)  # "Nothing to be done": the file is newer
-    monkeypatch.setattr(cli_study, "subprocess",
-                        types.SimpleNamespace(run=lambda *a, **k: snakemake))
+    _fake_snakemake(monkeypatch)
     code = main(["study", str(study), "--out", str(out)])
     cap = capsys.readouterr()
     assert code == 2 and cap.out == ""
-    last = cap.err.strip().splitlines()[-1]
-    assert last == (f"dsac: error: {bad}: the checksum written with it is missing (attribute "
-                    "dsac_checksum of group /dsac): changed after it was written; delete it "
-                    "and rerun to recompute it")
+    assert cap.err == (f"dsac: error: {bad}: the checksum written with it is missing (attribute "
+                       "dsac_checksum of group /dsac): changed after it was written; delete it "
+                       "and rerun to recompute it\n")
+    assert not (out / "config").exists()
+
+
+def test_dsac_study_after_a_changed_value_is_one_failure_exit_2(shards, tmp_path, capsys,
+                                                               monkeypatch):
+    """The checksum kept, a value changed: the summary reads every dataset before anything
+    claims success ("dsac study: done" came first, then the error)."""
+    import netCDF4
+
+    from dsac.cli import main
+
+    _sw, _paths, merged = shards
+    study = tmp_path / "s.yaml"
+    study.write_text(STUDY)
+    out = tmp_path / "run"
+    bad = _copy(merged, out / "results" / "sweeps" / "m.nc")
+    with netCDF4.Dataset(bad, "a") as nc:
+        nc["climb_per_leap"][0, 0] = nc["climb_per_leap"][0, 0] + 1.0
+    _fake_snakemake(monkeypatch)
+    code = main(["study", str(study), "--out", str(out)])
+    cap = capsys.readouterr()
+    assert code == 2 and cap.out == ""
+    assert cap.err.splitlines()[-1] == (f"dsac: error: {bad}: contents differ from the checksum "
+                                        "written with them, truncated or corrupted; delete it "
+                                        "and rerun to recompute it")
 
 
 @pytest.mark.slow
@@ -179,9 +236,7 @@ def test_a_rerun_of_a_study_refuses_a_changed_result(tmp_path):
     """The attack end to end: a study, its merged file changed with netCDF4 and its checksum
     deleted, the study run again: exit 2, one line naming the file, nothing on stdout."""
     study = tmp_path / "s.yaml"
-    study.write_text("sweeps:\n  m:\n    grid:\n      A: {values: [0.7, 0.8]}\n"
-                     "      omega: {values: [20.0, 40.0]}\n    analysis:\n"
-                     "      climb: {n: 3, n_transient: 3}\n    shards: 2\nfigures: {}\n")
+    study.write_text(STUDY)
     out = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     cmd = [sys.executable, "-m", "dsac", "study", str(study), "--out", str(out), "--cores", "2"]
@@ -191,5 +246,20 @@ def test_a_rerun_of_a_study_refuses_a_changed_result(tmp_path):
     _edit_and_drop_checksum(target)
     again = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 2 and again.stdout == "", again.stdout + again.stderr[-3000:]
-    last = again.stderr.strip().splitlines()[-1]
-    assert last.startswith(f"dsac: error: {target}: the checksum written with it is missing")
+    assert again.stderr == (f"dsac: error: {target}: the checksum written with it is missing "
+                            "(attribute dsac_checksum of group /dsac): changed after it was "
+                            "written; delete it and rerun to recompute it\n")
+    # Snakemake itself (make paper, snakemake --directory): refused on load, before any job
+    smk = subprocess.run([sys.executable, "-m", "snakemake", "--snakefile",
+                          str(ROOT / "workflow" / "Snakefile"), "--directory", str(out),
+                          "--cores", "1"], cwd=out, env=env, capture_output=True, text=True,
+                         timeout=300)
+    assert smk.returncode == 1
+    mine = [ln for ln in smk.stderr.splitlines() if ln.startswith("dsac: error: ")]
+    assert mine == ["dsac: error: results/sweeps/m.nc: the checksum written with it is "
+                    "missing (attribute dsac_checksum of group /dsac): changed after it was "
+                    "written; delete it and rerun to recompute it"], smk.stderr[-3000:]
+    target.unlink()  # as the line says: the rerun recomputes it
+    healed = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
+    assert healed.returncode == 0 and healed.stdout.startswith("dsac study: done in ")
+    assert dio.checksum_problem(target) is None and dio.read_dataset(target).sizes["A"] == 2

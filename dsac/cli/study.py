@@ -153,7 +153,8 @@ def summary(out: Path, cfg: dict) -> list[str]:
 
 
 def cmd_study(a: argparse.Namespace) -> int:
-    from ..study import ConfigError
+    from ..io import UnreadableFileError
+    from ..study import ConfigError, untrusted_files
     from ..study.studyfile import study_config
 
     t0 = time.monotonic()
@@ -168,6 +169,10 @@ def cmd_study(a: argparse.Namespace) -> int:
         cfg, notes = study_config(a.file, SCHEMA, FIGURES)
     except ConfigError as e:
         raise UsageError(f"dsac study: {e}") from None
+    untrusted = untrusted_files(cfg["sweeps"], out)  # a result changed since it was written:
+    if untrusted:                                     # a data failure, before any job
+        more = f" (and {len(untrusted) - 1} more files)" if len(untrusted) > 1 else ""
+        raise UnreadableFileError(f"{untrusted[0]}{more}")
     written = _write_config(cfg, a.file, out)
     for note in notes:
         print(f"dsac study: note: {note}", file=sys.stderr)

@@ -22,7 +22,9 @@ a GIF or a NetCDF file killed mid-write is swept even when no job writes it agai
   missing or not its contents', is an :class:`UnreadableFileError` naming it (one line), never
   a NetCDF/HDF5 traceback. A file without the group (not written by dsac: a subset or an edit
   a user saved with xarray) is a :class:`ForeignFileError` unless ``require_checksum=False``,
-  which opens it unchecked: the user's file, vouched for by the user.
+  which opens it unchecked: the user's file, vouched for by the user. :func:`checksum_problem`
+  says, from the group alone, whether a file of the workflow lost its checksum (the workflow
+  and ``dsac study`` ask it of every sweep file before they run).
 * :func:`open_results` opens a merged sweep file (``results/sweeps/<sweep>.nc``) for a user:
 
   >>> ds = open_results("results/sweeps/stability_map.nc")        # doctest: +SKIP
@@ -64,7 +66,8 @@ from .signals import raise_on_signals, restore_signals
 
 __all__ = ["NAME_MAX", "atomic_path", "remove_stale_temporaries",
            "remove_stale_temporaries_under", "clamp_future_mtimes",
-           "write_dataset", "read_dataset", "encoding_for", "content_checksum",
+           "write_dataset", "read_dataset", "checksum_problem", "encoding_for",
+           "content_checksum",
            "CHECKSUM_ATTR", "CONVENTIONS", "FILE_GROUP", "FILE_ATTRS", "LENGTH_UNIT", "cf_units",
            "UnreadableFileError", "ForeignFileError", "open_results", "decorated",
            "complex_pair", "code", "meanings", "Tee", "in_chain", "pid_alive",

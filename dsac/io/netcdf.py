@@ -187,6 +187,12 @@ def _decoded(ds) -> None:
         v.encoding["_FillValue"] = None if name in ds.dims else np.nan
 
 
+#: why a file with the group :data:`FILE_GROUP` but without its checksum is refused
+_NO_CHECKSUM = (f"the checksum written with it is missing (attribute {CHECKSUM_ATTR} of group "
+                f"/{FILE_GROUP}): changed after it was written; delete it and rerun to "
+                "recompute it")
+
+
 class ForeignFileError(UnreadableFileError):
     """A readable NetCDF file that :func:`write_dataset` did not write (no group
     :data:`FILE_GROUP`): a copy made with xarray, or another tool's file. Its contents cannot be
@@ -239,13 +245,37 @@ def read_dataset(path: str | os.PathLike, require_checksum: bool = True):
     ds.attrs.update(own)
     ds.encoding[FILE_ATTRS] = tuple(own)
     if has_group and stored is None:
-        raise UnreadableFileError(f"{p}: the checksum written with it is missing (attribute "
-                                  f"{CHECKSUM_ATTR} of group /{FILE_GROUP}): changed after it "
-                                  "was written; delete it and rerun to recompute it")
+        raise UnreadableFileError(f"{p}: {_NO_CHECKSUM}")
     if stored is not None and str(stored) != content_checksum(ds):
         raise UnreadableFileError(f"{p}: contents differ from the checksum written with them, "
                                   "truncated or corrupted; delete it and rerun to recompute it")
     return ds
+
+
+def checksum_problem(path: str | os.PathLike) -> str | None:
+    """Why an existing file of the workflow cannot be trusted, read from its group alone
+    (milliseconds, whatever its size), or None: no group :data:`FILE_GROUP` (not written by
+    :func:`write_dataset`), or no :data:`CHECKSUM_ATTR` in it (removed after it was written).
+    One line naming the file, as :func:`read_dataset` says it. A checksum that is there is
+    compared by :func:`read_dataset`, which reads the whole file; a path that does not exist,
+    or that NetCDF cannot open (truncated, corrupted: :func:`read_dataset` names it when it is
+    read), is None here."""
+    p = Path(path)
+    if not p.is_file():
+        return None
+    try:
+        with _utf8_path(p, writing=False) as where:
+            import netCDF4
+
+            with netCDF4.Dataset(where) as nc:
+                grp = nc.groups.get(FILE_GROUP)
+                names = set(grp.ncattrs()) if grp is not None else None
+    except Exception:  # noqa: BLE001 - netCDF4/HDF5 raise OSError, RuntimeError, ...: not ours
+        return None
+    if names is None:
+        return (f"{p}: not a file written by dsac (no group /{FILE_GROUP} with its checksum); "
+                "delete it and rerun to recompute it")
+    return f"{p}: {_NO_CHECKSUM}" if CHECKSUM_ATTR not in names else None
 
 
 # ============================================================================================

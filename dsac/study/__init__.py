@@ -46,7 +46,7 @@ _NAMES = {
               "analyse_cell", "spectrum_freqs"),
     "shard": ("run_shard", "global_attrs", "sweep_fingerprint", "CellFault", "ON_CELL_ERROR"),
     "merge": ("MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards",
-              "open_shards"),
+              "open_shards", "untrusted_files"),
     "studyfile": ("study_config", "generic_figures"),
 }
 _MODULE_OF = {name: module for module, names in _NAMES.items() for name in names}

@@ -1,10 +1,12 @@
 """Merging the shards of a sweep into one Dataset, refusing anything that does not fit.
 
 :func:`merge_shards` refuses to merge (a :class:`MergeError` naming the shard, one line) when a
-cell is missing or duplicated, when a shard cannot be read, holds cells without a status, or
-when shards disagree with each other or with the sweep config on the reading, release,
+cell is missing or duplicated, when a shard cannot be read (its checksum removed or not its
+contents'), holds cells without a status, is named after another shard (two names swapped),
+or when shards disagree with each other or with the sweep config on the reading, release,
 tolerances, package version, sweep config or variables. A readable shard the sweep config did
-not make is a :class:`StaleShardError` (:func:`stale_shards` lists them all: the workflow's
+not make (or dsac did not write: no group ``/dsac``) is a :class:`StaleShardError`
+(:func:`stale_shards` lists them all: the workflow's
 merge removes them, so that a rerun recomputes them; so are the files :func:`leftover_shards`
 lists, left by a larger ``shards:`` value). :func:`open_shards` opens a directory of shard files
 the same way, for a look at a sweep before the workflow merged it; so does one call of xarray:
@@ -19,14 +21,21 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import __version__
-from ..io import FILE_ATTRS, ForeignFileError, UnreadableFileError, decorated, read_dataset
+from ..io import (
+    FILE_ATTRS,
+    ForeignFileError,
+    UnreadableFileError,
+    checksum_problem,
+    decorated,
+    read_dataset,
+)
 from .cells import CELL_STATUSES, variables
 from .grid import grid_coords, map_dim, shard_indices
 from .schema import short
@@ -294,6 +303,23 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
         raise MergeError(f"{p}: shards {', '.join(gone[:5])} of {k} are missing")
     newest = max(complete, key=lambda k: max(q.stat().st_mtime_ns for q in complete[k].values()))
     return [complete[newest][i] for i in range(newest)]
+
+
+def untrusted_files(sweeps: Mapping[str, Mapping[str, Any]],
+                    root: str | os.PathLike = ".") -> list[str]:
+    """Why each existing file of ``sweeps`` (name -> sweep with its ``shards``) under ``root``
+    cannot be trusted (:func:`dsac.io.checksum_problem`: no group ``/dsac``, or its checksum
+    removed), one line each: the merged ``results/sweeps/<name>.nc`` and its shards
+    ``shard~<i>.nc``. Snakemake compares times only, so a file changed after it was written
+    would be kept by every rerun: the workflow and ``dsac study`` refuse these before any job.
+    """
+    base = Path(root) / "results" / "sweeps"
+    out = []
+    for name, sw in sweeps.items():
+        files = [base / f"{name}.nc"]
+        files += [base / name / f"shard~{i}.nc" for i in range(int(sw.get("shards", 1)))]
+        out += [why for why in map(checksum_problem, files) if why]
+    return out
 
 
 def open_shards(path: str | os.PathLike, decorate: bool = True):

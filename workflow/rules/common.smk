@@ -47,6 +47,14 @@ onstart:
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweeps"]}
+# A sweep file whose checksum was removed (or that dsac did not write) was changed after its
+# job: Snakemake compares times only and would keep it on every rerun. Refused before any job,
+# one line (dsac.study.untrusted_files reads each file's /dsac group, not its data).
+_untrusted = dsac_study.untrusted_files(SWEEPS)
+if _untrusted:
+    _more = f" (and {len(_untrusted) - 1} more files)" if len(_untrusted) > 1 else ""
+    print(f"dsac: error: {_untrusted[0]}{_more}", file=sys.stderr)
+    sys.exit(1)
 #: the reproduction section (defaults filled by the schema), checked once more by
 #: dsac.reproduction.workflow_config: what the rules of readings.smk receive as params
 REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])
