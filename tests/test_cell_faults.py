@@ -65,6 +65,8 @@ def test_the_default_is_fail_in_the_schema_and_the_resolved_sweep():
         _sweep("ignore")
     # a different mode is a different sweep: its shards are not merged into the other's
     assert S.sweep_fingerprint(_sweep("record")) != S.sweep_fingerprint(_sweep("fail"))
+    with pytest.raises(ValueError, match=r"^on_cell_error = 'skip'; allowed: fail, record$"):
+        S.run_shard({**_sweep(), "on_cell_error": "skip"}, 0, 1)
 
 
 def test_an_exception_in_a_cell_fails_the_shard_with_one_line(monkeypatch):

@@ -166,13 +166,12 @@ def test_checksum_problem_reads_the_group_only(shards, tmp_path):
     with xr.open_dataset(merged) as ds:
         ds.load().to_netcdf(tmp_path / "copy.nc")
     assert "not a file written by dsac" in dio.checksum_problem(tmp_path / "copy.nc")
-    # every file of a sweep under a folder: the merged one and its shards
+    # the merged file of each sweep under a folder (one not there yet is nothing to trust)
     root = tmp_path / "study"
     _copy(merged, root / "results" / "sweeps" / "m.nc")
-    _copy(paths[0], root / "results" / "sweeps" / "m" / "shard~0.nc")
-    _copy(bad, root / "results" / "sweeps" / "m" / "shard~1.nc")
-    assert S.untrusted_files({"m": {"shards": 2}}, root) == [
-        dio.checksum_problem(root / "results" / "sweeps" / "m" / "shard~1.nc")]
+    _copy(bad, root / "results" / "sweeps" / "n.nc")
+    assert S.untrusted_files(["m", "n", "absent"], root) == [
+        dio.checksum_problem(root / "results" / "sweeps" / "n.nc")]
 
 
 def _fake_snakemake(monkeypatch) -> None:

@@ -24,7 +24,7 @@ a GIF or a NetCDF file killed mid-write is swept even when no job writes it agai
   a user saved with xarray) is a :class:`ForeignFileError` unless ``require_checksum=False``,
   which opens it unchecked: the user's file, vouched for by the user. :func:`checksum_problem`
   says, from the group alone, whether a file of the workflow lost its checksum (the workflow
-  and ``dsac study`` ask it of every sweep file before they run).
+  and ``dsac study`` ask it of every merged sweep before they run).
 * :func:`open_results` opens a merged sweep file (``results/sweeps/<sweep>.nc``) for a user:
 
   >>> ds = open_results("results/sweeps/stability_map.nc")        # doctest: +SKIP

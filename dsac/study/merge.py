@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -305,21 +305,15 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
     return [complete[newest][i] for i in range(newest)]
 
 
-def untrusted_files(sweeps: Mapping[str, Mapping[str, Any]],
-                    root: str | os.PathLike = ".") -> list[str]:
-    """Why each existing file of ``sweeps`` (name -> sweep with its ``shards``) under ``root``
-    cannot be trusted (:func:`dsac.io.checksum_problem`: no group ``/dsac``, or its checksum
-    removed), one line each: the merged ``results/sweeps/<name>.nc`` and its shards
-    ``shard~<i>.nc``. Snakemake compares times only, so a file changed after it was written
-    would be kept by every rerun: the workflow and ``dsac study`` refuse these before any job.
-    """
+def untrusted_files(sweeps: Iterable[str], root: str | os.PathLike = ".") -> list[str]:
+    """Why each existing merged file ``results/sweeps/<name>.nc`` of ``sweeps`` (names) under
+    ``root`` cannot be trusted (:func:`dsac.io.checksum_problem`: no group ``/dsac``, or its
+    checksum removed), one line each. Snakemake compares times only, so a file changed after
+    it was written would be kept by every rerun: the workflow and ``dsac study`` refuse these
+    before any job. (A changed shard is newer than its merged file: the merge runs again and
+    refuses it, :func:`merge_shards`.)"""
     base = Path(root) / "results" / "sweeps"
-    out = []
-    for name, sw in sweeps.items():
-        files = [base / f"{name}.nc"]
-        files += [base / name / f"shard~{i}.nc" for i in range(int(sw.get("shards", 1)))]
-        out += [why for why in map(checksum_problem, files) if why]
-    return out
+    return [why for why in (checksum_problem(base / f"{name}.nc") for name in sweeps) if why]
 
 
 def open_shards(path: str | os.PathLike, decorate: bool = True):

@@ -109,7 +109,7 @@ def _run_cell(base, cell: dict[str, float], sweep: dict, dim: int,
         if in_chain(e, (SystemExit, KeyboardInterrupt)) is not None:
             raise  # a signal raised inside a compiled call (numba wraps it): the job stops
         reason = _reason(e, out["_running"])
-        if sweep.get("on_cell_error", "fail") != "record":
+        if sweep.get("on_cell_error", "fail") == "fail":
             where = ", ".join(f"{k} = {v:g}" for k, v in cell.items())
             raise CellFault(f"cell {where}: {reason}{_origin(e)}; the shard is not written "
                             "(on_cell_error: fail)", cell, reason) from e
@@ -157,6 +157,9 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
     outer = dims[0]
     if not (0 <= shard < n_shards):
         raise ValueError(f"shard = {shard} must be in [0, {n_shards})")
+    if sweep.get("on_cell_error", "fail") not in ON_CELL_ERROR:
+        raise ValueError(f"on_cell_error = {sweep['on_cell_error']!r}; allowed: "
+                         f"{', '.join(ON_CELL_ERROR)}")
     rows = shard_indices(len(coords[outer]), n_shards)[shard]
     local = dict(coords)
     local[outer] = coords[outer][rows]

@@ -47,7 +47,7 @@ onstart:
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweeps"]}
-# A sweep file whose checksum was removed (or that dsac did not write) was changed after its
+# A merged sweep whose checksum was removed (or that dsac did not write) was changed after its
 # job: Snakemake compares times only and would keep it on every rerun. Refused before any job,
 # one line (dsac.study.untrusted_files reads each file's /dsac group, not its data).
 _untrusted = dsac_study.untrusted_files(SWEEPS)
