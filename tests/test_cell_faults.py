@@ -239,6 +239,10 @@ def test_dsac_study_with_a_faulting_cell_exits_1_and_a_rerun_recomputes(tmp_path
     bad = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
     assert bad.returncode == 1, bad.stderr[-3000:]
     assert "done" not in bad.stdout
+    said = sorted(ln for ln in bad.stderr.splitlines() if ln.startswith("dsac study: sweep_shard"))
+    assert len(said) == 2 and all(": climb: EOFError: Ran out of input (at " in ln for ln in said)
+    assert [ln.split(",")[0] for ln in said] == ["dsac study: sweep_shard: error: cell A = 0.7",
+                                                "dsac study: sweep_shard: error: cell A = 0.8"]
     sweeps = out / "results" / "sweeps"
     assert not (sweeps / "m.nc").exists() and not list(sweeps.glob("m/shard~*.nc"))
     for i in range(2):

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import time
@@ -152,6 +153,22 @@ def summary(out: Path, cfg: dict) -> list[str]:
     return lines
 
 
+def job_errors(out: Path, since: float, most: int = 3) -> list[str]:
+    """The one-line errors (``<rule>: error: ...``) of the job logs under ``out/results/logs``
+    written since ``since`` (``time.time()``), at most ``most``: why a shard failed (a cell's
+    exception names the cell), said where the user looks, not only in the log file."""
+    found = []
+    for log in sorted((out / "results" / "logs").glob("*/**/*.log")):
+        try:
+            if log.stat().st_mtime < since:
+                continue
+            text = log.read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            continue
+        found += [ln for ln in text.splitlines() if re.match(r"[a-z_]+: error: ", ln)]
+    return found[:most]
+
+
 def cmd_study(a: argparse.Namespace) -> int:
     from ..io import UnreadableFileError
     from ..study import ConfigError, untrusted_files
@@ -186,9 +203,12 @@ def cmd_study(a: argparse.Namespace) -> int:
     if a.cores is not None or a.profile is None:
         cmd += ["--cores", str(a.cores or 1)]
     sys.stdout.flush()
+    started = time.time()
     rc = subprocess.run([*cmd, *a.snakemake_args], cwd=out, env=os.environ.copy()).returncode
     took = time.monotonic() - t0
     if rc != 0:
+        for line in job_errors(out, started):  # e.g. the cell whose analysis raised
+            print(f"dsac study: {line}", file=sys.stderr)
         print(f"dsac study: Snakemake failed (exit code {rc}) after {took:.0f} s; its log is "
               f"above and in {out / '.snakemake' / 'log'}", file=sys.stderr)
         return 1
