@@ -9,7 +9,8 @@
    with exit code 2 and one stderr line (118 cases); hypothesis fuzzes the flags of all eight.
 3. Physical failure is data: a grid half in the failing region (no_wall, blocked, fall, tension
    flagged, crossing walls) completes with statuses per cell; a cell whose model or analysis
-   raises is a status, not an exception; random admissible cells never raise.
+   raises is a status only where the sweep asks (``on_cell_error: record``; by default the
+   shard fails, tests/test_cell_faults.py); random admissible cells never raise.
 4. Interruption: the workflow SIGKILLed mid-sweep, unlocked and rerun, recomputes only the
    unfinished shards and merges byte-identically to an uninterrupted run; no partial ``.nc``
    under its final name at any poll; stale temporaries are removed.

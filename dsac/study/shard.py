@@ -178,7 +178,7 @@ def run_shard(sweep: dict, shard: int = 0, n_shards: int | None = None,
         idx = np.unravel_index(flat, shape)
         cell = {d: float(local[d][i]) for d, i in zip(dims, idx, strict=True)}
         res = _run_cell(base, cell, sweep, dim, faults)
-        if res["status"] != 0:  # an analysis raised, failed numerically or hit a step limit
+        if res["status"] != 0:  # failed numerically, hit a step limit, or raised (record)
             n_err += 1
             if log is not None and n_err <= 20:
                 log(f"cell {cell}: " + "; ".join(res["_errors"] + [m for _s, m in
