@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -268,7 +269,9 @@ def _run(cmd: list[str], cwd: Path) -> int:
 
 
 def summary(out: Path, cfg: dict) -> list[str]:
-    """One line per dataset (its grid, its regimes when classified) and per figure."""
+    """One line per dataset (its grid, its regimes when classified, the cells that raised under
+    ``on_cell_error: record``) and per figure. Every dataset is read whole, its checksum
+    checked: a file changed since it was written is an ``UnreadableFileError`` naming it."""
     import numpy as np
 
     from ..io import open_results
@@ -287,11 +290,30 @@ def summary(out: Path, cfg: dict) -> list[str]:
                 order = np.argsort(-counts, kind="stable")
                 line += "; " + ", ".join(f"{names[i]} {counts[i]}" for i in order)
             lines.append(line)
+            if int(ds.attrs.get("cell_faults", 0)):  # on_cell_error: record, and cells raised
+                lines.append(f"    {int(ds.attrs['cell_faults'])} cells raised an exception "
+                             f"(status exception, fill values): {ds.attrs['cell_fault_reasons']}")
     for fid in cfg["figures"]:
         png = out / "results" / "figures" / f"{fid}.png"
         if png.is_file():
             lines.append(f"  {png.relative_to(out)} (+ .pdf)")
     return lines
+
+
+def job_errors(out: Path, since: float, most: int = 3) -> list[str]:
+    """The one-line errors (``<rule>: error: ...``) of the job logs under ``out/results/logs``
+    written since ``since`` (``time.time()``), at most ``most``: why a shard failed (a cell's
+    exception names the cell), said where the user looks, not only in the log file."""
+    found = []
+    for log in sorted((out / "results" / "logs").glob("*/**/*.log")):
+        try:
+            if log.stat().st_mtime < since:
+                continue
+            text = log.read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            continue
+        found += [ln for ln in text.splitlines() if re.match(r"[a-z_]+: error: ", ln)]
+    return found[:most]
 
 
 def _take(out: Path) -> Claim:
@@ -337,7 +359,8 @@ def _replace(out: Path, what: str, say) -> None:
 def cmd_study(a: argparse.Namespace) -> int:
     import tempfile
 
-    from ..study import ConfigError
+    from ..io import UnreadableFileError
+    from ..study import ConfigError, untrusted_files
     from ..study.studyfile import study_config
 
     def say(line: str) -> None:
@@ -355,6 +378,10 @@ def cmd_study(a: argparse.Namespace) -> int:
         cfg, notes = study_config(a.file, SCHEMA, FIGURES)
     except ConfigError as e:
         raise UsageError(f"dsac study: {e}") from None
+    untrusted = untrusted_files(cfg["sweeps"], out)  # a result changed since it was written:
+    if untrusted:                                     # a data failure, before any job
+        more = f" (and {len(untrusted) - 1} more files)" if len(untrusted) > 1 else ""
+        raise UnreadableFileError(f"{untrusted[0]}{more}")
     source = Path(a.file).resolve()
     text = _config_text(cfg, source, a.file, out)
     held = None if dry else _take(out)
@@ -387,19 +414,23 @@ def cmd_study(a: argparse.Namespace) -> int:
                 _replace(out, other, say)
             written = _write_config(text, out)
             say(f"{head}; config {written}; Snakemake runs in {out}")
+            started = time.time()
             rc = _run([*cmd, "--directory", str(out), *a.snakemake_args], out)
     finally:
         if held is not None:
             held.close()
     took = time.monotonic() - t0
     if rc != 0:
+        for line in [] if dry else job_errors(out, started):  # e.g. the cell that raised
+            say(line)
         log = "" if dry else f" and in {out / '.snakemake' / 'log'}"
         say(f"Snakemake failed (exit code {rc}) after {took:.0f} s; its log is above{log}")
         return 1
     if dry:
         return 0
-    print(f"dsac study: done in {took:.1f} s; in {a.out}:")
-    for line in summary(out, cfg):
+    lines = summary(out, cfg)  # before "done": a dataset changed since it was written is
+    print(f"dsac study: done in {took:.1f} s; in {a.out}:")  # an OSError, exit 2, no "done"
+    for line in lines:
         print(line)
     return 0
 

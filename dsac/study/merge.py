@@ -1,10 +1,12 @@
 """Merging the shards of a sweep into one Dataset, refusing anything that does not fit.
 
 :func:`merge_shards` refuses to merge (a :class:`MergeError` naming the shard, one line) when a
-cell is missing or duplicated, when a shard cannot be read, holds cells without a status, or
-when shards disagree with each other or with the sweep config on the reading, release,
+cell is missing or duplicated, when a shard cannot be read (its checksum removed or not its
+contents'), holds cells without a status, is named after another shard (two names swapped),
+or when shards disagree with each other or with the sweep config on the reading, release,
 tolerances, package version, sweep config or variables. A readable shard the sweep config did
-not make is a :class:`StaleShardError` (:func:`stale_shards` lists them all: the workflow's
+not make (or dsac did not write: no group ``/dsac``) is a :class:`StaleShardError`
+(:func:`stale_shards` lists them all: the workflow's
 merge removes them, so that a rerun recomputes them; so are the files :func:`leftover_shards`
 lists, left by a larger ``shards:`` value). :func:`open_shards` opens a directory of shard files
 the same way, for a look at a sweep before the workflow merged it; so does one call of xarray:
@@ -19,16 +21,23 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .. import __version__
-from ..io import FILE_ATTRS, UnreadableFileError, decorated, read_dataset
+from ..io import (
+    FILE_ATTRS,
+    ForeignFileError,
+    UnreadableFileError,
+    checksum_problem,
+    decorated,
+    read_dataset,
+)
 from .cells import CELL_STATUSES, variables
-from .grid import grid_coords, map_dim
+from .grid import grid_coords, map_dim, shard_indices
 from .schema import short
 from .shard import SHARD_ATTRS, ordered_json, sweep_fingerprint
 
@@ -98,12 +107,36 @@ def stale_shards(paths: Sequence[str | os.PathLike], sweep: dict) -> list[StaleS
     for p in paths:
         try:
             ds = read_dataset(p)
+        except ForeignFileError as e:  # readable, but nothing vouches for its contents
+            out.append(StaleShardError(f"{e}; recompute this shard", p))
+            continue
         except UnreadableFileError:
             continue
         err = _stale(p, ds, sweep, expected)
         if err is not None:
             out.append(err)
     return out
+
+
+def _misnamed(p, attrs: dict) -> str | None:
+    """Why the file ``p`` named ``shard~<i>.nc`` is not shard ``i`` (renamed, or two names
+    swapped), or None: the rows it holds and those its name stands for."""
+    i = _shard_number(Path(p))
+    idx, count = attrs.get("shard_index"), attrs.get("shard_count")
+    if i is None or idx is None or count is None or int(idx) == i:
+        return None
+    want = "none (beyond the shard count)"
+    try:
+        if 0 <= i < int(count):
+            outer = str(attrs["grid_dims"]).split()[0]
+            n = len(grid_coords(json.loads(attrs["sweep_config"]))[outer])
+            rows = shard_indices(n, int(count))[i]
+            want = f"{outer}[{int(rows[0])}:{int(rows[-1]) + 1}]"
+    except (KeyError, TypeError, ValueError, IndexError):
+        want = f"those of shard {i}"
+    return (f"{p}: holds rows {attrs.get('shard_rows', '?')} (shard {int(idx)} of {int(count)}), "
+            f"expected rows {want} (shard {i}): shard files renamed or swapped; rename them "
+            "back, or delete them and rerun to recompute them")
 
 
 def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
@@ -129,6 +162,8 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     for p in paths:
         try:
             ds = read_dataset(p)
+        except ForeignFileError as e:
+            raise StaleShardError(f"{e}; recompute this shard", p) from None
         except UnreadableFileError as e:
             raise MergeError(str(e)) from None
         attrs = ds.attrs
@@ -170,6 +205,10 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         raise MergeError(f"missing cells {outer} = {', '.join(f'{v:g}' for v in missing[:5])}"
                          f"{' ...' if len(missing) > 5 else ''}: no shard holds them "
                          f"(shards: {', '.join(str(p) for p, _ in parts)})")
+    for p, ds in parts:  # every cell once: are the files named after what they hold?
+        misnamed = _misnamed(p, ds.attrs)
+        if misnamed:
+            raise MergeError(misnamed)
     parts.sort(key=lambda t: float(np.where(full[outer] == t[1][outer].values[0])[0][0]))
     merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
                        coords="minimal", compat="override", join="override",
@@ -187,7 +226,24 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         cfg.pop("shards", None)
         merged.attrs["sweep_config"] = ordered_json(cfg)
     merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
+    if any("cell_faults" in ds.attrs for _p, ds in parts):  # the sweep's on_cell_error: record
+        reasons: dict[str, int] = {}
+        for _p, ds in parts:
+            for why, n in json.loads(str(ds.attrs.get("cell_fault_reasons", "{}"))).items():
+                reasons[why] = reasons.get(why, 0) + int(n)
+        merged.attrs["cell_faults"] = int(sum(int(ds.attrs.get("cell_faults", 0))
+                                              for _p, ds in parts))
+        merged.attrs["cell_fault_reasons"] = fault_text(reasons)
     return merged
+
+
+def fault_text(reasons: dict[str, int], most: int = 20) -> str:
+    """The distinct reasons of the cells that raised, most cells first, each with its count
+    (``most`` of them, then how many more): a merged sweep's ``cell_fault_reasons``."""
+    order = sorted(reasons.items(), key=lambda t: (-t[1], t[0]))
+    text = "; ".join(f"{why} ({n} cell{'s' if n != 1 else ''})" for why, n in order[:most])
+    more = f"; and {len(order) - most} more reasons" if len(order) > most else ""
+    return (text + more) or "none"
 
 
 def _shard_number(q: Path) -> int | None:
@@ -214,7 +270,8 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
     p = Path(directory)
     sets: dict[int, dict[int, Path]] = {}
     unread: list[Path] = []
-    for q in p.glob("shard~*.nc"):
+    misnamed: list[str] = []
+    for q in sorted(p.glob("shard~*.nc"), key=lambda q: (_shard_number(q) or 0, q.name)):
         i = _shard_number(q)
         if i is None:
             continue
@@ -224,7 +281,10 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
             unread.append(q)
             continue
         count = int(attrs.get("shard_count", -1))
-        if int(attrs.get("shard_index", i)) == i and 0 <= i < count:
+        why = _misnamed(q, attrs)
+        if why:
+            misnamed.append(why)
+        elif 0 <= i < count:
             sets.setdefault(count, {})[i] = q
     complete = {k: v for k, v in sets.items() if len(v) == k}
     if not complete:
@@ -233,6 +293,8 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
                 read_dataset(unread[0])
             except UnreadableFileError as e:
                 raise MergeError(str(e)) from None
+        if misnamed:  # a renamed file may be the one that completes a set
+            raise MergeError(misnamed[0])
         if not sets:
             raise MergeError(f"{p}: no shard files shard~<i>.nc")
         k, have = max(sets.items(), key=lambda t: len(t[1]))
@@ -240,6 +302,17 @@ def current_shards(directory: str | os.PathLike) -> list[Path]:
         raise MergeError(f"{p}: shards {', '.join(gone[:5])} of {k} are missing")
     newest = max(complete, key=lambda k: max(q.stat().st_mtime_ns for q in complete[k].values()))
     return [complete[newest][i] for i in range(newest)]
+
+
+def untrusted_files(sweeps: Iterable[str], root: str | os.PathLike = ".") -> list[str]:
+    """Why each existing merged file ``results/sweeps/<name>.nc`` of ``sweeps`` (names) under
+    ``root`` cannot be trusted (:func:`dsac.io.checksum_problem`: no group ``/dsac``, or its
+    checksum removed), one line each. Snakemake compares times only, so a file changed after
+    it was written would be kept by every rerun: the workflow and ``dsac study`` refuse these
+    before any job. (A changed shard is newer than its merged file: the merge runs again and
+    refuses it, :func:`merge_shards`.)"""
+    base = Path(root) / "results" / "sweeps"
+    return [why for why in (checksum_problem(base / f"{name}.nc") for name in sweeps) if why]
 
 
 def open_shards(path: str | os.PathLike, decorate: bool = True):
