@@ -139,28 +139,112 @@ def regime_map(data: dict[str, Any], x: str | None = None, y: str | None = None,
 # ============================================================================================
 # one axis: bifurcation diagram, climb rate
 # ============================================================================================
-def first_change(ds, dim: str) -> float | None:
-    """The first grid value (ascending) where the forward orbit is not period-1 after being
-    period-1 (a period doubling or the end of the gait), or None."""
+def _flag_names(var) -> list[str]:
+    return str(var.attrs.get("flag_meanings", "")).split()
+
+
+def _is_p2(ds, i: int) -> bool:
+    """Cell ``i`` (of a 1-D sweep) has a period-2 attractor past an unstable period-1 point."""
+    if "regime_name" in ds and str(ds.regime_name.values[i]) == "unstable_p1_stable_p2":
+        return True
+    return "orbit_period" in ds and int(ds.orbit_period.values[i]) == 2 and (
+        "stable" not in ds or int(ds.stable.values[i]) == 0)
+
+
+def _is_stable_p1(ds, i: int) -> bool:
+    ok = "orbit_period" in ds and int(ds.orbit_period.values[i]) == 1
+    return ok and ("stable" not in ds or int(ds.stable.values[i]) == 1)
+
+
+def doublings(ds, dim: str) -> list[tuple[float, str]]:
+    """Where the forward orbits of a 1-D sweep go from a stable period-1 gait to period 2, read
+    off neighbouring grid cells, in either direction: (the first grid value past the stable
+    period-1 cell, "increases" or "decreases": which way along ``dim`` the gait doubles)."""
     if "orbit_period" not in ds:
-        return None
-    vals = ds[dim].values
-    order = np.argsort(vals)
-    per = ds.orbit_period.values[order]
-    seen_p1 = False
-    for v, p in zip(vals[order], per, strict=True):
-        if p < 0:
-            continue
-        if p == 1:
-            seen_p1 = True
-        elif seen_p1:
-            return float(v)
-    return None
+        return []
+    order = np.argsort(ds[dim].values)
+    vals = ds[dim].values[order]
+    out = []
+    for j in range(len(order) - 1):
+        a, b = int(order[j]), int(order[j + 1])
+        if _is_stable_p1(ds, a) and _is_p2(ds, b):
+            out.append((float(vals[j + 1]), "increases"))
+        elif _is_p2(ds, a) and _is_stable_p1(ds, b):
+            out.append((float(vals[j]), "decreases"))
+    return out
+
+
+def first_change(ds, dim: str) -> float | None:
+    """The first (smallest) grid value of :func:`doublings`, or None."""
+    d = doublings(ds, dim)
+    return min(v for v, _w in d) if d else None
+
+
+def failed_cells(ds, dim: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The cells whose forward orbit ends before it keeps a point (no gait), by the status of
+    the failed leap: status -> (grid values, ok leaps before the failure)."""
+    if "orbit_status" not in ds or "orbit_theta" not in ds:
+        return {}
+    names = _flag_names(ds.orbit_status)
+    st = ds.orbit_status.values
+    kept = np.isfinite(ds.orbit_theta.transpose(dim, "map").values).any(axis=1)
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for code_ in sorted(set(int(c) for c in st[~kept])):
+        sel = (~kept) & (st == code_)
+        name = names[code_] if 0 <= code_ < len(names) else "no value"
+        n_ok = ds.orbit_n_ok.values[sel] if "orbit_n_ok" in ds else np.full(sel.sum(), -1)
+        out[name] = (ds[dim].values[sel], np.asarray(n_ok))
+    return out
+
+
+def _span(a: np.ndarray, fmt: str = "{:g}") -> str:
+    lo, hi = float(np.min(a)), float(np.max(a))
+    return fmt.format(lo) if lo == hi else f"{fmt.format(lo)}–{fmt.format(hi)}"
+
+
+def mark_doublings(ax, ds, dim: str) -> None:
+    """A dotted line at each :func:`doublings` value, its value and direction in the legend."""
+    sym = {"omega": r"\omega", "l_s": "l_s", "A": "A"}.get(dim, dim)
+    for v, way in doublings(ds, dim):
+        ax.axvline(v, color="0.5", lw=0.6, ls=":",
+                   label=rf"period doubling at ${sym}$ = {v:.4g} (as ${sym}$ {way[:-1]}s)")
+
+
+def mark_failed(ax, ds, dim: str) -> None:
+    """The cells without a gait as ticks along the bottom, one legend entry per status with
+    the ok leaps before the failure (so no stretch of the axis is blank without a reason)."""
+    from matplotlib.transforms import blended_transform_factory
+
+    tr = blended_transform_factory(ax.transData, ax.transAxes)
+    sym = {"omega": r"$\omega$", "l_s": "$l_s$", "A": "$A$"}.get(dim, dim)
+    for (name, (xs, n_ok)), colour in zip(failed_cells(ds, dim).items(),
+                                          ("tab:orange", "tab:purple", "tab:brown", "0.4"),
+                                          strict=False):
+        sel = np.isin(ds[dim].values, xs)
+        # the classification's P2 search ran there too: say that it found none
+        no_p2 = "stable_p2" in ds and not np.any(ds.stable_p2.values[sel] == 1)
+        ax.plot(xs, np.full(xs.size, 0.015), "|", color=colour, ms=5, mew=0.6, transform=tr,
+                clip_on=False,
+                label=f"no gait at {sym} = {_span(xs, '{:.4g}')}: the orbit from the P1 is "
+                      f"{name.replace('_', ' ')}\nafter {_span(n_ok)} leaps"
+                      + (" (the P2 search found no stable P2)" if no_p2 else ""))
+
+
+def _legend_below(ax) -> None:
+    """The legend under the axes (its entries are sentences: inside they would hide points)."""
+    labels = ax.get_legend_handles_labels()[1]
+    if labels:
+        lines = sum(1 + lab.count("\n") for lab in labels)
+        w, h = ax.figure.get_size_inches()
+        ax.figure.set_size_inches(w, h + 0.12 * lines + 0.1)  # the axes keep their height
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=1, fontsize=5.5,
+                  handlelength=1.6)
 
 
 def draw_bifurcation(ds, dim: str, n_points: int | None = None):
     """θ at release against the axis ``dim``: the distinct points of each forward orbit (a
-    period-k orbit draws k points), the unstable period-1 branch dashed when classified."""
+    period-k orbit draws k points), the unstable period-1 branch dashed when classified, the
+    period doublings of the data dotted, the cells without a gait ticked along the bottom."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(COL, 2.4))
     vals = ds[dim].values
@@ -178,10 +262,9 @@ def draw_bifurcation(ds, dim: str, n_points: int | None = None):
         unstable = ds.stable.values == 0
         ax.plot(vals, np.where(unstable, ds.theta_star.values, np.nan), "--", color="tab:red",
                 lw=0.8, label="unstable period-1 (Newton)")
-        ax.legend(loc="best", fontsize=6)
-    change = first_change(ds, dim)
-    if change is not None:
-        ax.axvline(change, color="0.5", lw=0.5, ls=":")
+    mark_doublings(ax, ds, dim)
+    mark_failed(ax, ds, dim)
+    _legend_below(ax)
     ax.set_xlabel(axis_label(dim))
     ax.set_ylabel(r"$\theta$ at release (rad)")
     ax.set_xlim(vals.min(), vals.max())
@@ -200,13 +283,12 @@ def draw_climb_rate(ds, dim: str):
         unstable = ds.stable.values == 0
         ax.plot(vals, np.where(unstable, ds.p1_climb_per_leap.values, np.nan), "--", color="tab:red",
                 lw=0.8, label="unstable period-1 (Newton)")
-    change = first_change(ds, dim)
-    if change is not None:
-        ax.axvline(change, color="0.5", lw=0.5, ls=":", label="period doubling")
+    mark_doublings(ax, ds, dim)
+    mark_failed(ax, ds, dim)
     ax.set_xlabel(axis_label(dim))
     ax.set_ylabel(r"average climb $\Delta y$ ($d_{wall}$ per leap)")
     ax.set_xlim(vals.min(), vals.max())
-    ax.legend(loc="best", fontsize=6)
+    _legend_below(ax)
     fig.tight_layout()
     return fig
 
@@ -291,5 +373,6 @@ def phase_portraits(data: dict[str, Any], points=None, closeup: bool = False,
 GENERIC = ("regime_map", "bifurcation_diagram", "climb_rate", "phase_portraits")
 
 __all__ = ["GENERIC", "BOUNDARY_STYLE", "grid_dims", "map_axes", "boundary_points",
-           "draw_regime_map", "first_change", "draw_bifurcation", "draw_climb_rate",
+           "draw_regime_map", "doublings", "first_change", "failed_cells", "mark_doublings",
+           "mark_failed", "draw_bifurcation", "draw_climb_rate",
            "pick_points", *GENERIC]
