@@ -56,10 +56,11 @@ sweeps:
     shards: 2
 
   # Figs. 2, 5, 6, 12 (and 5b): single drive frequencies at A = 0.8. 25 rad/s is Table I
-  # (Fig. 2), 15.3 and 19 the experiment's (Fig. 12), 70 and 100 past this model's doubling.
+  # (Fig. 2), 15.3 and 19 the experiment's (Fig. 12), 70 and 100 past this model's doubling,
+  # 30 and 35 past the doubling of the preset paper_fit (at 25; Fig. 5b shows each its own).
   omega_cases:
     description: "Single frequencies at A = 0.8: attractor, Poincare points, Welch spectra, motion"
-    grid: {omega: {values: [15.0, 15.3, 19.0, 25.0, 30.0, 55.0, 60.0, 70.0, 100.0]}}
+    grid: {omega: {values: [15.0, 15.3, 19.0, 25.0, 30.0, 35.0, 55.0, 60.0, 70.0, 100.0]}}
     analysis:
       classify: {}
       orbit: {n_maps: 2000, n_transient: 1000}
@@ -87,9 +88,8 @@ figures:
   fig5_omega_15_30:
     sweeps: {cases: omega_cases}
     options: {values: [15.0, 30.0]}
-  fig5b_omega_doubling:
+  fig5b_omega_doubling:          # the cells around the sweep's own first doubling
     sweeps: {cases: omega_cases}
-    options: {values: [60.0, 70.0, 100.0]}
   fig6_omega_55_60:
     sweeps: {cases: omega_cases}
     options: {values: [55.0, 60.0], closeup: true}

@@ -74,6 +74,31 @@ def state_on_attractor(model, n_transient: int = 300, *,
     return float(r["theta"][-1]), float(r["theta_dot"][-1]), tau
 
 
+def sampled_start(model, n_transient: int = 300, n_leaps: int = 1, *,
+                  jacobian: str = "exact") -> tuple[tuple[float, float, float], str, int]:
+    """Where a sampled motion of ``n_leaps`` leaps starts: on the attractor, as
+    :func:`state_on_attractor`; or, when the forward orbit from the default start fails
+    first, ``n_leaps`` ok leaps before the failed leap (the end of the transient, so that a
+    point without a gait still shows the motion that leads to the failure; fewer leaps when
+    fewer were ok).
+
+    Returns ``((theta, theta', tau), status, n_ok)``: the status of the failed leap ("ok" on
+    the attractor) and the ok leaps before it (``n_transient`` on the attractor).
+    """
+    r = orbit(model, n_maps=1, n_transient=int(n_transient), jacobian=jacobian)
+    if len(r["theta"]):
+        tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
+        return (float(r["theta"][-1]), float(r["theta_dot"][-1]), tau), "ok", int(n_transient)
+    n_ok = int(r["n_ok"])
+    first = max(0, n_ok - int(n_leaps))
+    z = pad(model, r["z0"])
+    if first:
+        it = leaps(model, z, first)
+        z = np.array([it[c][first - 1] for c in ("theta", "theta_dot", "tau")])
+    tau = float(z[2]) if model.state_dim == 3 else 0.0
+    return (float(z[0]), float(z[1]), tau), str(r["status"]), n_ok
+
+
 def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
     """Smallest p <= max_period with ``points[i + p] == points[i]`` (to ``tol``, max norm) on the
     last points of the sequence (at least two cycles and 32 points are compared when there are
@@ -151,4 +176,4 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
             "units": source, "status": "ok"}
 
 
-__all__ = ["PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "detect_period", "lyapunov", "lyapunov_along", "climb_rate"]
+__all__ = ["PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "sampled_start", "detect_period", "lyapunov", "lyapunov_along", "climb_rate"]

@@ -152,6 +152,10 @@ def _is_p2(ds, i: int) -> bool:
 
 
 def _is_stable_p1(ds, i: int) -> bool:
+    """Cell ``i`` has a stable period-1 gait (the classification's verdict where there is one:
+    next to a doubling the forward orbit converges too slowly to look periodic)."""
+    if "regime_name" in ds:
+        return str(ds.regime_name.values[i]).startswith("stable_p1")
     ok = "orbit_period" in ds and int(ds.orbit_period.values[i]) == 1
     return ok and ("stable" not in ds or int(ds.stable.values[i]) == 1)
 
@@ -160,7 +164,7 @@ def doublings(ds, dim: str) -> list[tuple[float, str]]:
     """Where the forward orbits of a 1-D sweep go from a stable period-1 gait to period 2, read
     off neighbouring grid cells, in either direction: (the first grid value past the stable
     period-1 cell, "increases" or "decreases": which way along ``dim`` the gait doubles)."""
-    if "orbit_period" not in ds:
+    if "orbit_period" not in ds and "regime_name" not in ds:
         return []
     order = np.argsort(ds[dim].values)
     vals = ds[dim].values[order]

@@ -12,6 +12,12 @@ import numpy as np
 from ..analysis.regimes import REGIME_LABEL
 from .style import COL, PAGE, POINCARE, THETA, THETA_DOT, pyplot, value_label
 
+#: the transient up to a failure, drawn where a cell has no gait (not a gait: not the paper's
+#: black line and red crosses)
+TRANSIENT = "tab:orange"
+TRANSIENT_RELEASE = {"marker": "+", "color": "tab:orange", "linestyle": "none",
+                     "markersize": 4, "mew": 0.7}
+
 
 # ============================================================================================
 # cells of a sweep
@@ -115,6 +121,44 @@ def distinct(th: np.ndarray, td: np.ndarray, decimals: int = 9) -> tuple[np.ndar
     return pts[:, 0], pts[:, 1]
 
 
+def _flag(c, var: str) -> str:
+    names = str(c[var].attrs.get("flag_meanings", "")).split()
+    k = int(c[var])
+    return names[k] if 0 <= k < len(names) else "no value"
+
+
+def no_gait(c) -> str | None:
+    """Why a cell has no gait to draw (how its forward orbit ends, after how many leaps), or
+    None when its forward orbit kept Poincaré points."""
+    if "orbit_theta" in c and np.isfinite(np.asarray(c.orbit_theta.values, dtype=float)).any():
+        return None
+    if "traj_status" in c and int(c.traj_status) > 0:
+        status, n_ok = _flag(c, "traj_status"), int(c.traj_n_ok)
+    elif "orbit_status" in c:
+        status, n_ok = _flag(c, "orbit_status"), int(c.orbit_n_ok)
+    else:
+        return "no forward orbit stored"
+    return f"the orbit is {status.replace('_', ' ')} after {n_ok} leaps"
+
+
+def transient_releases(c) -> tuple[np.ndarray, np.ndarray]:
+    """The release states (map frame) of a cell's sampled motion (real frame: every other
+    release flipped)."""
+    th = np.asarray(c.release_theta.values, dtype=float)
+    td = np.asarray(c.release_theta_dot.values, dtype=float)
+    sign = (-1.0) ** np.arange(th.size)
+    ok = np.isfinite(th) & np.isfinite(td)
+    return (sign * th)[ok], (sign * td)[ok]
+
+
+def _say(ax, text: str) -> None:
+    """A panel without data says why, in its middle (its ticks would mean nothing)."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=6,
+            color="0.25", wrap=True)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
 # ============================================================================================
 # Figs. 5, 6, 9: phase plots, Poincaré points, spectra, close-ups
 # ============================================================================================
@@ -164,30 +208,46 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
     fig, axes = plt.subplots(rows, ncol, figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
                              squeeze=False,
                              gridspec_kw={"width_ratios": [1.2, 1.0, 0.8][:ncol]})
+    transients = False
     for r, c in enumerate(sel):
         ax = axes[r, 0]
-        th, td = frame_segments(c)
-        ax.plot(th, td, "-", color="k", lw=0.5)
+        why = no_gait(c)
+        th, td = frame_segments(c) if int(c.traj_n) > 0 else (np.array([]), np.array([]))
+        if why is None:
+            ax.plot(th, td, "-", color="k", lw=0.5)
         pth, ptd = distinct(*poincare_points(c, n_poincare))
         ax.plot(pth, ptd, markersize=3.5, mew=0.7, rasterized=pth.size > 300, **POINCARE)
         ax.set_ylabel(THETA_DOT if r == rows // 2 else r"$\theta'$")
-        ax.text(0.02, 0.95, f"{labels[r]}\n{period_text(c)}",
-                transform=ax.transAxes, va="top", fontsize=6.5)
+        if why is None:
+            ax.text(0.02, 0.95, f"{labels[r]}\n{period_text(c)}",
+                    transform=ax.transAxes, va="top", fontsize=6.5)
+        elif th.size:  # no gait: the last leaps of the transient up to the failure
+            transients = True
+            ax.plot(th, td, "-", color=TRANSIENT, lw=0.5)
+            ax.plot(*transient_releases(c), **TRANSIENT_RELEASE)
+            k = int(np.nanmax(c.traj_leap.values)) + 1
+            ax.text(0.02, 0.95, f"{labels[r]}: {period_text(c)}\n{why};\nshown: "
+                    f"its last {k} leaps before the failure", transform=ax.transAxes, va="top",
+                    fontsize=5.5, bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1})
+        else:
+            _say(ax, f"{labels[r]}: {period_text(c)}\n{why}\n(no ok leap to show)")
         # spectrum
         axs = axes[r, 1]
         f = ds.freq.values
         p = np.asarray(c.psd.values, dtype=float)
         ok = np.isfinite(p) & (p > 0)
-        axs.semilogy(f[ok], p[ok], "-", color="k", lw=0.6)
-        if f_max is not None:
-            axs.set_xlim(0, f_max)
-        else:
-            axs.set_xlim(0, f.max())
         if ok.any():
+            axs.semilogy(f[ok], p[ok], "-", color="k", lw=0.6)
             top = float(np.max(p[ok]))
             axs.set_ylim(top * 1e-9, top * 30)
+        else:
+            _say(axs, f"no spectrum: no gait at {labels[r]}\n({why})" if why
+                 else "no spectrum (too few samples)")
+        axs.set_xlim(0, f_max if f_max is not None else f.max())
         axs.set_ylabel(r"PSD (rad$^2$ per $\omega/2\pi$)" if r == rows // 2 else "PSD")
-        if close[r] and ncol == 3:
+        if close[r] and ncol == 3 and why is not None:
+            _say(axes[r, 2], "no close-up:\nno Poincaré points\non an attractor")
+        elif close[r] and ncol == 3:
             axc = axes[r, 2]
             xl, yl = ax.get_xlim(), ax.get_ylim()
             box = closeup_box(pth, ptd, (xl[1] - xl[0], yl[1] - yl[0]))
@@ -210,11 +270,24 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
     axes[0, 0].set_title("(a) phase plot, Poincaré points ×", fontsize=7)
     axes[0, 1].set_title("(b) power spectrum (Welch, Hamming)", fontsize=7)
     if ncol == 3 and close[0]:
-        axes[0, 2].set_title("(c) " + axes[0, 2].get_title(), fontsize=6.5)
-    fig.tight_layout(h_pad=0.3, w_pad=0.6)
+        axes[0, 2].set_title("(c) " + (axes[0, 2].get_title() or "close-up"), fontsize=6.5)
+    if transients:  # marks the paper does not have: a legend for them
+        from matplotlib.lines import Line2D
+
+        gaits = [] if all(no_gait(c) for c in sel) else [
+            Line2D([], [], color="k", lw=0.5, label="motion on the attractor"),
+            Line2D([], [], markersize=3.5, mew=0.7, label="Poincaré points", **POINCARE)]
+        fig.legend(handles=gaits + [
+            Line2D([], [], color=TRANSIENT, lw=0.5, label="no gait: the transient's last leaps"),
+            Line2D([], [], label="its releases", **TRANSIENT_RELEASE)],
+            loc="lower center", ncol=4, fontsize=6, bbox_to_anchor=(0.5, 0.0))
+        fig.tight_layout(h_pad=0.3, w_pad=0.6, rect=(0, 0.22 / fig.get_size_inches()[1], 1, 1))
+    else:
+        fig.tight_layout(h_pad=0.3, w_pad=0.6)
     return fig
 
 
 __all__ = ["VALUE_RTOL", "FigureValueError", "match_value", "values_text", "grid_dim", "cell",
            "cells", "period_text", "frame_segments", "poincare_points", "distinct",
-           "closeup_box", "phase_spectra"]
+           "closeup_box", "no_gait", "transient_releases", "phase_spectra", "TRANSIENT",
+           "TRANSIENT_RELEASE"]

@@ -27,7 +27,15 @@ import numpy as np
 from ..params import omega_from_gamma
 from . import generic
 from .generic import draw_bifurcation, draw_climb_rate, draw_regime_map
-from .panels import cell, cells, grid_dim, period_text, phase_spectra
+from .panels import (
+    FigureValueError,
+    cell,
+    cells,
+    grid_dim,
+    period_text,
+    phase_spectra,
+    values_text,
+)
 from .registry import FIGURES, Needs, draw, figure
 from .style import (
     COL,
@@ -182,11 +190,33 @@ def fig5_omega_15_30(data: dict[str, Any], values=(15.0, 30.0), closeup=False, f
     return phase_spectra(data["cases"], values, closeup, f_max)
 
 
+def doubling_cases(ds, dim: str, n: int = 3) -> list[float]:
+    """``n`` values of a sweep around its first period doubling (:func:`generic.doublings`):
+    the last stable period-1 value, then the period-2 ones past it (the stable period-1 ones
+    before it when the period-2 band is shorter); :class:`FigureValueError` when the sweep's
+    cells hold no doubling."""
+    found = generic.doublings(ds, dim)
+    if not found:
+        raise FigureValueError(f"no period doubling among the cells of {dim} = "
+                               f"{values_text(ds[dim].values)}: give options.values")
+    v, way = found[0]
+    grid = sorted(float(x) for x in ds[dim].values)
+    if way == "decreases":
+        grid = grid[::-1]
+    i = grid.index(float(v))
+    lo = max(0, min(i - 1, len(grid) - n))
+    out = grid[lo:lo + n]
+    return sorted(out) if way == "increases" else sorted(out, reverse=True)
+
+
 @figure(cases=CASES)
-def fig5b_omega_doubling(data: dict[str, Any], values=(60.0, 70.0, 100.0), closeup=False,
-                         f_max=None):
-    """Fig. 5b (not in the paper): as Fig. 5 across this model's period doubling at A = 0.8."""
-    return phase_spectra(data["cases"], values, closeup, f_max)
+def fig5b_omega_doubling(data: dict[str, Any], values=None, closeup=False, f_max=None):
+    """Fig. 5b (not in the paper): as Fig. 5 across the model's own period doubling at A = 0.8:
+    ``values`` (default: the cells around the first doubling of the sweep,
+    :func:`doubling_cases`, so that a preset shows its own doubling)."""
+    ds = data["cases"]
+    values = values if values is not None else doubling_cases(ds, grid_dim(ds))
+    return phase_spectra(ds, values, closeup, f_max)
 
 
 @figure(cases=CASES)

@@ -29,7 +29,6 @@ from ..analysis import BOUNDARY_KINDS as _BOUNDARY_KINDS
 from ..analysis import (
     FIXED_POINT_STATUSES,
     REGIMES,
-    NoGait,
     classify,
     climb_rate,
     continuation,
@@ -37,6 +36,7 @@ from ..analysis import (
     orbit,
     power_spectrum,
     resample_psd,
+    sampled_start,
     state_on_attractor,
 )
 from ..model import Model
@@ -373,6 +373,9 @@ def _trajectory_vars(cfg: dict, dim: int) -> list[Var]:
         Var("traj_stance", ("sample",), "i1", "1", "phase of the motion", ("flight", "stance")),
         Var("traj_leap", ("sample",), "i2", "1", "index of the leap a sample belongs to"),
         Var("traj_n", (), "i4", "1", "number of valid samples"),
+        Var("traj_status", (), "i1", "1", "ok: samples on the attractor; else the orbit's "
+            "end, the samples its last leaps before it", ORBIT_STATUSES),
+        Var("traj_n_ok", (), "i4", "1", "ok leaps before the samples end (the transient)"),
         Var("release_t", ("release",), "f8", "1", "time tau of each release (Poincare section)", coord=True),
         Var("release_theta", ("release",), "f8", "rad", "theta at each release (real frame)"),
         Var("release_theta_dot", ("release",), "f8", "1", "d theta / d tau at each release (real frame)"),
@@ -389,14 +392,16 @@ def _trajectory_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
                _trajectory_vars, _trajectory_dims)
 def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     n_samples = _n_samples(cfg, model.options)
-    try:
-        th, thd, tau = state_on_attractor(model, cfg["n_transient"], jacobian=cfg["jacobian"])
-    except NoGait as e:
-        _limit(out, "trajectory", e.status)
-        out["traj_n"] = 0
+    (th, thd, tau), status, n_ok = sampled_start(model, cfg["n_transient"], cfg["n_leaps"],
+                                                 jacobian=cfg["jacobian"])
+    out["traj_status"], out["traj_n_ok"] = _code(ORBIT_STATUSES, status, "no_ok_leap"), n_ok
+    _limit(out, "trajectory", status)
+    n_leaps = int(cfg["n_leaps"]) if status == "ok" else min(int(cfg["n_leaps"]), n_ok)
+    out["traj_n"] = 0
+    if n_leaps == 0:  # no gait, and no ok leap before the failure to show
         return
-    tr = model.trajectory(th, thd, tau, n_leaps=int(cfg["n_leaps"]), dt=float(cfg["dt"]))
-    if len(tr["climb"]) < int(cfg["n_leaps"]):  # the sampled motion ended early: why?
+    tr = model.trajectory(th, thd, tau, n_leaps=n_leaps, dt=float(cfg["dt"]))
+    if status == "ok" and len(tr["climb"]) < int(cfg["n_leaps"]):  # it ended early: why?
         it = model.iterate(th, thd, tau, int(cfg["n_leaps"]))
         _limit(out, "trajectory", STATUSES[int(it["status"][int(it["n_ok"])])])
     n = min(len(tr["t"]), n_samples)
@@ -410,22 +415,16 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
             "traj_joint_x": tr["joint_x"][:n], "traj_joint_y": tr["joint_y"][:n],
             "traj_body_x": tr["body_x"][:n], "traj_body_y": tr["body_y"][:n]}
     for k, v in cols.items():
-        a = np.full(n_samples, np.nan)
-        a[:n] = v
+        out[k] = np.concatenate([np.asarray(v, dtype=float), np.full(n_samples - n, np.nan)])
+    for k, typ, key in (("traj_stance", np.int8, "stance"), ("traj_leap", np.int16, "leap")):
+        a = np.full(n_samples, -1, typ)
+        a[:n] = tr[key][:n]
         out[k] = a
-    st = np.full(n_samples, -1, np.int8)
-    st[:n] = tr["stance"][:n]
-    out["traj_stance"] = st
-    lp = np.full(n_samples, -1, np.int16)
-    lp[:n] = tr["leap"][:n]
-    out["traj_leap"] = lp
     out["traj_n"] = n
     m = int(cfg["n_leaps"]) + 1
     for k in ("release_t", "release_theta", "release_theta_dot"):
-        a = np.full(m, np.nan)
-        v = np.asarray(tr[k])[:m]
-        a[: v.size] = v
-        out[k] = a
+        v = np.asarray(tr[k], dtype=float)[:m]
+        out[k] = np.concatenate([v, np.full(m - v.size, np.nan)])
 
 
 # ============================================================================================
