@@ -23,7 +23,18 @@ from ..reproduction import (
     claim_of,
     scores,
 )
-from .style import COL, OMEGA, PAGE, POINCARE, THETA, THETA_DOT, edges, paper_style, save
+from .style import (
+    COL,
+    OMEGA,
+    PAGE,
+    POINCARE,
+    THETA,
+    THETA_DOT,
+    edges,
+    paper_style,
+    pyplot,
+    save,
+)
 
 VERDICT_COLOURS = {"agree": "#74c476", "differ": "#fd8d3c", "not reproducible": "#d9d9d9"}
 
@@ -240,6 +251,76 @@ def fig_contact(ds):
     return fig
 
 
+#: the warning every panel of the torus figure carries: its gaits are not admissible
+WALL_PULL = "needs the wall to pull"
+
+
+def torus_warning(ds) -> str:
+    """One sentence per omega of :func:`dsac.reproduction.analogue.analogue_dataset`: how much
+    the attractor needs the wall to pull (the stances with lambda_n >= 0, the largest)."""
+    parts = []
+    for i, w in enumerate(ds.omega.values):
+        parts.append(f"{float(w):g} rad/s: λn ≥ 0 in {int(ds.pulled_stances.values[i])} of "
+                     f"{min(int(ds.attrs['n_forces']), int(np.isfinite(ds.theta[i]).sum()))} "
+                     f"stances, max λn = {float(ds.max_lambda_n.values[i]):+.3f}")
+    return (f"NOT ADMISSIBLE: each of these gaits {WALL_PULL} (tension_landing, tension_stance; "
+            "no friction coefficient suffices).\n" + "; ".join(parts))
+
+
+def fig_torus_analogue(ds):
+    """The leg_com 0.55 torus (:mod:`dsac.reproduction.analogue`), beside the paper's Fig. 6,
+    not in its place: per omega, (a) the Poincaré points of the attractor with the unstable
+    period-1 point, (b) its Welch spectrum; the wall-pull warning above both."""
+    from matplotlib.lines import Line2D
+
+    plt = pyplot()
+    rows = ds.omega.size
+    fig, axes = plt.subplots(rows, 2, figsize=(PAGE * 0.8, 1.7 * rows + 1.0), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.1, 1.0]})
+    for r, w in enumerate(ds.omega.values):
+        ax, axs = axes[r, 0], axes[r, 1]
+        th, td = ds.theta.values[r], ds.theta_dot.values[r]
+        ok = np.isfinite(th)
+        k = int(ds.period.values[r])
+        ax.plot(th[ok], td[ok], markersize=2.5 if k else 1.2, mew=0.5,
+                rasterized=not k, **POINCARE)
+        ax.plot(ds.p1_theta.values[r], ds.p1_theta_dot.values[r], "o", mfc="none", mec="k",
+                ms=4, mew=0.7)
+        kind = f"locked: period {k}" if k else "quasi-periodic: an invariant curve"
+        mod, ang = float(ds.p1_modulus.values[r, 0]), float(ds.p1_angle.values[r, 0])
+        ax.set_title(f"ω = {float(w):g} rad/s: {kind}, {WALL_PULL}\n({int(ok.sum())} points "
+                     f"after {int(ds.attrs['n_transient'])} leaps; P1 |λ| = {mod:.4f} at "
+                     f"{ang:.1f}°)", fontsize=6, loc="left")
+        ax.set_ylabel(THETA_DOT if r == rows - 1 else r"$\theta'$")
+        p = ds.psd.values[r]
+        good = np.isfinite(p) & (p > 0)
+        if good.any():
+            axs.semilogy(ds.freq.values[good], p[good], "-", color="k", lw=0.6)
+            axs.set_ylim(float(p[good].max()) * 1e-9, float(p[good].max()) * 30)
+        else:
+            axs.text(0.5, 0.5, "no spectrum", transform=axs.transAxes, ha="center")
+        axs.set_xlim(0, float(ds.freq.values.max()))
+        axs.set_ylabel("PSD (rad$^2$)")
+        axs.set_title(f"ω = {float(w):g} rad/s: Welch spectrum of θ (map frame)",
+                      fontsize=6)
+    axes[-1, 0].set_xlabel(THETA + " (map frame)")
+    axes[-1, 1].set_xlabel(r"frequency ($\omega/2\pi$)")
+    fig.suptitle("Not the paper's model: the closest analogue of Fig. 6 in this model family. "
+                 "Leg centre of mass 0.55 L from the tip,\nJ_Bs = 0, release eq. (3), "
+                 f"A = {float(ds.attrs['A']):g} rad, no ω scale; a Neimark–Sacker torus of the "
+                 "period-1 gait (no period doubling before it)", fontsize=6.5, y=0.995)
+    fig.text(0.5, 0.925, torus_warning(ds), ha="center", va="top", fontsize=6, color="tab:red",
+             bbox={"fc": "white", "ec": "tab:red", "lw": 0.6, "pad": 2})
+    fig.legend(handles=[Line2D([], [], markersize=3, mew=0.6, label="Poincaré points "
+                               "(attractor)", **POINCARE),
+                        Line2D([], [], marker="o", ls="none", mfc="none", mec="k", ms=4,
+                               label="unstable period-1 point (Newton)"),
+                        Line2D([], [], color="k", lw=0.6, label="PSD on the attractor")],
+               loc="lower center", ncol=3, fontsize=6, bbox_to_anchor=(0.5, 0.0))
+    fig.tight_layout(rect=(0, 0.05, 1, 0.89), h_pad=0.8)
+    return fig
+
+
 __all__ = ["VERDICT_COLOURS", "BASIN_COLOURS", "CONTACT_COLOURS", "CONTACT_LABELS",
            "short_setup", "fig_readings", "fig_basin", "fig_friction", "fig_contact",
-           "paper_style", "save"]
+           "WALL_PULL", "torus_warning", "fig_torus_analogue", "paper_style", "save"]

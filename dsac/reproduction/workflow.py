@@ -119,7 +119,10 @@ def workflow_targets(cfg: dict | None = None) -> list[str]:
     out = ["results/reproduction/readings.csv", "results/reproduction/readings.md",
            "results/reproduction/search.csv", "results/reproduction/search.md"]
     if cfg is not None and cfg["neimark_sacker"]:
-        out += ["results/reproduction/neimark_sacker.csv"]
+        # with the scan, the torus it finds at leg_com 0.55 (dsac.reproduction.analogue)
+        out += ["results/reproduction/neimark_sacker.csv", "results/reproduction/torus.nc",
+                "results/figures/reproduction_torus_analogue.png",
+                "results/figures/reproduction_torus_analogue.pdf"]
     for f in WORKFLOW_FIGURES:
         out += [f"results/figures/{f}.png", f"results/figures/{f}.pdf"]
     return out

@@ -6,6 +6,8 @@
 #                         search.csv/.md (the search's setups scored and ranked, §6)
 #   reproduction_ns       Neimark-Sacker scan: P1, P2 continued along A, omega, l_s, leg_com,
 #                         J_Bs                                  -> neimark_sacker.csv
+#   reproduction_analogue the leg_com 0.55 torus (invariant curve, period-5 lock; the gaits
+#                         need the wall to pull), with the scan    -> torus.nc + figure
 #   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
 #   reproduction_maps     friction demand, release rule over Fig. 3   -> maps.nc + two figures
 #
@@ -126,6 +128,29 @@ rule reproduction_ns:
         "results/logs/reproduction/neimark_sacker.log",
     benchmark:
         "results/benchmarks/reproduction/neimark_sacker.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_analogue:
+    output:
+        nc="results/reproduction/torus.nc",
+        png=report(
+            "results/figures/reproduction_torus_analogue.png",
+            caption="../report/reproduction_torus_analogue.rst",
+            category="Reproduction",
+        ),
+        pdf="results/figures/reproduction_torus_analogue.pdf",
+    params:
+        cfg=REPRODUCTION,
+        version=DSAC_VERSION,
+    log:
+        "results/logs/reproduction/analogue.log",
+    benchmark:
+        "results/benchmarks/reproduction/analogue.tsv"
     threads: 1
     conda:
         CONDA_ENV

@@ -1,4 +1,4 @@
-"""Rules reproduction_{claims,table,basin,maps,ns} (workflow/rules/readings.smk): thin glue over
+"""Rules reproduction_{claims,table,basin,maps,ns,analogue} (workflow/rules/readings.smk): thin glue over
 dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
 snakemake.params/input, call the package, write snakemake.output (every file through
 dsac.io.atomic_path). No wall-clock time goes into an output: the same config gives the same
@@ -10,6 +10,7 @@ import time
 from dsac import reproduction as R
 from dsac.io import atomic_path, write_dataset
 from dsac.plots import reproduction as P
+from dsac.reproduction import analogue as AN
 from dsac.reproduction import neimark as NS
 from dsac.reproduction import search as S
 from dsac.study.jobs import job
@@ -65,6 +66,12 @@ with job(snakemake.log[0], rule) as log:
             S.write_table(rows, tmp, NS.NS_COLUMNS)
         found = [r for r in rows if r["ns_direction"]]
         log(f"Neimark-Sacker: {len(found)} of {len(rows)} branches; {len(rows)} rows")
+
+    elif rule == "reproduction_analogue":
+        ds = AN.analogue_dataset(progress=log)
+        write_dataset(ds, snakemake.output.nc)
+        with P.paper_style():
+            P.save(P.fig_torus_analogue(ds), snakemake.output.png, snakemake.output.pdf)
 
     elif rule == "reproduction_basin":
         ds = R.basin_from_config(cfg["basin"])
