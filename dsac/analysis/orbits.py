@@ -176,4 +176,5 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
             "units": source, "status": "ok"}
 
 
-__all__ = ["PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "sampled_start", "detect_period", "lyapunov", "lyapunov_along", "climb_rate"]
+__all__ = ["PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "sampled_start", "detect_period",
+           "lyapunov", "lyapunov_along", "climb_rate"]

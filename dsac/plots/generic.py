@@ -206,6 +206,14 @@ def _span(a: np.ndarray, fmt: str = "{:g}") -> str:
     return fmt.format(lo) if lo == hi else f"{fmt.format(lo)}–{fmt.format(hi)}"
 
 
+def _runs(grid, xs, fmt: str = "{:.4g}") -> str:
+    """``xs`` (values of ``grid``) as runs of neighbouring grid values: "0.6–0.75, 1.24–1.3"."""
+    g = np.sort(np.asarray(grid, dtype=float))
+    idx = np.sort(np.searchsorted(g, np.asarray(xs, dtype=float)))
+    cuts = np.nonzero(np.diff(idx) > 1)[0] + 1
+    return ", ".join(_span(g[run], fmt) for run in np.split(idx, cuts))
+
+
 def mark_doublings(ax, ds, dim: str) -> None:
     """A dotted line at each :func:`doublings` value, its value and direction in the legend."""
     sym = {"omega": r"\omega", "l_s": "l_s", "A": "A"}.get(dim, dim)
@@ -229,7 +237,7 @@ def mark_failed(ax, ds, dim: str) -> None:
         no_p2 = "stable_p2" in ds and not np.any(ds.stable_p2.values[sel] == 1)
         ax.plot(xs, np.full(xs.size, 0.015), "|", color=colour, ms=5, mew=0.6, transform=tr,
                 clip_on=False,
-                label=f"no gait at {sym} = {_span(xs, '{:.4g}')}: the orbit from the P1 is "
+                label=f"no gait at {sym} = {_runs(ds[dim].values, xs)}: the orbit from the P1 is "
                       f"{name.replace('_', ' ')}\nafter {_span(n_ok)} leaps"
                       + (" (the P2 search found no stable P2)" if no_p2 else ""))
 

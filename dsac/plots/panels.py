@@ -212,6 +212,7 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
     for r, c in enumerate(sel):
         ax = axes[r, 0]
         why = no_gait(c)
+        what = period_text(c) or "no gait"
         th, td = frame_segments(c) if int(c.traj_n) > 0 else (np.array([]), np.array([]))
         if why is None:
             ax.plot(th, td, "-", color="k", lw=0.5)
@@ -226,17 +227,17 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
             ax.plot(th, td, "-", color=TRANSIENT, lw=0.5)
             ax.plot(*transient_releases(c), **TRANSIENT_RELEASE)
             k = int(np.nanmax(c.traj_leap.values)) + 1
-            ax.text(0.02, 0.95, f"{labels[r]}: {period_text(c)}\n{why};\nshown: "
+            ax.text(0.02, 0.95, f"{labels[r]}: {what}\n{why};\nshown: "
                     f"its last {k} leaps before the failure", transform=ax.transAxes, va="top",
                     fontsize=5.5, bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1})
         else:
-            _say(ax, f"{labels[r]}: {period_text(c)}\n{why}\n(no ok leap to show)")
+            _say(ax, f"{labels[r]}: {what}\n{why}\n(no ok leap to show)")
         # spectrum
         axs = axes[r, 1]
         f = ds.freq.values
         p = np.asarray(c.psd.values, dtype=float)
         ok = np.isfinite(p) & (p > 0)
-        if ok.any():
+        if ok.any() and why is None:  # without a gait a spectrum would be the transient's
             axs.semilogy(f[ok], p[ok], "-", color="k", lw=0.6)
             top = float(np.max(p[ok]))
             axs.set_ylim(top * 1e-9, top * 30)

@@ -1,5 +1,5 @@
-"""Rules reproduction_{claims,table,basin,maps,ns,analogue} (workflow/rules/readings.smk): thin glue over
-dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
+"""Rules reproduction_{claims,table,basin,maps,ns,analogue} (workflow/rules/readings.smk): thin
+glue over dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
 snakemake.params/input, call the package, write snakemake.output (every file through
 dsac.io.atomic_path). No wall-clock time goes into an output: the same config gives the same
 bytes; the times are in the rule's log and benchmark file."""
