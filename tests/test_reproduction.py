@@ -217,7 +217,8 @@ def test_workflow_config_and_targets():
     assert "results/reproduction/readings.csv" in t and "results/reproduction/search.csv" in t
     assert "results/figures/reproduction_basin.pdf" in t and len(t) == 4 + 2 * 4
     t = R.workflow_targets(R.workflow_config({"neimark_sacker": True}))
-    assert "results/reproduction/neimark_sacker.csv" in t and len(t) == 4 + 2 * 4 + 1
+    assert "results/reproduction/neimark_sacker.csv" in t and len(t) == 4 + 2 * 4 + 1 + 3
+    assert "results/figures/reproduction_torus_analogue.png" in t  # the scan's torus, drawn
 
 
 def test_tables_roundtrip(tmp_path):
