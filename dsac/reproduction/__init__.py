@@ -17,6 +17,8 @@ dsac.analysis; never the plots):
 * :mod:`.presets`  -- named presets (``paper_fit``: the search's best setup) for the command
   line and the config
 * :mod:`.neimark`  -- the Neimark-Sacker scan (P1, P2 continued, torus test)
+* :mod:`.analogue` -- the leg_com 0.55 torus at 47 and 55 rad/s, with the wall forces that
+  make it inadmissible (its figure: :func:`dsac.plots.reproduction.fig_torus_analogue`)
 * :mod:`.maps`     -- :func:`stability_maps`: friction demand and contact vs paper release
   across Fig. 3's (A, omega) plane
 * :mod:`.workflow` -- the ``reproduction`` config section (:data:`WORKFLOW_DEFAULTS`,
