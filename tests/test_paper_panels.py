@@ -172,3 +172,13 @@ def test_the_torus_figure_is_labelled_as_needing_the_wall_to_pull():
     assert all(P.WALL_PULL in ax.get_title("left") for ax in fig.axes[::2])
     assert "Not the paper's model" in fig._suptitle.get_text()
     assert not _empty_panels(fig)
+
+
+def test_fig12_names_a_transient_as_such(preset_cases):
+    with paper_style():
+        fig = F.FIGURES["fig12_time_series"]({"cases": preset_cases["omega_cases"]},
+                                             values=(30.0, 55.0), n_leaps=2)
+    titles = [ax.get_title("left") for ax in fig.axes]
+    assert "blocked after" not in titles[0] and "shown:" not in titles[0]
+    assert "the orbit is blocked after" in titles[1] and "before the failure" in titles[1]
+    assert not _empty_panels(fig)

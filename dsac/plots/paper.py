@@ -32,6 +32,7 @@ from .panels import (
     cell,
     cells,
     grid_dim,
+    no_gait,
     period_text,
     phase_spectra,
     values_text,
@@ -267,7 +268,10 @@ def fig12_time_series(data: dict[str, Any], values=(15.3, 19.0), n_leaps: int | 
                 label="Poincaré points (with flip)", **POINCARE)
         ax.set_ylabel("angle (rad)")
         tag = "abcdefgh"[r] if r < 8 else str(r)
-        ax.set_title(f"({tag}) {value_label(dim, float(c[dim]))}: {period_text(c)}", loc="left",
+        why = no_gait(c)  # no gait: the samples are the transient's last leaps before it fails
+        ax.set_title(f"({tag}) {value_label(dim, float(c[dim]))}: {period_text(c)}"
+                     + (f"\n{why}; shown: its last leaps before the failure" if why else ""),
+                     loc="left",
                      fontsize=7, pad=2)
         ax.set_xlim(t.min(), t.max())
     handles, labels = axes[0, 0].get_legend_handles_labels()
