@@ -222,7 +222,8 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
         if why is None:
             ax.text(0.02, 0.95, f"{labels[r]}\n{period_text(c)}",
                     transform=ax.transAxes, va="top", fontsize=6.5)
-        elif th.size:  # no gait: the last leaps of the transient up to the failure
+        elif th.size and int(c.traj_status if "traj_status" in c else 1) > 0:
+            # no gait: the samples are the last leaps of the transient up to the failure
             transients = True
             ax.plot(th, td, "-", color=TRANSIENT, lw=0.5)
             ax.plot(*transient_releases(c), **TRANSIENT_RELEASE)
