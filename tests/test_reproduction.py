@@ -217,7 +217,8 @@ def test_workflow_config_and_targets():
     assert "results/reproduction/readings.csv" in t and "results/reproduction/search.csv" in t
     assert "results/figures/reproduction_basin.pdf" in t and len(t) == 4 + 2 * 4
     t = R.workflow_targets(R.workflow_config({"neimark_sacker": True}))
-    assert "results/reproduction/neimark_sacker.csv" in t and len(t) == 4 + 2 * 4 + 1 + 3
+    assert "results/reproduction/neimark_sacker.csv" in t and len(t) == 4 + 2 * 4 + 2 + 3
+    assert "results/reproduction/resonance_1to2.csv" in t
     assert "results/figures/reproduction_torus_analogue.png" in t  # the scan's torus, drawn
 
 
@@ -230,7 +231,8 @@ def test_tables_roundtrip(tmp_path):
     assert back[0]["verdict"] == "agree" and float(back[0]["value"]) == 0.93
     assert back[1]["value"] == ""
     sc = R.scores(rows)["s-1"]
-    assert sc == {"agree": 1, "differ": 0, "not reproducible": len(R.CLAIM_ROWS) - 1}
+    assert sc == {"agree": 1, "differ": 0, "not reproducible": len(R.CLAIM_ROWS) - 1,
+                  "reproduced only by an inadmissible gait": 0}
     md = R.markdown(rows, {"s-1": 0.1})
     assert "| s-1 | ✔ |" in md and "## Every check" in md
     assert R.best_setups(rows) == [("s-1", 1, 0)]

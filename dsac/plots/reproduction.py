@@ -36,7 +36,8 @@ from .style import (
     save,
 )
 
-VERDICT_COLOURS = {"agree": "#74c476", "differ": "#fd8d3c", "not reproducible": "#d9d9d9"}
+VERDICT_COLOURS = {"agree": "#74c476", "differ": "#fd8d3c", "not reproducible": "#d9d9d9",
+                   "reproduced only by an inadmissible gait": "#9e9ac8"}
 
 
 def _short_value(r: dict) -> str:
