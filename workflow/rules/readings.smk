@@ -8,6 +8,8 @@
 #                         J_Bs                                  -> neimark_sacker.csv
 #   reproduction_resonance  the 1:2 resonance of P1 (both multipliers -1) per omega, and the
 #                         P2's Neimark-Sacker next to it        -> resonance_1to2.csv
+#   reproduction_analogue the leg_com 0.55 torus (invariant curve, period-5 lock; the gaits
+#                         need the wall to pull), with the scan    -> torus.nc + figure
 #   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
 #   reproduction_maps     friction demand, release rule over Fig. 3   -> maps.nc + two figures
 #
@@ -145,6 +147,29 @@ rule reproduction_resonance:
         "results/logs/reproduction/resonance_1to2.log",
     benchmark:
         "results/benchmarks/reproduction/resonance_1to2.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_analogue:
+    output:
+        nc="results/reproduction/torus.nc",
+        png=report(
+            "results/figures/reproduction_torus_analogue.png",
+            caption="../report/reproduction_torus_analogue.rst",
+            category="Reproduction",
+        ),
+        pdf="results/figures/reproduction_torus_analogue.pdf",
+    params:
+        cfg=REPRODUCTION,
+        version=DSAC_VERSION,
+    log:
+        "results/logs/reproduction/analogue.log",
+    benchmark:
+        "results/benchmarks/reproduction/analogue.tsv"
     threads: 1
     conda:
         CONDA_ENV
