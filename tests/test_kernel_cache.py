@@ -198,3 +198,38 @@ def test_a_file_of_another_signature_or_stamp_is_a_miss(tmp_path):
     assert (f.load("key-a"), f.load("key-c")) == (("payload a",), ("payload c",))
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "k-1.py311.1.nbc", "k-1.py311.2.nbc", "k-1.py311.nbi"]
+
+
+#: a writer saving one kernel's entry over and over, or a reader loading it meanwhile
+HAMMER = """
+import sys
+from pathlib import Path
+from dsac.kernels.cache import VerifiedCacheFile
+f = VerifiedCacheFile(sys.argv[2], "k-1.py311", ("stamp", "digest"))
+stop = Path(sys.argv[2]) / "stop"
+if sys.argv[1] == "write":
+    for i in range(400):
+        f.save("key", ("x" * (20000 * (i % 7 + 1)),))
+    stop.touch()
+else:
+    loads = 0
+    while not stop.exists():
+        data = f.load("key")
+        assert data is None or data == ("x" * len(data[0]),) and len(data[0]) % 20000 == 0
+        loads += data is not None
+    print(loads)
+"""
+
+
+def test_a_reader_never_sees_a_file_being_written(tmp_path):
+    """Two processes on one cache at once (``make paper`` and ``dsac study``): a file is written
+    whole under another name and renamed, so the reader finds the old or the new entry, never a
+    file that fails its check (that would be a line on stderr and a deleted file)."""
+    run = [sys.executable, "-c", HAMMER]
+    reader = subprocess.Popen([*run, "read", str(tmp_path)], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True)
+    writer = subprocess.run([*run, "write", str(tmp_path)], capture_output=True, text=True,
+                            timeout=120)
+    out, err = reader.communicate(timeout=120)
+    assert writer.returncode == 0 and writer.stderr == ""
+    assert reader.returncode == 0 and err == "" and int(out) > 0
