@@ -73,9 +73,6 @@ def _flip(path: Path, seed: int) -> None:
 
 
 DAMAGES = {
-    "nbc bit flip, seed 1": ("nbc", lambda p: _flip(p, 1), "digest mismatch"),
-    "nbc bit flip, seed 2": ("nbc", lambda p: _flip(p, 2), "digest mismatch"),
-    "nbc bit flip, seed 3": ("nbc", lambda p: _flip(p, 3), "digest mismatch"),
     "nbc truncated": ("nbc", lambda p: p.write_bytes(p.read_bytes()[: p.stat().st_size // 2]),
                       "digest mismatch"),
     "nbc emptied": ("nbc", lambda p: p.write_bytes(b""), "no digest"),
@@ -91,6 +88,24 @@ DAMAGES = {
 }
 
 
+def _one_line(numba_dir: Path, path: Path, why: str) -> list[str]:
+    return [f"dsac: kernel cache in {numba_dir / SUBDIR} failed verification ({path.name}: "
+            f"{why}); recompiling"]
+
+
+@pytest.mark.parametrize("seed", [
+    *range(1, 4), *(pytest.param(s, marks=pytest.mark.exhaustive) for s in range(4, 41))])
+def test_a_flipped_bit_in_the_kernel_is_compiled_again_with_one_line(warm, numba_dir, seed):
+    """The attack: one random bit of leap_kernel's machine code file flipped (unchecked, 4 of
+    40 gave other numbers, 15 a signal death). ``pytest -m exhaustive``: 40 seeds."""
+    path = _file(numba_dir, "nbc")
+    _flip(path, seed)
+    p = _run(numba_dir)
+    assert p.returncode == 0, p.stderr  # never a signal death (returncode < 0), no traceback
+    assert p.stdout == warm[1], "other numbers from a damaged cache"
+    assert p.stderr.splitlines() == _one_line(numba_dir, path, "digest mismatch")
+
+
 @pytest.mark.parametrize("damage", DAMAGES)
 def test_a_damaged_file_is_compiled_again_with_one_line(warm, numba_dir, damage):
     kind, spoil, why = DAMAGES[damage]
@@ -99,8 +114,7 @@ def test_a_damaged_file_is_compiled_again_with_one_line(warm, numba_dir, damage)
     p = _run(numba_dir)
     assert p.returncode == 0, p.stderr  # never a signal death (returncode < 0), no traceback
     assert p.stdout == warm[1], "other numbers from a damaged cache"
-    assert p.stderr.splitlines() == [f"dsac: kernel cache in {numba_dir / SUBDIR} failed "
-                                     f"verification ({path.name}: {why}); recompiling"]
+    assert p.stderr.splitlines() == _one_line(numba_dir, path, why)
 
 
 @pytest.mark.parametrize("kind", ["nbc", "nbi"])
@@ -110,8 +124,7 @@ def test_another_kernels_file_copied_in_is_refused(warm, numba_dir, kind):
     shutil.copy(_file(numba_dir, kind, "leap._phases"), path)
     p = _run(numba_dir)
     assert p.returncode == 0 and p.stdout == warm[1], p.stderr
-    assert p.stderr.splitlines() == [f"dsac: kernel cache in {numba_dir / SUBDIR} failed "
-                                     f"verification ({path.name}: digest mismatch); recompiling"]
+    assert p.stderr.splitlines() == _one_line(numba_dir, path, "digest mismatch")
 
 
 def test_the_damage_is_repaired_once(warm, numba_dir):
