@@ -140,6 +140,29 @@ def test_the_damage_is_repaired_once(warm, numba_dir):
         cache.unseal(path.name, path.read_bytes())  # raises if the digest is not right
 
 
+def test_on_a_terminal_too_the_one_line_is_all(warm, numba_dir):
+    """On a terminal a compilation also says "compiling kernels (first run only)": not after the
+    cache check has said why it compiles."""
+    path = _file(numba_dir, "nbc")
+    _flip(path, 8)
+    master, slave = os.openpty()
+    try:
+        p = subprocess.run([sys.executable, *LEAP], stdout=subprocess.PIPE, stderr=slave,
+                           env=dict(os.environ, NUMBA_CACHE_DIR=str(numba_dir)), timeout=600)
+    finally:
+        os.close(slave)
+    os.set_blocking(master, False)
+    tty = b""
+    try:
+        while chunk := os.read(master, 1 << 16):
+            tty += chunk
+    except OSError:  # drained (Linux: EIO once the other end is closed)
+        pass
+    os.close(master)
+    assert p.returncode == 0 and p.stdout.decode() == warm[1]
+    assert tty.decode().splitlines() == _one_line(numba_dir, path, "digest mismatch")
+
+
 #: dsac leap in a process whose cache folder is made immutable after the kernels are imported
 #: (numba itself skips a folder it cannot write when it imports them)
 IMMUTABLE_AFTER_IMPORT = """

@@ -344,6 +344,10 @@ def compile_notice() -> Iterator[None]:
             py_func = getattr(ev.data.get("dispatcher"), "py_func", None)
             if not self.said and str(getattr(py_func, "__module__", "")).startswith("dsac."):
                 self.said = True
+                from ..kernels import cache
+
+                if cache.REPORTED:  # the cache check said it ("failed verification; recompiling")
+                    return
                 try:
                     print("dsac: compiling kernels (first run only)", file=sys.stderr, flush=True)
                 except (OSError, AttributeError):  # no stderr to say it on

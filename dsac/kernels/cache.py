@@ -47,7 +47,7 @@ _HEAD = len(MAGIC) + 32
 #: how numba's own index starts (its version, pickled): a file of the code before the check
 _NUMBA_HEAD = pickle.dumps(numba.__version__, protocol=-1)
 #: the folders whose failed check this process has reported (one line each)
-_REPORTED: set[str] = set()
+REPORTED: set[str] = set()
 
 
 @functools.lru_cache(maxsize=1)
@@ -100,6 +100,10 @@ class _Unverified(Exception):
     def __init__(self, name: str, why: str) -> None:
         super().__init__(f"{name}: {why}")
         self.name, self.why = name, why
+
+
+class _Stale(Exception):
+    """A cache file written by another numba version: a miss."""
 
 
 def _digest(name: str, body: bytes) -> bytes:
@@ -192,7 +196,7 @@ class VerifiedCacheFile(caching.IndexDataCacheFile):
                 if f.read(len(_NUMBA_HEAD)) != _NUMBA_HEAD:
                     return False
                 stamp, _ = pickle.load(f)
-        except Exception:  # broken: it fails the check  # noqa: BLE001
+        except Exception:  # noqa: BLE001  (broken: it fails the check)
             return False
         return stamp != self._source_stamp
 
@@ -218,17 +222,13 @@ class VerifiedCacheFile(caching.IndexDataCacheFile):
                 f"kernel cache in {folder} failed verification ({bad}) and cannot be rewritten "
                 f"({e.strerror}): delete it, or set NUMBA_CACHE_DIR to a writable folder"
             ) from None
-        if folder not in _REPORTED:
-            _REPORTED.add(folder)
+        if folder not in REPORTED:
+            REPORTED.add(folder)
             try:
                 print(f"dsac: kernel cache in {folder} failed verification ({bad}); recompiling",
                       file=sys.stderr, flush=True)
             except (OSError, AttributeError, ValueError):  # no stderr to say it on
                 pass
-
-
-class _Stale(Exception):
-    """A cache file written by another numba version: a miss."""
 
 
 def _cache_init(self, py_func) -> None:
