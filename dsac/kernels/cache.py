@@ -28,7 +28,6 @@ from __future__ import annotations
 import errno
 import functools
 import hashlib
-import io
 import itertools
 import os
 import pickle
@@ -44,7 +43,8 @@ SOURCES = (*sorted(HERE.glob("*.py")), HERE.parent / "params.py")
 #: the first bytes of every cache file written here; the sha256 (32 bytes) follows
 MAGIC = b"dsac-kernel-cache 1\n"
 _HEAD = len(MAGIC) + 32
-#: how numba's own index starts (its version, pickled): a file of the code before the check
+#: how a file's body starts, as numba's own index: numba's version, pickled (another version's
+#: file is a miss, never unpickled)
 _NUMBA_HEAD = pickle.dumps(numba.__version__, protocol=-1)
 #: the folders whose failed check this process has reported (one line each)
 REPORTED: set[str] = set()
@@ -106,8 +106,10 @@ class _Stale(Exception):
     """A cache file written by another numba version: a miss."""
 
 
-def _digest(name: str, body: bytes) -> bytes:
-    return hashlib.sha256(MAGIC + name.encode() + b"\0" + body).digest()
+def _digest(name: str, body) -> bytes:
+    h = hashlib.sha256(MAGIC + name.encode() + b"\0")
+    h.update(body)  # no copy of the body (a few hundred kB a kernel)
+    return h.digest()
 
 
 def seal(name: str, body: bytes) -> bytes:
@@ -115,11 +117,12 @@ def seal(name: str, body: bytes) -> bytes:
     return MAGIC + _digest(name, body) + body
 
 
-def unseal(name: str, blob: bytes) -> bytes:
-    """``body`` of :func:`seal`'s ``blob``; :class:`_Unverified` if its digest is not right."""
+def unseal(name: str, blob: bytes) -> memoryview:
+    """``body`` of :func:`seal`'s ``blob`` (a view, not a copy); :class:`_Unverified` if its
+    digest is not right."""
     if not blob.startswith(MAGIC):
         raise _Unverified(name, "no digest")
-    body = blob[_HEAD:]
+    body = memoryview(blob)[_HEAD:]
     if blob[len(MAGIC):_HEAD] != _digest(name, body):
         raise _Unverified(name, "digest mismatch")
     return body
@@ -166,13 +169,13 @@ class VerifiedCacheFile(caching.IndexDataCacheFile):
         """The object in cache file ``name``; :class:`_Stale` if another numba wrote it."""
         with open(os.path.join(self._cache_path, name), "rb") as f:
             blob = f.read()
-        body = io.BytesIO(unseal(name, blob))
-        if pickle.load(body) != self._version:
+        body = unseal(name, blob)
+        if body[:len(_NUMBA_HEAD)] != _NUMBA_HEAD:
             raise _Stale(name)
-        return pickle.loads(body.read())
+        return pickle.loads(body[len(_NUMBA_HEAD):])
 
     def _write(self, name: str, obj) -> None:
-        body = pickle.dumps(self._version, protocol=-1) + self._dump(obj)
+        body = _NUMBA_HEAD + self._dump(obj)
         with self._open_for_write(os.path.join(self._cache_path, name)) as f:
             f.write(seal(name, body))
 
