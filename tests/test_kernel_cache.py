@@ -59,9 +59,13 @@ def numba_dir(warm, tmp_path) -> Path:
     return tmp_path / "numba"
 
 
-def _file(numba_dir: Path, kind: str, kernel: str = "leap.leap_kernel") -> Path:
-    (path,) = (numba_dir / SUBDIR).glob(f"{kernel}-*.py*{'.1.nbc' if kind == 'nbc' else '.nbi'}")
-    return path
+def _file(numba_dir: Path, kind: str, kernel: str = "leap_kernel") -> Path:
+    """A kernel's index (``nbi``) or first data file (``nbc``), by numba's name of this version
+    (the package's cache may hold files of other versions too)."""
+    from dsac.kernels import leap
+
+    base = getattr(leap, kernel)._cache._impl.filename_base
+    return numba_dir / SUBDIR / (f"{base}.1.nbc" if kind == "nbc" else f"{base}.nbi")
 
 
 def _flip(path: Path, seed: int) -> None:
@@ -121,7 +125,7 @@ def test_a_damaged_file_is_compiled_again_with_one_line(warm, numba_dir, damage)
 def test_another_kernels_file_copied_in_is_refused(warm, numba_dir, kind):
     """Another kernel's file under leap_kernel's name (each file's digest covers its name)."""
     path = _file(numba_dir, kind)
-    shutil.copy(_file(numba_dir, kind, "leap._phases"), path)
+    shutil.copy(_file(numba_dir, kind, "_phases"), path)
     p = _run(numba_dir)
     assert p.returncode == 0 and p.stdout == warm[1], p.stderr
     assert p.stderr.splitlines() == _one_line(numba_dir, path, "digest mismatch")
