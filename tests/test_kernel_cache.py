@@ -2,10 +2,10 @@
 
 Each test copies a warm cache to a folder of its own (``NUMBA_CACHE_DIR``), damages the files of
 one kernel (``leap_kernel``, the one ``dsac leap`` loads) and runs ``dsac leap`` in a fresh
-process. Unchecked, a flipped bit gave other numbers or a signal death and a broken index a
-traceback on every call; checked, each damage gives the undamaged run's output to the byte and
-one line on stderr naming the folder and the file (the kernel is compiled again, once), or,
-where the file cannot be deleted, one line and exit 2.
+process. Without the check a flipped bit gives other numbers or a signal death and a broken
+index a traceback on every call; with it, each damage gives the undamaged run's output to the
+byte and one line on stderr naming the folder and the file (the kernel is compiled again,
+once), or, where the file cannot be deleted, one line and exit 2.
 """
 
 from __future__ import annotations
@@ -100,8 +100,9 @@ def _one_line(numba_dir: Path, path: Path, why: str) -> list[str]:
 @pytest.mark.parametrize("seed", [
     *range(1, 4), *(pytest.param(s, marks=pytest.mark.exhaustive) for s in range(4, 41))])
 def test_a_flipped_bit_in_the_kernel_is_compiled_again_with_one_line(warm, numba_dir, seed):
-    """The attack: one random bit of leap_kernel's machine code file flipped (unchecked, 4 of
-    40 gave other numbers, 15 a signal death). ``pytest -m exhaustive``: 40 seeds."""
+    """The attack: one random bit of leap_kernel's machine code file flipped (without the
+    check, about one flip in four ends in other numbers, a traceback or a signal death).
+    ``pytest -m exhaustive``: 40 seeds."""
     path = _file(numba_dir, "nbc")
     _flip(path, seed)
     p = _run(numba_dir)
@@ -203,8 +204,8 @@ def test_a_damaged_file_that_cannot_be_deleted_is_one_line_and_exit_2(numba_dir)
 
 
 def test_numbas_own_index_of_another_version_is_a_silent_miss(tmp_path):
-    """The cache of a version before the check (numba's own index, another stamp) is stale, as
-    after any kernel edit: no line; numba's index of this version's stamp fails the check."""
+    """An index numba alone wrote (no seal) of another stamp is stale, as after any kernel
+    edit: a miss and no line; numba's index of this version's stamp fails the check."""
     import pickle
 
     import numba

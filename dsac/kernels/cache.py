@@ -7,7 +7,7 @@ with a digest of all the files its compiled code depends on, the modules of dsac
 dsac/params.py (whose ``Q_*`` indices and codes are compiled in as constants).
 
 The check. numba unpickles a cache file as it finds it and links the machine code in it: one
-flipped bit gave other numbers or a signal death, a truncated index a traceback on every call.
+flipped bit gives other numbers or a signal death, a truncated index a traceback on every call.
 A kernel's files (index ``.nbi`` and data ``.nbc``, where numba puts them: ``NUMBA_CACHE_DIR``
 or ``__pycache__``) are written here with a sha256 in their first bytes, over the file's own
 name and the rest of its bytes (:class:`VerifiedCacheFile`); a reader checks it before it
@@ -17,8 +17,8 @@ whole under a temporary name and renamed (numba's ``_open_for_write``), so a pro
 while another writes sees the old file or the new one, each with its own digest. A file that
 fails the check is deleted and its kernel compiled again, with one line on stderr per folder and
 process; where the file cannot be deleted, :class:`KernelCacheError` (the CLI: one line, exit
-2). An index in numba's own format is the cache of a version before the check: a miss, as any
-stale stamp, unless its stamp is this version's (then it fails the check).
+2). An index in numba's own format (code that does not seal its files wrote it) is a miss, as
+any stale stamp, unless its stamp is this version's (then it fails the check).
 
 Imported first by dsac/kernels/__init__.py, before any ``@njit(cache=True)`` runs.
 """
