@@ -274,3 +274,23 @@ def test_a_reader_never_sees_a_file_being_written(tmp_path):
     out, err = reader.communicate(timeout=120)
     assert writer.returncode == 0 and writer.stderr == ""
     assert reader.returncode == 0 and err == "" and int(out) > 0
+
+
+def test_two_processes_repair_one_cache_at_once(warm, numba_dir):
+    """Two commands start on one damaged cache together: both give the right numbers, each says
+    the one line or nothing (the other deleted the file first), one of them says it, and the
+    cache they leave loads silently."""
+    path = _file(numba_dir, "nbc")
+    _flip(path, 9)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(numba_dir))
+    procs = [subprocess.Popen([sys.executable, *LEAP], env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    said = []
+    for p in procs:
+        out, err = p.communicate(timeout=600)
+        assert p.returncode == 0 and out == warm[1], err
+        assert err.splitlines() in ([], _one_line(numba_dir, path, "digest mismatch"))
+        said += err.splitlines()
+    assert said
+    third = _run(numba_dir)
+    assert third.returncode == 0 and third.stderr == "" and third.stdout == warm[1]
