@@ -496,14 +496,18 @@ def _browse(report: Path, tmp_path: Path, first_figure: str) -> tuple[dict, Path
     cut = page.rfind("</body>")
     driven = tmp_path / "driven.html"
     driven.write_text(page[:cut] + "<script>" + drive + "</script>" + page[cut:], encoding="utf-8")
+    # each run its own profile: a second chromium on a profile whose first is still closing
+    # hands its page to that one and waits
     args = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-            f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=20000",
+            "--no-first-run", "--no-default-browser-check", "--disable-extensions",
+            "--disable-background-networking", "--virtual-time-budget=20000",
             "--window-size=1280,900"]
-    dom = subprocess.run([*args, "--dump-dom", driven.as_uri()], capture_output=True, text=True,
-                         timeout=120, check=True).stdout
+    dom = subprocess.run([*args, f"--user-data-dir={tmp_path / 'profile-dom'}", "--dump-dom",
+                          driven.as_uri()], capture_output=True, text=True, timeout=300,
+                         check=True).stdout
     shot = tmp_path / "shot.png"
-    subprocess.run([*args, f"--screenshot={shot}", driven.as_uri()], capture_output=True,
-                   timeout=120, check=True)
+    subprocess.run([*args, f"--user-data-dir={tmp_path / 'profile-shot'}", f"--screenshot={shot}",
+                    driven.as_uri()], capture_output=True, timeout=300, check=True)
     steps = {k: html_lib.unescape(v) for k, v in re.findall(r'data-(\w+)="([^"]*)"', dom)}
     return steps, shot
 
