@@ -123,12 +123,20 @@ SLOW = {
 }
 
 
+def _default_signals() -> None:
+    """Run in a test's child before exec: the signals a test sends get their default
+    disposition there (a suite run under nohup, or in a shell's background, passes SIGHUP or
+    SIGINT on ignored, and an ignored signal stays ignored across exec)."""
+    for sig in (signal.SIGHUP, signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_DFL)
+
+
 def _start_job(wd: Path, script: str, target: str, timeout: float = 120):
     """Start snakemake on ``target`` in its own session; return (proc, pid of the job
     running ``script``) once the job has written its first log line."""
     proc = subprocess.Popen(_smk_cmd(wd, "--cores", "1", target), cwd=wd, env=_smk_env(),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_default_signals)
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
         jobs = [p for p in _descendants(proc.pid) if script in _cmdline(p)]
@@ -869,7 +877,8 @@ def test_signals_to_a_running_command(tmp_path, sig, code, err):
     # start-up is ~0.7 s (400,000 leaps could end before the signal)
     proc = subprocess.Popen([sys.executable, "-m", "dsac", "orbit", "--maps", "1000000",
                              "--transient", "0", "--json"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=_smk_env())
+                            stderr=subprocess.PIPE, text=True, env=_smk_env(),
+                            preexec_fn=_default_signals)
     time.sleep(3.0)  # imports done, inside the compiled orbit
     proc.send_signal(sig)
     out, got = proc.communicate(timeout=120)
