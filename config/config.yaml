@@ -1,7 +1,7 @@
 # The science of the DSAC workflow: model defaults, sweeps, figures, animation.
 # Schema (every key, its meaning and default): workflow/schemas/config.schema.yaml.
 # Every section is described in config/README.md. Cores, memory and executors are in the
-# profiles (profiles/<name>/, workflow/profiles/default/), never here.
+# profiles (profiles/<name>/) and the rules' resources, never here.
 #
 # Parameter values are the paper's (Table I, Figs. 2-12). Where the paper leaves a range
 # unstated, the range below is chosen to show the phenomenon in this model and the caption

@@ -1,7 +1,7 @@
 """The Snakemake workflow end to end on the tiny `.test` config (Snakemake in a subprocess, 2
 cores), its datasets and figures; 1 shard against 4, byte for byte; the cluster-generic
 executor with a local submit command; the profiles (a cluster profile's values are the ones in
-force, the workflow profile adds only per-rule resources); captions that rerun nothing; the
+force, tests/test_profiles.py the per-rule resources); captions that rerun nothing; the
 config check, the schema against the Python defaults and config/README.md; the linter.
 
 Marked slow (``make test-fast`` skips them) but part of ``make test``.
@@ -181,11 +181,9 @@ def test_cluster_generic_profile_submits_every_job(run, test_config, tmp_path):
 # profiles. Snakemake (9.27) loads a *workflow profile* on every run, on top of any --profile:
 # the first existing of ./default, ./profiles/default (both relative to the current directory)
 # and <directory of the Snakefile>/profiles/default; a key it sets replaces that key of the
-# --profile as a whole. The local settings once sat in ./profiles/default, so --profile
-# profiles/slurm ran with latency-wait 5 and runtime 10.
+# --profile as a whole. The workflow has none (tests/test_profiles.py).
 # --------------------------------------------------------------------------------------------
 PROFILES = ROOT / "profiles"
-WORKFLOW_PROFILE = ROOT / "workflow" / "profiles" / "default" / "config.yaml"
 CLUSTER_PROFILES = ("cluster-generic", "slurm")
 
 #: Snakemake's own command-line parser on the arguments of a user's run, from the repository
@@ -240,10 +238,9 @@ def _no_executor(name: str) -> tuple[str, ...]:
 def test_a_cluster_profiles_values_are_the_ones_in_force(name):
     """Every value of profiles/<cluster> is in force as written, no value of profiles/local
     leaks into it (a key the cluster profile leaves out keeps Snakemake's own default), and
-    the workflow profile adds its per-rule resources."""
+    no workflow profile adds to it."""
     got, note = settings_in_force("--profile", f"profiles/{name}", *_no_executor(name))
-    assert note.startswith(f"Using profiles profiles/{name} and workflow specific profile "
-                           "workflow/profiles/default"), note
+    assert note == f"Using profile profiles/{name} for setting default command line arguments."
     mine = _profile(name)
     for key, value in mine.items():
         if key == "executor" and _no_executor(name):
@@ -258,41 +255,31 @@ def test_a_cluster_profiles_values_are_the_ones_in_force(name):
     for key, value in _profile("local").items():
         if key not in mine:
             assert got[_arg(key)] == bare[_arg(key)], (name, key, got[_arg(key)], value)
-    wf = yaml.safe_load(WORKFLOW_PROFILE.read_text())
-    for rule, res in wf["set-resources"].items():
-        assert got["set_resources"][rule] == res, (name, rule)
+    assert got["set_resources"] == {}, name  # per rule: the rules' own resources
 
 
 def test_the_local_profile_is_used_only_when_asked_for():
     got, note = settings_in_force("--profile", "profiles/local")
-    assert note.startswith("Using profiles profiles/local and workflow specific profile "
-                           "workflow/profiles/default"), note
+    assert note == "Using profile profiles/local for setting default command line arguments."
     for key, value in _profile("local").items():
         if key == "default-resources":
             assert {k: got[_arg(key)][k] for k in value} == value
         else:
             assert got[_arg(key)] == value, key
-    # without --profile: the workflow profile alone, every local key at Snakemake's default
+    # without --profile: no profile at all, every local key at Snakemake's default
     got, note = settings_in_force()
-    assert note.startswith("Using workflow specific profile workflow/profiles/default"), note
+    assert note == "", note
     bare, _ = settings_in_force("--workflow-profile", "none")
     for key in _profile("local"):
         assert got[_arg(key)] == bare[_arg(key)], key
     assert got["cores"] is None and got["rerun_incomplete"] is False
 
 
-def test_the_workflow_profile_holds_per_rule_resources_only():
-    """A key of the workflow profile replaces the --profile's key as a whole: it may hold only
-    what is true for every executor, and no --profile may set the same key (it would be lost
-    without a word). And nothing may shadow it: a root Snakefile makes Snakemake look for the
-    workflow profile in ./profiles/default only, and ./profiles/default would be taken first."""
-    wf = yaml.safe_load(WORKFLOW_PROFILE.read_text())
-    assert set(wf) <= {"set-resources", "set-threads"}, sorted(wf)
-    rules = set(re.findall(r"^rule (\w+):", "".join(
-        p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk")), flags=re.M))
-    assert set(wf["set-resources"]) <= rules, sorted(set(wf["set-resources"]) - rules)
-    for p in sorted(PROFILES.glob("*/config.yaml")):
-        assert not set(yaml.safe_load(p.read_text())) & set(wf), p
+def test_no_workflow_profile_is_found_from_the_repository_root():
+    """A key of a workflow profile replaces the --profile's key as a whole: there is none, and
+    none where Snakemake looks for one from the repository root (a root Snakefile would make it
+    look in ./profiles/default, which profiles/ must not hold)."""
+    assert not (ROOT / "workflow" / "profiles").exists()
     assert not (ROOT / "Snakefile").exists()
     assert not (PROFILES / "default").exists()
     assert not (ROOT / "default").exists()
@@ -301,7 +288,8 @@ def test_the_workflow_profile_holds_per_rule_resources_only():
 def test_a_cluster_run_gets_the_cluster_resources(tmp_path):
     """The DAG of the real config, dry-run from the repository root as a user starts it, under
     a cluster profile with values found nowhere else: every job gets its resources, except
-    those the workflow profile sets per rule; never the local profile's."""
+    where its rule sets its own (the sweeps' jobs: tests/test_profiles.py); never the local
+    profile's."""
     prof = tmp_path / "mycluster"
     prof.mkdir()
     cfg = _profile("cluster-generic")
@@ -315,16 +303,15 @@ def test_a_cluster_run_gets_the_cluster_resources(tmp_path):
                            "--forceall"],
                           cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=300)
     ok(proc)
-    assert f"Using profiles {prof} and workflow specific profile workflow/profiles/default" \
-        in proc.stderr
+    assert f"Using profile {prof} for setting default command line arguments." in proc.stderr
     jobs = re.findall(r"^rule (\w+):\n(?:    .*\n)*?    resources: (.*)$", proc.stdout, flags=re.M)
     assert jobs, proc.stdout[-3000:]
-    wf = yaml.safe_load(WORKFLOW_PROFILE.read_text())["set-resources"]
+    own = ("sweep_shard", "merge_sweep", "preset_sweep_shard", "preset_merge_sweep")
     seen = set()
     for rule, res in jobs:
         r = dict(kv.split("=", 1) for kv in res.split(", "))
-        want = wf.get(rule, {"mem_mb": 777, "runtime": 33})
-        assert {k: int(r[k]) for k in want} == want, (rule, res)
+        if rule not in own:
+            assert (int(r["mem_mb"]), int(r["runtime"])) == (777, 33), (rule, res)
         seen.add(rule)
     assert {"sweep_shard", "reproduction_claims", "reproduction_basin"} <= seen, seen
 

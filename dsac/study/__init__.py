@@ -10,7 +10,8 @@ The data flow, one module each:
   schema, defaults filled, one-line :class:`ConfigError`); :func:`resolve_sweep` gives one
   sweep as a self-contained plain dict.
 * :mod:`.grid` -- :func:`grid_coords`, :func:`shard_indices` (contiguous blocks of the outer
-  dimension), :func:`base_model` / :func:`cell_model`, :func:`shard_nbytes`.
+  dimension), :func:`base_model` / :func:`cell_model`, :func:`shard_nbytes`,
+  :func:`job_resources` (what a sweep's jobs ask the scheduler for).
 * :mod:`.cells` -- :data:`REGISTRY` of the per-cell analyses (classify, orbit, climb, spectrum,
   trajectory, continuation): each one's defaults, :class:`Var` variables, dims and compute
   function; :func:`variables` of a sweep, :func:`analyse_cell`.
@@ -38,7 +39,7 @@ _NAMES = {
     "config": ("check_config", "resolve_sweep", "MAX_SHARD_BYTES", "MAX_SWEEP_BYTES"),
     "schema": ("ConfigError", "table_defaults", "load_yaml"),
     "grid": ("GRID_PARAMS", "axis_values", "grid_coords", "shard_indices", "base_model",
-             "cell_model", "map_dim", "shard_nbytes"),
+             "cell_model", "map_dim", "shard_nbytes", "job_resources"),
     "cells": ("REGISTRY", "CellAnalysis", "cell_analysis", "Var", "Dim", "ANALYSES",
               "ANALYSIS_DEFAULTS", "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS",
               "BOUNDARY_DIRECTIONS", "ORBIT_STATUSES", "variables", "extra_dims",

@@ -42,7 +42,8 @@ from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
 from .schema import given as _given
 
-#: the most result data one shard job may hold in memory (the profiles give a job ~1 GB)
+#: the most result data one shard job may hold in memory (its job asks for memory in
+#: proportion: grid.job_resources)
 MAX_SHARD_BYTES = 512 * 2**20
 #: the most result data a merged sweep may hold (the merge job loads every shard)
 MAX_SWEEP_BYTES = 4 * 2**30

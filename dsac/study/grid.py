@@ -135,3 +135,45 @@ def shard_nbytes(sweep: dict) -> tuple[int, int]:
     per_cell = sum(np.dtype(v.dtype).itemsize * math.prod(sizes[e] for e in v.extra)
                    for v in variables(sweep, dim))
     return block * inner * per_cell, n_outer * inner * per_cell
+
+
+# What a workflow job of a sweep asks the scheduler for: memory from the sweep's result size,
+# measured with /usr/bin/time -v (maximum resident set size) on the job's own calls. A job's
+# Python with numba, xarray and netCDF4 loaded peaks at 250-280 MB with no results. A sweep of
+# 80 cells x 100,000 orbit maps (192 MB of results, 2 shards): one shard (96 MB) peaked at
+# 485 MB, base + 2.3 x its results (each cell's orbit, its copy into the shard's arrays, the
+# dataset, the encoded write), the merge at 936 MB, 253 MB + 3.55 x the results (every shard
+# read, the combined copy, the encoded copy the write makes).
+#: memory of a job before any result [MB]
+JOB_BASE_MB = 300
+#: memory per byte of a shard's results in its job (measured 2.3, rounded up)
+SHARD_MEM_PER_BYTE = 2.5
+#: memory per byte of a sweep's results in its merge (measured 3.55, rounded up)
+MERGE_MEM_PER_BYTE = 4.0
+#: the smallest requests [MB] and the run times [min]: wide margins over the measured peaks of
+#: the paper's sweeps (shards <= 350 MB and under a minute, merges <= 400 MB and seconds)
+SHARD_MEM_MIN_MB, MERGE_MEM_MIN_MB = 1000, 2000
+SHARD_RUNTIME_MIN, MERGE_RUNTIME_MIN = 60, 15
+#: disk beyond a job's output file: its log and benchmark files, HDF5's own metadata [MB]
+DISK_MARGIN_MB = 100
+
+
+def job_resources(sweep: dict) -> dict[str, dict[str, int]]:
+    """What the jobs of a resolved sweep ask for, per rule (``sweep_shard``, ``merge_sweep``):
+    ``mem_mb`` (base + the measured factor x the result bytes, at least the minimum),
+    ``runtime`` [min] and ``disk_mb`` (the job's output at its uncompressed size, the most a
+    zlib-compressed file of it takes, plus :data:`DISK_MARGIN_MB`). The rules' own
+    ``resources:`` (workflow/rules/*.smk): a profile's ``set-resources`` replaces them."""
+    shard, total = shard_nbytes(sweep)
+
+    def mb(nbytes: float) -> int:
+        return math.ceil(nbytes / 1e6)
+
+    shard_mem = max(SHARD_MEM_MIN_MB, JOB_BASE_MB + mb(SHARD_MEM_PER_BYTE * shard))
+    merge_mem = max(MERGE_MEM_MIN_MB, JOB_BASE_MB + mb(MERGE_MEM_PER_BYTE * total))
+    return {
+        "sweep_shard": {"mem_mb": shard_mem, "runtime": SHARD_RUNTIME_MIN,
+                        "disk_mb": mb(shard) + DISK_MARGIN_MB},
+        "merge_sweep": {"mem_mb": merge_mem, "runtime": MERGE_RUNTIME_MIN,
+                        "disk_mb": mb(total) + DISK_MARGIN_MB},
+    }

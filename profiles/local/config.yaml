@@ -1,7 +1,7 @@
 # Local execution: what `make paper` passes (`snakemake --profile profiles/local`). Used only
-# when asked for with --profile; the per-rule resources every run gets are in the workflow
-# profile, workflow/profiles/default/config.yaml. Execution settings only; the science is in
-# config/config.yaml.
+# when asked for with --profile; the per-rule resources are the rules' own
+# (workflow/rules/*.smk), default-resources the rest. Execution settings only; the science is
+# in config/config.yaml.
 cores: 2
 rerun-incomplete: true
 show-failed-logs: true

@@ -4,10 +4,11 @@
 #   snakemake --profile profiles/slurm
 #
 # Each shard of each sweep is one SLURM job (1 CPU); the merges and plots take seconds and run
-# on the login node (localrules). The resources per rule are the workflow profile's,
-# workflow/profiles/default/config.yaml, which Snakemake adds to this one (and which would
-# replace a set-resources written here: keep them there). Set your account/partition here or
-# with --default-resources slurm_account=... slurm_partition=...
+# on the login node (localrules). A shard job asks for what its rule's resources say (memory
+# and disk from its sweep's result size, dsac.study.grid.job_resources), every other job for
+# default-resources below; a set-resources added here replaces a rule's (README "On a
+# cluster"). Set your account/partition here or with --default-resources slurm_account=...
+# slurm_partition=...
 # Without an accounting database (sacct says accounting is disabled) add
 # --slurm-status-command squeue, with MinJobAge in slurm.conf well above the status-check
 # interval (README "On a cluster"; tests/test_slurm.py runs this profile on such a SLURM).

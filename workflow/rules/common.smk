@@ -47,6 +47,24 @@ onstart:
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweeps"]}
+#: what the shard and merge jobs of each sweep ask for (the rules' resources: a profile's
+#: set-resources replaces them, its default-resources fills in what they leave out)
+JOB_RESOURCES = {name: dsac_study.job_resources(sweep) for name, sweep in SWEEPS.items()}
+#: the disk of a job without inputs that writes tables, figures or a small NetCDF file [MB]
+#: (Snakemake's own default for a job without inputs is 50,000)
+SMALL_JOB_DISK_MB = 1000
+
+
+def job_resource(rule, key):
+    """One resource of a sweep's job, for the job's wildcards (JOB_RESOURCES, or under a
+    preset PRESET_RESOURCES of rules/preset.smk)."""
+
+    def get(wildcards):
+        preset = getattr(wildcards, "preset", None)
+        table = JOB_RESOURCES if preset is None else PRESET_RESOURCES[preset]
+        return table[wildcards.sweep][rule][key]
+
+    return get
 #: the reproduction section (defaults filled by the schema), checked once more by
 #: dsac.reproduction.workflow_config: what the rules of readings.smk receive as params
 REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])

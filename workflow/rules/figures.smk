@@ -58,6 +58,8 @@ rule animate_climb:
     benchmark:
         "results/benchmarks/animate_climb.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:

@@ -17,6 +17,10 @@ rule merge_sweep:
     benchmark:
         "results/benchmarks/merge_sweep/{sweep}.tsv"
     threads: 1
+    resources:  # from the sweep's result size (dsac.study.grid.job_resources); set-resources wins
+        mem_mb=job_resource("merge_sweep", "mem_mb"),
+        runtime=job_resource("merge_sweep", "runtime"),
+        disk_mb=job_resource("merge_sweep", "disk_mb"),
     conda:
         CONDA_ENV
     script:

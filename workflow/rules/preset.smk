@@ -27,7 +27,9 @@ for _p in PRESET_NAMES:
         print(f"{err} (under preset {_p}: reproduction.preset_figures)", file=sys.stderr)
         sys.exit(1)
     PRESET_SWEEPS[_p] = {name: dsac_study.resolve_sweep(_pc, name) for name in config["sweeps"]}
-
+#: what the preset's shard and merge jobs ask for, as for the literal model's (common.smk)
+PRESET_RESOURCES = {p: {name: dsac_study.job_resources(sw) for name, sw in sweeps.items()}
+                    for p, sweeps in PRESET_SWEEPS.items()}
 
 #: what rule all requests of this file
 PRESET_TARGETS = [f"results/figures/{p}/{fid}.{ext}" for p in PRESET_NAMES
@@ -47,6 +49,10 @@ rule preset_sweep_shard:
     wildcard_constraints:
         preset=_one_of(PRESET_NAMES),
     threads: 1
+    resources:
+        mem_mb=job_resource("sweep_shard", "mem_mb"),
+        runtime=job_resource("sweep_shard", "runtime"),
+        disk_mb=job_resource("sweep_shard", "disk_mb"),
     conda:
         CONDA_ENV
     script:
@@ -70,6 +76,10 @@ rule preset_merge_sweep:
     wildcard_constraints:
         preset=_one_of(PRESET_NAMES),
     threads: 1
+    resources:
+        mem_mb=job_resource("merge_sweep", "mem_mb"),
+        runtime=job_resource("merge_sweep", "runtime"),
+        disk_mb=job_resource("merge_sweep", "disk_mb"),
     conda:
         CONDA_ENV
     script:

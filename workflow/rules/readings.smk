@@ -30,6 +30,8 @@ rule reproduction_claims:
     benchmark:
         "results/benchmarks/reproduction/claims~{i}.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -81,6 +83,8 @@ rule reproduction_basin:
     benchmark:
         "results/benchmarks/reproduction/basin.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -110,6 +114,8 @@ rule reproduction_maps:
     benchmark:
         "results/benchmarks/reproduction/maps.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -127,6 +133,8 @@ rule reproduction_ns:
     benchmark:
         "results/benchmarks/reproduction/neimark_sacker.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:

@@ -14,6 +14,10 @@ rule sweep_shard:
     benchmark:
         "results/benchmarks/sweep_shard/{sweep}/shard~{i}.tsv"
     threads: 1
+    resources:  # from the sweep's result size (dsac.study.grid.job_resources); set-resources wins
+        mem_mb=job_resource("sweep_shard", "mem_mb"),
+        runtime=job_resource("sweep_shard", "runtime"),
+        disk_mb=job_resource("sweep_shard", "disk_mb"),
     conda:
         CONDA_ENV
     script:

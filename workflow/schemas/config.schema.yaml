@@ -3,7 +3,7 @@ title: DSAC workflow configuration
 description: >-
   The science of the workflow: the model defaults, the parameter sweeps, the figures, the
   animation and the reproduction study (config/README.md describes every section). Cores,
-  memory and executors live in the profiles (profiles/<name>/, workflow/profiles/default/),
+  memory and executors live in the profiles (profiles/<name>/) and the rules' resources,
   never here.
   Every key has a description and a default; in a sweep, a null override means "inherit from
   the model section". dsac.study.check_config validates a config against this schema, fills the
