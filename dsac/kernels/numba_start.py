@@ -37,11 +37,33 @@ Imported first by dsac/kernels/__init__.py.
 
 from __future__ import annotations
 
+import os
 import sys
 
-import numba
-from numba.core import caching, cpu
-from numba.core.runtime import rtsys
+from ..params import ParameterError
+
+
+def _check_numba_environment() -> None:
+    """numba reads ``NUMBA_NUM_THREADS`` when it is imported: 0 or less was a 37-line
+    ``ValueError`` traceback from its import, a non-integer a warning numba then ignores.
+    Either (an empty value too) is one :class:`~dsac.params.ParameterError` naming it."""
+    value = os.environ.get("NUMBA_NUM_THREADS")
+    if value is None:
+        return
+    try:
+        ok = int(value) >= 1
+    except ValueError:
+        ok = False
+    if not ok:
+        raise ParameterError(f"environment variable NUMBA_NUM_THREADS = {value!r}; allowed: a "
+                             "positive integer (numba's thread count), or unset")
+
+
+_check_numba_environment()
+
+import numba  # noqa: E402  (after the check: numba reads its environment on import)
+from numba.core import caching, cpu  # noqa: E402
+from numba.core.runtime import rtsys  # noqa: E402
 
 #: the numba release whose cached-load and refresh code the two patches were checked against
 VERIFIED_NUMBA = "0.68.1"

@@ -5,12 +5,18 @@ import re
 import sys
 from pathlib import Path
 
-import dsac
-from dsac import io as dsac_io
-from dsac import reproduction as dsac_reproduction
-from dsac import study as dsac_study
-from dsac.study import report as dsac_study_report
-from dsac.plots.paper import FIGURES
+from dsac.params import ParameterError as _ParameterError
+
+try:
+    import dsac
+    from dsac import io as dsac_io
+    from dsac import reproduction as dsac_reproduction
+    from dsac import study as dsac_study
+    from dsac.study import report as dsac_study_report
+    from dsac.plots.paper import FIGURES
+except _ParameterError as err:  # an environment dsac refuses (NUMBA_NUM_THREADS=0): one line
+    print(f"dsac: error: {err}", file=sys.stderr)
+    sys.exit(1)
 
 # Validate on load, before any job: the schema fills the defaults, dsac.study.check_config adds
 # the range checks of dsac/params.py, each figure's options and the data it reads (FIGURES).
