@@ -5,13 +5,19 @@ import re
 import sys
 from pathlib import Path
 
-import dsac
-from dsac import io as dsac_io
-from dsac import reproduction as dsac_reproduction
-from dsac import study as dsac_study
-from dsac.study import describe as dsac_study_describe
-from dsac.study import report as dsac_study_report
-from dsac.plots.paper import FIGURES
+from dsac.params import ParameterError as _ParameterError
+
+try:
+    import dsac
+    from dsac import io as dsac_io
+    from dsac import reproduction as dsac_reproduction
+    from dsac import study as dsac_study
+    from dsac.study import describe as dsac_study_describe
+    from dsac.study import report as dsac_study_report
+    from dsac.plots.paper import FIGURES
+except _ParameterError as err:  # an environment dsac refuses (NUMBA_NUM_THREADS=0): one line
+    print(f"dsac: error: {err}", file=sys.stderr)
+    sys.exit(1)
 
 # Validate on load, before any job: the schema fills the defaults, dsac.study.check_config adds
 # the range checks of dsac/params.py, each figure's options and the data it reads (FIGURES).
@@ -65,6 +71,26 @@ if _untrusted:
     _more = f" (and {len(_untrusted) - 1} more files)" if len(_untrusted) > 1 else ""
     print(f"dsac: error: {_untrusted[0]}{_more}", file=sys.stderr)
     sys.exit(1)
+#: what the shard and merge jobs of each sweep ask for (the rules' resources: a profile's
+#: set-resources replaces them, its default-resources fills in what they leave out)
+JOB_RESOURCES = {name: dsac_study.job_resources(sweep) for name, sweep in SWEEPS.items()}
+#: the disk of a job without inputs that writes tables, figures or a small NetCDF file [MB]
+#: (Snakemake's own default for a job without inputs is 50,000)
+SMALL_JOB_DISK_MB = 1000
+
+
+def job_resource(rule, key):
+    """One resource of a sweep's job, for the job's wildcards (JOB_RESOURCES, or under a
+    preset PRESET_RESOURCES of rules/preset.smk)."""
+
+    def get(wildcards):
+        preset = getattr(wildcards, "preset", None)
+        table = JOB_RESOURCES if preset is None else PRESET_RESOURCES[preset]
+        return table[wildcards.sweep][rule][key]
+
+    return get
+
+
 #: the reproduction section (defaults filled by the schema), checked once more by
 #: dsac.reproduction.workflow_config: what the rules of readings.smk receive as params
 REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])

@@ -34,6 +34,8 @@ rule reproduction_claims:
     benchmark:
         "results/benchmarks/reproduction/claims~{i}.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -85,6 +87,8 @@ rule reproduction_basin:
     benchmark:
         "results/benchmarks/reproduction/basin.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -114,6 +118,8 @@ rule reproduction_maps:
     benchmark:
         "results/benchmarks/reproduction/maps.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -131,6 +137,8 @@ rule reproduction_ns:
     benchmark:
         "results/benchmarks/reproduction/neimark_sacker.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
