@@ -156,6 +156,8 @@ rule reproduction_resonance:
     benchmark:
         "results/benchmarks/reproduction/resonance_1to2.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
@@ -179,6 +181,8 @@ rule reproduction_analogue:
     benchmark:
         "results/benchmarks/reproduction/analogue.tsv"
     threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
     conda:
         CONDA_ENV
     script:
