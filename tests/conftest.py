@@ -10,6 +10,9 @@
 * ``leap_tally``: a counter of the statuses drawn by property-based tests, printed in the
   terminal summary (so a run reports which fraction of its random draws were ``ok`` leaps);
   keys in parentheses are notes (e.g. draws that hit a known bug), not statuses.
+* ``example_study``: the README's own study (``config/examples/arm_and_mass.yaml``) run once per
+  session by its command, in a folder ``docs_cwd`` whose ``config`` links to the repository's;
+  ``tests/test_study.py`` and ``tests/test_docs.py`` read it.
 """
 
 from __future__ import annotations
@@ -17,6 +20,9 @@ from __future__ import annotations
 import collections
 import csv
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -144,3 +150,52 @@ def pytest_collection_modifyitems(config, items):
     if slurm:
         config.hook.pytest_deselected(items=slurm)
         items[:] = [item for item in items if not item.get_closest_marker("slurm")]
+
+
+ROOT = Path(__file__).resolve().parents[1]
+#: the command of the README's own study, as the README gives it
+EXAMPLE_STUDY = "dsac study config/examples/arm_and_mass.yaml --out runs/arm_and_mass --cores 2"
+
+
+def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
+    """Every file under ``folder``: (size, mtime in ns)."""
+    if not folder.exists():
+        return {}
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in folder.rglob("*") if p.is_file()}
+
+
+def _doc_env() -> dict[str, str]:
+    """The environment a doc's command runs in: this interpreter's ``dsac`` first on PATH."""
+    bindir = str(Path(sys.executable).parent)
+    return {**os.environ, "PATH": bindir + os.pathsep + os.environ.get("PATH", ""),
+            "PYTHONPATH": str(ROOT)}
+
+
+@pytest.fixture(scope="session")
+def doc_env() -> dict[str, str]:
+    """The environment a doc's command runs in (``_doc_env``)."""
+    return _doc_env()
+
+
+def _results_and_config() -> tuple[dict, bytes]:
+    return _snapshot(ROOT / "results"), (ROOT / "config" / "config.yaml").read_bytes()
+
+
+@pytest.fixture(scope="session")
+def docs_cwd(tmp_path_factory) -> Path:
+    """The folder the docs' commands and snippets run in: ``config`` links to the repository's."""
+    cwd = tmp_path_factory.mktemp("docs_cwd")
+    (cwd / "config").symlink_to(ROOT / "config")
+    return cwd
+
+
+@pytest.fixture(scope="session")
+def example_study(docs_cwd):
+    """``EXAMPLE_STUDY`` run in ``docs_cwd``: (its folder, the finished process, whose
+    ``args[-1]`` is the command, a snapshot of the repository's results/ and
+    config/config.yaml before, and after)."""
+    before = _results_and_config()
+    proc = subprocess.run(["bash", "-c", EXAMPLE_STUDY], capture_output=True, text=True,
+                          env=_doc_env(), timeout=900, cwd=docs_cwd)
+    return docs_cwd / "runs" / "arm_and_mass", proc, before, _results_and_config()

@@ -26,25 +26,11 @@ EXAMPLE = ROOT / "config" / "examples" / "arm_and_mass.yaml"
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 
 
-def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
-    """Every file under ``folder``: (size, mtime in ns)."""
-    if not folder.exists():
-        return {}
-    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
-            for p in folder.rglob("*") if p.is_file()}
-
-
 @pytest.fixture(scope="module")
-def example_run(tmp_path_factory):
-    """The shipped example through the one command, into a temporary folder."""
-    out = tmp_path_factory.mktemp("study") / "arm_and_mass"
-    before = (_snapshot(ROOT / "results"), (ROOT / "config" / "config.yaml").read_bytes())
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run([sys.executable, "-m", "dsac", "study", str(EXAMPLE), "--out", str(out),
-                           "--cores", "2"], capture_output=True, text=True, env=env,
-                          timeout=900, cwd=ROOT)
-    after = (_snapshot(ROOT / "results"), (ROOT / "config" / "config.yaml").read_bytes())
-    return out, proc, before, after
+def example_run(example_study):
+    """The shipped example through the one command (conftest's ``example_study``, shared with
+    tests/test_docs.py)."""
+    return example_study
 
 
 @pytest.mark.slow
