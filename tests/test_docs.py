@@ -89,3 +89,18 @@ def test_block_runs_as_shown(block, example_study, doc_env, monkeypatch):
 ])
 def test_output_comparison(want, got, same):
     assert matches(want, got) is same
+
+
+@pytest.mark.nojit
+def test_architecture_lists_the_layers_of_the_package_docstring():
+    """The layer order is stated in dsac/__init__.py (tests/test_layering.py reads it there);
+    docs/ARCHITECTURE.md's table of the layers follows it."""
+    import re
+
+    import dsac
+
+    order = re.findall(r"^\d+\. :mod:`dsac\.(\w+)`", dsac.__doc__, flags=re.M)
+    text = (ROOT / "docs" / "ARCHITECTURE.md").read_text()
+    table = re.findall(r"^\| (\d+) \| `dsac/(\w+)", text, flags=re.M)
+    assert [name for _n, name in table] == order and len(order) >= 9
+    assert [int(n) for n, _name in table] == list(range(1, len(order) + 1))

@@ -8,6 +8,7 @@ cannot hide an upward import behind a function call.
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -16,10 +17,14 @@ import dsac
 
 PACKAGE = Path(dsac.__file__).resolve().parent
 
-#: dsac's layers in order (dsac/__init__.py says the same): a module may import its own layer
-#: and those before it. ``reference`` stands apart: the oracle shares no code with the kernels.
-LAYERS = ("params", "kernels", "model", "analysis", "io", "reproduction", "plots", "study",
-          "cli")
+def _layers() -> tuple[str, ...]:
+    """dsac's layers in order, as dsac/__init__.py's docstring numbers them (stated only there)."""
+    return tuple(re.findall(r"^\d+\. :mod:`dsac\.(\w+)`", dsac.__doc__, flags=re.M))
+
+
+#: a module may import its own layer and those before it. ``reference`` stands apart: the
+#: oracle shares no code with the kernels.
+LAYERS = _layers()
 APART = {"reference": set()}
 
 
