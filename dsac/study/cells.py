@@ -10,9 +10,9 @@ Adding an analysis: one ``@cell_analysis`` function here (with its variables, di
 defaults), and its schema entry in ``workflow/schemas/config.schema.yaml`` (``$defs.<name>``,
 with the same defaults, and ``sweeps.<sweep>.analysis.<name>``; a test checks both).
 
-Every cell is a pure function of its parameters and the analysis settings; a cell whose analysis
-raises keeps fill values for that analysis and :func:`analyse_cell` records the error (the
-cell's ``status`` says so). The one module of :mod:`dsac.study` that calls the analysis layer.
+Every cell is a pure function of its parameters and the analysis settings; a numerical end is
+its ``status``, an exception a fault :func:`analyse_cell` lets through to the cell runner
+(:func:`dsac.study.run_shard`). The one module of :mod:`dsac.study` calling the analysis layer.
 """
 
 from __future__ import annotations
@@ -29,7 +29,6 @@ from ..analysis import BOUNDARY_KINDS as _BOUNDARY_KINDS
 from ..analysis import (
     FIXED_POINT_STATUSES,
     REGIMES,
-    NoGait,
     classify,
     climb_rate,
     continuation,
@@ -37,14 +36,16 @@ from ..analysis import (
     orbit,
     power_spectrum,
     resample_psd,
+    sampled_start,
     state_on_attractor,
 )
 from ..model import Model
 from ..params import FLAG, FLAGS, MODEL_PARAMS, STATUSES, Options
 
-#: cell status codes (stored: only append): "analysis_error" an analysis raised or failed
-#: numerically; the numerical ends an analysis reports, :data:`LIMITS` (the log says where)
-CELL_STATUSES: tuple[str, ...] = ("ok", "analysis_error", "step_limit", "too_few_samples")
+#: cell status codes (stored: only append): "analysis_error" a numerical failure (non-finite
+#: state or estimate); :data:`LIMITS` numerical ends; "exception" an analysis raised (a software
+#: fault), recorded under a sweep's ``on_cell_error: record`` only (else the shard fails)
+CELL_STATUSES = ("ok", "analysis_error", "step_limit", "too_few_samples", "exception")
 LIMITS = {"step_limit": "a stance used up its step budget (step_limit)",
           "too_few_samples": "too few samples for a spectrum (too_few_samples)"}
 #: Newton outcomes (the analysis layer's FIXED_POINT_STATUSES) plus "not_found" (no point reached)
@@ -373,6 +374,9 @@ def _trajectory_vars(cfg: dict, dim: int) -> list[Var]:
         Var("traj_stance", ("sample",), "i1", "1", "phase of the motion", ("flight", "stance")),
         Var("traj_leap", ("sample",), "i2", "1", "index of the leap a sample belongs to"),
         Var("traj_n", (), "i4", "1", "number of valid samples"),
+        Var("traj_status", (), "i1", "1", "ok: samples on the attractor; else the orbit's "
+            "end, the samples its last leaps before it", ORBIT_STATUSES),
+        Var("traj_n_ok", (), "i4", "1", "ok leaps before the samples end (the transient)"),
         Var("release_t", ("release",), "f8", "1", "time tau of each release (Poincare section)", coord=True),
         Var("release_theta", ("release",), "f8", "rad", "theta at each release (real frame)"),
         Var("release_theta_dot", ("release",), "f8", "1", "d theta / d tau at each release (real frame)"),
@@ -389,14 +393,16 @@ def _trajectory_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
                _trajectory_vars, _trajectory_dims)
 def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     n_samples = _n_samples(cfg, model.options)
-    try:
-        th, thd, tau = state_on_attractor(model, cfg["n_transient"], jacobian=cfg["jacobian"])
-    except NoGait as e:
-        _limit(out, "trajectory", e.status)
-        out["traj_n"] = 0
+    (th, thd, tau), status, n_ok = sampled_start(model, cfg["n_transient"], cfg["n_leaps"],
+                                                 jacobian=cfg["jacobian"])
+    out["traj_status"], out["traj_n_ok"] = _code(ORBIT_STATUSES, status, "no_ok_leap"), n_ok
+    _limit(out, "trajectory", status)
+    n_leaps = int(cfg["n_leaps"]) if status == "ok" else min(int(cfg["n_leaps"]), n_ok)
+    out["traj_n"] = 0
+    if n_leaps == 0:  # no gait, and no ok leap before the failure to show
         return
-    tr = model.trajectory(th, thd, tau, n_leaps=int(cfg["n_leaps"]), dt=float(cfg["dt"]))
-    if len(tr["climb"]) < int(cfg["n_leaps"]):  # the sampled motion ended early: why?
+    tr = model.trajectory(th, thd, tau, n_leaps=n_leaps, dt=float(cfg["dt"]))
+    if status == "ok" and len(tr["climb"]) < int(cfg["n_leaps"]):  # it ended early: why?
         it = model.iterate(th, thd, tau, int(cfg["n_leaps"]))
         _limit(out, "trajectory", STATUSES[int(it["status"][int(it["n_ok"])])])
     n = min(len(tr["t"]), n_samples)
@@ -410,22 +416,16 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
             "traj_joint_x": tr["joint_x"][:n], "traj_joint_y": tr["joint_y"][:n],
             "traj_body_x": tr["body_x"][:n], "traj_body_y": tr["body_y"][:n]}
     for k, v in cols.items():
-        a = np.full(n_samples, np.nan)
-        a[:n] = v
+        out[k] = np.concatenate([np.asarray(v, dtype=float), np.full(n_samples - n, np.nan)])
+    for k, typ, key in (("traj_stance", np.int8, "stance"), ("traj_leap", np.int16, "leap")):
+        a = np.full(n_samples, -1, typ)
+        a[:n] = tr[key][:n]
         out[k] = a
-    st = np.full(n_samples, -1, np.int8)
-    st[:n] = tr["stance"][:n]
-    out["traj_stance"] = st
-    lp = np.full(n_samples, -1, np.int16)
-    lp[:n] = tr["leap"][:n]
-    out["traj_leap"] = lp
     out["traj_n"] = n
     m = int(cfg["n_leaps"]) + 1
     for k in ("release_t", "release_theta", "release_theta_dot"):
-        a = np.full(m, np.nan)
-        v = np.asarray(tr[k])[:m]
-        a[: v.size] = v
-        out[k] = a
+        v = np.asarray(tr[k], dtype=float)[:m]
+        out[k] = np.concatenate([v, np.full(m - v.size, np.nan)])
 
 
 # ============================================================================================
@@ -502,19 +502,18 @@ def variables(sweep: dict, dim: int) -> list[Var]:
     return V
 
 
-def analyse_cell(model, analysis: dict, dim: int, jacobian: str = "exact") -> dict[str, Any]:
-    """Run the requested analyses on one model; returns {variable: value} (missing = fill)
-    plus ``_errors`` (messages of analyses that raised or failed numerically) and ``_limits``
-    ((status, message) of the numerical ends of :data:`LIMITS` they reported): the cell's
-    status says so, ``analysis_error`` first. ``jacobian``: the sweep's, for every analysis."""
-    out: dict[str, Any] = {"_errors": [], "_limits": []}
+def analyse_cell(model, analysis: dict, dim: int, jacobian: str = "exact",
+                 out: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The requested analyses of one model into ``out`` (a new dict by default), returned:
+    {variable: value} (missing = fill), ``_errors`` (numerical failures) and ``_limits``
+    ((status, message) of :data:`LIMITS`), the status (``analysis_error`` first). ``jacobian``:
+    the sweep's. An exception passes (``out["_running"]``: the analysis last started)."""
+    out = {} if out is None else out
+    out.update({"_errors": [], "_limits": []})
     for name, entry in REGISTRY.items():
-        if name not in analysis:
-            continue
-        try:
+        if name in analysis:
+            out["_running"] = name
             entry.compute(model, {**analysis[name], "jacobian": jacobian}, dim, out)
-        except Exception as e:  # noqa: BLE001 - a sweep cell never raises; status tells
-            out["_errors"].append(f"{name}: {type(e).__name__}: {e}")
     status = "analysis_error" if out["_errors"] else out["_limits"][0][0] if out["_limits"] else "ok"
     out["status"] = CELL_STATUSES.index(status)
     return out

@@ -1,5 +1,5 @@
-"""Rules reproduction_{claims,table,basin,maps,ns,resonance} (workflow/rules/readings.smk): thin glue over
-dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
+"""Rules reproduction_{claims,table,basin,maps,ns,resonance,analogue} (workflow/rules/readings.smk):
+thin glue over dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
 snakemake.params/input, call the package, write snakemake.output (every file through
 dsac.io.atomic_path). No wall-clock time goes into an output: the same config gives the same
 bytes; the times are in the rule's log and benchmark file."""
@@ -10,6 +10,7 @@ import time
 from dsac import reproduction as R
 from dsac.io import atomic_path, write_dataset
 from dsac.plots import reproduction as P
+from dsac.reproduction import analogue as AN
 from dsac.reproduction import neimark as NS
 from dsac.reproduction import resonance as RS
 from dsac.reproduction import search as S
@@ -72,6 +73,12 @@ with job(snakemake.log[0], rule) as log:
         with atomic_path(snakemake.output[0]) as tmp:
             S.write_table(rows, tmp, RS.RESONANCE_COLUMNS)
         log(f"1:2 resonance: {sum(r['status'] == 'ok' for r in rows)} of {len(rows)} solved")
+
+    elif rule == "reproduction_analogue":
+        ds = AN.analogue_dataset(progress=log)
+        write_dataset(ds, snakemake.output.nc)
+        with P.paper_style():
+            P.save(P.fig_torus_analogue(ds), snakemake.output.png, snakemake.output.pdf)
 
     elif rule == "reproduction_basin":
         ds = R.basin_from_config(cfg["basin"])
