@@ -2,9 +2,10 @@
 classified (tests/docblocks.py: run, not run with a reason, or not code) and every runnable one
 runs here, its output compared with what the doc shows.
 
-Python blocks with ``>>>`` prompts run in-process by doctest; console blocks with ``$ `` prompts run in bash with this interpreter's
-``dsac`` first on PATH. Both run in ``docs_cwd`` (conftest), where the README's own study has
-run once (``example_study``), so a snippet reads ``runs/arm_and_mass/...`` as a reader's would.
+Python blocks with ``>>>`` prompts run in-process by doctest; console blocks with ``$ `` prompts
+run in bash with this interpreter's ``dsac`` first on PATH. Both run in ``docs_cwd`` (conftest),
+where the README's own study has run once (``example_study``), so a snippet reads
+``runs/arm_and_mass/...`` as a reader's would.
 Output is compared by ``docblocks.matches``: ``...`` for any text, whitespace loose, a number to
 the precision written, times masked.
 """
