@@ -209,11 +209,10 @@ def test_no_workflow_profile_can_replace_a_users_profile():
         assert not (ROOT / where).exists(), where
 
 
-def test_the_readme_states_the_profiles_default_resources():
-    """README "On a cluster" names the default-resources of the cluster profiles, and each
-    cluster profile has them (cluster-generic said 10 min where the README said 15)."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("## On a cluster", 1)[1].split("\n## ", 1)[0]
+def test_the_cluster_doc_states_the_profiles_default_resources():
+    """docs/CLUSTER.md names the default-resources of the cluster profiles, and each cluster
+    profile has them (cluster-generic said 10 min where the docs said 15)."""
+    section = (ROOT / "docs" / "CLUSTER.md").read_text()
     m = re.search(r"default-resources` \((\d+) MB / (\d+) min", section)
     assert m, section[:2000]
     for name in ("cluster-generic", "slurm"):
