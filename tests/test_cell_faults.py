@@ -147,14 +147,15 @@ def test_dsac_study_prints_the_recorded_faults(monkeypatch, tmp_path, capsys):
                      "      omega: {values: [20.0, 40.0]}\n    analysis:\n"
                      "      climb: {n: 3, n_transient: 3}\n    on_cell_error: record\n"
                      "figures: {}\n")
-    monkeypatch.setattr(cli_study, "_run", lambda cmd, cwd: 0)
-    monkeypatch.setattr(cli_study, "summary", lambda out, cfg: [])
+    monkeypatch.setattr(cli_study, "_run", lambda cmd, cwd, *k: 0)
+    monkeypatch.setattr(cli_study, "summary", lambda out, cfg: {"folder": str(out), "datasets": [],
+                                                                 "figures": [], "stale": []})
     assert main(["study", str(study), "--out", str(out)]) == 0  # the folder becomes a study's
     monkeypatch.undo()
     monkeypatch.setattr(cells, "climb_rate", _eof_at(0.8))
     dio.write_dataset(S.merge_shards([dio.write_dataset(S.run_shard(sw, 0), tmp_path / "s.nc")],
                                      sw), out / "results" / "sweeps" / "m.nc")
-    monkeypatch.setattr(cli_study, "_run", lambda cmd, cwd: 0)  # Snakemake: nothing to do
+    monkeypatch.setattr(cli_study, "_run", lambda cmd, cwd, *k: 0)  # Snakemake: nothing to do
     capsys.readouterr()
     assert main(["study", str(study), "--out", str(out)]) == 0
     lines = capsys.readouterr().out.splitlines()

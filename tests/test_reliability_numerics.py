@@ -516,7 +516,7 @@ def test_exit_codes_are_documented_in_help_and_readme(capsys):
     from dsac.cli import COMMANDS, EXIT_CODES, build_parser
 
     assert len(COMMANDS) == 10
-    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"], ["study"]):
+    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"]):  # study: its own
         with pytest.raises(SystemExit) as e:
             build_parser().parse_args([*argv, "--help"])
         assert e.value.code == 0

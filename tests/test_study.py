@@ -299,3 +299,46 @@ def test_dry_run_with_a_profile_writes_nothing(tmp_path, capfd):
     assert "This was a dry-run" in cap.out + cap.err
     assert "sweep_shard                       4" in cap.out + cap.err  # arm_map 2, the others 1
     assert not out.exists()  # not even the config (tests/test_study_folder.py: nowhere)
+
+
+@pytest.mark.slow
+def test_study_json_summary_and_stale_files(example_run, tmp_path):
+    """``--json``: the summary as one JSON object on stdout (Snakemake's output on stderr); a
+    sweep dropped from the study file leaves its .nc, which the summary lists as stale. Run on
+    a copy of the example's folder (times kept: Snakemake has nothing to do)."""
+    import json
+    import shutil
+    import subprocess
+    import sys
+
+    out = tmp_path / "copy"
+    shutil.copytree(example_run[0], out, symlinks=True)
+    shutil.copy2(out / "results" / "sweeps" / "mass_line.nc", out / "results" / "sweeps" / "old.nc")
+    proc = subprocess.run([sys.executable, "-m", "dsac", "study", str(EXAMPLE), "--out", str(out),
+                           "--json"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    done = json.loads(proc.stdout)  # stdout is the JSON object alone
+    assert done["folder"] == str(out) and done["seconds"] > 0
+    by_path = {d["path"]: d for d in done["datasets"]}
+    assert list(by_path) == ["results/sweeps/arm_map.nc", "results/sweeps/arm_boundary.nc",
+                             "results/sweeps/mass_line.nc"]
+    arm = by_path["results/sweeps/arm_map.nc"]
+    assert arm["dims"] == {"A": 20, "l_s": 20} and sum(arm["regimes"].values()) == 400
+    assert done["stale"] == ["results/sweeps/old.nc"]
+    assert "results/figures/arm_map_regime_map.png" in done["figures"]
+    from dsac.cli.study import summary_lines
+
+    lines = summary_lines(done)
+    assert lines[-1] == ("  stale: results/sweeps/old.nc (its sweep is no longer in the study "
+                         "file; not updated)")
+    assert lines[0].startswith("  results/sweeps/arm_map.nc: A 20 x l_s 20; stable_p1 ")
+
+
+def test_study_help_states_its_own_exit_codes(capsys):
+    from dsac.cli import build_parser
+    from dsac.cli.study import EXIT_CODES
+
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["study", "--help"])
+    out = capsys.readouterr().out
+    assert EXIT_CODES in out and "1    the workflow failed" in out and "--json" in out

@@ -53,6 +53,14 @@ REPO_DIRS = ("benchmarks", "build", "ci", "config", "dist", "docs", "dsac", "pro
              "results", "tests", "tools", "workflow")
 #: what --replace deletes of the folder's other study
 REPLACED = ("config", "results", ".snakemake")
+#: what ``dsac study``'s exit code says (the epilog of ``dsac study --help``)
+EXIT_CODES = """exit codes:
+  0    the workflow finished; the summary follows (on stdout)
+  1    the workflow failed: a job failed (Snakemake's log above; the failing job's one-line
+       error, e.g. the cell whose analysis raised, repeated at the end)
+  2    usage or data error, before any job: a bad study file or flag, --out refused, another
+       study running in the folder, a result changed since it was written (one line)
+  130  interrupted (Ctrl-C): Snakemake and its jobs are stopped, the lock released"""
 #: the header line of a written config that names its study file (JSON, absolute)
 FILE_LINE = "# study file: "
 
@@ -242,18 +250,20 @@ def _dry_copy(out: Path, text: str, fresh: bool, tmp: Path) -> Path:
     return tmp
 
 
-def _run(cmd: list[str], cwd: Path) -> int:
+def _run(cmd: list[str], cwd: Path, stdout_to_stderr: bool = False) -> int:
     """Snakemake, ending with this process (:func:`~dsac.study.folder.die_with_parent`) and
-    carrying this process's :data:`~dsac.study.folder.OWNER_ENV`. Ctrl-C: Snakemake and its
-    jobs get the terminal's SIGINT (else this one's, after 1 s) and 10 s to stop and release
-    the lock (Snakemake alone would wait for its running jobs to finish)."""
+    carrying this process's :data:`~dsac.study.folder.OWNER_ENV`; ``stdout_to_stderr`` (for
+    ``--json``): what it prints on stdout goes to stderr, stdout is the JSON's. Ctrl-C:
+    Snakemake and its jobs get the terminal's SIGINT (else this one's, after 1 s) and 10 s to
+    stop and release the lock (Snakemake alone would wait for its running jobs to finish)."""
     import signal
 
     from ..study.folder import OWNER_ENV, Owner, descendants, die_with_parent
 
     env = {**os.environ, OWNER_ENV: Owner.me().token}
     sys.stdout.flush()
-    proc = subprocess.Popen(cmd, cwd=cwd, env=env, preexec_fn=die_with_parent())
+    proc = subprocess.Popen(cmd, cwd=cwd, env=env, preexec_fn=die_with_parent(),
+                            stdout=sys.stderr if stdout_to_stderr else None)
     try:
         return proc.wait()
     except BaseException:
@@ -268,35 +278,55 @@ def _run(cmd: list[str], cwd: Path) -> int:
         raise
 
 
-def summary(out: Path, cfg: dict) -> list[str]:
-    """One line per dataset (its grid, its regimes when classified, the cells that raised under
-    ``on_cell_error: record``) and per figure. Every dataset is read whole, its checksum
-    checked: a file changed since it was written is an ``UnreadableFileError`` naming it."""
+def summary(out: Path, cfg: dict) -> dict:
+    """What the study made, as data (``dsac study --json`` prints it): per dataset its grid,
+    its regime counts when classified and the cells that raised under ``on_cell_error:
+    record``; the figures; the stale files (a sweep's ``.nc`` under ``results/sweeps/`` whose
+    sweep the study file no longer has: not updated, left in place). Every dataset is read
+    whole, its checksum checked: a file changed since it was written is an
+    ``UnreadableFileError`` naming it."""
     import numpy as np
 
     from ..io import open_results
 
-    lines = []
+    datasets = []
     for name in cfg["sweeps"]:
         path = out / "results" / "sweeps" / f"{name}.nc"
         if not path.is_file():
             continue
         with open_results(path) as ds:
             dims = str(ds.attrs.get("grid_dims", "")).split()
-            grid = " x ".join(f"{d} {ds.sizes[d]}" for d in dims)
-            line = f"  {path.relative_to(out)}: {grid}"
+            item = {"path": str(path.relative_to(out)),
+                    "dims": {d: int(ds.sizes[d]) for d in dims}}
             if "regime_name" in ds:
                 names, counts = np.unique(ds.regime_name.values, return_counts=True)
                 order = np.argsort(-counts, kind="stable")
-                line += "; " + ", ".join(f"{names[i]} {counts[i]}" for i in order)
-            lines.append(line)
-            if int(ds.attrs.get("cell_faults", 0)):  # on_cell_error: record, and cells raised
-                lines.append(f"    {int(ds.attrs['cell_faults'])} cells raised an exception "
-                             f"(status exception, fill values): {ds.attrs['cell_fault_reasons']}")
-    for fid in cfg["figures"]:
-        png = out / "results" / "figures" / f"{fid}.png"
-        if png.is_file():
-            lines.append(f"  {png.relative_to(out)} (+ .pdf)")
+                item["regimes"] = {str(names[i]): int(counts[i]) for i in order}
+            if int(ds.attrs.get("cell_faults", 0)):
+                item["cell_faults"] = int(ds.attrs["cell_faults"])
+                item["cell_fault_reasons"] = str(ds.attrs["cell_fault_reasons"])
+            datasets.append(item)
+    figures = [str((out / "results" / "figures" / f"{fid}.png").relative_to(out))
+               for fid in cfg["figures"] if (out / "results" / "figures" / f"{fid}.png").is_file()]
+    stale = sorted(str(p.relative_to(out)) for p in (out / "results" / "sweeps").glob("*.nc")
+                   if p.stem not in cfg["sweeps"])
+    return {"folder": str(out), "datasets": datasets, "figures": figures, "stale": stale}
+
+
+def summary_lines(done: dict) -> list[str]:
+    """:func:`summary` as the lines ``dsac study`` prints under "done"."""
+    lines = []
+    for d in done["datasets"]:
+        line = f"  {d['path']}: " + " x ".join(f"{k} {n}" for k, n in d["dims"].items())
+        if "regimes" in d:
+            line += "; " + ", ".join(f"{k} {n}" for k, n in d["regimes"].items())
+        lines.append(line)
+        if d.get("cell_faults"):  # on_cell_error: record, and cells raised
+            lines.append(f"    {d['cell_faults']} cells raised an exception "
+                         f"(status exception, fill values): {d['cell_fault_reasons']}")
+    lines += [f"  {f} (+ .pdf)" for f in done["figures"]]
+    lines += [f"  stale: {f} (its sweep is no longer in the study file; not updated)"
+              for f in done["stale"]]
     return lines
 
 
@@ -408,14 +438,14 @@ def cmd_study(a: argparse.Namespace) -> int:
                 f"{out / 'config' / 'config.yaml'}; Snakemake runs in a temporary copy)")
             with tempfile.TemporaryDirectory(prefix="dsac-study-dry-") as tmp:
                 wd = _dry_copy(out, text, other is not None, Path(tmp))
-                rc = _run([*cmd, "--directory", str(wd), *a.snakemake_args], wd)
+                rc = _run([*cmd, "--directory", str(wd), *a.snakemake_args], wd, a.json)
         else:
             if other is not None:
                 _replace(out, other, say)
             written = _write_config(text, out)
             say(f"{head}; config {written}; Snakemake runs in {out}")
             started = time.time()
-            rc = _run([*cmd, "--directory", str(out), *a.snakemake_args], out)
+            rc = _run([*cmd, "--directory", str(out), *a.snakemake_args], out, a.json)
     finally:
         if held is not None:
             held.close()
@@ -428,9 +458,12 @@ def cmd_study(a: argparse.Namespace) -> int:
         return 1
     if dry:
         return 0
-    lines = summary(out, cfg)  # before "done": a dataset changed since it was written is
-    print(f"dsac study: done in {took:.1f} s; in {a.out}:")  # an OSError, exit 2, no "done"
-    for line in lines:
+    done = summary(out, cfg)  # before "done": a dataset changed since it was written is an
+    if a.json:                # OSError, exit 2, no "done"
+        print(json.dumps({**done, "seconds": round(took, 1)}))
+        return 0
+    print(f"dsac study: done in {took:.1f} s; in {a.out}:")
+    for line in summary_lines(done):
         print(line)
     return 0
 
@@ -447,6 +480,10 @@ def _study_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--profile", type=_profile, default=None, metavar="P",
                    help="a Snakemake profile: a folder, or local, slurm, cluster-generic "
                    "(profiles/)")
+    p.add_argument("--json", action="store_true",
+                   help="print the summary (folder, datasets with their dims and regime "
+                   "counts, figures, stale files, seconds) as one JSON object on stdout; "
+                   "Snakemake's output goes to stderr")
     p.add_argument("--replace", action="store_true",
                    help="DIR holds another study (another study file, another config): "
                    "delete its config/, results/ and .snakemake/ first, then run this one "
@@ -460,10 +497,12 @@ class StudyCommand(Command):
     def add_to(self, sub) -> argparse.ArgumentParser:
         p = sub.add_parser(self.name, help=self.help,
                            usage="dsac study FILE --out DIR [--cores N] [--profile P] "
-                           "[--replace] [-- SNAKEMAKE OPTIONS]",
+                           "[--replace] [--json] [-- SNAKEMAKE OPTIONS]",
                            description="Run the workflow on a study file of one's own into its "
                            "own folder. Options after -- go to Snakemake (e.g. -- -n).")
         p.__class__ = StudyParser
+        p.epilog = EXIT_CODES
+        p.formatter_class = argparse.RawDescriptionHelpFormatter
         self.flags(p)
         p.set_defaults(func=self.run)
         return p
@@ -472,4 +511,4 @@ class StudyCommand(Command):
 STUDY = StudyCommand("study", "run the workflow on a study file of one's own into its own folder",
                      _study_flags, cmd_study)
 
-__all__ = ["STUDY", "cmd_study", "summary", "StudyParser"]
+__all__ = ["STUDY", "EXIT_CODES", "cmd_study", "summary", "summary_lines", "StudyParser"]
