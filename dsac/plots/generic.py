@@ -10,6 +10,7 @@ are these drawings with the paper's axes and dressing. Axis labels carry units
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -18,7 +19,7 @@ from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
 from ..io import code
 from .panels import FigureValueError, grid_dim, match_value, phase_spectra, values_text
 from .registry import Needs, figure
-from .style import COL, axis_label, edges, pyplot, value_label
+from .style import COL, add_title, axis_label, edges, grid_axis, is_log, pyplot, value_label
 
 #: line style and legend text of each boundary kind a regime map draws
 BOUNDARY_STYLE = {
@@ -81,11 +82,21 @@ def boundary_points(b, kind: str, directions=("loses_stability",)
     return np.asarray(xs), np.asarray(ys)
 
 
+def _no_regime_label(ds, reg) -> str:
+    """The legend entry of the cells without a regime (fill value): the cells' statuses."""
+    if "status_name" in ds:
+        st = sorted({str(v) for v in ds.status_name.transpose(*reg.dims).values[reg.values < 0]})
+        return "no regime (cell status: " + ", ".join(st).replace("_", " ") + ")"
+    return "no regime (not computed)"
+
+
 def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
-                    directions=("loses_stability",), figsize=(COL, 2.9)):
-    """Regimes over (x, y) as coloured cells, the boundaries of ``kinds`` crossed in
-    ``directions`` of the continuation sweep ``b`` (or None) as lines, the legend below (the
-    regimes present only)."""
+                    directions=("loses_stability",), figsize=(COL, 2.9), title: bool = False):
+    """Regimes over (x, y) as coloured cells (a cell without a regime hatched), the boundaries
+    of ``kinds`` crossed in ``directions`` of the continuation sweep ``b`` (or None) as lines,
+    the legend below (the regimes present only); the axes span the whole cells (a log axis for
+    a log-spaced grid); ``title``: the sweep and what it held fixed
+    (:func:`dsac.plots.style.sweep_title`)."""
     plt = pyplot()
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.lines import Line2D
@@ -96,12 +107,17 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
     cmap = ListedColormap([REGIME_COLOUR.get(n, "#ffffff") for n in names])
     norm = BoundaryNorm(np.arange(len(names) + 1) - 0.5, len(names))
     xv, yv = ds[x].values, ds[y].values
+    xe, ye = edges(xv, is_log(xv)), edges(yv, is_log(yv))
     fig, ax = plt.subplots(figsize=figsize)
-    ax.pcolormesh(edges(xv), edges(yv), np.ma.masked_less(reg.values, 0), cmap=cmap, norm=norm,
+    ax.pcolormesh(xe, ye, np.ma.masked_less(reg.values, 0), cmap=cmap, norm=norm,
                   shading="flat", rasterized=True)
     present = [n for i, n in enumerate(names) if np.any(reg.values == i)]
     handles = [Patch(facecolor=REGIME_COLOUR[n], edgecolor="0.5", lw=0.3,
                      label=REGIME_LABEL.get(n, n)) for n in present]
+    if np.any(reg.values < 0):  # no regime: hatched, never a blank that reads as white paper
+        hatch = {"facecolor": "white", "edgecolor": "0.3", "hatch": "xxxx", "lw": 0.0}
+        ax.pcolor(xe, ye, np.ma.masked_greater_equal(reg.values, 0), **hatch)
+        handles.append(Patch(**hatch, label=_no_regime_label(ds, reg)))
     if b is not None:
         bdim = grid_dim(b)
         for kind in kinds:
@@ -110,15 +126,20 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
                 continue  # the first kind is always in the legend (Fig. 3's line), others if seen
             ls, label = BOUNDARY_STYLE.get(kind, ("-.", f"{kind} (continuation)"))
             px, py = (gs, vs) if bdim == x else (vs, gs)
-            ax.plot(px, py, ls, color="k", lw=1.0, marker=".", ms=2.5)
+            # a boundary point on the last grid value stays whole (the axes end at cell edges)
+            ax.plot(px, py, ls, color="k", lw=1.0, marker=".", ms=2.5, clip_on=False)
             handles.append(Line2D([], [], color="k", lw=1.0, ls=ls, marker=".", ms=2.5,
                                   label=label))
-    ax.set_xlim(xv.min(), xv.max())
-    ax.set_ylim(yv.min(), yv.max())
+    ax.set_xscale("log" if is_log(xv) else "linear")
+    ax.set_yscale("log" if is_log(yv) else "linear")
+    ax.set_xlim(xe[0], xe[-1])
+    ax.set_ylim(ye[0], ye[-1])
     ax.set_xlabel(axis_label(x))
     ax.set_ylabel(axis_label(y))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
               fontsize=6, handlelength=1.2, columnspacing=0.8)
+    if title:
+        add_title(fig, ds, ax)
     fig.tight_layout()
     return fig
 
@@ -133,7 +154,7 @@ def regime_map(data: dict[str, Any], x: str | None = None, y: str | None = None,
     ds = data["map"]
     x, y = map_axes(grid_dims(ds), x, y)
     return draw_regime_map(ds, data.get("boundary"), x, y, tuple(boundaries),
-                           directions=("loses_stability", "gains_stability"))
+                           directions=("loses_stability", "gains_stability"), title=True)
 
 
 # ============================================================================================
@@ -184,20 +205,43 @@ def first_change(ds, dim: str) -> float | None:
     return min(v for v, _w in d) if d else None
 
 
+def _status_names(ds, var: str, sel: np.ndarray) -> np.ndarray:
+    """The status names of ``var`` at the cells ``sel``; where it holds no value (the analysis
+    did not run: a cell that raised), the cell's own status (``status``)."""
+    names = _flag_names(ds[var])
+    cell = _flag_names(ds.status) if "status" in ds else []
+    out = []
+    for i in np.nonzero(sel)[0]:
+        c = int(ds[var].values[i])
+        if 0 <= c < len(names):
+            out.append(names[c])
+        elif cell and 0 <= int(ds.status.values[i]) < len(cell):
+            out.append(cell[int(ds.status.values[i])])
+        else:
+            out.append("no value")
+    return np.asarray(out, dtype=object)
+
+
 def failed_cells(ds, dim: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """The cells whose forward orbit ends before it keeps a point (no gait), by the status of
-    the failed leap: status -> (grid values, ok leaps before the failure)."""
-    if "orbit_status" not in ds or "orbit_theta" not in ds:
+    """The cells whose forward orbit ends before it keeps a point (no gait), or without an
+    orbit whose climb has no value, by the status of the failed leap (the cell's status where
+    the analysis has none): status -> (grid values, ok leaps before the failure; -1: unknown)."""
+    if "orbit_status" in ds and "orbit_theta" in ds:
+        bad = ~np.isfinite(ds.orbit_theta.transpose(dim, "map").values).any(axis=1)
+        var, n_var = "orbit_status", "orbit_n_ok"
+    elif "climb_per_leap" in ds:
+        bad = ~np.isfinite(ds.climb_per_leap.values)
+        var, n_var = None, None
+    else:
         return {}
-    names = _flag_names(ds.orbit_status)
-    st = ds.orbit_status.values
-    kept = np.isfinite(ds.orbit_theta.transpose(dim, "map").values).any(axis=1)
+    # a climb stores no status of its own: the cell's where it is not ok
+    st = _status_names(ds, var, bad) if var else np.asarray(
+        [s if s != "ok" else "climb" for s in _status_names(ds, "status", bad)]
+        if "status" in ds else ["climb"] * int(bad.sum()), dtype=object)
+    n_all = ds[n_var].values[bad] if n_var in ds else np.full(bad.sum(), -1)
     out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    for code_ in sorted(set(int(c) for c in st[~kept])):
-        sel = (~kept) & (st == code_)
-        name = names[code_] if 0 <= code_ < len(names) else "no value"
-        n_ok = ds.orbit_n_ok.values[sel] if "orbit_n_ok" in ds else np.full(sel.sum(), -1)
-        out[name] = (ds[dim].values[sel], np.asarray(n_ok))
+    for name in sorted(set(st)):
+        out[name] = (ds[dim].values[bad][st == name], np.asarray(n_all[st == name]))
     return out
 
 
@@ -235,11 +279,13 @@ def mark_failed(ax, ds, dim: str) -> None:
         sel = np.isin(ds[dim].values, xs)
         # the classification's P2 search ran there too: say that it found none
         no_p2 = "stable_p2" in ds and not np.any(ds.stable_p2.values[sel] == 1)
-        ax.plot(xs, np.full(xs.size, 0.015), "|", color=colour, ms=5, mew=0.6, transform=tr,
-                clip_on=False,
-                label=f"no gait at {sym} = {_runs(ds[dim].values, xs)}: the orbit from the P1 is "
-                      f"{name.replace('_', ' ')}\nafter {_span(n_ok)} leaps"
-                      + (" (the P2 search found no stable P2)" if no_p2 else ""))
+        leaps = f"\nafter {_span(n_ok)} leaps" if np.all(n_ok >= 0) else ""
+        at = f"at {sym} = {_runs(ds[dim].values, xs)}"
+        label = (f"no climb {at}: the climb's orbit ended in a failed leap" if name == "climb"
+                 else f"no gait {at}: the orbit from the P1 is {name.replace('_', ' ')}{leaps}"
+                 + (" (the P2 search found no stable P2)" if no_p2 else ""))
+        ax.plot(xs, np.full(xs.size, 0.03), "v", color=colour, ms=4, mew=0, transform=tr,
+                clip_on=False, label=label)
 
 
 def _legend_below(ax) -> None:
@@ -253,10 +299,12 @@ def _legend_below(ax) -> None:
                   handlelength=1.6)
 
 
-def draw_bifurcation(ds, dim: str, n_points: int | None = None):
+def draw_bifurcation(ds, dim: str, n_points: int | None = None, ms: float = 1.5,
+                     title: bool = False):
     """θ at release against the axis ``dim``: the distinct points of each forward orbit (a
-    period-k orbit draws k points), the unstable period-1 branch dashed when classified, the
-    period doublings of the data dotted, the cells without a gait ticked along the bottom."""
+    period-k orbit draws k points; marker size ``ms`` points), the unstable period-1 branch
+    dashed when classified, the period doublings of the data dotted, the cells without a gait
+    marked along the bottom; ``title``: the sweep and what it held fixed."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(COL, 2.4))
     vals = ds[dim].values
@@ -268,8 +316,8 @@ def draw_bifurcation(ds, dim: str, n_points: int | None = None):
         u = np.unique(np.round(row[np.isfinite(row)], 9))  # periodic orbits: k points
         xs.append(np.full(u.size, v))
         ys.append(u)
-    ax.plot(np.concatenate(xs), np.concatenate(ys), ".", color="k", ms=0.6, mew=0, alpha=0.8,
-            rasterized=True)
+    ax.plot(np.concatenate(xs), np.concatenate(ys), ".", color="k", ms=ms, mew=0, alpha=0.8,
+            rasterized=True, label=f"forward orbit: distinct points of the last {th.shape[1]} maps")
     if "theta_star" in ds and "stable" in ds:
         unstable = ds.stable.values == 0
         ax.plot(vals, np.where(unstable, ds.theta_star.values, np.nan), "--", color="tab:red",
@@ -279,18 +327,33 @@ def draw_bifurcation(ds, dim: str, n_points: int | None = None):
     _legend_below(ax)
     ax.set_xlabel(axis_label(dim))
     ax.set_ylabel(r"$\theta$ at release (rad)")
-    ax.set_xlim(vals.min(), vals.max())
+    grid_axis(ax, vals)
+    if title:
+        add_title(fig, ds, ax)
     fig.tight_layout()
     return fig
 
 
-def draw_climb_rate(ds, dim: str):
-    """Mean climb per leap against the axis ``dim`` (the unstable period-1 climb dashed)."""
+def climb_leaps(ds) -> str:
+    """"N = 50 leaps after 200 transient leaps", from the sweep's climb settings (the most
+    leaps averaged, ``climb_n``, when the dataset has none)."""
+    try:
+        cfg = json.loads(ds.attrs["sweep_config"])["analysis"]["climb"]
+        return f"N = {int(cfg['n'])} leaps after {int(cfg['n_transient'])} transient leaps"
+    except (KeyError, TypeError, ValueError):
+        n = int(np.nanmax(ds.climb_n.values)) if "climb_n" in ds else 0
+        return f"N = {n} leaps" if n > 0 else "N leaps"
+
+
+def draw_climb_rate(ds, dim: str, title: bool = False):
+    """Mean climb per leap against the axis ``dim`` (the unstable period-1 climb dashed), the
+    cells without a gait marked along the bottom; ``title``: the sweep and what it held
+    fixed."""
     plt = pyplot()
     vals = ds[dim].values
     fig, ax = plt.subplots(figsize=(COL, 2.3))
-    ax.plot(vals, ds.climb_per_leap.values, "-", color="k", marker=".", ms=2,
-            label="forward orbit, mean of N leaps")
+    ax.plot(vals, ds.climb_per_leap.values, "-", color="k", marker=".", ms=3,
+            label=f"forward orbit, mean of {climb_leaps(ds)}")
     if "p1_climb_per_leap" in ds and "stable" in ds:
         unstable = ds.stable.values == 0
         ax.plot(vals, np.where(unstable, ds.p1_climb_per_leap.values, np.nan), "--", color="tab:red",
@@ -299,8 +362,10 @@ def draw_climb_rate(ds, dim: str):
     mark_failed(ax, ds, dim)
     ax.set_xlabel(axis_label(dim))
     ax.set_ylabel(r"average climb $\Delta y$ ($d_{wall}$ per leap)")
-    ax.set_xlim(vals.min(), vals.max())
+    grid_axis(ax, vals)
     _legend_below(ax)
+    if title:
+        add_title(fig, ds, ax)
     fig.tight_layout()
     return fig
 
@@ -309,14 +374,14 @@ def draw_climb_rate(ds, dim: str):
 def bifurcation_diagram(data: dict[str, Any], n_points: int | None = None):
     """Bifurcation diagram over any one swept axis: θ at release of the forward orbits."""
     ds = data["sweep"]
-    return draw_bifurcation(ds, grid_dim(ds), n_points=n_points)
+    return draw_bifurcation(ds, grid_dim(ds), n_points=n_points, title=True)
 
 
 @figure(sweep=Needs(("climb",)))
 def climb_rate(data: dict[str, Any]):
     """Average climb per leap (N leaps after transients) over any one swept axis."""
     ds = data["sweep"]
-    return draw_climb_rate(ds, grid_dim(ds))
+    return draw_climb_rate(ds, grid_dim(ds), title=True)
 
 
 # ============================================================================================
@@ -378,13 +443,14 @@ def phase_portraits(data: dict[str, Any], points=None, closeup: bool = False,
         if len(grid_dims(ds)) != 1:
             raise FigureValueError("points: give the points of a sweep over several axes")
         points = list(ds[grid_dims(ds)[0]].values)
-    return phase_spectra(ds, None, bool(closeup), f_max, picked=pick_points(ds, points))
+    return phase_spectra(ds, None, bool(closeup), f_max, picked=pick_points(ds, points),
+                         title=True)
 
 
 #: the generic figures: the one that fits a sweep is drawn when a study names no figures
 GENERIC = ("regime_map", "bifurcation_diagram", "climb_rate", "phase_portraits")
 
 __all__ = ["GENERIC", "BOUNDARY_STYLE", "grid_dims", "map_axes", "boundary_points",
-           "draw_regime_map", "doublings", "first_change", "failed_cells", "mark_doublings",
+           "draw_regime_map", "doublings", "first_change", "failed_cells", "mark_doublings", "climb_leaps",
            "mark_failed", "draw_bifurcation", "draw_climb_rate",
            "pick_points", *GENERIC]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.regimes import REGIME_LABEL
-from .style import COL, PAGE, POINCARE, THETA, THETA_DOT, pyplot, value_label
+from .style import COL, PAGE, POINCARE, THETA, THETA_DOT, add_title, pyplot, value_label
 
 #: the transient up to a failure, drawn where a cell has no gait (not a gait: not the paper's
 #: black line and red crosses)
@@ -178,11 +178,13 @@ def closeup_box(th: np.ndarray, td: np.ndarray,
 
 
 def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None = None,
-                  n_poincare: int = 2000, picked: tuple[list, list[str]] | None = None):
+                  n_poincare: int = 2000, picked: tuple[list, list[str]] | None = None,
+                  title: bool = False):
     """One row per value of the sweep's dimension: (a) the phase plot with its Poincaré points,
     (b) the Welch spectrum, and (c) a close-up of the Poincaré points where ``closeup`` says
     (True: every row; a list: the rows of those values). ``picked``: (cells, their labels)
-    chosen by the caller instead of ``values`` (points of a sweep over several axes)."""
+    chosen by the caller instead of ``values`` (points of a sweep over several axes).
+    ``title``: the sweep and what it held fixed above the figure."""
     plt = pyplot()
     from matplotlib.patches import Rectangle
 
@@ -273,6 +275,8 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
     axes[0, 1].set_title("(b) power spectrum (Welch, Hamming)", fontsize=7)
     if ncol == 3 and close[0]:
         axes[0, 2].set_title("(c) " + (axes[0, 2].get_title() or "close-up"), fontsize=6.5)
+    if title:
+        add_title(fig, ds)
     if transients:  # marks the paper does not have: a legend for them
         from matplotlib.lines import Line2D
 
