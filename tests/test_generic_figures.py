@@ -131,7 +131,7 @@ def test_a_failed_cell_has_its_own_marker_and_status_in_the_legend(sweeps):
         ax = fig.axes[0]
         failed = [ln for ln in ax.lines if ln.get_label().startswith("no ")]
         assert len(failed) == 1, (name, sweep)
-        assert failed[0].get_marker() == "v" and failed[0].get_markersize() >= 3
+        assert failed[0].get_marker() == "|" and failed[0].get_markersize() >= 5
         assert list(failed[0].get_xdata()) == xs
         assert why in failed[0].get_label(), failed[0].get_label()
         assert failed[0].get_label() in _legend_labels(fig)

@@ -19,7 +19,17 @@ from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
 from ..io import code
 from .panels import FigureValueError, grid_dim, match_value, phase_spectra, values_text
 from .registry import Needs, figure
-from .style import COL, add_title, axis_label, edges, grid_axis, is_log, pyplot, value_label
+from .style import (
+    COL,
+    SYMBOL,
+    add_title,
+    axis_label,
+    edges,
+    grid_axis,
+    is_log,
+    pyplot,
+    value_label,
+)
 
 #: line style and legend text of each boundary kind a regime map draws
 BOUNDARY_STYLE = {
@@ -272,7 +282,7 @@ def mark_failed(ax, ds, dim: str) -> None:
     from matplotlib.transforms import blended_transform_factory
 
     tr = blended_transform_factory(ax.transData, ax.transAxes)
-    sym = {"omega": r"$\omega$", "l_s": "$l_s$", "A": "$A$"}.get(dim, dim)
+    sym = SYMBOL.get(dim, dim)
     for (name, (xs, n_ok)), colour in zip(failed_cells(ds, dim).items(),
                                           ("tab:orange", "tab:purple", "tab:brown", "0.4"),
                                           strict=False):
@@ -284,7 +294,7 @@ def mark_failed(ax, ds, dim: str) -> None:
         label = (f"no climb {at}: the climb's orbit ended in a failed leap" if name == "climb"
                  else f"no gait {at}: the orbit from the P1 is {name.replace('_', ' ')}{leaps}"
                  + (" (the P2 search found no stable P2)" if no_p2 else ""))
-        ax.plot(xs, np.full(xs.size, 0.03), "v", color=colour, ms=4, mew=0, transform=tr,
+        ax.plot(xs, np.full(xs.size, 0.03), "|", color=colour, ms=7, mew=1.2, transform=tr,
                 clip_on=False, label=label)
 
 
@@ -299,7 +309,19 @@ def _legend_below(ax) -> None:
                   handlelength=1.6)
 
 
-def draw_bifurcation(ds, dim: str, n_points: int | None = None, ms: float = 1.5,
+def _drawn(y, label: str) -> str:
+    """``label`` when ``y`` holds a finite value (else no legend entry for an empty mark)."""
+    return label if np.isfinite(np.asarray(y, dtype=float)).any() else "_nolegend_"
+
+
+def _unstable_p1(ax, ds, vals, y) -> None:
+    """The unstable period-1 branch (Newton), dashed, a dot per cell (a lone cell shows)."""
+    y = np.where(ds.stable.values == 0, y, np.nan)
+    ax.plot(vals, y, "--", color="tab:red", lw=0.8, marker=".", ms=2.5,
+            label=_drawn(y, "unstable period-1 (Newton)"))
+
+
+def draw_bifurcation(ds, dim: str, n_points: int | None = None, ms: float = 2.5,
                      title: bool = False):
     """θ at release against the axis ``dim``: the distinct points of each forward orbit (a
     period-k orbit draws k points; marker size ``ms`` points), the unstable period-1 branch
@@ -316,12 +338,11 @@ def draw_bifurcation(ds, dim: str, n_points: int | None = None, ms: float = 1.5,
         u = np.unique(np.round(row[np.isfinite(row)], 9))  # periodic orbits: k points
         xs.append(np.full(u.size, v))
         ys.append(u)
-    ax.plot(np.concatenate(xs), np.concatenate(ys), ".", color="k", ms=ms, mew=0, alpha=0.8,
-            rasterized=True, label=f"forward orbit: distinct points of the last {th.shape[1]} maps")
+    ys = np.concatenate(ys)
+    ax.plot(np.concatenate(xs), ys, ".", color="k", ms=ms, mew=0, alpha=0.8, rasterized=True,
+            label=_drawn(ys, f"forward orbit: distinct points of the last {th.shape[1]} maps"))
     if "theta_star" in ds and "stable" in ds:
-        unstable = ds.stable.values == 0
-        ax.plot(vals, np.where(unstable, ds.theta_star.values, np.nan), "--", color="tab:red",
-                lw=0.8, label="unstable period-1 (Newton)")
+        _unstable_p1(ax, ds, vals, ds.theta_star.values)
     mark_doublings(ax, ds, dim)
     mark_failed(ax, ds, dim)
     _legend_below(ax)
@@ -353,11 +374,9 @@ def draw_climb_rate(ds, dim: str, title: bool = False):
     vals = ds[dim].values
     fig, ax = plt.subplots(figsize=(COL, 2.3))
     ax.plot(vals, ds.climb_per_leap.values, "-", color="k", marker=".", ms=3,
-            label=f"forward orbit, mean of {climb_leaps(ds)}")
+            label=_drawn(ds.climb_per_leap.values, f"forward orbit, mean of {climb_leaps(ds)}"))
     if "p1_climb_per_leap" in ds and "stable" in ds:
-        unstable = ds.stable.values == 0
-        ax.plot(vals, np.where(unstable, ds.p1_climb_per_leap.values, np.nan), "--", color="tab:red",
-                lw=0.8, label="unstable period-1 (Newton)")
+        _unstable_p1(ax, ds, vals, ds.p1_climb_per_leap.values)
     mark_doublings(ax, ds, dim)
     mark_failed(ax, ds, dim)
     ax.set_xlabel(axis_label(dim))

@@ -200,7 +200,8 @@ def sweep_title(ds, width: float = COL, fontsize: float = 6.5) -> str:
     words += [f"{it}," for it in items[:-1]] + items[-1:]
     if model:
         words[-1] += ";"
-        words += ["model:"] + [f"{m}," for m in model[:-1]] + model[-1:]
+        model[0] = f"model: {model[0]}"
+        words += [f"{m}," for m in model[:-1]] + model[-1:]
     limit = max(20, int(width * 72 / (0.5 * fontsize)))
     lines, line = [], ""
     for w in words:
@@ -213,8 +214,11 @@ def sweep_title(ds, width: float = COL, fontsize: float = 6.5) -> str:
 
 
 def add_title(fig, ds, ax=None, fontsize: float = 6.5) -> None:
-    """Put :func:`sweep_title` on ``ax`` (or above the whole figure when None)."""
-    text = sweep_title(ds, fig.get_size_inches()[0], fontsize)
+    """Put :func:`sweep_title` on ``ax`` (or above the whole figure when None); the figure
+    grows by the title's height (the axes keep theirs)."""
+    w, h = fig.get_size_inches()
+    text = sweep_title(ds, w, fontsize)
+    fig.set_size_inches(w, h + (text.count("\n") + 1) * fontsize * 1.3 / 72 + 0.05)
     if ax is None:
         fig.suptitle(text, fontsize=fontsize)
     else:
@@ -234,7 +238,7 @@ def value_label(dim: str, v: float) -> str:
         return rf"$l_s = {v:g}$"
     if dim == "A":
         return rf"$A = {v:g}$ rad"
-    return f"{dim} = {v:g}"
+    return f"{SYMBOL.get(dim, dim)} = {v:g}"
 
 
 __all__ = ["COL", "PAGE", "THETA", "THETA_DOT", "OMEGA", "POINCARE", "STYLE", "SYMBOL", "pyplot",
