@@ -113,7 +113,8 @@ def test_bifurcation_points_visible_clear_of_the_frame_and_every_mark_in_the_leg
     fig = _draw("bifurcation_diagram", {"sweep": ds})
     ax = fig.axes[0]
     pts = [ln for ln in ax.lines if ln.get_marker() == "."]
-    assert pts and all(ln.get_markersize() >= 1.2 for ln in pts)  # >= 3 px at 200 dpi
+    # "." is a circle of half the marker size: >= 1 pt across, 3 px at 200 dpi
+    assert pts and all(ln.get_markersize() >= 2 for ln in pts)
     lo, hi = ax.get_xlim()
     assert lo < 0.05 and hi > 0.85
     labels = _legend_labels(fig)
@@ -148,6 +149,7 @@ def test_regime_map_cells_whole_boundary_unclipped_no_regime_hatched(sweeps):
     fig = _draw("regime_map", {"map": ds})
     ax = fig.axes[0]
     assert ax.get_xlim() == pytest.approx((0.75, 0.95))  # l_s across: whole cells
+    assert list(ax.get_xticks()) == pytest.approx([0.8, 0.9])  # a coarse grid's own values
     assert ax.get_ylim()[0] < 0.05 and ax.get_ylim()[1] > 0.8
     labels = _legend_labels(fig)
     assert any(lab.startswith("no regime (cell status:") for lab in labels), labels

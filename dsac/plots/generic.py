@@ -144,6 +144,9 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
     ax.set_yscale("log" if is_log(yv) else "linear")
     ax.set_xlim(xe[0], xe[-1])
     ax.set_ylim(ye[0], ye[-1])
+    for v, set_ticks in ((xv, ax.set_xticks), (yv, ax.set_yticks)):
+        if v.size <= 6 and not is_log(v):  # a coarse grid: ticks at its values, not its edges
+            set_ticks(v)
     ax.set_xlabel(axis_label(x))
     ax.set_ylabel(axis_label(y))
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
