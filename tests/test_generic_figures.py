@@ -177,6 +177,27 @@ def test_regime_map_boundary_points_are_not_clipped(sweeps):
     line = [ln for ln in fig.axes[0].lines if ln.get_marker() == "."][0]
     assert list(line.get_xdata()) == [0.8, 0.9]
     assert not line.get_clip_on()
+    with style.paper_style():  # a boundary beyond the map: cut at its frame
+        fig = G.draw_regime_map(sweeps["map"], b.assign(boundary_value=b.boundary_value * 2),
+                                "l_s", "A")
+    plt.close(fig)
+    assert [ln for ln in fig.axes[0].lines if ln.get_marker() == "."][0].get_clip_on()
+
+
+def test_a_cell_that_raised_is_marked_with_the_cells_status(sweeps):
+    """on_cell_error: record leaves the analyses' statuses empty (-1): the cell's is named."""
+    ds = sweeps["line"].copy(deep=True)
+    names = str(ds.status.attrs["flag_meanings"]).split()
+    assert "exception" in names
+    ds["status"].values[2] = names.index("exception")
+    ds["orbit_status"].values[2] = -1
+    ds["orbit_theta"].values[2, :] = np.nan
+    ds["climb_per_leap"].values[2] = np.nan
+    got = G.failed_cells(ds, "A")
+    assert sorted(got) == ["blocked", "cell:exception"]
+    assert list(got["cell:exception"][0]) == [0.85]
+    labels = _legend_labels(_draw("bifurcation_diagram", {"sweep": ds}))
+    assert any("A$ = 0.85: not computed (cell status exception)" in lab for lab in labels), labels
 
 
 def test_log_spaced_axis_drawn_in_log(sweeps):

@@ -136,8 +136,10 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
                 continue  # the first kind is always in the legend (Fig. 3's line), others if seen
             ls, label = BOUNDARY_STYLE.get(kind, ("-.", f"{kind} (continuation)"))
             px, py = (gs, vs) if bdim == x else (vs, gs)
-            # a boundary point on the last grid value stays whole (the axes end at cell edges)
-            ax.plot(px, py, ls, color="k", lw=1.0, marker=".", ms=2.5, clip_on=False)
+            # a point on the map's edge stays whole; a line beyond the map is cut at its frame
+            inside = bool(np.all((px >= xe.min()) & (px <= xe.max()) & (py >= ye.min())
+                                 & (py <= ye.max())))
+            ax.plot(px, py, ls, color="k", lw=1.0, marker=".", ms=2.5, clip_on=not inside)
             handles.append(Line2D([], [], color="k", lw=1.0, ls=ls, marker=".", ms=2.5,
                                   label=label))
     ax.set_xscale("log" if is_log(xv) else "linear")
@@ -220,7 +222,7 @@ def first_change(ds, dim: str) -> float | None:
 
 def _status_names(ds, var: str, sel: np.ndarray) -> np.ndarray:
     """The status names of ``var`` at the cells ``sel``; where it holds no value (the analysis
-    did not run: a cell that raised), the cell's own status (``status``)."""
+    did not run: a cell that raised), ``"cell:"`` and the cell's own status (``status``)."""
     names = _flag_names(ds[var])
     cell = _flag_names(ds.status) if "status" in ds else []
     out = []
@@ -229,7 +231,7 @@ def _status_names(ds, var: str, sel: np.ndarray) -> np.ndarray:
         if 0 <= c < len(names):
             out.append(names[c])
         elif cell and 0 <= int(ds.status.values[i]) < len(cell):
-            out.append(cell[int(ds.status.values[i])])
+            out.append("cell:" + cell[int(ds.status.values[i])])
         else:
             out.append("no value")
     return np.asarray(out, dtype=object)
@@ -249,7 +251,7 @@ def failed_cells(ds, dim: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         return {}
     # a climb stores no status of its own: the cell's where it is not ok
     st = _status_names(ds, var, bad) if var else np.asarray(
-        [s if s != "ok" else "climb" for s in _status_names(ds, "status", bad)]
+        ["cell:" + s if s != "ok" else "climb" for s in _status_names(ds, "status", bad)]
         if "status" in ds else ["climb"] * int(bad.sum()), dtype=object)
     n_all = ds[n_var].values[bad] if n_var in ds else np.full(bad.sum(), -1)
     out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
@@ -294,9 +296,13 @@ def mark_failed(ax, ds, dim: str) -> None:
         no_p2 = "stable_p2" in ds and not np.any(ds.stable_p2.values[sel] == 1)
         leaps = f"\nafter {_span(n_ok)} leaps" if np.all(n_ok >= 0) else ""
         at = f"at {sym} = {_runs(ds[dim].values, xs)}"
-        label = (f"no climb {at}: the climb's orbit ended in a failed leap" if name == "climb"
-                 else f"no gait {at}: the orbit from the P1 is {name.replace('_', ' ')}{leaps}"
-                 + (" (the P2 search found no stable P2)" if no_p2 else ""))
+        if name == "climb":
+            label = f"no climb {at}: the climb's orbit ended in a failed leap"
+        elif name.startswith("cell:"):  # the analysis did not run: the cell's own status
+            label = f"no gait {at}: not computed (cell status {name[5:].replace('_', ' ')})"
+        else:
+            label = (f"no gait {at}: the orbit from the P1 is {name.replace('_', ' ')}{leaps}"
+                     + (" (the P2 search found no stable P2)" if no_p2 else ""))
         ax.plot(xs, np.full(xs.size, 0.03), "|", color=colour, ms=7, mew=1.2, transform=tr,
                 clip_on=False, label=label)
 
