@@ -125,9 +125,10 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
     handles = [Patch(facecolor=REGIME_COLOUR[n], edgecolor="0.5", lw=0.3,
                      label=REGIME_LABEL.get(n, n)) for n in present]
     if np.any(reg.values < 0):  # no regime: hatched, never a blank that reads as white paper
-        hatch = {"facecolor": "white", "edgecolor": "0.3", "hatch": "xxxx", "lw": 0.0}
-        ax.pcolor(xe, ye, np.ma.masked_greater_equal(reg.values, 0), **hatch)
-        handles.append(Patch(**hatch, label=_no_regime_label(ds, reg)))
+        ax.pcolor(xe, ye, np.ma.masked_greater_equal(reg.values, 0), hatch="xxxx",
+                  cmap=ListedColormap(["white"]), edgecolor="0.3", lw=0.0)
+        handles.append(Patch(facecolor="white", edgecolor="0.3", hatch="xxxx", lw=0.3,
+                             label=_no_regime_label(ds, reg)))
     if b is not None:
         bdim = grid_dim(b)
         for kind in kinds:
