@@ -189,10 +189,10 @@ def test_generic_figures_draw_any_axes(tmp_path):
         if fid == "map":
             ax = f.axes[0]
             assert ax.get_xlabel() == r"$m_s = m/(m+M)$" and ax.get_ylabel() == r"$A$ (rad)"
-            assert ax.get_xlim() == (0.6, 0.7)
+            assert ax.get_xlim() == pytest.approx((0.55, 0.75))  # whole cells
         else:
             texts = [t.get_text() for t in f.axes[0].texts]
-            assert texts[0].startswith(r"$A = 0.8$ rad, m_s = 0.7")
+            assert texts[0].startswith(r"$A = 0.8$ rad, $m_s$ = 0.7")
 
 
 # ------------------------------------------------------------------------------------------
