@@ -403,7 +403,7 @@ class Model:
         n_ok = int(it["n_ok"])
         total = float(it["t_release"][n_ok - 1]) if n_ok else 0.0
         m = int(math.floor(total / dt)) + 1 if n_ok else 0
-        out = np.full((max(m, 1), K.NTF), np.nan)
+        out = np.full((max(m, 1), K.N_TRAJ_FIELDS), np.nan)
         rows = K.sample_kernel(float(theta), float(theta_dot), float(tau), self._q, n_ok, dt, out)  # type: ignore
         out = out[:rows]
         res = {name: out[:, i] for i, name in enumerate(K.TRAJ_FIELDS)}

@@ -246,56 +246,64 @@ class Options(_table_fields("_OptionsFields", OPTION_PARAMS)):
 
 
 # --- the kernel parameter vector ------------------------------------------------------------
-# Kernels take one float64 array ``q`` (never module globals: numba freezes globals).
-Q_A, Q_S, Q_A0, Q_B0, Q_MJ, Q_MB, Q_L, Q_LB, Q_J, Q_G, Q_MU, Q_D = range(12)
-Q_REL, Q_RTOL, Q_ATOL, Q_FLIM, Q_SLIM, Q_DTG, Q_STRICT, Q_HMAX, Q_BDEPTH = range(12, 21)
-Q_KA, Q_KB = 21, 22  # cos(a0), cos(b0): +-1
-Q_NTAB = 23  # intervals of the stance coefficient table appended after NQ (0: none)
-# the leg's centre of mass (docs/MODEL.md §1): r = leg_com, its distance d = (1 - r) L' from the
-# joint, the leg mass's first and second moments about the tip over L' and L'^2 (with the body's),
-# the lever L' - M' d from the centre of mass's leg term to the tip, the body inertia J_B'
-Q_R, Q_DL, Q_M1, Q_M2, Q_LE, Q_JB = range(24, 30)
-Q_FK = 30  # kappa = F(2 pi)/(2 pi) of the flight table (docs/MODEL.md §4); set with the table
-NQ = 31
+# Kernels take one float64 array ``q`` (never module globals: numba freezes globals). Its layout
+# is this table, in order: entry i is q[i], named Q_<NAME> (made below as module-level ints,
+# which numba folds as compile-time constants), with what it holds and how pack() fills it from
+# (params p, reading r, options o). The leg's centre of mass (docs/MODEL.md §1): r = leg_com.
+Q_TABLE: tuple[tuple[str, str, Any], ...] = (
+    ("A", "amplitude A of phi (rad)", lambda p, r, o: p.A),
+    ("S", "phase sign s of phi in the body angle", lambda p, r, o: r.phase_sign),
+    ("A0", "leg offset a0: alpha_L = theta + a0 (pi: below)",
+     lambda p, r, o: math.pi if r.leg == "below" else 0.0),
+    ("B0", "body offset b0: alpha_B = alpha_L + b0 + s phi (pi: folded)",
+     lambda p, r, o: math.pi if r.body == "folded" else 0.0),
+    ("MJ", "leg mass M' = 1 - m_s", lambda p, r, o: 1.0 - p.m_s),
+    ("MB", "body mass m' = m_s", lambda p, r, o: p.m_s),
+    ("L", "leg length L'", lambda p, r, o: p.L_s),
+    ("LB", "body length l' = l_s L'", lambda p, r, o: p.l_s * p.L_s),
+    ("J", "leg inertia J_L' = J_Ls L'^2", lambda p, r, o: p.J_Ls * p.L_s**2),
+    ("GAMMA", "nondimensional gravity gamma", lambda p, r, o: p.gamma),
+    ("MU", "reduced mass M' m'", lambda p, r, o: p.m_s * (1.0 - p.m_s)),
+    ("WALL_GAP", "distance between the walls (d_wall)", lambda p, r, o: r.wall_gap),
+    ("REL", "release rule: index in RELEASES", lambda p, r, o: RELEASES.index(r.release)),
+    ("RTOL", "stance rtol", lambda p, r, o: o.rtol),
+    ("ATOL", "stance atol", lambda p, r, o: o.atol),
+    ("FLIM", "flight_limit", lambda p, r, o: o.flight_limit),
+    ("SLIM", "stance_limit", lambda p, r, o: o.stance_limit),
+    ("FLIGHT_GRID", "step of the grid that brackets the wall hit", lambda p, r, o: o.flight_grid),
+    ("STRICT", "flag bits that end a leap", lambda p, r, o: sum(FLAG[n] for n in o.strict)),
+    ("HMAX", "max_step", lambda p, r, o: o.max_step),
+    ("BDEPTH", "blocked_depth", lambda p, r, o: o.blocked_depth),
+    ("COS_A0", "cos(a0) = +-1", lambda p, r, o: -1.0 if r.leg == "below" else 1.0),
+    ("COS_B0", "cos(b0) = +-1", lambda p, r, o: -1.0 if r.body == "folded" else 1.0),
+    ("NTAB", "intervals of the stance coefficient table appended after NQ (0: none)",
+     lambda p, r, o: 0.0),
+    ("R", "leg_com r", lambda p, r, o: p.leg_com),
+    ("DL", "distance d = (1 - r) L' of the leg's centre of mass from the joint",
+     lambda p, r, o: (1.0 - p.leg_com) * p.L_s),
+    # M' r + m': (M' + m') = 1 at r = 1, bit for bit
+    ("M1", "first moment of the masses about the tip over L'",
+     lambda p, r, o: (1.0 - p.m_s) * p.leg_com + p.m_s),
+    ("M2", "second moment of the masses about the tip over L'^2",
+     lambda p, r, o: (1.0 - p.m_s) * p.leg_com * p.leg_com + p.m_s),
+    ("LE", "lever L' - M' d from the centre of mass's leg term to the tip",
+     lambda p, r, o: p.L_s - (1.0 - p.m_s) * ((1.0 - p.leg_com) * p.L_s)),
+    ("JB", "body inertia J_B' = J_Bs L'^2", lambda p, r, o: p.J_Bs * p.L_s**2),
+    ("FK", "kappa = F(2 pi)/(2 pi) of the flight table (docs/MODEL.md §4); set with the table",
+     lambda p, r, o: 0.0),
+)
+NQ = len(Q_TABLE)
+globals().update({f"Q_{name}": i for i, (name, _meaning, _value) in enumerate(Q_TABLE)})
 
 
 def pack(params: Params | None = None, reading: Reading | None = None,
          options: Options | None = None) -> np.ndarray:
-    """Kernel parameter vector ``q`` from validated parameters, reading and options."""
+    """Kernel parameter vector ``q`` from validated parameters, reading and options: entry i is
+    :data:`Q_TABLE`'s i-th value."""
     p = params or Params()
     r = reading or Reading()
     o = options or Options()
-    q = np.zeros(NQ)
-    q[Q_A] = p.A
-    q[Q_S] = r.phase_sign
-    q[Q_A0] = math.pi if r.leg == "below" else 0.0
-    q[Q_B0] = math.pi if r.body == "folded" else 0.0
-    q[Q_MJ] = 1.0 - p.m_s
-    q[Q_MB] = p.m_s
-    q[Q_L] = p.L_s
-    q[Q_LB] = p.l_s * p.L_s
-    q[Q_J] = p.J_Ls * p.L_s**2
-    q[Q_R] = p.leg_com
-    q[Q_DL] = (1.0 - p.leg_com) * p.L_s
-    q[Q_M1] = (1.0 - p.m_s) * p.leg_com + p.m_s  # M' r + m': (M' + m') = 1 at r = 1, bit for bit
-    q[Q_M2] = (1.0 - p.m_s) * p.leg_com * p.leg_com + p.m_s
-    q[Q_LE] = p.L_s - (1.0 - p.m_s) * q[Q_DL]
-    q[Q_JB] = p.J_Bs * p.L_s**2
-    q[Q_G] = p.gamma
-    q[Q_MU] = p.m_s * (1.0 - p.m_s)
-    q[Q_D] = r.wall_gap
-    q[Q_REL] = RELEASES.index(r.release)
-    q[Q_RTOL] = o.rtol
-    q[Q_ATOL] = o.atol
-    q[Q_FLIM] = o.flight_limit
-    q[Q_SLIM] = o.stance_limit
-    q[Q_DTG] = o.flight_grid
-    q[Q_STRICT] = sum(FLAG[n] for n in o.strict)
-    q[Q_HMAX] = o.max_step
-    q[Q_BDEPTH] = o.blocked_depth
-    q[Q_KA] = -1.0 if r.leg == "below" else 1.0
-    q[Q_KB] = -1.0 if r.body == "folded" else 1.0
-    return q
+    return np.array([value(p, r, o) for _name, _meaning, value in Q_TABLE], dtype=float)
 
 
 # --- physical <-> nondimensional ---------------------------------------------------------------

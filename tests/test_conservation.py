@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 
 from dsac import Model, Options, Params, Reading
 from dsac import kernels as K
-from dsac.params import Q_A, Q_A0, Q_B0, Q_D, Q_G, Q_J, Q_L, Q_LB, Q_MB, Q_MJ, Q_S
+from dsac.params import Q_A, Q_A0, Q_B0, Q_GAMMA, Q_J, Q_L, Q_LB, Q_MB, Q_MJ, Q_S, Q_WALL_GAP
 
 TWO_PI = 2.0 * math.pi
 GEOMETRIES = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1)))
@@ -104,7 +104,7 @@ def test_flight_momentum_and_parabola(g, flights):
         phi, phid = q[Q_A] * math.sin(tau0), q[Q_A] * math.cos(tau0)
         aL = th0 + q[Q_A0]
         aB = aL + q[Q_B0] + q[Q_S] * phi
-        P0 = np.array([0.5 * q[Q_D], 0.0])
+        P0 = np.array([0.5 * q[Q_WALL_GAP], 0.0])
         J0 = P0 + q[Q_L] * _e(aL)
         B0 = J0 + q[Q_LB] * _e(aB)
         vJ0 = q[Q_L] * _n(aL) * thd0
@@ -119,7 +119,7 @@ def test_flight_momentum_and_parabola(g, flights):
             J, B = p[6:8], p[8:10]
             C = Mj * J + mb * B
             dt = t - tau0
-            parabola = C0 + V0 * dt - np.array([0.0, 0.5 * q[Q_G] * dt * dt])
+            parabola = C0 + V0 * dt - np.array([0.0, 0.5 * q[Q_GAMMA] * dt * dt])
             assert np.abs(C - parabola).max() < 1e-12
             d = _fd5(at, t)  # time derivatives of all the kernel's flight outputs
             vJ, vB, thd = d[6:8], d[8:10], d[0]
@@ -188,7 +188,7 @@ def test_flight_equals_6d_lagrangian(g, flights, free_robot_equations):
     tip_x = x + q[Q_L] * math.sin(th + q[Q_A0])
     v = rhs(t_hit, sol.sol(t_hit))
     tip_vx = v[0] + q[Q_L] * math.cos(th + q[Q_A0]) * v[2]
-    assert abs(tip_x + 0.5 * q[Q_D]) / abs(tip_vx) < 1e-10  # time offset of the crossing
+    assert abs(tip_x + 0.5 * q[Q_WALL_GAP]) / abs(tip_vx) < 1e-10  # time offset of the crossing
 
 
 @given(th=st.floats(-math.pi, math.pi), thd=st.floats(-1.5, 1.5), tau=st.floats(0, TWO_PI),
@@ -205,10 +205,10 @@ def test_flight_wall_hit_is_first_crossing(th, thd, tau, gi):
         return
     _hc, at = _points(q, tau, th, thd)
     t_hit = r[1]
-    assert at(t_hit)[4] == pytest.approx(-0.5 * q[Q_D], abs=1e-12)
+    assert at(t_hit)[4] == pytest.approx(-0.5 * q[Q_WALL_GAP], abs=1e-12)
     grid = np.arange(tau + 1e-3, t_hit - 1e-6, 1e-3)
     xs = np.array([at(t)[4] for t in grid])
-    assert np.all(xs > -0.5 * q[Q_D])
+    assert np.all(xs > -0.5 * q[Q_WALL_GAP])
 
 
 # --------------------------------------------------------------------------------------------
@@ -225,7 +225,7 @@ def _free_robot(free_robot_equations, q, th0, thd0, r=1.0, jb=0.0):
     joint and their rates), its state at a release (th0, thd0) with the tip at rest on the
     wall) for the kernels' parameter vector q; ``r``, ``jb`` the mass layout (leg_com, J_B')."""
     mass_f, rest_f = free_robot_equations
-    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_G], q[Q_A0], q[Q_B0], q[Q_S],
+    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_GAMMA], q[Q_A0], q[Q_B0], q[Q_S],
               r, jb)
 
     def rhs(t, y):
@@ -234,7 +234,7 @@ def _free_robot(free_robot_equations, q, th0, thd0, r=1.0, jb=0.0):
         return np.concatenate([y[3:], np.linalg.solve(M, -rest)])
 
     aL = th0 + q[Q_A0]
-    J0 = np.array([0.5 * q[Q_D], 0.0]) + q[Q_L] * _e(aL)
+    J0 = np.array([0.5 * q[Q_WALL_GAP], 0.0]) + q[Q_L] * _e(aL)
     vJ0 = q[Q_L] * _n(aL) * thd0
     return rhs, [J0[0], J0[1], th0, vJ0[0], vJ0[1], thd0]
 
@@ -310,7 +310,7 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
         Kp = P[idx] + r * (J[idx] - P[idx])
         C = Mj * Kp + mb * B[idx]
         tt = t[idx] - t[idx[0]]
-        for axis, curvature in ((0, 0.0), (1, -q[Q_G])):
+        for axis, curvature in ((0, 0.0), (1, -q[Q_GAMMA])):
             coef, res, *_ = np.polyfit(tt, C[:, axis], 2, full=True)
             fit = np.polyval(coef, tt)
             assert np.abs(C[:, axis] - fit).max() < 1e-12
@@ -368,7 +368,7 @@ def test_layout_flight_equals_6d_lagrangian(layout_flights, free_robot_equations
     tip_x = yy[0] + q[Q_L] * math.sin(yy[2] + q[Q_A0])
     v = rhs(tau0 + t_flight, yy)
     tip_vx = v[0] + q[Q_L] * math.cos(yy[2] + q[Q_A0]) * v[2]
-    assert abs(tip_x + 0.5 * q[Q_D]) / abs(tip_vx) < 1e-10
+    assert abs(tip_x + 0.5 * q[Q_WALL_GAP]) / abs(tip_vx) < 1e-10
 
 
 # --------------------------------------------------------------------------------------------
@@ -394,7 +394,7 @@ def test_impact_conserves_momentum_about_contact(g, flights):
         phid = q[Q_A] * math.cos(t)
         aL, aB = th_hit + q[Q_A0], th_hit + q[Q_A0] + q[Q_B0] + s * q[Q_A] * math.sin(t)
         # before: velocities of the free flight
-        VC = np.array([vx0, vy0 - q[Q_G] * (t - tau0)])
+        VC = np.array([vx0, vy0 - q[Q_GAMMA] * (t - tau0)])
         thd_minus, bd = p[1], p[11]
         vJ = VC - mb * l * _n(aB) * bd
         vB = vJ + l * _n(aB) * bd

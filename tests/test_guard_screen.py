@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from dsac import Model, Options, Params
-from dsac.params import Q_BDEPTH, Q_D, Q_DTG, Q_FLIM
+from dsac.params import Q_BDEPTH, Q_FLIGHT_GRID, Q_FLIM, Q_WALL_GAP
 
 F = importlib.import_module("dsac.kernels.flight")  # dsac.kernels.flight is also a function
 
@@ -41,13 +41,13 @@ def _grid_positions(q, tau0, theta, theta_dot):
     """Tip, joint and body x minus D/2 at the grid points of the whole flight limit (they do
     not depend on D: the flight starts with the tip at D/2)."""
     hc, cx0, _cy0, vx0, _vy0 = F.flight_state(tau0, theta, theta_dot, q)
-    n = int(q[Q_FLIM] / q[Q_DTG])
+    n = int(q[Q_FLIM] / q[Q_FLIGHT_GRID])
     rows = []
     for k in range(1, n):
-        t = tau0 + k * q[Q_DTG]
+        t = tau0 + k * q[Q_FLIGHT_GRID]
         p = F.flight_points(t, tau0, theta, hc, cx0, 0.0, vx0, 0.0, q)
         rows.append((p.tip_x, p.joint_x, p.body_x))
-    return np.array(rows) - 0.5 * q[Q_D]
+    return np.array(rows) - 0.5 * q[Q_WALL_GAP]
 
 
 def _flights(n, seed):
@@ -82,18 +82,18 @@ def test_screen_catches_brief_dips(delta):
             continue
         x = _grid_positions(q0, tau0, th, thd)
         base = _scan(q0, tau0, th, thd, False)
-        k_hit = int(round((base[1] - tau0) / q0[Q_DTG]))
+        k_hit = int(round((base[1] - tau0) / q0[Q_FLIGHT_GRID]))
         seen = x[:k_hit]
         for side in (1.0, -1.0):
             cases = []
             # the tip's closest approach to the far wall before the hit: g = x_tip + D
             q = q0.copy()
-            q[Q_D] = -seen[:, 0].min() + side * delta
+            q[Q_WALL_GAP] = -seen[:, 0].min() + side * delta
             cases.append(q)
             # the body's and the joint's (x < -D/2 - eps); the hit moves with D
             for col in (1, 2):
                 q = q0.copy()
-                q[Q_D] = -seen[:, col].min() - 1e-12 + side * delta
+                q[Q_WALL_GAP] = -seen[:, col].min() - 1e-12 + side * delta
                 cases.append(q)
             # the tip's deepest point in the wall it leaves against blocked_depth
             depth = seen[:, 0].max()
@@ -106,7 +106,7 @@ def test_screen_catches_brief_dips(delta):
         # the construction does move decisions: some flights differ between the two sides
         for col in (1, 2):
             qa, qb = q0.copy(), q0.copy()
-            qa[Q_D] = -seen[:, col].min() - 1e-12 + delta
-            qb[Q_D] = -seen[:, col].min() - 1e-12 - delta
+            qa[Q_WALL_GAP] = -seen[:, col].min() - 1e-12 + delta
+            qb[Q_WALL_GAP] = -seen[:, col].min() - 1e-12 - delta
             toggled += _scan(qa, tau0, th, thd, True)[3] != _scan(qb, tau0, th, thd, True)[3]
     assert toggled > 0

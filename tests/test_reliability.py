@@ -62,8 +62,7 @@ from dsac.params import (
     Q_A,
     Q_A0,
     Q_B0,
-    Q_D,
-    Q_G,
+    Q_GAMMA,
     Q_J,
     Q_JB,
     Q_L,
@@ -72,6 +71,7 @@ from dsac.params import (
     Q_MJ,
     Q_R,
     Q_S,
+    Q_WALL_GAP,
     STATUSES,
 )
 
@@ -1007,7 +1007,7 @@ def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
         return None
     hc, cx0, cy0, vx0, vy0 = K.flight_state(tau0, th0, thd0, q)
     Mj, mb, L, l, Jl, s, A, g = (q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_S], q[Q_A],
-                                 q[Q_G])
+                                 q[Q_GAMMA])
     rc, Jb = q[Q_R], q[Q_JB]  # the leg's centre of mass K = P + rc (J - P); the body's inertia
     size = 1.0 + L + l + abs(vx0 * (t_hit - tau0)) + abs(vy0 * (t_hit - tau0)) \
         + 0.5 * g * (t_hit - tau0) ** 2
@@ -1020,7 +1020,7 @@ def momentum_errors(q, th0, thd0, tau) -> dict[str, float] | None:
     phi, phid = A * math.sin(tau0), A * math.cos(tau0)
     aL = th0 + q[Q_A0]
     aB = aL + q[Q_B0] + s * phi
-    P0 = np.array([0.5 * q[Q_D], 0.0])
+    P0 = np.array([0.5 * q[Q_WALL_GAP], 0.0])
     J0 = P0 + L * _e(aL)
     B0 = J0 + l * _e(aB)
     vJ0 = L * _n(aL) * thd0

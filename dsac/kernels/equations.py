@@ -17,14 +17,13 @@ from ..params import (
     Q_A,
     Q_A0,
     Q_B0,
-    Q_D,
+    Q_COS_A0,
+    Q_COS_B0,
     Q_DL,
     Q_FK,
-    Q_G,
+    Q_GAMMA,
     Q_J,
     Q_JB,
-    Q_KA,
-    Q_KB,
     Q_L,
     Q_LB,
     Q_M1,
@@ -34,6 +33,7 @@ from ..params import (
     Q_MU,
     Q_NTAB,
     Q_S,
+    Q_WALL_GAP,
     STATUS,
 )
 from .intrinsics import NCHEB, _fma, _horner4
@@ -129,8 +129,8 @@ def flight_inertia(tau, q):
     mu = q[Q_MU]
     d = q[Q_DL]
     phi, phid, _phidd = joint_angle(tau, q)
-    c = q[Q_KB] * math.cos(phi)
-    c_t = -q[Q_KB] * math.sin(phi) * phid
+    c = q[Q_COS_B0] * math.cos(phi)
+    c_t = -q[Q_COS_B0] * math.sin(phi) * phid
     n = q[Q_JB] + mu * l * (l + d * c)
     return q[Q_J] + n + mu * d * (d + l * c), n, 2.0 * mu * d * l * c_t, mu * d * l * c_t
 
@@ -177,7 +177,7 @@ def flight_integrals(tau, tau0, q):
 def _joint_terms(tau, q):
     """The time-only terms of the stance equation: (phi', phi'', sin phi, cos phi, c, dc/dphi)
     with c = cos(alpha_B - alpha_L) = cos(b0) cos(phi)."""
-    kb = q[Q_KB]  # cos(b0) = +-1: alpha_B - alpha_L = b0 + s phi
+    kb = q[Q_COS_B0]  # cos(b0) = +-1: alpha_B - alpha_L = b0 + s phi
     phi, phid, phidd = joint_angle(tau, q)
     sp = math.sin(phi)
     cp = math.cos(phi)
@@ -191,8 +191,8 @@ def _stance_terms(tau, theta, theta_dot, q):
     Returns (theta'', sin aL, cos aL, sin aB, cos aB, phi', phi'').
     """
     s = q[Q_S]
-    ka = q[Q_KA]  # cos(a0) = +-1: alpha_L = theta + a0
-    kb = q[Q_KB]
+    ka = q[Q_COS_A0]  # cos(a0) = +-1: alpha_L = theta + a0
+    kb = q[Q_COS_B0]
     _mj, mb, L, l = links(q)
     phid, phidd, sp, cp, c, c_phi = _joint_terms(tau, q)
     sth = math.sin(theta)
@@ -206,7 +206,7 @@ def _stance_terms(tau, theta, theta_dot, q):
     rhs = (-2.0 * mLl * c_phi * phid * theta_dot
            - mLl * s * c_phi * phid * phid
            - coupling(c, q) * s * phidd
-           + q[Q_G] * (q[Q_M1] * L * sL + mb * l * sB))
+           + q[Q_GAMMA] * (q[Q_M1] * L * sL + mb * l * sB))
     return rhs / ip, sL, cL, sB, cB, phid, phidd
 
 
@@ -234,8 +234,8 @@ def time_coefficients(tau, q):
 def _coefficients(phid, phidd, sp, cp, q):
     """:func:`time_coefficients` from phi', phi'', sin phi, cos phi (the same operations)."""
     s = q[Q_S]
-    ka = q[Q_KA]
-    kb = q[Q_KB]
+    ka = q[Q_COS_A0]
+    kb = q[Q_COS_B0]
     _mj, mb, L, l = links(q)
     c = kb * cp
     c_phi = -kb * sp
@@ -243,8 +243,8 @@ def _coefficients(phid, phidd, sp, cp, q):
     inv = 1.0 / inertia(c, q)
     a = -2.0 * mLl * c_phi * phid * inv
     b = (-mLl * s * c_phi * phid * phid - coupling(c, q) * s * phidd) * inv
-    g1 = q[Q_G] * ka * (q[Q_M1] * L + mb * l * kb * cp) * inv
-    g2 = q[Q_G] * ka * mb * l * kb * s * sp * inv
+    g1 = q[Q_GAMMA] * ka * (q[Q_M1] * L + mb * l * kb * cp) * inv
+    g2 = q[Q_GAMMA] * ka * mb * l * kb * s * sp * inv
     return a, b, g1, g2
 
 
@@ -420,7 +420,7 @@ def _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q):
     jy = L * (-sL * thdd - cL * theta_dot * theta_dot)
     bx = l * (-cB * bdd + sB * bd * bd)
     by = l * (-sB * bdd - cB * bd * bd)
-    return m1 * jx + mb * bx, m1 * jy + mb * by + (mj + mb) * q[Q_G]
+    return m1 * jx + mb * bx, m1 * jy + mb * by + (mj + mb) * q[Q_GAMMA]
 
 
 @njit(cache=True, error_model="numpy")
@@ -452,8 +452,8 @@ def _stance_observe(tau, theta, theta_dot, q):
         sth = math.sin(theta)
         cth = math.cos(theta)
         thdd = a * theta_dot + b + g1 * sth + g2 * cth
-        ka = q[Q_KA]
-        kb = q[Q_KB]
+        ka = q[Q_COS_A0]
+        kb = q[Q_COS_B0]
         s = q[Q_S]
         sL = ka * sth
         cL = ka * cth
@@ -462,10 +462,10 @@ def _stance_observe(tau, theta, theta_dot, q):
         phid = q[Q_A] * ct
         phidd = -q[Q_A] * st
     lam, lt = _force_from_terms(theta_dot, thdd, sL, cL, sB, cB, phid, phidd, q)
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     xj = half - q[Q_L] * sL
     xb = xj - q[Q_LB] * sB
-    ka = q[Q_KA]  # sin(alpha_L) = ka sin(theta), ka = +-1: exact
+    ka = q[Q_COS_A0]  # sin(alpha_L) = ka sin(theta), ka = +-1: exact
     return thdd, lam, lt, _crossing_flags(xj, xb, half), ka * sL, ka * cL
 
 

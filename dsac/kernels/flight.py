@@ -13,14 +13,13 @@ from ..params import (
     Q_A0,
     Q_B0,
     Q_BDEPTH,
-    Q_D,
+    Q_COS_B0,
     Q_DL,
-    Q_DTG,
+    Q_FLIGHT_GRID,
     Q_FLIM,
-    Q_G,
+    Q_GAMMA,
     Q_J,
     Q_JB,
-    Q_KB,
     Q_L,
     Q_LB,
     Q_LE,
@@ -28,6 +27,7 @@ from ..params import (
     Q_MJ,
     Q_MU,
     Q_S,
+    Q_WALL_GAP,
 )
 from .equations import (
     _WALL_EPS,
@@ -79,14 +79,14 @@ def flight_state(tau0, theta0, theta_dot0, q):
     phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
     # C = P + L_e e(aL) + ms l e(beta), L_e = (M' r + m') L'; velocities with the tip at rest
     le = q[Q_LE]
-    cx = 0.5 * q[Q_D] - le * sl - ms * l * sb
+    cx = 0.5 * q[Q_WALL_GAP] - le * sl - ms * l * sb
     cy = le * cl + ms * l * cb
     vx = -le * cl * theta_dot0 - ms * l * cb * bd
     vy = -le * sl * theta_dot0 - ms * l * sb * bd
     # H_c = J' theta' + J_B' beta' + mu (l^2 beta' + d^2 theta' + d l c (theta' + beta')); the
     # terms past the first two are 0 for today's model (leg mass at the joint, point body)
     d = q[Q_DL]
-    c = q[Q_KB] * math.cos(phi)
+    c = q[Q_COS_B0] * math.cos(phi)
     hc = (q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
           + (q[Q_JB] * bd + q[Q_MU] * d * (d * theta_dot0 + l * c * (theta_dot0 + bd))))
     return hc, cx, cy, vx, vy
@@ -117,7 +117,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau, th, thd, q)
     md = q[Q_MJ] * q[Q_DL]  # J = C + M'd e(aL) - ms l e(beta)
     cx = cx0 + vx0 * dt
-    cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
+    cy = cy0 + vy0 * dt - 0.5 * q[Q_GAMMA] * dt * dt
     jx = cx + ms * l * sb - md * sl
     jy = cy - ms * l * cb + md * cl
     px = jx + L * sl
@@ -197,9 +197,9 @@ def _grid_scan(k, sk, ck, ta, ga, flags, tau0, theta0, hc, c1, c2, st0, cx0, vx0
     point k's tau; sin tau on the grid by rotation: rounding grows ~1 ulp per point, <= 1e-13
     at the flight limit; the bracket only needs its sign, Newton then uses exact values).
     Returns (outcome, tb, gb, ta, ga, flags): the last point and the one before it."""
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     depth_max = q[Q_BDEPTH]
-    dtg = q[Q_DTG]
+    dtg = q[Q_FLIGHT_GRID]
     sd = math.sin(dtg)
     cd = math.cos(dtg)
     while True:
@@ -292,9 +292,9 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
     every evaluated point (and the point before the bracket, evaluated at the end when it was
     cleared) has the plain grid's bits, and so has Newton's start. Near the flight limit the
     plain grid takes over."""
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     depth_max = q[Q_BDEPTH]
-    dtg = q[Q_DTG]
+    dtg = q[Q_FLIGHT_GRID]
     m = _GUARD_SUB
     hh = m * dtg
     # the error bounds at (s (1 - s))^2 = 1 of sin(beta) and sin(aL): aL = theta0 + a0 +
@@ -313,7 +313,7 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
     sk = st0  # sin, cos tau at grid point k (the plain grid's rotation)
     ck = math.cos(tau0)
     ta = tau0
-    ga = q[Q_D]
+    ga = q[Q_WALL_GAP]
     s_ta = st0  # sin tau at ta; ga exact unless ta was cleared
     ga_ok = True
     flags = 0
@@ -403,7 +403,7 @@ def _guard_scan(tau0, theta0, flow, q, screened):
     t_end = tau0 + q[Q_FLIM]
     if screened:
         return _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q)
-    return _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_D], 0, tau0, theta0, hc, c1, c2, st0,
+    return _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_WALL_GAP], 0, tau0, theta0, hc, c1, c2, st0,
                       cx0, vx0, t_end, q)
 
 
@@ -421,7 +421,7 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     Returns (status, t, theta, Cx, Cy, Px, Py, flags) at the end (NaN positions unless ok).
     """
     nan = math.nan
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     if q[Q_BDEPTH] == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
         return BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL
     hc, cx0, cy0, vx0, vy0 = flow
@@ -465,7 +465,7 @@ def impact(t, tau0, flow, cx, cy, px, py, q):
     conserved; (Cx, Cy, Px, Py) at t are :func:`wall_guard`'s."""
     hc, _cx0, _cy0, vx0, vy0 = flow
     vx = vx0
-    vy = vy0 - q[Q_G] * (t - tau0)
+    vy = vy0 - q[Q_GAMMA] * (t - tau0)
     hp = hc + (cx - px) * vy - (cy - py) * vx
     s = q[Q_S]
     phi, phid, _phidd = joint_angle(t, q)

@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..params import Q_A, Q_DL, Q_G, Q_J, Q_JB, Q_KB, Q_LE, Q_M1, Q_MU, Q_REL, Q_S
+from ..params import Q_A, Q_COS_B0, Q_DL, Q_GAMMA, Q_J, Q_JB, Q_LE, Q_M1, Q_MU, Q_REL, Q_S
 from .equations import (
     FLAGGED,
     OK,
@@ -65,14 +65,14 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     le = q[Q_LE]  # C - P = L_e e(aL) + m'l' e(beta)
     d = q[Q_DL]
     mu = q[Q_MU]
-    g = q[Q_G]
+    g = q[Q_GAMMA]
     ml2 = mu * l * l + q[Q_JB]  # N with the leg's mass at the joint
     den = q[Q_J] + ml2
     # release (docs/MODEL.md §4): C = P + L_e e(aL) + m'l' e(beta), tip at rest
     hc, _cx0, _cy0, vx0, vy0 = flight_state(tau0, theta0, theta_dot0, q)
     phi0, phid0, sl0, cl0, sb0, cb0, bd0 = flight_angles(tau0, theta0, theta_dot0, q)
-    c0 = q[Q_KB] * math.cos(phi0)
-    c0_t = -q[Q_KB] * math.sin(phi0) * phid0
+    c0 = q[Q_COS_B0] * math.cos(phi0)
+    c0_t = -q[Q_COS_B0] * math.sin(phi0) * phid0
     # at the hit
     dt = t - tau0
     th, thd = flight_theta(t, tau0, theta0, hc, q)
@@ -85,7 +85,7 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     rx = -(ms * l * sb + le * sl)  # C - P
     ry = ms * l * cb + le * cl
     hp = hc + rx * vy - ry * vx0
-    c = q[Q_KB] * math.cos(phi)  # cos(b0 + s phi)
+    c = q[Q_COS_B0] * math.cos(phi)  # cos(b0 + s phi)
     mLl = mb * _L * l
     ip = inertia(c, q)
     num = hp - coupling(c, q) * s * phid
@@ -94,7 +94,7 @@ def flight_jacobian(tau0, theta0, theta_dot0, t, q, out):
     rx_t = -(ms * l * cb * bd + le * cl * thd)
     ry_t = -(ms * l * sb * bd + le * sl * thd)
     hp_t = rx_t * vy - rx * g - ry_t * vx0
-    c_t = -q[Q_KB] * math.sin(phi) * phid
+    c_t = -q[Q_COS_B0] * math.sin(phi) * phid
     num_t = hp_t - mb * _L * l * c_t * s * phid + coupling(c, q) * s * phi
     thdp_t = (num_t - thdp * 2.0 * mLl * c_t) / ip
     for j in range(3):
@@ -150,9 +150,9 @@ def lambda_n_gradient(tau, theta, theta_dot, q):
     rhs_t = (-2.0 * mLl * theta_dot * (cphi_t * phid + c_phi * phidd)
              - mLl * s * (cphi_t * phid * phid + 2.0 * c_phi * phid * phidd)
              - mb * L * l * c_t * s * phidd + coupling(c, q) * s * phid
-             + q[Q_G] * mb * l * cB * s * phid)
+             + q[Q_GAMMA] * mb * l * cB * s * phid)
     T_t = (rhs_t - thdd * 2.0 * mLl * c_t) / ip
-    T_th = q[Q_G] * (mt * L * cL + mb * l * cB) / ip
+    T_th = q[Q_GAMMA] * (mt * L * cL + mb * l * cB) / ip
     T_thd = -2.0 * mLl * c_phi * phid / ip
     # lambda_n = Lambda(tau, theta, theta', T) at T = theta''
     bd = theta_dot + s * phid

@@ -14,7 +14,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from ..params import Q_D, Q_STRICT
+from ..params import Q_STRICT, Q_WALL_GAP
 from .equations import (
     FLAGGED,
     NONFINITE,
@@ -38,13 +38,13 @@ Leap = namedtuple("Leap", ("theta", "theta_dot", "tau", "climb", "flight_time", 
 LEAP_KERNEL_FIELDS = Leap._fields[:10]
 #: Columns of the per-leap float output of iterate_kernel (leap_many_kernel: the first 8).
 LEAP_FIELDS = (*Leap._fields[:8], "t_release", "phase_release")
-NLF = len(LEAP_FIELDS)
+N_LEAP_FIELDS = len(LEAP_FIELDS)
 _FLIGHT_TIME, _T_RELEASE, _PHASE_RELEASE = (LEAP_FIELDS.index(f) for f in
                                             ("flight_time", "t_release", "phase_release"))
 # columns of a trajectory sample row
 TRAJ_FIELDS = ("t", "theta", "theta_dot", "phi", "tip_x", "tip_y", "joint_x", "joint_y",
                "body_x", "body_y", "lambda_n", "leap", "stance", "theta_frame")
-NTF = len(TRAJ_FIELDS)
+N_TRAJ_FIELDS = len(TRAJ_FIELDS)
 
 
 # ----------------------------------------------------------------------------- one leap
@@ -174,7 +174,7 @@ def leap_many_kernel(theta, theta_dot, tau, q):
 def iterate_kernel(theta, theta_dot, tau, q, n):
     """N leaps without Python in the loop.
 
-    Returns (vals (n x NLF float, columns LEAP_FIELDS), status (n int8), flags (n int8),
+    Returns (vals (n x N_LEAP_FIELDS float, columns LEAP_FIELDS), status (n int8), flags (n int8),
     n_ok). Entries after a leap that is not ``ok`` are NaN with status ``not_run``.
     ``t_release`` is the real time (in tau units) of the release ending each leap, counted from
     the first release; ``phase_release`` the real-frame phase omega t mod 2 pi at that release
@@ -198,9 +198,9 @@ def iterate_kernel(theta, theta_dot, tau, q, n):
 
 @njit(cache=True, error_model="numpy")
 def _orbit_arrays(n):
-    """The outputs of an orbit of n leaps before it runs: (vals (n x NLF, NaN), status (n,
+    """The outputs of an orbit of n leaps before it runs: (vals (n x N_LEAP_FIELDS, NaN), status (n,
     not_run), flags (n, 0))."""
-    return (np.full((n, NLF), np.nan), np.full(n, NOT_RUN, dtype=np.int8),
+    return (np.full((n, N_LEAP_FIELDS), np.nan), np.full(n, NOT_RUN, dtype=np.int8),
             np.zeros(n, dtype=np.int8))
 
 
@@ -308,14 +308,14 @@ def _put_sample(out, k, t, theta, theta_dot, phi, tip_x, tip_y, joint_x, joint_y
 
 @njit(cache=True, error_model="numpy")
 def sample_kernel(theta, theta_dot, tau, q, n_leaps, dt, out):
-    """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x NTF).
+    """Sample the motion on the uniform real-time grid t = k dt into ``out`` (m x N_TRAJ_FIELDS).
 
     Columns TRAJ_FIELDS; positions and angles in the real (unflipped) frame, ``theta_frame`` in
     the flipped one. Returns the number of rows filled (stops at a non-ok leap or when full).
     """
     m = out.shape[0]
     rec = np.empty((REC_ROWS, 4))
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     th = theta
     thd = theta_dot
     ta = tau % TWO_PI
