@@ -53,6 +53,9 @@ from .equations import (
 FlightPoints = namedtuple("FlightPoints", ("theta", "theta_dot", "com_x", "com_y", "tip_x", "tip_y",
                                            "joint_x", "joint_y", "body_x", "body_y", "tip_x_dot",
                                            "beta_dot"))
+#: Where the wall guard ends a flight (:func:`wall_guard`): its status, the frame phase t, and at
+#: t theta, the centre of mass C and the tip P (NaN unless ok), the flags of the flight.
+Guard = namedtuple("Guard", ("status", "t", "theta", "com_x", "com_y", "tip_x", "tip_y", "flags"))
 
 
 @njit(cache=True, error_model="numpy")
@@ -418,22 +421,30 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     A grid of step ``flight_grid`` brackets the crossing (with the leg's mass at the joint only
     the points a Hermite screen cannot clear are evaluated, :func:`_screened_scan`), Newton on
     the analytic P_x' refines it.
-    Returns (status, t, theta, Cx, Cy, Px, Py, flags) at the end (NaN positions unless ok).
+    Returns a :data:`Guard` at the end (NaN positions unless ok).
     """
     nan = math.nan
-    half = 0.5 * q[Q_WALL_GAP]
     if q[Q_BDEPTH] == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
-        return BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL
-    hc, cx0, cy0, vx0, vy0 = flow
-    t_end = tau0 + q[Q_FLIM]
+        return Guard(BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL)
     out, tb, gb, ta, ga, flags = _guard_scan(tau0, theta0, flow, q, q[Q_DL] == 0.0)
     if out == _G_NONFINITE:
-        return NONFINITE, tb, nan, nan, nan, nan, nan, flags
+        return Guard(NONFINITE, tb, nan, nan, nan, nan, nan, flags)
     if out == _G_BLOCKED:
-        return BLOCKED, tb, nan, nan, nan, nan, nan, flags
+        return Guard(BLOCKED, tb, nan, nan, nan, nan, nan, flags)
     if out == _G_END:
-        return NO_WALL, t_end, nan, nan, nan, nan, nan, flags
-    # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
+        return Guard(NO_WALL, tau0 + q[Q_FLIM], nan, nan, nan, nan, nan, flags)
+    t, r = _refine_crossing(tau0, theta0, flow, tb, gb, ta, ga, q)
+    flags |= _crossing_flags(r.joint_x, r.body_x, 0.5 * q[Q_WALL_GAP])
+    return Guard(OK, t, r.theta, r.com_x, r.com_y, r.tip_x, r.tip_y, flags)
+
+
+@njit(cache=True, error_model="numpy")
+def _refine_crossing(tau0, theta0, flow, tb, gb, ta, ga, q):
+    """The tip's crossing of the far wall's plane, P_x = -D/2, inside the grid's bracket [ta,
+    tb] (P_x + D/2 = ga > 0 at ta, gb <= 0 at tb): Newton on the analytic P_x', safeguarded by
+    the bracket. Returns (t, the :func:`flight_points` at t)."""
+    hc, cx0, cy0, vx0, vy0 = flow
+    half = 0.5 * q[Q_WALL_GAP]
     t = tb - gb * (tb - ta) / (gb - ga)
     r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)  # r always holds the points at t
     for _ in range(60):
@@ -454,8 +465,7 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
         r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
         if tb - ta < 1e-15 * max(1.0, abs(t)):
             break
-    flags |= _crossing_flags(r.joint_x, r.body_x, half)
-    return OK, t, r.theta, r.com_x, r.com_y, r.tip_x, r.tip_y, flags
+    return t, r
 
 
 @njit(cache=True, error_model="numpy")
@@ -490,7 +500,8 @@ def flight(tau0, theta0, theta_dot0, q):
     0) in their place unless the status is ok.
     """
     flow = flight_state(tau0, theta0, theta_dot0, q)
-    st, t, th, cx, cy, px, py, flags = wall_guard(tau0, theta0, theta_dot0, flow, q)
-    if st != OK:
-        return st, t, theta0, theta_dot0, 0.0, flags
-    return OK, t, th, impact(t, tau0, flow, cx, cy, px, py, q), py, flags
+    g = wall_guard(tau0, theta0, theta_dot0, flow, q)
+    if g.status != OK:
+        return g.status, g.t, theta0, theta_dot0, 0.0, g.flags
+    thd_plus = impact(g.t, tau0, flow, g.com_x, g.com_y, g.tip_x, g.tip_y, q)
+    return OK, g.t, g.theta, thd_plus, g.tip_y, g.flags

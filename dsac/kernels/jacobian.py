@@ -172,14 +172,15 @@ def _leap_jacobian(theta, theta_dot, tau, q, J):
     written into ``J`` (3 x 3): rows (theta1, theta_dot1, tau1), columns (theta, theta_dot, tau).
     Release "paper": the tau row is 0. A leap whose state is undefined: J all NaN."""
     J[:, :] = math.nan
-    r, t_hit, t_rel, p00, p01, p10, p11 = _phases(theta, theta_dot, tau, q, np.empty((1, 4)), True)
+    ph = _phases(theta, theta_dot, tau, q, np.empty((1, 4)), True)
+    r = ph.leap
     if r.status != OK and r.status != FLAGGED:
         return r
     # the state at landing, and at the release: the next Poincaré point (ok or flagged)
     t_land, th_l, thd_l = r.t_land, r.theta_land, r.theta_dot_land
     th_end, thd_end = r.theta, r.theta_dot
     F = np.empty((3, 3))
-    flight_jacobian(wrap_2pi(tau), theta, theta_dot, t_hit, q, F)
+    flight_jacobian(wrap_2pi(tau), theta, theta_dot, ph.t_hit, q, F)
     # flip, then the tangent at landing corrected for the moving landing time
     f_l = stance_accel(t_land, th_l, thd_l, q)
     contact = q[Q_REL] == 1.0
@@ -187,17 +188,17 @@ def _leap_jacobian(theta, theta_dot, tau, q, J):
         dtl = F[0, j]
         dth = -F[1, j]
         dthd = -F[2, j]
-        if contact and t_rel == t_land:  # released at landing (lambda_n >= 0 there)
+        if contact and ph.t_release == t_land:  # released at landing (lambda_n >= 0 there)
             J[0, j] = dth
             J[1, j] = dthd
             J[2, j] = dtl
             continue
         x0 = dth - thd_l * dtl
         x1 = dthd - f_l * dtl
-        y0 = p00 * x0 + p01 * x1
-        y1 = p10 * x0 + p11 * x1
+        y0 = ph.p00 * x0 + ph.p01 * x1
+        y1 = ph.p10 * x0 + ph.p11 * x1
         if contact:
-            _lam, l_th, l_thd, l_tau, f_r = lambda_n_gradient(t_rel, th_end, thd_end, q)
+            _lam, l_th, l_thd, l_tau, f_r = lambda_n_gradient(ph.t_release, th_end, thd_end, q)
             rate = l_tau + l_th * thd_end + l_thd * f_r
             dtr = -(l_th * y0 + l_thd * y1) / rate
             J[0, j] = y0 + thd_end * dtr

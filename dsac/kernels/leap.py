@@ -34,6 +34,9 @@ from .stance import _stance
 Leap = namedtuple("Leap", ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time",
                            "max_lambda_n", "friction_demand", "status", "flags", "t_land",
                            "theta_land", "theta_dot_land", "n_rec"))
+#: What :func:`_phases` gives: the :data:`Leap`, the impact and release times (t_hit,
+#: t_release) and the stance's variational matrix row by row (p00, p01, p10, p11).
+Phases = namedtuple("Phases", ("leap", "t_hit", "t_release", "p00", "p01", "p10", "p11"))
 #: What leap_kernel returns, in this order.
 LEAP_KERNEL_FIELDS = Leap._fields[:10]
 #: Columns of the per-leap float output of iterate_kernel (leap_many_kernel: the first 8).
@@ -55,45 +58,43 @@ def _leap(theta, theta_dot, tau, q, rec):
 
     ``rec`` (m x 4) receives the stance record when m > 1 (:func:`dsac.kernels.stance.stance`).
     """
-    r, _t_hit, _t_rel, _p00, _p01, _p10, _p11 = _phases(theta, theta_dot, tau, q, rec, False)
-    return r
+    return _phases(theta, theta_dot, tau, q, rec, False).leap
 
 
 @njit(cache=True, error_model="numpy")
 def _phases(theta, theta_dot, tau, q, rec, var):
     """One leap, phase by phase: flight, wall guard, impact, flip, stance, release.
 
-    Returns (the :data:`Leap`, t_hit, t_release, p00, p01, p10, p11): the impact and release
-    times and, with ``var``, the stance's variational matrix d(theta, theta')_release /
-    d(theta, theta')_landing (:func:`dsac.kernels.stance._stance`; what the exact Jacobian,
-    dsac/kernels/jacobian.py, builds on). NaN where the leap did not get there.
+    Returns :data:`Phases`: the :data:`Leap`, the impact and release times and, with ``var``,
+    the stance's variational matrix d(theta, theta')_release / d(theta, theta')_landing
+    (:func:`dsac.kernels.stance._stance`; what the exact Jacobian, dsac/kernels/jacobian.py,
+    builds on). NaN where the leap did not get there.
     """
     nan = math.nan
     if not (math.isfinite(theta) and math.isfinite(theta_dot) and math.isfinite(tau)):
-        return _no_stance(NONFINITE, nan, 0), nan, nan, nan, nan, nan, nan
+        return Phases(_no_stance(NONFINITE, nan, 0), nan, nan, nan, nan, nan, nan)
     tau0 = wrap_2pi(tau)
     # flight: the closed-form flow from the release, the tip at rest on the right wall
     flow = flight_state(tau0, theta, theta_dot, q)
     # the wall guard: the tip reaches the far wall (or the flight is blocked, or too long)
-    st, t_hit, th_hit, cx, cy, px, py, flags = wall_guard(tau0, theta, theta_dot, flow, q)
-    tf = t_hit - tau0
-    if st != OK:
-        return _no_stance(st, tf, flags), t_hit, nan, nan, nan, nan, nan
+    g = wall_guard(tau0, theta, theta_dot, flow, q)
+    tf = g.t - tau0
+    if g.status != OK:
+        return Phases(_no_stance(g.status, tf, g.flags), g.t, nan, nan, nan, nan, nan)
     # impact: the tip sticks; the angular momentum about it is conserved
-    thd_plus = impact(t_hit, tau0, flow, cx, cy, px, py, q)
+    thd_plus = impact(g.t, tau0, flow, g.com_x, g.com_y, g.tip_x, g.tip_y, q)
     # flip: the robot again stands on the right wall
-    t_land, th_l, thd_l = flip(t_hit, th_hit, thd_plus)
+    t_land, th_l, thd_l = flip(g.t, g.theta, thd_plus)
     # stance: pinned at the tip until the release guard
-    (st, t_rel, th_end, thd_end, max_lam, fric, sflags, nrec, p00, p01, p10,
-     p11) = _stance(t_land, th_l, thd_l, q, rec, var)
-    flags |= sflags
+    s = _stance(t_land, th_l, thd_l, q, rec, var)
+    flags = g.flags | s.flags
     # release: the next Poincaré point
-    st, th1, thd1, tau1 = release(st, t_rel, th_end, thd_end, flags, q)
-    r = Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=py, flight_time=tf,
-             stance_time=t_rel - t_land, max_lambda_n=max_lam, friction_demand=fric,
-             status=st, flags=flags, t_land=t_land, theta_land=th_l, theta_dot_land=thd_l,
-             n_rec=nrec)
-    return r, t_hit, t_rel, p00, p01, p10, p11
+    st, th1, thd1, tau1 = release(s.status, s.t_release, s.theta, s.theta_dot, flags, q)
+    r = Leap(theta=th1, theta_dot=thd1, tau=tau1, climb=g.tip_y, flight_time=tf,
+             stance_time=s.t_release - t_land, max_lambda_n=s.max_lambda_n,
+             friction_demand=s.friction_demand, status=st, flags=flags, t_land=t_land,
+             theta_land=th_l, theta_dot_land=thd_l, n_rec=s.n_rec)
+    return Phases(r, g.t, s.t_release, s.p00, s.p01, s.p10, s.p11)
 
 
 @njit(cache=True, error_model="numpy")

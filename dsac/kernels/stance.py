@@ -9,6 +9,7 @@ between samples), located inside the step by :func:`_locate_release`.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 from numba import njit
 
@@ -35,6 +36,13 @@ _KEEP_HMAX = 0.43  # < _SAFETY ** 8 = 0.4305: below it the step factor exceeds 1
 #: (4 pi / 0.1 = 126 steps) the budget is _MAX_STEPS. A stance that uses it up ends with
 #: status step_limit (its steps were cut far below max_step by the error control).
 _MAX_STEPS = 100000
+
+#: What a stance gives (:func:`_stance`): its status, the frame phase of its release (or of its
+#: end), the state there, the largest lambda_n and friction demand |lambda_t / lambda_n| along
+#: it, its flags, how many points it recorded, and Phi = d(theta, theta')(t_release) /
+#: d(theta, theta')(t0) row by row (p00, p01, p10, p11; the identity unless asked for).
+Stance = namedtuple("Stance", ("status", "t_release", "theta", "theta_dot", "max_lambda_n",
+                               "friction_demand", "flags", "n_rec", "p00", "p01", "p10", "p11"))
 
 
 @njit(cache=True, error_model="numpy")
@@ -118,6 +126,44 @@ def _parabola_peak(t0, g0, t1, g1, t2, g2):
     return ts, g0 + d1 * (ts - t0) + c * (ts - t0) * (ts - t1)
 
 
+#: A checked peak of lambda_n between samples (:func:`_peak_check`): its frame phase and
+#: value, and the start of the accepted step that holds it (frame phase, theta, theta',
+#: theta'', the sine and cosine of the stance observer, lambda_n there).
+Peak = namedtuple("Peak", ("t", "lambda_n", "t0", "theta0", "theta_dot0", "theta_ddot0", "sin0",
+                           "cos0", "lambda_n0"))
+
+
+@njit(cache=True, error_model="numpy")
+def _peak_check(tp, lamp, ps0, ps1, psf, pss, psc, t, lam, y0, y1, f1, sn0, cn0, tn, lam_n,
+                max_lam, q):
+    """The peak of lambda_n between the samples at tp, t and tn (the accepted steps from tp
+    and from t, with their start states), checked by re-stepping to it: where a parabola
+    through the three samples peaks above them and above ``max_lam``, one step from the start
+    of the step that holds it gives lambda_n there, and one more parabola through that point
+    and the step's ends a second try (the larger is kept). A :data:`Peak`; its lambda_n is NaN
+    where no parabola peaks between the samples."""
+    nan = math.nan
+    tv, gv = _parabola_peak(tp, lamp, t, lam, tn, lam_n)
+    if not (tp < tv < tn and gv > max(max_lam, lam_n)):
+        return Peak(nan, nan, t, y0, y1, f1, sn0, cn0, lam)
+    # check it: re-step from the start of the step that holds the peak
+    if tv > t:
+        s_t, s0, s1, sf, ss, sc, s_lam = t, y0, y1, f1, sn0, cn0, lam
+    else:
+        s_t, s0, s1, sf, ss, sc, s_lam = tp, ps0, ps1, psf, pss, psc, lamp
+    gvv = _rk_step(s_t, s0, s1, sf, ss, sc, tv - s_t, q)[3]
+    # one more parabola through the checked point and the step's two ends
+    e_t = tn if tv > t else t
+    e_lam = lam_n if tv > t else lam
+    tv2, gv2 = _parabola_peak(s_t, s_lam, tv, gvv, e_t, e_lam)
+    if s_t < tv2 < e_t:
+        gw = _rk_step(s_t, s0, s1, sf, ss, sc, tv2 - s_t, q)[3]
+        if gw > gvv:
+            tv = tv2
+            gvv = gw
+    return Peak(tv, gvv, s_t, s0, s1, sf, ss, sc, s_lam)
+
+
 @njit(cache=True, error_model="numpy")
 def stance(t0, theta, theta_dot, q, rec):
     """Integrate stance from landing at frame phase t0 to the release (docs/MODEL.md §3, §6).
@@ -130,9 +176,9 @@ def stance(t0, theta, theta_dot, q, rec):
     lambda_n >= 0 it is checked by re-stepping to it: a brief tension between two samples is
     caught (flag tension_stance, or the release under "contact").
     """
-    (status, t_rel, th, thd, max_lam, fric, flags, n_rec, _p00, _p01, _p10,
-     _p11) = _stance(t0, theta, theta_dot, q, rec, False)
-    return status, t_rel, th, thd, max_lam, fric, flags, n_rec
+    r = _stance(t0, theta, theta_dot, q, rec, False)
+    return (r.status, r.t_release, r.theta, r.theta_dot, r.max_lambda_n, r.friction_demand,
+            r.flags, r.n_rec)
 
 
 @njit(cache=True, error_model="numpy")
@@ -148,8 +194,8 @@ def _stance(t0, theta, theta_dot, q, rec, var):
     landing state at fixed times, Phi = d(theta, theta')(t_release) / d(theta, theta')(t0):
     the product of the accepted steps' derivatives (:func:`_rk_step_var`, the same steps and
     bits as :func:`_rk_step`; the step control reads the plain state's error only) and, under
-    "contact", of the last re-step to the release. Returns :func:`stance`'s eight values and
-    Phi's entries (p00, p01, p10, p11), the identity without ``var``."""
+    "contact", of the last re-step to the release. Returns a :data:`Stance` (Phi the identity
+    without ``var``)."""
     contact = q[Q_REL] == 1.0
     nrec_max = rec.shape[0]
     y0 = theta
@@ -172,17 +218,18 @@ def _stance(t0, theta, theta_dot, q, rec, var):
         nrec = 1
     if contact:
         if lam >= 0.0:  # the wall pulls at once: zero-length stance
-            return OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+            return Stance(OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
         t_end = t0 + q[Q_SLIM]
     else:
         t_end = TWO_PI  # t0 is reduced into [0, 2 pi)
         if t_end - t0 > q[Q_SLIM]:
-            return FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+            return Stance(FALL, t0 + q[Q_SLIM], y0, y1, max_lam, fric, flags, nrec,
+                          p00, p01, p10, p11)
     hmax = q[Q_HMAX]
     n_max = max(_MAX_STEPS, 2 * int(math.ceil((t_end - t0) / hmax)))
     h = min(_initial_step(t, y0, y1, f1, q), hmax)
     if not (h > 0.0):
-        return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+        return Stance(NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
     rejected = False
     # the previous sample and the start of the previous step (for the peak check)
     tp = math.nan
@@ -198,7 +245,7 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             h = t_end - t
             last = True
         if h <= 1e-14:
-            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+            return Stance(NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
         if var:
             (yn0, yn1, fn, lam_n, lt_n, fl_n, snn, cnn, en, m00, m01, m10,
              m11) = _rk_step_var(t, y0, y1, f1, sn0, cn0, h, q)
@@ -210,7 +257,8 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             err = _err_norm(he5, den)
             if not math.isfinite(err):
                 if h < 1e-12:
-                    return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+                    return Stance(NONFINITE, t, y0, y1, max_lam, fric, flags, nrec,
+                                  p00, p01, p10, p11)
                 h *= _MIN_FACTOR
                 rejected = True
                 continue
@@ -234,46 +282,34 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             if var:  # the located re-step again, with its derivative
                 m00, m01, m10, m11 = _rk_step_var(t, y0, y1, f1, sn0, cn0, d, q)[9:]
                 p00, p01, p10, p11 = _mul2(m00, m01, m10, m11, p00, p01, p10, p11)
-            return OK, t + d, z0, z1, max_lam, fric, flags | zfl, nrec, p00, p01, p10, p11
+            return Stance(OK, t + d, z0, z1, max_lam, fric, flags | zfl, nrec, p00, p01, p10, p11)
         # a peak of lambda_n between samples?
         if math.isfinite(tp):
-            tv, gv = _parabola_peak(tp, lamp, t, lam, tn, lam_n)
-            if tp < tv < tn and gv > max(max_lam, lam_n):
-                # check it: re-step from the start of the step that holds the peak
-                if tv > t:
-                    s_t, s0, s1, sf, ss, sc, s_lam = t, y0, y1, f1, sn0, cn0, lam
-                else:
-                    s_t, s0, s1, sf, ss, sc, s_lam = tp, ps0, ps1, psf, pss, psc, lamp
-                v0, v1, vf, gvv, _lt, vfl, _s, _c, _e = _rk_step(s_t, s0, s1, sf, ss, sc,
-                                                                 tv - s_t, q)
-                # one more parabola through the checked point and the step's two ends
-                e_t = tn if tv > t else t
-                e_lam = lam_n if tv > t else lam
-                tv2, gv2 = _parabola_peak(s_t, s_lam, tv, gvv, e_t, e_lam)
-                if s_t < tv2 < e_t:
-                    w0, w1, wf, gw, _lt, wfl, _s, _c, _e = _rk_step(s_t, s0, s1, sf, ss, sc,
-                                                                    tv2 - s_t, q)
-                    if gw > gvv:
-                        tv = tv2
-                        gvv = gw
-                if gvv >= 0.0 and lam_n < 0.0:
-                    if contact:
-                        d, z0, z1, zf, zfl = _locate_release(s_t, s0, s1, sf, ss, sc, 0.0,
-                                                             s_lam, tv - s_t, gvv, q)
-                        if max_lam < 0.0:
-                            max_lam = 0.0
-                        if var:  # from the start of the step that holds the peak
-                            m00, m01, m10, m11 = _rk_step_var(s_t, s0, s1, sf, ss, sc, d, q)[9:]
-                            if s_t == t:
-                                p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
-                                                           p00, p01, p10, p11)
-                            else:
-                                p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
-                                                           pp00, pp01, pp10, pp11)
-                        return OK, s_t + d, z0, z1, max_lam, fric, flags | zfl, nrec, p00, p01, p10, p11
-                    flags |= F_TENSION_STANCE
-                if gvv > max_lam:
-                    max_lam = gvv
+            pk = _peak_check(tp, lamp, ps0, ps1, psf, pss, psc, t, lam, y0, y1, f1, sn0, cn0,
+                             tn, lam_n, max_lam, q)
+            if pk.lambda_n >= 0.0 and lam_n < 0.0:
+                if contact:
+                    d, z0, z1, zf, zfl = _locate_release(pk.t0, pk.theta0, pk.theta_dot0,
+                                                         pk.theta_ddot0, pk.sin0, pk.cos0, 0.0,
+                                                         pk.lambda_n0, pk.t - pk.t0, pk.lambda_n,
+                                                         q)
+                    if max_lam < 0.0:
+                        max_lam = 0.0
+                    if var:  # from the start of the step that holds the peak
+                        m00, m01, m10, m11 = _rk_step_var(pk.t0, pk.theta0, pk.theta_dot0,
+                                                          pk.theta_ddot0, pk.sin0, pk.cos0, d,
+                                                          q)[9:]
+                        if pk.t0 == t:
+                            p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
+                                                       p00, p01, p10, p11)
+                        else:
+                            p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
+                                                       pp00, pp01, pp10, pp11)
+                    return Stance(OK, pk.t0 + d, z0, z1, max_lam, fric, flags | zfl, nrec,
+                                  p00, p01, p10, p11)
+                flags |= F_TENSION_STANCE
+            if pk.lambda_n > max_lam:
+                max_lam = pk.lambda_n
         tp = t
         lamp = lam
         ps0 = y0
@@ -291,7 +327,7 @@ def _stance(t0, theta, theta_dot, q, rec, var):
         sn0 = snn
         cn0 = cnn
         if not (math.isfinite(y0) and math.isfinite(y1)):
-            return NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+            return Stance(NONFINITE, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
         if lam_n > max_lam:
             max_lam = lam_n
         if lam_n > 0.0:
@@ -310,8 +346,8 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             nrec += 1
         if last:
             if contact:
-                return FALL, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
-            return OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+                return Stance(FALL, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
+            return Stance(OK, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
         if h == hmax and he5 * he5 <= 0.18 * den:  # err <= 0.4243 < _KEEP_HMAX, no root
             rejected = False
             continue
@@ -330,6 +366,6 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             factor = min(1.0, factor)
         rejected = False
         h = min(h * factor, hmax)
-    return STEP_LIMIT, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11
+    return Stance(STEP_LIMIT, t, y0, y1, max_lam, fric, flags, nrec, p00, p01, p10, p11)
 
 
