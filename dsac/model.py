@@ -101,6 +101,13 @@ class NewtonResult(NamedTuple):
     flags: int
 
 
+def _newton_result(o: Any) -> NewtonResult:
+    """The :class:`NewtonResult` of a :data:`dsac.kernels.newton.Orbit` (codes -> names)."""
+    return NewtonResult(o.z, int(o.period), o.orbit, o.climbs, o.jacobian,
+                        K.NEWTON_STATUSES[o.status], STATUSES[o.leap_status],
+                        int(o.iterations), float(o.residual), int(o.flags))
+
+
 def _jacobian_code(jacobian: str) -> int:
     if jacobian not in K.JACOBIANS:
         raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(K.JACOBIANS)}")
@@ -202,10 +209,10 @@ class Model:
             jac = J[:d, :d].copy()
         else:
             out = K.leap_kernel(*args)  # type: ignore[attr-defined]
-        (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
-         flags) = out
-        return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
-                          friction_demand, STATUSES[status], flag_names(flags), jac)
+        # out: K.LEAP_KERNEL_FIELDS, LeapResult's first fields in its order (a plain tuple: a
+        # named one costs a Python constructor call per leap); status and flags are codes
+        *values, status, flags = out
+        return LeapResult(*values, STATUSES[status], flag_names(flags), jac)
 
     def map(self, z: np.ndarray) -> MapResult:
         """P(z) as an array of the map's dimension: a :class:`MapResult` (P(z), climb, status
@@ -272,12 +279,11 @@ class Model:
         if int(period) < 1:
             raise ValueError(f"period = {period} must be >= 1")
         z0 = self._state(z)
-        z, d, orbit, climbs, jac, st, lst, it, res, fl = K.newton_kernel(  # type: ignore[attr-defined]
+        o = K.newton_kernel(  # type: ignore[attr-defined]
             z0, int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
             float(tol), int(max_iter), float(same_point),
             z0 if avoid is None else self._state(avoid), float(avoid_tol))
-        return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
-                            int(it), float(res), int(fl))
+        return _newton_result(o)
 
     def newton_first(self, starts: Any, first: int = 0, period: int = 1, want_period: int = 0,
                      jacobian: str = "exact", step: float = 1e-6, tol: float = 1e-11,
@@ -292,12 +298,11 @@ class Model:
         g = np.ascontiguousarray(np.asarray(starts, dtype=float).reshape(-1, self.state_dim))
         if not 0 <= int(first) < g.shape[0]:
             raise ValueError(f"first = {first} must be in [0, {g.shape[0]})")
-        i, (z, d, orbit, climbs, jac, st, lst, it, res, fl) = K.newton_first_kernel(  # type: ignore[attr-defined]
+        i, o = K.newton_first_kernel(  # type: ignore[attr-defined]
             g, int(first), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
             float(tol), int(max_iter), float(same_point),
             g[0] if avoid is None else self._state(avoid), float(avoid_tol), int(want_period))
-        return int(i), NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st],
-                                    STATUSES[lst], int(it), float(res), int(fl))
+        return int(i), _newton_result(o)
 
     def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
                      step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:

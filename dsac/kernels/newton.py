@@ -32,6 +32,7 @@ Nothing here raises: a failed leap is a status.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
@@ -63,6 +64,17 @@ SINGULAR_COND = 1e14
 #: other point
 CREEP_ALPHA = 1.0 / 16.0
 CREEP_STEPS = 3
+
+#: What one Newton solve gives (:func:`_newton`): the last iterate z, P^k(z), dP^k/dz there,
+#: the status (:data:`NEWTON_STATUSES`), the leap status, iterations, residual, and the states,
+#: climbs and flag bits of z's k leaps.
+Solve = namedtuple("Solve", ("z", "pz", "jacobian", "status", "leap_status", "iterations",
+                             "residual", "states", "climbs", "flags"))
+#: What :func:`newton_kernel` gives (:func:`_orbit`): the point z, the minimal period d, the
+#: orbit (d x dim), its d climbs, dP^d/dz at z, the status, the leap status, iterations,
+#: residual and the OR of the orbit's flag bits.
+Orbit = namedtuple("Orbit", ("z", "period", "orbit", "climbs", "jacobian", "status",
+                             "leap_status", "iterations", "residual", "flags"))
 
 
 @njit(cache=True, error_model="numpy")
@@ -247,8 +259,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps
     simple root from that close, so nothing new would be found; the period-2 search from beside
     an unstable P1 mostly returns to it, and stopping saves its last iterations and polish).
 
-    Returns (z, P^k(z), J, status, leap_status, iterations, residual, states, climbs, flags): J =
-    dP^k/dz at the returned z when status is N_OK (NaN otherwise); leap_status the status of the
+    Returns a :data:`Solve`: J = dP^k/dz at the returned z when status is N_OK (NaN otherwise); leap_status the status of the
     leap that failed when status is N_LEAP_FAILED at the start (else OK); states[i] = P^(i+1)(z)
     and climbs[i], flags[i] the climb and flags of leap i from z (when z's leaps are ok).
     """
@@ -274,7 +285,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps
     # instead of 1), so an accepted step needs no second pass, nor the solution a last one
     st = _walk(z, k, dim, q, rec, exact, pz, jac, sz, cz, fz)
     if st != OK:
-        return z, pz, jac, N_LEAP_FAILED, st, 0, math.nan, sz, cz, fz
+        return Solve(z, pz, jac, N_LEAP_FAILED, st, 0, math.nan, sz, cz, fz)
     have_jac = exact
     r = _residual(z, pz, dim, f)
     a = np.empty((dim, dim))
@@ -298,13 +309,13 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps
             for j in range(dim):
                 if not math.isfinite(jac[i, j]):
                     jac[:, :] = math.nan
-                    return z, pz, jac, N_LEAP_FAILED, OK, it, r, sz, cz, fz
+                    return Solve(z, pz, jac, N_LEAP_FAILED, OK, it, r, sz, cz, fz)
                 a[i, j] = (1.0 if i == j else 0.0) - jac[i, j]
             rhs[i] = -f[i]
         c = cond2(a, dim)
         if not (c <= SINGULAR_COND) or not _solve(a, rhs, dim, dz):
             jac[:, :] = math.nan
-            return z, pz, jac, N_SINGULAR, OK, it, r, sz, cz, fz
+            return Solve(z, pz, jac, N_SINGULAR, OK, it, r, sz, cz, fz)
         # keep steps moderate: the map is strongly nonlinear far from a fixed point
         big = 0.0
         for i in range(dim):
@@ -346,7 +357,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps
             jac[:, :] = jt
         if avoid_tol > 0.0 and _gap(z, avoid, dim) < avoid_tol:
             jac[:, :] = math.nan
-            return z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz, fz
+            return Solve(z, pz, jac, N_REACHED_AVOID, OK, it, r, sz, cz, fz)
         creep = creep + 1 if alpha < CREEP_ALPHA else 0
         if creep_steps > 0 and creep >= creep_steps and not _converged(r, tol):
             status = N_NO_CONVERGENCE
@@ -362,7 +373,7 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps
             _jacobian(z, pz, k, dim, q, method, step, rec, jac)
     else:
         jac[:, :] = math.nan
-    return z, pz, jac, status, OK, it, r, sz, cz, fz
+    return Solve(z, pz, jac, status, OK, it, r, sz, cz, fz)
 
 
 @njit(cache=True, error_model="numpy")
@@ -370,8 +381,8 @@ def _fails(z, k, dim, status, leap_status, it, r):
     """The outputs of :func:`newton_kernel` for a search that ended with ``status``."""
     orbit = np.empty((1, dim))
     orbit[0, :] = z
-    return (z, k, orbit, np.empty(0), np.full((dim, dim), math.nan), status, leap_status, it,
-            r, 0)
+    return Orbit(z, k, orbit, np.empty(0), np.full((dim, dim), math.nan), status, leap_status,
+                 it, r, 0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -387,18 +398,17 @@ def _orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, 
 
     Newton on P^k (:func:`_newton`); then the minimal period d: the smallest divisor of k with
     ``|P^d(z) - z| <= same_point`` (no reduction when same_point <= 0), z polished by Newton on
-    P^d when d < k (kept when that fails). Returns (z, d, orbit (d x dim: z, P(z), ...,
-    P^(d-1)(z)), climbs (the d leaps' climbs), J = dP^d/dz at z, status, leap_status,
-    iterations (both solves), residual, flags: the OR of the orbit's d leaps' flag bits). A
+    P^d when d < k (kept when that fails). Returns an :data:`Orbit` (orbit: z, P(z), ...,
+    P^(d-1)(z); iterations: both solves'). A
     Jacobian that cannot be formed at the solution (NaN) is status N_LEAP_FAILED; any failure
     returns the last iterate, period k, a one-point orbit, no climbs and a NaN Jacobian.
     """
     dim = map_dim(q)
-    z, pz, jac, st, lst, it, r, states, climbs, fl = _newton(z0, k, q, method, step, tol,
-                                                             max_iter, avoid, avoid_tol,
-                                                             creep_steps)
-    if st != N_OK:
-        return _fails(z, k, dim, st, lst, it, r)
+    sol = _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps)
+    z, pz, jac, it, r = sol.z, sol.pz, sol.jacobian, sol.iterations, sol.residual
+    states, climbs, fl = sol.states, sol.climbs, sol.flags
+    if sol.status != N_OK:
+        return _fails(z, k, dim, sol.status, sol.leap_status, it, r)
     rec = np.empty((1, 4))
     d = k
     if same_point > 0.0:
@@ -415,14 +425,14 @@ def _orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, 
                 d = dd
                 break
     if d < k:  # polish as a fixed point of the lower power
-        z2, _p2, jac2, st2, _l2, it2, r2, s2, c2, f2 = _newton(z, d, q, method, step, tol,
-                                                               max_iter, avoid, 0.0, 0)
-        if st2 == N_OK:
-            z, r, jac, states, climbs, fl = z2, r2, jac2, s2, c2, f2
+        sol2 = _newton(z, d, q, method, step, tol, max_iter, avoid, 0.0, 0)
+        if sol2.status == N_OK:
+            z, r, jac = sol2.z, sol2.residual, sol2.jacobian
+            states, climbs, fl = sol2.states, sol2.climbs, sol2.flags
         else:  # z stays; states, climbs and flags of its first d leaps are those of P^k's
             _power(z, d, dim, q, rec, pz)
             _jacobian(z, pz, d, dim, q, method, step, rec, jac)
-        it += it2
+        it += sol2.iterations
     for i in range(dim):
         for j in range(dim):
             if not math.isfinite(jac[i, j]):
@@ -437,7 +447,7 @@ def _orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, 
     bits = 0
     for i in range(d):
         bits |= fl[i]
-    return z, d, orbit, climbs[:d].copy(), jac, N_OK, OK, it, r, bits
+    return Orbit(z, d, orbit, climbs[:d].copy(), jac, N_OK, OK, it, r, bits)
 
 
 @njit(cache=True, error_model="numpy")
@@ -450,12 +460,12 @@ def newton_first_kernel(starts, first, k, q, method, step, tol, max_iter, same_p
     that start or -1, that solve's outputs -- the last start's when none)."""
     res = _orbit(starts[first], k, q, method, step, tol, max_iter, same_point, avoid,
                  avoid_tol, CREEP_STEPS)
-    if res[5] == N_OK and (want_period <= 0 or res[1] == want_period):
+    if res.status == N_OK and (want_period <= 0 or res.period == want_period):
         return first, res
     for i in range(first + 1, starts.shape[0]):
         res = _orbit(starts[i], k, q, method, step, tol, max_iter, same_point, avoid,
                      avoid_tol, CREEP_STEPS)
-        if res[5] == N_OK and (want_period <= 0 or res[1] == want_period):
+        if res.status == N_OK and (want_period <= 0 or res.period == want_period):
             return i, res
     return -1, res
 

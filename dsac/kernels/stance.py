@@ -128,9 +128,9 @@ def _parabola_peak(t0, g0, t1, g1, t2, g2):
 
 #: A checked peak of lambda_n between samples (:func:`_peak_check`): its frame phase and
 #: value, and the start of the accepted step that holds it (frame phase, theta, theta',
-#: theta'', the sine and cosine of the stance observer, lambda_n there).
-Peak = namedtuple("Peak", ("t", "lambda_n", "t0", "theta0", "theta_dot0", "theta_ddot0", "sin0",
-                           "cos0", "lambda_n0"))
+#: theta'', sin theta, cos theta and lambda_n there).
+Peak = namedtuple("Peak", ("t", "lambda_n", "t0", "theta0", "theta_dot0", "theta_ddot0",
+                           "sin_theta0", "cos_theta0", "lambda_n0"))
 
 
 @njit(cache=True, error_model="numpy")
@@ -290,14 +290,14 @@ def _stance(t0, theta, theta_dot, q, rec, var):
             if pk.lambda_n >= 0.0 and lam_n < 0.0:
                 if contact:
                     d, z0, z1, zf, zfl = _locate_release(pk.t0, pk.theta0, pk.theta_dot0,
-                                                         pk.theta_ddot0, pk.sin0, pk.cos0, 0.0,
+                                                         pk.theta_ddot0, pk.sin_theta0, pk.cos_theta0, 0.0,
                                                          pk.lambda_n0, pk.t - pk.t0, pk.lambda_n,
                                                          q)
                     if max_lam < 0.0:
                         max_lam = 0.0
                     if var:  # from the start of the step that holds the peak
                         m00, m01, m10, m11 = _rk_step_var(pk.t0, pk.theta0, pk.theta_dot0,
-                                                          pk.theta_ddot0, pk.sin0, pk.cos0, d,
+                                                          pk.theta_ddot0, pk.sin_theta0, pk.cos_theta0, d,
                                                           q)[9:]
                         if pk.t0 == t:
                             p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
