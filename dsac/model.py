@@ -101,11 +101,12 @@ class NewtonResult(NamedTuple):
     flags: int
 
 
-def _newton_result(o: Any) -> NewtonResult:
-    """The :class:`NewtonResult` of a :data:`dsac.kernels.newton.Orbit` (codes -> names)."""
-    return NewtonResult(o.z, int(o.period), o.orbit, o.climbs, o.jacobian,
-                        K.NEWTON_STATUSES[o.status], STATUSES[o.leap_status],
-                        int(o.iterations), float(o.residual), int(o.flags))
+def _newton_result(out: tuple) -> NewtonResult:
+    """The :class:`NewtonResult` of newton_kernel's plain tuple: the fields of
+    :data:`dsac.kernels.newton.Orbit`, NewtonResult's in the same order (codes -> names)."""
+    z, d, orbit, climbs, jac, st, lst, it, res, fl = out
+    return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
+                        int(it), float(res), int(fl))
 
 
 def _jacobian_code(jacobian: str) -> int:
@@ -209,10 +210,12 @@ class Model:
             jac = J[:d, :d].copy()
         else:
             out = K.leap_kernel(*args)  # type: ignore[attr-defined]
-        # out: K.LEAP_KERNEL_FIELDS, LeapResult's first fields in its order (a plain tuple: a
-        # named one costs a Python constructor call per leap); status and flags are codes
-        *values, status, flags = out
-        return LeapResult(*values, STATUSES[status], flag_names(flags), jac)
+        # out: K.LEAP_KERNEL_FIELDS in order (a plain tuple: a named one costs a Python
+        # constructor call per leap); status and flags are codes
+        (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
+         flags) = out
+        return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
+                          friction_demand, STATUSES[status], flag_names(flags), jac)
 
     def map(self, z: np.ndarray) -> MapResult:
         """P(z) as an array of the map's dimension: a :class:`MapResult` (P(z), climb, status

@@ -15,7 +15,7 @@ import pytest
 from dsac import Model, Params, Reading
 from dsac import kernels as K
 from dsac import params as P
-from dsac.model import LeapResult
+from dsac.model import LeapResult, NewtonResult
 
 # the modules (dsac.kernels exports functions named flight and stance)
 flight, leap, newton, stance = (importlib.import_module(f"dsac.kernels.{m}")
@@ -51,6 +51,7 @@ def test_stance_guard_peak_fields():
                                     "iterations", "residual", "states", "climbs", "flags")
     assert newton.Orbit._fields == ("z", "period", "orbit", "climbs", "jacobian", "status",
                                     "leap_status", "iterations", "residual", "flags")
+    assert NewtonResult._fields == newton.Orbit._fields  # Model reads newton_kernel's tuple
 
 
 @pytest.mark.nojit
@@ -71,9 +72,10 @@ def test_named_results_hold_the_leap():
     assert (s.p00, s.p01, s.p10, s.p11) == (1.0, 0.0, 0.0, 1.0)  # no variational matrix asked
     sv = stance._stance(r.t_land, r.theta_land, r.theta_dot_land, q, np.empty((1, 4)), True)
     assert sv[:8] == s[:8] and sv.p00 != 1.0
-    o = K.newton_kernel(np.array(Z_GAIT), 1, q, 0, 1e-6, 1e-11, 40, 1e-6, np.array(Z_GAIT), 0.0)
-    assert isinstance(o, newton.Orbit) and o.status == newton.N_OK and o.period == 1
-    assert o.z == pytest.approx(Z_GAIT, abs=1e-6)
+    o = newton.Orbit(*K.newton_kernel(np.array(Z_GAIT), 1, q, 0, 1e-6, 1e-11, 40, 1e-6,
+                                      np.array(Z_GAIT), 0.0))
+    assert o.status == newton.N_OK and o.period == 1 and o.iterations >= 1
+    assert o.z == pytest.approx(Z_GAIT, abs=1e-6) and o.orbit.shape == (1, 2)
 
 
 @pytest.mark.nojit

@@ -259,9 +259,10 @@ def _newton(z0, k, q, method, step, tol, max_iter, avoid, avoid_tol, creep_steps
     simple root from that close, so nothing new would be found; the period-2 search from beside
     an unstable P1 mostly returns to it, and stopping saves its last iterations and polish).
 
-    Returns a :data:`Solve`: J = dP^k/dz at the returned z when status is N_OK (NaN otherwise); leap_status the status of the
-    leap that failed when status is N_LEAP_FAILED at the start (else OK); states[i] = P^(i+1)(z)
-    and climbs[i], flags[i] the climb and flags of leap i from z (when z's leaps are ok).
+    Returns a :data:`Solve`: its jacobian dP^k/dz at the returned z when status is N_OK (NaN
+    otherwise); leap_status the status of the leap that failed when status is N_LEAP_FAILED at
+    the start (else OK); states[i] = P^(i+1)(z) and climbs[i], flags[i] the climb and flags of
+    leap i from z (when z's leaps are ok).
     """
     dim = map_dim(q)
     rec = np.empty((1, 4))
@@ -388,8 +389,17 @@ def _fails(z, k, dim, status, leap_status, it, r):
 @njit(cache=True, error_model="numpy")
 def newton_kernel(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol):
     """A periodic orbit through a fixed point of P^k near z0, in one call (``avoid``,
-    ``avoid_tol``: :func:`_newton`'s; ``avoid_tol <= 0`` for none); no stagnation test."""
-    return _orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, 0)
+    ``avoid_tol``: :func:`_newton`'s; ``avoid_tol <= 0`` for none); no stagnation test. The
+    fields of its :data:`Orbit` as a plain tuple."""
+    return _plain(_orbit(z0, k, q, method, step, tol, max_iter, same_point, avoid, avoid_tol, 0))
+
+
+@njit(cache=True, error_model="numpy")
+def _plain(o):
+    """An :data:`Orbit` as a plain tuple, for a caller in Python (numba returns a namedtuple
+    through its Python constructor, ~1 us, 5 % of a Newton solve at Table I)."""
+    return (o.z, o.period, o.orbit, o.climbs, o.jacobian, o.status, o.leap_status, o.iterations,
+            o.residual, o.flags)
 
 
 @njit(cache=True, error_model="numpy")
@@ -457,17 +467,18 @@ def newton_first_kernel(starts, first, k, q, method, step, tol, max_iter, same_p
     ok with minimal period ``want_period`` (any period when ``want_period <= 0``), in one call
     (a search over several guesses pays Python once, not per guess), each with the stagnation
     test (:data:`CREEP_STEPS`: a crawling start gives way to the next). Returns (the index of
-    that start or -1, that solve's outputs -- the last start's when none)."""
+    that start or -1, that solve's outputs as :func:`newton_kernel`'s -- the last start's when
+    none)."""
     res = _orbit(starts[first], k, q, method, step, tol, max_iter, same_point, avoid,
                  avoid_tol, CREEP_STEPS)
     if res.status == N_OK and (want_period <= 0 or res.period == want_period):
-        return first, res
+        return first, _plain(res)
     for i in range(first + 1, starts.shape[0]):
         res = _orbit(starts[i], k, q, method, step, tol, max_iter, same_point, avoid,
                      avoid_tol, CREEP_STEPS)
         if res.status == N_OK and (want_period <= 0 or res.period == want_period):
-            return i, res
-    return -1, res
+            return i, _plain(res)
+    return -1, _plain(res)
 
 
 @njit(cache=True, error_model="numpy")

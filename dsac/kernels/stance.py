@@ -134,18 +134,12 @@ Peak = namedtuple("Peak", ("t", "lambda_n", "t0", "theta0", "theta_dot0", "theta
 
 
 @njit(cache=True, error_model="numpy")
-def _peak_check(tp, lamp, ps0, ps1, psf, pss, psc, t, lam, y0, y1, f1, sn0, cn0, tn, lam_n,
-                max_lam, q):
-    """The peak of lambda_n between the samples at tp, t and tn (the accepted steps from tp
-    and from t, with their start states), checked by re-stepping to it: where a parabola
-    through the three samples peaks above them and above ``max_lam``, one step from the start
-    of the step that holds it gives lambda_n there, and one more parabola through that point
-    and the step's ends a second try (the larger is kept). A :data:`Peak`; its lambda_n is NaN
-    where no parabola peaks between the samples."""
-    nan = math.nan
-    tv, gv = _parabola_peak(tp, lamp, t, lam, tn, lam_n)
-    if not (tp < tv < tn and gv > max(max_lam, lam_n)):
-        return Peak(nan, nan, t, y0, y1, f1, sn0, cn0, lam)
+def _peak_check(tv, tp, lamp, ps0, ps1, psf, pss, psc, t, lam, y0, y1, f1, sn0, cn0, tn,
+                lam_n, q):
+    """The peak at tv of the parabola through the samples at tp, t and tn (the accepted steps
+    from tp and from t, with their start states), checked by re-stepping to it: one step from
+    the start of the step that holds it gives lambda_n there, and one more parabola through
+    that point and the step's ends a second try (the larger is kept). A :data:`Peak`."""
     # check it: re-step from the start of the step that holds the peak
     if tv > t:
         s_t, s0, s1, sf, ss, sc, s_lam = t, y0, y1, f1, sn0, cn0, lam
@@ -283,22 +277,22 @@ def _stance(t0, theta, theta_dot, q, rec, var):
                 m00, m01, m10, m11 = _rk_step_var(t, y0, y1, f1, sn0, cn0, d, q)[9:]
                 p00, p01, p10, p11 = _mul2(m00, m01, m10, m11, p00, p01, p10, p11)
             return Stance(OK, t + d, z0, z1, max_lam, fric, flags | zfl, nrec, p00, p01, p10, p11)
-        # a peak of lambda_n between samples?
-        if math.isfinite(tp):
-            pk = _peak_check(tp, lamp, ps0, ps1, psf, pss, psc, t, lam, y0, y1, f1, sn0, cn0,
-                             tn, lam_n, max_lam, q)
+        # a peak of lambda_n between samples? (none before the second: tp is NaN)
+        tv, gv = _parabola_peak(tp, lamp, t, lam, tn, lam_n)
+        if tp < tv < tn and gv > max(max_lam, lam_n):
+            pk = _peak_check(tv, tp, lamp, ps0, ps1, psf, pss, psc, t, lam, y0, y1, f1, sn0,
+                             cn0, tn, lam_n, q)
             if pk.lambda_n >= 0.0 and lam_n < 0.0:
                 if contact:
-                    d, z0, z1, zf, zfl = _locate_release(pk.t0, pk.theta0, pk.theta_dot0,
-                                                         pk.theta_ddot0, pk.sin_theta0, pk.cos_theta0, 0.0,
-                                                         pk.lambda_n0, pk.t - pk.t0, pk.lambda_n,
-                                                         q)
+                    d, z0, z1, zf, zfl = _locate_release(
+                        pk.t0, pk.theta0, pk.theta_dot0, pk.theta_ddot0, pk.sin_theta0,
+                        pk.cos_theta0, 0.0, pk.lambda_n0, pk.t - pk.t0, pk.lambda_n, q)
                     if max_lam < 0.0:
                         max_lam = 0.0
                     if var:  # from the start of the step that holds the peak
-                        m00, m01, m10, m11 = _rk_step_var(pk.t0, pk.theta0, pk.theta_dot0,
-                                                          pk.theta_ddot0, pk.sin_theta0, pk.cos_theta0, d,
-                                                          q)[9:]
+                        m00, m01, m10, m11 = _rk_step_var(
+                            pk.t0, pk.theta0, pk.theta_dot0, pk.theta_ddot0, pk.sin_theta0,
+                            pk.cos_theta0, d, q)[9:]
                         if pk.t0 == t:
                             p00, p01, p10, p11 = _mul2(m00, m01, m10, m11,
                                                        p00, p01, p10, p11)
