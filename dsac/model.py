@@ -101,6 +101,14 @@ class NewtonResult(NamedTuple):
     flags: int
 
 
+def _newton_result(out: tuple) -> NewtonResult:
+    """The :class:`NewtonResult` of newton_kernel's plain tuple: the fields of
+    :data:`dsac.kernels.newton.Orbit`, NewtonResult's in the same order (codes -> names)."""
+    z, d, orbit, climbs, jac, st, lst, it, res, fl = out
+    return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
+                        int(it), float(res), int(fl))
+
+
 def _jacobian_code(jacobian: str) -> int:
     if jacobian not in K.JACOBIANS:
         raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(K.JACOBIANS)}")
@@ -202,6 +210,8 @@ class Model:
             jac = J[:d, :d].copy()
         else:
             out = K.leap_kernel(*args)  # type: ignore[attr-defined]
+        # out: K.LEAP_KERNEL_FIELDS in order (a plain tuple: a named one costs a Python
+        # constructor call per leap); status and flags are codes
         (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
          flags) = out
         return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
@@ -272,12 +282,11 @@ class Model:
         if int(period) < 1:
             raise ValueError(f"period = {period} must be >= 1")
         z0 = self._state(z)
-        z, d, orbit, climbs, jac, st, lst, it, res, fl = K.newton_kernel(  # type: ignore[attr-defined]
+        o = K.newton_kernel(  # type: ignore[attr-defined]
             z0, int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
             float(tol), int(max_iter), float(same_point),
             z0 if avoid is None else self._state(avoid), float(avoid_tol))
-        return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
-                            int(it), float(res), int(fl))
+        return _newton_result(o)
 
     def newton_first(self, starts: Any, first: int = 0, period: int = 1, want_period: int = 0,
                      jacobian: str = "exact", step: float = 1e-6, tol: float = 1e-11,
@@ -292,12 +301,11 @@ class Model:
         g = np.ascontiguousarray(np.asarray(starts, dtype=float).reshape(-1, self.state_dim))
         if not 0 <= int(first) < g.shape[0]:
             raise ValueError(f"first = {first} must be in [0, {g.shape[0]})")
-        i, (z, d, orbit, climbs, jac, st, lst, it, res, fl) = K.newton_first_kernel(  # type: ignore[attr-defined]
+        i, o = K.newton_first_kernel(  # type: ignore[attr-defined]
             g, int(first), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
             float(tol), int(max_iter), float(same_point),
             g[0] if avoid is None else self._state(avoid), float(avoid_tol), int(want_period))
-        return int(i), NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st],
-                                    STATUSES[lst], int(it), float(res), int(fl))
+        return int(i), _newton_result(o)
 
     def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
                      step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:
@@ -403,7 +411,7 @@ class Model:
         n_ok = int(it["n_ok"])
         total = float(it["t_release"][n_ok - 1]) if n_ok else 0.0
         m = int(math.floor(total / dt)) + 1 if n_ok else 0
-        out = np.full((max(m, 1), K.NTF), np.nan)
+        out = np.full((max(m, 1), K.N_TRAJ_FIELDS), np.nan)
         rows = K.sample_kernel(float(theta), float(theta_dot), float(tau), self._q, n_ok, dt, out)  # type: ignore
         out = out[:rows]
         res = {name: out[:, i] for i, name in enumerate(K.TRAJ_FIELDS)}

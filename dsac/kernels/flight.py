@@ -13,14 +13,13 @@ from ..params import (
     Q_A0,
     Q_B0,
     Q_BDEPTH,
-    Q_D,
+    Q_COS_B0,
     Q_DL,
-    Q_DTG,
+    Q_FLIGHT_GRID,
     Q_FLIM,
-    Q_G,
+    Q_GAMMA,
     Q_J,
     Q_JB,
-    Q_KB,
     Q_L,
     Q_LB,
     Q_LE,
@@ -28,6 +27,7 @@ from ..params import (
     Q_MJ,
     Q_MU,
     Q_S,
+    Q_WALL_GAP,
 )
 from .equations import (
     _WALL_EPS,
@@ -53,6 +53,9 @@ from .equations import (
 FlightPoints = namedtuple("FlightPoints", ("theta", "theta_dot", "com_x", "com_y", "tip_x", "tip_y",
                                            "joint_x", "joint_y", "body_x", "body_y", "tip_x_dot",
                                            "beta_dot"))
+#: Where the wall guard ends a flight (:func:`wall_guard`): its status, the frame phase t, and at
+#: t theta, the centre of mass C and the tip P (NaN unless ok), the flags of the flight.
+Guard = namedtuple("Guard", ("status", "t", "theta", "com_x", "com_y", "tip_x", "tip_y", "flags"))
 
 
 @njit(cache=True, error_model="numpy")
@@ -79,14 +82,14 @@ def flight_state(tau0, theta0, theta_dot0, q):
     phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau0, theta0, theta_dot0, q)
     # C = P + L_e e(aL) + ms l e(beta), L_e = (M' r + m') L'; velocities with the tip at rest
     le = q[Q_LE]
-    cx = 0.5 * q[Q_D] - le * sl - ms * l * sb
+    cx = 0.5 * q[Q_WALL_GAP] - le * sl - ms * l * sb
     cy = le * cl + ms * l * cb
     vx = -le * cl * theta_dot0 - ms * l * cb * bd
     vy = -le * sl * theta_dot0 - ms * l * sb * bd
     # H_c = J' theta' + J_B' beta' + mu (l^2 beta' + d^2 theta' + d l c (theta' + beta')); the
     # terms past the first two are 0 for today's model (leg mass at the joint, point body)
     d = q[Q_DL]
-    c = q[Q_KB] * math.cos(phi)
+    c = q[Q_COS_B0] * math.cos(phi)
     hc = (q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd
           + (q[Q_JB] * bd + q[Q_MU] * d * (d * theta_dot0 + l * c * (theta_dot0 + bd))))
     return hc, cx, cy, vx, vy
@@ -117,7 +120,7 @@ def flight_points(tau, tau0, theta0, hc, cx0, cy0, vx0, vy0, q):
     _phi, _phid, sl, cl, sb, cb, bd = flight_angles(tau, th, thd, q)
     md = q[Q_MJ] * q[Q_DL]  # J = C + M'd e(aL) - ms l e(beta)
     cx = cx0 + vx0 * dt
-    cy = cy0 + vy0 * dt - 0.5 * q[Q_G] * dt * dt
+    cy = cy0 + vy0 * dt - 0.5 * q[Q_GAMMA] * dt * dt
     jx = cx + ms * l * sb - md * sl
     jy = cy - ms * l * cb + md * cl
     px = jx + L * sl
@@ -197,9 +200,9 @@ def _grid_scan(k, sk, ck, ta, ga, flags, tau0, theta0, hc, c1, c2, st0, cx0, vx0
     point k's tau; sin tau on the grid by rotation: rounding grows ~1 ulp per point, <= 1e-13
     at the flight limit; the bracket only needs its sign, Newton then uses exact values).
     Returns (outcome, tb, gb, ta, ga, flags): the last point and the one before it."""
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     depth_max = q[Q_BDEPTH]
-    dtg = q[Q_DTG]
+    dtg = q[Q_FLIGHT_GRID]
     sd = math.sin(dtg)
     cd = math.cos(dtg)
     while True:
@@ -292,9 +295,9 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
     every evaluated point (and the point before the bracket, evaluated at the end when it was
     cleared) has the plain grid's bits, and so has Newton's start. Near the flight limit the
     plain grid takes over."""
-    half = 0.5 * q[Q_D]
+    half = 0.5 * q[Q_WALL_GAP]
     depth_max = q[Q_BDEPTH]
-    dtg = q[Q_DTG]
+    dtg = q[Q_FLIGHT_GRID]
     m = _GUARD_SUB
     hh = m * dtg
     # the error bounds at (s (1 - s))^2 = 1 of sin(beta) and sin(aL): aL = theta0 + a0 +
@@ -313,7 +316,7 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
     sk = st0  # sin, cos tau at grid point k (the plain grid's rotation)
     ck = math.cos(tau0)
     ta = tau0
-    ga = q[Q_D]
+    ga = q[Q_WALL_GAP]
     s_ta = st0  # sin tau at ta; ga exact unless ta was cleared
     ga_ok = True
     flags = 0
@@ -403,7 +406,7 @@ def _guard_scan(tau0, theta0, flow, q, screened):
     t_end = tau0 + q[Q_FLIM]
     if screened:
         return _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q)
-    return _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_D], 0, tau0, theta0, hc, c1, c2, st0,
+    return _grid_scan(0, st0, math.cos(tau0), tau0, q[Q_WALL_GAP], 0, tau0, theta0, hc, c1, c2, st0,
                       cx0, vx0, t_end, q)
 
 
@@ -418,22 +421,30 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
     A grid of step ``flight_grid`` brackets the crossing (with the leg's mass at the joint only
     the points a Hermite screen cannot clear are evaluated, :func:`_screened_scan`), Newton on
     the analytic P_x' refines it.
-    Returns (status, t, theta, Cx, Cy, Px, Py, flags) at the end (NaN positions unless ok).
+    Returns a :data:`Guard` at the end (NaN positions unless ok).
     """
     nan = math.nan
-    half = 0.5 * q[Q_D]
     if q[Q_BDEPTH] == 0.0 and _tip_x_accel_at_release(tau0, theta0, theta_dot0, q) > 0.0:
-        return BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL
-    hc, cx0, cy0, vx0, vy0 = flow
-    t_end = tau0 + q[Q_FLIM]
+        return Guard(BLOCKED, tau0, nan, nan, nan, nan, nan, F_TIP_INTO_WALL)
     out, tb, gb, ta, ga, flags = _guard_scan(tau0, theta0, flow, q, q[Q_DL] == 0.0)
     if out == _G_NONFINITE:
-        return NONFINITE, tb, nan, nan, nan, nan, nan, flags
+        return Guard(NONFINITE, tb, nan, nan, nan, nan, nan, flags)
     if out == _G_BLOCKED:
-        return BLOCKED, tb, nan, nan, nan, nan, nan, flags
+        return Guard(BLOCKED, tb, nan, nan, nan, nan, nan, flags)
     if out == _G_END:
-        return NO_WALL, t_end, nan, nan, nan, nan, nan, flags
-    # refine: Newton on the analytic derivative, safeguarded by the bracket [ta, tb]
+        return Guard(NO_WALL, tau0 + q[Q_FLIM], nan, nan, nan, nan, nan, flags)
+    t, r = _refine_crossing(tau0, theta0, flow, tb, gb, ta, ga, q)
+    flags |= _crossing_flags(r.joint_x, r.body_x, 0.5 * q[Q_WALL_GAP])
+    return Guard(OK, t, r.theta, r.com_x, r.com_y, r.tip_x, r.tip_y, flags)
+
+
+@njit(cache=True, error_model="numpy")
+def _refine_crossing(tau0, theta0, flow, tb, gb, ta, ga, q):
+    """The tip's crossing of the far wall's plane, P_x = -D/2, inside the grid's bracket [ta,
+    tb] (P_x + D/2 = ga > 0 at ta, gb <= 0 at tb): Newton on the analytic P_x', safeguarded by
+    the bracket. Returns (t, the :func:`flight_points` at t)."""
+    hc, cx0, cy0, vx0, vy0 = flow
+    half = 0.5 * q[Q_WALL_GAP]
     t = tb - gb * (tb - ta) / (gb - ga)
     r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)  # r always holds the points at t
     for _ in range(60):
@@ -454,8 +465,7 @@ def wall_guard(tau0, theta0, theta_dot0, flow, q):
         r = flight_points(t, tau0, theta0, hc, cx0, cy0, vx0, vy0, q)
         if tb - ta < 1e-15 * max(1.0, abs(t)):
             break
-    flags |= _crossing_flags(r.joint_x, r.body_x, half)
-    return OK, t, r.theta, r.com_x, r.com_y, r.tip_x, r.tip_y, flags
+    return t, r
 
 
 @njit(cache=True, error_model="numpy")
@@ -465,7 +475,7 @@ def impact(t, tau0, flow, cx, cy, px, py, q):
     conserved; (Cx, Cy, Px, Py) at t are :func:`wall_guard`'s."""
     hc, _cx0, _cy0, vx0, vy0 = flow
     vx = vx0
-    vy = vy0 - q[Q_G] * (t - tau0)
+    vy = vy0 - q[Q_GAMMA] * (t - tau0)
     hp = hc + (cx - px) * vy - (cy - py) * vx
     s = q[Q_S]
     phi, phid, _phidd = joint_angle(t, q)
@@ -490,7 +500,8 @@ def flight(tau0, theta0, theta_dot0, q):
     0) in their place unless the status is ok.
     """
     flow = flight_state(tau0, theta0, theta_dot0, q)
-    st, t, th, cx, cy, px, py, flags = wall_guard(tau0, theta0, theta_dot0, flow, q)
-    if st != OK:
-        return st, t, theta0, theta_dot0, 0.0, flags
-    return OK, t, th, impact(t, tau0, flow, cx, cy, px, py, q), py, flags
+    g = wall_guard(tau0, theta0, theta_dot0, flow, q)
+    if g.status != OK:
+        return g.status, g.t, theta0, theta_dot0, 0.0, g.flags
+    thd_plus = impact(g.t, tau0, flow, g.com_x, g.com_y, g.tip_x, g.tip_y, q)
+    return OK, g.t, g.theta, thd_plus, g.tip_y, g.flags
