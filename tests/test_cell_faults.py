@@ -133,7 +133,6 @@ def test_recorded_faults_are_a_status_and_the_merged_file_says_how_many_and_why(
 def test_dsac_study_prints_the_recorded_faults(monkeypatch, tmp_path, capsys):
     """The study's summary says how many cells raised and why (Snakemake replaced by one that
     has nothing to do: the merged file is already there)."""
-    import types
 
     from dsac.cli import main
     from dsac.cli import study as cli_study
