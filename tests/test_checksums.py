@@ -176,34 +176,42 @@ def test_checksum_problem_reads_the_group_only(shards, tmp_path):
 
 def _fake_snakemake(monkeypatch) -> None:
     """Snakemake that has nothing to do (the changed file is newer than its inputs)."""
-    import types
-
     from dsac.cli import study as cli_study
 
-    done = types.SimpleNamespace(returncode=0)
-    monkeypatch.setattr(cli_study, "subprocess", types.SimpleNamespace(run=lambda *a, **k: done))
+    monkeypatch.setattr(cli_study, "_run", lambda *a, **k: 0)
+
+
+def _study_folder(study: Path, out: Path, capsys) -> bytes:
+    """``out`` made a study folder of ``study`` by a first run (Snakemake faked: nothing done),
+    as dsac study refuses a non-empty folder that is not a study's; its config's bytes."""
+    from dsac.cli import main
+
+    assert main(["study", str(study), "--out", str(out)]) == 0
+    capsys.readouterr()
+    return (out / "config" / "config.yaml").read_bytes()
 
 
 def test_dsac_study_after_a_removed_checksum_is_one_failure_exit_2(shards, tmp_path, capsys,
                                                                   monkeypatch):
-    """Refused before Snakemake runs (nothing written: the folder's config stays): one line,
-    exit 2, nothing on stdout."""
+    """Refused before Snakemake runs (nothing written: the study folder's config stays as it
+    was): one line, exit 2, nothing on stdout."""
     from dsac.cli import main
 
     _sw, _paths, merged = shards
     study = tmp_path / "s.yaml"
     study.write_text(STUDY)
     out = tmp_path / "run"
+    _fake_snakemake(monkeypatch)
+    config = _study_folder(study, out, capsys)
     bad = _copy(merged, out / "results" / "sweeps" / "m.nc")
     _edit_and_drop_checksum(bad)
-    _fake_snakemake(monkeypatch)
     code = main(["study", str(study), "--out", str(out)])
     cap = capsys.readouterr()
     assert code == 2 and cap.out == ""
     assert cap.err == (f"dsac: error: {bad}: the checksum written with it is missing (attribute "
                        "dsac_checksum of group /dsac): changed after it was written; delete it "
                        "and rerun to recompute it\n")
-    assert not (out / "config").exists()
+    assert (out / "config" / "config.yaml").read_bytes() == config
 
 
 def test_dsac_study_after_a_changed_value_is_one_failure_exit_2(shards, tmp_path, capsys,
@@ -218,10 +226,11 @@ def test_dsac_study_after_a_changed_value_is_one_failure_exit_2(shards, tmp_path
     study = tmp_path / "s.yaml"
     study.write_text(STUDY)
     out = tmp_path / "run"
+    _fake_snakemake(monkeypatch)
+    _study_folder(study, out, capsys)
     bad = _copy(merged, out / "results" / "sweeps" / "m.nc")
     with netCDF4.Dataset(bad, "a") as nc:
         nc["climb_per_leap"][0, 0] = nc["climb_per_leap"][0, 0] + 1.0
-    _fake_snakemake(monkeypatch)
     code = main(["study", str(study), "--out", str(out)])
     cap = capsys.readouterr()
     assert code == 2 and cap.out == ""
