@@ -19,7 +19,8 @@ before it (``tests/test_layering.py`` reads every import, lazy ones included, an
 9. :mod:`dsac.cli`          -- the ``dsac`` command
 
 :mod:`dsac.reference`, the plain-SciPy oracle the kernels are tested against, stands apart: it
-shares no code with them (it imports only numpy and scipy).
+shares no code with them (it imports only numpy and scipy). :mod:`dsac.__main__` makes
+``python -m dsac`` the ``dsac`` command.
 """
 
 from importlib import import_module

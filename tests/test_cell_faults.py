@@ -1,9 +1,9 @@
 """A software fault inside a sweep cell is a failure, not a result.
 
-The attack: an emptied kernel cache file made every cell's analysis raise (``EOFError: Ran out
-of input``); each cell became status ``analysis_error`` with NaN values, the study said "done"
-with exit 0, and a rerun kept the broken dataset. Here the fault is injected by replacing a
-library function the cell calls with one that raises:
+Reproduces: an emptied kernel cache file makes every cell's analysis raise (``EOFError: Ran out
+of input``); recorded as a result, each cell would be status ``analysis_error`` with NaN values,
+the study would say "done" with exit 0, and a rerun would keep the broken dataset. Here the
+fault is injected by replacing a library function the cell calls with one that raises:
 
 * by default (``on_cell_error: fail``) :func:`dsac.study.run_shard` raises
   :class:`dsac.study.CellFault`, one line naming the cell, the analysis and the exception;
@@ -45,7 +45,7 @@ def _sweep(on_cell_error: str | None = None, shards: int = 1) -> dict:
 
 
 def _eof_at(a: float):
-    """A ``climb_rate`` that raises the attack's EOFError at A = ``a``, else the real one."""
+    """A ``climb_rate`` that raises the fault's EOFError at A = ``a``, else the real one."""
     from dsac.study import cells
 
     real = cells.climb_rate
@@ -206,7 +206,7 @@ def test_a_signal_inside_a_cell_is_not_recorded_as_a_fault(monkeypatch):
 # end to end: dsac study with a fault in its jobs
 # ============================================================================================
 #: loaded by every Python process of the study (PYTHONPATH): with DSAC_TEST_FAULT set, the
-#: climb analysis of every cell raises the attack's EOFError
+#: climb analysis of every cell raises the reproduced fault's EOFError
 SITECUSTOMIZE = '''
 import os
 if os.environ.get("DSAC_TEST_FAULT"):

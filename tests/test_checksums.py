@@ -1,9 +1,10 @@
 """A checksum cannot be removed: every file dsac writes carries one, and a reader requires it.
 
-The attacks: a value changed with netCDF4 and the checksum attribute deleted (``open_results``
-returned the changed value, a rerun of the study kept it); the group ``/dsac`` copied away (an
-xarray copy of a result); after a detected change, ``dsac study`` printed "done" on stdout and
-then failed; two shard files' names swapped (the message said no shard files were there).
+Reproduces: a value changed with netCDF4 and the checksum attribute deleted (unguarded,
+``open_results`` would return the changed value and a rerun of the study keep it); the group
+``/dsac`` copied away (an xarray copy of a result); a change detected after a study's run
+(``dsac study`` fails without printing "done" on stdout first); two shard files' names swapped
+(the message names the swap, not "no shard files").
 """
 
 from __future__ import annotations
@@ -217,7 +218,7 @@ def test_dsac_study_after_a_removed_checksum_is_one_failure_exit_2(shards, tmp_p
 def test_dsac_study_after_a_changed_value_is_one_failure_exit_2(shards, tmp_path, capsys,
                                                                monkeypatch):
     """The checksum kept, a value changed: the summary reads every dataset before anything
-    claims success ("dsac study: done" came first, then the error)."""
+    claims success (never "dsac study: done" first, then the error)."""
     import netCDF4
 
     from dsac.cli import main
@@ -241,7 +242,7 @@ def test_dsac_study_after_a_changed_value_is_one_failure_exit_2(shards, tmp_path
 
 @pytest.mark.slow
 def test_a_rerun_of_a_study_refuses_a_changed_result(tmp_path):
-    """The attack end to end: a study, its merged file changed with netCDF4 and its checksum
+    """Reproduces, end to end: a study, its merged file changed with netCDF4 and its checksum
     deleted, the study run again: exit 2, one line naming the file, nothing on stdout."""
     study = tmp_path / "s.yaml"
     study.write_text(STUDY)

@@ -164,7 +164,7 @@ def test_console_script_subprocess():
 
 
 # --------------------------------------------------------------------------------------------
-# issue #12 item 5: one name per quantity, the request echoed, flags named as typed,
+# the JSON and the terminal: one name per quantity, the request echoed, flags named as typed,
 # contradictory or empty requests refused, progress and the compile notice on a terminal
 # --------------------------------------------------------------------------------------------
 def test_one_name_for_the_climb_per_leap(capsys):

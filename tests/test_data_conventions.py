@@ -1,4 +1,4 @@
-"""The data behave like xarray data (issue #12, item 3): the CF checker finds no error in any
+"""The data behave like xarray data: the CF checker finds no error in any
 NetCDF file the workflow writes; codes stay integers under a plain ``xr.open_dataset``; fixed
 parameters and time-like samples are coordinates; lengths in d_wall are CF units ``1`` with
 their scale; a subset or an edit saved by xarray reopens with ``dsac.open_results(path,

@@ -165,7 +165,7 @@ def test_a_wrong_number_is_caught():
 
 def test_the_copy_is_what_the_code_writes(default_rows, tmp_path):
     """tests/data/reproduction/readings.csv holds, for the default reading, the rows the code
-    writes now (every column, as rule reproduction_table writes them): the copy cannot drift
+    writes (every column, as rule reproduction_table writes them): the copy cannot drift
     from the code without this test failing."""
     from dsac import reproduction as R
 

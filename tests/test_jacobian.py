@@ -29,7 +29,8 @@ from dsac.params import flag_names, pack
 from dsac.reference import reference_leap
 
 TWO_PI = 2.0 * math.pi
-#: The Table I gait (docs/MODEL.md §10) and today's forward-difference multipliers there.
+#: The Table I gait (docs/MODEL.md §10) and its multipliers by forward differences (the paper's
+#: method), to 6 digits.
 Z_STAR = (-0.38744823, 0.37134926)
 FORWARD_MULTIPLIER = complex(-0.835038, 0.409253)
 KEYS = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1), (1.0, 2.0),
@@ -470,7 +471,7 @@ def test_jacobian_matches_reference_mass_layout(leap_tally, key):
 def test_gait_multipliers():
     """At the Table I gait (default Model) the exact multipliers equal those of central
     differences (step 1e-5) of the kernels' map at rtol 1e-13, atol 1e-15, to 1e-8 (measured
-    ~6e-11), and today's forward-difference -0.835038 +- 0.409253i to 1e-6 (its printed
+    ~6e-11), and the forward-difference -0.835038 +- 0.409253i to 1e-6 (its printed
     digits)."""
     m = Model()
     lam = np.linalg.eigvals(m.leap(*Z_STAR, jacobian=True).jacobian)

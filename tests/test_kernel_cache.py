@@ -100,7 +100,7 @@ def _one_line(numba_dir: Path, path: Path, why: str) -> list[str]:
 @pytest.mark.parametrize("seed", [
     *range(1, 4), *(pytest.param(s, marks=pytest.mark.exhaustive) for s in range(4, 41))])
 def test_a_flipped_bit_in_the_kernel_is_compiled_again_with_one_line(warm, numba_dir, seed):
-    """The attack: one random bit of leap_kernel's machine code file flipped (without the
+    """Reproduces: one random bit of leap_kernel's machine code file flipped (without the
     check, about one flip in four ends in other numbers, a traceback or a signal death).
     ``pytest -m exhaustive``: 40 seeds."""
     path = _file(numba_dir, "nbc")

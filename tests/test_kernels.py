@@ -293,8 +293,8 @@ def test_stance_table_matches_direct(leg, body, s):
 
 def test_node_trig_has_the_bits_the_kernels_compute():
     """build_table reads tau, sin tau, cos tau at its nodes from table_nodes (computed once in
-    Python): the bits the compiled arithmetic and math.sin give, so a table is what it was when each
-    Model computed them (2 of its 4 trig calls a node: a Model's table in ~half the time)."""
+    Python): the bits the compiled arithmetic and math.sin give, so a table is the one each Model
+    would compute itself (2 of its 4 trig calls a node: a Model's table in ~half the time)."""
     import math
 
     from numba import njit

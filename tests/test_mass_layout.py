@@ -1,10 +1,11 @@
 """The leg's centre of mass (``leg_com``) and the body inertia (``J_Bs``), docs/MODEL.md §1-§5.
 
-* At their defaults (r = 1, J_B' = 0) every leap is today's bit for bit, and r -> 1 is continuous
-  (the flight's quadrature path meets its closed form).
+* Given explicitly at their defaults (r = 1, J_B' = 0: leg mass at the joint, point body) every
+  leap is the default model's bit for bit, and r -> 1 is continuous (the flight's quadrature
+  path meets its closed form).
 * The flight table and the table-free quadrature give the same flight.
 * The period-1 multipliers agree with an independent probe (a plain sympy Lagrangian and a SciPy
-  map, written outside this project, quoted in issue #15 of the project's tracker): with the leg's
+  map, written outside this project): with the leg's
   mass at the leg's midpoint the complex pair leaves the unit circle between omega = 15 and 20
   rad/s, at 0.6 and 0.75 of the leg it stays inside.
 """
@@ -25,7 +26,7 @@ GAIT = (-0.3874, 0.3713)
 
 
 @pytest.mark.parametrize("release", ["paper", "contact"])
-def test_defaults_are_todays_model_bit_for_bit(release):
+def test_explicit_defaults_are_the_default_model_bit_for_bit(release):
     a = Model(reading=Reading(release=release)).iterate(*GAIT, n=20)
     b = Model(Params(leg_com=1.0, J_Bs=0.0), Reading(release=release)).iterate(*GAIT, n=20)
     for key in ("theta", "theta_dot", "climb", "flight_time"):

@@ -5,8 +5,8 @@ Numbers (default reading, release "paper", Table I unless stated):
 
 * the gait's multipliers -0.835038 +- 0.409253i, |lambda| = 0.92993, log|lambda| = -0.072642;
 * the period doubling along A at omega = 25 rad/s: A = 1.00528 (bisection to 1e-4);
-* with ``jacobian="forward"`` or ``"central"`` the kernel runs today's finite differences and
-  reproduces the Python Newton it replaces (transcribed below as the oracle).
+* with ``jacobian="forward"`` or ``"central"`` the kernel runs finite differences and
+  reproduces a plain-Python Newton with the same differences (below, the oracle).
 """
 
 from __future__ import annotations
@@ -51,10 +51,11 @@ def gait(table1):
 
 
 # --------------------------------------------------------------------------------------------
-# the oracle: the Python Newton of dsac/analysis/fixed_points.py before it moved into numba
+# the oracle: Newton in plain Python and numpy, with the kernel's finite differences
 # --------------------------------------------------------------------------------------------
 def python_newton(model, z, k, method, step=1e-6, tol=1e-11, max_iter=40):
-    """(z, residual, iterations, status, leap status): the former ``_newton``, line for line."""
+    """(z, residual, iterations, status, leap status): the kernel's Newton with finite
+    differences, step for step, in Python."""
     dim = model.state_dim
     z = canon(z)
     pz, _c, st = power_map(model, z, k)
@@ -106,7 +107,7 @@ def python_newton(model, z, k, method, step=1e-6, tol=1e-11, max_iter=40):
 
 
 def python_lyapunov_along(model, pts, step=1e-7):
-    """The former ``lyapunov_along``: forward differences against the next point."""
+    """``lyapunov_along`` with forward differences against the next point, in Python."""
     v = np.ones(pts.shape[1]) / math.sqrt(pts.shape[1])
     total = 0.0
     for i in range(len(pts) - 1):
@@ -132,7 +133,7 @@ CASES = [  # (model changes, guess, period)
 @pytest.mark.parametrize("method", ["forward", "central"])
 @pytest.mark.parametrize(("change", "guess", "k"), CASES)
 def test_finite_differences_reproduce_the_python_newton(change, guess, k, method):
-    """forward / central in numba = the Python Newton they replace: the same status, the same
+    """forward / central in numba = the Python Newton: the same status, the same
     iterations, the same point (to a few ulps: numpy's LAPACK solve and the kernel's own
     elimination round differently) and the multipliers to the differences' noise."""
     m = Model().replace(**change)
@@ -149,12 +150,12 @@ def test_finite_differences_reproduce_the_python_newton(change, guess, k, method
         want = np.sort_complex(np.linalg.eigvals(jacobian(m, z0, k, method)).astype(complex))
         got = np.sort_complex(np.linalg.eigvals(res.jacobian).astype(complex))
         # the same differences at points a few ulps apart: forward ones move by up to ~3e-8
-        # (the noise that made today's multipliers and Lyapunov exponents fragile)
+        # (the noise that makes finite-difference multipliers and Lyapunov exponents fragile)
         assert np.max(np.abs(got - want)) <= (1e-7 if method == "forward" else 1e-8)
 
 
-def test_central_reproduces_todays_table1_numbers(table1):
-    """Today's default (central differences): the numbers the Python Newton gave at Table I."""
+def test_central_reproduces_the_python_newtons_table1_numbers(table1):
+    """Central differences: the numbers the Python Newton gives at Table I."""
     fp = fixed_point(table1, (-0.387, 0.371), jacobian="central")
     assert fp.iterations == 2
     # the Python Newton's output (numpy/OpenBLAS solve) on this machine, to the ulps its solve
@@ -164,10 +165,10 @@ def test_central_reproduces_todays_table1_numbers(table1):
     assert lam == pytest.approx(complex(-0.8350382566107983, 0.4092525829682785), abs=1e-9)
 
 
-def test_forward_lyapunov_reproduces_todays(table1):
+def test_forward_lyapunov_reproduces_the_python_lyapunov(table1):
     fc = fixed_point(table1, (-0.387, 0.371), jacobian="central")
     got = lyapunov(table1, fc.z, n=300, n_transient=0, jacobian="forward")
-    assert got == pytest.approx(-0.06842395612844161, abs=1e-14)  # today's lyapunov()
+    assert got == pytest.approx(-0.06842395612844161, abs=1e-14)  # the Python oracle's value
     it = leaps(table1, fc.z, 301)
     pts = states(table1, it, 0, 301)
     assert lyapunov_along(table1, pts, jacobian="forward") == pytest.approx(
@@ -188,7 +189,7 @@ def test_table1_exact_multipliers(gait):
 def test_exact_multipliers_against_fine_central_differences(table1, gait):
     """The exact Jacobian against central differences of the map integrated at rtol 1e-13,
     Richardson-extrapolated (error O(h^4)): 1e-8 asked, ~5e-12 reached. The forward differences
-    of the paper (today's numbers) are 2e-7 away: their O(step) error."""
+    of the paper are 2e-7 away: their O(step) error."""
     fine = table1.replace(rtol=1e-13, atol=1e-15)
     h = 1e-3
     j1 = jacobian(fine, gait.z, method="central", step=h)
@@ -228,7 +229,7 @@ def test_contact_release_exact_newton():
 
 
 def test_period_doubling_on_the_exact_multipliers(table1):
-    """Along A at omega = 25 rad/s the gait doubles at A = 1.00528 (the value today's central
+    """Along A at omega = 25 rad/s the gait doubles at A = 1.00528 (the value central
     differences give too; docs/MODEL.md §10: 1.0053)."""
     c = continuation(table1, "A", 0.8, 1.2)
     (b,) = c.boundaries

@@ -5,9 +5,10 @@
 * docs/MODEL.md §10: the Table I leap, fixed point and multipliers, to the printed digits.
 * A symbolic (sympy) Euler-Lagrange derivation of the stance equation, and the closed-form flight
   of docs/MODEL.md §4, against the reference's own ODE right-hand sides.
-* The mass layout (``leg_com``, ``J_Bs``): at the defaults the reference is today's; off them its
-  ODE flight conserves H_c, keeps C on the parabola and equals a quadrature of theta'; the numba
-  kernels equal it to 1e-9 on hypothesis draws; its fixed points reproduce issue 15's probe.
+* The mass layout (``leg_com``, ``J_Bs``): its defaults given explicitly are the reference
+  without them; off them its ODE flight conserves H_c, keeps C on the parabola and equals a
+  quadrature of theta'; the numba kernels equal it to 1e-9 on hypothesis draws; its fixed points
+  reproduce an independent probe (a sympy Lagrangian and a SciPy map outside this project).
   (The equations themselves are checked against sympy in tests/test_symbolic.py.)
 
 The CSV and §10 report the Table I gait as ``ok`` although its tip dips ~0.006 d_wall into
@@ -175,11 +176,11 @@ TABLE_I = {"A": 0.8, "gamma": 0.03486, "l_s": 0.8, "m_s": 0.7, "L_s": 5 / 3, "J_
 LEAP_KEYS = ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time", "max_lambda_n")
 
 
-def test_mass_layout_defaults_are_todays(leap_rows):
+def test_mass_layout_defaults_are_the_reference_without_them(leap_rows):
     """leg_com = 1, J_Bs = 0 given explicitly is the reference without them, to 1e-13, on the
-    first CSV row of each case (every reading there) and on contact leaps; the CSV rows are today's
-    leaps (test_leaps_csv). A layout a hair off the defaults (r = 1 - 1e-7, J_Bs = 1e-9) moves the
-    gait's leap continuously: by more than 1e-12 and less than 1e-5."""
+    first CSV row of each case (every reading there) and on contact leaps; the CSV rows are the
+    reference's leaps (test_leaps_csv). A layout a hair off the defaults (r = 1 - 1e-7,
+    J_Bs = 1e-9) moves the gait's leap continuously: by more than 1e-12 and less than 1e-5."""
     seen, n = set(), 0
     for row in leap_rows:
         if row["case"] in seen:
@@ -237,11 +238,12 @@ def test_layout_flight_conserves_momentum(leg_com, J_Bs, z):
 
 
 def test_layout_fixed_points_reproduce_the_probe():
-    """Issue 15's probe (a sympy Lagrangian and a SciPy map outside this project): with the leg's
-    mass at the leg's midpoint (J_L about it), Table I, A = 0.8, the period-1 point's complex pair
-    has |lambda| 0.977 at omega = 15 rad/s and 1.005 at 20 (a Neimark-Sacker bifurcation between),
-    arg lambda ~ 141 deg at 55; with the mass at the joint, 0.93. The reference gives 0.97704,
-    1.00479, 141.08 deg and 0.92993 (omega -> gamma with footnote 1's g = 0.98, d_wall = 0.045)."""
+    """The independent probe (a sympy Lagrangian and a SciPy map outside this project): with the
+    leg's mass at the leg's midpoint (J_L about it), Table I, A = 0.8, the period-1 point's
+    complex pair has |lambda| 0.977 at omega = 15 rad/s and 1.005 at 20 (a Neimark-Sacker
+    bifurcation between), arg lambda ~ 141 deg at 55; with the mass at the joint, 0.93. The
+    reference gives 0.97704, 1.00479, 141.08 deg and 0.92993 (omega -> gamma with footnote 1's
+    g = 0.98, d_wall = 0.045)."""
     def multipliers(leg_com, omega):
         kw = dict(TABLE_I, gamma=0.98 / (0.045 * omega**2), leg_com=leg_com, rtol=1e-11,
                   atol=1e-12)
@@ -366,7 +368,7 @@ def test_numba_matches_reference_layout_edges(leg_com, J_Bs):
 
 def test_layout_fixed_point_numba_equals_reference():
     """The period-1 point with the leg's mass at the leg's midpoint and J_Bs = 0.01, omega = 20
-    rad/s (past the Neimark-Sacker bifurcation of issue 15's probe): dsac.analysis.fixed_point
+    rad/s (past the Neimark-Sacker bifurcation of the independent probe): dsac.analysis.fixed_point
     (numba, exact Jacobian) equals reference_fixed_point (SciPy, central differences) to 1e-9
     in the point and 1e-6 in the multipliers (measured 1e-12 and 5e-9; |lambda| = 1.00963)."""
     from dsac import Model, Options, Params
@@ -437,8 +439,8 @@ def test_statuses_and_bad_input():
 def test_max_lambda_n_peak_in_the_last_scan_interval():
     """A hypothesis draw (reading above/folded/+1/D=2, paper release): the stance runs 6.24 into
     the next period and lambda_n peaks 0.0062 before the release, between the reference's last
-    two scan samples. The reference refined only an interior largest sample and reported
-    1.8858343; it now refines every local maximum of its scan, the ends included. A dense scan
+    two scan samples. The reference refines every local maximum of its scan, the ends included
+    (refining only an interior largest sample gives 1.8858343). A dense scan
     of its own solution (200,001 points) and the numba kernel (samples <= max_step apart plus
     parabola checks; also at max_step 0.001) give 1.8864967."""
     pk = {"A": 1.283739459183141, "gamma": 0.09025991862130735, "l_s": 1.046509368724996,

@@ -1,4 +1,4 @@
-"""Reliability (issue #6): bad input, faults and reproducibility.
+"""Bad input, faults and reproducibility, end to end.
 
 1. Bad configuration: 34 distinct bad configs, each one line naming key, value and what is
    allowed, from the same function the workflow calls on load (dsac.study.check_config,
@@ -263,8 +263,8 @@ def _write_config(workdir: Path, cfg: dict) -> Path:
 def test_bad_configs_stop_the_real_workflow_before_any_job(tmp_path, figure_names):
     """Six bad configs through `snakemake` (a real run, not -n; side by side): exit code not
     0, exactly one line on stderr besides Snakemake's note on the profile, no results/. (The
-    reproduction section's unknown key was a traceback from readings.smk before common.smk
-    checked it.)"""
+    reproduction section's unknown key is checked by common.smk, before readings.smk reads
+    the section: a traceback otherwise.)"""
     picks = ["unknown-top-key", "A-nan", "shards-more-than-cells", "unknown-figure-name",
              "omega-gives-gamma-out-of-range", "unknown-reproduction-key"]
     procs = {}
@@ -1183,9 +1183,9 @@ def test_bits_do_not_depend_on_the_compile_order(tmp_path):
     """Fresh processes give the same leaps to the bit whether the kernels were just compiled
     (empty numba cache), loaded from the cache that run wrote, or compiled piece by piece in
     another order. (With LLVM free to contract multiply-adds itself, fastmath "contract", a
-    process loading the cache got other bits than the one that wrote it, and a sweep from a
-    cold cache differed from the same sweep in-process; the kernels now fuse explicitly,
-    dsac.kernels._fma.)"""
+    process loading the cache would get other bits than the one that wrote it, and a sweep from
+    a cold cache differ from the same sweep in-process; the kernels fuse explicitly,
+    dsac.kernels.intrinsics.)"""
     runs = [("direct", "shared"), ("direct", "shared"), ("callees-first", "other")]
     out = []
     for order, cache in runs:

@@ -1,5 +1,5 @@
-"""Reliability III (issue #13, items 1 part, 3, 4, 6): no orphan, no unrecoverable file, errors
-on load as one line, the same bytes.
+"""Files and processes under faults: no orphan, no unrecoverable file, errors on load as one
+line, the same bytes.
 
 1. Orphans: a shard job ends with the Snakemake that started it (SIGKILL of snakemake).
 3. Unrecoverable files: strings NetCDF cannot store are config errors on load and refused by
@@ -13,7 +13,7 @@ on load as one line, the same bytes.
 6. Bytes: merged files do not depend on the shard count; the reproduction outputs hold no
    wall-clock time; stale figure temporaries are swept like the NetCDF ones.
 
-Attack, once more: SIGTERM/SIGINT/SIGHUP to a command, to a job and to snakemake; files dated in
+Reproduced faults: SIGTERM/SIGINT/SIGHUP to a command, to a job and to snakemake; files dated in
 the future and a clock set back (faketime where installed); 255-byte names and paths near
 PATH_MAX; names and folders that are not UTF-8; a config that is a symlink, dangling, a
 directory, not UTF-8, in a read-only folder; a read-only working directory; the reproduction
@@ -152,8 +152,8 @@ def _start_job(wd: Path, script: str, target: str, timeout: float = 120):
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 def test_shard_job_ends_when_snakemake_is_killed(tmp_path):
     """SIGKILL the snakemake process (only it: its job is not in the signal's way) while a shard
-    runs: the shard process ends within seconds (it was orphaned, computing on, before), says
-    so in its log, leaves no output and no temporary."""
+    runs: the shard process ends within seconds (not orphaned, computing on), says so in its
+    log, leaves no output and no temporary."""
     wd = _write_config(tmp_path / "wf", SLOW)
     proc, child = _start_job(wd, "sweep_shard.py", "results/sweeps/slow.nc")
     try:
@@ -236,8 +236,8 @@ def _config_error(cfg: dict, figures) -> str:
 ])
 def test_text_netcdf_cannot_store_is_a_config_error(figures, where, text, allowed):
     """A NUL (or a lone surrogate) in a sweep's description, or in any string of the config:
-    a one-line config error naming the key on load (the shard used to be written with the NUL
-    stripped, its checksum never matched, and delete-and-rerun repeated that forever)."""
+    a one-line config error naming the key on load (a shard written with the NUL stripped would
+    never match its checksum, and delete-and-rerun would repeat that forever)."""
     cfg = _base_config()
     node = cfg
     for k in where[:-1]:
@@ -341,7 +341,8 @@ def _patched(patch) -> dict:
 
 
 def test_huge_grid_count_is_one_line_not_a_traceback(figures):
-    """``grid.A.num: 1e20`` was a ValueError traceback from numpy.linspace on load."""
+    """Reproduces: ``grid.A.num: 1e20`` (a ValueError traceback from numpy.linspace unless
+    checked): one line on load naming the field and its bound."""
     cfg = _patched(lambda c: c["sweeps"]["stability_map"]["grid"]["A"].update(num=10**20))
     msg = _config_error(cfg, figures)
     assert msg == ("config error: sweeps.stability_map.grid.A.num = 100000000000000000000; "
@@ -403,8 +404,8 @@ def _fig(c, fid):
     return c["figures"][fid]
 
 
-#: (id, patch, the exact one-line error): each used to pass the load and fail in the plot job
-#: after every sweep had run (TypeError, AttributeError 'regime', KeyError 'map'), or silently
+#: (id, patch, the exact one-line error): unchecked, each would pass the load and fail in the plot
+#: job after every sweep had run (TypeError, AttributeError 'regime', KeyError 'map'), or silently
 FIGURE_CONFIGS = [
     ("unknown-option", lambda c: _fig(c, "fig5_omega_15_30")["options"].update(valuez=[15.0]),
      "config error: figures.fig5_omega_15_30.options.valuez: unknown option; allowed: values, "
@@ -551,8 +552,9 @@ def _dsac(*args: str, stdout=None, env_extra: dict | None = None) -> subprocess.
     ("--version",),                                                 # argparse swallowed it
 ])
 def test_output_to_a_full_device_is_one_line_exit_2(args, unbuffered):
-    """``dsac fixed-point --json > /dev/full`` was an OSError traceback (and --version, whose
-    argparse action ignores the error, exited 0 having written nothing)."""
+    """Reproduces: ``dsac fixed-point --json > /dev/full`` (an OSError traceback unless caught)
+    and --version (whose argparse action ignores the error, so it would exit 0 having written
+    nothing): one line, exit 2."""
     with open("/dev/full", "w") as full:
         proc = _dsac(*args, stdout=full, env_extra={"PYTHONUNBUFFERED": unbuffered})
     assert proc.returncode == 2, proc.stderr
@@ -594,9 +596,10 @@ ANIM = ["animate", "--transient", "0"]
      "5000"),
 ])
 def test_animation_budget_is_checked_before_any_work(tmp_path, flags, expected):
-    """``--dpi 1000`` with 120 frames was a MemoryError after 98 s (the 5,000 frames allowed at
-    dpi 1000 need ~286 GB); 1000 leaps x 5 frames gave 5,001 frames past the limit: the real
-    count and the memory are checked first, one line, exit 2, in well under a second."""
+    """Reproduces: ``--dpi 1000`` with 120 frames (unchecked, a MemoryError after 98 s: the
+    5,000 frames allowed at dpi 1000 need ~286 GB); 1000 leaps x 5 frames (5,001 frames, past
+    the limit): the real count and the memory are checked first, one line, exit 2, in well
+    under a second."""
     t0 = time.perf_counter()
     code, out, err = _cli(ANIM + flags + ["--out", str(tmp_path / "x.gif")])
     assert time.perf_counter() - t0 < 2.0
@@ -658,7 +661,7 @@ def _big_dataset():
 
 
 def test_full_disk_during_a_netcdf_write_is_one_line_naming_the_file(tiny_disk):
-    """A full disk was an opaque ``RuntimeError: NetCDF: HDF error``; now an OSError naming
+    """A full disk (netCDF4's opaque ``RuntimeError: NetCDF: HDF error``) is an OSError naming
     the file and "no space left", nothing left behind; in a workflow job, one log line."""
     from dsac import io as dio
     from dsac import study as S
@@ -862,18 +865,18 @@ def test_a_figure_or_gif_killed_mid_write_leaves_a_temporary_the_next_write_remo
 
 
 # ============================================================================================
-# attack, once more: signals, clocks, long and non-UTF-8 names, symlinked and read-only configs
+# reproduced faults: signals, clocks, long and non-UTF-8 names, symlinked and read-only configs
 # ============================================================================================
 @pytest.mark.parametrize(("sig", "code", "err"), [
-    (signal.SIGINT, 130, "dsac: interrupted\n"),   # was a numba SystemError traceback, exit 1
+    (signal.SIGINT, 130, "dsac: interrupted\n"),   # not numba's SystemError traceback, exit 1
     (signal.SIGTERM, -signal.SIGTERM, ""),          # the default: at once (no handler waits for
     (signal.SIGHUP, -signal.SIGHUP, ""),            # the compiled call to return)
 ])
 def test_signals_to_a_running_command(tmp_path, sig, code, err):
-    """SIGINT inside a compiled call reached the user as ``SystemError: CPUDispatcher(...)
-    returned a result with an exception set`` (numba wraps the KeyboardInterrupt): now one
-    line, exit 130. SIGTERM and SIGHUP end the command at once, output nothing."""
-    # ~4 s of leaps (the most --maps allows): still inside the compiled orbit at 3 s now that
+    """SIGINT inside a compiled call (which numba reports as ``SystemError: CPUDispatcher(...)
+    returned a result with an exception set``, wrapping the KeyboardInterrupt) is one line,
+    exit 130. SIGTERM and SIGHUP end the command at once, output nothing."""
+    # ~4 s of leaps (the most --maps allows): still inside the compiled orbit at 3 s, as
     # start-up is ~0.7 s (400,000 leaps could end before the signal)
     proc = subprocess.Popen([sys.executable, "-m", "dsac", "orbit", "--maps", "1000000",
                              "--transient", "0", "--json"], stdout=subprocess.PIPE,
@@ -1014,10 +1017,10 @@ def test_a_signal_waits_while_numba_code_runs_then_is_raised():
 @pytest.mark.slow
 def test_files_dated_in_the_future_do_not_fail_every_run(tmp_path):
     """A shard dated a day ahead (a node's clock ahead, a clock since set back, a touch) and the
-    merged file touched back to 1990: Snakemake reruns the merge, touches its output (now) and
-    refused it as older than the shard, on every run until the clock caught up. The workflow
-    sets such times to now when it starts: the run completes with the same bytes; so does a
-    rerun under a clock set a year back (faketime, where installed)."""
+    merged file touched back to 1990: Snakemake reruns the merge, touches its output (to the
+    present) and would refuse it as older than the shard, on every run until the clock caught
+    up. The workflow sets such times to the present when it starts: the run completes with the
+    same bytes; so does a rerun under a clock set a year back (faketime, where installed)."""
     wd = _write_config(tmp_path / "wf", SMALL)
     target = wd / "results" / "sweeps" / "small.nc"
     _ok(_smk(wd, "--cores", "2", str(target.relative_to(wd))))
@@ -1053,9 +1056,9 @@ def _tiny_ds():
 
 @pytest.mark.parametrize("n", [200, 240, 252])
 def test_a_255_byte_file_name_has_a_temporary_too(tmp_path, n):
-    """A final name of up to 255 bytes failed with ENAMETOOLONG because its temporary,
-    ``.<name>.<host>.<pid>.tmp``, was longer: a long name's temporary is its head and a digest;
-    a killed writer's is removed by the next write as before."""
+    """A final name of up to 255 bytes has a temporary (``.<name>.<host>.<pid>.tmp`` in full
+    would be longer: ENAMETOOLONG): a long name's temporary is its head and a digest; a killed
+    writer's is removed by the next write like any other."""
     import socket
 
     from dsac import io as dio

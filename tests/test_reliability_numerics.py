@@ -1,5 +1,6 @@
-"""Reliability II (issue #13), the numerics: no hang, no silent wrong science, exit codes that
-say failure. Each test reproduces one attack of the issue and asserts the fixed behaviour.
+"""The numerics under hostile input: no hang, no silent wrong science, exit codes that say
+failure. Each test reproduces one input that could hang, mislead or exit 0, and asserts the
+behaviour it gets.
 
 1. Hangs: continuation bisection below the float spacing (``--tol 1e-17``; a sweep's
    ``continuation.tol: 1.0e-300``).
@@ -78,9 +79,9 @@ def _config_error(config: dict) -> str:
 # 1. hangs: the bisection of a continuation
 # ============================================================================================
 def test_continue_tol_below_float_spacing_is_a_usage_error(capsys):
-    """`dsac continue --param A --from 0.8 --to 1.2 --steps 2 --tol 1e-17` never ended (the
-    bisection waited for a bracket narrower than the float spacing): now exit 2 at once, one
-    line naming --tol and the floor 1e-12 x max(1, |--from|, |--to|) = 1.2e-12."""
+    """Reproduces: `dsac continue --param A --from 0.8 --to 1.2 --steps 2 --tol 1e-17` (the
+    bisection would wait for ever for a bracket narrower than the float spacing): exit 2 at
+    once, one line naming --tol and the floor 1e-12 x max(1, |--from|, |--to|) = 1.2e-12."""
     with deadline(30):
         code, out, err = _cli(capsys, "continue", "--param", "A", "--from", "0.8", "--to",
                               "1.2", "--steps", "2", "--tol", "1e-17")
@@ -177,7 +178,7 @@ def test_step_limit_is_appended_to_the_statuses():
 
     old = ("ok", "no_wall", "blocked", "fall", "nonfinite", "flagged", "not_run")
     assert STATUSES[: len(old)] == old and STATUSES[len(old)] == "step_limit"
-    # the sweep's orbit-status codes keep theirs too ("no_ok_leap" was 7 in stored files)
+    # the sweep's orbit-status codes keep theirs too (stored files hold "no_ok_leap" as 7)
     assert S.ORBIT_STATUSES.index("no_ok_leap") == 7
     assert S.ORBIT_STATUSES.index("step_limit") == 8
     assert S.CELL_STATUSES[:2] == ("ok", "analysis_error")
@@ -188,8 +189,8 @@ def test_step_limit_is_appended_to_the_statuses():
 
 
 def test_leap_at_max_step_1e_5_is_ok(capsys):
-    """`dsac leap --theta -0.387448 --theta-dot 0.371349 --max-step 1e-5` returned nonfinite
-    (100,000 steps of 1e-5 cover 1.0 of the 1.59 stance): now ok, at the gait."""
+    """`dsac leap --theta -0.387448 --theta-dot 0.371349 --max-step 1e-5` is ok, at the gait
+    (the step budget covers the 1.59 stance: 100,000 steps of 1e-5 would cover 1.0 of it)."""
     code, out, _ = _cli(capsys, "leap", "--theta", "-0.387448", "--theta-dot", "0.371349",
                         "--max-step", "1e-5", "--json")
     import json
@@ -328,7 +329,7 @@ def test_continue_param_and_a_flag_that_sets_it_contradict(capsys, param, other,
 # 2c. spectra from too few samples
 # ============================================================================================
 def test_spectrum_too_few_samples_is_a_usage_error(capsys):
-    """`dsac spectrum --leaps 2 --samples 4` returned ok with empty arrays: now exit 2, one
+    """`dsac spectrum --leaps 2 --samples 4` (unchecked: ok with empty arrays) is exit 2, one
     line naming --samples and its minimum 8."""
     code, out, err = _cli(capsys, "spectrum", "--leaps", "2", "--samples", "4", "--json")
     assert code == 2 and out == ""
@@ -407,8 +408,8 @@ def _cases(values=(15.0, 15.3, 30.0)):
                                           ("fig2_cycle", {"value": 16.0}),
                                           ("fig12_time_series", {"values": [16.0]})])
 def test_figure_value_not_in_the_sweep_is_an_error_not_the_nearest(fid, options):
-    """A value not in the sweep drew the nearest cell in silence: now one line naming the
-    figure, the value and the available values."""
+    """A value not in the sweep is one line naming the figure, the value and the available
+    values, not the nearest cell drawn in silence."""
     from dsac.plots import paper as F
     from dsac.plots.panels import FigureValueError
 
@@ -484,8 +485,8 @@ def test_failed_spectrum_exits_1(capsys):
 
 
 def test_failed_fixed_point_prints_null_not_zero(capsys):
-    """A failed fixed-point printed theta 0.0, theta_dot 0.0: now null in JSON and "-" in
-    text, exit 1 (no start converges at A = 0.02: every leap is blocked)."""
+    """A failed fixed-point prints null in JSON and "-" in text, never theta 0.0, theta_dot
+    0.0; exit 1 (no start converges at A = 0.02: every leap is blocked)."""
     code, d = _json(capsys, "fixed-point", "--A", "0.02")
     assert code == 1 and d["status"] == "no_convergence"
     assert d["theta"] is None and d["theta_dot"] is None and d["tau"] is None

@@ -173,7 +173,7 @@ def test_figure_captions_name_the_claims():
 
 
 def test_figure_captions_are_clean_restructuredtext():
-    """The report renders each caption: no docutils message (a bare |lambda| was one)."""
+    """The report renders each caption: no docutils message (a bare |lambda| would be one)."""
     import io
 
     import docutils.core
@@ -195,7 +195,7 @@ def test_scan_list_covers_every_parameter():
 
 
 def test_neimark_sacker_of_p1_along_omega_with_the_mass_at_mid_leg():
-    """leg_com = 0.5 (the issue's probe: |lambda| 0.977 -> 1.005 between 15 and 20 rad/s): the
+    """leg_com = 0.5 (the independent probe: |lambda| 0.977 -> 1.005 between 15 and 20 rad/s): the
     complex pair of the first P1 branch leaves the unit circle at omega = 18.6 rad/s at 119.2 deg,
     next to the 1:3 resonance: its criticality is not determined; an orbit next to the unstable
     P1 just past it does not settle on a torus, the gait fails."""

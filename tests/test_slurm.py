@@ -201,7 +201,7 @@ def test_the_test_workflow_on_slurm_equals_the_local_run_byte_for_byte(runs):
     slurm_log, local_log = _ok("slurm", runs), _ok("local", runs)
     a, b = _results(runs["local"][2].workdir), _results(runs["slurm"][2].workdir)
     assert sorted(a) == sorted(b)
-    assert len(a) >= 50 and sum(k.endswith(".nc") for k in a) >= 18, sorted(a)  # 53 and 18 now
+    assert len(a) >= 50 and sum(k.endswith(".nc") for k in a) >= 18, sorted(a)  # 53, 18
     assert [k for k in a if a[k] != b[k]] == []
     assert _steps(slurm_log) == _steps(local_log) >= 34
 

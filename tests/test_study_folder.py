@@ -305,7 +305,7 @@ def test_another_study_is_refused_unless_replace(tiny, tmp_path):
         "results/, .snakemake/)\n" in proc.stderr
     assert sorted(p.name for p in (out / "results" / "sweeps").iterdir()) == ["u", "u.nc"]
     assert is_study_folder(out) and "u:" in (out / "config" / "config.yaml").read_text()
-    assert _study(str(other), "--out", str(out), "--", "-n").returncode == 0  # now its own
+    assert _study(str(other), "--out", str(out), "--", "-n").returncode == 0  # its own study
 
 
 # ------------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@ its commands' parsers and functions and imports the library lazily (start-up sta
 * :mod:`.study`    -- ``study`` (the workflow on a study file of one's own)
 * :mod:`.checkcf`  -- ``check-cf`` (the CF checker on result files, offline)
 * :mod:`.args`     -- what they share: flag types, the model flags, ``model_from_args``, ``emit``
+* :mod:`.__main__` -- ``python -m dsac.cli``, the same command
 
 Exit codes (:data:`EXIT_CODES`, the epilog of every ``--help``): 0 on success, 1 when the
 computation failed physically or numerically (the output says why), 2 on a user error (bad
@@ -210,7 +211,7 @@ def entry() -> None:
         for stream in (sys.stdout, sys.stderr):
             if stream is not None:  # None: `dsac ... >&-`, reported by main already
                 stream.flush()
-    except (OSError, ValueError):  # e.g. /dev/full: the interpreter reports it as before
+    except (OSError, ValueError):  # e.g. /dev/full: the interpreter's own exit reports it
         sys.exit(code)
     if threading.active_count() > 1:
         sys.exit(code)

@@ -1,9 +1,10 @@
 """Files: atomic writes, NetCDF write/read with checksums, opening results, the job-log tee.
 
-Three modules: :mod:`.files` (the atomic writer, temporaries, mtimes, the job log),
-:mod:`.netcdf` (CF attributes, checksums, writing and reading NetCDF, opening results) and
+Four modules: :mod:`.files` (the atomic writer, temporaries, mtimes, the job log),
+:mod:`.netcdf` (CF attributes, checksums, writing and reading NetCDF, opening results),
 :mod:`.signals` (signals raised as exceptions where Python can pass them on: the command's
-Ctrl-C, a job's SIGTERM); every name below is importable from :mod:`dsac.io`.
+Ctrl-C, a job's SIGTERM) and :mod:`.cf` (the CF checker on a file, offline: ``dsac check-cf``,
+imported on its own); every name below is importable from :mod:`dsac.io`.
 
 Every writer of the package goes through :func:`atomic_path`: it yields a temporary name beside
 the target, and only a complete file is renamed to the final name (a killed job leaves a

@@ -147,7 +147,7 @@ def clamp_future_mtimes(folder: str | os.PathLike, slack: float = 2.0) -> list[P
     """Set to now the modification time of every file below ``folder`` dated more than
     ``slack`` seconds in the future (written under a clock that ran ahead, or since set back, or
     touched): Snakemake touches each output when its job ends and refuses it when it is older
-    than an input, so one such input failed its job on every run until the clock caught up.
+    than an input, so one such input would fail its job on every run until the clock caught up.
     Returns the files moved (their dependants rerun, with the same bytes)."""
     import time
 

@@ -5,14 +5,14 @@ SIGHUP and SIGINT into :class:`dsac.study.jobs.Stopped`. A Python signal handler
 main thread at the next bytecode, and two kinds of place cannot pass its exception on:
 
 * numba's own Python code, which boxes a compiled call's results (a kernel's first call
-  unpickles type data): an exception raised there crashed the process with SIGSEGV;
+  unpickles type data): an exception raised there crashes the process with SIGSEGV;
 * a callback from C or a finaliser, such as llvmlite's object-cache notification while a cached
   kernel loads (a ctypes callback): Python prints "Exception ignored ..." and goes on. The
-  signal was lost, and a shard job computed on to the end.
+  signal would be lost, and a shard job compute on to the end.
 
 :func:`raise_on_signals` therefore waits 5 ms (SIGALRM, the same handler again) while the
 interrupted code is numba's or llvmlite's, and raises once more, 5 ms later, an exception that
-was swallowed all the same (``sys.unraisablehook`` receives it).
+is swallowed all the same (``sys.unraisablehook`` receives it).
 """
 
 from __future__ import annotations

@@ -4,6 +4,8 @@ one reader.
 Modules, in the order one leap runs through them (:func:`dsac.kernels.leap._leap`):
 
 * :mod:`.intrinsics` -- explicit fused multiply-add and 4-wide Horner (LLVM), Python stand-ins
+* :mod:`.table_nodes` -- the coefficient table's fixed numbers (intervals, Chebyshev nodes and
+  fit, node sin/cos, exact interval integration), computed once at import
 * :mod:`.equations`  -- stance equation, wall force, the table of time-only coefficients
 * :mod:`.flight`     -- closed-form flight, wall guard, impact, flip
 * :mod:`.dop853`     -- the DOP853 tableau and the unrolled step generated from it
@@ -14,6 +16,11 @@ Modules, in the order one leap runs through them (:func:`dsac.kernels.leap._leap
 * :mod:`.newton`     -- Newton for fixed points of P^k and the Jacobian of P^k (:mod:`.linalg`:
   the small solve and condition number it needs)
 * :mod:`.lyapunov`   -- the largest Lyapunov exponent along an orbit
+
+Two modules serve them all: :mod:`.numba_start` (imported first: a cached kernel loads without
+numba's compiler registries; ``NUMBA_NUM_THREADS`` checked before numba is imported) and
+:mod:`.cache` (every kernel's on-disk cache stamped with a digest of all kernel files and each
+cache file sealed with a sha256, checked before numba unpickles it).
 
 Kernels use numba's "numpy" error model: a division by zero gives inf/nan (then status
 ``nonfinite``), never an exception inside a sweep. Every kernel takes the parameter vector

@@ -1,10 +1,10 @@
 """numba's on-disk cache of the kernels: stamped with every kernel file, verified before use.
 
 The stamp. numba stamps a cached function with its own source file only, so ``_leap``
-(leap.py) stayed cached after an edit of the stance equation (equations.py) that its machine code
-inlines: the next process ran the old equation. Every kernel of this package is stamped here
-with a digest of all the files its compiled code depends on, the modules of dsac/kernels/ and
-dsac/params.py (whose ``Q_*`` indices and codes are compiled in as constants).
+(leap.py) would stay cached after an edit of the stance equation (equations.py) that its machine
+code inlines: the next process would run the old equation. Every kernel of this package is
+stamped here with a digest of all the files its compiled code depends on, the modules of
+dsac/kernels/ and dsac/params.py (whose ``Q_*`` indices and codes are compiled in as constants).
 
 The check. numba unpickles a cache file as it finds it and links the machine code in it: one
 flipped bit gives other numbers or a signal death, a truncated index a traceback on every call.

@@ -87,7 +87,8 @@ def flight_state(tau0, theta0, theta_dot0, q):
     vx = -le * cl * theta_dot0 - ms * l * cb * bd
     vy = -le * sl * theta_dot0 - ms * l * sb * bd
     # H_c = J' theta' + J_B' beta' + mu (l^2 beta' + d^2 theta' + d l c (theta' + beta')); the
-    # terms past the first two are 0 for today's model (leg mass at the joint, point body)
+    # terms past the first two are 0 at the default mass layout (leg mass at the joint, point
+    # body)
     d = q[Q_DL]
     c = q[Q_COS_B0] * math.cos(phi)
     hc = (q[Q_J] * theta_dot0 + q[Q_MU] * l * l * bd

@@ -15,7 +15,7 @@ loading links it, calling it types the arguments (``typeof``, imported with numb
 result boxing is compiled in.
 
 Why it is safe. The first compilation of the process (a new signature, a fresh ``@njit``, a
-cache miss) runs the full refresh exactly as before, so the same registries are installed in
+cache miss) runs the full refresh exactly as numba does, so the same registries are installed in
 the same order and the compiled bits are those of an unpatched numba (tests pin both: a fresh
 process loads, runs and then compiles; the bit tests compare cache-loaded with compiled
 results).
@@ -26,7 +26,7 @@ scipy. When the registries are installed, ``numba.np.arraymath`` asks
 compiled, and the kernels use no BLAS. So the first refresh imports arraymath with that question
 answered "yes" without importing anything (:func:`_import_arraymath_without_scipy`);
 ``ensure_blas`` itself is left as it is, so a function that does use BLAS (``np.dot``,
-``np.linalg``) still imports scipy when it is compiled, as before.
+``np.linalg``) still imports scipy when it is compiled, as in an unpatched numba.
 
 Another numba version. Both patches are made only for the version verified here
 (:data:`VERIFIED_NUMBA`) and only when the functions they replace or call exist; otherwise this
@@ -44,9 +44,10 @@ from ..params import ParameterError
 
 
 def _check_numba_environment() -> None:
-    """numba reads ``NUMBA_NUM_THREADS`` when it is imported: 0 or less was a 37-line
-    ``ValueError`` traceback from its import, a non-integer a warning numba then ignores.
-    Either (an empty value too) is one :class:`~dsac.params.ParameterError` naming it."""
+    """numba reads ``NUMBA_NUM_THREADS`` when it is imported: 0 or less makes its import raise
+    a ``ValueError`` (a 37-line traceback), a non-integer gives a warning numba then ignores.
+    Either (an empty value too) is one :class:`~dsac.params.ParameterError` naming it, raised
+    before numba is imported."""
     value = os.environ.get("NUMBA_NUM_THREADS")
     if value is None:
         return

@@ -82,7 +82,7 @@ def _max_lambda_n(p: _Model, sol, t0: float, t1: float) -> float:
     vals = np.array([lam(t) for t in ts])
     best = float(vals.max())
     # refine every local maximum of the scan, the two ends included (a peak between the last
-    # two samples was missed by 6.6e-4 when only an interior largest sample was refined)
+    # two samples is missed, by up to 6.6e-4, by refining only the largest interior sample)
     up = np.r_[True, vals[1:] >= vals[:-1]]  # no smaller than the left neighbour
     down = np.r_[vals[:-1] >= vals[1:], True]  # no smaller than the right neighbour
     n = len(ts)

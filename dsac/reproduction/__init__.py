@@ -1,6 +1,7 @@
-"""The reproduction study (issue #7): the paper's claims checked per model reading and scale,
-and two analyses past the paper over Fig. 3's plane (friction demand, release rule); the basin
-of attraction of the Table I gait is :func:`dsac.analysis.basin`, the study only runs it.
+"""The reproduction study (docs/REPRODUCTION.md): the paper's claims checked per model reading
+and scale, and two analyses past the paper over Fig. 3's plane (friction demand, release rule);
+the basin of attraction of the Table I gait is :func:`dsac.analysis.basin`, the study only runs
+it.
 
 Modules, each importing only those before it (and the layers below: dsac.params, dsac.model,
 dsac.analysis; never the plots):
@@ -12,8 +13,8 @@ dsac.analysis; never the plots):
 * :mod:`.cascades` -- the l_s cascade and doubling checks, the cascade along A (Feigenbaum)
 * :mod:`.checks`   -- :func:`check_setup`: every claim of one setup, one row each
 * :mod:`.tables`   -- rows as JSON, CSV and the generated Markdown; scores per setup
-* :mod:`.search`   -- the search for the paper's model (issue #15): its grid, the scoring
-  rule, the table of every scored setup
+* :mod:`.search`   -- the search for the paper's model (docs/REPRODUCTION.md §6): its grid,
+  the scoring rule, the table of every scored setup
 * :mod:`.presets`  -- named presets (``paper_fit``: the search's best setup) for the command
   line and the config
 * :mod:`.torus`    -- the torus test: periodic (locked) or quasi-periodic past a Neimark-Sacker

@@ -30,8 +30,8 @@ RESONANCE_POINTS: tuple[tuple[float, float], ...] = (
 #: the first guess (leg_com, A) at omega 25, J_Bs 0: where the P1 scan (leg_com 0.6 along A)
 #: sees its complex pair reach the real axis next to -1 (A ~ 1.14)
 FIRST_GUESS = (0.6, 1.14)
-#: the independent audit's values (leg_com, A) of the 1:2 point, J_Bs 0 (issue 21, item 9);
-#: for J_Bs 0.02 the audit gives A only
+#: an independent audit's values (leg_com, A) of the 1:2 point, J_Bs 0, computed outside this
+#: project (docs/REPRODUCTION.md §9); for J_Bs 0.02 the audit gives A only
 AUDIT_1TO2: dict[tuple[float, float], tuple[float, float]] = {
     (15.0, 0.0): (0.6415, 1.4748), (25.0, 0.0): (0.6049, 1.1364),
     (40.0, 0.0): (0.5940, 1.0253), (60.0, 0.0): (0.5900, 0.9848),

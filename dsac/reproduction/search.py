@@ -1,6 +1,7 @@
-"""The search for the model the paper used (issue #15): the claims (:func:`check_setup`) scored
-over the leg's mass position x the body's inertia x the gamma scale x the way l_s is varied,
-for the default reading with release "paper" (eq. 3) and "contact" (eq. 2).
+"""The search for the model the paper used (docs/REPRODUCTION.md §6): the claims
+(:func:`check_setup`) scored over the leg's mass position x the body's inertia x the gamma
+scale x the way l_s is varied, for the default reading with release "paper" (eq. 3) and
+"contact" (eq. 2).
 
 **Scoring rule** (stated before the search; docs/REPRODUCTION.md §6). A scored setup is one
 grid point with one l_s mode: its claims are the rows of :data:`CLAIM_ROWS` without the other
@@ -36,7 +37,7 @@ from .claims import INADMISSIBLE, claim_of
 from .setups import LS_MODES, Setup
 
 #: the grid of the search: the leg's centre of mass (fraction of L from the tip; 1 = at the
-#: joint, today), the body's inertia J_B/(L^2 (m+M)) (a uniform rod of the body length l about
+#: joint, the default), the body's inertia J_B/(L^2 (m+M)) (a uniform rod of the body length l about
 #: its middle would be m l^2/12 -> 0.037), the omega scale (gamma / scale^2; "fit": the doubling
 #: at A = 0.8 put at 25 rad/s) and the release rule
 SEARCH_LEG_COM: tuple[float, ...] = (1.0, 0.85, 0.7, 0.6, 0.57, 0.55, 0.5)
@@ -67,7 +68,7 @@ def search_setups() -> list[Setup]:
             for jb in SEARCH_J_BS:
                 for label, k in SEARCH_OMEGA_SCALES:
                     out.append(Setup(search_name(lc, jb, label, release), r, 1.0, k,
-                                     note="search (issue #15)", leg_com=lc, J_Bs=jb))
+                                     note="search (docs/REPRODUCTION.md §6)", leg_com=lc, J_Bs=jb))
     return out
 
 

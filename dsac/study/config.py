@@ -157,8 +157,8 @@ def _text_problem(text: str) -> str | None:
 
 def _check_text(node: Any, path: tuple) -> None:
     """Every string of the config, keys included, can be stored in a NetCDF attribute: a
-    sweep's description becomes its files' ``summary`` (a NUL used to be stripped on write, so
-    that the file never matched its checksum and every rerun failed the merge again)."""
+    sweep's description becomes its files' ``summary``, and a NUL is stripped on write, so the
+    file would never match its checksum and every rerun would fail the merge again."""
     items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(
         node, list) else ()
     for k, v in items:
@@ -364,7 +364,7 @@ _SAME = {"omega": ("omega", "gamma"), "gamma": ("gamma", "omega")}
 def _check_continuation_param(where: str, p: str, grid: dict, fixed: dict) -> None:
     """The continuation's parameter is neither on the grid nor in the sweep's ``fixed`` (nor
     is its twin omega/gamma): the continuation sets it in every cell, so a grid over it (every
-    cell would follow the same branch, issue #13) or a fixed value of it contradicts it."""
+    cell would follow the same branch) or a fixed value of it contradicts it."""
     same = _SAME.get(p, (p,))
     on_grid = [q for q in same if q in grid]
     if on_grid:

@@ -52,7 +52,8 @@ if workflow.overwrite_configfiles and Path("config/config.yaml").exists() and no
 # on this host that no longer run (a NetCDF file, figure or GIF killed mid-write whose job may
 # never run again; dsac.io names them .<name>.<host>.<pid>.tmp), and set to now the times of
 # files dated in the future (a clock that ran ahead or was set back: Snakemake refuses an output
-# older than its input, so such an input failed its job on every run until the clock caught up).
+# older than its input, so such an input would fail its job on every run until the clock caught
+# up).
 onstart:
     dsac_io.remove_stale_temporaries_under("results")
     _future = dsac_io.clamp_future_mtimes("results")

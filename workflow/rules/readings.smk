@@ -1,4 +1,4 @@
-# Reproduction study (issue #7, docs/REPRODUCTION.md): every claim of the paper checked per model
+# Reproduction study (docs/REPRODUCTION.md): every claim of the paper checked per model
 # reading and scale, then three analyses past the paper. Target: `snakemake readings`.
 #
 #   reproduction_claims   shard~{i} of the setups (readings x scales)  -> claims/shard~{i}.json
