@@ -268,3 +268,15 @@ def test_lowering_shards_leaves_only_the_new_shards(workflow_files):
     assert (wd / "results" / "sweeps" / "stability_map.nc").read_bytes() == before
     with xr.open_mfdataset(str(d / "shard~*.nc"), combine="by_coords") as mf:
         assert mf.sizes["A"] == 4 and "shard_count" not in mf.attrs
+
+
+def test_yes_no_codes_read_alike_and_a_missing_file_names_both_workflows(files, tmp_path):
+    """The two yes/no codes of classify say it the same way (``stable`` read "unstable stable"
+    where ``stable_p2`` read "no yes"); a results file that is not there names what writes the
+    paper's and a study's files, not only make paper."""
+    _sw, _shards, merged = files
+    with xr.open_dataset(merged) as ds:
+        assert ds.stable.attrs["flag_meanings"] == ds.stable_p2.attrs["flag_meanings"] == "no yes"
+    with pytest.raises(FileNotFoundError) as e:
+        io.open_results(tmp_path / "results" / "sweeps" / "none.nc")
+    assert "make paper" in str(e.value) and "dsac study FILE --out DIR" in str(e.value)

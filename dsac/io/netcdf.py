@@ -344,6 +344,8 @@ def open_results(path: str | os.PathLike, decorate: bool = True,
         raise IsADirectoryError(f"{p}: a directory; open a directory of shards with "
                                 "dsac.study.open_shards (it merges them with the workflow's checks)")
     if not p.exists():
-        raise FileNotFoundError(f"{p}: no such results file (run `make paper` first?)")
+        raise FileNotFoundError(f"{p}: no such results file (`make paper` writes the paper's "
+                                "results/sweeps/<sweep>.nc, `dsac study FILE --out DIR` a study's "
+                                "DIR/results/sweeps/<sweep>.nc)")
     ds = read_dataset(p, require_checksum=require_checksum)
     return decorated(ds) if decorate else ds

@@ -160,7 +160,7 @@ def _classify_vars(cfg: dict, dim: int) -> list[Var]:
             "imaginary part of the multipliers of P1 (eigenvalues of DP), largest modulus first"),
         Var("max_modulus", (), "f8", "1", "largest multiplier modulus of P1"),
         Var("stable", (), "i1", "1", "P1 is orbitally stable (all multipliers inside the unit circle)",
-            ("unstable", "stable")),
+            ("no", "yes")),
         Var("p1_status", (), "i1", "1", "outcome of the Newton search for P1", FIXED_POINT_CODES),
         Var("p1_climb_per_leap", (), "f8", "d_wall", "climb per leap on P1"),
         Var("theta_p2", ("p2_point",), "f8", "rad", "leg angle theta of the two points of the stable period-2 orbit P2"),
