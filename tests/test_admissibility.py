@@ -100,9 +100,10 @@ def test_the_preset_is_the_search_best_with_admissibility():
 
 
 def test_the_torus_pulls_on_most_leaps():
-    """docs/REPRODUCTION.md §6: from 1e-3 off the leg_com 0.55 P1, leaps 1500-2500 need the wall
-    to pull on 98 % of the leaps at 47 rad/s (max lambda_n +0.011) and 57 % at 55 (+0.042,
-    locked to period 5), with leap-sampled friction demands in the hundreds (median)."""
+    """From 1e-3 off the leg_com 0.55 P1 (a leap-sampled counterpart of torus.nc's stance
+    counts, which docs/REPRODUCTION.md §6 quotes), leaps 1500-2500 need the wall to pull on
+    98 % of the leaps at 47 rad/s (max lambda_n +0.011) and 57 % at 55 (+0.042, locked to
+    period 5), with leap-sampled friction demands in the hundreds (median)."""
     import numpy as np
 
     from dsac.analysis.maps import leaps

@@ -2,14 +2,20 @@
 ``<!--@FILE|col=value,col=value|COLUMN-->`` must equal, at the precision it is written with,
 COLUMN of the one row of FILE whose columns match (or a number in that cell's text);
 ``<!--@FILE#count|col=value,...-->`` the number of matching rows (``col^=text``: the column
-starts with text). FILE names a CSV of tests/data/reproduction/ (``readings``, ``search``,
-``neimark_sacker``; gzipped): the workflow's own outputs, checked in, and
+starts with text; ``col<number``, ``col>number``: compares);
+``<!--@FILE#max|col=value,...|COLUMN-->`` (or ``#min``) the largest (smallest) COLUMN of the
+matching rows. FILE names a CSV of tests/data/reproduction/ (``readings``, ``search``,
+``neimark_sacker``, ``resonance_1to2``, ``torus``: :func:`torus_summary` of torus.nc;
+gzipped): the workflow's own outputs, checked in, and
 :func:`test_the_copy_is_what_the_code_writes` proves the copy is what the code writes for the
-default reading. COLUMN may end in ``*100`` (a percentage) or be ``abs(...)``. A marker that
-names no row, or several, fails. A block between ``<!--@matrix search-->`` and
+default reading (tests/test_doc_numbers_routes.py does so for the other copies). COLUMN may
+end in ``*100`` (a percentage) or be ``abs(...)``. A marker that names no row, or several,
+fails. In a table row the marker's bars are written ``\\|`` (GitHub
+would split the cell at a bare one). A block between ``<!--@matrix search-->`` and
 ``<!--@end-->`` must be :func:`dsac.reproduction.search.search_matrix` of search.csv.
 
-After ``make paper`` (or ``snakemake readings``), refresh the copies with
+After ``make paper`` (or ``snakemake readings`` and the rules reproduction_ns,
+reproduction_resonance, reproduction_analogue), refresh the copies with
 ``.venv/bin/python tests/test_doc_numbers.py results/reproduction``.
 """
 
@@ -23,6 +29,7 @@ import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,7 +37,7 @@ DATA = ROOT / "tests" / "data" / "reproduction"
 DOCS = (ROOT / "docs" / "REPRODUCTION.md",)
 #: a number (sign, digits, decimals, exponent) right before a marker
 MARK = re.compile(r"([−+-]?\d[\d,]*(?:\.\d+)?(?:[eE][−+-]?\d+)?)\s*(?:%\s*)?"
-                  r"(?:\*\*)?<!--@(\w+)(#count)?\|([^|>]*)(?:\|([^>]*?))?-->")
+                  r"(?:\*\*)?<!--@(\w+)(#count|#max|#min)?\\?\|([^|>\\]*)(?:\\?\|([^>]*?))?-->")
 NUMBER = re.compile(r"[−+-]?\d+(?:\.\d+)?(?:e[−+-]?\d+)?")
 
 
@@ -40,6 +47,12 @@ def _rows(name: str) -> list[dict]:
 
 
 def _holds(r: dict, cond: str) -> bool:
+    if "=" not in cond and ("<" in cond or ">" in cond):  # col<number, col>number
+        k, op, v = re.split(r"([<>])", cond, maxsplit=1)
+        cell = r.get(k.strip(), "")
+        if not _is_number(cell):
+            return False
+        return _num(cell) < _num(v) if op == "<" else _num(cell) > _num(v)
     k, _sep, v = cond.partition("=")
     if k.endswith("^"):
         return str(r.get(k[:-1].strip(), "")).startswith(v.strip())
@@ -99,9 +112,14 @@ def check(text: str) -> list[str]:
         written, name, count, where, column = m.groups()
         rows = tables.setdefault(name, _rows(name))
         sel = _select(rows, where)
-        if count:
+        if count == "#count":
             if _num(written) != len(sel):
                 bad.append(f"{m.group(0)}: {len(sel)} rows match")
+            continue
+        if count:
+            got = _extreme(sel, column or "value", max if count == "#max" else min)
+            if got is None or not matches(written, repr(got), "value"):
+                bad.append(f"{m.group(0)}: the data say {got!r}")
             continue
         if len(sel) != 1:
             bad.append(f"{m.group(0)}: {len(sel)} rows match, not 1")
@@ -112,6 +130,16 @@ def check(text: str) -> list[str]:
         elif not matches(written, sel[0][col], column or "value"):
             bad.append(f"{m.group(0)}: the data say {sel[0][col]!r}")
     return bad
+
+
+def _extreme(rows: list[dict], column: str, pick) -> float | None:
+    """max or min over ``rows`` of ``column`` (scaled, abs as :func:`matches`), None if none."""
+    col = column_of(column)
+    vals = [_num(r[col]) for r in rows if _is_number(r.get(col, ""))]
+    vals = [v for v in vals if not math.isnan(v)]
+    vals = [abs(v) if column.strip().startswith("abs(") else v for v in vals]
+    scale = 100.0 if column.strip().endswith("*100") else 1.0
+    return pick(vals) * scale if vals else None
 
 
 def search_table() -> list[dict]:
@@ -190,13 +218,45 @@ def refresh(results: Path) -> None:
     """Copy the workflow's reproduction CSVs into tests/data/reproduction/ (gzip, no time
     stamp: the same CSV gives the same bytes)."""
     DATA.mkdir(parents=True, exist_ok=True)
-    for name in ("readings", "search", "neimark_sacker"):
+    for name in ("readings", "search", "neimark_sacker", "resonance_1to2"):
         src = results / f"{name}.csv"
         if src.exists():
-            buf = io.BytesIO()
-            with gzip.GzipFile(fileobj=buf, mode="wb", mtime=0) as g:
-                g.write(src.read_bytes())
-            (DATA / f"{name}.csv.gz").write_bytes(buf.getvalue())
+            _write_gz(DATA / f"{name}.csv.gz", src.read_bytes())
+    if (results / "torus.nc").exists():
+        _write_gz(DATA / "torus.csv.gz", torus_summary(results / "torus.nc").encode())
+
+
+def _write_gz(path: Path, data: bytes) -> None:
+    buf = io.BytesIO()
+    with gzip.GzipFile(fileobj=buf, mode="wb", mtime=0) as g:
+        g.write(data)
+    path.write_bytes(buf.getvalue())
+
+
+#: torus.nc's per-omega variables the summary keeps (the map points and spectra are not quoted)
+TORUS_VARS = ("period", "orbit_status", "orbit_n_ok", "p1_theta", "p1_theta_dot",
+              "max_lambda_n", "pulled_stances", "friction_demand", "flags")
+
+
+def torus_summary(nc: Path) -> str:
+    """One CSV row per omega of results/reproduction/torus.nc: its scalar variables, the
+    P1's first multiplier (``p1_modulus``, ``p1_angle``) and the run lengths (attributes
+    ``n_transient``, ``n_keep``, ``n_forces``), numbers to 6 significant digits."""
+    import xarray as xr
+
+    with xr.open_dataset(nc) as ds:
+        cols = ("omega", *TORUS_VARS, "p1_modulus", "p1_angle", "n_transient", "n_keep",
+                "n_forces")
+        out = io.StringIO()
+        w = csv.writer(out, lineterminator="\n")
+        w.writerow(cols)
+        for i, om in enumerate(ds["omega"].values):
+            row = [float(om)] + [ds[v].values[i] for v in TORUS_VARS]
+            row += [ds["p1_modulus"].values[i, 0], ds["p1_angle"].values[i, 0]]
+            row += [int(ds.attrs[k]) for k in ("n_transient", "n_keep", "n_forces")]
+            w.writerow([f"{v:.6g}" if isinstance(v, float | np.floating) else str(v)
+                        for v in row])
+        return out.getvalue()
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 Newton's method in (leg_com, A) at fixed omega, against the independent audit's value."""
 
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -33,6 +34,7 @@ def test_the_documented_row_at_25_rad_s_is_the_computed_one():
     """docs/REPRODUCTION.md §9 prints the 1:2 table of resonance_1to2.csv; its omega-25 row
     holds the point this code computes (5 decimals)."""
     doc = (Path(__file__).resolve().parents[1] / "docs" / "REPRODUCTION.md").read_text("utf-8")
+    doc = re.sub(r"<!--.*?-->", "", doc)  # the cells' data markers (tests/test_doc_numbers.py)
     row = next(line for line in doc[doc.index("**The 1:2 resonance.**"):].splitlines()
                if line.startswith("| 25 | 0 |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
