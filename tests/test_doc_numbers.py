@@ -5,8 +5,9 @@ COLUMN of the one row of FILE whose columns match (or a number in that cell's te
 starts with text; ``col<number``, ``col>number``: compares);
 ``<!--@FILE#max|col=value,...|COLUMN-->`` (or ``#min``) the largest (smallest) COLUMN of the
 matching rows. FILE names a CSV of tests/data/reproduction/ (``readings``, ``search``,
-``neimark_sacker``, ``resonance_1to2``, ``torus``: :func:`torus_summary` of torus.nc;
-gzipped): the workflow's own outputs, checked in, and
+``neimark_sacker``, ``resonance_1to2``; ``torus``, ``basin``, ``maps``: summaries of the
+NetCDF files, :func:`torus_summary`, :func:`basin_summary`, :func:`maps_summary`; gzipped):
+the workflow's own outputs, checked in, and
 :func:`test_the_copy_is_what_the_code_writes` proves the copy is what the code writes for the
 default reading (tests/test_doc_numbers_routes.py does so for the other copies). COLUMN may
 end in ``*100`` (a percentage) or be ``abs(...)``. A marker that names no row, or several,
@@ -222,8 +223,87 @@ def refresh(results: Path) -> None:
         src = results / f"{name}.csv"
         if src.exists():
             _write_gz(DATA / f"{name}.csv.gz", src.read_bytes())
-    if (results / "torus.nc").exists():
-        _write_gz(DATA / "torus.csv.gz", torus_summary(results / "torus.nc").encode())
+    for name, summary in (("torus", torus_summary), ("basin", basin_summary),
+                          ("maps", maps_summary)):
+        if (results / f"{name}.nc").exists():
+            _write_gz(DATA / f"{name}.csv.gz", summary(results / f"{name}.nc").encode())
+
+
+def _csv(header: tuple[str, ...], rows: list[list]) -> str:
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(header)
+    for row in rows:
+        w.writerow([f"{v:.6g}" if isinstance(v, float | np.floating) else str(v) for v in row])
+    return out.getvalue()
+
+
+def basin_summary(nc: Path) -> str:
+    """results/reproduction/basin.nc as rows (blocked_depth, what, value): the percentage of
+    the window per outcome, the leaps to converge (min, median, max over the converged
+    cells), and two sample cells per depth (``cell i j``: theta_dot index i, theta index j;
+    value the outcome's name) for a test to recompute."""
+    import xarray as xr
+
+    rows = []
+    with xr.open_dataset(nc) as ds:
+        names = ds["outcome"].attrs["flag_meanings"].split()
+        for b, bd in enumerate(ds["blocked_depth"].values):
+            o, n = ds["outcome"].values[b], ds["n_leaps"].values[b]
+            for code, name in enumerate(names):
+                rows.append([float(bd), f"percent {name}", float((o == code).mean() * 100)])
+            conv = n[o == 0]
+            td = ds["theta_dot"].values
+            cols = [td[o[:, j] == 0] for j in range(o.shape[1])]
+            for name, j in (("first", 0), ("last", -1)):  # the band's middle at each edge
+                if cols[j].size:
+                    rows.append([float(bd), f"gait theta_dot mid at theta {name}",
+                                 float((cols[j].min() + cols[j].max()) / 2)])
+            widths = [c.max() - c.min() for c in cols if c.size]
+            if widths:
+                rows.append([float(bd), "gait theta_dot width median", float(np.median(widths))])
+            for what, f in (("min", np.min), ("median", np.median), ("max", np.max)):
+                rows.append([float(bd), f"leaps {what}", float(f(conv))])
+            for code in sorted(set(np.unique(o)) & {0, 3, 4})[:2]:
+                i, j = (int(k[0]) for k in np.nonzero(o == code))
+                rows.append([float(bd), f"cell {i} {j}", names[code]])
+    return _csv(("blocked_depth", "what", "value"), rows)
+
+
+def maps_summary(nc: Path) -> str:
+    """results/reproduction/maps.nc as rows (what, value): the counts and quantiles §4 quotes
+    (over the stable-P1 cells of the paper release), and one sample cell (``cell A omega``)
+    for a test to recompute."""
+    import xarray as xr
+
+    with xr.open_dataset(nc) as ds:
+        r, cv = ds["regime"].values, ds["contact_vs_paper"].values
+        f, top = ds["friction_demand"].values, ds["max_lambda_n"].values
+        lr = ds["lambda_n_release"].values
+        cvn = ds["contact_vs_paper"].attrs["flag_meanings"].split()
+        s = r == 1
+        fin = f[s][np.isfinite(f[s])]
+        rows = [["stable_p1 cells", int(s.sum())]]
+        rows += [[f"stable_p1 cells {n}", int((s & (cv == k)).sum())] for k, n in enumerate(cvn)]
+        rows += [["friction p10", float(np.percentile(fin, 10))],
+                 ["friction p90", float(np.percentile(fin, 90))],
+                 ["friction below 1 cells", int((fin < 1).sum())],
+                 ["pulled stable_p1 cells", int((top[s] >= 0).sum())],
+                 ["lambda_n_release median same_stable", float(np.median(lr[cv == 0]))],
+                 ["lambda_n_release median paper_only_stable", float(np.median(lr[cv == 2]))]]
+        A, W = ds["A"].values, ds["omega"].values
+        low = np.argwhere(s & (f < 1))
+        rows += [[f"friction below 1 {k} {q.__name__}", float(q(v[low[:, c]]))]
+                 for k, v, c in (("A", A, 0), ("omega", W, 1)) for q in (np.min, np.max)]
+        for j, w in enumerate(W):  # the largest A stable with both releases, per omega
+            both = A[cv[:, j] == 0]
+            rows.append([f"same_stable max A at omega {w:.6g}",
+                         float(both.max()) if both.size else math.nan])
+        i, j = np.argwhere(s & np.isfinite(f))[len(fin) // 2]
+        a, w = float(ds["A"].values[i]), float(ds["omega"].values[j])
+        rows += [[f"cell {a:.6g} {w:.6g} regime", int(r[i, j])],
+                 [f"cell {a:.6g} {w:.6g} friction", float(f[i, j])]]
+    return _csv(("what", "value"), rows)
 
 
 def _write_gz(path: Path, data: bytes) -> None:

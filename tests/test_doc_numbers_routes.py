@@ -1,6 +1,7 @@
-"""The numbers of docs/REPRODUCTION.md §6's analogue, §8 and §9 and of README.md's "What this
-model reproduces of the paper" are the workflow's (tests/test_doc_numbers.py's markers, against
-neimark_sacker.csv, resonance_1to2.csv and the summary of torus.nc), and no decimal number can
+"""The numbers of docs/REPRODUCTION.md §4 (but for the friction of the claim check's Fig. 3
+cells), §6's analogue, §8 and §9 and of README.md's "What this model reproduces of the paper"
+are the workflow's (tests/test_doc_numbers.py's markers, against neimark_sacker.csv,
+resonance_1to2.csv and the summaries of torus.nc, basin.nc and maps.nc), and no decimal number can
 be added to those spans unchecked: each must carry a marker, or ``<!--input-->`` (a value the
 run is given, not one it finds) or ``<!--timing-->`` (a measured run time, exempt: it changes
 with the machine), or sit between ``<!--inputs-->`` and ``<!--/inputs-->`` (a list of the
@@ -27,6 +28,8 @@ REPRO = ROOT / "docs" / "REPRODUCTION.md"
 README = ROOT / "README.md"
 #: (doc, first line of a span, the text the span stops before): the guarded spans
 SPANS = (
+    (REPRO, "## 4. Past the paper", "It is a stated choice, not a measured one"),
+    (REPRO, "**Release eq. (2) against eq. (3) across Fig. 3**", "## 5. How the checks"),
     (REPRO, "* **Fig. 6's quasi-periodic motion at ω = 55**", "* **No setup** reproduces"),
     (REPRO, "## 8. Neimark–Sacker bifurcations", "## 9. What remains"),
     (REPRO, "## 9. What remains irreproducible", None),
@@ -137,3 +140,39 @@ def test_the_torus_copy_is_what_the_code_writes():
         lam = np.asarray(fp.multipliers)[:2]
         assert float(r["p1_modulus"]) == pytest.approx(float(np.abs(lam[0])), abs=1e-5)
         assert r["friction_demand"] == "inf" and float(r["max_lambda_n"]) > 0
+
+
+def test_the_basin_copy_is_what_the_code_writes():
+    """Two sample cells of the basin summary (one converging, one not, at blocked_depth 0.1)
+    have the outcome :func:`dsac.analysis.basin` gives them now, on the workflow's grid."""
+    from dsac.analysis import TABLE_I_GAIT, basin, find_p1
+    from dsac.params import Reading
+    from dsac.reproduction.setups import Setup
+    from dsac.reproduction.workflow import WORKFLOW_DEFAULTS
+
+    cfg = WORKFLOW_DEFAULTS["basin"]
+    th = np.linspace(*cfg["theta"], int(cfg["n_theta"]))
+    td = np.linspace(*cfg["theta_dot"], int(cfg["n_theta_dot"]))
+    m = Setup(Reading().label(), Reading()).model(blocked_depth=0.1)
+    fp = find_p1(m, [TABLE_I_GAIT])
+    cells = _select(_rows("basin"), "blocked_depth=0.1,what^=cell")
+    assert {r["value"] for r in cells} == {"gait", "blocked"}
+    for r in cells:
+        i, j = (int(k) for k in r["what"].split()[1:])
+        ds = basin(m, fp, th[j:j + 1], td[i:i + 1], int(cfg["n_max"]), int(cfg["chunk"]),
+                   float(cfg["radius"]))
+        names = ds["outcome"].attrs["flag_meanings"].split()
+        assert names[int(ds["outcome"].values.ravel()[0])] == r["value"]
+
+
+def test_the_maps_copy_is_what_the_code_writes():
+    """The maps summary's sample cell has the regime and friction demand
+    :func:`dsac.reproduction.maps.stability_maps` gives it now."""
+    from dsac.reproduction.maps import stability_maps
+
+    (reg,) = [r for r in _select(_rows("maps"), "what^=cell") if r["what"].endswith("regime")]
+    a, w = (float(x) for x in reg["what"].split()[1:3])
+    (fr,) = _select(_rows("maps"), f"what={reg['what'].removesuffix('regime')}friction")
+    ds = stability_maps([a], [w])
+    assert int(ds["regime"].values[0, 0]) == int(reg["value"])
+    assert f"{float(ds['friction_demand'].values[0, 0]):.6g}" == fr["value"]
