@@ -33,7 +33,7 @@ SPANS = (
     (REPRO, "* **Fig. 6's quasi-periodic motion at ω = 55**", "* **No setup** reproduces"),
     (REPRO, "## 8. Neimark–Sacker bifurcations", "## 9. What remains"),
     (REPRO, "## 9. What remains irreproducible", None),
-    (README, "## What this model reproduces of the paper", "## Performance"),
+    (README, "## What this model reproduces of the paper", None),
 )
 #: a decimal number, not part of a word, a version or a path
 DECIMAL = re.compile(r"(?<![\w.])[−+-]?\d+\.\d+(?:e[−+-]?\d+)?(?![\w.]*\d)")
