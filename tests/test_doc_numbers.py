@@ -227,6 +227,39 @@ def refresh(results: Path) -> None:
                           ("maps", maps_summary)):
         if (results / f"{name}.nc").exists():
             _write_gz(DATA / f"{name}.csv.gz", summary(results / f"{name}.nc").encode())
+    for sweep in PRESET_SWEEPS:  # the preset's Fig. 4 and Fig. 8 sweeps
+        nc = results.parent / "presets" / "paper_fit" / "sweeps" / f"{sweep}.nc"
+        if nc.exists():
+            _write_gz(DATA / f"paper_fit_{sweep}.csv.gz", sweep_summary(nc).encode())
+
+
+#: the preset sweeps whose figures docs/REPRODUCTION.md §7 describes
+PRESET_SWEEPS = ("omega_bif", "ls_bif")
+
+
+def sweep_summary(nc: Path) -> str:
+    """A 1-D sweep's NetCDF as rows (what, value): the range of the swept parameter over the
+    cells whose orbit has period 2, whose orbit ran in full, whose orbit was ``blocked``, the
+    leaps before the failure there (min, max), one blocked cell's value and leaps, and the
+    resolved sweep (``sweep_config``, JSON) a test reruns that cell with."""
+    import xarray as xr
+
+    with xr.open_dataset(nc) as ds:
+        (p,) = [d for d in ds["orbit_n_ok"].dims]
+        v, n = ds[p].values, ds["orbit_n_ok"].values
+        names = ds["orbit_status"].attrs["flag_meanings"].split()
+        blocked = ds["orbit_status"].values == names.index("blocked")
+        rows = []
+        for what, sel in (("period 2", ds["period"].values == 2), ("full orbit", n == n.max()),
+                          ("blocked", blocked)):
+            rows += [[f"{what} {p} min", float(v[sel].min())],
+                     [f"{what} {p} max", float(v[sel].max())]]
+        rows += [["blocked leaps min", int(n[blocked].min())],
+                 ["blocked leaps max", int(n[blocked].max())]]
+        k = int(np.flatnonzero(blocked)[0])
+        rows += [[f"blocked cell {p}", float(v[k])], ["blocked cell leaps", int(n[k])],
+                 ["sweep_config", ds.attrs["sweep_config"]]]
+    return _csv(("what", "value"), rows)
 
 
 def _csv(header: tuple[str, ...], rows: list[list]) -> str:

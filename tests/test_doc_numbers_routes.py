@@ -1,12 +1,14 @@
 """The numbers of docs/REPRODUCTION.md §4 (but for the friction of the claim check's Fig. 3
-cells), §6's analogue, §8 and §9 and of README.md's "What this model reproduces of the paper"
-are the workflow's (tests/test_doc_numbers.py's markers, against neimark_sacker.csv,
-resonance_1to2.csv and the summaries of torus.nc, basin.nc and maps.nc), and no decimal number can
-be added to those spans unchecked: each must carry a marker, or ``<!--input-->`` (a value the
-run is given, not one it finds) or ``<!--timing-->`` (a measured run time, exempt: it changes
-with the machine), or sit between ``<!--inputs-->`` and ``<!--/inputs-->`` (a list of the
-values a run is given); fenced code blocks (what a command prints) are not data. The copies in tests/data/reproduction/ are proved to be what the code writes
-by recomputing a point of each, cheaply."""
+cells), §6's analogue, §7's figure paragraph, §8 and §9 and of README.md's "What this model
+reproduces of the paper" are the workflow's (tests/test_doc_numbers.py's markers, against
+neimark_sacker.csv, resonance_1to2.csv, the summaries of torus.nc, basin.nc, maps.nc and of
+the preset's omega_bif and ls_bif sweeps), and no decimal number can be added to those spans
+unchecked: each must carry a marker, ``<!--=key-->`` (a number a test here recomputes),
+``<!--input-->`` (a value the run is given, not one it finds) or ``<!--timing-->`` (a
+measured run time, exempt: it changes with the machine), or sit between ``<!--inputs-->``
+and ``<!--/inputs-->`` (a list of the values a run is given); fenced code blocks (what a
+command prints) are not data. The copies in tests/data/reproduction/ are proved to be what
+the code writes by recomputing a point of each, cheaply."""
 
 from __future__ import annotations
 
@@ -31,6 +33,7 @@ SPANS = (
     (REPRO, "## 4. Past the paper", "It is a stated choice, not a measured one"),
     (REPRO, "**Release eq. (2) against eq. (3) across Fig. 3**", "## 5. How the checks"),
     (REPRO, "* **Fig. 6's quasi-periodic motion at ω = 55**", "* **No setup** reproduces"),
+    (REPRO, "**`make paper` draws every paper figure twice**", "The preset's Fig. 3 also shows"),
     (REPRO, "## 8. Neimark–Sacker bifurcations", "## 9. What remains"),
     (REPRO, "## 9. What remains irreproducible", None),
     (README, "## What this model reproduces of the paper", None),
@@ -38,7 +41,7 @@ SPANS = (
 #: a decimal number, not part of a word, a version or a path
 DECIMAL = re.compile(r"(?<![\w.])[−+-]?\d+\.\d+(?:e[−+-]?\d+)?(?![\w.]*\d)")
 #: what may follow a number: a data marker, a stated input, a timing
-TAG = re.compile(r"\s*(?:%\s*)?(?:\*\*)?(?:<!--@|<!--input-->|<!--timing-->)")
+TAG = re.compile(r"\s*(?:%\s*)?(?:\*\*)?(?:<!--@|<!--=|<!--input-->|<!--timing-->)")
 
 
 def span(doc, start: str, stop: str | None) -> str:
@@ -176,3 +179,51 @@ def test_the_maps_copy_is_what_the_code_writes():
     ds = stability_maps([a], [w])
     assert int(ds["regime"].values[0, 0]) == int(reg["value"])
     assert f"{float(ds['friction_demand'].values[0, 0]):.6g}" == fr["value"]
+
+
+def _calc_marks(text: str) -> list[tuple[str, str]]:
+    """The (number, key) pairs ``NUMBER<!--=key-->`` of ``text``: numbers a test recomputes."""
+    return re.findall(r"([−+-]?\d+(?:\.\d+)?)<!--=([^>]*?)-->", text)
+
+
+def test_the_preset_p2_past_fig4_is_the_computed_one():
+    """docs/REPRODUCTION.md §7: the preset's stable P2, followed in omega from 35 rad/s, has
+    the moduli the doc quotes and is lost to ``blocked`` at 49.0 rad/s, its nearest point
+    about 0.6 rad from the P1 in theta."""
+    from dsac.analysis import classify, find_p1, follow
+    from dsac.reproduction import get_preset
+
+    fit = get_preset("paper_fit")
+    a = classify(fit.model(omega=35.0), n_transient=1500, n_keep=200)
+    assert a.period == 2
+    c = follow(lambda w: fit.model(omega=w), 35.0, 50.0, a.attractor.z, 30, 1e-2, period=2)
+    (end,) = c.boundaries
+    assert end["kind"] == "lost" and end["leap_status"] == "blocked"
+    mod = {v: float(np.abs(p.multipliers).max()) for v, p in zip(c.values, c.points,
+                                                                  strict=True)
+           if v in (38.5, 40.0, 45.0)}
+    p1 = find_p1(fit.model(omega=35.0))
+    got = {"p2 end": end["value"], "p2 distance from p1":
+           float(np.min(np.abs(a.attractor.orbit[:, 0] - p1.z[0])))}
+    got.update({f"p2 modulus at {w:g}": mod[w] for w in (38.5, 40.0, 45.0)})
+    marks = _calc_marks(REPRO.read_text(encoding="utf-8"))
+    assert {k for _n, k in marks} == set(got)
+    for written, key in marks:
+        assert DN.matches(written, repr(got[key]), "value"), (written, key, got[key])
+
+
+def test_the_preset_sweep_copies_are_what_the_code_writes():
+    """Each preset sweep summary's blocked cell, rerun alone from the copy's resolved sweep,
+    is blocked after the same number of leaps."""
+    import json
+
+    from dsac.study.shard import run_shard
+
+    for sweep in DN.PRESET_SWEEPS:
+        rows = {r["what"]: r["value"] for r in _rows(f"paper_fit_{sweep}")}
+        cfg = json.loads(rows["sweep_config"])
+        (p,) = cfg["grid"]
+        v = float(rows[f"blocked cell {p}"])
+        cfg["grid"] = {p: {"start": v, "stop": v, "num": 1}}
+        ds = run_shard(cfg, 0, 1)
+        assert int(ds["orbit_n_ok"].values[0]) == int(rows["blocked cell leaps"])
