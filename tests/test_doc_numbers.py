@@ -15,8 +15,9 @@ fails. In a table row the marker's bars are written ``\\|`` (GitHub
 would split the cell at a bare one). A block between ``<!--@matrix search-->`` and
 ``<!--@end-->`` must be :func:`dsac.reproduction.search.search_matrix` of search.csv.
 
-After ``make paper`` (or ``snakemake readings`` and the rules reproduction_ns,
-reproduction_resonance, reproduction_analogue), refresh the copies with
+After ``make paper`` (or ``snakemake readings``, the rules reproduction_ns,
+reproduction_resonance, reproduction_analogue, reproduction_basin, reproduction_maps and
+results/presets/paper_fit/sweeps/{omega_bif,ls_bif}.nc), refresh the copies with
 ``.venv/bin/python tests/test_doc_numbers.py results/reproduction``.
 """
 
