@@ -11,7 +11,7 @@ leaps, trajectories, the wall force along a stance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -19,16 +19,24 @@ import numpy as np
 from . import kernels as K
 from .params import (
     FLAGS,
+    MAX_PERIOD,
+    MAX_TRAJECTORY_BYTES,
+    STATE,
     STATUS,
     STATUSES,
+    Count,
     Options,
+    ParameterError,
     Params,
     Physical,
     Reading,
+    check_state,
     flag_names,
     gamma_from_omega,
     omega_from_gamma,
     pack,
+    setting,
+    state_value,
 )
 
 
@@ -102,15 +110,28 @@ class NewtonResult(NamedTuple):
 
 
 def _jacobian_code(jacobian: str) -> int:
-    if jacobian not in K.JACOBIANS:
-        raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(K.JACOBIANS)}")
+    if not isinstance(jacobian, str) or jacobian not in K.JACOBIANS:
+        raise ParameterError(f"jacobian = {jacobian!r} is not allowed; choose one of "
+                             f"{', '.join(K.JACOBIANS)}")
     return K.JACOBIANS.index(jacobian)
 
 
 def _step(step: float) -> float:
-    if not (step > 0 and math.isfinite(step)):
-        raise ValueError(f"step = {step!r} must be a positive finite number")
-    return float(step)
+    return setting("newton", "step", step)
+
+
+def _release_state(theta: Any, theta_dot: Any, tau: Any) -> tuple[float, float, float]:
+    """(theta, theta', tau) checked against the state domain :data:`dsac.params.STATE` (not
+    finite: the leap's status nonfinite)."""
+    return tuple(state_value(spec, x) for spec, x in  # type: ignore[return-value]
+                 zip(STATE.values(), (theta, theta_dot, tau), strict=True))
+
+
+def _newton_settings(period: Any, tol: Any, max_iter: Any, same_point: Any,
+                     avoid_tol: Any) -> tuple[int, float, int, float, float]:
+    return (setting("newton", "period", period), setting("newton", "tol", tol),
+            setting("newton", "max_iter", max_iter), setting("newton", "same_point", same_point),
+            setting("newton", "avoid_tol", avoid_tol))
 
 
 @dataclass(frozen=True)
@@ -126,6 +147,12 @@ class Model:
     physical: Physical | None = None
 
     def __post_init__(self) -> None:
+        for name, kind in (("params", Params), ("reading", Reading), ("options", Options),
+                           ("physical", Physical)):
+            v = getattr(self, name)
+            if not isinstance(v, kind) and not (name == "physical" and v is None):
+                raise ParameterError(f"{name} = {v!r} is not allowed; give a dsac.{kind.__name__}"
+                                     + (" or None" if name == "physical" else ""))
         q = K.build_table(pack(self.params, self.reading, self.options))
         object.__setattr__(self, "_q", q)
 
@@ -133,6 +160,8 @@ class Model:
     @classmethod
     def from_physical(cls, physical: Physical, A: float = 0.8, reading: Reading | None = None,
                       options: Options | None = None) -> Model:
+        if not isinstance(physical, Physical):
+            raise ParameterError(f"physical = {physical!r} is not allowed; give a dsac.Physical")
         return cls(physical.to_params(A), reading or Reading(), options or Options(), physical)
 
     def replace(self, **kw: Any) -> Model:
@@ -154,7 +183,9 @@ class Model:
             elif k in Options.__dataclass_fields__:
                 ok[k] = v
             else:
-                raise KeyError(f"unknown model field {k!r}")
+                names = ["omega", *(f.name for c in (Params, Reading, Options) for f in fields(c))]
+                raise ParameterError(f"{k} = {v!r}: not a model field; allowed: "
+                                     f"{', '.join(names)}")
         # frozen, so an unchanged part is shared, not re-validated (a sweep builds a Model per cell)
         return Model(self.params.replace(**pk) if pk else self.params,
                      self.reading.replace(**rk) if rk else self.reading,
@@ -194,7 +225,7 @@ class Model:
         theta') at tau = 0 for release "paper", d(theta, theta', tau)/d(theta, theta', tau) for
         "contact". The leap itself is the same, bit for bit.
         """
-        args = (float(theta), float(theta_dot), float(tau), self._q)
+        args = (*_release_state(theta, theta_dot, tau), self._q)
         jac = None
         if jacobian:
             out, J = K.leap_jacobian_kernel(*args)  # type: ignore[attr-defined]
@@ -212,9 +243,11 @@ class Model:
         code).
 
         For release "paper" z = (theta, theta'), tau = 0; for "contact" z = (theta, theta', tau).
-        A failed leap gives NaNs with its status code; it never raises.
+        A failed leap gives NaNs with its status code; a ``z`` of another length, or outside
+        the state domain (:data:`dsac.params.STATE`), is a ParameterError.
         """
-        tau = float(z[2]) if len(z) > 2 else 0.0
+        z = self._state(z)
+        tau = float(z[2]) if z.size > 2 else 0.0
         th, thd, ta, climb, st = K.map_kernel(float(z[0]), float(z[1]), tau, self._q)  # type: ignore
         pz = np.array([th, thd]) if self.state_dim == 2 else np.array([th, thd, ta])
         return MapResult(pz, climb, st)
@@ -234,7 +267,14 @@ class Model:
             th, thd, ta = np.broadcast_arrays(*(np.asarray(x, dtype=float)
                                                 for x in (theta, theta_dot, tau)))
         except ValueError as e:
-            raise ValueError(f"theta, theta_dot and tau cannot be broadcast together: {e}") from None
+            raise ParameterError(f"theta, theta_dot and tau cannot be broadcast together: {e}"
+                                 ) from None
+        for spec, x in zip(STATE.values(), (th, thd, ta), strict=True):
+            bad = np.abs(x) > spec.hi  # not finite: status nonfinite
+            if bad.any():
+                raise ParameterError(f"{spec.name} = {x[bad].flat[0]!r} (at index "
+                                     f"{np.argwhere(bad)[0].tolist()}) is out of range; allowed "
+                                     f"{spec.range_text()}")
         shape = th.shape
         args = (np.ascontiguousarray(th).ravel(), np.ascontiguousarray(thd).ravel(),
                 np.ascontiguousarray(ta).ravel(), self._q)
@@ -251,12 +291,11 @@ class Model:
         return out
 
     # -- fixed points, Jacobians, Lyapunov exponents (docs/MODEL.md §8) -------------------
-    def _state(self, z: Any) -> np.ndarray:
-        z = np.asarray(z, dtype=float).ravel()
-        if z.size != self.state_dim:
-            raise ValueError(f"z has {z.size} components; the map of release "
-                             f"{self.reading.release!r} has {self.state_dim}")
-        return np.ascontiguousarray(z)
+    def _state(self, z: Any, name: str = "z") -> np.ndarray:
+        return check_state(z, self.state_dim, name)
+
+    def _avoid(self, avoid: Any) -> np.ndarray:
+        return check_state(avoid, self.state_dim, "avoid", nonfinite=False)  # NaN: no point
 
     def newton(self, z: Any, period: int = 1, jacobian: str = "exact", step: float = 1e-6,
                tol: float = 1e-11, max_iter: int = 40, same_point: float = 1e-6,
@@ -268,14 +307,15 @@ class Model:
         of P^period; an iterate within ``avoid_tol`` of it ends the search, status
         "reached_avoid". ``jacobian`` "exact" (the product of the
         exact one-leap Jacobians), "forward" or "central" (differences with ``step``). Never
-        raises on a physical failure: ``status`` tells."""
-        if int(period) < 1:
-            raise ValueError(f"period = {period} must be >= 1")
+        raises on a physical failure: ``status`` tells; an argument outside its range
+        (:data:`dsac.params.SETTINGS` ``"newton"``) is a ParameterError."""
+        period, tol, max_iter, same_point, avoid_tol = _newton_settings(
+            period, tol, max_iter, same_point, avoid_tol)
         z0 = self._state(z)
+        code, step = _jacobian_code(jacobian), _step(step)
         z, d, orbit, climbs, jac, st, lst, it, res, fl = K.newton_kernel(  # type: ignore[attr-defined]
-            z0, int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
-            float(tol), int(max_iter), float(same_point),
-            z0 if avoid is None else self._state(avoid), float(avoid_tol))
+            z0, period, self._q, code, step, tol, max_iter, same_point,
+            z0 if avoid is None else self._avoid(avoid), avoid_tol)
         return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
                             int(it), float(res), int(fl))
 
@@ -287,15 +327,21 @@ class Model:
         up to the first that ends "ok" with minimal period ``want_period`` (any period if
         ``want_period <= 0``), in one numba call: (its row, its result), or (-1, the last
         row's result)."""
-        if int(period) < 1:
-            raise ValueError(f"period = {period} must be >= 1")
-        g = np.ascontiguousarray(np.asarray(starts, dtype=float).reshape(-1, self.state_dim))
-        if not 0 <= int(first) < g.shape[0]:
-            raise ValueError(f"first = {first} must be in [0, {g.shape[0]})")
+        period, tol, max_iter, same_point, avoid_tol = _newton_settings(
+            period, tol, max_iter, same_point, avoid_tol)
+        flat = np.asarray(starts, dtype=float)
+        if flat.size == 0 or flat.size % self.state_dim:
+            raise ParameterError(f"starts has {flat.size} numbers; allowed: rows of "
+                                 f"{self.state_dim} (the map of release {self.reading.release!r})")
+        g = np.ascontiguousarray(flat.reshape(-1, self.state_dim))
+        for j, row in enumerate(g):
+            self._state(row, f"starts[{j}]")
+        first = Count("first", "first row tried", 0, g.shape[0] - 1).check(first)
+        want = Count("want_period", "period wanted (0: any)", 0, MAX_PERIOD).check(want_period)
+        code, step = _jacobian_code(jacobian), _step(step)
         i, (z, d, orbit, climbs, jac, st, lst, it, res, fl) = K.newton_first_kernel(  # type: ignore[attr-defined]
-            g, int(first), int(period), self._q, _jacobian_code(jacobian), _step(step),  # type: ignore[attr-defined]
-            float(tol), int(max_iter), float(same_point),
-            g[0] if avoid is None else self._state(avoid), float(avoid_tol), int(want_period))
+            g, first, period, self._q, code, step, tol, max_iter, same_point,
+            g[0] if avoid is None else self._avoid(avoid), avoid_tol, want)
         return int(i), NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st],
                                     STATUSES[lst], int(it), float(res), int(fl))
 
@@ -304,9 +350,8 @@ class Model:
         """``(P^period(z), its Jacobian, leap status)`` in one numba call; NaNs when a leap
         fails (the status names the first that did), NaN columns where finite differences
         cannot be formed."""
-        if int(period) < 1:
-            raise ValueError(f"period = {period} must be >= 1")
-        pz, jac, st = K.map_jacobian_kernel(self._state(z), int(period), self._q,  # type: ignore[attr-defined]
+        period = setting("newton", "period", period)
+        pz, jac, st = K.map_jacobian_kernel(self._state(z), period, self._q,  # type: ignore[attr-defined]
                                             _jacobian_code(jacobian), _step(step))
         return pz, jac, STATUSES[st]
 
@@ -315,14 +360,20 @@ class Model:
         """Largest Lyapunov exponent (per leap) on the orbit from ``z``: ``n_transient + 1``
         leaps, then one tangent vector through the one-leap Jacobians at the next ``n`` points,
         renormalised each leap (one numba call). NaN when the orbit ends first."""
-        lam, _st = K.lyapunov_kernel(self._state(z), self._q, int(n), int(n_transient),  # type: ignore[attr-defined]
+        n = setting("lyapunov", "n", n)
+        n_transient = setting("lyapunov", "n_transient", n_transient)
+        lam, _st = K.lyapunov_kernel(self._state(z), self._q, n, n_transient,  # type: ignore[attr-defined]
                                      _jacobian_code(jacobian), _step(step))
         return float(lam)
 
     def lyapunov_along(self, points: Any, jacobian: str = "exact", step: float = 1e-7) -> float:
         """Largest Lyapunov exponent along consecutive map points (``points[i + 1] =
         P(points[i])``, n x state_dim) in one numba call; NaN if a Jacobian cannot be formed."""
-        pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, self.state_dim))
+        flat = np.asarray(points, dtype=float)
+        if flat.size % self.state_dim:
+            raise ParameterError(f"points has {flat.size} numbers; allowed: rows of "
+                                 f"{self.state_dim} (the map of release {self.reading.release!r})")
+        pts = np.ascontiguousarray(flat.reshape(-1, self.state_dim))
         return float(K.lyapunov_along_kernel(pts, self._q, _jacobian_code(jacobian),  # type: ignore[attr-defined]
                                              _step(step)))
 
@@ -335,7 +386,9 @@ class Model:
         plus ``n`` uniform points (quintic Hermite between steps), and the leap's ``status``;
         empty arrays when the leap fails.
         """
-        z = np.asarray(z, dtype=float)
+        z = np.asarray(z, dtype=float).ravel()
+        z = check_state(z, 3 if z.size == 3 else 2)
+        n = setting("Model.stance_profile", "n", n)
         tau0 = float(z[2]) if z.size > 2 else 0.0
         rec = np.empty((K.REC_ROWS, 4))
         r = K._leap(float(z[0]), float(z[1]), tau0, self._q, rec)  # type: ignore[attr-defined]
@@ -353,7 +406,8 @@ class Model:
         """(lambda_n, lambda_t), the wall's force on the robot in stance at (tau, theta, theta')
         (docs/MODEL.md §3; lambda_n <= 0 is compression). At tau = 2 pi and the state after a
         leap: the force at the paper's release."""
-        lam, lt = K.stance_force(float(tau), float(theta), float(theta_dot), self._q)  # type: ignore
+        theta, theta_dot, tau = _release_state(theta, theta_dot, tau)
+        lam, lt = K.stance_force(tau, theta, theta_dot, self._q)  # type: ignore
         return float(lam), float(lt)
 
     # -- N leaps ---------------------------------------------------------------------------
@@ -367,9 +421,8 @@ class Model:
         exact Jacobian (:meth:`leap`), NaN after the last ok leap; the Jacobian of P^k along the
         orbit is ``jacobian[k - 1] @ ... @ jacobian[0]``.
         """
-        if n < 1:
-            raise ValueError(f"n = {n} must be >= 1")
-        args = (float(theta), float(theta_dot), float(tau), self._q, int(n))
+        n = setting("Model.iterate", "n", n)
+        args = (*_release_state(theta, theta_dot, tau), self._q, n)
         if jacobian:
             vals, status, flags, n_ok, jac = K.iterate_jacobian_kernel(*args)  # type: ignore
         else:
@@ -395,16 +448,24 @@ class Model:
         ``frame="flipped"`` returns angles and x positions in the flipped frame of docs/MODEL.md §5
         instead (the robot always leaps from the right wall to the left; y is unchanged).
         """
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ValueError(f"dt = {dt} must be a positive finite number")
+        dt = setting("Model.trajectory", "dt", dt)
+        n_leaps = setting("Model.trajectory", "n_leaps", n_leaps)
         if frame not in ("real", "flipped"):
-            raise ValueError(f"frame = {frame!r}: choose 'real' or 'flipped'")
+            raise ParameterError(f"frame = {frame!r} is not allowed; choose 'real' or 'flipped'")
+        theta, theta_dot, tau = _release_state(theta, theta_dot, tau)
         it = self.iterate(theta, theta_dot, tau, n_leaps)
         n_ok = int(it["n_ok"])
         total = float(it["t_release"][n_ok - 1]) if n_ok else 0.0
+        # the samples' memory is known once the leaps are: checked before it is taken
+        need = (total / dt + 1.0 if n_ok else 0.0) * K.NTF * 8  # a float: no overflow
+        if need > MAX_TRAJECTORY_BYTES:
+            raise ParameterError(
+                f"dt = {dt:g}: the samples of {n_ok} leaps lasting tau = {total:.4g} take "
+                f"{need / 2**30:.3g} GiB; allowed: at most {MAX_TRAJECTORY_BYTES / 2**30:g} GiB "
+                f"(dt >= {total * K.NTF * 8 / MAX_TRAJECTORY_BYTES:.3g}, or fewer n_leaps)")
         m = int(math.floor(total / dt)) + 1 if n_ok else 0
         out = np.full((max(m, 1), K.NTF), np.nan)
-        rows = K.sample_kernel(float(theta), float(theta_dot), float(tau), self._q, n_ok, dt, out)  # type: ignore
+        rows = K.sample_kernel(theta, theta_dot, tau, self._q, n_ok, dt, out)  # type: ignore
         out = out[:rows]
         res = {name: out[:, i] for i, name in enumerate(K.TRAJ_FIELDS)}
         sign = (-1.0) ** np.arange(1, n_ok + 1)

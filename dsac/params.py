@@ -61,6 +61,30 @@ class Spec:
 
 INF = math.inf
 
+
+@dataclass(frozen=True)
+class Count:
+    """Declaration of one integer setting: a count in [lo, hi] (a Python or numpy integer, never
+    a bool or a float such as 2.7: an int() that truncates would run another count)."""
+
+    name: str
+    meaning: str
+    lo: int
+    hi: int
+
+    def range_text(self) -> str:
+        return f"an integer in [{self.lo}, {self.hi}]"
+
+    def check(self, value: Any, where: str = "") -> int:
+        label = f"{where}{self.name}"
+        if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+            raise ParameterError(f"{label} = {value!r} is not an integer; allowed "
+                                 f"{self.range_text()}")
+        v = int(value)
+        if not self.lo <= v <= self.hi:
+            raise ParameterError(f"{label} = {v} is out of range; allowed {self.range_text()}")
+        return v
+
 #: Nondimensional model parameters (Table I of the paper). ``gamma`` is g/(d_wall omega^2).
 MODEL_PARAMS: dict[str, Spec] = {
     s.name: s
@@ -119,6 +143,117 @@ OPTION_PARAMS: dict[str, Spec] = {
              0.1, 0.0, INF, lo_open=False, allow_inf=True),
     ]
 }
+
+#: A release state's domain: |theta|, |theta'| and |tau| at most STATE_BOUND (a NaN or an
+#: infinity is the leap's status nonfinite, docs/MODEL.md §7). Far beyond it a
+#: leap's change is lost below the float spacing (at 1e3 the spacing is 1.1e-13, below the
+#: stance integrator's default atol 1e-12; at 1e20 it is 1.6e4 rad), and no state of the robot
+#: lies there: theta is a leg angle, tau a phase taken mod 2 pi, theta' a few units at most.
+STATE_BOUND = 1000.0
+STATE: dict[str, Spec] = {
+    s.name: s
+    for s in [
+        Spec("theta", "leg angle at release", "rad", None, -STATE_BOUND, STATE_BOUND,
+             lo_open=False),
+        Spec("theta_dot", "d theta / d tau at release", "1", None, -STATE_BOUND, STATE_BOUND,
+             lo_open=False),
+        Spec("tau", "frame phase at release", "rad", 0.0, -STATE_BOUND, STATE_BOUND,
+             lo_open=False),
+    ]
+}
+
+#: The most leaps one count may ask for and the longest period: far above any use, low enough
+#: that a typo (an extra zero or three) is an error, not a MemoryError or a run of days.
+MAX_LEAPS = 1_000_000
+MAX_PERIOD = 1000
+#: The most memory a sampled trajectory (Model.trajectory: samples x its 14 fields x 8 bytes)
+#: may take; the CLI's spectrum bound (leaps x samples per drive period) stays inside it.
+MAX_TRAJECTORY_BYTES = 2**30
+
+
+def _count(name: str, meaning: str, lo: int, hi: int = MAX_LEAPS) -> Count:
+    return Count(name, meaning, lo, hi)
+
+
+def _real(name: str, meaning: str, lo: float, hi: float = INF, lo_open: bool = True) -> Spec:
+    return Spec(name, meaning, "1", None, lo, hi, lo_open=lo_open)
+
+
+_TRANSIENT = _count("n_transient", "leaps dropped first", 0)
+_PERIOD = _count("period", "period k of P^k", 1, MAX_PERIOD)
+
+#: The analysis settings' allowed ranges, by the function (or the config's per-cell analysis)
+#: that takes them: read by the library's checks, the CLI's flags (dsac.cli.args.setting) and
+#: the workflow's config schema (dsac.study.schema.table_bounds). Floats are finite.
+SETTINGS: dict[str, dict[str, Spec | Count]] = {
+    section: {s.name: s for s in specs}
+    for section, specs in {
+        "classify": [_TRANSIENT, _count("n_keep", "attractor points examined", 2, 100_000),
+                     _count("max_period", "longest period looked for", 1, MAX_PERIOD),
+                     _count("chunk", "leaps between two period checks", 1, 100_000)],
+        "orbit": [_count("n_maps", "maps (leaps) kept", 1), _TRANSIENT],
+        "climb": [_count("n", "leaps averaged", 1), _TRANSIENT],
+        "lyapunov": [_count("n", "one-leap Jacobians multiplied", 1), _TRANSIENT],
+        "spectrum": [_count("n_leaps", "leaps sampled", 2, 100_000), _TRANSIENT,
+                     _count("samples_per_drive_period", "samples per drive period", 8, 4096),
+                     _count("n_freq", "points of the stored frequency axis", 2),
+                     _count("n_peaks", "strongest peaks listed", 1, 1000)],
+        "trajectory": [_count("n_leaps", "leaps sampled per cell", 1, 10_000), _TRANSIENT,
+                       _real("dt", "sampling step in tau per cell", 1e-4, lo_open=False)],
+        "continuation": [_count("n_steps", "continuation steps", 1, 100_000),
+                         _real("tol", "bisection tolerance on the parameter", 1e-12,
+                               lo_open=False), _PERIOD,
+                         _count("max_boundaries", "boundaries stored per cell", 1, 1000)],
+        "newton": [_PERIOD, _real("tol", "Newton tolerance on |z - P^k(z)|", 0.0, 1.0),
+                   _count("max_iter", "Newton iterations at most", 1, 10_000),
+                   _real("step", "finite-difference step", 0.0, 1.0),
+                   _real("same_point", "distance of a repeated orbit point (0: none)", 0.0,
+                         lo_open=False),
+                   _real("avoid_tol", "distance of an iterate from avoid (0: none)", 0.0,
+                         lo_open=False)],
+        "Model.iterate": [_count("n", "leaps", 1, 2 * MAX_LEAPS)],  # an orbit's transient + kept
+        "Model.trajectory": [_count("n_leaps", "leaps sampled", 1),
+                             _real("dt", "sampling step in tau", 0.0)],
+        "Model.stance_profile": [_count("n", "uniform samples of the stance", 1)],
+    }.items()
+}
+
+
+def setting(section: str, name: str, value: Any) -> Any:
+    """``value`` of the setting ``name`` of ``section`` (:data:`SETTINGS`), checked: an int for
+    a count, a float otherwise; else a one-line :class:`ParameterError` naming it and its
+    range."""
+    return SETTINGS[section][name].check(value)
+
+
+def state_value(spec: Spec, value: Any, where: str = "", nonfinite: bool = True) -> float:
+    """One component of a release state as a float, checked against :data:`STATE`'s ``spec``:
+    a finite value inside the domain, or (``nonfinite``) a NaN or an infinity, which the leap
+    reports as its status nonfinite."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return spec.check(value, where)  # the one-line "is not a number"
+    return v if nonfinite and not math.isfinite(v) else spec.check(v, where)
+
+
+def check_state(value: Any, dim: int, name: str = "z", nonfinite: bool = True) -> np.ndarray:
+    """A release state (theta, theta'[, tau]) of a map of dimension ``dim`` as a contiguous
+    float array: ``dim`` components inside :data:`STATE`'s domain (or, with ``nonfinite``, not
+    finite: a status), else a :class:`ParameterError` naming ``name``."""
+    try:
+        z = np.ascontiguousarray(np.asarray(value, dtype=float).ravel())
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r} is not a state; allowed {dim} numbers "
+                             "(theta, theta_dot" + (", tau)" if dim == 3 else ")")) from None
+    if z.size != dim:
+        raise ParameterError(f"{name} has {z.size} components; the map of release "
+                             f"{RELEASES[dim - 2]!r} has {dim} (theta, theta_dot"
+                             + (", tau)" if dim == 3 else ")"))
+    for spec, x in zip(STATE.values(), z, strict=False):
+        state_value(spec, x, f"{name}: ", nonfinite)
+    return z
+
 
 #: Discrete model readings (docs/MODEL.md §2) and release rules (§6); first entry is the default.
 READINGS: dict[str, tuple[Any, ...]] = {
@@ -233,6 +368,9 @@ class Options(_table_fields("_OptionsFields", OPTION_PARAMS)):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if isinstance(self.strict, str | bytes):  # tuple() would read its letters as flags
+            raise ParameterError(f"strict = {self.strict!r} is not a list of flags; give a "
+                                 f"tuple such as ({self.strict!r},) of {list(FLAGS)}")
         strict = tuple(self.strict)
         for name in strict:
             if name not in FLAG:
@@ -307,6 +445,9 @@ class Physical(_table_fields("_PhysicalFields", PHYSICAL_PARAMS)):
     def to_params(self, A: float = 0.8) -> Params:
         """Nondimensional parameters (docs/MODEL.md §1); reproduces Table I for the defaults."""
         mass = self.m + self.M
+        if not self.L**2 * mass > 0.0:  # underflows: J_Ls and J_Bs would divide by zero
+            raise ParameterError(f"L = {self.L:g}: L^2 (m + M) = {self.L:g}^2 x {mass:g} "
+                                 "underflows to 0; allowed: L^2 (m + M) > 0 kg m2")
         return Params(
             A=A,
             gamma=gamma_from_omega(self.omega, self.g, self.d_wall),

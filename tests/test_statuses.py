@@ -340,11 +340,12 @@ def test_strict_must_name_flags():
 
 
 @pytest.mark.parametrize("z", [(-3.0, 1e250), (-1.6, 1e300)])
-def test_huge_finite_state_is_a_status(z):
-    """A leap never raises (docs/MODEL.md §7): a finite state so large that the stance overflows
-    should end with a status (nonfinite), not a ZeroDivisionError from the numba kernel."""
-    r = Model().leap(*z)
-    assert r.status in STATUSES
+def test_huge_finite_state_is_refused(z):
+    """A finite state far outside the state domain (dsac.params.STATE) is a ParameterError
+    naming the component and the domain, not a ZeroDivisionError from the numba kernel."""
+    with pytest.raises(ParameterError, match=r"theta_dot = 1e\+\d+ is out of range; "
+                       r"allowed \[-1000, 1000\]"):
+        Model().leap(*z)
 
 
 def test_tiny_leg_length_does_not_raise():

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..params import INF, Spec, setting
 from .fixed_points import (
     TABLE_I_GAIT,
     FixedPoint,
@@ -110,11 +111,11 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
     ``jacobian`` (default "exact") is Newton's and the multipliers': the boundaries are located
     on the exact multipliers unless "forward" or "central" differences are asked for.
     """
-    n_steps = int(n_steps)
-    if n_steps < 1:
-        raise ValueError(f"n_steps = {n_steps} must be >= 1")
-    values = np.linspace(float(start), float(stop), n_steps + 1)
-    k = int(period)
+    n_steps = setting("continuation", "n_steps", n_steps)
+    k = setting("continuation", "period", period)
+    start, stop = (Spec(name, "an end of the continuation", "1", None, -INF, INF).check(v)
+                   for name, v in (("start", start), ("stop", stop)))
+    values = np.linspace(start, stop, n_steps + 1)
     kw = dict(jacobian=jacobian, step=step)
 
     def solve(v, g):
@@ -126,6 +127,7 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
     if not (tol >= floor):
         raise ValueError(f"tol = {tol:g} is below the bisection floor; allowed: >= {floor:.3g} "
                          f"({TOL_FLOOR:g} x max(1, |start|, |stop|))")
+    tol = setting("continuation", "tol", tol)  # finite
     if guess is None:
         cands = find_fixed_points(m0, k, None, **kw)
         cands = [c for c in cands if c.period == k] or cands

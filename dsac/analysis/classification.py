@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import FLAG, JACOBIANS, flag_names
+from ..params import FLAG, JACOBIANS, ParameterError, flag_names, setting
 from .fixed_points import (
     FixedPoint,
     default_guesses,
@@ -123,11 +123,18 @@ def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
     ``jacobian`` ("exact", "forward" or "central") is that of every Newton solve (so of the
     multipliers) and of the Lyapunov exponent.
     """
-    if jacobian not in JACOBIANS:
-        raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(JACOBIANS)}")
+    if not isinstance(jacobian, str) or jacobian not in JACOBIANS:
+        raise ParameterError(f"jacobian = {jacobian!r} is not allowed; choose one of "
+                             f"{', '.join(JACOBIANS)}")
+    n_transient, n_keep, chunk, max_period = (
+        setting("classify", name, value) for name, value in (
+            ("n_transient", n_transient), ("n_keep", n_keep), ("chunk", chunk),
+            ("max_period", max_period)))
+    if guesses is not None:
+        guesses = [model._state(pad(model, g), f"guesses[{i}]") for i, g in enumerate(guesses)]
     try:
-        return _classify(model, guesses, int(n_transient), int(n_keep), warm, int(chunk),
-                         int(max_period), str(jacobian))
+        return _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
+                         jacobian)
     except Exception as e:  # noqa: BLE001 - a sweep cell must never raise
         return _make("failed", message=f"{type(e).__name__}: {e}")
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import STATUS, flag_names
+from ..params import STATUS, check_state, flag_names, setting
 from .jacobians import least_stable_direction, multipliers
 from .maps import canon, diff, iterate_map, norm, pad, status_name
 
@@ -136,16 +136,12 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     :data:`AVOID_TOL` of it ends at once with status "reached_avoid" (the one status beyond
     :data:`FIXED_POINT_STATUSES`, only with ``avoid``; :func:`p2_near` uses it).
     """
-    k = int(period)
-    if k < 1:
-        raise ValueError(f"period = {period} must be >= 1")
+    k = setting("newton", "period", period)
     dim = model.state_dim
     g = np.asarray(guess, dtype=float).ravel()
-    if g.size not in (2, dim):
-        raise ValueError(f"guess has {g.size} components; the map of release "
-                         f"{model.reading.release!r} has {dim}")
-    if g.size < dim:
+    if g.size == 2 and dim == 3:  # tau = 0
         g = np.array([g[0], g[1], 0.0])
+    g = check_state(g, dim, "guess")
     # Newton (tau wrapped), the minimal period and the polish on P^d in one numba call
     res = model.newton(g, k, jacobian, step, tol, max_iter, SAME_POINT,
                        None if avoid is None else pad(model, avoid),
@@ -300,7 +296,8 @@ def attractor_start(model, z0=None, guesses=None, max_iter: int = 25, *,
     succeeds. Returns ``(z, p1)`` with ``p1`` the period-1 :class:`FixedPoint` or None.
     """
     if z0 is not None:
-        return pad(model, z0), None
+        z = np.asarray(z0, dtype=float).ravel()
+        return check_state(pad(model, z) if z.size == 2 else z, model.state_dim, "z0"), None
     g1 = [pad(model, g) for g in (guesses if guesses is not None else default_guesses(model, 1, 0))]
     p1 = first_p1(model, g1, max_iter, jacobian=jacobian)
     if p1 is not None:

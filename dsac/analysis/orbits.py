@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Physical
+from ..params import INF, Physical, Spec, setting
 from .fixed_points import attractor_start
 from .maps import final_status, leaps, pad
 
@@ -32,10 +32,8 @@ def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500, *,
     Returns ``theta, theta_dot, tau, climb`` (kept maps, the map's flipped frame; fewer when the
     orbit ends), ``status`` (final leap status), ``n_ok`` (ok leaps in all) and ``z0``.
     """
-    n_maps = int(n_maps)
-    n_transient = int(n_transient)
-    if n_maps < 1 or n_transient < 0:
-        raise ValueError(f"n_maps = {n_maps} must be >= 1 and n_transient = {n_transient} >= 0")
+    n_maps = setting("orbit", "n_maps", n_maps)
+    n_transient = setting("orbit", "n_transient", n_transient)
     z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     it = leaps(model, z, n_transient + n_maps)
     n_ok = int(it["n_ok"])
@@ -66,7 +64,7 @@ def state_on_attractor(model, n_transient: int = 300, *,
     default start (:func:`dsac.analysis.attractor_start`, the point forward iteration starts
     from; ``jacobian``: its Newton's); tau is 0 with release "paper". Raises :class:`NoGait`
     when the orbit ends first."""
-    r = orbit(model, n_maps=1, n_transient=int(n_transient), jacobian=jacobian)
+    r = orbit(model, n_maps=1, n_transient=n_transient, jacobian=jacobian)
     if len(r["theta"]) < 1:
         raise NoGait(f"no gait: the orbit ends after {r['n_ok']} leaps (status {r['status']})",
                      r["status"])
@@ -78,6 +76,8 @@ def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
     """Smallest p <= max_period with ``points[i + p] == points[i]`` (to ``tol``, max norm) on the
     last points of the sequence (at least two cycles and 32 points are compared when there are
     enough); 0 when none. ``points``: (n,) or (n, dim); the phase of 3-D points wraps."""
+    max_period = setting("classify", "max_period", max_period)
+    tol = Spec("tol", "distance of a repeated point", "1", None, 0.0, INF).check(tol)
     pts = np.asarray(points, dtype=float)
     if pts.ndim == 1:
         pts = pts[:, None]
@@ -115,7 +115,8 @@ def lyapunov(model, z0, n: int = 500, n_transient: int = 200, *, jacobian: str =
     log of the largest multiplier modulus; ~0 on a quasi-periodic orbit; > 0 on a chaotic one.
     NaN when the orbit ends before ``n`` leaps.
     """
-    return model.lyapunov(pad(model, z0), int(n), int(n_transient), jacobian, step)
+    n, n_transient = setting("lyapunov", "n", n), setting("lyapunov", "n_transient", n_transient)
+    return model.lyapunov(model._state(pad(model, z0), "z0"), n, n_transient, jacobian, step)
 
 
 def _climb_speed(model, climb: float, leap_tau: float) -> tuple[float, str]:
@@ -136,11 +137,11 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
     it has one, else with footnote 1's d_wall = 0.045 m and the omega implied by gamma with
     footnote 1's g (``units`` says which); ``leap_time`` mean duration of a leap in tau units.
     """
+    n, lo = setting("climb", "n", n), setting("climb", "n_transient", n_transient)
     z, _p1 = attractor_start(model, z0, jacobian=jacobian)
-    it = leaps(model, z, int(n_transient) + int(n))
+    it = leaps(model, z, lo + n)
     n_ok = int(it["n_ok"])
-    lo = int(n_transient)
-    if n_ok < lo + int(n):
+    if n_ok < lo + n:
         return {"climb_per_leap": math.nan, "climb_speed": math.nan, "n": max(0, n_ok - lo),
                 "leap_time": math.nan, "units": "physical" if model.physical else "footnote_1",
                 "status": final_status(it)}

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..params import SETTINGS, ParameterError, setting
 from .fixed_points import attractor_start
 from .maps import TWO_PI, iterate_map, status_name
 
@@ -33,8 +34,8 @@ from .maps import TWO_PI, iterate_map, status_name
 #: lasts half a drive period: 2 leaps at 8 samples per drive period give 8 samples.
 MIN_SAMPLES = 8
 #: the fewest samples per drive period: the Nyquist frequency (half of it, in drive units)
-#: lies above the leap frequency 2
-MIN_SAMPLES_PER_DRIVE_PERIOD = 8
+#: lies above the leap frequency 2 (the lower end of the setting's range in the table)
+MIN_SAMPLES_PER_DRIVE_PERIOD = SETTINGS["spectrum"]["samples_per_drive_period"].lo
 
 
 def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
@@ -119,13 +120,12 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     :data:`MIN_SAMPLES` samples: the arrays are empty), ``release_theta`` (real-frame
     Poincaré points).
     """
-    spp = int(samples_per_drive_period)
-    if spp < 4:
-        raise ValueError(f"samples_per_drive_period = {spp} must be >= 4")
+    spp = setting("spectrum", "samples_per_drive_period", samples_per_drive_period)
+    n_leaps = setting("spectrum", "n_leaps", n_leaps)
+    n_transient = setting("spectrum", "n_transient", n_transient)
+    n_peaks = setting("spectrum", "n_peaks", n_peaks)
     if frame not in ("flipped", "real"):
-        raise ValueError(f"frame = {frame!r}: choose 'flipped' or 'real'")
-    if int(n_leaps) < 2:
-        raise ValueError(f"n_leaps = {n_leaps} must be >= 2")
+        raise ParameterError(f"frame = {frame!r} is not allowed; choose 'flipped' or 'real'")
     z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     status = "ok"
     if int(n_transient) > 0:

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import MODEL_PARAMS, ParameterError
+from ..params import MODEL_PARAMS, SETTINGS, ParameterError
 from .args import (
     Command,
     Progress,
@@ -31,11 +31,11 @@ from .args import (
     finite,
     flag,
     given,
-    integer,
     library,
     model_from_args,
     positive,
     request,
+    setting,
 )
 
 
@@ -60,16 +60,16 @@ def _guess(text: str) -> tuple[float, ...]:
     return tuple(out)
 
 
-#: upper bounds of the count flags: far above any use, low enough that a typo (an extra zero or
-#: three) is a usage error instead of a MemoryError traceback or a run of days
-MAX_LEAPS = 1_000_000
-MAX_PERIOD = 1000
-#: spectrum: leaps x samples per drive period at most (the sampled trajectory stays < ~1 GB)
+#: the count flags' ranges are the library's (dsac.params.SETTINGS); ``continue --tol`` is
+#: checked against the floor of its bracket (dsac.analysis.bifurcations.tol_floor) when it runs
+#: spectrum: leaps x samples per drive period at most: the sampled trajectory (a leap lasts at
+#: most the default flight and stance limits, 4 drive periods) stays inside the library's
+#: MAX_TRAJECTORY_BYTES
 MAX_SPECTRUM_SAMPLES = 2**21
 #: spectrum: samples per drive period at least (dsac.analysis.spectra's
-#: MIN_SAMPLES_PER_DRIVE_PERIOD, not imported at start-up): the Nyquist frequency, half of it,
-#: lies above the leap frequency 2, and 2 leaps (half a drive period each) give 8 samples
-MIN_SPECTRUM_SAMPLES_PER_PERIOD = 8
+#: MIN_SAMPLES_PER_DRIVE_PERIOD): the Nyquist frequency, half of it, lies above the leap
+#: frequency 2, and 2 leaps (half a drive period each) give 8 samples
+MIN_SPECTRUM_SAMPLES_PER_PERIOD = SETTINGS["spectrum"]["samples_per_drive_period"].lo
 
 
 #: parameters ``dsac continue --param`` may follow
@@ -85,10 +85,11 @@ def _guess_for(model, g: tuple[float, ...] | None, flag: str = "--guess"):
     return np.asarray(g, dtype=float)
 
 
-def _start_flags(p: argparse.ArgumentParser, d, dropped: str = "leaps") -> None:
+def _start_flags(p: argparse.ArgumentParser, d, section: str, dropped: str = "leaps") -> None:
     """``--transient`` (the library's ``n_transient``; ``d``: :func:`dsac.cli.args.library` of
-    the analysis function) and ``--start``: where the analysed orbit starts."""
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+    the analysis function, ``section`` its settings' in dsac.params.SETTINGS) and ``--start``:
+    where the analysed orbit starts."""
+    p.add_argument("--transient", type=setting(section, "n_transient", "transient"),
                    default=d("n_transient"), help=f"{dropped} dropped first (%(default)s)")
     p.add_argument("--start", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="start state (default: the period-1 point, nudged if unstable)")
@@ -148,17 +149,17 @@ def _text(d: dict[str, Any]) -> dict[str, Any]:
 
 def _fixed_point_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.fixed_points:fixed_point")
-    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
+    p.add_argument("--period", type=setting("newton", "period"), default=d("period"),
                    help="k of P^k (default %(default)s); the minimal period is reported")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess theta,theta_dot (negative: --guess=-0.39,0.37); "
                    "default: many starts, the best (stable first) is printed")
     add_jacobian_arg(p, d)
-    p.add_argument("--step", type=positive("step"), default=d("step"),
+    p.add_argument("--step", type=setting("newton", "step"), default=d("step"),
                    help="finite-difference step of --jacobian forward / central (%(default)s)")
-    p.add_argument("--tol", type=positive("tol"), default=d("tol"),
+    p.add_argument("--tol", type=setting("newton", "tol"), default=d("tol"),
                    help="Newton tolerance on |z - P^k(z)| (%(default)s)")
-    p.add_argument("--max-iter", dest="max_iter", type=integer("max-iter", 1, 10000),
+    p.add_argument("--max-iter", dest="max_iter", type=setting("newton", "max_iter", "max-iter"),
                    default=d("max_iter"), help="Newton iterations at most (%(default)s)")
     p.add_argument("--all", action="store_true", help="print every distinct orbit found")
 
@@ -236,9 +237,9 @@ def cmd_orbit(a: argparse.Namespace) -> int:
 
 def _orbit_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.orbits:orbit")
-    p.add_argument("--maps", type=integer("maps", 1, MAX_LEAPS), default=d("n_maps"),
+    p.add_argument("--maps", type=setting("orbit", "n_maps", "maps"), default=d("n_maps"),
                    help="maps kept after the transient (%(default)s)")
-    _start_flags(p, d, "maps")
+    _start_flags(p, d, "orbit", "maps")
     p.add_argument("--points", action="store_true", help="text mode: print every kept point")
     add_jacobian_arg(p, d)
 
@@ -274,11 +275,11 @@ def cmd_classify(a: argparse.Namespace) -> int:
 
 def _classify_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.classification:classify")
-    p.add_argument("--transient", type=integer("transient", 0, MAX_LEAPS),
+    p.add_argument("--transient", type=setting("classify", "n_transient", "transient"),
                    default=d("n_transient"), help="forward-iteration transient at most (%(default)s)")
-    p.add_argument("--keep", type=integer("keep", 2, 100_000), default=d("n_keep"),
+    p.add_argument("--keep", type=setting("classify", "n_keep", "keep"), default=d("n_keep"),
                    help="attractor points for period and Lyapunov (%(default)s)")
-    p.add_argument("--max-period", dest="max_period", type=integer("max-period", 1, MAX_PERIOD),
+    p.add_argument("--max-period", dest="max_period", type=setting("classify", "max_period", "max-period"),
                    default=d("max_period"), help="longest period detected (%(default)s)")
     add_jacobian_arg(p, d)
 
@@ -357,12 +358,13 @@ def _continue_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--from", dest="start", type=finite("from"), required=True,
                    help="first value")
     p.add_argument("--to", dest="stop", type=finite("to"), required=True, help="last value")
-    p.add_argument("--steps", type=integer("steps", 1, 100_000), default=d("n_steps"),
+    p.add_argument("--steps", type=setting("continuation", "n_steps", "steps"),
+                   default=d("n_steps"),
                    help="steps (%(default)s)")
     p.add_argument("--tol", type=positive("tol"), default=d("tol"),
                    help="bisection tolerance of a boundary in the parameter (%(default)s; at "
                    "least 1e-12 x max(1, |--from|, |--to|))")
-    p.add_argument("--period", type=integer("period", 1, MAX_PERIOD), default=d("period"),
+    p.add_argument("--period", type=setting("continuation", "period"), default=d("period"),
                    help="follow a fixed point of P^k (default %(default)s)")
     p.add_argument("--guess", type=_guess, default=None, metavar="T,TD[,TAU]",
                    help="starting guess at --from (default: many starts)")
@@ -390,9 +392,9 @@ def cmd_climb(a: argparse.Namespace) -> int:
 
 def _climb_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.orbits:climb_rate")
-    p.add_argument("--n", type=integer("n", 1, MAX_LEAPS), default=d("n"),
+    p.add_argument("--n", type=setting("climb", "n"), default=d("n"),
                    help="leaps averaged (%(default)s)")
-    _start_flags(p, d)
+    _start_flags(p, d, "climb")
     add_jacobian_arg(p, d)
 
 
@@ -421,15 +423,15 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
 
 def _spectrum_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.spectra:power_spectrum")
-    p.add_argument("--leaps", type=integer("leaps", 2, 100_000), default=d("n_leaps"),
-                   help="leaps (%(default)s)")
-    _start_flags(p, d)
+    p.add_argument("--leaps", type=setting("spectrum", "n_leaps", "leaps"),
+                   default=d("n_leaps"), help="leaps (%(default)s)")
+    _start_flags(p, d, "spectrum")
     add_jacobian_arg(p, d)
-    p.add_argument("--samples", type=integer("samples", MIN_SPECTRUM_SAMPLES_PER_PERIOD, 4096),
+    p.add_argument("--samples", type=setting("spectrum", "samples_per_drive_period", "samples"),
                    default=d("samples_per_drive_period"),
                    help="samples per drive period (%(default)s; at least "
                    f"{MIN_SPECTRUM_SAMPLES_PER_PERIOD}: fewer give no spectrum)")
-    p.add_argument("--peaks", type=integer("peaks", 1, 1000), default=d("n_peaks"),
+    p.add_argument("--peaks", type=setting("spectrum", "n_peaks", "peaks"), default=d("n_peaks"),
                    help="strongest peaks listed (%(default)s)")
     p.add_argument("--frame", choices=("flipped", "real"), default=d("frame"),
                    help="theta in the flipped frame (the paper's) or the real one (default "

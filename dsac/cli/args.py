@@ -30,12 +30,15 @@ from ..params import (
     PHYSICAL_PARAMS,
     READINGS,
     RELEASES,
+    SETTINGS,
+    Count,
     G,
     Options,
     ParameterError,
     Params,
     Physical,
     Reading,
+    Spec,
     gamma_from_omega,
 )
 
@@ -168,6 +171,29 @@ def integer(name: str, lo: int, hi: int) -> Callable[[str], int]:
 
     parse.__name__ = name
     return parse
+
+
+def setting(section: str, name: str, typed: str | None = None) -> Callable[[str], Any]:
+    """The type of a flag that sets the analysis setting ``name`` of ``section``: its range is
+    the library's, read from :data:`dsac.params.SETTINGS` (``typed``: the flag's own name)."""
+    spec = SETTINGS[section][name]
+    typed = typed or name
+    if isinstance(spec, Count):
+        return integer(typed, spec.lo, spec.hi)
+    return in_range(spec, typed)
+
+
+def in_range(spec: Spec, typed: str) -> Callable[[str], float]:
+    """A finite float flag inside ``spec``'s range (a :class:`dsac.params.Spec`)."""
+
+    def ok(v: float) -> bool:
+        try:
+            spec.check(v)
+        except ParameterError:
+            return False
+        return True
+
+    return _narrowed(finite(typed), typed, ok, f"is out of range; allowed {spec.range_text()}")
 
 
 def flag(name: str) -> str:
@@ -483,6 +509,7 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
            "resolve_library_defaults", "given", "as_flag_error", "compile_notice",
-           "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "flag",
+           "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "setting",
+           "in_range", "flag",
            "add_model_args", "add_preset_arg", "preset_of", "continuation_family",
            "add_jacobian_arg", "add_common_args", "model_from_args", "emit", "at_most"]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .args import Command, emit, finite, library, model_from_args, request
+from ..params import STATE
+from .args import Command, emit, in_range, library, model_from_args, request
 
 
 def cmd_leap(a: argparse.Namespace) -> int:
@@ -15,12 +16,13 @@ def cmd_leap(a: argparse.Namespace) -> int:
 
 
 def _leap_flags(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--theta", type=finite("theta"), required=True, help="leg angle at release [rad]")
-    p.add_argument("--theta-dot", dest="theta_dot", type=finite("theta-dot"), required=True,
-                   help="d theta / d tau at release")
-    p.add_argument("--tau", type=finite("tau"), default=library("dsac.model:Model.leap")("tau"),
+    for name, dest, help in (("theta", "theta", "leg angle at release [rad]"),
+                             ("theta-dot", "theta_dot", "d theta / d tau at release")):
+        p.add_argument(f"--{name}", dest=dest, type=in_range(STATE[dest], name), required=True,
+                       help=f"{help}, range {STATE[dest].range_text()}")
+    p.add_argument("--tau", type=in_range(STATE["tau"], "tau"),
+                   default=library("dsac.model:Model.leap")("tau"),
                    help="frame phase at release [rad] (default %(default)s)")
-
 
 LEAP = Command("leap", "one Poincaré map (one leap) from a release state", _leap_flags, cmd_leap,
                "One Poincaré map (one leap) from a release state. A leap that does not end "

@@ -3,7 +3,9 @@
 ``workflow/schemas/config.schema.yaml`` declares every config section; :func:`validate`
 checks a config against it (filling ``default`` values as it goes) and turns the best-matching
 error into one line naming key, value and what is allowed, raised as a :class:`ConfigError`. The model parameter and option defaults come from :mod:`dsac.params`
-(:func:`table_defaults`): the schema file's copies are documentation, kept equal by a test.
+(:func:`table_defaults`), so do the per-cell analyses' bounds (:func:`table_bounds`, from
+``SETTINGS``, which the library and the CLI read too): the schema file's copies are
+documentation, kept equal by a test.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import re
 from collections.abc import Iterable
 from typing import Any
 
-from ..params import MODEL_PARAMS, OPTION_PARAMS
+from ..params import INF, MODEL_PARAMS, OPTION_PARAMS, SETTINGS, Count
 
 
 class ConfigError(ValueError):
@@ -175,6 +177,29 @@ def table_defaults(schema: dict) -> dict:
     return schema
 
 
+def setting_bounds(spec) -> dict[str, Any]:
+    """The JSON-schema bounds of one :data:`dsac.params.SETTINGS` entry."""
+    if isinstance(spec, Count):
+        return {"minimum": spec.lo, "maximum": spec.hi}
+    out: dict[str, Any] = {("exclusiveMinimum" if spec.lo_open else "minimum"): spec.lo}
+    if spec.hi != INF:
+        out["exclusiveMaximum" if spec.hi_open else "maximum"] = spec.hi
+    return out
+
+
+def table_bounds(schema: dict) -> dict:
+    """Set the bounds of every per-cell analysis setting (``$defs.<analysis>.<setting>``) that
+    :data:`dsac.params.SETTINGS` declares from it (in place): the library's own ranges."""
+    defs = schema.get("$defs", {})
+    for section, table in SETTINGS.items():
+        props = defs.get(section, {}).get("properties", {})
+        for name, spec in table.items():
+            if name in props:
+                for key in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+                    props[name].pop(key, None)
+                props[name].update(setting_bounds(spec))
+    return schema
+
 
 def validate(config: dict, schema: str | os.PathLike | dict) -> None:
     """Validate ``config`` against ``schema`` (a path to YAML/JSON, or the loaded dict) in
@@ -183,6 +208,7 @@ def validate(config: dict, schema: str | os.PathLike | dict) -> None:
 
     sch = _load_yaml(schema) if not isinstance(schema, dict) else copy.deepcopy(schema)
     table_defaults(sch)
+    table_bounds(sch)
     if not isinstance(config, dict):
         raise ConfigError(f"config error: the config is {type(config).__name__}; allowed: a mapping")
     validator = _fill_defaults_validator(sch)

@@ -92,8 +92,8 @@ $defs:
     default: null
     properties:
       n_transient: {description: "leaps dropped before the attractor is examined", type: integer, minimum: 0, maximum: 1000000, default: 300}
-      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 1, maximum: 100000, default: 200}
-      max_period: {description: "longest period looked for", type: integer, minimum: 1, maximum: 10000, default: 64}
+      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 2, maximum: 100000, default: 200}
+      max_period: {description: "longest period looked for", type: integer, minimum: 1, maximum: 1000, default: 64}
   orbit:
     description: "dsac.analysis.orbit per cell: forward iteration, n_maps Poincare points kept. true: defaults."
     type: ["object", "boolean", "null"]
