@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from dsac import Model, Physical
+from dsac import Model, ParameterError, Physical
 from dsac.analysis import (
     LYAP_ZERO,
     REGIMES,
@@ -226,8 +226,8 @@ def test_classify_without_a_gait_never_raises():
     assert c.regime == "no_fixed_point" and c.p1 is None
     c = classify(Model().replace(flight_limit=0.1))  # the tip never reaches the other wall
     assert c.regime == "no_fixed_point"
-    c = classify(Model(), guesses=[("not", "numbers")])  # a programming error: "failed"
-    assert c.regime == "failed" and c.message
+    with pytest.raises(ParameterError, match=r"guesses\[0\] = .* is not a state"):
+        classify(Model(), guesses=[("not", "numbers")])  # bad input: refused before any work
 
 
 def test_classify_warm_start(table1):

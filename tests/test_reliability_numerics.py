@@ -350,11 +350,14 @@ def test_spectrum_at_the_smallest_flags_is_a_spectrum(capsys):
     assert len(d["freq"]) >= 5 and all(p is not None and p >= 0 for p in d["psd"])
 
 
-def test_library_spectrum_of_too_few_samples_is_a_status_not_ok():
+def test_library_spectrum_of_too_few_samples_per_period_is_refused():
+    """Below the CLI's and the schema's 8 samples per drive period the library refuses too
+    (one range, dsac.params.SETTINGS), before any leap."""
     from dsac.analysis import power_spectrum
 
-    r = power_spectrum(Model(), n_leaps=2, n_transient=0, samples_per_drive_period=4)
-    assert r["status"] == "too_few_samples" and r["freq"].size == 0
+    with pytest.raises(ValueError, match=r"samples_per_drive_period = 4 is out of range; "
+                       r"allowed an integer in \[8, 4096\]"):
+        power_spectrum(Model(), n_leaps=2, n_transient=0, samples_per_drive_period=4)
 
 
 SPECTRUM_MIN = {"n_leaps": 2, "n_transient": 0, "samples_per_drive_period": 8, "n_freq": 2,
@@ -382,12 +385,15 @@ def test_sweep_spectrum_below_the_minima_is_refused_at_load(change, key, allowed
     assert f"sweeps.s.analysis.{key}" in msg and allowed in msg
 
 
-def test_sweep_cell_with_an_empty_spectrum_is_not_ok():
-    """A spectrum that still ends empty (here: settings below the schema's minima, as a
-    Python caller may pass them) gives the cell status too_few_samples, counted as failed."""
+def test_sweep_cell_with_an_empty_spectrum_is_not_ok(monkeypatch):
+    """A spectrum that still ends empty (here: fewer samples than a spectrum needs, the need
+    raised past the minima's samples, since the library refuses settings below the schema's
+    minima) gives the cell status too_few_samples, counted as failed."""
+    from dsac.analysis import spectra
     from dsac.study.cells import analyse_cell
 
-    res = analyse_cell(Model(), {"spectrum": {**SPECTRUM_MIN, "samples_per_drive_period": 4}}, 2)
+    monkeypatch.setattr(spectra, "MIN_SAMPLES", 10**6)
+    res = analyse_cell(Model(), {"spectrum": dict(SPECTRUM_MIN)}, 2)
     assert S.CELL_STATUSES[res["status"]] == "too_few_samples"
     assert res["_limits"] == [("too_few_samples",
                                "spectrum: too few samples for a spectrum (too_few_samples)")]

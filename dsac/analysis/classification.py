@@ -15,6 +15,7 @@ import numpy as np
 from ..params import FLAG, JACOBIANS, ParameterError, flag_names, setting
 from .fixed_points import (
     FixedPoint,
+    check_guess,
     default_guesses,
     find_p1,
     first_leap_ok,
@@ -131,7 +132,7 @@ def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
             ("n_transient", n_transient), ("n_keep", n_keep), ("chunk", chunk),
             ("max_period", max_period)))
     if guesses is not None:
-        guesses = [model._state(pad(model, g), f"guesses[{i}]") for i, g in enumerate(guesses)]
+        guesses = [check_guess(model, g, f"guesses[{i}]") for i, g in enumerate(guesses)]
     try:
         return _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
                          jacobian)

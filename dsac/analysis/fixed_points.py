@@ -137,16 +137,26 @@ def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step:
     :data:`FIXED_POINT_STATUSES`, only with ``avoid``; :func:`p2_near` uses it).
     """
     k = setting("newton", "period", period)
-    dim = model.state_dim
-    g = np.asarray(guess, dtype=float).ravel()
-    if g.size == 2 and dim == 3:  # tau = 0
-        g = np.array([g[0], g[1], 0.0])
-    g = check_state(g, dim, "guess")
+    g = check_guess(model, guess)
     # Newton (tau wrapped), the minimal period and the polish on P^d in one numba call
     res = model.newton(g, k, jacobian, step, tol, max_iter, SAME_POINT,
                        None if avoid is None else pad(model, avoid),
                        AVOID_TOL if avoid is not None else 0.0)
     return _fixed_point_of(res, k)
+
+
+def check_guess(model, guess, name: str = "guess") -> np.ndarray:
+    """A start given by a caller as a state of ``model``'s map (a 2-element one on the 3-D map
+    gets tau = 0), checked (:func:`dsac.params.check_state`): else a ParameterError naming
+    ``name``."""
+    try:
+        g = np.asarray(guess, dtype=float).ravel()
+    except (TypeError, ValueError):
+        g = guess  # check_state's one line: not a state
+    else:
+        if g.size == 2 and model.state_dim == 3:
+            g = np.array([g[0], g[1], 0.0])
+    return check_state(g, model.state_dim, name)
 
 
 def _fixed_point_of(res, k: int) -> FixedPoint:
@@ -296,8 +306,7 @@ def attractor_start(model, z0=None, guesses=None, max_iter: int = 25, *,
     succeeds. Returns ``(z, p1)`` with ``p1`` the period-1 :class:`FixedPoint` or None.
     """
     if z0 is not None:
-        z = np.asarray(z0, dtype=float).ravel()
-        return check_state(pad(model, z) if z.size == 2 else z, model.state_dim, "z0"), None
+        return check_guess(model, z0, "z0"), None
     g1 = [pad(model, g) for g in (guesses if guesses is not None else default_guesses(model, 1, 0))]
     p1 = first_p1(model, g1, max_iter, jacobian=jacobian)
     if p1 is not None:
@@ -382,6 +391,6 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
 
 
 __all__ = ["FixedPoint", "FIXED_POINT_STATUSES", "SAME_POINT", "TABLE_I_GAIT", "P2_OFFSETS",
-           "fixed_point", "failed_fixed_point", "find_fixed_points", "grid_candidates",
+           "fixed_point", "check_guess", "failed_fixed_point", "find_fixed_points", "grid_candidates",
            "first_orbit", "first_p1", "first_leap_ok", "default_guesses", "nudge",
            "attractor_start", "find_p1", "p2_near"]
