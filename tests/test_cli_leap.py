@@ -189,10 +189,12 @@ def test_tiny_omega_is_a_user_error():
     assert code == 2 and len(err.splitlines()) == 1
 
 
-def test_huge_state_is_a_status():
-    """--theta -3 --theta-dot 1e250 should print a leap status (e.g. nonfinite), exit 0."""
-    code, out, _err = _run(["leap", "--theta", "-3", "--theta-dot", "1e250", "--json"])
-    assert code == 0 and json.loads(out)["status"] in ("nonfinite", "blocked", "no_wall", "fall")
+def test_huge_state_is_a_user_error():
+    """--theta -3 --theta-dot 1e250, outside the state domain (dsac.params.STATE): exit 2, one
+    line naming the flag and the domain, nothing on stdout."""
+    code, out, err = _run(["leap", "--theta", "-3", "--theta-dot", "1e250", "--json"])
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert "--theta-dot = '1e250' is out of range; allowed [-1000, 1000]" in err
 
 
 def test_commands_are_the_explicit_list():
