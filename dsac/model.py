@@ -272,7 +272,7 @@ class Model:
         for spec, x in zip(STATE.values(), (th, thd, ta), strict=True):
             bad = np.abs(x) > spec.hi  # not finite: status nonfinite
             if bad.any():
-                raise ParameterError(f"{spec.name} = {x[bad].flat[0]!r} (at index "
+                raise ParameterError(f"{spec.name} = {float(x[bad].flat[0]):g} (at index "
                                      f"{np.argwhere(bad)[0].tolist()}) is out of range; allowed "
                                      f"{spec.range_text()}")
         shape = th.shape
