@@ -211,6 +211,9 @@ SETTINGS: dict[str, dict[str, Spec | Count]] = {
                          lo_open=False),
                    _real("avoid_tol", "distance of an iterate from avoid (0: none)", 0.0,
                          lo_open=False)],
+        "basin": [_count("n_max", "leaps at most per initial state", 1, 100_000),
+                  _count("chunk", "leaps between two convergence checks", 1, 100_000),
+                  _real("radius", "distance of convergence in the gait's eigenbasis", 0.0)],
         "Model.iterate": [_count("n", "leaps", 1, 2 * MAX_LEAPS)],  # an orbit's transient + kept
         "Model.trajectory": [_count("n_leaps", "leaps sampled", 1),
                              _real("dt", "sampling step in tau", 0.0)],

@@ -21,19 +21,22 @@ import pytest
 import dsac.kernels as K
 from dsac import Model, Options, ParameterError, Physical, Reading
 from dsac.analysis import (
+    basin,
     classify,
     climb_rate,
     continuation,
     detect_period,
+    find_fixed_points,
     fixed_point,
     lyapunov,
     orbit,
     power_spectrum,
     state_on_attractor,
 )
+from dsac.analysis.jacobians import jacobian as fd_jacobian
 from dsac.cli import build_parser, main
 from dsac.params import MAX_TRAJECTORY_BYTES, SETTINGS, STATE, Count, setting
-from dsac.study.schema import load_yaml, setting_bounds, table_bounds
+from dsac.study.schema import load_yaml, section_properties, setting_bounds, table_bounds
 
 GAIT = (-0.3874, 0.3713)
 SCHEMA = "workflow/schemas/config.schema.yaml"
@@ -178,6 +181,22 @@ CASES = [
      "guesses[0]: theta = 1e+20", "[-1000, 1000]"),
     ("classify jacobian", lambda m, _: classify(m, jacobian="x"), "jacobian = 'x'",
      "exact, forward, central"),
+    ("find_fixed_points period=0", lambda m, _: find_fixed_points(m, period=0), "period = 0",
+     "[1, 1000]"),
+    ("find_fixed_points tol=inf", lambda m, _: find_fixed_points(m, tol=math.inf),
+     "tol = inf", "(0, 1]"),
+    ("fd jacobian period=0", lambda m, _: fd_jacobian(m, GAIT, period=0), "period = 0",
+     "[1, 1000]"),
+    ("fd jacobian step=inf", lambda m, _: fd_jacobian(m, GAIT, step=math.inf), "step = inf",
+     "(0, 1]"),
+    ("fd jacobian z 3 on 2-D", lambda m, _: fd_jacobian(m, (0.1, 0.2, 0.3)),
+     "z has 3 components", "'paper' has 2"),
+    ("basin n_max=0", lambda m, _: basin(m, None, [0.1], [0.1], n_max=0), "n_max = 0",
+     "[1, 100000]"),
+    ("basin chunk=0.5", lambda m, _: basin(m, None, [0.1], [0.1], chunk=0.5), "chunk = 0.5",
+     "[1, 100000]"),
+    ("basin radius=0", lambda m, _: basin(m, None, [0.1], [0.1], radius=0.0), "radius = 0",
+     "(0, inf]"),
     ("orbit z0=1e20", lambda m, _: orbit(m, z0=(1e20, 0.0)), "z0: theta = 1e+20",
      "[-1000, 1000]"),
     ("climb_rate z0 3 on 2-D", lambda m, _: climb_rate(m, z0=(0.1, 0.2, 0.3)),
@@ -302,6 +321,8 @@ SHARED = [
     ("newton", "period", "fixed-point", "--period", lambda m, v: m.newton(GAIT, period=v)),
     ("newton", "max_iter", "fixed-point", "--max-iter",
      lambda m, v: m.newton(GAIT, max_iter=v)),
+    ("newton", "max_iter", "fixed-point", "--max-iter",
+     lambda m, v: find_fixed_points(m, max_iter=v)),
 ]
 
 
@@ -325,7 +346,7 @@ def test_cli_schema_and_library_read_one_bound(monkeypatch, m2, section, name, c
                            rf"integer in \[{spec.lo}, {spec.hi}\]"):
             call(m2, v)
     # the schema: the section's setting, where the config has it, bounded by the same ends
-    props = load_yaml(SCHEMA)["$defs"].get(section, {}).get("properties", {})
+    props = section_properties(load_yaml(SCHEMA), section)
     if name in props:
         assert {k: v for k, v in props[name].items() if "imum" in k} == setting_bounds(spec)
 
@@ -337,14 +358,15 @@ def test_the_schema_file_writes_the_tables_bounds():
     loaded = table_bounds(load_yaml(SCHEMA))
     seen = 0
     for section, table in SETTINGS.items():
-        props = schema["$defs"].get(section, {}).get("properties", {})
+        props = section_properties(schema, section)
         for name, spec in table.items():
             if name in props:
                 seen += 1
                 written = {k: v for k, v in props[name].items() if "imum" in k}
                 assert written == setting_bounds(spec), f"$defs.{section}.{name}"
-                assert loaded["$defs"][section]["properties"][name] == props[name]
-    assert seen == 19  # classify 3, orbit 2, climb 2, spectrum 5, trajectory 3, continuation 4
+                assert section_properties(loaded, section)[name] == props[name]
+    # classify 3, orbit 2, climb 2, spectrum 5, trajectory 3, continuation 4, basin 3
+    assert seen == 22
 
 
 def test_the_cli_state_flags_and_spectrum_budget_are_the_librarys():

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..params import STATUSES
+from ..params import STATUSES, setting
 from .fixed_points import FixedPoint
 from .orbits import detect_period
 
@@ -56,6 +56,8 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
     """
     import xarray as xr
 
+    n_max, chunk, radius = (setting("basin", name, v) for name, v in
+                            (("n_max", n_max), ("chunk", chunk), ("radius", radius)))
     if model.state_dim != 2:
         raise ValueError("basin: the (theta, theta') section needs release 'paper'")
     if not fp.stable:

@@ -188,6 +188,9 @@ def find_fixed_points(model, period: int = 1, guesses: Iterable | None = None, *
     sorted: stable first, then by period, then by largest multiplier modulus.
     ``stop_at_stable`` ends the search at the first stable orbit of the requested period.
     """
+    period = setting("newton", "period", period)
+    for name, value in (("tol", tol), ("max_iter", max_iter), ("step", step)):
+        setting("newton", name, value)  # before the guesses' search
     if guesses is None:
         guesses = default_guesses(model, period, jacobian=jacobian)
     found: list[FixedPoint] = []

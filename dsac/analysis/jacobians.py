@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from ..params import ParameterError, check_state, setting
 from .maps import diff, iterate_map, power_map
 
 
@@ -20,10 +21,11 @@ def jacobian(model, z, period: int = 1, method: str = "central", step: float = 1
     leap that fails falls back to the one-sided difference on the other side; NaNs when both do.
     """
     if method not in ("central", "forward"):
-        raise ValueError(f"method = {method!r}: choose 'central' or 'forward'")
-    if not (step > 0 and math.isfinite(step)):
-        raise ValueError(f"step = {step!r} must be a positive finite number")
-    z = np.asarray(z, dtype=float)
+        raise ParameterError(f"method = {method!r} is not allowed; choose 'central' or "
+                             "'forward'")
+    step = setting("newton", "step", step)
+    period = setting("newton", "period", period)
+    z = check_state(z, model.state_dim)
     if chain and period > 1:
         states, _c, _st, n_ok = iterate_map(model, z, period - 1)
         pts = [z] + [states[i] for i in range(period - 1)]

@@ -94,7 +94,12 @@ def _fill_defaults_validator(schema: dict):
                     instance[prop] = copy.deepcopy(sub["default"])
         yield from base_props(validator, properties, instance, schema)
 
-    cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    # an integer is an int, as the library's counts are (dsac.params.Count): JSON Schema's
+    # "integer" also takes 50.0, which the library refuses
+    types = Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda _checker, x: isinstance(x, int) and not isinstance(x, bool))
+    cls = validators.extend(Draft202012Validator, {"properties": set_defaults},
+                            type_checker=types)
     return cls(schema)
 
 
@@ -187,12 +192,26 @@ def setting_bounds(spec) -> dict[str, Any]:
     return out
 
 
+#: where a section of :data:`dsac.params.SETTINGS` sits in the schema (the per-cell analyses
+#: at ``$defs.<section>``)
+SECTION_PATHS = {"basin": ("properties", "reproduction", "properties", "basin")}
+
+
+def section_properties(schema: dict, section: str) -> dict:
+    """The ``properties`` of the schema's entry for a :data:`dsac.params.SETTINGS` section
+    (empty when the config has no such section)."""
+    node = schema
+    for key in SECTION_PATHS.get(section, ("$defs", section)):
+        node = node.get(key, {})
+    return node.get("properties", {})
+
+
 def table_bounds(schema: dict) -> dict:
-    """Set the bounds of every per-cell analysis setting (``$defs.<analysis>.<setting>``) that
-    :data:`dsac.params.SETTINGS` declares from it (in place): the library's own ranges."""
-    defs = schema.get("$defs", {})
+    """Set the bounds of every setting of the config that :data:`dsac.params.SETTINGS`
+    declares (``$defs.<analysis>.<setting>``, the basin's) from it (in place): the library's
+    own ranges."""
     for section, table in SETTINGS.items():
-        props = defs.get(section, {}).get("properties", {})
+        props = section_properties(schema, section)
         for name, spec in table.items():
             if name in props:
                 for key in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):

@@ -340,7 +340,7 @@ properties:
           n_theta_dot: {description: "grid points along theta_dot", type: integer, minimum: 1, maximum: 10000, default: 120}
           n_max: {description: "leaps at most per initial state", type: integer, minimum: 1, maximum: 100000, default: 200}
           chunk: {description: "leaps per Model.iterate call between two convergence checks", type: integer, minimum: 1, maximum: 100000, default: 10}
-          radius: {description: "converged: this close to the gait, measured in its eigenbasis", type: number, default: 0.05}
+          radius: {description: "converged: this close to the gait, measured in its eigenbasis", type: number, exclusiveMinimum: 0.0, default: 0.05}
           blocked_depths: {description: "one panel per value [d_wall]; .inf: never blocked", type: array, items: {type: number}, minItems: 1, default: [0.1, .inf]}
       maps:
         description: >-
