@@ -138,7 +138,10 @@ def _newton_settings(period: Any, tol: Any, max_iter: Any, same_point: Any,
 class Model:
     """One DSAC: nondimensional parameters, a model reading and solver options.
 
-    ``Model.from_physical(Physical(...), A=...)`` builds one from footnote 1's SI set.
+    ``Model.from_physical(Physical(...), A=...)`` builds one from footnote 1's SI set. Every
+    method checks its arguments before any work: a count, tolerance or step outside its range
+    (:data:`dsac.params.SETTINGS`), a state of another length than the map's or a finite one
+    outside the domain :data:`dsac.params.STATE`, is a one-line ParameterError naming it.
     """
 
     params: Params = field(default_factory=Params)

@@ -287,6 +287,21 @@ def test_cli_leap_outside_the_state_domain_is_one_line(capsys):
                            "allowed [-1000, 1000]")
 
 
+@pytest.mark.parametrize("argv, line", [
+    (["climb", "--start=1e20,0"], "theta = 1e20 is out of range; allowed [-1000, 1000]"),
+    (["orbit", "--release", "contact", "--start=0.1,0,5000"],
+     "tau = 5000 is out of range; allowed [-1000, 1000]"),
+    (["classify", "--keep", "1"], "--keep = 1; allowed: 2 to 100000"),
+    (["fixed-point", "--tol", "inf"], "--tol = 'inf' is not finite"),
+    (["fixed-point", "--tol", "2"], "--tol = '2' is out of range; allowed (0, 1]"),
+])
+def test_cli_refuses_the_librarys_ranges_in_one_line(capsys, argv, line):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert line in err
+
+
 def test_nonfinite_states_stay_a_status(m2):
     """A NaN or an infinity is no silent result: the leap's status nonfinite (docs/MODEL.md §7),
     as before; only finite states beyond the domain are refused."""

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import MODEL_PARAMS, SETTINGS, ParameterError
+from ..params import MODEL_PARAMS, SETTINGS, STATE, ParameterError
 from .args import (
     Command,
     Progress,
@@ -56,6 +56,10 @@ def _guess(text: str) -> tuple[float, ...]:
             raise argparse.ArgumentTypeError(f"--guess = {text!r}: {p!r} is not a number") from None
         if not math.isfinite(v):
             raise argparse.ArgumentTypeError(f"--guess = {text!r}: {p!r} is not finite")
+        spec = list(STATE.values())[len(out)]
+        if not abs(v) <= spec.hi:  # the library's state domain
+            raise argparse.ArgumentTypeError(f"--guess = {text!r}: {spec.name} = {p} is out "
+                                             f"of range; allowed {spec.range_text()}")
         out.append(v)
     return tuple(out)
 
