@@ -31,6 +31,7 @@ from dsac.analysis import (
     lyapunov,
     orbit,
     power_spectrum,
+    signal_spectrum,
     state_on_attractor,
 )
 from dsac.analysis.jacobians import jacobian as fd_jacobian
@@ -145,6 +146,10 @@ CASES = [
      "start = nan is not finite", "allowed range"),
     ("continuation tol=inf", lambda m, _: continuation(m, "A", 0.8, 0.9, tol=math.inf),
      "tol = inf is not finite", "[1e-12, inf]"),
+    ("signal_spectrum dt=0", lambda *_: signal_spectrum(np.ones(64), 0.0), "dt = 0",
+     "(0, inf]"),
+    ("signal_spectrum n_peaks=-1", lambda *_: signal_spectrum(np.ones(64), 0.1, n_peaks=-1),
+     "n_peaks = -1", "[1, 1000]"),
     # Newton's settings
     ("newton tol=0", lambda m, _: m.newton(GAIT, tol=0.0), "tol = 0", "(0, 1]"),
     ("newton tol=nan", lambda m, _: m.newton(GAIT, tol=math.nan), "tol = nan", "(0, 1]"),

@@ -82,6 +82,8 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     """
     from scipy.signal import welch
 
+    dt = setting("Model.trajectory", "dt", dt)  # a sampling step, as the trajectory's
+    n_peaks = setting("spectrum", "n_peaks", n_peaks)
     x = np.asarray(x, dtype=float)
     if x.size < MIN_SAMPLES:
         raise ValueError(f"signal has {x.size} samples; need at least {MIN_SAMPLES}")
