@@ -1,10 +1,11 @@
 """The data behave like xarray data (issue #12, item 3): the CF checker finds no error in any
 NetCDF file the workflow writes; codes stay integers under a plain ``xr.open_dataset``; fixed
 parameters and time-like samples are coordinates; lengths in d_wall are CF units ``1`` with
-their scale; a subset or an edit saved by xarray reopens with ``dsac.open_results`` (the
-checksum guards the workflow's own files only); ``open_results`` output writes back with
-``to_netcdf``; the shards of a sweep open with one ``xr.open_mfdataset`` call, no per-shard
-attribute in the combination; shards left by a larger ``shards:`` value are not read.
+their scale; a subset or an edit saved by xarray reopens with ``dsac.open_results(path,
+require_checksum=False)`` (by default a file without dsac's checksum is refused);
+``open_results`` output writes back with ``to_netcdf``; the shards of a sweep open with one
+``xr.open_mfdataset`` call, no per-shard attribute in the combination; shards left by a
+larger ``shards:`` value are not read.
 
 The workflow part runs the `.test` config's NetCDF targets in a temporary folder (Snakemake
 in a subprocess, like tests/test_workflow.py), marked slow.
@@ -12,7 +13,7 @@ in a subprocess, like tests/test_workflow.py), marked slow.
 
 from __future__ import annotations
 
-import re
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -24,10 +25,10 @@ import yaml
 
 from dsac import io
 from dsac import study as S
+from dsac.io import cf as io_cf
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-CF_TABLES = ROOT / "tests" / "data" / "cf"
 
 
 def _sweep(name: str = "s", shards: int = 1, **over) -> dict:
@@ -51,20 +52,37 @@ def files(tmp_path_factory):
 
 
 def cf_check(path: Path) -> tuple[list[str], list[str]]:
-    """(errors, warnings) of the CF checker on ``path``, offline (empty tables, tests/data/cf)."""
-    table = str(CF_TABLES / "empty-list.xml")
-    proc = subprocess.run(
-        [sys.executable, "-c", "import sys; from cfchecker.cfchecks import main; sys.exit(main())",
-         "-s", str(CF_TABLES / "standard-name-table.xml"), "-a", table, "-r", table, str(path)],
-        capture_output=True, text=True, timeout=300)
-    out = proc.stdout + proc.stderr
-    assert "ERRORS detected" in out, out[-2000:]
-    errors = re.findall(r"^(?:ERROR|FATAL)\b.*?:.*$", out, re.M)
-    errors = [e for e in errors if not e.startswith("ERRORS detected")]
-    warnings = re.findall(r"^WARN:.*$", out, re.M)
-    count = int(re.search(r"ERRORS detected: (\d+)", out).group(1))
-    assert count == len(errors), out[-2000:]  # each error seen, none missed by the pattern
-    return errors, warnings
+    """(errors, warnings) of the CF checker on ``path``, offline (the empty tables that
+    dsac check-cf passes, dsac/io/cf_tables)."""
+    report = io_cf.cf_check(path)
+    return list(report.errors), list(report.warnings)
+
+
+def test_dsac_check_cf(files, tmp_path):
+    """``dsac check-cf``: offline, one summary line per file and its findings; exit 0 on the
+    project's files, 1 on a file with a CF error (a unit UDUNITS does not know), 2 on a missing
+    file (one line, no traceback)."""
+    _sw, _shards, merged = files
+    dsac_cmd = [sys.executable, "-m", "dsac", "check-cf"]
+    proc = subprocess.run([*dsac_cmd, str(merged)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == [f"{merged}: CF-1.8, 0 errors, 1 warning",
+                                        "  L_s: WARN: (2.3): variable clash"]
+    bad = tmp_path / "bad.nc"
+    with xr.open_dataset(merged) as ds:
+        ds = ds.load()
+    ds["lyapunov"].attrs["units"] = "furlongs per fortnight squared"
+    ds.to_netcdf(bad)
+    proc = subprocess.run([*dsac_cmd, "--json", str(bad)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    (rep,) = json.loads(proc.stdout)
+    assert rep["ok"] is False and rep["conventions"] == "CF-1.8"
+    assert rep["errors"] == ["lyapunov: ERROR: (3.1): Invalid units: furlongs per fortnight squared"]
+    proc = subprocess.run([*dsac_cmd, str(tmp_path / "none.nc")], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip().splitlines() == [f"dsac check-cf: {tmp_path / 'none.nc'}: no such file"]
 
 
 # -- one sweep, in memory and on disk ------------------------------------------------------
@@ -117,11 +135,14 @@ def test_a_subset_or_an_edit_saved_by_xarray_reopens(files, tmp_path):
         edited = ds.load().copy()
     edited["lyapunov"] = edited.lyapunov * 2
     edited.to_netcdf(tmp_path / "edited.nc")
-    sub = io.open_results(tmp_path / "sub.nc")  # the user's file: opened, not "corrupted"
+    with pytest.raises(io.ForeignFileError, match="not a file written by dsac"):
+        io.open_results(tmp_path / "sub.nc")  # nothing vouches for it: only when asked
+    sub = io.open_results(tmp_path / "sub.nc", require_checksum=False)  # the user's file
     assert sub.A.values.tolist() == [0.8, 0.9] and sub.regime.dtype.kind == "i"
     assert sub.regime_name.sel(A=0.8).item() == "stable_p1"
     whole = io.open_results(merged)
-    np.testing.assert_array_equal(io.open_results(tmp_path / "edited.nc").lyapunov.values,
+    np.testing.assert_array_equal(io.open_results(tmp_path / "edited.nc",
+                                                  require_checksum=False).lyapunov.values,
                                   2 * whole.lyapunov.values)
     # the workflow's own file changed in place: still caught
     import netCDF4
@@ -138,7 +159,7 @@ def test_open_results_round_trips_through_to_netcdf(files, tmp_path):
     _sw, _shards, merged = files
     ds = io.open_results(merged)
     ds.to_netcdf(tmp_path / "copy.nc")
-    back = io.open_results(tmp_path / "copy.nc")
+    back = io.open_results(tmp_path / "copy.nc", require_checksum=False)
     xr.testing.assert_identical(ds, back)
     assert all(v.dtype.kind != "c" for v in ds.variables.values())
     lam = io.complex_pair(back)  # the multipliers as complex numbers, from the stored pair
@@ -227,7 +248,7 @@ def test_cf_checker_finds_no_error_in_any_file_the_workflow_writes(workflow_file
             assert ds.attrs["Conventions"] == io.CONVENTIONS, p
             for name, v in ds.variables.items():
                 assert "units" in v.attrs and "long_name" in v.attrs, (p, name)
-                # the empty tables of tests/data/cf hide no check
+                # the empty tables of dsac/io/cf_tables hide no check
                 assert not {"standard_name", "area_type", "region"} & set(v.attrs), (p, name)
                 if v.dtype.kind in "iu":
                     assert "_FillValue" not in v.encoding, (p, name)

@@ -110,7 +110,12 @@ def test_resolve_merges_model_defaults_and_overrides():
         (lambda c: c["sweeps"]["m"].update(shards=9), "sweeps.m.shards = 9; allowed: 1 to 4"),
         (lambda c: c["sweeps"]["m"].update(shards=0), "sweeps.m.shards = 0; allowed: >= 1"),
         (lambda c: c["sweeps"]["m"]["analysis"]["orbit"].update(n_maps="many"),
-         "sweeps.m.analysis.orbit.n_maps = 'many'; allowed: a value of type integer"),
+         "sweeps.m.analysis.orbit.n_maps = 'many'; allowed: an integer"),
+        (lambda c: c["sweeps"]["m"]["grid"].update(A=[0.5, 0.6]),
+         "sweeps.m.grid.A = [0.5, 0.6]; allowed: {values: [v1, v2, ...]} or "
+         "{start: a, stop: b, num: n}"),
+        (lambda c: c["sweeps"]["m"]["analysis"].update(orbit=5),
+         "sweeps.m.analysis.orbit = 5; allowed: a mapping, true/false or null"),
         (lambda c: c["sweeps"]["m"].update(release="sometimes"),
          "sweeps.m.release = 'sometimes'; allowed: one of paper, contact"),
         (lambda c: c["sweeps"]["m"]["grid"].update(wobble={"values": [1.0]}),
@@ -420,7 +425,7 @@ def test_trajectory_and_omega_line(tmp_path):
     assert int(ds.status.max()) == 0
 
 
-def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
+def test_a_raising_analysis_fails_the_shard_or_is_recorded_when_asked(monkeypatch):
     from dsac.study import cells
 
     def broken(*a, **k):
@@ -430,10 +435,12 @@ def test_a_failing_analysis_sets_status_not_an_exception(monkeypatch):
     cfg = checked(tiny_config())
     sw = S.resolve_sweep(cfg, "m")
     sw["analysis"] = {"climb": {"n": 5, "n_transient": 5}}
-    ds = S.run_shard(sw, 0, 2)
-    assert np.all(ds.status.values == S.CELL_STATUSES.index("analysis_error"))
+    with pytest.raises(S.CellFault, match="climb: RuntimeError: synthetic failure"):
+        S.run_shard(sw, 0, 2)
+    ds = S.run_shard({**sw, "on_cell_error": "record"}, 0, 2)
+    assert np.all(ds.status.values == S.CELL_STATUSES.index("exception"))
     assert np.all(np.isnan(ds.climb_per_leap.values))
-    assert ds.attrs["cells_failed"] == ds.status.size
+    assert ds.attrs["cells_failed"] == ds.status.size == ds.attrs["cell_faults"]
 
 
 def test_peak_memory_of_the_default_shards_is_estimated_small():
@@ -478,3 +485,40 @@ def test_code_tables_follow_the_analysis_layer():
     sw = S.resolve_sweep(checked(tiny_config()), "m")
     regime = next(v for v in S.variables(sw, 2) if v.name == "regime")
     assert regime.flags == tuple(AN.REGIMES)
+
+
+def test_sweep_config_keeps_the_grid_order(tmp_path):
+    """A merged file's sweep_config lists the grid axes in the config's order (its dims), and
+    open_shards, which reads the grid from it, gives the same dims; two sweeps that differ only
+    in the order of their axes have different fingerprints (their files differ)."""
+    sw = S.resolve_sweep(S.check_config(
+        {"sweeps": {"m": {"grid": {"omega": {"values": [20.0, 30.0]}, "A": {"values": [0.7, 0.8]}},
+                          "analysis": {"classify": {"n_transient": 20, "n_keep": 10}},
+                          "shards": 2}}}, SCHEMA), "m")
+    paths = [io.write_dataset(S.run_shard(sw, i), tmp_path / "m" / f"shard~{i}.nc")
+             for i in range(2)]
+    merged = S.merge_shards(paths, sw)
+    assert list(json.loads(merged.attrs["sweep_config"])["grid"]) == ["omega", "A"]
+    assert merged.status.dims == ("omega", "A")
+    io.write_dataset(merged, tmp_path / "m.nc")
+    reread = S.open_shards(tmp_path / "m")
+    assert reread.status.dims == ("omega", "A")
+    swapped = {**sw, "grid": {"A": sw["grid"]["A"], "omega": sw["grid"]["omega"]}}
+    assert S.sweep_fingerprint(swapped) != S.sweep_fingerprint(sw)
+
+
+def test_a_continued_parameter_is_no_scalar_coordinate():
+    """A continuation sweep's continued parameter varies within each cell: no scalar coordinate
+    claims it holds the model default (omega and gamma go together); its range is in the
+    boundary's long_name; the parameters it does not vary stay coordinates."""
+    for param, gone in (("A", {"A"}), ("omega", {"omega", "gamma"})):
+        start, stop = (0.7, 1.2) if param == "A" else (20.0, 40.0)
+        sw = S.resolve_sweep(S.check_config(
+            {"sweeps": {"b": {"grid": {"l_s": {"values": [0.8]}},
+                              "analysis": {"continuation": {"param": param, "start": start,
+                                                            "stop": stop, "n_steps": 2}}}}},
+            SCHEMA), "b")
+        ds = S.run_shard(sw, 0)
+        assert not gone & set(ds.coords), (param, sorted(ds.coords))
+        assert {"m_s", "L_s", "J_Ls"} <= set(ds.coords)
+        assert ds.boundary_value.attrs["long_name"].endswith(f"lost, from {start:g} to {stop:g}")

@@ -15,14 +15,22 @@ The data flow, one module each:
   trajectory, continuation): each one's defaults, :class:`Var` variables, dims and compute
   function; :func:`variables` of a sweep, :func:`analyse_cell`.
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
-  and the global attributes the merge checks (:func:`sweep_fingerprint`).
+  and the global attributes the merge checks (:func:`sweep_fingerprint`); the cell runner, the
+  one place that catches an exception of a cell (:class:`CellFault`, ``on_cell_error``).
 * :mod:`.studyfile` -- :func:`study_config`: a user's study file over the defaults (what
   ``dsac study`` runs), :func:`generic_figures` for its sweeps when it names none.
 * :mod:`.figcheck` -- each figure's options and sweeps against what its function reads.
+* :mod:`.preflight` -- :func:`~.preflight.workdir_problem`, what the Snakefile checks before
+  Snakemake reads the config (one line, not a traceback); imported on its own.
+* :mod:`.describe` -- :func:`~.describe.sweep_summary`, a sweep's axes and fixed parameters
+  in words with units (the figure captions' "Data:" line); imported on its own.
 * :mod:`.report` -- :func:`~.report.key_numbers_rst`, the report's front page from the
   reproduction study's claim rows (rule ``key_numbers``); imported on its own.
 * :mod:`.jobs` -- :func:`~.jobs.job`, the frame of a workflow script (its log, signals, an
   OSError as one line, ending with the Snakemake that started it); imported on its own.
+* :mod:`.folder` -- the folder of a ``dsac study``: what counts as one, one study at a time in
+  it, Snakemake's lock left by a killed one, Snakemake ending with the command; imported on
+  its own.
 * :mod:`.merge` -- :func:`merge_shards` (:class:`MergeError` on a gap, a duplicate or
   disagreeing shards; :class:`StaleShardError` on a shard the config did not make),
   :func:`stale_shards`, :func:`open_shards`.
@@ -43,16 +51,16 @@ _NAMES = {
               "ANALYSIS_DEFAULTS", "CELL_STATUSES", "FIXED_POINT_CODES", "BOUNDARY_KINDS",
               "BOUNDARY_DIRECTIONS", "ORBIT_STATUSES", "variables", "extra_dims",
               "analyse_cell", "spectrum_freqs"),
-    "shard": ("run_shard", "global_attrs", "sweep_fingerprint"),
+    "shard": ("run_shard", "global_attrs", "sweep_fingerprint", "CellFault", "ON_CELL_ERROR"),
     "merge": ("MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards",
-              "open_shards"),
+              "open_shards", "untrusted_files"),
     "studyfile": ("study_config", "generic_figures"),
 }
 _MODULE_OF = {name: module for module, names in _NAMES.items() for name in names}
 
 __all__ = list(_MODULE_OF)
 #: every module of the package (``dsac.study.merge`` is an attribute before its first import too)
-_MODULES = (*_NAMES, "figcheck", "jobs", "report")
+_MODULES = (*_NAMES, "describe", "figcheck", "folder", "jobs", "preflight", "report")
 
 
 def __getattr__(name: str):

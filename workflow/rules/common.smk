@@ -9,6 +9,7 @@ import dsac
 from dsac import io as dsac_io
 from dsac import reproduction as dsac_reproduction
 from dsac import study as dsac_study
+from dsac.study import describe as dsac_study_describe
 from dsac.study import report as dsac_study_report
 from dsac.plots.paper import FIGURES
 
@@ -30,6 +31,15 @@ except dsac_study.ConfigError as err:
     print(err, file=sys.stderr)
     sys.exit(1)
 
+# `snakemake --configfile my.yaml` merges my.yaml INTO config/config.yaml (Snakemake's rule): the
+# paper's sweeps and figures run too, and an axis written one way there and the other way here
+# is both. Said once, with the command for a study of one's own.
+if workflow.overwrite_configfiles and Path("config/config.yaml").exists() and not getattr(
+        workflow.config_settings, "replace_workflow_config", False):
+    print("dsac: note: --configfile is merged into config/config.yaml (its sweeps and figures run "
+          "too); a study of your own, over the defaults only: dsac study FILE --out DIR",
+          file=sys.stderr)
+
 
 
 # When the workflow starts (not on a dry run), under results/: remove the temporaries of writers
@@ -47,6 +57,14 @@ onstart:
 
 #: every sweep resolved (model defaults merged in): what a shard job receives as params
 SWEEPS = {name: dsac_study.resolve_sweep(config, name) for name in config["sweeps"]}
+# A merged sweep whose checksum was removed (or that dsac did not write) was changed after its
+# job: Snakemake compares times only and would keep it on every rerun. Refused before any job,
+# one line (dsac.study.untrusted_files reads each file's /dsac group, not its data).
+_untrusted = dsac_study.untrusted_files(SWEEPS)
+if _untrusted:
+    _more = f" (and {len(_untrusted) - 1} more files)" if len(_untrusted) > 1 else ""
+    print(f"dsac: error: {_untrusted[0]}{_more}", file=sys.stderr)
+    sys.exit(1)
 #: the reproduction section (defaults filled by the schema), checked once more by
 #: dsac.reproduction.workflow_config: what the rules of readings.smk receive as params
 REPRODUCTION = dsac_reproduction.workflow_config(config["reproduction"])
@@ -85,6 +103,13 @@ def figure_inputs(wildcards):
     """role -> merged sweep file, for one figure."""
     fig = config["figures"][wildcards.figure]
     return {role: f"results/sweeps/{name}.nc" for role, name in fig["sweeps"].items()}
+
+
+def figure_data_text(fid):
+    """What a figure's caption says it was drawn from: each of its sweeps' axes and fixed
+    parameters with units (dsac.study.describe.sweep_summary), whatever config ran."""
+    names = dict.fromkeys(config["figures"][fid]["sweeps"].values())
+    return " | ".join(dsac_study_describe.sweep_summary(SWEEPS[n]) for n in names)
 
 
 def figure_caption_file(fid):
