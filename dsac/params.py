@@ -150,17 +150,10 @@ OPTION_PARAMS: dict[str, Spec] = {
 #: stance integrator's default atol 1e-12; at 1e20 it is 1.6e4 rad), and no state of the robot
 #: lies there: theta is a leg angle, tau a phase taken mod 2 pi, theta' a few units at most.
 STATE_BOUND = 1000.0
-STATE: dict[str, Spec] = {
-    s.name: s
-    for s in [
-        Spec("theta", "leg angle at release", "rad", None, -STATE_BOUND, STATE_BOUND,
-             lo_open=False),
-        Spec("theta_dot", "d theta / d tau at release", "1", None, -STATE_BOUND, STATE_BOUND,
-             lo_open=False),
-        Spec("tau", "frame phase at release", "rad", 0.0, -STATE_BOUND, STATE_BOUND,
-             lo_open=False),
-    ]
-}
+STATE: dict[str, Spec] = {name: Spec(name, meaning, unit, None, -STATE_BOUND, STATE_BOUND,
+                                      lo_open=False) for name, meaning, unit in (
+    ("theta", "leg angle at release", "rad"), ("theta_dot", "d theta / d tau at release", "1"),
+    ("tau", "frame phase at release", "rad"))}
 
 #: The most leaps one count may ask for and the longest period: far above any use, low enough
 #: that a typo (an extra zero or three) is an error, not a MemoryError or a run of days.
@@ -224,8 +217,7 @@ SETTINGS: dict[str, dict[str, Spec | Count]] = {
 
 def setting(section: str, name: str, value: Any) -> Any:
     """``value`` of the setting ``name`` of ``section`` (:data:`SETTINGS`), checked: an int for
-    a count, a float otherwise; else a one-line :class:`ParameterError` naming it and its
-    range."""
+    a count, a float otherwise; else a one-line :class:`ParameterError`."""
     return SETTINGS[section][name].check(value)
 
 
@@ -244,15 +236,15 @@ def check_state(value: Any, dim: int, name: str = "z", nonfinite: bool = True) -
     """A release state (theta, theta'[, tau]) of a map of dimension ``dim`` as a contiguous
     float array: ``dim`` components inside :data:`STATE`'s domain (or, with ``nonfinite``, not
     finite: a status), else a :class:`ParameterError` naming ``name``."""
+    tail = ", tau)" if dim == 3 else ")"
     try:
         z = np.ascontiguousarray(np.asarray(value, dtype=float).ravel())
     except (TypeError, ValueError):
         raise ParameterError(f"{name} = {value!r} is not a state; allowed {dim} numbers "
-                             "(theta, theta_dot" + (", tau)" if dim == 3 else ")")) from None
+                             f"(theta, theta_dot{tail}") from None
     if z.size != dim:
         raise ParameterError(f"{name} has {z.size} components; the map of release "
-                             f"{RELEASES[dim - 2]!r} has {dim} (theta, theta_dot"
-                             + (", tau)" if dim == 3 else ")"))
+                             f"{RELEASES[dim - 2]!r} has {dim} (theta, theta_dot{tail}")
     for spec, x in zip(STATE.values(), z, strict=False):
         state_value(spec, x, f"{name}: ", nonfinite)
     return z

@@ -185,15 +185,10 @@ def setting(section: str, name: str, typed: str | None = None) -> Callable[[str]
 
 def in_range(spec: Spec, typed: str) -> Callable[[str], float]:
     """A finite float flag inside ``spec``'s range (a :class:`dsac.params.Spec`)."""
-
-    def ok(v: float) -> bool:
-        try:
-            spec.check(v)
-        except ParameterError:
-            return False
-        return True
-
-    return _narrowed(finite(typed), typed, ok, f"is out of range; allowed {spec.range_text()}")
+    lo_ok = (lambda v: v > spec.lo) if spec.lo_open else (lambda v: v >= spec.lo)
+    hi_ok = (lambda v: v < spec.hi) if spec.hi_open else (lambda v: v <= spec.hi)
+    return _narrowed(finite(typed), typed, lambda v: lo_ok(v) and hi_ok(v),
+                     f"is out of range; allowed {spec.range_text()}")
 
 
 def flag(name: str) -> str:
