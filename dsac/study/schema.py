@@ -3,7 +3,9 @@
 ``workflow/schemas/config.schema.yaml`` declares every config section; :func:`validate`
 checks a config against it (filling ``default`` values as it goes) and turns the best-matching
 error into one line naming key, value and what is allowed, raised as a :class:`ConfigError`. The model parameter and option defaults come from :mod:`dsac.params`
-(:func:`table_defaults`): the schema file's copies are documentation, kept equal by a test.
+(:func:`table_defaults`), so do the per-cell analyses' bounds (:func:`table_bounds`, from
+``SETTINGS``, which the library and the CLI read too): the schema file's copies are
+documentation, kept equal by a test.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import re
 from collections.abc import Iterable
 from typing import Any
 
-from ..params import MODEL_PARAMS, OPTION_PARAMS
+from ..params import INF, MODEL_PARAMS, OPTION_PARAMS, SETTINGS, Count
 
 
 class ConfigError(ValueError):
@@ -92,7 +94,12 @@ def _fill_defaults_validator(schema: dict):
                     instance[prop] = copy.deepcopy(sub["default"])
         yield from base_props(validator, properties, instance, schema)
 
-    cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    # an integer is an int, as the library's counts are (dsac.params.Count): JSON Schema's
+    # "integer" also takes 50.0, which the library refuses
+    types = Draft202012Validator.TYPE_CHECKER.redefine(
+        "integer", lambda _checker, x: isinstance(x, int) and not isinstance(x, bool))
+    cls = validators.extend(Draft202012Validator, {"properties": set_defaults},
+                            type_checker=types)
     return cls(schema)
 
 
@@ -187,6 +194,43 @@ def table_defaults(schema: dict) -> dict:
     return schema
 
 
+def setting_bounds(spec) -> dict[str, Any]:
+    """The JSON-schema bounds of one :data:`dsac.params.SETTINGS` entry."""
+    if isinstance(spec, Count):
+        return {"minimum": spec.lo, "maximum": spec.hi}
+    out: dict[str, Any] = {("exclusiveMinimum" if spec.lo_open else "minimum"): spec.lo}
+    if spec.hi != INF:
+        out["exclusiveMaximum" if spec.hi_open else "maximum"] = spec.hi
+    return out
+
+
+#: where a section of :data:`dsac.params.SETTINGS` sits in the schema (the per-cell analyses
+#: at ``$defs.<section>``)
+SECTION_PATHS = {"basin": ("properties", "reproduction", "properties", "basin")}
+
+
+def section_properties(schema: dict, section: str) -> dict:
+    """The ``properties`` of the schema's entry for a :data:`dsac.params.SETTINGS` section
+    (empty when the config has no such section)."""
+    node = schema
+    for key in SECTION_PATHS.get(section, ("$defs", section)):
+        node = node.get(key, {})
+    return node.get("properties", {})
+
+
+def table_bounds(schema: dict) -> dict:
+    """Set the bounds of every setting of the config that :data:`dsac.params.SETTINGS`
+    declares (``$defs.<analysis>.<setting>``, the basin's) from it (in place): the library's
+    own ranges."""
+    for section, table in SETTINGS.items():
+        props = section_properties(schema, section)
+        for name, spec in table.items():
+            if name in props:
+                for key in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+                    props[name].pop(key, None)
+                props[name].update(setting_bounds(spec))
+    return schema
+
 
 def validate(config: dict, schema: str | os.PathLike | dict) -> None:
     """Validate ``config`` against ``schema`` (a path to YAML/JSON, or the loaded dict) in
@@ -195,6 +239,7 @@ def validate(config: dict, schema: str | os.PathLike | dict) -> None:
 
     sch = _load_yaml(schema) if not isinstance(schema, dict) else copy.deepcopy(schema)
     table_defaults(sch)
+    table_bounds(sch)
     if not isinstance(config, dict):
         raise ConfigError(f"config error: the config is {type(config).__name__}; allowed: a mapping")
     validator = _fill_defaults_validator(sch)
