@@ -51,7 +51,22 @@ class MapResult(NamedTuple):
 
 @dataclass(frozen=True)
 class LeapResult:
-    """Outputs of one Poincaré map (docs/MODEL.md §6-§7)."""
+    """Outputs of one Poincaré map (docs/MODEL.md §6-§7).
+
+    Attributes
+    ----------
+    theta, theta_dot, tau : float
+        The next release: leg angle (rad), d theta / d tau (1), frame phase (rad, mod 2 pi).
+    climb : float
+        How far the tip rose from the release to the impact, Δy (d_wall; negative: it fell).
+    flight_time, stance_time : float
+        Durations of flight and stance (tau, rad: a drive period is 2 pi).
+    max_lambda_n, friction_demand : float
+        The stance's largest normal wall force (nondimensional; > 0: the wall pulls) and
+        largest |lambda_t| / |lambda_n| (1: the friction coefficient it needs).
+    status, flags : str, list of str
+        Names of :data:`dsac.params.STATUSES` and of the :data:`~dsac.params.FLAGS` raised.
+    """
 
     theta: float
     theta_dot: float
@@ -171,6 +186,11 @@ class Model:
     @classmethod
     def from_physical(cls, physical: Physical, A: float = 0.8, reading: Reading | None = None,
                       options: Options | None = None) -> Model:
+        """The model of a physical robot: ``physical``'s SI masses, lengths, inertias, omega, g
+        and d_wall (footnote 1's set by default) made nondimensional (:meth:`Physical.to_params`:
+        m_s, L_s, l_s, J_Ls, leg_com, J_Bs, gamma), with the joint amplitude ``A`` (rad) and
+        the reading and options given (defaults otherwise); ``physical`` is kept for the SI
+        units of the results (climb speed in m/s)."""
         if not isinstance(physical, Physical):
             raise ParameterError(f"physical = {physical!r} is not allowed; give a dsac.Physical")
         return cls(physical.to_params(A), reading or Reading(), options or Options(), physical)

@@ -77,8 +77,10 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     """Welch PSD (Hamming window, 50 % overlap) of a uniformly sampled signal.
 
     ``dt`` is the sample step and ``drive_period`` the drive period in the same time unit
-    (2 pi in tau); ``freq`` comes out in units of the drive frequency. Default ``nperseg``: 32
-    drive periods (resolution 1/32 of the drive frequency), or the whole signal if shorter.
+    (2 pi in tau); ``freq`` comes out in units of the drive frequency, ``psd`` in the signal's
+    unit squared per unit of ``freq`` (one-sided: its integral is the signal's variance).
+    Default ``nperseg``: 32 drive periods (resolution 1/32 of the drive frequency), or the whole
+    signal if shorter.
     """
     from scipy.signal import welch
 
@@ -116,8 +118,10 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     From ``z0`` (default: the period-1 point, nudged off it when unstable, see
     :func:`dsac.analysis.fixed_points.attractor_start`), ``n_transient`` leaps are dropped, then
     ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
-    Returns ``freq`` (drive-frequency units), ``psd``, ``peaks`` (strongest first), ``theta``
-    (the sampled signal), ``t`` (tau), ``dt``, ``n_leaps`` (sampled; fewer if the orbit ended),
+    Returns ``freq`` (drive-frequency units: 1 is omega / 2 pi), ``psd`` (rad^2 per unit of
+    ``freq``, a one-sided density: its integral over ``freq`` is the variance of theta, rad^2),
+    ``peaks`` (strongest first), ``theta`` (the sampled signal, rad), ``t`` (tau, rad),
+    ``dt`` (tau), ``n_leaps`` (sampled; fewer if the orbit ended),
     ``status`` (final leap status; "too_few_samples" when the orbit ran but gave fewer than
     :data:`MIN_SAMPLES` samples: the arrays are empty), ``release_theta`` (real-frame
     Poincaré points).
