@@ -12,9 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from ..params import FLAG, JACOBIANS, flag_names
+from ..params import FLAG, JACOBIANS, ParameterError, flag_names, setting
 from .fixed_points import (
     FixedPoint,
+    check_guess,
     default_guesses,
     find_p1,
     first_leap_ok,
@@ -124,10 +125,16 @@ def classify(model, guesses=None, n_transient: int = 300, n_keep: int = 200, *,
     ``jacobian`` ("exact", "forward" or "central") is that of every Newton solve (so of the
     multipliers) and of the Lyapunov exponent.
     """
-    if jacobian not in JACOBIANS:
-        raise ValueError(f"jacobian = {jacobian!r}: choose one of {', '.join(JACOBIANS)}")
-    return _classify(model, guesses, int(n_transient), int(n_keep), warm, int(chunk),
-                     int(max_period), str(jacobian))
+    if not isinstance(jacobian, str) or jacobian not in JACOBIANS:
+        raise ParameterError(f"jacobian = {jacobian!r} is not allowed; choose one of "
+                             f"{', '.join(JACOBIANS)}")
+    n_transient, n_keep, chunk, max_period = (
+        setting("classify", name, value) for name, value in (
+            ("n_transient", n_transient), ("n_keep", n_keep), ("chunk", chunk),
+            ("max_period", max_period)))
+    if guesses is not None:
+        guesses = [check_guess(model, g, f"guesses[{i}]") for i, g in enumerate(guesses)]
+    return _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period, jacobian)
 
 
 def _warm_points(model, warm) -> tuple[list[np.ndarray], list[FixedPoint]]:

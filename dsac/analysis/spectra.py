@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..params import SETTINGS, ParameterError, setting
 from .fixed_points import attractor_start
 from .maps import TWO_PI, iterate_map, status_name
 
@@ -33,8 +34,8 @@ from .maps import TWO_PI, iterate_map, status_name
 #: lasts half a drive period: 2 leaps at 8 samples per drive period give 8 samples.
 MIN_SAMPLES = 8
 #: the fewest samples per drive period: the Nyquist frequency (half of it, in drive units)
-#: lies above the leap frequency 2
-MIN_SAMPLES_PER_DRIVE_PERIOD = 8
+#: lies above the leap frequency 2 (the lower end of the setting's range in the table)
+MIN_SAMPLES_PER_DRIVE_PERIOD = SETTINGS["spectrum"]["samples_per_drive_period"].lo
 
 
 def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
@@ -76,11 +77,15 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     """Welch PSD (Hamming window, 50 % overlap) of a uniformly sampled signal.
 
     ``dt`` is the sample step and ``drive_period`` the drive period in the same time unit
-    (2 pi in tau); ``freq`` comes out in units of the drive frequency. Default ``nperseg``: 32
-    drive periods (resolution 1/32 of the drive frequency), or the whole signal if shorter.
+    (2 pi in tau); ``freq`` comes out in units of the drive frequency, ``psd`` in the signal's
+    unit squared per unit of ``freq`` (one-sided: its integral is the signal's variance).
+    Default ``nperseg``: 32 drive periods (resolution 1/32 of the drive frequency), or the whole
+    signal if shorter.
     """
     from scipy.signal import welch
 
+    dt = setting("Model.trajectory", "dt", dt)  # a sampling step, as the trajectory's
+    n_peaks = setting("spectrum", "n_peaks", n_peaks)
     x = np.asarray(x, dtype=float)
     if x.size < MIN_SAMPLES:
         raise ValueError(f"signal has {x.size} samples; need at least {MIN_SAMPLES}")
@@ -113,19 +118,20 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     From ``z0`` (default: the period-1 point, nudged off it when unstable, see
     :func:`dsac.analysis.fixed_points.attractor_start`), ``n_transient`` leaps are dropped, then
     ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
-    Returns ``freq`` (drive-frequency units), ``psd``, ``peaks`` (strongest first), ``theta``
-    (the sampled signal), ``t`` (tau), ``dt``, ``n_leaps`` (sampled; fewer if the orbit ended),
+    Returns ``freq`` (drive-frequency units: 1 is omega / 2 pi), ``psd`` (rad^2 per unit of
+    ``freq``, a one-sided density: its integral over ``freq`` is the variance of theta, rad^2),
+    ``peaks`` (strongest first), ``theta`` (the sampled signal, rad), ``t`` (tau, rad),
+    ``dt`` (tau), ``n_leaps`` (sampled; fewer if the orbit ended),
     ``status`` (final leap status; "too_few_samples" when the orbit ran but gave fewer than
     :data:`MIN_SAMPLES` samples: the arrays are empty), ``release_theta`` (real-frame
     Poincaré points).
     """
-    spp = int(samples_per_drive_period)
-    if spp < 4:
-        raise ValueError(f"samples_per_drive_period = {spp} must be >= 4")
+    spp = setting("spectrum", "samples_per_drive_period", samples_per_drive_period)
+    n_leaps = setting("spectrum", "n_leaps", n_leaps)
+    n_transient = setting("spectrum", "n_transient", n_transient)
+    n_peaks = setting("spectrum", "n_peaks", n_peaks)
     if frame not in ("flipped", "real"):
-        raise ValueError(f"frame = {frame!r}: choose 'flipped' or 'real'")
-    if int(n_leaps) < 2:
-        raise ValueError(f"n_leaps = {n_leaps} must be >= 2")
+        raise ParameterError(f"frame = {frame!r} is not allowed; choose 'flipped' or 'real'")
     z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     status = "ok"
     if int(n_transient) > 0:

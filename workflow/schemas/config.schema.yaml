@@ -93,8 +93,8 @@ $defs:
     default: null
     properties:
       n_transient: {description: "leaps dropped before the attractor is examined", type: integer, minimum: 0, maximum: 1000000, default: 300}
-      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 1, maximum: 100000, default: 200}
-      max_period: {description: "longest period looked for", type: integer, minimum: 1, maximum: 10000, default: 64}
+      n_keep: {description: "leaps examined for the period and the Lyapunov exponent", type: integer, minimum: 2, maximum: 100000, default: 200}
+      max_period: {description: "longest period looked for", type: integer, minimum: 1, maximum: 1000, default: 64}
   orbit:
     description: "dsac.analysis.orbit per cell: forward iteration, n_maps Poincare points kept. true: defaults."
     type: ["object", "boolean", "null"]
@@ -350,7 +350,7 @@ properties:
           n_theta_dot: {description: "grid points along theta_dot", type: integer, minimum: 1, maximum: 10000, default: 120}
           n_max: {description: "leaps at most per initial state", type: integer, minimum: 1, maximum: 100000, default: 200}
           chunk: {description: "leaps per Model.iterate call between two convergence checks", type: integer, minimum: 1, maximum: 100000, default: 10}
-          radius: {description: "converged: this close to the gait, measured in its eigenbasis", type: number, default: 0.05}
+          radius: {description: "converged: this close to the gait, measured in its eigenbasis", type: number, exclusiveMinimum: 0.0, default: 0.05}
           blocked_depths: {description: "one panel per value [d_wall]; .inf: never blocked", type: array, items: {type: number}, minItems: 1, default: [0.1, .inf]}
       maps:
         description: >-
