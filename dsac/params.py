@@ -501,8 +501,8 @@ def gamma_from_omega(omega: float | np.ndarray, g: float = G, d_wall: float = D_
     A scalar gives a float, +inf where d_wall omega^2 underflows to 0 (then out of gamma's
     range, a ParameterError where it is checked, not a ZeroDivisionError); an array an array.
     """
-    # a float is squared by pow() and an array by multiplication, as every caller did before
-    # this function was theirs: the two differ in the last bit for ~1 omega in 1000
+    # a float squared by pow(), an array by multiplication: the bits of the stored results and
+    # the tests' values (the two differ in the last bit for ~1 omega in 1000)
     if np.ndim(omega) == 0:
         denom = d_wall * float(omega) ** 2
         return g / denom if denom > 0.0 else math.inf
@@ -510,8 +510,8 @@ def gamma_from_omega(omega: float | np.ndarray, g: float = G, d_wall: float = D_
 
 
 def omega_from_gamma(gamma: float | np.ndarray, g: float = G, d_wall: float = D_WALL):
-    """Inverse of :func:`gamma_from_omega`. A scalar gives a float, sqrt(g / d_wall / gamma) (as
-    Model.omega always had it: d_wall gamma underflows to 0 for the tiniest admissible gamma);
+    """Inverse of :func:`gamma_from_omega`. A scalar gives a float, sqrt(g / d_wall / gamma) (in
+    this order: d_wall gamma underflows to 0 for the tiniest admissible gamma);
     an array an array, sqrt(g / (d_wall gamma)) (as the sweeps' omega coordinate), +inf where
     d_wall gamma underflows. The two orders may differ in the last bit."""
     if np.ndim(gamma) == 0:

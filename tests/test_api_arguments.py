@@ -265,8 +265,9 @@ def test_a_bad_argument_is_a_parameter_error_before_any_work(monkeypatch, m2, m3
 @pytest.mark.parametrize("dt", [5e-8, 1e-320])
 def test_a_trajectory_past_the_memory_budget_is_refused_before_it_is_sampled(monkeypatch, m2,
                                                                              dt):
-    """dt = 5e-8 asked for 6.55 GiB, dt = 1e-320 was an OverflowError: now one line naming dt,
-    the memory and the budget, before the samples are allocated (the leaps have run)."""
+    """dt = 5e-8 (6.55 GiB of samples) and dt = 1e-320 (an OverflowError unless checked): one
+    line naming dt, the memory and the budget, before the samples are allocated (the leaps
+    have run)."""
     _no_work(monkeypatch, keep=("iterate_kernel",))
     with pytest.raises(ParameterError) as e:
         m2.trajectory(*GAIT, dt=dt)
@@ -283,8 +284,8 @@ def test_a_trajectory_inside_the_budget_runs(m2):
 
 
 def test_cli_leap_outside_the_state_domain_is_one_line(capsys):
-    """dsac leap --theta 1e20 printed status ok with theta = -1e20 (the leap lost below the
-    float spacing): now exit 2, one line naming the flag and the domain."""
+    """Reproduces: dsac leap --theta 1e20 (unchecked, status ok with theta = -1e20: the leap
+    lost below the float spacing): exit 2, one line naming the flag and the domain."""
     code = main(["leap", "--theta", "1e20", "--theta-dot", "0.3"])
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
@@ -308,8 +309,8 @@ def test_cli_refuses_the_librarys_ranges_in_one_line(capsys, argv, line):
 
 
 def test_nonfinite_states_stay_a_status(m2):
-    """A NaN or an infinity is no silent result: the leap's status nonfinite (docs/MODEL.md §7),
-    as before; only finite states beyond the domain are refused."""
+    """A NaN or an infinity is no silent result: the leap's status nonfinite (docs/MODEL.md §7);
+    only finite states beyond the domain are refused."""
     assert m2.leap(math.nan, 0.3).status == "nonfinite"
     r = m2.leap_many(np.array([math.nan, GAIT[0]]), GAIT[1])
     assert r["status"].tolist() == [4, 0]

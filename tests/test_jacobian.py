@@ -426,8 +426,9 @@ def test_jacobian_matches_reference(jac_seeds, leap_tally, key, pick, dparams, d
 def test_jacobian_matches_reference_many(jac_seeds, leap_tally, key, pick, dparams, dstate,
                                          scale):
     """:func:`test_jacobian_matches_reference` on 384 more draws, 12 per reading x rule, not
-    derandomized (~4 minutes; `pytest -m exhaustive`, not in make test: a random draw once reached
-    1.4e-6 at below-folded-s-1-D2-contact, A = 1.25, a case to study)."""
+    derandomized (~4 minutes; `pytest -m exhaustive`, not in make test: a random draw can pass
+    1e-6, e.g. 1.4e-6 at below-folded-s-1-D2-contact, A = 1.25, and 1.03e-6 at
+    below-folded-s-1-D2-paper, A = 1.34: a case to study)."""
     _check_against_reference(key, jac_seeds, leap_tally, pick, dparams, dstate, scale)
 
 
