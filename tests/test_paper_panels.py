@@ -136,7 +136,7 @@ def test_fig8_marks_the_doubling_of_its_own_data():
     assert marks == pytest.approx(sorted(v for v, _w in found))
     labels = ax.get_legend().get_texts()
     text = " ".join(t.get_text() for t in labels)
-    assert "period doubling at $l_s$ = 0.7967 (as $l_s$ decreases)" in text
+    assert "period doubling: first period-2 cell $l_s$ = 0.7967 (as $l_s$ decreases)" in text
     assert text.count("blocked") == 1 and "after 40 leaps" in text and "no stable P2" in text
     assert "no gait at $l_s$ = 0.6–0.75, 1.237–1.3" in text  # each run of failed cells
     assert not _empty_panels(fig)

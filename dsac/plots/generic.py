@@ -275,11 +275,13 @@ def _runs(grid, xs, fmt: str = "{:.4g}") -> str:
 
 
 def mark_doublings(ax, ds, dim: str) -> None:
-    """A dotted line at each :func:`doublings` value, its value and direction in the legend."""
+    """A dotted line at each :func:`doublings` value, its value and direction in the legend: the
+    first period-2 cell of the grid, so the doubling lies between it and the cell before."""
     sym = {"omega": r"\omega", "l_s": "l_s", "A": "A"}.get(dim, dim)
     for v, way in doublings(ds, dim):
         ax.axvline(v, color="0.5", lw=0.6, ls=":",
-                   label=rf"period doubling at ${sym}$ = {v:.4g} (as ${sym}$ {way[:-1]}s)")
+                   label=rf"period doubling: first period-2 cell ${sym}$ = {v:.4g} (as ${sym}$ "
+                   rf"{way[:-1]}s)")
 
 
 def mark_failed(ax, ds, dim: str) -> None:
