@@ -154,7 +154,7 @@ def test_fig4_says_where_and_why_its_p2_ends():
     assert r"no gait at $\omega$ = 38.5–120" in text and "blocked" in text
     ticks = [line for line in ax.lines if line.get_marker() == "|"]
     assert len(ticks) == 1 and np.asarray(ticks[0].get_xdata()).min() == 38.5
-    assert G.first_change(ds, "omega") == 25.5
+    assert min(v for v, _way in G.doublings(ds, "omega")) == 25.5
 
 
 def test_the_torus_figure_is_labelled_as_needing_the_wall_to_pull():

@@ -215,12 +215,6 @@ def doublings(ds, dim: str) -> list[tuple[float, str]]:
     return out
 
 
-def first_change(ds, dim: str) -> float | None:
-    """The first (smallest) grid value of :func:`doublings`, or None."""
-    d = doublings(ds, dim)
-    return min(v for v, _w in d) if d else None
-
-
 def _status_names(ds, var: str, sel: np.ndarray) -> np.ndarray:
     """The status names of ``var`` at the cells ``sel``; where it holds no value (the analysis
     did not run: a cell that raised), ``"cell:"`` and the cell's own status (``status``)."""
@@ -482,6 +476,6 @@ def phase_portraits(data: dict[str, Any], points=None, closeup: bool = False,
 GENERIC = ("regime_map", "bifurcation_diagram", "climb_rate", "phase_portraits")
 
 __all__ = ["GENERIC", "BOUNDARY_STYLE", "grid_dims", "map_axes", "boundary_points",
-           "draw_regime_map", "doublings", "first_change", "failed_cells", "mark_doublings", "climb_leaps",
+           "draw_regime_map", "doublings", "failed_cells", "mark_doublings", "climb_leaps",
            "mark_failed", "draw_bifurcation", "draw_climb_rate",
            "pick_points", *GENERIC]

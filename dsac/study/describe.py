@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..params import MODEL_PARAMS, PHYSICAL_PARAMS
+from ..plots.style import unit_text
 from .grid import grid_coords
 
 #: at most this many values of an axis are listed one by one; longer axes print as a range
@@ -20,10 +21,9 @@ LISTED_VALUES = 6
 
 def unit_of(name: str) -> str:
     """The parameter table's unit of a grid or fixed parameter, as a caption prints it
-    (``""`` for a ratio)."""
+    (:func:`dsac.plots.style.unit_text`, as the figures' titles: ``""`` for a ratio)."""
     spec = MODEL_PARAMS.get(name) or PHYSICAL_PARAMS.get(name)
-    unit = spec.unit if spec is not None else "1"
-    return {"1": "", "rad s-1": "rad/s"}.get(unit, unit)
+    return unit_text(spec.unit if spec is not None else "1")
 
 
 def _num(v: float) -> str:
