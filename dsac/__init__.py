@@ -5,18 +5,20 @@ before it (``tests/test_layering.py`` reads every import, lazy ones included, an
 
 1. :mod:`dsac.params`       -- the one parameter table, readings, options, statuses and flags,
                                physical -> nondimensional
-2. :mod:`dsac.kernels`      -- numba: the equations, flight + wall guard + impact + flip, stance
+2. :mod:`dsac.results`      -- the one family of result types (frozen dataclasses, statuses
+                               and flags by name, ``to_dict``)
+3. :mod:`dsac.kernels`      -- numba: the equations, flight + wall guard + impact + flip, stance
                                (DOP853) + release guard, one leap and its loops
-3. :mod:`dsac.model`        -- :class:`Model`, the public API over the kernels (their only reader)
-4. :mod:`dsac.analysis`     -- the Poincaré map's analysis: fixed points, Jacobians,
+4. :mod:`dsac.model`        -- :class:`Model`, the public API over the kernels (their only reader)
+5. :mod:`dsac.analysis`     -- the Poincaré map's analysis: fixed points, Jacobians,
                                continuation, orbits, the regime table, classification, spectra,
                                wall forces, basins (reaches the kernels only through a Model)
-5. :mod:`dsac.io`           -- NetCDF files, checksums, atomic writes, :func:`open_results`
-6. :mod:`dsac.reproduction` -- which of the paper's claims this model reproduces, per setup
-7. :mod:`dsac.plots`        -- style, the paper's figures, the reproduction figures, animation
-8. :mod:`dsac.study`        -- a sweep: config validation, grid and shards, the registry of
+6. :mod:`dsac.io`           -- NetCDF files, checksums, atomic writes, :func:`open_results`
+7. :mod:`dsac.reproduction` -- which of the paper's claims this model reproduces, per setup
+8. :mod:`dsac.plots`        -- style, the paper's figures, the reproduction figures, animation
+9. :mod:`dsac.study`        -- a sweep: config validation, grid and shards, the registry of
                                per-cell analyses, merge
-9. :mod:`dsac.cli`          -- the ``dsac`` command
+10. :mod:`dsac.cli`         -- the ``dsac`` command
 
 :mod:`dsac.reference`, the plain-SciPy oracle the kernels are tested against, stands apart: it
 shares no code with them (it imports only numpy and scipy). :mod:`dsac.__main__` makes
