@@ -294,12 +294,13 @@ def test_progress_bar_on_a_terminal_only(tmp_path):
 
 @pytest.mark.slow
 def test_cold_cache_says_it_compiles_once(tmp_path):
-    """An empty numba cache: the first command says "compiling kernels (first run only)" once
-    on the terminal; the second, warm, says nothing."""
+    """An empty numba cache: the first command says "compiling kernels (first run only, ...)"
+    once on the terminal; the second, warm, says nothing."""
     env = {"NUMBA_CACHE_DIR": str(tmp_path / "numba")}
     leap = ["leap", "--theta", "-0.39", "--theta-dot", "0.37", "--json"]
     rc, out, tty = _tty_run(leap, env)
-    assert rc == 0 and tty == "dsac: compiling kernels (first run only)\r\n"
+    notice = "dsac: compiling kernels (first run only, usually a minute or two)"
+    assert rc == 0 and tty == notice + "\r\n"
     assert json.loads(out)["status"] == "ok"
     rc, out, tty = _tty_run(leap, env)
     assert rc == 0 and tty == "" and json.loads(out)["status"] == "ok"

@@ -278,8 +278,8 @@ def test_a_reader_never_sees_a_file_being_written(tmp_path):
 
 def test_two_processes_repair_one_cache_at_once(warm, numba_dir):
     """Two commands start on one damaged cache together: both give the right numbers, each says
-    the one line or nothing (the other deleted the file first), one of them says it, and the
-    cache they leave loads silently."""
+    the one line, or (the other deleted the file first) nothing or the compile notice, one of
+    them says the line, and the cache they leave loads silently."""
     path = _file(numba_dir, "nbc")
     _flip(path, 9)
     env = dict(os.environ, NUMBA_CACHE_DIR=str(numba_dir))
@@ -289,8 +289,9 @@ def test_two_processes_repair_one_cache_at_once(warm, numba_dir):
     for p in procs:
         out, err = p.communicate(timeout=600)
         assert p.returncode == 0 and out == warm[1], err
-        assert err.splitlines() in ([], _one_line(numba_dir, path, "digest mismatch"))
-        said += err.splitlines()
+        lines = err.splitlines()
+        assert lines in ([], [cache.NOTICE], _one_line(numba_dir, path, "digest mismatch"))
+        said += [line for line in lines if line != cache.NOTICE]
     assert said
     third = _run(numba_dir)
     assert third.returncode == 0 and third.stderr == "" and third.stdout == warm[1]

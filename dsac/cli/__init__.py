@@ -32,10 +32,10 @@ import sys
 import threading
 from collections.abc import Sequence
 
-from ..io import in_chain, raise_on_signals, restore_signals
+from ..io import compile_notice, in_chain, raise_on_signals, restore_signals
 from ..params import ParameterError
 from . import analysis, checkcf, figures, leap, study
-from .args import Command, Parser, UsageError, compile_notice, resolve_library_defaults
+from .args import Command, Parser, UsageError, resolve_library_defaults
 
 #: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
 COMMANDS: tuple[Command, ...] = (

@@ -9,13 +9,12 @@ one line on stderr naming the field and what is allowed; never a traceback.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import functools
 import inspect
 import json
 import math
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
 from typing import Any
@@ -349,45 +348,6 @@ def continuation_family(a: argparse.Namespace, model):
     return PresetFamily(model, preset, None if keep_L else preset.body_length(model.params))
 
 
-@contextlib.contextmanager
-def compile_notice() -> Iterator[None]:
-    """While a command runs: the first compilation of a dsac kernel says "dsac: compiling
-    kernels (first run only)" once on stderr, so the first command of a fresh clone (or after
-    a kernel edit) does not sit silent for the seconds it takes. numba fires ``numba:compile``
-    only for a kernel not in its on-disk cache, so a warm cache says nothing. Only when stderr
-    is a terminal (like the progress bar): a script reading stderr gets no extra line."""
-    if not _tty():
-        yield
-        return
-    from numba.core import event  # the command imports numba anyway
-
-    class Notice(event.Listener):
-        said = False
-
-        def on_start(self, ev) -> None:
-            py_func = getattr(ev.data.get("dispatcher"), "py_func", None)
-            if not self.said and str(getattr(py_func, "__module__", "")).startswith("dsac."):
-                self.said = True
-                from ..kernels import cache
-
-                if cache.REPORTED:  # the cache check said it ("failed verification; recompiling")
-                    return
-                try:
-                    print("dsac: compiling kernels (first run only)", file=sys.stderr, flush=True)
-                except (OSError, AttributeError):  # no stderr to say it on
-                    pass
-
-        def on_end(self, ev) -> None:
-            pass
-
-    notice = Notice()
-    event.register("numba:compile", notice)
-    try:
-        yield
-    finally:
-        event.unregister("numba:compile", notice)
-
-
 #: the flags of the model (parameters, reading, release, solver options): the rest of a
 #: command's flags are its own settings (:func:`request`)
 MODEL_DESTS = frozenset((*MODEL_PARAMS, *OPTION_PARAMS, "omega", "g", "d_wall", "release", "leg",
@@ -510,7 +470,7 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
-           "resolve_library_defaults", "given", "as_flag_error", "compile_notice",
+           "resolve_library_defaults", "given", "as_flag_error",
            "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "setting",
            "in_range", "flag",
            "add_model_args", "add_preset_arg", "preset_of", "continuation_family",

@@ -42,7 +42,8 @@ a GIF or a NetCDF file killed mid-write is swept even when no job writes it agai
   A directory of shards is merged by :func:`dsac.study.open_shards` (the merge is the sweep's
   business, not this module's).
 * :class:`Tee`: the log of a workflow job, to its log file and optionally stderr (the frame
-  of a workflow script is :func:`dsac.study.jobs.job`).
+  of a workflow script is :func:`dsac.study.jobs.job`); :func:`compile_notice`: the one line
+  a command or job says when numba compiles the kernels (a cold cache).
 
 This package knows nothing of sweeps or models (it imports only numpy, and xarray and netCDF4
 when used). :mod:`.netcdf`'s names are imported when first used (PEP 562): a command that
@@ -58,6 +59,7 @@ from .files import (
     _temporary_name,  # noqa: F401 - the name tests check temporaries against
     atomic_path,
     clamp_future_mtimes,
+    compile_notice,
     in_chain,
     pid_alive,
     remove_stale_temporaries,
@@ -71,7 +73,7 @@ __all__ = ["NAME_MAX", "atomic_path", "remove_stale_temporaries",
            "content_checksum",
            "CHECKSUM_ATTR", "CONVENTIONS", "FILE_GROUP", "FILE_ATTRS", "LENGTH_UNIT", "cf_units",
            "UnreadableFileError", "ForeignFileError", "open_results", "decorated",
-           "complex_pair", "code", "meanings", "Tee", "in_chain", "pid_alive",
+           "complex_pair", "code", "meanings", "Tee", "compile_notice", "in_chain", "pid_alive",
            "raise_on_signals", "restore_signals"]
 
 

@@ -1,4 +1,5 @@
-"""Files: the one atomic writer, temporaries of killed writers, future mtimes, the job log.
+"""Files: the one atomic writer, temporaries of killed writers, future mtimes, the job log
+(and the kernels' compile notice a command or job asks for, :func:`compile_notice`).
 
 Part of :mod:`dsac.io` (its docstring says what each writer promises); this module knows
 nothing of NetCDF.
@@ -235,6 +236,30 @@ class Tee:
     def close(self) -> None:
         if self.f:
             self.f.close()
+
+
+#: the environment variable that asks dsac.kernels.cache for its compile notice (its
+#: ``NOTICE_ENV``: the kernels' layer cannot import this one, nor this one load the kernels)
+COMPILE_NOTICE_ENV = "DSAC_COMPILE_NOTICE"
+
+
+@contextmanager
+def compile_notice() -> Iterator[None]:
+    """While a ``dsac`` command or a workflow job runs: the first compilation of a kernel says
+    "dsac: compiling kernels (first run only, ...)" once on stderr, terminal or not (a log, a
+    CI run, a Snakemake job's log), so a cold cache does not sit silent for the minute it
+    takes. numba compiles only a kernel not in its on-disk cache: a warm cache says nothing.
+    Sets :data:`COMPILE_NOTICE_ENV` (numba is not imported here: a command or job that
+    computes nothing does not load it), and puts back what was there."""
+    old = os.environ.get(COMPILE_NOTICE_ENV)
+    os.environ[COMPILE_NOTICE_ENV] = "1"
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(COMPILE_NOTICE_ENV, None)
+        else:
+            os.environ[COMPILE_NOTICE_ENV] = old
 
 
 def in_chain(e: BaseException | None, kind: type) -> Any:

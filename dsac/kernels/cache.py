@@ -20,6 +20,12 @@ process; where the file cannot be deleted, :class:`KernelCacheError` (the CLI: o
 2). An index in numba's own format (code that does not seal its files wrote it) is a miss, as
 any stale stamp, unless its stamp is this version's (then it fails the check).
 
+The notice. numba compiles only a kernel its cache does not hold: the first compilation of a
+kernel in a process says :data:`NOTICE` on stderr, once, where the environment asks for it
+(:data:`NOTICE_ENV`, set by the ``dsac`` command and by every workflow job,
+:func:`dsac.io.compile_notice`), terminal or not; a warm cache says nothing, and neither does a
+recompilation the check has already given its line for.
+
 Imported first by dsac/kernels/__init__.py, before any ``@njit(cache=True)`` runs.
 """
 
@@ -35,7 +41,7 @@ import sys
 from pathlib import Path
 
 import numba
-from numba.core import caching
+from numba.core import caching, event
 
 HERE = Path(__file__).resolve().parent
 #: Every file the compiled kernels depend on.
@@ -48,6 +54,9 @@ _HEAD = len(MAGIC) + 32
 _NUMBA_HEAD = pickle.dumps(numba.__version__, protocol=-1)
 #: the folders whose failed check this process has reported (one line each)
 REPORTED: set[str] = set()
+#: the line of the first compilation of a kernel, and the environment variable that asks for it
+NOTICE = "dsac: compiling kernels (first run only, usually a minute or two)"
+NOTICE_ENV = "DSAC_COMPILE_NOTICE"
 
 
 @functools.lru_cache(maxsize=1)
@@ -234,6 +243,29 @@ class VerifiedCacheFile(caching.IndexDataCacheFile):
                 pass
 
 
+class _CompileNotice(event.Listener):
+    """Says :data:`NOTICE` at the process's first compilation of a kernel of this package,
+    where :data:`NOTICE_ENV` is set (a library process's first compilation says nothing, and
+    a command it then runs in-process nothing more)."""
+
+    said = False
+
+    def on_start(self, ev) -> None:
+        py_func = getattr(ev.data.get("dispatcher"), "py_func", None)
+        if self.said or not str(getattr(py_func, "__module__", "")).startswith("dsac."):
+            return
+        self.said = True
+        if os.environ.get(NOTICE_ENV, "") in ("", "0") or REPORTED:  # REPORTED: said why
+            return
+        try:
+            print(NOTICE, file=sys.stderr, flush=True)
+        except (OSError, AttributeError, ValueError):  # no stderr to say it on
+            pass
+
+    def on_end(self, ev) -> None:
+        pass
+
+
 def _cache_init(self, py_func) -> None:
     """numba's ``Cache.__init__``, then a kernel's files as :class:`VerifiedCacheFile`."""
     _cache_init.numba(self, py_func)
@@ -246,6 +278,7 @@ def _cache_init(self, py_func) -> None:
 if getattr(caching.Cache.__init__, "numba", None) is None:  # not on a re-import
     _cache_init.numba = caching.Cache.__init__
     caching.Cache.__init__ = _cache_init
+    event.register("numba:compile", _CompileNotice())
 
 _impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # the older name
 _locators = _impl._locator_classes

@@ -3,8 +3,9 @@
 :func:`job` wraps every workflow script: the log (a :class:`dsac.io.Tee`, also ``sys.stderr``),
 SIGTERM/SIGHUP/SIGINT as :class:`Stopped` (``finally`` blocks run, temporaries are removed,
 one line), an ``OSError`` (a full disk, a read-only folder) as one line naming the file, a bug's
-traceback in the log, and :func:`stop_with_parent`: the job ends with the Snakemake process that
-started it (a killed ``snakemake`` left its shard computing on as an orphan).
+traceback in the log, the kernels' compile notice on a cold cache (one line), and
+:func:`stop_with_parent`: the job ends with the Snakemake process that started it (a killed
+``snakemake`` left its shard computing on as an orphan).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
 
-from ..io import Tee, in_chain, pid_alive, raise_on_signals, restore_signals
+from ..io import Tee, compile_notice, in_chain, pid_alive, raise_on_signals, restore_signals
 
 
 class Stopped(SystemExit):
@@ -131,6 +132,8 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
       removed, the log says so, the exit code is 128 + the signal.
     * An ``OSError`` (a full disk, a read-only results folder, ...) is one line in the log
       naming the file and the reason, exit code 1, not a traceback.
+    * A cold numba cache: the job's first compilation of a kernel says so, one line in the log
+      (:func:`dsac.io.compile_notice`).
     """
     import signal
 
@@ -155,7 +158,8 @@ def job(log_path: str | os.PathLike | None, name: str) -> Iterator[Tee]:
                 traceback.print_exc(file=log.f)
 
     try:
-        yield log
+        with compile_notice():
+            yield log
     except Stopped as e:
         last_word(f"{name}: stopped by {signal.Signals(e.signum).name}")
         raise
