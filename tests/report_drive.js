@@ -8,7 +8,7 @@ function note(key, value) { document.body.setAttribute('data-' + key, value); }
 function step(delay, fn) { return new Promise(r => setTimeout(() => { fn(); r(); }, delay)); }
 (async () => {
   await step(500, () => note('front', document.querySelector('#app').innerText));
-  await step(500, () => byText('a', 'Figures').click());
+  await step(500, () => (byText('a', 'Figures') || byText('a', 'Results')).click());
   await step(500, () => byText('a', FIRST_FIGURE).click());
   await step(500, () => note('caption', document.querySelector('#app').innerText));
   await step(500, () => document.querySelector('a[iconname=eye]').click());
