@@ -283,11 +283,13 @@ def main() -> None:
     print(f"{'numba Model.leap (Python loop)':34s} {t_model * 1e6:10.2f} {1 / t_model:10.0f}")
     print(f"{'numba iterate_kernel (orbit)':34s} {t_it * 1e6:10.2f} {1 / t_it:10.0f}")
     print(f"{'scipy solve_ivp DOP853 + events':34s} {t_sp * 1e6:10.1f} {1 / t_sp:10.1f}")
-    print(f"ratio scipy/numba on the same states: {t_sp / t_nb:.0f}x   (Python loop: {t_sp / t_loop:.0f}x)")
+    print(f"ratio scipy/numba on the same states: {t_sp / t_nb:.0f}x   "
+          f"(Python loop: {t_sp / t_loop:.0f}x)")
     print(f"max |state difference| numba vs scipy at equal tolerances: {diff:.2e}")
     print(f"max |state error| numba vs scipy at rtol 1e-13: {err_nb:.2e}")
     tj = time_jacobian(model, z)
-    print(f"# one leap's Jacobian of the 2-D map, same {len(z)} states (one numba call, median of 9)")
+    print(f"# one leap's Jacobian of the 2-D map, same {len(z)} states "
+          "(one numba call, median of 9)")
     print(f"{'method':44s} {'us/state':>10s} {'x plain leap':>13s}")
     for label, key in (("plain leap (no Jacobian)", "plain"),
                        ("leap + exact Jacobian (leap_jacobian)", "exact"),
@@ -317,8 +319,8 @@ def main() -> None:
         print("no Python in the loop on either side: an @njit loop of 2000 calls each "
               "(same arguments; best of the same 7 rounds)")
         label = f"CyRK {cy['version']} nbsolve_ivp, stance only"
-        print(f"{label:44s} "
-              f"{cy['nbsolve_ivp_in'] * 1e6:10.2f} {cy['nbsolve_ivp_in'] / cy['dsac_leap_in']:12.1f}")
+        print(f"{label:44s} {cy['nbsolve_ivp_in'] * 1e6:10.2f} "
+              f"{cy['nbsolve_ivp_in'] / cy['dsac_leap_in']:12.1f}")
         print(f"{'dsac _leap, the whole leap':44s} {cy['dsac_leap_in'] * 1e6:10.2f} {1.0:12.1f}")
         print(f"a whole dsac leap vs CyRK's stance alone (nbsolve_ivp): "
               f"{cy['nbsolve_ivp_in'] / cy['dsac_leap_in']:.1f}x in numba (the fair ratio), "

@@ -85,8 +85,8 @@ def count_calls() -> dict[str, float]:
     import json
 
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    out = subprocess.run([sys.executable, "-c", COUNT_SCRIPT % (list(PIECES), list(PIECES))], env=env,
-                         check=True, capture_output=True, text=True).stdout
+    out = subprocess.run([sys.executable, "-c", COUNT_SCRIPT % (list(PIECES), list(PIECES))],
+                         env=env, check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
@@ -159,7 +159,8 @@ def main() -> None:
         total_ns += ns
         print(f"{name:20s} {c:10.1f} {trig:6d} {ops:6d} {ns:9.0f}")
     meas = measured_leap()
-    print(f"per leap: {total_trig:.0f} transcendental calls, {total_ops:.0f} multiply-add instructions")
+    print(f"per leap: {total_trig:.0f} transcendental calls, "
+          f"{total_ops:.0f} multiply-add instructions")
     print(f"arithmetic limit {total_ns / 1e3:.2f} us/leap; measured {meas / 1e3:.2f} us/leap "
           f"(process time): {100 * total_ns / meas:.0f}% of the limit")
     print(f"  -> limit {1e9 / total_ns:,.0f} leaps/s/core, measured {1e9 / meas:,.0f} leaps/s/core")

@@ -195,8 +195,8 @@ def bench_paths(n_cells: int, n_shards: int = 16, rev: str | None = None) -> Non
         walls[name] += wall
         cpus[name] += sum(r.get("cpu", r["seconds"]) for r in reps)
         print(f"#   {name}: {wall:.2f} s")
-    print(f"{'path':28s} {'wall s':>8s} {'cells/s':>9s} {'CPU ms/cell':>12s} {'wall vs exact':>14s} "
-          f"{'CPU vs exact':>13s}")
+    print(f"{'path':28s} {'wall s':>8s} {'cells/s':>9s} {'CPU ms/cell':>12s} "
+          f"{'wall vs exact':>14s} {'CPU vs exact':>13s}")
     w0, c0 = walls[paths[0][0]], cpus[paths[0][0]]
     for name, *_ in paths:
         w, c = walls[name] / 2, cpus[name] / 2

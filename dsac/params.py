@@ -51,7 +51,8 @@ class Spec:
                 f"{label} = {value!r} is not a number; allowed range {self.range_text()}"
             ) from None
         if not math.isfinite(v) and not (self.allow_inf and v == math.inf):
-            raise ParameterError(f"{label} = {value!r} is not finite; allowed range {self.range_text()}")
+            raise ParameterError(f"{label} = {value!r} is not finite; allowed range "
+                                 f"{self.range_text()}")
         ok_lo = v > self.lo if self.lo_open else v >= self.lo
         ok_hi = v < self.hi if self.hi_open else v <= self.hi
         if not (ok_lo and ok_hi):
@@ -113,8 +114,8 @@ PHYSICAL_PARAMS: dict[str, Spec] = {
         Spec("l", "body length", "m", 0.06, 0.0, INF),
         Spec("J_L", "leg moment of inertia about the leg's centre of mass", "kg m2", 2e-5, 0.0, INF,
              lo_open=False),
-        Spec("leg_com", "the leg's centre of mass as a fraction of L from the tip (1: at the joint)",
-             "1", 1.0, 0.0, 1.0, lo_open=False),
+        Spec("leg_com", "the leg's centre of mass as a fraction of L from the tip "
+             "(1: at the joint)", "1", 1.0, 0.0, 1.0, lo_open=False),
         Spec("J_B", "body moment of inertia about the body mass", "kg m2", 0.0, 0.0, INF,
              lo_open=False),
         Spec("omega", "angular frequency of the joint oscillation", "rad s-1", 25.0, 0.0, 10000.0),
@@ -133,14 +134,17 @@ OPTION_PARAMS: dict[str, Spec] = {
     for s in [
         Spec("rtol", "relative tolerance of the stance integrator", "1", 1e-10, 1e-15, 1e-2),
         Spec("atol", "absolute tolerance of the stance integrator", "1", 1e-12, 1e-18, 1e-2),
-        Spec("flight_limit", "longest flight before status no_wall", "1 (tau)", 4 * math.pi, 0.0, 1000.0),
-        Spec("stance_limit", "longest stance before status fall", "1 (tau)", 4 * math.pi, 0.0, 1000.0),
-        Spec("flight_grid", "step of the grid that brackets the wall hit", "1 (tau)", 0.05, 1e-5, 1.0),
+        Spec("flight_limit", "longest flight before status no_wall", "1 (tau)", 4 * math.pi,
+             0.0, 1000.0),
+        Spec("stance_limit", "longest stance before status fall", "1 (tau)", 4 * math.pi, 0.0,
+             1000.0),
+        Spec("flight_grid", "step of the grid that brackets the wall hit", "1 (tau)", 0.05,
+             1e-5, 1.0),
         Spec("max_step", "largest stance step (also the spacing of the lambda_n samples)",
              "1 (tau)", 0.1, 1e-6, 10.0),
         Spec("blocked_depth", "how far the tip may move into the wall it leaves before the leap is "
-             "blocked (0: any motion into it, docs/MODEL.md's literal wording; inf: never)", "d_wall",
-             0.1, 0.0, INF, lo_open=False, allow_inf=True),
+             "blocked (0: any motion into it, docs/MODEL.md's literal wording; inf: never)",
+             "d_wall", 0.1, 0.0, INF, lo_open=False, allow_inf=True),
     ]
 }
 
@@ -256,12 +260,15 @@ READINGS: dict[str, tuple[Any, ...]] = {
 RELEASES: tuple[str, ...] = ("paper", "contact")
 READING_MEANING = {
     "leg": "leg hangs below its tip (alpha_L = theta + pi) or stands above it (alpha_L = theta)",
-    "body": "body folded back toward the tip (alpha_B = alpha_L + pi + s phi) or straight (alpha_L + s phi)",
+    "body": "body folded back toward the tip (alpha_B = alpha_L + pi + s phi) or straight "
+            "(alpha_L + s phi)",
     "phase_sign": "sign s of phi in the body angle",
     "wall_gap": "distance between the walls in d_wall",
-    "release": "paper: release at tau = 0 mod 2 pi (eq. 3); contact: when lambda_n crosses zero (eq. 2)",
+    "release": "paper: release at tau = 0 mod 2 pi (eq. 3); contact: when lambda_n crosses zero "
+               "(eq. 2)",
 }
-WALL_GAP = Spec("wall_gap", READING_MEANING["wall_gap"], "d_wall", READINGS["wall_gap"][0], 0.0, 100.0)
+WALL_GAP = Spec("wall_gap", READING_MEANING["wall_gap"], "d_wall", READINGS["wall_gap"][0], 0.0,
+                100.0)
 
 #: Status codes of a leap (docs/MODEL.md §7); ``flagged`` ends a leap only in strict mode,
 #: ``not_run`` marks an orbit's unused tail, ``step_limit`` a stance that used up its step
@@ -273,8 +280,8 @@ STATUSES: tuple[str, ...] = ("ok", "no_wall", "blocked", "fall", "nonfinite", "f
 JACOBIANS: tuple[str, ...] = ("exact", "forward", "central")
 STATUS = {name: i for i, name in enumerate(STATUSES)}
 #: Flag bits of a leap (docs/MODEL.md §7).
-FLAGS: tuple[str, ...] = ("tension_landing", "tension_stance", "body_crosses_wall", "joint_crosses_wall",
-                          "tip_into_wall")
+FLAGS: tuple[str, ...] = ("tension_landing", "tension_stance", "body_crosses_wall",
+                          "joint_crosses_wall", "tip_into_wall")
 FLAG = {name: 1 << i for i, name in enumerate(FLAGS)}
 
 
@@ -360,7 +367,8 @@ class Reading(_Checked):
         for key in ("leg", "body"):
             v = getattr(self, key)
             if v not in READINGS[key]:
-                raise ParameterError(f"{key} = {v!r} is not allowed; choose one of {list(READINGS[key])}")
+                raise ParameterError(f"{key} = {v!r} is not allowed; choose one of "
+                                     f"{list(READINGS[key])}")
         try:
             s = int(self.phase_sign)
         except (TypeError, ValueError):
@@ -370,7 +378,8 @@ class Reading(_Checked):
         object.__setattr__(self, "phase_sign", s)
         super().__post_init__()  # wall_gap
         if self.release not in RELEASES:
-            raise ParameterError(f"release = {self.release!r} is not allowed; choose one of {list(RELEASES)}")
+            raise ParameterError(f"release = {self.release!r} is not allowed; choose one of "
+                                 f"{list(RELEASES)}")
 
     def label(self) -> str:
         return f"{self.leg}/{self.body}/s={self.phase_sign:+d}/D={self.wall_gap:g}/{self.release}"
@@ -395,9 +404,7 @@ class Options(_table_fields("_OptionsFields", OPTION_PARAMS)):
         object.__setattr__(self, "strict", strict)
 
     def as_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["strict"] = list(self.strict)
-        return d
+        return {**asdict(self), "strict": list(self.strict)}
 
 
 # --- the kernel parameter vector ------------------------------------------------------------
@@ -454,9 +461,7 @@ def pack(params: Params | None = None, reading: Reading | None = None,
          options: Options | None = None) -> np.ndarray:
     """Kernel parameter vector ``q`` from validated parameters, reading and options: entry i is
     :data:`Q_TABLE`'s i-th value."""
-    p = params or Params()
-    r = reading or Reading()
-    o = options or Options()
+    p, r, o = params or Params(), reading or Reading(), options or Options()
     return np.array([value(p, r, o) for _name, _meaning, value in Q_TABLE], dtype=float)
 
 
@@ -472,16 +477,10 @@ class Physical(_table_fields("_PhysicalFields", PHYSICAL_PARAMS)):
         if not self.L**2 * mass > 0.0:  # underflows: J_Ls and J_Bs would divide by zero
             raise ParameterError(f"L = {self.L:g}: L^2 (m + M) = {self.L:g}^2 x {mass:g} "
                                  "underflows to 0; allowed: L^2 (m + M) > 0 kg m2")
-        return Params(
-            A=A,
-            gamma=gamma_from_omega(self.omega, self.g, self.d_wall),
-            l_s=self.l / self.L,
-            m_s=self.m / mass,
-            L_s=self.L / self.d_wall,
-            J_Ls=self.J_L / (self.L**2 * mass),
-            leg_com=self.leg_com,
-            J_Bs=self.J_B / (self.L**2 * mass),
-        )
+        return Params(A=A, gamma=gamma_from_omega(self.omega, self.g, self.d_wall),
+                      l_s=self.l / self.L, m_s=self.m / mass, L_s=self.L / self.d_wall,
+                      J_Ls=self.J_L / (self.L**2 * mass), leg_com=self.leg_com,
+                      J_Bs=self.J_B / (self.L**2 * mass))
 
     def matching(self, p: Params) -> Physical:
         """The physical set of the nondimensional parameters ``p``: this set's g, d_wall, omega

@@ -58,7 +58,8 @@ class CFReport:
 def cf_command(path: str | Path) -> list[str]:
     """The checker's command line on ``path`` with the shipped offline tables."""
     empty = str(CF_TABLES / "empty-list.xml")
-    return [sys.executable, "-c", "import sys; from cfchecker.cfchecks import main; sys.exit(main())",
+    return [sys.executable, "-c",
+            "import sys; from cfchecker.cfchecks import main; sys.exit(main())",
             "-s", str(CF_TABLES / "standard-name-table.xml"), "-a", empty, "-r", empty, str(path)]
 
 

@@ -320,8 +320,9 @@ def complex_pair(ds, base: str = "multipliers"):
     stored as two real variables, the pair CF and netCDF4 both read)."""
     re_, im_ = ds[f"{base}_re"], ds[f"{base}_im"]
     out = re_ + 1j * im_
+    name = str(re_.attrs.get("long_name", base))
     out.attrs = {"units": re_.attrs.get("units", "1"),
-                 "long_name": str(re_.attrs.get("long_name", base)).replace("real part of the ", "")}
+                 "long_name": name.replace("real part of the ", "")}
     return out.rename(base)
 
 
@@ -342,7 +343,8 @@ def open_results(path: str | os.PathLike, decorate: bool = True,
     p = Path(path)
     if p.is_dir():
         raise IsADirectoryError(f"{p}: a directory; open a directory of shards with "
-                                "dsac.study.open_shards (it merges them with the workflow's checks)")
+                                "dsac.study.open_shards (it merges them with the workflow's "
+                                "checks)")
     if not p.exists():
         raise FileNotFoundError(f"{p}: no such results file (`make paper` writes the paper's "
                                 "results/sweeps/<sweep>.nc, `dsac study FILE --out DIR` a study's "

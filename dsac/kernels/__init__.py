@@ -78,7 +78,9 @@ from .newton import (
 from .stance import stance
 
 __all__ = ["JACOBIANS", "NEWTON_STATUSES", "lyapunov_along_kernel", "lyapunov_kernel",
-           "map_jacobian_kernel", "newton_first_kernel", "newton_kernel", "LEAP_FIELDS", "LEAP_KERNEL_FIELDS", "N_TRAJ_FIELDS", "OK", "REC_ROWS", "TRAJ_FIELDS", "Leap", "_hermite5", "_leap",
+           "map_jacobian_kernel", "newton_first_kernel", "newton_kernel", "LEAP_FIELDS",
+           "LEAP_KERNEL_FIELDS", "N_TRAJ_FIELDS", "OK", "REC_ROWS", "TRAJ_FIELDS", "Leap",
+           "_hermite5", "_leap",
            "_rk_step", "_stage_rhs", "_stance_observe", "_table_coefficients", "build_table",
            "flight", "flight_points", "flight_state", "iterate_jacobian_kernel", "iterate_kernel",
            "leap_jacobian", "leap_jacobian_kernel", "leap_kernel", "leap_many_jacobian_kernel",

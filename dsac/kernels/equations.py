@@ -225,7 +225,8 @@ def stance_accel(tau, theta, theta_dot, q):
 # evaluates the coefficients directly.
 @njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):
-    """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated directly."""
+    """(a, b, G1, G2) of theta'' = a theta' + b + G1 sin(theta) + G2 cos(theta), evaluated
+    directly."""
     phid, phidd, sp, cp, _c, _c_phi = _joint_terms(tau, q)
     return _coefficients(phid, phidd, sp, cp, q)
 

@@ -327,7 +327,8 @@ def _screened_scan(tau0, theta0, hc, c1, c2, st0, cx0, vx0, t_end, q):
         tn = tau0 + (k + m) * dtg
         if tn > t_end:
             if not ga_ok:
-                ga = _flight_grid_point(ta, s_ta, tau0, theta0, hc, c1, c2, st0, cx0, vx0, q)[0] + half
+                ga = _flight_grid_point(ta, s_ta, tau0, theta0, hc, c1, c2, st0, cx0, vx0,
+                                        q)[0] + half
             return _grid_scan(k, sk, ck, ta, ga, flags, tau0, theta0, hc, c1, c2, st0, cx0,
                               vx0, t_end, q)
         sn, cn = sk, ck

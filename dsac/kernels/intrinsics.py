@@ -43,7 +43,8 @@ else:
             qv, ov, uv = args
             base = context.make_array(signature.args[0])(context, builder, qv).data
             v4 = _ir.VectorType(_ir.DoubleType(), 4)
-            fma = _cgutils.get_or_insert_function(builder.module, _ir.FunctionType(v4, [v4, v4, v4]),
+            fma = _cgutils.get_or_insert_function(builder.module,
+                                                  _ir.FunctionType(v4, [v4, v4, v4]),
                                                   "llvm.fma.v4f64")
             i32 = _ir.IntType(32)
             uvec = _cgutils.get_null_value(v4)
@@ -73,7 +74,8 @@ else:
         def codegen(context, builder, signature, args):
             f64 = _ir.DoubleType()
             fma = _cgutils.get_or_insert_function(builder.module,
-                                                  _ir.FunctionType(f64, [f64, f64, f64]), "llvm.fma.f64")
+                                                  _ir.FunctionType(f64, [f64, f64, f64]),
+                                                  "llvm.fma.f64")
             return builder.call(fma, list(args))
 
         return sig, codegen

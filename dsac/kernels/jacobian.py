@@ -161,7 +161,8 @@ def lambda_n_gradient(tau, theta, theta_dot, q):
     lam_T = -mt * L * cL - mb * l * cB
     lam_th = mt * L * (sL * thdd + cL * theta_dot * theta_dot) + mb * l * (sB * bdd + cB * bd * bd)
     lam_thd = 2.0 * mt * L * sL * theta_dot + 2.0 * mb * l * sB * bd
-    lam_tau = mb * l * s * (sB * phid * bdd + cB * phid + cB * phid * bd * bd + 2.0 * sB * bd * phidd)
+    lam_tau = mb * l * s * (sB * phid * bdd + cB * phid + cB * phid * bd * bd
+                            + 2.0 * sB * bd * phidd)
     return (lam, lam_th + lam_T * T_th, lam_thd + lam_T * T_thd, lam_tau + lam_T * T_t, thdd)
 
 

@@ -2,8 +2,8 @@
 
 :func:`_phases` (behind :func:`_leap`) reads top to bottom through the phases of a leap:
 flight (the closed-form flow) -> wall guard -> impact -> flip (dsac/kernels/flight.py) -> stance
-to the release guard (dsac/kernels/stance.py) -> release. Then N leaps (leap_many_kernel, iterate_kernel), the
-trajectory sampler and the stance record's Hermite sampling.
+to the release guard (dsac/kernels/stance.py) -> release. Then N leaps (leap_many_kernel,
+iterate_kernel), the trajectory sampler and the stance record's Hermite sampling.
 """
 
 from __future__ import annotations

@@ -207,7 +207,8 @@ def phase_spectra(ds, values, closeup: bool | list = False, f_max: float | None 
         sel = cells(ds, dim, values)
         labels = [value_label(dim, float(c[dim])) for c in sel]
     ncol = 3 if any(close) else 2
-    fig, axes = plt.subplots(rows, ncol, figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
+    fig, axes = plt.subplots(rows, ncol,
+                             figsize=(PAGE if ncol == 3 else COL * 1.6, 1.45 * rows + 0.4),
                              squeeze=False,
                              gridspec_kw={"width_ratios": [1.2, 1.0, 0.8][:ncol]})
     transients = False

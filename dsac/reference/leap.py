@@ -112,8 +112,9 @@ def reference_leap(
         ``stance_time``, ``max_lambda_n`` (largest normal force over the stance),
         ``lambda_n_landing`` (normal force just after impact, the ``tension_landing`` test),
         ``tip_depth`` (largest depth of the tip inside the wall it leaves during the flight,
-        negative if it never enters it; the ``tip_into_wall`` test) and ``status`` (``ok``, ``no_wall``, ``blocked``, ``fall``, ``nonfinite``). Quantities a
-        leap did not reach are NaN.
+        negative if it never enters it; the ``tip_into_wall`` test) and ``status`` (``ok``,
+        ``no_wall``, ``blocked``, ``fall``, ``nonfinite``). Quantities a leap did not reach are
+        NaN.
     """
     if release not in ("paper", "contact"):
         raise ValueError(f"release must be 'paper' or 'contact', not {release!r}")

@@ -327,8 +327,8 @@ def ns_scan(scans: list[dict] | None = None, progress=None) -> list[dict]:
 #: the columns of the Neimark-Sacker table (results/reproduction/neimark_sacker.csv)
 NS_COLUMNS = ("orbit", "branch", "born_at", "param", "ls_mode", "start", "stop", "fixed_A",
               "fixed_omega", "fixed_l_s", "fixed_leg_com", "fixed_J_Bs", "boundaries",
-              "ns_value", "ns_direction", "ns_angle_deg", "criticality", "l1", "l1_error", "ns_flags",
-              "max_complex_modulus", "max_complex_at", "max_complex_angle_deg", "torus",
+              "ns_value", "ns_direction", "ns_angle_deg", "criticality", "l1", "l1_error",
+              "ns_flags", "max_complex_modulus", "max_complex_at", "max_complex_angle_deg", "torus",
               "torus_value", "torus_leaps", "torus_leaps_ok", "torus_period", "torus_rotation",
               "torus_gap_deg", "torus_d_first", "torus_d_middle", "torus_d_last", "torus_tries")
 

@@ -206,6 +206,6 @@ def write_table(table: list[dict], path, columns: tuple[str, ...] = SEARCH_COLUM
             w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
-__all__ = ["write_table", "search_matrix", "SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES", "SEARCH_RELEASES",
-           "SEARCH_COLUMNS", "search_name", "search_setups", "is_search", "score", "rank_key",
-           "search_table", "best_setup", "search_markdown"]
+__all__ = ["write_table", "search_matrix", "SEARCH_LEG_COM", "SEARCH_J_BS", "SEARCH_OMEGA_SCALES",
+           "SEARCH_RELEASES", "SEARCH_COLUMNS", "search_name", "search_setups", "is_search",
+           "score", "rank_key", "search_table", "best_setup", "search_markdown"]

@@ -178,7 +178,8 @@ def torus_test(make: Callable[[float], Any], value: float, z, period: int,
     if gap < TORUS_GAP_DEG:
         out["torus"] = f"quasi-periodic (fills a curve: gap {gap:.2g} deg, rotation {rot:.4f})"
     else:
-        out["torus"] = f"not decided (no period <= {max_period}, curve not filled: gap {gap:.3g} deg)"
+        out["torus"] = (f"not decided (no period <= {max_period}, curve not filled: gap "
+                        f"{gap:.3g} deg)")
     return out
 
 

@@ -91,7 +91,8 @@ def workflow_config(section: dict | None = None) -> dict[str, Any]:
     merged); an unknown key or a bad ``readings``/``shards`` value raises ``ValueError``."""
     cfg = _merge(copy.deepcopy(WORKFLOW_DEFAULTS), section or {}, "reproduction.")
     if cfg["readings"] not in ("all", "default"):
-        raise ValueError(f"config reproduction.readings = {cfg['readings']!r}: choose all or default")
+        raise ValueError(f"config reproduction.readings = {cfg['readings']!r}: choose all or "
+                         "default")
     if int(cfg["shards"]) < 1:
         raise ValueError(f"config reproduction.shards = {cfg['shards']!r}: must be >= 1")
     return cfg

@@ -8,7 +8,8 @@
 rule key_numbers:
     localrule: True
     input:
-        claims=expand("results/reproduction/claims/shard~{i}.json", i=range(int(REPRODUCTION["shards"]))),
+        claims=expand("results/reproduction/claims/shard~{i}.json",
+                      i=range(int(REPRODUCTION["shards"]))),
     output:
         report(
             "results/report/key_numbers.rst",
@@ -16,7 +17,8 @@ rule key_numbers:
             category="Key numbers",
         ),
     params:
-        setup=dsac.Reading(**config["model"]["reading"], release=config["model"]["release"]).label(),
+        setup=dsac.Reading(**config["model"]["reading"],
+                           release=config["model"]["release"]).label(),
         data=key_numbers_data(),
         version=DSAC_VERSION,
         commit=DSAC_COMMIT,

@@ -42,7 +42,8 @@ def animate_config(model_cfg: dict, anim_cfg: dict, path) -> dict:
 
 if "snakemake" in globals():  # run by Snakemake (a test imports the functions above)
     snakemake = globals()["snakemake"]
-    # the log is stderr too; the job ends with Snakemake; an OSError is one line (dsac.study.jobs.job)
+    # the log is stderr too; the job ends with Snakemake; an OSError is one line
+    # (dsac.study.jobs.job)
     with job(snakemake.log[0], "animate_climb") as log:
         info = animate_config(snakemake.params.model, snakemake.params.animation,
                               snakemake.output[0])
