@@ -38,70 +38,7 @@ from .params import (
     setting,
     state_value,
 )
-
-
-class MapResult(NamedTuple):
-    """What :meth:`Model.map` returns: P(z) as an array of the map's dimension, the leap's
-    climb and its status code (``STATUSES``)."""
-
-    z: np.ndarray
-    climb: float
-    status: int
-
-
-@dataclass(frozen=True)
-class LeapResult:
-    """Outputs of one Poincaré map (docs/MODEL.md §6-§7).
-
-    Attributes
-    ----------
-    theta, theta_dot, tau : float
-        The next release: leg angle (rad), d theta / d tau (1), frame phase (rad, mod 2 pi).
-    climb : float
-        How far the tip rose from the release to the impact, Δy (d_wall; negative: it fell).
-    flight_time, stance_time : float
-        Durations of flight and stance (tau, rad: a drive period is 2 pi).
-    max_lambda_n, friction_demand : float
-        The stance's largest normal wall force (nondimensional; > 0: the wall pulls) and
-        largest |lambda_t| / |lambda_n| (1: the friction coefficient it needs).
-    status, flags : str, list of str
-        Names of :data:`dsac.params.STATUSES` and of the :data:`~dsac.params.FLAGS` raised.
-    """
-
-    theta: float
-    theta_dot: float
-    tau: float
-    climb: float
-    flight_time: float
-    stance_time: float
-    max_lambda_n: float
-    friction_demand: float
-    status: str
-    flags: list[str]
-    #: d(theta, theta'[, tau]) after / before, ``state_dim`` x ``state_dim``, when the leap was
-    #: asked for it (``Model.leap(..., jacobian=True)``); NaN when the leap's state is undefined.
-    jacobian: np.ndarray | None = field(default=None, compare=False)
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
-
-    def as_dict(self) -> dict[str, Any]:
-        d = {
-            "theta": self.theta,
-            "theta_dot": self.theta_dot,
-            "tau": self.tau,
-            "climb": self.climb,
-            "flight_time": self.flight_time,
-            "stance_time": self.stance_time,
-            "max_lambda_n": self.max_lambda_n,
-            "friction_demand": self.friction_demand,
-            "status": self.status,
-            "flags": list(self.flags),
-        }
-        if self.jacobian is not None:
-            d["jacobian"] = self.jacobian.tolist()
-        return d
+from .results import Iteration, LeapResult, Leaps, MapResult, StanceProfile, Trajectory
 
 
 class NewtonResult(NamedTuple):
@@ -269,32 +206,36 @@ class Model:
         (th, thd, ta, climb, flight_time, stance_time, max_lambda_n, friction_demand, status,
          flags) = out
         return LeapResult(th, thd, ta, climb, flight_time, stance_time, max_lambda_n,
-                          friction_demand, STATUSES[status], flag_names(flags), jac)
+                          friction_demand, STATUSES[status], tuple(flag_names(flags)), jac)
 
     def map(self, z: np.ndarray) -> MapResult:
-        """P(z) as an array of the map's dimension: a :class:`MapResult` (P(z), climb, status
-        code).
+        """P(z) as an array of the map's dimension: a :class:`MapResult` (P(z), climb, status).
 
         For release "paper" z = (theta, theta'), tau = 0; for "contact" z = (theta, theta', tau).
-        A failed leap gives NaNs with its status code; a ``z`` of another length, or outside
+        A failed leap gives NaNs with its status; a ``z`` of another length, or outside
         the state domain (:data:`dsac.params.STATE`), is a ParameterError.
         """
+        pz, climb, st = self._map(z)
+        return MapResult(pz, climb, STATUSES[st])
+
+    def _map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
+        """:meth:`map` as (P(z), climb, status code), for the analysis' inner loops."""
         z = self._state(z)
         tau = float(z[2]) if z.size > 2 else 0.0
         th, thd, ta, climb, st = K.map_kernel(float(z[0]), float(z[1]), tau, self._q)  # type: ignore
         pz = np.array([th, thd]) if self.state_dim == 2 else np.array([th, thd, ta])
-        return MapResult(pz, climb, st)
+        return pz, climb, st
 
     def leap_many(self, theta: Any, theta_dot: Any, tau: Any = 0.0,
-                  jacobian: bool = False) -> dict[str, np.ndarray]:
+                  jacobian: bool = False) -> Leaps:
         """One leap from each of many states in one numba call (no Python per leap).
 
         ``theta``, ``theta_dot`` and ``tau`` are broadcast against each other (any shapes
-        numpy can broadcast); the result has that shape. Keys: the first eight of
-        ``K.LEAP_FIELDS`` (theta ... friction_demand), ``status`` (int codes, ``STATUSES``)
-        and ``flags`` (bits, ``FLAGS``). Equal, bit for bit, to :meth:`leap` on each state.
-        ``jacobian=True`` adds ``jacobian``, the shape plus (``state_dim``, ``state_dim``): each
-        leap's exact Jacobian (:meth:`leap`).
+        numpy can broadcast); the :class:`~dsac.results.Leaps` arrays have that shape: the
+        first eight of ``K.LEAP_FIELDS`` (theta ... friction_demand), ``status_codes`` (codes of
+        ``STATUSES``) and ``flag_bits`` (bits of ``FLAGS``). Equal, bit for bit, to :meth:`leap`
+        on each state. ``jacobian=True`` adds ``jacobian``, the shape plus (``state_dim``,
+        ``state_dim``): each leap's exact Jacobian (:meth:`leap`).
         """
         try:
             th, thd, ta = np.broadcast_arrays(*(np.asarray(x, dtype=float)
@@ -315,13 +256,10 @@ class Model:
             vals, status, flags, jac = K.leap_many_jacobian_kernel(*args)  # type: ignore
         else:
             vals, status, flags = K.leap_many_kernel(*args)  # type: ignore[attr-defined]
-        out = {name: vals[:, i].reshape(shape) for i, name in enumerate(K.LEAP_FIELDS[:8])}
-        out["status"] = status.reshape(shape)
-        out["flags"] = flags.reshape(shape)
-        if jacobian:
-            d = self.state_dim
-            out["jacobian"] = np.ascontiguousarray(jac[:, :d, :d]).reshape(*shape, d, d)
-        return out
+        d = self.state_dim
+        return Leaps(*(vals[:, i].reshape(shape) for i in range(8)), status.reshape(shape),
+                     flags.reshape(shape), np.ascontiguousarray(jac[:, :d, :d]).reshape(
+                         *shape, d, d) if jacobian else None)
 
     # -- fixed points, Jacobians, Lyapunov exponents (docs/MODEL.md §8) -------------------
     def _state(self, z: Any, name: str = "z") -> np.ndarray:
@@ -409,13 +347,13 @@ class Model:
                                              _step(step)))
 
     # -- the wall force --------------------------------------------------------------------
-    def stance_profile(self, z: Any, n: int = 120) -> dict[str, Any]:
+    def stance_profile(self, z: Any, n: int = 120) -> StanceProfile:
         """The wall force along the stance of the leap from ``z`` (docs/MODEL.md §3).
 
-        ``z`` is (theta, theta') released at tau = 0 or (theta, theta', tau). Returns ``tau``
-        (frame phase, from the landing), ``lambda_n``, ``lambda_t`` at the accepted RK steps
-        plus ``n`` uniform points (quintic Hermite between steps), and the leap's ``status``;
-        empty arrays when the leap fails.
+        ``z`` is (theta, theta') released at tau = 0 or (theta, theta', tau). A
+        :class:`~dsac.results.StanceProfile`: ``tau`` (frame phase, from the landing),
+        ``lambda_n``, ``lambda_t`` at the accepted RK steps plus ``n`` uniform points (quintic
+        Hermite between steps), and the leap's ``status``; empty arrays when the leap fails.
         """
         z = np.asarray(z, dtype=float).ravel()
         z = check_state(z, 3 if z.size == 3 else 2)
@@ -426,12 +364,11 @@ class Model:
         nrec = int(r.n_rec)
         if r.status != STATUS["ok"] or nrec < 1:
             empty = np.array([])
-            return {"tau": empty, "lambda_n": empty, "lambda_t": empty,
-                    "status": STATUSES[r.status]}
+            return StanceProfile(empty, empty, empty, STATUSES[r.status])
         ts = rec[:nrec, 0]
         grid = np.unique(np.concatenate([ts, np.linspace(ts[0], ts[-1], n)])) if nrec > 1 else ts
         lam, lt = K.record_forces(grid, rec, nrec, self._q)  # type: ignore[attr-defined]
-        return {"tau": grid, "lambda_n": lam, "lambda_t": lt, "status": "ok"}
+        return StanceProfile(grid, lam, lt, "ok")
 
     def wall_force(self, tau: float, theta: float, theta_dot: float) -> tuple[float, float]:
         """(lambda_n, lambda_t), the wall's force on the robot in stance at (tau, theta, theta')
@@ -443,11 +380,13 @@ class Model:
 
     # -- N leaps ---------------------------------------------------------------------------
     def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100,
-                jacobian: bool = False) -> dict[str, np.ndarray]:
-        """N leaps without Python in the loop: arrays of every leap output.
+                jacobian: bool = False) -> Iteration:
+        """N leaps without Python in the loop: an :class:`~dsac.results.Iteration`, arrays of
+        every leap output.
 
-        Keys: ``K.LEAP_FIELDS`` plus ``status`` (int codes, ``STATUSES``), ``flags`` (bits,
-        ``FLAGS``) and ``n_ok``. The state arrays hold the state *after* each leap.
+        ``K.LEAP_FIELDS`` plus ``status_codes`` (codes of ``STATUSES``), ``flag_bits`` (bits of
+        ``FLAGS``), ``n_ok`` and ``status`` (the first failed leap's, "ok" if none). The state
+        arrays hold the state *after* each leap.
         ``jacobian=True`` adds ``jacobian`` (n x ``state_dim`` x ``state_dim``): each leap's
         exact Jacobian (:meth:`leap`), NaN after the last ok leap; the Jacobian of P^k along the
         orbit is ``jacobian[k - 1] @ ... @ jacobian[0]``.
@@ -458,23 +397,20 @@ class Model:
             vals, status, flags, n_ok, jac = K.iterate_jacobian_kernel(*args)  # type: ignore
         else:
             vals, status, flags, n_ok = K.iterate_kernel(*args)  # type: ignore[attr-defined]
-        out = {name: vals[:, i] for i, name in enumerate(K.LEAP_FIELDS)}
-        if jacobian:
-            d = self.state_dim
-            out["jacobian"] = np.ascontiguousarray(jac[:, :d, :d])
-        out["status"] = status
-        out["flags"] = flags
-        out["n_ok"] = np.int64(n_ok)
-        return out
+        d, n_ok = self.state_dim, int(n_ok)
+        return Iteration(*(vals[:, i] for i in range(len(K.LEAP_FIELDS))), status, flags, n_ok,
+                         "ok" if n_ok == n else STATUSES[int(status[n_ok])],
+                         np.ascontiguousarray(jac[:, :d, :d]) if jacobian else None)
 
     def trajectory(self, theta: float, theta_dot: float, tau: float = 0.0, n_leaps: int = 1,
-                   dt: float = 0.01, frame: str = "real") -> dict[str, np.ndarray]:
+                   dt: float = 0.01, frame: str = "real") -> Trajectory:
         """The motion sampled on a uniform real-time grid ``t = k dt`` across ``n_leaps`` leaps.
 
-        Keys ``K.TRAJ_FIELDS``: real-frame angles and positions (x of tip, joint, body; y with
-        the climb accumulated), ``lambda_n`` (NaN in flight), ``leap`` index, ``stance`` (1 in
-        stance), ``theta_frame`` (the flipped frame's theta). ``release_t``, ``release_theta``,
-        ``release_theta_dot`` give the Poincaré points (real frame) at each release.
+        A :class:`~dsac.results.Trajectory`: the ``K.TRAJ_FIELDS``, real-frame angles and
+        positions (x of tip, joint, body; y with the climb accumulated), ``lambda_n`` (NaN in
+        flight), ``leap`` index, ``stance`` (1 in stance), ``theta_frame`` (the flipped frame's
+        theta); ``release_t``, ``release_theta``, ``release_theta_dot``, the Poincaré points
+        (real frame) at each release; ``climb``, ``sign``, ``frame`` and ``status``.
 
         ``frame="flipped"`` returns angles and x positions in the flipped frame of docs/MODEL.md §5
         instead (the robot always leaps from the right wall to the left; y is unchanged).
@@ -485,8 +421,8 @@ class Model:
             raise ParameterError(f"frame = {frame!r} is not allowed; choose 'real' or 'flipped'")
         theta, theta_dot, tau = _release_state(theta, theta_dot, tau)
         it = self.iterate(theta, theta_dot, tau, n_leaps)
-        n_ok = int(it["n_ok"])
-        total = float(it["t_release"][n_ok - 1]) if n_ok else 0.0
+        n_ok = it.n_ok
+        total = float(it.t_release[n_ok - 1]) if n_ok else 0.0
         # the samples' memory is known once the leaps are: checked before it is taken
         need = (total / dt + 1.0 if n_ok else 0.0) * K.N_TRAJ_FIELDS * 8  # a float: no overflow
         if need > MAX_TRAJECTORY_BYTES:
@@ -499,20 +435,20 @@ class Model:
         rows = K.sample_kernel(theta, theta_dot, tau, self._q, n_ok, dt, out)  # type: ignore
         out = out[:rows]
         res = {name: out[:, i] for i, name in enumerate(K.TRAJ_FIELDS)}
-        sign = (-1.0) ** np.arange(1, n_ok + 1)
-        res["release_t"] = np.concatenate([[0.0], it["t_release"][:n_ok]])
-        res["release_theta"] = np.concatenate([[theta], sign * it["theta"][:n_ok]])
-        res["release_theta_dot"] = np.concatenate([[theta_dot], sign * it["theta_dot"][:n_ok]])
-        res["climb"] = it["climb"][:n_ok]
         # flips so far: leap index during its flight, one more during its stance
         res["sign"] = (-1.0) ** (res["leap"] + res["stance"])
+        # the Poincaré points: the map's (flipped) frame; real: every other one mirrored
+        flip = (-1.0) ** np.arange(1, n_ok + 1) if frame == "real" else 1.0
         if frame == "flipped":
             for key in ("theta", "theta_dot", "phi", "tip_x", "joint_x", "body_x"):
                 res[key] = res["sign"] * res[key]
-            res["release_theta"] = np.concatenate([[theta], it["theta"][:n_ok]])
-            res["release_theta_dot"] = np.concatenate([[theta_dot], it["theta_dot"][:n_ok]])
-        return res
+        return Trajectory(**res, release_t=np.concatenate([[0.0], it.t_release[:n_ok]]),
+                          release_theta=np.concatenate([[theta], flip * it.theta[:n_ok]]),
+                          release_theta_dot=np.concatenate([[theta_dot],
+                                                            flip * it.theta_dot[:n_ok]]),
+                          climb=it.climb[:n_ok], frame=frame, status=it.status)
 
 
-__all__ = ["Model", "LeapResult", "MapResult", "NewtonResult", "Params", "Reading", "Options", "Physical",
+__all__ = ["Model", "LeapResult", "MapResult", "Leaps", "Iteration", "Trajectory",
+           "StanceProfile", "NewtonResult", "Params", "Reading", "Options", "Physical",
            "STATUSES", "FLAGS"]

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..params import STATUSES, setting
+from ..params import setting
 from .fixed_points import FixedPoint
 from .orbits import detect_period
 
@@ -80,22 +80,21 @@ def basin(model, fp: FixedPoint, theta: Sequence[float], theta_dot: Sequence[flo
             while res is None and k < n_max:
                 n = min(chunk, n_max - k)
                 it = model.iterate(z0, z1, 0.0, n)
-                n_ok = int(it["n_ok"])
+                n_ok = it.n_ok
                 total += n_ok + (n_ok < n)
                 k += n_ok
                 if n_ok < n:
-                    st = STATUSES[int(it["status"][n_ok])]
-                    res = st if st in code else "nonfinite"
+                    res = it.status if it.status in code else "nonfinite"
                     k += 1
                     break
-                z0, z1 = float(it["theta"][-1]), float(it["theta_dot"][-1])
+                z0, z1 = float(it.theta[-1]), float(it.theta_dot[-1])
                 if float(np.linalg.norm(vi @ (np.array([z0, z1]) - zs))) < radius:
                     res = "gait"
             if res is None:
                 it = model.iterate(z0, z1, 0.0, 64)
                 total += 64
-                pts = np.column_stack([it["theta"], it["theta_dot"]])
-                p = detect_period(pts, tol=1e-6, max_period=16) if int(it["n_ok"]) == 64 else 0
+                pts = np.column_stack([it.theta, it.theta_dot])
+                p = detect_period(pts, tol=1e-6, max_period=16) if it.n_ok == 64 else 0
                 res = "other_attractor" if p else "not_settled"
                 per[i, j] = p
             out[i, j] = code[res]

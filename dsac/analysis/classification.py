@@ -25,7 +25,7 @@ from .fixed_points import (
     nudge,
     p2_near,
 )
-from .maps import final_status, leaps, pad, states
+from .maps import leaps, pad, states
 from .orbits import PERIOD_TOL, detect_period, lyapunov_along
 from .regimes import REGIME_CODE, stable_p1_regime
 
@@ -200,13 +200,13 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     while done < total:
         n = min(chunk, total - done)
         it = leaps(model, z, n)
-        n_ok = int(it["n_ok"])
+        n_ok = it.n_ok
         leaps_done += n_ok
         new = states(model, it, 0, n_ok)
         pts = np.vstack([pts, new])[-(n_keep + max_period + 1):]
         done += n_ok
         if n_ok < n:
-            st = final_status(it)
+            st = it.status
             if st in NUMERICAL_ENDS:
                 return _make("failed", p1=p1, orbit_status=st, n_leaps=leaps_done,
                              message=_NUMERICAL_MESSAGE[st])
@@ -231,7 +231,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     kept = pts[-n_keep:]
     if k:  # periodic to 1e-6 although Newton did not confirm it: report what iteration shows
         it = leaps(model, kept[-1], k)
-        climb = float(np.mean(it["climb"][: int(it["n_ok"])]))
+        climb = float(np.mean(it.climb[: it.n_ok]))
         regime = "stable_p1" if k == 1 else (
             "unstable_p1_stable_p2" if k == 2 and p1 is not None else "stable_pk")
         lyap = lyapunov_along(model, kept[-min(len(kept), 100):], jacobian=jacobian)
@@ -239,7 +239,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
                      n_leaps=leaps_done, message="period detected by iteration only")
     lyap = lyapunov_along(model, kept, jacobian=jacobian)
     it = leaps(model, kept[-1], min(n_keep, 50))
-    climb = float(np.mean(it["climb"][: int(it["n_ok"])])) if int(it["n_ok"]) else math.nan
+    climb = float(np.mean(it.climb[: it.n_ok])) if it.n_ok else math.nan
     if not math.isfinite(lyap):
         return _make("failed", p1=p1, n_leaps=leaps_done, message="Lyapunov estimate not finite")
     regime = "chaotic" if lyap > LYAP_ZERO else "quasi_periodic"

@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from ..params import STATUS, check_state, flag_names, setting
+from ..params import check_state, flag_names, setting
 from .jacobians import least_stable_direction, multipliers
-from .maps import canon, diff, iterate_map, norm, pad, status_name
+from .maps import canon, diff, iterate_map, norm, pad
 
 FIXED_POINT_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
 #: two points of the map closer than this (max norm, tau wrapped) are the same point
@@ -224,8 +224,8 @@ def grid_candidates(model, n_best: int, theta: Sequence[float] = GRID_THETA,
                                              np.asarray(theta_dot, dtype=float), indexing="ij"))
     zs = np.column_stack([th, thd, np.zeros_like(th)])[:, : model.state_dim]
     r = model.leap_many(th, thd, 0.0)  # one numba call for the grid, bit for bit model.map's
-    pz = np.column_stack([r["theta"], r["theta_dot"], r["tau"]])[:, : model.state_dim]
-    ok = np.flatnonzero(r["status"] == 0)
+    pz = np.column_stack([r.theta, r.theta_dot, r.tau])[:, : model.state_dim]
+    ok = np.flatnonzero(r.status_codes == 0)
     d = diff(zs[ok], pz[ok])
     res = np.max(np.abs(d if phase else d[:, :2]), axis=1)
     best = ok[np.argsort(res, kind="stable")[:n_best]]  # grid order among equal residuals
@@ -325,9 +325,9 @@ def first_leap_ok(model, guesses: Iterable) -> tuple[np.ndarray | None, set[str]
     for g in guesses:
         g = pad(model, g)
         st = model.map(g).status
-        if st == STATUS["ok"]:
+        if st == "ok":
             return g, ends
-        ends.add(status_name(st))
+        ends.add(st)
     return None, ends
 
 

@@ -81,14 +81,14 @@ def leap_jacobian(model, z: np.ndarray, pz: np.ndarray, step: float = 1e-7) -> n
     for j in range(dim):
         dz = np.zeros(dim)
         dz[j] = step
-        fp, _c, st = model.map(z + dz)
-        if st != 0:
-            fm, _c, st = model.map(z - dz)
-            if st != 0:
+        fp = model.map(z + dz)
+        if not fp.ok:
+            fm = model.map(z - dz)
+            if not fm.ok:
                 return None
-            jac[:, j] = diff(pz, fm) / step
+            jac[:, j] = diff(pz, fm.z) / step
         else:
-            jac[:, j] = diff(fp, pz) / step
+            jac[:, j] = diff(fp.z, pz) / step
     return jac
 
 

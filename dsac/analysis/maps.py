@@ -13,7 +13,8 @@ import math
 
 import numpy as np
 
-from ..params import STATUSES
+from ..params import STATUS, STATUSES
+from ..results import Iteration
 
 TWO_PI = 2.0 * math.pi
 
@@ -56,23 +57,17 @@ def status_name(code: int) -> str:
     return STATUSES[code] if 0 <= code < len(STATUSES) else str(code)
 
 
-def leaps(model, z, n: int) -> dict[str, np.ndarray]:
+def leaps(model, z, n: int) -> Iteration:
     """:meth:`Model.iterate` for ``n`` leaps from the map state ``z`` (padded, see :func:`pad`)."""
     z = pad(model, z)
     tau = float(z[2]) if z.size > 2 else 0.0
     return model.iterate(float(z[0]), float(z[1]), tau, int(n))
 
 
-def states(model, it: dict[str, np.ndarray], lo: int, hi: int) -> np.ndarray:
+def states(model, it: Iteration, lo: int, hi: int) -> np.ndarray:
     """Map states ``lo:hi`` of a :func:`leaps` result, one row per leap (a copy)."""
-    cols = ["theta", "theta_dot", "tau"][: model.state_dim]
-    return np.column_stack([it[c][lo:hi] for c in cols])
-
-
-def final_status(it: dict[str, np.ndarray]) -> str:
-    """Status of the first leap that failed in a :func:`leaps` result, "ok" if none did."""
-    n_ok = int(it["n_ok"])
-    return "ok" if n_ok == len(it["status"]) else status_name(int(it["status"][n_ok]))
+    cols = (it.theta, it.theta_dot, it.tau)[: model.state_dim]
+    return np.column_stack([c[lo:hi] for c in cols])
 
 
 def iterate_map(model, z, k: int = 1) -> tuple[np.ndarray, np.ndarray, int, int]:
@@ -83,16 +78,15 @@ def iterate_map(model, z, k: int = 1) -> tuple[np.ndarray, np.ndarray, int, int]
     number of ok leaps.
     """
     it = leaps(model, z, k)
-    n_ok = int(it["n_ok"])
-    st = 0 if n_ok == k else int(it["status"][n_ok])
-    return states(model, it, 0, k), it["climb"].copy(), st, n_ok
+    st = 0 if it.n_ok == k else int(it.status_codes[it.n_ok])
+    return states(model, it, 0, k), it.climb.copy(), st, it.n_ok
 
 
 def power_map(model, z, k: int = 1) -> tuple[np.ndarray, float, int]:
     """``P^k(z)``: returns ``(P^k(z), total climb, status code)``; NaNs on a failed leap."""
     if k == 1:
-        pz, climb, st = model.map(z)
-        return pz, climb, int(st)
+        r = model.map(z)
+        return r.z, r.climb, STATUS[r.status]
     sts, climbs, st, n_ok = iterate_map(model, z, k)
     if n_ok < k:
         return np.full(model.state_dim, math.nan), math.nan, st
@@ -100,4 +94,4 @@ def power_map(model, z, k: int = 1) -> tuple[np.ndarray, float, int]:
 
 
 __all__ = ["TWO_PI", "pad", "diff", "norm", "canon", "status_name", "leaps", "states",
-           "final_status", "iterate_map", "power_map"]
+           "iterate_map", "power_map"]

@@ -9,44 +9,110 @@ the exact one-leap Jacobians (default) or forward / central differences.
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..params import INF, Physical, Spec, setting
+from ..params import INF, STATUSES, Physical, Spec, setting
+from ..results import Result
 from .fixed_points import attractor_start
-from .maps import final_status, leaps, pad
+from .maps import leaps, pad
 
 #: a forward orbit is "periodic" when it repeats to this (max norm) on its last points
 PERIOD_TOL = 1e-6
 
 
+@dataclass(frozen=True)
+class ForwardOrbit(Result):
+    """The kept maps of a forward orbit, :func:`orbit` (the map's flipped frame).
+
+    Attributes
+    ----------
+    theta, theta_dot, tau : ndarray
+        The kept map points: leg angle [rad], d theta / d tau [1], frame phase [rad] (fewer
+        than asked when the orbit ends).
+    climb : ndarray
+        The climb of each kept leap [d_wall].
+    status : str
+        How the orbit ended [names]: the first failed leap's status, "ok" if none
+        (:data:`dsac.params.STATUSES`).
+    n_ok : int
+        Ok leaps in all, the transient's included [1].
+    z0 : ndarray
+        The start [rad, 1(, rad)]: a map state.
+    """
+
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    tau: np.ndarray
+    climb: np.ndarray
+    status: str
+    n_ok: int
+    z0: np.ndarray
+
+    statuses: ClassVar[tuple[str, ...]] = STATUSES
+
+    @property
+    def points(self) -> np.ndarray:
+        """The kept map points, n x state_dim (theta, theta'[, tau]) [rad, 1(, rad)]."""
+        cols = (self.theta, self.theta_dot) + ((self.tau,) if self.z0.size == 3 else ())
+        return np.column_stack(cols) if self.theta.size else np.empty((0, len(cols)))
+
+    def to_xarray(self):
+        """The kept maps as an ``xarray.Dataset`` over the dimension ``map``."""
+        return self._xarray({k: ("map",) for k in ("theta", "theta_dot", "tau", "climb")})
+
+
+@dataclass(frozen=True)
+class ClimbRate(Result):
+    """The mean climb on the attractor, :func:`climb_rate`.
+
+    Attributes
+    ----------
+    climb_per_leap : float
+        Mean climb per leap [d_wall] (NaN when the orbit ends first).
+    climb_speed : float
+        The same as a speed [m s-1].
+    n : int
+        Leaps averaged [1].
+    leap_time : float
+        Mean duration of a leap [1] (tau = omega t).
+    units : str
+        Which set converted the speed [names]: "physical" (the model's) or "footnote_1".
+    status : str
+        How the orbit ended [names] (:data:`dsac.params.STATUSES`).
+    """
+
+    climb_per_leap: float
+    climb_speed: float
+    n: int
+    leap_time: float
+    units: str
+    status: str
+
+    statuses: ClassVar[tuple[str, ...]] = STATUSES
+
+
 def orbit(model, z0=None, n_maps: int = 2000, n_transient: int = 500, *,
-          jacobian: str = "exact") -> dict[str, Any]:
+          jacobian: str = "exact") -> ForwardOrbit:
     """Forward iteration for bifurcation diagrams (the paper's Figs. 4 and 8).
 
     ``n_transient`` maps are dropped, the next ``n_maps`` kept. ``z0=None`` starts at the stable
     period-1 point if one is found (nudged off it along the unstable direction if it is
     unstable), else at the first default guess with a valid leap (``jacobian``: Newton's, see
     :func:`dsac.analysis.fixed_points.fixed_point`).
-    Returns ``theta, theta_dot, tau, climb`` (kept maps, the map's flipped frame; fewer when the
-    orbit ends), ``status`` (final leap status), ``n_ok`` (ok leaps in all) and ``z0``.
+    Returns a :class:`ForwardOrbit`: ``theta, theta_dot, tau, climb`` (kept maps, the map's
+    flipped frame; fewer when the orbit ends), ``status`` (final leap status), ``n_ok`` (ok
+    leaps in all) and ``z0``.
     """
     n_maps = setting("orbit", "n_maps", n_maps)
     n_transient = setting("orbit", "n_transient", n_transient)
     z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     it = leaps(model, z, n_transient + n_maps)
-    n_ok = int(it["n_ok"])
-    lo, hi = min(n_transient, n_ok), n_ok
-    return {
-        "theta": it["theta"][lo:hi].copy(),
-        "theta_dot": it["theta_dot"][lo:hi].copy(),
-        "tau": it["tau"][lo:hi].copy(),
-        "climb": it["climb"][lo:hi].copy(),
-        "status": final_status(it),
-        "n_ok": n_ok,
-        "z0": z,
-    }
+    lo, hi = min(n_transient, it.n_ok), it.n_ok
+    return ForwardOrbit(it.theta[lo:hi].copy(), it.theta_dot[lo:hi].copy(),
+                        it.tau[lo:hi].copy(), it.climb[lo:hi].copy(), it.status, it.n_ok, z)
 
 
 class NoGait(RuntimeError):
@@ -65,11 +131,11 @@ def state_on_attractor(model, n_transient: int = 300, *,
     from; ``jacobian``: its Newton's); tau is 0 with release "paper". Raises :class:`NoGait`
     when the orbit ends first."""
     r = orbit(model, n_maps=1, n_transient=n_transient, jacobian=jacobian)
-    if len(r["theta"]) < 1:
-        raise NoGait(f"no gait: the orbit ends after {r['n_ok']} leaps (status {r['status']})",
-                     r["status"])
-    tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
-    return float(r["theta"][-1]), float(r["theta_dot"][-1]), tau
+    if len(r.theta) < 1:
+        raise NoGait(f"no gait: the orbit ends after {r.n_ok} leaps (status {r.status})",
+                     r.status)
+    tau = float(r.tau[-1]) if model.state_dim == 3 else 0.0
+    return float(r.theta[-1]), float(r.theta_dot[-1]), tau
 
 
 def sampled_start(model, n_transient: int = 300, n_leaps: int = 1, *,
@@ -84,17 +150,16 @@ def sampled_start(model, n_transient: int = 300, n_leaps: int = 1, *,
     the attractor) and the ok leaps before it (``n_transient`` on the attractor).
     """
     r = orbit(model, n_maps=1, n_transient=int(n_transient), jacobian=jacobian)
-    if len(r["theta"]):
-        tau = float(r["tau"][-1]) if model.state_dim == 3 else 0.0
-        return (float(r["theta"][-1]), float(r["theta_dot"][-1]), tau), "ok", int(n_transient)
-    n_ok = int(r["n_ok"])
-    first = max(0, n_ok - int(n_leaps))
-    z = pad(model, r["z0"])
+    if len(r.theta):
+        tau = float(r.tau[-1]) if model.state_dim == 3 else 0.0
+        return (float(r.theta[-1]), float(r.theta_dot[-1]), tau), "ok", int(n_transient)
+    first = max(0, r.n_ok - int(n_leaps))
+    z = pad(model, r.z0)
     if first:
         it = leaps(model, z, first)
-        z = np.array([it[c][first - 1] for c in ("theta", "theta_dot", "tau")])
+        z = np.array([c[first - 1] for c in (it.theta, it.theta_dot, it.tau)])
     tau = float(z[2]) if model.state_dim == 3 else 0.0
-    return (float(z[0]), float(z[1]), tau), str(r["status"]), n_ok
+    return (float(z[0]), float(z[1]), tau), r.status, r.n_ok
 
 
 def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
@@ -154,7 +219,7 @@ def _climb_speed(model, climb: float, leap_tau: float) -> tuple[float, str]:
 
 
 def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
-               jacobian: str = "exact") -> dict[str, Any]:
+               jacobian: str = "exact") -> ClimbRate:
     """Mean climb over ``n`` leaps after ``n_transient``: the paper's "average climb rate" (Fig. 7,
     N ~ 50), named as everywhere else (CLI, JSON, datasets) by its unit.
 
@@ -165,17 +230,15 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
     n, lo = setting("climb", "n", n), setting("climb", "n_transient", n_transient)
     z, _p1 = attractor_start(model, z0, jacobian=jacobian)
     it = leaps(model, z, lo + n)
-    n_ok = int(it["n_ok"])
+    n_ok = it.n_ok
     if n_ok < lo + n:
-        return {"climb_per_leap": math.nan, "climb_speed": math.nan, "n": max(0, n_ok - lo),
-                "leap_time": math.nan, "units": "physical" if model.physical else "footnote_1",
-                "status": final_status(it)}
-    climb = float(np.mean(it["climb"][lo:n_ok]))
-    leap_tau = float(np.mean(it["flight_time"][lo:n_ok] + it["stance_time"][lo:n_ok]))
+        return ClimbRate(math.nan, math.nan, max(0, n_ok - lo), math.nan,
+                         "physical" if model.physical else "footnote_1", it.status)
+    climb = float(np.mean(it.climb[lo:n_ok]))
+    leap_tau = float(np.mean(it.flight_time[lo:n_ok] + it.stance_time[lo:n_ok]))
     ps, source = _climb_speed(model, climb, leap_tau)
-    return {"climb_per_leap": climb, "climb_speed": ps, "n": n_ok - lo, "leap_time": leap_tau,
-            "units": source, "status": "ok"}
+    return ClimbRate(climb, ps, n_ok - lo, leap_tau, source, "ok")
 
 
-__all__ = ["PERIOD_TOL", "NoGait", "orbit", "state_on_attractor", "sampled_start", "detect_period",
+__all__ = ["PERIOD_TOL", "ForwardOrbit", "ClimbRate", "NoGait", "orbit", "state_on_attractor", "sampled_start", "detect_period",
            "lyapunov", "lyapunov_along", "climb_rate"]
