@@ -48,7 +48,7 @@ def _eof_at(a: float):
     """A ``climb_rate`` that raises the fault's EOFError at A = ``a``, else the real one."""
     from dsac.study import cells
 
-    real = cells.climb_rate
+    real = cells.climb.climb_rate
 
     def climb_rate(model, *args, **kw):
         if abs(model.params.A - a) < 1e-12:
@@ -72,7 +72,7 @@ def test_the_default_is_fail_in_the_schema_and_the_resolved_sweep():
 def test_an_exception_in_a_cell_fails_the_shard_with_one_line(monkeypatch):
     from dsac.study import cells
 
-    monkeypatch.setattr(cells, "climb_rate", _eof_at(0.8))
+    monkeypatch.setattr(cells.climb, "climb_rate", _eof_at(0.8))
     lines: list[str] = []
     with pytest.raises(S.CellFault) as e:
         S.run_shard(_sweep(), 0, 1, log=lines.append)
@@ -102,7 +102,7 @@ def test_recorded_faults_are_a_status_and_the_merged_file_says_how_many_and_why(
         monkeypatch, tmp_path):
     from dsac.study import cells
 
-    monkeypatch.setattr(cells, "climb_rate", _eof_at(0.8))
+    monkeypatch.setattr(cells.climb, "climb_rate", _eof_at(0.8))
     sw = _sweep("record", shards=2)
     lines: list[str] = []
     paths = [dio.write_dataset(S.run_shard(sw, i, log=lines.append), tmp_path / f"shard~{i}.nc")
@@ -138,7 +138,7 @@ def test_dsac_study_prints_the_recorded_faults(monkeypatch, tmp_path, capsys):
     from dsac.cli import study as cli_study
     from dsac.study import cells
 
-    monkeypatch.setattr(cells, "climb_rate", _eof_at(0.8))
+    monkeypatch.setattr(cells.climb, "climb_rate", _eof_at(0.8))
     sw = _sweep("record", shards=1)
     out = tmp_path / "run"
     study = tmp_path / "s.yaml"
@@ -151,7 +151,7 @@ def test_dsac_study_prints_the_recorded_faults(monkeypatch, tmp_path, capsys):
                                                                  "figures": [], "stale": []})
     assert main(["study", str(study), "--out", str(out)]) == 0  # the folder becomes a study's
     monkeypatch.undo()
-    monkeypatch.setattr(cells, "climb_rate", _eof_at(0.8))
+    monkeypatch.setattr(cells.climb, "climb_rate", _eof_at(0.8))
     dio.write_dataset(S.merge_shards([dio.write_dataset(S.run_shard(sw, 0), tmp_path / "s.nc")],
                                      sw), out / "results" / "sweeps" / "m.nc")
     monkeypatch.setattr(cli_study, "_run", lambda cmd, cwd, *k: 0)  # Snakemake: nothing to do
@@ -197,7 +197,7 @@ def test_a_signal_inside_a_cell_is_not_recorded_as_a_fault(monkeypatch):
         except Stopped as stop:
             raise SystemError("numba wrapped it") from stop
 
-    monkeypatch.setattr(cells, "climb_rate", climb_rate)
+    monkeypatch.setattr(cells.climb, "climb_rate", climb_rate)
     with pytest.raises(SystemError):
         S.run_shard(_sweep("record"), 0, 1)
 
@@ -210,7 +210,7 @@ def test_a_signal_inside_a_cell_is_not_recorded_as_a_fault(monkeypatch):
 SITECUSTOMIZE = '''
 import os
 if os.environ.get("DSAC_TEST_FAULT"):
-    import dsac.study.cells as _cells
+    import dsac.study.cells.climb as _cells
 
     def _fault(*args, **kw):
         raise EOFError("Ran out of input")

@@ -431,7 +431,7 @@ def test_a_raising_analysis_fails_the_shard_or_is_recorded_when_asked(monkeypatc
     def broken(*a, **k):
         raise RuntimeError("synthetic failure")
 
-    monkeypatch.setattr(cells, "climb_rate", broken)
+    monkeypatch.setattr(cells.climb, "climb_rate", broken)
     cfg = checked(tiny_config())
     sw = S.resolve_sweep(cfg, "m")
     sw["analysis"] = {"climb": {"n": 5, "n_transient": 5}}
