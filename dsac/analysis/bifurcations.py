@@ -7,12 +7,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..params import INF, Spec, setting
+from ..results import Result
 from .fixed_points import (
+    FIXED_POINT_STATUSES,
     TABLE_I_GAIT,
     FixedPoint,
     failed_fixed_point,
@@ -22,6 +24,8 @@ from .fixed_points import (
 from .maps import diff
 
 BOUNDARY_KINDS = ("period_doubling", "fold", "neimark_sacker", "lost", "nonsmooth")
+#: which way a boundary crosses, seen going from the continuation's start to its stop
+BOUNDARY_DIRECTIONS = ("loses_stability", "gains_stability", "ends")
 #: a stability change whose largest modulus jumps by more than this across the refined
 #: bracket is reported as "nonsmooth" (smooth crossings change it by ~ tol * d|lambda|/dp)
 NONSMOOTH_JUMP = 0.02
@@ -46,35 +50,84 @@ def _midpoint(a: float, b: float) -> float | None:
     return None if c == a or c == b else c
 
 
-@dataclass
-class Continuation:
-    """A fixed point followed along one parameter.
+@dataclass(frozen=True)
+class Boundary(Result):
+    """Where a continued orbit changes stability or is lost (:func:`continuation`).
 
-    ``values`` (n), ``points`` (a :class:`FixedPoint` per value, failed ones included),
-    ``boundaries``: where the orbit changes stability or is lost, each a dict with keys
-    ``param``, ``value``, ``kind`` ("period_doubling", "fold", "neimark_sacker", "lost", or
-    "nonsmooth" when the multipliers jump across the unit circle because the leap's event
-    sequence changes), ``direction`` ("loses_stability", "gains_stability", "ends"),
-    ``multipliers`` (``[[re, im], ...]`` at the refined value, on the unstable side, or the
-    last solution for "ends") and ``bracket``; "ends" also gives the Newton ``status`` and the
-    ``leap_status`` just beyond, and ``period_beyond`` when Newton found a point of another
-    minimal period there.
+    Attributes
+    ----------
+    param : str
+        The parameter followed [names].
+    value : float
+        The boundary: the middle of ``bracket`` [the parameter's unit].
+    kind : str
+        What happens there [names] (:data:`BOUNDARY_KINDS`): "period_doubling", "fold",
+        "neimark_sacker", "lost", or "nonsmooth" when the multipliers jump across the unit
+        circle because the leap's event sequence changes.
+    direction : str
+        Seen from the start [names] (:data:`BOUNDARY_DIRECTIONS`): "loses_stability",
+        "gains_stability", or "ends" (the branch cannot be followed further).
+    multipliers : tuple of complex
+        The multipliers [1] at the refined value, on the unstable side (the last solution for
+        "ends"); plain ``[[re, im], ...]``.
+    bracket : tuple of float
+        The refined bracket (low, high) [the parameter's unit].
+    jump : float or None
+        A stability change's jump of the largest modulus across the bracket [1] (None for
+        "ends").
+    multiplier_kind : str or None
+        For "nonsmooth": where the critical multiplier lands [names] (a kind; None otherwise).
+    status, leap_status : str or None
+        For "ends": the Newton status [names] (:data:`FIXED_POINT_STATUSES`) and the leap
+        status [names] (:data:`dsac.params.STATUSES`) just beyond (None otherwise).
+    period_beyond : int or None
+        For "ends": the minimal period of the point Newton found beyond [1] (0: none).
     """
 
     param: str
-    values: np.ndarray
-    points: list[FixedPoint]
-    boundaries: list[dict[str, Any]]
-    period: int = 1
+    value: float
+    kind: str
+    direction: str
+    multipliers: tuple[complex, ...]
+    bracket: tuple[float, float]
+    jump: float | None = None
+    multiplier_kind: str | None = None
+    status: str | None = None
+    leap_status: str | None = None
+    period_beyond: int | None = None
 
-    def as_dict(self) -> dict[str, Any]:
-        return {
-            "param": self.param,
-            "period": self.period,
-            "values": [float(v) for v in self.values],
-            "points": [p.as_dict() for p in self.points],
-            "boundaries": self.boundaries,
-        }
+    statuses: ClassVar[tuple[str, ...]] = (*FIXED_POINT_STATUSES, "reached_avoid")
+    _omit_if_none: ClassVar[tuple[str, ...]] = ("jump", "multiplier_kind", "status",
+                                                "leap_status", "period_beyond")
+
+
+@dataclass(frozen=True)
+class Continuation(Result):
+    """A fixed point followed along one parameter, :func:`continuation`.
+
+    Attributes
+    ----------
+    param : str
+        The parameter followed [names] (a :meth:`dsac.Model.replace` field).
+    period : int
+        The period continued [1].
+    values : ndarray
+        The parameter's values [the parameter's unit], n.
+    points : tuple of FixedPoint
+        The fixed point at each value [rad, 1(, rad)], failed ones included.
+    boundaries : tuple of Boundary
+        Where the orbit changes stability or is lost [the parameter's unit], in order.
+    """
+
+    param: str
+    period: int
+    values: np.ndarray
+    points: tuple[FixedPoint, ...]
+    boundaries: tuple[Boundary, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "points", tuple(self.points))
+        object.__setattr__(self, "boundaries", tuple(self.boundaries))
 
 
 def _set(model, param: str, value: float):
@@ -89,8 +142,8 @@ def _kind(fp: FixedPoint) -> str:
     return "period_doubling" if lam.real < 0 else "fold"
 
 
-def _mults(fp: FixedPoint) -> list[list[float]]:
-    return [[float(v.real), float(v.imag)] for v in fp.multipliers]
+def _mults(fp: FixedPoint) -> tuple[complex, ...]:
+    return tuple(complex(v) for v in fp.multipliers)
 
 
 def continuation(model, param: str, start: float, stop: float, n_steps: int = 50,
@@ -136,7 +189,7 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
     else:
         first = solve(values[0], guess)
     points = [first]
-    boundaries: list[dict[str, Any]] = []
+    boundaries: list[Boundary] = []
     good: list[tuple[float, FixedPoint]] = [(values[0], first)] if first.ok else []
     lost = not first.ok
     for i in range(1, len(values)):
@@ -174,11 +227,10 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
             lam = fa.multipliers[0] if fa.multipliers.size else complex(math.nan)
             kind = "fold" if (abs(lam.imag) < 1e-6 and lam.real > 0 and abs(lam - 1) < 0.2) \
                 else "lost"
-            boundaries.append({"param": param, "value": float(0.5 * (a + b)), "kind": kind,
-                               "direction": "ends", "multipliers": _mults(fa),
-                               "bracket": [float(min(a, b)), float(max(a, b))],
-                               "status": fb.status, "leap_status": fb.leap_status,
-                               "period_beyond": int(fb.period) if fb.ok else 0})
+            boundaries.append(Boundary(param, float(0.5 * (a + b)), kind, "ends", _mults(fa),
+                                       (float(min(a, b)), float(max(a, b))), status=fb.status,
+                                       leap_status=fb.leap_status,
+                                       period_beyond=int(fb.period) if fb.ok else 0))
             points.append(fp)
             lost = True
             continue
@@ -186,11 +238,11 @@ def continuation(model, param: str, start: float, stop: float, n_steps: int = 50
             boundaries.append(_refine(solve, param, prev_v, prev, v, fp, tol))
         points.append(fp)
         good.append((v, fp))
-    return Continuation(param=param, values=values, points=points, boundaries=boundaries,
-                        period=k)
+    return Continuation(param=param, period=k, values=values, points=points,
+                        boundaries=boundaries)
 
 
-def _refine(solve, param, a, fa, b, fb, tol) -> dict[str, Any]:
+def _refine(solve, param, a, fa, b, fb, tol) -> Boundary:
     """Bisect a stability change between (a, fa) and (b, fb) to a bracket below tol."""
     sa = fa.stable
     while abs(b - a) > tol:
@@ -209,17 +261,14 @@ def _refine(solve, param, a, fa, b, fb, tol) -> dict[str, Any]:
     unstable, stable = (fb, fa) if sa else (fa, fb)
     kind = _kind(unstable)
     jump = unstable.max_modulus - stable.max_modulus
-    out = {"param": param, "value": float(0.5 * (a + b)), "kind": kind,
-           "direction": "loses_stability" if sa else "gains_stability",
-           "multipliers": _mults(unstable), "bracket": [float(min(a, b)), float(max(a, b))],
-           "jump": float(jump)}
-    if not (jump <= NONSMOOTH_JUMP):
-        # the multipliers jump across the bracket instead of crossing the unit circle: the
-        # leap's event sequence changes there (grazing / border collision), not a smooth
-        # bifurcation; "multiplier_kind" keeps where the critical multiplier lands
-        out["kind"] = "nonsmooth"
-        out["multiplier_kind"] = kind
-    return out
+    # a jump of the multipliers across the bracket instead of a crossing of the unit circle:
+    # the leap's event sequence changes there (grazing / border collision), not a smooth
+    # bifurcation; "multiplier_kind" keeps where the critical multiplier lands
+    smooth = jump <= NONSMOOTH_JUMP
+    return Boundary(param, float(0.5 * (a + b)), kind if smooth else "nonsmooth",
+                    "loses_stability" if sa else "gains_stability", _mults(unstable),
+                    (float(min(a, b)), float(max(a, b))), float(jump),
+                    None if smooth else kind)
 
 
 class _Family:
@@ -241,5 +290,5 @@ def follow(make: Callable[[float], Any], start: float, stop: float, guess, n_ste
                         period=period, jacobian=jacobian)
 
 
-__all__ = ["Continuation", "BOUNDARY_KINDS", "NONSMOOTH_JUMP", "TOL_FLOOR", "tol_floor",
+__all__ = ["Continuation", "Boundary", "BOUNDARY_KINDS", "BOUNDARY_DIRECTIONS", "NONSMOOTH_JUMP", "TOL_FLOOR", "tol_floor",
            "continuation", "follow"]

@@ -7,12 +7,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..params import FLAG, JACOBIANS, ParameterError, flag_names, setting
+from ..results import Result
 from .fixed_points import (
     FixedPoint,
     check_guess,
@@ -42,16 +43,37 @@ _NUMERICAL_MESSAGE = {"nonfinite": "non-finite state on the forward orbit",
 CLASSIFY_P2_OFFSETS = (0.02, -0.02, 0.06, -0.06, 0.15, -0.15)
 
 
-@dataclass
-class Classification:
-    """What a parameter point does (see :mod:`dsac.analysis.regimes` for the regimes).
+@dataclass(frozen=True)
+class Classification(Result):
+    """What a parameter point does, :func:`classify` (:mod:`dsac.analysis.regimes`).
 
-    ``p1``: the period-1 point found (stable or not) or None; ``p2``: the period-2 attractor
-    orbit when there is one; ``attractor``: the Newton-refined periodic attractor of any period;
-    ``period``: the attractor's period (0 if none or aperiodic); ``lyapunov`` per leap;
-    ``climb_per_leap`` mean climb per leap on the attractor (d_wall); ``orbit_status`` the last
-    leap status of the forward orbit ("ok" when it did not end); ``flags`` the flags seen on
-    the attractor's leaps; ``n_leaps`` how many leaps the classification cost.
+    Attributes
+    ----------
+    regime : str
+        The regime [names] (:data:`dsac.analysis.regimes.REGIMES`).
+    code : int
+        Its code [1] (``REGIME_CODE[regime]``, the sweep files' integer).
+    p1 : FixedPoint or None
+        The period-1 point found, stable or not [rad, 1(, rad)].
+    p2 : FixedPoint or None
+        The period-2 attractor orbit when there is one [rad, 1(, rad)].
+    period : int
+        The attractor's period [1] (0 if none or aperiodic).
+    lyapunov : float
+        The largest Lyapunov exponent [1] (per leap).
+    climb_per_leap : float
+        Mean climb per leap on the attractor [d_wall].
+    attractor : FixedPoint or None
+        The Newton-refined periodic attractor of any period [rad, 1(, rad)].
+    orbit_status : str
+        How the forward orbit ended [names]: a leap status ("ok" when it did not end) or
+        "no_ok_leap".
+    flags : tuple of str
+        The flags seen on the attractor's leaps [names].
+    n_leaps : int
+        How many leaps the classification cost [1] (not in :meth:`to_dict`).
+    message : str
+        Why, for "failed" and for a period seen by iteration only [names] (free text).
     """
 
     regime: str
@@ -63,13 +85,17 @@ class Classification:
     climb_per_leap: float = math.nan
     attractor: FixedPoint | None = None
     orbit_status: str = "ok"
-    flags: list[str] = field(default_factory=list)
+    flags: tuple[str, ...] = ()
     n_leaps: int = 0
     message: str = ""
 
-    def as_dict(self) -> dict[str, Any]:
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "flags", tuple(self.flags))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The classification as plain data (the points by :meth:`FixedPoint.to_dict`)."""
         def fp(f):
-            return f.as_dict() if f is not None else None
+            return f.to_dict() if f is not None else None
 
         return {
             "regime": self.regime,

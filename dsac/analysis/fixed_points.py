@@ -22,11 +22,12 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..params import check_state, flag_names, setting
+from ..results import Result
 from .jacobians import least_stable_direction, multipliers
 from .maps import canon, diff, iterate_map, norm, pad
 
@@ -53,16 +54,41 @@ AVOID_TOL = SAME_POINT / 10
 # --------------------------------------------------------------------------------------------
 # fixed points
 # --------------------------------------------------------------------------------------------
-@dataclass
-class FixedPoint:
+@dataclass(frozen=True)
+class FixedPoint(Result):
     """A fixed point of ``P^k`` (a period-k orbit of the map), or a failed search for one.
 
-    ``period`` is the *minimal* period; ``orbit`` its points in map order (period x dim);
-    ``multipliers`` the eigenvalues of ``dP^period/dz`` at ``z``; ``climb_per_leap`` the mean
-    climb over the orbit's leaps (d_wall); ``flags`` the flags its leaps raise (docs/MODEL.md
-    §7, from the solve's own leaps). ``status``: "ok", "no_convergence", "leap_failed" (the map
-    is undefined at the guess or along the way: ``leap_status`` names the leap status),
-    "singular".
+    Attributes
+    ----------
+    z : ndarray
+        The point [rad, 1(, rad)]: (theta, theta'[, tau]); a failed search's last iterate.
+    period : int
+        The orbit's *minimal* period [1] (leaps).
+    orbit : ndarray
+        Its points in map order [rad, 1(, rad)], period x dim.
+    multipliers, moduli : ndarray
+        The eigenvalues of ``dP^period/dz`` at ``z`` [1] (complex, largest modulus first)
+        and their moduli [1].
+    stable : bool
+        Every multiplier inside the unit circle [1].
+    climb_per_leap : float
+        Mean climb over the orbit's leaps [d_wall].
+    status : str
+        How the search ended [names] (:data:`FIXED_POINT_STATUSES` and "reached_avoid"): "ok",
+        "no_convergence", "leap_failed" (the map is undefined at the guess or along the way:
+        ``leap_status`` names the leap status), "singular", "reached_avoid".
+    iterations : int
+        Newton iterations [1].
+    residual : float
+        max norm of z - P^k(z) [rad, 1].
+    jacobian : ndarray or None
+        ``dP^period/dz`` at ``z`` [1 and rad] (None for a failed search).
+    requested_period : int
+        The k asked for [1].
+    leap_status : str
+        The status of the leap that failed [names] (:data:`dsac.params.STATUSES`; "ok" if none).
+    flags : tuple of str
+        The flags the orbit's leaps raise [names] (docs/MODEL.md §7, the solve's own leaps).
     """
 
     z: np.ndarray
@@ -78,17 +104,19 @@ class FixedPoint:
     jacobian: np.ndarray | None = field(default=None, repr=False)
     requested_period: int = 1
     leap_status: str = "ok"
-    flags: list[str] = field(default_factory=list)
+    flags: tuple[str, ...] = ()
 
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
+    statuses: ClassVar[tuple[str, ...]] = (*FIXED_POINT_STATUSES, "reached_avoid")
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "flags", tuple(self.flags))
 
     @property
     def max_modulus(self) -> float:
+        """The largest multiplier modulus [1] (NaN for a failed search)."""
         return float(np.max(self.moduli)) if self.moduli.size else math.nan
 
-    def as_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The point as plain data; a failed search has no point: theta, theta_dot and tau
         are None (JSON null) and the orbit is empty (``leap_status`` says why a leap failed)."""
         z, ok = self.z, self.ok

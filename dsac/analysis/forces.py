@@ -8,11 +8,38 @@ quintic Hermite between steps) and the force at one state by :meth:`dsac.Model.w
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..params import ADMISSIBILITY, INADMISSIBLE_FLAGS, MU_MAX
+from ..results import Result
 from .maps import TWO_PI, pad
+
+
+@dataclass(frozen=True)
+class Admissibility(Result):
+    """Whether a gait is physical, :func:`admissibility` (docs/MODEL.md §7).
+
+    Attributes
+    ----------
+    admissible : bool
+        No criterion failed [1].
+    why : tuple of str
+        The failed criteria [names]: inadmissible flag names, ``friction``, ``leap <status>``.
+    flags : tuple of str
+        Every flag raised [names] (:data:`dsac.params.FLAGS`), admitted ones too.
+    friction_demand : float
+        The largest leap-sampled |lambda_t| / |lambda_n| [1] (NaN: no leap judged).
+    max_lambda_n : float
+        The largest normal wall force [(m + M) d_wall omega^2] (NaN: no leap judged).
+    """
+
+    admissible: bool
+    why: tuple[str, ...]
+    flags: tuple[str, ...]
+    friction_demand: float
+    max_lambda_n: float
 
 
 def friction_demand(model, orbit) -> tuple[float, float]:
@@ -26,9 +53,9 @@ def friction_demand(model, orbit) -> tuple[float, float]:
     need, top = 0.0, -math.inf
     for z in np.atleast_2d(orbit):
         pr = model.stance_profile(z)
-        if pr["status"] != "ok" or pr["lambda_n"].size == 0:
+        if pr.status != "ok" or pr.lambda_n.size == 0:
             return math.nan, math.nan
-        lam, lt = pr["lambda_n"], pr["lambda_t"]
+        lam, lt = pr.lambda_n, pr.lambda_t
         top = max(top, float(np.max(lam)))
         if np.any(lam >= 0.0):
             need = math.inf
@@ -42,12 +69,13 @@ def release_force(model, z) -> tuple[float, float]:
     return model.wall_force(TWO_PI, float(z[0]), float(z[1]))
 
 
-def admissibility(model, orbit, flags=()) -> dict:
+def admissibility(model, orbit, flags=()) -> Admissibility:
     """Whether a gait is physical (:data:`dsac.params.ADMISSIBILITY`, docs/MODEL.md §7).
 
     ``orbit``: the release states of the gait's leaps (a periodic orbit's points, or kept
     points of an aperiodic attractor); each is leapt once. ``flags``: flags already known for
-    the gait (a classification's), added to the leaps' own. Returns ``admissible`` (bool),
+    the gait (a classification's), added to the leaps' own. An :class:`Admissibility`:
+    ``admissible`` (bool),
     ``why`` (the failed criteria: inadmissible flag names and ``friction``), ``flags`` (every
     flag raised, admitted ones too), ``friction_demand`` (the largest leap-sampled
     |lambda_t|/|lambda_n|, docs/MODEL.md §6; judged against :data:`MU_MAX` under release eq.
@@ -69,9 +97,8 @@ def admissibility(model, orbit, flags=()) -> dict:
     if model.reading.release == "paper" and ADMISSIBILITY["friction"][0] and need > MU_MAX:
         why.append("friction")
     order = {f: i for i, f in enumerate(ADMISSIBILITY)}
-    return {"admissible": not why, "why": list(dict.fromkeys(why)),
-            "flags": sorted(seen, key=lambda f: order.get(f, len(order))),
-            "friction_demand": need, "max_lambda_n": top}
+    return Admissibility(not why, tuple(dict.fromkeys(why)),
+                         tuple(sorted(seen, key=lambda f: order.get(f, len(order)))), need, top)
 
 
-__all__ = ["friction_demand", "release_force", "admissibility"]
+__all__ = ["Admissibility", "friction_demand", "release_force", "admissibility"]

@@ -29,9 +29,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
+
+from ..results import Result
 
 #: the step (state units, the eigenvector normalised to length 1) of the differences of the
 #: exact Jacobian: the error is O(h^2); at the DSAC map's Neimark-Sacker points d changes by
@@ -41,6 +43,49 @@ NF_STEP = 1e-3
 #: normal form's coefficients carry 1 / (e^{i k theta0} - 1), which then exceeds 4 (angular
 #: half-widths 2 asin(0.125) / k: 14.4 deg at 1:1, 7.2 at 1:2, 4.8 at 1:3, 3.6 at 1:4)
 RESONANCE_WINDOW = 0.25
+
+
+@dataclass(frozen=True)
+class NormalForm(Result):
+    """The cubic coefficient of a Neimark-Sacker normal form, :func:`lyapunov_ns`.
+
+    Attributes
+    ----------
+    mu : complex
+        The critical multiplier [1] (plain ``[re, im]``).
+    angle_deg, modulus : float
+        Its argument [deg] and modulus [1].
+    d, d_2h : float
+        The first Lyapunov coefficient at step h and at 2h [1] (|d - d_2h| ~ 3/4 of d's
+        truncation error; d scales with |q|^2, |q| = 1: only its sign is invariant).
+    """
+
+    mu: complex
+    angle_deg: float
+    modulus: float
+    d: float
+    d_2h: float
+
+
+@dataclass(frozen=True)
+class Criticality(Result):
+    """The criticality of a Neimark-Sacker bifurcation, :func:`ns_criticality`.
+
+    Attributes
+    ----------
+    criticality : str
+        "supercritical", "subcritical", or "not determined (why)" [names].
+    l1, l1_error : float
+        The first Lyapunov coefficient d and its error estimate |d - d_2h| [1] (NaN when
+        there is no complex pair).
+    angle_deg : float
+        The argument of the critical multiplier [deg] (NaN when there is no complex pair).
+    """
+
+    criticality: str
+    l1: float
+    l1_error: float
+    angle_deg: float = math.nan
 
 
 def resonance_near(theta0: float, window: float = RESONANCE_WINDOW) -> int:
@@ -64,11 +109,11 @@ def _eig_pair(a: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
     return mu, q, p
 
 
-def lyapunov_ns(jac: Callable[[np.ndarray], np.ndarray], x0, h: float = NF_STEP) -> dict:
+def lyapunov_ns(jac: Callable[[np.ndarray], np.ndarray], x0, h: float = NF_STEP) -> NormalForm:
     """The first Lyapunov coefficient ``d`` of the Neimark-Sacker normal form of a map at its
     fixed point ``x0`` (module docstring); ``jac(x)`` is the map's Jacobian at ``x``.
 
-    Returns ``d`` (at step ``h``), ``d_2h`` (at 2h: ``|d - d_2h|`` ~ 3/4 of d's truncation
+    A :class:`NormalForm`: ``d`` (at step ``h``), ``d_2h`` (at 2h: ``|d - d_2h|`` ~ 3/4 of d's truncation
     error), ``mu`` (the critical multiplier), ``angle_deg`` (arg mu) and ``modulus``.
     ValueError when the Jacobian at ``x0`` has no complex pair.
     """
@@ -80,11 +125,8 @@ def lyapunov_ns(jac: Callable[[np.ndarray], np.ndarray], x0, h: float = NF_STEP)
     if not mu.imag > 0:
         raise ValueError(f"no complex pair of multipliers (largest imaginary part {mu.imag:g})")
     n = x0.size
-    out = {"mu": mu, "angle_deg": math.degrees(math.atan2(mu.imag, mu.real)),
-           "modulus": abs(mu)}
-    for key, step in (("d", h), ("d_2h", 2.0 * h)):
-        out[key] = _coefficient(jac, x0, a, mu, q, p, n, step)
-    return out
+    d, d_2h = (_coefficient(jac, x0, a, mu, q, p, n, step) for step in (h, 2.0 * h))
+    return NormalForm(mu, math.degrees(math.atan2(mu.imag, mu.real)), abs(mu), d, d_2h)
 
 
 def _coefficient(jac, x0, a, mu, q, p, n, h) -> float:
@@ -117,12 +159,13 @@ def _coefficient(jac, x0, a, mu, q, p, n, h) -> float:
 
 
 def ns_criticality(model, z, period: int = 1, h: float = NF_STEP,
-                   window: float = RESONANCE_WINDOW) -> dict[str, Any]:
+                   window: float = RESONANCE_WINDOW) -> Criticality:
     """The criticality of a Neimark-Sacker bifurcation of the period-``period`` point ``z`` of
     ``model`` (at, or next to, the bifurcation): :func:`lyapunov_ns` on ``P^period`` with its
     exact Jacobian, and a verdict "supercritical" (d < 0), "subcritical" (d > 0), or "not
     determined" near a strong resonance 1:1-1:4 (:func:`resonance_near`), when the leaps at
-    the differences' points fail, or when d's sign is within its error estimate."""
+    the differences' points fail, or when d's sign is within its error estimate: a
+    :class:`Criticality`."""
     k = int(period)
 
     def jac(x):
@@ -132,18 +175,17 @@ def ns_criticality(model, z, period: int = 1, h: float = NF_STEP,
     try:
         r = lyapunov_ns(jac, z, h)
     except ValueError as e:
-        return {"criticality": f"not determined ({e})", "l1": math.nan, "l1_error": math.nan}
-    err = abs(r["d"] - r["d_2h"])
-    out = {"l1": r["d"], "l1_error": err, "angle_deg": r["angle_deg"]}
-    res = resonance_near(math.radians(r["angle_deg"]), window)
+        return Criticality(f"not determined ({e})", math.nan, math.nan)
+    err = abs(r.d - r.d_2h)
+    res = resonance_near(math.radians(r.angle_deg), window)
     if res:
-        out["criticality"] = (f"not determined (arg {r['angle_deg']:.1f} deg is near the 1:{res} "
-                              "strong resonance)")
-    elif not (math.isfinite(r["d"]) and abs(r["d"]) > 2.0 * err):
-        out["criticality"] = "not determined (the coefficient is within its error)"
+        verdict = (f"not determined (arg {r.angle_deg:.1f} deg is near the 1:{res} "
+                   "strong resonance)")
+    elif not (math.isfinite(r.d) and abs(r.d) > 2.0 * err):
+        verdict = "not determined (the coefficient is within its error)"
     else:
-        out["criticality"] = "supercritical" if r["d"] < 0 else "subcritical"
-    return out
+        verdict = "supercritical" if r.d < 0 else "subcritical"
+    return Criticality(verdict, r.d, err, r.angle_deg)
 
 
-__all__ = ["NF_STEP", "RESONANCE_WINDOW", "resonance_near", "lyapunov_ns", "ns_criticality"]
+__all__ = ["NormalForm", "Criticality", "NF_STEP", "RESONANCE_WINDOW", "resonance_near", "lyapunov_ns", "ns_criticality"]

@@ -15,17 +15,19 @@ subharmonic (see :func:`power_spectrum`).
 >>> import numpy as np
 >>> t = np.arange(4096) * (2 * np.pi / 64)
 >>> s = signal_spectrum(np.sin(t) + 0.3 * np.sin(0.5 * t), 2 * np.pi / 64)
->>> [round(f, 2) for f in s["peaks"][:2]]
+>>> [round(f, 2) for f in s.peaks[:2]]
 [1.0, 0.5]
 """
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from ..params import SETTINGS, ParameterError, setting
+from ..params import SETTINGS, STATUSES, ParameterError, setting
+from ..results import Result
 from .fixed_points import attractor_start
 from .maps import TWO_PI, iterate_map, status_name
 
@@ -36,6 +38,72 @@ MIN_SAMPLES = 8
 #: the fewest samples per drive period: the Nyquist frequency (half of it, in drive units)
 #: lies above the leap frequency 2 (the lower end of the setting's range in the table)
 MIN_SAMPLES_PER_DRIVE_PERIOD = SETTINGS["spectrum"]["samples_per_drive_period"].lo
+#: the statuses of a :class:`PowerSpectrum`: a leap's, or too few samples for a spectrum
+SPECTRUM_STATUSES = (*STATUSES, "too_few_samples")
+
+_SPECTRUM_DOC = """freq : ndarray
+        Frequencies [1], in units of the drive frequency (1 is omega / 2 pi).
+    psd : ndarray
+        The one-sided power spectral density [{unit} per unit of freq]: its integral over
+        ``freq`` is the signal's variance [{unit}].
+    nperseg : int
+        Samples per Welch segment [1].
+    peaks : tuple of float
+        Frequencies of the strongest peaks [1], strongest first."""
+
+
+@dataclass(frozen=True)
+class SignalSpectrum(Result):
+    __doc__ = f"""The Welch spectrum of a sampled signal, :func:`signal_spectrum`.
+
+    Attributes
+    ----------
+    {_SPECTRUM_DOC.format(unit="the signal's unit squared")}
+    """
+
+    freq: np.ndarray
+    psd: np.ndarray
+    nperseg: int
+    peaks: tuple[float, ...]
+
+    def to_xarray(self):
+        """The spectrum as an ``xarray.Dataset`` over the dimension ``freq``."""
+        return self._xarray({"freq": ("freq",), "psd": ("freq",)})
+
+
+@dataclass(frozen=True)
+class PowerSpectrum(SignalSpectrum):
+    __doc__ = f"""The spectrum of the leg angle theta(t) on the attractor, :func:`power_spectrum`.
+
+    Attributes
+    ----------
+    {_SPECTRUM_DOC.format(unit="rad^2")}
+    theta : ndarray
+        The sampled signal [rad].
+    t : ndarray
+        Its sample times [1] (tau = omega t, from the first sample).
+    dt : float
+        The sample step [1] (tau).
+    n_leaps : int
+        Leaps sampled [1] (fewer than asked when the orbit ended).
+    status : str
+        How the orbit ended [names] (:data:`SPECTRUM_STATUSES`: a leap status, or
+        "too_few_samples" with empty arrays).
+    release_theta : ndarray
+        The real-frame Poincaré points' theta [rad].
+    frame : str
+        The frame of theta [names]: "flipped" or "real".
+    """
+
+    theta: np.ndarray
+    t: np.ndarray
+    dt: float
+    n_leaps: int
+    status: str
+    release_theta: np.ndarray
+    frame: str
+
+    statuses: ClassVar[tuple[str, ...]] = SPECTRUM_STATUSES
 
 
 def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
@@ -73,7 +141,7 @@ def find_peaks_in_spectrum(freq, psd, n: int = 5, rel_height: float = 1e-3,
 
 
 def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
-                    rel_height: float = 1e-3, drive_period: float = TWO_PI) -> dict[str, Any]:
+                    rel_height: float = 1e-3, drive_period: float = TWO_PI) -> SignalSpectrum:
     """Welch PSD (Hamming window, 50 % overlap) of a uniformly sampled signal.
 
     ``dt`` is the sample step and ``drive_period`` the drive period in the same time unit
@@ -97,14 +165,14 @@ def signal_spectrum(x, dt: float, nperseg: int | None = None, n_peaks: int = 5,
     fs = drive_period / dt  # samples per drive period: freq comes out in drive units
     freq, psd = welch(x, fs=fs, window="hamming", nperseg=nperseg, detrend="constant",
                               scaling="density")
-    return {"freq": freq, "psd": psd, "nperseg": nperseg,
-            "peaks": find_peaks_in_spectrum(freq, psd, n_peaks, rel_height)}
+    return SignalSpectrum(freq, psd, nperseg,
+                          tuple(find_peaks_in_spectrum(freq, psd, n_peaks, rel_height)))
 
 
 def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
                    samples_per_drive_period: int = 64, nperseg: int | None = None,
                    n_peaks: int = 5, rel_height: float = 1e-3,
-                   frame: str = "flipped", *, jacobian: str = "exact") -> dict[str, Any]:
+                   frame: str = "flipped", *, jacobian: str = "exact") -> PowerSpectrum:
     """PSD of the leg angle theta(t) on the attractor (docs/MODEL.md §8).
 
     ``frame="flipped"`` (default) analyses theta in the flipped frame of docs/MODEL.md §5, the
@@ -118,7 +186,7 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     From ``z0`` (default: the period-1 point, nudged off it when unstable, see
     :func:`dsac.analysis.fixed_points.attractor_start`), ``n_transient`` leaps are dropped, then
     ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
-    Returns ``freq`` (drive-frequency units: 1 is omega / 2 pi), ``psd`` (rad^2 per unit of
+    Returns a :class:`PowerSpectrum`: ``freq`` (drive-frequency units: 1 is omega / 2 pi), ``psd`` (rad^2 per unit of
     ``freq``, a one-sided density: its integral over ``freq`` is the variance of theta, rad^2),
     ``peaks`` (strongest first), ``theta`` (the sampled signal, rad), ``t`` (tau, rad),
     ``dt`` (tau), ``n_leaps`` (sampled; fewer if the orbit ended),
@@ -137,23 +205,20 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     if int(n_transient) > 0:
         states, _c, st, n_ok = iterate_map(model, z, int(n_transient))
         if n_ok < int(n_transient):
-            return _empty(status_name(st), TWO_PI / spp)
+            return _empty(status_name(st), TWO_PI / spp, frame)
         z = states[-1]
     dt = TWO_PI / spp
     tau = float(z[2]) if z.size > 2 else 0.0
     tr = model.trajectory(float(z[0]), float(z[1]), tau, int(n_leaps), dt=dt, frame=frame)
-    n_done = len(tr["climb"])
-    if n_done < int(n_leaps):
-        _s, _c, st, _n = iterate_map(model, z, int(n_leaps))
-        status = status_name(st)
-    theta = np.asarray(tr["theta"], dtype=float)
+    n_done = len(tr.climb)
+    status = tr.status  # the first failed of the n_leaps leaps sampled
+    theta = np.asarray(tr.theta, dtype=float)
     theta = theta[np.isfinite(theta)]
     if theta.size < MIN_SAMPLES:  # no spectrum: never "ok" with empty arrays
-        return _empty(status if status != "ok" else "too_few_samples", dt)
-    out = signal_spectrum(theta, dt, nperseg, n_peaks, rel_height)
-    out.update(theta=theta, t=np.arange(theta.size) * dt, dt=dt, n_leaps=n_done,
-               status=status, release_theta=np.asarray(tr["release_theta"]), frame=frame)
-    return out
+        return _empty(status if status != "ok" else "too_few_samples", dt, frame)
+    s = signal_spectrum(theta, dt, nperseg, n_peaks, rel_height)
+    return PowerSpectrum(s.freq, s.psd, s.nperseg, s.peaks, theta, np.arange(theta.size) * dt,
+                         dt, n_done, status, np.asarray(tr.release_theta), frame)
 
 
 def resample_psd(f: np.ndarray, p: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -175,11 +240,11 @@ def resample_psd(f: np.ndarray, p: np.ndarray, grid: np.ndarray) -> np.ndarray:
     return out
 
 
-def _empty(status: str, dt: float) -> dict[str, Any]:
+def _empty(status: str, dt: float, frame: str) -> PowerSpectrum:
     e = np.array([])
-    return {"freq": e, "psd": e, "peaks": [], "theta": e, "t": e, "dt": dt, "n_leaps": 0,
-            "status": status, "release_theta": e, "nperseg": 0}
+    return PowerSpectrum(e, e, 0, (), e, e, dt, 0, status, e, frame)
 
 
-__all__ = ["MIN_SAMPLES", "MIN_SAMPLES_PER_DRIVE_PERIOD", "power_spectrum", "signal_spectrum",
+__all__ = ["MIN_SAMPLES", "MIN_SAMPLES_PER_DRIVE_PERIOD", "SPECTRUM_STATUSES", "SignalSpectrum",
+           "PowerSpectrum", "power_spectrum", "signal_spectrum",
            "find_peaks_in_spectrum", "resample_psd"]

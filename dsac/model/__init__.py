@@ -16,8 +16,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import kernels as K
-from .params import (
+from .. import kernels as K
+from ..params import (
     FLAGS,
     MAX_PERIOD,
     MAX_TRAJECTORY_BYTES,
@@ -38,7 +38,7 @@ from .params import (
     setting,
     state_value,
 )
-from .results import Iteration, LeapResult, Leaps, MapResult, StanceProfile, Trajectory
+from ..results import Iteration, LeapResult, Leaps, MapResult, StanceProfile, Trajectory
 
 
 class NewtonResult(NamedTuple):

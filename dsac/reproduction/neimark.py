@@ -304,7 +304,7 @@ def _criticality(make, ns: dict, z, k: int) -> dict[str, Any]:
         return {"criticality": "not determined (no point at the boundary)", "l1": math.nan,
                 "l1_error": math.nan}
     r = ns_criticality(m, fp.z, k)
-    return {**{key: r[key] for key in ("criticality", "l1", "l1_error")},
+    return {"criticality": r.criticality, "l1": r.l1, "l1_error": r.l1_error,
             "ns_flags": " ".join(fp.flags)}
 
 
