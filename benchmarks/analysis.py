@@ -75,7 +75,9 @@ def measure(method: str, legacy: bool) -> dict:
     t0 = time.process_time()
     for w in PD_OMEGAS:
         c = continuation(m.replace(omega=w), "A", 0.8, 1.3, **kw)
-        b = [b for b in c.boundaries if b["kind"] == "period_doubling"]
+        # a Boundary; the code before (legacy) gives each boundary as a dict
+        b = [b if legacy else b.to_dict() for b in c.boundaries]
+        b = [b for b in b if b["kind"] == "period_doubling"]
         pd.append(float(b[0]["value"]) if b else float("nan"))
     out["pd_s"] = time.process_time() - t0
     out["pd"] = pd

@@ -53,7 +53,7 @@ def time_numba(model: Model, z: np.ndarray,
         t0 = time.process_time()
         r = model.leap_many(z[:, 0], z[:, 1])
         times.append(time.process_time() - t0)
-    out = np.column_stack([r["theta"], r["theta_dot"]])
+    out = np.column_stack([r.theta, r.theta_dot])
     leap_kernel(z[0, 0], z[0, 1], 0.0, q)
     best_loop = math.inf
     for _ in range(3):

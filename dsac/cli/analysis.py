@@ -122,20 +122,20 @@ def cmd_fixed_point(a: argparse.Namespace) -> int:
         if a.period > 1 and not a.all:  # the orbit of the asked period first
             fps.sort(key=lambda f: (f.period != a.period, not f.stable, f.max_modulus))
     if a.all:
-        out = {"count": len(fps), "fixed_points": [f.as_dict() for f in fps]}
+        out = {"count": len(fps), "fixed_points": [f.to_dict() for f in fps]}
         if a.json:
             emit(out, True, request(a, model))
         else:
             for i, f in enumerate(fps):
                 print(f"# fixed point {i}")
-                emit(_text(f.as_dict()), False)
+                emit(_text(f.to_dict()), False)
         return 0 if fps else 1
     if not fps:
         from ..analysis.fixed_points import failed_fixed_point as _failed
 
         # no start converged: there is no point to print (theta, theta_dot: null / "-")
         fps = [_failed(np.full(model.state_dim, math.nan), a.period, "no_convergence")]
-    d = fps[0].as_dict()
+    d = fps[0].to_dict()
     emit(d if a.json else _text(d), a.json, request(a, model))
     return 0 if fps[0].ok else 1
 
@@ -180,14 +180,14 @@ ORBIT_CHUNK = 20_000
 
 
 def orbit_in_chunks(model, z0, n_maps: int, n_transient: int, jacobian: str, progress,
-                    chunk: int = ORBIT_CHUNK) -> dict[str, Any]:
+                    chunk: int = ORBIT_CHUNK):
     """:func:`dsac.analysis.orbit` computed ``chunk`` leaps at a time, each call starting
     from the state the last one ended in, with ``progress(done, total)`` after each: the same
     result, bit for bit (a leap depends only on the state it starts from; tested)."""
-    from ..analysis.orbits import orbit
+    from ..analysis.orbits import ForwardOrbit, orbit
 
     total = n_transient + n_maps
-    parts: list[dict[str, Any]] = []
+    parts: list[ForwardOrbit] = []
     z, done = z0, 0
     while done < total:
         n = min(chunk, total - done)
@@ -195,14 +195,14 @@ def orbit_in_chunks(model, z0, n_maps: int, n_transient: int, jacobian: str, pro
         parts.append(r)
         done += n
         progress(done, total)
-        if r["n_ok"] < n:  # the orbit ended in this chunk
+        if r.n_ok < n:  # the orbit ended in this chunk
             break
-        z = np.array([r["theta"][-1], r["theta_dot"][-1], r["tau"][-1]][:model.state_dim])
-    n_ok = sum(int(r["n_ok"]) for r in parts)
+        z = np.array([r.theta[-1], r.theta_dot[-1], r.tau[-1]][:model.state_dim])
+    n_ok = sum(r.n_ok for r in parts)
     lo = min(n_transient, n_ok)
-    out = {k: np.concatenate([r[k] for r in parts])[lo:n_ok]
-           for k in ("theta", "theta_dot", "tau", "climb")}
-    return {**out, "status": parts[-1]["status"], "n_ok": n_ok, "z0": parts[0]["z0"]}
+    cols = (np.concatenate([getattr(r, k) for r in parts])[lo:n_ok]
+            for k in ("theta", "theta_dot", "tau", "climb"))
+    return ForwardOrbit(*cols, parts[-1].status, n_ok, parts[0].z0)
 
 
 def cmd_orbit(a: argparse.Namespace) -> int:
@@ -215,28 +215,27 @@ def cmd_orbit(a: argparse.Namespace) -> int:
             r = orbit_in_chunks(model, z0, a.maps, a.transient, a.jacobian, bar)
         else:
             r = orbit(model, z0, n_maps=a.maps, n_transient=a.transient, jacobian=a.jacobian)
-    cols = [r["theta"], r["theta_dot"]] + ([r["tau"]] if model.state_dim == 3 else [])
-    pts = np.column_stack(cols) if len(r["theta"]) else np.empty((0, len(cols)))
+    pts = r.points
     period = detect_period(pts) if len(pts) else 0
     out: dict[str, Any] = {
-        "status": r["status"],
-        "n_ok": int(r["n_ok"]),
-        "n_kept": len(r["theta"]),
+        "status": r.status,
+        "n_ok": r.n_ok,
+        "n_kept": len(r.theta),
         "period": int(period),
-        "climb_per_leap": float(np.mean(r["climb"])) if len(r["climb"]) else math.nan,
-        "z0": [float(x) for x in r["z0"]],
+        "climb_per_leap": float(np.mean(r.climb)) if len(r.climb) else math.nan,
+        "z0": [float(x) for x in r.z0],
     }
     if a.json:
-        out.update(theta=r["theta"].tolist(), theta_dot=r["theta_dot"].tolist(),
-                   tau=r["tau"].tolist(), climb=r["climb"].tolist())
+        out.update(theta=r.theta.tolist(), theta_dot=r.theta_dot.tolist(),
+                   tau=r.tau.tolist(), climb=r.climb.tolist())
         emit(out, True, request(a, model))
     else:
         emit(out, False)
         if a.points:
             print("# theta\ttheta_dot\ttau\tclimb")
-            for row in zip(r["theta"], r["theta_dot"], r["tau"], r["climb"], strict=True):
+            for row in zip(r.theta, r.theta_dot, r.tau, r.climb, strict=True):
                 print("\t".join(f"{x:.12g}" for x in row))
-    return 0 if r["status"] == "ok" else 1  # the orbit ended: a leap failed
+    return 0 if r.status == "ok" else 1  # the orbit ended: a leap failed
 
 
 def _orbit_flags(p: argparse.ArgumentParser) -> None:
@@ -261,7 +260,7 @@ def cmd_classify(a: argparse.Namespace) -> int:
     model = model_from_args(a)
     c = classify(model, n_transient=a.transient, n_keep=a.keep, max_period=a.max_period,
                  jacobian=a.jacobian)
-    d = c.as_dict()
+    d = c.to_dict()
     if a.json:
         emit(d, True, request(a, model))
     else:
@@ -334,7 +333,7 @@ def cmd_continue(a: argparse.Namespace) -> int:
             "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
             "status": p.status} for v, p in zip(c.values, c.points, strict=True)]
     out = {"param": a.param, "from": a.start, "to": a.stop, "steps": a.steps,
-           "period": a.period, "boundaries": c.boundaries}
+           "period": a.period, "boundaries": [b.to_dict() for b in c.boundaries]}
     code = 0 if c.points[0].ok else 1  # no fixed point at --from: nothing was followed
     if a.json:
         out["points"] = pts
@@ -343,8 +342,8 @@ def cmd_continue(a: argparse.Namespace) -> int:
     print(f"# {a.param} from {a.start:g} to {a.stop:g}, {a.steps} steps, period {a.period}: "
           f"{len(c.boundaries)} boundar{'y' if len(c.boundaries) == 1 else 'ies'}")
     for b in c.boundaries:
-        mult = ", ".join(f"{re:.6g}{im:+.6g}j" for re, im in b["multipliers"])
-        print(f"{b['param']} = {b['value']:.8g}\t{b['kind']}\t{b['direction']}\t[{mult}]")
+        mult = ", ".join(f"{m.real:.6g}{m.imag:+.6g}j" for m in b.multipliers)
+        print(f"{b.param} = {b.value:.8g}\t{b.kind}\t{b.direction}\t[{mult}]")
     if a.points:
         print("# value\ttheta\ttheta_dot\tmax_modulus\tstable\tstatus")
         for p in pts:
@@ -390,8 +389,8 @@ def cmd_climb(a: argparse.Namespace) -> int:
     model = model_from_args(a)
     r = climb_rate(model, _guess_for(model, a.start, "--start"), n=a.n, n_transient=a.transient,
                    jacobian=a.jacobian)
-    emit(r, a.json, request(a, model))
-    return 0 if r.get("status") == "ok" else 1
+    emit(r.to_dict(), a.json, request(a, model))
+    return 0 if r.status == "ok" else 1
 
 
 def _climb_flags(p: argparse.ArgumentParser) -> None:
@@ -414,15 +413,15 @@ def cmd_spectrum(a: argparse.Namespace) -> int:
     r = power_spectrum(model, _guess_for(model, a.start, "--start"), n_leaps=a.leaps,
                        n_transient=a.transient, samples_per_drive_period=a.samples,
                        n_peaks=a.peaks, frame=a.frame, jacobian=a.jacobian)
-    out = {"status": r["status"], "frame": a.frame, "n_leaps": r["n_leaps"],
-           "peaks": [float(f) for f in r["peaks"]]}
+    out = {"status": r.status, "frame": a.frame, "n_leaps": r.n_leaps,
+           "peaks": [float(f) for f in r.peaks]}
     if a.json:
-        out.update(freq=np.asarray(r["freq"]).tolist(), psd=np.asarray(r["psd"]).tolist())
+        out.update(freq=r.freq.tolist(), psd=r.psd.tolist())
         emit(out, True, request(a, model))
     else:
-        out["peaks"] = ", ".join(f"{f:.6g}" for f in r["peaks"]) or "-"
+        out["peaks"] = ", ".join(f"{f:.6g}" for f in r.peaks) or "-"
         emit(out, False)
-    return 0 if r["status"] == "ok" else 1
+    return 0 if r.status == "ok" else 1
 
 
 def _spectrum_flags(p: argparse.ArgumentParser) -> None:

@@ -11,7 +11,7 @@ from .args import Command, emit, in_range, library, model_from_args, request
 def cmd_leap(a: argparse.Namespace) -> int:
     m = model_from_args(a)
     r = m.leap(a.theta, a.theta_dot, a.tau)
-    emit(r.as_dict(), a.json, request(a, m))
+    emit(r.to_dict(), a.json, request(a, m))
     return 0
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..analysis.orbits import state_on_attractor
 from ..io import atomic_path
+from ..results import Trajectory
 
 #: the size of a frame in inches (its pixels: this times the dpi)
 FIGSIZE = (3.4, 4.2)
@@ -72,22 +73,20 @@ def animation_problem(n_leaps: int, frames_per_leap: int, dpi: int,
     return None
 
 
-def frames(model, n_leaps: int = 6, n_transient: int = 300, frames_per_leap: int = 24) -> dict:
-    """The sampled motion for an animation (``Model.trajectory`` keys) and its time step
+def frames(model, n_leaps: int = 6, n_transient: int = 300,
+           frames_per_leap: int = 24) -> Trajectory:
+    """The sampled motion for an animation, ``frames_per_leap`` samples per mean leap
     (:class:`dsac.analysis.orbits.NoGait`, a RuntimeError, where there is no gait)."""
     th, thd, tau = state_on_attractor(model, n_transient)
     probe = model.iterate(th, thd, tau, n=int(n_leaps))
-    n_ok = int(probe["n_ok"])
+    n_ok = probe.n_ok
     if n_ok < 1:
         raise RuntimeError("no gait to animate: the first leap fails")
-    leap = float(probe["t_release"][n_ok - 1]) / n_ok
-    dt = leap / int(frames_per_leap)
-    tr = model.trajectory(th, thd, tau, n_leaps=n_ok, dt=dt)
-    tr["dt"] = dt
-    return tr
+    leap = float(probe.t_release[n_ok - 1]) / n_ok
+    return model.trajectory(th, thd, tau, n_leaps=n_ok, dt=leap / int(frames_per_leap))
 
 
-def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: int = 20,
+def render_gif(tr: Trajectory, path: str | os.PathLike, wall_gap: float = 1.0, fps: int = 20,
                dpi: int = 80, omega: float | None = None, title: str = "",
                progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Render a sampled motion to a GIF (written through :func:`dsac.io.atomic_path`);
@@ -99,7 +98,7 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
     from matplotlib.figure import Figure
     from PIL import Image
 
-    n = len(tr["t"])
+    n = len(tr.t)
     if n > MAX_FRAMES or gif_nbytes(n, dpi) > MAX_GIF_BYTES:  # the real count, before drawing
         raise ValueError(f"render_gif: {n} frames at dpi {dpi}: "
                          f"{animation_problem(n - 1, 1, dpi, ('frames', 'one', 'dpi'))}")
@@ -110,7 +109,7 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
     ax.set_aspect("equal")
     ax.axis("off")
     span = 3.2 * wall_gap
-    xs = np.concatenate([tr["tip_x"], tr["joint_x"], tr["body_x"]])
+    xs = np.concatenate([tr.tip_x, tr.joint_x, tr.body_x])
     xmax = max(float(np.nanmax(np.abs(xs))), half) + 0.15 * wall_gap
     ax.set_xlim(-xmax, xmax)
     wall_l = ax.fill_betweenx([-1e3, 1e3], -xmax, -half, color="0.8", lw=0)
@@ -127,21 +126,21 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
     fig.suptitle(title, fontsize=6, y=0.995)
     images = []
     for k in range(n):
-        tx, ty = tr["tip_x"][k], tr["tip_y"][k]
-        jx, jy = tr["joint_x"][k], tr["joint_y"][k]
-        bx, by = tr["body_x"][k], tr["body_y"][k]
+        tx, ty = tr.tip_x[k], tr.tip_y[k]
+        jx, jy = tr.joint_x[k], tr.joint_y[k]
+        bx, by = tr.body_x[k], tr.body_y[k]
         leg.set_data([tx, jx], [ty, jy])
         body.set_data([jx, bx], [jy, by])
         bmass.set_data([bx], [by])
         joint.set_data([jx], [jy])
         lo = max(0, k - 60)
-        trail.set_data(tr["body_x"][lo:k + 1], tr["body_y"][lo:k + 1])
+        trail.set_data(tr.body_x[lo:k + 1], tr.body_y[lo:k + 1])
         yc = float(jy)
         ax.set_ylim(yc - 0.5 * span, yc + 0.5 * span)
-        t = tr["t"][k]
+        t = tr.t[k]
         secs = f", t = {t / omega:.3f} s" if omega else ""
         label.set_text(f"tau = {t:6.2f}{secs}\nclimbed {ty:5.2f} d_wall, "
-                       f"{'stance' if tr['stance'][k] > 0.5 else 'flight'}")
+                       f"{'stance' if tr.stance[k] > 0.5 else 'flight'}")
         canvas.draw()
         buf = np.asarray(canvas.buffer_rgba())[..., :3].copy()
         images.append(Image.fromarray(buf).quantize(colors=64, method=Image.Quantize.MEDIANCUT,
@@ -151,7 +150,7 @@ def render_gif(tr: dict, path: str | os.PathLike, wall_gap: float = 1.0, fps: in
     with atomic_path(path) as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                        duration=int(round(1000 / fps)), loop=0, optimize=False, disposal=1)
-    return {"frames": n, "fps": fps, "climb": float(tr["tip_y"][-1] - tr["tip_y"][0]),
+    return {"frames": n, "fps": fps, "climb": float(tr.tip_y[-1] - tr.tip_y[0]),
             "path": str(path)}
 
 

@@ -45,7 +45,7 @@ def _forces(model, pts: np.ndarray) -> tuple[float, int]:
     """(largest lambda_n over the stances from ``pts``, stances where lambda_n >= 0)."""
     top, pulled = -math.inf, 0
     for z in pts:
-        lam = model.stance_profile(np.asarray(z, dtype=float))["lambda_n"]
+        lam = model.stance_profile(np.asarray(z, dtype=float)).lambda_n
         if lam.size:
             top = max(top, float(np.max(lam)))
             pulled += int(np.any(lam >= 0.0))
@@ -79,14 +79,14 @@ def analogue_dataset(omegas: Sequence[float] = ANALOGUE_OMEGAS, A: float = 0.8,
             lam = np.asarray(fp.multipliers)[:2]
             mods[i], args[i] = np.abs(lam), np.degrees(np.abs(np.angle(lam)))
         r = orbit(m, n_maps=int(n_keep), n_transient=int(n_transient))
-        k = len(r["theta"])
-        th[i, :k], td[i, :k] = r["theta"], r["theta_dot"]
-        status.append(str(r["status"]))
-        n_ok[i] = int(r["n_ok"])
+        k = len(r.theta)
+        th[i, :k], td[i, :k] = r.theta, r.theta_dot
+        status.append(str(r.status))
+        n_ok[i] = r.n_ok
         if k == 0:
             flags.append("")
             continue
-        pts = np.column_stack([r["theta"], r["theta_dot"]])
+        pts = np.column_stack([r.theta, r.theta_dot])
         per[i] = int(detect_period(pts, tol=PERIOD_TOL, max_period=64))
         raised: set[str] = set()
         for z in np.unique(np.round(pts[-n_forces:], 9), axis=0):
@@ -95,8 +95,8 @@ def analogue_dataset(omegas: Sequence[float] = ANALOGUE_OMEGAS, A: float = 0.8,
         top[i], pulled[i] = _forces(m, pts[-n_forces:])
         need[i] = friction_demand(m, pts[-per[i]:] if per[i] else pts[-n_forces:])[0]
         sp = power_spectrum(m, pts[-1], n_leaps=SPECTRUM_LEAPS, n_transient=0)
-        if sp["status"] == "ok":
-            psd[i] = _resample(np.asarray(sp["freq"]), np.asarray(sp["psd"]), FREQ)
+        if sp.status == "ok":
+            psd[i] = _resample(np.asarray(sp.freq), np.asarray(sp.psd), FREQ)
         if progress:
             progress(f"analogue omega {w:g}: {status[-1]}, period {per[i]}, max lambda_n "
                      f"{top[i]:+.4f}, {pulled[i]} of {min(n_forces, k)} stances pulled")

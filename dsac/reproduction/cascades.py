@@ -40,7 +40,7 @@ def check_ls(s: Setup, ctx: dict) -> list[dict]:
             texts.append(f"{ls:g}: {regime_text(cl)}")
         hits = sum(hit)
         # a sample matches only with an admissible gait (the score's ``partial``)
-        good = sum(1 for a in adms if a is not None and a["admissible"])
+        good = sum(1 for a in adms if a is not None and a.admissible)
         data = {"periods": periods, "l_s": [c[0] for c in PAPER_LS_CASCADE],
                 "matches": hits, "admissible_matches": good}
         txt = "; ".join(texts) + f" ({hits}/5 match" + (
@@ -59,17 +59,17 @@ def check_ls(s: Setup, ctx: dict) -> list[dict]:
             continue
         down = follow(make, 1.0, 0.6, p1.z, 40, 1e-4)
         up = follow(make, 1.0, 1.3, p1.z, 30, 1e-4)
-        bd = [(b["kind"], round(b["value"], 4), b["direction"]) for b in down.boundaries]
-        bu = [(b["kind"], round(b["value"], 4), b["direction"]) for b in up.boundaries]
+        bd = [(b.kind, round(b.value, 4), b.direction) for b in down.boundaries]
+        bu = [(b.kind, round(b.value, 4), b.direction) for b in up.boundaries]
         data = {"p1_at_1_stable": bool(p1.stable), "decreasing": bd, "increasing": bu}
         first = down.boundaries[0] if down.boundaries else None
         txt = (f"P1 at l_s=1 {'stable' if p1.stable else 'unstable'}"
                f"{'' if p1.climb_per_leap > 0 else ' (descending)'}; as l_s decreases: "
                f"{_boundaries_text(bd)}; as l_s increases: {_boundaries_text(bu)}")
         ok = (p1.stable and p1.climb_per_leap > 0 and first is not None
-              and first["kind"] == "period_doubling" and first["direction"] == "loses_stability"
-              and LS_PD_WINDOW[0] <= first["value"] <= LS_PD_WINDOW[1])
-        val = float(first["value"]) if first is not None else math.nan
+              and first.kind == "period_doubling" and first.direction == "loses_stability"
+              and LS_PD_WINDOW[0] <= first.value <= LS_PD_WINDOW[1])
+        val = float(first.value) if first is not None else math.nan
         gait = gait_before(down, val) if ok else None
         adm = [gait_admissibility(make(gait[0]), gait[1])] if gait is not None else []
         verdict, txt = judge("agree" if ok else "differ", txt, adm, data)
@@ -106,9 +106,9 @@ def cascade_along_A(s: Setup, omega: float = OMEGA_TABLE_I, n_max: int = 4,
     while len(pts) < n_max:
         c = follow(make, start, stop, z, 30 if k == 1 else 25, tol, period=k)
         b = first_loss(c)
-        if b is None or b["kind"] != "period_doubling" or b["direction"] != "loses_stability":
+        if b is None or b.kind != "period_doubling" or b.direction != "loses_stability":
             break
-        pts.append(float(b["value"]))
+        pts.append(float(b.value))
         gap = pts[-1] - pts[-2] if len(pts) > 1 else 0.2
         a_next = pts[-1] + 0.1 * gap
         cl = classify(make(a_next), n_transient=400, n_keep=200)

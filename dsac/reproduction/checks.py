@@ -28,6 +28,7 @@ from ..analysis import (
     release_force,
 )
 from ..model import Model
+from ..results import plain
 from .cascades import check_feigenbaum, check_ls
 from .claims import (
     CLAIM_ROWS,
@@ -120,8 +121,8 @@ def check_regions(s: Setup, ctx: dict) -> dict:
                 reg = "descending"  # the paper's regions are of climbing gaits
             if reg in ("stable_p1", "p2"):
                 adm = gait_admissibility(m, gait)
-                bad[i, j] = not adm["admissible"]
-                why.update(adm["why"])
+                bad[i, j] = not adm.admissible
+                why.update(adm.why)
             grid[i, j] = reg
             prev = p1
             prev_col[i] = p1
@@ -194,17 +195,17 @@ def _pd_along(s: Setup, ctx: dict, make: Callable[[float], Model], values: Seque
     if b is None:
         return row(s, key, f"stable P1 from {start:g} to {stop:g} {unit}: no loss of stability",
                    "differ", math.nan, {"start": start})
-    v = float(b["value"])
-    data = {"start": start, "value": v, "kind": b["kind"], "direction": b["direction"],
-            "multipliers": b["multipliers"], "leap_status": b.get("leap_status")}
-    if b["kind"] == "period_doubling" and b["direction"] == "loses_stability":
+    v = float(b.value)
+    data = {"start": start, "value": v, "kind": b.kind, "direction": b.direction,
+            "multipliers": plain(b.multipliers), "leap_status": b.leap_status}
+    if b.kind == "period_doubling" and b.direction == "loses_stability":
         rel = v / target - 1.0
         txt = f"period doubling at {v:.4g} {unit} ({rel:+.0%} vs paper)"
         gait = gait_before(c, v)
         adm = [gait_admissibility(make(gait[0]), gait[1])] if gait is not None else []
         verdict, txt = judge("agree" if abs(rel) <= 0.2 else "differ", txt, adm, data)
         return row(s, key, txt, verdict, v, data)
-    what = "branch ends" if b["direction"] == "ends" else f"{b['kind']}"
+    what = "branch ends" if b.direction == "ends" else f"{b.kind}"
     return row(s, key, f"P1 (stable from {start:g}) loses stability by {what} at {v:.4g} {unit}",
                "differ", v, data)
 
@@ -285,7 +286,7 @@ def check_eq3(s: Setup, ctx: dict) -> dict:
     m = s.model()
     lam, lt = release_force(m, p1.z)
     pr = m.stance_profile(p1.z)
-    lam_min = float(np.min(pr["lambda_n"])) if pr["lambda_n"].size else math.nan
+    lam_min = float(np.min(pr.lambda_n)) if pr.lambda_n.size else math.nan
     mc = Model(m.params, m.reading.replace(release="contact"), m.options)
     r = mc.leap(float(p1.z[0]), float(p1.z[1]), 0.0)
     dtau = _wrap(r.tau) if r.ok else math.nan

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..analysis import REGIME, Classification, admissibility, classify
+from ..analysis import REGIME, Admissibility, Classification, admissibility, classify
 
 #: "reproduced only by an inadmissible gait": the claim would agree, but every gait that shows
 #: it needs what no wall gives (dsac.params.ADMISSIBILITY: the wall pulls, or too much friction)
@@ -165,25 +165,25 @@ def gait_admissibility(model, gait) -> dict:
     :class:`Classification` (its periodic attractor's orbit, or for an aperiodic one the
     flags of its kept leaps) or None (nothing to judge: admissible)."""
     if gait is None:
-        return {"admissible": True, "why": [], "flags": [], "friction_demand": math.nan,
-                "max_lambda_n": math.nan}
+        return Admissibility(True, (), (), math.nan, math.nan)
     if isinstance(gait, Classification):
         orbit = gait.attractor.orbit if gait.attractor is not None else None
         return admissibility(model, orbit, gait.flags)
     return admissibility(model, gait.orbit, gait.flags)
 
 
-def judge(verdict: str, txt: str, adms: list[dict], data: dict | None = None) -> tuple[str, str]:
+def judge(verdict: str, txt: str, adms: list[Admissibility],
+          data: dict | None = None) -> tuple[str, str]:
     """An "agree" whose gaits (``adms``, :func:`gait_admissibility`) are not all admissible
     becomes :data:`INADMISSIBLE`, its text saying what fails; ``data`` gets ``admissible`` and
     ``inadmissible_why``. Other verdicts pass unchanged."""
-    why = list(dict.fromkeys(w for a in adms for w in a["why"]))
-    fd = [a["friction_demand"] for a in adms if math.isfinite(a["friction_demand"])]
+    why = list(dict.fromkeys(w for a in adms for w in a.why))
+    fd = [a.friction_demand for a in adms if math.isfinite(a.friction_demand)]
     if data is not None:
         data["admissible"] = not why
         data["inadmissible_why"] = why
         data["friction_demand"] = max(fd) if fd else math.nan
-        top = [a["max_lambda_n"] for a in adms if math.isfinite(a["max_lambda_n"])]
+        top = [a.max_lambda_n for a in adms if math.isfinite(a.max_lambda_n)]
         data["max_lambda_n"] = max(top) if top else math.nan
     if verdict != "agree" or not why:
         return verdict, txt

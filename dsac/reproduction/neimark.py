@@ -194,8 +194,8 @@ def _p2_near(m, p1):
     starts = [p1.z + c * x for c in P2_REACH for x in vecs]
     it = m.iterate(float(p1.z[0]) + 1e-3, float(p1.z[1]),
                    float(p1.z[2]) if p1.z.size > 2 else 0.0, 2000)
-    if int(it["n_ok"]) == 2000:
-        last = [it["theta"][-1], it["theta_dot"][-1]] + ([it["tau"][-1]] if p1.z.size > 2
+    if it.n_ok == 2000:
+        last = [it.theta[-1], it.theta_dot[-1]] + ([it.tau[-1]] if p1.z.size > 2
                                                          else [])
         starts.append(np.array(last))
     _i, f2 = first_orbit(m, starts, 2, avoid=p1.z)
@@ -210,8 +210,8 @@ def _both_ways(make, v_pd: float, v0: float, end: float, z, n_steps: int, tol: f
     back = follow(make, v0, v_pd, z, n_steps, tol, period=2)
     fwd = follow(make, v0, end, z, P2_STEPS_FACTOR * n_steps, tol, period=2)
     flip = {"loses_stability": "gains_stability", "gains_stability": "loses_stability"}
-    bounds = [{**b, "direction": flip.get(b["direction"], b["direction"])}
-              for b in reversed(back.boundaries) if b["direction"] != "ends"]
+    bounds = [replace(b, direction=flip.get(b.direction, b.direction))
+              for b in reversed(back.boundaries) if b.direction != "ends"]
     keep = [(v, p) for v, p in zip(back.values, back.points, strict=True)
             if p.ok and p.period == 2][::-1]
     values = np.array([v for v, _p in keep] + list(fwd.values[1:]))
@@ -255,25 +255,25 @@ def _row(scan, orbit, v0, cont, k, make, branch: int = 0, born_at: float = math.
                     "torus": ""})
         return out
     bl = cont.boundaries
-    out["boundaries"] = "; ".join(f"{b['kind']} at {b['value']:.5g} ({b['direction']})"
+    out["boundaries"] = "; ".join(f"{b.kind} at {b.value:.5g} ({b.direction})"
                                   for b in bl) or "none"
-    ns = next((b for b in bl if b["kind"] == "neimark_sacker"
-               or b.get("multiplier_kind") == "neimark_sacker"), None)
+    ns = next((b for b in bl if b.kind == "neimark_sacker"
+               or b.multiplier_kind == "neimark_sacker"), None)
     mod, at, ang = _complex_max(cont)
     out.update({"max_complex_modulus": mod, "max_complex_at": at, "max_complex_angle_deg": ang})
     if ns is None:
         out.update({"ns_value": math.nan, "ns_direction": "", "ns_angle_deg": math.nan,
                     "torus": ""})
         return out
-    lam = complex(*ns["multipliers"][0])
-    out.update({"ns_value": float(ns["value"]), "ns_direction": ns["direction"],
+    lam = ns.multipliers[0]
+    out.update({"ns_value": float(ns.value), "ns_direction": ns.direction,
                 "ns_angle_deg": abs(math.degrees(math.atan2(lam.imag, lam.real)))})
-    out.update(_criticality(make, ns, _nearest(cont, ns["value"]), k))
+    out.update(_criticality(make, ns, _nearest(cont, ns.value), k))
     # past it, on the unstable side, at a few distances (the test's leaps grow with
     # 1 / ln|lambda|, and farther points show whether the curve persists or locks)
-    lo, hi = ns["bracket"]
+    lo, hi = ns.bracket
     towards = 1.0 if out["stop"] > out["start"] else -1.0
-    side = towards if ns["direction"] == "loses_stability" else -towards
+    side = towards if ns.direction == "loses_stability" else -towards
     edge = hi if side > 0 else lo
     ok = [float(x) for x, p in zip(cont.values, cont.points, strict=True) if p.ok]
     lo_ok, hi_ok = min(ok), max(ok)
@@ -295,10 +295,10 @@ def _criticality(make, ns: dict, z, k: int) -> dict[str, Any]:
     """The first Lyapunov coefficient at the boundary (:func:`dsac.analysis.ns_criticality`)
     and the flags of the orbit's leaps there (docs/MODEL.md §7); "not determined" at a
     nonsmooth boundary (the multipliers jump: no normal form)."""
-    if ns["kind"] == "nonsmooth":
+    if ns.kind == "nonsmooth":
         return {"criticality": "not determined (nonsmooth: the leap's events change)",
                 "l1": math.nan, "l1_error": math.nan}
-    m = make(ns["value"])
+    m = make(ns.value)
     fp = fixed_point(m, z, k)
     if not fp.ok or fp.period != k:
         return {"criticality": "not determined (no point at the boundary)", "l1": math.nan,

@@ -30,7 +30,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from ..analysis import Continuation, find_p1, follow
+from ..analysis import Boundary, Continuation, find_p1, follow
 from ..model import Model
 from ..params import OPTION_PARAMS, PHYSICAL_PARAMS, Options, Params, Reading, gamma_from_omega
 
@@ -176,10 +176,10 @@ def default_setups(lifted: bool = False) -> list[Setup]:
 # --------------------------------------------------------------------------------------------
 # "fit" scales
 # --------------------------------------------------------------------------------------------
-def first_loss(cont: Continuation) -> dict | None:
+def first_loss(cont: Continuation) -> Boundary | None:
     """The first boundary of a continuation where the orbit loses stability or ends."""
     for b in cont.boundaries:
-        if b["direction"] in ("loses_stability", "ends"):
+        if b.direction in ("loses_stability", "ends"):
             return b
     return None
 
@@ -206,13 +206,13 @@ def fit_scale(setup: Setup) -> Setup:
         if setup.A_scale == "fit":
             c = follow(lambda a: base.model(A=a), TABLE_I.A, 3.0 / base.A_scale, p1.z, 40, 1e-4)
             b = first_loss(c)
-            if b is not None and b["kind"] == "period_doubling":
-                k = b["value"] / TABLE_I.A * float(base.A_scale)
+            if b is not None and b.kind == "period_doubling":
+                k = b.value / TABLE_I.A * float(base.A_scale)
         else:
             c = follow(lambda w: base.model(omega=w), OMEGA_TABLE_I, 400.0, p1.z, 60, 1e-3)
             b = first_loss(c)
-            if b is not None and b["kind"] == "period_doubling":
-                k = b["value"] / OMEGA_TABLE_I * float(base.omega_scale)
+            if b is not None and b.kind == "period_doubling":
+                k = b.value / OMEGA_TABLE_I * float(base.omega_scale)
     note = setup.note
     if not math.isfinite(k):
         k, note = 1.0, (note + "; no doubling to fit: scale 1").lstrip("; ")

@@ -138,10 +138,10 @@ def torus_test(make: Callable[[float], Any], value: float, z, period: int,
     n = int(n if n is not None else torus_leaps(fp.max_modulus))
     z0 = np.asarray(fp.z, dtype=float) + TORUS_OFFSET * np.eye(fp.z.size)[0]
     it = m.iterate(float(z0[0]), float(z0[1]), float(z0[2]) if z0.size > 2 else 0.0, n)
-    n_ok = int(it["n_ok"])
-    cols = [it["theta"][:n_ok], it["theta_dot"][:n_ok]]
+    n_ok = it.n_ok
+    cols = [it.theta[:n_ok], it.theta_dot[:n_ok]]
     if m.state_dim == 3:
-        cols.append(it["tau"][:n_ok])
+        cols.append(it.tau[:n_ok])
     pts = np.column_stack(cols)
     orb = np.asarray(fp.orbit, dtype=float)
     out: dict[str, Any] = {"value": float(value), "leaps": n, "leaps_ok": n_ok, "period": 0,

@@ -22,8 +22,8 @@ def _climb_vars(cfg: dict, dim: int) -> list[Var]:
 @cell_analysis("climb", defaults_of(climb_rate, "n", "n_transient"), _climb_vars)
 def _cell_climb(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = climb_rate(model, n=cfg["n"], n_transient=cfg["n_transient"], jacobian=cfg["jacobian"])
-    limit(out, "climb", r["status"])
-    out["climb_per_leap"] = float(r["climb_per_leap"])
-    out["climb_speed"] = float(r["climb_speed"])
-    out["leap_time"] = float(r["leap_time"])
-    out["climb_n"] = int(r["n"])
+    limit(out, "climb", r.status)
+    out["climb_per_leap"] = float(r.climb_per_leap)
+    out["climb_speed"] = float(r.climb_speed)
+    out["leap_time"] = float(r.leap_time)
+    out["climb_n"] = int(r.n)

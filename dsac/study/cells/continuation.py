@@ -45,12 +45,12 @@ def _cell_continuation(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     kind = np.full(nb, -1, np.int8)
     dirn = np.full(nb, -1, np.int8)
     for i, b in enumerate(c.boundaries[:nb]):
-        val[i] = float(b["value"])
-        kind[i] = code(BOUNDARY_KINDS, b.get("kind", ""), None)
-        dirn[i] = code(BOUNDARY_DIRECTIONS, b.get("direction", ""), None)
+        val[i] = float(b.value)
+        kind[i] = code(BOUNDARY_KINDS, b.kind, None)
+        dirn[i] = code(BOUNDARY_DIRECTIONS, b.direction, None)
     out["boundary_value"] = val
     out["boundary_kind"] = kind
     out["boundary_direction"] = dirn
     out["boundary_count"] = len(c.boundaries)
-    ends = {b.get("leap_status", "ok") for b in c.boundaries} | {p.leap_status for p in c.points}
+    ends = {b.leap_status or "ok" for b in c.boundaries} | {p.leap_status for p in c.points}
     limit(out, "continuation", "step_limit" if "step_limit" in ends else "ok")

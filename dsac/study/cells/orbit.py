@@ -32,17 +32,17 @@ def _orbit_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
 @cell_analysis("orbit", defaults_of(orbit, "n_maps", "n_transient"), _orbit_vars, _orbit_dims)
 def _cell_orbit(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     r = orbit(model, n_maps=cfg["n_maps"], n_transient=cfg["n_transient"], jacobian=cfg["jacobian"])
-    n = len(r["theta"])
-    for key, var in (("theta", "orbit_theta"), ("theta_dot", "orbit_theta_dot"),
-                     ("climb", "orbit_climb")) + ((("tau", "orbit_tau"),) if dim == 3 else ()):
+    n = len(r.theta)
+    for values, var in ((r.theta, "orbit_theta"), (r.theta_dot, "orbit_theta_dot"),
+                        (r.climb, "orbit_climb")) + (((r.tau, "orbit_tau"),) if dim == 3 else ()):
         a = np.full(int(cfg["n_maps"]), np.nan)
-        a[:n] = r[key]
+        a[:n] = values
         out[var] = a
-    out["orbit_status"] = code(ORBIT_STATUSES, r["status"], "no_ok_leap")
-    limit(out, "orbit", r["status"])
-    out["orbit_n_ok"] = int(r["n_ok"])
+    out["orbit_status"] = code(ORBIT_STATUSES, r.status, "no_ok_leap")
+    limit(out, "orbit", r.status)
+    out["orbit_n_ok"] = r.n_ok
     if n:
-        pts = np.column_stack([r["theta"], r["theta_dot"]] + ([r["tau"]] if dim == 3 else []))
+        pts = np.column_stack([r.theta, r.theta_dot] + ([r.tau] if dim == 3 else []))
         out["orbit_period"] = int(detect_period(pts))
     else:
         out["orbit_period"] = 0

@@ -9,7 +9,7 @@ import numpy as np
 
 from ...analysis import sampled_start, state_on_attractor
 from ...model import Model
-from ...params import STATUSES, Options
+from ...params import Options
 from .registry import ORBIT_STATUSES, Dim, Var, cell_analysis, code, defaults_of, limit
 
 
@@ -65,27 +65,26 @@ def _cell_trajectory(model, cfg: dict, dim: int, out: dict[str, Any]) -> None:
     if n_leaps == 0:  # no gait, and no ok leap before the failure to show
         return
     tr = model.trajectory(th, thd, tau, n_leaps=n_leaps, dt=float(cfg["dt"]))
-    if status == "ok" and len(tr["climb"]) < int(cfg["n_leaps"]):  # it ended early: why?
-        it = model.iterate(th, thd, tau, int(cfg["n_leaps"]))
-        limit(out, "trajectory", STATUSES[int(it["status"][int(it["n_ok"])])])
-    n = min(len(tr["t"]), n_samples)
+    if status == "ok":  # the trajectory's own leaps may end early: why
+        limit(out, "trajectory", tr.status)
+    n = min(len(tr.t), n_samples)
     # flips so far (the leap index in its flight, one more in its stance): real -> map frame
-    sign = (-1.0) ** (tr["leap"][:n] + tr["stance"][:n])
-    cols = {"traj_t": tr["t"][:n], "traj_theta": tr["theta"][:n],
-            "traj_theta_dot": tr["theta_dot"][:n], "traj_phi": tr["phi"][:n],
-            "traj_theta_frame": sign * tr["theta"][:n],
-            "traj_theta_dot_frame": sign * tr["theta_dot"][:n],
-            "traj_tip_x": tr["tip_x"][:n], "traj_tip_y": tr["tip_y"][:n],
-            "traj_joint_x": tr["joint_x"][:n], "traj_joint_y": tr["joint_y"][:n],
-            "traj_body_x": tr["body_x"][:n], "traj_body_y": tr["body_y"][:n]}
+    sign = (-1.0) ** (tr.leap[:n] + tr.stance[:n])
+    cols = {"traj_t": tr.t[:n], "traj_theta": tr.theta[:n],
+            "traj_theta_dot": tr.theta_dot[:n], "traj_phi": tr.phi[:n],
+            "traj_theta_frame": sign * tr.theta[:n],
+            "traj_theta_dot_frame": sign * tr.theta_dot[:n],
+            "traj_tip_x": tr.tip_x[:n], "traj_tip_y": tr.tip_y[:n],
+            "traj_joint_x": tr.joint_x[:n], "traj_joint_y": tr.joint_y[:n],
+            "traj_body_x": tr.body_x[:n], "traj_body_y": tr.body_y[:n]}
     for k, v in cols.items():
         out[k] = np.concatenate([np.asarray(v, dtype=float), np.full(n_samples - n, np.nan)])
     for k, typ, key in (("traj_stance", np.int8, "stance"), ("traj_leap", np.int16, "leap")):
         a = np.full(n_samples, -1, typ)
-        a[:n] = tr[key][:n]
+        a[:n] = getattr(tr, key)[:n]
         out[k] = a
     out["traj_n"] = n
     m = int(cfg["n_leaps"]) + 1
     for k in ("release_t", "release_theta", "release_theta_dot"):
-        v = np.asarray(tr[k], dtype=float)[:m]
+        v = np.asarray(getattr(tr, k), dtype=float)[:m]
         out[k] = np.concatenate([v, np.full(m - v.size, np.nan)])
