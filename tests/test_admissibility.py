@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from dsac.analysis import admissibility, cell_regime, classify, find_p1
+from dsac.analysis import Admissibility, admissibility, cell_regime, classify, find_p1
 from dsac.params import ADMISSIBILITY, FLAGS, INADMISSIBLE_FLAGS, MU_MAX
 from dsac.reproduction import Setup, get_preset
 from dsac.reproduction.claims import INADMISSIBLE, VERDICTS, gait_admissibility, judge
@@ -26,10 +26,10 @@ def test_table_i_gait_is_admissible():
     m = Setup("x").model()
     p1 = find_p1(m, wide=True)
     a = admissibility(m, p1.orbit, p1.flags)
-    assert a["admissible"] and a["why"] == []
-    assert a["friction_demand"] == pytest.approx(3.9551, abs=1e-4)
-    assert a["max_lambda_n"] == pytest.approx(-0.19684, abs=1e-5)
-    assert a["flags"] == ["body_crosses_wall", "tip_into_wall"]  # admitted, recorded
+    assert a.admissible and a.why == ()
+    assert a.friction_demand == pytest.approx(3.9551, abs=1e-4)
+    assert a.max_lambda_n == pytest.approx(-0.19684, abs=1e-5)
+    assert a.flags == ("body_crosses_wall", "tip_into_wall")  # admitted, recorded
 
 
 def test_the_leg_com_055_torus_needs_the_wall_to_pull():
@@ -39,8 +39,8 @@ def test_the_leg_com_055_torus_needs_the_wall_to_pull():
     cl = classify(m, n_transient=300, n_keep=200)
     assert cl.regime == "quasi_periodic" and cl.climb_per_leap > 0
     a = gait_admissibility(m, cl)
-    assert not a["admissible"]
-    assert a["why"][:2] == ["tension_landing", "tension_stance"]
+    assert not a.admissible
+    assert a.why[:2] == ("tension_landing", "tension_stance")
 
 
 def test_friction_above_mu_max_under_eq3_only():
@@ -50,17 +50,16 @@ def test_friction_above_mu_max_under_eq3_only():
     reg, _p1, p2 = cell_regime(m, [])
     assert reg == "p2"
     a = gait_admissibility(m, p2)
-    assert a["why"] == ["friction"] and a["friction_demand"] == pytest.approx(11.38, abs=0.01)
+    assert a.why == ("friction",) and a.friction_demand == pytest.approx(11.38, abs=0.01)
     mf = get_preset("paper_fit").model()
     p1 = find_p1(mf, wide=True)
     b = gait_admissibility(mf, p1)
-    assert b["friction_demand"] > MU_MAX and b["admissible"]
+    assert b.friction_demand > MU_MAX and b.admissible
 
 
 def test_judge_turns_only_agree_into_inadmissible():
-    bad = {"admissible": False, "why": ["tension_stance"], "friction_demand": 336.0,
-           "max_lambda_n": 0.08, "flags": []}
-    good = dict(bad, admissible=True, why=[], friction_demand=3.9, max_lambda_n=-0.2)
+    bad = Admissibility(False, ("tension_stance",), (), 336.0, 0.08)
+    good = Admissibility(True, (), (), 3.9, -0.2)
     data: dict = {}
     v, txt = judge("agree", "quasi-periodic", [good, bad], data)
     assert v == INADMISSIBLE and txt.endswith("inadmissible gait: tension_stance")
@@ -113,9 +112,9 @@ def test_the_torus_pulls_on_most_leaps():
         m = Setup("x", leg_com=0.55).model(omega=w)
         p1 = find_p1(m, wide=True)
         it = leaps(m, np.asarray(p1.z) + np.array([1e-3, 0.0]), 2500)
-        assert int(it["n_ok"]) == 2500
-        lam = np.asarray(it["max_lambda_n"])[1500:]
-        fd = np.asarray(it["friction_demand"])[1500:]
+        assert it.n_ok == 2500
+        lam = np.asarray(it.max_lambda_n)[1500:]
+        fd = np.asarray(it.friction_demand)[1500:]
         got[w] = (round(float(lam.max()), 3), round(float(np.mean(lam > 0)), 2),
                   float(np.median(fd)))
     assert got[47.0][:2] == (0.011, 0.98) and got[55.0][:2] == (0.042, 0.57)

@@ -59,7 +59,7 @@ def test_leap_json_equals_model(capsys):
     captured = capsys.readouterr()
     assert captured.err == ""
     out = json.loads(captured.out)
-    _same(out, Model().leap(-0.3874, 0.3713).as_dict())
+    _same(out, Model().leap(-0.3874, 0.3713).to_dict())
     assert out["status"] == "ok"
     assert out["flags"] == ["body_crosses_wall", "tip_into_wall"]
     assert round(out["climb"], 7) == 0.7731509
@@ -76,7 +76,7 @@ def test_leap_json_all_options(capsys):
     m = Model(Params(A=0.9, gamma=0.05, l_s=0.7, m_s=0.6, L_s=1.5, J_Ls=0.004),
               Reading(body="straight", phase_sign=-1, wall_gap=2.0, release="contact"))
     m = m.replace(rtol=1e-11)
-    _same(out, m.leap(-0.2, 0.5, 0.3).as_dict())
+    _same(out, m.leap(-0.2, 0.5, 0.3).to_dict())
 
 
 def test_leap_failed_status_is_json(capsys):
@@ -98,10 +98,10 @@ def test_omega_sets_gamma(capsys):
     assert main([*GAIT_ARGS, "--omega", "25", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     gamma = 0.98 / (0.045 * 25.0**2)
-    _same(out, Model(Params(gamma=gamma)).leap(-0.3874, 0.3713).as_dict())
+    _same(out, Model(Params(gamma=gamma)).leap(-0.3874, 0.3713).to_dict())
     assert main([*GAIT_ARGS, "--omega", "20", "--g", "1.0", "--d-wall", "0.05", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    _same(out, Model(Params(gamma=1.0 / (0.05 * 400.0))).leap(-0.3874, 0.3713).as_dict())
+    _same(out, Model(Params(gamma=1.0 / (0.05 * 400.0))).leap(-0.3874, 0.3713).to_dict())
 
 
 def test_console_script():
@@ -112,7 +112,7 @@ def test_console_script():
     p = subprocess.run([str(exe), *GAIT_ARGS, "--json"], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 0, p.stderr
-    _same(json.loads(p.stdout), Model().leap(-0.3874, 0.3713).as_dict())
+    _same(json.loads(p.stdout), Model().leap(-0.3874, 0.3713).to_dict())
     bad = subprocess.run([str(exe), *GAIT_ARGS, "--A", "nan"], capture_output=True, text=True,
                          timeout=120)
     assert bad.returncode == 2 and len(bad.stderr.splitlines()) == 1

@@ -255,7 +255,7 @@ def layout_flights():
         for _ in range(4000):
             z = (float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-1.0, 1.0)),
                  float(rng.uniform(0.0, TWO_PI)))
-            if m.iterate(*z, n=2)["n_ok"] == 2:
+            if m.iterate(*z, n=2).n_ok == 2:
                 break
         else:
             raise AssertionError(f"no release leaps twice at leg_com {r}, J_Bs {jb}")
@@ -270,8 +270,8 @@ def _cross_rows(u, v):
 def _flight_segments(tr):
     """Index arrays of the flight samples of each leap (stance == 0), at least 30 samples."""
     segs = []
-    for i in np.unique(tr["leap"]):
-        idx = np.flatnonzero((tr["leap"] == i) & (tr["stance"] == 0))
+    for i in np.unique(tr.leap):
+        idx = np.flatnonzero((tr.leap == i) & (tr.stance == 0))
         if len(idx) >= 30:
             assert np.all(np.diff(idx) == 1)
             segs.append(idx)
@@ -296,11 +296,11 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
     Mj, mb, L, l, Jl, A, s = q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_A], q[Q_S]
     JB = jb * m.params.L_s**2
     d = (1.0 - r) * L  # from the leg's mass K back to the joint
-    t = tr["t"]
-    assert np.abs(tr["phi"] - A * np.sin(z[2] + t)).max() < 1e-13  # the real drive phase
-    P = np.column_stack([tr["tip_x"], tr["tip_y"]])
-    J = np.column_stack([tr["joint_x"], tr["joint_y"]])
-    B = np.column_stack([tr["body_x"], tr["body_y"]])
+    t = tr.t
+    assert np.abs(tr.phi - A * np.sin(z[2] + t)).max() < 1e-13  # the real drive phase
+    P = np.column_stack([tr.tip_x, tr.tip_y])
+    J = np.column_stack([tr.joint_x, tr.joint_y])
+    B = np.column_stack([tr.body_x, tr.body_y])
     segs = _flight_segments(tr)
     assert len(segs) == 2
     for k, idx in enumerate(segs):
@@ -317,7 +317,7 @@ def test_layout_flight_momentum_and_parabola(layout_flights, r, jb):
             assert abs(2 * coef[0] - curvature) < 1e-12
         VC = np.column_stack([np.polyval(np.polyder(np.polyfit(tt, C[:, a], 2)), tt)
                               for a in (0, 1)])
-        thd = tr["theta_dot"][idx]
+        thd = tr.theta_dot[idx]
         bd = thd + s * A * np.cos(z[2] + t[idx])
         # the rates against differences of the sampled angles (interior samples)
         ang_L = np.unwrap(np.arctan2(-eL[:, 0], eL[:, 1]))
@@ -355,15 +355,15 @@ def test_layout_flight_equals_6d_lagrangian(layout_flights, free_robot_equations
     t_flight = m.leap(*z).flight_time
     rhs, z0 = _free_robot(free_robot_equations, q, th0, thd0, r, jb * m.params.L_s**2)
     idx = _flight_segments(tr)[0]
-    ts = tr["t"][idx][::40]
+    ts = tr.t[idx][::40]
     sol = solve_ivp(rhs, (tau0, tau0 + t_flight), z0,
                     method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True)
     assert sol.success
     for t in ts:
         x, y, th = sol.sol(tau0 + t)[0:3]
         k = int(round(t / LAYOUT_DT))
-        assert abs(th - tr["theta"][k]) < 1e-10
-        assert abs(x - tr["joint_x"][k]) < 1e-10 and abs(y - tr["joint_y"][k]) < 1e-10
+        assert abs(th - tr.theta[k]) < 1e-10
+        assert abs(x - tr.joint_x[k]) < 1e-10 and abs(y - tr.joint_y[k]) < 1e-10
     yy = sol.sol(tau0 + t_flight)
     tip_x = yy[0] + q[Q_L] * math.sin(yy[2] + q[Q_A0])
     v = rhs(tau0 + t_flight, yy)
@@ -552,8 +552,8 @@ def test_fixed_point_converges_with_tolerance():
             for j in range(2):
                 dz = np.zeros(2)
                 dz[j] = 1e-6
-                jac[:, j] = (m.map(z + dz)[0] - m.map(z - dz)[0]) / 2e-6
-            step = np.linalg.solve(np.eye(2) - jac, z - m.map(z)[0])
+                jac[:, j] = (m.map(z + dz).z - m.map(z - dz).z) / 2e-6
+            step = np.linalg.solve(np.eye(2) - jac, z - m.map(z).z)
             z = z - step
             if np.abs(step).max() < 1e-15:
                 break

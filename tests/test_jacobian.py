@@ -100,24 +100,25 @@ def test_model_api():
         th = np.array([z[0], z[0] + 0.01, 2.5])
         many = m.leap_many(th, z[1], z[2] if rel == "contact" else 0.0, jacobian=True)
         plain = m.leap_many(th, z[1], z[2] if rel == "contact" else 0.0)
-        assert many["jacobian"].shape == (3, d, d)
-        for name in plain:
-            assert np.array_equal(plain[name], many[name], equal_nan=True), name
-        assert np.all(many["jacobian"][0] == r.jacobian)
-        assert plain["status"][2] != 0 and np.all(np.isnan(many["jacobian"][2]))
+        assert many.jacobian.shape == (3, d, d) and plain.jacobian is None
+        for name in plain.to_dict():
+            assert np.array_equal(getattr(plain, name), getattr(many, name), equal_nan=True), name
+        assert np.all(many.jacobian[0] == r.jacobian)
+        assert plain.status_codes[2] != 0 and np.all(np.isnan(many.jacobian[2]))
         it = m.iterate(*z, n=4, jacobian=True)
         plain = m.iterate(*z, n=4)
-        for name in plain:
-            assert np.array_equal(plain[name], it[name], equal_nan=True), name
-        assert it["jacobian"].shape == (4, d, d) and np.all(it["jacobian"][0] == r.jacobian)
-        assert "jacobian" in r.as_dict() and "jacobian" not in m.leap(*z).as_dict()
+        for name in plain.to_dict():
+            assert np.array_equal(getattr(plain, name), getattr(it, name),
+                                  equal_nan=name != "status"), name
+        assert it.jacobian.shape == (4, d, d) and np.all(it.jacobian[0] == r.jacobian)
+        assert "jacobian" in r.to_dict() and "jacobian" not in m.leap(*z).to_dict()
     grid = Model().leap_many(np.linspace(-0.42, -0.36, 4)[:, None], np.linspace(0.34, 0.4, 3),
                              jacobian=True)
-    assert grid["jacobian"].shape == (4, 3, 2, 2)
-    assert np.all(grid["jacobian"][1, 2] == Model().leap(np.linspace(-0.42, -0.36, 4)[1], 0.4,
+    assert grid.jacobian.shape == (4, 3, 2, 2)
+    assert np.all(grid.jacobian[1, 2] == Model().leap(np.linspace(-0.42, -0.36, 4)[1], 0.4,
                                                          jacobian=True).jacobian)
     failed = Model().iterate(2.5, -4.0, n=3, jacobian=True)
-    assert failed["n_ok"] == 0 and np.all(np.isnan(failed["jacobian"]))
+    assert failed.n_ok == 0 and np.all(np.isnan(failed.jacobian))
     strict = Model().replace(strict=("body_crosses_wall",)).leap(*Z_STAR, jacobian=True)
     assert strict.status == "flagged"
     assert np.all(strict.jacobian == Model().leap(*Z_STAR, jacobian=True).jacobian)
@@ -366,7 +367,7 @@ def _compare_with_reference(key, pk, z, leap_tally, name) -> float | None:
                 if ref is None or mine.status != "ok":
                     leap_tally[name]["(skipped: a leap on the stencil fails)"] += 1
                     return None
-                if mine.flags != flag_names(int(r.flags)):
+                if mine.flags != tuple(flag_names(int(r.flags))):
                     leap_tally[name]["(skipped: flags change on the stencil)"] += 1
                     return None
                 dev = np.abs(ref - [mine.theta, mine.theta_dot, mine.tau])
@@ -483,7 +484,7 @@ def test_gait_multipliers():
     for j in range(2):
         dz = np.zeros(2)
         dz[j] = h
-        D[:, j] = (fine.map(np.add(Z_STAR, dz))[0] - fine.map(np.subtract(Z_STAR, dz))[0]) / (2 * h)
+        D[:, j] = (fine.map(np.add(Z_STAR, dz)).z - fine.map(np.subtract(Z_STAR, dz)).z) / (2 * h)
     lam_d = np.linalg.eigvals(D)
     lam_d = lam_d[np.argsort(lam_d.imag)]
     assert np.abs(lam - lam_d).max() <= 1e-8, (lam, lam_d)
@@ -533,7 +534,7 @@ def test_p2_jacobian_is_the_product_of_the_leaps():
     assert fp.ok and fp.period == 2
     z0 = fp.z
     it = m.iterate(*z0, n=2, jacobian=True)
-    P2 = it["jacobian"][1] @ it["jacobian"][0]
+    P2 = it.jacobian[1] @ it.jacobian[0]
     r0, J0 = leap_jacobian(z0[0], z0[1], 0.0, m.q)
     r1, J1 = leap_jacobian(r0.theta, r0.theta_dot, r0.tau, m.q)
     assert np.abs(P2 - J1[:2, :2] @ J0[:2, :2]).max() <= 1e-12
@@ -545,8 +546,8 @@ def test_p2_jacobian_is_the_product_of_the_leaps():
         dz[j] = h
         zp = fine.iterate(*(z0 + dz), n=2)
         zm = fine.iterate(*(z0 - dz), n=2)
-        D[:, j] = (np.array([zp["theta"][1], zp["theta_dot"][1]])
-                   - np.array([zm["theta"][1], zm["theta_dot"][1]])) / (2 * h)
+        D[:, j] = (np.array([zp.theta[1], zp.theta_dot[1]])
+                   - np.array([zm.theta[1], zm.theta_dot[1]])) / (2 * h)
     assert np.abs(P2 - D).max() <= 1e-7, (P2, D)
     assert np.allclose(np.abs(np.linalg.eigvals(P2)), 0.7788, atol=1e-4)
 
@@ -562,5 +563,5 @@ def test_jacobian_without_jit():
         for j in range(m.state_dim):
             dz = np.zeros(m.state_dim)
             dz[j] = h
-            d = m.map(np.add(z, dz))[0] - m.map(np.subtract(z, dz))[0]
+            d = m.map(np.add(z, dz)).z - m.map(np.subtract(z, dz)).z
             assert np.abs(J[:, j] - d / (2 * h)).max() <= 1e-7

@@ -107,15 +107,15 @@ def test_leap_many_equals_leap_bit_for_bit():
     for i in range(th.size):
         r = m.leap(th[i], thd[i], tau[i])
         statuses.add(r.status)
-        assert r.status == K_STATUS[int(many["status"][i])]
-        assert r.flags == list(flag_names(int(many["flags"][i])))
+        assert r.status == K_STATUS[int(many.status_codes[i])]
+        assert r.flags == tuple(flag_names(int(many.flag_bits[i])))
         for name in K.LEAP_FIELDS[:8]:
-            a, b = getattr(r, name), many[name][i]
+            a, b = getattr(r, name), getattr(many, name)[i]
             assert (math.isnan(a) and math.isnan(b)) or a == b, (i, name, a, b)
     assert "ok" in statuses and len(statuses) >= 2  # failing rows are covered too
     grid = m.leap_many(np.linspace(-0.42, -0.36, 4)[:, None], np.linspace(0.34, 0.40, 3))
-    assert grid["theta"].shape == (4, 3) and grid["status"].shape == (4, 3)
-    assert grid["climb"][1, 2] == m.leap(np.linspace(-0.42, -0.36, 4)[1], 0.40).climb
+    assert grid.theta.shape == (4, 3) and grid.status_codes.shape == (4, 3)
+    assert grid.climb[1, 2] == m.leap(np.linspace(-0.42, -0.36, 4)[1], 0.40).climb
     with pytest.raises(ValueError, match="broadcast"):
         m.leap_many(np.zeros(3), np.zeros(4))
 
@@ -170,33 +170,33 @@ def test_stance_profile_and_wall_force(model, z, size, points, sums, release):
     and Model.wall_force give the numbers the reproduction functions they replace gave, and a
     profile ends at the release force; a failed leap gives empty arrays and its status."""
     pr = model.stance_profile(z)
-    assert pr["status"] == "ok" and pr["tau"].size == pr["lambda_n"].size == size
-    assert np.all(np.diff(pr["tau"]) > 0.0)
+    assert pr.status == "ok" and pr.tau.size == pr.lambda_n.size == size
+    assert np.all(np.diff(pr.tau) > 0.0)
     for i, tau, lam, lt in points:
-        assert (pr["tau"][i], pr["lambda_n"][i], pr["lambda_t"][i]) == pytest.approx(
+        assert (pr.tau[i], pr.lambda_n[i], pr.lambda_t[i]) == pytest.approx(
             (tau, lam, lt), rel=1e-12, abs=1e-14)
-    assert (pr["lambda_n"].sum(), pr["lambda_t"].sum()) == pytest.approx(sums, rel=1e-12)
+    assert (pr.lambda_n.sum(), pr.lambda_t.sum()) == pytest.approx(sums, rel=1e-12)
     assert model.wall_force(TWO_PI, z[0], z[1]) == pytest.approx(release, rel=1e-12)
     r = model.leap(*z)
     if model.reading.release == "paper":  # the profile's last point is the release of z's leap
-        assert model.wall_force(pr["tau"][-1], r.theta, r.theta_dot) == (
-            pr["lambda_n"][-1], pr["lambda_t"][-1])
-    assert pr["lambda_n"].max() == pytest.approx(r.max_lambda_n, abs=1e-6)
-    assert model.stance_profile(z, n=7)["tau"].size < size
+        assert model.wall_force(pr.tau[-1], r.theta, r.theta_dot) == (
+            pr.lambda_n[-1], pr.lambda_t[-1])
+    assert pr.lambda_n.max() == pytest.approx(r.max_lambda_n, abs=1e-6)
+    assert model.stance_profile(z, n=7).tau.size < size
     failed = model.stance_profile((2.5, -4.0))
-    assert failed["status"] == "blocked" and failed["lambda_n"].size == 0
+    assert failed.status == "blocked" and failed.lambda_n.size == 0
 
 def _newton_fixed_point(model: Model, z0, h: float = 1e-6, tol: float = 1e-14):
     """Newton-Raphson on F(z) = z - P(z) with a central-difference Jacobian of P."""
     z = np.asarray(z0, dtype=float)
     jac = np.empty((2, 2))
     for _ in range(30):
-        pz, _climb, status = model.map(z)
-        assert status == 0
+        pz = model.map(z).z
+        assert model.map(z).status == "ok"
         for j in range(2):
             dz = np.zeros(2)
             dz[j] = h
-            jac[:, j] = (model.map(z + dz)[0] - model.map(z - dz)[0]) / (2 * h)
+            jac[:, j] = (model.map(z + dz).z - model.map(z - dz).z) / (2 * h)
         step = np.linalg.solve(np.eye(2) - jac, z - pz)
         z = z - step
         if np.abs(step).max() < tol:
@@ -215,7 +215,7 @@ def test_model_fixed_point(fixed_point):
     -0.83504 +- 0.40925i (|lambda| = 0.92993, stable), climbing 0.7731 per leap."""
     z, jac = fixed_point
     m = Model()
-    assert np.abs(z - m.map(z)[0]).max() < 1e-12
+    assert np.abs(z - m.map(z).z).max() < 1e-12
     assert round(z[0], 6) == -0.387448
     assert round(z[1], 6) == 0.371349
     eig = sorted(np.linalg.eigvals(jac), key=lambda v: v.imag)

@@ -30,7 +30,7 @@ def test_explicit_defaults_are_the_default_model_bit_for_bit(release):
     a = Model(reading=Reading(release=release)).iterate(*GAIT, n=20)
     b = Model(Params(leg_com=1.0, J_Bs=0.0), Reading(release=release)).iterate(*GAIT, n=20)
     for key in ("theta", "theta_dot", "climb", "flight_time"):
-        assert np.array_equal(a[key], b[key], equal_nan=True), key
+        assert np.array_equal(getattr(a, key), getattr(b, key), equal_nan=True), key
 
 
 def test_leg_com_to_one_is_continuous():

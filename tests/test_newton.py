@@ -233,13 +233,13 @@ def test_period_doubling_on_the_exact_multipliers(table1):
     differences give too; docs/MODEL.md §10: 1.0053)."""
     c = continuation(table1, "A", 0.8, 1.2)
     (b,) = c.boundaries
-    assert b["kind"] == "period_doubling" and b["direction"] == "loses_stability"
-    assert round(b["value"], 5) == 1.00528
-    lam = complex(*b["multipliers"][0])
+    assert b.kind == "period_doubling" and b.direction == "loses_stability"
+    assert round(b.value, 5) == 1.00528
+    lam = b.multipliers[0]
     assert abs(lam.imag) < 1e-12 and -1.001 < lam.real < -1.0
     for method in ("forward", "central"):
         (bm,) = continuation(table1, "A", 0.8, 1.2, jacobian=method).boundaries
-        assert round(bm["value"], 5) == 1.00528
+        assert round(bm.value, 5) == 1.00528
 
 
 def test_lyapunov_tends_to_log_modulus(table1, gait):

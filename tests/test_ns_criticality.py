@@ -29,8 +29,8 @@ def test_the_coefficient_of_a_map_in_normal_form(a):
         return np.array([w.real, w.imag])
 
     r = lyapunov_ns(_numeric_jacobian(f), np.zeros(2))
-    assert r["angle_deg"] == pytest.approx(math.degrees(theta), abs=1e-9)
-    assert r["d"] == pytest.approx(2 * a, abs=1e-6)
+    assert r.angle_deg == pytest.approx(math.degrees(theta), abs=1e-9)
+    assert r.d == pytest.approx(2 * a, abs=1e-6)
 
 
 def _planar_d(r):
@@ -64,11 +64,11 @@ def test_the_delayed_logistic_map_is_supercritical_at_r_2():
         return np.array([[r * (1 - x[1]), -r * x[0]], [1.0, 0.0]])
 
     out = lyapunov_ns(jac, np.array([0.5, 0.5]))
-    assert out["angle_deg"] == pytest.approx(60.0, abs=1e-6)
-    assert out["modulus"] == pytest.approx(1.0, abs=1e-9)
-    assert out["d"] == pytest.approx(_planar_d(r), abs=1e-6)
-    assert out["d"] == pytest.approx(-1.0, abs=1e-6)
-    assert abs(out["d"] - out["d_2h"]) < 1e-6
+    assert out.angle_deg == pytest.approx(60.0, abs=1e-6)
+    assert out.modulus == pytest.approx(1.0, abs=1e-9)
+    assert out.d == pytest.approx(_planar_d(r), abs=1e-6)
+    assert out.d == pytest.approx(-1.0, abs=1e-6)
+    assert abs(out.d - out.d_2h) < 1e-6
 
 
 def test_the_strong_resonance_window():
@@ -82,15 +82,15 @@ def test_the_leg_com_055_bifurcation_along_omega_is_supercritical():
     d ~ -0.193, converged in the step (d - d_2h below 1e-5)."""
     m = family("omega", {"A": 0.8, "l_s": 0.8, "leg_com": 0.55, "J_Bs": 0.0})(42.3135)
     r = ns_criticality(m, find_p1(m, wide=True).z)
-    assert r["criticality"] == "supercritical"
-    assert r["l1"] == pytest.approx(-0.19258, abs=1e-4)
-    assert r["l1_error"] < 1e-5
-    assert r["angle_deg"] == pytest.approx(142.82, abs=0.01)
+    assert r.criticality == "supercritical"
+    assert r.l1 == pytest.approx(-0.19258, abs=1e-4)
+    assert r.l1_error < 1e-5
+    assert r.angle_deg == pytest.approx(142.82, abs=0.01)
 
 
 def test_the_leg_com_05_bifurcation_is_next_to_the_1_3_resonance():
     """omega = 18.62 rad/s at leg_com 0.5: arg 119.2 deg, 0.8 deg from 1:3: not determined."""
     m = family("omega", {"A": 0.8, "l_s": 0.8, "leg_com": 0.5, "J_Bs": 0.0})(18.6229)
     r = ns_criticality(m, find_p1(m, wide=True).z)
-    assert r["criticality"].startswith("not determined") and "1:3" in r["criticality"]
-    assert r["angle_deg"] == pytest.approx(119.24, abs=0.01)
+    assert r.criticality.startswith("not determined") and "1:3" in r.criticality
+    assert r.angle_deg == pytest.approx(119.24, abs=0.01)

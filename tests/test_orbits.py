@@ -66,7 +66,7 @@ def test_analysis_reaches_the_kernels_only_through_the_model():
 
     import dsac.analysis
 
-    allowed = {"dsac.params"} | {f"dsac.analysis.{p.stem}" for p in
+    allowed = {"dsac.params", "dsac.results"} | {f"dsac.analysis.{p.stem}" for p in
                                  pathlib.Path(dsac.analysis.__file__).parent.glob("*.py")}
     for path in pathlib.Path(dsac.analysis.__file__).parent.glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
@@ -108,18 +108,18 @@ def test_detect_period_synthetic():
 # --------------------------------------------------------------------------------------------
 def test_orbit_table1(table1):
     r = orbit(table1, n_maps=50, n_transient=10)
-    assert r["status"] == "ok" and r["n_ok"] == 60
+    assert r.status == "ok" and r.n_ok == 60
     for key in ("theta", "theta_dot", "tau", "climb"):
-        assert len(r[key]) == 50
-    assert np.max(np.abs(r["theta"] - GAIT[0])) < 1e-9
-    assert np.max(np.abs(r["theta_dot"] - GAIT[1])) < 1e-9
-    assert np.allclose(r["climb"], 0.7731746805, atol=1e-9)
+        assert len(getattr(r, key)) == 50
+    assert np.max(np.abs(r.theta - GAIT[0])) < 1e-9
+    assert np.max(np.abs(r.theta_dot - GAIT[1])) < 1e-9
+    assert np.allclose(r.climb, 0.7731746805, atol=1e-9)
 
 
 def test_orbit_period2_matches_newton():
     m = Model().replace(A=1.03)
     r = orbit(m, n_maps=100, n_transient=500)
-    pts = np.column_stack([r["theta"], r["theta_dot"]])
+    pts = np.column_stack([r.theta, r.theta_dot])
     assert detect_period(pts) == 2
     fp = fixed_point(m, pts[-1], 2)
     assert fp.ok and fp.period == 2 and fp.stable
@@ -129,21 +129,21 @@ def test_orbit_period2_matches_newton():
 
 def test_orbit_that_ends():
     r = orbit(Model().replace(A=1.2), n_maps=100, n_transient=100)
-    assert r["status"] == "blocked" and r["n_ok"] < 200 and len(r["theta"]) == r["n_ok"] - min(100, r["n_ok"])
+    assert r.status == "blocked" and r.n_ok < 200 and len(r.theta) == r.n_ok - min(100, r.n_ok)
 
 
 def test_climb_rate(table1):
     r = climb_rate(table1)
-    assert r["n"] == 50 and r["units"] == "footnote_1"
-    assert r["climb_per_leap"] == pytest.approx(0.7731746805, abs=1e-9)
-    assert r["leap_time"] == pytest.approx(math.pi, abs=1e-9)  # half a drive period per leap
+    assert r.n == 50 and r.units == "footnote_1"
+    assert r.climb_per_leap == pytest.approx(0.7731746805, abs=1e-9)
+    assert r.leap_time == pytest.approx(math.pi, abs=1e-9)  # half a drive period per leap
     # d_wall = 0.045 m, omega = 25 rad/s (gamma 0.03486 with footnote 1's g): one leap in pi/omega s
     omega = table1.omega
-    assert r["climb_speed"] == pytest.approx(0.7731746805 * 0.045 * omega / math.pi, rel=1e-9)
+    assert r.climb_speed == pytest.approx(0.7731746805 * 0.045 * omega / math.pi, rel=1e-9)
     phys = Model.from_physical(Physical(omega=20.0, d_wall=0.05, g=0.98 * 0.05 / 0.045))
     rp = climb_rate(phys)
-    assert rp["units"] == "physical"
-    assert rp["climb_speed"] == pytest.approx(rp["climb_per_leap"] * 0.05 * 20.0 / rp["leap_time"], rel=1e-12)
+    assert rp.units == "physical"
+    assert rp.climb_speed == pytest.approx(rp.climb_per_leap * 0.05 * 20.0 / rp.leap_time, rel=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
@@ -188,8 +188,8 @@ def test_classify_table1(table1):
     assert "body_crosses_wall" in c.flags  # docs/MODEL.md §7: the body swings past the wall
     # forward iteration agrees
     r = orbit(table1, GAIT + np.array([1e-3, 0.0]), n_maps=20, n_transient=400)
-    assert np.max(np.abs(r["theta"] - c.p1.z[0])) < 1e-8
-    d = c.as_dict()
+    assert np.max(np.abs(r.theta - c.p1.z[0])) < 1e-8
+    d = c.to_dict()
     assert d["regime"] == "stable_p1" and d["p1"]["stable"] is True
 
 
@@ -201,10 +201,10 @@ def test_classify_period2_agrees_with_iteration():
     assert c.p2 is not None and c.p2.stable and c.p2.period == 2
     assert c.lyapunov == pytest.approx(math.log(c.p2.max_modulus) / 2)
     r = orbit(m, n_maps=40, n_transient=600)
-    pts = np.column_stack([r["theta"], r["theta_dot"]])
+    pts = np.column_stack([r.theta, r.theta_dot])
     assert detect_period(pts) == 2
     assert min(np.max(np.abs(pts[-1] - q)) for q in c.p2.orbit) < 1e-8
-    assert c.climb_per_leap == pytest.approx(float(np.mean(r["climb"])), abs=1e-8)
+    assert c.climb_per_leap == pytest.approx(float(np.mean(r.climb)), abs=1e-8)
 
 
 def test_classify_period4_and_chaos():
@@ -212,7 +212,7 @@ def test_classify_period4_and_chaos():
     assert c4.regime == "stable_pk" and c4.period == 4 and c4.attractor.stable
     assert c4.lyapunov < 0
     r = orbit(Model().replace(A=1.25, blocked_depth=1e9), n_maps=64, n_transient=800)
-    assert detect_period(np.column_stack([r["theta"], r["theta_dot"]])) == 4
+    assert detect_period(np.column_stack([r.theta, r.theta_dot])) == 4
     cc = classify(Model().replace(A=1.3, blocked_depth=1e9))
     assert cc.regime == "chaotic" and cc.period == 0 and cc.lyapunov > LYAP_ZERO
     assert cc.p1 is not None and not cc.p1.stable

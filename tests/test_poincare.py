@@ -80,10 +80,10 @@ def test_table1_against_reference(fp1, reference):
 
 
 def test_table1_is_a_fixed_point(table1, fp1):
-    pz, climb, st = table1.map(fp1.z)
-    assert st == 0
-    assert np.max(np.abs(pz - fp1.z)) <= 1e-10
-    assert climb == pytest.approx(fp1.climb_per_leap, abs=1e-12)
+    r = table1.map(fp1.z)
+    assert r.status == "ok"
+    assert np.max(np.abs(r.z - fp1.z)) <= 1e-10
+    assert r.climb == pytest.approx(fp1.climb_per_leap, abs=1e-12)
 
 
 def test_table1_model_md_values(fp1):
@@ -109,8 +109,8 @@ def test_forward_differences_and_step(table1, fp1):
         assert np.max(np.abs(j - fp1.jacobian)) < 1e-6
 
 
-def test_as_dict_keys(fp1):
-    d = fp1.as_dict()
+def test_to_dict_keys(fp1):
+    d = fp1.to_dict()
     for key in ("theta", "theta_dot", "tau", "period", "multipliers", "moduli", "stable",
                 "climb_per_leap", "status"):
         assert key in d
@@ -135,7 +135,7 @@ def test_leap_failed_status():
     assert isinstance(fp, FixedPoint)
     assert fp.status == "leap_failed" and fp.leap_status == "blocked"
     assert not fp.stable and fp.multipliers.size == 0 and math.isnan(fp.climb_per_leap)
-    assert fp.as_dict()["status"] == "leap_failed"
+    assert fp.to_dict()["status"] == "leap_failed"
 
 
 def test_no_convergence_status(table1):
@@ -235,11 +235,11 @@ def test_contact_release_3d_map():
     m = Model(reading=Reading(release="contact"))
     fp = fixed_point(m, (-0.2, 0.35, 0.3))
     assert fp.ok and fp.z.size == 3 and fp.multipliers.size == 3
-    pz, _c, st = m.map(fp.z)
-    assert st == 0 and np.max(np.abs(pz - fp.z)) <= 1e-10
+    r = m.map(fp.z)
+    assert r.status == "ok" and np.max(np.abs(r.z - fp.z)) <= 1e-10
     # the release is a section of the flow: one multiplier is ~0
     assert min(fp.moduli) < 1e-6
-    assert fp.as_dict()["tau"] == pytest.approx(float(fp.z[2]))
+    assert fp.to_dict()["tau"] == pytest.approx(float(fp.z[2]))
 
 
 # --------------------------------------------------------------------------------------------
@@ -249,10 +249,10 @@ def test_continuation_finds_the_period_doubling(table1):
     c = continuation(table1, "A", 0.9, 1.1, n_steps=20, guess=TABLE_I_GAIT, tol=1e-4)
     assert len(c.boundaries) == 1
     b = c.boundaries[0]
-    assert b["kind"] == "period_doubling" and b["direction"] == "loses_stability"
-    assert b["value"] == pytest.approx(1.0053, abs=1e-3)
-    assert b["bracket"][1] - b["bracket"][0] <= 1e-4
-    lam = complex(*b["multipliers"][0])
+    assert b.kind == "period_doubling" and b.direction == "loses_stability"
+    assert b.value == pytest.approx(1.0053, abs=1e-3)
+    assert b.bracket[1] - b.bracket[0] <= 1e-4
+    lam = b.multipliers[0]
     assert abs(lam + 1.0) < 1e-2 and abs(lam.imag) < 1e-9
     assert len(c.values) == 21 and len(c.points) == 21
     assert c.points[0].stable and not c.points[-1].stable
@@ -270,7 +270,7 @@ def test_continuation_finds_the_period_doubling(table1):
     i = int(np.argmax(mods > 1.0))
     assert i > 0 and np.all(mods[:i] < 1.0) and np.all(mods[i:] > 1.0)
     a_cross = np.interp(1.0, mods[i - 1: i + 1], values[i - 1: i + 1])
-    assert abs(a_cross - b["value"]) < 1e-4
+    assert abs(a_cross - b.value) < 1e-4
     # the critical multiplier is real and crosses -1 there
     fp = fixed_point(table1.replace(A=float(values[i])), guess)
     assert fp.multipliers[0].real < -1.0 and abs(fp.multipliers[0].imag) < 1e-12
@@ -278,8 +278,8 @@ def test_continuation_finds_the_period_doubling(table1):
 
 def test_continuation_in_omega_and_bad_values(table1):
     c = continuation(table1.replace(A=0.9), "omega", 25.0, 45.0, n_steps=8)
-    assert [b["kind"] for b in c.boundaries] == ["period_doubling"]
-    assert c.boundaries[0]["value"] == pytest.approx(33.59, abs=0.02)
+    assert [b.kind for b in c.boundaries] == ["period_doubling"]
+    assert c.boundaries[0].value == pytest.approx(33.59, abs=0.02)
     from dsac import ParameterError
 
     with pytest.raises(ParameterError):
@@ -293,9 +293,9 @@ def test_continuation_reports_a_lost_branch():
     m = Model().replace(A=1.05)
     c = continuation(m, "A", 1.05, 1.15, n_steps=10, guess=(-0.67, 0.46), period=2)
     assert c.points[0].period == 2
-    ends = [b for b in c.boundaries if b["direction"] == "ends"]
-    assert len(ends) == 1 and ends[0]["kind"] == "lost"
-    assert 1.10 < ends[0]["value"] < 1.12
+    ends = [b for b in c.boundaries if b.direction == "ends"]
+    assert len(ends) == 1 and ends[0].kind == "lost"
+    assert 1.10 < ends[0].value < 1.12
     assert all(not p.ok for p in c.points[7:])  # from A = 1.12 on
 
 
@@ -406,5 +406,5 @@ def test_find_p1_prefers_the_stable_climbing_gait(table1, fp1):
 
 def test_follow_a_family(table1):
     c = follow(lambda a: table1.replace(A=a), 0.95, 1.05, TABLE_I_GAIT, 4, 1e-3)
-    assert [b["kind"] for b in c.boundaries] == ["period_doubling"]
-    assert c.boundaries[0]["value"] == pytest.approx(1.0053, abs=2e-3)
+    assert [b.kind for b in c.boundaries] == ["period_doubling"]
+    assert c.boundaries[0].value == pytest.approx(1.0053, abs=2e-3)

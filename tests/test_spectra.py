@@ -28,10 +28,10 @@ def test_synthetic_period1():
     t = _tau(200)
     x = np.sin(t) + 0.2 * np.sin(3 * t + 0.4)
     s = signal_spectrum(x, DT)
-    assert s["peaks"][0] == pytest.approx(1.0, abs=2e-3)
-    assert s["peaks"][1] == pytest.approx(3.0, abs=2e-3)
-    assert not any(abs(f - 0.5) < 0.05 for f in s["peaks"])
-    assert s["freq"][1] - s["freq"][0] == pytest.approx(1 / 32)  # 32 drive periods a segment
+    assert s.peaks[0] == pytest.approx(1.0, abs=2e-3)
+    assert s.peaks[1] == pytest.approx(3.0, abs=2e-3)
+    assert not any(abs(f - 0.5) < 0.05 for f in s.peaks)
+    assert s.freq[1] - s.freq[0] == pytest.approx(1 / 32)  # 32 drive periods a segment
 
 
 @pytest.mark.nojit
@@ -39,12 +39,12 @@ def test_synthetic_period2_half_frequency_line():
     t = _tau(200)
     x = np.sin(t) + 0.3 * np.sin(0.5 * t + 1.0)
     s = signal_spectrum(x, DT)
-    assert s["peaks"][0] == pytest.approx(1.0, abs=2e-3)
-    assert s["peaks"][1] == pytest.approx(0.5, abs=2e-3)
+    assert s.peaks[0] == pytest.approx(1.0, abs=2e-3)
+    assert s.peaks[1] == pytest.approx(0.5, abs=2e-3)
     # the power ratio of the two lines follows the amplitudes (0.3^2)
-    i1 = np.argmin(np.abs(s["freq"] - 1.0))
-    ih = np.argmin(np.abs(s["freq"] - 0.5))
-    assert s["psd"][ih] / s["psd"][i1] == pytest.approx(0.09, rel=0.05)
+    i1 = np.argmin(np.abs(s.freq - 1.0))
+    ih = np.argmin(np.abs(s.freq - 0.5))
+    assert s.psd[ih] / s.psd[i1] == pytest.approx(0.09, rel=0.05)
 
 
 @pytest.mark.nojit
@@ -74,26 +74,26 @@ def table1_flipped():
 
 def test_period1_gait_leap_line_dominates(table1_flipped):
     r = table1_flipped
-    assert r["status"] == "ok" and r["n_leaps"] == 200 and r["frame"] == "flipped"
-    assert r["dt"] == pytest.approx(DT)
-    assert r["peaks"][0] == pytest.approx(2.0, abs=1e-2)  # the leap frequency
-    assert all(abs(f / 2 - round(f / 2)) < 1e-2 for f in r["peaks"])  # its harmonics only
-    f, p = r["freq"], r["psd"]
+    assert r.status == "ok" and r.n_leaps == 200 and r.frame == "flipped"
+    assert r.dt == pytest.approx(DT)
+    assert r.peaks[0] == pytest.approx(2.0, abs=1e-2)  # the leap frequency
+    assert all(abs(f / 2 - round(f / 2)) < 1e-2 for f in r.peaks)  # its harmonics only
+    f, p = r.freq, r.psd
     assert p[np.argmin(np.abs(f - 1.0))] < 1e-6 * p[np.argmin(np.abs(f - 2.0))]
     for key in ("freq", "psd", "peaks", "theta", "dt"):
-        assert key in r
+        assert key in r.to_dict()
 
 
 def test_period1_gait_real_frame():
     r = power_spectrum(Model(), n_leaps=100, frame="real")
-    assert r["peaks"][0] == pytest.approx(1.0, abs=1e-2)  # two leaps per drive period
-    assert all(abs((f - 1) / 2 - round((f - 1) / 2)) < 1e-2 for f in r["peaks"])  # odd lines
+    assert r.peaks[0] == pytest.approx(1.0, abs=1e-2)  # two leaps per drive period
+    assert all(abs((f - 1) / 2 - round((f - 1) / 2)) < 1e-2 for f in r.peaks)  # odd lines
 
 
 def test_period2_orbit_shows_half_frequency_line():
     r = power_spectrum(Model().replace(A=1.03), n_leaps=200, n_transient=400)
-    assert r["status"] == "ok"
-    assert r["peaks"][0] == pytest.approx(2.0, abs=1e-2)
-    assert any(abs(f - 1.0) < 1e-2 for f in r["peaks"][:3])  # half the leap frequency
-    f, p = r["freq"], r["psd"]
+    assert r.status == "ok"
+    assert r.peaks[0] == pytest.approx(2.0, abs=1e-2)
+    assert any(abs(f - 1.0) < 1e-2 for f in r.peaks[:3])  # half the leap frequency
+    f, p = r.freq, r.psd
     assert p[np.argmin(np.abs(f - 1.0))] > 1e-3 * p[np.argmin(np.abs(f - 2.0))]

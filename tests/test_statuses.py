@@ -24,7 +24,6 @@ from dsac.params import (
     PHYSICAL_PARAMS,
     READINGS,
     RELEASES,
-    STATUS,
     STATUSES,
     G,
     gamma_from_omega,
@@ -125,8 +124,8 @@ def test_nonfinite_input(bad, release):
     z = np.array(bad[: m.state_dim])
     if np.isfinite(z).all():
         return  # the paper map (theta, theta') -> (theta, theta') has no tau to spoil
-    pz, _climb, code = m.map(z)
-    assert code == STATUS["nonfinite"] and np.isnan(pz).all()
+    pz = m.map(z)
+    assert pz.status == "nonfinite" and np.isnan(pz.z).all()
 
 
 # --------------------------------------------------------------------------------------------
@@ -142,10 +141,10 @@ def test_gait_flags():
     assert r.status == "ok"
     assert set(r.flags) == {"body_crosses_wall", "tip_into_wall"}
     tr = m.trajectory(*GAIT, n_leaps=1, dt=0.002)
-    flight = tr["stance"] == 0
-    assert tr["body_x"][flight].min() == pytest.approx(-0.85, abs=0.01)
-    assert np.abs(tr["joint_x"]).max() < 0.5
-    assert tr["tip_x"][flight].max() - 0.5 == pytest.approx(0.006, abs=0.001)
+    flight = tr.stance == 0
+    assert tr.body_x[flight].min() == pytest.approx(-0.85, abs=0.01)
+    assert np.abs(tr.joint_x).max() < 0.5
+    assert tr.tip_x[flight].max() - 0.5 == pytest.approx(0.006, abs=0.001)
     assert reference_leap(*GAIT)["tip_depth"] == pytest.approx(0.006, abs=0.001)
 
 
@@ -179,8 +178,8 @@ def test_joint_crosses_wall():
     assert r.status == "ok"
     assert "joint_crosses_wall" in r.flags and "body_crosses_wall" not in r.flags
     tr = m.trajectory(*JOINT_ONLY, n_leaps=1, dt=0.002)
-    assert np.abs(tr["joint_x"]).max() > 0.5 + 1e-3
-    assert np.abs(tr["body_x"]).max() < 0.5
+    assert np.abs(tr.joint_x).max() > 0.5 + 1e-3
+    assert np.abs(tr.body_x).max() < 0.5
 
 
 @pytest.mark.nojit
@@ -194,7 +193,7 @@ def test_strict_flags_end_a_leap():
     assert Model(options=Options(strict=("tension_landing", "joint_crosses_wall"))).leap(*GAIT).status == "ok"
     assert Model(options=Options(strict=("tension_landing",))).leap(*TENSION_LANDING).status == "flagged"
     it = m.iterate(*GAIT, n=5)
-    assert STATUSES[it["status"][0]] == "flagged" and int(it["n_ok"]) == 0
+    assert STATUSES[it.status_codes[0]] == "flagged" and it.status == "flagged" and it.n_ok == 0
 
 
 @pytest.mark.nojit
@@ -203,18 +202,18 @@ def test_iterate_stops_at_first_failure():
     then blocked, then not_run with NaN values for the rest of the orbit."""
     m = Model()
     it = m.iterate(0.1, 0.37, 0.0, n=12)
-    st = [STATUSES[s] for s in it["status"]]
+    st = [STATUSES[s] for s in it.status_codes]
     assert st == ["ok"] * 4 + ["blocked"] + ["not_run"] * 7
-    assert int(it["n_ok"]) == 4
+    assert it.n_ok == 4 and it.status == "blocked"
     z = (0.1, 0.37, 0.0)
     for i in range(4):
         r = m.leap(*z)
         assert r.status == "ok"
-        assert (it["theta"][i], it["theta_dot"][i], it["climb"][i]) == (r.theta, r.theta_dot, r.climb)
+        assert (it.theta[i], it.theta_dot[i], it.climb[i]) == (r.theta, r.theta_dot, r.climb)
         z = (r.theta, r.theta_dot, r.tau)
     assert m.leap(*z).status == "blocked"
-    assert np.isnan(it["theta"][4:]).all() and np.isnan(it["climb"][5:]).all()
-    assert np.all(np.diff(it["t_release"][:4]) > 0)
+    assert np.isnan(it.theta[4:]).all() and np.isnan(it.climb[5:]).all()
+    assert np.all(np.diff(it.t_release[:4]) > 0)
     with pytest.raises(ValueError):
         m.iterate(*GAIT, n=0)
 
