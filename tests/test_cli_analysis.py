@@ -68,8 +68,8 @@ def test_orbit_json(capsys):
     rc, d, _ = _run(capsys, "orbit", "--A", "1.03", "--maps", "30", "--transient", "400", "--json")
     assert rc == 0 and d["status"] == "ok" and d["period"] == 2 and d["n_kept"] == 30
     lib = orbit(Model().replace(A=1.03), n_maps=30, n_transient=400)
-    assert d["theta"] == pytest.approx(lib["theta"].tolist(), abs=1e-12)
-    assert d["climb"] == pytest.approx(lib["climb"].tolist(), abs=1e-12)
+    assert d["theta"] == pytest.approx(lib.theta.tolist(), abs=1e-12)
+    assert d["climb"] == pytest.approx(lib.climb.tolist(), abs=1e-12)
 
 
 def test_classify_json(capsys):

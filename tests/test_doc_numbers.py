@@ -394,7 +394,7 @@ def test_paper_fit_climb_jump_is_a_hysteresis_not_the_grid():
     c = follow(lambda w: fit.model(omega=w), 25.0 * 1.0005, 24.0, above.attractor.z, 13, 1e-2,
                period=2)
     (b,) = c.boundaries
-    assert b["kind"] == "fold" and b["value"] == pytest.approx(24.36, abs=0.015)
+    assert b.kind == "fold" and b.value == pytest.approx(24.36, abs=0.015)
     assert all(p.stable for v, p in zip(c.values, c.points, strict=True) if v > 24.4)
 
 

@@ -198,12 +198,12 @@ def test_the_preset_p2_past_fig4_is_the_computed_one():
     assert a.period == 2
     c = follow(lambda w: fit.model(omega=w), 35.0, 50.0, a.attractor.z, 30, 1e-2, period=2)
     (end,) = c.boundaries
-    assert end["kind"] == "lost" and end["leap_status"] == "blocked"
+    assert end.kind == "lost" and end.leap_status == "blocked"
     mod = {v: float(np.abs(p.multipliers).max()) for v, p in zip(c.values, c.points,
                                                                   strict=True)
            if v in (38.5, 40.0, 45.0)}
     p1 = find_p1(fit.model(omega=35.0))
-    got = {"p2 end": end["value"], "p2 distance from p1":
+    got = {"p2 end": end.value, "p2 distance from p1":
            float(np.min(np.abs(a.attractor.orbit[:, 0] - p1.z[0])))}
     got.update({f"p2 modulus at {w:g}": mod[w] for w in (38.5, 40.0, 45.0)})
     marks = _calc_marks(REPRO.read_text(encoding="utf-8"))

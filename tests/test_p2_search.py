@@ -24,7 +24,7 @@ def test_the_p1_doubles_after_it_lost_stability(rows_06):
     make = NS.family("A", FIXED_06)
     p1 = find_p1(make(1.0), wide=True)
     cont = follow(make, 1.0, 1.3, p1.z, 20, 1e-4)
-    assert [b["kind"] for b in cont.boundaries] == ["neimark_sacker"]
+    assert [b.kind for b in cont.boundaries] == ["neimark_sacker"]
     (v_pd,) = NS.doublings(make, cont)
     assert v_pd == pytest.approx(1.1407, abs=2e-4)
     at = find_p1(make(v_pd + 0.005), [p1.z])

@@ -1129,15 +1129,15 @@ def _check_leap(params: dict, reading: dict, z, tally) -> str:
         assert err["H_P"] < 1e-9, (err, params, reading, z)
     # N leaps: the first equals the single leap; ok leaps first, then one end, then not_run
     it = m.iterate(*z, n=3)
-    codes = [STATUSES[c] for c in it["status"]]
-    n_ok = int(it["n_ok"])
+    codes = [STATUSES[c] for c in it.status_codes]
+    n_ok = it.n_ok
     assert codes[:n_ok] == ["ok"] * n_ok
     assert all(c == "not_run" for c in codes[n_ok + 1:]), codes
     assert codes[0] == r.status
     if r.status == "ok":
-        assert (it["theta"][0], it["theta_dot"][0], it["climb"][0]) == (r.theta, r.theta_dot,
+        assert (it.theta[0], it.theta_dot[0], it.climb[0]) == (r.theta, r.theta_dot,
                                                                          r.climb)
-    assert np.all(np.isfinite(it["theta"][:n_ok])) and np.all(np.isnan(it["theta"][n_ok:]))
+    assert np.all(np.isfinite(it.theta[:n_ok])) and np.all(np.isnan(it.theta[n_ok:]))
     return r.status
 
 
@@ -1173,8 +1173,8 @@ if sys.argv[1] == "callees-first":  # compile the pieces on their own before the
     K.leap_kernel(-0.387448, 0.371349, 0.0, q)
 it = m.iterate(-0.3874, 0.3713, n=50)
 many = m.leap_many(np.linspace(-0.42, -0.36, 7), np.linspace(0.34, 0.40, 7))
-sys.stdout.write(np.concatenate([it["theta"], it["theta_dot"], it["climb"], many["theta"],
-                                 many["theta_dot"]]).tobytes().hex())
+sys.stdout.write(np.concatenate([it.theta, it.theta_dot, it.climb, many.theta,
+                                 many.theta_dot]).tobytes().hex())
 """
 
 

@@ -612,7 +612,7 @@ def test_frame_count_is_the_real_count():
     from dsac.plots import animate as A
 
     tr = A.frames(Model(Params(A=0.8)), n_leaps=2, n_transient=20, frames_per_leap=5)
-    assert len(tr["t"]) <= A.frame_count(2, 5) == 11
+    assert len(tr.t) <= A.frame_count(2, 5) == 11
     assert A.animation_problem(1, A.MAX_FRAMES - 1, 20) is None  # exactly MAX_FRAMES frames
     assert "5001 frames" in A.animation_problem(1, A.MAX_FRAMES, 20)
     with pytest.raises(ValueError, match="5001 frames"):  # the library checks too
@@ -783,6 +783,7 @@ def test_reproduction_outputs_hold_no_wall_clock_time(tmp_path):
 _KILLED_WRITER = """
 import sys, time
 from pathlib import Path
+from types import SimpleNamespace
 kind, out = sys.argv[1], sys.argv[2:]
 
 def stall(self, fp, *args, **kw):  # half a file, then the kill comes
@@ -803,7 +804,7 @@ else:
     t = np.linspace(0.0, 1.0, 3)
     tr = {k: np.zeros(3) for k in ("tip_x", "tip_y", "joint_x", "joint_y", "body_x", "body_y",
                                     "stance")}
-    render_gif(dict(tr, t=t), out[0], dpi=20)
+    render_gif(SimpleNamespace(**tr, t=t), out[0], dpi=20)
 """
 
 
@@ -843,12 +844,14 @@ def test_a_figure_or_gif_killed_mid_write_leaves_a_temporary_the_next_write_remo
 
         save(Figure(figsize=(1, 1)), *out)
     else:
+        from types import SimpleNamespace
+
         from dsac.plots.animate import render_gif
 
         t = np.linspace(0.0, 1.0, 3)
         tr = {k: np.zeros(3) for k in ("tip_x", "tip_y", "joint_x", "joint_y", "body_x",
                                         "body_y", "stance")}
-        render_gif(dict(tr, t=t), out[0], dpi=20)
+        render_gif(SimpleNamespace(**tr, t=t), out[0], dpi=20)
     assert not stale.exists() and out[0].stat().st_size > 100
     assert sorted(p.name for p in out[0].parent.iterdir()) == sorted(p.name for p in out)
 

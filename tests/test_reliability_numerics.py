@@ -226,7 +226,8 @@ def test_step_budget_used_up_is_step_limit_never_ok_or_nonfinite(capsys):
     it = m.iterate(-0.387448, 0.371349, 0.0, 3)
     from dsac.params import STATUSES
 
-    assert [STATUSES[s] for s in it["status"]] == ["step_limit", "not_run", "not_run"]
+    assert [STATUSES[s] for s in it.status_codes] == ["step_limit", "not_run", "not_run"]
+    assert it.status == "step_limit"
     code, out, _ = _cli(capsys, "leap", "--theta", "-0.387448", "--theta-dot", "0.371349",
                         "--gamma", "100", "--L-s", "1e-5", "--wall-gap", "6e-6")
     assert "step_limit" in out
