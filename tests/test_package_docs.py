@@ -80,7 +80,7 @@ def test_source_states_no_history():
 def test_the_history_check_finds_what_it_looks_for():
     """The check above is not vacuous: it reads the files it names and matches the phrases."""
     files = _source_files()
-    assert PACKAGE / "model.py" in files and ROOT / "workflow" / "Snakefile" in files
+    assert PACKAGE / "model" / "__init__.py" in files and ROOT / "workflow" / "Snakefile" in files
     assert ROOT / "workflow" / "rules" / "common.smk" in files
     assert [h for h in HISTORY if h in "see Issue #3; it used to be TODAY'S".lower()] == list(
         HISTORY)

@@ -16,8 +16,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import kernels as K
-from .params import (
+from .. import kernels as K
+from ..params import (
     FLAGS,
     MAX_PERIOD,
     MAX_TRAJECTORY_BYTES,
