@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model.newton import NEWTON
 from ..params import INF, Spec, setting
 from .fixed_points import (
     TABLE_I_GAIT,
@@ -95,7 +96,7 @@ def _mults(fp: FixedPoint) -> list[list[float]]:
 
 def continuation(model, param: str, start: float, stop: float, n_steps: int = 50,
                  guess=None, tol: float = 1e-4, period: int = 1, *,
-                 jacobian: str = "exact", step: float = 1e-6,
+                 jacobian: str = "exact", step: float = NEWTON.step,
                  progress: Callable[[int, int], None] | None = None) -> Continuation:
     """Follow a fixed point of ``P^period`` from ``param = start`` to ``stop``.
 

@@ -26,13 +26,12 @@ from typing import Any
 
 import numpy as np
 
+from ..model.newton import NEWTON, SAME_POINT, NewtonOptions
 from ..params import STATUS, check_state, flag_names, setting
 from .jacobians import least_stable_direction, multipliers
 from .maps import canon, diff, iterate_map, norm, pad, status_name
 
 FIXED_POINT_STATUSES = ("ok", "no_convergence", "leap_failed", "singular")
-#: two points of the map closer than this (max norm, tau wrapped) are the same point
-SAME_POINT = 1e-6
 #: the period-1 gait of Table I (docs/MODEL.md §10)
 TABLE_I_GAIT = (-0.387448, 0.371349)
 #: the coarse (theta, theta') grid of :func:`default_guesses`
@@ -119,8 +118,9 @@ def failed_fixed_point(z, k: int, status: str, it: int = 0, res: float = math.na
                       iterations=it, residual=res, requested_period=k, leap_status=leap_status)
 
 
-def fixed_point(model, guess, period: int = 1, *, jacobian: str = "exact", step: float = 1e-6,
-                tol: float = 1e-11, max_iter: int = 40, avoid=None) -> FixedPoint:
+def fixed_point(model, guess, period: int = 1, *, jacobian: str = NEWTON.jacobian,
+                step: float = NEWTON.step, tol: float = NEWTON.tol,
+                max_iter: int = NEWTON.max_iter, avoid=None) -> FixedPoint:
     """A fixed point of ``P^period`` near ``guess`` (damped Newton-Raphson, docs/MODEL.md §8).
 
     ``guess`` is ``(theta, theta')`` (release "paper") or ``(theta, theta', tau)`` ("contact";
@@ -180,8 +180,9 @@ def _same_orbit(a: FixedPoint, b: FixedPoint) -> bool:
 
 
 def find_fixed_points(model, period: int = 1, guesses: Iterable | None = None, *,
-                      jacobian: str = "exact", step: float = 1e-6, tol: float = 1e-11,
-                      max_iter: int = 40, stop_at_stable: bool = False) -> list[FixedPoint]:
+                      jacobian: str = NEWTON.jacobian, step: float = NEWTON.step,
+                      tol: float = NEWTON.tol, max_iter: int = NEWTON.max_iter,
+                      stop_at_stable: bool = False) -> list[FixedPoint]:
     """All distinct fixed points of ``P^period`` reached from ``guesses``.
 
     Orbits are reported once each, with their minimal period (which divides ``period``),
@@ -189,8 +190,7 @@ def find_fixed_points(model, period: int = 1, guesses: Iterable | None = None, *
     ``stop_at_stable`` ends the search at the first stable orbit of the requested period.
     """
     period = setting("newton", "period", period)
-    for name, value in (("tol", tol), ("max_iter", max_iter), ("step", step)):
-        setting("newton", name, value)  # before the guesses' search
+    NewtonOptions(tol, max_iter, jacobian=jacobian, step=step)  # checked before the search
     if guesses is None:
         guesses = default_guesses(model, period, jacobian=jacobian)
     found: list[FixedPoint] = []
@@ -232,8 +232,8 @@ def grid_candidates(model, n_best: int, theta: Sequence[float] = GRID_THETA,
     return [zs[i].copy() for i in best]
 
 
-def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *, max_iter: int = 40,
-                jacobian: str = "exact", avoid=None) -> tuple[int, FixedPoint | None]:
+def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *,
+                max_iter: int = NEWTON.max_iter, jacobian: str = NEWTON.jacobian, avoid=None) -> tuple[int, FixedPoint | None]:
     """(i, the orbit) of the first of ``guesses[first:]`` from which :func:`fixed_point` on
     P^period ends ok with minimal period ``period``; (-1, None) if none. One numba call for all
     the guesses (:meth:`dsac.Model.newton_first`), each solved exactly as by
@@ -241,9 +241,8 @@ def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *, max_it
     starts = [pad(model, g) for g in guesses]
     if first >= len(starts):
         return -1, None
-    i, res = model.newton_first(starts, first, period, period, jacobian,
-                                fixed_point.__kwdefaults__["step"],
-                                fixed_point.__kwdefaults__["tol"], max_iter, SAME_POINT,
+    i, res = model.newton_first(starts, first, period, period,
+                                NewtonOptions(max_iter=max_iter, jacobian=jacobian),
                                 None if avoid is None else pad(model, avoid),
                                 AVOID_TOL if avoid is not None else 0.0)
     return (i, _fixed_point_of(res, period)) if i >= 0 else (-1, None)
@@ -348,12 +347,12 @@ def find_p1(model, warm: Iterable = (), wide: bool = False,
     def tryg(gs):
         for g in gs:
             g = np.asarray(g, dtype=float).ravel()
-            if any(np.max(np.abs(diff(g[: f.z.size], f.z[: g.size])[:2])) < 1e-6
+            if any(np.max(np.abs(diff(g[: f.z.size], f.z[: g.size])[:2])) < SAME_POINT
                    for f in found):
                 continue
             fp = fixed_point(model, pad(model, g), 1, max_iter=max_iter, jacobian=jacobian)
             if fp.ok and fp.period == 1 and not any(
-                    np.max(np.abs(diff(fp.z, f.z))) < 1e-6 for f in found):
+                    np.max(np.abs(diff(fp.z, f.z))) < SAME_POINT for f in found):
                 found.append(fp)
                 if fp.stable and fp.climb_per_leap > 0:
                     return True

@@ -1,5 +1,6 @@
 """The public API over the numba kernels, and the one reader of their outputs: one leap, N
-leaps, trajectories, the wall force along a stance.
+leaps, trajectories, the wall force along a stance. Newton's settings are declared once in
+:mod:`.newton` (:class:`~.newton.NewtonOptions`).
 
 >>> from dsac import Model
 >>> m = Model()                       # Table I, docs/MODEL.md's default reading, release "paper"
@@ -38,6 +39,7 @@ from ..params import (
     setting,
     state_value,
 )
+from .newton import NEWTON, NewtonOptions, jacobian_code
 
 
 class MapResult(NamedTuple):
@@ -132,13 +134,6 @@ def _newton_result(out: tuple) -> NewtonResult:
                         int(it), float(res), int(fl))
 
 
-def _jacobian_code(jacobian: str) -> int:
-    if not isinstance(jacobian, str) or jacobian not in K.JACOBIANS:
-        raise ParameterError(f"jacobian = {jacobian!r} is not allowed; choose one of "
-                             f"{', '.join(K.JACOBIANS)}")
-    return K.JACOBIANS.index(jacobian)
-
-
 def _step(step: float) -> float:
     return setting("newton", "step", step)
 
@@ -148,13 +143,6 @@ def _release_state(theta: Any, theta_dot: Any, tau: Any) -> tuple[float, float, 
     finite: the leap's status nonfinite)."""
     return tuple(state_value(spec, x) for spec, x in  # type: ignore[return-value]
                  zip(STATE.values(), (theta, theta_dot, tau), strict=True))
-
-
-def _newton_settings(period: Any, tol: Any, max_iter: Any, same_point: Any,
-                     avoid_tol: Any) -> tuple[int, float, int, float, float]:
-    return (setting("newton", "period", period), setting("newton", "tol", tol),
-            setting("newton", "max_iter", max_iter), setting("newton", "same_point", same_point),
-            setting("newton", "avoid_tol", avoid_tol))
 
 
 @dataclass(frozen=True)
@@ -330,8 +318,9 @@ class Model:
     def _avoid(self, avoid: Any) -> np.ndarray:
         return check_state(avoid, self.state_dim, "avoid", nonfinite=False)  # NaN: no point
 
-    def newton(self, z: Any, period: int = 1, jacobian: str = "exact", step: float = 1e-6,
-               tol: float = 1e-11, max_iter: int = 40, same_point: float = 1e-6,
+    def newton(self, z: Any, period: int = 1, jacobian: str = NEWTON.jacobian,
+               step: float = NEWTON.step, tol: float = NEWTON.tol,
+               max_iter: int = NEWTON.max_iter, same_point: float = NEWTON.same_point,
                avoid: Any = None, avoid_tol: float = 0.0) -> NewtonResult:
         """Safeguarded Newton for a fixed point of ``P^period`` from ``z``, then the orbit's
         minimal period (the smallest divisor d of ``period`` with ``|P^d(z) - z| <=
@@ -342,25 +331,25 @@ class Model:
         exact one-leap Jacobians), "forward" or "central" (differences with ``step``). Never
         raises on a physical failure: ``status`` tells; an argument outside its range
         (:data:`dsac.params.SETTINGS` ``"newton"``) is a ParameterError."""
-        period, tol, max_iter, same_point, avoid_tol = _newton_settings(
-            period, tol, max_iter, same_point, avoid_tol)
+        period = setting("newton", "period", period)
+        o = NewtonOptions(tol, max_iter, same_point, jacobian, step)
+        avoid_tol = setting("newton", "avoid_tol", avoid_tol)
         z0 = self._state(z)
-        code, step = _jacobian_code(jacobian), _step(step)
-        o = K.newton_kernel(  # type: ignore[attr-defined]
-            z0, period, self._q, code, step, tol, max_iter, same_point,
+        out = K.newton_kernel(  # type: ignore[attr-defined]
+            z0, period, self._q, o.code, o.step, o.tol, o.max_iter, o.same_point,
             z0 if avoid is None else self._avoid(avoid), avoid_tol)
-        return _newton_result(o)
+        return _newton_result(out)
 
     def newton_first(self, starts: Any, first: int = 0, period: int = 1, want_period: int = 0,
-                     jacobian: str = "exact", step: float = 1e-6, tol: float = 1e-11,
-                     max_iter: int = 40, same_point: float = 1e-6, avoid: Any = None,
+                     options: NewtonOptions = NEWTON, avoid: Any = None,
                      avoid_tol: float = 0.0) -> tuple[int, NewtonResult]:
         """:meth:`newton` from each row of ``starts`` (n x state_dim) in turn from row ``first``,
         up to the first that ends "ok" with minimal period ``want_period`` (any period if
         ``want_period <= 0``), in one numba call: (its row, its result), or (-1, the last
         row's result)."""
-        period, tol, max_iter, same_point, avoid_tol = _newton_settings(
-            period, tol, max_iter, same_point, avoid_tol)
+        period = setting("newton", "period", period)
+        avoid_tol = setting("newton", "avoid_tol", avoid_tol)
+        o = options
         flat = np.asarray(starts, dtype=float)
         if flat.size == 0 or flat.size % self.state_dim:
             raise ParameterError(f"starts has {flat.size} numbers; allowed: rows of "
@@ -370,11 +359,10 @@ class Model:
             self._state(row, f"starts[{j}]")
         first = Count("first", "first row tried", 0, g.shape[0] - 1).check(first)
         want = Count("want_period", "period wanted (0: any)", 0, MAX_PERIOD).check(want_period)
-        code, step = _jacobian_code(jacobian), _step(step)
-        i, o = K.newton_first_kernel(  # type: ignore[attr-defined]
-            g, first, period, self._q, code, step, tol, max_iter, same_point,
+        i, out = K.newton_first_kernel(  # type: ignore[attr-defined]
+            g, first, period, self._q, o.code, o.step, o.tol, o.max_iter, o.same_point,
             g[0] if avoid is None else self._avoid(avoid), avoid_tol, want)
-        return int(i), _newton_result(o)
+        return int(i), _newton_result(out)
 
     def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
                      step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:
@@ -383,7 +371,7 @@ class Model:
         cannot be formed."""
         period = setting("newton", "period", period)
         pz, jac, st = K.map_jacobian_kernel(self._state(z), period, self._q,  # type: ignore[attr-defined]
-                                            _jacobian_code(jacobian), _step(step))
+                                            jacobian_code(jacobian), _step(step))
         return pz, jac, STATUSES[st]
 
     def lyapunov(self, z: Any, n: int, n_transient: int = 0, jacobian: str = "exact",
@@ -394,7 +382,7 @@ class Model:
         n = setting("lyapunov", "n", n)
         n_transient = setting("lyapunov", "n_transient", n_transient)
         lam, _st = K.lyapunov_kernel(self._state(z), self._q, n, n_transient,  # type: ignore[attr-defined]
-                                     _jacobian_code(jacobian), _step(step))
+                                     jacobian_code(jacobian), _step(step))
         return float(lam)
 
     def lyapunov_along(self, points: Any, jacobian: str = "exact", step: float = 1e-7) -> float:
@@ -405,7 +393,7 @@ class Model:
             raise ParameterError(f"points has {flat.size} numbers; allowed: rows of "
                                  f"{self.state_dim} (the map of release {self.reading.release!r})")
         pts = np.ascontiguousarray(flat.reshape(-1, self.state_dim))
-        return float(K.lyapunov_along_kernel(pts, self._q, _jacobian_code(jacobian),  # type: ignore[attr-defined]
+        return float(K.lyapunov_along_kernel(pts, self._q, jacobian_code(jacobian),  # type: ignore[attr-defined]
                                              _step(step)))
 
     # -- the wall force --------------------------------------------------------------------

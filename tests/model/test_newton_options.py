@@ -1,0 +1,62 @@
+"""Newton's settings are declared once (dsac.model.newton.NewtonOptions, its defaults NEWTON):
+every caller's defaults are that declaration's, and its checks are dsac.params.SETTINGS'."""
+
+from __future__ import annotations
+
+import inspect
+
+import pytest
+
+import dsac.analysis as A
+from dsac import Model, ParameterError
+from dsac.analysis import fixed_points as F
+from dsac.model.newton import NEWTON, SAME_POINT, NewtonOptions
+
+
+def _defaults(function) -> dict:
+    return {n: p.default for n, p in inspect.signature(function).parameters.items()
+            if p.default is not inspect.Parameter.empty}
+
+
+def test_the_declaration_holds_the_defaults():
+    assert (NEWTON.tol, NEWTON.max_iter, NEWTON.same_point, NEWTON.jacobian, NEWTON.step) == (
+        1e-11, 40, 1e-6, "exact", 1e-6)
+    assert SAME_POINT == NEWTON.same_point == 1e-6
+
+
+@pytest.mark.parametrize("function", [Model.newton, F.fixed_point, F.find_fixed_points],
+                         ids=lambda f: f.__qualname__)
+def test_every_newton_default_is_the_declaration(function):
+    d = _defaults(function)
+    names = [n for n in ("tol", "max_iter", "same_point", "jacobian", "step") if n in d]
+    assert len(names) >= 4, names
+    assert {n: d[n] for n in names} == {n: getattr(NEWTON, n) for n in names}
+
+
+def test_the_searches_and_the_continuation_share_it():
+    assert _defaults(F.first_orbit)["max_iter"] == NEWTON.max_iter
+    assert _defaults(F.first_orbit)["jacobian"] == NEWTON.jacobian
+    assert _defaults(A.continuation)["step"] == NEWTON.step
+    assert A.SAME_POINT is F.SAME_POINT is SAME_POINT
+    assert F.AVOID_TOL == SAME_POINT / 10
+
+
+@pytest.mark.parametrize(("kw", "message"), [
+    ({"tol": 0.0}, r"tol = 0 .*\(0, 1\]"),
+    ({"max_iter": 0}, r"max_iter = 0 .*\[1, 10000\]"),
+    ({"same_point": -1.0}, r"same_point = -1"),
+    ({"jacobian": "backward"}, r"jacobian = 'backward' is not allowed; choose one of exact"),
+    ({"step": 0.0}, r"step = 0 "),
+])
+def test_a_value_out_of_its_range_is_one_parameter_error(kw, message):
+    with pytest.raises(ParameterError, match=message):
+        NewtonOptions(**kw)
+
+
+def test_values_are_checked_and_converted():
+    o = NewtonOptions(tol=1e-9, max_iter=12, jacobian="central")
+    assert (o.tol, o.max_iter, o.same_point, o.jacobian, o.step, o.code) == (
+        1e-9, 12, SAME_POINT, "central", 1e-6, 2)
+    assert type(o.max_iter) is int
+    with pytest.raises(AttributeError):
+        o.tol = 1.0  # frozen: one set of options, shared
