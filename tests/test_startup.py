@@ -155,7 +155,8 @@ def test_study_package_names_are_its_modules_names():
         module = importlib.import_module(f"dsac.study.{S._MODULE_OF[name]}")
         assert getattr(S, name) is getattr(module, name)
     here = pathlib.Path(S.__file__).parent
-    assert set(S._MODULES) == {p.stem for p in here.glob("*.py")} - {"__init__"}
+    assert set(S._MODULES) == ({p.stem for p in here.glob("*.py")} - {"__init__"}
+                               | {p.parent.name for p in here.glob("*/__init__.py")})
     for m in S._MODULES:
         assert getattr(S, m) is importlib.import_module(f"dsac.study.{m}")
 
