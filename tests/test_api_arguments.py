@@ -36,6 +36,7 @@ from dsac.analysis import (
 )
 from dsac.analysis.jacobians import jacobian as fd_jacobian
 from dsac.cli import build_parser, main
+from dsac.model import _plumbing
 from dsac.params import MAX_TRAJECTORY_BYTES, SETTINGS, STATE, Count, setting
 from dsac.study.schema import load_yaml, section_properties, setting_bounds, table_bounds
 
@@ -169,14 +170,15 @@ CASES = [
     ("newton z=1e20", lambda m, _: m.newton((1e20, 0.0)), "z: theta = 1e+20", "[-1000, 1000]"),
     ("newton jacobian", lambda m, _: m.newton(GAIT, jacobian="backward"),
      "jacobian = 'backward'", "exact, forward, central"),
-    ("newton_first first=5", lambda m, _: m.newton_first([GAIT], first=5), "first = 5",
-     "[0, 0]"),
-    ("newton_first starts 3 numbers", lambda m, _: m.newton_first([0.1, 0.2, 0.3]),
+    ("newton_first first=5", lambda m, _: _plumbing.newton_first(m, [GAIT], first=5),
+     "first = 5", "[0, 0]"),
+    ("newton_first starts 3 numbers", lambda m, _: _plumbing.newton_first(m, [0.1, 0.2, 0.3]),
      "starts has 3 numbers", "rows of 2"),
-    ("newton_first start 1e20", lambda m, _: m.newton_first([GAIT, (0.1, 1e20)]),
+    ("newton_first start 1e20", lambda m, _: _plumbing.newton_first(m, [GAIT, (0.1, 1e20)]),
      "starts[1]: theta_dot = 1e+20", "[-1000, 1000]"),
-    ("map_jacobian period=0", lambda m, _: m.map_jacobian(GAIT, 0), "period = 0", "[1, 1000]"),
-    ("lyapunov_along 3 numbers", lambda m, _: m.lyapunov_along([0.1, 0.2, 0.3]),
+    ("map_jacobian period=0", lambda m, _: _plumbing.map_jacobian(m, GAIT, 0), "period = 0",
+     "[1, 1000]"),
+    ("lyapunov_along 3 numbers", lambda m, _: _plumbing.lyapunov_along(m, [0.1, 0.2, 0.3]),
      "points has 3 numbers", "rows of 2"),
     ("fixed_point guess 4-vector", lambda m, _: fixed_point(m, (0.1, 0.2, 0.3, 0.4)),
      "guess has 4 components", "'paper' has 2"),

@@ -1,5 +1,6 @@
 """Newton, multipliers and Lyapunov exponents in one numba call each (dsac/kernels/newton.py,
-Model.newton / map_jacobian / lyapunov / lyapunov_along, and the analysis that uses them).
+Model.newton / lyapunov, the analysis plumbing map_jacobian / lyapunov_along, and the analysis
+that uses them).
 
 Numbers (default reading, release "paper", Table I unless stated):
 
@@ -27,6 +28,7 @@ from dsac.analysis import (
     jacobian,
     lyapunov,
     lyapunov_along,
+    map_jacobian,
     norm,
     power_map,
 )
@@ -209,9 +211,9 @@ def test_p2_jacobian_is_the_product_of_the_leaps():
     fp = fixed_point(m, P2_POINT, 2)
     assert fp.ok and fp.period == 2 and fp.stable
     z0, z1 = fp.orbit
-    p2, j2, st = m.map_jacobian(z0, 2)
-    _p, j0, _s = m.map_jacobian(z0, 1)
-    _p, j1, _s = m.map_jacobian(z1, 1)
+    p2, j2, st = map_jacobian(m, z0, 2)
+    _p, j0, _s = map_jacobian(m, z0, 1)
+    _p, j1, _s = map_jacobian(m, z1, 1)
     assert st == "ok"
     assert np.max(np.abs(j2 - j1 @ j0)) <= 1e-12
     assert np.max(np.abs(j2 - fp.jacobian)) <= 1e-9  # fp.z is z0
@@ -271,7 +273,7 @@ def test_failures_never_raise():
     assert r.status == "leap_failed" and r.leap_status == "nonfinite"
     r = Model().newton((-0.2, 0.1), max_iter=1)
     assert r.status == "no_convergence" and r.iterations == 1
-    pz, jac, st = blocked.map_jacobian(TABLE_I_GAIT)
+    pz, jac, st = map_jacobian(blocked, TABLE_I_GAIT)
     assert st == "blocked" and np.all(np.isnan(pz)) and np.all(np.isnan(jac))
     assert math.isnan(blocked.lyapunov(TABLE_I_GAIT, 10))
     assert math.isnan(lyapunov(blocked, TABLE_I_GAIT, n=10, n_transient=0, jacobian="forward"))
@@ -292,7 +294,7 @@ def test_bad_arguments_raise(table1):
     with pytest.raises(ValueError, match="components"):
         table1.newton((0.1, 0.2, 0.3))
     with pytest.raises(ValueError, match="period"):
-        table1.map_jacobian(TABLE_I_GAIT, 0)
+        map_jacobian(table1, TABLE_I_GAIT, 0)
 
 
 @pytest.mark.nojit

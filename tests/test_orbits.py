@@ -60,14 +60,15 @@ def test_one_regime_table():
 
 
 def test_analysis_reaches_the_kernels_only_through_the_model():
-    """No module of dsac.analysis imports dsac.kernels (or anything above the analysis)."""
+    """No module of dsac.analysis imports dsac.kernels (or anything above the analysis): the
+    model layer (a Model, Newton's options, the analysis plumbing) is its one way in."""
     import ast
     import pathlib
 
     import dsac.analysis
 
-    allowed = {"dsac.params"} | {f"dsac.analysis.{p.stem}" for p in
-                                 pathlib.Path(dsac.analysis.__file__).parent.glob("*.py")}
+    allowed = {"dsac.params", "dsac.model", "dsac.model.newton"} | {
+        f"dsac.analysis.{p.stem}" for p in pathlib.Path(dsac.analysis.__file__).parent.glob("*.py")}
     for path in pathlib.Path(dsac.analysis.__file__).parent.glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.level:

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model import _plumbing
 from ..model.newton import NEWTON, SAME_POINT, NewtonOptions
 from ..params import STATUS, check_state, flag_names, setting
 from .jacobians import least_stable_direction, multipliers
@@ -233,18 +234,19 @@ def grid_candidates(model, n_best: int, theta: Sequence[float] = GRID_THETA,
 
 
 def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *,
-                max_iter: int = NEWTON.max_iter, jacobian: str = NEWTON.jacobian, avoid=None) -> tuple[int, FixedPoint | None]:
+                max_iter: int = NEWTON.max_iter, jacobian: str = NEWTON.jacobian,
+                avoid=None) -> tuple[int, FixedPoint | None]:
     """(i, the orbit) of the first of ``guesses[first:]`` from which :func:`fixed_point` on
     P^period ends ok with minimal period ``period``; (-1, None) if none. One numba call for all
-    the guesses (:meth:`dsac.Model.newton_first`), each solved exactly as by
+    the guesses (:func:`dsac.model._plumbing.newton_first`), each solved exactly as by
     :func:`fixed_point` (``avoid`` as there)."""
     starts = [pad(model, g) for g in guesses]
     if first >= len(starts):
         return -1, None
-    i, res = model.newton_first(starts, first, period, period,
-                                NewtonOptions(max_iter=max_iter, jacobian=jacobian),
-                                None if avoid is None else pad(model, avoid),
-                                AVOID_TOL if avoid is not None else 0.0)
+    i, res = _plumbing.newton_first(model, starts, first, period, period,
+                                    NewtonOptions(max_iter=max_iter, jacobian=jacobian),
+                                    None if avoid is None else pad(model, avoid),
+                                    AVOID_TOL if avoid is not None else 0.0)
     return (i, _fixed_point_of(res, period)) if i >= 0 else (-1, None)
 
 

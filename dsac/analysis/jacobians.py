@@ -7,8 +7,18 @@ import math
 
 import numpy as np
 
+from ..model import _plumbing
+from ..model.newton import NEWTON
 from ..params import ParameterError, check_state, setting
 from .maps import diff, iterate_map, power_map
+
+
+def map_jacobian(model, z, period: int = 1, jacobian: str = NEWTON.jacobian,
+                 step: float = NEWTON.step):
+    """``P^period(z)`` and its Jacobian ``dP^period/dz`` at ``z`` in one numba call, as Newton
+    forms it (``jacobian`` "exact": the product of the exact one-leap Jacobians; "forward" or
+    "central": differences with ``step``); NaNs when a leap fails, its status says which."""
+    return _plumbing.map_jacobian(model, z, period, jacobian, step)
 
 
 def jacobian(model, z, period: int = 1, method: str = "central", step: float = 1e-6,
@@ -124,5 +134,5 @@ def least_stable_direction(jac: np.ndarray, multiplier: complex | None = None) -
     return vec / max(float(np.linalg.norm(vec)), 1e-300)
 
 
-__all__ = ["jacobian", "orbit_jacobians", "leap_jacobian", "multipliers",
+__all__ = ["map_jacobian", "jacobian", "orbit_jacobians", "leap_jacobian", "multipliers",
            "least_stable_direction"]

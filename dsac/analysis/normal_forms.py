@@ -19,8 +19,8 @@ k = 1..4: at 1:1 and 1:3 a resolvent above is singular, and at 1:2 and 1:4 a res
 order <= 3 competes with the cubic one, so near them :func:`ns_criticality` says "not
 determined" (:data:`RESONANCE_WINDOW`).
 
-``B`` and ``C`` come from central differences of the exact Jacobian (:meth:`dsac.Model.map_jacobian`)
-along the eigenvector's real and imaginary parts: ``B(u, .) = (J(x + h u) - J(x - h u)) / 2h``
+``B`` and ``C`` come from central differences of the exact Jacobian
+(:func:`dsac.analysis.map_jacobian`) along the eigenvector's real and imaginary parts: ``B(u, .) = (J(x + h u) - J(x - h u)) / 2h``
 and ``C(u, v, .)`` the mixed second difference of J, both O(h^2); the result at h and 2h gives
 the error estimate.
 """
@@ -32,6 +32,8 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+
+from .jacobians import map_jacobian
 
 #: the step (state units, the eigenvector normalised to length 1) of the differences of the
 #: exact Jacobian: the error is O(h^2); at the DSAC map's Neimark-Sacker points d changes by
@@ -126,7 +128,7 @@ def ns_criticality(model, z, period: int = 1, h: float = NF_STEP,
     k = int(period)
 
     def jac(x):
-        _pz, j, st = model.map_jacobian(x, k, "exact")
+        _pz, j, st = map_jacobian(model, x, k, "exact")
         return j if st == "ok" else np.full((x.size, x.size), math.nan)
 
     try:

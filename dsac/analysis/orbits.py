@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..model import _plumbing
 from ..params import INF, Physical, Spec, setting
 from .fixed_points import attractor_start
 from .maps import final_status, leaps, pad
@@ -124,10 +125,11 @@ def detect_period(points, tol: float = PERIOD_TOL, max_period: int = 64) -> int:
 def lyapunov_along(model, pts: np.ndarray, step: float = 1e-7, *,
                    jacobian: str = "exact") -> float:
     """Largest Lyapunov exponent from the one-leap Jacobians along ``pts`` (consecutive map
-    points), one tangent vector renormalised every leap (:meth:`dsac.Model.lyapunov_along`).
+    points), one tangent vector renormalised every leap, in one numba call
+    (:func:`dsac.model._plumbing.lyapunov_along`).
     ``jacobian`` "exact", or "forward" / "central" differences with ``step`` (forward: against
     the known next point, backward where the forward leap fails)."""
-    return model.lyapunov_along(np.asarray(pts, dtype=float), jacobian, step)
+    return _plumbing.lyapunov_along(model, np.asarray(pts, dtype=float), jacobian, step)
 
 
 def lyapunov(model, z0, n: int = 500, n_transient: int = 200, *, jacobian: str = "exact",

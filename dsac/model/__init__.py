@@ -1,6 +1,8 @@
 """The public API over the numba kernels, and the one reader of their outputs: one leap, N
 leaps, trajectories, the wall force along a stance. Newton's settings are declared once in
-:mod:`.newton` (:class:`~.newton.NewtonOptions`).
+:mod:`.newton` (:class:`~.newton.NewtonOptions`); the analysis layer's own entries to the
+kernels (a search over many starts, the Jacobian of P^k, a Lyapunov exponent along given points)
+are :mod:`._plumbing`, not the user's.
 
 >>> from dsac import Model
 >>> m = Model()                       # Table I, docs/MODEL.md's default reading, release "paper"
@@ -20,12 +22,10 @@ import numpy as np
 from .. import kernels as K
 from ..params import (
     FLAGS,
-    MAX_PERIOD,
     MAX_TRAJECTORY_BYTES,
     STATE,
     STATUS,
     STATUSES,
-    Count,
     Options,
     ParameterError,
     Params,
@@ -39,7 +39,7 @@ from ..params import (
     setting,
     state_value,
 )
-from .newton import NEWTON, NewtonOptions, jacobian_code
+from .newton import NEWTON, NewtonOptions, NewtonResult, jacobian_code, newton_result
 
 
 class MapResult(NamedTuple):
@@ -104,34 +104,6 @@ class LeapResult:
         if self.jacobian is not None:
             d["jacobian"] = self.jacobian.tolist()
         return d
-
-
-class NewtonResult(NamedTuple):
-    """What :meth:`Model.newton` gives: the last iterate ``z``, the minimal ``period`` d of the
-    orbit through it, the ``orbit`` (d x state_dim: z, P(z), ..., P^(d-1)(z)), the ``climbs`` of
-    its d leaps, the ``jacobian`` of P^d at z (its eigenvalues are the multipliers; NaN unless
-    ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), ``leap_status`` (the status of the
-    leap that failed, "ok" if none), ``iterations``, ``residual`` (max norm of z - P^k(z)),
-    ``flags`` (the flag bits raised by the orbit's d leaps, docs/MODEL.md §7; 0 unless "ok")."""
-
-    z: np.ndarray
-    period: int
-    orbit: np.ndarray
-    climbs: np.ndarray
-    jacobian: np.ndarray
-    status: str
-    leap_status: str
-    iterations: int
-    residual: float
-    flags: int
-
-
-def _newton_result(out: tuple) -> NewtonResult:
-    """The :class:`NewtonResult` of newton_kernel's plain tuple: the fields of
-    :data:`dsac.kernels.newton.Orbit`, NewtonResult's in the same order (codes -> names)."""
-    z, d, orbit, climbs, jac, st, lst, it, res, fl = out
-    return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
-                        int(it), float(res), int(fl))
 
 
 def _step(step: float) -> float:
@@ -338,41 +310,7 @@ class Model:
         out = K.newton_kernel(  # type: ignore[attr-defined]
             z0, period, self._q, o.code, o.step, o.tol, o.max_iter, o.same_point,
             z0 if avoid is None else self._avoid(avoid), avoid_tol)
-        return _newton_result(out)
-
-    def newton_first(self, starts: Any, first: int = 0, period: int = 1, want_period: int = 0,
-                     options: NewtonOptions = NEWTON, avoid: Any = None,
-                     avoid_tol: float = 0.0) -> tuple[int, NewtonResult]:
-        """:meth:`newton` from each row of ``starts`` (n x state_dim) in turn from row ``first``,
-        up to the first that ends "ok" with minimal period ``want_period`` (any period if
-        ``want_period <= 0``), in one numba call: (its row, its result), or (-1, the last
-        row's result)."""
-        period = setting("newton", "period", period)
-        avoid_tol = setting("newton", "avoid_tol", avoid_tol)
-        o = options
-        flat = np.asarray(starts, dtype=float)
-        if flat.size == 0 or flat.size % self.state_dim:
-            raise ParameterError(f"starts has {flat.size} numbers; allowed: rows of "
-                                 f"{self.state_dim} (the map of release {self.reading.release!r})")
-        g = np.ascontiguousarray(flat.reshape(-1, self.state_dim))
-        for j, row in enumerate(g):
-            self._state(row, f"starts[{j}]")
-        first = Count("first", "first row tried", 0, g.shape[0] - 1).check(first)
-        want = Count("want_period", "period wanted (0: any)", 0, MAX_PERIOD).check(want_period)
-        i, out = K.newton_first_kernel(  # type: ignore[attr-defined]
-            g, first, period, self._q, o.code, o.step, o.tol, o.max_iter, o.same_point,
-            g[0] if avoid is None else self._avoid(avoid), avoid_tol, want)
-        return int(i), _newton_result(out)
-
-    def map_jacobian(self, z: Any, period: int = 1, jacobian: str = "exact",
-                     step: float = 1e-6) -> tuple[np.ndarray, np.ndarray, str]:
-        """``(P^period(z), its Jacobian, leap status)`` in one numba call; NaNs when a leap
-        fails (the status names the first that did), NaN columns where finite differences
-        cannot be formed."""
-        period = setting("newton", "period", period)
-        pz, jac, st = K.map_jacobian_kernel(self._state(z), period, self._q,  # type: ignore[attr-defined]
-                                            jacobian_code(jacobian), _step(step))
-        return pz, jac, STATUSES[st]
+        return newton_result(out)
 
     def lyapunov(self, z: Any, n: int, n_transient: int = 0, jacobian: str = "exact",
                  step: float = 1e-7) -> float:
@@ -384,17 +322,6 @@ class Model:
         lam, _st = K.lyapunov_kernel(self._state(z), self._q, n, n_transient,  # type: ignore[attr-defined]
                                      jacobian_code(jacobian), _step(step))
         return float(lam)
-
-    def lyapunov_along(self, points: Any, jacobian: str = "exact", step: float = 1e-7) -> float:
-        """Largest Lyapunov exponent along consecutive map points (``points[i + 1] =
-        P(points[i])``, n x state_dim) in one numba call; NaN if a Jacobian cannot be formed."""
-        flat = np.asarray(points, dtype=float)
-        if flat.size % self.state_dim:
-            raise ParameterError(f"points has {flat.size} numbers; allowed: rows of "
-                                 f"{self.state_dim} (the map of release {self.reading.release!r})")
-        pts = np.ascontiguousarray(flat.reshape(-1, self.state_dim))
-        return float(K.lyapunov_along_kernel(pts, self._q, jacobian_code(jacobian),  # type: ignore[attr-defined]
-                                             _step(step)))
 
     # -- the wall force --------------------------------------------------------------------
     def stance_profile(self, z: Any, n: int = 120) -> dict[str, Any]:

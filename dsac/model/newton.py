@@ -8,8 +8,12 @@ the allowed ranges are :data:`dsac.params.SETTINGS` ``"newton"``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
-from ..params import JACOBIANS, ParameterError, setting
+import numpy as np
+
+from .. import kernels as K
+from ..params import JACOBIANS, STATUSES, ParameterError, setting
 
 #: two points of the map closer than this (max norm, tau wrapped) are the same point: an orbit
 #: repeating within it has that minimal period; two searches ending within it found one point
@@ -64,7 +68,36 @@ class NewtonOptions:
         return JACOBIANS.index(self.jacobian)
 
 
+class NewtonResult(NamedTuple):
+    """What :meth:`Model.newton` gives: the last iterate ``z``, the minimal ``period`` d of the
+    orbit through it, the ``orbit`` (d x state_dim: z, P(z), ..., P^(d-1)(z)), the ``climbs`` of
+    its d leaps, the ``jacobian`` of P^d at z (its eigenvalues are the multipliers; NaN unless
+    ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), ``leap_status`` (the status of the
+    leap that failed, "ok" if none), ``iterations``, ``residual`` (max norm of z - P^k(z)),
+    ``flags`` (the flag bits raised by the orbit's d leaps, docs/MODEL.md §7; 0 unless "ok")."""
+
+    z: np.ndarray
+    period: int
+    orbit: np.ndarray
+    climbs: np.ndarray
+    jacobian: np.ndarray
+    status: str
+    leap_status: str
+    iterations: int
+    residual: float
+    flags: int
+
+
+def newton_result(out: tuple) -> NewtonResult:
+    """The :class:`NewtonResult` of newton_kernel's plain tuple: the fields of
+    :data:`dsac.kernels.newton.Orbit`, NewtonResult's in the same order (codes -> names)."""
+    z, d, orbit, climbs, jac, st, lst, it, res, fl = out
+    return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
+                        int(it), float(res), int(fl))
+
+
 #: the defaults of every Newton solve
 NEWTON = NewtonOptions()
 
-__all__ = ["NewtonOptions", "NEWTON", "SAME_POINT", "jacobian_code"]
+__all__ = ["NewtonOptions", "NEWTON", "SAME_POINT", "NewtonResult", "jacobian_code",
+           "newton_result"]

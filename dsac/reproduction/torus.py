@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import detect_period, diff, fixed_point
+from ..analysis import detect_period, diff, fixed_point, map_jacobian
 
 #: the orbit starts this far (theta, rad) from the unstable point
 TORUS_OFFSET = 1e-3
@@ -79,7 +79,7 @@ def _adjoints(m, orb: np.ndarray, k: int) -> list | None:
     point has no complex pair or its Jacobian fails)."""
     out = []
     for o in orb:
-        _pz, jac, st = m.map_jacobian(o, k, "exact")
+        _pz, jac, st = map_jacobian(m, o, k, "exact")
         if st != "ok" or not np.all(np.isfinite(jac)):
             return None
         w, v = np.linalg.eig(jac)

@@ -1,15 +1,18 @@
 """Newton's settings are declared once (dsac.model.newton.NewtonOptions, its defaults NEWTON):
-every caller's defaults are that declaration's, and its checks are dsac.params.SETTINGS'."""
+every caller's defaults are that declaration's, and its checks are dsac.params.SETTINGS'.
+The analysis plumbing (dsac.model._plumbing) gives the Table I gait's numbers as Model did."""
 
 from __future__ import annotations
 
 import inspect
 
+import numpy as np
 import pytest
 
 import dsac.analysis as A
 from dsac import Model, ParameterError
 from dsac.analysis import fixed_points as F
+from dsac.model import _plumbing
 from dsac.model.newton import NEWTON, SAME_POINT, NewtonOptions
 
 
@@ -60,3 +63,36 @@ def test_values_are_checked_and_converted():
     assert type(o.max_iter) is int
     with pytest.raises(AttributeError):
         o.tol = 1.0  # frozen: one set of options, shared
+
+
+# --------------------------------------------------------------------------------------------
+# the analysis plumbing: the same Newton iterations, the same numbers, bit for bit
+# --------------------------------------------------------------------------------------------
+def test_newton_and_the_search_over_starts_give_the_same_iterations(gait):
+    m = Model()
+    r = m.newton(gait)
+    assert r.status == "ok" and r.period == 1 and r.iterations == 1
+    assert r.z.tolist() == [-0.3874482286613865, 0.3713492566798102]
+    assert r.residual == 2.3869795029440866e-15
+    assert r.climbs.tolist() == [0.7731746804974851]
+    assert r.jacobian.tolist() == [[-0.2718761731015934, -2.606326579911735],
+                                   [0.185947229906373, -1.3982003404681016]]
+    i, first = _plumbing.newton_first(m, [(5.0, 5.0), gait], 0, 1, 1)  # the first start fails
+    assert i == 1 and first.iterations == 1
+    assert first.z.tolist() == r.z.tolist() and first.residual == r.residual
+    f = m.newton(gait, jacobian="forward")
+    assert f.iterations == 1 and f.residual == 1.4027667916138853e-13
+    assert f.z.tolist() == [-0.38744822866134104, 0.3713492566798405]
+
+
+def test_the_jacobian_of_p2_and_the_lyapunov_exponent_along_an_orbit(gait):
+    m = Model()
+    pz, jac, status = _plumbing.map_jacobian(m, gait, 2)
+    assert status == "ok"
+    assert pz.tolist() == [-0.3874494398448662, 0.371348808267143]
+    assert jac.tolist() == [[-0.4107221265929104, 4.352767148867344],
+                            [-0.3105459515202184, 1.4703253336239255]]
+    it = m.iterate(*gait, n=20)
+    pts = np.vstack([np.array(gait)[None, :], np.column_stack([it["theta"], it["theta_dot"]])])
+    assert _plumbing.lyapunov_along(m, pts) == -0.09619345329963244
+    assert _plumbing.lyapunov_along(m, pts, "forward") == -0.09619335922314409
