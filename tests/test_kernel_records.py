@@ -51,7 +51,8 @@ def test_stance_guard_peak_fields():
                                     "iterations", "residual", "states", "climbs", "flags")
     assert newton.Orbit._fields == ("z", "period", "orbit", "climbs", "jacobian", "status",
                                     "leap_status", "iterations", "residual", "flags")
-    assert NewtonResult._fields == newton.Orbit._fields  # Model reads newton_kernel's tuple
+    # Model reads newton_kernel's tuple in NewtonResult's field order
+    assert tuple(f.name for f in dataclasses.fields(NewtonResult)) == newton.Orbit._fields
 
 
 @pytest.mark.nojit

@@ -211,9 +211,10 @@ def test_p2_jacobian_is_the_product_of_the_leaps():
     fp = fixed_point(m, P2_POINT, 2)
     assert fp.ok and fp.period == 2 and fp.stable
     z0, z1 = fp.orbit
-    p2, j2, st = map_jacobian(m, z0, 2)
-    _p, j0, _s = map_jacobian(m, z0, 1)
-    _p, j1, _s = map_jacobian(m, z1, 1)
+    r2 = map_jacobian(m, z0, 2)
+    p2, j2, st = r2.z, r2.jacobian, r2.status
+    j0 = map_jacobian(m, z0, 1).jacobian
+    j1 = map_jacobian(m, z1, 1).jacobian
     assert st == "ok"
     assert np.max(np.abs(j2 - j1 @ j0)) <= 1e-12
     assert np.max(np.abs(j2 - fp.jacobian)) <= 1e-9  # fp.z is z0
@@ -273,7 +274,8 @@ def test_failures_never_raise():
     assert r.status == "leap_failed" and r.leap_status == "nonfinite"
     r = Model().newton((-0.2, 0.1), max_iter=1)
     assert r.status == "no_convergence" and r.iterations == 1
-    pz, jac, st = map_jacobian(blocked, TABLE_I_GAIT)
+    r = map_jacobian(blocked, TABLE_I_GAIT)
+    pz, jac, st = r.z, r.jacobian, r.status
     assert st == "blocked" and np.all(np.isnan(pz)) and np.all(np.isnan(jac))
     assert math.isnan(blocked.lyapunov(TABLE_I_GAIT, 10))
     assert math.isnan(lyapunov(blocked, TABLE_I_GAIT, n=10, n_transient=0, jacobian="forward"))

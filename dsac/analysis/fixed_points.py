@@ -28,7 +28,7 @@ import numpy as np
 
 from ..model import _plumbing
 from ..model.newton import NEWTON, SAME_POINT, NewtonOptions
-from ..params import STATUS, check_state, flag_names, setting
+from ..params import STATUS, check_state, setting
 from .jacobians import least_stable_direction, multipliers
 from .maps import canon, diff, iterate_map, norm, pad, status_name
 
@@ -171,7 +171,7 @@ def _fixed_point_of(res, k: int) -> FixedPoint:
                       stable=bool((mod < 1.0).all()),
                       climb_per_leap=float(res.climbs.sum() / res.climbs.size),  # np.mean's
                       status="ok", iterations=res.iterations, residual=res.residual,
-                      jacobian=res.jacobian, requested_period=k, flags=flag_names(res.flags))
+                      jacobian=res.jacobian, requested_period=k, flags=list(res.flags))
 
 
 def _same_orbit(a: FixedPoint, b: FixedPoint) -> bool:

@@ -8,16 +8,17 @@ import math
 import numpy as np
 
 from ..model import _plumbing
-from ..model.newton import NEWTON
+from ..model.newton import NEWTON, MapJacobian
 from ..params import ParameterError, check_state, setting
 from .maps import diff, iterate_map, power_map
 
 
 def map_jacobian(model, z, period: int = 1, jacobian: str = NEWTON.jacobian,
-                 step: float = NEWTON.step):
-    """``P^period(z)`` and its Jacobian ``dP^period/dz`` at ``z`` in one numba call, as Newton
-    forms it (``jacobian`` "exact": the product of the exact one-leap Jacobians; "forward" or
-    "central": differences with ``step``); NaNs when a leap fails, its status says which."""
+                 step: float = NEWTON.step) -> MapJacobian:
+    """``P^period(z)`` and its Jacobian ``dP^period/dz`` at ``z``, a :class:`MapJacobian`, in
+    one numba call as Newton forms it (``jacobian`` "exact": the product of the exact one-leap
+    Jacobians; "forward" or "central": differences with ``step``); NaNs when a leap fails,
+    its ``status`` says which."""
     return _plumbing.map_jacobian(model, z, period, jacobian, step)
 
 

@@ -128,8 +128,8 @@ def ns_criticality(model, z, period: int = 1, h: float = NF_STEP,
     k = int(period)
 
     def jac(x):
-        _pz, j, st = map_jacobian(model, x, k, "exact")
-        return j if st == "ok" else np.full((x.size, x.size), math.nan)
+        r = map_jacobian(model, x, k, "exact")
+        return r.jacobian if r.ok else np.full((x.size, x.size), math.nan)
 
     try:
         r = lyapunov_ns(jac, z, h)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import kernels as K
 from ..params import MAX_PERIOD, STATUSES, Count, ParameterError, check_state, setting
-from .newton import NEWTON, NewtonOptions, jacobian_code, newton_result
+from .newton import NEWTON, MapJacobian, NewtonOptions, jacobian_code, newton_result
 
 
 def _rows(model, values: Any, name: str, empty: bool) -> np.ndarray:
@@ -54,15 +54,15 @@ def newton_first(model, starts: Any, first: int = 0, period: int = 1, want_perio
 
 
 def map_jacobian(model, z: Any, period: int = 1, jacobian: str = NEWTON.jacobian,
-                 step: float = NEWTON.step) -> tuple[np.ndarray, np.ndarray, str]:
-    """``(P^period(z), its Jacobian, leap status)`` in one numba call; NaNs when a leap
-    fails (the status names the first that did), NaN columns where finite differences
-    cannot be formed."""
+                 step: float = NEWTON.step) -> MapJacobian:
+    """``P^period(z)`` and its Jacobian, a :class:`~dsac.model.newton.MapJacobian`, in one
+    numba call; NaNs when a leap fails (the status names the first that did), NaN columns
+    where finite differences cannot be formed."""
     period = setting("newton", "period", period)
     z = check_state(z, model.state_dim)
     pz, jac, st = K.map_jacobian_kernel(z, period, model._q,  # type: ignore[attr-defined]
                                         jacobian_code(jacobian), setting("newton", "step", step))
-    return pz, jac, STATUSES[st]
+    return MapJacobian(pz, jac, STATUSES[st])
 
 
 def lyapunov_along(model, points: Any, jacobian: str = "exact", step: float = 1e-7) -> float:

@@ -8,12 +8,12 @@ the allowed ranges are :data:`dsac.params.SETTINGS` ``"newton"``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 
 from .. import kernels as K
-from ..params import JACOBIANS, STATUSES, ParameterError, setting
+from ..params import JACOBIANS, STATUSES, ParameterError, flag_names, setting
+from ..results import Result
 
 #: two points of the map closer than this (max norm, tau wrapped) are the same point: an orbit
 #: repeating within it has that minimal period; two searches ending within it found one point
@@ -68,13 +68,38 @@ class NewtonOptions:
         return JACOBIANS.index(self.jacobian)
 
 
-class NewtonResult(NamedTuple):
-    """What :meth:`Model.newton` gives: the last iterate ``z``, the minimal ``period`` d of the
-    orbit through it, the ``orbit`` (d x state_dim: z, P(z), ..., P^(d-1)(z)), the ``climbs`` of
-    its d leaps, the ``jacobian`` of P^d at z (its eigenvalues are the multipliers; NaN unless
-    ``status`` is "ok"), ``status`` (``K.NEWTON_STATUSES``), ``leap_status`` (the status of the
-    leap that failed, "ok" if none), ``iterations``, ``residual`` (max norm of z - P^k(z)),
-    ``flags`` (the flag bits raised by the orbit's d leaps, docs/MODEL.md §7; 0 unless "ok")."""
+@dataclass(frozen=True)
+class NewtonResult(Result):
+    """What :meth:`dsac.Model.newton` gives (and the analysis' search over many starts): the
+    last iterate, the orbit through it and how Newton ended. The fields follow the kernel's
+    :data:`dsac.kernels.newton.Orbit`, in its order.
+
+    Attributes
+    ----------
+    z : ndarray
+        The last iterate, (theta, theta'[, tau]) at release (rad, 1[, rad]).
+    period : int
+        The minimal period d of the orbit through ``z`` (leaps).
+    orbit : ndarray
+        d x state_dim: z, P(z), ..., P^(d-1)(z) (rad, 1[, rad]).
+    climbs : ndarray
+        The climb of each of the orbit's d leaps (d_wall).
+    jacobian : ndarray
+        The Jacobian of P^d at ``z`` (1; its eigenvalues are the multipliers); NaN unless
+        ``status`` is "ok".
+    status : str
+        How Newton ended, one of :data:`dsac.kernels.NEWTON_STATUSES` ("ok",
+        "no_convergence", "leap_failed", "singular", "reached_avoid").
+    leap_status : str
+        The :data:`dsac.params.STATUSES` name of the leap that failed ("ok" if none did).
+    iterations : int
+        Newton iterations taken (1).
+    residual : float
+        The max norm of z - P^k(z) at the end (rad, 1).
+    flags : tuple of str
+        The :data:`dsac.params.FLAGS` the orbit's d leaps raise (docs/MODEL.md §7); none
+        unless ``status`` is "ok".
+    """
 
     z: np.ndarray
     period: int
@@ -85,7 +110,7 @@ class NewtonResult(NamedTuple):
     leap_status: str
     iterations: int
     residual: float
-    flags: int
+    flags: tuple[str, ...]
 
 
 def newton_result(out: tuple) -> NewtonResult:
@@ -93,11 +118,32 @@ def newton_result(out: tuple) -> NewtonResult:
     :data:`dsac.kernels.newton.Orbit`, NewtonResult's in the same order (codes -> names)."""
     z, d, orbit, climbs, jac, st, lst, it, res, fl = out
     return NewtonResult(z, int(d), orbit, climbs, jac, K.NEWTON_STATUSES[st], STATUSES[lst],
-                        int(it), float(res), int(fl))
+                        int(it), float(res), tuple(flag_names(fl)))
+
+
+@dataclass(frozen=True)
+class MapJacobian(Result):
+    """``P^k(z)`` and its Jacobian at ``z``, as Newton forms it
+    (:func:`dsac.analysis.map_jacobian`).
+
+    Attributes
+    ----------
+    z : ndarray
+        P^k(z), the release k leaps on (rad, 1[, rad]); NaN when a leap fails.
+    jacobian : ndarray
+        dP^k/dz at z, state_dim x state_dim (1); NaN when a leap fails, NaN columns where
+        finite differences cannot be formed.
+    status : str
+        The :data:`dsac.params.STATUSES` name of the first leap that failed ("ok" if none).
+    """
+
+    z: np.ndarray
+    jacobian: np.ndarray
+    status: str
 
 
 #: the defaults of every Newton solve
 NEWTON = NewtonOptions()
 
-__all__ = ["NewtonOptions", "NEWTON", "SAME_POINT", "NewtonResult", "jacobian_code",
-           "newton_result"]
+__all__ = ["NewtonOptions", "NEWTON", "SAME_POINT", "NewtonResult", "MapJacobian",
+           "jacobian_code", "newton_result"]

@@ -79,8 +79,9 @@ def _adjoints(m, orb: np.ndarray, k: int) -> list | None:
     point has no complex pair or its Jacobian fails)."""
     out = []
     for o in orb:
-        _pz, jac, st = map_jacobian(m, o, k, "exact")
-        if st != "ok" or not np.all(np.isfinite(jac)):
+        r = map_jacobian(m, o, k, "exact")
+        jac = r.jacobian
+        if not r.ok or not np.all(np.isfinite(jac)):
             return None
         w, v = np.linalg.eig(jac)
         i = int(np.argmax(w.imag))

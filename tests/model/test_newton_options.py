@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 import dsac.analysis as A
-from dsac import Model, ParameterError
+from dsac import FLAGS, Model, ParameterError
 from dsac.analysis import fixed_points as F
 from dsac.model import _plumbing
 from dsac.model.newton import NEWTON, SAME_POINT, NewtonOptions
+from dsac.results import Result
 
 
 def _defaults(function) -> dict:
@@ -75,6 +76,7 @@ def test_newton_and_the_search_over_starts_give_the_same_iterations(gait):
     assert r.z.tolist() == [-0.3874482286613865, 0.3713492566798102]
     assert r.residual == 2.3869795029440866e-15
     assert r.climbs.tolist() == [0.7731746804974851]
+    assert r.leap_status == "ok" and r.flags == ("body_crosses_wall", "tip_into_wall")  # 20
     assert r.jacobian.tolist() == [[-0.2718761731015934, -2.606326579911735],
                                    [0.185947229906373, -1.3982003404681016]]
     i, first = _plumbing.newton_first(m, [(5.0, 5.0), gait], 0, 1, 1)  # the first start fails
@@ -87,12 +89,25 @@ def test_newton_and_the_search_over_starts_give_the_same_iterations(gait):
 
 def test_the_jacobian_of_p2_and_the_lyapunov_exponent_along_an_orbit(gait):
     m = Model()
-    pz, jac, status = _plumbing.map_jacobian(m, gait, 2)
-    assert status == "ok"
-    assert pz.tolist() == [-0.3874494398448662, 0.371348808267143]
-    assert jac.tolist() == [[-0.4107221265929104, 4.352767148867344],
+    r = _plumbing.map_jacobian(m, gait, 2)
+    assert r.status == "ok" and r.ok
+    assert r.z.tolist() == [-0.3874494398448662, 0.371348808267143]
+    assert r.jacobian.tolist() == [[-0.4107221265929104, 4.352767148867344],
                             [-0.3105459515202184, 1.4703253336239255]]
     it = m.iterate(*gait, n=20)
     pts = np.vstack([np.array(gait)[None, :], np.column_stack([it["theta"], it["theta_dot"]])])
     assert _plumbing.lyapunov_along(m, pts) == -0.09619345329963244
     assert _plumbing.lyapunov_along(m, pts, "forward") == -0.09619335922314409
+
+
+def test_the_results_are_of_the_one_family(gait):
+    r = Model().newton(gait)
+    assert isinstance(r, Result) and isinstance(_plumbing.map_jacobian(Model(), gait), Result)
+    d = r.to_dict()
+    assert d["status"] == "ok" and d["period"] == 1 and d["leap_status"] == "ok"
+    assert d["z"] == [-0.3874482286613865, 0.3713492566798102]
+    blocked = Model().replace(A=0.02).newton(gait)  # every leap blocked: names, not codes
+    assert (blocked.status, blocked.leap_status, blocked.flags) == ("leap_failed", "blocked", ())
+    assert set(r.flags) <= set(FLAGS) and d["flags"] == ["body_crosses_wall", "tip_into_wall"]
+    r2 = _plumbing.map_jacobian(Model().replace(A=0.02), gait)
+    assert r2.status == "blocked" and not r2.ok and np.isnan(r2.z).all()
