@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from dsac.analysis import admissibility, cell_regime, classify, find_p1
+from dsac.analysis import admissibility, cell_regime, classify, preferred_p1
 from dsac.params import ADMISSIBILITY, FLAGS, INADMISSIBLE_FLAGS, MU_MAX
 from dsac.reproduction import Setup, get_preset
 from dsac.reproduction.claims import INADMISSIBLE, VERDICTS, gait_admissibility, judge
@@ -24,7 +24,7 @@ def test_the_table_judges_every_flag_and_states_why():
 
 def test_table_i_gait_is_admissible():
     m = Setup("x").model()
-    p1 = find_p1(m, wide=True)
+    p1 = preferred_p1(m, wide=True)
     a = admissibility(m, p1.orbit, p1.flags)
     assert a["admissible"] and a["why"] == []
     assert a["friction_demand"] == pytest.approx(3.9551, abs=1e-4)
@@ -52,7 +52,7 @@ def test_friction_above_mu_max_under_eq3_only():
     a = gait_admissibility(m, p2)
     assert a["why"] == ["friction"] and a["friction_demand"] == pytest.approx(11.38, abs=0.01)
     mf = get_preset("paper_fit").model()
-    p1 = find_p1(mf, wide=True)
+    p1 = preferred_p1(mf, wide=True)
     b = gait_admissibility(mf, p1)
     assert b["friction_demand"] > MU_MAX and b["admissible"]
 
@@ -111,7 +111,7 @@ def test_the_torus_pulls_on_most_leaps():
     got = {}
     for w in (47.0, 55.0):
         m = Setup("x", leg_com=0.55).model(omega=w)
-        p1 = find_p1(m, wide=True)
+        p1 = preferred_p1(m, wide=True)
         it = leaps(m, np.asarray(p1.z) + np.array([1e-3, 0.0]), 2500)
         assert int(it["n_ok"]) == 2500
         lam = np.asarray(it["max_lambda_n"])[1500:]

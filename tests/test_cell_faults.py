@@ -180,7 +180,7 @@ def test_classify_raises_on_a_bug_instead_of_calling_it_failed(monkeypatch):
     def broken(*a, **k):
         raise RuntimeError("a bug in the search")
 
-    monkeypatch.setattr(classification, "first_p1", broken)
+    monkeypatch.setattr(classification, "first_orbit", broken)
     with pytest.raises(RuntimeError, match="a bug in the search"):
         classify(Model())
 

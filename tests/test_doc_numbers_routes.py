@@ -110,7 +110,7 @@ def test_the_resonance_copy_is_what_the_code_writes():
 def test_the_neimark_sacker_copy_is_what_the_code_writes():
     """The copy's boundary at leg_com 0.55 along omega (A = 0.8): the P1 the code finds has its
     complex pair inside the circle 0.01 rad/s below it and outside 0.01 above, at its angle."""
-    from dsac.analysis import find_p1
+    from dsac.analysis import preferred_p1
     from dsac.reproduction.neimark import family
 
     (row,) = _select(_rows("neimark_sacker"), "param=omega,orbit=P1,fixed_leg_com=0.55,"
@@ -119,7 +119,7 @@ def test_the_neimark_sacker_copy_is_what_the_code_writes():
     make = family("omega", {"A": 0.8, "l_s": 0.8, "leg_com": 0.55, "J_Bs": 0.0})
     mods = []
     for w in (v - 0.01, v + 0.01):
-        lam = np.asarray(find_p1(make(w)).multipliers)
+        lam = np.asarray(preferred_p1(make(w)).multipliers)
         pair = lam[np.abs(lam.imag) > 1e-9]
         mods.append(float(np.abs(pair).max()))
         angle = float(np.degrees(np.abs(np.angle(pair[0]))))
@@ -130,7 +130,7 @@ def test_the_neimark_sacker_copy_is_what_the_code_writes():
 def test_the_torus_copy_is_what_the_code_writes():
     """The copy's P1 at 47 and 55 rad/s (leg_com 0.55) is the one the analogue's setup has, and
     its run lengths are the module's."""
-    from dsac.analysis import find_p1
+    from dsac.analysis import preferred_p1
     from dsac.reproduction import analogue as AN
 
     rows = _rows("torus")
@@ -138,7 +138,7 @@ def test_the_torus_copy_is_what_the_code_writes():
     for r in rows:
         assert (int(r["n_transient"]), int(r["n_keep"]), int(r["n_forces"])) == (
             AN.N_TRANSIENT, AN.N_KEEP, AN.N_FORCES)
-        fp = find_p1(AN.ANALOGUE.model(A=0.8, omega=float(r["omega"])))
+        fp = preferred_p1(AN.ANALOGUE.model(A=0.8, omega=float(r["omega"])))
         assert float(r["p1_theta"]) == pytest.approx(fp.z[0], abs=1e-5)
         lam = np.asarray(fp.multipliers)[:2]
         assert float(r["p1_modulus"]) == pytest.approx(float(np.abs(lam[0])), abs=1e-5)
@@ -148,7 +148,7 @@ def test_the_torus_copy_is_what_the_code_writes():
 def test_the_basin_copy_is_what_the_code_writes():
     """Two sample cells of the basin summary (one converging, one not, at blocked_depth 0.1)
     have the outcome :func:`dsac.analysis.basin` gives them now, on the workflow's grid."""
-    from dsac.analysis import TABLE_I_GAIT, basin, find_p1
+    from dsac.analysis import TABLE_I_GAIT, basin, preferred_p1
     from dsac.params import Reading
     from dsac.reproduction.setups import Setup
     from dsac.reproduction.workflow import WORKFLOW_DEFAULTS
@@ -157,7 +157,7 @@ def test_the_basin_copy_is_what_the_code_writes():
     th = np.linspace(*cfg["theta"], int(cfg["n_theta"]))
     td = np.linspace(*cfg["theta_dot"], int(cfg["n_theta_dot"]))
     m = Setup(Reading().label(), Reading()).model(blocked_depth=0.1)
-    fp = find_p1(m, [TABLE_I_GAIT])
+    fp = preferred_p1(m, [TABLE_I_GAIT])
     cells = _select(_rows("basin"), "blocked_depth=0.1,what^=cell")
     assert {r["value"] for r in cells} == {"gait", "blocked"}
     for r in cells:
@@ -190,7 +190,7 @@ def test_the_preset_p2_past_fig4_is_the_computed_one():
     """docs/REPRODUCTION.md §7: the preset's stable P2, followed in omega from 35 rad/s, has
     the moduli the doc quotes and is lost to ``blocked`` at 49.0 rad/s, its nearest point
     about 0.6 rad from the P1 in theta."""
-    from dsac.analysis import classify, find_p1, follow
+    from dsac.analysis import classify, follow, preferred_p1
     from dsac.reproduction import get_preset
 
     fit = get_preset("paper_fit")
@@ -202,7 +202,7 @@ def test_the_preset_p2_past_fig4_is_the_computed_one():
     mod = {v: float(np.abs(p.multipliers).max()) for v, p in zip(c.values, c.points,
                                                                   strict=True)
            if v in (38.5, 40.0, 45.0)}
-    p1 = find_p1(fit.model(omega=35.0))
+    p1 = preferred_p1(fit.model(omega=35.0))
     got = {"p2 end": end["value"], "p2 distance from p1":
            float(np.min(np.abs(a.attractor.orbit[:, 0] - p1.z[0])))}
     got.update({f"p2 modulus at {w:g}": mod[w] for w in (38.5, 40.0, 45.0)})

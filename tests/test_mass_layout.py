@@ -19,7 +19,7 @@ import pytest
 
 from dsac import Model, Params, Reading
 from dsac import kernels as K
-from dsac.analysis import find_p1
+from dsac.analysis import preferred_p1
 from dsac.params import pack
 
 GAIT = (-0.3874, 0.3713)
@@ -62,7 +62,7 @@ def test_flight_table_equals_quadrature(leg_com, J_Bs):
     (0.75, 15.0, 0.941), (0.75, 55.0, 0.948), (1.0, 25.0, 0.930),
 ])
 def test_p1_multipliers_agree_with_an_independent_probe(leg_com, omega, modulus):
-    p1 = find_p1(Model(Params(leg_com=leg_com)).replace(omega=omega), wide=True)
+    p1 = preferred_p1(Model(Params(leg_com=leg_com)).replace(omega=omega), wide=True)
     assert p1 is not None and p1.status == "ok"
     lam = np.asarray(p1.multipliers)
     assert abs(lam[0].imag) > 0.1  # a complex pair
@@ -71,7 +71,7 @@ def test_p1_multipliers_agree_with_an_independent_probe(leg_com, omega, modulus)
 
 def test_midpoint_leg_mass_gives_a_neimark_sacker_pair():
     """Mass at the leg's midpoint, omega = 55: |lambda| > 1 at arg ~ 141 degrees (the probe)."""
-    p1 = find_p1(Model(Params(leg_com=0.5)).replace(omega=55.0), wide=True)
+    p1 = preferred_p1(Model(Params(leg_com=0.5)).replace(omega=55.0), wide=True)
     lam = np.asarray(p1.multipliers)
     assert np.abs(lam).max() > 1.02
     assert abs(math.degrees(abs(np.angle(lam[0]))) - 141.0) < 1.0

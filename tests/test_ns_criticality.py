@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from dsac.analysis import find_p1
+from dsac.analysis import preferred_p1
 from dsac.analysis.normal_forms import lyapunov_ns, ns_criticality, resonance_near
 from dsac.reproduction.neimark import family
 
@@ -81,7 +81,7 @@ def test_the_leg_com_055_bifurcation_along_omega_is_supercritical():
     """The P1 Neimark-Sacker at omega = 42.31 rad/s (leg_com 0.55, A 0.8; the audit's torus):
     d ~ -0.193, converged in the step (d - d_2h below 1e-5)."""
     m = family("omega", {"A": 0.8, "l_s": 0.8, "leg_com": 0.55, "J_Bs": 0.0})(42.3135)
-    r = ns_criticality(m, find_p1(m, wide=True).z)
+    r = ns_criticality(m, preferred_p1(m, wide=True).z)
     assert r["criticality"] == "supercritical"
     assert r["l1"] == pytest.approx(-0.19258, abs=1e-4)
     assert r["l1_error"] < 1e-5
@@ -91,6 +91,6 @@ def test_the_leg_com_055_bifurcation_along_omega_is_supercritical():
 def test_the_leg_com_05_bifurcation_is_next_to_the_1_3_resonance():
     """omega = 18.62 rad/s at leg_com 0.5: arg 119.2 deg, 0.8 deg from 1:3: not determined."""
     m = family("omega", {"A": 0.8, "l_s": 0.8, "leg_com": 0.5, "J_Bs": 0.0})(18.6229)
-    r = ns_criticality(m, find_p1(m, wide=True).z)
+    r = ns_criticality(m, preferred_p1(m, wide=True).z)
     assert r["criticality"].startswith("not determined") and "1:3" in r["criticality"]
     assert r["angle_deg"] == pytest.approx(119.24, abs=0.01)

@@ -4,7 +4,7 @@ its birth as well as on."""
 
 import pytest
 
-from dsac.analysis import find_p1, follow
+from dsac.analysis import follow, preferred_p1
 from dsac.reproduction import neimark as NS
 
 FIXED_06 = {"omega": 25.0, "l_s": 0.8, "leg_com": 0.6, "J_Bs": 0.0}
@@ -22,12 +22,12 @@ def test_the_p1_doubles_after_it_lost_stability(rows_06):
     crosses -1 at A = 1.1407 while the other is outside the circle: a doubling of an unstable
     P1, which the continuation's stability boundaries do not show."""
     make = NS.family("A", FIXED_06)
-    p1 = find_p1(make(1.0), wide=True)
+    p1 = preferred_p1(make(1.0), wide=True)
     cont = follow(make, 1.0, 1.3, p1.z, 20, 1e-4)
     assert [b["kind"] for b in cont.boundaries] == ["neimark_sacker"]
     (v_pd,) = NS.doublings(make, cont)
     assert v_pd == pytest.approx(1.1407, abs=2e-4)
-    at = find_p1(make(v_pd + 0.005), [p1.z])
+    at = preferred_p1(make(v_pd + 0.005), [p1.z])
     assert at.max_modulus > 1.05  # the other multiplier is outside the circle
 
 

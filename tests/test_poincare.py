@@ -28,7 +28,6 @@ from dsac.analysis import (
     default_guesses,
     diff,
     find_fixed_points,
-    find_p1,
     fixed_point,
     follow,
     iterate_map,
@@ -39,6 +38,7 @@ from dsac.analysis import (
     p2_near,
     pad,
     power_map,
+    preferred_p1,
 )
 from dsac.analysis.fixed_points import AVOID_TOL, first_orbit
 
@@ -320,7 +320,7 @@ def test_least_stable_direction():
 def test_nudge_and_p2_near(fp1, a103):
     assert np.array_equal(nudge(fp1), fp1.z)  # stable: not moved
     assert p2_near(a103, fp1) is None and p2_near(a103, None) is None
-    p1 = find_p1(a103)
+    p1 = preferred_p1(a103)
     assert p1 is not None and not p1.stable and p1.multipliers[0].real < -1.0
     moved = nudge(p1, 1e-3)
     assert np.linalg.norm(moved - p1.z) == pytest.approx(1e-3, rel=1e-9)
@@ -376,7 +376,7 @@ def test_p2_search_stops_when_it_returns_to_p1(a103):
     no more iterations, no polish on P^1) and p2_near's answers are those of the full searches: the offsets that
     return to P1 end at P1 (period 1) without ``avoid`` too, and the one that finds the period-2
     orbit finds the same orbit, to the bit."""
-    p1 = find_p1(a103)
+    p1 = preferred_p1(a103)
     vec = least_stable_direction(p1.jacobian, p1.multipliers[0])
     returned = 0
     for c in CLASSIFY_P2_OFFSETS:
@@ -395,12 +395,12 @@ def test_p2_search_stops_when_it_returns_to_p1(a103):
     assert p2 is not None and min(np.max(np.abs(p - np.array(P2_POINT))) for p in p2.orbit) < 1e-6
 
 
-def test_find_p1_prefers_the_stable_climbing_gait(table1, fp1):
-    fp = find_p1(table1, [None, (-0.3874, 0.3713)])
+def test_preferred_p1_prefers_the_stable_climbing_gait(table1, fp1):
+    fp = preferred_p1(table1, [None, (-0.3874, 0.3713)])
     assert fp.stable and np.max(np.abs(fp.z - fp1.z)) < 1e-9
     # at A = 0.1 only the wide scan finds a period-1 point, and it descends
-    assert find_p1(table1.replace(A=0.1)) is None
-    low = find_p1(table1.replace(A=0.1), wide=True)
+    assert preferred_p1(table1.replace(A=0.1)) is None
+    low = preferred_p1(table1.replace(A=0.1), wide=True)
     assert low.period == 1 and low.climb_per_leap < 0
 
 

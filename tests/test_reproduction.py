@@ -59,7 +59,7 @@ def test_ls_mode_sensitivity_to_the_leg_inertia():
     for ls in (1.0, 0.69):
         mods = []
         for mode in ("l_fixed", "l_fixed_JL"):
-            fp = AN.find_p1(su.model(l_s=ls, ls_mode=mode), [GAIT])
+            fp = AN.preferred_p1(su.model(l_s=ls, ls_mode=mode), [GAIT])
             mods.append(fp.max_modulus)
         assert abs(mods[0] - mods[1]) < 1e-3
 
@@ -170,7 +170,7 @@ def test_friction_demand_and_stance_profile_at_the_gait():
 
 def test_basin_tiny_grid():
     m = Model()
-    fp = AN.find_p1(m, [GAIT])
+    fp = AN.preferred_p1(m, [GAIT])
     ds = AN.basin(m, fp, theta=[-0.45, -0.387448, -0.3, 0.2], theta_dot=[0.371349, 1.0],
                  n_max=120)
     names = list(AN.BASIN_OUTCOMES)

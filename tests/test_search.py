@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from dsac import reproduction as R
-from dsac.analysis import find_p1
+from dsac.analysis import preferred_p1
 from dsac.cli import main
 from dsac.reproduction import claims
 from dsac.reproduction import neimark as NS
@@ -39,8 +39,8 @@ def test_setup_applies_and_describes_the_mass_layout():
     with pytest.raises(ValueError, match="ls_mode"):
         R.Setup("x", ls_mode="both")
     # the layout moves the gait (the kernels follow leg_com): Table I's is at the joint
-    assert find_p1(su.model(), wide=True).max_modulus == pytest.approx(0.94508, abs=1e-4)
-    assert find_p1(R.Setup("n", leg_com=0.7).model(), wide=True).max_modulus == pytest.approx(
+    assert preferred_p1(su.model(), wide=True).max_modulus == pytest.approx(0.94508, abs=1e-4)
+    assert preferred_p1(R.Setup("n", leg_com=0.7).model(), wide=True).max_modulus == pytest.approx(
         0.95326, abs=1e-4)
 
 
@@ -127,7 +127,7 @@ def test_preset_maps_the_paper_values():
 def test_cli_preset_is_the_preset_model(capsys):
     assert main(["fixed-point", "--preset", "paper_fit", "--omega", "19", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    fp = find_p1(FIT.model(omega=19.0), wide=True)
+    fp = preferred_p1(FIT.model(omega=19.0), wide=True)
     assert (out["theta"], out["tau"]) == pytest.approx((float(fp.z[0]), float(fp.z[2])), abs=1e-8)
     assert main(["continue", "--preset", "paper_fit", "--param", "omega", "--from", "15",
                  "--to", "30", "--steps", "10", "--json"]) == 0
@@ -208,7 +208,7 @@ def test_neimark_sacker_of_p1_along_omega_with_the_mass_at_mid_leg():
     assert row["ns_angle_deg"] == pytest.approx(119.2, abs=0.1)
     assert row["criticality"].startswith("not determined") and "1:3" in row["criticality"]
     assert row["torus"].startswith("escapes")
-    fp = find_p1(NS.family("omega", scan["fixed"])(15.0), wide=True)
+    fp = preferred_p1(NS.family("omega", scan["fixed"])(15.0), wide=True)
     assert fp.max_modulus == pytest.approx(0.97704, abs=1e-4)  # the probe's 0.977
 
 

@@ -3,7 +3,7 @@ to max_period, are told from quasi-periodic ones, and the test runs long enough.
 
 import pytest
 
-from dsac.analysis import find_p1
+from dsac.analysis import preferred_p1
 from dsac.reproduction import torus as T
 from dsac.reproduction.neimark import family
 
@@ -12,7 +12,7 @@ W_055 = {"A": 0.8, "l_s": 0.8, "leg_com": 0.55, "J_Bs": 0.0}
 
 def _test(fixed, param, value):
     make = family(param, fixed)
-    return T.torus_test(make, value, find_p1(make(value), wide=True).z, 1)
+    return T.torus_test(make, value, preferred_p1(make(value), wide=True).z, 1)
 
 
 def test_the_leaps_grow_with_one_over_ln_modulus():

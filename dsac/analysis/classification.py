@@ -14,16 +14,17 @@ import numpy as np
 
 from ..params import FLAG, JACOBIANS, ParameterError, flag_names, setting
 from .fixed_points import (
+    P1_MAX_ITER,
     FixedPoint,
     check_guess,
     default_guesses,
-    find_p1,
-    first_leap_ok,
-    first_p1,
+    first_leaping_guess,
+    first_orbit,
     fixed_point,
     grid_candidates,
     nudge,
     p2_near,
+    preferred_p1,
 )
 from .maps import final_status, leaps, pad, states
 from .orbits import PERIOD_TOL, detect_period, lyapunov_along
@@ -163,9 +164,10 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
         g1 = warm_p1 + default_guesses(model, 1, n_grid=0)
     else:
         g1 = warm_p1 + [pad(model, g) for g in guesses]
-    p1 = first_p1(model, g1, jacobian=jacobian)
+    _i, p1 = first_orbit(model, g1, 1, max_iter=P1_MAX_ITER, jacobian=jacobian)
     if p1 is None and guesses is None:
-        p1 = first_p1(model, grid_candidates(model, 6), jacobian=jacobian)
+        _i, p1 = first_orbit(model, grid_candidates(model, 6), 1, max_iter=P1_MAX_ITER,
+                             jacobian=jacobian)
     if p1 is not None and p1.stable:
         lyap = math.log(p1.max_modulus) if p1.max_modulus > 0 else -math.inf
         return _make("stable_p1", p1=p1, period=1, lyapunov=lyap, climb_per_leap=p1.climb_per_leap,
@@ -186,7 +188,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     if p1 is not None:
         z = nudge(p1, 1e-2)
     else:
-        z, ends = first_leap_ok(model, g1)
+        z, ends = first_leaping_guess(model, g1)
         if z is None:
             if "step_limit" in ends:  # no start got through a stance: nothing is known
                 return _make("failed", orbit_status="step_limit",
@@ -276,7 +278,7 @@ def cell_regime(model, warm: Iterable = (), attractor: bool = True, *, jacobian:
     ``"no_fp"``, ``"stable_p1"``, ``"p2"`` (P1 unstable, a stable period-2 orbit: looked for
     along the critical eigenvector of a doubling, then, with ``attractor``, by :func:`classify`
     from the P1) or ``"unstable"`` (P1 unstable, no stable P2). Returns (regime, P1, P2)."""
-    p1 = find_p1(model, warm, jacobian=jacobian)
+    p1 = preferred_p1(model, warm, jacobian=jacobian)
     if p1 is None:
         return "no_fp", None, None
     if p1.stable:

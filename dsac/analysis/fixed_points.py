@@ -7,9 +7,17 @@ where to start looking for them.
   central differences. Physical failures (a leap that ends ``no_wall``, ``fall``, ...) never raise:
   they come back as a :class:`FixedPoint` with a ``status``.
 * :func:`find_fixed_points` -- many starts, deduplicated, each orbit with its *minimal* period.
-* starts: :func:`default_guesses`, :func:`grid_candidates`, :func:`attractor_start`,
-  :func:`nudge`; the period-1 searches :func:`first_p1` and :func:`find_p1`; the period-2
-  orbit born at a period doubling, :func:`p2_near`.
+* starts: :func:`default_guesses`, :func:`grid_candidates`, :func:`nudge`.
+* the searches over many starts, each for its own purpose:
+
+  - :func:`first_orbit` -- the first start, in order, from which Newton reaches an orbit of
+    the period asked for (one numba call for all the starts; the index, to resume after it);
+  - :func:`preferred_p1` -- the period-1 point a caller wants when there are several: every
+    start solved in turn, stable and climbing first, widening to a grid scan;
+  - :func:`attractor_start` -- where forward iteration starts: the first P1 of the default
+    starts, nudged off it when it is unstable, else :func:`first_leaping_guess`;
+  - :func:`first_leaping_guess` -- the first start whose leap succeeds (no Newton);
+  - :func:`p2_near` -- the period-2 orbit born at a period doubling of a P1.
 
 >>> from dsac import Model
 >>> fp = fixed_point(Model(), (-0.387, 0.371))
@@ -38,9 +46,12 @@ TABLE_I_GAIT = (-0.387448, 0.371349)
 #: the coarse (theta, theta') grid of :func:`default_guesses`
 GRID_THETA = np.linspace(-1.2, 0.4, 17)
 GRID_THETA_DOT = np.linspace(-0.4, 1.4, 19)
-#: the wide grid of :func:`find_p1` (``wide=True``)
+#: the wide grid of :func:`preferred_p1` (``wide=True``)
 SCAN_THETA = np.linspace(-1.5, 1.5, 25)
 SCAN_THETA_DOT = np.linspace(-1.5, 1.5, 25)
+#: Newton iterations of a period-1 search by :func:`first_orbit` from many starts: a start
+#: that has not converged by then is crawling, the next one is tried
+P1_MAX_ITER = 25
 #: offsets along the critical eigenvector where :func:`p2_near` starts Newton on P^2
 P2_OFFSETS = (0.02, -0.02, 0.06, -0.06)
 #: a period-2 search whose iterate comes this close to the unstable P1 it started beside stops
@@ -239,7 +250,8 @@ def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *,
     """(i, the orbit) of the first of ``guesses[first:]`` from which :func:`fixed_point` on
     P^period ends ok with minimal period ``period``; (-1, None) if none. One numba call for all
     the guesses (:func:`dsac.model._plumbing.newton_first`), each solved exactly as by
-    :func:`fixed_point` (``avoid`` as there)."""
+    :func:`fixed_point` (``avoid`` as there). The first in the guesses' order, not the best:
+    :func:`preferred_p1` ranks the period-1 points; ``first=i + 1`` resumes after guess i."""
     starts = [pad(model, g) for g in guesses]
     if first >= len(starts):
         return -1, None
@@ -248,12 +260,6 @@ def first_orbit(model, guesses: Iterable, period: int, first: int = 0, *,
                                     None if avoid is None else pad(model, avoid),
                                     AVOID_TOL if avoid is not None else 0.0)
     return (i, _fixed_point_of(res, period)) if i >= 0 else (-1, None)
-
-
-def first_p1(model, guesses: Iterable, max_iter: int = 25, *,
-             jacobian: str = "exact") -> FixedPoint | None:
-    """The period-1 point Newton reaches from the first guess that converges, or None."""
-    return first_orbit(model, guesses, 1, max_iter=max_iter, jacobian=jacobian)[1]
 
 
 #: the period-1 starts of :func:`default_guesses` (tau = 0 on the 3-D map)
@@ -277,7 +283,7 @@ def default_guesses(model, period: int = 1, n_grid: int = 8, *,
         return g1 + (grid_candidates(model, n_grid) if n_grid > 0 else [])
     k = int(period)
     out: list[np.ndarray] = []
-    p1 = first_p1(model, g1, max_iter=20, jacobian=jacobian)
+    _i, p1 = first_orbit(model, g1, 1, max_iter=20, jacobian=jacobian)
     starts: list[np.ndarray] = []
     if p1 is not None:
         vmax = least_stable_direction(p1.jacobian)
@@ -302,26 +308,29 @@ def nudge(fp: FixedPoint, eps: float = 1e-4) -> np.ndarray:
     return canon(fp.z + eps * least_stable_direction(fp.jacobian))
 
 
-def attractor_start(model, z0=None, guesses=None, max_iter: int = 25, *,
+def attractor_start(model, z0=None, guesses=None, max_iter: int = P1_MAX_ITER, *,
                     jacobian: str = "exact"):
-    """A point to start forward iteration from: ``z0`` if given; else the period-1 point found
-    from ``guesses`` (default: :func:`default_guesses` without the grid scan), nudged 1e-4 off
-    it along its least stable direction when it is unstable; else the first guess whose leap
-    succeeds. Returns ``(z, p1)`` with ``p1`` the period-1 :class:`FixedPoint` or None.
+    """A point to start forward iteration from: ``z0`` if given; else the period-1 point of
+    the first of ``guesses`` Newton converges from (:func:`first_orbit`; default guesses:
+    :func:`default_guesses` without the grid scan), nudged 1e-4 off it along its least stable
+    direction when it is unstable; else the first guess whose leap succeeds
+    (:func:`first_leaping_guess`). Returns ``(z, p1)`` with ``p1`` the period-1
+    :class:`FixedPoint` or None.
     """
     if z0 is not None:
         return check_guess(model, z0, "z0"), None
     g1 = [pad(model, g) for g in (guesses if guesses is not None else default_guesses(model, 1, 0))]
-    p1 = first_p1(model, g1, max_iter, jacobian=jacobian)
+    _i, p1 = first_orbit(model, g1, 1, max_iter=max_iter, jacobian=jacobian)
     if p1 is not None:
         return nudge(p1), p1
-    z, _ends = first_leap_ok(model, g1)
+    z, _ends = first_leaping_guess(model, g1)
     return (z if z is not None else g1[0]), None
 
 
-def first_leap_ok(model, guesses: Iterable) -> tuple[np.ndarray | None, set[str]]:
+def first_leaping_guess(model, guesses: Iterable) -> tuple[np.ndarray | None, set[str]]:
     """The first of ``guesses`` (padded to the map's dimension) whose leap succeeds (None if
-    none does), and the statuses of the leaps that failed before it."""
+    none does), and the statuses of the leaps that failed before it: one leap each, no
+    Newton (where forward iteration can start when no search found a fixed point)."""
     ends = set()
     for g in guesses:
         g = pad(model, g)
@@ -340,10 +349,15 @@ def _rank(fp: FixedPoint) -> tuple:
     return (not fp.stable, not fp.climb_per_leap > 0, fp.max_modulus)
 
 
-def find_p1(model, warm: Iterable = (), wide: bool = False,
-            max_iter: int = 15, *, jacobian: str = "exact") -> FixedPoint | None:
+def preferred_p1(model, warm: Iterable = (), wide: bool = False,
+                 max_iter: int = 15, *, jacobian: str = "exact") -> FixedPoint | None:
     """The preferred period-1 point (stable and climbing first) reached from ``warm`` guesses,
-    then the default guesses, then (``wide``) a 25 x 25 grid over [-1.5, 1.5]^2. None if none."""
+    then the default guesses, then (``wide``) a 25 x 25 grid over [-1.5, 1.5]^2. None if none.
+
+    Unlike :func:`first_orbit`, which stops at the first start that converges, every start of
+    a stage is solved (:func:`fixed_point`, one call each) until a stable climbing point is
+    found, the distinct points are ranked, and the next stage runs only when this one found
+    nothing (the defaults) or nothing stable and climbing (the wide grid)."""
     found: list[FixedPoint] = []
 
     def tryg(gs):
@@ -397,5 +411,5 @@ def p2_near(model, p1: FixedPoint | None, offsets: Sequence[float] = P2_OFFSETS,
 __all__ = ["FixedPoint", "FIXED_POINT_STATUSES", "SAME_POINT", "TABLE_I_GAIT", "P2_OFFSETS",
            "SCAN_THETA", "SCAN_THETA_DOT", "check_guess",
            "fixed_point", "failed_fixed_point", "find_fixed_points", "grid_candidates",
-           "first_orbit", "first_p1", "first_leap_ok", "default_guesses", "nudge",
-           "attractor_start", "find_p1", "p2_near"]
+           "first_orbit", "first_leaping_guess", "default_guesses", "nudge",
+           "attractor_start", "preferred_p1", "p2_near", "P1_MAX_ITER"]

@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ..analysis import detect_period, find_p1, friction_demand, orbit, power_spectrum
+from ..analysis import detect_period, friction_demand, orbit, power_spectrum, preferred_p1
 from ..analysis import resample_psd as _resample
 from ..params import FLAGS, Reading
 from .setups import Setup
@@ -73,7 +73,7 @@ def analogue_dataset(omegas: Sequence[float] = ANALOGUE_OMEGAS, A: float = 0.8,
     status, flags = [], []
     for i, w in enumerate(W):
         m = setup.model(A=A, omega=w)
-        fp = find_p1(m)
+        fp = preferred_p1(m)
         if fp is not None:
             p1[i] = fp.z[:2]
             lam = np.asarray(fp.multipliers)[:2]

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from ..analysis import classify, find_p1, follow
+from ..analysis import classify, follow, preferred_p1
 from .claims import (
     LS_PD_WINDOW,
     PAPER_LS_CASCADE,
@@ -53,7 +53,7 @@ def check_ls(s: Setup, ctx: dict) -> list[dict]:
         out.append(row(s, f"ls_cascade[{mode}]", txt, verdict, float(good), data))
         # first doubling as l_s decreases from 1.0 (the paper's direction), and increasing
         make = (lambda mode_: (lambda v: s.model(l_s=v, ls_mode=mode_)))(mode)
-        p1 = find_p1(make(1.0), [p1t.z] if p1t is not None else [], wide=True)
+        p1 = preferred_p1(make(1.0), [p1t.z] if p1t is not None else [], wide=True)
         if p1 is None:
             out.append(row(s, f"ls_pd[{mode}]", "no period-1 point at l_s = 1", "not reproducible"))
             continue
@@ -97,7 +97,7 @@ def cascade_along_A(s: Setup, omega: float = OMEGA_TABLE_I, n_max: int = 4,
     def make(a):
         return s.model(A=a, omega=omega, blocked_depth=blocked_depth)
 
-    p1 = find_p1(make(a_start), [guess] if guess is not None else [], wide=guess is None)
+    p1 = preferred_p1(make(a_start), [guess] if guess is not None else [], wide=guess is None)
     if p1 is None or not p1.stable:
         return []
     pts: list[float] = []

@@ -21,10 +21,10 @@ from ..analysis import (
     cell_regime,
     diff,
     find_fixed_points,
-    find_p1,
     fixed_point,
     follow,
     iterate_map,
+    preferred_p1,
     release_force,
 )
 from ..model import Model
@@ -87,7 +87,7 @@ def _wrap(x: float) -> float:
 
 def check_table1(s: Setup, ctx: dict) -> dict:
     m = s.model()
-    p1 = find_p1(m, wide=True)
+    p1 = preferred_p1(m, wide=True)
     ctx["p1"] = p1
     if p1 is None:
         return row(s, "table1_p1", "no period-1 point found", "not reproducible")
@@ -179,7 +179,7 @@ def _pd_along(s: Setup, ctx: dict, make: Callable[[float], Model], values: Seque
     start, fp = None, None
     prev = None
     for v in values:
-        fp = find_p1(make(v), [x.z for x in (prev, p1t) if x is not None], wide=p1t is None)
+        fp = preferred_p1(make(v), [x.z for x in (prev, p1t) if x is not None], wide=p1t is None)
         if fp is not None and fp.stable and fp.climb_per_leap > 0:
             start = v
             break

@@ -15,8 +15,8 @@ from ..analysis import (
     CELL_REGIMES,
     TABLE_I_GAIT,
     cell_regime,
-    find_p1,
     friction_demand,
+    preferred_p1,
     release_force,
 )
 from ..io import cf_units
@@ -59,7 +59,7 @@ def stability_maps(A_values: Sequence[float], omega_values: Sequence[float],
     tau_c = np.full(shape, np.nan)
     cmp_ = np.full(shape, -1, dtype=np.int8)
     t0 = time.perf_counter()
-    gait = find_p1(su.model(), [TABLE_I_GAIT], wide=True)
+    gait = preferred_p1(su.model(), [TABLE_I_GAIT], wide=True)
     prev_p: list[Any] = [None] * A.size
     prev_c: list[Any] = [None] * A.size
     for j, w in enumerate(W):
@@ -82,7 +82,7 @@ def stability_maps(A_values: Sequence[float], omega_values: Sequence[float],
                 rl = mc.leap(float(p1.z[0]), float(p1.z[1]), 0.0)
                 if rl.ok:
                     cwarm.append(np.array([rl.theta, rl.theta_dot, rl.tau]))
-            pc = find_p1(mc, cwarm)
+            pc = preferred_p1(mc, cwarm)
             if pc is not None:
                 mod_c[i, j] = pc.max_modulus
                 climb_c[i, j] = pc.climb_per_leap

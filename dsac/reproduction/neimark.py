@@ -29,12 +29,12 @@ from ..analysis import (
     default_guesses,
     diff,
     find_fixed_points,
-    find_p1,
     first_orbit,
     fixed_point,
     follow,
     grid_candidates,
     ns_criticality,
+    preferred_p1,
 )
 from ..params import Reading
 from .setups import OMEGA_TABLE_I, TABLE_I, Setup
@@ -106,9 +106,9 @@ def _complex_max(cont) -> tuple[float, float, float]:
 
 def p1_branches(m) -> list:
     """Every distinct period-1 point of ``m`` reached from the preferred one's search
-    (:func:`dsac.analysis.find_p1`, wide), the default guesses and the wide grid's best starts:
-    the preferred first, then stable first and by largest modulus."""
-    first = find_p1(m, wide=True)
+    (:func:`dsac.analysis.preferred_p1`, wide), the default guesses and the wide grid's best
+    starts: the preferred first, then stable first and by largest modulus."""
+    first = preferred_p1(m, wide=True)
     guesses = ([first.z] if first is not None else []) + default_guesses(m, 1, n_grid=8) \
         + grid_candidates(m, 10, SCAN_THETA, SCAN_THETA_DOT, phase=False)
     found = [f for f in find_fixed_points(m, 1, guesses) if f.period == 1]

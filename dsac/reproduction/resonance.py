@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import find_p1, fixed_point
+from ..analysis import fixed_point, preferred_p1
 from ..params import ParameterError
 from .neimark import family, run_scan
 
@@ -62,13 +62,13 @@ def _conditions(omega: float, J_Bs: float, lc: float, a: float, z) -> tuple[np.n
 def solve_1to2(omega: float, J_Bs: float = 0.0, guess=FIRST_GUESS, z=None) -> dict[str, Any]:
     """The 1:2 point (leg_com, A) at ``omega`` (rad/s) and ``J_Bs``: damped Newton from
     ``guess`` with the Jacobian of (tr + 2, det - 1) by forward differences (step
-    :data:`FD_STEP`) and the P1 from ``z`` (default: :func:`dsac.analysis.find_p1` there).
+    :data:`FD_STEP`) and the P1 from ``z`` (default: :func:`dsac.analysis.preferred_p1` there).
     Returns ``leg_com``, ``A``, ``theta``, ``theta_dot``, ``multipliers``, ``residual``,
     ``iterations``, ``flags`` (of the P1's leap), ``status`` ("ok" or why not)."""
     x = np.array(guess, dtype=float)
     if z is None:
         make = family("A", {"omega": omega, "l_s": 0.8, "leg_com": x[0], "J_Bs": J_Bs})
-        p1 = find_p1(make(x[1]), wide=True)
+        p1 = preferred_p1(make(x[1]), wide=True)
         if p1 is None:
             return {"status": "no period-1 point at the guess"}
         z = p1.z

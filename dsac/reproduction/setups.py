@@ -30,7 +30,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from ..analysis import Continuation, find_p1, follow
+from ..analysis import Continuation, follow, preferred_p1
 from ..model import Model
 from ..params import OPTION_PARAMS, PHYSICAL_PARAMS, Options, Params, Reading, gamma_from_omega
 
@@ -200,7 +200,7 @@ def fit_scale(setup: Setup) -> Setup:
     axis. Falls back to 1.0 when there is no doubling to fit (``note`` says so)."""
     base = replace(setup, A_scale=1.0 if setup.A_scale == "fit" else setup.A_scale,
                    omega_scale=1.0 if setup.omega_scale == "fit" else setup.omega_scale)
-    p1 = find_p1(base.model(), wide=True)
+    p1 = preferred_p1(base.model(), wide=True)
     k = math.nan
     if p1 is not None and p1.stable:
         if setup.A_scale == "fit":

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import TABLE_I_GAIT, basin, find_p1
+from ..analysis import TABLE_I_GAIT, basin, preferred_p1
 from ..io import cf_units
 from ..params import D_WALL, OPTION_PARAMS, Reading
 from .maps import stability_maps
@@ -142,7 +142,7 @@ def basin_from_config(cfg: dict | None = None, setup: Setup | None = None):
     depths = [float(x) for x in cfg["blocked_depths"]]
     for bd in depths:
         m = su.model(blocked_depth=bd)
-        fp = find_p1(m, [TABLE_I_GAIT])
+        fp = preferred_p1(m, [TABLE_I_GAIT])
         if fp is None or not fp.stable:
             raise RuntimeError(f"basin: no stable period-1 gait at Table I ({su.name})")
         panels.append(basin(m, fp, th, td, int(cfg["n_max"]), int(cfg["chunk"]),
