@@ -302,7 +302,8 @@ class Model:
         "reached_avoid". ``jacobian`` "exact" (the product of the
         exact one-leap Jacobians), "forward" or "central" (differences with ``step``). Never
         raises on a physical failure: ``status`` tells; an argument outside its range
-        (:data:`dsac.params.SETTINGS` ``"newton"``) is a ParameterError."""
+        (:data:`dsac.params.SETTINGS` ``"newton"``) is a ParameterError. The defaults are
+        :data:`~dsac.model.newton.NEWTON`'s; the result a :class:`~.newton.NewtonResult`."""
         period = setting("newton", "period", period)
         o = NewtonOptions(tol, max_iter, same_point, jacobian, step)
         avoid_tol = setting("newton", "avoid_tol", avoid_tol)

@@ -18,7 +18,14 @@ import numpy as np
 
 from .. import kernels as K
 from ..params import MAX_PERIOD, STATUSES, Count, ParameterError, check_state, setting
-from .newton import NEWTON, MapJacobian, NewtonOptions, jacobian_code, newton_result
+from .newton import (
+    NEWTON,
+    MapJacobian,
+    NewtonOptions,
+    NewtonResult,
+    jacobian_code,
+    newton_result,
+)
 
 
 def _rows(model, values: Any, name: str, empty: bool) -> np.ndarray:
@@ -33,11 +40,12 @@ def _rows(model, values: Any, name: str, empty: bool) -> np.ndarray:
 
 
 def newton_first(model, starts: Any, first: int = 0, period: int = 1, want_period: int = 0,
-                 options: NewtonOptions = NEWTON, avoid: Any = None, avoid_tol: float = 0.0):
+                 options: NewtonOptions = NEWTON, avoid: Any = None,
+                 avoid_tol: float = 0.0) -> tuple[int, NewtonResult]:
     """:meth:`dsac.Model.newton` (``options``; ``avoid`` and ``avoid_tol`` as there) from each
     row of ``starts`` (n x state_dim) in turn from row ``first``, up to the first that ends "ok"
     with minimal period ``want_period`` (any period if ``want_period <= 0``), in one numba call:
-    (its row, its :class:`~dsac.model.NewtonResult`), or (-1, the last row's result)."""
+    (its row, its :class:`~dsac.model.newton.NewtonResult`), or (-1, the last row's result)."""
     period = setting("newton", "period", period)
     avoid_tol = setting("newton", "avoid_tol", avoid_tol)
     g = _rows(model, starts, "starts", empty=False)
