@@ -8,6 +8,7 @@ the allowed ranges are :data:`dsac.params.SETTINGS` ``"newton"``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -77,28 +78,29 @@ class NewtonResult(Result):
     Attributes
     ----------
     z : ndarray
-        The last iterate, (theta, theta'[, tau]) at release (rad, 1[, rad]).
+        The last iterate, (theta, theta'[, tau]) at release [rad, 1(, rad)].
     period : int
-        The minimal period d of the orbit through ``z`` (leaps).
+        The minimal period d of the orbit through ``z`` [1] (leaps).
     orbit : ndarray
-        d x state_dim: z, P(z), ..., P^(d-1)(z) (rad, 1[, rad]).
+        d x state_dim: z, P(z), ..., P^(d-1)(z) [rad, 1(, rad)].
     climbs : ndarray
-        The climb of each of the orbit's d leaps (d_wall).
+        The climb of each of the orbit's d leaps [d_wall].
     jacobian : ndarray
-        The Jacobian of P^d at ``z`` (1; its eigenvalues are the multipliers); NaN unless
+        The Jacobian of P^d at ``z`` [1] (its eigenvalues are the multipliers); NaN unless
         ``status`` is "ok".
     status : str
-        How Newton ended, one of :data:`dsac.kernels.NEWTON_STATUSES` ("ok",
+        How Newton ended [names], one of :data:`dsac.kernels.NEWTON_STATUSES` ("ok",
         "no_convergence", "leap_failed", "singular", "reached_avoid").
     leap_status : str
-        The :data:`dsac.params.STATUSES` name of the leap that failed ("ok" if none did).
+        The :data:`dsac.params.STATUSES` name of the leap that failed [names] ("ok" if none
+        did).
     iterations : int
-        Newton iterations taken (1).
+        Newton iterations taken [1].
     residual : float
-        The max norm of z - P^k(z) at the end (rad, 1).
+        The max norm of z - P^k(z) at the end [rad, 1].
     flags : tuple of str
-        The :data:`dsac.params.FLAGS` the orbit's d leaps raise (docs/MODEL.md §7); none
-        unless ``status`` is "ok".
+        The :data:`dsac.params.FLAGS` the orbit's d leaps raise [names] (docs/MODEL.md §7);
+        none unless ``status`` is "ok".
     """
 
     z: np.ndarray
@@ -111,6 +113,8 @@ class NewtonResult(Result):
     iterations: int
     residual: float
     flags: tuple[str, ...]
+
+    statuses: ClassVar[tuple[str, ...]] = K.NEWTON_STATUSES
 
 
 def newton_result(out: tuple) -> NewtonResult:
@@ -129,17 +133,20 @@ class MapJacobian(Result):
     Attributes
     ----------
     z : ndarray
-        P^k(z), the release k leaps on (rad, 1[, rad]); NaN when a leap fails.
+        P^k(z), the release k leaps on [rad, 1(, rad)]; NaN when a leap fails.
     jacobian : ndarray
-        dP^k/dz at z, state_dim x state_dim (1); NaN when a leap fails, NaN columns where
+        dP^k/dz at z, state_dim x state_dim [1]; NaN when a leap fails, NaN columns where
         finite differences cannot be formed.
     status : str
-        The :data:`dsac.params.STATUSES` name of the first leap that failed ("ok" if none).
+        The :data:`dsac.params.STATUSES` name of the first leap that failed [names] ("ok" if
+        none).
     """
 
     z: np.ndarray
     jacobian: np.ndarray
     status: str
+
+    statuses: ClassVar[tuple[str, ...]] = STATUSES
 
 
 #: the defaults of every Newton solve
