@@ -282,7 +282,7 @@ def test_a_trajectory_past_the_memory_budget_is_refused_before_it_is_sampled(mon
 
 def test_a_trajectory_inside_the_budget_runs(m2):
     tr = m2.trajectory(*GAIT, dt=0.05)
-    assert len(tr["t"]) == 63 and tr["t"][1] == pytest.approx(0.05)
+    assert len(tr.t) == 63 and tr.t[1] == pytest.approx(0.05)
 
 
 def test_cli_leap_outside_the_state_domain_is_one_line(capsys):
@@ -315,7 +315,7 @@ def test_nonfinite_states_stay_a_status(m2):
     only finite states beyond the domain are refused."""
     assert m2.leap(math.nan, 0.3).status == "nonfinite"
     r = m2.leap_many(np.array([math.nan, GAIT[0]]), GAIT[1])
-    assert r["status"].tolist() == [4, 0]
+    assert r.status_codes.tolist() == [4, 0]
 
 
 # --------------------------------------------------------------------------------------------

@@ -88,7 +88,7 @@ def test_continue_json(capsys):
     assert rc == 0
     lib = continuation(Model(), "A", 0.95, 1.05, n_steps=10)
     assert [b["kind"] for b in d["boundaries"]] == ["period_doubling"]
-    assert d["boundaries"][0]["value"] == pytest.approx(lib.boundaries[0]["value"], abs=1e-12)
+    assert d["boundaries"][0]["value"] == pytest.approx(lib.boundaries[0].value, abs=1e-12)
     assert d["boundaries"][0]["value"] == pytest.approx(1.0053, abs=1e-3)
     assert len(d["points"]) == 11
 
@@ -181,8 +181,8 @@ def test_one_name_for_the_climb_per_leap(capsys):
     assert d["p2"]["climb_per_leap"] == pytest.approx(d["climb_per_leap"], abs=1e-12)
     rc, d, _ = _run(capsys, "climb", "--omega", "30", "--json")
     lib = climb_rate(Model().replace(omega=30.0))
-    assert rc == 0 and d["climb_per_leap"] == lib["climb_per_leap"]
-    assert d["climb_speed"] == lib["climb_speed"] == pytest.approx(
+    assert rc == 0 and d["climb_per_leap"] == lib.climb_per_leap
+    assert d["climb_speed"] == lib.climb_speed == pytest.approx(
         d["climb_per_leap"] * 0.045 * 30.0 / d["leap_time"], rel=1e-12)
     rc, d, _ = _run(capsys, "continue", "--param", "A", "--from", "0.8", "--to", "0.9",
                     "--steps", "2", "--json")
@@ -335,9 +335,9 @@ def test_orbit_in_chunks_is_the_orbit_bit_for_bit(model, n_maps, n_transient, ch
                           lambda done, total: calls.append((done, total)), chunk=chunk)
     ref = orbit(model, None, n_maps=n_maps, n_transient=n_transient)
     for k in ("theta", "theta_dot", "tau", "climb", "z0"):
-        assert np.array_equal(got[k], ref[k]), k
-    assert (got["status"], got["n_ok"]) == (ref["status"], ref["n_ok"])
+        assert np.array_equal(getattr(got, k), getattr(ref, k)), k
+    assert (got.status, got.n_ok) == (ref.status, ref.n_ok)
     total = n_maps + n_transient
     assert calls[0] == (min(chunk, total), total) and all(t == total for _, t in calls)
-    if ref["n_ok"] == total:
+    if ref.n_ok == total:
         assert calls[-1] == (total, total) and len(calls) == -(-total // chunk)

@@ -217,7 +217,7 @@ def _both_ways(make, v_pd: float, v0: float, end: float, z, n_steps: int, tol: f
     values = np.array([v for v, _p in keep] + list(fwd.values[1:]))
     points = [p for _v, p in keep] + list(fwd.points[1:])
     return Continuation(param=fwd.param, values=values, points=points,
-                        boundaries=bounds + fwd.boundaries, period=2)
+                        boundaries=(*bounds, *fwd.boundaries), period=2)
 
 
 def run_scan(scan: dict[str, Any], n_steps: int = 40, tol: float = 1e-4) -> list[dict]:
