@@ -31,7 +31,9 @@ from importlib import import_module
 #: ``import dsac.params`` does not load numba and ``import dsac.io`` does not load the kernels
 #: (``__version__`` too: read from the installed metadata on first use)
 _PUBLIC = {
-    "Model": "model", "LeapResult": "model", "MapResult": "model",
+    "Model": "model", "NewtonResult": "model",
+    "Result": "results", "LeapResult": "results", "MapResult": "results", "Leaps": "results",
+    "Iteration": "results", "Trajectory": "results", "StanceProfile": "results",
     "Params": "params", "Reading": "params", "Options": "params", "Physical": "params",
     "ParameterError": "params", "STATUSES": "params", "FLAGS": "params",
     "open_results": "io", "open_shards": "study",
