@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import dataclasses
 import math
 import signal
 from pathlib import Path
@@ -116,14 +117,10 @@ def test_bisection_stops_when_the_bracket_cannot_shrink():
     """_refine with a bracket one float wide and tol 0 (as a follow() family could ask):
     the midpoint equals an end, so it stops instead of looping for ever."""
     a, b = 1.0, math.nextafter(1.0, 2.0)
-    stable = failed_fixed_point(np.array([0.0, 0.0]), 1, "ok")
-    stable.stable = True
-    stable.moduli = np.array([0.999])
-    stable.multipliers = np.array([-0.999 + 0j])
-    unstable = copy.deepcopy(stable)
-    unstable.stable = False
-    unstable.moduli = np.array([1.001])
-    unstable.multipliers = np.array([-1.001 + 0j])
+    stable = dataclasses.replace(failed_fixed_point(np.array([0.0, 0.0]), 1, "ok"), stable=True,
+                                 moduli=np.array([0.999]), multipliers=np.array([-0.999 + 0j]))
+    unstable = dataclasses.replace(stable, stable=False, moduli=np.array([1.001]),
+                                   multipliers=np.array([-1.001 + 0j]))
     calls = []
 
     def solve(v, g):
@@ -132,7 +129,7 @@ def test_bisection_stops_when_the_bracket_cannot_shrink():
 
     with deadline(10):
         out = B._refine(solve, "v", a, stable, b, unstable, 0.0)
-    assert calls == [] and out["bracket"] == [a, b] and out["kind"] == "period_doubling"
+    assert calls == [] and out.bracket == (a, b) and out.kind == "period_doubling"
     assert B._midpoint(a, b) is None and B._midpoint(1.0, 2.0) == 1.5
 
 

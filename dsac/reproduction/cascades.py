@@ -122,7 +122,7 @@ def cascade_along_A(s: Setup, omega: float = OMEGA_TABLE_I, n_max: int = 4,
 
 def check_feigenbaum(s: Setup, ctx: dict) -> dict:
     pd = ctx.get("pd_A")
-    if not pd or pd["boundary"] is None or pd["boundary"]["kind"] != "period_doubling":
+    if not pd or pd["boundary"] is None or pd["boundary"].kind != "period_doubling":
         return row(s, "feigenbaum", "no period doubling along A to start a cascade",
                    "not reproducible")
     pts = cascade_along_A(s, guess=pd["p1"].z, a_start=pd["start"],

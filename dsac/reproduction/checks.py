@@ -245,9 +245,9 @@ def check_fig6(s: Setup, ctx: dict) -> list[dict]:
 
 def check_climb_jump(s: Setup, ctx: dict) -> dict:
     pd = ctx.get("pd_omega")
-    if not pd or pd["boundary"] is None or pd["boundary"]["kind"] != "period_doubling":
+    if not pd or pd["boundary"] is None or pd["boundary"].kind != "period_doubling":
         return row(s, "climb_jump", "no period doubling along omega to test", "not reproducible")
-    w0 = float(pd["boundary"]["value"])
+    w0 = float(pd["boundary"].value)
     res = {}
     adms = []
     for tag, f in (("below", 0.99), ("above", 1.01), ("above5", 1.05)):
