@@ -63,8 +63,8 @@ class Result:
 
     @property
     def ok(self) -> bool:
-        """True when the result's ``status`` is "ok"."""
-        return getattr(self, "status", "ok") == "ok"
+        """True when the result's ``status`` is "ok" (or it has none)."""
+        return getattr(self, "status", None) in (None, "ok")
 
     def to_dict(self) -> dict[str, Any]:
         """Every field by name, as plain Python values (see :func:`plain`)."""
@@ -75,7 +75,6 @@ class Result:
                 continue
             out[f.name] = plain(v)
         return out
-
 
     def _xarray(self, dims: dict[str, tuple[str, ...]]):
         """An ``xarray.Dataset``: the array fields named in ``dims`` as variables over those

@@ -144,7 +144,8 @@ def test_climb_rate(table1):
     phys = Model.from_physical(Physical(omega=20.0, d_wall=0.05, g=0.98 * 0.05 / 0.045))
     rp = climb_rate(phys)
     assert rp.units == "physical"
-    assert rp.climb_speed == pytest.approx(rp.climb_per_leap * 0.05 * 20.0 / rp.leap_time, rel=1e-12)
+    assert rp.climb_speed == pytest.approx(rp.climb_per_leap * 0.05 * 20.0 / rp.leap_time,
+                                           rel=1e-12)
 
 
 # --------------------------------------------------------------------------------------------

@@ -291,5 +291,6 @@ def follow(make: Callable[[float], Any], start: float, stop: float, guess, n_ste
                         period=period, jacobian=jacobian)
 
 
-__all__ = ["Continuation", "Boundary", "BOUNDARY_KINDS", "BOUNDARY_DIRECTIONS", "NONSMOOTH_JUMP", "TOL_FLOOR", "tol_floor",
+__all__ = ["Continuation", "Boundary", "BOUNDARY_KINDS", "BOUNDARY_DIRECTIONS", "NONSMOOTH_JUMP",
+           "TOL_FLOOR", "tol_floor",
            "continuation", "follow"]

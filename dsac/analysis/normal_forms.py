@@ -20,8 +20,8 @@ order <= 3 competes with the cubic one, so near them :func:`ns_criticality` says
 determined" (:data:`RESONANCE_WINDOW`).
 
 ``B`` and ``C`` come from central differences of the exact Jacobian
-(:func:`dsac.analysis.map_jacobian`) along the eigenvector's real and imaginary parts: ``B(u, .) = (J(x + h u) - J(x - h u)) / 2h``
-and ``C(u, v, .)`` the mixed second difference of J, both O(h^2); the result at h and 2h gives
+(:func:`dsac.analysis.map_jacobian`) along the eigenvector's real and imaginary parts:
+``B(u, .) = (J(x + h u) - J(x - h u)) / 2h`` and ``C(u, v, .)`` the mixed second difference of J, both O(h^2); the result at h and 2h gives
 the error estimate.
 """
 
@@ -114,8 +114,9 @@ def lyapunov_ns(jac: Callable[[np.ndarray], np.ndarray], x0, h: float = NF_STEP)
     """The first Lyapunov coefficient ``d`` of the Neimark-Sacker normal form of a map at its
     fixed point ``x0`` (module docstring); ``jac(x)`` is the map's Jacobian at ``x``.
 
-    A :class:`NormalForm`: ``d`` (at step ``h``), ``d_2h`` (at 2h: ``|d - d_2h|`` ~ 3/4 of d's truncation
-    error), ``mu`` (the critical multiplier), ``angle_deg`` (arg mu) and ``modulus``.
+    A :class:`NormalForm`: ``d`` (at step ``h``), ``d_2h`` (at 2h: ``|d - d_2h|`` ~ 3/4 of
+    d's truncation error), ``mu`` (the critical multiplier), ``angle_deg`` (arg mu) and
+    ``modulus``.
     ValueError when the Jacobian at ``x0`` has no complex pair.
     """
     x0 = np.asarray(x0, dtype=float)
@@ -189,4 +190,5 @@ def ns_criticality(model, z, period: int = 1, h: float = NF_STEP,
     return Criticality(verdict, r.d, err, r.angle_deg)
 
 
-__all__ = ["NormalForm", "Criticality", "NF_STEP", "RESONANCE_WINDOW", "resonance_near", "lyapunov_ns", "ns_criticality"]
+__all__ = ["NormalForm", "Criticality", "NF_STEP", "RESONANCE_WINDOW", "resonance_near",
+           "lyapunov_ns", "ns_criticality"]

@@ -242,5 +242,6 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
     return ClimbRate(climb, ps, n_ok - lo, leap_tau, source, "ok")
 
 
-__all__ = ["PERIOD_TOL", "ForwardOrbit", "ClimbRate", "NoGait", "orbit", "state_on_attractor", "sampled_start", "detect_period",
+__all__ = ["PERIOD_TOL", "ForwardOrbit", "ClimbRate", "NoGait", "orbit", "state_on_attractor",
+           "sampled_start", "detect_period",
            "lyapunov", "lyapunov_along", "climb_rate"]

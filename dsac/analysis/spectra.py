@@ -186,10 +186,10 @@ def power_spectrum(model, z0=None, n_leaps: int = 200, n_transient: int = 200,
     From ``z0`` (default: the period-1 point, nudged off it when unstable, see
     :func:`dsac.analysis.fixed_points.attractor_start`), ``n_transient`` leaps are dropped, then
     ``n_leaps`` leaps are sampled every ``2 pi / samples_per_drive_period`` (tau units).
-    Returns a :class:`PowerSpectrum`: ``freq`` (drive-frequency units: 1 is omega / 2 pi), ``psd`` (rad^2 per unit of
-    ``freq``, a one-sided density: its integral over ``freq`` is the variance of theta, rad^2),
-    ``peaks`` (strongest first), ``theta`` (the sampled signal, rad), ``t`` (tau, rad),
-    ``dt`` (tau), ``n_leaps`` (sampled; fewer if the orbit ended),
+    Returns a :class:`PowerSpectrum`: ``freq`` (drive-frequency units: 1 is omega / 2 pi),
+    ``psd`` (rad^2 per unit of ``freq``, a one-sided density: its integral over ``freq`` is the
+    variance of theta, rad^2), ``peaks`` (strongest first), ``theta`` (the sampled signal,
+    rad), ``t`` (tau, rad), ``dt`` (tau), ``n_leaps`` (sampled; fewer if the orbit ended),
     ``status`` (final leap status; "too_few_samples" when the orbit ran but gave fewer than
     :data:`MIN_SAMPLES` samples: the arrays are empty), ``release_theta`` (real-frame
     Poincaré points).
