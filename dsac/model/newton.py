@@ -8,6 +8,7 @@ the allowed ranges are :data:`dsac.params.SETTINGS` ``"newton"``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -37,17 +38,17 @@ class NewtonOptions:
     Attributes
     ----------
     tol : float
-        Convergence when ``|z - P^k(z)|`` (max norm; rad and 1, the state's units) is below it.
+        Convergence when ``|z - P^k(z)|`` (max norm) is below it [rad, 1: the state's units].
     max_iter : int
-        Newton iterations at most (1).
+        Newton iterations at most [1].
     same_point : float
-        Two orbit points closer than this (max norm, tau wrapped; rad and 1) are one: the
-        orbit's minimal period is the first return within it (none when 0).
+        Two orbit points closer than this (max norm, tau wrapped) are one: the orbit's minimal
+        period is the first return within it, none when 0 [rad, 1: the state's units].
     jacobian : str
         The Jacobian of P^k: "exact" (the product of the exact one-leap Jacobians),
-        "forward" (the paper's) or "central" differences.
+        "forward" (the paper's) or "central" differences [names].
     step : float
-        The finite-difference step of "forward" and "central" (rad and 1).
+        The finite-difference step of "forward" and "central" [rad, 1: the state's units].
     """
 
     tol: float = 1e-11
@@ -77,29 +78,33 @@ class NewtonResult(Result):
     Attributes
     ----------
     z : ndarray
-        The last iterate, (theta, theta'[, tau]) at release (rad, 1[, rad]).
+        The last iterate at release: theta, theta' and, for release "contact", tau
+        [rad, 1, rad].
     period : int
-        The minimal period d of the orbit through ``z`` (leaps).
+        The minimal period d of the orbit through ``z`` [leaps].
     orbit : ndarray
-        d x state_dim: z, P(z), ..., P^(d-1)(z) (rad, 1[, rad]).
+        d x state_dim: z, P(z), ..., P^(d-1)(z) [rad, 1, rad].
     climbs : ndarray
-        The climb of each of the orbit's d leaps (d_wall).
+        The climb of each of the orbit's d leaps [d_wall].
     jacobian : ndarray
-        The Jacobian of P^d at ``z`` (1; its eigenvalues are the multipliers); NaN unless
-        ``status`` is "ok".
+        The Jacobian of P^d at ``z``, its eigenvalues the multipliers; NaN unless ``status``
+        is "ok" [1].
     status : str
-        How Newton ended, one of :data:`dsac.kernels.NEWTON_STATUSES` ("ok",
-        "no_convergence", "leap_failed", "singular", "reached_avoid").
+        How Newton ended, one of :attr:`statuses` (:data:`dsac.kernels.NEWTON_STATUSES`:
+        "ok", "no_convergence", "leap_failed", "singular", "reached_avoid") [names].
     leap_status : str
-        The :data:`dsac.params.STATUSES` name of the leap that failed ("ok" if none did).
+        The :data:`dsac.params.STATUSES` name of the leap that failed, "ok" if none did
+        [names].
     iterations : int
-        Newton iterations taken (1).
+        Newton iterations taken [1].
     residual : float
-        The max norm of z - P^k(z) at the end (rad, 1).
+        The max norm of z - P^k(z) at the end [rad, 1: the state's units].
     flags : tuple of str
         The :data:`dsac.params.FLAGS` the orbit's d leaps raise (docs/MODEL.md §7); none
-        unless ``status`` is "ok".
+        unless ``status`` is "ok" [names].
     """
+
+    statuses: ClassVar[tuple[str, ...]] = tuple(K.NEWTON_STATUSES)
 
     z: np.ndarray
     period: int
@@ -129,13 +134,16 @@ class MapJacobian(Result):
     Attributes
     ----------
     z : ndarray
-        P^k(z), the release k leaps on (rad, 1[, rad]); NaN when a leap fails.
+        P^k(z), the release k leaps on; NaN when a leap fails [rad, 1, rad].
     jacobian : ndarray
-        dP^k/dz at z, state_dim x state_dim (1); NaN when a leap fails, NaN columns where
-        finite differences cannot be formed.
+        dP^k/dz at z, state_dim x state_dim; NaN when a leap fails, NaN columns where finite
+        differences cannot be formed [1].
     status : str
-        The :data:`dsac.params.STATUSES` name of the first leap that failed ("ok" if none).
+        The name of the first leap that failed, "ok" if none, one of :attr:`statuses`
+        (:data:`dsac.params.STATUSES`) [names].
     """
+
+    statuses: ClassVar[tuple[str, ...]] = tuple(STATUSES)
 
     z: np.ndarray
     jacobian: np.ndarray

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import dsac.analysis as A
-from dsac import FLAGS, Model, ParameterError
+from dsac import FLAGS, STATUSES, Model, ParameterError
 from dsac.analysis import fixed_points as F
 from dsac.model import _plumbing
-from dsac.model.newton import NEWTON, SAME_POINT, NewtonOptions
+from dsac.model.newton import NEWTON, SAME_POINT, MapJacobian, NewtonOptions, NewtonResult
 from dsac.results import Result
 
 
@@ -108,6 +108,9 @@ def test_the_results_are_of_the_one_family(gait):
     assert d["z"] == [-0.3874482286613865, 0.3713492566798102]
     blocked = Model().replace(A=0.02).newton(gait)  # every leap blocked: names, not codes
     assert (blocked.status, blocked.leap_status, blocked.flags) == ("leap_failed", "blocked", ())
+    assert NewtonResult.statuses == (
+        "ok", "no_convergence", "leap_failed", "singular", "reached_avoid")
+    assert MapJacobian.statuses == STATUSES and blocked.leap_status in STATUSES
     assert set(r.flags) <= set(FLAGS) and d["flags"] == ["body_crosses_wall", "tip_into_wall"]
     r2 = _plumbing.map_jacobian(Model().replace(A=0.02), gait)
     assert r2.status == "blocked" and not r2.ok and np.isnan(r2.z).all()
