@@ -175,16 +175,11 @@ class Model:
         A failed leap gives NaNs with its status; a ``z`` of another length, or outside
         the state domain (:data:`dsac.params.STATE`), is a ParameterError.
         """
-        pz, climb, st = self._map(z)
-        return MapResult(pz, climb, STATUSES[st])
-
-    def _map(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
-        """:meth:`map` as (P(z), climb, status code), for the analysis' inner loops."""
         z = self._state(z)
         tau = float(z[2]) if z.size > 2 else 0.0
         th, thd, ta, climb, st = K.map_kernel(float(z[0]), float(z[1]), tau, self._q)  # type: ignore
         pz = np.array([th, thd]) if self.state_dim == 2 else np.array([th, thd, ta])
-        return pz, climb, st
+        return MapResult(pz, climb, STATUSES[st])
 
     def leap_many(self, theta: Any, theta_dot: Any, tau: Any = 0.0,
                   jacobian: bool = False) -> Leaps:
