@@ -36,6 +36,7 @@ from dsac.analysis import (
 )
 from dsac.analysis.jacobians import jacobian as fd_jacobian
 from dsac.cli import build_parser, main
+from dsac.model import _plumbing
 from dsac.params import MAX_TRAJECTORY_BYTES, SETTINGS, STATE, Count, setting
 from dsac.study.schema import load_yaml, section_properties, setting_bounds, table_bounds
 
@@ -169,14 +170,15 @@ CASES = [
     ("newton z=1e20", lambda m, _: m.newton((1e20, 0.0)), "z: theta = 1e+20", "[-1000, 1000]"),
     ("newton jacobian", lambda m, _: m.newton(GAIT, jacobian="backward"),
      "jacobian = 'backward'", "exact, forward, central"),
-    ("newton_first first=5", lambda m, _: m.newton_first([GAIT], first=5), "first = 5",
-     "[0, 0]"),
-    ("newton_first starts 3 numbers", lambda m, _: m.newton_first([0.1, 0.2, 0.3]),
+    ("newton_first first=5", lambda m, _: _plumbing.newton_first(m, [GAIT], first=5),
+     "first = 5", "[0, 0]"),
+    ("newton_first starts 3 numbers", lambda m, _: _plumbing.newton_first(m, [0.1, 0.2, 0.3]),
      "starts has 3 numbers", "rows of 2"),
-    ("newton_first start 1e20", lambda m, _: m.newton_first([GAIT, (0.1, 1e20)]),
+    ("newton_first start 1e20", lambda m, _: _plumbing.newton_first(m, [GAIT, (0.1, 1e20)]),
      "starts[1]: theta_dot = 1e+20", "[-1000, 1000]"),
-    ("map_jacobian period=0", lambda m, _: m.map_jacobian(GAIT, 0), "period = 0", "[1, 1000]"),
-    ("lyapunov_along 3 numbers", lambda m, _: m.lyapunov_along([0.1, 0.2, 0.3]),
+    ("map_jacobian period=0", lambda m, _: _plumbing.map_jacobian(m, GAIT, 0), "period = 0",
+     "[1, 1000]"),
+    ("lyapunov_along 3 numbers", lambda m, _: _plumbing.lyapunov_along(m, [0.1, 0.2, 0.3]),
      "points has 3 numbers", "rows of 2"),
     ("fixed_point guess 4-vector", lambda m, _: fixed_point(m, (0.1, 0.2, 0.3, 0.4)),
      "guess has 4 components", "'paper' has 2"),
@@ -280,7 +282,7 @@ def test_a_trajectory_past_the_memory_budget_is_refused_before_it_is_sampled(mon
 
 def test_a_trajectory_inside_the_budget_runs(m2):
     tr = m2.trajectory(*GAIT, dt=0.05)
-    assert len(tr["t"]) == 63 and tr["t"][1] == pytest.approx(0.05)
+    assert len(tr.t) == 63 and tr.t[1] == pytest.approx(0.05)
 
 
 def test_cli_leap_outside_the_state_domain_is_one_line(capsys):
@@ -313,7 +315,7 @@ def test_nonfinite_states_stay_a_status(m2):
     only finite states beyond the domain are refused."""
     assert m2.leap(math.nan, 0.3).status == "nonfinite"
     r = m2.leap_many(np.array([math.nan, GAIT[0]]), GAIT[1])
-    assert r["status"].tolist() == [4, 0]
+    assert r.status_codes.tolist() == [4, 0]
 
 
 # --------------------------------------------------------------------------------------------

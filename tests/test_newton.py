@@ -1,5 +1,6 @@
 """Newton, multipliers and Lyapunov exponents in one numba call each (dsac/kernels/newton.py,
-Model.newton / map_jacobian / lyapunov / lyapunov_along, and the analysis that uses them).
+Model.newton / lyapunov, the analysis plumbing map_jacobian / lyapunov_along, and the analysis
+that uses them).
 
 Numbers (default reading, release "paper", Table I unless stated):
 
@@ -27,6 +28,7 @@ from dsac.analysis import (
     jacobian,
     lyapunov,
     lyapunov_along,
+    map_jacobian,
     norm,
     power_map,
 )
@@ -209,9 +211,10 @@ def test_p2_jacobian_is_the_product_of_the_leaps():
     fp = fixed_point(m, P2_POINT, 2)
     assert fp.ok and fp.period == 2 and fp.stable
     z0, z1 = fp.orbit
-    p2, j2, st = m.map_jacobian(z0, 2)
-    _p, j0, _s = m.map_jacobian(z0, 1)
-    _p, j1, _s = m.map_jacobian(z1, 1)
+    r2 = map_jacobian(m, z0, 2)
+    p2, j2, st = r2.z, r2.jacobian, r2.status
+    j0 = map_jacobian(m, z0, 1).jacobian
+    j1 = map_jacobian(m, z1, 1).jacobian
     assert st == "ok"
     assert np.max(np.abs(j2 - j1 @ j0)) <= 1e-12
     assert np.max(np.abs(j2 - fp.jacobian)) <= 1e-9  # fp.z is z0
@@ -233,13 +236,13 @@ def test_period_doubling_on_the_exact_multipliers(table1):
     differences give too; docs/MODEL.md §10: 1.0053)."""
     c = continuation(table1, "A", 0.8, 1.2)
     (b,) = c.boundaries
-    assert b["kind"] == "period_doubling" and b["direction"] == "loses_stability"
-    assert round(b["value"], 5) == 1.00528
-    lam = complex(*b["multipliers"][0])
+    assert b.kind == "period_doubling" and b.direction == "loses_stability"
+    assert round(b.value, 5) == 1.00528
+    lam = b.multipliers[0]
     assert abs(lam.imag) < 1e-12 and -1.001 < lam.real < -1.0
     for method in ("forward", "central"):
         (bm,) = continuation(table1, "A", 0.8, 1.2, jacobian=method).boundaries
-        assert round(bm["value"], 5) == 1.00528
+        assert round(bm.value, 5) == 1.00528
 
 
 def test_lyapunov_tends_to_log_modulus(table1, gait):
@@ -271,7 +274,8 @@ def test_failures_never_raise():
     assert r.status == "leap_failed" and r.leap_status == "nonfinite"
     r = Model().newton((-0.2, 0.1), max_iter=1)
     assert r.status == "no_convergence" and r.iterations == 1
-    pz, jac, st = blocked.map_jacobian(TABLE_I_GAIT)
+    r = map_jacobian(blocked, TABLE_I_GAIT)
+    pz, jac, st = r.z, r.jacobian, r.status
     assert st == "blocked" and np.all(np.isnan(pz)) and np.all(np.isnan(jac))
     assert math.isnan(blocked.lyapunov(TABLE_I_GAIT, 10))
     assert math.isnan(lyapunov(blocked, TABLE_I_GAIT, n=10, n_transient=0, jacobian="forward"))
@@ -292,7 +296,7 @@ def test_bad_arguments_raise(table1):
     with pytest.raises(ValueError, match="components"):
         table1.newton((0.1, 0.2, 0.3))
     with pytest.raises(ValueError, match="period"):
-        table1.map_jacobian(TABLE_I_GAIT, 0)
+        map_jacobian(table1, TABLE_I_GAIT, 0)
 
 
 @pytest.mark.nojit

@@ -38,7 +38,7 @@ r = m.leap_many(np.array([-0.3874, -0.30]), np.array([0.3713, 0.30]))
 out = {"patched": numba_start.PATCHED,
        "registries_after_load": "numba.np.arraymath" in sys.modules,
        "scipy_linalg": "scipy.linalg" in sys.modules,
-       "leap": [float(r["theta"][0]).hex(), float(r["theta_dot"][1]).hex(), float(r["climb"][0]).hex()]}
+       "leap": [float(r.theta[0]).hex(), float(r.theta_dot[1]).hex(), float(r.climb[0]).hex()]}
 import numba
 
 @numba.njit  # a new compilation in the same process: it needs every registry (arrays, lists, dicts)
@@ -155,7 +155,8 @@ def test_study_package_names_are_its_modules_names():
         module = importlib.import_module(f"dsac.study.{S._MODULE_OF[name]}")
         assert getattr(S, name) is getattr(module, name)
     here = pathlib.Path(S.__file__).parent
-    assert set(S._MODULES) == {p.stem for p in here.glob("*.py")} - {"__init__"}
+    assert set(S._MODULES) == ({p.stem for p in here.glob("*.py")} - {"__init__"}
+                               | {p.parent.name for p in here.glob("*/__init__.py")})
     for m in S._MODULES:
         assert getattr(S, m) is importlib.import_module(f"dsac.study.{m}")
 

@@ -7,25 +7,27 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..params import FLAG, JACOBIANS, ParameterError, flag_names, setting
+from ..results import Result
 from .fixed_points import (
+    P1_MAX_ITER,
     FixedPoint,
     check_guess,
     default_guesses,
-    find_p1,
-    first_leap_ok,
-    first_p1,
+    first_leaping_guess,
+    first_orbit,
     fixed_point,
     grid_candidates,
     nudge,
     p2_near,
+    preferred_p1,
 )
-from .maps import final_status, leaps, pad, states
+from .maps import leaps, pad, states
 from .orbits import PERIOD_TOL, detect_period, lyapunov_along
 from .regimes import REGIME_CODE, stable_p1_regime
 
@@ -42,16 +44,37 @@ _NUMERICAL_MESSAGE = {"nonfinite": "non-finite state on the forward orbit",
 CLASSIFY_P2_OFFSETS = (0.02, -0.02, 0.06, -0.06, 0.15, -0.15)
 
 
-@dataclass
-class Classification:
-    """What a parameter point does (see :mod:`dsac.analysis.regimes` for the regimes).
+@dataclass(frozen=True)
+class Classification(Result):
+    """What a parameter point does, :func:`classify` (:mod:`dsac.analysis.regimes`).
 
-    ``p1``: the period-1 point found (stable or not) or None; ``p2``: the period-2 attractor
-    orbit when there is one; ``attractor``: the Newton-refined periodic attractor of any period;
-    ``period``: the attractor's period (0 if none or aperiodic); ``lyapunov`` per leap;
-    ``climb_per_leap`` mean climb per leap on the attractor (d_wall); ``orbit_status`` the last
-    leap status of the forward orbit ("ok" when it did not end); ``flags`` the flags seen on
-    the attractor's leaps; ``n_leaps`` how many leaps the classification cost.
+    Attributes
+    ----------
+    regime : str
+        The regime [names] (:data:`dsac.analysis.regimes.REGIMES`).
+    code : int
+        Its code [1] (``REGIME_CODE[regime]``, the sweep files' integer).
+    p1 : FixedPoint or None
+        The period-1 point found, stable or not [rad, 1(, rad)].
+    p2 : FixedPoint or None
+        The period-2 attractor orbit when there is one [rad, 1(, rad)].
+    period : int
+        The attractor's period [1] (0 if none or aperiodic).
+    lyapunov : float
+        The largest Lyapunov exponent [1] (per leap).
+    climb_per_leap : float
+        Mean climb per leap on the attractor [d_wall].
+    attractor : FixedPoint or None
+        The Newton-refined periodic attractor of any period [rad, 1(, rad)].
+    orbit_status : str
+        How the forward orbit ended [names]: a leap status ("ok" when it did not end) or
+        "no_ok_leap".
+    flags : tuple of str
+        The flags seen on the attractor's leaps [names].
+    n_leaps : int
+        How many leaps the classification cost [1] (not in :meth:`to_dict`).
+    message : str
+        Why, for "failed" and for a period seen by iteration only [names] (free text).
     """
 
     regime: str
@@ -63,13 +86,17 @@ class Classification:
     climb_per_leap: float = math.nan
     attractor: FixedPoint | None = None
     orbit_status: str = "ok"
-    flags: list[str] = field(default_factory=list)
+    flags: tuple[str, ...] = ()
     n_leaps: int = 0
     message: str = ""
 
-    def as_dict(self) -> dict[str, Any]:
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "flags", tuple(self.flags))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The classification as plain data (the points by :meth:`FixedPoint.to_dict`)."""
         def fp(f):
-            return f.as_dict() if f is not None else None
+            return f.to_dict() if f is not None else None
 
         return {
             "regime": self.regime,
@@ -163,9 +190,10 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
         g1 = warm_p1 + default_guesses(model, 1, n_grid=0)
     else:
         g1 = warm_p1 + [pad(model, g) for g in guesses]
-    p1 = first_p1(model, g1, jacobian=jacobian)
+    _i, p1 = first_orbit(model, g1, 1, max_iter=P1_MAX_ITER, jacobian=jacobian)
     if p1 is None and guesses is None:
-        p1 = first_p1(model, grid_candidates(model, 6), jacobian=jacobian)
+        _i, p1 = first_orbit(model, grid_candidates(model, 6), 1, max_iter=P1_MAX_ITER,
+                             jacobian=jacobian)
     if p1 is not None and p1.stable:
         lyap = math.log(p1.max_modulus) if p1.max_modulus > 0 else -math.inf
         return _make("stable_p1", p1=p1, period=1, lyapunov=lyap, climb_per_leap=p1.climb_per_leap,
@@ -186,7 +214,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     if p1 is not None:
         z = nudge(p1, 1e-2)
     else:
-        z, ends = first_leap_ok(model, g1)
+        z, ends = first_leaping_guess(model, g1)
         if z is None:
             if "step_limit" in ends:  # no start got through a stance: nothing is known
                 return _make("failed", orbit_status="step_limit",
@@ -200,13 +228,13 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     while done < total:
         n = min(chunk, total - done)
         it = leaps(model, z, n)
-        n_ok = int(it["n_ok"])
+        n_ok = it.n_ok
         leaps_done += n_ok
         new = states(model, it, 0, n_ok)
         pts = np.vstack([pts, new])[-(n_keep + max_period + 1):]
         done += n_ok
         if n_ok < n:
-            st = final_status(it)
+            st = it.status
             if st in NUMERICAL_ENDS:
                 return _make("failed", p1=p1, orbit_status=st, n_leaps=leaps_done,
                              message=_NUMERICAL_MESSAGE[st])
@@ -231,7 +259,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
     kept = pts[-n_keep:]
     if k:  # periodic to 1e-6 although Newton did not confirm it: report what iteration shows
         it = leaps(model, kept[-1], k)
-        climb = float(np.mean(it["climb"][: int(it["n_ok"])]))
+        climb = float(np.mean(it.climb[: it.n_ok]))
         regime = "stable_p1" if k == 1 else (
             "unstable_p1_stable_p2" if k == 2 and p1 is not None else "stable_pk")
         lyap = lyapunov_along(model, kept[-min(len(kept), 100):], jacobian=jacobian)
@@ -239,7 +267,7 @@ def _classify(model, guesses, n_transient, n_keep, warm, chunk, max_period,
                      n_leaps=leaps_done, message="period detected by iteration only")
     lyap = lyapunov_along(model, kept, jacobian=jacobian)
     it = leaps(model, kept[-1], min(n_keep, 50))
-    climb = float(np.mean(it["climb"][: int(it["n_ok"])])) if int(it["n_ok"]) else math.nan
+    climb = float(np.mean(it.climb[: it.n_ok])) if it.n_ok else math.nan
     if not math.isfinite(lyap):
         return _make("failed", p1=p1, n_leaps=leaps_done, message="Lyapunov estimate not finite")
     regime = "chaotic" if lyap > LYAP_ZERO else "quasi_periodic"
@@ -276,7 +304,7 @@ def cell_regime(model, warm: Iterable = (), attractor: bool = True, *, jacobian:
     ``"no_fp"``, ``"stable_p1"``, ``"p2"`` (P1 unstable, a stable period-2 orbit: looked for
     along the critical eigenvector of a doubling, then, with ``attractor``, by :func:`classify`
     from the P1) or ``"unstable"`` (P1 unstable, no stable P2). Returns (regime, P1, P2)."""
-    p1 = find_p1(model, warm, jacobian=jacobian)
+    p1 = preferred_p1(model, warm, jacobian=jacobian)
     if p1 is None:
         return "no_fp", None, None
     if p1.stable:

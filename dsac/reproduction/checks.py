@@ -21,13 +21,14 @@ from ..analysis import (
     cell_regime,
     diff,
     find_fixed_points,
-    find_p1,
     fixed_point,
     follow,
     iterate_map,
+    preferred_p1,
     release_force,
 )
 from ..model import Model
+from ..results import plain
 from .cascades import check_feigenbaum, check_ls
 from .claims import (
     CLAIM_ROWS,
@@ -87,7 +88,7 @@ def _wrap(x: float) -> float:
 
 def check_table1(s: Setup, ctx: dict) -> dict:
     m = s.model()
-    p1 = find_p1(m, wide=True)
+    p1 = preferred_p1(m, wide=True)
     ctx["p1"] = p1
     if p1 is None:
         return row(s, "table1_p1", "no period-1 point found", "not reproducible")
@@ -120,8 +121,8 @@ def check_regions(s: Setup, ctx: dict) -> dict:
                 reg = "descending"  # the paper's regions are of climbing gaits
             if reg in ("stable_p1", "p2"):
                 adm = gait_admissibility(m, gait)
-                bad[i, j] = not adm["admissible"]
-                why.update(adm["why"])
+                bad[i, j] = not adm.admissible
+                why.update(adm.why)
             grid[i, j] = reg
             prev = p1
             prev_col[i] = p1
@@ -179,7 +180,7 @@ def _pd_along(s: Setup, ctx: dict, make: Callable[[float], Model], values: Seque
     start, fp = None, None
     prev = None
     for v in values:
-        fp = find_p1(make(v), [x.z for x in (prev, p1t) if x is not None], wide=p1t is None)
+        fp = preferred_p1(make(v), [x.z for x in (prev, p1t) if x is not None], wide=p1t is None)
         if fp is not None and fp.stable and fp.climb_per_leap > 0:
             start = v
             break
@@ -194,17 +195,17 @@ def _pd_along(s: Setup, ctx: dict, make: Callable[[float], Model], values: Seque
     if b is None:
         return row(s, key, f"stable P1 from {start:g} to {stop:g} {unit}: no loss of stability",
                    "differ", math.nan, {"start": start})
-    v = float(b["value"])
-    data = {"start": start, "value": v, "kind": b["kind"], "direction": b["direction"],
-            "multipliers": b["multipliers"], "leap_status": b.get("leap_status")}
-    if b["kind"] == "period_doubling" and b["direction"] == "loses_stability":
+    v = float(b.value)
+    data = {"start": start, "value": v, "kind": b.kind, "direction": b.direction,
+            "multipliers": plain(b.multipliers), "leap_status": b.leap_status}
+    if b.kind == "period_doubling" and b.direction == "loses_stability":
         rel = v / target - 1.0
         txt = f"period doubling at {v:.4g} {unit} ({rel:+.0%} vs paper)"
         gait = gait_before(c, v)
         adm = [gait_admissibility(make(gait[0]), gait[1])] if gait is not None else []
         verdict, txt = judge("agree" if abs(rel) <= 0.2 else "differ", txt, adm, data)
         return row(s, key, txt, verdict, v, data)
-    what = "branch ends" if b["direction"] == "ends" else f"{b['kind']}"
+    what = "branch ends" if b.direction == "ends" else f"{b.kind}"
     return row(s, key, f"P1 (stable from {start:g}) loses stability by {what} at {v:.4g} {unit}",
                "differ", v, data)
 
@@ -244,9 +245,9 @@ def check_fig6(s: Setup, ctx: dict) -> list[dict]:
 
 def check_climb_jump(s: Setup, ctx: dict) -> dict:
     pd = ctx.get("pd_omega")
-    if not pd or pd["boundary"] is None or pd["boundary"]["kind"] != "period_doubling":
+    if not pd or pd["boundary"] is None or pd["boundary"].kind != "period_doubling":
         return row(s, "climb_jump", "no period doubling along omega to test", "not reproducible")
-    w0 = float(pd["boundary"]["value"])
+    w0 = float(pd["boundary"].value)
     res = {}
     adms = []
     for tag, f in (("below", 0.99), ("above", 1.01), ("above5", 1.05)):
@@ -285,7 +286,7 @@ def check_eq3(s: Setup, ctx: dict) -> dict:
     m = s.model()
     lam, lt = release_force(m, p1.z)
     pr = m.stance_profile(p1.z)
-    lam_min = float(np.min(pr["lambda_n"])) if pr["lambda_n"].size else math.nan
+    lam_min = float(np.min(pr.lambda_n)) if pr.lambda_n.size else math.nan
     mc = Model(m.params, m.reading.replace(release="contact"), m.options)
     r = mc.leap(float(p1.z[0]), float(p1.z[1]), 0.0)
     dtau = _wrap(r.tau) if r.ok else math.nan

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import detect_period, diff, fixed_point
+from ..analysis import detect_period, diff, fixed_point, map_jacobian
 
 #: the orbit starts this far (theta, rad) from the unstable point
 TORUS_OFFSET = 1e-3
@@ -79,8 +79,9 @@ def _adjoints(m, orb: np.ndarray, k: int) -> list | None:
     point has no complex pair or its Jacobian fails)."""
     out = []
     for o in orb:
-        _pz, jac, st = m.map_jacobian(o, k, "exact")
-        if st != "ok" or not np.all(np.isfinite(jac)):
+        r = map_jacobian(m, o, k, "exact")
+        jac = r.jacobian
+        if not r.ok or not np.all(np.isfinite(jac)):
             return None
         w, v = np.linalg.eig(jac)
         i = int(np.argmax(w.imag))
@@ -138,10 +139,10 @@ def torus_test(make: Callable[[float], Any], value: float, z, period: int,
     n = int(n if n is not None else torus_leaps(fp.max_modulus))
     z0 = np.asarray(fp.z, dtype=float) + TORUS_OFFSET * np.eye(fp.z.size)[0]
     it = m.iterate(float(z0[0]), float(z0[1]), float(z0[2]) if z0.size > 2 else 0.0, n)
-    n_ok = int(it["n_ok"])
-    cols = [it["theta"][:n_ok], it["theta_dot"][:n_ok]]
+    n_ok = it.n_ok
+    cols = [it.theta[:n_ok], it.theta_dot[:n_ok]]
     if m.state_dim == 3:
-        cols.append(it["tau"][:n_ok])
+        cols.append(it.tau[:n_ok])
     pts = np.column_stack(cols)
     orb = np.asarray(fp.orbit, dtype=float)
     out: dict[str, Any] = {"value": float(value), "leaps": n, "leaps_ok": n_ok, "period": 0,
