@@ -8,6 +8,11 @@ Modules, each importing only those before it:
 * :mod:`.fixed_points` -- Newton on z - P^k(z), starting guesses, the period-1 and period-2 searches
 * :mod:`.bifurcations` -- continuation: follow a fixed point along a parameter, locate where it
   changes stability (period doubling, fold, Neimark-Sacker) or ends
+* :mod:`.curve_tests`  -- the test functions of bifurcation curves and their codimension-2
+  points (det(J + I), det(J - I), the second compound, the NS angle)
+* :mod:`.curve_results` -- :class:`Curve` and :class:`SpecialPoint`
+* :mod:`.curves`       -- pseudo-arclength continuation of a PD, fold or NS curve of a fixed point
+  of any smooth two-parameter map, with its codimension-2 points
 * :mod:`.normal_forms` -- the criticality of a Neimark-Sacker bifurcation (first Lyapunov
   coefficient of its normal form)
 * :mod:`.orbits`       -- forward orbits, period detection, Lyapunov exponents, climb rates
@@ -16,6 +21,7 @@ Modules, each importing only those before it:
 * :mod:`.spectra`      -- Welch spectra of the leg angle on the attractor
 * :mod:`.forces`       -- the friction a periodic orbit needs, the wall force at the release
 * :mod:`.basins`       -- the basin of attraction of a stable period-1 gait
+* :mod:`.dsac_curves`  -- bifurcation curves of DSAC's gaits in two parameters
 
 The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, ``leap``,
 ``stance_profile``, ``wall_force``). This package re-exports every module's public names (its
@@ -26,8 +32,9 @@ The kernels are reached only through :class:`dsac.Model` (``map``, ``iterate``, 
 from importlib import import_module
 
 #: the modules, in the order above (a name is looked up in them in this order)
-MODULES = ("maps", "jacobians", "fixed_points", "bifurcations", "normal_forms", "orbits",
-           "regimes", "classification", "spectra", "forces", "basins")
+MODULES = ("maps", "jacobians", "fixed_points", "bifurcations", "curve_tests", "curve_results",
+           "curves", "normal_forms", "orbits", "regimes", "classification", "spectra", "forces",
+           "basins", "dsac_curves")
 
 
 def _all() -> list[str]:
