@@ -38,6 +38,13 @@ CURVE_PARAMS: dict[str, Spec] = {**MODEL_PARAMS, "omega": PHYSICAL_PARAMS["omega
 _MAX_POINTS = Count("max_points", "points of the curve at most", 2, 100_000)
 _STEP = Spec("step", "first arclength step (scaled)", "1", 0.02, 0.0, 1.0)
 _TOL = Spec("tol", "corrector tolerance (scaled)", "1", 1e-9, 0.0, 1e-3)
+_LOCATE_TOL = Spec("locate_tol", "bisection tolerance (scaled)", "1", 1e-8, 0.0, 1e-2)
+
+
+def check_numbers(step: Any, tol: Any, locate_tol: Any) -> tuple[float, float, float]:
+    """``step`` in (0, 1], ``tol`` in (0, 1e-3], ``locate_tol`` in (0, 1e-2] (scaled units),
+    checked: a one-line ParameterError naming the first bad one."""
+    return _STEP.check(step), _TOL.check(tol), _LOCATE_TOL.check(locate_tol)
 
 
 def map_and_jacobian(model, z: np.ndarray, period: int) -> tuple[np.ndarray, np.ndarray, str]:
@@ -202,8 +209,7 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     """
     kind, k, names, p0, lims = check_curve_args(model, kind, period, params, start, bounds)
     max_points = _MAX_POINTS.check(max_points)
-    step, tol = _STEP.check(step), _TOL.check(tol)
-    locate_tol = Spec("locate_tol", "bisection tolerance", "1", 1e-8, 0.0, 1e-2).check(locate_tol)
+    step, tol, locate_tol = check_numbers(step, tol, locate_tol)
     fam = DsacFamily(model, names)
     m0 = fam.at(p0)
     z = start_point(m0, k, z0)
@@ -217,4 +223,5 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
 
 
 __all__ = ["CURVE_PARAMS", "DSAC_H", "DsacFamily", "map_and_jacobian", "check_curve_args",
+           "check_numbers",
            "start_point", "continue_curve"]

@@ -6,6 +6,7 @@ its commands' parsers and functions and imports the library lazily (start-up sta
 * :mod:`.leap`     -- ``leap``
 * :mod:`.analysis` -- ``fixed-point``, ``orbit``, ``classify``, ``continue``, ``climb``,
   ``spectrum``
+* :mod:`.curve`    -- ``curve`` (a bifurcation curve in two parameters)
 * :mod:`.figures`  -- ``animate``
 * :mod:`.study`    -- ``study`` (the workflow on a study file of one's own)
 * :mod:`.checkcf`  -- ``check-cf`` (the CF checker on result files, offline)
@@ -34,7 +35,7 @@ from collections.abc import Sequence
 
 from ..io import in_chain, raise_on_signals, restore_signals
 from ..params import ParameterError
-from . import analysis, checkcf, figures, leap, study
+from . import analysis, checkcf, curve, figures, leap, study
 from .args import Command, Parser, UsageError, compile_notice, resolve_library_defaults
 
 #: the commands (:class:`dsac.cli.args.Command`: name, help, flags, run), in help order
@@ -44,6 +45,7 @@ COMMANDS: tuple[Command, ...] = (
     analysis.ORBIT,
     analysis.CLASSIFY,
     analysis.CONTINUE,
+    curve.CURVE,
     analysis.CLIMB,
     analysis.SPECTRUM,
     figures.ANIMATE,
