@@ -30,8 +30,10 @@ from .forces import admissibility
 from .maps import diff, pad
 
 #: the central-difference step in the scaled variables (the state in its own units, each
-#: parameter over its start value): the stance integrator's noise (rtol 1e-10) over it is
-#: ~1e-6 and the truncation h^2 ~1e-8, both far below what slows the corrector
+#: parameter over its start value): the truncation error ~h^2 = 1e-8 of the derivative's size
+#: and the stance integrator's noise (rtol 1e-10) over h at most 1e-6; on the PD curve of Table
+#: I, halving h changes dH/dv by 4e-9 of its size, doubling it by 1.6e-8
+#: (tests/analysis/test_curves_dsac.py holds both below 1e-6)
 DSAC_H = 1e-4
 #: the parameters a curve may run in: the model table's and omega (rad/s; gamma follows)
 CURVE_PARAMS: dict[str, Spec] = {**MODEL_PARAMS, "omega": PHYSICAL_PARAMS["omega"]}

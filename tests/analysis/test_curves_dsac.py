@@ -1,0 +1,92 @@
+"""The bifurcation curves of DSAC (dsac.analysis.dsac_curves): the period-doubling curve of the
+Table I gait in (A, omega) agrees with today's per-row boundary search (a one-parameter
+continuation per omega, bisected to its tolerance), satisfies the PD condition by the SciPy
+reference map's own finite differences, and its derivatives are as accurate as documented."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dsac import Model
+from dsac.analysis.bifurcations import continuation
+from dsac.analysis.curves import _Aug
+from dsac.analysis.dsac_curves import DSAC_H, DsacFamily, continue_curve
+from dsac.params import ParameterError, gamma_from_omega
+from dsac.reference import reference_fixed_point
+
+ROW_TOL = 1e-6  # the per-row bisection tolerance in A (rad)
+
+
+@pytest.fixture(scope="module")
+def pd_curve():
+    """The PD curve from A = 0.8, omega = 65 both ways, ending at omega = 45 and 90."""
+    return continue_curve(Model(), "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 65.0},
+                          bounds={"omega": (45.0, 90.0)}, direction="both", max_points=60)
+
+
+def test_curve_ends_at_the_bounds(pd_curve):
+    c = pd_curve
+    assert c.status_first == "bound" and c.status == "bound"
+    assert c.values[0, 1] == pytest.approx(45.0, abs=1e-5)
+    assert c.values[-1, 1] == pytest.approx(90.0, abs=1e-5)
+    assert np.all(np.diff(c.values[:, 1]) > 0)  # omega increases along it
+    assert np.all(c.residual < 1e-8)
+    assert np.max(np.abs(np.min(np.abs(c.multipliers + 1), axis=1))) < 1e-8
+    assert np.all(c.admissible) and np.all(c.climb > 0)
+    assert c.special == ()
+
+
+@pytest.mark.parametrize("omega", [45.0, 65.0, 90.0])
+def test_per_row_boundary_lies_on_the_curve(pd_curve, omega, gait):
+    row = continuation(Model().replace(omega=omega), "A", 0.7, 0.9, 10, guess=gait,
+                       tol=ROW_TOL)
+    pds = [b for b in row.boundaries if b["kind"] == "period_doubling"]
+    assert len(pds) == 1
+    lo, hi = pds[0]["bracket"]
+    i = int(np.argmin(np.abs(pd_curve.values[:, 1] - omega)))
+    assert pd_curve.values[i, 1] == pytest.approx(omega, abs=1e-5)
+    # the curve's A at this omega (to ~1e-9) lies in the row's bracket (width <= ROW_TOL)
+    a = pd_curve.values[i, 0]
+    assert lo - 1e-9 <= a <= hi + 1e-9
+
+
+@pytest.mark.parametrize("which", [0, -1])
+def test_pd_condition_holds_by_the_reference_maps_differences(pd_curve, which):
+    A, omega = pd_curve.values[which]
+    z, _jac, eig = reference_fixed_point(pd_curve.z[which], A=A,
+                                         gamma=gamma_from_omega(omega))
+    assert np.max(np.abs(z - pd_curve.z[which])) < 1e-7
+    assert np.min(np.abs(eig + 1)) < 1e-6
+
+
+def test_derivative_error_is_as_documented(pd_curve):
+    """Central differences of the map and of its exact Jacobian with h = DSAC_H: halving and
+    doubling h changes dH/dv by < 1e-6 of its size (the estimate: truncation ~h^2 = 1e-8, the
+    integrator's noise over h below it; measured 4e-9 and 1.6e-8)."""
+    m = Model()
+    i = len(pd_curve) // 2
+    scale = np.array([1.0, 1.0, 0.8, 65.0])
+    fam = DsacFamily(m, ("A", "omega"))
+    v = np.concatenate([pd_curve.z[i], pd_curve.values[i]]) / scale
+    Ds = []
+    for h in (DSAC_H / 2, DSAC_H, 2 * DSAC_H):
+        aug = _Aug(fam, "pd", 1, 2, scale, h)
+        H, jac, xk = aug.eval(v)
+        Ds.append(aug.derivative(v, jac, H[2], xk))
+    size = np.max(np.abs(Ds[1]))
+    assert np.max(np.abs(Ds[0] - Ds[1])) < 1e-6 * size
+    assert np.max(np.abs(Ds[2] - Ds[1])) < 1e-6 * size
+
+
+def test_bad_arguments_are_one_line_errors():
+    m = Model()
+    with pytest.raises(ParameterError, match="params"):
+        continue_curve(m, "pd", 1, ("A", "A"), {"A": 0.8})
+    with pytest.raises(ParameterError, match="kind"):
+        continue_curve(m, "hopf", 1, ("A", "omega"), {"A": 0.8, "omega": 65})
+    with pytest.raises(ParameterError, match="start"):
+        continue_curve(m, "pd", 1, ("A", "omega"), {"A": 0.8})
+    with pytest.raises(ParameterError, match="bounds"):
+        continue_curve(m, "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 65},
+                       bounds={"omega": (70, 90)})
