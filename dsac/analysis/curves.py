@@ -30,7 +30,14 @@ from typing import Any
 import numpy as np
 
 from .curve_results import Curve, SpecialPoint
-from .curve_tests import CURVE_KINDS, codim2_tests, condition, name_special, ns_angle
+from .curve_tests import (
+    CURVE_KINDS,
+    codim2_tests,
+    condition,
+    name_special,
+    ns_angle,
+    ns_kappa,
+)
 from .jacobians import multipliers
 
 #: where a curve ends (:attr:`Curve.status`): the points asked for; a parameter bound; back at
@@ -255,9 +262,12 @@ def _trace(aug: _Aug, start: _Pt, n_max: int, step: float, tol: float, locate_to
         t = _tangent(pt.D, a.t) if pt is not None else None
         if pt is None or t is None or t @ a.t < 0.9:
             s *= 0.5
-            if s < s_min:
-                status = "not_converged" if pt is not None or aug.eval(a.v + 2 * s * a.t) \
-                    is not None else "gait_lost"
+            if s < s_min:  # the last predictor tried: past a bound, or where the map fails
+                trial = a.v + 2 * s * a.t
+                tu = trial[n:] * aug.scale[n:]
+                status = ("bound" if np.any(tu < lo) or np.any(tu > hi) else
+                          "not_converged" if pt is not None or aug.eval(trial) is not None
+                          else "gait_lost")
                 break
             continue
         pt.t = t
@@ -314,8 +324,9 @@ def _specials(aug, kind, a: _Pt, b: _Pt, s: float, tol: float, out: list, index:
         if label is None:
             continue
         u = q.v * aug.scale
-        out.append(SpecialPoint(label, u[aug.n:].copy(), u[: aug.n].copy(), mult,
-                                ns_angle(kind, q.jac), index))
+        # at 1:1 and 1:2 the pair is on the edge of real: its angle 0 or pi, not NaN
+        angle = math.acos(min(1.0, max(-1.0, ns_kappa(q.jac)))) if kind == "ns" else math.nan
+        out.append(SpecialPoint(label, u[aug.n:].copy(), u[: aug.n].copy(), mult, angle, index))
 
 
 def continue_map(fam, kind: str, period: int, x0, p0, *, free: int = 0, scale=None,

@@ -86,6 +86,7 @@ def test_delayed_logistic_neimark_sacker_at_r_2():
     assert kinds["1:1"].values == pytest.approx([3.0, -1 / 3], abs=1e-8)
     assert kinds["1:4"].values == pytest.approx([1.0, 1.0], abs=1e-8)
     assert kinds["1:4"].ns_angle == pytest.approx(math.pi / 2, abs=1e-8)
+    assert kinds["1:1"].ns_angle == pytest.approx(0.0, abs=1e-4)  # sqrt of the distance
     # beyond 1:1 (r > 3) the pair is real: a neutral saddle, no NS angle
     assert np.all(np.isnan(c.ns_angle[r > 3 + 1e-6]))
     assert np.all(np.isfinite(c.ns_angle[(r > 1.01) & (r < 2.99)]))
