@@ -90,3 +90,23 @@ def test_bad_arguments_are_one_line_errors():
     with pytest.raises(ParameterError, match="bounds"):
         continue_curve(m, "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 65},
                        bounds={"omega": (70, 90)})
+
+
+def test_contact_release_pd_curve_meets_the_rows():
+    """On the 3-D map of release "contact" (theta, theta', tau; tau wrapped), the PD curve in
+    (A, omega) from A = 0.8, omega = 18.5 ends at the bounds A = 0.6 and 1.0, where today's
+    per-row continuation along omega brackets its omega."""
+    from dsac import Reading
+
+    m = Model(reading=Reading(release="contact"))
+    c = continue_curve(m, "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 18.5},
+                       bounds={"A": (0.6, 1.0)}, direction="both", max_points=60)
+    assert (c.status_first, c.status) == ("bound", "bound") and c.z.shape[1] == 3
+    assert c.state == ("theta", "theta_dot", "tau")
+    assert np.all(c.residual < 1e-9)
+    for end in (0, -1):
+        A, omega = c.values[end]
+        row = continuation(m.replace(A=float(A)), "omega", 10.0, 40.0, 15, tol=ROW_TOL)
+        (pd,) = [b for b in row.boundaries if b["kind"] == "period_doubling"]
+        lo, hi = pd["bracket"]
+        assert lo - 1e-9 <= omega <= hi + 1e-9

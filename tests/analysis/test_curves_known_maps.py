@@ -121,3 +121,49 @@ def test_curve_results_to_dict_and_xarray():
     assert ds.sizes["point"] == len(c) and ds.sizes["special"] == len(c.special) == 1
     assert ds["a"].attrs["units"] == "1" and ds["special_kind"].values[0] == "1:2"
     np.testing.assert_array_equal(ds["b"].values, c.values[:, 1])
+
+
+def test_henon_period_two_doubling_and_its_strong_resonances():
+    """The 2-cycle's multipliers have product b^2 and sum 4((1 - b)^2 - a) + 2b, so its PD
+    curve is a = (1 - b)^2 + (1 + b)^2 / 4, with 1:2 where b^2 = 1: (4, -1) and (1, 1)."""
+    c = continue_map(_henon(), "pd", 2, [1.387, -0.071], [0.6, 0.3], step=0.05,
+                     bounds=((-5.0, 10.0), (-1.2, 1.2)), direction="both", max_points=300)
+    a, b = c.values.T
+    assert c.period == 2 and (c.status_first, c.status) == ("bound", "bound")
+    assert np.max(np.abs(a - ((1 - b) ** 2 + (1 + b) ** 2 / 4))) < 1e-8
+    assert b.min() == pytest.approx(-1.2, abs=1e-6) and b.max() == pytest.approx(1.2, abs=1e-6)
+    assert [sp.kind for sp in c.special] == ["1:2", "1:2"]
+    assert c.special[0].values == pytest.approx([4.0, -1.0], abs=1e-8)
+    assert c.special[1].values == pytest.approx([1.0, 1.0], abs=1e-8)
+    # a point of the 2-cycle, not a fixed point of f
+    xk, _jac, _ok = _henon().power(c.z[5], c.values[5], 1)
+    assert np.max(np.abs(xk - c.z[5])) > 0.1
+
+
+def test_a_closed_curve_ends_closed():
+    """x0' = x0 + x0^2 - (1 - a^2 - b^2), x1' = x1 / 2: its fold (x0 = 0) is the unit circle."""
+    fam = SmoothMap(lambda x, p: np.array([x[0] + x[0] ** 2 - (1 - p[0] ** 2 - p[1] ** 2),
+                                           0.5 * x[1]]),
+                    lambda x, p: np.array([[1 + 2 * x[0], 0.0], [0.0, 0.5]]))
+    c = continue_map(fam, "fold", 1, [0.1, 0.0], [0.9, 0.1], step=0.05, max_points=500)
+    assert c.status == "closed" and 20 < len(c) < 500
+    assert np.max(np.abs(np.hypot(*c.values.T) - 1)) < 1e-10
+    angles = np.unwrap(np.arctan2(c.values[:, 1], c.values[:, 0]))
+    assert abs(angles[-1] - angles[0]) > 2 * math.pi - 0.3  # once around
+
+
+def test_three_dimensional_neimark_sacker_by_the_compound_matrix():
+    """The delayed logistic map with a passive third coordinate z' = 0.4 z + 0.3 x: the same
+    NS curve c = 2 / r - 1, found by det(J (.) J - I) and kappa = (tr J - det J) / 2."""
+    fam = SmoothMap(lambda x, p: np.array([p[0] * x[0] * (1 - x[1]) + p[1], x[0],
+                                           0.4 * x[2] + 0.3 * x[0]]),
+                    lambda x, p: np.array([[p[0] * (1 - x[1]), -p[0] * x[0], 0.0],
+                                           [1.0, 0.0, 0.0], [0.3, 0.0, 0.4]]), ("r", "c"))
+    c = continue_map(fam, "ns", 1, [0.5, 0.5, 0.2], [1.9, 0.0], bounds=((0.6, 3.5), (-2, 2)),
+                     step=0.05, direction="both", max_points=300, locate_tol=1e-10)
+    r, cc = c.values.T
+    assert np.max(np.abs(cc - (2 / r - 1))) < 1e-8
+    assert np.min(np.abs(c.multipliers - 0.4), axis=1).max() < 1e-8  # the passive multiplier
+    kinds = {sp.kind: sp for sp in c.special}
+    assert kinds["1:1"].values == pytest.approx([3.0, -1 / 3], abs=1e-8)
+    assert kinds["1:4"].values == pytest.approx([1.0, 1.0], abs=1e-8)
