@@ -368,7 +368,7 @@ def continue_map(fam, kind: str, period: int, x0, p0, *, free: int = 0, scale=No
     stop_on_flags : bool
         End the curve where the gait's flags change (status "flag_changed").
     progress : callable, optional
-        ``progress(i, n)`` after each point.
+        ``progress(i, max_points)`` after each point (i: the points so far, both ways).
 
     Returns
     -------
@@ -400,8 +400,11 @@ def continue_map(fam, kind: str, period: int, x0, p0, *, free: int = 0, scale=No
     branches = []
     for w in ways:
         first = _Pt(start.v, start.H, start.jac, start.D, w * start.t, start.info)
+        done = sum(len(b.points) for b in branches)  # the points so far, both ways counted
+        tick = None if progress is None else (
+            lambda i, _n, done=done: progress(min(done + i, max_points), max_points))
         branches.append(_trace(aug, first, per, step, tol, locate_tol, lo, hi, stop_on_flags,
-                               progress))
+                               tick))
     if len(branches) == 1:
         pts, special, first_status = branches[0].points, branches[0].special, "start"
     else:

@@ -201,7 +201,7 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     stop_on_flags : bool
         End where the flags that judge admissibility (tension, friction) change.
     progress : callable, optional
-        ``progress(i, n)`` after each point.
+        ``progress(i, max_points)`` after each point (i: the points so far).
 
     Returns
     -------

@@ -110,3 +110,23 @@ def test_contact_release_pd_curve_meets_the_rows():
         (pd,) = [b for b in row.boundaries if b["kind"] == "period_doubling"]
         lo, hi = pd["bracket"]
         assert lo - 1e-9 <= omega <= hi + 1e-9
+
+
+def test_neimark_sacker_curve_meets_the_row_and_passes_a_1_3_point():
+    """The P1's NS curve in (omega, leg_com) through leg_com = 0.55 (docs/REPRODUCTION.md §8:
+    the NS near omega = 42.3 rad/s): at leg_com = 0.55 its omega lies in the bracket of today's
+    continuation along omega; towards low omega it passes a 1:3 resonance (angle 120 deg)."""
+    m = Model()
+    c = continue_curve(m, "ns", 1, ("omega", "leg_com"), {"omega": 42.3, "leg_com": 0.55},
+                       direction=-1, max_points=40, stop_on_flags=False)
+    row = continuation(m.replace(leg_com=0.55), "omega", 30.0, 60.0, 15, tol=ROW_TOL)
+    (ns,) = [b for b in row.boundaries if b["kind"] == "neimark_sacker"]
+    lo, hi = ns["bracket"]
+    assert c.values[0, 1] == 0.55 and lo - 1e-9 <= c.values[0, 0] <= hi + 1e-9
+    assert np.max(np.abs(np.abs(c.multipliers[:, :2]) - 1)) < 1e-8  # the pair on the circle
+    ok = np.isfinite(c.ns_angle)
+    assert ok.all() and np.all(c.multipliers[:, 0].imag != 0)
+    (r13,) = [sp for sp in c.special if sp.kind == "1:3"]
+    assert r13.ns_angle == pytest.approx(2 * np.pi / 3, abs=1e-6)
+    assert np.max(np.abs(r13.multipliers[:2] ** 3 - 1)) < 1e-6
+    assert c.values[r13.index + 1, 0] < r13.values[0] < c.values[r13.index, 0]

@@ -167,3 +167,11 @@ def test_three_dimensional_neimark_sacker_by_the_compound_matrix():
     kinds = {sp.kind: sp for sp in c.special}
     assert kinds["1:1"].values == pytest.approx([3.0, -1 / 3], abs=1e-8)
     assert kinds["1:4"].values == pytest.approx([1.0, 1.0], abs=1e-8)
+
+
+def test_progress_counts_up_to_max_points_both_ways():
+    seen = []
+    c = continue_map(_henon(), "pd", 1, [0.5, 0.15], [0.35, 0.3], step=0.05,
+                     direction="both", max_points=21, progress=lambda i, n: seen.append((i, n)))
+    assert len(c) == 21 and {n for _i, n in seen} == {21}
+    assert [i for i, _n in seen] == sorted(i for i, _n in seen) and seen[-1][0] <= 21
