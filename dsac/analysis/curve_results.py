@@ -10,9 +10,14 @@ import numpy as np
 
 from ..params import FLAGS
 from ..results import Result
+from .curve_tests import SPECIAL_KINDS
 
 #: what a flag that is not one of :data:`dsac.params.FLAGS` (``friction``) gets as a bit
 _EXTRA_FLAGS = ("friction",)
+#: the special kinds as CF flag meanings (words: no colon)
+_CF_SPECIAL = {"1:1": "resonance_1_1", "1:2": "resonance_1_2", "1:3": "resonance_1_3",
+               "1:4": "resonance_1_4", "fold_flip": "fold_flip", "pd_ns": "pd_ns",
+               "fold_ns": "fold_ns"}
 _LONG = {"pd": "period doubling", "fold": "fold", "ns": "Neimark-Sacker"}
 
 
@@ -145,7 +150,9 @@ class Curve(Result):
         """An :class:`xarray.Dataset`: dimension ``point`` (the curve) with the two parameters,
         the state, the multipliers (``multiplier`` dimension, real and imaginary parts),
         ns_angle, climb, admissible and the flags (a CF flag mask); dimension ``special`` with
-        the codimension-2 points (kind, the parameters, multipliers, index)."""
+        the codimension-2 points (kind as a CF flag: the index in
+        :data:`~dsac.analysis.curve_tests.SPECIAL_KINDS`, the parameters, multipliers, index).
+        Written with ``to_netcdf``, it passes the CF checker (``dsac check-cf``)."""
         import xarray as xr
 
         from ..params import MODEL_PARAMS, PHYSICAL_PARAMS
@@ -170,7 +177,10 @@ class Curve(Result):
                                    {"units": "1", "long_name": "multiplier, imaginary part"})
         data["ns_angle"] = ("point", self.ns_angle, {"units": "rad",
                                                      "long_name": "Neimark-Sacker angle"})
-        data["climb"] = ("point", self.climb, {"units": "d_wall", "long_name": "climb per leap"})
+        # UDUNITS has no d_wall: a length in its units is "1" with the unit named (as the io
+        # layer's files write it)
+        data["climb"] = ("point", self.climb, {"units": "1", "length_unit": "d_wall",
+                                               "long_name": "climb per leap"})
         data["admissible"] = ("point", self.admissible.astype(np.int8),
                               {"units": "1", "long_name": "the gait is admissible",
                                "flag_values": np.array([0, 1], np.int8),
@@ -183,8 +193,11 @@ class Curve(Result):
                                                      "long_name": "residual of the augmented "
                                                                   "system"})
         sp = self.special
-        data["special_kind"] = ("special", np.array([s.kind for s in sp], dtype=str),
-                                {"long_name": "codimension-2 point"})
+        codes = np.array([SPECIAL_KINDS.index(s.kind) for s in sp], dtype=np.int8)
+        data["special_kind"] = ("special", codes, {
+            "long_name": "codimension-2 point", "flag_values": np.arange(len(SPECIAL_KINDS),
+                                                                         dtype=np.int8),
+            "flag_meanings": " ".join(_CF_SPECIAL[k] for k in SPECIAL_KINDS)})
         data["special_index"] = ("special", np.array([s.index for s in sp], dtype=np.int64),
                                  {"long_name": "curve point before it"})
         for j, (name, unit) in enumerate(zip(self.params, self.units, strict=True)):
@@ -192,10 +205,12 @@ class Curve(Result):
                                        {"units": unit, "long_name": f"{name} at the point"})
         sm = np.array([s.multipliers for s in sp], dtype=complex).reshape(len(sp), -1)
         data["special_multiplier_real"] = (("special", "special_multiplier"), sm.real,
-                                           {"units": "1"})
+                                           {"units": "1", "long_name": "multiplier at the "
+                                                                       "point, real part"})
         data["special_multiplier_imag"] = (("special", "special_multiplier"), sm.imag,
-                                           {"units": "1"})
-        attrs = {"kind": self.kind, "long_kind": _LONG.get(self.kind, self.kind),
+                                           {"units": "1", "long_name": "multiplier at the "
+                                                                       "point, imaginary part"})
+        attrs = {"Conventions": "CF-1.8", "kind": self.kind, "long_kind": _LONG.get(self.kind, self.kind),
                  "period": int(self.period), "status": self.status,
                  "status_first": self.status_first, "params": " ".join(self.params)}
         return xr.Dataset(data, attrs=attrs)

@@ -130,3 +130,17 @@ def test_neimark_sacker_curve_meets_the_row_and_passes_a_1_3_point():
     assert r13.ns_angle == pytest.approx(2 * np.pi / 3, abs=1e-6)
     assert np.max(np.abs(r13.multipliers[:2] ** 3 - 1)) < 1e-6
     assert c.values[r13.index + 1, 0] < r13.values[0] < c.values[r13.index, 0]
+
+
+def test_the_dataset_passes_the_cf_checker(tmp_path):
+    from dsac.cli import main
+
+    c = continue_curve(Model().replace(omega=25.0), "pd", 1, ("leg_com", "A"),
+                       {"leg_com": 0.6, "A": 1.13}, max_points=6, direction="both")
+    assert [sp.kind for sp in c.special] == ["1:2"]
+    ds = c.to_xarray()
+    assert ds["A"].attrs["units"] == "rad" and ds["leg_com"].attrs["units"] == "1"
+    assert ds.sizes["point"] == len(c) and ds.sizes["special"] == 1
+    path = tmp_path / "curve.nc"
+    ds.to_netcdf(path)
+    assert main(["check-cf", str(path)]) == 0

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from dsac.analysis.curve_tests import compound2, condition, ns_kappa
+from dsac.analysis.curve_tests import SPECIAL_KINDS, compound2, condition, ns_kappa
 from dsac.analysis.curves import SmoothMap, continue_map
 
 
@@ -119,7 +119,10 @@ def test_curve_results_to_dict_and_xarray():
     assert d["multipliers"][0][1] == [pytest.approx(c.multipliers[0, 1].real), 0.0]
     ds = c.to_xarray()
     assert ds.sizes["point"] == len(c) and ds.sizes["special"] == len(c.special) == 1
-    assert ds["a"].attrs["units"] == "1" and ds["special_kind"].values[0] == "1:2"
+    assert ds["a"].attrs["units"] == "1"
+    code = int(ds["special_kind"].values[0])  # a CF flag: the index in SPECIAL_KINDS
+    assert SPECIAL_KINDS[code] == "1:2"
+    assert ds["special_kind"].attrs["flag_meanings"].split()[code] == "resonance_1_2"
     np.testing.assert_array_equal(ds["b"].values, c.values[:, 1])
 
 
