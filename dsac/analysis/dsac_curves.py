@@ -182,7 +182,8 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     start : dict
         Both parameters' values near the bifurcation (units of each). The gait is found there
         (``z0``: Newton from it) and the bifurcation located from there along the first
-        parameter by Newton on the augmented system.
+        parameter by Newton on the augmented system; where that fails, by today's
+        one-parameter continuation along it (:func:`scan_start`), then Newton.
     bounds : dict, optional
         ``{name: (lo, hi)}`` (units of each); default the parameter table's range.
     max_points : int
@@ -218,12 +219,54 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     if z is None:
         return Curve.empty(kind, k, names, fam.units, model.state_dim, "no_start", fam.state)
     scale = np.concatenate([np.ones(z.size), np.where(p0 != 0, np.abs(p0), 1.0)])
-    return continue_map(fam, kind, k, z, p0, free=0, scale=scale, bounds=lims,
-                        max_points=max_points, step=step, tol=tol, locate_tol=locate_tol,
-                        h=DSAC_H, direction=direction, stop_on_flags=stop_on_flags,
-                        progress=progress)
+    kw = dict(free=0, scale=scale, bounds=lims, max_points=max_points, step=step, tol=tol,
+              locate_tol=locate_tol, h=DSAC_H, direction=direction,
+              stop_on_flags=stop_on_flags, progress=progress)
+    c = continue_map(fam, kind, k, z, p0, **kw)
+    if c.status != "no_start":
+        return c
+    for v, zv in scan_start(m0, kind, k, names[0], p0[0], lims[0], z):
+        c = continue_map(fam, kind, k, zv, np.array([v, p0[1]]), **kw)
+        if c.status != "no_start":
+            break
+    return c
+
+
+#: the one-parameter continuation's boundary kinds of each curve kind
+_ROW_KIND = {"pd": "period_doubling", "fold": "fold", "ns": "neimark_sacker"}
+#: how far :func:`scan_start` looks on each side of the start: this fraction of the start's
+#: value (at least of 1), in steps
+SCAN_REACH, SCAN_STEPS = 1.0, 40
+
+
+def scan_start(model, kind: str, period: int, name: str, value: float,
+               bound: tuple[float, float], z: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """Where Newton on the augmented system does not reach the bifurcation from the start:
+    today's one-parameter continuation (:func:`dsac.analysis.bifurcations.continuation`) along
+    ``name`` from ``value`` towards each side (:data:`SCAN_REACH` of it, within ``bound``), its
+    boundaries of ``kind`` nearest first, each as (value, the fixed point beside it)."""
+    from .bifurcations import continuation
+
+    reach = SCAN_REACH * max(1.0, abs(value))
+    found = []
+    for end in (min(bound[1], value + reach), max(bound[0], value - reach)):
+        if end == value:
+            continue
+        try:
+            row = continuation(model, name, value, end, SCAN_STEPS, guess=z, period=period,
+                               tol=max(1e-6, 1e-6 * abs(value)))
+        except (ParameterError, ValueError):  # an end the table does not allow
+            continue
+        for b in row.boundaries:
+            if b["kind"] == _ROW_KIND[kind]:
+                i = int(np.argmin(np.abs(row.values - b["value"])))
+                pts = [(j, p) for j, p in enumerate(row.points) if p.ok]
+                if pts:
+                    _j, near = min(pts, key=lambda jp: abs(jp[0] - i))
+                    found.append((float(b["value"]), near.z))
+    return sorted(found, key=lambda f: abs(f[0] - value))
 
 
 __all__ = ["CURVE_PARAMS", "DSAC_H", "DsacFamily", "map_and_jacobian", "check_curve_args",
            "check_numbers",
-           "start_point", "continue_curve"]
+           "start_point", "scan_start", "continue_curve"]

@@ -144,3 +144,14 @@ def test_the_dataset_passes_the_cf_checker(tmp_path):
     path = tmp_path / "curve.nc"
     ds.to_netcdf(path)
     assert main(["check-cf", str(path)]) == 0
+
+
+def test_a_far_start_is_located_by_the_one_parameter_continuation():
+    """From A = 0.3 (omega 65) Newton on the augmented system does not reach the doubling;
+    today's continuation along A finds it, and the curve starts where the near start's does."""
+    near = continue_curve(Model(), "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 65.0},
+                          max_points=2)
+    far = continue_curve(Model(), "pd", 1, ("A", "omega"), {"A": 0.3, "omega": 65.0},
+                         max_points=2)
+    assert far.status == "max_points" and far.values[0, 1] == 65.0
+    assert far.values[0, 0] == pytest.approx(near.values[0, 0], abs=1e-9)
