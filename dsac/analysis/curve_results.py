@@ -210,7 +210,8 @@ class Curve(Result):
         data["special_multiplier_imag"] = (("special", "special_multiplier"), sm.imag,
                                            {"units": "1", "long_name": "multiplier at the "
                                                                        "point, imaginary part"})
-        attrs = {"Conventions": "CF-1.8", "kind": self.kind, "long_kind": _LONG.get(self.kind, self.kind),
+        attrs = {"Conventions": "CF-1.8", "kind": self.kind,
+                 "long_kind": _LONG.get(self.kind, self.kind),
                  "period": int(self.period), "status": self.status,
                  "status_first": self.status_first, "params": " ".join(self.params)}
         return xr.Dataset(data, attrs=attrs)

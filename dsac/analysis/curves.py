@@ -12,12 +12,13 @@ followed by a tangent predictor and a corrector on ``H = 0`` plus the arclength 
 
 Derivatives: ``dF/dx = J - I`` is exact; ``dF/dp`` and the gradient of ``g`` are central
 differences, with step ``h`` in the scaled variables, of the map and of the exact Jacobian. Their
-error is ``~ h^2 |D^3| / 6 + eps / h`` (``eps``: the noise of the map and Jacobian, ~1e-16 for a
-polynomial, at most the stance integrator's rtol 1e-10 for DSAC: with h = 1e-4 below 1e-6 of
-the derivative's size, :data:`dsac.analysis.dsac_curves.DSAC_H`). They enter only the Newton matrix and the
-tangent, never the residual ``H``: an error ``e`` in them makes the corrector converge linearly at
-rate ``~ e`` instead of quadratically, and does not move the point it converges to -- which
-satisfies ``H = 0``, with the exact Jacobian in ``g``, to the corrector's tolerance.
+error is ``~ h^2 |D^3| / 6 + eps / h`` (``eps``: the noise of the map and Jacobian, ~1e-16
+for a polynomial, at most the stance integrator's rtol 1e-10 for DSAC: with h = 1e-4 below
+1e-6 of the derivative's size, :data:`dsac.analysis.dsac_curves.DSAC_H`). They enter only the
+Newton matrix and the tangent, never the residual ``H``: an error ``e`` in them makes the
+corrector converge linearly at rate ``~ e`` instead of quadratically, and does not move the
+point it converges to -- which satisfies ``H = 0``, with the exact Jacobian in ``g``, to the
+corrector's tolerance.
 """
 
 from __future__ import annotations
