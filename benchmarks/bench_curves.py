@@ -30,7 +30,7 @@ def _curve(Model, step: float):
 
 
 def _rows(Model, omegas, gait) -> list[float]:
-    """The PD boundary in A at each omega by today's per-row search (NaN where none)."""
+    """The PD boundary in A at each omega by the per-row search (NaN where none)."""
     from dsac.analysis import continuation
 
     out = []

@@ -182,7 +182,7 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     start : dict
         Both parameters' values near the bifurcation (units of each). The gait is found there
         (``z0``: Newton from it) and the bifurcation located from there along the first
-        parameter by Newton on the augmented system; where that fails, by today's
+        parameter by Newton on the augmented system; where that fails, by the
         one-parameter continuation along it (:func:`scan_start`), then Newton.
     bounds : dict, optional
         ``{name: (lo, hi)}`` (units of each); default the parameter table's range.
@@ -242,7 +242,7 @@ SCAN_REACH, SCAN_STEPS = 1.0, 40
 def scan_start(model, kind: str, period: int, name: str, value: float,
                bound: tuple[float, float], z: np.ndarray) -> list[tuple[float, np.ndarray]]:
     """Where Newton on the augmented system does not reach the bifurcation from the start:
-    today's one-parameter continuation (:func:`dsac.analysis.bifurcations.continuation`) along
+    the one-parameter continuation (:func:`dsac.analysis.bifurcations.continuation`) along
     ``name`` from ``value`` towards each side (:data:`SCAN_REACH` of it, within ``bound``), its
     boundaries of ``kind`` nearest first, each as (value, the fixed point beside it)."""
     from .bifurcations import continuation

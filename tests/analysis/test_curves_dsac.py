@@ -1,5 +1,5 @@
 """The bifurcation curves of DSAC (dsac.analysis.dsac_curves): the period-doubling curve of the
-Table I gait in (A, omega) agrees with today's per-row boundary search (a one-parameter
+Table I gait in (A, omega) agrees with the per-row boundary search (a one-parameter
 continuation per omega, bisected to its tolerance), satisfies the PD condition by the SciPy
 reference map's own finite differences, and its derivatives are as accurate as documented."""
 
@@ -94,7 +94,7 @@ def test_bad_arguments_are_one_line_errors():
 
 def test_contact_release_pd_curve_meets_the_rows():
     """On the 3-D map of release "contact" (theta, theta', tau; tau wrapped), the PD curve in
-    (A, omega) from A = 0.8, omega = 18.5 ends at the bounds A = 0.6 and 1.0, where today's
+    (A, omega) from A = 0.8, omega = 18.5 ends at the bounds A = 0.6 and 1.0, where the
     per-row continuation along omega brackets its omega."""
     from dsac import Reading
 
@@ -114,7 +114,7 @@ def test_contact_release_pd_curve_meets_the_rows():
 
 def test_neimark_sacker_curve_meets_the_row_and_passes_a_1_3_point():
     """The P1's NS curve in (omega, leg_com) through leg_com = 0.55 (docs/REPRODUCTION.md §8:
-    the NS near omega = 42.3 rad/s): at leg_com = 0.55 its omega lies in the bracket of today's
+    the NS near omega = 42.3 rad/s): at leg_com = 0.55 its omega lies in the bracket of the
     continuation along omega; towards low omega it passes a 1:3 resonance (angle 120 deg)."""
     m = Model()
     c = continue_curve(m, "ns", 1, ("omega", "leg_com"), {"omega": 42.3, "leg_com": 0.55},
@@ -148,7 +148,7 @@ def test_the_dataset_passes_the_cf_checker(tmp_path):
 
 def test_a_far_start_is_located_by_the_one_parameter_continuation():
     """From A = 0.3 (omega 65) Newton on the augmented system does not reach the doubling;
-    today's continuation along A finds it, and the curve starts where the near start's does."""
+    the continuation along A finds it, and the curve starts where the near start's does."""
     near = continue_curve(Model(), "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 65.0},
                           max_points=2)
     far = continue_curve(Model(), "pd", 1, ("A", "omega"), {"A": 0.3, "omega": 65.0},
