@@ -20,6 +20,7 @@ PLANE = {"omega": (20.0, 200.0)}  # rad/s; A: the parameter table's range
 START = {"A": 0.8, "omega": 65.0}
 ROW_A = (0.6, 1.8, 24)  # the rows' A range (rad) and continuation steps: 0.05 rad apart
 TOL_A = 1e-9  # rad: the rows' bisection tolerance; the curve's corrector reaches ~1e-9 in A
+STEP = 0.004  # the curve's first arclength step (scaled): ~200 points
 
 
 def _curve(Model, step: float):
@@ -45,7 +46,7 @@ def _rows(Model, omegas, gait) -> list[float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--step", type=float, default=0.004, help="first arclength step (scaled)")
+    ap.add_argument("--step", type=float, default=STEP, help="first arclength step (scaled)")
     ap.add_argument("--rounds", type=int, default=3, help="timed rounds (best kept)")
     a = ap.parse_args()
 

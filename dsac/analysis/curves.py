@@ -48,10 +48,14 @@ END_STATUSES: tuple[str, ...] = ("max_points", "bound", "closed", "gait_lost", "
                                  "not_converged", "no_start", "start")
 #: the corrector's iterations at most (chord Newton: the matrix of the predictor's point)
 MAX_CORRECT = 12
-#: the step grows by 1.5 after a corrector of at most this many iterations, and shrinks by 0.7
-#: after one of at least SHRINK_ITER (the chord iteration gains ~ one power of the step each)
-GROW_ITER = 5
-SHRINK_ITER = 9
+#: the step grows by STEP_GROW after a corrector of at most GROW_ITER iterations, shrinks by
+#: STEP_SHRINK after one of at least SHRINK_ITER (the chord iteration gains ~ one power of the
+#: step each), is cut by STEP_CUT where the corrector fails or the tangent turns by more than
+#: arccos(TURN_COS), and stays within STEP_RANGE times the first step
+GROW_ITER, SHRINK_ITER = 5, 9
+STEP_GROW, STEP_SHRINK, STEP_CUT = 1.5, 0.7, 0.5
+STEP_RANGE = (1e-4, 4.0)
+TURN_COS = 0.9
 
 
 class SmoothMap:
@@ -255,14 +259,14 @@ def _trace(aug: _Aug, start: _Pt, n_max: int, step: float, tol: float, locate_to
     """Follow the curve from ``start`` (its tangent set) for at most ``n_max`` more points."""
     n, kind = aug.n, aug.kind
     pts, special = [start], []
-    s, s_min, s_max = step, step * 1e-4, step * 4
+    s, s_min, s_max = step, step * STEP_RANGE[0], step * STEP_RANGE[1]
     status = "max_points"
     while len(pts) <= n_max:
         a = pts[-1]
         pt, it = _correct(aug, a.v + s * a.t, a.D, a.t, a.v, s, tol)
         t = _tangent(pt.D, a.t) if pt is not None else None
-        if pt is None or t is None or t @ a.t < 0.9:
-            s *= 0.5
+        if pt is None or t is None or t @ a.t < TURN_COS:
+            s *= STEP_CUT
             if s < s_min:  # the last predictor tried: past a bound, or where the map fails
                 trial = a.v + 2 * s * a.t
                 tu = trial[n:] * aug.scale[n:]
@@ -298,9 +302,9 @@ def _trace(aug: _Aug, start: _Pt, n_max: int, step: float, tol: float, locate_to
             status = "closed"
             break
         if it <= GROW_ITER:
-            s = min(1.5 * s, s_max)
+            s = min(STEP_GROW * s, s_max)
         elif it >= SHRINK_ITER:
-            s *= 0.7
+            s *= STEP_SHRINK
     return _Branch(pts, special, status)
 
 
