@@ -4,7 +4,8 @@ Each check reads the number that follows a label in the doc (its text with white
 so a label may span a line break) and compares it with the value computed now, at the
 precision written (a number with k decimals equals any value that rounds to it; an integer
 exactly). The inputs the doc states (a start, a bound, a step) are read from the doc and run.
-Times are the benchmark's (benchmarks/bench_curves.py prints them) and stay unchecked.
+Times are benchmarks/bench_curves.py's measurement (it prints them), recorded in
+benchmarks/README.md: the doc quotes that row's.
 The doc's Python block runs in tests/test_docs.py; the curves are shared across checks.
 """
 
@@ -32,7 +33,7 @@ from dsac.analysis.dsac_curves import (
     DsacFamily,
     continue_curve,
 )
-from dsac.params import MODEL_PARAMS, MU_MAX, OPTION_PARAMS, PHYSICAL_PARAMS, gamma_from_omega
+from dsac.params import MODEL_PARAMS, OPTION_PARAMS, PHYSICAL_PARAMS, gamma_from_omega
 from dsac.reference import reference_fixed_point
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -296,7 +297,7 @@ def test_the_whole_curve_in_the_tables_ranges():
     on = _pd(start={"A": 0.8, "omega": 65.0}, direction=-1, max_points=5000,
              stop_on_flags=False)
     i = int(np.argmax(~on.admissible))  # the first inadmissible point: friction above MU_MAX
-    assert set(on.flags[i]) - set(on.flags[i - 1]) == {"friction"} and MU_MAX > 0
+    assert set(on.flags[i]) - set(on.flags[i - 1]) == {"friction"}  # above MU_MAX
     assert on.values[i - 1, 1] > c.values[0, 1] > on.values[i, 1]
     assert on.status == "bound" and "the bound A = π at" in TEXT
     assert on.values[-1, 0] == pytest.approx(MODEL_PARAMS["A"].hi, abs=1e-6)
