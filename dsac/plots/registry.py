@@ -31,12 +31,15 @@ FIGURES: dict[str, Callable[..., Any]] = {}
 class Needs:
     """What a figure reads from the sweep bound to one of its roles (``figures.<id>.sweeps``):
     the per-cell analyses whose variables it reads, the number of grid dimensions and the
-    dimensions allowed (None: any). ``optional``: the role may be left out."""
+    dimensions allowed (None: any). ``optional``: the role may be left out. ``curves``: the
+    role reads the sweep's bifurcation curves (its ``curves`` section, the file
+    ``results/sweeps/<sweep>.curves.nc``) instead of its cells."""
 
     analyses: tuple[str, ...] = ()
     ndim: int | None = 1
     dims: tuple[str, ...] | None = None
     optional: bool = False
+    curves: bool = False
 
 
 #: ``check(sweeps, options) -> problem or None``: ``sweeps`` role -> resolved sweep

@@ -8,7 +8,8 @@ The data flow, one module each:
 
 * :mod:`.config` -- :func:`check_config` validates the whole config (:mod:`.schema`: the JSON
   schema, defaults filled, one-line :class:`ConfigError`); :func:`resolve_sweep` gives one
-  sweep as a self-contained plain dict.
+  sweep as a self-contained plain dict, :func:`resolve_curves` a sweep with its curves'
+  settings.
 * :mod:`.grid` -- :func:`grid_coords`, :func:`shard_indices` (contiguous blocks of the outer
   dimension), :func:`base_model` / :func:`cell_model`, :func:`shard_nbytes`,
   :func:`job_resources` (what a sweep's jobs ask the scheduler for).
@@ -18,6 +19,10 @@ The data flow, one module each:
 * :mod:`.shard` -- :func:`run_shard`: one shard -> an ``xarray.Dataset`` with CF attributes
   and the global attributes the merge checks (:func:`sweep_fingerprint`); the cell runner, the
   one place that catches an exception of a cell (:class:`CellFault`, ``on_cell_error``).
+* :mod:`.curves` -- a sweep's ``curves`` section (checked by :func:`check_config`, resolved by
+  :func:`resolve_curves`): :func:`run_curves` continues its bifurcation curves from their
+  seeds into one ``xarray.Dataset`` (dims ``curve``, ``point``, ``special``; rule
+  ``sweep_curves``); a fault in a continuation is a :class:`CurveFault`.
 * :mod:`.studyfile` -- :func:`study_config`: a user's study file over the defaults (what
   ``dsac study`` runs), :func:`generic_figures` for its sweeps when it names none.
 * :mod:`.figcheck` -- each figure's options and sweeps against what its function reads.
@@ -44,7 +49,8 @@ from importlib import import_module
 #: the public names of each module (each imported on first use, PEP 562: a workflow job loads
 #: the modules it runs, not the whole study)
 _NAMES = {
-    "config": ("check_config", "resolve_sweep", "MAX_SHARD_BYTES", "MAX_SWEEP_BYTES"),
+    "config": ("check_config", "resolve_sweep", "resolve_curves", "MAX_SHARD_BYTES",
+               "MAX_SWEEP_BYTES"),
     "schema": ("ConfigError", "table_defaults", "load_yaml"),
     "grid": ("GRID_PARAMS", "axis_values", "grid_coords", "shard_indices", "base_model",
              "cell_model", "map_dim", "shard_nbytes", "job_resources"),
@@ -53,6 +59,7 @@ _NAMES = {
               "BOUNDARY_DIRECTIONS", "ORBIT_STATUSES", "variables", "extra_dims",
               "analyse_cell", "spectrum_freqs"),
     "shard": ("run_shard", "global_attrs", "sweep_fingerprint", "CellFault", "ON_CELL_ERROR"),
+    "curves": ("run_curves", "curves_dataset", "CurveFault"),
     "merge": ("MergeError", "StaleShardError", "MERGE_KEYS", "merge_shards", "stale_shards",
               "open_shards", "untrusted_files"),
     "studyfile": ("study_config", "generic_figures"),

@@ -37,6 +37,8 @@ from ..plots.animate import animation_problem
 from ..reproduction import WORKFLOW_FIGURES, workflow_config
 from ..reproduction.presets import get_preset, preset_problem, preset_sweep
 from .cells import ANALYSES, ANALYSIS_DEFAULTS
+from .curves import DEFAULTS as CURVES_DEFAULTS
+from .curves import check_curves, curve_params, library_defaults, resolved_bounds
 from .figcheck import check_figure, check_figure_values
 from .grid import GRID_PARAMS, axis_length, axis_values, shard_nbytes
 from .schema import ConfigError, key_path, short, validate
@@ -72,6 +74,8 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
     _check_model_section(config.get("model", {}), "model")
     for name, sw in config.get("sweeps", {}).items():
         _check_sweep(config, name, sw)
+    for name in config.get("sweeps", {}):
+        check_curves(config, name)
     known = set(figure_names) if figure_names is not None else None
     registry = figure_names if isinstance(figure_names, Mapping) else None
     for fid, fig in config.get("figures", {}).items():
@@ -434,3 +438,18 @@ def resolve_sweep(config: dict, name: str) -> dict:
     if config.get("preset"):  # the paper's values through a named fit's scales
         out = preset_sweep(out, own, get_preset(config["preset"]), sw.get("release"))
     return out
+
+
+def resolve_curves(config: dict, name: str) -> dict:
+    """The resolved sweep (:func:`resolve_sweep`) with ``curves``: the section's
+    settings, defaults filled, ``params`` and ``bounds`` resolved (a grid axis is bounded by
+    the grid's range unless ``bounds`` says otherwise; another parameter by its own range)."""
+    sweep = resolve_sweep(config, name)
+    sw = config["sweeps"][name]
+    cfg = {**CURVES_DEFAULTS, **library_defaults(), **(sw.get("curves") or {})}
+    params = curve_params(sw)
+    bounds = resolved_bounds(sw, params)
+    seeds = {"from": [], "continuation": None, **(cfg.get("seeds") or {})}
+    sweep["curves"] = {**cfg, "params": params, "bounds": bounds, "kinds": list(cfg["kinds"]),
+                       "seeds": seeds}
+    return sweep

@@ -15,7 +15,9 @@ from collections.abc import Callable
 from typing import Any
 
 from ..plots.panels import match_value, values_text
+from ..plots.registry import Needs
 from .cells import ANALYSES
+from .curves import curve_params
 from .grid import axis_values
 from .schema import ConfigError, short
 from .schema import given as _given
@@ -86,6 +88,11 @@ def check_figure(config: dict, fid: str, fig: dict, fn: Callable[..., Any],
         name = bound[role]
         sw = config["sweeps"][name]
         label = f"config error: {where}.sweeps.{role} = {name!r}"
+        if need.curves:  # the sweep's curves file, not its cells
+            if not sw.get("curves"):
+                raise ConfigError(f"{label}: the sweep has no curves section; allowed: a sweep "
+                                  f"with curves ({fn.__name__} reads its curves file)")
+            continue
         have = [a for a in ANALYSES if (sw.get("analysis") or {}).get(a)]
         missing = [a for a in need.analyses if a not in have]
         if missing:
@@ -106,6 +113,8 @@ def check_figure(config: dict, fid: str, fig: dict, fn: Callable[..., Any],
         for role, name in bound.items():
             sweeps[role] = resolve_sweep(config, name)
             sweeps[role]["axes"] = {d: axis_values(a) for d, a in sweeps[role]["grid"].items()}
+            if needs.get(role, Needs()).curves:  # the plane of its curves
+                sweeps[role]["curve_params"] = curve_params(config["sweeps"][name])
         why = check(sweeps, fig.get("options") or {})
         if why:
             raise ConfigError(f"config error: {where}.{why}")

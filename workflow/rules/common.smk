@@ -72,6 +72,9 @@ if _untrusted:
     _more = f" (and {len(_untrusted) - 1} more files)" if len(_untrusted) > 1 else ""
     print(f"dsac: error: {_untrusted[0]}{_more}", file=sys.stderr)
     sys.exit(1)
+#: the sweeps with a curves section, resolved for their curves job (rule sweep_curves)
+CURVES = {name: dsac_study.resolve_curves(config, name)
+          for name, sw in config["sweeps"].items() if sw.get("curves")}
 #: what the shard and merge jobs of each sweep ask for (the rules' resources: a profile's
 #: set-resources replaces them, its default-resources fills in what they leave out)
 JOB_RESOURCES = {name: dsac_study.job_resources(sweep) for name, sweep in SWEEPS.items()}
@@ -126,10 +129,26 @@ def shard_files(wildcards):
     return [f"results/sweeps/{wildcards.sweep}/shard~{i}.nc" for i in range(n)]
 
 
+def reads_curves(fid, role):
+    """Whether figure ``fid`` reads the curves file of the sweep bound to ``role`` (its
+    function's Needs says so, e.g. the regime map's role `curves`)."""
+    fig = config["figures"][fid]
+    need = getattr(FIGURES[fig.get("plot") or fid], "needs", {}).get(role)
+    return bool(getattr(need, "curves", False))
+
+
+def curves_seed_files(wildcards):
+    """The merged continuation sweep a sweep's curves are seeded from (none: from points only)."""
+    src = CURVES[wildcards.sweep]["curves"]["seeds"]["continuation"]
+    return [f"results/sweeps/{src}.nc"] if src else []
+
+
 def figure_inputs(wildcards):
-    """role -> merged sweep file, for one figure."""
-    fig = config["figures"][wildcards.figure]
-    return {role: f"results/sweeps/{name}.nc" for role, name in fig["sweeps"].items()}
+    """role -> merged sweep file (or the sweep's curves file), for one figure."""
+    fid = wildcards.figure
+    return {role: f"results/sweeps/{name}.curves.nc" if reads_curves(fid, role)
+            else f"results/sweeps/{name}.nc"
+            for role, name in config["figures"][fid]["sweeps"].items()}
 
 
 def figure_data_text(fid):
@@ -150,6 +169,7 @@ def key_numbers_data():
     """The data files the report's key-numbers page links to, relative to results/ (where the
     report is): every sweep, the reproduction tables, basin and maps (rule key_numbers)."""
     out = [f"sweeps/{name}.nc" for name in config["sweeps"]]
+    out += [f"sweeps/{name}.curves.nc" for name in CURVES]
     out += [t.removeprefix("results/") for t in REPRODUCTION_TARGETS
             if not t.endswith((".png", ".pdf"))]
     return out + ["reproduction/basin.nc", "reproduction/maps.nc"]
@@ -161,6 +181,7 @@ def animation_file():
 
 def all_targets():
     out = [f"results/sweeps/{name}.nc" for name in config["sweeps"]]
+    out += [f"results/sweeps/{name}.curves.nc" for name in CURVES]
     for fig in config["figures"]:
         out += [f"results/figures/{fig}.png", f"results/figures/{fig}.pdf"]
     if config["animation"]["enabled"]:

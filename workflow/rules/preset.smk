@@ -94,8 +94,10 @@ for _p in PRESET_NAMES:
                 f"preset_plot_{_p}_{_fid}"
             localrule: True
             input:
+                # the curves are the literal model's only: a preset's figure has none
                 **{role: f"results/presets/{_p}/sweeps/{name}.nc"
-                   for role, name in config["figures"][_fid]["sweeps"].items()},
+                   for role, name in config["figures"][_fid]["sweeps"].items()
+                   if not reads_curves(_fid, role)},
             output:
                 png=report(
                     f"results/figures/{_p}/{{figure}}.png",

@@ -148,6 +148,38 @@ $defs:
       period: {description: "period k of the followed orbit", type: integer, minimum: 1, maximum: 1000, default: 1}
       max_boundaries: {description: "boundaries stored per cell", type: integer, minimum: 1, maximum: 1000, default: 4}
 
+  # -- the curves of a sweep's plane (not per cell: one job per sweep) -------------------
+  curves:
+    description: >-
+      dsac.analysis.continue_curve for a sweep over two parameters: codimension-1 curves of
+      the period-k point, continued from seeds (explicit points and the boundary points of a
+      continuation sweep over the same plane) into results/sweeps/<name>.curves.nc (rule
+      sweep_curves; dsac.study.curves). It needs seeds: from points, or a continuation sweep.
+    type: ["object", "null"]
+    additionalProperties: false
+    default: null
+    properties:
+      kinds: {description: "curve kinds, each continued from every seed: pd (a multiplier -1), ns (a complex pair on the unit circle), fold (a multiplier +1)", type: array, items: {enum: ["pd", "ns", "fold"]}, minItems: 1, uniqueItems: true, default: ["pd"]}
+      period: {description: "period k of the fixed point of P^k followed", type: integer, minimum: 1, maximum: 1000, default: 1}
+      params: {description: "the two parameters of the curves' plane (null: the sweep's two grid axes)", type: ["array", "null"], items: {enum: ["A", "omega", "gamma", "l_s", "m_s", "L_s", "J_Ls", "leg_com", "J_Bs"]}, minItems: 2, maxItems: 2, default: null}
+      seeds:
+        description: Where the curves start; a seed already on a computed curve of its kind is skipped.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          from: {description: "explicit seeds, each a mapping of both parameters to values near the curve", type: array, items: {type: object, additionalProperties: {type: number}}, default: []}
+          continuation: {description: "a sweep with a continuation analysis over the same plane: its boundary points of each kind, row by row, seed the curves after the from points (null: none)", type: ["string", "null"], default: null}
+      bounds:
+        description: "parameter -> [low, high]: where a curve stops (status at its bound); a parameter left out is bounded by its grid range, or by its own range when it is not on the grid"
+        type: object
+        additionalProperties: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        default: {}
+      max_points: {description: "points at most per curve", type: integer, minimum: 2, maximum: 100000, default: 200}
+      step: {description: "first pseudo-arclength step in the scaled variables (each parameter over its seed value)", type: number, exclusiveMinimum: 0.0, maximum: 1.0, default: 0.02}
+      tol: {description: "the corrector's tolerance on its scaled step", type: number, exclusiveMinimum: 0.0, maximum: 1.0e-3, default: 1.0e-9}
+      on_curve: {description: "a seed this close to a computed curve of its kind is skipped, as a fraction of the plane (each parameter scaled by the span of its bounds)", type: number, exclusiveMinimum: 0.0, maximum: 1.0, default: 0.01}
+
 properties:
   preset:
     description: >-
@@ -274,6 +306,7 @@ properties:
               spectrum: {$ref: "#/$defs/spectrum", description: "Welch power spectrum", default: null}
               trajectory: {$ref: "#/$defs/trajectory", description: "sampled motion on the attractor", default: null}
               continuation: {$ref: "#/$defs/continuation", description: "stability boundaries along one parameter", default: null}
+          curves: {$ref: "#/$defs/curves", description: "bifurcation curves of the sweep's plane (one job per sweep, results/sweeps/<name>.curves.nc)", default: null}
           shards:
             description: >-
               Number of shards (jobs) the outer dimension is split into; at most its number of
