@@ -10,6 +10,8 @@ never the study or the command line).
   plots), one ``@figure`` function each
 * :mod:`.paper`   -- the paper's figures, one ``@figure`` function each, most drawn with the
   generic ones on the paper's axes
+* :mod:`.curves`  -- a sweep's bifurcation curves on a figure: ``curve_lines`` reads a curves
+  file, ``draw_curves`` draws them over a regime map, ``on_curve`` (a point on a curve)
 * :mod:`.panels`  -- reading a sweep's cells; the phase-plot / spectrum panels of Figs. 5, 6, 9
 * :mod:`.reproduction` -- the reproduction study's figures (readings, basin, friction, contact)
 * :mod:`.animate` -- ``animate_model(model, path, ...)``: a GIF of the robot climbing

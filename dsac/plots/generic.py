@@ -17,6 +17,7 @@ import numpy as np
 
 from ..analysis.regimes import REGIME_COLOUR, REGIME_LABEL
 from ..io import code
+from .curves import CURVE_STYLE, draw_curves, off_curves
 from .panels import FigureValueError, grid_dim, match_value, phase_spectra, values_text
 from .registry import Needs, figure
 from .style import (
@@ -63,6 +64,11 @@ def _check_regime_map(sweeps: dict[str, dict], options: dict[str, Any]) -> str |
                    f"{', '.join(dims)}"
     if options.get("x") is not None and options.get("x") == options.get("y"):
         return f"options.y = {options['y']!r}; allowed: the other axis than x"
+    c = sweeps.get("curves")
+    if c is not None and set(c["curve_params"]) != set(dims):
+        return (f"sweeps.curves = {c['name']!r}: its curves are over "
+                f"{', '.join(c['curve_params'])}; allowed: curves over the map's plane "
+                f"{', '.join(dims)}")
     b = sweeps.get("boundary")
     if b is not None:
         bdim = next(iter(b["grid"]))
@@ -101,9 +107,12 @@ def _no_regime_label(ds, reg) -> str:
 
 
 def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
-                    directions=("loses_stability",), figsize=(COL, 2.9), title: bool = False):
+                    directions=("loses_stability",), figsize=(COL, 2.9), title: bool = False,
+                    curves=None):
     """Regimes over (x, y) as coloured cells (a cell without a regime hatched), the boundaries
     of ``kinds`` crossed in ``directions`` of the continuation sweep ``b`` (or None) as lines,
+    the continued curves of those kinds of the curves file ``curves`` (or None:
+    :func:`dsac.plots.curves.draw_curves`) in place of the per-row points they pass through,
     the legend below (the regimes present only); the axes span the whole cells (a log axis for
     a log-spaced grid); ``title``: the sweep and what it held fixed
     (:func:`dsac.plots.style.sweep_title`)."""
@@ -129,18 +138,28 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
                   cmap=ListedColormap(["white"]), edgecolor="0.3", lw=0.0)
         handles.append(Patch(facecolor="white", edgecolor="0.3", hatch="xxxx", lw=0.3,
                              label=_no_regime_label(ds, reg)))
+    ckinds = [k for k, (bk, _ls, _t) in CURVE_STYLE.items() if bk in kinds]
+    if curves is not None:
+        handles += draw_curves(ax, curves, x, y, ckinds)
     if b is not None:
         bdim = grid_dim(b)
         for kind in kinds:
             gs, vs = boundary_points(b, kind, directions)
+            px, py = (gs, vs) if bdim == x else (vs, gs)
+            if curves is not None and gs.size:  # the points no curve passes through
+                keep = off_curves(curves, kind, {x: px, y: py})
+                gs, vs, px, py = gs[keep], vs[keep], px[keep], py[keep]
+                if not gs.size:
+                    continue
             if kind != kinds[0] and not gs.size:
                 continue  # the first kind is always in the legend (Fig. 3's line), others if seen
             ls, label = BOUNDARY_STYLE.get(kind, ("-.", f"{kind} (continuation)"))
-            px, py = (gs, vs) if bdim == x else (vs, gs)
             # a point on the map's edge stays whole; a line beyond the map is cut at its frame
             inside = bool(np.all((px >= xe.min()) & (px <= xe.max()) & (py >= ye.min())
                                  & (py <= ye.max())))
-            ax.plot(px, py, ls, color="k", lw=1.0, marker=".", ms=2.5, clip_on=not inside)
+            ls = ls if curves is None else "none"  # beside curves: the rows' points left
+            ax.plot(px, py, linestyle=ls, color="k", lw=1.0, marker=".", ms=2.5,
+                    clip_on=not inside)
             handles.append(Line2D([], [], color="k", lw=1.0, ls=ls, marker=".", ms=2.5,
                                   label=label))
     ax.set_xscale("log" if is_log(xv) else "linear")
@@ -161,16 +180,20 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
 
 
 @figure(check=_check_regime_map, map=Needs(("classify",), ndim=2),
-        boundary=Needs(("continuation",), optional=True))
+        boundary=Needs(("continuation",), optional=True),
+        curves=Needs(ndim=None, optional=True, curves=True))
 def regime_map(data: dict[str, Any], x: str | None = None, y: str | None = None,
                boundaries=("period_doubling", "neimark_sacker")):
     """Regime map over any two swept axes (``x`` across, ``y`` up; default the grid's second
     and first), with the period-doubling and Neimark-Sacker boundaries (either way across) of a
-    continuation sweep over the same plane when one is given (role ``boundary``)."""
+    continuation sweep over the same plane when one is given (role ``boundary``), and the
+    continued curves of a sweep's ``curves`` over the same plane (role ``curves``) in place of
+    the boundary points they pass through."""
     ds = data["map"]
     x, y = map_axes(grid_dims(ds), x, y)
     return draw_regime_map(ds, data.get("boundary"), x, y, tuple(boundaries),
-                           directions=("loses_stability", "gains_stability"), title=True)
+                           directions=("loses_stability", "gains_stability"), title=True,
+                           curves=data.get("curves"))
 
 
 # ============================================================================================

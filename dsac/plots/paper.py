@@ -147,13 +147,17 @@ def fig2_cycle(data: dict[str, Any], value: float | None = None, cartoons: bool 
 # ============================================================================================
 # Fig. 3: the A-omega stability map
 # ============================================================================================
-@figure(map=Needs(("classify",), ndim=2, dims=("A", "omega")),
-        boundary=Needs(("continuation",), dims=("A", "omega"), optional=True))
+@figure(check=generic._check_regime_map,
+        map=Needs(("classify",), ndim=2, dims=("A", "omega")),
+        boundary=Needs(("continuation",), dims=("A", "omega"), optional=True),
+        curves=Needs(ndim=None, optional=True, curves=True))
 def fig3_stability_map(data: dict[str, Any]):
-    """Fig. 3: regimes over (ω, A) with the continuation-refined period-doubling boundary (the
-    generic regime map, :func:`dsac.plots.generic.regime_map`, on the paper's axes)."""
+    """Fig. 3: regimes over (ω, A) with the period-doubling boundary: the continued curve of
+    the map sweep's ``curves`` (role ``curves``), and the continuation's per-row points where
+    no curve passes (role ``boundary``) (the generic regime map,
+    :func:`dsac.plots.generic.regime_map`, on the paper's axes)."""
     return draw_regime_map(data["map"], data.get("boundary"), "omega", "A",
-                           kinds=("period_doubling",))
+                           kinds=("period_doubling",), curves=data.get("curves"))
 
 
 # ============================================================================================
