@@ -25,6 +25,9 @@ sweeps:
       omega: {start: 5.0, stop: 80.0, num: 200}
     analysis:
       classify: {n_transient: 200, n_keep: 100}
+    # Fig. 3's doubling boundary as continued curves over the map's plane, seeded by the
+    # per-row boundaries of pd_boundary (a row already on a curve is skipped)
+    curves: {kinds: [pd], seeds: {continuation: pd_boundary}}
     shards: 10  # contiguous blocks of A (4,000 cells each): more shards even out the cost that grows with A
 
   # Fig. 3 overlay: the period-doubling boundary, by continuation in A at fixed omega
@@ -82,7 +85,7 @@ figures:
     sweeps: {cycle: omega_cases}
     options: {value: 25.0}
   fig3_stability_map:
-    sweeps: {map: stability_map, boundary: pd_boundary}
+    sweeps: {map: stability_map, boundary: pd_boundary, curves: stability_map}
   fig4_bifurcation_omega:
     sweeps: {bif: omega_bif}
   fig5_omega_15_30:

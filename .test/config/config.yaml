@@ -11,6 +11,7 @@ sweeps:
       omega: {start: 15.0, stop: 60.0, num: 3}
     analysis:
       classify: {n_transient: 100, n_keep: 50}
+    curves: {seeds: {continuation: pd_boundary}, max_points: 60}
     shards: 4
   pd_boundary:
     grid: {omega: {values: [30.0, 50.0]}}
@@ -44,7 +45,7 @@ sweeps:
 
 figures:
   fig2_cycle: {sweeps: {cycle: omega_cases}, options: {value: 25.0}}
-  fig3_stability_map: {sweeps: {map: stability_map, boundary: pd_boundary}}
+  fig3_stability_map: {sweeps: {map: stability_map, boundary: pd_boundary, curves: stability_map}}
   fig4_bifurcation_omega: {sweeps: {bif: omega_bif}}
   fig5_omega_15_30: {sweeps: {cases: omega_cases}, options: {values: [15.0, 30.0]}}
   fig5b_omega_doubling: {sweeps: {cases: omega_cases}, options: {values: [60.0, 70.0]}}

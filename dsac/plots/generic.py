@@ -146,8 +146,9 @@ def draw_regime_map(ds, b, x: str, y: str, kinds=("period_doubling",),
         for kind in kinds:
             gs, vs = boundary_points(b, kind, directions)
             px, py = (gs, vs) if bdim == x else (vs, gs)
-            if curves is not None and gs.size:  # the points no curve passes through
-                keep = off_curves(curves, kind, {x: px, y: py})
+            if curves is not None and gs.size:  # the points inside no curve passes through
+                keep = off_curves(curves, kind, {x: px, y: py}) & (px >= xe.min()) & (
+                    px <= xe.max()) & (py >= ye.min()) & (py <= ye.max())
                 gs, vs, px, py = gs[keep], vs[keep], px[keep], py[keep]
                 if not gs.size:
                     continue
