@@ -220,7 +220,7 @@ def refresh(results: Path) -> None:
     """Copy the workflow's reproduction CSVs into tests/data/reproduction/ (gzip, no time
     stamp: the same CSV gives the same bytes)."""
     DATA.mkdir(parents=True, exist_ok=True)
-    for name in ("readings", "search", "neimark_sacker", "resonance_1to2"):
+    for name in ("readings", "search", "neimark_sacker", "resonance_1to2", "resonance_curves"):
         src = results / f"{name}.csv"
         if src.exists():
             _write_gz(DATA / f"{name}.csv.gz", src.read_bytes())

@@ -217,8 +217,9 @@ def test_workflow_config_and_targets():
     assert "results/reproduction/readings.csv" in t and "results/reproduction/search.csv" in t
     assert "results/figures/reproduction_basin.pdf" in t and len(t) == 4 + 2 * 4
     t = R.workflow_targets(R.workflow_config({"neimark_sacker": True}))
-    assert "results/reproduction/neimark_sacker.csv" in t and len(t) == 4 + 2 * 4 + 2 + 3
+    assert "results/reproduction/neimark_sacker.csv" in t and len(t) == 4 + 2 * 4 + 3 + 3
     assert "results/reproduction/resonance_1to2.csv" in t
+    assert "results/reproduction/resonance_curves.csv" in t  # the 1:2 point from the curves
     assert "results/figures/reproduction_torus_analogue.png" in t  # the scan's torus, drawn
 
 

@@ -21,6 +21,8 @@ dsac.analysis; never the plots):
 * :mod:`.neimark`  -- the Neimark-Sacker scan (every P1 branch, the P2 of every doubling, the
   criticality, the torus test)
 * :mod:`.resonance` -- the 1:2 resonance of P1 and the P2's Neimark-Sacker next to it
+* :mod:`.resonance_curves` -- the same 1:2 point read off the P1's doubling and Neimark-Sacker
+  curves in (A, leg_com)
 * :mod:`.analogue` -- the leg_com 0.55 torus at 47 and 55 rad/s, with the wall forces that
   make it inadmissible (its figure: :func:`dsac.plots.reproduction.fig_torus_analogue`)
 * :mod:`.maps`     -- :func:`stability_maps`: friction demand and contact vs paper release

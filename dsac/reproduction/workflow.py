@@ -120,7 +120,8 @@ def workflow_targets(cfg: dict | None = None) -> list[str]:
            "results/reproduction/search.csv", "results/reproduction/search.md"]
     if cfg is not None and cfg["neimark_sacker"]:
         out += ["results/reproduction/neimark_sacker.csv",
-                "results/reproduction/resonance_1to2.csv"]
+                "results/reproduction/resonance_1to2.csv",
+                "results/reproduction/resonance_curves.csv"]
         # with the scan, the torus it finds at leg_com 0.55 (dsac.reproduction.analogue)
         out += ["results/reproduction/torus.nc", "results/figures/reproduction_torus_analogue.png",
                 "results/figures/reproduction_torus_analogue.pdf"]

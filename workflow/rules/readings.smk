@@ -8,6 +8,8 @@
 #                         J_Bs                                  -> neimark_sacker.csv
 #   reproduction_resonance  the 1:2 resonance of P1 (both multipliers -1) per omega, and the
 #                         P2's Neimark-Sacker next to it        -> resonance_1to2.csv
+#   reproduction_resonance_curves  the same 1:2 point read off the P1's doubling and
+#                         Neimark-Sacker curves in (A, leg_com)  -> resonance_curves.csv
 #   reproduction_analogue the leg_com 0.55 torus (invariant curve, period-5 lock; the gaits
 #                         need the wall to pull), with the scan    -> torus.nc + figure
 #   reproduction_basin    basin of attraction of the Table I gait     -> basin.nc + figure
@@ -155,6 +157,25 @@ rule reproduction_resonance:
         "results/logs/reproduction/resonance_1to2.log",
     benchmark:
         "results/benchmarks/reproduction/resonance_1to2.tsv"
+    threads: 1
+    resources:
+        disk_mb=SMALL_JOB_DISK_MB,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/reproduction.py"
+
+
+rule reproduction_resonance_curves:
+    output:
+        "results/reproduction/resonance_curves.csv",
+    params:
+        cfg=REPRODUCTION,
+        version=DSAC_VERSION,
+    log:
+        "results/logs/reproduction/resonance_curves.log",
+    benchmark:
+        "results/benchmarks/reproduction/resonance_curves.tsv"
     threads: 1
     resources:
         disk_mb=SMALL_JOB_DISK_MB,

@@ -366,7 +366,7 @@ properties:
       lifted: {description: "also the default reading and release contact with blocked_depth = .inf (the failure criterion of docs/MODEL.md §7 lifted)", type: boolean, default: false}
       blocked_depth: {description: "blocked_depth of every setup but the lifted ones (docs/MODEL.md §7) [d_wall]", type: number, default: 0.1}
       search: {description: "also the search for the paper's model (docs/REPRODUCTION.md §6): the claims over the leg's mass position x body inertia x omega scale x l_s mode, releases paper and contact, and every preset's setup (results/reproduction/search.csv)", type: boolean, default: false}
-      neimark_sacker: {description: "also the Neimark-Sacker scan: continuation of P1 and P2 along A, omega, l_s, leg_com, J_Bs (results/reproduction/neimark_sacker.csv), and the 1:2 resonance table (results/reproduction/resonance_1to2.csv)", type: boolean, default: false}
+      neimark_sacker: {description: "also the Neimark-Sacker scan: continuation of P1 and P2 along A, omega, l_s, leg_com, J_Bs (results/reproduction/neimark_sacker.csv), the 1:2 resonance table (results/reproduction/resonance_1to2.csv) and the 1:2 point from the P1's curves (results/reproduction/resonance_curves.csv)", type: boolean, default: false}
       preset_figures: {description: "also the paper's figures (the figures section) under every preset of dsac.reproduction.PRESETS, into results/figures/<preset>/ (workflow/rules/preset.smk)", type: boolean, default: false}
       basin:
         description: >-

@@ -1,4 +1,5 @@
-"""Rules reproduction_{claims,table,basin,maps,ns,resonance,analogue} (workflow/rules/readings.smk):
+"""Rules reproduction_{claims,table,basin,maps,ns,resonance,resonance_curves,analogue}
+(workflow/rules/readings.smk):
 thin glue over dsac.reproduction (the study) and dsac.plots.reproduction (its figures) -- read
 snakemake.params/input, call the package, write snakemake.output (every file through
 dsac.io.atomic_path). No wall-clock time goes into an output: the same config gives the same
@@ -13,6 +14,7 @@ from dsac.plots import reproduction as P
 from dsac.reproduction import analogue as AN
 from dsac.reproduction import neimark as NS
 from dsac.reproduction import resonance as RS
+from dsac.reproduction import resonance_curves as RC
 from dsac.reproduction import search as S
 from dsac.study.jobs import job
 
@@ -73,6 +75,12 @@ with job(snakemake.log[0], rule) as log:
         with atomic_path(snakemake.output[0]) as tmp:
             S.write_table(rows, tmp, RS.RESONANCE_COLUMNS)
         log(f"1:2 resonance: {sum(r['status'] == 'ok' for r in rows)} of {len(rows)} solved")
+
+    elif rule == "reproduction_resonance_curves":
+        rows = RC.resonance_curves_table(progress=log)
+        with atomic_path(snakemake.output[0]) as tmp:
+            S.write_table(rows, tmp, RC.CURVE_COLUMNS)
+        log(f"1:2 on the curves: {sum(r['status'] == 'ok' for r in rows)} of {len(rows)} found")
 
     elif rule == "reproduction_analogue":
         ds = AN.analogue_dataset(progress=log)
