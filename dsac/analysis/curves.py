@@ -13,7 +13,8 @@ followed by a tangent predictor and a corrector on ``H = 0`` plus the arclength 
 Derivatives: ``dF/dx = J - I`` is exact; ``dF/dp`` and the gradient of ``g`` are central
 differences, with step ``h`` in the scaled variables, of the map and of the exact Jacobian. Their
 error is ``~ h^2 |D^3| / 6 + eps / h`` (``eps``: the noise of the map and Jacobian, ~1e-16 for a
-polynomial, ~1e-10 for DSAC's stance integrator). They enter only the Newton matrix and the
+polynomial, at most the stance integrator's rtol 1e-10 for DSAC: with h = 1e-4 below 1e-6 of
+the derivative's size, :data:`dsac.analysis.dsac_curves.DSAC_H`). They enter only the Newton matrix and the
 tangent, never the residual ``H``: an error ``e`` in them makes the corrector converge linearly at
 rate ``~ e`` instead of quadratically, and does not move the point it converges to -- which
 satisfies ``H = 0``, with the exact Jacobian in ``g``, to the corrector's tolerance.
@@ -29,7 +30,14 @@ from typing import Any
 import numpy as np
 
 from .curve_results import Curve, SpecialPoint
-from .curve_tests import CURVE_KINDS, codim2_tests, condition, name_special, ns_angle
+from .curve_tests import (
+    CURVE_KINDS,
+    codim2_tests,
+    condition,
+    name_special,
+    ns_angle,
+    ns_kappa,
+)
 from .jacobians import multipliers
 
 #: where a curve ends (:attr:`Curve.status`): the points asked for; a parameter bound; back at
@@ -254,9 +262,12 @@ def _trace(aug: _Aug, start: _Pt, n_max: int, step: float, tol: float, locate_to
         t = _tangent(pt.D, a.t) if pt is not None else None
         if pt is None or t is None or t @ a.t < 0.9:
             s *= 0.5
-            if s < s_min:
-                status = "not_converged" if pt is not None or aug.eval(a.v + 2 * s * a.t) \
-                    is not None else "gait_lost"
+            if s < s_min:  # the last predictor tried: past a bound, or where the map fails
+                trial = a.v + 2 * s * a.t
+                tu = trial[n:] * aug.scale[n:]
+                status = ("bound" if np.any(tu < lo) or np.any(tu > hi) else
+                          "not_converged" if pt is not None or aug.eval(trial) is not None
+                          else "gait_lost")
                 break
             continue
         pt.t = t
@@ -313,8 +324,9 @@ def _specials(aug, kind, a: _Pt, b: _Pt, s: float, tol: float, out: list, index:
         if label is None:
             continue
         u = q.v * aug.scale
-        out.append(SpecialPoint(label, u[aug.n:].copy(), u[: aug.n].copy(), mult,
-                                ns_angle(kind, q.jac), index))
+        # at 1:1 and 1:2 the pair is on the edge of real: its angle 0 or pi, not NaN
+        angle = math.acos(min(1.0, max(-1.0, ns_kappa(q.jac)))) if kind == "ns" else math.nan
+        out.append(SpecialPoint(label, u[aug.n:].copy(), u[: aug.n].copy(), mult, angle, index))
 
 
 def continue_map(fam, kind: str, period: int, x0, p0, *, free: int = 0, scale=None,
@@ -356,7 +368,7 @@ def continue_map(fam, kind: str, period: int, x0, p0, *, free: int = 0, scale=No
     stop_on_flags : bool
         End the curve where the gait's flags change (status "flag_changed").
     progress : callable, optional
-        ``progress(i, n)`` after each point.
+        ``progress(i, max_points)`` after each point (i: the points so far, both ways).
 
     Returns
     -------
@@ -388,8 +400,11 @@ def continue_map(fam, kind: str, period: int, x0, p0, *, free: int = 0, scale=No
     branches = []
     for w in ways:
         first = _Pt(start.v, start.H, start.jac, start.D, w * start.t, start.info)
+        done = sum(len(b.points) for b in branches)  # the points so far, both ways counted
+        tick = None if progress is None else (
+            lambda i, _n, done=done: progress(min(done + i, max_points), max_points))
         branches.append(_trace(aug, first, per, step, tol, locate_tol, lo, hi, stop_on_flags,
-                               progress))
+                               tick))
     if len(branches) == 1:
         pts, special, first_status = branches[0].points, branches[0].special, "start"
     else:

@@ -30,14 +30,23 @@ from .forces import admissibility
 from .maps import diff, pad
 
 #: the central-difference step in the scaled variables (the state in its own units, each
-#: parameter over its start value): the stance integrator's noise (rtol 1e-10) over it is
-#: ~1e-6 and the truncation h^2 ~1e-8, both far below what slows the corrector
+#: parameter over its start value): the truncation error ~h^2 = 1e-8 of the derivative's size
+#: and the stance integrator's noise (rtol 1e-10) over h at most 1e-6; on the PD curve of Table
+#: I, halving h changes dH/dv by 4e-9 of its size, doubling it by 1.6e-8
+#: (tests/analysis/test_curves_dsac.py holds both below 1e-6)
 DSAC_H = 1e-4
 #: the parameters a curve may run in: the model table's and omega (rad/s; gamma follows)
 CURVE_PARAMS: dict[str, Spec] = {**MODEL_PARAMS, "omega": PHYSICAL_PARAMS["omega"]}
 _MAX_POINTS = Count("max_points", "points of the curve at most", 2, 100_000)
 _STEP = Spec("step", "first arclength step (scaled)", "1", 0.02, 0.0, 1.0)
 _TOL = Spec("tol", "corrector tolerance (scaled)", "1", 1e-9, 0.0, 1e-3)
+_LOCATE_TOL = Spec("locate_tol", "bisection tolerance (scaled)", "1", 1e-8, 0.0, 1e-2)
+
+
+def check_numbers(step: Any, tol: Any, locate_tol: Any) -> tuple[float, float, float]:
+    """``step`` in (0, 1], ``tol`` in (0, 1e-3], ``locate_tol`` in (0, 1e-2] (scaled units),
+    checked: a one-line ParameterError naming the first bad one."""
+    return _STEP.check(step), _TOL.check(tol), _LOCATE_TOL.check(locate_tol)
 
 
 def map_and_jacobian(model, z: np.ndarray, period: int) -> tuple[np.ndarray, np.ndarray, str]:
@@ -173,7 +182,8 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     start : dict
         Both parameters' values near the bifurcation (units of each). The gait is found there
         (``z0``: Newton from it) and the bifurcation located from there along the first
-        parameter by Newton on the augmented system.
+        parameter by Newton on the augmented system; where that fails, by today's
+        one-parameter continuation along it (:func:`scan_start`), then Newton.
     bounds : dict, optional
         ``{name: (lo, hi)}`` (units of each); default the parameter table's range.
     max_points : int
@@ -192,7 +202,7 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     stop_on_flags : bool
         End where the flags that judge admissibility (tension, friction) change.
     progress : callable, optional
-        ``progress(i, n)`` after each point.
+        ``progress(i, max_points)`` after each point (i: the points so far).
 
     Returns
     -------
@@ -202,19 +212,61 @@ def continue_curve(model, kind: str, period: int, params, start: Mapping[str, fl
     """
     kind, k, names, p0, lims = check_curve_args(model, kind, period, params, start, bounds)
     max_points = _MAX_POINTS.check(max_points)
-    step, tol = _STEP.check(step), _TOL.check(tol)
-    locate_tol = Spec("locate_tol", "bisection tolerance", "1", 1e-8, 0.0, 1e-2).check(locate_tol)
+    step, tol, locate_tol = check_numbers(step, tol, locate_tol)
     fam = DsacFamily(model, names)
     m0 = fam.at(p0)
     z = start_point(m0, k, z0)
     if z is None:
         return Curve.empty(kind, k, names, fam.units, model.state_dim, "no_start", fam.state)
     scale = np.concatenate([np.ones(z.size), np.where(p0 != 0, np.abs(p0), 1.0)])
-    return continue_map(fam, kind, k, z, p0, free=0, scale=scale, bounds=lims,
-                        max_points=max_points, step=step, tol=tol, locate_tol=locate_tol,
-                        h=DSAC_H, direction=direction, stop_on_flags=stop_on_flags,
-                        progress=progress)
+    kw = dict(free=0, scale=scale, bounds=lims, max_points=max_points, step=step, tol=tol,
+              locate_tol=locate_tol, h=DSAC_H, direction=direction,
+              stop_on_flags=stop_on_flags, progress=progress)
+    c = continue_map(fam, kind, k, z, p0, **kw)
+    if c.status != "no_start":
+        return c
+    for v, zv in scan_start(m0, kind, k, names[0], p0[0], lims[0], z):
+        c = continue_map(fam, kind, k, zv, np.array([v, p0[1]]), **kw)
+        if c.status != "no_start":
+            break
+    return c
+
+
+#: the one-parameter continuation's boundary kinds of each curve kind
+_ROW_KIND = {"pd": "period_doubling", "fold": "fold", "ns": "neimark_sacker"}
+#: how far :func:`scan_start` looks on each side of the start: this fraction of the start's
+#: value (at least of 1), in steps
+SCAN_REACH, SCAN_STEPS = 1.0, 40
+
+
+def scan_start(model, kind: str, period: int, name: str, value: float,
+               bound: tuple[float, float], z: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """Where Newton on the augmented system does not reach the bifurcation from the start:
+    today's one-parameter continuation (:func:`dsac.analysis.bifurcations.continuation`) along
+    ``name`` from ``value`` towards each side (:data:`SCAN_REACH` of it, within ``bound``), its
+    boundaries of ``kind`` nearest first, each as (value, the fixed point beside it)."""
+    from .bifurcations import continuation
+
+    reach = SCAN_REACH * max(1.0, abs(value))
+    found = []
+    for end in (min(bound[1], value + reach), max(bound[0], value - reach)):
+        if end == value:
+            continue
+        try:
+            row = continuation(model, name, value, end, SCAN_STEPS, guess=z, period=period,
+                               tol=max(1e-6, 1e-6 * abs(value)))
+        except (ParameterError, ValueError):  # an end the table does not allow
+            continue
+        for b in row.boundaries:
+            if b["kind"] == _ROW_KIND[kind]:
+                i = int(np.argmin(np.abs(row.values - b["value"])))
+                pts = [(j, p) for j, p in enumerate(row.points) if p.ok]
+                if pts:
+                    _j, near = min(pts, key=lambda jp: abs(jp[0] - i))
+                    found.append((float(b["value"]), near.z))
+    return sorted(found, key=lambda f: abs(f[0] - value))
 
 
 __all__ = ["CURVE_PARAMS", "DSAC_H", "DsacFamily", "map_and_jacobian", "check_curve_args",
-           "start_point", "continue_curve"]
+           "check_numbers",
+           "start_point", "scan_start", "continue_curve"]
