@@ -25,7 +25,7 @@ from ..params import (
 from .curve_results import Curve
 from .curve_tests import CURVE_KINDS
 from .curves import continue_map
-from .fixed_points import find_fixed_points, find_p1, fixed_point
+from .fixed_points import find_fixed_points, fixed_point, preferred_p1
 from .forces import admissibility
 from .maps import diff, pad
 
@@ -147,13 +147,13 @@ def check_curve_args(model, kind, period, params, start, bounds=None):
 
 def start_point(model, period: int, z0=None) -> np.ndarray | None:
     """A fixed point of ``P^period`` to start from: Newton from ``z0`` if given, else the
-    preferred period-1 gait (:func:`find_p1`) or the first orbit of minimal period ``period``
+    preferred period-1 gait (:func:`preferred_p1`) or the first orbit of minimal period ``period``
     the default guesses reach; None if none."""
     if z0 is not None:
         fp = fixed_point(model, pad(model, z0), period)
         return fp.z if fp.ok else None
     if period == 1:
-        fp = find_p1(model)
+        fp = preferred_p1(model)
         return None if fp is None else fp.z
     found = [f for f in find_fixed_points(model, period) if f.period == period]
     return found[0].z if found else None
