@@ -27,6 +27,7 @@ from .curve_tests import CURVE_KINDS
 from .curves import continue_map
 from .fixed_points import find_fixed_points, fixed_point, preferred_p1
 from .forces import admissibility
+from .jacobians import map_jacobian
 from .maps import diff, pad
 
 #: the central-difference step in the scaled variables (the state in its own units, each
@@ -51,8 +52,9 @@ def check_numbers(step: Any, tol: Any, locate_tol: Any) -> tuple[float, float, f
 
 def map_and_jacobian(model, z: np.ndarray, period: int) -> tuple[np.ndarray, np.ndarray, str]:
     """``(P^period(z), its exact Jacobian, leap status)``: the one call of the map (the Model's
-    map-and-Jacobian method, one numba call)."""
-    return model.map_jacobian(z, period, "exact")
+    map-and-Jacobian, one numba call: :func:`dsac.analysis.map_jacobian`)."""
+    r = map_jacobian(model, z, period, "exact")
+    return r.z, r.jacobian, r.status
 
 
 class DsacFamily:
