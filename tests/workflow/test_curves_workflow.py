@@ -6,6 +6,7 @@ continuation sweep's shard count, a bad section as one line."""
 from __future__ import annotations
 
 import copy
+import functools
 import json
 from pathlib import Path
 
@@ -166,3 +167,31 @@ def test_the_schema_has_continue_curves_defaults_and_ranges():
                       ("tol", dsac_curves._TOL)):
         assert {k: v for k, v in props[key].items() if "imum" in k} == setting_bounds(spec), key
     assert {k: props[k]["default"] for k in SC.DEFAULTS} == SC.DEFAULTS | {"seeds": {}}
+
+
+@functools.wraps(continue_curve)  # its signature: the defaults the section reads
+def _raising(*args, **kwargs):
+    raise ZeroDivisionError("boom")
+
+
+def test_an_exception_in_a_continuation_fails_with_one_line_naming_the_seed(monkeypatch):
+    cfg = checked(STUDY)
+    monkeypatch.setattr(SC, "continue_curve", _raising)
+    with pytest.raises(SC.CurveFault) as e:
+        SC.run_curves(S.resolve_curves(cfg, "plane"))
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert msg.startswith("pd curve from A = 0.8, omega = 63: continue_curve: "
+                          "ZeroDivisionError: boom (at ")
+    assert msg.endswith("; nothing is written (on_cell_error: fail)")
+
+
+def test_under_record_an_exception_is_the_curves_status(monkeypatch):
+    cfg = copy.deepcopy(STUDY)
+    cfg["sweeps"]["plane"]["on_cell_error"] = "record"
+    monkeypatch.setattr(SC, "continue_curve", _raising)
+    ds = SC.run_curves(S.resolve_curves(checked(cfg), "plane"))
+    assert ds.sizes["curve"] == 1 and ds.attrs["curve_faults"] == 1
+    names = ds.curve_status.attrs["flag_meanings"].split()
+    assert names[int(ds.curve_status.values[0])] == "exception"
+    assert int(ds.point_count.values[0]) == 0 and ds.seed_A.values[0] == 0.8
