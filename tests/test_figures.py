@@ -35,7 +35,20 @@ def datasets(config):
     for name in config["sweeps"]:
         sw = S.resolve_sweep(config, name)
         out[name] = _decorate(S.run_shard(sw, 0, 1))
+    for name, sw in config["sweeps"].items():  # a sweep's curves: seeded by another's rows
+        if sw.get("curves"):
+            seeds = sw["curves"]["seeds"].get("continuation")
+            out[f"{name}.curves"] = _decorate(S.run_curves(S.resolve_curves(config, name),
+                                                           out.get(seeds)))
     return out
+
+
+def figure_data(fid, config, datasets):
+    """role -> dataset of one figure: a role that reads curves gets its sweep's curves."""
+    fig = config["figures"][fid]
+    needs = F.FIGURES[fig.get("plot") or fid].needs
+    return {role: datasets[f"{name}.curves" if needs[role].curves else name]
+            for role, name in fig["sweeps"].items()}
 
 
 def test_registry_holds_every_paper_figure_with_a_caption():
@@ -61,7 +74,7 @@ def test_shipped_configs_draw_every_registered_figure():
 @pytest.mark.parametrize("fid", sorted(yaml.safe_load(TEST_CONFIG.read_text())["figures"]))
 def test_each_figure_writes_png_and_pdf(fid, config, datasets, tmp_path):
     fig = config["figures"][fid]
-    data = {role: datasets[name] for role, name in fig["sweeps"].items()}
+    data = figure_data(fid, config, datasets)
     png, pdf = tmp_path / f"{fid}.png", tmp_path / f"{fid}.pdf"
     F.draw(fid, data, fig.get("options", {}), plot=fig.get("plot"), png=png, pdf=pdf)
     assert png.stat().st_size > 5000 and pdf.stat().st_size > 3000
@@ -76,7 +89,7 @@ def test_axes_are_labelled_with_units(config, datasets):
         for fid in ("fig3_stability_map", "fig4_bifurcation_omega", "fig7_climb_rate",
                     "fig12_time_series"):
             fig = config["figures"][fid]
-            data = {role: datasets[name] for role, name in fig["sweeps"].items()}
+            data = figure_data(fid, config, datasets)
             f = F.FIGURES[fid](data, **fig.get("options", {}))
             labelled = [ax for ax in f.axes if ax.get_xlabel() or ax.get_ylabel()]
             assert labelled, fid

@@ -190,8 +190,8 @@ GOOD_SWEEP = "    grid: {A: {start: 0.3, stop: 1.0, num: 3}, l_s: {values: [0.7,
 
 @pytest.mark.parametrize("text, message", [
     ("sweeps:\n  s:\n" + GOOD_SWEEP + "    shard: 2\n",
-     "config error: sweeps.s.shard: unknown key; allowed: analysis, description, fixed, grid, "
-     "jacobian, on_cell_error, options, reading, release, shards"),
+     "config error: sweeps.s.shard: unknown key; allowed: analysis, curves, description, fixed, "
+     "grid, jacobian, on_cell_error, options, reading, release, shards"),
     ("sweep:\n  s:\n" + GOOD_SWEEP,
      "config error: sweep: unknown key; allowed: animation, figures, model, preset, reproduction, "
      "sweeps"),
