@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .config import check_config, resolve_sweep
+from .curves import curve_params
 from .grid import axis_values
 from .schema import ConfigError, load_yaml, validate
 
@@ -65,6 +66,9 @@ def generic_figures(config: dict) -> tuple[dict, list[str]]:
             b = _boundary_for(config, dims)
             if b is not None:
                 roles["boundary"] = b
+            if config["sweeps"][name].get("curves") and set(
+                    curve_params(config["sweeps"][name])) == set(dims):
+                roles["curves"] = name  # its own curves, over its plane
             got.append(("regime_map", {"plot": "regime_map", "sweeps": roles}))
         if len(dims) == 1 and "orbit" in an:
             got.append(("bifurcation", {"plot": "bifurcation_diagram", "sweeps": {"sweep": name}}))

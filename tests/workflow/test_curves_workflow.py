@@ -195,3 +195,11 @@ def test_under_record_an_exception_is_the_curves_status(monkeypatch):
     names = ds.curve_status.attrs["flag_meanings"].split()
     assert names[int(ds.curve_status.values[0])] == "exception"
     assert int(ds.point_count.values[0]) == 0 and ds.seed_A.values[0] == 0.8
+
+
+def test_a_study_without_figures_draws_its_curves_on_its_regime_map():
+    from dsac.study.studyfile import generic_figures
+
+    figures, notes = generic_figures(checked(STUDY))
+    assert figures == {"plane_regime_map": {"plot": "regime_map", "sweeps": {
+        "map": "plane", "boundary": "rows", "curves": "plane"}}} and notes == []
