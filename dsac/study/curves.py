@@ -63,7 +63,7 @@ CURVE_STATUSES: tuple[str, ...] = (*END_STATUSES, "exception")
 def library_defaults() -> dict[str, Any]:
     """The settings ``continue_curve`` takes with its own defaults (the config's defaults)."""
     params = inspect.signature(continue_curve).parameters
-    return {k: params[k].default for k in ("max_points", "step", "tol")}
+    return {k: params[k].default for k in ("max_points", "step", "tol", "stop_on_flags")}
 
 
 #: the defaults of a sweep's ``curves`` section besides the library's (mirrored in the schema)
@@ -233,12 +233,14 @@ def run_curves(sweep: dict, seeds_ds=None, log=None) -> Any:
             if not all(b[0] <= v <= b[1] for v, b in zip(seed, bounds, strict=True)):
                 outside += 1  # a row's boundary beyond the plane's bounds
                 continue
-            if any(k == kind and c is not None and on_curve(seed, c.values, spans,
-                                                            cfg["on_curve"])
-                   for k, _s, _z, c in done):
+            same = [c.values for k, _s, _z, c in done if k == kind and c is not None]
+            if any(on_curve(seed, v, spans, cfg["on_curve"]) for v in same):
                 skipped += 1
                 continue
             curve = _one_curve(base, sweep, kind, seed)
+            if curve is not None and _traced(curve.values, same, spans, cfg["on_curve"]):
+                skipped += 1  # a seed off every curve that located one already traced
+                continue
             done.append((kind, source, seed, curve))
             if log is not None:
                 status = curve.status if curve is not None else "exception"
@@ -246,6 +248,13 @@ def run_curves(sweep: dict, seeds_ds=None, log=None) -> Any:
                     f"({source}): {len(curve) if curve is not None else 0} points, "
                     f"status {status}")
     return curves_dataset(done, sweep, base, skipped, outside)
+
+
+def _traced(values, same: list, spans, distance: float) -> bool:
+    """Whether most points of a new curve lie on one already computed of its kind (curves of
+    one kind cross only at isolated points: the seed located a curve traced before)."""
+    near = [any(on_curve(p, v, spans, distance) for v in same) for p in np.asarray(values)]
+    return bool(near) and sum(near) > len(near) / 2
 
 
 def _one_curve(base, sweep: dict, kind: str, seed):
@@ -258,7 +267,8 @@ def _one_curve(base, sweep: dict, kind: str, seed):
                               dict(zip(params, seed, strict=True)),
                               bounds={p: tuple(cfg["bounds"][p]) for p in params},
                               max_points=int(cfg["max_points"]), step=float(cfg["step"]),
-                              tol=float(cfg["tol"]), direction="both")
+                              tol=float(cfg["tol"]), direction="both",
+                              stop_on_flags=bool(cfg["stop_on_flags"]))
     except Exception as e:  # noqa: BLE001 - every fault of a curve: named, then fail or record
         if in_chain(e, (SystemExit, KeyboardInterrupt)) is not None:
             raise

@@ -161,8 +161,8 @@ def test_the_schema_has_continue_curves_defaults_and_ranges():
     from dsac.study.schema import load_yaml, setting_bounds
 
     props = load_yaml(SCHEMA)["$defs"]["curves"]["properties"]
-    assert {k: props[k]["default"] for k in ("max_points", "step", "tol")} == \
-        SC.library_defaults()
+    assert {k: props[k]["default"] for k in ("max_points", "step", "tol", "stop_on_flags")} \
+        == SC.library_defaults()
     for key, spec in (("max_points", dsac_curves._MAX_POINTS), ("step", dsac_curves._STEP),
                       ("tol", dsac_curves._TOL)):
         assert {k: v for k, v in props[key].items() if "imum" in k} == setting_bounds(spec), key

@@ -178,6 +178,7 @@ $defs:
       max_points: {description: "points at most per curve", type: integer, minimum: 2, maximum: 100000, default: 200}
       step: {description: "first pseudo-arclength step in the scaled variables (each parameter over its seed value)", type: number, exclusiveMinimum: 0.0, maximum: 1.0, default: 0.02}
       tol: {description: "the corrector's tolerance on its scaled step", type: number, exclusiveMinimum: 0.0, maximum: 1.0e-3, default: 1.0e-9}
+      stop_on_flags: {description: "a curve ends where the flags that judge its gait's admissibility (tension, friction) change (status flag_changed); false: it continues through them", type: boolean, default: true}
       on_curve: {description: "a seed this close to a computed curve of its kind is skipped, as a fraction of the plane (each parameter scaled by the span of its bounds)", type: number, exclusiveMinimum: 0.0, maximum: 1.0, default: 0.01}
 
 properties:
