@@ -203,3 +203,16 @@ def test_a_study_without_figures_draws_its_curves_on_its_regime_map():
     figures, notes = generic_figures(checked(STUDY))
     assert figures == {"plane_regime_map": {"plot": "regime_map", "sweeps": {
         "map": "plane", "boundary": "rows", "curves": "plane"}}} and notes == []
+
+
+def test_a_seed_off_every_curve_that_locates_a_traced_one_adds_no_curve():
+    """In (leg_com, A) at omega 25 rad/s the second seed lies off the doubling curve (on the
+    Neimark-Sacker one); the doubling it locates from there is the first seed's curve."""
+    cfg = {"model": {"params": {"A": 0.8, "omega": 25.0, "l_s": 0.8}}, "sweeps": {"lc": {
+        "grid": {"leg_com": {"values": [0.5, 0.75]}, "A": {"values": [0.9, 1.45]}},
+        "analysis": {"classify": True},
+        "curves": {"seeds": {"from": [{"leg_com": 0.7, "A": 1.079},
+                                      {"leg_com": 0.595, "A": 1.062}]}}}}}
+    ds = SC.run_curves(S.resolve_curves(checked(cfg), "lc"))
+    assert ds.sizes["curve"] == 1 and ds.attrs["seeds_skipped"] == 1
+    assert (ds.seed_leg_com.values[0], ds.seed_A.values[0]) == (0.7, 1.079)
