@@ -52,7 +52,7 @@ def check_numbers(step: Any, tol: Any, locate_tol: Any) -> tuple[float, float, f
 
 def map_and_jacobian(model, z: np.ndarray, period: int) -> tuple[np.ndarray, np.ndarray, str]:
     """``(P^period(z), its exact Jacobian, leap status)``: the one call of the map (the Model's
-    map-and-Jacobian, one numba call)."""
+    map-and-Jacobian, one numba call: :func:`dsac.analysis.map_jacobian`)."""
     r = map_jacobian(model, z, period, "exact")
     return r.z, r.jacobian, r.status
 
@@ -149,8 +149,8 @@ def check_curve_args(model, kind, period, params, start, bounds=None):
 
 def start_point(model, period: int, z0=None) -> np.ndarray | None:
     """A fixed point of ``P^period`` to start from: Newton from ``z0`` if given, else the
-    preferred period-1 gait (:func:`~dsac.analysis.fixed_points.preferred_p1`) or the first orbit of minimal period ``period``
-    the default guesses reach; None if none."""
+    preferred period-1 gait (:func:`preferred_p1`) or the first orbit of minimal period
+    ``period`` the default guesses reach; None if none."""
     if z0 is not None:
         fp = fixed_point(model, pad(model, z0), period)
         return fp.z if fp.ok else None
