@@ -39,7 +39,7 @@ def _rows(Model, omegas, gait) -> list[float]:
     for w in omegas:
         c = continuation(m.replace(omega=float(w)), "A", ROW_A[0], ROW_A[1], ROW_A[2],
                          guess=gait, tol=TOL_A)
-        pds = [b["value"] for b in c.boundaries if b["kind"] == "period_doubling"]
+        pds = [b.value for b in c.boundaries if b.kind == "period_doubling"]
         out.append(min(pds, key=lambda a: abs(a - 0.8)) if pds else float("nan"))
     return out
 

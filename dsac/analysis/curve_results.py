@@ -4,13 +4,19 @@ codimension-2 :class:`SpecialPoint` s."""
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..params import FLAGS
 from ..results import Result
 from .curve_tests import SPECIAL_KINDS
+
+#: where a curve ends (:attr:`Curve.status`): the points asked for; a parameter bound; back at
+#: its first point; the fixed point is lost (a leap fails, the period changes); the flags of the
+#: gait change; the corrector fails at the smallest step; no start found; the start itself
+END_STATUSES: tuple[str, ...] = ("max_points", "bound", "closed", "gait_lost", "flag_changed",
+                                 "not_converged", "no_start", "start")
 
 #: what a flag that is not one of :data:`dsac.params.FLAGS` (``friction``) gets as a bit
 _EXTRA_FLAGS = ("friction",)
@@ -34,20 +40,20 @@ class SpecialPoint(Result):
     Attributes
     ----------
     kind : str
-        One of :data:`dsac.analysis.curve_tests.SPECIAL_KINDS`: "1:1", "1:2", "1:3", "1:4"
-        (strong resonances: NS angle 0, 180, 120, 90 degrees), "fold_flip" (multipliers +1 and
-        -1), "pd_ns" (-1 and a complex pair on the unit circle: where a PD curve meets an NS
-        curve), "fold_ns" (+1 and such a pair).
+        One of :data:`dsac.analysis.curve_tests.SPECIAL_KINDS` [names]: "1:1", "1:2", "1:3",
+        "1:4" (strong resonances: NS angle 0, 180, 120, 90 degrees), "fold_flip" (multipliers
+        +1 and -1), "pd_ns" (-1 and a complex pair on the unit circle: where a PD curve meets an
+        NS curve), "fold_ns" (+1 and such a pair).
     values : ndarray, shape (2,)
-        The two parameters there (units of each: :attr:`Curve.units`).
+        The two parameters there [the units of each, :attr:`Curve.units`].
     z : ndarray
-        The fixed point of ``P^k`` there (state units: rad, 1, rad for theta, theta', tau).
+        The fixed point of ``P^k`` there [rad, 1, rad for theta, theta', tau].
     multipliers : ndarray of complex
-        The eigenvalues of the Jacobian of ``P^k`` there (1), largest modulus first.
+        The eigenvalues of the Jacobian of ``P^k`` there [1], largest modulus first.
     ns_angle : float
-        The NS angle theta of the pair ``exp(+-i theta)`` (rad); NaN off an NS curve.
+        The NS angle theta of the pair ``exp(+-i theta)`` [rad]; NaN off an NS curve.
     index : int
-        It lies between the curve's points ``index`` and ``index + 1``.
+        It lies between the curve's points ``index`` and ``index + 1`` [1].
     """
 
     kind: str
@@ -74,40 +80,41 @@ class Curve(Result):
     Attributes
     ----------
     kind : str
-        "pd" (a multiplier -1), "fold" (+1) or "ns" (a complex pair on the unit circle).
+        "pd" (a multiplier -1), "fold" (+1) or "ns" (a complex pair on the unit circle) [names].
     period : int
-        k of ``P^k`` (1).
+        k of ``P^k`` [1].
     params : tuple of 2 str
-        The parameters' names (e.g. ("A", "omega")).
+        The parameters' names [names] (e.g. ("A", "omega")).
     units : tuple of 2 str
-        Their units (UDUNITS, e.g. ("rad", "rad s-1")).
+        Their units [UDUNITS strings] (e.g. ("rad", "rad s-1")).
     values : ndarray, shape (n, 2)
-        The parameters at each point, in order along the curve (units of each).
+        The parameters at each point, in order along the curve [the units of each].
     z : ndarray, shape (n, state_dim)
-        The fixed point of ``P^k`` at each point (theta rad, theta' 1, tau rad).
+        The fixed point of ``P^k`` at each point [rad, 1, rad for theta, theta', tau].
     multipliers : ndarray of complex, shape (n, state_dim)
-        The eigenvalues of the exact Jacobian of ``P^k`` (1), largest modulus first.
+        The eigenvalues of the exact Jacobian of ``P^k`` [1], largest modulus first.
     ns_angle : ndarray, shape (n,)
-        The NS angle (rad, in [0, pi]); NaN off an NS curve and where the pair is real.
+        The NS angle [rad] (in [0, pi]); NaN off an NS curve and where the pair is real.
     climb : ndarray, shape (n,)
-        The climb per leap of the orbit (d_wall; NaN for a map without one).
-    flags : tuple of tuples of str
-        The flags the orbit's leaps raise at each point (:data:`dsac.params.FLAGS`, and
-        "friction" when it needs more than :data:`dsac.params.MU_MAX`).
+        The climb per leap of the orbit [d_wall] (NaN for a map without one).
+    point_flags : tuple of tuples of str
+        The flags the orbit's leaps raise at each point [names] (:data:`dsac.params.FLAGS`,
+        and "friction" when it needs more than :data:`dsac.params.MU_MAX`).
     admissible : ndarray of bool, shape (n,)
-        Whether the gait is physical there (:func:`dsac.analysis.forces.admissibility`).
+        Whether the gait is physical there [1] (:func:`dsac.analysis.forces.admissibility`).
     residual : ndarray, shape (n,)
-        max |H| of the augmented system at each point (state units; the condition's: 1).
+        max |H| of the augmented system at each point [the state's units; the condition's 1].
     status : str
-        Where the curve ends (:data:`dsac.analysis.curves.END_STATUSES`): "max_points",
-        "bound", "closed", "gait_lost", "flag_changed", "not_converged", or "no_start" (no
-        point: the bifurcation was not found from the start).
+        Where the curve ends [names] (:attr:`statuses`, that is
+        :data:`END_STATUSES`): "max_points", "bound", "closed",
+        "gait_lost", "flag_changed", "not_converged", or "no_start" (no point: the
+        bifurcation was not found from the start).
     status_first : str
-        The same at the first point: "start" when it was traced one way from the start.
+        The same at the first point [names]: "start" when it was traced one way from the start.
     special : tuple of SpecialPoint
-        The codimension-2 points located along it, in order.
+        The codimension-2 points located along it, in order [results].
     state : tuple of str
-        The names of z's components.
+        The names of z's components [names].
     """
 
     kind: str
@@ -119,13 +126,15 @@ class Curve(Result):
     multipliers: np.ndarray
     ns_angle: np.ndarray
     climb: np.ndarray
-    flags: tuple
+    point_flags: tuple
     admissible: np.ndarray
     residual: np.ndarray
     status: str
     status_first: str
     special: tuple
     state: tuple = ()
+
+    statuses: ClassVar[tuple[str, ...]] = END_STATUSES
 
     @classmethod
     def empty(cls, kind: str, period: int, params, units, dim: int, status: str,
@@ -142,7 +151,7 @@ class Curve(Result):
     def to_dict(self) -> dict[str, Any]:
         d = super().to_dict()
         d["multipliers"] = _pairs(self.multipliers)
-        d["flags"] = [list(f) for f in self.flags]
+        d["point_flags"] = [list(f) for f in self.point_flags]
         d["special"] = [sp.to_dict() for sp in self.special]
         return d
 
@@ -160,7 +169,7 @@ class Curve(Result):
         table = {**PHYSICAL_PARAMS, **MODEL_PARAMS}
         names = FLAGS + _EXTRA_FLAGS
         bits = np.array([sum(1 << names.index(f) for f in fl if f in names)
-                         for fl in self.flags], dtype=np.int32)
+                         for fl in self.point_flags], dtype=np.int32)
         state = self.state or tuple(f"x{i}" for i in range(self.z.shape[1]))
         data: dict[str, Any] = {}
         for j, (name, unit) in enumerate(zip(self.params, self.units, strict=True)):
@@ -203,7 +212,8 @@ class Curve(Result):
         for j, (name, unit) in enumerate(zip(self.params, self.units, strict=True)):
             data[f"special_{name}"] = ("special", np.array([s.values[j] for s in sp], float),
                                        {"units": unit, "long_name": f"{name} at the point"})
-        sm = np.array([s.multipliers for s in sp], dtype=complex).reshape(len(sp), -1)
+        sm = np.array([s.multipliers for s in sp], dtype=complex).reshape(
+            len(sp), np.shape(self.multipliers)[-1])  # a curve without one: (0, state_dim)
         data["special_multiplier_real"] = (("special", "special_multiplier"), sm.real,
                                            {"units": "1", "long_name": "multiplier at the "
                                                                        "point, real part"})

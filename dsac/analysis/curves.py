@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .curve_results import Curve, SpecialPoint
+from .curve_results import END_STATUSES, Curve, SpecialPoint
 from .curve_tests import (
     CURVE_KINDS,
     codim2_tests,
@@ -41,11 +41,6 @@ from .curve_tests import (
 )
 from .jacobians import multipliers
 
-#: where a curve ends (:attr:`Curve.status`): the points asked for; a parameter bound; back at
-#: its first point; the fixed point is lost (a leap fails, the period changes); the flags of the
-#: gait change; the corrector fails at the smallest step; no start found; the start itself
-END_STATUSES: tuple[str, ...] = ("max_points", "bound", "closed", "gait_lost", "flag_changed",
-                                 "not_converged", "no_start", "start")
 #: the corrector's iterations at most (chord Newton: the matrix of the predictor's point)
 MAX_CORRECT = 12
 #: the step grows by STEP_GROW after a corrector of at most GROW_ITER iterations, shrinks by
@@ -431,7 +426,7 @@ def _curve(aug: _Aug, pts: list, special: list, status: str, first_status: str) 
                  units=tuple(aug.fam.units), values=u[:, n:], z=u[:, :n], multipliers=mult,
                  ns_angle=np.array([ns_angle(aug.kind, p.jac) for p in pts]),
                  climb=np.array([p.info[0] for p in pts], dtype=float),
-                 flags=tuple(tuple(p.info[1]) for p in pts),
+                 point_flags=tuple(tuple(p.info[1]) for p in pts),
                  admissible=np.array([bool(p.info[2]) for p in pts]),
                  residual=np.array([float(np.max(np.abs(p.H))) for p in pts]),
                  status=status, status_first=first_status, special=tuple(special),

@@ -102,9 +102,9 @@ class DsacFamily:
         if fp is None or not fp.ok or fp.period != k:
             return math.nan, (), False, True, ()
         adm = admissibility(m, fp.orbit, fp.flags)
-        flags = tuple(adm["flags"]) + (("friction",) if "friction" in adm["why"] else ())
+        flags = adm.flags + (("friction",) if "friction" in adm.why else ())
         judged = tuple(f for f in flags if f in INADMISSIBLE_FLAGS or f == "friction")
-        return float(fp.climb_per_leap), flags, bool(adm["admissible"]), False, judged
+        return float(fp.climb_per_leap), flags, bool(adm.admissible), False, judged
 
 
 def _check_params(params) -> tuple[str, str]:
@@ -260,12 +260,12 @@ def scan_start(model, kind: str, period: int, name: str, value: float,
         except (ParameterError, ValueError):  # an end the table does not allow
             continue
         for b in row.boundaries:
-            if b["kind"] == _ROW_KIND[kind]:
-                i = int(np.argmin(np.abs(row.values - b["value"])))
+            if b.kind == _ROW_KIND[kind]:
+                i = int(np.argmin(np.abs(row.values - b.value)))
                 pts = [(j, p) for j, p in enumerate(row.points) if p.ok]
                 if pts:
                     _j, near = min(pts, key=lambda jp: abs(jp[0] - i))
-                    found.append((float(b["value"]), near.z))
+                    found.append((float(b.value), near.z))
     return sorted(found, key=lambda f: abs(f[0] - value))
 
 

@@ -98,7 +98,7 @@ def cmd_curve(a: argparse.Namespace) -> int:
         climb = "-" if math.isnan(c.climb[i]) else f"{c.climb[i]:.6g}"
         z = "\t".join(f"{v:.10g}" for v in c.z[i])
         print(f"{i}\t{c.values[i, 0]:.10g}\t{c.values[i, 1]:.10g}\t{z}\t{mult}\t{ang}\t{climb}"
-              f"\t{int(c.admissible[i])}\t{','.join(c.flags[i]) or '-'}")
+              f"\t{int(c.admissible[i])}\t{','.join(c.point_flags[i]) or '-'}")
     for sp in c.special:
         mult = ", ".join(f"{m.real:.8g}{m.imag:+.3g}j" for m in sp.multipliers)
         print(f"# special {sp.kind} after point {sp.index}: {p0} = {sp.values[0]:.10g}, "

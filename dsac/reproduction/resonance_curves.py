@@ -48,7 +48,7 @@ def seed_A(omega: float, J_Bs: float, leg_com: float, kind: str) -> float:
     :data:`A_RANGE` at ``leg_com`` (NaN: none)."""
     a0, a1, n, tol = A_RANGE
     c = continuation(_model(omega, J_Bs, leg_com), "A", a0, a1, n_steps=n, tol=tol)
-    found = [float(b["value"]) for b in c.boundaries if b["kind"] == kind]
+    found = [float(b.value) for b in c.boundaries if b.kind == kind]
     return found[0] if found else math.nan
 
 

@@ -326,7 +326,7 @@ def curves_dataset(done: list, sweep: dict, base, skipped: int = 0, outside: int
         d["ns_angle"][i, :n], d["climb"][i, :n] = c.ns_angle, c.climb
         d["admissible"][i, :n] = np.asarray(c.admissible, dtype=bool)
         d["flags"][i, :n] = [sum(1 << POINT_FLAGS.index(x) for x in fl if x in POINT_FLAGS)
-                             for fl in c.flags]
+                             for fl in c.point_flags]
         d["n_special"][i] = len(c.special)
         for j, sp in enumerate(c.special):
             d["s_kind"][i, j] = SPECIAL_KINDS.index(sp.kind)

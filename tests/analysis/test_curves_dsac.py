@@ -41,9 +41,9 @@ def test_curve_ends_at_the_bounds(pd_curve):
 def test_per_row_boundary_lies_on_the_curve(pd_curve, omega, gait):
     row = continuation(Model().replace(omega=omega), "A", 0.7, 0.9, 10, guess=gait,
                        tol=ROW_TOL)
-    pds = [b for b in row.boundaries if b["kind"] == "period_doubling"]
+    pds = [b for b in row.boundaries if b.kind == "period_doubling"]
     assert len(pds) == 1
-    lo, hi = pds[0]["bracket"]
+    lo, hi = pds[0].bracket
     i = int(np.argmin(np.abs(pd_curve.values[:, 1] - omega)))
     assert pd_curve.values[i, 1] == pytest.approx(omega, abs=1e-5)
     # the curve's A at this omega (to ~1e-9) lies in the row's bracket (width <= ROW_TOL)
@@ -107,8 +107,8 @@ def test_contact_release_pd_curve_meets_the_rows():
     for end in (0, -1):
         A, omega = c.values[end]
         row = continuation(m.replace(A=float(A)), "omega", 10.0, 40.0, 15, tol=ROW_TOL)
-        (pd,) = [b for b in row.boundaries if b["kind"] == "period_doubling"]
-        lo, hi = pd["bracket"]
+        (pd,) = [b for b in row.boundaries if b.kind == "period_doubling"]
+        lo, hi = pd.bracket
         assert lo - 1e-9 <= omega <= hi + 1e-9
 
 
@@ -120,8 +120,8 @@ def test_neimark_sacker_curve_meets_the_row_and_passes_a_1_3_point():
     c = continue_curve(m, "ns", 1, ("omega", "leg_com"), {"omega": 42.3, "leg_com": 0.55},
                        direction=-1, max_points=40, stop_on_flags=False)
     row = continuation(m.replace(leg_com=0.55), "omega", 30.0, 60.0, 15, tol=ROW_TOL)
-    (ns,) = [b for b in row.boundaries if b["kind"] == "neimark_sacker"]
-    lo, hi = ns["bracket"]
+    (ns,) = [b for b in row.boundaries if b.kind == "neimark_sacker"]
+    lo, hi = ns.bracket
     assert c.values[0, 1] == 0.55 and lo - 1e-9 <= c.values[0, 0] <= hi + 1e-9
     assert np.max(np.abs(np.abs(c.multipliers[:, :2]) - 1)) < 1e-8  # the pair on the circle
     ok = np.isfinite(c.ns_angle)

@@ -115,7 +115,7 @@ def test_curve_results_to_dict_and_xarray():
                      direction=-1, max_points=40)
     d = c.to_dict()
     assert d["kind"] == "pd" and d["status"] in ("max_points", "bound")
-    assert len(d["values"]) == len(c) == len(d["multipliers"]) == len(d["flags"])
+    assert len(d["values"]) == len(c) == len(d["multipliers"]) == len(d["point_flags"])
     assert d["multipliers"][0][1] == [pytest.approx(c.multipliers[0, 1].real), 0.0]
     ds = c.to_xarray()
     assert ds.sizes["point"] == len(c) and ds.sizes["special"] == len(c.special) == 1

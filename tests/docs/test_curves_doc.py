@@ -298,7 +298,7 @@ def test_the_whole_curve_in_the_tables_ranges():
     on = _pd(start={"A": 0.8, "omega": 65.0}, direction=-1, max_points=5000,
              stop_on_flags=False)
     i = int(np.argmax(~on.admissible))  # the first inadmissible point: friction above MU_MAX
-    assert set(on.flags[i]) - set(on.flags[i - 1]) == {"friction"}  # above MU_MAX
+    assert set(on.point_flags[i]) - set(on.point_flags[i - 1]) == {"friction"}  # above MU_MAX
     assert on.values[i - 1, 1] > c.values[0, 1] > on.values[i, 1]
     assert on.status == "bound" and "the bound A = π at" in TEXT
     assert on.values[-1, 0] == pytest.approx(MODEL_PARAMS["A"].hi, abs=1e-6)
@@ -335,7 +335,7 @@ def test_the_ns_curves_1_3_point():
     (r13,) = [sp for sp in c.special if sp.kind == "1:3"]
     check("passes a 1:3 resonance at ω = ", r13.values[0], ", leg_com")
     check("18.86914, leg_com = ", r13.values[1], " (an inadmissible")
-    flags = set(c.flags[r13.index]) | set(c.flags[r13.index + 1])
+    flags = set(c.point_flags[r13.index]) | set(c.point_flags[r13.index + 1])
     assert not c.admissible[r13.index] and not c.admissible[r13.index + 1]
     assert {"tension_landing", "friction"} <= flags
 
@@ -377,7 +377,7 @@ def test_the_1_2_points(resonances):
     for w in (25.0, 60.0):
         c = resonances[w, False]
         (sp,) = [s for s in c.special if s.kind == "1:2"]
-        flags = set(c.flags[sp.index])
+        flags = set(c.point_flags[sp.index])
         assert not c.admissible[sp.index] and "friction" in flags
         assert ("tension_landing" in flags) == (w == 25.0)  # "at ω = 25 also tension"
     c25, c60 = resonances[25.0, False], resonances[60.0, False]

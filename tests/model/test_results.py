@@ -49,7 +49,12 @@ def _examples(gait) -> dict:
         signal_spectrum,
     )
 
+    from dsac.analysis import continue_curve
+    from dsac.analysis.curves import SmoothMap, continue_map
+
     m = Model()
+    henon = SmoothMap(lambda x, p: np.array([1 - p[0] * x[0] ** 2 + x[1], p[1] * x[0]]),
+                      lambda x, p: np.array([[-2 * p[0] * x[0], 1.0], [p[1], 0.0]]), ("a", "b"))
     rot = 0.9 * np.array([[math.cos(1.0), -math.sin(1.0)], [math.sin(1.0), math.cos(1.0)]])
     t = np.arange(512) * (2 * np.pi / 32)
     return {
@@ -68,6 +73,11 @@ def _examples(gait) -> dict:
         "Boundary": lambda: continuation(m, "A", 0.95, 1.05, n_steps=4, tol=1e-3).boundaries[0],
         "Continuation": lambda: continuation(m, "A", 0.95, 1.05, n_steps=4, tol=1e-3),
         "FixedPoint": lambda: fixed_point(m, gait),
+        "Curve": lambda: continue_curve(m, "pd", 1, ("A", "omega"), {"A": 0.8, "omega": 65.0},
+                                        max_points=4),
+        "SpecialPoint": lambda: continue_map(henon, "pd", 1, [0.5, 0.15], [0.35, 0.3],
+                                             bounds=((-5.0, 10.0), (-1.5, 1.2)), step=0.05,
+                                             direction="both", max_points=300).special[0],
         "Classification": lambda: classify(m),
         "Admissibility": lambda: admissibility(m, [gait]),
         "NormalForm": lambda: lyapunov_ns(lambda x: rot, np.zeros(2)),
@@ -144,7 +154,9 @@ def test_a_member_is_plain_json_with_names_for_status_and_flags(cls, gait):
     _check_names(cls, r)
     if hasattr(r, "to_xarray"):
         ds = r.to_xarray()
-        assert set(ds.data_vars) and all(ds[k].size for k in ds.data_vars if k != "jacobian")
+        empty = [d for d, n in ds.sizes.items() if n == 0]  # e.g. a curve's special points
+        assert set(ds.data_vars) and all(ds[k].size for k in ds.data_vars if k != "jacobian"
+                                         and not set(ds[k].dims) & set(empty))
 
 
 def test_plain_writes_complex_numbers_as_re_im_pairs():
