@@ -40,6 +40,7 @@ def _examples(gait) -> dict:
         classify,
         climb_rate,
         continuation,
+        continue_curve,
         fixed_point,
         lyapunov_ns,
         map_jacobian,
@@ -48,8 +49,6 @@ def _examples(gait) -> dict:
         power_spectrum,
         signal_spectrum,
     )
-
-    from dsac.analysis import continue_curve
     from dsac.analysis.curves import SmoothMap, continue_map
 
     m = Model()
