@@ -54,7 +54,7 @@ udunits:
 	    apt-get install -y -q libudunits2-0 >/dev/null 2>&1 || \
 	      { apt-get update -q >/dev/null && apt-get install -y -q libudunits2-0 >/dev/null; }; \
 	  else \
-	    echo "note: tests/test_data_conventions.py needs the udunits2 C library" \
+	    echo "note: tests/io/test_cf_conventions.py needs the udunits2 C library" \
 	         "(Debian/Ubuntu: sudo apt-get install libudunits2-0)"; \
 	  fi; \
 	fi

@@ -1,7 +1,7 @@
 """DSAC: reference dynamics of the Dynamic Single Actuated Climber (Degani, Choset, Mason 2010).
 
 The package's layers, in order: a module imports only from its own layer and those listed
-before it (``tests/test_layering.py`` reads every import, lazy ones included, and checks):
+before it (``tests/docs/test_layering.py`` reads every import, lazy ones included, and checks):
 
 1. :mod:`dsac.params`       -- the one parameter table, readings, options, statuses and flags,
                                physical -> nondimensional

@@ -12,7 +12,7 @@
   keys in parentheses are notes (e.g. draws that hit a known bug), not statuses.
 * ``example_study``: the README's own study (``config/examples/arm_and_mass.yaml``) run once per
   session by its command, in a folder ``docs_cwd`` whose ``config`` links to the repository's;
-  ``tests/test_study.py`` and ``tests/test_docs.py`` read it.
+  ``tests/study/test_study.py`` and ``tests/docs/test_docs.py`` read it.
 """
 
 from __future__ import annotations

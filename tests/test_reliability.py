@@ -10,14 +10,14 @@
 3. Physical failure is data: a grid half in the failing region (no_wall, blocked, fall, tension
    flagged, crossing walls) completes with statuses per cell; a cell whose model or analysis
    raises is a status only where the sweep asks (``on_cell_error: record``; by default the
-   shard fails, tests/test_cell_faults.py); random admissible cells never raise.
+   shard fails, tests/study/test_cell_faults.py); random admissible cells never raise.
 4. Interruption: the workflow SIGKILLed mid-sweep, unlocked and rerun, recomputes only the
    unfinished shards and merges byte-identically to an uninterrupted run; no partial ``.nc``
    under its final name at any poll; stale temporaries are removed.
 5. Integrity: truncated, empty, garbage and bit-flipped shards are one-line errors naming the
    file (merge, open_results, the merge rule); random bit flips are detected or harmless,
    never a silently different number; shards that disagree in metadata or variables, or hold
-   cells without status, are refused naming the shard (beyond tests/test_sweep.py's cases).
+   cells without status, are refused naming the shard (beyond tests/study/test_sweep.py's cases).
 6. Determinism: byte-identical data variables across repeated runs, 1, 3 and 7 shards
    (in-process) and --cores 1 against --cores 2 (Snakemake, in the interruption test).
 7. Invariants (hypothesis): a random admissible leap is ok with finite outputs and docs/MODEL.md
@@ -507,7 +507,7 @@ def test_cells_that_raise_are_recorded_when_the_sweep_asks(monkeypatch):
     """One cell whose model cannot be built (any exception, not only ParameterError) and one
     whose analysis raises, under ``on_cell_error: record``: the shard completes, those two
     cells have status exception, the others ok (by default the shard fails:
-    tests/test_cell_faults.py)."""
+    tests/study/test_cell_faults.py)."""
     sw = _resolved({"grid": {"A": {"values": [0.7, 0.8, 0.9]}, "omega": {"values": [20.0, 25.0]}},
                     "analysis": {"climb": {"n": 3, "n_transient": 3}}})
     from dsac.study import cells, shard
@@ -707,7 +707,7 @@ def test_random_bit_flips_are_detected_or_harmless(small_shards, tmp_path):
 def test_a_rewritten_value_fails_the_content_checksum(small_shards, tmp_path):
     """A value changed in place through the NetCDF library (valid HDF5, Fletcher-32 redone):
     the content checksum written with the file catches it, and so does the file whose
-    checksum was deleted too (tests/test_checksums.py)."""
+    checksum was deleted too (tests/io/test_checksums.py)."""
     import netCDF4
 
     _sw, paths = small_shards
@@ -743,7 +743,7 @@ def _edited(path: Path, out: Path, edit) -> Path:
 ], ids=["physical-set", "sweep-name", "grid-dims", "attr-missing", "variable-missing",
         "cell-without-status", "inner-coordinate", "outer-coordinate"])
 def test_merge_refuses_a_bad_shard_and_names_it(small_shards, tmp_path, edit, needle):
-    """Beyond tests/test_sweep.py (missing, duplicated, reading/release/tolerances/version,
+    """Beyond tests/study/test_sweep.py (missing, duplicated, reading/release/tolerances/version,
     fingerprint): the physical set, sweep name, grid dims, a missing attribute, a missing
     variable, a cell without status, coordinates off the grid."""
     sw, paths = small_shards

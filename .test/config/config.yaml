@@ -1,5 +1,5 @@
 # Tiny grids for CI: the whole workflow end to end in well under a minute on 2 cores
-# (tests/test_workflow.py). Same structure as config/config.yaml.
+# (tests/workflow/test_workflow.py). Same structure as config/config.yaml.
 model:
   params: {A: 0.8, gamma: 0.03486, l_s: 0.8}
   release: paper

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Install Debian's chromium (headless browser of tests/test_report_browser.py) when it is
-# missing (idempotent). Needs root and apt-get; exits 3 with one line when either is missing.
+# Install Debian's chromium (the headless browser of tests/workflow/test_workflow.py's
+# test_the_report_in_a_browser) when it is missing (idempotent). Needs root and apt-get; exits 3
+# with one line when either is missing.
 set -euo pipefail
 command -v chromium > /dev/null && exit 0
 if [ "$(id -u)" -ne 0 ] || ! command -v apt-get > /dev/null; then

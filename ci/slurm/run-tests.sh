@@ -19,5 +19,5 @@ err="$(ci/slurm/install.sh 2>&1 > /dev/null)" || rc=$?
 trap 'ci/slurm/stop.sh' EXIT
 ci/slurm/start.sh
 source ci/slurm/env.sh
-"$PY" -m pytest -m slurm -s tests/test_slurm.py "$@"
+"$PY" -m pytest -m slurm -s tests/workflow/test_slurm.py "$@"
 echo "make test-slurm: ${SECONDS} s"

@@ -3,7 +3,7 @@
 ``cfchecks FILE`` downloads the CF standard-name, area-type and region tables; offline it
 fails with a URLError traceback. The project's files use none of those names, so
 :func:`cf_check` passes the empty tables shipped in ``dsac/io/cf_tables/`` (which hides no
-check of these files: tests/test_data_conventions.py asserts they carry no ``standard_name``).
+check of these files: tests/io/test_cf_conventions.py asserts they carry no ``standard_name``).
 cfchecker loads the udunits2 C library; it runs in a subprocess so that its output and exit
 are its own.
 """

@@ -53,7 +53,7 @@ def cf_units(units: str, d_wall: float) -> dict[str, str]:
 
 
 #: the CF version every file written by :func:`write_dataset` declares (the newest one the CF
-#: checker, ``cfchecks`` 4.1, knows; tests/test_data_conventions.py runs it on every file)
+#: checker, ``cfchecks`` 4.1, knows; tests/io/test_cf_conventions.py runs it on every file)
 CONVENTIONS = "CF-1.8"
 #: the netCDF group of a file written by :func:`write_dataset` that holds what belongs to that
 #: file rather than to its data: :data:`CHECKSUM_ATTR` and the per-file attributes

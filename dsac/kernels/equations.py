@@ -221,7 +221,7 @@ def stance_accel(tau, theta, theta_dot, q):
 # coefficients depend on time only (phi is imposed). A table of local polynomials of them
 # (256 intervals of [0, 2 pi), degree 7, fitted at Chebyshev nodes), built once per parameter
 # vector and appended to q, replaces 4 of the 6 transcendental calls of each RK stage and the
-# division by I_P. Accuracy ~1e-15 (tests/test_kernels.py); q without a table (Q_NTAB = 0)
+# division by I_P. Accuracy ~1e-15 (tests/kernels/test_kernels.py); q without a table (Q_NTAB = 0)
 # evaluates the coefficients directly.
 @njit(cache=True, error_model="numpy")
 def time_coefficients(tau, q):

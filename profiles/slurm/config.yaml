@@ -11,7 +11,7 @@
 # slurm_partition=...
 # Without an accounting database (sacct says accounting is disabled) add
 # --slurm-status-command squeue, with MinJobAge in slurm.conf well above the status-check
-# interval (README "On a cluster"; tests/test_slurm.py runs this profile on such a SLURM).
+# interval (README "On a cluster"; tests/workflow/test_slurm.py runs this profile on such a SLURM).
 executor: slurm
 jobs: 200
 latency-wait: 60
