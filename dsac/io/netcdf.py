@@ -87,8 +87,8 @@ def content_checksum(ds) -> str:
     and values, and the global attributes (but this checksum's own).
 
     Fletcher-32 guards each chunk, but not HDF5's chunk index: one flipped bit there can change
-    a number silently (found by the reliability tests), so :func:`write_dataset` stores this
-    and :func:`read_dataset` compares it.
+    a number silently (tests/io/test_shard_integrity.py flips bits), so :func:`write_dataset`
+    stores this and :func:`read_dataset` compares it.
     """
     h = hashlib.sha256()
 

@@ -67,7 +67,7 @@ else:
         """a * b + c rounded once (llvm.fma.f64). Explicit, so the bits never depend on how
         numba inlines or LLVM optimises a kernel: letting LLVM contract multiply-adds itself
         (fastmath "contract") gave a process that loaded the numba cache other bits than the
-        process that compiled it (tests/test_reliability.py, compile-order test)."""
+        process that compiled it (tests/kernels/test_compile_order.py)."""
         sig = _types.float64(_types.float64, _types.float64, _types.float64)
 
         def codegen(context, builder, signature, args):
