@@ -29,6 +29,8 @@ import pytest
 
 #: The Table I gait of docs/MODEL.md §10 (period-1 fixed point, default reading, release "paper").
 GAIT = (-0.387448, 0.371349)
+#: The gait to four digits: docs/MODEL.md §10's one-leap check and the README start there.
+GAIT_4 = (round(GAIT[0], 4), round(GAIT[1], 4))
 PARAM_COLUMNS = ("A", "gamma", "l_s", "m_s", "L_s", "J_Ls")
 READING_COLUMNS = ("leg", "body", "phase_sign", "wall_gap")
 
@@ -111,7 +113,14 @@ def reference_kwargs_of_row():
 
 @pytest.fixture(scope="session")
 def gait() -> tuple[float, float]:
+    """``GAIT``, the Table I gait (theta, theta') in (rad, rad per unit time)."""
     return GAIT
+
+
+@pytest.fixture(scope="session")
+def gait_4() -> tuple[float, float]:
+    """``GAIT_4``, the gait to four digits (-0.3874, 0.3713)."""
+    return GAIT_4
 
 
 @pytest.fixture(scope="session")

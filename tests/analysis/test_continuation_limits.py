@@ -81,11 +81,11 @@ def test_continue_tol_below_float_spacing_is_a_usage_error(capsys):
     assert "--tol" in msg and "1e-17" in msg and ">= 1.2e-12" in msg
 
 
-def test_continue_at_the_tol_floor_ends(capsys):
+def test_continue_at_the_tol_floor_ends(gait, capsys):
     """At the floor itself the bisection ends (the bracket 0.2 wide halves ~37 times)."""
     with deadline(300):
         code, out, _ = _cli(capsys, "continue", "--param", "A", "--from", "0.8", "--to", "1.2",
-                            "--steps", "2", "--tol", "1.2e-12", "--guess=-0.387448,0.371349",
+                            "--steps", "2", "--tol", "1.2e-12", f"--guess={gait[0]},{gait[1]}",
                             "--json")
     assert code == 0
     import json

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT_4
 
 from dsac import Model, Reading
 from dsac.analysis import (
@@ -52,7 +53,7 @@ def table1():
 
 @pytest.fixture(scope="module")
 def fp1(table1):
-    fp = fixed_point(table1, (-0.3874, 0.3713))
+    fp = fixed_point(table1, GAIT_4)
     assert fp.status == "ok"
     return fp
 
@@ -62,7 +63,7 @@ def reference():
     """The SciPy reference map's Newton solution at Table I (independent code)."""
     from dsac.reference import reference_fixed_point, reference_leap
 
-    z, jac, eig = reference_fixed_point([-0.3874, 0.3713])
+    z, jac, eig = reference_fixed_point([*GAIT_4])
     climb = reference_leap(float(z[0]), float(z[1]), 0.0)["climb"]
     return z, jac, eig, climb
 
@@ -86,10 +87,10 @@ def test_table1_is_a_fixed_point(table1, fp1):
     assert climb == pytest.approx(fp1.climb_per_leap, abs=1e-12)
 
 
-def test_table1_model_md_values(fp1):
+def test_table1_model_md_values(gait, fp1):
     """docs/MODEL.md §10 to its printed digits."""
-    assert round(float(fp1.z[0]), 6) == -0.387448
-    assert round(float(fp1.z[1]), 6) == 0.371349
+    assert round(float(fp1.z[0]), 6) == gait[0]
+    assert round(float(fp1.z[1]), 6) == gait[1]
     lam = sorted(fp1.multipliers, key=lambda v: v.imag)
     assert round(lam[1].real, 5) == -0.83504 and round(lam[1].imag, 5) == 0.40925
     assert round(lam[0].imag, 5) == -0.40925
@@ -98,9 +99,9 @@ def test_table1_model_md_values(fp1):
     assert fp1.climb_per_leap == pytest.approx(0.7731747, abs=1e-7)
 
 
-def test_forward_differences_and_step(table1, fp1):
+def test_forward_differences_and_step(gait_4, table1, fp1):
     """The paper's forward differences agree with central ones to O(step)."""
-    fwd = fixed_point(table1, (-0.3874, 0.3713), jacobian="forward")
+    fwd = fixed_point(table1, gait_4, jacobian="forward")
     assert fwd.ok
     assert np.max(np.abs(fwd.z - fp1.z)) <= 1e-10  # the root does not depend on the Jacobian
     assert np.max(np.abs(np.sort_complex(fwd.multipliers) - np.sort_complex(fp1.multipliers))) < 1e-5
@@ -187,10 +188,10 @@ def test_period2_multipliers_are_product_eigenvalues(a103):
     assert np.max(np.abs(np.sort_complex(other.multipliers) - want)) < 1e-6
 
 
-def test_minimal_period_reported(table1, fp1, a103):
+def test_minimal_period_reported(gait_4, table1, fp1, a103):
     """A period-1 point found while solving P^2 (or P^4) is reported as period 1."""
     for k in (2, 4):
-        fp = fixed_point(table1, (-0.3874, 0.3713), k)
+        fp = fixed_point(table1, gait_4, k)
         assert fp.ok and fp.period == 1 and fp.requested_period == k
         assert np.max(np.abs(fp.z - fp1.z)) < 1e-9
     fp = fixed_point(a103, P2_POINT, 10)  # a period-2 orbit solves P^10 too
@@ -333,10 +334,10 @@ def test_nudge_and_p2_near(fp1, a103):
     assert P2_OFFSETS == CLASSIFY_P2_OFFSETS[:4]
 
 
-def test_first_orbit_is_the_loop_over_guesses(a103):
+def test_first_orbit_is_the_loop_over_guesses(gait, a103):
     """first_orbit (one numba call over all guesses) = fixed_point per guess in turn: the same
     first guess that converges to the period asked for, the same point to the bit; none: -1."""
-    guesses = [(5.0, 5.0), (-0.2, 0.2), (-0.45, 0.45), (-0.387448, 0.371349), (-0.6, 0.6)]
+    guesses = [(5.0, 5.0), (-0.2, 0.2), (-0.45, 0.45), gait, (-0.6, 0.6)]
     for period in (1, 2):
         want = next(((i, f) for i, f in ((i, fixed_point(a103, g, period, max_iter=20))
                                         for i, g in enumerate(guesses))
@@ -395,8 +396,8 @@ def test_p2_search_stops_when_it_returns_to_p1(a103):
     assert p2 is not None and min(np.max(np.abs(p - np.array(P2_POINT))) for p in p2.orbit) < 1e-6
 
 
-def test_find_p1_prefers_the_stable_climbing_gait(table1, fp1):
-    fp = find_p1(table1, [None, (-0.3874, 0.3713)])
+def test_find_p1_prefers_the_stable_climbing_gait(gait_4, table1, fp1):
+    fp = find_p1(table1, [None, gait_4])
     assert fp.stable and np.max(np.abs(fp.z - fp1.z)) < 1e-9
     # at A = 0.1 only the wide scan finds a period-1 point, and it descends
     assert find_p1(table1.replace(A=0.1)) is None

@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import GAIT_4
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -27,7 +28,7 @@ from dsac.cli import main
 
 KEYS = ["theta", "theta_dot", "tau", "climb", "flight_time", "stance_time", "max_lambda_n",
         "friction_demand", "status", "flags"]
-GAIT_ARGS = ["leap", "--theta", "-0.3874", "--theta-dot", "0.3713"]
+GAIT_ARGS = ["leap", "--theta", str(GAIT_4[0]), "--theta-dot", str(GAIT_4[1])]
 
 
 def _run(argv):
@@ -53,13 +54,13 @@ def _same(cli: dict, model: dict):
 
 
 @pytest.mark.nojit
-def test_leap_json_equals_model(capsys):
+def test_leap_json_equals_model(gait_4, capsys):
     """The JSON keys are the documented ones, values equal Model.leap, flags a list of names."""
     assert main([*GAIT_ARGS, "--json"]) == 0
     captured = capsys.readouterr()
     assert captured.err == ""
     out = json.loads(captured.out)
-    _same(out, Model().leap(-0.3874, 0.3713).as_dict())
+    _same(out, Model().leap(*gait_4).as_dict())
     assert out["status"] == "ok"
     assert out["flags"] == ["body_crosses_wall", "tip_into_wall"]
     assert round(out["climb"], 7) == 0.7731509
@@ -93,18 +94,18 @@ def test_leap_text_output(capsys):
     assert [ln.split()[0] for ln in lines] == KEYS
 
 
-def test_omega_sets_gamma(capsys):
+def test_omega_sets_gamma(gait_4, capsys):
     """--omega 25 gives gamma = 0.98/(0.045 * 625) (footnote 1's g and d_wall)."""
     assert main([*GAIT_ARGS, "--omega", "25", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     gamma = 0.98 / (0.045 * 25.0**2)
-    _same(out, Model(Params(gamma=gamma)).leap(-0.3874, 0.3713).as_dict())
+    _same(out, Model(Params(gamma=gamma)).leap(*gait_4).as_dict())
     assert main([*GAIT_ARGS, "--omega", "20", "--g", "1.0", "--d-wall", "0.05", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    _same(out, Model(Params(gamma=1.0 / (0.05 * 400.0))).leap(-0.3874, 0.3713).as_dict())
+    _same(out, Model(Params(gamma=1.0 / (0.05 * 400.0))).leap(*gait_4).as_dict())
 
 
-def test_console_script():
+def test_console_script(gait_4):
     """The installed `dsac` script (same venv as this Python) prints the same JSON."""
     exe = Path(sys.executable).with_name("dsac")
     if not exe.exists():
@@ -112,7 +113,7 @@ def test_console_script():
     p = subprocess.run([str(exe), *GAIT_ARGS, "--json"], capture_output=True, text=True,
                        timeout=120)
     assert p.returncode == 0, p.stderr
-    _same(json.loads(p.stdout), Model().leap(-0.3874, 0.3713).as_dict())
+    _same(json.loads(p.stdout), Model().leap(*gait_4).as_dict())
     bad = subprocess.run([str(exe), *GAIT_ARGS, "--A", "nan"], capture_output=True, text=True,
                          timeout=120)
     assert bad.returncode == 2 and len(bad.stderr.splitlines()) == 1
@@ -167,10 +168,10 @@ values = st.one_of(
 
 @settings(max_examples=150, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from(FLAGS), values, st.booleans()), min_size=1, max_size=4))
-def test_fuzz_flags_never_traceback(pairs):
+def test_fuzz_flags_never_traceback(gait_4, pairs):
     """Random flag values (strings, floats, NaN, inf, empty): exit 0 with one JSON object, or 2
     with one line on stderr; never a traceback."""
-    argv = ["leap", "--theta", "-0.3874", "--theta-dot", "0.3713"]
+    argv = ["leap", "--theta", str(gait_4[0]), "--theta-dot", str(gait_4[1])]
     for flag, value, joined in pairs:
         argv += [f"{flag}={value}"] if joined else [flag, value]
     code, out, err = _run([*argv, "--json"])
@@ -220,7 +221,7 @@ def test_start_up_imports_no_analysis_or_plotting():
     assert r.stdout.strip() == "[]"
 
 
-def test_json_echoes_the_request(capsys):
+def test_json_echoes_the_request(gait_4, capsys):
     """--json echoes what was computed: command, version, every parameter (omega too), the
     reading, the release rule, the solver options and the command's own flags."""
     from dsac import __version__
@@ -235,7 +236,7 @@ def test_json_echoes_the_request(capsys):
     assert req["reading"] == {"leg": "below", "body": "folded", "phase_sign": 1, "wall_gap": 2.0}
     assert req["release"] == "contact"
     assert req["options"]["strict"] == ["tip_into_wall"] and req["options"]["rtol"] == 1e-10
-    assert req["settings"] == {"theta": -0.3874, "theta_dot": 0.3713, "tau": 0.0}
+    assert req["settings"] == {"theta": gait_4[0], "theta_dot": gait_4[1], "tau": 0.0}
 
 
 @pytest.mark.nojit

@@ -5,11 +5,12 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import GAIT_4
 
 from dsac.cli import main
 from dsac.params import Params, Physical
 
-_Z = ("--theta=-0.3874", "--theta-dot", "0.3713")
+_Z = (f"--theta={GAIT_4[0]}", "--theta-dot", str(GAIT_4[1]))
 
 
 def _request(capsys, *argv) -> dict:

@@ -61,9 +61,9 @@ def test_failed_fixed_point_prints_null_not_zero(capsys):
     assert rows["orbit"] == "-" and "0.0" not in (rows["theta"], rows["theta_dot"])
 
 
-def test_ok_fixed_point_output_is_unchanged(capsys):
+def test_ok_fixed_point_output_is_unchanged(gait, capsys):
     code, d = _json(capsys, "fixed-point")
-    assert code == 0 and d["theta"] == pytest.approx(-0.387448, abs=1e-6) and d["tau"] == 0.0
+    assert code == 0 and d["theta"] == pytest.approx(gait[0], abs=1e-6) and d["tau"] == 0.0
     assert d["leap_status"] == "ok" and len(d["orbit"]) == 1
 
 

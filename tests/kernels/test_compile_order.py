@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import GAIT, GAIT_4
 
 #: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
 #: leap_tally section, as notes in parentheses)
@@ -26,7 +27,7 @@ def _count(kind: str, n: int = 1) -> None:
 
 
 # -- bits do not depend on how the kernels were compiled ---------------------------------------
-COMPILE_ORDER_SCRIPT = r"""
+COMPILE_ORDER_SCRIPT = f"GAIT, GAIT_4 = {GAIT!r}, {GAIT_4!r}\n" + r"""
 import sys
 import numpy as np
 from dsac import Model
@@ -35,10 +36,10 @@ m = Model(); q = m.q
 if sys.argv[1] == "callees-first":  # compile the pieces on their own before the leap kernels
     K._stance_observe(1.0, -0.3, 0.3, q)
     K._rk_step(1.0, -0.3, 0.3, 0.1, np.sin(-0.3), np.cos(-0.3), 0.1, q)
-    K.flight(0.0, -0.387448, 0.371349, q)
+    K.flight(0.0, *GAIT, q)
     K.stance(1.7, 0.38, -0.37, q, np.empty((1, 4)))
-    K.leap_kernel(-0.387448, 0.371349, 0.0, q)
-it = m.iterate(-0.3874, 0.3713, n=50)
+    K.leap_kernel(*GAIT, 0.0, q)
+it = m.iterate(*GAIT_4, n=50)
 many = m.leap_many(np.linspace(-0.42, -0.36, 7), np.linspace(0.34, 0.40, 7))
 sys.stdout.write(np.concatenate([it["theta"], it["theta_dot"], it["climb"], many["theta"],
                                  many["theta_dot"]]).tobytes().hex())

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT
 
 from dsac import Model, Params, Reading
 from dsac import kernels as K
@@ -21,7 +22,6 @@ from dsac.model import LeapResult, NewtonResult
 flight, leap, newton, stance = (importlib.import_module(f"dsac.kernels.{m}")
                                 for m in ("flight", "leap", "newton", "stance"))
 
-Z_GAIT = (-0.387448, 0.371349)
 
 
 @pytest.mark.nojit
@@ -58,9 +58,9 @@ def test_stance_guard_peak_fields():
 def test_named_results_hold_the_leap():
     """The Guard and the Stance of the Table I gait's leap are the Leap's own values."""
     q = Model().q
-    r = K._leap(*Z_GAIT, 0.0, q, np.empty((1, 4)))
+    r = K._leap(*GAIT, 0.0, q, np.empty((1, 4)))
     assert isinstance(r, K.Leap) and r.status == K.OK
-    g = flight.wall_guard(0.0, *Z_GAIT, flight.flight_state(0.0, *Z_GAIT, q), q)
+    g = flight.wall_guard(0.0, *GAIT, flight.flight_state(0.0, *GAIT, q), q)
     assert isinstance(g, flight.Guard) and g.status == K.OK
     assert g.tip_y == r.climb and g.t == r.flight_time
     assert g.tip_x == pytest.approx(-0.5 * q[P.Q_WALL_GAP], abs=1e-12)
@@ -72,10 +72,10 @@ def test_named_results_hold_the_leap():
     assert (s.p00, s.p01, s.p10, s.p11) == (1.0, 0.0, 0.0, 1.0)  # no variational matrix asked
     sv = stance._stance(r.t_land, r.theta_land, r.theta_dot_land, q, np.empty((1, 4)), True)
     assert sv[:8] == s[:8] and sv.p00 != 1.0
-    o = newton.Orbit(*K.newton_kernel(np.array(Z_GAIT), 1, q, 0, 1e-6, 1e-11, 40, 1e-6,
-                                      np.array(Z_GAIT), 0.0))
+    o = newton.Orbit(*K.newton_kernel(np.array(GAIT), 1, q, 0, 1e-6, 1e-11, 40, 1e-6,
+                                      np.array(GAIT), 0.0))
     assert o.status == newton.N_OK and o.period == 1 and o.iterations >= 1
-    assert o.z == pytest.approx(Z_GAIT, abs=1e-6) and o.orbit.shape == (1, 2)
+    assert o.z == pytest.approx(GAIT, abs=1e-6) and o.orbit.shape == (1, 2)
 
 
 @pytest.mark.nojit
@@ -179,7 +179,7 @@ MODELS = {"table_i": Model(), "contact": Model(reading=Reading(release="contact"
 def _sample():
     rng = np.random.default_rng(2026)
     for name, m in MODELS.items():
-        z = np.array(Z_GAIT) + rng.normal(scale=0.05, size=(12, 2))
+        z = np.array(GAIT) + rng.normal(scale=0.05, size=(12, 2))
         tau = rng.uniform(0.0, 0.5, size=12) if name == "contact" else np.zeros(12)
         for (th, thd), ta in zip(z, tau, strict=True):
             yield name, m, th, thd, ta

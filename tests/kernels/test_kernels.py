@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT, GAIT_4
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
@@ -69,9 +70,9 @@ def test_leaps_csv_all_rows_summary(leap_rows, model_of_row):
 
 
 @pytest.mark.nojit
-def test_model_check_leap():
+def test_model_check_leap(gait_4):
     """docs/MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0, to the printed digits."""
-    r = Model().leap(-0.3874, 0.3713, 0.0)
+    r = Model().leap(*gait_4, 0.0)
     assert r.status == "ok"
     assert round(r.flight_time, 7) == 1.5500999
     assert round(r.climb, 7) == 0.7731509
@@ -94,13 +95,13 @@ def test_the_sampler_writes_the_columns_of_traj_fields():
     assert tuple(inspect.signature(_put_sample.py_func).parameters)[2:] == K.TRAJ_FIELDS
 
 
-def test_leap_many_equals_leap_bit_for_bit():
+def test_leap_many_equals_leap_bit_for_bit(gait_4):
     """Model.leap_many (one numba call for N states) gives what Model.leap gives on each state,
     bit for bit, failed leaps included (status, flags, NaNs), and broadcasts its inputs."""
     m = Model(Params(A=1.02))
     rng = np.random.default_rng(7)
-    th = np.concatenate([-0.3874 + 0.05 * rng.standard_normal(12), [2.5, math.nan, 0.0]])
-    thd = np.concatenate([0.3713 + 0.05 * rng.standard_normal(12), [-4.0, 0.3, 60.0]])
+    th = np.concatenate([gait_4[0] + 0.05 * rng.standard_normal(12), [2.5, math.nan, 0.0]])
+    thd = np.concatenate([gait_4[1] + 0.05 * rng.standard_normal(12), [-4.0, 0.3, 60.0]])
     tau = rng.uniform(0.0, 0.3, th.size)
     many = m.leap_many(th, thd, tau)
     statuses = set()
@@ -121,7 +122,7 @@ def test_leap_many_equals_leap_bit_for_bit():
 
 
 @pytest.mark.nojit
-def test_kernel_results_by_name():
+def test_kernel_results_by_name(gait_4):
     """The kernels' one-leap result is the namedtuple K.Leap; leap_kernel hands Python its first
     ten fields in LeapResult's order (then LeapResult's optional ``jacobian``), the iterate
     columns start with its first eight."""
@@ -131,11 +132,11 @@ def test_kernel_results_by_name():
 
     assert (*K.LEAP_KERNEL_FIELDS, "jacobian") == tuple(f.name for f in fields(LeapResult))
     assert K.LEAP_FIELDS[:8] == K.Leap._fields[:8]
-    r = K._leap(-0.3874, 0.3713, 0.0, Model().q, np.empty((1, 4)))
+    r = K._leap(*gait_4, 0.0, Model().q, np.empty((1, 4)))
     assert isinstance(r, K.Leap) and r.status == K.OK and r.n_rec == 0
-    assert K.leap_kernel(-0.3874, 0.3713, 0.0, Model().q) == tuple(r[:10])
-    assert (r.theta_land, r.theta_dot_land) == (-K.flight(0.0, -0.3874, 0.3713, Model().q)[2],
-                                                -K.flight(0.0, -0.3874, 0.3713, Model().q)[3])
+    assert K.leap_kernel(*gait_4, 0.0, Model().q) == tuple(r[:10])
+    assert (r.theta_land, r.theta_dot_land) == (-K.flight(0.0, *gait_4, Model().q)[2],
+                                                -K.flight(0.0, *gait_4, Model().q)[3])
 
 
 #: Model.stance_profile / Model.wall_force against the numbers of the functions they replace
@@ -143,13 +144,13 @@ def test_kernel_results_by_name():
 #: the profile, (index, tau, lambda_n, lambda_t) at 4 indices, sum of lambda_n and of
 #: lambda_t, (lambda_n, lambda_t) at the release tau = 2 pi of z)
 PROFILES = [
-    (Model(), (-0.387448, 0.371349), 135,
+    (Model(), GAIT, 135,
      [(0, 4.691691612271134, -0.19683871033492545, 0.7785112436908317),
       (7, 4.785308888442219, -0.20188876921752302, 0.7732814582120291),
       (67, 5.488750234296416, -0.29185145944734653, 0.35538581074770714),
       (134, 6.283185307179586, -0.3898822658751691, -0.9409151742670353)],
      (-42.46266478693572, 21.334826798970912), (-0.38988239239279376, -0.9409144514774279)),
-    (Model(reading=Reading(release="contact")), (-0.387448, 0.371349, 0.05), 139,
+    (Model(reading=Reading(release="contact")), (*GAIT, 0.05), 139,
      [(0, 4.6858270403347495, -0.2171658661715007, 0.774742189402567),
       (7, 4.7850871297221405, -0.22366151359500203, 0.7685281243668556),
       (69, 5.655249073096588, -0.35008216872370246, 0.0851324871267069),
@@ -206,18 +207,18 @@ def _newton_fixed_point(model: Model, z0, h: float = 1e-6, tol: float = 1e-14):
 
 @pytest.fixture(scope="module")
 def fixed_point():
-    return _newton_fixed_point(Model(), [-0.3874, 0.3713])
+    return _newton_fixed_point(Model(), [*GAIT_4])
 
 
 @pytest.mark.nojit
-def test_model_fixed_point(fixed_point):
+def test_model_fixed_point(gait, fixed_point):
     """docs/MODEL.md §10: the period-1 fixed point (-0.387448, 0.371349), multipliers
     -0.83504 +- 0.40925i (|lambda| = 0.92993, stable), climbing 0.7731 per leap."""
     z, jac = fixed_point
     m = Model()
     assert np.abs(z - m.map(z)[0]).max() < 1e-12
-    assert round(z[0], 6) == -0.387448
-    assert round(z[1], 6) == 0.371349
+    assert round(z[0], 6) == gait[0]
+    assert round(z[1], 6) == gait[1]
     eig = sorted(np.linalg.eigvals(jac), key=lambda v: v.imag)
     assert round(eig[0].real, 5) == round(eig[1].real, 5) == -0.83504
     assert round(eig[0].imag, 5) == -0.40925
@@ -227,10 +228,10 @@ def test_model_fixed_point(fixed_point):
     assert math.floor(m.leap(*z).climb * 1e4) / 1e4 == 0.7731  # docs/MODEL.md truncates 0.773175
 
 
-def test_fixed_point_matches_reference(fixed_point):
+def test_fixed_point_matches_reference(gait_4, fixed_point):
     """The numba fixed point and Jacobian equal those of the SciPy reference map (1e-9, 1e-6)."""
     z, jac = fixed_point
-    z_ref, jac_ref, _eig = reference_fixed_point([-0.3874, 0.3713])
+    z_ref, jac_ref, _eig = reference_fixed_point([*gait_4])
     assert np.abs(z - z_ref).max() < TOL
     assert np.abs(jac - jac_ref).max() < 1e-6
 

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT, GAIT_4
 
 from dsac import Model, Reading
 from dsac.analysis import (
@@ -45,7 +46,7 @@ def table1():
 
 @pytest.fixture(scope="module")
 def gait(table1):
-    fp = fixed_point(table1, (-0.3874, 0.3713))
+    fp = fixed_point(table1, GAIT_4)
     assert fp.ok and fp.period == 1
     return fp
 
@@ -119,7 +120,7 @@ def python_lyapunov_along(model, pts, step=1e-7):
 
 
 CASES = [  # (model changes, guess, period)
-    ({}, (-0.3874, 0.3713), 1),
+    ({}, GAIT_4, 1),
     ({}, (-0.30, 0.30), 1),
     ({}, (-0.70, 0.43), 1),
     ({"A": 1.03}, P2_POINT, 2),
@@ -198,7 +199,7 @@ def test_exact_multipliers_against_fine_central_differences(table1, gait):
     assert np.max(np.abs(gait.jacobian - rich)) <= 1e-10
     want = np.sort_complex(np.linalg.eigvals(rich).astype(complex))
     assert np.max(np.abs(np.sort_complex(gait.multipliers) - want)) <= 1e-8
-    fwd = fixed_point(table1, (-0.3874, 0.3713), jacobian="forward")
+    fwd = fixed_point(table1, GAIT_4, jacobian="forward")
     lam = fwd.multipliers[np.argmax(fwd.multipliers.imag)]
     assert lam == pytest.approx(complex(-0.835038, 0.409253), abs=1e-6)
     assert np.max(np.abs(np.sort_complex(fwd.multipliers) - np.sort_complex(gait.multipliers))) <= 1e-6
@@ -357,15 +358,15 @@ def test_cli_jacobian_flag(command, capsys):
     assert "--jacobian" in capsys.readouterr().err
 
 
-def test_cli_fixed_point_per_method(capsys):
+def test_cli_fixed_point_per_method(gait_4, capsys):
     import json
 
     from dsac.cli import main
 
     for method in ("exact", "forward", "central"):
-        assert main(["fixed-point", "--guess=-0.3874,0.3713", "--jacobian", method, "--json"]) == 0
+        assert main(["fixed-point", f"--guess={gait_4[0]},{gait_4[1]}", "--jacobian", method, "--json"]) == 0
         d = json.loads(capsys.readouterr().out)
-        lib = fixed_point(Model(), (-0.3874, 0.3713), jacobian=method)
+        lib = fixed_point(Model(), gait_4, jacobian=method)
         got = np.array([complex(*v) for v in d["multipliers"]])
         assert np.max(np.abs(np.sort_complex(got) - np.sort_complex(lib.multipliers))) <= 1e-14
 
@@ -416,7 +417,7 @@ def test_ctrl_c_during_the_first_compiled_call():
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     env = {**os.environ, "PYTHONPATH": root}
     cmd = [sys.executable, "-m", "dsac", "orbit", "--maps", "1000000", "--transient", "0",
-           "--json", "--start=-0.387448,0.371349"]
+           "--json", f"--start={GAIT[0]},{GAIT[1]}"]
     subprocess.run([*cmd[:5], "10", *cmd[6:]], env=env, capture_output=True, check=True)  # cache
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env)

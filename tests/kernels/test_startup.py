@@ -14,6 +14,7 @@ import sys
 
 import numba
 import pytest
+from conftest import GAIT_4
 
 from dsac.kernels.numba_start import VERIFIED_NUMBA
 
@@ -25,7 +26,7 @@ pytestmark = pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT", "0") not in 
 
 #: what a fresh process reports: whether the patch is in, whether numba's registries are
 #: installed (arraymath is one of them), and results of a cached kernel and of a fresh compile
-PROBE = r"""
+PROBE = f"GAIT_4 = {GAIT_4!r}\n" + r"""
 import json, sys
 if "unpatched" in sys.argv:
     import numba
@@ -34,7 +35,7 @@ import numpy as np
 from dsac import Model
 from dsac.kernels import numba_start
 m = Model()
-r = m.leap_many(np.array([-0.3874, -0.30]), np.array([0.3713, 0.30]))
+r = m.leap_many(np.array([GAIT_4[0], -0.30]), np.array([GAIT_4[1], 0.30]))
 out = {"patched": numba_start.PATCHED,
        "registries_after_load": "numba.np.arraymath" in sys.modules,
        "scipy_linalg": "scipy.linalg" in sys.modules,
@@ -48,7 +49,7 @@ def fresh(x):
 
 out["fresh"] = float(fresh(np.arange(4.0))).hex()
 out["registries_after_compile"] = "numba.np.arraymath" in sys.modules
-out["leap_after_compile"] = float(m.leap(-0.3874, 0.3713).climb).hex()
+out["leap_after_compile"] = float(m.leap(*GAIT_4).climb).hex()
 print(json.dumps(out))
 """
 
@@ -80,7 +81,7 @@ HEAVY = frozenset({"xarray", "netCDF4", "matplotlib", "snakemake", "PIL", "panda
 #: per command, the analysis modules it may import (the rest must stay unloaded)
 COMMANDS = {
     "fixed-point": ({"maps", "jacobians", "fixed_points"}, []),
-    "leap": (set(), ["--theta=-0.3874", "--theta-dot=0.3713"]),
+    "leap": (set(), [f"--theta={GAIT_4[0]}", f"--theta-dot={GAIT_4[1]}"]),
     "classify": ({"maps", "jacobians", "fixed_points", "orbits", "regimes", "classification"},
                  []),
     "climb": ({"maps", "jacobians", "fixed_points", "orbits"}, []),

@@ -56,22 +56,22 @@ def test_step_limit_is_appended_to_the_statuses():
     assert "step_limit" in (ROOT / "docs" / "MODEL.md").read_text()
 
 
-def test_leap_at_max_step_1e_5_is_ok(capsys):
+def test_leap_at_max_step_1e_5_is_ok(gait, capsys):
     """`dsac leap --theta -0.387448 --theta-dot 0.371349 --max-step 1e-5` is ok, at the gait
     (the step budget covers the 1.59 stance: 100,000 steps of 1e-5 would cover 1.0 of it)."""
-    code, out, _ = _cli(capsys, "leap", "--theta", "-0.387448", "--theta-dot", "0.371349",
+    code, out, _ = _cli(capsys, "leap", "--theta", str(gait[0]), "--theta-dot", str(gait[1]),
                         "--max-step", "1e-5", "--json")
     import json
 
     d = json.loads(out)
     assert code == 0 and d["status"] == "ok"
-    ref = Model().leap(-0.387448, 0.371349)
+    ref = Model().leap(*gait)
     assert d["theta"] == pytest.approx(ref.theta, abs=1e-9)
     assert d["stance_time"] == pytest.approx(ref.stance_time, abs=1e-12)
 
 
 @pytest.mark.parametrize("release", ["paper", "contact"])
-def test_smallest_declared_max_step_reaches_the_release(release):
+def test_smallest_declared_max_step_reaches_the_release(gait, release):
     """max_step's declared range is (1e-6, 10]: the step budget max(1e5, 2 ceil(span /
     max_step)) covers a stance of steps max_step long, so the smallest max_step works (a paper
     stance of 1.59 needs 1.6e6 steps, ~0.5 s) and agrees with the default."""
@@ -82,20 +82,20 @@ def test_smallest_declared_max_step_reaches_the_release(release):
     m = Model(reading=Reading(release=release))
     fine = m.replace(max_step=math.nextafter(lo, 1.0))
     assert isinstance(fine.options, Options)
-    a, b = m.leap(-0.387448, 0.371349), fine.leap(-0.387448, 0.371349)
+    a, b = m.leap(*gait), fine.leap(*gait)
     assert b.status == a.status == "ok"
     assert b.theta == pytest.approx(a.theta, abs=1e-8)
 
 
-def test_step_budget_used_up_is_step_limit_never_ok_or_nonfinite(capsys):
+def test_step_budget_used_up_is_step_limit_never_ok_or_nonfinite(gait, capsys):
     m = _stiff_model()
-    r = m.leap(-0.387448, 0.371349)
+    r = m.leap(*gait)
     assert r.status == "step_limit" and math.isnan(r.theta)
-    it = m.iterate(-0.387448, 0.371349, 0.0, 3)
+    it = m.iterate(*gait, 0.0, 3)
     from dsac.params import STATUSES
 
     assert [STATUSES[s] for s in it["status"]] == ["step_limit", "not_run", "not_run"]
-    code, out, _ = _cli(capsys, "leap", "--theta", "-0.387448", "--theta-dot", "0.371349",
+    code, out, _ = _cli(capsys, "leap", "--theta", str(gait[0]), "--theta-dot", str(gait[1]),
                         "--gamma", "100", "--L-s", "1e-5", "--wall-gap", "6e-6")
     assert "step_limit" in out
 
@@ -132,7 +132,7 @@ def test_sweep_cell_that_hits_the_step_limit_is_failed():
     assert "step_limit" in ds.status.attrs["flag_meanings"].split()
 
 
-def test_sweep_at_max_step_1e_5_finds_the_table_i_gait():
+def test_sweep_at_max_step_1e_5_finds_the_table_i_gait(gait):
     """The issue's sweep: max_step 1e-5 stored no_fixed_point at Table I with status ok and
     cells_failed 0. Now the leaps reach the release: stable_p1 at the gait."""
     ds, _ = _run_sweep({"grid": {"A": {"values": [0.8]}}, "options": {"max_step": 1e-5},
@@ -141,4 +141,4 @@ def test_sweep_at_max_step_1e_5_finds_the_table_i_gait():
 
     assert REGIMES[int(ds.regime.values[0])] == "stable_p1"
     assert int(ds.status.values[0]) == 0 and ds.attrs["cells_failed"] == 0
-    assert float(ds.theta_star.values[0]) == pytest.approx(-0.387448, abs=1e-6)
+    assert float(ds.theta_star.values[0]) == pytest.approx(gait[0], abs=1e-6)

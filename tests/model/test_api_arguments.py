@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT
 
 import dsac.kernels as K
 from dsac import Model, Options, ParameterError, Physical, Reading
@@ -39,7 +40,6 @@ from dsac.cli import build_parser, main
 from dsac.params import MAX_TRAJECTORY_BYTES, SETTINGS, STATE, Count, setting
 from dsac.study.schema import load_yaml, section_properties, setting_bounds, table_bounds
 
-GAIT = (-0.3874, 0.3713)
 SCHEMA = "workflow/schemas/config.schema.yaml"
 #: every kernel the Model calls (dsac.model reads them as K.<name> when it calls them)
 KERNELS = ("leap_kernel", "leap_jacobian_kernel", "map_kernel", "leap_many_kernel",

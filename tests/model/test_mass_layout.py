@@ -16,13 +16,12 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT
 
 from dsac import Model, Params, Reading
 from dsac import kernels as K
 from dsac.analysis import find_p1
 from dsac.params import pack
-
-GAIT = (-0.3874, 0.3713)
 
 
 @pytest.mark.parametrize("release", ["paper", "contact"])

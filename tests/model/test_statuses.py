@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT
 
 from dsac import Model, Options, ParameterError, Params, Physical, Reading
 from dsac.params import (
@@ -32,7 +33,6 @@ from dsac.params import (
 )
 from dsac.reference import reference_leap
 
-GAIT = (-0.387448, 0.371349)
 #: constructed cases (default reading and Table I unless stated), found once by a search
 DIVE = (1.24, -1.5)  # the tip swings ~0.94 d_wall deep into the wall it leaves
 TENSION_LANDING = (-0.28, 1.09)  # lambda_n = +0.43 just after impact

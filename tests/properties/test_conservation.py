@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
@@ -32,7 +33,6 @@ from dsac.params import Q_A, Q_A0, Q_B0, Q_GAMMA, Q_J, Q_L, Q_LB, Q_MB, Q_MJ, Q_
 
 TWO_PI = 2.0 * math.pi
 GEOMETRIES = list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1)))
-GAIT = (-0.387448, 0.371349)
 
 
 def _gid(g) -> str:

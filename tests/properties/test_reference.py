@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import GAIT_4
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
@@ -82,9 +83,9 @@ def test_leaps_csv(row):
     assert r["tau"] == 0.0
 
 
-def test_model_check_leap():
+def test_model_check_leap(gait_4):
     """docs/MODEL.md §10: one leap from (-0.3874, 0.3713) at tau = 0."""
-    r = reference_leap(-0.3874, 0.3713, 0.0)
+    r = reference_leap(*gait_4, 0.0)
     assert r["status"] == "ok"
     assert round(r["flight_time"], 7) == 1.5500999
     assert round(r["climb"], 7) == 0.7731509
@@ -94,12 +95,12 @@ def test_model_check_leap():
     assert r["stance_time"] == pytest.approx(math.pi - r["flight_time"], abs=1e-12)
 
 
-def test_model_fixed_point():
+def test_model_fixed_point(gait, gait_4):
     """docs/MODEL.md §10: the period-1 fixed point and its multipliers."""
-    z, jac, eig = reference_fixed_point([-0.3874, 0.3713])
+    z, jac, eig = reference_fixed_point([*gait_4])
     assert np.abs(z - reference_map(z)).max() < 1e-12
-    assert round(z[0], 6) == -0.387448
-    assert round(z[1], 6) == 0.371349
+    assert round(z[0], 6) == gait[0]
+    assert round(z[1], 6) == gait[1]
     eig = sorted(eig, key=lambda v: v.imag)
     assert round(eig[0].real, 5) == -0.83504 and round(eig[1].real, 5) == -0.83504
     assert round(eig[0].imag, 5) == -0.40925 and round(eig[1].imag, 5) == 0.40925
@@ -147,10 +148,10 @@ def test_stance_equation_symbolic(leg, body, s):
         )
 
 
-def test_flight_against_closed_form():
+def test_flight_against_closed_form(gait_4):
     """The ODE flight (and its wall event) agrees with docs/MODEL.md §4's closed form."""
     p = rgeometry._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
-    theta0, theta_dot0, tau0 = -0.3874, 0.3713, 0.0
+    theta0, theta_dot0, tau0 = *gait_4, 0.0
     y0 = rflight._release_state(p, theta0, theta_dot0, tau0)
     assert np.abs(rflight._flight_tip_velocity(p, tau0, y0)).max() < 1e-15  # tip at rest
     (tau1, y1), sol, tau_end = rflight._fly(p, y0, tau0, 4 * math.pi, 1e-12, 1e-12)
@@ -176,7 +177,7 @@ TABLE_I = {"A": 0.8, "gamma": 0.03486, "l_s": 0.8, "m_s": 0.7, "L_s": 5 / 3, "J_
 LEAP_KEYS = ("theta", "theta_dot", "tau", "climb", "flight_time", "stance_time", "max_lambda_n")
 
 
-def test_mass_layout_defaults_are_the_reference_without_them(leap_rows):
+def test_mass_layout_defaults_are_the_reference_without_them(gait, leap_rows):
     """leg_com = 1, J_Bs = 0 given explicitly is the reference without them, to 1e-13, on the
     first CSV row of each case (every reading there) and on contact leaps; the CSV rows are the
     reference's leaps (test_leaps_csv). A layout a hair off the defaults (r = 1 - 1e-7,
@@ -196,7 +197,7 @@ def test_mass_layout_defaults_are_the_reference_without_them(leap_rows):
                 for k in LEAP_KEYS:
                     assert abs(a[k] - b[k]) <= 1e-13, (k, a[k], b[k])
     assert n >= 6
-    z = (-0.387448, 0.371349)
+    z = gait
     base = reference_leap(*z)
     near = reference_leap(*z, leg_com=1.0 - 1e-7, J_Bs=1e-9)
     dev = max(abs(near[k] - base[k]) for k in ("theta", "theta_dot", "climb", "flight_time"))
@@ -204,7 +205,7 @@ def test_mass_layout_defaults_are_the_reference_without_them(leap_rows):
 
 
 @pytest.mark.parametrize(("leg_com", "J_Bs", "z"), [(0.5, 0.02, (-0.5766, 0.9540, 0.0)),
-                                                    (0.3, 0.0, (-0.3874, 0.3713, 0.7)),
+                                                    (0.3, 0.0, (*GAIT_4, 0.7)),
                                                     (0.8, 0.05, (-0.4, 0.35, 1.0))])
 def test_layout_flight_conserves_momentum(leg_com, J_Bs, z):
     """Off the defaults theta' varies in flight even at constant H_c (the inertia about C depends
@@ -237,7 +238,7 @@ def test_layout_flight_conserves_momentum(leg_com, J_Bs, z):
     assert abs(rgeometry._I_C(p, 1.0) - rgeometry._I_C(p, -1.0)) > 1e-3
 
 
-def test_layout_fixed_points_reproduce_the_probe():
+def test_layout_fixed_points_reproduce_the_probe(gait_4):
     """The independent probe (a sympy Lagrangian and a SciPy map outside this project): with the
     leg's mass at the leg's midpoint (J_L about it), Table I, A = 0.8, the period-1 point's
     complex pair has |lambda| 0.977 at omega = 15 rad/s and 1.005 at 20 (a Neimark-Sacker
@@ -247,7 +248,7 @@ def test_layout_fixed_points_reproduce_the_probe():
     def multipliers(leg_com, omega):
         kw = dict(TABLE_I, gamma=0.98 / (0.045 * omega**2), leg_com=leg_com, rtol=1e-11,
                   atol=1e-12)
-        _z, _jac, eig = reference_fixed_point([-0.3874, 0.3713], **kw)
+        _z, _jac, eig = reference_fixed_point([*gait_4], **kw)
         return eig[np.argmax(eig.imag)]
 
     assert abs(multipliers(0.5, 15.0)) == pytest.approx(0.97704, abs=2e-5)
@@ -388,13 +389,13 @@ def test_layout_fixed_point_numba_equals_reference():
 # --------------------------------------------------------------------------------------------
 # behaviour of the reference
 # --------------------------------------------------------------------------------------------
-def test_blocked_depth():
+def test_blocked_depth(gait):
     """Documents a conflict in the spec and its resolution: at the §10 gait the paper-release tip
     accelerates into the wall it leaves (the wall still pushes, lambda_n < 0) and dips ~0.006
     d_wall into it, so the literal docs/MODEL.md §7 "blocked" test (``blocked_depth=0``) ends the
     very leaps that §10 and leaps.csv report as ok; the default depth 0.1 lets them through,
     and a depth below the dip blocks them again."""
-    theta, theta_dot = -0.387448, 0.371349
+    theta, theta_dot = gait
     p = rgeometry._make_model(0.8, 0.03486, 0.8, 0.7, 5 / 3, 0.00355, "below", "folded", 1, 1.0)
     y0 = rflight._release_state(p, theta, theta_dot, 0.0)
     assert rflight._flight_tip_acceleration(p, 0.0, y0)[0] == pytest.approx(0.397, abs=1e-3)
@@ -409,9 +410,9 @@ def test_blocked_depth():
         reference_leap(theta, theta_dot, blocked_depth=-1.0)
 
 
-def test_contact_release():
+def test_contact_release(gait):
     """release="contact" at the gait: lambda_n crosses zero ~0.35 rad after tau = 2 pi (§6)."""
-    r = reference_leap(-0.387448, 0.371349, release="contact")
+    r = reference_leap(*gait, release="contact")
     assert r["status"] == "ok"
     assert 0.3 < r["tau"] < 0.4
     assert abs(r["max_lambda_n"]) < 1e-9  # the stance ends at lambda_n = 0, its largest value
@@ -420,8 +421,8 @@ def test_contact_release():
     assert r2["status"] == "ok"
 
 
-def test_statuses_and_bad_input():
-    z = (-0.387448, 0.371349)
+def test_statuses_and_bad_input(gait):
+    z = gait
     assert reference_leap(*z, flight_limit=1.0)["status"] == "no_wall"
     assert reference_leap(*z, stance_limit=1.0)["status"] == "fall"
     fall = reference_leap(*z, release="contact", stance_limit=0.1)

@@ -212,14 +212,14 @@ def test_wall_force_is_newton(derivation, leg, body, s):
     assert max(worst.values()) < 1e-12, worst
 
 
-def test_gait_normal_force_sign(derivation):
+def test_gait_normal_force_sign(gait, derivation):
     """At the Table I gait's paper release (tau = 2 pi) the symbolic normal force is -0.39:
     the wall still pushes (docs/MODEL.md §6); the kernels agree."""
     f_thdd, f_force, _ = derivation
     q = pack()
     consts = (0.8, 0.3, 0.7, 5 / 3, 0.8 * 5 / 3, 0.00355 * (5 / 3) ** 2, 0.03486, math.pi, math.pi,
               1.0, 1.0, 0.0)
-    theta, theta_dot = -0.387448, 0.371349
+    theta, theta_dot = gait
     tau = 2 * math.pi
     thdd = f_thdd(tau, theta, theta_dot, 0.0, *consts)
     fx, _fy = f_force(tau, theta, theta_dot, thdd, *consts)

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import GAIT
 
 from dsac import analysis as AN
 from dsac import reproduction as R
@@ -17,8 +18,6 @@ from dsac.params import Params, Reading
 from dsac.plots import reproduction as P
 from dsac.reproduction import checks as C
 from dsac.reproduction import claims
-
-GAIT = (-0.387448, 0.371349)
 
 
 @pytest.fixture(scope="module")
@@ -168,10 +167,10 @@ def test_friction_demand_and_stance_profile_at_the_gait():
     assert lt == pytest.approx(-0.941, abs=2e-3)
 
 
-def test_basin_tiny_grid():
+def test_basin_tiny_grid(gait):
     m = Model()
     fp = AN.find_p1(m, [GAIT])
-    ds = AN.basin(m, fp, theta=[-0.45, -0.387448, -0.3, 0.2], theta_dot=[0.371349, 1.0],
+    ds = AN.basin(m, fp, theta=[-0.45, gait[0], -0.3, 0.2], theta_dot=[gait[1], 1.0],
                  n_max=120)
     names = list(AN.BASIN_OUTCOMES)
     out = ds.outcome.values

@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import pytest
 import tomllib
 import yaml
+from conftest import GAIT
 from docutils.core import publish_parts
 from jinja2 import Environment
 
@@ -43,8 +44,8 @@ def test_key_numbers_from_the_default_reading(rows):
                            "0.1.0", "0123abc")
     by = {r["claim"]: r for r in rows}
     gait = by["table1_p1"]["data"]
-    assert gait["z"] == pytest.approx([-0.387448, 0.371349], abs=5e-7)
-    assert "θ = -0.387448 rad, θ′ = 0.371349" in text
+    assert gait["z"] == pytest.approx([*GAIT], abs=5e-7)
+    assert f"θ = {GAIT[0]} rad, θ′ = {GAIT[1]}" in text
     assert "0.929934 (stable; multipliers -0.8350+0.4093i, -0.8350-0.4093i)" in text
     assert "0.773175 d_wall" in text
     assert by["pd_omega"]["data"]["value"] == pytest.approx(65.1266, abs=1e-4)
