@@ -1,5 +1,6 @@
 """Forward orbits, period detection, Lyapunov exponents, climb rates and the classification
-(dsac.analysis.orbits, dsac.analysis.classification), checked against Newton results and against plain forward iteration.
+(dsac.analysis.orbits, dsac.analysis.classification), checked against Newton results and
+against plain forward iteration.
 
 Hand-checked points (default reading, Table I unless stated):
 
@@ -76,7 +77,8 @@ def test_analysis_reaches_the_kernels_only_through_the_model():
                          [f"{base}.{a.name}" for a in node.names])
                 assert set(names) <= allowed, (path.name, names)
             elif isinstance(node, ast.Import | ast.ImportFrom):
-                mods = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module]
+                mods = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                        else [node.module])
                 assert not any(m.startswith("dsac") for m in mods), (path.name, mods)
 
 
@@ -129,7 +131,8 @@ def test_orbit_period2_matches_newton():
 
 def test_orbit_that_ends():
     r = orbit(Model().replace(A=1.2), n_maps=100, n_transient=100)
-    assert r["status"] == "blocked" and r["n_ok"] < 200 and len(r["theta"]) == r["n_ok"] - min(100, r["n_ok"])
+    assert r["status"] == "blocked" and r["n_ok"] < 200
+    assert len(r["theta"]) == r["n_ok"] - min(100, r["n_ok"])
 
 
 def test_climb_rate(table1):
@@ -143,7 +146,8 @@ def test_climb_rate(table1):
     phys = Model.from_physical(Physical(omega=20.0, d_wall=0.05, g=0.98 * 0.05 / 0.045))
     rp = climb_rate(phys)
     assert rp["units"] == "physical"
-    assert rp["climb_speed"] == pytest.approx(rp["climb_per_leap"] * 0.05 * 20.0 / rp["leap_time"], rel=1e-12)
+    assert rp["climb_speed"] == pytest.approx(rp["climb_per_leap"] * 0.05 * 20.0 / rp["leap_time"],
+                                              rel=1e-12)
 
 
 # --------------------------------------------------------------------------------------------

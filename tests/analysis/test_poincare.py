@@ -1,5 +1,5 @@
-"""Fixed points of P^k, multipliers and continuation (dsac.analysis: fixed_points, jacobians, continuation), against the SciPy
-reference map, docs/MODEL.md §10 and brute force.
+"""Fixed points of P^k, multipliers and continuation (dsac.analysis: fixed_points, jacobians,
+continuation), against the SciPy reference map, docs/MODEL.md §10 and brute force.
 
 Numbers used below (default reading, release "paper", Table I unless stated):
 
@@ -104,7 +104,8 @@ def test_forward_differences_and_step(gait_4, table1, fp1):
     fwd = fixed_point(table1, gait_4, jacobian="forward")
     assert fwd.ok
     assert np.max(np.abs(fwd.z - fp1.z)) <= 1e-10  # the root does not depend on the Jacobian
-    assert np.max(np.abs(np.sort_complex(fwd.multipliers) - np.sort_complex(fp1.multipliers))) < 1e-5
+    assert np.max(np.abs(np.sort_complex(fwd.multipliers)
+                         - np.sort_complex(fp1.multipliers))) < 1e-5
     for h in (1e-5, 1e-7):
         j = jacobian(table1, fp1.z, step=h)
         assert np.max(np.abs(j - fp1.jacobian)) < 1e-6
@@ -369,14 +370,15 @@ def test_a_search_gives_up_a_crawling_start(table1):
     i, f = first_orbit(m, [(0.2, -0.2), (0.1, -0.2)], 1, max_iter=25)
     other = fixed_point(m, (0.1, -0.2), 1, max_iter=25)
     assert i == 1 and np.array_equal(f.z, other.z) and f.iterations == other.iterations == 8
-    assert np.max(np.abs(f.z - alone.z)) < 1e-9  # the same point, from the start that does not crawl
+    # the same point, from the start that does not crawl
+    assert np.max(np.abs(f.z - alone.z)) < 1e-9
 
 
 def test_p2_search_stops_when_it_returns_to_p1(a103):
     """p2_near's searches that head back to the unstable P1 stop there (status reached_avoid,
-    no more iterations, no polish on P^1) and p2_near's answers are those of the full searches: the offsets that
-    return to P1 end at P1 (period 1) without ``avoid`` too, and the one that finds the period-2
-    orbit finds the same orbit, to the bit."""
+    no more iterations, no polish on P^1) and p2_near's answers are those of the full searches:
+    the offsets that return to P1 end at P1 (period 1) without ``avoid`` too, and the one that
+    finds the period-2 orbit finds the same orbit, to the bit."""
     p1 = find_p1(a103)
     vec = least_stable_direction(p1.jacobian, p1.multipliers[0])
     returned = 0

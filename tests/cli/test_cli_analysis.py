@@ -285,7 +285,8 @@ def test_progress_bar_on_a_terminal_only(tmp_path):
     rc, out, tty = _tty_run([*cont, "--json"])
     assert rc == 0 and tty == "" and json.loads(out)["boundaries"][0]["kind"] == "period_doubling"
     rc, out, tty = _tty_run(["orbit", "--maps", "30000", "--transient", "100"])
-    assert rc == 0 and "orbit leaps:" in tty and "/30100 [" in tty and "n_kept          30000" in out
+    assert rc == 0 and "orbit leaps:" in tty and "/30100 [" in tty
+    assert "n_kept          30000" in out
     gif = tmp_path / "a.gif"
     rc, out, tty = _tty_run(["animate", "--out", str(gif), "--leaps", "1", "--transient", "10",
                              "--frames-per-leap", "4", "--dpi", "20"])

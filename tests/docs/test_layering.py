@@ -77,7 +77,8 @@ def test_every_module_is_in_a_layer():
     assert groups <= set(LAYERS) | set(APART), groups - set(LAYERS) - set(APART)
 
 
-@pytest.mark.parametrize("module", sorted(m for m in MODULES if _group(m) not in (None, "__main__")))
+@pytest.mark.parametrize("module",
+                         sorted(m for m in MODULES if _group(m) not in (None, "__main__")))
 def test_imports_point_up_the_layers(module):
     group = _group(module)
     bad = []

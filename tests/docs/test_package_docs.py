@@ -117,7 +117,8 @@ def _cited_paths() -> list[str]:
 
 
 def _module_attr(tok: str) -> tuple[str, str] | None:
-    """``kernels/newton.newton_first_kernel`` -> (``kernels/newton.py``, ``newton_first_kernel``)."""
+    """``kernels/newton.newton_first_kernel`` -> (``kernels/newton.py``,
+    ``newton_first_kernel``)."""
     m = re.fullmatch(r"((?:\w+/)+\w+)\.(\w+)", tok)
     if m and "." + m.group(2) not in EXTENSIONS:
         return m.group(1) + ".py", m.group(2)

@@ -78,11 +78,13 @@ def test_dsac_check_cf(files, tmp_path):
     assert proc.returncode == 1, proc.stderr
     (rep,) = json.loads(proc.stdout)
     assert rep["ok"] is False and rep["conventions"] == "CF-1.8"
-    assert rep["errors"] == ["lyapunov: ERROR: (3.1): Invalid units: furlongs per fortnight squared"]
+    assert rep["errors"] == [
+        "lyapunov: ERROR: (3.1): Invalid units: furlongs per fortnight squared"]
     proc = subprocess.run([*dsac_cmd, str(tmp_path / "none.nc")], capture_output=True,
                           text=True, timeout=60)
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr.strip().splitlines() == [f"dsac check-cf: {tmp_path / 'none.nc'}: no such file"]
+    assert proc.stderr.strip().splitlines() == [
+        f"dsac check-cf: {tmp_path / 'none.nc'}: no such file"]
 
 
 # -- one sweep, in memory and on disk ------------------------------------------------------

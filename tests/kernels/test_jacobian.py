@@ -161,8 +161,8 @@ def stance_derivation():
     return sp.lambdify(args, exprs, "math")
 
 
-@pytest.mark.parametrize(("leg", "body", "s"),
-                         list(itertools.product(("below", "above"), ("folded", "straight"), (1, -1))))
+@pytest.mark.parametrize(("leg", "body", "s"), list(itertools.product(
+    ("below", "above"), ("folded", "straight"), (1, -1))))
 def test_stance_derivatives_match_sympy(stance_derivation, leg, body, s):
     """The variational stages' d(theta'')/d(theta') = a and d(theta'')/d(theta) = G1 cos theta
     - G2 sin theta (_stage_coef, from the table and directly) and the contact release's
@@ -171,14 +171,17 @@ def test_stance_derivatives_match_sympy(stance_derivation, leg, body, s):
     rng = np.random.default_rng(sum(map(ord, leg + body)) + s)
     worst = [0.0, 0.0]
     for _ in range(6):
-        p = Params(A=rng.uniform(0.1, 1.5), gamma=rng.uniform(0.005, 0.2), l_s=rng.uniform(0.3, 1.5),
-                   m_s=rng.uniform(0.1, 0.9), L_s=rng.uniform(0.8, 2.5), J_Ls=rng.uniform(0.0, 0.03))
+        p = Params(A=rng.uniform(0.1, 1.5), gamma=rng.uniform(0.005, 0.2),
+                   l_s=rng.uniform(0.3, 1.5), m_s=rng.uniform(0.1, 0.9),
+                   L_s=rng.uniform(0.8, 2.5), J_Ls=rng.uniform(0.0, 0.03))
         q = pack(p, Reading(leg=leg, body=body, phase_sign=s))
         qt = K.build_table(q)
         consts = (p.A, 1 - p.m_s, p.m_s, p.L_s, p.l_s * p.L_s, p.J_Ls * p.L_s**2, p.gamma,
-                  math.pi if leg == "below" else 0.0, math.pi if body == "folded" else 0.0, float(s))
+                  math.pi if leg == "below" else 0.0, math.pi if body == "folded" else 0.0,
+                  float(s))
         for tau, theta, theta_dot in rng.uniform([0.0, -4, -2], [TWO_PI, 4, 2], (6, 3)):
-            f, f_th, f_thd, lam, l_th, l_thd, l_tau = stance_derivation(tau, theta, theta_dot, *consts)
+            f, f_th, f_thd, lam, l_th, l_thd, l_tau = stance_derivation(tau, theta, theta_dot,
+                                                                        *consts)
             for i, qq in enumerate((q, qt)):
                 a, g1, g2 = K.equations._stage_coef(tau, qq)
                 mine = (a, g1 * math.cos(theta) - g2 * math.sin(theta))

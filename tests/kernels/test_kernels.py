@@ -2,8 +2,8 @@
 
 * ``tests/data/leaps.csv``: 60 one-leap vectors of two other implementations of docs/MODEL.md
   (6-D Lagrangian and closed forms), matched to 1e-9 (tests/data/README.md).
-* docs/MODEL.md §10: the Table I leap, the period-1 fixed point (by a Newton iteration written here),
-  its multipliers and the period-doubling amplitude.
+* docs/MODEL.md §10: the Table I leap, the period-1 fixed point (by a Newton iteration written
+  here), its multipliers and the period-doubling amplitude.
 * The plain SciPy reference (``dsac.reference``, solve_ivp with events, no shared code): a
   property test over random admissible states and parameters for each of the 16 readings and
   both release rules; the state after one leap agrees to 1e-9.
@@ -280,14 +280,16 @@ def test_stance_table_matches_direct(leg, body, s):
     for tau, theta, theta_dot in rng.uniform([-7, -3.5, -3], [20, 3.5, 3], (200, 3)):
         direct = K.stance_accel(tau, theta, theta_dot, q)
         sth, cth = math.sin(theta), math.cos(theta)
-        assert K._stage_rhs(tau, sth, cth, theta_dot, q) == pytest.approx(direct, rel=1e-14, abs=1e-15)
+        assert K._stage_rhs(tau, sth, cth, theta_dot, q) == pytest.approx(direct, rel=1e-14,
+                                                                          abs=1e-15)
         tab = K._stage_rhs(tau, sth, cth, theta_dot, qt)
         assert abs(tab - direct) <= 1e-14 * (1.0 + abs(direct) + abs(theta_dot))
         a, b, g1, g2 = K._table_coefficients(tau, qt)
         assert np.allclose((a, b, g1, g2), K.time_coefficients(tau, q), rtol=0.0, atol=1e-13)
         # the step-end observation (theta'', wall force, crossing flags, sin/cos theta) from
         # both table blocks equals the direct one
-        obs_t, obs_d = K._stance_observe(tau, theta, theta_dot, qt), K._stance_observe(tau, theta, theta_dot, q)
+        obs_t = K._stance_observe(tau, theta, theta_dot, qt)
+        obs_d = K._stance_observe(tau, theta, theta_dot, q)
         assert obs_t[3] == obs_d[3] and obs_t[4:] == obs_d[4:]
         assert np.allclose(obs_t[:3], obs_d[:3], rtol=1e-13, atol=1e-13)
 
@@ -461,8 +463,8 @@ unit = st.floats(-1.0, 1.0, allow_nan=False)
 
 @pytest.mark.parametrize("key", KEYS, ids=_key_id)
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(pick=st.integers(0, 1 << 30), dparams=st.tuples(*[unit] * 6), dstate=st.tuples(unit, unit, unit),
-       scale=st.sampled_from([0.02, 0.02, 0.02, 0.02, 0.3]))
+@given(pick=st.integers(0, 1 << 30), dparams=st.tuples(*[unit] * 6),
+       dstate=st.tuples(unit, unit, unit), scale=st.sampled_from([0.02, 0.02, 0.02, 0.02, 0.3]))
 def test_numba_matches_reference(key, ok_seeds, leap_tally, pick, dparams, dstate, scale):
     """Random admissible states and parameters near known ok leaps (and 1 in 5 farther away):
     numba and SciPy give the same status; for an ok leap the same state after it (theta,

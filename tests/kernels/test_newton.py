@@ -202,7 +202,8 @@ def test_exact_multipliers_against_fine_central_differences(table1, gait):
     fwd = fixed_point(table1, GAIT_4, jacobian="forward")
     lam = fwd.multipliers[np.argmax(fwd.multipliers.imag)]
     assert lam == pytest.approx(complex(-0.835038, 0.409253), abs=1e-6)
-    assert np.max(np.abs(np.sort_complex(fwd.multipliers) - np.sort_complex(gait.multipliers))) <= 1e-6
+    assert np.max(np.abs(np.sort_complex(fwd.multipliers)
+                         - np.sort_complex(gait.multipliers))) <= 1e-6
 
 
 def test_p2_jacobian_is_the_product_of_the_leaps():
@@ -353,7 +354,8 @@ def test_cli_jacobian_flag(command, capsys):
     extra = ["--param", "A", "--from", "0.8", "--to", "0.9"] if command == "continue" else []
     a = resolve_library_defaults(build_parser().parse_args([command, *extra]))
     assert a.jacobian == "exact"  # the library function's default
-    assert build_parser().parse_args([command, *extra, "--jacobian", "forward"]).jacobian == "forward"
+    args = build_parser().parse_args([command, *extra, "--jacobian", "forward"])
+    assert args.jacobian == "forward"
     assert main([command, *extra, "--jacobian", "backward"]) == 2
     assert "--jacobian" in capsys.readouterr().err
 
@@ -364,7 +366,8 @@ def test_cli_fixed_point_per_method(gait_4, capsys):
     from dsac.cli import main
 
     for method in ("exact", "forward", "central"):
-        assert main(["fixed-point", f"--guess={gait_4[0]},{gait_4[1]}", "--jacobian", method, "--json"]) == 0
+        assert main(["fixed-point", f"--guess={gait_4[0]},{gait_4[1]}", "--jacobian", method,
+                     "--json"]) == 0
         d = json.loads(capsys.readouterr().out)
         lib = fixed_point(Model(), gait_4, jacobian=method)
         got = np.array([complex(*v) for v in d["multipliers"]])

@@ -39,7 +39,8 @@ r = m.leap_many(np.array([GAIT_4[0], -0.30]), np.array([GAIT_4[1], 0.30]))
 out = {"patched": numba_start.PATCHED,
        "registries_after_load": "numba.np.arraymath" in sys.modules,
        "scipy_linalg": "scipy.linalg" in sys.modules,
-       "leap": [float(r["theta"][0]).hex(), float(r["theta_dot"][1]).hex(), float(r["climb"][0]).hex()]}
+       "leap": [float(r["theta"][0]).hex(), float(r["theta_dot"][1]).hex(),
+                float(r["climb"][0]).hex()]}
 import numba
 
 @numba.njit  # a new compilation in the same process: it needs every registry (arrays, lists, dicts)

@@ -97,7 +97,8 @@ def test_fall():
     within 4 pi (the reference's dense maximum of lambda_n is -0.0138)."""
     paper = Model(options=Options(stance_limit=1.0)).leap(*GAIT)
     assert paper.status == "fall"
-    contact = Model(reading=Reading(release="contact"), options=Options(stance_limit=0.1)).leap(*GAIT)
+    contact = Model(reading=Reading(release="contact"),
+                    options=Options(stance_limit=0.1)).leap(*GAIT)
     assert contact.status == "fall"
     assert contact.stance_time == pytest.approx(0.1, abs=1e-12)
     never = Model(Params(A=0.16, gamma=0.13), Reading(body="straight", release="contact"))
@@ -191,8 +192,10 @@ def test_strict_flags_end_a_leap():
     r = m.leap(*GAIT)
     assert r.status == "flagged" and "body_crosses_wall" in r.flags
     assert Model(options=Options(strict=("tip_into_wall",))).leap(*GAIT).status == "flagged"
-    assert Model(options=Options(strict=("tension_landing", "joint_crosses_wall"))).leap(*GAIT).status == "ok"
-    assert Model(options=Options(strict=("tension_landing",))).leap(*TENSION_LANDING).status == "flagged"
+    strict = Options(strict=("tension_landing", "joint_crosses_wall"))
+    assert Model(options=strict).leap(*GAIT).status == "ok"
+    strict = Options(strict=("tension_landing",))
+    assert Model(options=strict).leap(*TENSION_LANDING).status == "flagged"
     it = m.iterate(*GAIT, n=5)
     assert STATUSES[it["status"][0]] == "flagged" and int(it["n_ok"]) == 0
 
@@ -210,7 +213,8 @@ def test_iterate_stops_at_first_failure():
     for i in range(4):
         r = m.leap(*z)
         assert r.status == "ok"
-        assert (it["theta"][i], it["theta_dot"][i], it["climb"][i]) == (r.theta, r.theta_dot, r.climb)
+        assert (it["theta"][i], it["theta_dot"][i], it["climb"][i]) == (r.theta, r.theta_dot,
+                                                                         r.climb)
         z = (r.theta, r.theta_dot, r.tau)
     assert m.leap(*z).status == "blocked"
     assert np.isnan(it["theta"][4:]).all() and np.isnan(it["climb"][5:]).all()
@@ -370,7 +374,8 @@ def test_brief_tension_ends_contact_stance():
     assert ref["status"] == "ok"
     assert ref["stance_time"] == pytest.approx(1.2340024326, abs=1e-9)
     m = Model(Params(**pk), Reading(release="contact", **reading))
-    assert m.replace(max_step=0.05).leap(*z).stance_time == pytest.approx(ref["stance_time"], abs=1e-9)
+    assert m.replace(max_step=0.05).leap(*z).stance_time == pytest.approx(ref["stance_time"],
+                                                                           abs=1e-9)
     r = m.leap(*z)
     assert r.stance_time == pytest.approx(ref["stance_time"], abs=1e-9)
     assert r.theta == pytest.approx(ref["theta"], abs=1e-9)

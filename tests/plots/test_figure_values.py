@@ -58,7 +58,8 @@ def _shipped():
 @pytest.mark.parametrize("fid, key, value, allowed", [
     ("fig5_omega_15_30", "values", [15.0, 31.0], "values[1] = 31.0; allowed: a value of "
      "sweeps.omega_cases.grid.omega: 15, 15.3, 19, 25, 30, 35, 55, 60, 70, 100"),
-    ("fig2_cycle", "value", 24.0, "value = 24.0; allowed: a value of sweeps.omega_cases.grid.omega"),
+    ("fig2_cycle", "value", 24.0,
+     "value = 24.0; allowed: a value of sweeps.omega_cases.grid.omega"),
     ("fig9_ls_cases", "values", [0.9, 0.75], "values[1] = 0.75; allowed: a value of "
      "sweeps.ls_cases.grid.l_s: 1.2, 1, 0.9, 0.8, 0.73, 0.715, 0.69"),
     ("fig6_omega_55_60", "closeup", [56.0], "closeup[0] = 56.0; allowed: a value of "

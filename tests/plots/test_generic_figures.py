@@ -124,7 +124,8 @@ def test_bifurcation_points_visible_clear_of_the_frame_and_every_mark_in_the_leg
 
 def test_a_failed_cell_has_its_own_marker_and_status_in_the_legend(sweeps):
     for name, sweep, xs, why in (
-            ("bifurcation_diagram", "line", [0.05], "the orbit from the P1 is blocked\nafter 0 leaps"),
+            ("bifurcation_diagram", "line", [0.05],
+             "the orbit from the P1 is blocked\nafter 0 leaps"),
             ("climb_rate", "line", [0.05], "the orbit from the P1 is blocked"),
             # under the contact release both end: the climb stores no status of its own
             ("climb_rate", "climb_only", [0.05, 0.8], "the climb's orbit ended")):

@@ -66,7 +66,8 @@ def flights():
         m = Model(Params(A=1.0), Reading(leg=g[0], body=g[1], phase_sign=g[2]))
         found = []
         while len(found) < 3:
-            th, thd, tau = rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5), rng.uniform(0, TWO_PI)
+            th, thd = rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5)
+            tau = rng.uniform(0, TWO_PI)
             if m.leap(th, thd, tau).status == "ok":
                 found.append((tau, th, thd))
         out[g] = (m, found)
@@ -91,8 +92,8 @@ def _points(q, tau0, th0, thd0):
 def test_flight_momentum_and_parabola(g, flights):
     """Along the flight, H_c = M'(J-C) x J' + m'(B-C) x B' + J' theta' with every velocity a
     finite difference of the kernel's positions is constant and equal to flight_state's H_c
-    (to 5e-12, the 5-point stencil's error); the COM M'J + m'B is on the parabola fixed by the release
-    geometry (computed here, tip at rest at (D/2, 0)) to 1e-12; the tip leaves at rest."""
+    (to 5e-12, the 5-point stencil's error); the COM M'J + m'B is on the parabola fixed by the
+    release geometry (computed here, tip at rest at (D/2, 0)) to 1e-12; the tip leaves at rest."""
     m, found = flights[g]
     q = m.q
     Mj, mb, Jl = q[Q_MJ], q[Q_MB], q[Q_J]
@@ -225,8 +226,8 @@ def _free_robot(free_robot_equations, q, th0, thd0, r=1.0, jb=0.0):
     joint and their rates), its state at a release (th0, thd0) with the tip at rest on the
     wall) for the kernels' parameter vector q; ``r``, ``jb`` the mass layout (leg_com, J_B')."""
     mass_f, rest_f = free_robot_equations
-    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_GAMMA], q[Q_A0], q[Q_B0], q[Q_S],
-              r, jb)
+    consts = (q[Q_A], q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_GAMMA], q[Q_A0], q[Q_B0],
+              q[Q_S], r, jb)
 
     def rhs(t, y):
         M = np.asarray(mass_f(t, *y, *consts), dtype=float)
@@ -379,7 +380,8 @@ def test_layout_flight_equals_6d_lagrangian(layout_flights, free_robot_equations
 def test_impact_conserves_momentum_about_contact(g, flights):
     """H_P before the impact, M'(J-P) x J' + m'(B-P) x B' + J' theta'- (flight velocities),
     equals H_c + (C-P) x V_C, and equals H_P after the impact both from the pinned robot's
-    point-mass velocities and as I_P theta'+ + m'(l'^2 + L'l'c) s phi' (docs/MODEL.md §5), to 1e-12."""
+    point-mass velocities and as I_P theta'+ + m'(l'^2 + L'l'c) s phi' (docs/MODEL.md §5), to
+    1e-12."""
     m, found = flights[g]
     q = m.q
     Mj, mb, L, l, Jl, s = q[Q_MJ], q[Q_MB], q[Q_L], q[Q_LB], q[Q_J], q[Q_S]

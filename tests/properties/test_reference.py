@@ -212,8 +212,8 @@ def test_layout_flight_conserves_momentum(leg_com, J_Bs, z):
     on phi): along the reference's ODE flight, H_c from the masses stays at its release value
     (1e-11), C stays on the release parabola (1e-11), and theta at the wall hit equals theta0 +
     the quadrature of theta' = (H_c - K_C(phi) s phi') / I_C(phi) (1e-10), with I_C = J' + J_B'
-    + mu |B - K|^2 and K_C = J_B' + mu (l'^2 + d l' c) (tests/properties/test_symbolic.py checks both
-    against the free robot)."""
+    + mu |B - K|^2 and K_C = J_B' + mu (l'^2 + d l' c) (tests/properties/test_symbolic.py checks
+    both against the free robot)."""
     p = rgeometry._make_model(*TABLE_I.values(), "below", "folded", 1, 1.0, leg_com, J_Bs)
     th0, thd0, tau0 = z
     y0 = rflight._release_state(p, th0, thd0, tau0)
@@ -301,7 +301,8 @@ def test_numba_matches_reference_mass_layout(leap_tally, leg_com, J_Bs, scale, z
 
 LAYOUT_KEYS = [(*g, gap, rel) for g in READINGS for gap in (1.0, 2.0)
                for rel in ("paper", "contact")]
-#: Admissible parameter box of the all-readings draws (as tests/kernels/test_kernels.py), and the layout.
+#: Admissible parameter box of the all-readings draws (as tests/kernels/test_kernels.py), and
+#: the layout.
 BOX = {"A": (0.3, 1.4), "gamma": (0.01, 0.12), "l_s": (0.4, 1.2), "m_s": (0.3, 0.9),
        "L_s": (1.0, 2.5), "J_Ls": (0.0, 0.02), "leg_com": (0.3, 1.0), "J_Bs": (0.0, 0.05)}
 
@@ -404,7 +405,8 @@ def test_blocked_depth(gait):
     ok = reference_leap(theta, theta_dot)
     assert ok["status"] == "ok"
     assert 0.004 < ok["tip_depth"] < 0.008
-    assert reference_leap(theta, theta_dot, blocked_depth=0.5 * ok["tip_depth"])["status"] == "blocked"
+    half = reference_leap(theta, theta_dot, blocked_depth=0.5 * ok["tip_depth"])
+    assert half["status"] == "blocked"
     assert reference_leap(theta, theta_dot, blocked_depth=1.01 * ok["tip_depth"])["status"] == "ok"
     with pytest.raises(ValueError):
         reference_leap(theta, theta_dot, blocked_depth=-1.0)
@@ -456,7 +458,8 @@ def test_max_lambda_n_peak_in_the_last_scan_interval():
 
     m = Model(Params(**pk), Reading(**reading), Options(rtol=1e-12))
     assert m.leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-8)  # parabola
-    assert m.replace(max_step=0.001).leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"], abs=1e-9)
+    assert m.replace(max_step=0.001).leap(*z).max_lambda_n == pytest.approx(ref["max_lambda_n"],
+                                                                             abs=1e-9)
 
 
 def test_reference_imports_nothing_of_the_package():

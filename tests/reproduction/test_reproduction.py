@@ -88,7 +88,8 @@ def test_setup_lists():
     one = R.setups_from_config({"readings": "default", "scales": False})
     assert [s.name for s in one] == [Reading().label()]
     assert P.short_setup("below/folded/s=+1/D=1/paper") == "below folded +1 D1"
-    assert P.short_setup("below/folded/s=+1/D=1/contact bd=inf") == "below folded +1 D1 contact bd=inf"
+    assert (P.short_setup("below/folded/s=+1/D=1/contact bd=inf")
+            == "below folded +1 D1 contact bd=inf")
 
 
 # --------------------------------------------------------------------------------------------

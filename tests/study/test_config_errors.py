@@ -168,7 +168,8 @@ def test_non_dict_config_and_inf_where_allowed(figure_names):
         S.check_config([1, 2], SCHEMA, figure_names)
     cfg = _base_config()
     cfg["model"]["options"] = {"blocked_depth": math.inf}
-    assert S.check_config(cfg, SCHEMA, figure_names)["model"]["options"]["blocked_depth"] == math.inf
+    checked = S.check_config(cfg, SCHEMA, figure_names)
+    assert checked["model"]["options"]["blocked_depth"] == math.inf
 
 
 @pytest.mark.parametrize("section", [

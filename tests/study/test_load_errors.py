@@ -373,5 +373,6 @@ def test_config_symlinked_or_read_only_through_snakemake(tmp_path, bind_ro):
     bad["read-only workdir"] = (wd, "is not writable (Read-only file system)")
     for name, (wd, expected) in bad.items():
         proc = _smk(wd, "--cores", "1", "-n")
-        lines = [ln for ln in proc.stderr.splitlines() if ln.strip() and not ln.startswith("Using ")]
+        lines = [ln for ln in proc.stderr.splitlines()
+                 if ln.strip() and not ln.startswith("Using ")]
         assert proc.returncode != 0 and len(lines) == 1 and expected in lines[0], (name, lines)

@@ -142,7 +142,8 @@ def test_a_sweep_without_a_fitting_figure_gets_a_note(tmp_path):
 
 
 def test_figures_section_given_means_only_those(tmp_path):
-    p = _study(tmp_path, "sweeps:\n  s:\n    grid: {A: {values: [0.5, 0.8]}, m_s: {values: [0.6, 0.7]}}"
+    p = _study(tmp_path, "sweeps:\n  s:\n"
+                         "    grid: {A: {values: [0.5, 0.8]}, m_s: {values: [0.6, 0.7]}}"
                          "\n    analysis: {classify: true}\nfigures: {}\n")
     cfg, _ = study_config(p, SCHEMA, FIGURES)
     assert cfg["figures"] == {}
@@ -157,14 +158,16 @@ def test_generic_figures_draw_any_axes(tmp_path):
     from dsac.io import decorated
     from dsac.plots.paper import draw
 
-    p = _study(tmp_path, "sweeps:\n  s:\n    grid: {A: {values: [0.5, 0.8]}, m_s: {values: [0.6, 0.7]}}\n"
+    p = _study(tmp_path, "sweeps:\n  s:\n"
+                         "    grid: {A: {values: [0.5, 0.8]}, m_s: {values: [0.6, 0.7]}}\n"
                          "    analysis:\n      classify: {n_transient: 20, n_keep: 20}\n"
                          "      orbit: {n_maps: 20, n_transient: 50}\n"
                          "      spectrum: {n_leaps: 16, n_transient: 20}\n"
                          "      trajectory: {n_leaps: 2, n_transient: 50, dt: 0.05}\n"
                          "figures:\n  pts:\n    plot: phase_portraits\n    sweeps: {cases: s}\n"
                          "    options: {points: [{A: 0.8, m_s: 0.7}, {A: 0.5, m_s: 0.6}]}\n"
-                         "  map:\n    plot: regime_map\n    sweeps: {map: s}\n    options: {x: m_s}\n")
+                         "  map:\n    plot: regime_map\n    sweeps: {map: s}\n"
+                         "    options: {x: m_s}\n")
     cfg, _ = study_config(p, SCHEMA, FIGURES)
     ds = decorated(S.run_shard(S.resolve_sweep(cfg, "s"), 0, 1))
     for fid, fig in cfg["figures"].items():
@@ -195,7 +198,8 @@ GOOD_SWEEP = "    grid: {A: {start: 0.3, stop: 1.0, num: 3}, l_s: {values: [0.7,
     ("sweep:\n  s:\n" + GOOD_SWEEP,
      "config error: sweep: unknown key; allowed: animation, figures, model, preset, reproduction, "
      "sweeps"),
-    ("sweeps:\n  s:\n" + GOOD_SWEEP + "figures:\n  f3: {plot: fig3_stability_map, sweeps: {map: s}}\n",
+    ("sweeps:\n  s:\n" + GOOD_SWEEP
+     + "figures:\n  f3: {plot: fig3_stability_map, sweeps: {map: s}}\n",
      "config error: figures.f3.sweeps.map = 's': the sweep's grid is over A, l_s; allowed: a "
      "grid over A or omega"),
     ("sweeps:\n  s:\n" + GOOD_SWEEP + "figures:\n  m: {plot: regime_map, sweeps: {map: s}, "

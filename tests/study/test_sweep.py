@@ -334,7 +334,8 @@ def test_open_shards_decorates_and_merges_a_directory(shards):
     mult = io.complex_pair(ds)
     assert mult.dtype.kind == "c" and "multipliers" not in ds  # ds itself writes back
     np.testing.assert_array_equal(mult.real.values, whole.multipliers_re.values)
-    assert set(np.unique(ds.regime_name.values)) <= set(whole.regime.attrs["flag_meanings"].split()) | {""}
+    meanings = set(whole.regime.attrs["flag_meanings"].split())
+    assert set(np.unique(ds.regime_name.values)) <= meanings | {""}
     stable_hi = ds.stable.where((ds.stable == 1) & (ds.A > 0.75), drop=True)
     assert stable_hi.sizes["A"] >= 1 and float(stable_hi.A.min()) > 0.75
 

@@ -83,7 +83,8 @@ def test_merged_datasets_have_the_grid_dims_and_attributes(run, test_config):
         assert ds.attrs["grid_dims"] == " ".join(coords)
         assert ds.attrs["release_rule"] == "paper"
         assert ds.attrs["dsac_version"] == dsac.__version__
-        assert "shard_count" not in ds.attrs and "shards" not in json.loads(ds.attrs["sweep_config"])
+        assert "shard_count" not in ds.attrs
+        assert "shards" not in json.loads(ds.attrs["sweep_config"])
         assert "rtol" in ds.attrs["tolerances"] and "wall_gap" in ds.attrs["model_reading"]
         assert json.loads(ds.attrs["sweep_config"])["name"] == name
         assert "status" in ds and int(ds.status.max()) == 0, name  # no analysis raised
@@ -435,14 +436,16 @@ def test_a_bad_config_stops_before_any_job_with_one_line(tmp_path, test_config):
     assert proc.returncode != 0
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()
              and not ln.startswith("Using ")]  # Snakemake's note on the profiles in use
-    assert lines == ["config error: sweeps.stability_map.grid.A.num = -3; allowed: >= 1"], proc.stderr
+    assert lines == ["config error: sweeps.stability_map.grid.A.num = -3; allowed: >= 1"], \
+        proc.stderr
     assert not (wd / "results").exists()
     cfg = copy.deepcopy(test_config)
     cfg["sweeps"]["omega_bif"]["grid"]["omega"]["stop"] = 20000.0
     wd = make_workdir(tmp_path / "bad2", cfg)
     proc = snakemake(wd, "-n")
     assert proc.returncode != 0
-    assert "config error: sweeps.omega_bif.grid.omega (max) = 20000; allowed: (0, 10000]" in proc.stderr
+    assert ("config error: sweeps.omega_bif.grid.omega (max) = 20000; allowed: (0, 10000]"
+            in proc.stderr)
 
 
 def test_lint_is_clean():
