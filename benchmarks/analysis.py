@@ -116,8 +116,8 @@ def main() -> None:
     ap.add_argument("--measure", help=argparse.SUPPRESS)
     ap.add_argument("--legacy", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--baseline", default=None,
-                    help="git revision of the code before (default: the code before issue #14, "
-                         "baseline.BEFORE_NEWTON)")
+                    help="git revision of the code before (default: baseline.BEFORE_NEWTON, "
+                         "Newton in Python)")
     ap.add_argument("--no-baseline", action="store_true", help="this code's two paths only")
     ap.add_argument("--rounds", type=int, default=3,
                     help="rounds of all columns, interleaved; the best round per row (3)")

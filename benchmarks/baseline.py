@@ -1,10 +1,10 @@
-"""The code before issue #14, for side-by-side benchmarks: a git revision extracted once into a
+"""A revision of the code before, for side-by-side benchmarks: a git revision extracted once into a
 cache directory and run in subprocesses (its own numba cache next to its sources).
 
 ``baseline_env(rev)`` gives the environment of a subprocess that imports that revision's
 ``dsac``; the default revision is :data:`BEFORE_NEWTON`, the last commit before Newton and the
-Jacobians moved into numba (Newton and finite-difference Jacobians in Python): the "code
-before" of issue #14's targets.
+Jacobians moved into numba (Newton and finite-difference Jacobians in Python), the paper's
+method, against which the numba Newton's speed-ups are stated.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ def default_rev() -> str:
                         f"{BEFORE_NEWTON}^{{commit}}"], capture_output=True, text=True)
     if p.returncode == 0:
         return p.stdout.strip()
-    raise SystemExit(f"benchmarks/baseline.py: revision {BEFORE_NEWTON} (the code before issue "
-                     "#14) is not in this checkout; pass --baseline REV or --no-baseline")
+    raise SystemExit(f"benchmarks/baseline.py: revision {BEFORE_NEWTON} (Newton in Python) is "
+                     "not in this checkout; pass --baseline REV or --no-baseline")
 
 
 def baseline_tree(rev: str) -> Path:

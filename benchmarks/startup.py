@@ -57,7 +57,7 @@ def run(args: list[str], env: dict[str, str]) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--baseline", default=None, help="git revision of the code before "
-                    "(default: baseline.BEFORE_NEWTON, the code before issue #14)")
+                    "(default: baseline.BEFORE_NEWTON, Newton in Python)")
     ap.add_argument("--repeat", type=int, default=11, help="runs per side and row (11)")
     ap.add_argument("--only", nargs="*", default=None, help="rows to run (default: all)")
     a = ap.parse_args()

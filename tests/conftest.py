@@ -59,6 +59,17 @@ def _read_rows() -> list[dict]:
 _ROWS = _read_rows()
 
 
+def pytest_configure(config):
+    """The compile notice (dsac/kernels/cache.py) is said, once, at a process's first kernel
+    compilation when a command asks for it. In the test process that first compilation depends
+    on which test runs first (a cold cache in CI), and in-process command tests assert their
+    stderr: decide it here, for this process, as a library's (tests/cli/test_compile_notice.py
+    tests the notice in its own processes)."""
+    from dsac.kernels import cache
+
+    cache._CompileNotice.said = True
+
+
 def pytest_generate_tests(metafunc):
     if "leap_row" not in metafunc.fixturenames:
         return
