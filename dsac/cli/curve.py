@@ -68,6 +68,9 @@ def _pairs(text: str, flag: str, ranges: bool) -> dict[str, Any]:
 def cmd_curve(a: argparse.Namespace) -> int:
     from ..analysis.dsac_curves import check_curve_args, check_numbers, continue_curve
 
+    if getattr(a, "preset", None) is not None:  # its scales would map P0, P1: not done here
+        raise UsageError("dsac curve: --preset is not allowed; a curve runs in the model's own "
+                         "parameters (give them as flags, e.g. --gamma, --l-s)")
     params = tuple(s.strip() for s in a.params.split(","))
     start = _pairs(a.start, "--from", False)
     bounds = _pairs(a.bounds, "--bounds", True) if a.bounds else None

@@ -41,6 +41,7 @@ def _run(argv):
     ([*BASE, "--max-points", "1"], "--max-points"),
     ([*BASE, "--direction", "up"], "--direction"),
     ([*BASE, "--period", "0"], "--period"),
+    ([*BASE, "--preset", "paper_fit"], "--preset"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, names):
     code, out, err = _run(argv)
