@@ -10,7 +10,8 @@ from .registry import Var, cell_analysis, defaults_of, limit
 
 def _climb_vars(cfg: dict, dim: int) -> list[Var]:
     return [
-        Var("climb_per_leap", (), "f8", "d_wall", "average climb per leap (mean over N leaps after transients)",
+        Var("climb_per_leap", (), "f8", "d_wall",
+            "average climb per leap (mean over N leaps after transients)",
             comment=f"dsac.analysis.climb_rate: mean climb over N = {cfg['n']} leaps after "
                     f"{cfg['n_transient']} transient leaps"),
         Var("climb_speed", (), "f8", "m s-1", "average climbing speed (physical units)"),

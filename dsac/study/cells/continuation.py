@@ -19,17 +19,20 @@ BOUNDARY_DIRECTIONS: tuple[str, ...] = ("loses_stability", "gains_stability", "e
 def _continuation_vars(cfg: dict, dim: int) -> list[Var]:
     unit = "rad s-1" if cfg["param"] == "omega" else MODEL_PARAMS[cfg["param"]].unit
     return [
-        Var("boundary_value", ("boundary",), "f8", unit, f"{cfg['param']} where the followed period-"
-            f"{cfg['period']} orbit changes stability or is lost, from {cfg['start']:g} to {cfg['stop']:g}"),
+        Var("boundary_value", ("boundary",), "f8", unit,
+            f"{cfg['param']} where the followed period-{cfg['period']} orbit changes stability "
+            f"or is lost, from {cfg['start']:g} to {cfg['stop']:g}"),
         Var("boundary_kind", ("boundary",), "i1", "1", "kind of the boundary", BOUNDARY_KINDS),
-        Var("boundary_direction", ("boundary",), "i1", "1", "direction of the boundary along the parameter",
-            BOUNDARY_DIRECTIONS),
-        Var("boundary_count", (), "i2", "1", "number of boundaries found (those beyond max_boundaries are dropped)"),
+        Var("boundary_direction", ("boundary",), "i1", "1",
+            "direction of the boundary along the parameter", BOUNDARY_DIRECTIONS),
+        Var("boundary_count", (), "i2", "1",
+            "number of boundaries found (those beyond max_boundaries are dropped)"),
     ]
 
 
 def _continuation_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
-    return {"boundary": Dim(int(cfg["max_boundaries"]), "index of the boundary along the continuation")}
+    return {"boundary": Dim(int(cfg["max_boundaries"]),
+                            "index of the boundary along the continuation")}
 
 
 @cell_analysis("continuation", {"param": "omega", "start": 5.0, "stop": 60.0,

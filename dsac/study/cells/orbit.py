@@ -13,15 +13,21 @@ from .registry import ORBIT_STATUSES, Dim, Var, cell_analysis, code, defaults_of
 
 def _orbit_vars(cfg: dict, dim: int) -> list[Var]:
     V = [
-        Var("orbit_theta", ("map",), "f8", "rad", "theta at release on the forward orbit (transients dropped)"),
-        Var("orbit_theta_dot", ("map",), "f8", "1", "d theta / d tau at release on the forward orbit"),
+        Var("orbit_theta", ("map",), "f8", "rad",
+            "theta at release on the forward orbit (transients dropped)"),
+        Var("orbit_theta_dot", ("map",), "f8", "1",
+            "d theta / d tau at release on the forward orbit"),
         Var("orbit_climb", ("map",), "f8", "d_wall", "climb of each leap on the forward orbit"),
-        Var("orbit_status", (), "i1", "1", "status of the last leap of the forward orbit", ORBIT_STATUSES),
-        Var("orbit_n_ok", (), "i4", "1", "number of ok leaps of the forward orbit, transients included"),
-        Var("orbit_period", (), "i2", "1", "period detected on the kept points of the forward orbit (0: none)"),
+        Var("orbit_status", (), "i1", "1",
+            "status of the last leap of the forward orbit", ORBIT_STATUSES),
+        Var("orbit_n_ok", (), "i4", "1",
+            "number of ok leaps of the forward orbit, transients included"),
+        Var("orbit_period", (), "i2", "1",
+            "period detected on the kept points of the forward orbit (0: none)"),
     ]
     if dim == 3:
-        V += [Var("orbit_tau", ("map",), "f8", "rad", "frame phase tau at release on the forward orbit")]
+        V += [Var("orbit_tau", ("map",), "f8", "rad",
+                  "frame phase tau at release on the forward orbit")]
     return V
 
 

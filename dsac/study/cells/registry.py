@@ -147,6 +147,7 @@ def analyse_cell(model, analysis: dict, dim: int, jacobian: str = "exact",
         if name in analysis:
             out["_running"] = name
             entry.compute(model, {**analysis[name], "jacobian": jacobian}, dim, out)
-    status = "analysis_error" if out["_errors"] else out["_limits"][0][0] if out["_limits"] else "ok"
+    limits = out["_limits"]
+    status = "analysis_error" if out["_errors"] else limits[0][0] if limits else "ok"
     out["status"] = CELL_STATUSES.index(status)
     return out

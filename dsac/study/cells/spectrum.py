@@ -20,15 +20,18 @@ def spectrum_freqs(cfg: dict) -> np.ndarray:
 
 def _spectrum_vars(cfg: dict, dim: int) -> list[Var]:
     return [
-        Var("psd", ("freq",), "f8", "rad2", "Welch power spectral density of theta(tau) on the attractor "
-            "(per unit of drive frequency)"),
-        Var("peak_freq", ("peak",), "f8", "1", "frequencies of the largest spectral peaks, in units of the drive frequency"),
+        Var("psd", ("freq",), "f8", "rad2",
+            "Welch power spectral density of theta(tau) on the attractor (per unit of drive "
+            "frequency)"),
+        Var("peak_freq", ("peak",), "f8", "1",
+            "frequencies of the largest spectral peaks, in units of the drive frequency"),
         Var("peak_power", ("peak",), "f8", "rad2", "power spectral density at the peaks"),
     ]
 
 
 def _spectrum_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
-    return {"freq": Dim(int(cfg["n_freq"]), "frequency in units of the drive frequency omega / (2 pi)",
+    return {"freq": Dim(int(cfg["n_freq"]),
+                        "frequency in units of the drive frequency omega / (2 pi)",
                         spectrum_freqs(cfg)),
             "peak": Dim(int(cfg["n_peaks"]), "rank of the spectral peak (largest first)")}
 

@@ -22,13 +22,17 @@ def _n_samples(cfg: dict, options: Options) -> int:
 
 def _trajectory_vars(cfg: dict, dim: int) -> list[Var]:
     return [
-        Var("traj_t", ("sample",), "f8", "1", "time tau = omega t since the first sampled release", coord=True),
+        Var("traj_t", ("sample",), "f8", "1",
+            "time tau = omega t since the first sampled release", coord=True),
         Var("traj_theta", ("sample",), "f8", "rad", "leg angle theta (real frame)"),
         Var("traj_theta_dot", ("sample",), "f8", "1", "d theta / d tau (real frame)"),
         Var("traj_phi", ("sample",), "f8", "rad", "joint angle phi (real frame)"),
-        Var("traj_theta_frame", ("sample",), "f8", "rad", "leg angle theta in the flipped frame of the map"),
-        Var("traj_theta_dot_frame", ("sample",), "f8", "1", "d theta / d tau in the flipped frame of the map"),
-        Var("traj_tip_x", ("sample",), "f8", "d_wall", "x of the leg tip (real frame, walls at +-wall_gap/2)"),
+        Var("traj_theta_frame", ("sample",), "f8", "rad",
+            "leg angle theta in the flipped frame of the map"),
+        Var("traj_theta_dot_frame", ("sample",), "f8", "1",
+            "d theta / d tau in the flipped frame of the map"),
+        Var("traj_tip_x", ("sample",), "f8", "d_wall",
+            "x of the leg tip (real frame, walls at +-wall_gap/2)"),
         Var("traj_tip_y", ("sample",), "f8", "d_wall", "height of the leg tip"),
         Var("traj_joint_x", ("sample",), "f8", "d_wall", "x of the joint (real frame)"),
         Var("traj_joint_y", ("sample",), "f8", "d_wall", "height of the joint"),
@@ -40,15 +44,18 @@ def _trajectory_vars(cfg: dict, dim: int) -> list[Var]:
         Var("traj_status", (), "i1", "1", "ok: samples on the attractor; else the orbit's "
             "end, the samples its last leaps before it", ORBIT_STATUSES),
         Var("traj_n_ok", (), "i4", "1", "ok leaps before the samples end (the transient)"),
-        Var("release_t", ("release",), "f8", "1", "time tau of each release (Poincare section)", coord=True),
+        Var("release_t", ("release",), "f8", "1",
+            "time tau of each release (Poincare section)", coord=True),
         Var("release_theta", ("release",), "f8", "rad", "theta at each release (real frame)"),
-        Var("release_theta_dot", ("release",), "f8", "1", "d theta / d tau at each release (real frame)"),
+        Var("release_theta_dot", ("release",), "f8", "1",
+            "d theta / d tau at each release (real frame)"),
     ]
 
 
 def _trajectory_dims(cfg: dict, options: Options, dim: int) -> dict[str, Dim]:
     return {"sample": Dim(_n_samples(cfg, options), "index of the trajectory sample"),
-            "release": Dim(int(cfg["n_leaps"]) + 1, "index of the release on the sampled trajectory")}
+            "release": Dim(int(cfg["n_leaps"]) + 1,
+                           "index of the release on the sampled trajectory")}
 
 
 @cell_analysis("trajectory", {**defaults_of(Model.trajectory, "n_leaps", "dt"),
