@@ -21,8 +21,8 @@ determined" (:data:`RESONANCE_WINDOW`).
 
 ``B`` and ``C`` come from central differences of the exact Jacobian
 (:func:`dsac.analysis.map_jacobian`) along the eigenvector's real and imaginary parts:
-``B(u, .) = (J(x + h u) - J(x - h u)) / 2h`` and ``C(u, v, .)`` the mixed second difference of J, both O(h^2); the result at h and 2h gives
-the error estimate.
+``B(u, .) = (J(x + h u) - J(x - h u)) / 2h`` and ``C(u, v, .)`` the mixed second difference of
+J, both O(h^2); the result at h and 2h gives the error estimate.
 """
 
 from __future__ import annotations

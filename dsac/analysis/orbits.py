@@ -225,8 +225,8 @@ def climb_rate(model, z0=None, n: int = 50, n_transient: int = 200, *,
     """Mean climb over ``n`` leaps after ``n_transient``: the paper's "average climb rate" (Fig. 7,
     N ~ 50), named as everywhere else (CLI, JSON, datasets) by its unit.
 
-    ``climb_per_leap`` in d_wall; ``climb_speed`` in m/s, converted with the model's physical set when
-    it has one, else with footnote 1's d_wall = 0.045 m and the omega implied by gamma with
+    ``climb_per_leap`` in d_wall; ``climb_speed`` in m/s, converted with the model's physical set
+    when it has one, else with footnote 1's d_wall = 0.045 m and the omega implied by gamma with
     footnote 1's g (``units`` says which); ``leap_time`` mean duration of a leap in tau units.
     """
     n, lo = setting("climb", "n", n), setting("climb", "n_transient", n_transient)

@@ -103,4 +103,5 @@ CELL_REGIME_MEANING: dict[str, str] = {
 }
 
 __all__ = ["Regime", "TABLE", "REGIME", "REGIMES", "REGIME_CODE", "REGIME_MEANING",
-           "REGIME_LABEL", "REGIME_COLOUR", "stable_p1_regime", "CELL_REGIMES", "CELL_REGIME_MEANING"]
+           "REGIME_LABEL", "REGIME_COLOUR", "stable_p1_regime", "CELL_REGIMES",
+           "CELL_REGIME_MEANING"]

@@ -279,10 +279,12 @@ def cmd_classify(a: argparse.Namespace) -> int:
 def _classify_flags(p: argparse.ArgumentParser) -> None:
     d = library("dsac.analysis.classification:classify")
     p.add_argument("--transient", type=setting("classify", "n_transient", "transient"),
-                   default=d("n_transient"), help="forward-iteration transient at most (%(default)s)")
+                   default=d("n_transient"),
+                   help="forward-iteration transient at most (%(default)s)")
     p.add_argument("--keep", type=setting("classify", "n_keep", "keep"), default=d("n_keep"),
                    help="attractor points for period and Lyapunov (%(default)s)")
-    p.add_argument("--max-period", dest="max_period", type=setting("classify", "max_period", "max-period"),
+    p.add_argument("--max-period", dest="max_period",
+                   type=setting("classify", "max_period", "max-period"),
                    default=d("max_period"), help="longest period detected (%(default)s)")
     add_jacobian_arg(p, d)
 
@@ -329,9 +331,10 @@ def cmd_continue(a: argparse.Namespace) -> int:
         c = continuation(model, a.param, a.start, a.stop, n_steps=a.steps, guess=guess,
                          tol=a.tol, period=a.period, jacobian=a.jacobian, progress=progress)
     pts = [{"value": float(v), "theta": float(p.z[0]) if p.ok else None,
-            "theta_dot": float(p.z[1]) if p.ok else None, "period": int(p.period), "max_modulus": float(p.max_modulus),
-            "stable": bool(p.stable), "climb_per_leap": float(p.climb_per_leap),
-            "status": p.status} for v, p in zip(c.values, c.points, strict=True)]
+            "theta_dot": float(p.z[1]) if p.ok else None, "period": int(p.period),
+            "max_modulus": float(p.max_modulus), "stable": bool(p.stable),
+            "climb_per_leap": float(p.climb_per_leap), "status": p.status}
+           for v, p in zip(c.values, c.points, strict=True)]
     out = {"param": a.param, "from": a.start, "to": a.stop, "steps": a.steps,
            "period": a.period, "boundaries": [b.to_dict() for b in c.boundaries]}
     code = 0 if c.points[0].ok else 1  # no fixed point at --from: nothing was followed
@@ -445,6 +448,6 @@ SPECTRUM = Command("spectrum", "Welch power spectrum of theta(t) on the attracto
                    _spectrum_flags, cmd_spectrum)
 
 
-__all__ = ["CONTINUE_PARAMS", "ORBIT_CHUNK", "orbit_in_chunks", "FIXED_POINT", "ORBIT", "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM",
-           "cmd_fixed_point", "cmd_orbit", "cmd_classify", "cmd_continue", "cmd_climb",
-           "cmd_spectrum"]
+__all__ = ["CONTINUE_PARAMS", "ORBIT_CHUNK", "orbit_in_chunks", "FIXED_POINT", "ORBIT",
+           "CLASSIFY", "CONTINUE", "CLIMB", "SPECTRUM", "cmd_fixed_point", "cmd_orbit",
+           "cmd_classify", "cmd_continue", "cmd_climb", "cmd_spectrum"]

@@ -243,8 +243,9 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
                       help=f"{gs.meaning}, default {gs.default:g}, range {gs.range_text()}")
     om = PHYSICAL_PARAMS["omega"]
     grav.add_argument("--omega", dest="omega", type=number("omega"), default=None, metavar="W",
-                      help=f"{om.meaning} [{om.unit}]; sets gamma = g/(d_wall omega^2) with --g and "
-                      f"--d-wall (footnote 1: {G:g} m/s2, {D_WALL:g} m); range {om.range_text()}")
+                      help=f"{om.meaning} [{om.unit}]; sets gamma = g/(d_wall omega^2) with --g "
+                      f"and --d-wall (footnote 1: {G:g} m/s2, {D_WALL:g} m); "
+                      f"range {om.range_text()}")
     for name in ("g", "d_wall"):
         s = PHYSICAL_PARAMS[name]
         g.add_argument(flag(name), dest=name, type=number(name), default=None, metavar="X",
@@ -259,11 +260,13 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     r.add_argument("--phase-sign", dest="phase_sign", type=int, choices=READINGS["phase_sign"],
                    default=reading.phase_sign)
     r.add_argument("--wall-gap", dest="wall_gap", type=number("wall_gap"), default=reading.wall_gap,
-                   metavar="D", help="distance between the walls in d_wall (docs/MODEL.md: 1; paper text: 2)")
+                   metavar="D",
+                   help="distance between the walls in d_wall (docs/MODEL.md: 1; paper text: 2)")
     o = p.add_argument_group("solver options")
     for spec in OPTION_PARAMS.values():
         o.add_argument(flag(spec.name), dest=spec.name, type=number(spec.name), default=None,
-                       metavar="X", help=f"{spec.meaning}, default {spec.default:g}, range {spec.range_text()}")
+                       metavar="X",
+                       help=f"{spec.meaning}, default {spec.default:g}, range {spec.range_text()}")
     o.add_argument("--strict", nargs="*", default=[], metavar="FLAG",
                    help="flags that end a leap (status flagged), e.g. body_crosses_wall")
 
@@ -471,7 +474,7 @@ def at_most(command: str, flags: tuple[str, str], values: tuple[int, int], most:
 
 __all__ = ["UsageError", "Parser", "Command", "LibraryDefault", "library",
            "resolve_library_defaults", "given", "as_flag_error",
-           "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer", "setting",
-           "in_range", "flag",
+           "MODEL_DESTS", "request", "Progress", "number", "finite", "positive", "integer",
+           "setting", "in_range", "flag",
            "add_model_args", "add_preset_arg", "preset_of", "continuation_family",
            "add_jacobian_arg", "add_common_args", "model_from_args", "emit", "at_most"]

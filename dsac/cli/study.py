@@ -84,9 +84,9 @@ def _profile(text: str) -> Path:
     for p in (Path(text), ROOT / "profiles" / text):
         if (p / "config.yaml").is_file():
             return p.resolve()
-    names = sorted(p.name for p in (ROOT / "profiles").iterdir() if p.is_dir())
+    names = ", ".join(sorted(p.name for p in (ROOT / "profiles").iterdir() if p.is_dir()))
     raise argparse.ArgumentTypeError(f"--profile = {text!r}: no profile folder (with a "
-                                     f"config.yaml); allowed: a folder or one of {', '.join(names)}")
+                                     f"config.yaml); allowed: a folder or one of {names}")
 
 
 def _home() -> Path | None:

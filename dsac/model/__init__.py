@@ -340,7 +340,8 @@ class Model:
             raise ParameterError(
                 f"dt = {dt:g}: the samples of {n_ok} leaps lasting tau = {total:.4g} take "
                 f"{need / 2**30:.3g} GiB; allowed: at most {MAX_TRAJECTORY_BYTES / 2**30:g} GiB "
-                f"(dt >= {total * K.N_TRAJ_FIELDS * 8 / MAX_TRAJECTORY_BYTES:.3g}, or fewer n_leaps)")
+                f"(dt >= {total * K.N_TRAJ_FIELDS * 8 / MAX_TRAJECTORY_BYTES:.3g}, "
+                "or fewer n_leaps)")
         m = int(math.floor(total / dt)) + 1 if n_ok else 0
         out = np.full((max(m, 1), K.N_TRAJ_FIELDS), np.nan)
         rows = K.sample_kernel(theta, theta_dot, tau, self._q, n_ok, dt, out)  # type: ignore

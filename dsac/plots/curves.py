@@ -128,5 +128,5 @@ def off_curves(ds, boundary_kind: str, points: dict[str, np.ndarray]) -> np.ndar
                      for pt in pts], dtype=bool).reshape(len(pts))
 
 
-__all__ = ["CURVE_STYLE", "SPECIAL_STYLE", "special_flag", "special_kind", "on_curve", "curve_lines", "draw_curves",
-           "off_curves"]
+__all__ = ["CURVE_STYLE", "SPECIAL_STYLE", "special_flag", "special_kind", "on_curve",
+           "curve_lines", "draw_curves", "off_curves"]

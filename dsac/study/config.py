@@ -89,8 +89,9 @@ def check_config(config: dict, schema: str | os.PathLike | dict,
                               f"{', '.join(sorted(known))}")
         for role, sname in fig.get("sweeps", {}).items():
             if sname not in config.get("sweeps", {}):
-                raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; allowed: "
-                                  f"one of the sweeps {', '.join(sorted(config.get('sweeps', {})))}")
+                raise ConfigError(f"config error: figures.{fid}.sweeps.{role} = {sname!r}; "
+                                  "allowed: one of the sweeps "
+                                  f"{', '.join(sorted(config.get('sweeps', {})))}")
         if registry is not None:
             check_figure(config, fid, fig, registry[plot], resolve_sweep)
         check_figure_values(config, fid, fig)
@@ -272,8 +273,8 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     where = f"sweeps.{name}"
     grid = _given(sw.get("grid", {}))
     if not grid:
-        raise ConfigError(f"config error: {where}.grid = {short(sw.get('grid'))}; allowed: at least "
-                          f"one axis over {', '.join(GRID_PARAMS)}")
+        raise ConfigError(f"config error: {where}.grid = {short(sw.get('grid'))}; allowed: at "
+                          f"least one axis over {', '.join(GRID_PARAMS)}")
     if "omega" in grid and "gamma" in grid:
         raise ConfigError(f"config error: {where}.grid.gamma: allowed: a grid over omega or gamma, "
                           "not both")
@@ -298,7 +299,8 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
     n_outer = lengths[outer]
     if sw.get("shards", 1) > n_outer:
         raise ConfigError(f"config error: {where}.shards = {sw['shards']}; allowed: 1 to {n_outer} "
-                          f"(shards split the outer dimension {outer!r}, which has {n_outer} values)")
+                          f"(shards split the outer dimension {outer!r}, which has {n_outer} "
+                          "values)")
     shard, total = shard_nbytes(merged)
     if shard > MAX_SHARD_BYTES or total > MAX_SWEEP_BYTES:
         raise ConfigError(
@@ -336,8 +338,9 @@ def _check_sweep(config: dict, name: str, sw: dict) -> None:
                           "allowed: a parameter that is not also on the grid")
     spec = an.get("spectrum")
     if spec and spec["f_max"] > spec["samples_per_drive_period"] / 2:
-        raise ConfigError(f"config error: {where}.analysis.spectrum.f_max = {short(spec['f_max'])}; "
-                          f"allowed: at most the Nyquist frequency samples_per_drive_period / 2 = "
+        raise ConfigError(f"config error: {where}.analysis.spectrum.f_max = "
+                          f"{short(spec['f_max'])}; allowed: at most the Nyquist frequency "
+                          "samples_per_drive_period / 2 = "
                           f"{spec['samples_per_drive_period'] / 2:g} (above it the stored PSD "
                           "would be NaN)")
     cont = an.get("continuation")

@@ -50,7 +50,8 @@ def axis_length(ax: dict) -> int:
             raise ValueError
         num = int(num)
     except (KeyError, TypeError, ValueError, OverflowError):
-        raise ConfigError("= " + short(ax) + "; allowed: {values: [...]} or {start, stop, num}") from None
+        raise ConfigError("= " + short(ax)
+                          + "; allowed: {values: [...]} or {start, stop, num}") from None
     if not 1 <= num <= MAX_AXIS_VALUES:
         raise ConfigError(f"num = {num}; allowed: 1 to {MAX_AXIS_VALUES}")
     return num
@@ -106,7 +107,8 @@ def base_model(sweep: dict) -> Model:
         phys = phys.replace(omega=float(fixed["omega"]))
         params["gamma"] = gamma_from_omega(phys.omega, phys.g, phys.d_wall)
     reading = Reading(**sweep["reading"], release=sweep["release"])
-    options = Options(**{k: (tuple(v) if k == "strict" else v) for k, v in sweep["options"].items()})
+    options = Options(**{k: (tuple(v) if k == "strict" else v)
+                         for k, v in sweep["options"].items()})
     return Model(Params(**params), reading, options, phys)
 
 

@@ -186,7 +186,7 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         parts.append((p, ds))
     dims = ref_attrs["grid_dims"].split()
     outer = dims[0]
-    full = grid_coords(json.loads(ref_attrs["sweep_config"])) if sweep is None else grid_coords(sweep)
+    full = grid_coords(json.loads(ref_attrs["sweep_config"]) if sweep is None else sweep)
     for p, ds in parts:
         for d in dims[1:]:
             if not np.array_equal(ds[d].values, full[d]):
@@ -213,7 +213,8 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
     merged = xr.concat([ds for _p, ds in parts], dim=outer, data_vars="minimal",
                        coords="minimal", compat="override", join="override",
                        combine_attrs="override")
-    pos = {v: i for i, v in enumerate(full[outer].tolist())}  # grid order, whatever order the shards came in
+    # grid order, whatever order the shards came in
+    pos = {v: i for i, v in enumerate(full[outer].tolist())}
     merged = merged.isel({outer: np.argsort([pos[v] for v in merged[outer].values.tolist()],
                                             kind="stable")})
     if not np.array_equal(merged[outer].values, full[outer]):
@@ -225,7 +226,8 @@ def merge_shards(paths: Sequence[str | os.PathLike], sweep: dict | None = None):
         cfg = json.loads(merged.attrs["sweep_config"])
         cfg.pop("shards", None)
         merged.attrs["sweep_config"] = ordered_json(cfg)
-    merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0)) for _p, ds in parts))
+    merged.attrs["cells_failed"] = int(sum(int(ds.attrs.get("cells_failed", 0))
+                                           for _p, ds in parts))
     if any("cell_faults" in ds.attrs for _p, ds in parts):  # the sweep's on_cell_error: record
         reasons: dict[str, int] = {}
         for _p, ds in parts:

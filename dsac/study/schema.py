@@ -2,10 +2,10 @@
 
 ``workflow/schemas/config.schema.yaml`` declares every config section; :func:`validate`
 checks a config against it (filling ``default`` values as it goes) and turns the best-matching
-error into one line naming key, value and what is allowed, raised as a :class:`ConfigError`. The model parameter and option defaults come from :mod:`dsac.params`
-(:func:`table_defaults`), so do the per-cell analyses' bounds (:func:`table_bounds`, from
-``SETTINGS``, which the library and the CLI read too): the schema file's copies are
-documentation, kept equal by a test.
+error into one line naming key, value and what is allowed, raised as a :class:`ConfigError`.
+The model parameter and option defaults come from :mod:`dsac.params` (:func:`table_defaults`),
+so do the per-cell analyses' bounds (:func:`table_bounds`, from ``SETTINGS``, which the library
+and the CLI read too): the schema file's copies are documentation, kept equal by a test.
 """
 
 from __future__ import annotations
@@ -149,7 +149,8 @@ def _schema_message(err) -> str:
         name = extra[0] if extra else "?"
         where = f"{key}.{name}" if key != "(top level)" else name
         if pat:
-            return f"config error: {where}: the name is not allowed; allowed: names matching {list(pat)[0]}"
+            return (f"config error: {where}: the name is not allowed; allowed: names matching "
+                    f"{list(pat)[0]}")
         return f"config error: {where}: unknown key; allowed: {', '.join(allowed)}"
     if v == "required":
         missing = [r for r in val if r not in inst]
@@ -241,7 +242,8 @@ def validate(config: dict, schema: str | os.PathLike | dict) -> None:
     table_defaults(sch)
     table_bounds(sch)
     if not isinstance(config, dict):
-        raise ConfigError(f"config error: the config is {type(config).__name__}; allowed: a mapping")
+        raise ConfigError(f"config error: the config is {type(config).__name__}; "
+                          "allowed: a mapping")
     validator = _fill_defaults_validator(sch)
     err = best_match(validator.iter_errors(config))
     if err is not None:

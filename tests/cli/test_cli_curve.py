@@ -54,7 +54,8 @@ def test_json_run_has_the_curve_fields():
     assert code == 0, err
     d = json.loads(out)
     for key in ("kind", "period", "params", "units", "values", "z", "multipliers", "ns_angle",
-                "climb", "point_flags", "admissible", "status", "status_first", "special", "request"):
+                "climb", "point_flags", "admissible", "status", "status_first", "special",
+                "request"):
         assert key in d
     assert d["kind"] == "pd" and d["params"] == ["A", "omega"] and d["status"] == "max_points"
     assert d["units"] == ["rad", "rad s-1"] and len(d["values"]) == 4
