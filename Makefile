@@ -67,7 +67,7 @@ bytecode: $(STAMP)
 	@$(PY) -m compileall -q dsac >/dev/null
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check dsac tests workflow benchmarks
+	$(VENV)/bin/ruff check dsac tests workflow benchmarks tools
 
 bench: $(STAMP) bytecode
 	$(PY) benchmarks/leap.py
