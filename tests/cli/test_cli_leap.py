@@ -205,8 +205,8 @@ def test_commands_are_the_explicit_list():
     from dsac.cli import COMMANDS, build_parser
 
     sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
-    assert list(sub.choices) == ["leap", "fixed-point", "orbit", "classify", "continue", "climb",
-                                 "spectrum", "animate", "study", "check-cf"]
+    assert list(sub.choices) == ["leap", "fixed-point", "orbit", "classify", "continue", "curve",
+                                 "climb", "spectrum", "animate", "study", "check-cf"]
     assert len(COMMANDS) == len(sub.choices)
 
 

@@ -77,8 +77,8 @@ def test_continue_without_a_fixed_point_at_from_exits_1(capsys):
 def test_exit_codes_are_documented_in_help_and_readme(capsys):
     from dsac.cli import COMMANDS, EXIT_CODES, build_parser
 
-    assert len(COMMANDS) == 10
-    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"]):  # study: its own
+    assert len(COMMANDS) == 11
+    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"], ["curve"]):  # study: its own
         with pytest.raises(SystemExit) as e:
             build_parser().parse_args([*argv, "--help"])
         assert e.value.code == 0

@@ -36,10 +36,10 @@ def test_broadcast_inputs_warn_nothing(gait, jacobian):
     for name, args in _cases(gait).items():
         th, thd, ta = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in args))
         r = got[name]
-        assert r["theta"].shape == th.shape == r["status"].shape, name
+        assert r.theta.shape == th.shape == r.status_codes.shape, name
         if jacobian:
-            assert r["jacobian"].shape == (*th.shape, m.state_dim, m.state_dim)
+            assert r.jacobian.shape == (*th.shape, m.state_dim, m.state_dim)
         for idx in [(0,) * th.ndim, tuple(s - 1 for s in th.shape)]:  # first and last leap
             one = m.leap(float(th[idx]), float(thd[idx]), float(ta[idx]))
-            assert r["theta"][idx] == one.theta and r["theta_dot"][idx] == one.theta_dot, name
-            assert r["status"][idx] == 0  # ok, near the gait
+            assert r.theta[idx] == one.theta and r.theta_dot[idx] == one.theta_dot, name
+            assert r.status_codes[idx] == 0  # ok, near the gait

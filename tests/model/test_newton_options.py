@@ -95,7 +95,7 @@ def test_the_jacobian_of_p2_and_the_lyapunov_exponent_along_an_orbit(gait):
     assert r.jacobian.tolist() == [[-0.4107221265929104, 4.352767148867344],
                             [-0.3105459515202184, 1.4703253336239255]]
     it = m.iterate(*gait, n=20)
-    pts = np.vstack([np.array(gait)[None, :], np.column_stack([it["theta"], it["theta_dot"]])])
+    pts = np.vstack([np.array(gait)[None, :], np.column_stack([it.theta, it.theta_dot])])
     assert _plumbing.lyapunov_along(m, pts) == -0.09619345329963244
     assert _plumbing.lyapunov_along(m, pts, "forward") == -0.09619335922314409
 
