@@ -64,10 +64,20 @@ def _meanings(da) -> list[str]:
     return str(da.attrs.get("flag_meanings", "")).split()
 
 
+def _admissible(ds, i: int, n: int) -> np.ndarray:
+    """The curve ``i``'s points' admissibility (n booleans); a file without the variable or a
+    point without a value (-1) counts as admissible (nothing says it is not)."""
+    if "admissible" not in ds:
+        return np.ones(n, dtype=bool)
+    return np.asarray(ds["admissible"].values[i, :n]) != 0
+
+
 def curve_lines(ds) -> list[dict[str, Any]]:
     """The curves of a curves file as plain dicts, in the file's order: ``kind`` (pd, ns,
     fold), ``status``, ``values`` (n x 2, in the order of ``params``), ``params`` (the file's
-    ``curve_params``), ``special`` (a list of (kind, (v1, v2)))."""
+    ``curve_params``), ``admissible`` (n booleans: the gait at each point is one), ``special``
+    (a list of (kind, (v1, v2), admissible): a point between two curve points is at a gait
+    only if both are)."""
     params = str(ds.attrs["curve_params"]).split()
     kinds, stats = _meanings(ds.curve_kind), _meanings(ds.curve_status)
     sk = [special_kind(m) for m in _meanings(ds.special_kind)]
@@ -75,40 +85,92 @@ def curve_lines(ds) -> list[dict[str, Any]]:
     for i in range(ds.sizes["curve"]):
         n = int(ds.point_count.values[i])
         vals = np.column_stack([ds[p].values[i, :n] for p in params])
-        special = [(sk[int(ds.special_kind.values[i, j])],
-                    tuple(float(ds[f"special_{p}"].values[i, j]) for p in params))
-                   for j in range(int(ds.special_count.values[i]))]
+        adm = _admissible(ds, i, n)
+        special = []
+        for j in range(int(ds.special_count.values[i])):
+            k = int(ds.special_index.values[i, j]) if "special_index" in ds else -1
+            near = adm[max(k, 0):k + 2] if 0 <= k < n else adm
+            special.append((sk[int(ds.special_kind.values[i, j])],
+                            tuple(float(ds[f"special_{p}"].values[i, j]) for p in params),
+                            bool(np.all(near))))
         out.append({"kind": kinds[int(ds.curve_kind.values[i])],
                     "status": stats[int(ds.curve_status.values[i])], "values": vals,
-                    "params": params, "special": special})
+                    "params": params, "admissible": adm, "special": special})
     return out
+
+
+#: how an inadmissible stretch of a curve is drawn: the curve's line style in this colour and
+#: width (thinner and grey beside the admissible stretches' black, 1.1)
+INADMISSIBLE_STYLE = {"color": "0.5", "lw": 0.8}
+#: the legend text of the inadmissible stretches (:data:`dsac.params.MU_MAX` filled in)
+INADMISSIBLE_LABEL = "not a gait: needs the wall to pull or friction > μ = {mu:g}"
+#: what a special point's legend text gains when one of its kind is drawn hollow
+HOLLOW_NOTE = " (hollow: not a gait)"
+
+
+def _runs(xy: np.ndarray, good: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The polyline ``xy`` (n x 2) as two lines, NaN rows between their pieces: the segments
+    whose two ends are both ``good``, and the others (each segment in exactly one)."""
+    seg = good[:-1] & good[1:]
+    parts: tuple[list, list] = ([], [])
+    start = 0
+    for j in range(1, len(seg) + 1):  # a piece ends where the kind of segment changes
+        if j == len(seg) or seg[j] != seg[start]:
+            parts[0 if seg[start] else 1].append(xy[start:j + 1])
+            start = j
+    gap = np.full((1, 2), np.nan)
+    join = lambda ps: (np.concatenate([r for p in ps for r in (p, gap)][:-1])  # noqa: E731
+                       if ps else np.empty((0, 2)))
+    return join(parts[0]), join(parts[1])
 
 
 def draw_curves(ax, ds, x: str, y: str, kinds=("pd",)) -> list:
     """The curves of ``kinds`` of the curves file ``ds`` on ``ax`` (``x`` across, ``y`` up:
-    the file's two parameters): a line per curve, every codimension-2 point marked; returns
-    the legend handles (one per curve kind and one per kind of point drawn)."""
+    the file's two parameters): a line per curve (its stretches through inadmissible gaits
+    in :data:`INADMISSIBLE_STYLE`, gid ``curve_<kind>_inadmissible``), every codimension-2
+    point marked (hollow at an inadmissible gait); returns the legend handles (one per curve
+    kind, one per kind of point drawn, one for the inadmissible stretches if any)."""
     from matplotlib.lines import Line2D
 
-    handles, seen = [], set()
+    from ..params import MU_MAX
+
+    handles, seen, hollow, bad_line = [], {}, set(), False
     for c in curve_lines(ds):
         if c["kind"] not in kinds or len(c["values"]) == 0:
             continue
         ix, iy = c["params"].index(x), c["params"].index(y)
         _b, ls, label = CURVE_STYLE[c["kind"]]
-        ax.plot(c["values"][:, ix], c["values"][:, iy], ls, color="k", lw=1.1,
-                label="_nolegend_", gid=f"curve_{c['kind']}")
+        xy, adm = c["values"][:, [ix, iy]], c["admissible"]
+        good, bad = (xy, np.empty((0, 2))) if adm.all() else _runs(xy, adm)
+        if len(good):
+            ax.plot(good[:, 0], good[:, 1], ls, color="k", lw=1.1, label="_nolegend_",
+                    gid=f"curve_{c['kind']}")
+        if len(bad):
+            bad_line = True
+            ax.plot(bad[:, 0], bad[:, 1], ls, **INADMISSIBLE_STYLE, label="_nolegend_",
+                    gid=f"curve_{c['kind']}_inadmissible")
         if c["kind"] not in seen:
-            seen.add(c["kind"])
+            seen[c["kind"]] = len(handles)
             handles.append(Line2D([], [], color="k", lw=1.1, ls=ls, label=label))
-        for kind, v in c["special"]:
+        for kind, v, ok in c["special"]:
             marker, text = SPECIAL_STYLE.get(kind, ("o", kind))
-            ax.plot([v[ix]], [v[iy]], marker, color="tab:red", mec="k", mew=0.4, ms=4.5,
-                    zorder=5, label="_nolegend_", gid=f"special_{kind}")
+            face = {} if ok else {"mfc": "none", "mec": "tab:red", "mew": 0.9}
+            ax.plot([v[ix]], [v[iy]], marker, **{"color": "tab:red", "mec": "k", "mew": 0.4,
+                                                 **face}, ms=4.5, zorder=5,
+                    label="_nolegend_", gid=f"special_{kind}")
             if kind not in seen:
-                seen.add(kind)
-                handles.append(Line2D([], [], ls="", marker=marker, color="tab:red", mec="k",
-                                      mew=0.4, ms=4.5, label=text))
+                seen[kind] = len(handles)
+                handles.append(None)
+            if not ok:
+                hollow.add(kind)
+            h = {"mfc": "none", "mec": "tab:red", "mew": 0.9} if kind in hollow else {}
+            handles[seen[kind]] = Line2D(
+                [], [], ls="", marker=marker, **{"color": "tab:red", "mec": "k", "mew": 0.4,
+                                                 **h}, ms=4.5,
+                label=text + (HOLLOW_NOTE if kind in hollow else ""))
+    if bad_line:
+        handles.append(Line2D([], [], ls="-", **INADMISSIBLE_STYLE,
+                              label=INADMISSIBLE_LABEL.format(mu=MU_MAX)))
     return handles
 
 
@@ -128,5 +190,6 @@ def off_curves(ds, boundary_kind: str, points: dict[str, np.ndarray]) -> np.ndar
                      for pt in pts], dtype=bool).reshape(len(pts))
 
 
-__all__ = ["CURVE_STYLE", "SPECIAL_STYLE", "special_flag", "special_kind", "on_curve", "curve_lines", "draw_curves",
-           "off_curves"]
+__all__ = ["CURVE_STYLE", "SPECIAL_STYLE", "INADMISSIBLE_STYLE", "INADMISSIBLE_LABEL",
+           "HOLLOW_NOTE", "special_flag", "special_kind", "on_curve", "curve_lines",
+           "draw_curves", "off_curves"]
