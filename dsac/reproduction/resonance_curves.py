@@ -12,7 +12,9 @@ one row per (omega, J_Bs, curve) (``results/reproduction/resonance_curves.csv``,
 ``reproduction_resonance_curves``), beside the audit's values
 (:data:`dsac.reproduction.resonance.AUDIT_1TO2`) and the direct Newton solution of
 :func:`dsac.reproduction.resonance.solve_1to2` (``resonance_1to2.csv``'s method) started from
-the curve's point.
+the curve's point, and whether the P1 there is a gait at all (``admissible``,
+``inadmissible_why``, ``friction_demand``, ``max_lambda_n``: :func:`dsac.analysis.admissibility`
+of its leap; ``admissible_points``: how many of the curve's points are admissible).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import continuation, continue_curve
+from ..analysis import admissibility, continuation, continue_curve
 from ..model import Model
 from .resonance import AUDIT_1TO2, RESONANCE_POINTS, solve_1to2
 
@@ -66,6 +68,7 @@ def curve_1to2(omega: float, J_Bs: float, kind: str, leg_com: float) -> dict[str
                        {"A": a, "leg_com": leg_com}, bounds=BOUNDS, max_points=MAX_POINTS,
                        direction="both", stop_on_flags=False)
     row.update(points=len(c), curve_status=c.status,
+               admissible_points=int(np.sum(np.asarray(c.admissible, dtype=bool))),
                specials=" ".join(s.kind for s in c.special))
     hits = [s for s in c.special if s.kind == "1:2"]
     if not hits:
@@ -73,6 +76,8 @@ def curve_1to2(omega: float, J_Bs: float, kind: str, leg_com: float) -> dict[str
     s = hits[0]
     m = np.asarray(s.multipliers, dtype=complex)
     ref = AUDIT_1TO2.get((omega, J_Bs), (math.nan, math.nan))
+    gait = admissibility(_model(omega, J_Bs, float(s.values[1])).replace(
+        A=float(s.values[0])), np.asarray(s.z, dtype=float)[None, :])  # the P1's one leap
     newton = solve_1to2(omega, J_Bs, (float(s.values[1]), float(s.values[0])))
     if newton["status"] == "ok":  # the direct solution, from the curve's point
         row.update(newton_leg_com=newton["leg_com"], newton_A=newton["A"],
@@ -83,7 +88,10 @@ def curve_1to2(omega: float, J_Bs: float, kind: str, leg_com: float) -> dict[str
                mult1_re=float(m[0].real), mult1_im=float(abs(m[0].imag)),
                mult2_re=float(m[1].real), mult2_im=float(abs(m[1].imag)),
                audit_leg_com=ref[0], audit_A=ref[1],
-               d_leg_com=float(s.values[1]) - ref[0], d_A=float(s.values[0]) - ref[1])
+               d_leg_com=float(s.values[1]) - ref[0], d_A=float(s.values[0]) - ref[1],
+               admissible=str(gait.admissible).lower(), inadmissible_why=" ".join(gait.why),
+               friction_demand=float(gait.friction_demand),
+               max_lambda_n=float(gait.max_lambda_n))
     return row
 
 
@@ -111,8 +119,9 @@ def resonance_curves_table(progress=None) -> list[dict[str, Any]]:
 CURVE_COLUMNS = ("omega", "J_Bs", "curve", "status", "leg_com", "A", "audit_leg_com",
                  "audit_A", "d_leg_com", "d_A", "newton_leg_com", "newton_A",
                  "d_newton_leg_com", "d_newton_A", "theta", "theta_dot", "mult1_re", "mult1_im",
-                 "mult2_re", "mult2_im", "seed_leg_com", "seed_A", "points", "curve_status",
-                 "specials")
+                 "mult2_re", "mult2_im", "admissible", "inadmissible_why",
+                 "friction_demand", "max_lambda_n", "seed_leg_com", "seed_A", "points",
+                 "admissible_points", "curve_status", "specials")
 
 
 __all__ = ["A_RANGE", "PD_SEED_LEG_COM", "NS_OFFSET", "BOUNDS", "MAX_POINTS", "CURVE_COLUMNS",
