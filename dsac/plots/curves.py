@@ -5,9 +5,8 @@ over two parameters (its ``curve_params``); :func:`curve_lines` reads them as pl
 :func:`draw_curves` draws them over the axes of a regime map of the same plane (a line per
 curve, its stretches through gaits that are not gaits grey and thinner and its codimension-2
 points there hollow, one legend entry per kind and one saying "not a gait" when any), and
-:func:`on_curve` says
-whether a point lies on one (a seed already continued, a per-row boundary point the curve
-replaces on the map).
+:func:`on_curve` says whether a point lies on one (a seed already continued, a per-row
+boundary point the curve replaces on the map).
 """
 
 from __future__ import annotations
