@@ -78,7 +78,8 @@ def test_exit_codes_are_documented_in_help_and_readme(capsys):
     from dsac.cli import COMMANDS, EXIT_CODES, build_parser
 
     assert len(COMMANDS) == 11
-    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"], ["curve"]):  # study: its own
+    # study: its own exit codes
+    for argv in ([], ["leap"], ["orbit"], ["fixed-point"], ["spectrum"], ["curve"]):
         with pytest.raises(SystemExit) as e:
             build_parser().parse_args([*argv, "--help"])
         assert e.value.code == 0
