@@ -329,5 +329,20 @@ class StanceProfile(Result):
     statuses: ClassVar[tuple[str, ...]] = STATUSES
 
 
+@dataclass(frozen=True)
+class WallForce(Result):
+    """The wall's force on the robot at one stance state, :meth:`dsac.Model.wall_force`
+    (docs/MODEL.md §3).
+
+    Attributes
+    ----------
+    lambda_n, lambda_t : float
+        Normal and tangential wall force [(m + M) d_wall omega^2] (lambda_n <= 0: compression).
+    """
+
+    lambda_n: float
+    lambda_t: float
+
+
 __all__ = ["FAMILY", "Result", "plain", "LeapResult", "MapResult", "Leaps", "Iteration",
-           "Trajectory", "StanceProfile"]
+           "Trajectory", "StanceProfile", "WallForce"]

@@ -298,24 +298,44 @@ def _periodic(model, p1, fk: FixedPoint, leaps_done: int = 0) -> Classification:
                  n_leaps=leaps_done)
 
 
+@dataclass(frozen=True)
+class CellRegime(Result):
+    """Fig. 3's verdict of one (A, omega) cell, :func:`cell_regime`.
+
+    Attributes
+    ----------
+    regime : str
+        The verdict [names]: one of :data:`dsac.analysis.regimes.CELL_REGIMES`.
+    p1 : FixedPoint or None
+        The period-1 point [rad and 1] (None: ``"no_fp"``).
+    p2 : FixedPoint or None
+        The stable period-2 orbit [rad and 1] (None unless ``"p2"``).
+    """
+
+    regime: str
+    p1: FixedPoint | None
+    p2: FixedPoint | None
+
+
 def cell_regime(model, warm: Iterable = (), attractor: bool = True, *, jacobian: str = "exact"
-                ) -> tuple[str, FixedPoint | None, FixedPoint | None]:
+                ) -> CellRegime:
     """Fig. 3's verdict of one (A, omega) cell (:data:`dsac.analysis.regimes.CELL_REGIMES`):
     ``"no_fp"``, ``"stable_p1"``, ``"p2"`` (P1 unstable, a stable period-2 orbit: looked for
     along the critical eigenvector of a doubling, then, with ``attractor``, by :func:`classify`
-    from the P1) or ``"unstable"`` (P1 unstable, no stable P2). Returns (regime, P1, P2)."""
+    from the P1) or ``"unstable"`` (P1 unstable, no stable P2). A :class:`CellRegime`: the
+    ``regime``, its ``p1`` and ``p2``."""
     p1 = preferred_p1(model, warm, jacobian=jacobian)
     if p1 is None:
-        return "no_fp", None, None
+        return CellRegime("no_fp", None, None)
     if p1.stable:
-        return "stable_p1", p1, None
+        return CellRegime("stable_p1", p1, None)
     p2 = p2_near(model, p1, jacobian=jacobian)
     if p2 is None and attractor:
         cl = classify(model, n_transient=200, n_keep=100, warm=p1, jacobian=jacobian)
         if cl.attractor is not None and cl.attractor.period == 2 and cl.attractor.stable:
             p2 = cl.attractor
-    return ("p2" if p2 is not None else "unstable"), p1, p2
+    return CellRegime("p2" if p2 is not None else "unstable", p1, p2)
 
 
-__all__ = ["Classification", "classify", "cell_regime", "LYAP_ZERO", "CLASSIFY_P2_OFFSETS",
-           "NUMERICAL_ENDS"]
+__all__ = ["Classification", "classify", "CellRegime", "cell_regime", "LYAP_ZERO",
+           "CLASSIFY_P2_OFFSETS", "NUMERICAL_ENDS"]

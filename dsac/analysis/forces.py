@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import ADMISSIBILITY, INADMISSIBLE_FLAGS, MU_MAX
-from ..results import Result
+from ..results import Result, WallForce
 from .maps import TWO_PI, pad
 
 
@@ -42,30 +42,51 @@ class Admissibility(Result):
     max_lambda_n: float
 
 
-def friction_demand(model, orbit) -> tuple[float, float]:
-    """(friction coefficient needed, largest lambda_n) over the stances of a periodic orbit.
+@dataclass(frozen=True)
+class FrictionDemand(Result):
+    """The friction a periodic orbit needs, :func:`friction_demand` (docs/MODEL.md §6).
+
+    Attributes
+    ----------
+    friction_demand : float
+        max |lambda_t| / |lambda_n| over the orbit's stances [1], each sampled at its RK steps
+        plus uniform points (+inf where lambda_n >= 0: no friction coefficient suffices; NaN
+        when a leap of the orbit fails).
+    max_lambda_n : float
+        The largest normal wall force over those samples [(m + M) d_wall omega^2] (> 0: the
+        wall pulls; NaN when a leap of the orbit fails).
+    """
+
+    friction_demand: float
+    max_lambda_n: float
+
+
+def friction_demand(model, orbit) -> FrictionDemand:
+    """The friction coefficient needed and the largest lambda_n over the stances of a periodic
+    orbit, a :class:`FrictionDemand`.
 
     The demand is max |lambda_t| / |lambda_n| over every stance (docs/MODEL.md §3). Where
     lambda_n reaches 0 or above (the wall would have to pull: ``tension_landing`` /
-    ``tension_stance``) no friction coefficient suffices and the demand is +inf. (NaN, NaN)
+    ``tension_stance``) no friction coefficient suffices and the demand is +inf. Both NaN
     when a leap of the orbit fails.
     """
     need, top = 0.0, -math.inf
     for z in np.atleast_2d(orbit):
         pr = model.stance_profile(z)
         if pr.status != "ok" or pr.lambda_n.size == 0:
-            return math.nan, math.nan
+            return FrictionDemand(math.nan, math.nan)
         lam, lt = pr.lambda_n, pr.lambda_t
         top = max(top, float(np.max(lam)))
         if np.any(lam >= 0.0):
             need = math.inf
         else:
             need = max(need, float(np.max(np.abs(lt) / np.abs(lam))))
-    return need, top
+    return FrictionDemand(need, top)
 
 
-def release_force(model, z) -> tuple[float, float]:
-    """(lambda_n, lambda_t) at the paper's release tau = 2 pi of a stance ending in ``z``."""
+def release_force(model, z) -> WallForce:
+    """The wall force at the paper's release tau = 2 pi of a stance ending in ``z``: a
+    :class:`~dsac.results.WallForce` (``lambda_n``, ``lambda_t``)."""
     return model.wall_force(TWO_PI, float(z[0]), float(z[1]))
 
 
@@ -101,4 +122,4 @@ def admissibility(model, orbit, flags=()) -> Admissibility:
                          tuple(sorted(seen, key=lambda f: order.get(f, len(order)))), need, top)
 
 
-__all__ = ["Admissibility", "friction_demand", "release_force", "admissibility"]
+__all__ = ["Admissibility", "FrictionDemand", "friction_demand", "release_force", "admissibility"]

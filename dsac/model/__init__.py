@@ -39,7 +39,15 @@ from ..params import (
     setting,
     state_value,
 )
-from ..results import Iteration, LeapResult, Leaps, MapResult, StanceProfile, Trajectory
+from ..results import (
+    Iteration,
+    LeapResult,
+    Leaps,
+    MapResult,
+    StanceProfile,
+    Trajectory,
+    WallForce,
+)
 from .newton import NEWTON, NewtonOptions, NewtonResult, jacobian_code, newton_result
 
 
@@ -281,13 +289,13 @@ class Model:
         lam, lt = K.record_forces(grid, rec, nrec, self._q)  # type: ignore[attr-defined]
         return StanceProfile(grid, lam, lt, "ok")
 
-    def wall_force(self, tau: float, theta: float, theta_dot: float) -> tuple[float, float]:
-        """(lambda_n, lambda_t), the wall's force on the robot in stance at (tau, theta, theta')
-        (docs/MODEL.md §3; lambda_n <= 0 is compression). At tau = 2 pi and the state after a
-        leap: the force at the paper's release."""
+    def wall_force(self, tau: float, theta: float, theta_dot: float) -> WallForce:
+        """The wall's force on the robot in stance at (tau, theta, theta') (docs/MODEL.md §3): a
+        :class:`~dsac.results.WallForce`, ``lambda_n`` (<= 0 is compression) and ``lambda_t``.
+        At tau = 2 pi and the state after a leap: the force at the paper's release."""
         theta, theta_dot, tau = _release_state(theta, theta_dot, tau)
         lam, lt = K.stance_force(tau, theta, theta_dot, self._q)  # type: ignore
-        return float(lam), float(lt)
+        return WallForce(float(lam), float(lt))
 
     # -- N leaps ---------------------------------------------------------------------------
     def iterate(self, theta: float, theta_dot: float, tau: float = 0.0, n: int = 100,

@@ -93,7 +93,8 @@ def analogue_dataset(omegas: Sequence[float] = ANALOGUE_OMEGAS, A: float = 0.8,
             raised.update(m.leap(float(z[0]), float(z[1]), 0.0).flags)
         flags.append(" ".join(f for f in FLAGS if f in raised))
         top[i], pulled[i] = _forces(m, pts[-n_forces:])
-        need[i] = friction_demand(m, pts[-per[i]:] if per[i] else pts[-n_forces:])[0]
+        kept = pts[-per[i]:] if per[i] else pts[-n_forces:]
+        need[i] = friction_demand(m, kept).friction_demand
         sp = power_spectrum(m, pts[-1], n_leaps=SPECTRUM_LEAPS, n_transient=0)
         if sp.status == "ok":
             psd[i] = _resample(np.asarray(sp.freq), np.asarray(sp.psd), FREQ)

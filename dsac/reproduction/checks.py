@@ -115,8 +115,9 @@ def check_regions(s: Setup, ctx: dict) -> dict:
         for i, a in enumerate(REGION_A):
             warm = [x.z for x in (prev, prev_col[i], p1t) if x is not None]
             m = s.model(A=a, omega=w)
-            reg, p1, p2 = cell_regime(m, warm)
-            gait = p1 if reg == "stable_p1" else p2
+            cell = cell_regime(m, warm)
+            reg, p1 = cell.regime, cell.p1
+            gait = p1 if reg == "stable_p1" else cell.p2
             if gait is not None and not gait.climb_per_leap > 0:
                 reg = "descending"  # the paper's regions are of climbing gaits
             if reg in ("stable_p1", "p2"):
@@ -284,7 +285,8 @@ def check_eq3(s: Setup, ctx: dict) -> dict:
     if p1 is None:
         return row(s, "eq3", "no period-1 point to compare", "not reproducible")
     m = s.model()
-    lam, lt = release_force(m, p1.z)
+    force = release_force(m, p1.z)
+    lam, lt = force.lambda_n, force.lambda_t
     pr = m.stance_profile(p1.z)
     lam_min = float(np.min(pr.lambda_n)) if pr.lambda_n.size else math.nan
     mc = Model(m.params, m.reading.replace(release="contact"), m.options)

@@ -67,15 +67,17 @@ def stability_maps(A_values: Sequence[float], omega_values: Sequence[float],
         for i, a in enumerate(A):
             m = su.model(A=a, omega=w)
             warm = [x.z for x in (last_p, prev_p[i], gait) if x is not None]
-            r, p1, p2 = cell_regime(m, warm)
+            cell = cell_regime(m, warm)
+            r, p1, p2 = cell.regime, cell.p1, cell.p2
             reg[i, j] = CELL_REGIMES.index(r)
             if p1 is not None:
                 mod_p[i, j] = p1.max_modulus
                 climb_p[i, j] = p1.climb_per_leap
-                lam_rel[i, j] = release_force(m, p1.z)[0]
+                lam_rel[i, j] = release_force(m, p1.z).lambda_n
             gaitorb = p1.orbit if r == "stable_p1" else (p2.orbit if r == "p2" else None)
             if gaitorb is not None:
-                fric[i, j], lam_top[i, j] = friction_demand(m, gaitorb)
+                need = friction_demand(m, gaitorb)
+                fric[i, j], lam_top[i, j] = need.friction_demand, need.max_lambda_n
             mc = Model(m.params, m.reading.replace(release="contact"), m.options)
             cwarm = [x.z for x in (last_c, prev_c[i]) if x is not None]
             if p1 is not None:

@@ -177,11 +177,12 @@ def test_stance_profile_and_wall_force(model, z, size, points, sums, release):
         assert (pr.tau[i], pr.lambda_n[i], pr.lambda_t[i]) == pytest.approx(
             (tau, lam, lt), rel=1e-12, abs=1e-14)
     assert (pr.lambda_n.sum(), pr.lambda_t.sum()) == pytest.approx(sums, rel=1e-12)
-    assert model.wall_force(TWO_PI, z[0], z[1]) == pytest.approx(release, rel=1e-12)
+    f = model.wall_force(TWO_PI, z[0], z[1])
+    assert (f.lambda_n, f.lambda_t) == pytest.approx(release, rel=1e-12)
     r = model.leap(*z)
     if model.reading.release == "paper":  # the profile's last point is the release of z's leap
-        assert model.wall_force(pr.tau[-1], r.theta, r.theta_dot) == (
-            pr.lambda_n[-1], pr.lambda_t[-1])
+        f = model.wall_force(pr.tau[-1], r.theta, r.theta_dot)
+        assert (f.lambda_n, f.lambda_t) == (pr.lambda_n[-1], pr.lambda_t[-1])
     assert pr.lambda_n.max() == pytest.approx(r.max_lambda_n, abs=1e-6)
     assert model.stance_profile(z, n=7).tau.size < size
     failed = model.stance_profile((2.5, -4.0))

@@ -47,9 +47,9 @@ def test_friction_above_mu_max_under_eq3_only():
     """The literal model's P2 at (A, omega) = (0.85, 50) needs friction 11.4 > MU_MAX; the
     preset paper_fit's P1 (release eq. (2)) samples 10.6, which eq. (2) does not judge."""
     m = Setup("x").model(A=0.85, omega=50.0)
-    reg, _p1, p2 = cell_regime(m, [])
-    assert reg == "p2"
-    a = gait_admissibility(m, p2)
+    cell = cell_regime(m, [])
+    assert cell.regime == "p2"
+    a = gait_admissibility(m, cell.p2)
     assert a.why == ("friction",) and a.friction_demand == pytest.approx(11.38, abs=0.01)
     mf = get_preset("paper_fit").model()
     p1 = preferred_p1(mf, wide=True)

@@ -37,11 +37,13 @@ def _examples(gait) -> dict:
     """One way to get each type of the family, by the type's name (called when tested)."""
     from dsac.analysis import (
         admissibility,
+        cell_regime,
         classify,
         climb_rate,
         continuation,
         continue_curve,
         fixed_point,
+        friction_demand,
         lyapunov_ns,
         map_jacobian,
         ns_criticality,
@@ -81,6 +83,9 @@ def _examples(gait) -> dict:
         "Admissibility": lambda: admissibility(m, [gait]),
         "NormalForm": lambda: lyapunov_ns(lambda x: rot, np.zeros(2)),
         "Criticality": lambda: ns_criticality(m, gait),
+        "WallForce": lambda: m.wall_force(2 * np.pi, *gait),
+        "FrictionDemand": lambda: friction_demand(m, [gait]),
+        "CellRegime": lambda: cell_regime(m, [gait]),
     }
 
 
@@ -269,4 +274,5 @@ def test_admissibility_and_friction_give_the_same_numbers(gait):
     a = admissibility(m, [gait])
     assert a.admissible and a.why == () and a.flags == ("body_crosses_wall", "tip_into_wall")
     _same([a.friction_demand, a.max_lambda_n], [3.955071857391154, -0.19683871033492564])
-    _same(friction_demand(m, [gait]), [3.9550718573911476, -0.19683871033492545])
+    need = friction_demand(m, [gait])
+    _same([need.friction_demand, need.max_lambda_n], [3.9550718573911476, -0.19683871033492545])

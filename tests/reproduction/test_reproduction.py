@@ -160,12 +160,12 @@ def test_friction_demand_and_stance_profile_at_the_gait():
     assert pr.tau[0] == pytest.approx((lr.flight_time + math.pi) % (2 * math.pi), abs=1e-9)
     assert pr.tau[-1] == pytest.approx(2 * math.pi, abs=1e-12)
     assert np.max(pr.lambda_n) == pytest.approx(lr.max_lambda_n, abs=1e-9)  # at landing
-    need, top = AN.friction_demand(m, np.array([GAIT]))
+    need = AN.friction_demand(m, np.array([GAIT])).friction_demand
     assert need == pytest.approx(3.955, abs=2e-3)
     assert need >= lr.friction_demand - 1e-9          # dense >= the kernel's step points
-    lam, lt = AN.release_force(m, GAIT)
-    assert lam == pytest.approx(pr.lambda_n[-1], abs=1e-6)
-    assert lt == pytest.approx(-0.941, abs=2e-3)
+    rel = AN.release_force(m, GAIT)
+    assert rel.lambda_n == pytest.approx(pr.lambda_n[-1], abs=1e-6)
+    assert rel.lambda_t == pytest.approx(-0.941, abs=2e-3)
 
 
 def test_basin_tiny_grid(gait):
