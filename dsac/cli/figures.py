@@ -35,7 +35,7 @@ def cmd_animate(a: argparse.Namespace) -> int:
     except OSError as e:  # e.g. the folder is not writable
         raise UsageError(f"dsac animate: --out = {a.out!r}: "
                          f"{e.strerror or type(e).__name__}") from None
-    emit(info, a.json, request(a, model))
+    emit(info.to_dict(), a.json, request(a, model))
     return 0
 
 

@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
 from ..analysis.orbits import state_on_attractor
 from ..io import atomic_path
-from ..results import Trajectory
+from ..results import Result, Trajectory
 
 #: the size of a frame in inches (its pixels: this times the dpi)
 FIGSIZE = (3.4, 4.2)
@@ -34,6 +35,34 @@ GIF_BYTES_PER_PIXEL = 2
 #: bytes per pixel of one frame held once whatever the count: the RGBA canvas, its RGB copy,
 #: the quantizer's and the writer's working images (measured ~15)
 GIF_FIXED_BYTES_PER_PIXEL = 16
+
+
+@dataclass(frozen=True)
+class Animation(Result):
+    """A GIF written, :func:`render_gif` and :func:`animate_model`.
+
+    Attributes
+    ----------
+    frames : int
+        Frames drawn [1].
+    fps : int
+        Frames per second [1/s].
+    climb : float
+        How far the tip rose from the first frame to the last [d_wall].
+    path : str
+        The GIF [file path].
+    leaps : int or None
+        Leaps asked for [1] (:func:`animate_model`; None from :func:`render_gif`, left out of
+        :meth:`to_dict`).
+    """
+
+    frames: int
+    fps: int
+    climb: float
+    path: str
+    leaps: int | None = None
+
+    _omit_if_none: ClassVar[tuple[str, ...]] = ("leaps",)
 
 
 def frame_pixels(dpi: int) -> tuple[int, int]:
@@ -88,9 +117,9 @@ def frames(model, n_leaps: int = 6, n_transient: int = 300,
 
 def render_gif(tr: Trajectory, path: str | os.PathLike, wall_gap: float = 1.0, fps: int = 20,
                dpi: int = 80, omega: float | None = None, title: str = "",
-               progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+               progress: Callable[[int, int], None] | None = None) -> Animation:
     """Render a sampled motion to a GIF (written through :func:`dsac.io.atomic_path`);
-    ``progress(done, total)`` after each frame."""
+    ``progress(done, total)`` after each frame. An :class:`Animation` (no ``leaps``)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -150,14 +179,13 @@ def render_gif(tr: Trajectory, path: str | os.PathLike, wall_gap: float = 1.0, f
     with atomic_path(path) as tmp:
         images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                        duration=int(round(1000 / fps)), loop=0, optimize=False, disposal=1)
-    return {"frames": n, "fps": fps, "climb": float(tr.tip_y[-1] - tr.tip_y[0]),
-            "path": str(path)}
+    return Animation(n, fps, float(tr.tip_y[-1] - tr.tip_y[0]), str(path))
 
 
 def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient: int = 300,
                   fps: int = 20, frames_per_leap: int = 24, dpi: int = 80,
-                  progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
-    """Sample ``model`` on its attractor and write the GIF; returns a short summary. Settings
+                  progress: Callable[[int, int], None] | None = None) -> Animation:
+    """Sample ``model`` on its attractor and write the GIF; an :class:`Animation`. Settings
     past the frame or memory budget (:func:`animation_problem`) are a ``ValueError`` before any
     work starts. ``progress(done, total)`` is called after each frame drawn."""
     why = animation_problem(n_leaps, frames_per_leap, dpi)
@@ -169,9 +197,8 @@ def animate_model(model, path: str | os.PathLike, n_leaps: int = 6, n_transient:
              f"{model.reading.release} release, walls {model.reading.wall_gap:g} d_wall apart")
     info = render_gif(tr, path, wall_gap=model.reading.wall_gap, fps=fps, dpi=dpi,
                       omega=model.omega, title=title, progress=progress)
-    info["leaps"] = int(n_leaps)
-    return info
+    return replace(info, leaps=int(n_leaps))
 
 
-__all__ = ["animate_model", "render_gif", "frames", "FIGSIZE", "MAX_FRAMES", "MAX_GIF_BYTES",
-           "frame_pixels", "frame_count", "gif_nbytes", "animation_problem"]
+__all__ = ["Animation", "animate_model", "render_gif", "frames", "FIGSIZE", "MAX_FRAMES",
+           "MAX_GIF_BYTES", "frame_pixels", "frame_count", "gif_nbytes", "animation_problem"]

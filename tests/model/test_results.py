@@ -86,7 +86,20 @@ def _examples(gait) -> dict:
         "WallForce": lambda: m.wall_force(2 * np.pi, *gait),
         "FrictionDemand": lambda: friction_demand(m, [gait]),
         "CellRegime": lambda: cell_regime(m, [gait]),
+        "Animation": lambda: _animation(m),
     }
+
+
+def _animation(m):
+    """An animation of one leap, written to a folder deleted after."""
+    import tempfile
+    from pathlib import Path
+
+    from dsac.plots.animate import animate_model
+
+    with tempfile.TemporaryDirectory() as d:
+        return animate_model(m, Path(d) / "a.gif", n_leaps=1, n_transient=5, frames_per_leap=2,
+                             dpi=20)
 
 
 def _attributes(cls) -> list[tuple[list[str], str]]:

@@ -167,7 +167,7 @@ def test_animate_config_uses_table_i(tmp_path):
     info = animate_config({"params": {"A": 0.8, "gamma": 0.03486}},
                           {"n_leaps": 1, "n_transient": 10, "frames_per_leap": 3, "dpi": 25},
                           tmp_path / "a.gif")
-    assert info["frames"] >= 3 and info["climb"] > 0.5  # the Table I gait climbs ~0.77 d_wall/leap
+    assert info.frames >= 3 and info.climb > 0.5  # the Table I gait climbs ~0.77 d_wall/leap
 
 
 def test_animate_climb_script_under_snakemake(tmp_path, monkeypatch):

@@ -4,7 +4,7 @@ The config's ``model`` section with the ``animation.fixed`` overrides gives the 
 drawing is :func:`dsac.plots.animate.animate_model`.
 """
 
-from dsac.plots.animate import animate_model
+from dsac.plots.animate import Animation, animate_model
 from dsac.study import base_model
 from dsac.study.jobs import job
 
@@ -34,7 +34,7 @@ def animation_model(model_cfg: dict, anim_cfg: dict):
 SETTINGS = ("n_leaps", "n_transient", "fps", "frames_per_leap", "dpi")
 
 
-def animate_config(model_cfg: dict, anim_cfg: dict, path) -> dict:
+def animate_config(model_cfg: dict, anim_cfg: dict, path) -> Animation:
     """The workflow's animation of ``config["model"]`` and ``config["animation"]``, to ``path``."""
     kw = {k: int(anim_cfg[k]) for k in SETTINGS if anim_cfg.get(k) is not None}
     return animate_model(animation_model(model_cfg, anim_cfg), path, **kw)
@@ -47,4 +47,4 @@ if "snakemake" in globals():  # run by Snakemake (a test imports the functions a
     with job(snakemake.log[0], "animate_climb") as log:
         info = animate_config(snakemake.params.model, snakemake.params.animation,
                               snakemake.output[0])
-        log(f"wrote {snakemake.output[0]}: {info}")
+        log(f"wrote {snakemake.output[0]}: {info.to_dict()}")
