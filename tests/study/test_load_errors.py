@@ -181,7 +181,8 @@ FIGURE_CONFIGS = [
         bif="stability_map"), "config error: figures.fig7_climb_rate.sweeps.bif = "
      "'stability_map': the sweep runs no climb analysis; allowed: a sweep with climb "
      "(fig7_climb_rate reads their variables)"),
-    ("map-over-one-axis", lambda c: c["sweeps"]["stability_map"]["grid"].pop("omega"),
+    ("map-over-one-axis", lambda c: (c["sweeps"]["stability_map"]["grid"].pop("omega"),
+                                     c["sweeps"]["stability_map"].pop("curves", None)),
      "config error: figures.fig3_stability_map.sweeps.map = 'stability_map': the sweep's grid is "
      "over A; allowed: a grid over 2 parameters of A, omega"),
     ("time-series-over-l_s", lambda c: _fig(c, "fig12_time_series")["sweeps"].update(
@@ -189,7 +190,7 @@ FIGURE_CONFIGS = [
      "the sweep's grid is over l_s; allowed: a grid over omega or gamma"),
     ("unknown-role", lambda c: _fig(c, "fig3_stability_map").update(
         sweeps={"mapp": "stability_map"}), "config error: figures.fig3_stability_map.sweeps.mapp: "
-     "unknown role; allowed: map, boundary (the datasets fig3_stability_map reads)"),
+     "unknown role; allowed: map, boundary, curves (the datasets fig3_stability_map reads)"),
     ("missing-role", lambda c: _fig(c, "fig3_stability_map").update(
         sweeps={"boundary": "pd_boundary"}), "config error: figures.fig3_stability_map.sweeps.map "
      "is missing; it is required (fig3_stability_map reads a sweep as 'map')"),
