@@ -26,6 +26,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import support
 
 #: The Table I gait of docs/MODEL.md §10 (period-1 fixed point, default reading, release "paper").
 GAIT = (-0.387448, 0.371349)
@@ -219,3 +220,36 @@ def example_study(docs_cwd):
     proc = subprocess.run(["bash", "-c", EXAMPLE_STUDY], capture_output=True, text=True,
                           env=_doc_env(), timeout=900, cwd=docs_cwd)
     return docs_cwd / "runs" / "arm_and_mass", proc, before, _results_and_config()
+
+
+@pytest.fixture(scope="session")
+def reliability_tally(leap_tally):
+    """Bind ``support.TALLY`` (what ``support.count`` adds to) to the terminal summary's
+    section of faults injected and bad inputs tried."""
+    support.TALLY = leap_tally[support.RELIABILITY]
+
+
+@pytest.fixture(scope="module")
+def figures():
+    from dsac.plots.paper import FIGURES
+
+    return FIGURES
+
+
+@pytest.fixture(scope="module")
+def shards(tmp_path_factory):
+    """The 'm' sweep of ``support.tiny_config`` in 2 shards, written to disk, and the same sweep
+    in one piece."""
+    from dsac import io
+    from dsac import study as S
+
+    d = tmp_path_factory.mktemp("shards")
+    cfg = support.checked(support.tiny_config(2))
+    sw = S.resolve_sweep(cfg, "m")
+    paths = []
+    for i in range(2):
+        p = d / f"shard~{i}.nc"
+        io.write_dataset(S.run_shard(sw, i), p)
+        paths.append(p)
+    whole = S.run_shard(sw, 0, 1)
+    return sw, paths, whole, d

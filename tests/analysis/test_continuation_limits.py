@@ -9,7 +9,6 @@
 from __future__ import annotations
 
 import contextlib
-import copy
 import dataclasses
 import math
 import signal
@@ -17,12 +16,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import cli_capsys as _cli
+from support import only_line as _one_line
+from support import sweep_config as _config
+from support import sweep_config_error as _config_error
 
 from dsac import Model
 from dsac import study as S
 from dsac.analysis import bifurcations as B
 from dsac.analysis.fixed_points import failed_fixed_point
-from dsac.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -42,32 +44,6 @@ def deadline(seconds: int):
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
-
-
-def _cli(capsys, *argv: str) -> tuple[int, str, str]:
-    capsys.readouterr()
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def _one_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
-
-
-def _config(sweep: dict, name: str = "s") -> dict:
-    return {"sweeps": {name: copy.deepcopy(sweep)}}
-
-
-def _config_error(config: dict) -> str:
-    with pytest.raises(S.ConfigError) as e:
-        S.check_config(config, SCHEMA)
-    msg = str(e.value)
-    assert "\n" not in msg
-    return msg
 
 
 def test_continue_tol_below_float_spacing_is_a_usage_error(capsys):

@@ -5,51 +5,21 @@ not ok.
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import numpy as np
 import pytest
+from support import cli_capsys as _cli
+from support import only_line as _one_line
+from support import run_sweep as _run_sweep
+from support import sweep_config as _config
+from support import sweep_config_error as _config_error
 
 from dsac import Model
 from dsac import study as S
-from dsac.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
-
-def _cli(capsys, *argv: str) -> tuple[int, str, str]:
-    capsys.readouterr()
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def _one_line(err: str) -> str:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    return lines[0]
-
-
-def _config(sweep: dict, name: str = "s") -> dict:
-    return {"sweeps": {name: copy.deepcopy(sweep)}}
-
-
-def _config_error(config: dict) -> str:
-    with pytest.raises(S.ConfigError) as e:
-        S.check_config(config, SCHEMA)
-    msg = str(e.value)
-    assert "\n" not in msg
-    return msg
-
-
-def _run_sweep(sweep: dict) -> tuple:
-    cfg = S.check_config(_config(sweep), SCHEMA)
-    sw = S.resolve_sweep(cfg, "s")
-    lines: list[str] = []
-    return S.run_shard(sw, 0, 1, log=lines.append), lines
 
 
 def test_spectrum_too_few_samples_is_a_usage_error(capsys):

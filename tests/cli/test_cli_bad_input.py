@@ -8,51 +8,22 @@ inputs tried").
 
 from __future__ import annotations
 
-import collections
-import contextlib
-import io
 import json
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from support import count as _count
+from support import one_line as _one_line
+from support import run_cli as _run_cli
 
-from dsac.cli import main
 from dsac.params import (
     MODEL_PARAMS,
     OPTION_PARAMS,
 )
 
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
-
-
-def _one_line(msg: str) -> str:
-    assert msg and "\n" not in msg.strip(), repr(msg)
-    assert "Traceback" not in msg
-    return msg.strip()
-
-
-def _run_cli(argv: list[str]) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main(argv)
-        except SystemExit as e:  # --help / --version only
-            code = e.code if isinstance(e.code, int) else 0
-    return code, out.getvalue(), err.getvalue()
+pytestmark = pytest.mark.usefixtures("reliability_tally")
 
 
 @pytest.fixture

@@ -10,15 +10,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from support import smk_env as _smk_env
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
 
 
 def _dsac(*args: str, stdout=None, env_extra: dict | None = None) -> subprocess.CompletedProcess:

@@ -8,17 +8,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
-from dsac.cli import main
+from support import cli_capsys as _cli
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _cli(capsys, *argv: str) -> tuple[int, str, str]:
-    capsys.readouterr()
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def _json(capsys, *argv: str) -> tuple[int, dict]:

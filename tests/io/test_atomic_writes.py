@@ -10,15 +10,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from support import smk_env as _smk_env
+from support import tiny_ds as _tiny_ds
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
 
 
 _KILLED_WRITER = """
@@ -106,13 +101,6 @@ def test_a_figure_or_gif_killed_mid_write_leaves_a_temporary_the_next_write_remo
     assert orphan.exists()
     assert dio.remove_stale_temporaries_under(tmp_path) == [orphan]
     assert live.exists() and elsewhere.exists()
-
-
-def _tiny_ds():
-    import numpy as np
-    import xarray as xr
-
-    return xr.Dataset({"v": ("x", np.arange(3.0), {"units": "1"})})
 
 
 @pytest.mark.parametrize("n", [200, 240, 252])

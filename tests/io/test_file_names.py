@@ -4,75 +4,24 @@ folders that are not UTF-8, for the CLI, NetCDF and the whole workflow (marked `
 
 from __future__ import annotations
 
-import contextlib
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-import yaml
+from support import (
+    ANIM,
+    SMALL,
+)
+from support import assert_ok as _ok
+from support import cli as _cli
+from support import smk as _smk
+from support import smk_env as _smk_env
+from support import tiny_ds as _tiny_ds
+from support import write_config as _write_config
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
-
-
-def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
-
-
-def _write_config(workdir: Path, cfg: dict) -> Path:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return workdir
-
-
-def _smk(wd: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run(_smk_cmd(wd, *args), cwd=wd, env=_smk_env(), capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def _ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return proc
-
-
-#: two shards of a few cells each (seconds)
-SMALL = {
-    "sweeps": {"small": {"grid": {"A": {"values": [0.7, 0.9]}, "omega": {"values": [20.0, 40.0]}},
-                         "analysis": {"classify": {"n_transient": 40, "n_keep": 20}},
-                         "shards": 2}},
-    "figures": {},
-    "animation": {"enabled": False},
-}
-
-
-def _cli(argv: list[str]) -> tuple[int, str, str]:
-    import io
-
-    from dsac.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(argv)
-    return code, out.getvalue(), err.getvalue()
-
-
-ANIM = ["animate", "--transient", "0"]
-
-
-def _tiny_ds():
-    import numpy as np
-    import xarray as xr
-
-    return xr.Dataset({"v": ("x", np.arange(3.0), {"units": "1"})})
 
 
 def test_a_long_animation_out_and_a_path_near_path_max(tmp_path):

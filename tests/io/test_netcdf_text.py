@@ -7,36 +7,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import yaml
+from support import base_config as _base_config
+from support import config_error as _config_error
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
-
-
-def _one_line(msg: str) -> str:
-    assert msg and "\n" not in msg.strip(), repr(msg)
-    assert "Traceback" not in msg
-    return msg.strip()
-
-
-def _base_config() -> dict:
-    return yaml.safe_load(TEST_CONFIG.read_text())
-
-
-@pytest.fixture(scope="module")
-def figures():
-    from dsac.plots.paper import FIGURES
-
-    return FIGURES
-
-
-def _config_error(cfg: dict, figures) -> str:
-    from dsac import study as S
-
-    with pytest.raises(S.ConfigError) as e:
-        S.check_config(cfg, SCHEMA, figures)
-    return _one_line(str(e.value))
 
 
 @pytest.mark.parametrize(("where", "text", "allowed"), [

@@ -12,49 +12,10 @@ import numpy as np
 import pytest
 
 from dsac import io
-from dsac import study as S
 from dsac.io import code, open_results
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
-
-def tiny_config(shards: int = 2) -> dict:
-    return {
-        "sweeps": {
-            "m": {
-                "grid": {"A": {"values": [0.7, 0.8, 0.9, 1.1]}, "omega": {"values": [20.0, 40.0]}},
-                "analysis": {"classify": {"n_transient": 60, "n_keep": 40},
-                             "orbit": {"n_maps": 8, "n_transient": 40},
-                             "climb": {"n": 10, "n_transient": 20}},
-                "shards": shards,
-            },
-            "line": {
-                "grid": {"omega": {"start": 20.0, "stop": 30.0, "num": 3}},
-                "fixed": {"A": 0.8},
-                "analysis": {"trajectory": {"n_leaps": 1, "n_transient": 20, "dt": 0.05}},
-            },
-        }
-    }
-
-
-def checked(cfg: dict) -> dict:
-    return S.check_config(cfg, SCHEMA)
-
-
-@pytest.fixture(scope="module")
-def shards(tmp_path_factory):
-    """The 'm' sweep in 2 shards, written to disk, and the same sweep in one piece."""
-    d = tmp_path_factory.mktemp("shards")
-    cfg = checked(tiny_config(2))
-    sw = S.resolve_sweep(cfg, "m")
-    paths = []
-    for i in range(2):
-        p = d / f"shard~{i}.nc"
-        io.write_dataset(S.run_shard(sw, i), p)
-        paths.append(p)
-    whole = S.run_shard(sw, 0, 1)
-    return sw, paths, whole, d
 
 
 # -- datasets -------------------------------------------------------------------------------

@@ -10,7 +10,6 @@ inputs tried").
 
 from __future__ import annotations
 
-import collections
 import copy
 import os
 import random
@@ -20,57 +19,35 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+from support import (
+    KILL_CONFIG,
+    TARGET,
+    run_smk,
+    smk_env,
+)
+from support import count as _count
+from support import one_line as _one_line
+from support import resolved as _resolved
+from support import same_bytes as _same_bytes
+from support import smk_cmd as _smk_cmd
+from support import write_config as _write_config
 
 from dsac import io as dio
 from dsac import study as S
 from dsac.io import open_results
 
+pytestmark = pytest.mark.usefixtures("reliability_tally")
+
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 
 
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
-
-
-def _one_line(msg: str) -> str:
-    assert msg and "\n" not in msg.strip(), repr(msg)
-    assert "Traceback" not in msg
-    return msg.strip()
-
-
 def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    return env
+    return smk_env(pythonpath=False)
 
 
-def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
-
-
-def _write_config(workdir: Path, cfg: dict) -> Path:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return workdir
-
-
-def _resolved(sweep: dict, name: str = "h") -> dict:
-    cfg = S.check_config({"sweeps": {name: copy.deepcopy(sweep)}}, SCHEMA)
-    return S.resolve_sweep(cfg, name)
+def _run_smk(wd: Path, *args: str, timeout: float = 180) -> subprocess.CompletedProcess:
+    return run_smk(wd, *args, timeout=timeout, pythonpath=False)
 
 
 SMALL = {
@@ -257,32 +234,6 @@ def test_stale_temporaries_are_removed_live_ones_kept(small_shards, tmp_path):
     assert not stale.exists()
     assert live.exists() and other_host.exists() and other_file.exists()
     assert dio.read_dataset(target).equals(ds)
-
-
-def _same_bytes(a, b, label: str) -> None:
-    assert sorted(a.data_vars) == sorted(b.data_vars), label
-    for v in list(a.data_vars) + list(a.coords):
-        assert a[v].dtype == b[v].dtype, (label, v)
-        assert a[v].values.tobytes() == b[v].values.tobytes(), (label, v)
-
-
-#: six slow-enough shards (about 1.5 s of work each on one core)
-KILL_CONFIG = {
-    "sweeps": {"slow": {"grid": {"A": {"start": 0.6, "stop": 1.1, "num": 6},
-                                 "omega": {"start": 15.0, "stop": 60.0, "num": 60}},
-                        "analysis": {"classify": {"n_transient": 300, "n_keep": 200}},
-                        "shards": 6}},
-    "figures": {},
-    "animation": {"enabled": False},
-}
-TARGET = "results/sweeps/slow.nc"
-
-
-def _run_smk(wd: Path, *args: str, timeout: float = 180) -> subprocess.CompletedProcess:
-    proc = subprocess.run(_smk_cmd(wd, *args), cwd=wd, env=_smk_env(), capture_output=True,
-                          text=True, timeout=timeout)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return proc
 
 
 @pytest.mark.slow

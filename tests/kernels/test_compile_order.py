@@ -3,27 +3,15 @@
 
 from __future__ import annotations
 
-import collections
 import os
 import subprocess
 import sys
 
 import pytest
 from conftest import GAIT, GAIT_4
+from support import count as _count
 
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
+pytestmark = pytest.mark.usefixtures("reliability_tally")
 
 
 # -- bits do not depend on how the kernels were compiled ---------------------------------------

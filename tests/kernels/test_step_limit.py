@@ -4,29 +4,18 @@ by the declared range of ``max_step``, and a failed sweep cell.
 
 from __future__ import annotations
 
-import copy
 import math
 from pathlib import Path
 
 import pytest
+from support import cli_capsys as _cli
+from support import run_sweep as _run_sweep
 
 from dsac import Model
 from dsac import study as S
-from dsac.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
-
-def _cli(capsys, *argv: str) -> tuple[int, str, str]:
-    capsys.readouterr()
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def _config(sweep: dict, name: str = "s") -> dict:
-    return {"sweeps": {name: copy.deepcopy(sweep)}}
 
 
 #: a leg 1e-5 d_wall long between walls 6e-6 apart under gamma = 100: its stance swings so fast
@@ -110,13 +99,6 @@ def test_classify_a_step_limit_is_failed_not_no_fixed_point():
     c = classify(m, guesses=default_guesses(m, 1, n_grid=0), n_transient=10, n_keep=8)
     assert c.regime == "failed" and c.orbit_status == "step_limit"
     assert "step_limit" in c.message
-
-
-def _run_sweep(sweep: dict) -> tuple:
-    cfg = S.check_config(_config(sweep), SCHEMA)
-    sw = S.resolve_sweep(cfg, "s")
-    lines: list[str] = []
-    return S.run_shard(sw, 0, 1, log=lines.append), lines
 
 
 def test_sweep_cell_that_hits_the_step_limit_is_failed():

@@ -4,61 +4,19 @@ and ``--out`` errors of ``dsac animate`` as one line.
 
 from __future__ import annotations
 
-import contextlib
 import time
 from pathlib import Path
 
 import pytest
-import yaml
+from support import ANIM
+from support import cli as _cli
+from support import config_error as _config_error
+from support import one_line as _one_line
+from support import patched as _patched
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
-
-
-def _one_line(msg: str) -> str:
-    assert msg and "\n" not in msg.strip(), repr(msg)
-    assert "Traceback" not in msg
-    return msg.strip()
-
-
-def _base_config() -> dict:
-    return yaml.safe_load(TEST_CONFIG.read_text())
-
-
-@pytest.fixture(scope="module")
-def figures():
-    from dsac.plots.paper import FIGURES
-
-    return FIGURES
-
-
-def _config_error(cfg: dict, figures) -> str:
-    from dsac import study as S
-
-    with pytest.raises(S.ConfigError) as e:
-        S.check_config(cfg, SCHEMA, figures)
-    return _one_line(str(e.value))
-
-
-def _patched(patch) -> dict:
-    cfg = _base_config()
-    patch(cfg)
-    return cfg
-
-
-def _cli(argv: list[str]) -> tuple[int, str, str]:
-    import io
-
-    from dsac.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(argv)
-    return code, out.getvalue(), err.getvalue()
-
-
-ANIM = ["animate", "--transient", "0"]
 
 
 @pytest.mark.parametrize(("flags", "expected"), [

@@ -5,13 +5,13 @@ exception or NaN with ok. The draws' statuses are counted in the terminal summar
 
 from __future__ import annotations
 
-import collections
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import count as _count
 
 from dsac import Model, Params, Reading
 from dsac import kernels as K
@@ -33,21 +33,9 @@ from dsac.params import (
     STATUSES,
 )
 
+pytestmark = pytest.mark.usefixtures("reliability_tally")
+
 TWO_PI = 2.0 * math.pi
-
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
 
 
 def _e(a):

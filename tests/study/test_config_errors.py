@@ -9,47 +9,26 @@ inputs tried").
 
 from __future__ import annotations
 
-import collections
 import copy
 import math
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-import yaml
+from support import base_config as _base_config
+from support import count as _count
+from support import one_line as _one_line
+from support import smk_cmd as _smk_cmd
+from support import smk_env
+from support import write_config as _write_config
 
 from dsac import study as S
+
+pytestmark = pytest.mark.usefixtures("reliability_tally")
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
-
-
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
-
-
-def _one_line(msg: str) -> str:
-    assert msg and "\n" not in msg.strip(), repr(msg)
-    assert "Traceback" not in msg
-    return msg.strip()
-
-
-def _base_config() -> dict:
-    return yaml.safe_load(TEST_CONFIG.read_text())
 
 
 def _sm(c):
@@ -187,20 +166,7 @@ def test_reproduction_values_are_checked_on_load(figure_names, section):
 
 
 def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    return env
-
-
-def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
-
-
-def _write_config(workdir: Path, cfg: dict) -> Path:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return workdir
+    return smk_env(pythonpath=False)
 
 
 @pytest.mark.slow

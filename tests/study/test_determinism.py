@@ -9,16 +9,14 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+from support import resolved as _resolved
+from support import same_bytes as _same_bytes
+
 from dsac import io as dio
 from dsac import study as S
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
-
-def _resolved(sweep: dict, name: str = "h") -> dict:
-    cfg = S.check_config({"sweeps": {name: copy.deepcopy(sweep)}}, SCHEMA)
-    return S.resolve_sweep(cfg, name)
 
 
 SEVEN = {
@@ -30,13 +28,6 @@ SEVEN = {
                  "spectrum": {"n_leaps": 8, "n_transient": 10, "n_freq": 33},
                  "trajectory": {"n_leaps": 1, "n_transient": 10, "dt": 0.1}},
 }
-
-
-def _same_bytes(a, b, label: str) -> None:
-    assert sorted(a.data_vars) == sorted(b.data_vars), label
-    for v in list(a.data_vars) + list(a.coords):
-        assert a[v].dtype == b[v].dtype, (label, v)
-        assert a[v].values.tobytes() == b[v].values.tobytes(), (label, v)
 
 
 def test_same_config_same_bytes_for_1_3_7_shards(tmp_path):

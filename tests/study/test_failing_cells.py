@@ -10,10 +10,7 @@ and bad inputs tried").
 from __future__ import annotations
 
 import collections
-import contextlib
-import copy
 import dataclasses
-import io
 import math
 from pathlib import Path
 
@@ -21,42 +18,21 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from support import count as _count
+from support import resolved as _resolved
+from support import run_cli as _run_cli
 
 from dsac import Model, Params
 from dsac import io as dio
 from dsac import study as S
-from dsac.cli import main
 from dsac.params import (
     MODEL_PARAMS,
 )
 
+pytestmark = pytest.mark.usefixtures("reliability_tally")
+
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
-
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
-
-
-def _run_cli(argv: list[str]) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            code = main(argv)
-        except SystemExit as e:  # --help / --version only
-            code = e.code if isinstance(e.code, int) else 0
-    return code, out.getvalue(), err.getvalue()
 
 
 #: L_s x A at Table I otherwise; the stance limit and strict tension flags make falls and
@@ -70,11 +46,6 @@ HALF_FAILING = {
                  "climb": {"n": 5, "n_transient": 10}},
     "shards": 2,
 }
-
-
-def _resolved(sweep: dict, name: str = "h") -> dict:
-    cfg = S.check_config({"sweeps": {name: copy.deepcopy(sweep)}}, SCHEMA)
-    return S.resolve_sweep(cfg, name)
 
 
 def test_grid_half_in_the_failing_region_completes_with_statuses(tmp_path):

@@ -13,95 +13,13 @@ import time
 from pathlib import Path
 
 import pytest
-import yaml
+from support import SLOW
+from support import running as _running
+from support import smk_env as _smk_env
+from support import start_job as _start_job
+from support import write_config as _write_config
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
-
-
-def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
-
-
-def _write_config(workdir: Path, cfg: dict) -> Path:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return workdir
-
-
-def _children(pid: int) -> list[int]:
-    out: list[int] = []
-    for task in Path(f"/proc/{pid}/task").glob("*"):
-        with contextlib.suppress(OSError):
-            out += [int(c) for c in (task / "children").read_text().split()]
-    return out
-
-
-def _descendants(pid: int) -> list[int]:
-    todo, seen = [pid], []
-    while todo:
-        for c in _children(todo.pop()):
-            seen.append(c)
-            todo.append(c)
-    return seen
-
-
-def _running(pid: int) -> bool:
-    """The process exists and is not a zombie (a container's init may not reap orphans)."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
-
-
-def _cmdline(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
-    except OSError:
-        return ""
-
-
-#: one shard that runs for minutes (cells cost ~5 ms; 30 x 2000 of them)
-SLOW = {
-    "sweeps": {"slow": {"grid": {"A": {"start": 0.6, "stop": 1.1, "num": 30},
-                                 "omega": {"start": 15.0, "stop": 60.0, "num": 2000}},
-                        "analysis": {"classify": {"n_transient": 300, "n_keep": 200}}}},
-    "figures": {},
-    "animation": {"enabled": False},
-}
-
-
-def _default_signals() -> None:
-    """Run in a test's child before exec: the signals a test sends get their default
-    disposition there (a suite run under nohup, or in a shell's background, passes SIGHUP or
-    SIGINT on ignored, and an ignored signal stays ignored across exec)."""
-    for sig in (signal.SIGHUP, signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, signal.SIG_DFL)
-
-
-def _start_job(wd: Path, script: str, target: str, timeout: float = 120):
-    """Start snakemake on ``target`` in its own session; return (proc, pid of the job
-    running ``script``) once the job has written its first log line."""
-    proc = subprocess.Popen(_smk_cmd(wd, "--cores", "1", target), cwd=wd, env=_smk_env(),
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True, preexec_fn=_default_signals)
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        jobs = [p for p in _descendants(proc.pid) if script in _cmdline(p)]
-        logs = list((wd / "results" / "logs").rglob("*.log")) if (wd / "results").is_dir() else []
-        if jobs and any(f.stat().st_size for f in logs):
-            return proc, jobs[0]
-        assert proc.poll() is None, "snakemake ended before the job started"
-        time.sleep(0.1)
-    raise AssertionError("the job did not start")
 
 
 @pytest.mark.slow

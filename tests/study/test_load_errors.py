@@ -13,84 +13,24 @@ from __future__ import annotations
 import copy
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from support import SMALL
+from support import assert_ok as _ok
+from support import base_config as _base_config
+from support import config_error as _config_error
+from support import one_line as _one_line
+from support import patched as _patched
+from support import smk as _smk
+from support import smk_cmd as _smk_cmd
+from support import smk_env as _smk_env
+from support import write_config as _write_config
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 TEST_CONFIG = ROOT / ".test" / "config" / "config.yaml"
-
-
-def _one_line(msg: str) -> str:
-    assert msg and "\n" not in msg.strip(), repr(msg)
-    assert "Traceback" not in msg
-    return msg.strip()
-
-
-def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
-
-
-def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
-
-
-def _write_config(workdir: Path, cfg: dict) -> Path:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return workdir
-
-
-def _smk(wd: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run(_smk_cmd(wd, *args), cwd=wd, env=_smk_env(), capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def _ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return proc
-
-
-def _base_config() -> dict:
-    return yaml.safe_load(TEST_CONFIG.read_text())
-
-
-@pytest.fixture(scope="module")
-def figures():
-    from dsac.plots.paper import FIGURES
-
-    return FIGURES
-
-
-def _config_error(cfg: dict, figures) -> str:
-    from dsac import study as S
-
-    with pytest.raises(S.ConfigError) as e:
-        S.check_config(cfg, SCHEMA, figures)
-    return _one_line(str(e.value))
-
-
-#: two shards of a few cells each (seconds)
-SMALL = {
-    "sweeps": {"small": {"grid": {"A": {"values": [0.7, 0.9]}, "omega": {"values": [20.0, 40.0]}},
-                         "analysis": {"classify": {"n_transient": 40, "n_keep": 20}},
-                         "shards": 2}},
-    "figures": {},
-    "animation": {"enabled": False},
-}
-
-
-def _patched(patch) -> dict:
-    cfg = _base_config()
-    patch(cfg)
-    return cfg
 
 
 def test_huge_grid_count_is_one_line_not_a_traceback(figures):

@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
+from support import cmdline as _cmdline
 
 from dsac.cli import main
 from dsac.study.folder import OWNER_ENV, PIDFILE, Owner, is_study_folder
@@ -67,13 +68,6 @@ def _stat(pid: int) -> list[str] | None:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     except OSError:
         return None
-
-
-def _cmdline(pid: int) -> str:
-    try:
-        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
-    except OSError:
-        return ""
 
 
 def _alive(pids) -> list[int]:

@@ -10,7 +10,6 @@ The tests run Snakemake and are marked ``slow``.
 from __future__ import annotations
 
 import base64
-import collections
 import contextlib
 import copy
 import os
@@ -22,66 +21,28 @@ import time
 from pathlib import Path
 
 import pytest
-import yaml
+from support import (
+    KILL_CONFIG,
+    SMALL,
+    TARGET,
+)
+from support import assert_ok as _ok
+from support import count as _count
+from support import run_smk as _run_smk
+from support import same_bytes as _same_bytes
+from support import smk as _smk
+from support import smk_cmd as _smk_cmd
+from support import smk_env as _smk_env
+from support import write_config as _write_config
 
 from dsac import io as dio
 from dsac import study as S
 from dsac.io import open_results
 
+pytestmark = pytest.mark.usefixtures("reliability_tally")
+
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
-
-
-#: faults injected and bad inputs tried, by kind: printed in the terminal summary (conftest's
-#: leap_tally section, as notes in parentheses)
-TALLY: collections.Counter = collections.Counter()
-
-
-@pytest.fixture(scope="session", autouse=True)
-def _tally(leap_tally):
-    global TALLY
-    TALLY = leap_tally["reliability: faults injected and bad inputs tried"]
-
-
-def _count(kind: str, n: int = 1) -> None:
-    TALLY[f"({kind})"] += n
-
-
-def _smk_env() -> dict:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
-
-
-def _smk_cmd(workdir: Path, *args: str) -> list[str]:
-    return [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "workflow" / "Snakefile"),
-            "--directory", str(workdir), "--profile", str(ROOT / "profiles" / "local"), *args]
-
-
-def _write_config(workdir: Path, cfg: dict) -> Path:
-    (workdir / "config").mkdir(parents=True, exist_ok=True)
-    (workdir / "config" / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
-    return workdir
-
-
-def _same_bytes(a, b, label: str) -> None:
-    assert sorted(a.data_vars) == sorted(b.data_vars), label
-    for v in list(a.data_vars) + list(a.coords):
-        assert a[v].dtype == b[v].dtype, (label, v)
-        assert a[v].values.tobytes() == b[v].values.tobytes(), (label, v)
-
-
-#: six slow-enough shards (about 1.5 s of work each on one core)
-KILL_CONFIG = {
-    "sweeps": {"slow": {"grid": {"A": {"start": 0.6, "stop": 1.1, "num": 6},
-                                 "omega": {"start": 15.0, "stop": 60.0, "num": 60}},
-                        "analysis": {"classify": {"n_transient": 300, "n_keep": 200}},
-                        "shards": 6}},
-    "figures": {},
-    "animation": {"enabled": False},
-}
-TARGET = "results/sweeps/slow.nc"
 
 
 def _incomplete(wd: Path) -> set[str]:
@@ -107,13 +68,6 @@ def _assert_complete(paths) -> None:
         except dio.UnreadableFileError as e:
             if p.exists():  # not merely replaced meanwhile
                 raise AssertionError(f"partial file under its final name: {e}") from None
-
-
-def _run_smk(wd: Path, *args: str, timeout: float = 180) -> subprocess.CompletedProcess:
-    proc = subprocess.run(_smk_cmd(wd, *args), cwd=wd, env=_smk_env(), capture_output=True,
-                          text=True, timeout=timeout)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return proc
 
 
 @pytest.mark.slow
@@ -190,26 +144,6 @@ def test_sigkill_mid_sweep_rerun_completes_identically(tmp_path):
     _count("cells lost (after the rerun)", 0)
     print(f"killed after {killed_at:.1f} s and {polls} polls; {len(done)} shards kept, "
           f"{lost} recomputed")
-
-
-def _smk(wd: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run(_smk_cmd(wd, *args), cwd=wd, env=_smk_env(), capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def _ok(proc: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return proc
-
-
-#: two shards of a few cells each (seconds)
-SMALL = {
-    "sweeps": {"small": {"grid": {"A": {"values": [0.7, 0.9]}, "omega": {"values": [20.0, 40.0]}},
-                         "analysis": {"classify": {"n_transient": 40, "n_keep": 20}},
-                         "shards": 2}},
-    "figures": {},
-    "animation": {"enabled": False},
-}
 
 
 @pytest.mark.slow

@@ -11,16 +11,13 @@ config), its image is decoded and the screenshot of the figure view is not blank
 
 from __future__ import annotations
 
-import html as html_lib
-import json
-import os
-import re
 import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
 import yaml
+from support import browse as _browse
 
 # the example study (a minute, shared with tests/test_study.py and tests/test_docs.py, slow
 # there too), its report and six chromium runs: over a minute
@@ -33,17 +30,6 @@ REPORT = ["dsac", "study", "config/examples/arm_and_mass.yaml", "--cores", "1", 
 #: the study's figures (no figures: section: the generic figure of each sweep) and their sweeps
 FIGURES = {"arm_map_regime_map": ("arm_map", "arm_boundary"),
            "mass_line_bifurcation": ("mass_line",), "mass_line_climb_rate": ("mass_line",)}
-
-
-def _chromium() -> str:
-    """Debian's chromium (ci/browser/install.sh, run by make test); on CI its absence is a
-    failure, elsewhere a skip that says what to install."""
-    path = shutil.which("chromium")
-    if path is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("chromium is missing: ci/browser/install.sh should have installed it")
-        pytest.skip("needs chromium (ci/browser/install.sh, or apt-get install chromium)")
-    return path
 
 
 @pytest.fixture(scope="module")
@@ -62,30 +48,6 @@ def study_report(example_study, docs_cwd, doc_env, tmp_path_factory):
 
     cfg = yaml.safe_load((copy / "config" / "config.yaml").read_text(encoding="utf-8"))
     return copy, check_config(cfg, SCHEMA, REGISTRY)
-
-
-def _browse(report: Path, tmp_path: Path, first_figure: str) -> tuple[dict, Path]:
-    """Open a copy of the report in headless chromium with tests/report_drive.js appended;
-    return the text each step saw and a screenshot of the last (the figure view)."""
-    drive = (ROOT / "tests" / "report_drive.js").read_text()
-    drive = drive.replace("FIRST_FIGURE", json.dumps(first_figure))
-    page = report.read_text(encoding="utf-8")
-    cut = page.rfind("</body>")
-    driven = tmp_path / "driven.html"
-    driven.write_text(page[:cut] + "<script>" + drive + "</script>" + page[cut:], encoding="utf-8")
-    # each run its own profile: a second chromium on a profile still closing waits for it
-    args = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-            "--no-first-run", "--no-default-browser-check", "--disable-extensions",
-            "--disable-background-networking", "--virtual-time-budget=20000",
-            "--window-size=1280,900"]
-    dom = subprocess.run([*args, f"--user-data-dir={tmp_path / 'profile-dom'}", "--dump-dom",
-                          driven.as_uri()], capture_output=True, text=True, timeout=300,
-                         check=True).stdout
-    shot = tmp_path / "shot.png"
-    subprocess.run([*args, f"--user-data-dir={tmp_path / 'profile-shot'}", f"--screenshot={shot}",
-                    driven.as_uri()], capture_output=True, timeout=300, check=True)
-    steps = {k: html_lib.unescape(v) for k, v in re.findall(r'data-(\w+)="([^"]*)"', dom)}
-    return steps, shot
 
 
 @pytest.mark.parametrize("figure", list(FIGURES))

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from support import browse as _browse
 
 from dsac import study as S
 from dsac.io import open_results
@@ -461,45 +462,6 @@ def test_the_cluster_scripts_are_executable():
                    PROFILES / "cluster-generic" / "cancel.sh", ROOT / "tests" / "local_submit.sh"):
         assert os.access(script, os.X_OK), script
     assert shutil.which("bash")
-
-
-def _chromium() -> str:
-    """Debian's chromium (installed by ci/browser/install.sh, which make test runs); on CI its
-    absence is a failure, elsewhere a skip that says what to install."""
-    path = shutil.which("chromium")
-    if path is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("chromium is missing: ci/browser/install.sh should have installed it")
-        pytest.skip("needs chromium (ci/browser/install.sh, or apt-get install chromium)")
-    return path
-
-
-def _browse(report: Path, tmp_path: Path, first_figure: str) -> tuple[dict, Path]:
-    """Open a copy of the report in headless chromium with tests/report_drive.js appended (it
-    clicks Figures, the first figure and its view button, as a reader would); return the text
-    each step saw and a screenshot of the last."""
-    import html as html_lib
-
-    drive = (ROOT / "tests" / "report_drive.js").read_text()
-    drive = drive.replace("FIRST_FIGURE", json.dumps(first_figure))
-    page = report.read_text(encoding="utf-8")
-    cut = page.rfind("</body>")
-    driven = tmp_path / "driven.html"
-    driven.write_text(page[:cut] + "<script>" + drive + "</script>" + page[cut:], encoding="utf-8")
-    # each run its own profile: a second chromium on a profile whose first is still closing
-    # hands its page to that one and waits
-    args = [_chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-            "--no-first-run", "--no-default-browser-check", "--disable-extensions",
-            "--disable-background-networking", "--virtual-time-budget=20000",
-            "--window-size=1280,900"]
-    dom = subprocess.run([*args, f"--user-data-dir={tmp_path / 'profile-dom'}", "--dump-dom",
-                          driven.as_uri()], capture_output=True, text=True, timeout=300,
-                         check=True).stdout
-    shot = tmp_path / "shot.png"
-    subprocess.run([*args, f"--user-data-dir={tmp_path / 'profile-shot'}", f"--screenshot={shot}",
-                    driven.as_uri()], capture_output=True, timeout=300, check=True)
-    steps = {k: html_lib.unescape(v) for k, v in re.findall(r'data-(\w+)="([^"]*)"', dom)}
-    return steps, shot
 
 
 def test_the_report_in_a_browser(run, test_config, tmp_path):
