@@ -8,6 +8,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -27,7 +28,6 @@ def _ruff() -> str | None:
 
 
 def test_ruff_config_keeps_the_width_check_on():
-    tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from 3.11")
     lint = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["ruff"]
     assert lint["line-length"] == MAX_WIDTH
     assert "E501" not in lint["lint"].get("ignore", [])

@@ -5,11 +5,11 @@ as Snakemake renders it, the figures in the paper's order, LICENSE and CITATION.
 from __future__ import annotations
 
 import re
+import tomllib
 from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
-import tomllib
 import yaml
 from conftest import GAIT
 from docutils.core import publish_parts
