@@ -374,3 +374,43 @@ def browse(report: Path, tmp_path: Path, first_figure: str) -> tuple[dict, Path]
                     driven.as_uri()], capture_output=True, timeout=300, check=True)
     steps = {k: html_lib.unescape(v) for k, v in re.findall(r'data-(\w+)="([^"]*)"', dom)}
     return steps, shot
+
+
+def assert_rendered(steps: dict, shot: Path) -> None:
+    """The figure view of :func:`browse` shows an image larger than 300 px a side and its
+    screenshot is not blank: many colours (text, the figure's colours, antialiasing), mostly
+    not white."""
+    from PIL import Image
+
+    width, height = map(int, steps["image"].split("x"))
+    assert width > 300 and height > 300, steps["image"]
+    with Image.open(shot) as im:
+        rgb = im.convert("RGB")
+        colours = rgb.getcolors(maxcolors=1 << 20) or []
+        white = sum(n for n, c in colours if c == (255, 255, 255))
+    assert len(colours) > 200, len(colours)
+    assert white < 0.8 * rgb.width * rgb.height
+
+
+def difference_step_changes(curve) -> tuple[float, float]:
+    """How much dH/dv of the PD augmented system in (A, omega), at the middle point of
+    ``curve``, changes when the difference step DSAC_H is halved and when it is doubled,
+    relative to its largest entry (docs/CURVES.md, "Derivatives")."""
+    import numpy as np
+
+    from dsac import Model
+    from dsac.analysis.curves import _Aug
+    from dsac.analysis.dsac_curves import DSAC_H, DsacFamily
+
+    i = len(curve) // 2
+    scale = np.array([1.0, 1.0, 0.8, 65.0])
+    fam = DsacFamily(Model(), ("A", "omega"))
+    v = np.concatenate([curve.z[i], curve.values[i]]) / scale
+    Ds = []
+    for h in (DSAC_H / 2, DSAC_H, 2 * DSAC_H):
+        aug = _Aug(fam, "pd", 1, 2, scale, h)
+        H, jac, xk = aug.eval(v)
+        Ds.append(aug.derivative(v, jac, H[2], xk))
+    size = np.max(np.abs(Ds[1]))
+    return (float(np.max(np.abs(Ds[0] - Ds[1])) / size),
+            float(np.max(np.abs(Ds[2] - Ds[1])) / size))

@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support import difference_step_changes
 
 from dsac import Model
 from dsac.analysis.bifurcations import continuation
-from dsac.analysis.curves import _Aug
-from dsac.analysis.dsac_curves import DSAC_H, DsacFamily, continue_curve
+from dsac.analysis.dsac_curves import continue_curve
 from dsac.params import ParameterError, gamma_from_omega
 from dsac.reference import reference_fixed_point
 
@@ -64,19 +64,8 @@ def test_derivative_error_is_as_documented(pd_curve):
     """Central differences of the map and of its exact Jacobian with h = DSAC_H: halving and
     doubling h changes dH/dv by < 1e-6 of its size (the estimate: truncation ~h^2 = 1e-8, the
     integrator's noise over h below it; measured 4e-9 and 1.6e-8)."""
-    m = Model()
-    i = len(pd_curve) // 2
-    scale = np.array([1.0, 1.0, 0.8, 65.0])
-    fam = DsacFamily(m, ("A", "omega"))
-    v = np.concatenate([pd_curve.z[i], pd_curve.values[i]]) / scale
-    Ds = []
-    for h in (DSAC_H / 2, DSAC_H, 2 * DSAC_H):
-        aug = _Aug(fam, "pd", 1, 2, scale, h)
-        H, jac, xk = aug.eval(v)
-        Ds.append(aug.derivative(v, jac, H[2], xk))
-    size = np.max(np.abs(Ds[1]))
-    assert np.max(np.abs(Ds[0] - Ds[1])) < 1e-6 * size
-    assert np.max(np.abs(Ds[2] - Ds[1])) < 1e-6 * size
+    halved, doubled = difference_step_changes(pd_curve)
+    assert max(halved, doubled) < 1e-6, (halved, doubled)
 
 
 def test_bad_arguments_are_one_line_errors():

@@ -21,11 +21,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import difference_step_changes
 
 from dsac import Model, Reading
 from dsac.analysis import curves as core
 from dsac.analysis.curve_tests import codim2_tests
-from dsac.analysis.curves import _Aug, continue_map
+from dsac.analysis.curves import continue_map
 from dsac.analysis.dsac_curves import (
     DSAC_H,
     SCAN_REACH,
@@ -205,21 +206,12 @@ def test_the_curves_accuracy(window):
 
 def test_the_derivatives_error(window):
     """As tests/analysis/test_curves_dsac.py: dH/dv with h / 2 and 2 h against h."""
-    i = len(window) // 2
-    scale = np.array([1.0, 1.0, 0.8, 65.0])
-    fam = DsacFamily(Model(), ("A", "omega"))
-    v = np.concatenate([window.z[i], window.values[i]]) / scale
-    Ds = []
-    for h in (DSAC_H / 2, DSAC_H, 2 * DSAC_H):
-        aug = _Aug(fam, "pd", 1, 2, scale, h)
-        H, jac, xk = aug.eval(v)
-        Ds.append(aug.derivative(v, jac, H[2], xk))
-    size = np.max(np.abs(Ds[1]))
-    check("halving h changes `dH/dv` by ", np.max(np.abs(Ds[0] - Ds[1])) / size)
-    check("doubling it by ", np.max(np.abs(Ds[2] - Ds[1])) / size)
-    bound = written("holds both below ", ")")  # the bound that test asserts, twice
+    halved, doubled = difference_step_changes(window)
+    check("halving h changes `dH/dv` by ", halved)
+    check("doubling it by ", doubled)
+    bound = written("holds both below ", ")")  # the bound that test asserts
     src = (ROOT / "tests" / "analysis" / "test_curves_dsac.py").read_text()
-    assert src.count(f" < {bound} * size") == 2
+    assert f"max(halved, doubled) < {bound}," in src
     check("the per-row boundaries (continuation along A at ω = 45, 65, 90 rad/s, bisected to ",
           ON_DSAC.ROW_TOL)
     rows = re.search(rf"A at ω = ({NUM}), ({NUM}), ({NUM}) rad/s, bisected", TEXT).groups()

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from support import assert_rendered
 from support import browse as _browse
 
 # the example study (a minute, shared with tests/test_study.py and tests/test_docs.py, slow
@@ -52,8 +53,6 @@ def study_report(example_study, docs_cwd, doc_env, tmp_path_factory):
 
 @pytest.mark.parametrize("figure", list(FIGURES))
 def test_the_study_report_in_a_browser(study_report, figure, tmp_path):
-    from PIL import Image
-
     from dsac.study import resolve_sweep
     from dsac.study.describe import sweep_summary
 
@@ -72,11 +71,4 @@ def test_the_study_report_in_a_browser(study_report, figure, tmp_path):
         assert "A = 0.2–1.2 rad (20 values); l_s = 0.6–1.2 (20 values)" in caption
     else:
         assert "m_s = 0.3–0.75 (31 values)" in caption and "l_s = 1," in caption, caption
-    width, height = map(int, steps["image"].split("x"))
-    assert width > 300 and height > 300, steps["image"]
-    with Image.open(shot) as im:
-        rgb = im.convert("RGB")
-        colours = rgb.getcolors(maxcolors=1 << 20) or []
-        white = sum(n for n, c in colours if c == (255, 255, 255))
-    assert len(colours) > 200, len(colours)  # text, the figure's colours, antialiasing
-    assert white < 0.8 * rgb.width * rgb.height
+    assert_rendered(steps, shot)

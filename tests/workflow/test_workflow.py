@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from support import assert_rendered
 from support import browse as _browse
 
 from dsac import study as S
@@ -469,8 +470,6 @@ def test_the_report_in_a_browser(run, test_config, tmp_path):
     Figures lists every configured figure; the first one's caption names its sweeps' axes and
     fixed parameters as this config has them (dsac.study.describe), its image is decoded and the
     screenshot of the figure view is not blank."""
-    from PIL import Image
-
     from dsac.plots.paper import FIGURES
 
     steps, shot = _browse(run / "results" / "report.html", tmp_path, "fig3_stability_map.png")
@@ -486,11 +485,4 @@ def test_the_report_in_a_browser(run, test_config, tmp_path):
     for name in ("stability_map", "pd_boundary"):
         assert sweep_summary(S.resolve_sweep(cfg, name)) in " ".join(caption.split()), caption
     assert "A = 0.6, 0.8, 1, 1.2 rad; omega = 15, 37.5, 60 rad/s" in caption
-    width, height = map(int, steps["image"].split("x"))
-    assert width > 300 and height > 300, steps["image"]
-    with Image.open(shot) as im:
-        rgb = im.convert("RGB")
-        colours = rgb.getcolors(maxcolors=1 << 20) or []
-        white = sum(n for n, c in colours if c == (255, 255, 255))
-    assert len(colours) > 200, len(colours)  # text, the map's colours, antialiasing
-    assert white < 0.8 * rgb.width * rgb.height
+    assert_rendered(steps, shot)
